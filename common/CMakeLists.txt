@@ -1,0 +1,6 @@
+# Mesh and cloud types, I/O, validation, units: used by every module and tool.
+autopose_add_library(common
+  SOURCES
+    src/triangle_mesh.cpp
+  PUBLIC_DEPS pcl_common Eigen3::Eigen
+  PRIVATE_DEPS pcl_io assimp::assimp)

@@ -1,0 +1,26 @@
+#pragma once
+
+#include <pcl/exceptions.h>
+
+#include <string>
+
+namespace autopose {
+
+/** \brief Thrown when an input (file, mesh, cloud, parameter) is unusable.
+  * The message names the input, says what is wrong and what would be right.
+  * \ingroup common
+  */
+class InputError : public pcl::PCLException
+{
+public:
+  explicit InputError (const std::string& message) : pcl::PCLException (message) {}
+};
+
+/** \brief Thrown when reading or writing a file fails. \ingroup common */
+class FileError : public pcl::PCLException
+{
+public:
+  explicit FileError (const std::string& message) : pcl::PCLException (message) {}
+};
+
+} // namespace autopose

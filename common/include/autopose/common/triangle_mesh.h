@@ -1,0 +1,58 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+namespace autopose {
+
+/** \brief @b TriangleMesh is the plain indexed triangle mesh every autopose stage exchanges.
+  *
+  * Vertices in the input's own units (double precision, so that validation and mean value
+  * coordinates are not limited by float round-off); faces are vertex index triples, counter-
+  * clockwise when seen from outside for a consistently oriented closed mesh.
+  * \ingroup common
+  */
+struct TriangleMesh
+{
+  Eigen::MatrixX3d vertices;  ///< V x 3 positions
+  Eigen::MatrixX3i faces;     ///< F x 3 vertex indices
+
+  Eigen::Index numVertices () const { return vertices.rows (); }
+  Eigen::Index numFaces () const { return faces.rows (); }
+  bool empty () const { return vertices.rows () == 0 || faces.rows () == 0; }
+};
+
+/** \brief Converts to a pcl::PolygonMesh (PointXYZ cloud, one pcl::Vertices per triangle).
+  * \param[in] mesh the mesh
+  * \param[out] out the PCL mesh; previous content replaced
+  */
+void
+toPolygonMesh (const TriangleMesh& mesh, pcl::PolygonMesh& out);
+
+/** \brief Converts from a pcl::PolygonMesh; polygons with more than 3 vertices are fan-triangulated.
+  * \param[in] in a PCL mesh whose cloud has x, y, z fields
+  * \param[out] mesh the mesh; previous content replaced
+  */
+void
+fromPolygonMesh (const pcl::PolygonMesh& in, TriangleMesh& mesh);
+
+/** \brief The vertices as a PCL cloud (float). */
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+verticesToCloud (const TriangleMesh& mesh);
+
+/** \brief Axis-aligned bounding box extent (max - min per axis); zero for an empty mesh. */
+Eigen::Vector3d
+boundingBoxExtent (const Eigen::MatrixX3d& points);
+
+/** \brief Total surface area. */
+double
+surfaceArea (const TriangleMesh& mesh);
+
+/** \brief Signed enclosed volume (divergence theorem); positive for an outward-oriented closed mesh. */
+double
+signedVolume (const TriangleMesh& mesh);
+
+} // namespace autopose

@@ -1,0 +1,1 @@
+# GPSEstimation: squeezed spectral embedding (paper §2.1).

@@ -1,0 +1,62 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace autopose {
+
+/** \brief What to do when the neighbour graph of the input falls into several pieces. */
+enum class ComponentPolicy
+{
+  kLargest,  ///< embed the largest component; other points get NaN rows (PCL_WARN says how many)
+  kRefuse    ///< throw InputError that says how many pieces and how big
+};
+
+/** \brief Parameters of the Gaussian-weighted graph Laplacian of paper §2.1. Every length derives
+  * from the data (scale-free). \ingroup features */
+struct SpectralEmbeddingParameters
+{
+  int num_eigenpairs = 3;        ///< non-zero eigenpairs kept (3 = the squeezed embedding), up to >= 16
+  int neighbour_rank = 20;       ///< r = mean distance to this neighbour ...
+  int radius_probe_points = 10;  ///< ... over this many seeded random points
+  double radius_scale = 1.0;     ///< multiplies r (larger for noisy input)
+  double kernel_scale = 1.0;     ///< multiplies h = r^2 / 36
+  std::uint64_t seed = 42;       ///< for the probe points
+  ComponentPolicy component_policy = ComponentPolicy::kLargest;
+};
+
+/** \brief Result of computeSpectralEmbedding: the squeezed GPS embedding and everything a later
+  * stage needs to judge it. Embeddings of two shapes computed by this function are directly
+  * comparable (normalisation documented in doc/gps.md), up to eigenvector sign and rotation within
+  * near-degenerate eigenspaces. \ingroup features */
+struct SpectralEmbedding
+{
+  Eigen::MatrixXd gps;           ///< N x k: phi_i / sqrt(lambda_i), normalised; NaN rows off the used component
+  Eigen::VectorXd eigenvalues;   ///< k non-zero eigenvalues, ascending
+  Eigen::MatrixXd eigenvectors;  ///< N x k raw eigenvectors (NaN rows off the used component)
+  double radius = 0.0;           ///< r actually used
+  double kernel_width = 0.0;     ///< h actually used
+  int num_components = 0;        ///< pieces of the neighbour graph
+  std::vector<int> used_indices; ///< input indices of the embedded component
+  /** Pairs (i, i+1) of eigenvalues closer than a relative gap threshold: their eigenvectors may
+    * come in either order or mixed; later stages should try both. */
+  std::vector<int> near_degenerate;
+
+  /** Relative eigengap (lambda_{i+1} - lambda_i) / lambda_i for i < k-1. */
+  Eigen::VectorXd eigengaps () const;
+};
+
+/** \brief Builds the graph Laplacian of points and computes its first non-zero eigenpairs.
+  * \param[in] points N x 3 positions (any units)
+  * \param[in] parameters see SpectralEmbeddingParameters
+  * \return the embedding
+  * \throws InputError for fewer points than neighbour_rank + 1, all-duplicate input, a refused
+  *         split graph, or an invalid parameter (message names the parameter)
+  */
+SpectralEmbedding
+computeSpectralEmbedding (const Eigen::MatrixX3d& points,
+                          const SpectralEmbeddingParameters& parameters = SpectralEmbeddingParameters ());
+
+} // namespace autopose

@@ -1,0 +1,1 @@
+# Scan simulator and poseable default template (ground truth for tests and benchmarks).
