@@ -1,1 +1,13 @@
 # Extrema correspondences (paper §2.2-2.3) and gradient-flow posing (paper §3.2-3.4).
+# Two engineers append here: keep to your own list.
+set(AUTOPOSE_REGISTRATION_SOURCES)
+
+# -- correspondences (ExtremaCorrespondenceEstimation, rejector) --
+
+# -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
+
+if(AUTOPOSE_REGISTRATION_SOURCES)
+  autopose_add_library(registration
+    SOURCES ${AUTOPOSE_REGISTRATION_SOURCES}
+    PUBLIC_DEPS autopose_features autopose_surface autopose_common pcl_registration pcl_kdtree pcl_search FLANN::FLANN OpenMP::OpenMP_CXX)
+endif()
