@@ -2,5 +2,8 @@
 autopose_add_library(common
   SOURCES
     src/triangle_mesh.cpp
+    src/file_checks.cpp
+    src/mesh_io.cpp
+    src/cloud_io.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io assimp::assimp)

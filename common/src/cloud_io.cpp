@@ -1,0 +1,197 @@
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+
+#include "file_checks.h"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/obj_io.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+namespace autopose {
+
+namespace {
+
+std::string
+supportedCloudFormats ()
+{
+  return ".pcd, .ply, .obj, .xyz (or .txt, .asc), or a mesh format (.off, .stl, .vtk, .dae, .zae, .gltf, .glb)";
+}
+
+bool
+hasXYZ (const pcl::PCLPointCloud2& blob)
+{
+  int found = 0;
+  for (const auto& f : blob.fields)
+    if (f.name == "x" || f.name == "y" || f.name == "z")
+      ++found;
+  return found == 3;
+}
+
+/** Bytes the blob's header promises; a reader that lost data gives less. */
+void
+requireComplete (const pcl::PCLPointCloud2& blob, const std::string& path)
+{
+  const std::size_t expected = static_cast<std::size_t> (blob.width) * blob.height * blob.point_step;
+  if (blob.data.size () < expected)
+    throw FileError ("'" + path + "': truncated (" + std::to_string (blob.data.size ()) + " bytes of point data, " +
+                     std::to_string (expected) + " expected)");
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+finitePoints (const pcl::PointCloud<pcl::PointXYZ>& in)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out (new pcl::PointCloud<pcl::PointXYZ>);
+  out->reserve (in.size ());
+  for (const auto& p : in)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      out->push_back (p);
+  out->width = static_cast<std::uint32_t> (out->size ());
+  out->height = 1;
+  out->is_dense = true;
+  out->sensor_origin_ = in.sensor_origin_;
+  out->sensor_orientation_ = in.sensor_orientation_;
+  return out;
+}
+
+/** XYZ text has no header and no standard: "x y z [more columns]" per line, separated by blanks or
+  * commas, '#' comments and blank lines skipped. PCL's ASCIIReader silently skips every line whose
+  * column count differs from its field list, so lines are read here and a bad one is an error
+  * that names its line number. */
+void
+readXYZText (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  std::ifstream in (path);
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline (in, line)) {
+    ++number;
+    const std::size_t hash = line.find ('#');
+    if (hash != std::string::npos)
+      line.erase (hash);
+    std::replace (line.begin (), line.end (), ',', ' ');
+    if (line.find_first_not_of (" \t\r") == std::string::npos)
+      continue;
+    const char* cursor = line.c_str ();
+    float xyz[3];
+    for (float& value : xyz) {
+      char* end = nullptr;
+      value = std::strtof (cursor, &end);
+      if (end == cursor)
+        throw FileError ("'" + path + "': line " + std::to_string (number) +
+                         " does not start with three numbers x y z: '" + line + "'");
+      cursor = end;
+    }
+    cloud.push_back (pcl::PointXYZ (xyz[0], xyz[1], xyz[2]));
+  }
+  if (in.bad ())
+    throw FileError ("'" + path + "': read error at line " + std::to_string (number));
+}
+
+void
+readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& blob)
+{
+  int rc = -1;
+  if (ext == "pcd") {
+    pcl::PCDReader reader;
+    pcl::PCLPointCloud2 header;
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = 0;
+    unsigned data_idx = 0;
+    if (reader.readHeader (path, header, origin, orientation, version, data_type, data_idx) < 0)
+      throw FileError ("'" + path + "': not a PCD file (its header cannot be read)");
+    // data_type 1 = binary: the size is known from the header (compressed data is checked by PCL).
+    const std::uintmax_t expected =
+        data_idx + static_cast<std::uintmax_t> (header.point_step) * header.width * header.height;
+    if (data_type == 1 && detail::fileSize (path) < expected)
+      throw FileError ("'" + path + "': truncated binary PCD (" + std::to_string (detail::fileSize (path)) +
+                       " bytes, its header announces " + std::to_string (expected) + ")");
+    rc = reader.read (path, blob);
+  }
+  else if (ext == "ply") {
+    detail::requireCompletePLY (path);
+    const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel ();
+    pcl::console::setVerbosityLevel (pcl::console::L_ERROR);  // faces, camera: unused here
+    pcl::PLYReader reader;
+    rc = reader.read (path, blob);
+    pcl::console::setVerbosityLevel (level);
+  }
+  else if (ext == "obj") {
+    // PCL's OBJ reader wants space-separated "v x y z" lines; Assimp reads the rest
+    // (tab-separated files, e.g. bodies_apose), welded by exact position.
+    pcl::OBJReader reader;
+    rc = reader.read (path, blob);
+    if (rc < 0) {
+      const std::vector<Eigen::Vector3d> points = detail::loadVerticesWithAssimp (path);
+      pcl::PointCloud<pcl::PointXYZ> cloud;
+      cloud.resize (points.size ());
+      for (std::size_t i = 0; i < points.size (); ++i)
+        cloud[i].getVector3fMap () = points[i].cast<float> ();
+      pcl::toPCLPointCloud2 (cloud, blob);
+      rc = 0;
+    }
+  }
+  else {  // xyz text
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    readXYZText (path, cloud);
+    pcl::toPCLPointCloud2 (cloud, blob);
+    rc = 0;
+  }
+  if (rc < 0)
+    throw FileError ("'" + path + "': cannot be read as a ." + ext + " point cloud (the reader failed; is the file complete?)");
+}
+
+} // namespace
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+loadCloud (const std::string& path)
+{
+  const std::string ext = detail::fileExtension (path);
+  const bool blob_format = ext == "pcd" || ext == "ply" || ext == "obj" || ext == "xyz" || ext == "txt" || ext == "asc";
+  const bool mesh_format = ext == "off" || ext == "stl" || ext == "vtk" || ext == "dae" || ext == "zae" ||
+                           ext == "gltf" || ext == "glb";
+  if (!blob_format && !mesh_format)
+    throw FileError ("'" + path + "': unknown point cloud extension '" + (ext.empty () ? "" : "." + ext) +
+                     "' (expected " + supportedCloudFormats () + ")");
+  detail::requireReadableFile (path);
+
+  pcl::PointCloud<pcl::PointXYZ> raw;
+  if (mesh_format) {
+    const TriangleMesh mesh = loadMesh (path);
+    raw = *verticesToCloud (mesh);
+  }
+  else {
+    pcl::PCLPointCloud2 blob;
+    readBlob (path, ext, blob);
+    if (!hasXYZ (blob))
+      throw FileError ("'" + path + "': has no x, y, z fields (a point cloud needs them)");
+    requireComplete (blob, path);
+    pcl::fromPCLPointCloud2 (blob, raw);
+  }
+  if (raw.empty ())
+    throw FileError ("'" + path + "': holds no points");
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = finitePoints (raw);
+  if (cloud->empty ())
+    throw FileError ("'" + path + "': all " + std::to_string (raw.size ()) +
+                     " points have a NaN or infinite coordinate (no usable point)");
+  return cloud;
+}
+
+void
+saveCloudPCD (const std::string& path, const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  detail::writeAtomically (path, [&] (const std::string& temp) {
+    return pcl::io::savePCDFileBinary (temp, cloud) == 0;
+  });
+}
+
+} // namespace autopose

@@ -1,0 +1,51 @@
+#pragma once
+// Private helpers shared by mesh_io.cpp and cloud_io.cpp (not installed).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace autopose {
+namespace detail {
+
+/** Lower-case extension without the dot ("" when there is none). */
+std::string
+fileExtension (const std::string& path);
+
+/** Throws FileError when path does not exist, is not a regular file, is unreadable or empty. */
+void
+requireReadableFile (const std::string& path);
+
+/** Size of a file in bytes. */
+std::uintmax_t
+fileSize (const std::string& path);
+
+/** For a binary PLY file: the least number of bytes its header promises (header + element data;
+  * a list property counts only its length field, as its size depends on the data), or 0 when the
+  * file is ASCII or its header cannot be read. Readers do not all notice a truncated binary PLY
+  * (some fill the missing part with zeros), so loaders compare this with the file size. */
+std::uintmax_t
+minimumBinaryPLYSize (const std::string& path);
+
+/** Throws FileError naming path when a PLY file is truncated or malformed (a size check against
+  * its header, then a full parse by PCL's PLY reader). */
+void
+requireCompletePLY (const std::string& path);
+
+/** Every vertex position of every mesh in the file (points and lines included), read with Assimp
+  * and welded by exact position; for readers PCL lacks (e.g. tab-separated OBJ).
+  * \throws FileError naming path when Assimp cannot read it */
+std::vector<Eigen::Vector3d>
+loadVerticesWithAssimp (const std::string& path);
+
+/** Writes through write_temp (given a temporary name beside path; returns false on failure),
+  * then renames over path, so that path is written whole or not at all.
+  * \throws FileError naming path on failure (the temporary file is removed) */
+void
+writeAtomically (const std::string& path, const std::function<bool (const std::string&)>& write_temp);
+
+} // namespace detail
+} // namespace autopose
