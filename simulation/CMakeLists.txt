@@ -1,1 +1,7 @@
 # Scan simulator and poseable default template (ground truth for tests and benchmarks).
+# Eigen-only core (no PCL headers beyond pcl_common types): skeleton, skinning, cameras, noise.
+autopose_add_library(simulation
+  SOURCES
+    src/skeleton.cpp
+  PUBLIC_DEPS autopose_surface autopose_common
+  PRIVATE_DEPS OpenMP::OpenMP_CXX)
