@@ -5,5 +5,8 @@ autopose_add_library(common
     src/file_checks.cpp
     src/mesh_io.cpp
     src/cloud_io.cpp
+    src/mesh_validation.cpp
+    src/units.cpp
+    src/default_template.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io assimp::assimp)

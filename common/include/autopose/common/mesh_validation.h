@@ -21,6 +21,7 @@ struct MeshValidationReport
   Eigen::Index degenerate_faces = 0;     ///< repeated index or (near) zero area
   Eigen::Index unreferenced_vertices = 0;
   int components = 0;                    ///< connected components (by shared edges)
+  int vertex_components = 0;             ///< connected components by shared vertices ("pieces")
   int genus = -1;                        ///< for a closed, orientable, connected mesh; else -1
   std::vector<std::string> problems;     ///< one sentence per failed check, with counts and an example
 
