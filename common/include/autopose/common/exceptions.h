@@ -13,14 +13,32 @@ namespace autopose {
 class InputError : public pcl::PCLException
 {
 public:
-  explicit InputError (const std::string& message) : pcl::PCLException (message) {}
+  explicit InputError (const std::string& message) : pcl::PCLException (message), message_ (message) {}
+  /** The message alone (pcl::PCLException prefixes an empty location, ": "). */
+  const char*
+  what () const noexcept override
+  {
+    return message_.c_str ();
+  }
+
+private:
+  std::string message_;
 };
 
 /** \brief Thrown when reading or writing a file fails. \ingroup common */
 class FileError : public pcl::PCLException
 {
 public:
-  explicit FileError (const std::string& message) : pcl::PCLException (message) {}
+  explicit FileError (const std::string& message) : pcl::PCLException (message), message_ (message) {}
+  /** The message alone (pcl::PCLException prefixes an empty location, ": "). */
+  const char*
+  what () const noexcept override
+  {
+    return message_.c_str ();
+  }
+
+private:
+  std::string message_;
 };
 
 } // namespace autopose
