@@ -3,5 +3,7 @@
 autopose_add_library(simulation
   SOURCES
     src/skeleton.cpp
+    src/depth_camera.cpp
+    src/scan_simulation.cpp
   PUBLIC_DEPS autopose_surface autopose_common
   PRIVATE_DEPS OpenMP::OpenMP_CXX)

@@ -1,1 +1,2 @@
 # Tests of autopose_simulation.
+autopose_add_test(test_scan_simulation SOURCES test_scan_simulation.cpp DEPS autopose_simulation TIMEOUT 60)

@@ -88,7 +88,8 @@ cameraPresetNames ();
   * front (the default template faces +Z).
   * \param[in] name "front", "three" or "complete" (empty list)
   * \param[in] mesh the scene (for its bounding box)
-  * \param[in] distance camera distance from the target (mesh units; 2.5 m by default)
+  * \param[in] distance minimum camera distance from the target (mesh units; 2.5 m by default);
+  *            cameras move back in 5 cm steps until every vertex is inside every image (2 % margin)
   * \throws InputError naming the preset and listing the valid names when unknown */
 std::vector<DepthCamera>
 cameraPreset (const std::string& name, const TriangleMesh& mesh, double distance = 2.5);
