@@ -3,6 +3,10 @@
 set(AUTOPOSE_REGISTRATION_SOURCES)
 
 # -- correspondences (ExtremaCorrespondenceEstimation, rejector) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/extrema_body_graph.cpp
+  src/extrema_detection.cpp
+  src/extrema_extension.cpp)
 
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
 

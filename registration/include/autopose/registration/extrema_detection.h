@@ -1,0 +1,88 @@
+#pragma once
+
+#include <autopose/registration/extrema_body_graph.h>
+#include <autopose/registration/extrema_types.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief One body (template samples or scan) prepared for the extremity stage: its graph, its
+  * centre, and the candidate extremities with their geodesic distance fields. \ingroup registration */
+struct BodyAnalysis
+{
+  BodyGraph graph;
+  int centre = -1;                 ///< node minimising the geodesic distance to the farthest tips
+  double eccentricity = 0.0;       ///< largest geodesic distance from the centre
+  std::vector<int> candidates;     ///< candidate extremity nodes, strongest first
+  std::vector<double> strength;    ///< persistence / eccentricity per candidate
+  std::vector<char> from_embedding;///< candidate found only as an embedding-norm peak
+  std::vector<std::vector<double>> distance; ///< geodesic distance field of each candidate
+  Eigen::MatrixXd node_embedding;  ///< nodes x 3 squeezed embedding (empty when not given)
+};
+
+/** \brief Builds the graph and finds candidate extremities: persistent peaks of the geodesic
+  * distance from the body centre (robust to folded limbs and merged embedding maxima), plus
+  * persistent peaks of the squeezed-embedding norm (paper §2.2) that are not already there.
+  * \param[in] points N x 3 (NaN rows ignored)
+  * \param[in] embedding N x k (k >= 3) embedding rows of the same points, or nullptr
+  * \param[in] parameters see ExtremaParameters
+  * \param[out] body the analysis */
+void
+analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+             BodyAnalysis& body);
+
+/** \brief The five extremities of a body as graph nodes, with their geodesic fields and
+  * left/right evidence. \ingroup registration */
+struct LabelledBody
+{
+  std::array<int, kNumExtremities> node{{-1, -1, -1, -1, -1}};
+  std::array<std::vector<double>, kNumExtremities> distance;
+  Eigen::Matrix<double, kNumExtremities, kNumExtremities> geodesic = Eigen::Matrix<double, 5, 5>::Zero ();
+  double hand_side = 0.0;   ///< chirality of the hands: > 0 when left_hand is on the left
+  double foot_side = 0.0;   ///< same for the feet
+  Eigen::Vector3d up = Eigen::Vector3d::Zero ();      ///< head minus hips
+  Eigen::Vector3d forward = Eigen::Vector3d::Zero (); ///< from the toes
+};
+
+/** \brief Extrinsic left/right evidence: with up = head - hips and forward = toe direction
+  * (perpendicular to the shins and to up), the person's left is up x forward. Returns the
+  * normalised triple products ((A - B) x up) . forward of the hand pair (upper arms) and of the
+  * foot pair (upper thighs), so that > 0 means A is the left one. Lengths along the limbs are
+  * fractions of the head-foot geodesic distance. node and distance are in Extremity order, with
+  * A = the left_hand / left_foot slot. \ingroup registration */
+void
+sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& node,
+              const std::array<const std::vector<double>*, kNumExtremities>& distance, double& hand_side,
+              double& foot_side, Eigen::Vector3d& up, Eigen::Vector3d& forward);
+
+/** \brief Labels the template's extremities by the rest-pose rule: the five strongest candidates;
+  * head = highest along up, feet = the two lowest, hands = the other two; left/right from
+  * sideEvidence (left = up x forward, forward from the toes), which holds for any upright rest
+  * pose whatever the facing direction. \return false with a message when the rule fails. */
+bool
+labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& parameters, LabelledBody& out,
+                         std::string& message);
+
+/** \brief Labels the template from given graph nodes (e.g. user-given vertices). */
+void
+labelTemplateFromNodes (const BodyAnalysis& body, const std::array<int, kNumExtremities>& nodes, LabelledBody& out);
+
+/** \brief Labels the scan's extremities against the labelled template: every choice of head,
+  * hand pair and foot pair among the candidates is scored by the relative mismatch of its 5 x 5
+  * geodesic distance matrix with the template's (pose-invariant); left/right is decided by the
+  * extrinsic side evidence compared with the template's, plus the intrinsic same-side
+  * geodesic test. Refuses (result.complete = false, result.missing filled) when fewer than five
+  * consistent extremities exist or the side is undecidable.
+  * \param[out] scan_body the chosen labelling of the scan (valid when result.complete) */
+void
+labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& scan, const ExtremaParameters& parameters,
+                      LabelledBody& scan_body, LabelledExtremities& result);
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,90 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief The five labelled extremities of a human body (paper §2.2). Left and right are the
+  * person's own. \ingroup registration */
+enum class Extremity : int
+{
+  kHead = 0,
+  kLeftHand = 1,
+  kRightHand = 2,
+  kLeftFoot = 3,
+  kRightFoot = 4
+};
+
+/** Number of extremities (5). */
+constexpr int kNumExtremities = 5;
+
+/** \brief "head", "left_hand", "right_hand", "left_foot", "right_foot". */
+const char*
+extremityName (Extremity e);
+
+/** \brief extremityName of index 0..4. */
+inline const char*
+extremityName (int e)
+{
+  return extremityName (static_cast<Extremity> (e));
+}
+
+/** \brief Parameters of the neighbour graph on which extremities and geodesic distances are
+  * computed. Lengths are fractions of the shape's own size (scale-free). \ingroup registration */
+struct BodyGraphParameters
+{
+  int target_nodes = 4000;             ///< the cloud is voxel-averaged to about this many nodes
+  int k_neighbours = 8;                ///< k of the symmetric kNN graph on the nodes
+  double max_edge_factor = 4.0;        ///< edges longer than this x median edge are cut (outliers)
+  double min_component_fraction = 0.01;///< smaller graph pieces are dropped as clutter
+  double max_bridge_fraction = 0.15;   ///< pieces closer than this x bbox diagonal are bridged
+};
+
+/** \brief Parameters of ExtremaCorrespondenceEstimation. \ingroup registration */
+struct ExtremaParameters
+{
+  BodyGraphParameters graph;
+  /** A peak of the geodesic distance from the body centre is a candidate extremity when its
+    * persistence (peak minus the saddle where it joins a higher peak) is at least this fraction
+    * of the largest geodesic distance from the centre. */
+  double min_persistence = 0.06;
+  /** Same for peaks of the norm of the squeezed embedding (used when embeddings are given). */
+  double min_embedding_persistence = 0.08;
+  int max_candidates = 12;             ///< strongest candidates kept for the labelling search
+  /** An embedding peak within this fraction of the centre's eccentricity (geodesic) of an
+    * existing candidate is the same extremity. */
+  double merge_radius = 0.12;
+  /** Labellings whose relative geodesic mismatch (sum |G_T - s G_S| / sum G_T over the ten
+    * extremity pairs) exceeds this are refused. */
+  double max_geodesic_error = 0.22;
+  /** Scan-to-template scale s is searched in [min_scale, max_scale] (both inputs in the same
+    * length unit: s = 1 for a person of the template's size). */
+  double min_scale = 0.6;
+  double max_scale = 1.67;
+  /** Left/right decisions with a confidence below this are refused (never guess a side). */
+  double min_side_confidence = 0.1;
+  int num_correspondences = 60;        ///< total correspondences including the five extremities
+  Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
+};
+
+/** \brief Five labelled extremities of one shape. Index -1 = not found. \ingroup registration */
+struct LabelledExtremities
+{
+  std::array<int, kNumExtremities> index{{-1, -1, -1, -1, -1}}; ///< point index per Extremity
+  std::array<Eigen::Vector3d, kNumExtremities> position;          ///< their positions
+  double confidence = 0.0;           ///< 0..1, product of the labelling and left/right margins
+  double side_confidence = 0.0;      ///< 0..1, left/right margin alone
+  double geodesic_error = 0.0;       ///< relative geodesic mismatch of the chosen labelling
+  double scale = 1.0;                ///< scan length per template length
+  bool complete = false;             ///< all five found and accepted
+  std::vector<Extremity> missing;    ///< extremities that could not be found
+  std::string message;               ///< why the labelling was refused (empty if complete)
+};
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,409 @@
+#include <autopose/registration/extrema_body_graph.h>
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+
+namespace autopose {
+namespace registration {
+
+const char*
+extremityName (Extremity e)
+{
+  switch (e) {
+  case Extremity::kHead:
+    return "head";
+  case Extremity::kLeftHand:
+    return "left_hand";
+  case Extremity::kRightHand:
+    return "right_hand";
+  case Extremity::kLeftFoot:
+    return "left_foot";
+  case Extremity::kRightFoot:
+    return "right_foot";
+  }
+  return "unknown";
+}
+
+namespace {
+
+struct VoxelResult
+{
+  std::vector<int> voxel_of_point;
+  int count = 0;
+};
+
+VoxelResult
+voxelize (const Eigen::MatrixX3d& points, const std::vector<int>& valid, const Eigen::Vector3d& lo, double size)
+{
+  VoxelResult out;
+  out.voxel_of_point.assign (static_cast<std::size_t> (points.rows ()), -1);
+  std::unordered_map<std::uint64_t, int> ids;
+  ids.reserve (valid.size ());
+  for (int i : valid) {
+    const Eigen::Vector3d q = (points.row (i).transpose () - lo) / size;
+    const std::uint64_t x = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.x ()))) & 0x1FFFFF;
+    const std::uint64_t y = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.y ()))) & 0x1FFFFF;
+    const std::uint64_t z = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.z ()))) & 0x1FFFFF;
+    const std::uint64_t key = (x << 42) | (y << 21) | z;
+    auto it = ids.emplace (key, out.count);
+    if (it.second)
+      ++out.count;
+    out.voxel_of_point[static_cast<std::size_t> (i)] = it.first->second;
+  }
+  return out;
+}
+
+int
+findRoot (std::vector<int>& parent, int v)
+{
+  while (parent[static_cast<std::size_t> (v)] != v) {
+    parent[static_cast<std::size_t> (v)] = parent[static_cast<std::size_t> (parent[static_cast<std::size_t> (v)])];
+    v = parent[static_cast<std::size_t> (v)];
+  }
+  return v;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+toCloud (const Eigen::MatrixX3d& nodes, const std::vector<int>& subset)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize (subset.size ());
+  for (std::size_t i = 0; i < subset.size (); ++i)
+    (*cloud)[i].getVector3fMap () = nodes.row (subset[i]).transpose ().cast<float> ();
+  return cloud;
+}
+
+} // namespace
+
+void
+buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& parameters, BodyGraph& graph)
+{
+  graph = BodyGraph ();
+  graph.node_of_point.assign (static_cast<std::size_t> (points.rows ()), -1);
+  std::vector<int> valid;
+  valid.reserve (static_cast<std::size_t> (points.rows ()));
+  for (Eigen::Index i = 0; i < points.rows (); ++i)
+    if (points.row (i).allFinite ())
+      valid.push_back (static_cast<int> (i));
+  const int k = std::max (2, parameters.k_neighbours);
+  if (static_cast<int> (valid.size ()) <= k)
+    return;
+
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
+  Eigen::Vector3d hi = -lo;
+  for (int i : valid) {
+    lo = lo.cwiseMin (points.row (i).transpose ());
+    hi = hi.cwiseMax (points.row (i).transpose ());
+  }
+  const double diagonal = (hi - lo).norm ();
+  if (!(diagonal > 0.0))
+    return;
+
+  // A body's surface area is about diagonal^2 / 2; refine the voxel size on the actual count.
+  const int target = std::max (50, parameters.target_nodes);
+  double size = std::sqrt (0.5 * diagonal * diagonal / target);
+  VoxelResult vox;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    vox = voxelize (points, valid, lo, size);
+    const double ratio = static_cast<double> (vox.count) / target;
+    if (ratio > 0.85 && ratio < 1.15)
+      break;
+    size *= std::sqrt (ratio);
+  }
+  graph.voxel_size = size;
+
+  const int n = vox.count;
+  Eigen::MatrixX3d centroid = Eigen::MatrixX3d::Zero (n, 3);
+  std::vector<int> count (static_cast<std::size_t> (n), 0);
+  for (int i : valid) {
+    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
+    centroid.row (v) += points.row (i);
+    ++count[static_cast<std::size_t> (v)];
+  }
+  for (int v = 0; v < n; ++v)
+    centroid.row (v) /= static_cast<double> (count[static_cast<std::size_t> (v)]);
+  std::vector<int> representative (static_cast<std::size_t> (n), -1);
+  std::vector<double> best (static_cast<std::size_t> (n), std::numeric_limits<double>::max ());
+  for (int i : valid) {
+    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
+    const double d = (points.row (i) - centroid.row (v)).squaredNorm ();
+    if (d < best[static_cast<std::size_t> (v)]) {
+      best[static_cast<std::size_t> (v)] = d;
+      representative[static_cast<std::size_t> (v)] = i;
+    }
+  }
+  if (n <= k)
+    return;
+
+  // Symmetric kNN graph.
+  std::vector<int> all (static_cast<std::size_t> (n));
+  std::iota (all.begin (), all.end (), 0);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud (toCloud (centroid, all));
+  std::vector<std::vector<std::pair<int, double>>> adjacency (static_cast<std::size_t> (n));
+  std::vector<double> edge_lengths;
+  edge_lengths.reserve (static_cast<std::size_t> (n * k));
+  {
+    pcl::Indices nn;
+    std::vector<float> d2;
+    pcl::PointXYZ q;
+    for (int v = 0; v < n; ++v) {
+      q.getVector3fMap () = centroid.row (v).transpose ().cast<float> ();
+      tree.nearestKSearch (q, k + 1, nn, d2);
+      for (std::size_t j = 0; j < nn.size (); ++j) {
+        const int u = static_cast<int> (nn[j]);
+        if (u == v)
+          continue;
+        const double len = (centroid.row (v) - centroid.row (u)).norm ();
+        adjacency[static_cast<std::size_t> (v)].emplace_back (u, len);
+        adjacency[static_cast<std::size_t> (u)].emplace_back (v, len);
+        edge_lengths.push_back (len);
+      }
+    }
+  }
+  std::nth_element (edge_lengths.begin (), edge_lengths.begin () + static_cast<long> (edge_lengths.size () / 2),
+                    edge_lengths.end ());
+  const double max_edge = parameters.max_edge_factor * edge_lengths[edge_lengths.size () / 2];
+  for (auto& list : adjacency) {
+    std::sort (list.begin (), list.end ());
+    list.erase (std::unique (list.begin (), list.end (),
+                             [] (const std::pair<int, double>& a, const std::pair<int, double>& b) {
+                               return a.first == b.first;
+                             }),
+                list.end ());
+    list.erase (std::remove_if (list.begin (), list.end (),
+                                [max_edge] (const std::pair<int, double>& e) { return e.second > max_edge; }),
+                list.end ());
+  }
+
+  // Pieces.
+  std::vector<int> component (static_cast<std::size_t> (n), -1);
+  std::vector<int> component_size;
+  for (int s = 0; s < n; ++s) {
+    if (component[static_cast<std::size_t> (s)] >= 0)
+      continue;
+    const int c = static_cast<int> (component_size.size ());
+    component_size.push_back (0);
+    std::vector<int> stack{s};
+    component[static_cast<std::size_t> (s)] = c;
+    while (!stack.empty ()) {
+      const int v = stack.back ();
+      stack.pop_back ();
+      ++component_size[static_cast<std::size_t> (c)];
+      for (const auto& e : adjacency[static_cast<std::size_t> (v)])
+        if (component[static_cast<std::size_t> (e.first)] < 0) {
+          component[static_cast<std::size_t> (e.first)] = c;
+          stack.push_back (e.first);
+        }
+    }
+  }
+  const int largest = static_cast<int> (std::max_element (component_size.begin (), component_size.end ()) -
+                                        component_size.begin ());
+  const int min_size = std::max (1, static_cast<int> (parameters.min_component_fraction * n));
+  std::vector<char> kept_component (component_size.size (), 0);
+  int pieces = 0;
+  for (std::size_t c = 0; c < component_size.size (); ++c)
+    if (component_size[c] >= min_size || static_cast<int> (c) == largest) {
+      kept_component[c] = 1;
+      ++pieces;
+    }
+  graph.pieces = pieces;
+
+  // Bridge the kept pieces to the main one, closest gap first (occlusion splits limbs off).
+  std::vector<char> in_main (static_cast<std::size_t> (n), 0);
+  for (int v = 0; v < n; ++v)
+    in_main[static_cast<std::size_t> (v)] = component[static_cast<std::size_t> (v)] == largest;
+  const double max_gap = parameters.max_bridge_fraction * diagonal;
+  for (int merge = 1; merge < pieces; ++merge) {
+    std::vector<int> main_nodes;
+    for (int v = 0; v < n; ++v)
+      if (in_main[static_cast<std::size_t> (v)])
+        main_nodes.push_back (v);
+    pcl::KdTreeFLANN<pcl::PointXYZ> main_tree;
+    main_tree.setInputCloud (toCloud (centroid, main_nodes));
+    double best_gap = std::numeric_limits<double>::max ();
+    int best_from = -1, best_to = -1;
+    pcl::Indices nn (1);
+    std::vector<float> d2 (1);
+    pcl::PointXYZ q;
+    for (int v = 0; v < n; ++v) {
+      if (in_main[static_cast<std::size_t> (v)] || !kept_component[static_cast<std::size_t> (component[static_cast<std::size_t> (v)])])
+        continue;
+      q.getVector3fMap () = centroid.row (v).transpose ().cast<float> ();
+      if (main_tree.nearestKSearch (q, 1, nn, d2) == 1 && d2[0] < best_gap) {
+        best_gap = d2[0];
+        best_from = v;
+        best_to = main_nodes[static_cast<std::size_t> (nn[0])];
+      }
+    }
+    if (best_from < 0 || std::sqrt (best_gap) > max_gap)
+      break;
+    const double len = (centroid.row (best_from) - centroid.row (best_to)).norm ();
+    adjacency[static_cast<std::size_t> (best_from)].emplace_back (best_to, len);
+    adjacency[static_cast<std::size_t> (best_to)].emplace_back (best_from, len);
+    const int c = component[static_cast<std::size_t> (best_from)];
+    for (int v = 0; v < n; ++v)
+      if (component[static_cast<std::size_t> (v)] == c)
+        in_main[static_cast<std::size_t> (v)] = 1;
+  }
+
+  // Compact to the main piece.
+  std::vector<int> new_index (static_cast<std::size_t> (n), -1);
+  int m = 0;
+  for (int v = 0; v < n; ++v)
+    if (in_main[static_cast<std::size_t> (v)])
+      new_index[static_cast<std::size_t> (v)] = m++;
+  graph.nodes.resize (m, 3);
+  graph.representative.resize (static_cast<std::size_t> (m));
+  graph.offsets.assign (static_cast<std::size_t> (m) + 1, 0);
+  for (int v = 0; v < n; ++v) {
+    const int w = new_index[static_cast<std::size_t> (v)];
+    if (w < 0)
+      continue;
+    graph.nodes.row (w) = centroid.row (v);
+    graph.representative[static_cast<std::size_t> (w)] = representative[static_cast<std::size_t> (v)];
+    for (const auto& e : adjacency[static_cast<std::size_t> (v)])
+      if (new_index[static_cast<std::size_t> (e.first)] >= 0) {
+        graph.targets.push_back (new_index[static_cast<std::size_t> (e.first)]);
+        graph.lengths.push_back (e.second);
+      }
+    graph.offsets[static_cast<std::size_t> (w) + 1] = static_cast<int> (graph.targets.size ());
+  }
+  for (int i : valid) {
+    const int w = new_index[static_cast<std::size_t> (vox.voxel_of_point[static_cast<std::size_t> (i)])];
+    graph.node_of_point[static_cast<std::size_t> (i)] = w;
+    if (w < 0)
+      ++graph.dropped_points;
+  }
+  Eigen::Vector3d nlo = graph.nodes.colwise ().minCoeff ().transpose ();
+  Eigen::Vector3d nhi = graph.nodes.colwise ().maxCoeff ().transpose ();
+  graph.diagonal = (nhi - nlo).norm ();
+}
+
+void
+geodesicDistances (const BodyGraph& graph, int source, std::vector<double>& distance)
+{
+  const int n = graph.size ();
+  distance.assign (static_cast<std::size_t> (n), std::numeric_limits<double>::infinity ());
+  if (source < 0 || source >= n)
+    return;
+  using Item = std::pair<double, int>;
+  std::vector<Item> storage;
+  storage.reserve (static_cast<std::size_t> (n) * 2);
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue (std::greater<Item> (), std::move (storage));
+  distance[static_cast<std::size_t> (source)] = 0.0;
+  queue.emplace (0.0, source);
+  while (!queue.empty ()) {
+    const Item top = queue.top ();
+    queue.pop ();
+    const int v = top.second;
+    if (top.first > distance[static_cast<std::size_t> (v)])
+      continue;
+    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
+      const int u = graph.targets[static_cast<std::size_t> (e)];
+      const double d = top.first + graph.lengths[static_cast<std::size_t> (e)];
+      if (d < distance[static_cast<std::size_t> (u)]) {
+        distance[static_cast<std::size_t> (u)] = d;
+        queue.emplace (d, u);
+      }
+    }
+  }
+}
+
+Eigen::MatrixXd
+averageOverNodes (const BodyGraph& graph, const Eigen::MatrixXd& values)
+{
+  const int n = graph.size ();
+  Eigen::MatrixXd sum = Eigen::MatrixXd::Zero (n, values.cols ());
+  std::vector<int> count (static_cast<std::size_t> (n), 0);
+  const Eigen::Index rows = std::min<Eigen::Index> (values.rows (), static_cast<Eigen::Index> (graph.node_of_point.size ()));
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const int v = graph.node_of_point[static_cast<std::size_t> (i)];
+    if (v < 0 || !values.row (i).allFinite ())
+      continue;
+    sum.row (v) += values.row (i);
+    ++count[static_cast<std::size_t> (v)];
+  }
+  for (int v = 0; v < n; ++v) {
+    if (count[static_cast<std::size_t> (v)] > 0)
+      sum.row (v) /= static_cast<double> (count[static_cast<std::size_t> (v)]);
+    else
+      sum.row (v).setConstant (std::numeric_limits<double>::quiet_NaN ());
+  }
+  return sum;
+}
+
+std::vector<std::pair<int, double>>
+persistentPeaks (const BodyGraph& graph, const std::vector<double>& f, double min_persistence)
+{
+  const int n = graph.size ();
+  std::vector<int> order;
+  order.reserve (static_cast<std::size_t> (n));
+  double f_min = std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < n; ++v)
+    if (std::isfinite (f[static_cast<std::size_t> (v)])) {
+      order.push_back (v);
+      f_min = std::min (f_min, f[static_cast<std::size_t> (v)]);
+    }
+  // Ties broken by index: deterministic.
+  std::sort (order.begin (), order.end (), [&f] (int a, int b) {
+    return f[static_cast<std::size_t> (a)] > f[static_cast<std::size_t> (b)] ||
+           (f[static_cast<std::size_t> (a)] == f[static_cast<std::size_t> (b)] && a < b);
+  });
+  std::vector<int> parent (static_cast<std::size_t> (n), -1);
+  std::vector<int> peak (static_cast<std::size_t> (n), -1);
+  std::vector<std::pair<int, double>> peaks;
+  std::vector<int> roots;
+  for (int v : order) {
+    roots.clear ();
+    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
+      const int u = graph.targets[static_cast<std::size_t> (e)];
+      if (parent[static_cast<std::size_t> (u)] < 0)
+        continue;
+      const int r = findRoot (parent, u);
+      if (std::find (roots.begin (), roots.end (), r) == roots.end ())
+        roots.push_back (r);
+    }
+    if (roots.empty ()) {
+      parent[static_cast<std::size_t> (v)] = v;
+      peak[static_cast<std::size_t> (v)] = v;
+      continue;
+    }
+    int winner = roots[0];
+    for (int r : roots)
+      if (f[static_cast<std::size_t> (peak[static_cast<std::size_t> (r)])] >
+          f[static_cast<std::size_t> (peak[static_cast<std::size_t> (winner)])])
+        winner = r;
+    parent[static_cast<std::size_t> (v)] = winner;
+    for (int r : roots) {
+      if (r == winner)
+        continue;
+      const int p = peak[static_cast<std::size_t> (r)];
+      const double persistence = f[static_cast<std::size_t> (p)] - f[static_cast<std::size_t> (v)];
+      if (persistence >= min_persistence)
+        peaks.emplace_back (p, persistence);
+      parent[static_cast<std::size_t> (r)] = winner;
+    }
+  }
+  for (int v : order)
+    if (parent[static_cast<std::size_t> (v)] == v) {
+      const int p = peak[static_cast<std::size_t> (v)];
+      peaks.emplace_back (p, f[static_cast<std::size_t> (p)] - f_min);
+    }
+  std::sort (peaks.begin (), peaks.end (), [] (const std::pair<int, double>& a, const std::pair<int, double>& b) {
+    return a.second > b.second || (a.second == b.second && a.first < b.first);
+  });
+  return peaks;
+}
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,468 @@
+#include <autopose/registration/extrema_detection.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+constexpr int kH = static_cast<int> (Extremity::kHead);
+constexpr int kLH = static_cast<int> (Extremity::kLeftHand);
+constexpr int kRH = static_cast<int> (Extremity::kRightHand);
+constexpr int kLF = static_cast<int> (Extremity::kLeftFoot);
+constexpr int kRF = static_cast<int> (Extremity::kRightFoot);
+
+int
+argMax (const std::vector<double>& v)
+{
+  int best = -1;
+  for (std::size_t i = 0; i < v.size (); ++i)
+    if (std::isfinite (v[i]) && (best < 0 || v[i] > v[static_cast<std::size_t> (best)]))
+      best = static_cast<int> (i);
+  return best;
+}
+
+/** Centroid of the nodes whose distance from a tip lies within band of a: the cross-section of
+  * a limb at that geodesic distance, i.e. a point on the limb's axis. */
+Eigen::Vector3d
+ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, double a, double band)
+{
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v)
+    if (std::abs (distance[static_cast<std::size_t> (v)] - a) < band) {
+      sum += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  if (count == 0)
+    return Eigen::Vector3d::Constant (std::numeric_limits<double>::quiet_NaN ());
+  return sum / count;
+}
+
+double
+geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b)
+{
+  return 0.5 * (from_a[static_cast<std::size_t> (b)] + from_b[static_cast<std::size_t> (a)]);
+}
+
+/** Relative mismatch of two 5 x 5 (or k x k) geodesic matrices, with the best scale in range. */
+double
+matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, double min_scale, double max_scale,
+                double& scale)
+{
+  double tt = 0.0, ts = 0.0, sum_t = 0.0;
+  for (Eigen::Index i = 0; i < templ.rows (); ++i)
+    for (Eigen::Index j = i + 1; j < templ.cols (); ++j) {
+      tt += templ (i, j) * templ (i, j);
+      ts += templ (i, j) * scan (i, j);
+      sum_t += templ (i, j);
+    }
+  scale = tt > 0.0 ? ts / tt : 1.0;
+  scale = std::min (max_scale, std::max (min_scale, scale));
+  double err = 0.0;
+  for (Eigen::Index i = 0; i < templ.rows (); ++i)
+    for (Eigen::Index j = i + 1; j < templ.cols (); ++j)
+      err += std::abs (scale * templ (i, j) - scan (i, j));
+  return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();
+}
+
+} // namespace
+
+void
+analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+             BodyAnalysis& body)
+{
+  body = BodyAnalysis ();
+  buildBodyGraph (points, parameters.graph, body.graph);
+  const BodyGraph& g = body.graph;
+  const int n = g.size ();
+  if (n < 10)
+    return;
+
+  // Centre: geodesic farthest-point sweeps give four tips; the centre minimises the distance to
+  // the farthest of them (the graph centre of a body lies in the torso).
+  std::vector<double> d;
+  geodesicDistances (g, 0, d);
+  int tip = argMax (d);
+  std::vector<double> max_to_tips (static_cast<std::size_t> (n), 0.0);
+  std::vector<double> min_to_tips (static_cast<std::size_t> (n), std::numeric_limits<double>::infinity ());
+  for (int sweep = 0; sweep < 4 && tip >= 0; ++sweep) {
+    geodesicDistances (g, tip, d);
+    for (int v = 0; v < n; ++v) {
+      max_to_tips[static_cast<std::size_t> (v)] = std::max (max_to_tips[static_cast<std::size_t> (v)], d[static_cast<std::size_t> (v)]);
+      min_to_tips[static_cast<std::size_t> (v)] = std::min (min_to_tips[static_cast<std::size_t> (v)], d[static_cast<std::size_t> (v)]);
+    }
+    tip = argMax (min_to_tips);
+  }
+  body.centre = static_cast<int> (std::min_element (max_to_tips.begin (), max_to_tips.end ()) - max_to_tips.begin ());
+  std::vector<double> from_centre;
+  geodesicDistances (g, body.centre, from_centre);
+  body.eccentricity = from_centre[static_cast<std::size_t> (argMax (from_centre))];
+  if (!(body.eccentricity > 0.0))
+    return;
+
+  const double merge = parameters.merge_radius * body.eccentricity;
+  auto try_add = [&] (int node, double strength, bool embedded) {
+    for (const auto& field : body.distance)
+      if (field[static_cast<std::size_t> (node)] < merge)
+        return;  // a stronger candidate already covers this extremity
+    body.candidates.push_back (node);
+    body.strength.push_back (strength);
+    body.from_embedding.push_back (embedded ? 1 : 0);
+    body.distance.emplace_back ();
+    geodesicDistances (g, node, body.distance.back ());
+  };
+
+  const auto peaks = persistentPeaks (g, from_centre, parameters.min_persistence * body.eccentricity);
+  for (const auto& p : peaks) {
+    if (static_cast<int> (body.candidates.size ()) >= parameters.max_candidates)
+      break;
+    try_add (p.first, p.second / body.eccentricity, false);
+  }
+
+  if (embedding && embedding->cols () >= 3 && embedding->rows () == points.rows ()) {
+    body.node_embedding = averageOverNodes (g, embedding->leftCols (3));
+    std::vector<double> norm (static_cast<std::size_t> (n));
+    double max_norm = 0.0;
+    for (int v = 0; v < n; ++v) {
+      norm[static_cast<std::size_t> (v)] = body.node_embedding.row (v).norm ();  // NaN stays NaN
+      if (std::isfinite (norm[static_cast<std::size_t> (v)]))
+        max_norm = std::max (max_norm, norm[static_cast<std::size_t> (v)]);
+    }
+    if (max_norm > 0.0) {
+      const auto epeaks = persistentPeaks (g, norm, parameters.min_embedding_persistence * max_norm);
+      for (const auto& p : epeaks) {
+        if (static_cast<int> (body.candidates.size ()) >= parameters.max_candidates)
+          break;
+        // Embedding peaks rank after every geodesic one of the same strength.
+        try_add (p.first, 0.5 * p.second / max_norm, true);
+      }
+    }
+  }
+}
+
+void
+sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& node,
+              const std::array<const std::vector<double>*, kNumExtremities>& distance, double& hand_side,
+              double& foot_side, Eigen::Vector3d& up, Eigen::Vector3d& forward)
+{
+  hand_side = foot_side = 0.0;
+  const std::vector<double>& head = *distance[kH];
+  const double length = 0.5 * (head[static_cast<std::size_t> (node[kLF])] + head[static_cast<std::size_t> (node[kRF])]);
+  const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
+  auto position = [&graph] (int v) -> Eigen::Vector3d { return graph.nodes.row (v).transpose (); };
+
+  // Upper thighs and upper arms: the limbs' axes near the trunk.
+  const Eigen::Vector3d hip_a = ringCentroid (graph, *distance[kLF], 0.42 * length, band);
+  const Eigen::Vector3d hip_b = ringCentroid (graph, *distance[kRF], 0.42 * length, band);
+  const double arm_a = head[static_cast<std::size_t> (node[kLH])];
+  const double arm_b = head[static_cast<std::size_t> (node[kRH])];
+  const Eigen::Vector3d shoulder_a = ringCentroid (graph, *distance[kLH], 0.5 * arm_a, band);
+  const Eigen::Vector3d shoulder_b = ringCentroid (graph, *distance[kRH], 0.5 * arm_b, band);
+  up = position (node[kH]) - 0.5 * (hip_a + hip_b);
+  if (!up.allFinite () || up.norm () == 0.0) {
+    up.setZero ();
+    forward.setZero ();
+    return;
+  }
+  up.normalize ();
+
+  // Toes point forward: tip minus mid-foot, perpendicular to the shin.
+  forward.setZero ();
+  for (int foot : {kLF, kRF}) {
+    const Eigen::Vector3d tip = position (node[foot]);
+    const Eigen::Vector3d mid = ringCentroid (graph, *distance[foot], 0.07 * length, band);
+    const Eigen::Vector3d ankle = ringCentroid (graph, *distance[foot], 0.13 * length, band);
+    const Eigen::Vector3d shin = ringCentroid (graph, *distance[foot], 0.24 * length, band);
+    if (!mid.allFinite () || !ankle.allFinite () || !shin.allFinite ())
+      continue;
+    Eigen::Vector3d axis = ankle - shin;
+    Eigen::Vector3d toe = tip - mid;
+    if (axis.norm () > 0.0) {
+      axis.normalize ();
+      toe -= toe.dot (axis) * axis;
+    }
+    forward += toe;
+  }
+  forward -= forward.dot (up) * up;
+  const double reliability = std::min (1.0, forward.norm () / (0.08 * length));
+  if (forward.norm () == 0.0)
+    return;
+  forward.normalize ();
+
+  auto triple = [&] (const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d lateral = a - b;
+    if (!lateral.allFinite () || lateral.norm () == 0.0)
+      return 0.0;
+    return lateral.cross (up).dot (forward) / lateral.norm ();
+  };
+  hand_side = reliability * triple (shoulder_a, shoulder_b);
+  foot_side = reliability * triple (hip_a, hip_b);
+}
+
+namespace {
+
+void
+fillLabelled (const BodyAnalysis& body, const std::array<int, kNumExtremities>& candidate_of_label, LabelledBody& out)
+{
+  for (int e = 0; e < kNumExtremities; ++e) {
+    out.node[static_cast<std::size_t> (e)] = body.candidates[static_cast<std::size_t> (candidate_of_label[static_cast<std::size_t> (e)])];
+    out.distance[static_cast<std::size_t> (e)] = body.distance[static_cast<std::size_t> (candidate_of_label[static_cast<std::size_t> (e)])];
+  }
+  for (int i = 0; i < kNumExtremities; ++i)
+    for (int j = 0; j < kNumExtremities; ++j)
+      out.geodesic (i, j) = i == j ? 0.0
+                                   : geodesicBetween (out.distance[static_cast<std::size_t> (i)], out.distance[static_cast<std::size_t> (j)],
+                                                      out.node[static_cast<std::size_t> (i)], out.node[static_cast<std::size_t> (j)]);
+}
+
+void
+computeSides (const BodyGraph& graph, LabelledBody& out)
+{
+  std::array<const std::vector<double>*, kNumExtremities> fields;
+  for (int e = 0; e < kNumExtremities; ++e)
+    fields[static_cast<std::size_t> (e)] = &out.distance[static_cast<std::size_t> (e)];
+  sideEvidence (graph, out.node, fields, out.hand_side, out.foot_side, out.up, out.forward);
+}
+
+} // namespace
+
+void
+labelTemplateFromNodes (const BodyAnalysis& body, const std::array<int, kNumExtremities>& nodes, LabelledBody& out)
+{
+  out = LabelledBody ();
+  out.node = nodes;
+  for (int e = 0; e < kNumExtremities; ++e)
+    geodesicDistances (body.graph, nodes[static_cast<std::size_t> (e)], out.distance[static_cast<std::size_t> (e)]);
+  for (int i = 0; i < kNumExtremities; ++i)
+    for (int j = 0; j < kNumExtremities; ++j)
+      out.geodesic (i, j) = i == j ? 0.0
+                                   : geodesicBetween (out.distance[static_cast<std::size_t> (i)], out.distance[static_cast<std::size_t> (j)],
+                                                      nodes[static_cast<std::size_t> (i)], nodes[static_cast<std::size_t> (j)]);
+  computeSides (body.graph, out);
+}
+
+bool
+labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& parameters, LabelledBody& out,
+                         std::string& message)
+{
+  out = LabelledBody ();
+  std::vector<int> geodesic_candidates;
+  for (std::size_t c = 0; c < body.candidates.size (); ++c)
+    if (!body.from_embedding[c])
+      geodesic_candidates.push_back (static_cast<int> (c));
+  if (geodesic_candidates.size () < 5) {
+    std::ostringstream s;
+    s << "the template shows " << geodesic_candidates.size ()
+      << " geodesic extremities instead of 5 (a watertight template in a rest pose with the limbs apart is needed, "
+         "or give the five extremity vertices)";
+    message = s.str ();
+    return false;
+  }
+  geodesic_candidates.resize (5);
+  const Eigen::Vector3d up_axis = parameters.template_up.normalized ();
+  std::sort (geodesic_candidates.begin (), geodesic_candidates.end (), [&] (int a, int b) {
+    return body.graph.nodes.row (body.candidates[static_cast<std::size_t> (a)]).dot (up_axis.transpose ()) >
+           body.graph.nodes.row (body.candidates[static_cast<std::size_t> (b)]).dot (up_axis.transpose ());
+  });
+  // Highest = head; then the two hands; the two lowest = feet.
+  std::array<int, kNumExtremities> label{{geodesic_candidates[0], geodesic_candidates[1], geodesic_candidates[2],
+                                           geodesic_candidates[3], geodesic_candidates[4]}};
+  fillLabelled (body, label, out);
+  computeSides (body.graph, out);
+  if (out.hand_side < 0.0) {
+    std::swap (label[kLH], label[kRH]);
+  }
+  if (out.foot_side < 0.0) {
+    std::swap (label[kLF], label[kRF]);
+  }
+  fillLabelled (body, label, out);
+  computeSides (body.graph, out);
+  if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
+    std::ostringstream s;
+    s << "the template's rest pose does not fix left and right (up . axis = " << out.up.dot (up_axis)
+      << ", hand side " << out.hand_side << ", foot side " << out.foot_side
+      << "; an upright template with the toes pointing forward is needed, or give the five extremity vertices)";
+    message = s.str ();
+    return false;
+  }
+  return true;
+}
+
+void
+labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& scan, const ExtremaParameters& parameters,
+                      LabelledBody& scan_body, LabelledExtremities& result)
+{
+  result = LabelledExtremities ();
+  scan_body = LabelledBody ();
+  const int m = static_cast<int> (scan.candidates.size ());
+  Eigen::MatrixXd gs = Eigen::MatrixXd::Zero (m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      if (i != j)
+        gs (i, j) = geodesicBetween (scan.distance[static_cast<std::size_t> (i)], scan.distance[static_cast<std::size_t> (j)],
+                                     scan.candidates[static_cast<std::size_t> (i)], scan.candidates[static_cast<std::size_t> (j)]);
+  const Eigen::MatrixXd gt = template_body.geodesic;
+
+  double best = std::numeric_limits<double>::infinity ();
+  double second = std::numeric_limits<double>::infinity ();  // best of a different structure
+  std::array<int, kNumExtremities> best_label{{-1, -1, -1, -1, -1}};
+  Eigen::MatrixXd sub (kNumExtremities, kNumExtremities);
+  auto evaluate = [&] (const std::array<int, kNumExtremities>& p, double& scale) {
+    for (int i = 0; i < kNumExtremities; ++i)
+      for (int j = 0; j < kNumExtremities; ++j)
+        sub (i, j) = gs (p[static_cast<std::size_t> (i)], p[static_cast<std::size_t> (j)]);
+    return matrixMismatch (gt, sub, parameters.min_scale, parameters.max_scale, scale);
+  };
+  if (m >= kNumExtremities) {
+    for (int h = 0; h < m; ++h)
+      for (int a = 0; a < m; ++a)
+        for (int b = a + 1; b < m; ++b)
+          for (int c = 0; c < m; ++c)
+            for (int d = c + 1; d < m; ++d) {
+              if (a == h || b == h || c == h || d == h || c == a || c == b || d == a || d == b)
+                continue;
+              double structure = std::numeric_limits<double>::infinity ();
+              std::array<int, kNumExtremities> structure_label{};
+              for (int variant = 0; variant < 4; ++variant) {
+                const std::array<int, kNumExtremities> p{
+                    {h, (variant & 1) ? b : a, (variant & 1) ? a : b, (variant & 2) ? d : c, (variant & 2) ? c : d}};
+                double scale;
+                const double e = evaluate (p, scale);
+                if (e < structure) {
+                  structure = e;
+                  structure_label = p;
+                }
+              }
+              if (structure < best) {
+                second = best;
+                best = structure;
+                best_label = structure_label;
+              }
+              else if (structure < second)
+                second = structure;
+            }
+  }
+
+  if (!(best <= parameters.max_geodesic_error)) {
+    // Find what is there: the largest consistent partial labelling (at least three extremities).
+    std::vector<int> found_labels;
+    for (int k = std::min (m, 4); k >= 3 && found_labels.empty (); --k) {
+      double best_partial = parameters.max_geodesic_error;
+      for (int mask = 0; mask < (1 << kNumExtremities); ++mask) {
+        if (__builtin_popcount (static_cast<unsigned> (mask)) != k)
+          continue;
+        std::vector<int> labels;
+        for (int e = 0; e < kNumExtremities; ++e)
+          if (mask & (1 << e))
+            labels.push_back (e);
+        Eigen::MatrixXd t (k, k), s (k, k);
+        for (int i = 0; i < k; ++i)
+          for (int j = 0; j < k; ++j)
+            t (i, j) = gt (labels[static_cast<std::size_t> (i)], labels[static_cast<std::size_t> (j)]);
+        // Injective maps of the k labels to candidates.
+        std::vector<int> pick (static_cast<std::size_t> (k), 0);
+        std::function<void (int)> recurse = [&] (int depth) {
+          if (depth == k) {
+            for (int i = 0; i < k; ++i)
+              for (int j = 0; j < k; ++j)
+                s (i, j) = gs (pick[static_cast<std::size_t> (i)], pick[static_cast<std::size_t> (j)]);
+            double scale;
+            const double e = matrixMismatch (t, s, parameters.min_scale, parameters.max_scale, scale);
+            if (e < best_partial) {
+              best_partial = e;
+              found_labels = labels;
+            }
+            return;
+          }
+          for (int c = 0; c < m; ++c) {
+            if (std::find (pick.begin (), pick.begin () + depth, c) != pick.begin () + depth)
+              continue;
+            pick[static_cast<std::size_t> (depth)] = c;
+            recurse (depth + 1);
+          }
+        };
+        recurse (0);
+      }
+    }
+    for (int e = 0; e < kNumExtremities; ++e)
+      if (std::find (found_labels.begin (), found_labels.end (), e) == found_labels.end ())
+        result.missing.push_back (static_cast<Extremity> (e));
+    std::ostringstream s;
+    if (m < kNumExtremities)
+      s << "only " << m << " extremity candidate(s) on the scan";
+    else
+      s << "no five candidates match the template's extremity distances (best relative mismatch " << best
+        << " > max " << parameters.max_geodesic_error << ")";
+    s << "; missing:";
+    for (Extremity e : result.missing)
+      s << " " << extremityName (e);
+    result.message = s.str ();
+    result.geodesic_error = best;
+    return;
+  }
+
+  // Left and right: extrinsic side evidence on the chosen structure, compared with the template's.
+  fillLabelled (scan, best_label, scan_body);
+  computeSides (scan.graph, scan_body);
+  const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
+  const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  double score[4], geo[4];
+  for (int variant = 0; variant < 4; ++variant) {
+    const double sh = (variant & 1) ? -1.0 : 1.0;
+    const double sf = (variant & 2) ? -1.0 : 1.0;
+    std::array<int, kNumExtremities> p = best_label;
+    if (variant & 1)
+      std::swap (p[kLH], p[kRH]);
+    if (variant & 2)
+      std::swap (p[kLF], p[kRF]);
+    double scale;
+    geo[variant] = evaluate (p, scale);
+    // Same-side geodesic test: the intrinsic pairing evidence, weighted so that a 5 % worse
+    // geodesic fit costs as much as a fully reliable extrinsic vote.
+    score[variant] = sh * th * scan_body.hand_side + sf * tf * scan_body.foot_side - (geo[variant] - best) / 0.05;
+  }
+  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
+  double runner_up = -std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < 4; ++v)
+    if (v != winner)
+      runner_up = std::max (runner_up, score[v]);
+  if (winner & 1)
+    std::swap (best_label[kLH], best_label[kRH]);
+  if (winner & 2)
+    std::swap (best_label[kLF], best_label[kRF]);
+  fillLabelled (scan, best_label, scan_body);
+  computeSides (scan.graph, scan_body);
+
+  double scale;
+  result.geodesic_error = evaluate (best_label, scale);
+  result.scale = scale;
+  result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
+  const double structure_confidence =
+      std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *
+      std::min (1.0, std::isfinite (second) ? (second - best) / std::max (best, 0.02) : 1.0);
+  result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
+  for (int e = 0; e < kNumExtremities; ++e) {
+    const int v = scan_body.node[static_cast<std::size_t> (e)];
+    result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];
+    result.position[static_cast<std::size_t> (e)] = scan.graph.nodes.row (v).transpose ();
+  }
+  if (result.side_confidence < parameters.min_side_confidence) {
+    std::ostringstream s;
+    s << "five extremities found but left and right are undecidable (side confidence " << result.side_confidence
+      << " < " << parameters.min_side_confidence << "; toes not visible?)";
+    result.message = s.str ();
+    return;
+  }
+  result.complete = true;
+}
+
+} // namespace registration
+} // namespace autopose
