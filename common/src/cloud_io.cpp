@@ -109,6 +109,11 @@ readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& 
     unsigned data_idx = 0;
     if (reader.readHeader (path, header, origin, orientation, version, data_type, data_idx) < 0)
       throw FileError ("'" + path + "': not a PCD file (its header cannot be read)");
+    // PCL 1.13's reader crashes on a header without fields (e.g. a text file named .pcd).
+    if (header.fields.empty () || header.point_step == 0)
+      throw FileError ("'" + path + "': not a PCD file (no FIELDS/SIZE in its header)");
+    if (static_cast<std::uintmax_t> (header.width) * header.height == 0)
+      throw FileError ("'" + path + "': holds no points (its header announces 0)");
     // data_type 1 = binary: the size is known from the header (compressed data is checked by PCL).
     const std::uintmax_t expected =
         data_idx + static_cast<std::uintmax_t> (header.point_step) * header.width * header.height;
@@ -129,7 +134,10 @@ readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& 
     // PCL's OBJ reader wants space-separated "v x y z" lines; Assimp reads the rest
     // (tab-separated files, e.g. bodies_apose), welded by exact position.
     pcl::OBJReader reader;
+    const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel ();
+    pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);  // its failure is handled below
     rc = reader.read (path, blob);
+    pcl::console::setVerbosityLevel (level);
     if (rc < 0) {
       const std::vector<Eigen::Vector3d> points = detail::loadVerticesWithAssimp (path);
       pcl::PointCloud<pcl::PointXYZ> cloud;

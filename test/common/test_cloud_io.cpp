@@ -1,0 +1,144 @@
+// loadCloud / saveCloudPCD: formats, NaN handling, bad files.
+
+#include "test_helpers.h"
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <filesystem>
+#include <limits>
+
+using autopose::FileError;
+using autopose::loadCloud;
+namespace at = autopose::test;
+
+namespace {
+
+std::string
+loadError (const std::string& path)
+{
+  try {
+    loadCloud (path);
+  }
+  catch (const FileError& e) {
+    return e.what ();
+  }
+  return "";
+}
+
+/** 4 x 3 organized cloud; the first column is NaN (3 of 12 points). */
+pcl::PointCloud<pcl::PointXYZ>
+organizedWithNaN ()
+{
+  pcl::PointCloud<pcl::PointXYZ> c (4, 3);
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  for (std::uint32_t r = 0; r < 3; ++r)
+    for (std::uint32_t col = 0; col < 4; ++col)
+      c.at (col, r) = col == 0 ? pcl::PointXYZ (nan, nan, nan) : pcl::PointXYZ (col, r, 1.0f);
+  c.is_dense = false;
+  return c;
+}
+
+} // namespace
+
+TEST (CloudIO, OrganizedPCDWithNaNsInEveryEncoding)
+{
+  const std::string dir = at::scratchDir ("cloud_io_pcd");
+  const auto cloud = organizedWithNaN ();
+  pcl::io::savePCDFileASCII (dir + "/a.pcd", cloud);
+  pcl::io::savePCDFileBinary (dir + "/b.pcd", cloud);
+  pcl::io::savePCDFileBinaryCompressed (dir + "/c.pcd", cloud);
+  for (const char* name : {"/a.pcd", "/b.pcd", "/c.pcd"}) {
+    const auto back = loadCloud (dir + name);
+    EXPECT_EQ (back->size (), 9u) << name;  // 12 points, 3 NaN
+    EXPECT_EQ (back->height, 1u) << name;
+    EXPECT_TRUE (back->is_dense) << name;
+    for (const auto& p : *back)
+      EXPECT_GT (p.x, 0.0f) << name;
+  }
+}
+
+TEST (CloudIO, OtherFormatsAndRoundTrip)
+{
+  const std::string dir = at::scratchDir ("cloud_io_formats");
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (int i = 0; i < 5; ++i)
+    cloud.push_back (pcl::PointXYZ (0.5f * i, 1.0f, -2.0f * i));
+  pcl::io::savePLYFileBinary (dir + "/c.ply", cloud);
+  pcl::io::savePLYFileASCII (dir + "/a.ply", cloud);
+  autopose::saveCloudPCD (dir + "/r.pcd", cloud);
+  for (const char* name : {"/c.ply", "/a.ply", "/r.pcd"}) {
+    const auto back = loadCloud (dir + name);
+    ASSERT_EQ (back->size (), 5u) << name;
+    for (std::size_t i = 0; i < 5; ++i)
+      EXPECT_EQ ((*back)[i].getVector3fMap (), cloud[i].getVector3fMap ()) << name << " point " << i;
+  }
+  // OBJ: vertices only, faces ignored; space- and tab-separated.
+  at::writeText (dir + "/s.obj", "# cube corner\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  at::writeText (dir + "/t.obj", "v\t0\t0\t0\nv\t1\t0\t0\nv\t0\t1\t0\nf\t1\t2\t3\n");
+  EXPECT_EQ (loadCloud (dir + "/s.obj")->size (), 3u);
+  EXPECT_EQ (loadCloud (dir + "/t.obj")->size (), 3u);
+  // XYZ text: comments, blank lines, commas and extra columns (normals, colour).
+  at::writeText (dir + "/p.xyz", "# x y z nx ny nz\n\n1 2 3\n4,5,6\n7 8 9 0 0 1\n");
+  const auto xyz = loadCloud (dir + "/p.xyz");
+  ASSERT_EQ (xyz->size (), 3u);
+  EXPECT_EQ ((*xyz)[2].getVector3fMap (), Eigen::Vector3f (7, 8, 9));
+  at::writeText (dir + "/bad.xyz", "1 2 3\n1 2 oops\n");
+  const std::string bad = loadError (dir + "/bad.xyz");
+  EXPECT_NE (bad.find ("line 2"), std::string::npos) << bad;
+  // A mesh format gives its (welded) vertices.
+  autopose::saveMeshPLY (dir + "/cube.ply", at::cube ());
+  EXPECT_EQ (loadCloud (dir + "/cube.ply")->size (), 8u);
+}
+
+TEST (CloudIO, NaNOnlyEmptyAndWrongExtension)
+{
+  const std::string dir = at::scratchDir ("cloud_io_bad");
+  pcl::PointCloud<pcl::PointXYZ> nan_only (3, 2);
+  for (auto& p : nan_only)
+    p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+  nan_only.is_dense = false;
+  pcl::io::savePCDFileBinary (dir + "/nan.pcd", nan_only);
+  const std::string nan = loadError (dir + "/nan.pcd");
+  EXPECT_NE (nan.find ("NaN"), std::string::npos) << nan;
+  EXPECT_NE (nan.find ("nan.pcd"), std::string::npos) << nan;
+
+  at::writeText (dir + "/empty.pcd", "");
+  EXPECT_NE (loadError (dir + "/empty.pcd").find ("empty"), std::string::npos);
+  at::writeText (dir + "/empty.xyz", "# nothing\n\n");
+  EXPECT_NE (loadError (dir + "/empty.xyz").find ("no points"), std::string::npos);
+  at::writeText (dir + "/cloud.las", "1 2 3\n");
+  const std::string ext = loadError (dir + "/cloud.las");
+  EXPECT_NE (ext.find ("unknown point cloud extension '.las'"), std::string::npos) << ext;
+  EXPECT_NE (ext.find (".pcd"), std::string::npos) << "should say what would be right: " << ext;
+  EXPECT_NE (loadError (dir + "/missing.pcd").find ("no such file"), std::string::npos);
+  at::writeText (dir + "/garbage.pcd", "hello\n");
+  EXPECT_NE (loadError (dir + "/garbage.pcd"), "");
+}
+
+TEST (CloudIO, TruncatedBinaryPLYAndPCD)
+{
+  const std::string dir = at::scratchDir ("cloud_io_truncated");
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  for (int i = 0; i < 1000; ++i)
+    cloud.push_back (pcl::PointXYZ (0.001f * i, std::sin (0.01f * i), 1.0f));
+  pcl::io::savePLYFileBinary (dir + "/full.ply", cloud);
+  pcl::io::savePCDFileBinary (dir + "/full.pcd", cloud);
+  pcl::io::savePCDFileBinaryCompressed (dir + "/fullc.pcd", cloud);
+  autopose::saveMeshPLY (dir + "/mesh.ply", at::torus (40, 30));  // binary, with a face list
+  for (const char* name : {"full.ply", "full.pcd", "fullc.pcd", "mesh.ply"}) {
+    const std::string full = dir + "/" + name;
+    const std::string ext = std::filesystem::path (full).extension ().string ();
+    for (double fraction : {0.5, 0.99}) {
+      const std::string cut = dir + "/cut" + ext;
+      at::truncateCopy (full, cut, static_cast<std::uintmax_t> (fraction * std::filesystem::file_size (full)));
+      const std::string error = loadError (cut);
+      EXPECT_NE (error, "") << name << " cut at " << fraction << " was accepted";
+      EXPECT_NE (error.find ("cut" + ext), std::string::npos) << error;
+    }
+  }
+}
