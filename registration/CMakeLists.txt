@@ -6,9 +6,14 @@ set(AUTOPOSE_REGISTRATION_SOURCES)
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_body_graph.cpp
   src/extrema_detection.cpp
-  src/extrema_extension.cpp)
+  src/extrema_extension.cpp
+  src/extrema_matcher.cpp
+  src/extrema_correspondence_estimation.cpp)
 
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/invertible_fem.cpp
+  src/gradient_flow_solver.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration

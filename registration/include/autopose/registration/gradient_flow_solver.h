@@ -1,0 +1,137 @@
+#pragma once
+
+#include <autopose/registration/invertible_fem.h>
+#include <autopose/surface/tetrahedral_mesh.h>
+
+#include <Eigen/Core>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief Parameters of the gradient-flow posing (paper §3.2-3.4). Every length is relative to
+  * the body size L (bounding-box diagonal of the pre-aligned control volume) and every stiffness
+  * is a rate (per unit of flow time), so the defaults work in any unit. See doc/posing.md.
+  * \ingroup registration
+  */
+struct GradientFlowParameters
+{
+  /** The one knob (paper Figure 5): multiplies the cloud-alignment stiffnesses K_c and K_p
+    * against the elastic energy. Larger = closer fit to the scan, smaller = template shape kept. */
+  double alignment_stiffness = 1.0;
+  /** K_i: rate of the correspondence springs of the initial alignment (§3.3). */
+  double correspondence_stiffness = 1.0;
+  /** K_p relative to K_c: weight of the cloud->mesh springs. */
+  double cloud_to_mesh_ratio = 1.0;
+  /** Width of the K_c falloff as a fraction of L: K_c = exp (-d / (w L)^2), d squared distance
+    * (paper: lambda = 1 / (w L)^2). Mesh parts farther than a few w L from any scan point are
+    * not dragged (occlusion). */
+  double falloff_width = 0.03;
+  /** The cloud->mesh springs are dropped for scan points farther than this (fraction of L) from
+    * every control vertex (outliers, clutter). */
+  double outlier_distance = 0.08;
+  /** Keep the correspondence springs during cloud alignment with this fraction of K_i
+    * (0: the cloud alone decides, as in the paper). */
+  double correspondence_weight_in_cloud_stage = 0.1;
+  /** Young's modulus of the control volume in units of K_i L^2 per unit volume (small: paper §3.2). */
+  double youngs_modulus = 0.02;
+  /** Poisson ratio (large: volume kept while joints bend). */
+  double poisson_ratio = 0.45;
+  /** Similarity (true: the person's size may differ from the template's) or rigid pre-alignment. */
+  bool estimate_scale = true;
+  /** Fraction of the explicit stability bound used as the step (CFL number, < 1). */
+  double cfl_number = 0.9;
+  /** Converged when the RMS speed of the control vertices falls below this (fraction of L per
+    * unit flow time) and the energy changes by less than energy_tolerance relatively. */
+  double speed_tolerance = 2e-4;
+  double energy_tolerance = 1e-5;
+  /** Safety limit per stage; reaching it is reported as not converged. */
+  int max_iterations_per_stage = 3000;
+  /** The cloud->mesh nearest vertices are re-queried every this many iterations
+    * (mesh->cloud ones every iteration: the scan's kd-tree is built once). */
+  int requery_interval = 5;
+};
+
+/** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
+struct GradientFlowIterationInfo
+{
+  int stage = 0;          ///< 1 = initial alignment (correspondences), 2 = cloud alignment
+  int iteration = 0;      ///< within the stage
+  double energy = 0.0;    ///< total energy (elastic + springs), input units
+  double rms_speed = 0.0; ///< relative to L per unit flow time
+};
+
+/** \brief What GradientFlowSolver::solve found. */
+struct GradientFlowResult
+{
+  Eigen::MatrixX3d positions;          ///< posed control volume vertices (input units)
+  Eigen::Matrix4d pre_alignment = Eigen::Matrix4d::Identity (); ///< similarity template -> scan
+  double scale = 1.0;                  ///< its scale factor
+  bool converged = false;              ///< both stages met the tolerances
+  int iterations[2] = {0, 0};          ///< per stage
+  double time_step = 0.0;              ///< flow time step used
+  int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
+  std::vector<double> energy_history;  ///< total energy after each iteration, both stages
+  double elastic_energy = 0.0;         ///< at the end
+  double body_size = 0.0;              ///< L in input units
+};
+
+/** \brief The Eigen-only core of NonRigidGradientFlowRegistration: explicit gradient flow
+  * dx/dt = -(1/m) dE/dx of the control volume, E = E_elastic (InvertibleFEM) + E_align.
+  * \author posing \ingroup registration
+  */
+class GradientFlowSolver
+{
+public:
+  using Observer = std::function<void (const GradientFlowIterationInfo&, const Eigen::MatrixX3d&)>;
+
+  GradientFlowSolver ();
+  ~GradientFlowSolver ();
+
+  void
+  setParameters (const GradientFlowParameters& parameters) { parameters_ = parameters; }
+  const GradientFlowParameters&
+  getParameters () const { return parameters_; }
+
+  /** \brief The control volume at rest (template pose). Its first num_surface_vertices vertices
+    * are the control surface; only those are tied to the scan. */
+  void
+  setControlVolume (const TetrahedralMesh& volume);
+
+  /** \brief The scan (N x 3, input units). */
+  void
+  setTarget (const Eigen::MatrixX3d& points);
+
+  /** \brief Correspondences: template_points (rest pose, any points on or near the template)
+    * and where they are in the scan. At least 3 non-collinear pairs. */
+  void
+  setCorrespondences (const Eigen::MatrixX3d& template_points, const Eigen::MatrixX3d& target_points);
+
+  /** \brief Called after every iteration with the current control volume positions. */
+  void
+  setObserver (const Observer& observer) { observer_ = observer; }
+
+  /** \brief Runs pre-alignment, initial alignment and cloud alignment.
+    * \throws InputError for a missing or unusable input (the message says which and why)
+    */
+  void
+  solve (GradientFlowResult& result);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  GradientFlowParameters parameters_;
+  Observer observer_;
+};
+
+/** \brief Similarity (or rigid, estimate_scale = false) transform taking src onto dst in the
+  * least-squares sense (Umeyama 1991). \throws InputError for fewer than 3 pairs. */
+Eigen::Matrix4d
+estimateSimilarity (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, bool estimate_scale);
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,126 @@
+#pragma once
+
+#include <autopose/surface/tetrahedral_mesh.h>
+
+#include <Eigen/Core>
+#include <Eigen/StdVector>
+
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief Material of the control volume. Lengths do not enter: the stress is per unit of strain,
+  * so the same numbers suit a body in metres or in millimetres (forces scale with volume).
+  * \ingroup registration
+  */
+struct InvertibleFEMParameters
+{
+  /** Young's modulus E (stress units). Only its ratio to the alignment stiffness matters. */
+  double youngs_modulus = 1.0;
+  /** Poisson ratio nu in [0, 0.5). Large (paper §3.2) so that bending joints keep their volume. */
+  double poisson_ratio = 0.45;
+  /** Singular values of F below this are clamped (Irving et al. 2004 §5): an element flattened or
+    * inverted beyond it feels the stress of this compression and no more, which keeps the force
+    * bounded and well defined; its sign fix still pushes it back out. */
+  double min_singular_value = 0.2;
+};
+
+/** \brief Invertible finite elements (Irving, Teran, Fedkiw 2004) with a corotated linear
+  * material, on a TetrahedralMesh.
+  *
+  * F = Ds Dm^-1 is factored F = U Sigma V^T with U, V rotations (the sign of the smallest singular
+  * value is flipped when det F < 0, so an inverted element has a negative sigma_3 and is pushed
+  * back). The diagonal first Piola stress is P(Sigma) = 2 mu (Sigma - I) + lambda tr(Sigma - I) I,
+  * the derivative of psi = mu |Sigma - I|^2 + lambda/2 tr(Sigma - I)^2, and P = U P(Sigma) V^T.
+  * Node forces are f = -V0 P Dm^-T (columns for nodes 1..3, node 0 gets minus their sum).
+  * Masses are lumped: a quarter of every incident rest volume (density 1).
+  * The force loop runs in parallel (OpenMP) over tets into buffers allocated once, then gathers
+  * per vertex in a fixed order (results independent of the thread count).
+  * \author posing \ingroup registration
+  */
+class InvertibleFEM
+{
+public:
+  InvertibleFEM () = default;
+
+  /** \brief Precomputes Dm^-1, rest volumes and lumped masses from the rest shape.
+    * \param[in] rest_vertices V x 3 rest positions
+    * \param[in] tetrahedra T x 4 vertex indices (positively oriented or not: the rest
+    *            orientation is taken as the reference)
+    * \param[in] parameters the material
+    * \throws InputError when an index is out of range or a tet has (near) zero volume
+    */
+  void
+  setRestShape (const Eigen::MatrixX3d& rest_vertices, const Eigen::MatrixX4i& tetrahedra,
+                const InvertibleFEMParameters& parameters = InvertibleFEMParameters ());
+
+  /** \brief Convenience: setRestShape (mesh.vertices, mesh.tetrahedra, parameters). */
+  void
+  setRestShape (const TetrahedralMesh& mesh,
+                const InvertibleFEMParameters& parameters = InvertibleFEMParameters ());
+
+  /** \brief Elastic forces -dE/dx at positions x (V x 3), and the elastic energy.
+    * \param[in] x current positions
+    * \param[out] forces V x 3 (resized when needed, else written in place)
+    * \return the elastic energy (clamped elements count with their clamped singular values)
+    */
+  double
+  computeForces (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& forces) const;
+
+  /** \brief Elastic energy only (same clamping as computeForces). */
+  double
+  computeEnergy (const Eigen::MatrixX3d& x) const;
+
+  /** \brief Number of tets with det F <= 0 at x. */
+  int
+  countInverted (const Eigen::MatrixX3d& x) const;
+
+  /** \brief Lumped masses (quarter rest volumes), one per vertex; 0 for vertices in no tet. */
+  const Eigen::VectorXd&
+  getMasses () const { return masses_; }
+
+  /** \brief Upper bound (Gershgorin) of the largest eigenvalue of M^-1 K per vertex for the
+    * linearised material at rest; the explicit gradient-flow step must stay below 2 / max. */
+  const Eigen::VectorXd&
+  getStiffnessOverMass () const { return stiffness_over_mass_; }
+
+  /** \brief Rest volume of each tet. */
+  const Eigen::VectorXd&
+  getRestVolumes () const { return volumes_; }
+
+  Eigen::Index
+  numVertices () const { return masses_.size (); }
+
+  Eigen::Index
+  numTetrahedra () const { return tets_.rows (); }
+
+  const InvertibleFEMParameters&
+  getParameters () const { return parameters_; }
+
+private:
+  using Matrix3dVector = std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>>;
+
+  /** Energy density and (optionally) first Piola stress of one deformation gradient. */
+  double
+  stress (const Eigen::Matrix3d& F, Eigen::Matrix3d* P) const;
+
+  Eigen::MatrixX4i tets_;
+  Matrix3dVector dm_inverse_;
+  Eigen::VectorXd volumes_;
+  Eigen::VectorXd masses_;
+  Eigen::VectorXd stiffness_over_mass_;
+  InvertibleFEMParameters parameters_;
+  double mu_ = 0.0;
+  double lambda_ = 0.0;
+  /** Vertex -> entries (4 tet + local node) of tet_forces_, CSR. */
+  std::vector<int> incidence_start_;
+  std::vector<int> incidence_;
+  /** Per-tet node forces and energies, sized once by setRestShape and reused by every call
+    * (no allocation in the force loop; computeForces is therefore not re-entrant). */
+  mutable Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> tet_forces_;
+  mutable Eigen::VectorXd tet_energy_;
+};
+
+} // namespace registration
+} // namespace autopose

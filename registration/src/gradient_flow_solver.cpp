@@ -1,0 +1,385 @@
+#include <autopose/registration/gradient_flow_solver.h>
+
+#include <autopose/common/exceptions.h>
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace autopose {
+namespace registration {
+
+Eigen::Matrix4d
+estimateSimilarity (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, bool estimate_scale)
+{
+  if (src.rows () != dst.rows () || src.rows () < 3)
+    throw InputError ("estimateSimilarity: need at least 3 corresponding pairs, got " +
+                      std::to_string (std::min (src.rows (), dst.rows ())));
+  const Eigen::Matrix3Xd a = src.transpose ();
+  const Eigen::Matrix3Xd b = dst.transpose ();
+  return Eigen::umeyama (a, b, estimate_scale);
+}
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+void
+toCloud (const Eigen::MatrixX3d& points, Eigen::Index rows, Cloud& cloud)
+{
+  cloud.resize (rows);
+  for (Eigen::Index i = 0; i < rows; ++i)
+    cloud[i].getVector3fMap () = points.row (i).transpose ().cast<float> ();
+  cloud.width = static_cast<std::uint32_t> (rows);
+  cloud.height = 1;
+  cloud.is_dense = true;
+}
+
+} // namespace
+
+/** Everything sized once per solve; the iteration loop only writes into it. */
+struct GradientFlowSolver::Impl
+{
+  TetrahedralMesh volume;
+  Eigen::MatrixX3d target;
+  Eigen::MatrixX3d corr_template;
+  Eigen::MatrixX3d corr_target;
+  bool has_volume = false;
+};
+
+GradientFlowSolver::GradientFlowSolver () : impl_ (new Impl) {}
+GradientFlowSolver::~GradientFlowSolver () = default;
+
+void
+GradientFlowSolver::setControlVolume (const TetrahedralMesh& volume)
+{
+  impl_->volume = volume;
+  impl_->has_volume = true;
+}
+
+void
+GradientFlowSolver::setTarget (const Eigen::MatrixX3d& points)
+{
+  impl_->target = points;
+}
+
+void
+GradientFlowSolver::setCorrespondences (const Eigen::MatrixX3d& template_points,
+                                        const Eigen::MatrixX3d& target_points)
+{
+  impl_->corr_template = template_points;
+  impl_->corr_target = target_points;
+}
+
+void
+GradientFlowSolver::solve (GradientFlowResult& result)
+{
+  const GradientFlowParameters& par = parameters_;
+  Impl& d = *impl_;
+  if (!d.has_volume || d.volume.numTetrahedra () == 0)
+    throw InputError ("GradientFlowSolver: no control volume (set the template bundle)");
+  const Eigen::Index ns = d.volume.num_surface_vertices;
+  const Eigen::Index nv = d.volume.numVertices ();
+  if (ns <= 3 || ns > nv)
+    throw InputError ("GradientFlowSolver: the control volume has " + std::to_string (ns) +
+                      " surface vertices of " + std::to_string (nv) + " (need 4 or more)");
+  if (d.target.rows () < 10)
+    throw InputError ("GradientFlowSolver: the target has " + std::to_string (d.target.rows ()) +
+                      " points (need at least 10)");
+  if (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ())
+    throw InputError ("GradientFlowSolver: need at least 3 correspondences, got " +
+                      std::to_string (d.corr_template.rows ()));
+  if (!(par.alignment_stiffness >= 0.0) || !(par.correspondence_stiffness >= 0.0) ||
+      !(par.falloff_width > 0.0) || !(par.youngs_modulus > 0.0) || !(par.cfl_number > 0.0 && par.cfl_number < 1.0))
+    throw InputError ("GradientFlowSolver: alignment_stiffness, correspondence_stiffness >= 0, "
+                      "falloff_width, youngs_modulus > 0 and cfl_number in (0, 1) are required");
+
+  // --- Pre-alignment (similarity, paper §3.3 decided in doc/posing.md) ----------------------
+  // Each correspondence acts on the control surface vertex nearest its template point.
+  const Eigen::Index nc = d.corr_template.rows ();
+  std::vector<int> corr_vertex (nc);
+  Eigen::MatrixX3d corr_src (nc, 3);
+  for (Eigen::Index j = 0; j < nc; ++j)
+  {
+    Eigen::Index best;
+    (d.volume.vertices.topRows (ns).rowwise () - d.corr_template.row (j)).rowwise ().squaredNorm ().minCoeff (&best);
+    corr_vertex[j] = static_cast<int> (best);
+    corr_src.row (j) = d.corr_template.row (j);
+  }
+  const Eigen::Matrix4d T = estimateSimilarity (corr_src, d.corr_target, par.estimate_scale);
+  const double scale = T.block<3, 3> (0, 0).col (0).norm ();
+  if (!(scale > 0.0) || !std::isfinite (scale))
+    throw InputError ("GradientFlowSolver: the correspondences give no usable alignment (collinear or repeated points)");
+  Eigen::MatrixX3d rest = (d.volume.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () +
+                          T.block<3, 1> (0, 3).transpose ();
+
+  // Normalised frame: lengths in units of the body size L, origin at the centroid.
+  const Eigen::RowVector3d lo = rest.colwise ().minCoeff (), hi = rest.colwise ().maxCoeff ();
+  const double L = (hi - lo).norm ();
+  const Eigen::RowVector3d centre = rest.colwise ().mean ();
+  const double inv_L = 1.0 / L;
+  rest = (rest.rowwise () - centre) * inv_L;
+  const Eigen::MatrixX3d scan = (d.target.rowwise () - centre) * inv_L;
+  const Eigen::MatrixX3d corr_dst = (d.corr_target.rowwise () - centre) * inv_L;
+
+  InvertibleFEMParameters material;
+  material.youngs_modulus = par.youngs_modulus;
+  material.poisson_ratio = par.poisson_ratio;
+  InvertibleFEM fem;
+  fem.setRestShape (rest, d.volume.tetrahedra, material);
+  if (fem.getMasses ().minCoeff () <= 0.0)
+    throw InputError ("GradientFlowSolver: a control volume vertex belongs to no tetrahedron");
+  // Mass scaling: the masses of the gradient flow are a metric, not physics (its minimisers do
+  // not depend on them). A few sliver-bound vertices with tiny lumped mass would otherwise set
+  // the explicit step for the whole mesh; raising their mass to the 90th percentile of the
+  // stiffness/mass bound lets the step follow the typical element instead.
+  Eigen::VectorXd mass = fem.getMasses ();
+  {
+    const Eigen::VectorXd& k_over_m = fem.getStiffnessOverMass ();
+    std::vector<double> sorted (k_over_m.data (), k_over_m.data () + nv);
+    std::nth_element (sorted.begin (), sorted.begin () + (9 * nv) / 10, sorted.end ());
+    const double cap = sorted[(9 * nv) / 10];
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (k_over_m[v] > cap)
+        mass[v] *= k_over_m[v] / cap;
+  }
+  const Eigen::VectorXd inv_mass = mass.cwiseInverse ();
+  // CFL-like bound of the explicit elastic part: the step is 1 / lambda_max (M^-1 K), with
+  // lambda_max measured by power iteration on the rest-state stiffness (forces are linear
+  // there); the springs are integrated implicitly (they are diagonal) and do not limit it.
+  double lambda_max = 0.0;
+  {
+    Eigen::MatrixX3d v = Eigen::MatrixX3d::Ones (nv, 3);
+    for (Eigen::Index i = 0; i < nv; ++i)
+      v.row (i) << std::sin (1.0 + i), std::cos (2.0 * i), std::sin (0.5 * i + 3.0);  // fixed, not random
+    Eigen::MatrixX3d f (nv, 3);
+    const double eps = 1e-6;
+    for (int k = 0; k < 40; ++k)
+    {
+      v /= std::sqrt ((v.array ().square ().colwise () * mass.array ()).sum ());
+      fem.computeForces (rest + eps * v, f);
+      const Eigen::MatrixX3d kv = -(inv_mass.asDiagonal () * f) / eps;  // M^-1 K v
+      lambda_max = ((kv.array () * v.array ()).colwise () * mass.array ()).sum ();  // Rayleigh, M metric
+      v = kv;
+    }
+  }
+  // Safety margin: 40 power steps under-estimate, and rotations and compression stiffen.
+  const double dt = par.cfl_number / (1.5 * lambda_max);
+
+  // kd-tree over the scan, built once.
+  Cloud::Ptr scan_cloud (new Cloud);
+  toCloud (scan, scan.rows (), *scan_cloud);
+  pcl::KdTreeFLANN<pcl::PointXYZ> scan_tree;
+  scan_tree.setInputCloud (scan_cloud);
+  Cloud::Ptr surface_cloud (new Cloud);
+  pcl::KdTreeFLANN<pcl::PointXYZ> surface_tree;
+
+  // State and spring buffers (allocated once).
+  Eigen::MatrixX3d x = rest;
+  Eigen::MatrixX3d forces (nv, 3);
+  Eigen::VectorXd spring_rate (nv);      // sum of spring rates per vertex
+  Eigen::MatrixX3d spring_target (nv, 3);// sum of rate * anchor per vertex
+  Eigen::VectorXd spring_energy_c (nv);  // sum of rate * |anchor|^2 (for the energy)
+  const Eigen::Index np = scan.rows ();
+  std::vector<int> point_vertex (np, -1);
+  Eigen::VectorXd scan_nn_d2 (ns);
+  Eigen::MatrixX3d scan_nn (ns, 3);
+  const double sigma2 = par.falloff_width * par.falloff_width;
+  const double outlier2 = par.outlier_distance * par.outlier_distance;
+
+  result.energy_history.clear ();
+  result.converged = true;
+  result.time_step = dt;
+  result.body_size = L;
+  result.pre_alignment = T;
+  result.scale = scale;
+
+  auto addCorrespondenceSprings = [&] (double rate) {
+    for (Eigen::Index j = 0; j < nc; ++j)
+    {
+      const int v = corr_vertex[j];
+      spring_rate[v] += rate;
+      spring_target.row (v) += rate * corr_dst.row (j);
+      spring_energy_c[v] += rate * corr_dst.row (j).squaredNorm ();
+    }
+  };
+
+  // Cloud->mesh assignment: nearest control surface vertex of every scan point (frozen between
+  // re-queries, paper §3.4); mean count per used vertex makes K_p independent of scan density.
+  std::vector<int> counts (ns);
+  double mean_count = 1.0;
+  auto assignCloudToMesh = [&] () {
+    toCloud (x, ns, *surface_cloud);
+    surface_tree.setInputCloud (surface_cloud);
+#pragma omp parallel
+    {
+      std::vector<int> k_index (1);
+      std::vector<float> k_d2 (1);
+#pragma omp for schedule(static)
+      for (Eigen::Index p = 0; p < np; ++p)
+      {
+        pcl::PointXYZ q;
+        q.getVector3fMap () = scan.row (p).transpose ().cast<float> ();
+        int v = -1;
+        if (surface_tree.nearestKSearch (q, 1, k_index, k_d2) == 1 && k_d2[0] <= outlier2)
+          v = k_index[0];
+        point_vertex[p] = v;
+      }
+    }
+    std::fill (counts.begin (), counts.end (), 0);
+    for (Eigen::Index p = 0; p < np; ++p)
+      if (point_vertex[p] >= 0)
+        ++counts[point_vertex[p]];
+    int used = 0;
+    long total = 0;
+    for (int c : counts)
+      if (c > 0)
+      {
+        ++used;
+        total += c;
+      }
+    mean_count = used > 0 ? static_cast<double> (total) / used : 1.0;
+  };
+
+  auto buildCloudSprings = [&] () {
+    const double kc = par.alignment_stiffness;
+    const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio / mean_count;
+    // mesh -> cloud: every surface vertex to its nearest scan point, Gaussian falloff.
+#pragma omp parallel
+    {
+      std::vector<int> k_index (1);
+      std::vector<float> k_d2 (1);
+#pragma omp for schedule(static)
+      for (Eigen::Index v = 0; v < ns; ++v)
+      {
+        pcl::PointXYZ q;
+        q.getVector3fMap () = x.row (v).transpose ().cast<float> ();
+        scan_tree.nearestKSearch (q, 1, k_index, k_d2);
+        scan_nn.row (v) = scan.row (k_index[0]);
+        scan_nn_d2[v] = (x.row (v) - scan.row (k_index[0])).squaredNorm ();
+      }
+    }
+    for (Eigen::Index v = 0; v < ns; ++v)
+    {
+      const double rate = kc * std::exp (-scan_nn_d2[v] / sigma2);
+      spring_rate[v] += rate;
+      spring_target.row (v) += rate * scan_nn.row (v);
+      spring_energy_c[v] += rate * scan_nn.row (v).squaredNorm ();
+    }
+    // cloud -> mesh: every scan point to its (frozen) nearest surface vertex.
+    for (Eigen::Index p = 0; p < np; ++p)
+    {
+      const int v = point_vertex[p];
+      if (v < 0)
+        continue;
+      spring_rate[v] += kp;
+      spring_target.row (v) += kp * scan.row (p);
+      spring_energy_c[v] += kp * scan.row (p).squaredNorm ();
+    }
+  };
+
+  // Energy of the springs at positions p: sum_i m_i / 2 sum_j k_j |p_i - anchor_j|^2, expanded.
+  auto springEnergy = [&] (const Eigen::MatrixX3d& p) {
+    double e = 0.0;
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (spring_rate[v] > 0.0)
+        e += 0.5 * mass[v] *
+             (spring_rate[v] * p.row (v).squaredNorm () - 2.0 * p.row (v).dot (spring_target.row (v)) +
+              spring_energy_c[v]);
+    return e;
+  };
+
+  // Accelerated explicit gradient flow (FISTA, Beck & Teboulle 2009, with the gradient restart
+  // of O'Donoghue & Candes 2015): the elastic force is explicit at the extrapolated point y, the
+  // springs implicit (their proximal step). Without momentum (t = 1 always) this is the plain
+  // semi-implicit Euler step of dx/dt = -(1/m) dE/dx; momentum only makes the flow reach the
+  // same minimiser in ~sqrt of the iterations. See doc/posing.md.
+  Eigen::MatrixX3d x_prev = x, y = x;
+  Eigen::MatrixX3d observed;
+  result.energy_history.reserve (2 * par.max_iterations_per_stage);
+  for (int stage = 1; stage <= 2; ++stage)
+  {
+    if (stage == 2)
+      assignCloudToMesh ();
+    double previous_energy = std::numeric_limits<double>::infinity ();
+    double t = 1.0;
+    x_prev = x;
+    int calm = 0;
+    int it = 0;
+    bool stage_converged = false;
+    for (; it < par.max_iterations_per_stage; ++it)
+    {
+      spring_rate.setZero ();
+      spring_target.setZero ();
+      spring_energy_c.setZero ();
+      if (stage == 1)
+        addCorrespondenceSprings (par.correspondence_stiffness);
+      else
+      {
+        if (it > 0 && it % std::max (1, par.requery_interval) == 0)
+          assignCloudToMesh ();
+        buildCloudSprings ();
+        addCorrespondenceSprings (par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
+      }
+      const double t_next = 0.5 * (1.0 + std::sqrt (1.0 + 4.0 * t * t));
+      const double beta = (t - 1.0) / t_next;
+      y = x + beta * (x - x_prev);
+      const double elastic = fem.computeForces (y, forces);
+      const double energy = elastic + springEnergy (y);
+      // x' = (y + dt (f(y)/m + sum k p)) / (1 + dt sum k)
+      double speed2 = 0.0, restart = 0.0;
+      x_prev = x;
+#pragma omp parallel for schedule(static) reduction(+ : speed2, restart) if (nv > 512)
+      for (Eigen::Index v = 0; v < nv; ++v)
+      {
+        const Eigen::RowVector3d next =
+            (y.row (v) + dt * (inv_mass[v] * forces.row (v) + spring_target.row (v))) / (1.0 + dt * spring_rate[v]);
+        speed2 += (next - x.row (v)).squaredNorm ();
+        restart += mass[v] * (y.row (v) - next).dot (next - x.row (v));
+        x.row (v) = next;
+      }
+      t = restart > 0.0 ? 1.0 : t_next;
+      const double rms_speed = std::sqrt (speed2 / nv) / dt;
+      result.energy_history.push_back (energy * L * L);
+      if (observer_)
+      {
+        observed = (x * L).rowwise () + centre;
+        GradientFlowIterationInfo info;
+        info.stage = stage;
+        info.iteration = it;
+        info.energy = energy * L * L;
+        info.rms_speed = rms_speed;
+        observer_ (info, observed);
+      }
+      const double change = std::abs (previous_energy - energy) / std::max (energy, 1e-300);
+      previous_energy = energy;
+      // Calm for a few iterations in a row, so that a re-query does not end a stage early.
+      if (rms_speed < par.speed_tolerance && change < par.energy_tolerance)
+        ++calm;
+      else
+        calm = 0;
+      if (calm >= std::max (3, par.requery_interval + 1))
+      {
+        stage_converged = true;
+        ++it;
+        break;
+      }
+    }
+    result.iterations[stage - 1] = it;
+    result.converged = result.converged && stage_converged;
+  }
+  result.elastic_energy = fem.computeEnergy (x) * L * L;
+  result.inverted_tetrahedra = fem.countInverted (x);
+  result.positions = (x * L).rowwise () + centre;
+}
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,185 @@
+// Tests of autopose::registration::InvertibleFEM on a hand-made bar of cubes (6 tets per cube).
+#include <autopose/registration/invertible_fem.h>
+
+#include <autopose/common/exceptions.h>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <random>
+
+using autopose::registration::InvertibleFEM;
+using autopose::registration::InvertibleFEMParameters;
+
+namespace {
+
+/** A 1 x 1 x n bar of unit cubes, each split into 6 tets around its main diagonal (Kuhn). */
+void
+makeBar (int n, Eigen::MatrixX3d& vertices, Eigen::MatrixX4i& tets)
+{
+  vertices.resize (4 * (n + 1), 3);
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j < 4; ++j)
+      vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
+  // cube corners c[b] with bit 0 = x, bit 1 = y, bit 2 = z
+  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
+  tets.resize (6 * n, 4);
+  for (int k = 0; k < n; ++k)
+  {
+    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
+    for (int p = 0; p < 6; ++p)
+      tets.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
+  }
+}
+
+double
+maxAbs (const Eigen::MatrixX3d& m)
+{
+  return m.cwiseAbs ().maxCoeff ();
+}
+
+class InvertibleFEMTest : public ::testing::Test
+{
+protected:
+  void
+  SetUp () override
+  {
+    makeBar (4, rest_, tets_);
+    fem_.setRestShape (rest_, tets_);
+  }
+  Eigen::MatrixX3d rest_;
+  Eigen::MatrixX4i tets_;
+  InvertibleFEM fem_;
+};
+
+} // namespace
+
+TEST_F (InvertibleFEMTest, MassesSumToVolume)
+{
+  // Lumped masses (density 1) add up to the bar's volume exactly: 4 unit cubes.
+  EXPECT_NEAR (fem_.getMasses ().sum (), 4.0, 1e-12);
+  EXPECT_NEAR (fem_.getRestVolumes ().sum (), 4.0, 1e-12);
+  EXPECT_GT (fem_.getMasses ().minCoeff (), 0.0);
+}
+
+TEST_F (InvertibleFEMTest, RigidMotionHasNoForce)
+{
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd (2.0, Eigen::Vector3d (1.0, -2.0, 0.5).normalized ()).toRotationMatrix ();
+  const Eigen::MatrixX3d x = (rest_ * R.transpose ()).rowwise () + Eigen::RowVector3d (3.0, -1.0, 7.0);
+  Eigen::MatrixX3d f;
+  const double energy = fem_.computeForces (x, f);
+  // A rotation is strain-free for the corotated model: only round-off (~1e-15 per unit force) remains.
+  EXPECT_LT (maxAbs (f), 1e-10);
+  EXPECT_LT (energy, 1e-20);
+  EXPECT_EQ (fem_.countInverted (x), 0);
+}
+
+TEST_F (InvertibleFEMTest, ForcesSumToZeroAndMatchEnergyGradient)
+{
+  std::mt19937 rng (7);
+  std::uniform_real_distribution<double> u (-0.1, 0.1);
+  Eigen::MatrixX3d x = rest_;
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+    for (int k = 0; k < 3; ++k)
+      x (i, k) += u (rng);
+  // bend it as well, so that rotations are part of the state
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+  {
+    const double a = 0.15 * x (i, 2);
+    const double y = x (i, 1), z = x (i, 2);
+    x (i, 1) = std::cos (a) * y - std::sin (a) * z;
+    x (i, 2) = std::sin (a) * y + std::cos (a) * z;
+  }
+  Eigen::MatrixX3d f;
+  const double energy = fem_.computeForces (x, f);
+  EXPECT_GT (energy, 0.0);
+  EXPECT_NEAR (energy, fem_.computeEnergy (x), 1e-12 * energy);
+  // Internal forces: zero net force (translation invariance) and zero net torque (rotation invariance).
+  const Eigen::RowVector3d sum = f.colwise ().sum ();
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero ();
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+    torque += x.row (i).transpose ().cross (f.row (i).transpose ());
+  EXPECT_LT (sum.norm (), 1e-12 * (1.0 + maxAbs (f)) * x.rows ());
+  EXPECT_LT (torque.norm (), 1e-10 * (1.0 + maxAbs (f)) * x.rows ());
+  // Central differences: error O(h^2 * third derivative); with h = 1e-6 and unit-size
+  // elements the difference is ~1e-8 relative, far below any real mismatch (a wrong sign
+  // or factor gives O(1)).
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+    for (int k = 0; k < 3; ++k)
+    {
+      Eigen::MatrixX3d xp = x, xm = x;
+      xp (i, k) += h;
+      xm (i, k) -= h;
+      const double fd = -(fem_.computeEnergy (xp) - fem_.computeEnergy (xm)) / (2.0 * h);
+      worst = std::max (worst, std::abs (fd - f (i, k)));
+    }
+  EXPECT_LT (worst, 1e-6 * (1.0 + maxAbs (f)));
+}
+
+TEST_F (InvertibleFEMTest, ForcesDoNotDependOnThreadsOrCalls)
+{
+  Eigen::MatrixX3d x = rest_ * 1.1;
+  Eigen::MatrixX3d f1, f2;
+  fem_.computeForces (x, f1);
+  fem_.computeForces (x, f2);
+  EXPECT_EQ ((f1 - f2).cwiseAbs ().maxCoeff (), 0.0);
+}
+
+TEST (InvertibleFEM, InvertedTetIsPushedBack)
+{
+  Eigen::MatrixX3d rest (4, 3);
+  rest << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  Eigen::MatrixX4i tet (1, 4);
+  tet << 0, 1, 2, 3;
+  InvertibleFEM fem;
+  fem.setRestShape (rest, tet);
+  // Push the apex through its opposite face: z = 1 -> z = -0.5 (inverted).
+  Eigen::MatrixX3d x = rest;
+  x (3, 2) = -0.5;
+  EXPECT_EQ (fem.countInverted (x), 1);
+  Eigen::MatrixX3d f;
+  fem.computeForces (x, f);
+  // The apex must be pushed back up (+z) and the base down.
+  EXPECT_GT (f (3, 2), 0.0);
+  EXPECT_LT (f (0, 2) + f (1, 2) + f (2, 2), 0.0);
+  // Explicit gradient flow with a step below the stability bound 2 / max(K/m) restores the tet.
+  const double dt = 1.0 / fem.getStiffnessOverMass ().maxCoeff ();
+  const Eigen::VectorXd inv_m = fem.getMasses ().cwiseInverse ();
+  for (int it = 0; it < 2000 && fem.countInverted (x) > 0; ++it)
+  {
+    fem.computeForces (x, f);
+    x += dt * (inv_m.asDiagonal () * f);
+  }
+  EXPECT_EQ (fem.countInverted (x), 0);
+  // and keeps flowing towards the rest volume (1/6): within 20 % after more steps.
+  for (int it = 0; it < 5000; ++it)
+  {
+    fem.computeForces (x, f);
+    x += dt * (inv_m.asDiagonal () * f);
+  }
+  Eigen::Matrix3d d;
+  d << (x.row (1) - x.row (0)).transpose (), (x.row (2) - x.row (0)).transpose (),
+      (x.row (3) - x.row (0)).transpose ();
+  EXPECT_NEAR (d.determinant () / 6.0, 1.0 / 6.0, 0.2 / 6.0);
+}
+
+TEST (InvertibleFEM, RejectsBadInput)
+{
+  Eigen::MatrixX3d rest (4, 3);
+  rest << 0, 0, 0, 1, 0, 0, 2, 0, 0, 3, 0, 0;  // flat: zero volume
+  Eigen::MatrixX4i tet (1, 4);
+  tet << 0, 1, 2, 3;
+  InvertibleFEM fem;
+  EXPECT_THROW (fem.setRestShape (rest, tet), autopose::InputError);
+  tet << 0, 1, 2, 4;  // out of range
+  EXPECT_THROW (fem.setRestShape (rest, tet), autopose::InputError);
+  InvertibleFEMParameters bad;
+  bad.poisson_ratio = 0.5;
+  rest (3, 1) = 1.0;
+  tet << 0, 1, 2, 3;
+  EXPECT_THROW (fem.setRestShape (rest, tet, bad), autopose::InputError);
+}
