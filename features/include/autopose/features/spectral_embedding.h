@@ -25,6 +25,9 @@ struct SpectralEmbeddingParameters
   double kernel_scale = 1.0;     ///< multiplies h = r^2 / 36
   std::uint64_t seed = 42;       ///< for the probe points
   ComponentPolicy component_policy = ComponentPolicy::kLargest;
+  /** Relative eigengap (lambda_{i+1} - lambda_i) / lambda_i below which a pair is reported in
+    * SpectralEmbedding::near_degenerate (doc/gps.md: why 0.1). */
+  double degeneracy_threshold = 0.1;
 };
 
 /** \brief Result of computeSpectralEmbedding: the squeezed GPS embedding and everything a later
@@ -34,8 +37,12 @@ struct SpectralEmbeddingParameters
 struct SpectralEmbedding
 {
   Eigen::MatrixXd gps;           ///< N x k: phi_i / sqrt(lambda_i), normalised; NaN rows off the used component
-  Eigen::VectorXd eigenvalues;   ///< k non-zero eigenvalues, ascending
-  Eigen::MatrixXd eigenvectors;  ///< N x k raw eigenvectors (NaN rows off the used component)
+  /// k non-zero eigenvalues, ascending, of the body scaled to unit area (dimensionless, so that
+  /// bodies of any size, unit and sampling density compare; unit sphere: 2 * 4 pi, 6 * 4 pi, ...)
+  Eigen::VectorXd eigenvalues;
+  /// N x k eigenvectors with unit area-weighted RMS over the used component (approximating the
+  /// continuous eigenfunctions of the body scaled to unit area); NaN rows off the used component
+  Eigen::MatrixXd eigenvectors;
   double radius = 0.0;           ///< r actually used
   double kernel_width = 0.0;     ///< h actually used
   int num_components = 0;        ///< pieces of the neighbour graph
@@ -43,6 +50,15 @@ struct SpectralEmbedding
   /** Pairs (i, i+1) of eigenvalues closer than a relative gap threshold: their eigenvectors may
     * come in either order or mixed; later stages should try both. */
   std::vector<int> near_degenerate;
+  /** Estimated surface area of the used component (input units squared). The eigenvalues are
+    * those of the body scaled to unit area; eigenvalues / surface_area are in 1 / (input unit)^2. */
+  double surface_area = 0.0;
+  /** Area-weighted third moment of each (unit-RMS) eigenvector; the sign convention makes it
+    * >= 0. Near zero (|s| < 0.1, e.g. an eigenvector odd under a symmetry) the sign is arbitrary. */
+  Eigen::VectorXd skewness;
+  int num_unique_points = 0;     ///< input points after collapsing exact duplicates
+  double build_seconds = 0.0;    ///< radius, graph, components and Laplacian
+  double solve_seconds = 0.0;    ///< factorisation and eigen-solve
 
   /** Relative eigengap (lambda_{i+1} - lambda_i) / lambda_i for i < k-1. */
   Eigen::VectorXd eigengaps () const;

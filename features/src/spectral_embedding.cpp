@@ -1,0 +1,507 @@
+// Non-template core of the GPS embedding (paper §2.1); every decision is explained in doc/gps.md.
+#include <autopose/common/exceptions.h>
+#include <autopose/features/spectral_embedding.h>
+
+#include <pcl/console/print.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Spectra/SymEigsShiftSolver.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace autopose {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+double
+secondsSince (const Clock::time_point& start)
+{
+  return std::chrono::duration<double> (Clock::now () - start).count ();
+}
+
+/** (A - sigma I)^{-1} x for Spectra::SymEigsShiftSolver, with A given by its lower triangle whose
+  * diagonal is the first stored entry of every column. SimplicialLDLT (AMD ordering) instead of
+  * Spectra's own SparseSymShiftSolve, which uses a general SparseLU. */
+class LDLTShiftInvert
+{
+public:
+  using Scalar = double;
+
+  explicit LDLTShiftInvert (const SparseMatrix& lower) : lower_ (lower) {}
+
+  Eigen::Index
+  rows () const
+  {
+    return lower_.rows ();
+  }
+
+  Eigen::Index
+  cols () const
+  {
+    return lower_.cols ();
+  }
+
+  void
+  set_shift (double sigma)
+  {
+    SparseMatrix shifted = lower_;
+    for (Eigen::Index c = 0; c < shifted.outerSize (); ++c)
+      shifted.valuePtr ()[shifted.outerIndexPtr ()[c]] -= sigma;
+    solver_.compute (shifted);
+    if (solver_.info () != Eigen::Success)
+      throw pcl::PCLException ("computeSpectralEmbedding: the LDLT factorisation of the shifted "
+                               "Laplacian failed (numerically singular graph)");
+  }
+
+  void
+  perform_op (const double* x_in, double* y_out) const
+  {
+    Eigen::Map<const Eigen::VectorXd> x (x_in, lower_.rows ());
+    Eigen::Map<Eigen::VectorXd> y (y_out, lower_.rows ());
+    y.noalias () = solver_.solve (x);
+  }
+
+private:
+  const SparseMatrix& lower_;
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> solver_;
+};
+
+void
+checkParameters (const SpectralEmbeddingParameters& p)
+{
+  std::ostringstream s;
+  if (p.num_eigenpairs < 1 || p.num_eigenpairs > 256)
+    s << "num_eigenpairs is " << p.num_eigenpairs << "; it must be in [1, 256] (3 = squeezed GPS)";
+  else if (p.neighbour_rank < 1)
+    s << "neighbour_rank is " << p.neighbour_rank << "; it must be >= 1 (paper: 20)";
+  else if (p.radius_probe_points < 1)
+    s << "radius_probe_points is " << p.radius_probe_points << "; it must be >= 1 (paper: 10)";
+  else if (!(p.radius_scale > 0.0) || !std::isfinite (p.radius_scale))
+    s << "radius_scale is " << p.radius_scale << "; it must be a finite number > 0 (default 1)";
+  else if (!(p.kernel_scale > 0.0) || !std::isfinite (p.kernel_scale))
+    s << "kernel_scale is " << p.kernel_scale << "; it must be a finite number > 0 (default 1)";
+  else if (!(p.degeneracy_threshold >= 0.0) || !std::isfinite (p.degeneracy_threshold))
+    s << "degeneracy_threshold is " << p.degeneracy_threshold
+      << "; it must be a finite number >= 0 (default 0.1)";
+  else
+    return;
+  throw InputError ("computeSpectralEmbedding: parameter " + s.str ());
+}
+
+/** Collapses exact duplicates (found by a lexicographic sort), then orders the distinct points
+  * by distance to their centroid (ties: lexicographically). Working in this canonical order makes
+  * the probe points, and so the whole result, independent of the input order, of duplicates and
+  * of rigid motion and uniform scale. */
+int
+uniquePoints (const Eigen::MatrixX3d& points, std::vector<int>& unique_of_input,
+              std::vector<int>& first_input_of_unique)
+{
+  const Eigen::Index n = points.rows ();
+  const auto lex_less = [&points] (int a, int b) {
+    for (int c = 0; c < 3; ++c)
+      if (points (a, c) != points (b, c))
+        return points (a, c) < points (b, c);
+    return a < b;
+  };
+  std::vector<int> order (n);
+  std::iota (order.begin (), order.end (), 0);
+  std::sort (order.begin (), order.end (), lex_less);
+  std::vector<int> group_of_input (n);
+  std::vector<int> firsts;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const int i = order[k];
+    if (k == 0 || points.row (i) != points.row (order[k - 1]))
+      firsts.push_back (i);
+    group_of_input[i] = static_cast<int> (firsts.size ()) - 1;
+  }
+  const int m = static_cast<int> (firsts.size ());
+  Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero ();
+  for (const int i : firsts)
+    centroid += points.row (i);
+  centroid /= m;
+  std::vector<double> dist2 (m);
+  for (int g = 0; g < m; ++g)
+    dist2[g] = (points.row (firsts[g]) - centroid).squaredNorm ();
+  std::vector<int> groups (m);
+  std::iota (groups.begin (), groups.end (), 0);
+  std::sort (groups.begin (), groups.end (), [&] (int a, int b) {
+    if (dist2[a] != dist2[b])
+      return dist2[a] < dist2[b];
+    return lex_less (firsts[a], firsts[b]);
+  });
+  std::vector<int> rank_of_group (m);
+  first_input_of_unique.resize (m);
+  for (int k = 0; k < m; ++k) {
+    rank_of_group[groups[k]] = k;
+    first_input_of_unique[k] = firsts[groups[k]];
+  }
+  unique_of_input.resize (n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    unique_of_input[i] = rank_of_group[group_of_input[i]];
+  return m;
+}
+
+int
+findRoot (std::vector<int>& parent, int a)
+{
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];  // path halving
+    a = parent[a];
+  }
+  return a;
+}
+
+std::string
+describeComponents (const std::vector<int>& sizes_descending, int total)
+{
+  std::ostringstream s;
+  s << sizes_descending.size () << " pieces of ";
+  const std::size_t shown = std::min<std::size_t> (sizes_descending.size (), 5);
+  for (std::size_t c = 0; c < shown; ++c)
+    s << (c ? ", " : "") << sizes_descending[c];
+  if (shown < sizes_descending.size ())
+    s << ", ...";
+  s << " points (of " << total << " distinct points)";
+  return s.str ();
+}
+
+} // namespace
+
+Eigen::VectorXd
+SpectralEmbedding::eigengaps () const
+{
+  const Eigen::Index k = eigenvalues.size ();
+  Eigen::VectorXd gaps (std::max<Eigen::Index> (k - 1, 0));
+  for (Eigen::Index i = 0; i + 1 < k; ++i)
+    gaps[i] = (eigenvalues[i + 1] - eigenvalues[i]) / eigenvalues[i];
+  return gaps;
+}
+
+SpectralEmbedding
+computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddingParameters& parameters)
+{
+  const auto t_start = Clock::now ();
+  checkParameters (parameters);
+  const int k_nb = parameters.neighbour_rank;
+  const int k_eig = parameters.num_eigenpairs;
+  const Eigen::Index n_in = points.rows ();
+  const int min_points = std::max (k_nb + 1, k_eig + 2);
+  if (n_in < min_points) {
+    std::ostringstream s;
+    s << "computeSpectralEmbedding: the cloud has " << n_in << " point" << (n_in == 1 ? "" : "s")
+      << "; it needs at least " << min_points << " distinct points (neighbour_rank + 1 = "
+      << k_nb + 1 << ", num_eigenpairs + 2 = " << k_eig + 2 << ")";
+    throw InputError (s.str ());
+  }
+  if (!points.allFinite ())
+    for (Eigen::Index i = 0; i < n_in; ++i)
+      if (!points.row (i).allFinite ())
+        throw InputError ("computeSpectralEmbedding: point " + std::to_string (i) +
+                          " has a NaN or infinite coordinate; remove non-finite points first");
+
+  // 1. Canonical order, duplicates collapsed (a duplicate would be a zero-length edge of maximal
+  //    weight and double the density estimate at that spot).
+  std::vector<int> unique_of_input, first_input;
+  const int m = uniquePoints (points, unique_of_input, first_input);
+  if (m < min_points) {
+    std::ostringstream s;
+    s << "computeSpectralEmbedding: the cloud has " << n_in << " points but only " << m
+      << " distinct positions (the rest are duplicates); at least " << min_points
+      << " distinct points are needed";
+    throw InputError (s.str ());
+  }
+  if (m < n_in)
+    PCL_WARN ("[autopose::computeSpectralEmbedding] %ld duplicate points collapsed onto %d distinct "
+              "positions; duplicates receive the embedding of their position.\n",
+              static_cast<long> (n_in - m), m);
+
+  // Centred float copy for the kd-tree (float loses little near the origin); weights use doubles.
+  Eigen::MatrixX3d pts (m, 3);
+  for (int j = 0; j < m; ++j)
+    pts.row (j) = points.row (first_input[j]);
+  const Eigen::RowVector3d centre = pts.colwise ().mean ();
+  pts.rowwise () -= centre;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize (m);
+  for (int j = 0; j < m; ++j)
+    (*cloud)[j].getVector3fMap () = pts.row (j).transpose ().cast<float> ();
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree (false);  // unsorted radius results: sorted by index below
+  tree.setInputCloud (cloud);
+
+  // 2. r = mean distance to the neighbour_rank-th neighbour of seeded probe points.
+  SpectralEmbedding result;
+  result.num_unique_points = m;
+  {
+    std::mt19937_64 rng (parameters.seed);
+    std::vector<int> idx (k_nb + 1);
+    std::vector<float> d2 (k_nb + 1);
+    double sum = 0.0;
+    for (int s = 0; s < parameters.radius_probe_points; ++s) {
+      const int j = static_cast<int> (rng () % static_cast<std::uint64_t> (m));
+      tree.nearestKSearch ((*cloud)[j], k_nb + 1, idx, d2);  // includes the point itself
+      sum += (pts.row (idx.back ()) - pts.row (j)).norm ();
+    }
+    result.radius = parameters.radius_scale * sum / parameters.radius_probe_points;
+  }
+  const double r = result.radius;
+  const double r2 = r * r;
+  const double h = parameters.kernel_scale * r2 / 36.0;
+  result.kernel_width = h;
+  if (!(r > 0.0) || !std::isfinite (r))
+    throw InputError ("computeSpectralEmbedding: the neighbour radius r is " + std::to_string (r) +
+                      ": the probe points coincide with their neighbours; give distinct points");
+
+  // 3. Radius graph, upper triangle (q > p in canonical order) so that it is exactly symmetric.
+  //    Weights are the paper's Gaussian without its constant 1 / (4 pi h^2): the constant cancels
+  //    in the density-normalised operator and is restored analytically in the area below.
+  std::vector<int> upper_count (m, 0);
+#ifdef _OPENMP
+  const int max_threads = omp_get_max_threads ();
+#else
+  const int max_threads = 1;
+#endif
+  std::vector<std::vector<int>> thread_nb (max_threads);
+  std::vector<std::vector<double>> thread_w (max_threads);
+  std::vector<int> thread_begin (max_threads + 1, m);
+  const float search_radius = static_cast<float> (r * (1.0 + 1e-6));
+  const double inv_4h = 1.0 / (4.0 * h);
+#pragma omp parallel num_threads(max_threads)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num ();
+    const int nt = omp_get_num_threads ();
+#else
+    const int t = 0, nt = 1;
+#endif
+    const int begin = static_cast<int> (static_cast<long> (m) * t / nt);
+    const int end = static_cast<int> (static_cast<long> (m) * (t + 1) / nt);
+    thread_begin[t] = begin;
+    std::vector<int> k_idx;
+    std::vector<float> k_d2;
+    std::vector<std::pair<int, double>> row;
+    k_idx.reserve (8 * k_nb);
+    k_d2.reserve (8 * k_nb);
+    row.reserve (8 * k_nb);
+    auto& nb = thread_nb[t];
+    auto& w = thread_w[t];
+    nb.reserve (static_cast<std::size_t> (end - begin) * (k_nb / 2 + 4));
+    w.reserve (nb.capacity ());
+    for (int p = begin; p < end; ++p) {
+      tree.radiusSearch ((*cloud)[p], search_radius, k_idx, k_d2);
+      row.clear ();
+      for (const int q : k_idx) {
+        if (q <= p)
+          continue;
+        const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
+        if (d2 < r2)
+          row.emplace_back (q, std::exp (-d2 * inv_4h));
+      }
+      std::sort (row.begin (), row.end ());
+      upper_count[p] = static_cast<int> (row.size ());
+      for (const auto& e : row) {
+        nb.push_back (e.first);
+        w.push_back (e.second);
+      }
+    }
+  }
+  // Concatenate per-thread rows (threads own ascending, contiguous ranges of p).
+  std::vector<long> row_start (m + 1, 0);
+  for (int p = 0; p < m; ++p)
+    row_start[p + 1] = row_start[p] + upper_count[p];
+  const long num_edges = row_start[m];
+  std::vector<int> edge_q (num_edges);
+  std::vector<double> edge_w (num_edges);
+  for (int t = 0; t < max_threads; ++t)
+    if (thread_begin[t] < m) {
+      std::copy (thread_nb[t].begin (), thread_nb[t].end (), edge_q.begin () + row_start[thread_begin[t]]);
+      std::copy (thread_w[t].begin (), thread_w[t].end (), edge_w.begin () + row_start[thread_begin[t]]);
+      std::vector<int> ().swap (thread_nb[t]);
+      std::vector<double> ().swap (thread_w[t]);
+    }
+
+  // 4. Connected components (union-find), then the policy.
+  std::vector<int> parent (m);
+  std::iota (parent.begin (), parent.end (), 0);
+  for (int p = 0; p < m; ++p)
+    for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
+      const int a = findRoot (parent, p), b = findRoot (parent, edge_q[e]);
+      if (a != b)
+        parent[std::max (a, b)] = std::min (a, b);
+    }
+  std::vector<int> comp_size (m, 0);
+  for (int p = 0; p < m; ++p)
+    ++comp_size[findRoot (parent, p)];
+  int largest_root = 0;
+  std::vector<int> sizes;
+  for (int p = 0; p < m; ++p)
+    if (comp_size[p] > 0) {
+      sizes.push_back (comp_size[p]);
+      if (comp_size[p] > comp_size[largest_root])
+        largest_root = p;  // ties: the first in canonical order
+    }
+  std::sort (sizes.rbegin (), sizes.rend ());
+  result.num_components = static_cast<int> (sizes.size ());
+  if (result.num_components > 1) {
+    if (parameters.component_policy == ComponentPolicy::kRefuse)
+      throw InputError ("computeSpectralEmbedding: the neighbour graph (radius " + std::to_string (r) +
+                        ") falls into " + describeComponents (sizes, m) +
+                        "; use ComponentPolicy::kLargest, a larger radius_scale, or remove the "
+                        "separated pieces");
+    PCL_WARN ("[autopose::computeSpectralEmbedding] the neighbour graph falls into %s; embedding "
+              "the largest, the other %d points get NaN.\n",
+              describeComponents (sizes, m).c_str (), m - sizes[0]);
+  }
+  const int nc = sizes[0];
+  if (nc < min_points)
+    throw InputError ("computeSpectralEmbedding: the largest piece of the neighbour graph has " +
+                      std::to_string (nc) + " points; at least " + std::to_string (min_points) +
+                      " are needed (the graph falls into " + describeComponents (sizes, m) + ")");
+  std::vector<int> local (m, -1);
+  {
+    int c = 0;
+    for (int p = 0; p < m; ++p)
+      if (findRoot (parent, p) == largest_root)
+        local[p] = c++;
+  }
+
+  // 5. Density-normalised kernel (Coifman-Lafon alpha = 1): w~ = w / (d_p d_q) removes the
+  //    sampling density, its degree m_p is the mass (area per point up to 4 pi h), and
+  //    N = I - M^-1/2 W~ M^-1/2 is the symmetric form of L~ phi = mu M phi.
+  std::vector<double> degree (nc, 0.0), mass (nc, 0.0);
+  for (int p = 0; p < m; ++p)
+    if (local[p] >= 0)
+      for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
+        degree[local[p]] += edge_w[e];
+        degree[local[edge_q[e]]] += edge_w[e];
+      }
+  for (int p = 0; p < m; ++p)
+    if (local[p] >= 0)
+      for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
+        const int a = local[p], b = local[edge_q[e]];
+        edge_w[e] /= degree[a] * degree[b];
+        mass[a] += edge_w[e];
+        mass[b] += edge_w[e];
+      }
+  long nnz = nc;
+  for (int p = 0; p < m; ++p)
+    if (local[p] >= 0)
+      nnz += upper_count[p];
+  SparseMatrix lower (nc, nc);
+  lower.resizeNonZeros (nnz);
+  {
+    int* outer = lower.outerIndexPtr ();
+    int* inner = lower.innerIndexPtr ();
+    double* value = lower.valuePtr ();
+    long k = 0;
+    for (int p = 0; p < m; ++p) {
+      const int a = local[p];
+      if (a < 0)
+        continue;
+      outer[a] = static_cast<int> (k);
+      inner[k] = a;
+      value[k++] = 1.0;
+      const double sa = 1.0 / std::sqrt (mass[a]);
+      for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
+        const int b = local[edge_q[e]];
+        inner[k] = b;
+        value[k++] = -edge_w[e] * sa / std::sqrt (mass[b]);
+      }
+    }
+    outer[nc] = static_cast<int> (k);
+  }
+  double mass_sum = 0.0;
+  for (const double v : mass)
+    mass_sum += v;
+  // Area: a_p = 4 pi h m_p (the Gaussian integrates to 4 pi h over a plane, see doc/gps.md).
+  result.surface_area = 4.0 * M_PI * h * mass_sum;
+  result.build_seconds = secondsSince (t_start);
+
+  // 6. Shift-invert Lanczos around sigma < 0: N - sigma I is positive definite, and the wanted
+  //    eigenvalues (the smallest) become the largest and best separated of the inverse.
+  const auto t_solve = Clock::now ();
+  // mu_1 ~ h lambda_1 = lambda~_1 h / A with lambda~_1 (unit-area body) ~ 1 for a thin rod and
+  // ~25 for a sphere; sigma a twentieth of h / A stays far below mu_1 (doc/gps.md).
+  const double sigma = -0.05 * h / result.surface_area;
+  const int nev = k_eig + 1;  // + the constant eigenvector (mu_0 = 0)
+  const int ncv = std::min (nc, std::max (2 * nev + 1, 20));
+  LDLTShiftInvert op (lower);
+  Spectra::SymEigsShiftSolver<LDLTShiftInvert> eigs (op, nev, ncv, sigma);
+  eigs.init ();
+  eigs.compute (Spectra::SortRule::LargestMagn, 1000, 1e-10, Spectra::SortRule::SmallestAlge);
+  if (eigs.info () != Spectra::CompInfo::Successful)
+    throw pcl::PCLException ("computeSpectralEmbedding: the eigen-solver did not converge on " +
+                             std::to_string (nc) + " points (try a larger radius_scale)");
+  Eigen::VectorXd mu = eigs.eigenvalues ();
+  Eigen::MatrixXd psi = eigs.eigenvectors ();
+  std::vector<int> order (nev);
+  std::iota (order.begin (), order.end (), 0);
+  std::sort (order.begin (), order.end (), [&mu] (int a, int b) { return mu[a] < mu[b]; });
+
+  // 7. Normalisation: phi = M^-1/2 psi has sum_p m_p phi_p^2 = 1; scaled by sqrt(sum m) it has unit
+  //    area-weighted RMS (a continuous eigenfunction of the body scaled to unit area), and
+  //    lambda~ = (mu / h) * A is the eigenvalue of that unit-area body. GPS = phi~ / sqrt(lambda~)
+  //    is then independent of size, unit, point count and density.
+  result.eigenvalues.resize (k_eig);
+  result.skewness.resize (k_eig);
+  Eigen::MatrixXd phi (nc, k_eig);
+  const double rms_scale = std::sqrt (mass_sum);
+  for (int i = 0; i < k_eig; ++i) {
+    const int c = order[i + 1];
+    result.eigenvalues[i] = 4.0 * M_PI * mass_sum * mu[c];
+    double skew = 0.0;
+    for (int a = 0; a < nc; ++a) {
+      const double v = psi (a, c) / std::sqrt (mass[a]) * rms_scale;
+      phi (a, i) = v;
+      skew += mass[a] * v * v * v;
+    }
+    skew /= mass_sum;
+    // Sign convention (only a convention): positive area-weighted third moment.
+    if (skew < 0.0) {
+      phi.col (i) *= -1.0;
+      skew = -skew;
+    }
+    result.skewness[i] = skew;
+  }
+  if (!(mu[order[0]] < 0.1 * mu[order[1]]) || !(mu[order[1]] > 0.0))
+    throw pcl::PCLException ("computeSpectralEmbedding: the smallest eigenvalue of the connected "
+                             "graph is not the expected zero (numerical failure)");
+  for (int i = 0; i + 1 < k_eig; ++i)
+    if (result.eigenvalues[i + 1] - result.eigenvalues[i] <
+        parameters.degeneracy_threshold * result.eigenvalues[i])
+      result.near_degenerate.push_back (i);
+
+  const double nan = std::numeric_limits<double>::quiet_NaN ();
+  result.eigenvectors.setConstant (n_in, k_eig, nan);
+  result.gps.setConstant (n_in, k_eig, nan);
+  const Eigen::RowVectorXd inv_sqrt_lambda = result.eigenvalues.cwiseSqrt ().cwiseInverse ().transpose ();
+  for (Eigen::Index i = 0; i < n_in; ++i) {
+    const int a = local[unique_of_input[i]];
+    if (a < 0)
+      continue;
+    result.used_indices.push_back (static_cast<int> (i));
+    result.eigenvectors.row (i) = phi.row (a);
+    result.gps.row (i) = phi.row (a).cwiseProduct (inv_sqrt_lambda);
+  }
+  result.solve_seconds = secondsSince (t_solve);
+  return result;
+}
+
+} // namespace autopose
