@@ -1,5 +1,9 @@
 # Surface sampling, control mesh, tetrahedral volume (TetGen), mean value coordinates, template bundle.
+# TetGen (AGPL-3+) lives in its own target autopose_tetgen (surface/tetgen).
+add_subdirectory(tetgen)
 autopose_add_library(surface
   SOURCES
     src/mesh_sampling.cpp
-  PUBLIC_DEPS autopose_common OpenMP::OpenMP_CXX)
+    src/tetrahedral_mesh.cpp
+    src/mean_value_coordinates.cpp
+  PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX)

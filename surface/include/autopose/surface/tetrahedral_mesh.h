@@ -25,4 +25,27 @@ struct TetrahedralMesh
   Eigen::Index numTetrahedra () const { return tetrahedra.rows (); }
 };
 
+/** \brief Quality figures of a tetrahedral mesh (angles in degrees). \ingroup surface */
+struct TetrahedralQuality
+{
+  double min_dihedral_angle = 0.0;    ///< smallest dihedral angle of any tet
+  double max_dihedral_angle = 0.0;    ///< largest dihedral angle of any tet
+  double max_radius_edge_ratio = 0.0; ///< worst circumradius / shortest edge (TetGen's -q measure)
+  double min_volume = 0.0;            ///< smallest signed volume (> 0 when none is inverted)
+  double total_volume = 0.0;          ///< sum of signed volumes
+  Eigen::Index non_positive = 0;      ///< tets with signed volume <= 0 (inverted or flat)
+};
+
+/** \brief Signed volume of tet t: (v1 - v0) . ((v2 - v0) x (v3 - v0)) / 6. */
+double
+tetrahedronVolume (const TetrahedralMesh& mesh, Eigen::Index t);
+
+/** \brief Sum of the tets' signed volumes. */
+double
+totalVolume (const TetrahedralMesh& mesh);
+
+/** \brief Dihedral angles, radius-edge ratios and volumes of every tet. */
+TetrahedralQuality
+computeTetrahedralQuality (const TetrahedralMesh& mesh);
+
 } // namespace autopose
