@@ -1,5 +1,7 @@
 // autopose_template: writes the default template (the MakeHuman base mesh of Debian's
 // assimp-testmodels, welded and validated) as PLY, and prints its validation report.
+// With -i, does the same for any mesh: loads, welds, validates it as a template (exit 1 with
+// every failed check when it is not one).
 
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -28,6 +30,11 @@ printHelp (const char* name)
   print_value ("%s", autopose::defaultTemplateMeshName ());
   print_info (")\n  welded by position and validated, as a PLY file, and prints its validation report.\n");
   print_info ("  where options are:\n");
+  print_info ("     -i in_mesh  = a template of your own instead (.ply .obj .off .stl .vtk .dae .zae .gltf .glb)\n");
+  print_info ("     -mesh name  = with -i: load only the sub-mesh of this name (Collada, glTF)\n");
+  print_info ("     -weld d     = with -i: weld vertices closer than d (input units; default: ");
+  print_value ("0");
+  print_info (", equal positions only)\n");
   print_info ("     -ascii 0/1 = write ASCII PLY instead of binary (default: ");
   print_value ("0");
   print_info (")\n");
@@ -46,7 +53,10 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
-  const std::vector<int> ply_files = parse_file_extension_argument (argc, argv, ".ply");
+  std::vector<int> ply_files;
+  for (int idx : parse_file_extension_argument (argc, argv, ".ply"))
+    if (idx < 2 || std::string (argv[idx - 1]) != "-i")  // -i in.ply is the input, not the output
+      ply_files.push_back (idx);
   if (ply_files.size () != 1) {
     print_error ("Need exactly one output file ending in .ply (got %zu).\n", ply_files.size ());
     printHelp (argv[0]);
@@ -57,14 +67,29 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-ascii", ascii);
   std::string unit_name;
   parse_argument (argc, argv, "-unit", unit_name);
+  std::string input;
+  parse_argument (argc, argv, "-i", input);
+  autopose::MeshLoadOptions options;
+  parse_argument (argc, argv, "-mesh", options.mesh_name);
+  parse_argument (argc, argv, "-weld", options.weld_tolerance);
+  if (options.weld_tolerance < 0.0) {
+    print_error ("-weld must be >= 0 (got %g).\n", options.weld_tolerance);
+    return 1;
+  }
 
   try {
     TicToc tt;
     tt.tic ();
-    print_highlight ("Loading the default template ");
-    print_value ("%s", autopose::defaultTemplatePath ().c_str ());
+    print_highlight ("Loading %s ", input.empty () ? "the default template" : "the template");
+    print_value ("%s", input.empty () ? autopose::defaultTemplatePath ().c_str () : input.c_str ());
     print_info (" ...\n");
-    const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+    autopose::TriangleMesh mesh;
+    if (input.empty ())
+      mesh = autopose::loadDefaultTemplate ();
+    else {
+      mesh = autopose::loadMesh (input, options);
+      autopose::requireTemplateMesh (mesh, input);  // throws with every failed check
+    }
     const autopose::MeshValidationReport report = autopose::validateMesh (mesh);
     const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
     const autopose::LengthUnit unit =
