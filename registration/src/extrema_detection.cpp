@@ -302,13 +302,20 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
 {
   result = LabelledExtremities ();
   scan_body = LabelledBody ();
-  const int m = static_cast<int> (scan.candidates.size ());
+  // Only candidates strong enough to be an extremity take part.
+  std::vector<int> usable;
+  for (std::size_t c = 0; c < scan.candidates.size (); ++c)
+    if (scan.strength[c] >= parameters.min_labelled_strength)
+      usable.push_back (static_cast<int> (c));
+  const int m = static_cast<int> (usable.size ());
   Eigen::MatrixXd gs = Eigen::MatrixXd::Zero (m, m);
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < m; ++j)
       if (i != j)
-        gs (i, j) = geodesicBetween (scan.distance[static_cast<std::size_t> (i)], scan.distance[static_cast<std::size_t> (j)],
-                                     scan.candidates[static_cast<std::size_t> (i)], scan.candidates[static_cast<std::size_t> (j)]);
+        gs (i, j) = geodesicBetween (scan.distance[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
+                                     scan.distance[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])],
+                                     scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
+                                     scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])]);
   const Eigen::MatrixXd gt = template_body.geodesic;
 
   double best = std::numeric_limits<double>::infinity ();
@@ -397,7 +404,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
         result.missing.push_back (static_cast<Extremity> (e));
     std::ostringstream s;
     if (m < kNumExtremities)
-      s << "only " << m << " extremity candidate(s) on the scan";
+      s << "only " << m << " extremity candidate(s) strong enough on the scan";
     else
       s << "no five candidates match the template's extremity distances (best relative mismatch " << best
         << " > max " << parameters.max_geodesic_error << ")";
@@ -409,6 +416,14 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     return;
   }
 
+  // Back from usable to candidate indices.
+  for (auto& c : best_label)
+    c = usable[static_cast<std::size_t> (c)];
+  auto evaluate_candidates = [&] (std::array<int, kNumExtremities> p, double& scale) {
+    for (auto& c : p)
+      c = static_cast<int> (std::find (usable.begin (), usable.end (), c) - usable.begin ());
+    return evaluate (p, scale);
+  };
   // Left and right: extrinsic side evidence on the chosen structure, compared with the template's.
   fillLabelled (scan, best_label, scan_body);
   computeSides (scan.graph, scan_body);
@@ -424,7 +439,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     if (variant & 2)
       std::swap (p[kLF], p[kRF]);
     double scale;
-    geo[variant] = evaluate (p, scale);
+    geo[variant] = evaluate_candidates (p, scale);
     // Same-side geodesic test: the intrinsic pairing evidence, weighted so that a 5 % worse
     // geodesic fit costs as much as a fully reliable extrinsic vote.
     score[variant] = sh * th * scan_body.hand_side + sf * tf * scan_body.foot_side - (geo[variant] - best) / 0.05;
@@ -442,7 +457,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   computeSides (scan.graph, scan_body);
 
   double scale;
-  result.geodesic_error = evaluate (best_label, scale);
+  result.geodesic_error = evaluate_candidates (best_label, scale);
   result.scale = scale;
   result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
   const double structure_confidence =

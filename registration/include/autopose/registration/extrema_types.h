@@ -61,7 +61,10 @@ struct ExtremaParameters
   double merge_radius = 0.12;
   /** Labellings whose relative geodesic mismatch (sum |G_T - s G_S| / sum G_T over the ten
     * extremity pairs) exceeds this are refused. */
-  double max_geodesic_error = 0.22;
+  double max_geodesic_error = 0.12;
+  /** Candidates weaker than this (persistence / eccentricity) may not be labelled: real
+    * extremities measured >= 0.25 on AMA scans, clutter tips of a room scene < 0.1. */
+  double min_labelled_strength = 0.12;
   /** Scan-to-template scale s is searched in [min_scale, max_scale] (both inputs in the same
     * length unit: s = 1 for a person of the template's size). */
   double min_scale = 0.6;

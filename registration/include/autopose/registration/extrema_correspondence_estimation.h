@@ -1,0 +1,210 @@
+#pragma once
+
+#include <autopose/registration/extrema_matcher.h>
+#include <autopose/registration/extrema_types.h>
+#include <autopose/surface/mesh_sampling.h>
+
+#include <pcl/registration/correspondence_estimation.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief @b ExtremaCorrespondenceEstimation finds the five labelled extremities of a human body
+  * (head, left/right hand, left/right foot) on the template samples (source) and on a scan
+  * (target), and extends them to about 60 correspondences (paper §2.2-2.3).
+  *
+  * Beyond the paper (doc/correspondence.md): candidates are persistent peaks of the geodesic
+  * distance from the body centre on a noise-averaged neighbour graph (plus persistent peaks of
+  * the squeezed-embedding norm when embeddings are given); the labelling is the choice of head,
+  * hand pair and foot pair whose 5 x 5 geodesic distance matrix best fits the template's
+  * (pose-invariant, unlike the embedding's sign and axis flips); left and right come from an
+  * extrinsic chirality test (left = up x forward, forward from the toes) compared with the
+  * template's, plus the intrinsic same-side geodesic test, with a confidence; extension matches
+  * the normalised 5-distance descriptors by Manhattan distance against every scan node.
+  * Scans without five consistent extremities (e.g. head to chest only) give no correspondences
+  * and getMissingExtremities () says which are missing.
+  *
+  * Output: correspondences (template sample index -> scan point index); the first five are the
+  * extremities in Extremity order (getCorrespondenceLabels ()). Correspondence::distance holds
+  * the squared relative descriptor mismatch (0 for the extremities); max_distance in
+  * determineCorrespondences applies to its square root. The source is the template's samples in
+  * its rest pose; with setSourceLocations each sample keeps its triangle and barycentric
+  * position, so getSourceVertex () maps a correspondence to a template vertex.
+  * \author autopose correspondence
+  * \ingroup registration
+  */
+template <typename PointSource, typename PointTarget, typename Scalar = float>
+class ExtremaCorrespondenceEstimation
+: public pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>
+{
+public:
+  using Ptr = pcl::shared_ptr<ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>>;
+  using ConstPtr = pcl::shared_ptr<const ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>>;
+  using Base = pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>;
+  using Base::corr_name_;
+  using Base::getClassName;
+  using Base::input_;
+  using Base::target_;
+
+  ExtremaCorrespondenceEstimation () { corr_name_ = "ExtremaCorrespondenceEstimation"; }
+
+  /** \brief Sets every parameter (see ExtremaParameters); the template is re-analysed. */
+  void
+  setParameters (const ExtremaParameters& parameters)
+  {
+    matcher_.setParameters (parameters);
+    source_dirty_ = true;
+  }
+  const ExtremaParameters&
+  getParameters () const
+  {
+    return (matcher_.getParameters ());
+  }
+
+  /** \brief Number of correspondences including the five extremities (paper: about 60). */
+  void
+  setNumberOfCorrespondences (int n)
+  {
+    ExtremaParameters p = matcher_.getParameters ();
+    p.num_correspondences = n;
+    setParameters (p);
+  }
+  int
+  getNumberOfCorrespondences () const
+  {
+    return (matcher_.getParameters ().num_correspondences);
+  }
+
+  /** \brief Squeezed GPS embedding of the source samples (rows = source points, >= 3 columns),
+    * e.g. SpectralEmbedding::gps. Optional: adds embedding-norm peaks as candidates. */
+  void
+  setSourceEmbedding (const Eigen::MatrixXd& embedding)
+  {
+    source_embedding_ = embedding;
+    source_dirty_ = true;
+  }
+  /** \brief Same for the target (rows = target points). */
+  void
+  setTargetEmbedding (const Eigen::MatrixXd& embedding)
+  {
+    target_embedding_ = embedding;
+  }
+
+  /** \brief Where each source sample lies on the template mesh (MeshSamples::locations). */
+  void
+  setSourceLocations (const std::vector<SurfaceLocation>& locations)
+  {
+    source_locations_ = locations;
+  }
+  const std::vector<SurfaceLocation>&
+  getSourceLocations () const
+  {
+    return (source_locations_);
+  }
+
+  /** \brief Gives the template's five extremities (source point index per Extremity) instead of
+    * the rest-pose rule (upright along ExtremaParameters::template_up, toes forward). */
+  void
+  setSourceExtremities (const std::array<int, kNumExtremities>& indices)
+  {
+    user_labels_ = indices;
+    has_user_labels_ = true;
+    source_dirty_ = true;
+  }
+
+  /** The template's labelled extremities (source indices). */
+  const LabelledExtremities&
+  getSourceExtremities () const
+  {
+    return (matcher_.getTemplateExtremities ());
+  }
+  /** The scan's labelled extremities (target indices), confidence, missing list, message. */
+  const LabelledExtremities&
+  getTargetExtremities () const
+  {
+    return (matcher_.getScanExtremities ());
+  }
+  /** Confidence (0..1) of the last labelling. */
+  double
+  getConfidence () const
+  {
+    return (matcher_.getScanExtremities ().confidence);
+  }
+  /** Extremities that could not be found on the last target (empty when all five were). */
+  const std::vector<Extremity>&
+  getMissingExtremities () const
+  {
+    return (matcher_.getScanExtremities ().missing);
+  }
+  /** Why the last target was refused (empty when it was not). */
+  std::string
+  getMessage () const
+  {
+    return (message_.empty () ? matcher_.getScanExtremities ().message : message_);
+  }
+  /** Per correspondence of the last call: Extremity (0..4) or -1 for an extended one. */
+  const std::vector<int>&
+  getCorrespondenceLabels () const
+  {
+    return (labels_);
+  }
+  /** The template vertex nearest a source sample (needs setSourceLocations and the mesh). */
+  int
+  getSourceVertex (const TriangleMesh& mesh, int source_index) const;
+  /** The non-template core (graphs, candidates) for inspection and visualisation. */
+  const ExtremaMatcher&
+  getMatcher () const
+  {
+    return (matcher_);
+  }
+
+  /** \brief Finds the correspondences (empty when the target is refused).
+    * \param[out] correspondences template sample -> scan point
+    * \param[in] max_distance maximum relative descriptor mismatch (not a Euclidean distance) */
+  void
+  determineCorrespondences (pcl::Correspondences& correspondences,
+                            double max_distance = std::numeric_limits<double>::max ()) override;
+
+  /** \brief As determineCorrespondences, keeping only pairs whose scan point's best template
+    * match is the pair's template sample (within two graph voxels); extremities are kept. */
+  void
+  determineReciprocalCorrespondences (pcl::Correspondences& correspondences,
+                                      double max_distance = std::numeric_limits<double>::max ()) override;
+
+  typename Base::Ptr
+  clone () const override
+  {
+    return (Ptr (new ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar> (*this)));
+  }
+
+protected:
+  /** Checks inputs, (re-)analyses the template when needed, matches the target. */
+  bool
+  compute (std::vector<ExtremaPair>& pairs);
+
+private:
+  ExtremaMatcher matcher_;
+  Eigen::MatrixXd source_embedding_;
+  Eigen::MatrixXd target_embedding_;
+  std::vector<SurfaceLocation> source_locations_;
+  std::array<int, kNumExtremities> user_labels_{{-1, -1, -1, -1, -1}};
+  bool has_user_labels_ = false;
+  bool source_dirty_ = true;
+  const void* analysed_source_ = nullptr;
+  std::size_t analysed_source_size_ = 0;
+  std::vector<int> labels_;
+  std::string message_;
+};
+
+} // namespace registration
+} // namespace autopose
+
+#ifdef AUTOPOSE_NO_PRECOMPILE
+#include <autopose/registration/impl/extrema_correspondence_estimation.hpp>
+#endif

@@ -1,0 +1,113 @@
+#pragma once
+
+#include <autopose/registration/extrema_detection.h>
+#include <autopose/registration/extrema_types.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief One template-to-scan pair found by ExtremaMatcher. */
+struct ExtremaPair
+{
+  int source = -1;       ///< template point index
+  int target = -1;       ///< scan point index
+  double residual = 0.0; ///< relative descriptor mismatch (0 for the five extremities)
+  int label = -1;        ///< Extremity (0..4) or -1 for an extended correspondence
+};
+
+/** \brief Non-template core of ExtremaCorrespondenceEstimation (Eigen in, Eigen out): the
+  * template is analysed and labelled once, then any number of scans are matched to it.
+  * \ingroup registration */
+class ExtremaMatcher
+{
+public:
+  void
+  setParameters (const ExtremaParameters& parameters)
+  {
+    parameters_ = parameters;
+    template_ready_ = false;
+  }
+  const ExtremaParameters&
+  getParameters () const
+  {
+    return (parameters_);
+  }
+
+  /** \brief Analyses and labels the template samples.
+    * \param[in] points N x 3 template samples in the rest pose
+    * \param[in] embedding N x k squeezed embedding of the samples, or nullptr
+    * \param[in] labels template point index per Extremity, or nullptr for the rest-pose rule
+    * \return false with getMessage () when the template cannot be labelled */
+  bool
+  setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
+               const std::array<int, kNumExtremities>* labels = nullptr);
+
+  bool
+  hasTemplate () const
+  {
+    return (template_ready_);
+  }
+
+  /** \brief Finds and labels the scan's extremities and extends the correspondences.
+    * \param[in] points M x 3 scan points (NaN rows ignored)
+    * \param[in] embedding M x k squeezed embedding of the scan, or nullptr
+    * \param[out] pairs the five extremities (Extremity order) then the extended pairs; empty
+    *             when the scan is refused (see getScanExtremities ().message / missing)
+    * \return true when all five extremities were found and labelled */
+  bool
+  match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, std::vector<ExtremaPair>& pairs);
+
+  /** The template's labelled extremities (template point indices). */
+  const LabelledExtremities&
+  getTemplateExtremities () const
+  {
+    return (template_result_);
+  }
+  /** The last scan's labelled extremities, confidence and missing list. */
+  const LabelledExtremities&
+  getScanExtremities () const
+  {
+    return (scan_result_);
+  }
+  const BodyAnalysis&
+  getTemplateAnalysis () const
+  {
+    return (template_);
+  }
+  const BodyAnalysis&
+  getScanAnalysis () const
+  {
+    return (scan_);
+  }
+  /** Reciprocal check of the last match: for each pair, whether the scan point's best template
+    * match (among all template nodes) is within one voxel of the pair's template point. */
+  std::vector<char>
+  reciprocalFlags (const std::vector<ExtremaPair>& pairs) const;
+  /** Why setTemplate failed. */
+  const std::string&
+  getMessage () const
+  {
+    return (message_);
+  }
+
+private:
+  ExtremaParameters parameters_;
+  BodyAnalysis template_;
+  LabelledBody template_body_;
+  LabelledExtremities template_result_;
+  std::vector<int> template_nodes_;  ///< farthest-point nodes (extremities first)
+  BodyAnalysis scan_;
+  LabelledBody scan_body_;
+  LabelledExtremities scan_result_;
+  bool template_ready_ = false;
+  std::string message_;
+};
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,121 @@
+#include <autopose/registration/extrema_extension.h>
+#include <autopose/registration/extrema_matcher.h>
+
+#include <numeric>
+#include <sstream>
+
+namespace autopose {
+namespace registration {
+
+bool
+ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
+                             const std::array<int, kNumExtremities>* labels)
+{
+  template_ready_ = false;
+  template_result_ = LabelledExtremities ();
+  message_.clear ();
+  analyseBody (points, embedding, parameters_, template_);
+  if (template_.graph.size () < 10 || template_.eccentricity <= 0.0) {
+    std::ostringstream s;
+    s << "the template has " << points.rows () << " points, of which too few form a connected body";
+    message_ = s.str ();
+    return (false);
+  }
+  if (labels) {
+    std::array<int, kNumExtremities> nodes;
+    for (int e = 0; e < kNumExtremities; ++e) {
+      const int i = (*labels)[static_cast<std::size_t> (e)];
+      const int v = i >= 0 && i < points.rows () ? template_.graph.node_of_point[static_cast<std::size_t> (i)] : -1;
+      if (v < 0) {
+        std::ostringstream s;
+        s << "template extremity " << extremityName (e) << " = point " << i
+          << " is not a usable template point (valid: 0.." << points.rows () - 1 << ", on the main body)";
+        message_ = s.str ();
+        return (false);
+      }
+      nodes[static_cast<std::size_t> (e)] = v;
+    }
+    labelTemplateFromNodes (template_, nodes, template_body_);
+    template_result_.index = *labels;
+  }
+  else {
+    if (!labelTemplateByRestPose (template_, parameters_, template_body_, message_))
+      return (false);
+    for (int e = 0; e < kNumExtremities; ++e)
+      template_result_.index[static_cast<std::size_t> (e)] =
+          template_.graph.representative[static_cast<std::size_t> (template_body_.node[static_cast<std::size_t> (e)])];
+  }
+  for (int e = 0; e < kNumExtremities; ++e)
+    template_result_.position[static_cast<std::size_t> (e)] =
+        points.row (template_result_.index[static_cast<std::size_t> (e)]).transpose ();
+  template_result_.complete = true;
+  template_result_.confidence = 1.0;
+  template_result_.side_confidence = std::min (1.0, std::min (std::abs (template_body_.hand_side), std::abs (template_body_.foot_side)));
+  std::vector<int> seeds (template_body_.node.begin (), template_body_.node.end ());
+  template_nodes_ = farthestPointNodes (template_.graph, seeds, std::max (parameters_.num_correspondences, kNumExtremities));
+  template_ready_ = true;
+  return (true);
+}
+
+bool
+ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, std::vector<ExtremaPair>& pairs)
+{
+  pairs.clear ();
+  scan_result_ = LabelledExtremities ();
+  if (!template_ready_) {
+    scan_result_.message = "no labelled template (setTemplate failed or was not called)";
+    return (false);
+  }
+  analyseBody (points, embedding, parameters_, scan_);
+  if (scan_.graph.size () < 10 || scan_.eccentricity <= 0.0) {
+    for (int e = 0; e < kNumExtremities; ++e)
+      scan_result_.missing.push_back (static_cast<Extremity> (e));
+    std::ostringstream s;
+    s << "the scan has " << points.rows () << " points, of which too few form a connected body; missing: all five";
+    scan_result_.message = s.str ();
+    return (false);
+  }
+  labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
+  if (!scan_result_.complete)
+    return (false);
+
+  for (int e = 0; e < kNumExtremities; ++e)
+    pairs.push_back ({template_result_.index[static_cast<std::size_t> (e)], scan_result_.index[static_cast<std::size_t> (e)], 0.0, e});
+  const std::vector<int> extended (template_nodes_.begin () + std::min<std::size_t> (kNumExtremities, template_nodes_.size ()),
+                                   template_nodes_.end ());
+  std::vector<int> scan_nodes;
+  std::vector<double> residual;
+  matchByDescriptor (template_body_, scan_body_, scan_result_.scale, extended, scan_nodes, residual);
+  for (std::size_t i = 0; i < extended.size (); ++i)
+    pairs.push_back ({template_.graph.representative[static_cast<std::size_t> (extended[i])],
+                      scan_.graph.representative[static_cast<std::size_t> (scan_nodes[i])], residual[i], -1});
+  return (true);
+}
+
+std::vector<char>
+ExtremaMatcher::reciprocalFlags (const std::vector<ExtremaPair>& pairs) const
+{
+  std::vector<char> flags (pairs.size (), 0);
+  if (!scan_result_.complete)
+    return (flags);
+  std::vector<int> all (static_cast<std::size_t> (template_.graph.size ()));
+  std::iota (all.begin (), all.end (), 0);
+  std::vector<int> scan_nodes, template_nodes;
+  for (const auto& p : pairs)
+    scan_nodes.push_back (scan_.graph.node_of_point[static_cast<std::size_t> (p.target)]);
+  matchScanToTemplate (template_body_, scan_body_, scan_result_.scale, all, scan_nodes, template_nodes);
+  // Within two voxels: the descriptor is flat across a node's immediate neighbours.
+  const double tolerance = 2.0 * template_.graph.voxel_size;
+  for (std::size_t i = 0; i < pairs.size (); ++i) {
+    if (pairs[i].label >= 0) {
+      flags[i] = 1;
+      continue;
+    }
+    const int own = template_.graph.node_of_point[static_cast<std::size_t> (pairs[i].source)];
+    flags[i] = (template_.graph.nodes.row (own) - template_.graph.nodes.row (template_nodes[i])).norm () <= tolerance;
+  }
+  return (flags);
+}
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,245 @@
+// ExtremaCorrespondenceEstimation on real bodies with exact ground truth (MIT AMA "bouncing":
+// vertex i of source.obj lands on vertex i of whole_target.obj) and on the Kinect frame that
+// shows only head to chest (must be refused).
+#include <gtest/gtest.h>
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/registration/correspondence_rejection_extrema.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <fstream>
+#include <string>
+
+using autopose::registration::Extremity;
+using autopose::registration::extremityName;
+using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+namespace {
+
+const std::string kData = AUTOPOSE_DATA_DIR;
+
+struct Bodies
+{
+  Cloud::Ptr source;
+  Cloud::Ptr target;
+  double height = 0.0;  // of the target, along Y (both bodies are upright, Y up)
+};
+
+const Bodies&
+bouncing ()
+{
+  static Bodies b = [] {
+    Bodies out;
+    out.source = autopose::verticesToCloud (autopose::loadMesh (kData + "/ama_bouncing/source.obj"));
+    out.target = autopose::verticesToCloud (autopose::loadMesh (kData + "/ama_bouncing/whole_target.obj"));
+    float lo = 1e9f, hi = -1e9f;
+    for (const auto& p : *out.target) {
+      lo = std::min (lo, p.y);
+      hi = std::max (hi, p.y);
+    }
+    out.height = hi - lo;
+    return out;
+  }();
+  return b;
+}
+
+Cloud::Ptr
+transformed (const Cloud& in, const Eigen::Matrix3f& linear, const Eigen::Vector3f& t)
+{
+  Cloud::Ptr out (new Cloud (in));
+  for (auto& p : *out)
+    p.getVector3fMap () = linear * p.getVector3fMap () + t;
+  return out;
+}
+
+bool
+haveData ()
+{
+  return std::ifstream (kData + "/ama_bouncing/source.obj").good ();
+}
+
+// Distance (fraction of height) between the scan point labelled e and where the template's
+// extremity truth_of_e lands (vertex i -> i).
+double
+labelError (Estimation& est, const Cloud& target_truth, Extremity e, Extremity truth_of_e, double height)
+{
+  const int s = est.getSourceExtremities ().index[static_cast<int> (truth_of_e)];
+  const int t = est.getTargetExtremities ().index[static_cast<int> (e)];
+  if (s < 0 || t < 0)
+    return 1e9;
+  return ((*est.getInputTarget ())[t].getVector3fMap () - target_truth[s].getVector3fMap ()).norm () / height;
+}
+
+} // namespace
+
+TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  const Bodies& b = bouncing ();
+  Estimation est;
+  est.setInputSource (b.source);
+  est.setInputTarget (b.target);
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  ASSERT_TRUE (est.getTargetExtremities ().complete) << est.getMessage ();
+  EXPECT_TRUE (est.getMissingExtremities ().empty ());
+  // The criterion: 5 % of body height (about 9 cm: smaller than a hand or foot, so a
+  // wrong limb or a wrong side is always caught).
+  for (int e = 0; e < 5; ++e)
+    EXPECT_LT (labelError (est, *b.target, static_cast<Extremity> (e), static_cast<Extremity> (e), b.height), 0.05)
+        << extremityName (e);
+  // About 60 correspondences, the first five the labelled extremities.
+  ASSERT_EQ (corr.size (), 60u);
+  ASSERT_EQ (est.getCorrespondenceLabels ().size (), corr.size ());
+  for (int e = 0; e < 5; ++e)
+    EXPECT_EQ (est.getCorrespondenceLabels ()[e], e);
+  EXPECT_GT (est.getConfidence (), 0.0);
+  EXPECT_LE (est.getConfidence (), 1.0);
+  // Extended pairs: the median must stay on the right body part. Limb segments are 15-25 % of
+  // height long, so a median error of 10 % means most pairs are on their own segment.
+  std::vector<double> err;
+  for (const auto& c : corr)
+    err.push_back (((*b.target)[c.index_match].getVector3fMap () - (*b.target)[c.index_query].getVector3fMap ()).norm () /
+                   b.height);
+  std::nth_element (err.begin (), err.begin () + err.size () / 2, err.end ());
+  EXPECT_LT (err[err.size () / 2], 0.10);
+}
+
+TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  const Bodies& b = bouncing ();
+  Eigen::Matrix3f mirror = Eigen::Matrix3f::Identity ();
+  mirror (0, 0) = -1.0f;
+  Cloud::Ptr mirrored = transformed (*b.target, mirror, Eigen::Vector3f::Zero ());
+  Estimation est;
+  est.setInputSource (b.source);
+  est.setInputTarget (mirrored);
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  ASSERT_TRUE (est.getTargetExtremities ().complete) << est.getMessage ();
+  // In the mirror image the person's own left hand is the mirror of the original right hand:
+  // a purely intrinsic method would keep the original labels and fail this.
+  const Extremity swapped[5] = {Extremity::kHead, Extremity::kRightHand, Extremity::kLeftHand, Extremity::kRightFoot,
+                                Extremity::kLeftFoot};
+  for (int e = 0; e < 5; ++e)
+    EXPECT_LT (labelError (est, *mirrored, static_cast<Extremity> (e), swapped[e], b.height), 0.05) << extremityName (e);
+}
+
+TEST (ExtremaCorrespondence, RigidMotionOfTargetChangesNothing)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  const Bodies& b = bouncing ();
+  const Eigen::Matrix3f r =
+      (Eigen::AngleAxisf (2.1f, Eigen::Vector3f (0.3f, 1.0f, -0.2f).normalized ())).toRotationMatrix ();
+  Cloud::Ptr moved = transformed (*b.target, r, Eigen::Vector3f (0.7f, -1.5f, 2.5f));
+  Estimation a, m;
+  a.setInputSource (b.source);
+  a.setInputTarget (b.target);
+  m.setInputSource (b.source);
+  m.setInputTarget (moved);
+  pcl::Correspondences ca, cm;
+  a.determineCorrespondences (ca);
+  m.determineCorrespondences (cm);
+  ASSERT_TRUE (m.getTargetExtremities ().complete) << m.getMessage ();
+  ASSERT_EQ (ca.size (), cm.size ());
+  // Same labels at the same body places (points compared in the unmoved frame). Not bitwise: the
+  // graph's voxel grid is axis-aligned, so nodes shift by up to one voxel (~2.5 cm, 1.5 % of
+  // height); 3 % allows that on both ends.
+  for (int e = 0; e < 5; ++e) {
+    const int ia = a.getTargetExtremities ().index[e];
+    const int im = m.getTargetExtremities ().index[e];
+    EXPECT_LT (((*b.target)[ia].getVector3fMap () - (*b.target)[im].getVector3fMap ()).norm () / b.height, 0.03)
+        << extremityName (e);
+  }
+}
+
+TEST (ExtremaCorrespondence, Deterministic)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  const Bodies& b = bouncing ();
+  pcl::Correspondences c1, c2;
+  for (pcl::Correspondences* c : {&c1, &c2}) {
+    Estimation est;
+    est.setInputSource (b.source);
+    est.setInputTarget (b.target);
+    est.determineCorrespondences (*c);
+  }
+  ASSERT_EQ (c1.size (), c2.size ());
+  for (std::size_t i = 0; i < c1.size (); ++i) {
+    EXPECT_EQ (c1[i].index_query, c2[i].index_query);
+    EXPECT_EQ (c1[i].index_match, c2[i].index_match);
+    EXPECT_EQ (c1[i].distance, c2[i].distance);
+  }
+}
+
+TEST (ExtremaCorrespondence, KinectHeadToChestIsRefused)
+{
+  const std::string path = kData + "/kinect_person/person.pcd";
+  if (!haveData () || !std::ifstream (path).good ())
+    GTEST_SKIP () << "missing " << path;
+  Estimation est;
+  est.setInputSource (bouncing ().source);
+  est.setInputTarget (autopose::loadCloud (path));
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  EXPECT_TRUE (corr.empty ());
+  EXPECT_FALSE (est.getTargetExtremities ().complete);
+  // The frame shows no leg: both feet must be reported missing.
+  const auto& missing = est.getMissingExtremities ();
+  EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kLeftFoot), missing.end ());
+  EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kRightFoot), missing.end ());
+  EXPECT_FALSE (est.getMessage ().empty ());
+}
+
+TEST (ExtremaCorrespondence, EmptyAndTinyInputsGiveNothing)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  Estimation est;
+  est.setInputSource (bouncing ().source);
+  Cloud::Ptr tiny (new Cloud);
+  tiny->push_back (pcl::PointXYZ (0, 0, 0));
+  tiny->push_back (pcl::PointXYZ (1, 0, 0));
+  est.setInputTarget (tiny);
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  EXPECT_TRUE (corr.empty ());
+  EXPECT_EQ (est.getMissingExtremities ().size (), 5u);
+  // A source embedding of the wrong size is refused with a message, not a crash.
+  est.setInputTarget (bouncing ().target);
+  est.setSourceEmbedding (Eigen::MatrixXd::Zero (7, 3));
+  est.determineCorrespondences (corr);
+  EXPECT_TRUE (corr.empty ());
+  EXPECT_NE (est.getMessage ().find ("embedding"), std::string::npos);
+}
+
+TEST (ExtremaCorrespondence, RejectorKeepsExtremitiesDropsOutliers)
+{
+  pcl::Correspondences in;
+  for (int i = 0; i < 5; ++i)
+    in.emplace_back (i, i, 0.0f);  // extremities
+  for (int i = 5; i < 50; ++i)
+    in.emplace_back (i, 100 + i, 0.02f * 0.02f);
+  in.emplace_back (50, 300, 0.5f * 0.5f);   // far above 3 x median and the 0.05 floor
+  in.emplace_back (51, 105, 0.03f * 0.03f); // duplicate scan point of pair 5 with a worse residual
+  pcl::CorrespondencesPtr input (new pcl::Correspondences (in));
+  autopose::registration::CorrespondenceRejectorExtremaResidual rej;
+  rej.setInputCorrespondences (input);
+  pcl::Correspondences out;
+  rej.getCorrespondences (out);
+  EXPECT_EQ (out.size (), 50u);
+  for (const auto& c : out) {
+    EXPECT_NE (c.index_query, 50);
+    EXPECT_NE (c.index_query, 51);
+  }
+}
