@@ -5,5 +5,7 @@ autopose_add_library(simulation
     src/skeleton.cpp
     src/depth_camera.cpp
     src/scan_simulation.cpp
+    src/poseable_template.cpp
+    src/pose_presets.cpp
   PUBLIC_DEPS autopose_surface autopose_common
   PRIVATE_DEPS OpenMP::OpenMP_CXX)

@@ -64,8 +64,10 @@ enum class SkinningMethod
 struct SkinningOptions
 {
   /** Heat strength c of H = c / d^2 (d: distance to the nearest bone); larger gives sharper
-    * joints. Pinocchio uses 1. */
-  double heat_strength = 1.0;
+    * joints. Pinocchio uses 1; 1.3 is the value in [1, 1.6] at which every preset of the default
+    * template poses without a triangle inversion (1 folds the armpits with arms raised, 1.6
+    * folds the back of the knees in a crouch; doc/simulation.md). */
+  double heat_strength = 1.3;
   /** Weights below this are dropped and the rest renormalised (keeps the skinning sparse). */
   double min_weight = 1e-3;
 };
@@ -120,6 +122,15 @@ public:
   TriangleMesh
   posed (const Pose& pose, const ShapeVariation& shape = ShapeVariation (),
          SkinningMethod method = SkinningMethod::dual_quaternion) const;
+
+  /** \brief Global rigid motion of every joint (kNumJoints entries): maps a point of the shaped
+    * rest body part of joint j to its posed position (the motions the skinning blends). */
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>
+  jointTransforms (const Pose& pose, const ShapeVariation& shape = ShapeVariation ()) const;
+
+  /** \brief The rest mesh after shape variation only (the "another person" in the rest pose). */
+  TriangleMesh
+  shaped (const ShapeVariation& shape) const;
 
   /** \brief Joint positions after shape variation and pose. */
   Skeleton
