@@ -8,7 +8,8 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_detection.cpp
   src/extrema_extension.cpp
   src/extrema_matcher.cpp
-  src/extrema_correspondence_estimation.cpp)
+  src/extrema_correspondence_estimation.cpp
+  src/extrema_noise.cpp)
 
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES

@@ -1,0 +1,332 @@
+// autopose_correspond: the five labelled extremities and ~60 correspondences between a template
+// mesh and a scan (paper §2.2-2.3), written as "<template vertex> <scan point> <label>" lines.
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/default_template.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/units.h>
+#include <autopose/features/spectral_embedding.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_noise.h>
+#include <autopose/surface/mesh_sampling.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/visualization/pcl_visualizer.h>
+
+#include <Eigen/SVD>
+
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+using autopose::registration::Extremity;
+using autopose::registration::extremityName;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s template scan out.txt <options>\n", name);
+  print_info ("  template = a watertight mesh in its rest pose, upright (Y up), or 'default' for the default\n"
+              "             template; scan = a point cloud or mesh (.pcd .ply .obj .xyz; NaNs are dropped and not\n"
+              "             counted). Writes one line per correspondence, '<template vertex> <scan point> <label>',\n"
+              "             label = head, left_hand, right_hand, left_foot, right_foot or ext; '#' comment lines\n"
+              "             give the confidence and any missing extremity. Exit 1 when refused.\n");
+  print_info ("  where options are:\n");
+  print_info ("     -n count        = correspondences including the 5 extremities (default: ");
+  print_value ("60");
+  print_info (")\n");
+  print_info ("     -samples count  = template surface samples (default: ");
+  print_value ("20000");
+  print_info (")\n");
+  print_info ("     -extremities h,lh,rh,lf,rf = the template's head, left/right hand, left/right foot vertices\n"
+              "                       (default: derived from the rest pose, toes forward)\n");
+  print_info ("     -up x,y,z       = the template's up axis (default: ");
+  print_value ("0,1,0");
+  print_info (")\n");
+  print_info ("     -gps            = also compute the squeezed GPS embeddings (adds their norm maxima as candidates;\n"
+              "                       the kernel widened for the estimated noise)\n");
+  print_info ("     -vis            = show both bodies and both aligned embeddings with the matches\n");
+  print_info ("     -screenshot f.png = save that view to f.png (needs a display; use xvfb-run -a)\n");
+  print_info ("     -h              = this help\n");
+}
+
+Cloud::Ptr
+toCloud (const Eigen::MatrixX3d& m)
+{
+  Cloud::Ptr c (new Cloud);
+  c->resize (static_cast<std::size_t> (m.rows ()));
+  for (Eigen::Index i = 0; i < m.rows (); ++i)
+    (*c)[static_cast<std::size_t> (i)].getVector3fMap () = m.row (i).transpose ().cast<float> ();
+  return c;
+}
+
+Eigen::MatrixX3d
+toMatrix (const Cloud& c)
+{
+  Eigen::MatrixX3d m (static_cast<Eigen::Index> (c.size ()), 3);
+  for (std::size_t i = 0; i < c.size (); ++i)
+    m.row (static_cast<Eigen::Index> (i)) = c[i].getVector3fMap ().cast<double> ().transpose ();
+  return m;
+}
+
+Eigen::MatrixXd
+embed (const Eigen::MatrixX3d& points, const char* what)
+{
+  autopose::SpectralEmbeddingParameters p = autopose::registration::noiseAdaptedEmbeddingParameters (points);
+  print_info ("  GPS embedding of the %s (radius scale ", what);
+  print_value ("%.2f", p.radius_scale);
+  print_info (") ...\n");
+  autopose::SpectralEmbedding e = autopose::computeSpectralEmbedding (points, p);
+  return e.gps.leftCols (3);
+}
+
+// Scan embedding rows mapped onto the template's by the best similarity with reflection
+// (embedding eigenvectors have arbitrary signs) fitted on the five extremity pairs.
+Eigen::MatrixX3d
+alignEmbedding (const Eigen::MatrixXd& scan, const Eigen::Matrix<double, 5, 3>& from, const Eigen::Matrix<double, 5, 3>& to)
+{
+  const Eigen::RowVector3d mf = from.colwise ().mean (), mt = to.colwise ().mean ();
+  const Eigen::Matrix<double, 5, 3> a = from.rowwise () - mf, b = to.rowwise () - mt;
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd (a.transpose () * b, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d r = svd.matrixU () * svd.matrixV ().transpose ();  // reflections allowed
+  const double s = svd.singularValues ().sum () / std::max (1e-300, a.squaredNorm ());
+  Eigen::MatrixX3d out = ((scan.leftCols (3).rowwise () - mf) * r * s).rowwise () + mt;
+  return out;
+}
+
+const double kLabelColour[5][3] = {{1, 1, 1}, {1, 0.2, 0.2}, {0.2, 1, 0.2}, {1, 0.3, 1}, {0.2, 0.9, 1}};
+
+void
+addBody (pcl::visualization::PCLVisualizer& v, const Cloud::Ptr& cloud, const std::string& id, double r, double g,
+         double b, int viewport)
+{
+  pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> colour (cloud, r * 255, g * 255, b * 255);
+  v.addPointCloud<pcl::PointXYZ> (cloud, colour, id, viewport);
+}
+
+void
+addExtremities (pcl::visualization::PCLVisualizer& v, const Cloud& cloud, const std::array<int, 5>& index,
+                double radius, const std::string& id, int viewport)
+{
+  for (int e = 0; e < 5; ++e) {
+    if (index[static_cast<std::size_t> (e)] < 0)
+      continue;
+    const pcl::PointXYZ& p = cloud[static_cast<std::size_t> (index[static_cast<std::size_t> (e)])];
+    v.addSphere (p, radius, kLabelColour[e][0], kLabelColour[e][1], kLabelColour[e][2], id + extremityName (e), viewport);
+    v.addText3D (extremityName (e), p, radius * 1.5, kLabelColour[e][0], kLabelColour[e][1], kLabelColour[e][2],
+                 id + "t" + extremityName (e), viewport);
+  }
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc < 4 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return (argc < 4 && !(find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) ? 1 : 0);
+  }
+  const std::string template_path = argv[1], scan_path = argv[2], out_path = argv[3];
+  int n = 60, samples = 20000;
+  parse_argument (argc, argv, "-n", n);
+  parse_argument (argc, argv, "-samples", samples);
+  if (n < 5 || samples < 1000) {
+    print_error ("-n must be >= 5 (got %d) and -samples >= 1000 (got %d).\n", n, samples);
+    return 1;
+  }
+  std::vector<int> labels;
+  const bool given_labels = parse_x_arguments (argc, argv, "-extremities", labels) > 0;
+  if (given_labels && labels.size () != 5) {
+    print_error ("-extremities needs five vertex indices h,lh,rh,lf,rf (got %zu).\n", labels.size ());
+    return 1;
+  }
+  std::vector<double> up;
+  if (parse_x_arguments (argc, argv, "-up", up) > 0 && up.size () != 3) {
+    print_error ("-up needs three numbers x,y,z (got %zu).\n", up.size ());
+    return 1;
+  }
+  const bool gps = find_switch (argc, argv, "-gps");
+  const bool vis = find_switch (argc, argv, "-vis");
+  std::string screenshot;
+  parse_argument (argc, argv, "-screenshot", screenshot);
+
+  try {
+    TicToc tt;
+    tt.tic ();
+    print_highlight ("Loading ");
+    print_value ("%s", template_path.c_str ());
+    print_info (" and ");
+    print_value ("%s\n", scan_path.c_str ());
+    const autopose::TriangleMesh mesh =
+        template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (template_path);
+    Cloud::Ptr scan = autopose::loadCloud (scan_path);
+    const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, static_cast<std::size_t> (samples), 42);
+    Cloud::Ptr source = toCloud (sampled.points);
+
+    Estimation est;
+    autopose::registration::ExtremaParameters par;
+    par.num_correspondences = n;
+    if (up.size () == 3)
+      par.template_up = Eigen::Vector3d (up[0], up[1], up[2]);
+    est.setParameters (par);
+    est.setInputSource (source);
+    est.setInputTarget (scan);
+    est.setSourceLocations (sampled.locations);
+    if (given_labels) {
+      // The sample nearest each given vertex.
+      std::array<int, 5> idx;
+      for (int e = 0; e < 5; ++e) {
+        if (labels[static_cast<std::size_t> (e)] < 0 || labels[static_cast<std::size_t> (e)] >= mesh.numVertices ()) {
+          print_error ("-extremities: %s vertex %d is not a vertex of %s (0..%ld).\n", extremityName (e),
+                       labels[static_cast<std::size_t> (e)], template_path.c_str (), static_cast<long> (mesh.numVertices () - 1));
+          return 1;
+        }
+        Eigen::Index best;
+        (sampled.points.rowwise () - mesh.vertices.row (labels[static_cast<std::size_t> (e)])).rowwise ().squaredNorm ().minCoeff (&best);
+        idx[static_cast<std::size_t> (e)] = static_cast<int> (best);
+      }
+      est.setSourceExtremities (idx);
+    }
+    Eigen::MatrixXd source_embedding, scan_embedding;
+    if (gps || vis || !screenshot.empty ()) {
+      source_embedding = embed (sampled.points, "template samples");
+      scan_embedding = embed (toMatrix (*scan), "scan");
+      if (gps) {
+        est.setSourceEmbedding (source_embedding);
+        est.setTargetEmbedding (scan_embedding);
+      }
+    }
+    print_info ("  template: %d samples, scan: %zu points; matching ...\n", samples, scan->size ());
+    TicToc stage;
+    stage.tic ();
+    pcl::Correspondences corr;
+    est.determineCorrespondences (corr);
+    const double stage_ms = stage.toc ();
+
+    const auto& result = est.getTargetExtremities ();
+    std::ofstream out (out_path);
+    if (!out) {
+      print_error ("Cannot write %s.\n", out_path.c_str ());
+      return 1;
+    }
+    out << "# autopose_correspond " << template_path << " " << scan_path << "\n";
+    out << "# format: <template vertex> <scan point> <label>\n";
+    out << "# confidence " << result.confidence << " side_confidence " << result.side_confidence
+        << " geodesic_error " << result.geodesic_error << " scale " << result.scale << "\n";
+    if (!result.complete) {
+      out << "# refused: " << est.getMessage () << "\n";
+      out << "# missing:";
+      for (Extremity e : est.getMissingExtremities ())
+        out << " " << extremityName (e);
+      out << "\n";
+    }
+    for (std::size_t i = 0; i < corr.size (); ++i) {
+      const int label = est.getCorrespondenceLabels ()[i];
+      out << sampled.nearestVertex (mesh, static_cast<std::size_t> (corr[i].index_query)) << " " << corr[i].index_match
+          << " " << (label >= 0 ? extremityName (label) : "ext") << "\n";
+    }
+    out.close ();
+    if (!out) {
+      print_error ("Writing %s failed.\n", out_path.c_str ());
+      return 1;
+    }
+    if (!result.complete) {
+      print_error ("No correspondences: %s\n", est.getMessage ().c_str ());
+    }
+    else {
+      print_highlight ("Wrote ");
+      print_value ("%zu", corr.size ());
+      print_info (" correspondences to ");
+      print_value ("%s", out_path.c_str ());
+      print_info (" (confidence ");
+      print_value ("%.2f", result.confidence);
+      print_info ("; stage ");
+      print_value ("%.0f", stage_ms);
+      print_info (" ms, total ");
+      print_value ("%.0f", tt.toc ());
+      print_info (" ms)\n");
+    }
+
+    if (vis || !screenshot.empty ()) {
+      if (!std::getenv ("DISPLAY")) {
+        print_error ("-vis/-screenshot need a display (DISPLAY is not set; run under xvfb-run -a).\n");
+        return 1;
+      }
+      pcl::visualization::PCLVisualizer v ("autopose_correspond");
+      int model = 0, spectral = 0;
+      v.createViewPort (0.0, 0.0, 0.5, 1.0, model);
+      v.createViewPort (0.5, 0.0, 1.0, 1.0, spectral);
+      v.setBackgroundColor (0.1, 0.1, 0.15, model);
+      v.setBackgroundColor (0.15, 0.1, 0.1, spectral);
+      // Model space: template on the left of the scan.
+      const Eigen::Vector3d lo = sampled.points.colwise ().minCoeff ().transpose ();
+      const Eigen::Vector3d hi = sampled.points.colwise ().maxCoeff ().transpose ();
+      const Eigen::MatrixX3d scan_m = toMatrix (*scan);
+      const Eigen::Vector3d slo = scan_m.colwise ().minCoeff ().transpose ();
+      Eigen::MatrixX3d moved = scan_m;
+      moved.rowwise () += (Eigen::Vector3d (hi.x () + 0.3 * (hi - lo).norm () - slo.x (), lo.y () - slo.y (), 0.0)).transpose ();
+      Cloud::Ptr scan_shown = toCloud (moved);
+      const double radius = 0.02 * (hi - lo).norm ();
+      addBody (v, source, "template", 0.7, 0.7, 0.7, model);
+      addBody (v, scan_shown, "scan", 0.9, 0.7, 0.4, model);
+      addExtremities (v, *source, est.getSourceExtremities ().index, radius, "tm", model);
+      addExtremities (v, *scan_shown, result.index, radius, "sm", model);
+      if (!corr.empty ())
+        v.addCorrespondences<pcl::PointXYZ> (source, scan_shown, corr, "cm", model);
+      v.addText (result.complete ? "model space: labelled extremities and correspondences"
+                                 : ("refused: " + est.getMessage ()).substr (0, 120),
+                 10, 10, 14, 1, 1, 1, "tm_text", model);
+      // Embedding space (paper Figure 4): scan embedding aligned on the five extremities.
+      if (source_embedding.rows () > 0) {
+        const double escale = (source_embedding.leftCols (3).colwise ().maxCoeff () - source_embedding.leftCols (3).colwise ().minCoeff ()).norm ();
+        const Eigen::MatrixX3d te = source_embedding.leftCols (3);
+        Cloud::Ptr tcloud = toCloud (te);
+        addBody (v, tcloud, "template_gps", 0.7, 0.7, 0.7, spectral);
+        if (result.complete) {
+          Eigen::Matrix<double, 5, 3> from, to;
+          for (int e = 0; e < 5; ++e) {
+            from.row (e) = scan_embedding.row (result.index[static_cast<std::size_t> (e)]).leftCols (3);
+            to.row (e) = source_embedding.row (est.getSourceExtremities ().index[static_cast<std::size_t> (e)]).leftCols (3);
+          }
+          if (from.allFinite () && to.allFinite ()) {
+            Eigen::MatrixX3d aligned = alignEmbedding (scan_embedding, from, to);
+            for (Eigen::Index i = 0; i < aligned.rows (); ++i)
+              if (!aligned.row (i).allFinite ())
+                aligned.row (i).setConstant (0.0);
+            Cloud::Ptr scloud = toCloud (aligned);
+            addBody (v, scloud, "scan_gps", 0.9, 0.7, 0.4, spectral);
+            v.addCorrespondences<pcl::PointXYZ> (tcloud, scloud, corr, "cs", spectral);
+            addExtremities (v, *scloud, result.index, 0.02 * escale, "ss", spectral);
+          }
+        }
+        addExtremities (v, *tcloud, est.getSourceExtremities ().index, 0.02 * escale, "ts", spectral);
+        v.addText ("squeezed GPS embeddings, scan aligned on the extremities", 10, 10, 14, 1, 1, 1, "ts_text", spectral);
+      }
+      v.resetCamera ();
+      v.setSize (1600, 900);
+      if (!screenshot.empty ()) {
+        v.spinOnce (100);
+        v.saveScreenshot (screenshot);
+        print_highlight ("Saved ");
+        print_value ("%s\n", screenshot.c_str ());
+      }
+      if (vis)
+        v.spin ();
+    }
+    return (result.complete ? 0 : 1);
+  }
+  catch (const pcl::PCLException& e) {
+    print_error ("%s\n", e.what ());
+    return 1;
+  }
+}
