@@ -98,6 +98,9 @@ checkParameters (const SpectralEmbeddingParameters& p)
     s << "radius_scale is " << p.radius_scale << "; it must be a finite number > 0 (default 1)";
   else if (!(p.kernel_scale > 0.0) || !std::isfinite (p.kernel_scale))
     s << "kernel_scale is " << p.kernel_scale << "; it must be a finite number > 0 (default 1)";
+  else if (!(p.edge_weight_cutoff >= 0.0 && p.edge_weight_cutoff < 1.0))
+    s << "edge_weight_cutoff is " << p.edge_weight_cutoff
+      << "; it must be in [0, 1) (default 0.01; 0 keeps every edge shorter than r)";
   else if (!(p.degeneracy_threshold >= 0.0) || !std::isfinite (p.degeneracy_threshold))
     s << "degeneracy_threshold is " << p.degeneracy_threshold
       << "; it must be a finite number >= 0 (default 0.1)";
@@ -157,6 +160,58 @@ uniquePoints (const Eigen::MatrixX3d& points, std::vector<int>& unique_of_input,
   for (Eigen::Index i = 0; i < n; ++i)
     unique_of_input[i] = rank_of_group[group_of_input[i]];
   return m;
+}
+
+struct ForcedEdge
+{
+  int p, q;  // p < q
+  double w;
+};
+
+/** Inserts rare extra upper-triangle edges (p < q) into CSR rows kept sorted by q; an edge
+  * already present is not added twice. */
+void
+insertEdges (std::vector<ForcedEdge> extra, std::vector<int>& upper_count, std::vector<long>& row_start,
+             std::vector<int>& edge_q, std::vector<double>& edge_w)
+{
+  std::sort (extra.begin (), extra.end (), [] (const ForcedEdge& a, const ForcedEdge& b) {
+    return a.p != b.p ? a.p < b.p : a.q < b.q;
+  });
+  const int m = static_cast<int> (upper_count.size ());
+  std::vector<int> new_q;
+  std::vector<double> new_w;
+  new_q.reserve (edge_q.size () + extra.size ());
+  new_w.reserve (edge_q.size () + extra.size ());
+  std::size_t x = 0;
+  for (int p = 0; p < m; ++p) {
+    const std::size_t row_begin = new_q.size ();
+    long e = row_start[p];
+    while (e < row_start[p + 1] || (x < extra.size () && extra[x].p == p)) {
+      const bool take_extra = x < extra.size () && extra[x].p == p &&
+                              (e == row_start[p + 1] || extra[x].q <= edge_q[e]);
+      if (take_extra) {
+        if (new_q.size () == row_begin || new_q.back () != extra[x].q) {
+          if (e < row_start[p + 1] && edge_q[e] == extra[x].q) {
+            ++x;
+            continue;  // already an ordinary edge
+          }
+          new_q.push_back (extra[x].q);
+          new_w.push_back (extra[x].w);
+        }
+        ++x;
+      }
+      else {
+        new_q.push_back (edge_q[e]);
+        new_w.push_back (edge_w[e]);
+        ++e;
+      }
+    }
+    upper_count[p] = static_cast<int> (new_q.size () - row_begin);
+  }
+  for (int p = 0; p < m; ++p)
+    row_start[p + 1] = row_start[p] + upper_count[p];
+  edge_q.swap (new_q);
+  edge_w.swap (new_w);
 }
 
 int
@@ -281,6 +336,11 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   std::vector<std::vector<int>> thread_nb (max_threads);
   std::vector<std::vector<double>> thread_w (max_threads);
   std::vector<int> thread_begin (max_threads + 1, m);
+  std::vector<std::vector<ForcedEdge>> longer (max_threads);
+  // Support: the paper's r, or where the weight falls below edge_weight_cutoff of its peak.
+  double support2 = r2;
+  if (parameters.edge_weight_cutoff > 0.0)
+    support2 = std::min (r2, -4.0 * h * std::log (parameters.edge_weight_cutoff));
   const float search_radius = static_cast<float> (r * (1.0 + 1e-6));
   const double inv_4h = 1.0 / (4.0 * h);
 #pragma omp parallel num_threads(max_threads)
@@ -311,8 +371,10 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
         if (q <= p)
           continue;
         const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
-        if (d2 < r2)
+        if (d2 < support2)
           row.emplace_back (q, std::exp (-d2 * inv_4h));
+        else if (d2 < r2)
+          longer[t].push_back ({p, q, d2});  // may be needed to keep the paper's components
       }
       std::sort (row.begin (), row.end ());
       upper_count[p] = static_cast<int> (row.size ());
@@ -337,7 +399,9 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
       std::vector<double> ().swap (thread_w[t]);
     }
 
-  // 4. Connected components (union-find), then the policy.
+  // 4. Connected components of the paper's graph (radius r, union-find). Truncation must not split
+  //    it: the shortest dropped edges that join pieces of the truncated graph are put back
+  //    (Kruskal), usually a handful, so both graphs have the same components.
   std::vector<int> parent (m);
   std::iota (parent.begin (), parent.end (), 0);
   for (int p = 0; p < m; ++p)
@@ -346,6 +410,25 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
       if (a != b)
         parent[std::max (a, b)] = std::min (a, b);
     }
+  std::vector<ForcedEdge> bridges;
+  for (const auto& list : longer)
+    for (const auto& e : list)
+      if (findRoot (parent, e.p) != findRoot (parent, e.q))
+        bridges.push_back (e);
+  std::vector<std::vector<ForcedEdge>> ().swap (longer);
+  std::sort (bridges.begin (), bridges.end (), [] (const ForcedEdge& a, const ForcedEdge& b) {
+    return a.w != b.w ? a.w < b.w : (a.p != b.p ? a.p < b.p : a.q < b.q);  // w holds d^2 here
+  });
+  std::vector<ForcedEdge> restored;
+  for (const auto& e : bridges) {
+    const int a = findRoot (parent, e.p), b = findRoot (parent, e.q);
+    if (a != b) {
+      parent[std::max (a, b)] = std::min (a, b);
+      restored.push_back ({e.p, e.q, std::exp (-e.w * inv_4h)});
+    }
+  }
+  if (!restored.empty ())
+    insertEdges (restored, upper_count, row_start, edge_q, edge_w);
   std::vector<int> comp_size (m, 0);
   for (int p = 0; p < m; ++p)
     ++comp_size[findRoot (parent, p)];
@@ -430,8 +513,13 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   double mass_sum = 0.0;
   for (const double v : mass)
     mass_sum += v;
-  // Area: a_p = 4 pi h m_p (the Gaussian integrates to 4 pi h over a plane, see doc/gps.md).
-  result.surface_area = 4.0 * M_PI * h * mass_sum;
+  // Area: a_p = 4 pi h (1 - e^-u) m_p, the Gaussian's integral over the disc of the support
+  // (u = support^2 / 4h). The generator of the random walk is h f Laplace-Beltrami, f the
+  // truncated kernel's second moment relative to the full one (doc/gps.md).
+  const double u = support2 / (4.0 * h);
+  const double kernel_mass = 1.0 - std::exp (-u);
+  const double moment_factor = (1.0 - (1.0 + u) * std::exp (-u)) / kernel_mass;
+  result.surface_area = 4.0 * M_PI * h * kernel_mass * mass_sum;
   result.build_seconds = secondsSince (t_start);
 
   // 6. Shift-invert Lanczos around sigma < 0: N - sigma I is positive definite, and the wanted
@@ -439,7 +527,7 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   const auto t_solve = Clock::now ();
   // mu_1 ~ h lambda_1 = lambda~_1 h / A with lambda~_1 (unit-area body) ~ 1 for a thin rod and
   // ~25 for a sphere; sigma a twentieth of h / A stays far below mu_1 (doc/gps.md).
-  const double sigma = -0.05 * h / result.surface_area;
+  const double sigma = -0.05 * h * moment_factor / result.surface_area;
   const int nev = k_eig + 1;  // + the constant eigenvector (mu_0 = 0)
   const int ncv = std::min (nc, std::max (2 * nev + 1, 20));
   LDLTShiftInvert op (lower);
@@ -457,7 +545,7 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
 
   // 7. Normalisation: phi = M^-1/2 psi has sum_p m_p phi_p^2 = 1; scaled by sqrt(sum m) it has unit
   //    area-weighted RMS (a continuous eigenfunction of the body scaled to unit area), and
-  //    lambda~ = (mu / h) * A is the eigenvalue of that unit-area body. GPS = phi~ / sqrt(lambda~)
+  //    lambda~ = mu / (h f) * A is the eigenvalue of that unit-area body. GPS = phi~ / sqrt(lambda~)
   //    is then independent of size, unit, point count and density.
   result.eigenvalues.resize (k_eig);
   result.skewness.resize (k_eig);
@@ -465,7 +553,7 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   const double rms_scale = std::sqrt (mass_sum);
   for (int i = 0; i < k_eig; ++i) {
     const int c = order[i + 1];
-    result.eigenvalues[i] = 4.0 * M_PI * mass_sum * mu[c];
+    result.eigenvalues[i] = mu[c] / (h * moment_factor) * result.surface_area;
     double skew = 0.0;
     for (int a = 0; a < nc; ++a) {
       const double v = psi (a, c) / std::sqrt (mass[a]) * rms_scale;

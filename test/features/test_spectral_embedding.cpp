@@ -94,7 +94,7 @@ TEST (SpectralEmbedding, ThinCylinderFirstEigenvectorMonotoneAlongAxis)
   // Open cylinder of length 10, radius 0.5: Neumann modes cos (k pi x / L) with eigenvalues
   // (k pi / L)^2 = 0.099 k^2, far below the first circumferential mode 1 / 0.5^2 = 4. So phi_1
   // is a half cosine along x: bin means along the axis must be strictly monotone.
-  const int n = 4000;
+  const int n = 8000;  // 8,000: about 250 samples per unit length around a circumference of pi
   const Eigen::MatrixX3d p = t::sampleCylinder (n, 10.0, 0.5, 3);
   const SpectralEmbedding e = computeSpectralEmbedding (p, withEigenpairs (3));
   const int bins = 20;
@@ -272,4 +272,22 @@ TEST (SpectralEmbedding, BadInputGivesClearErrors)
   bad = def;
   bad.neighbour_rank = 0;
   expectInputError (ok, bad, "neighbour_rank");
+}
+
+TEST (SpectralEmbedding, TruncatedKernelAgreesWithThePapersGraph)
+{
+  // edge_weight_cutoff = 0.01 drops edges lighter than 1 % of the peak (1 % of the kernel mass,
+  // 5 % of its second moment, corrected analytically). The embedding must stay within the
+  // sampling error bound used for resampling (5 % of the diameter), the eigenvalues within the
+  // 6 / sqrt (N) sampling tolerance.
+  const Eigen::MatrixX3d p = invarianceShape (3000, 4);
+  SpectralEmbeddingParameters paper;
+  paper.edge_weight_cutoff = 0.0;
+  const SpectralEmbedding a = computeSpectralEmbedding (p, paper);
+  const SpectralEmbedding b = computeSpectralEmbedding (p);
+  const double rel = t::alignedRelativeRms (a.gps, b.gps, t::degenerateBlocks (3, a.near_degenerate, b.near_degenerate));
+  RecordProperty ("relative_rms", std::to_string (rel));
+  EXPECT_LT (rel, 0.05);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR (b.eigenvalues[i] / a.eigenvalues[i], 1.0, 6.0 / std::sqrt (3000.0));
 }

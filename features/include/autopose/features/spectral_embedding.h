@@ -23,6 +23,11 @@ struct SpectralEmbeddingParameters
   int radius_probe_points = 10;  ///< ... over this many seeded random points
   double radius_scale = 1.0;     ///< multiplies r (larger for noisy input)
   double kernel_scale = 1.0;     ///< multiplies h = r^2 / 36
+  /** Edges whose Gaussian weight is below this fraction of its peak are dropped (0: keep every
+    * edge shorter than r, the paper's graph). The default 0.01 keeps d < 0.72 r: the dropped
+    * edges carry 1 % of the kernel mass, and the sparser Laplacian factorises 5x faster
+    * (doc/gps.md). */
+  double edge_weight_cutoff = 0.01;
   std::uint64_t seed = 42;       ///< for the probe points
   ComponentPolicy component_policy = ComponentPolicy::kLargest;
   /** Relative eigengap (lambda_{i+1} - lambda_i) / lambda_i below which a pair is reported in
