@@ -3,3 +3,9 @@ autopose_add_tool(template SOURCES autopose_template.cpp DEPS autopose_common pc
 # -- correspondences --
 autopose_add_tool(correspond SOURCES autopose_correspond.cpp
   DEPS autopose_registration autopose_features autopose_surface autopose_common pcl_visualization)
+autopose_add_tool(benchmark_correspondence SOURCES autopose_benchmark_correspondence.cpp
+  DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
+target_compile_definitions(autopose_benchmark_correspondence PRIVATE
+  AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# -- simulation --
+autopose_add_tool(simulate SOURCES autopose_simulate.cpp DEPS autopose_simulation autopose_common pcl_visualization)

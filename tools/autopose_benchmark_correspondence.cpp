@@ -1,0 +1,341 @@
+// autopose_benchmark_correspondence: accuracy and speed of the extremity / correspondence stage
+// (ExtremaMatcher, the core of ExtremaCorrespondenceEstimation) on real scans with ground truth
+// and on simulated scans of the poseable default template. Prints a table and writes Markdown.
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/features/spectral_embedding.h>
+#include <autopose/registration/extrema_matcher.h>
+#include <autopose/registration/extrema_noise.h>
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+#include <autopose/surface/mesh_sampling.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+using autopose::registration::ExtremaMatcher;
+using autopose::registration::ExtremaPair;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s <options>\n", name);
+  print_info ("  Runs the extremity and correspondence stage on every benchmark condition and writes the table.\n");
+  print_info ("  where options are:\n");
+  print_info ("     -data dir   = real data folder (default: ");
+  print_value ("%s", AUTOPOSE_DATA_DIR);
+  print_info (")\n");
+  print_info ("     -out f.md   = Markdown table (default: ");
+  print_value ("doc/benchmark_correspondence.md");
+  print_info (" under the source tree)\n");
+  print_info ("     -random n   = random poses per simulated condition (default: ");
+  print_value ("20");
+  print_info (")\n");
+  print_info ("     -quick      = presets only, no random poses (a smoke run)\n");
+  print_info ("     -gps        = also give both GPS embeddings to the stage (slow: two eigensolves per case)\n");
+  print_info ("     -h          = this help\n");
+}
+
+struct CaseResult
+{
+  bool complete = false;
+  bool all_five = false;      // every label within 5 % of height of its truth
+  bool sides_right = false;   // labelled hands and feet each nearer their own truth than the other side's
+  bool visible = true;        // all five truths have scan points nearby (partial views)
+  std::vector<double> ext_error_m;  // extended pairs, metres
+  double height = 1.0;
+  double ms = 0.0;
+};
+
+struct Condition
+{
+  std::string name;
+  std::vector<CaseResult> cases;
+};
+
+double
+percentile (std::vector<double> v, double q)
+{
+  if (v.empty ())
+    return std::numeric_limits<double>::quiet_NaN ();
+  std::sort (v.begin (), v.end ());
+  const std::size_t i = std::min (v.size () - 1, static_cast<std::size_t> (q * (v.size () - 1) + 0.5));
+  return v[i];
+}
+
+/** Evaluates pairs. truth_of_source (S x 3): where each template point truly is on the scan's
+  * body (scan frame); truth_of_scan (M x 3): noise-free scan points. */
+CaseResult
+evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pairs, const Eigen::MatrixX3d& truth_of_source,
+          const Eigen::MatrixX3d& truth_of_scan, double height, double ms)
+{
+  CaseResult r;
+  r.height = height;
+  r.ms = ms;
+  r.complete = ok;
+  const auto& te = m.getTemplateExtremities ();
+  // Visible: some scan point within 5 % of height of each true extremity.
+  for (int e = 0; e < 5; ++e) {
+    const Eigen::RowVector3d t = truth_of_source.row (te.index[static_cast<std::size_t> (e)]);
+    const double d = (truth_of_scan.rowwise () - t).rowwise ().norm ().minCoeff ();
+    if (d > 0.05 * height)
+      r.visible = false;
+  }
+  if (!ok)
+    return r;
+  const auto& se = m.getScanExtremities ();
+  auto err = [&] (int label, int truth) {
+    return (truth_of_scan.row (se.index[static_cast<std::size_t> (label)]) -
+            truth_of_source.row (te.index[static_cast<std::size_t> (truth)]))
+        .norm ();
+  };
+  r.all_five = true;
+  for (int e = 0; e < 5; ++e)
+    r.all_five = r.all_five && err (e, e) <= 0.05 * height;
+  r.sides_right = err (1, 1) < err (1, 2) && err (2, 2) < err (2, 1) && err (3, 3) < err (3, 4) && err (4, 4) < err (4, 3);
+  for (const auto& p : pairs)
+    if (p.label < 0)
+      r.ext_error_m.push_back ((truth_of_scan.row (p.target) - truth_of_source.row (p.source)).norm ());
+  return r;
+}
+
+Eigen::MatrixXd
+embedding (const Eigen::MatrixX3d& points)
+{
+  const autopose::SpectralEmbedding e =
+      autopose::computeSpectralEmbedding (points, autopose::registration::noiseAdaptedEmbeddingParameters (points));
+  return e.gps;
+}
+
+double
+now_ms ()
+{
+  return std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return 0;
+  }
+  std::string data = AUTOPOSE_DATA_DIR;
+  std::string out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_correspondence.md";
+  int random = 20;
+  parse_argument (argc, argv, "-data", data);
+  parse_argument (argc, argv, "-out", out);
+  parse_argument (argc, argv, "-random", random);
+  const bool quick = find_switch (argc, argv, "-quick");
+  const bool gps = find_switch (argc, argv, "-gps");
+  if (quick)
+    random = 0;
+  if (random < 0) {
+    print_error ("-random must be >= 0 (got %d).\n", random);
+    return 1;
+  }
+  std::vector<Condition> conditions;
+
+  try {
+    // ---- real data: vertex i of the source lands on vertex i of the target ----
+    auto real = [&] (const std::string& name, const std::string& source_path, const std::string& target_path,
+                     const std::string& truth_path) {
+      print_info ("  %s ...\n", name.c_str ());
+      const autopose::TriangleMesh source = autopose::loadMesh (source_path);
+      const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
+      auto cloud = autopose::loadCloud (target_path);
+      Eigen::MatrixX3d scan (static_cast<Eigen::Index> (cloud->size ()), 3);
+      for (std::size_t i = 0; i < cloud->size (); ++i)
+        scan.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
+      const double height = source.vertices.col (1).maxCoeff () - source.vertices.col (1).minCoeff ();
+      ExtremaMatcher m;
+      Eigen::MatrixXd se, te;
+      if (gps) {
+        se = embedding (source.vertices);
+        te = embedding (scan);
+      }
+      if (!m.setTemplate (source.vertices, gps ? &se : nullptr))
+        throw autopose::InputError (source_path + ": " + m.getMessage ());
+      // A rigid motion of the scan changes nothing but the frame: apply one and its inverse to the truth.
+      const Eigen::Isometry3d motion = autopose::randomRigidMotion (7);
+      Eigen::MatrixX3d moved = (scan * motion.linear ().transpose ()).rowwise () + motion.translation ().transpose ();
+      Eigen::MatrixX3d truth_moved =
+          (truth.vertices * motion.linear ().transpose ()).rowwise () + motion.translation ().transpose ();
+      std::vector<ExtremaPair> pairs;
+      const double t0 = now_ms ();
+      const bool ok = m.match (moved, gps ? &te : nullptr, pairs);
+      const double ms = now_ms () - t0;
+      Condition c;
+      c.name = name;
+      c.cases.push_back (evaluate (m, ok, pairs, truth_moved, moved, height, ms));
+      if (!ok)
+        print_warn ("    refused: %s\n", m.getScanExtremities ().message.c_str ());
+      conditions.push_back (c);
+    };
+    const std::string b = data + "/ama_bouncing/", j = data + "/ama_jumping_noise/";
+    real ("AMA bouncing, full target", b + "source.obj", b + "whole_target.obj", b + "whole_target.obj");
+    real ("AMA bouncing, partial cloud", b + "source.obj", b + "target_pc.obj", b + "whole_target.obj");
+    real ("AMA jumping, dense noise", j + "mesh_0000_source.obj", j + "mesh_0011_target_densenoise03.obj",
+          j + "mesh_0011_target_densenoise03.obj");
+    real ("AMA jumping, sparse outliers", j + "mesh_0000_source.obj", j + "mesh_0018_target_sparsenoise005.obj",
+          j + "mesh_0018_target_sparsenoise005.obj");
+
+    // ---- simulated scans of the poseable default template ----
+    print_info ("  building the poseable default template ...\n");
+    const autopose::PoseableTemplate pt = autopose::PoseableTemplate::fromDefaultTemplate ();
+    const autopose::TriangleMesh& rest = pt.restMesh ();
+    const autopose::MeshSamples samples = autopose::sampleMeshUniform (rest, 20000, 42);
+    const double rest_height = rest.vertices.col (1).maxCoeff () - rest.vertices.col (1).minCoeff ();
+    ExtremaMatcher m;
+    Eigen::MatrixXd template_embedding;
+    if (gps)
+      template_embedding = embedding (samples.points);
+    if (!m.setTemplate (samples.points, gps ? &template_embedding : nullptr))
+      throw autopose::InputError ("default template: " + m.getMessage ());
+    // The rest-pose rule against the template's named extremity vertices (person's own left = +X).
+    {
+      const auto te = m.getTemplateExtremities ();
+      const auto named = pt.extremities ().asArray ();
+      for (int e = 0; e < 5; ++e) {
+        const double d = (rest.vertices.row (named[static_cast<std::size_t> (e)]) - samples.points.row (te.index[static_cast<std::size_t> (e)])).norm ();
+        print_info ("    rest-pose rule: %-10s %.1f mm from the named vertex\n", autopose::registration::extremityName (e), d * 1000.0);
+      }
+    }
+
+    std::vector<std::pair<std::string, autopose::Pose>> poses;
+    for (const auto& n : autopose::PoseableTemplate::presetNames ())
+      poses.emplace_back (n, pt.presetPose (n));
+    for (int s = 0; s < random; ++s)
+      poses.emplace_back ("random" + std::to_string (s), pt.randomPose (static_cast<std::uint64_t> (1000 + s)));
+
+    struct SimCondition
+    {
+      std::string name;
+      std::string cameras;
+      double sigma;
+      bool another;
+    };
+    const std::vector<SimCondition> sims = {
+        {"simulated complete, clean", "complete", 0.0, false},
+        {"simulated complete, another person", "complete", 0.0, true},
+        {"simulated complete, sigma 2 mm", "complete", 0.002, false},
+        {"simulated complete, sigma 5 mm", "complete", 0.005, false},
+        {"simulated complete, sigma 10 mm", "complete", 0.010, false},
+        {"simulated complete, sigma 20 mm", "complete", 0.020, false},
+        {"simulated three cameras, clean", "three", 0.0, false},
+        {"simulated one camera, clean", "front", 0.0, false},
+    };
+    for (const SimCondition& sc : sims) {
+      Condition c;
+      c.name = sc.name;
+      print_info ("  %s (%zu poses) ...\n", sc.name.c_str (), poses.size ());
+      const autopose::ShapeVariation shape =
+          sc.another ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
+      for (std::size_t k = 0; k < poses.size (); ++k) {
+        const autopose::TriangleMesh posed = pt.posed (poses[k].second, shape);
+        autopose::ScanOptions options;
+        options.noise.sigma = sc.sigma;
+        options.point_count = 20000;
+        options.seed = 100 + k;
+        options.motion = autopose::randomRigidMotion (200 + k);
+        const auto cameras = autopose::cameraPreset (sc.cameras, posed);
+        autopose::SimulatedScan scan;
+        try {
+          scan = autopose::simulateScan (posed, cameras, options);
+        }
+        catch (const autopose::InputError& e) {
+          print_warn ("    %s: %s\n", poses[k].first.c_str (), e.what ());
+          continue;
+        }
+        // Truth of each template sample on this scan: its location on the posed mesh, moved.
+        Eigen::MatrixX3d truth = autopose::locationsToPoints (posed, samples.locations);
+        truth = (truth * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
+        Eigen::MatrixXd scan_embedding;
+        if (gps)
+          scan_embedding = embedding (scan.points);
+        std::vector<ExtremaPair> pairs;
+        const double t0 = now_ms ();
+        const bool ok = m.match (scan.points, gps ? &scan_embedding : nullptr, pairs);
+        const double ms = now_ms () - t0;
+        c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms));
+      }
+      conditions.push_back (c);
+    }
+  }
+  catch (const pcl::PCLException& e) {
+    print_error ("%s\n", e.what ());
+    return 1;
+  }
+
+  // ---- table ----
+  std::ostringstream md;
+  md << "| condition | cases | refused | all five within 5 % | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
+        "stage ms (median) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const Condition& c : conditions) {
+    int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
+        wrong_visible = 0, wrong_hidden = 0;
+    std::vector<double> e_mm, e_pct, ms;
+    for (const CaseResult& r : c.cases) {
+      refused += !r.complete;
+      five += r.all_five;
+      sides += r.complete && r.sides_right;
+      visible += r.visible;
+      five_visible += r.visible && r.all_five;
+      wrong_visible += r.visible && r.complete && !r.all_five;
+      wrong_hidden += !r.visible && r.complete;
+      ms.push_back (r.ms);
+      for (double e : r.ext_error_m) {
+        e_mm.push_back (e * 1000.0);
+        e_pct.push_back (100.0 * e / r.height);
+      }
+    }
+    char line[512];
+    const double pc = n > 0 ? 100.0 / n : 0.0;
+    std::snprintf (line, sizeof (line), "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f |\n",
+                   c.name.c_str (), n, refused * pc, five * pc, sides * pc, percentile (e_mm, 0.5),
+                   percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5));
+    md << line;
+    if (visible < n) {
+      std::snprintf (line, sizeof (line),
+                     "| ... of which all five visible | %d | | %.0f %% | | | | |\n| ... wrong labellings: all visible / some hidden "
+                     "| %d / %d | | | | | | |\n",
+                     visible, visible > 0 ? 100.0 * five_visible / visible : 0.0, wrong_visible, wrong_hidden);
+      md << line;
+    }
+  }
+  std::cout << "\n" << md.str ();
+  std::ofstream f (out);
+  f << "# Benchmark: extremity correspondences\n\n"
+    << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "")
+    << "` (Release, this machine). Every scan gets a seeded rigid motion. \"all five within 5 %\": every labelled\n"
+    << "extremity lies within 5 % of body height of its true position (left/right included). \"left/right right\": of all\n"
+    << "cases, those accepted with each hand and foot nearer its own truth than the other side's. Extended errors: distance\n"
+    << "between the matched scan point and where the template sample truly lies, over all extended pairs of accepted\n"
+    << "cases. Stage time: matching one scan to the analysed template (" << (gps ? "embeddings given" : "no embeddings")
+    << "), without loading.\n\n"
+    << md.str ();
+  if (!f) {
+    print_error ("Cannot write %s.\n", out.c_str ());
+    return 1;
+  }
+  print_highlight ("Wrote ");
+  print_value ("%s\n", out.c_str ());
+  return 0;
+}
