@@ -6,4 +6,6 @@ autopose_add_library(surface
     src/mesh_sampling.cpp
     src/tetrahedral_mesh.cpp
     src/mean_value_coordinates.cpp
+    src/quadric_decimation.cpp
+    src/control_mesh.cpp
   PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX)

@@ -2,3 +2,4 @@
 autopose_add_test(test_mesh_sampling SOURCES test_mesh_sampling.cpp DEPS autopose_surface)
 autopose_add_test(test_tetrahedralize SOURCES test_tetrahedralize.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_mean_value_coordinates SOURCES test_mean_value_coordinates.cpp DEPS autopose_surface TIMEOUT 60)
+autopose_add_test(test_control_mesh SOURCES test_control_mesh.cpp DEPS autopose_surface TIMEOUT 120)

@@ -1,0 +1,180 @@
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_validation.h>
+#include <autopose/surface/control_mesh.h>
+
+#include <pcl/console/print.h>
+
+#include "mesh_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace autopose {
+
+namespace {
+
+std::string
+problems (const MeshValidationReport& r)
+{
+  std::string out;
+  for (const auto& p : r.problems)
+    out += (out.empty () ? "" : "; ") + p;
+  return out;
+}
+
+} // namespace
+
+double
+pointTriangleDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                       const Eigen::Vector3d& c)
+{
+  return std::sqrt (detail::squaredDistanceToTriangle (p, a, b, c));
+}
+
+double
+windingNumber (const TriangleMesh& mesh, const Eigen::Vector3d& point)
+{
+  double total = 0.0;
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f) {
+    const Eigen::Vector3d a = mesh.vertices.row (mesh.faces (f, 0)).transpose () - point;
+    const Eigen::Vector3d b = mesh.vertices.row (mesh.faces (f, 1)).transpose () - point;
+    const Eigen::Vector3d c = mesh.vertices.row (mesh.faces (f, 2)).transpose () - point;
+    const double la = a.norm (), lb = b.norm (), lc = c.norm ();
+    // van Oosterom and Strackee 1983: tan (omega / 2).
+    const double num = a.dot (b.cross (c));
+    const double den = la * lb * lc + a.dot (b) * lc + b.dot (c) * la + c.dot (a) * lb;
+    total += 2.0 * std::atan2 (num, den);
+  }
+  return total / (4.0 * 3.14159265358979323846);
+}
+
+Eigen::Index
+countSelfIntersections (const TriangleMesh& mesh, Eigen::Index max_count)
+{
+  // Sweep along x over face bounding boxes (control meshes are small; O(F log F + pairs)).
+  const Eigen::Index nf = mesh.numFaces ();
+  std::vector<Eigen::Vector3d> lo (nf), hi (nf);
+  std::vector<int> order (nf);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    lo[f] = hi[f] = mesh.vertices.row (mesh.faces (f, 0)).transpose ();
+    for (int k = 1; k < 3; ++k) {
+      lo[f] = lo[f].cwiseMin (mesh.vertices.row (mesh.faces (f, k)).transpose ());
+      hi[f] = hi[f].cwiseMax (mesh.vertices.row (mesh.faces (f, k)).transpose ());
+    }
+    order[f] = static_cast<int> (f);
+  }
+  std::sort (order.begin (), order.end (), [&] (int x, int y) { return lo[x].x () < lo[y].x (); });
+  Eigen::Index count = 0;
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : count)
+  for (Eigen::Index i = 0; i < nf; ++i) {
+    if (count >= max_count)
+      continue;
+    const int f = order[i];
+    int idf[3];
+    Eigen::Vector3d pf[3];
+    for (int k = 0; k < 3; ++k) {
+      idf[k] = mesh.faces (f, k);
+      pf[k] = mesh.vertices.row (idf[k]).transpose ();
+    }
+    for (Eigen::Index j = i + 1; j < nf && lo[order[j]].x () <= hi[f].x (); ++j) {
+      const int g = order[j];
+      if ((lo[g].array () > hi[f].array ()).any () || (hi[g].array () < lo[f].array ()).any ())
+        continue;
+      int idg[3];
+      Eigen::Vector3d pg[3];
+      for (int k = 0; k < 3; ++k) {
+        idg[k] = mesh.faces (g, k);
+        pg[k] = mesh.vertices.row (idg[k]).transpose ();
+      }
+      if (detail::trianglesIntersect (idf, pf, idg, pg))
+        ++count;
+    }
+  }
+  return std::min (count, max_count);
+}
+
+void
+measureControlMesh (const TriangleMesh& template_mesh, const TriangleMesh& control, ControlMeshReport& report)
+{
+  report.template_vertices = template_mesh.numVertices ();
+  report.template_faces = template_mesh.numFaces ();
+  report.control_vertices = control.numVertices ();
+  report.control_faces = control.numFaces ();
+  report.template_genus = validateMesh (template_mesh).genus;
+  report.control_genus = validateMesh (control).genus;
+  auto distanceToMesh = [] (const Eigen::Vector3d& p, const TriangleMesh& m) {
+    double best = std::numeric_limits<double>::infinity ();
+    for (Eigen::Index f = 0; f < m.numFaces (); ++f)
+      best = std::min (best, detail::squaredDistanceToTriangle (p, m.vertices.row (m.faces (f, 0)).transpose (),
+                                                                m.vertices.row (m.faces (f, 1)).transpose (),
+                                                                m.vertices.row (m.faces (f, 2)).transpose ()));
+    return std::sqrt (best);
+  };
+  double max_tc = 0.0, sum_tc = 0.0, max_ct = 0.0;
+  Eigen::Index outside = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : max_tc) reduction(+ : sum_tc, outside)
+  for (Eigen::Index i = 0; i < template_mesh.numVertices (); ++i) {
+    const Eigen::Vector3d p = template_mesh.vertices.row (i).transpose ();
+    const double d = distanceToMesh (p, control);
+    max_tc = std::max (max_tc, d);
+    sum_tc += d;
+    if (windingNumber (control, p) < 0.5)
+      ++outside;
+  }
+#pragma omp parallel for schedule(dynamic, 16) reduction(max : max_ct)
+  for (Eigen::Index i = 0; i < control.numVertices (); ++i)
+    max_ct = std::max (max_ct, distanceToMesh (control.vertices.row (i).transpose (), template_mesh));
+  report.max_template_to_control = max_tc;
+  report.max_control_to_template = max_ct;
+  report.mean_template_to_control = template_mesh.numVertices () ? sum_tc / template_mesh.numVertices () : 0.0;
+  report.fraction_outside =
+      template_mesh.numVertices () ? static_cast<double> (outside) / template_mesh.numVertices () : 0.0;
+  report.self_intersections = countSelfIntersections (control);
+}
+
+TriangleMesh
+buildControlMesh (const TriangleMesh& template_mesh, const ControlMeshOptions& options, ControlMeshReport* report)
+{
+  const MeshValidationReport in = validateMesh (template_mesh);
+  if (!in.isValidTemplate ())
+    throw InputError ("[autopose::buildControlMesh] the template cannot be simplified into a control "
+                      "mesh: " + problems (in) + ". A template must be one closed, manifold, "
+                      "consistently oriented piece");
+  if (signedVolume (template_mesh) <= 0.0)
+    throw InputError ("[autopose::buildControlMesh] the template's triangles face inwards (negative "
+                      "enclosed volume); flip them (requireTemplateMesh does)");
+  ControlMeshReport local;
+  ControlMeshReport& r = report ? *report : local;
+  TriangleMesh control = template_mesh.numFaces () > options.target_faces
+                             ? decimateQuadric (template_mesh, options, &r)
+                             : template_mesh;
+  const MeshValidationReport out = validateMesh (control);
+  std::ostringstream why;
+  if (!out.isValidTemplate ())
+    why << "it is not a closed manifold (" << problems (out) << ")";
+  else if (out.genus != in.genus)
+    why << "its genus is " << out.genus << ", the template's " << in.genus;
+  r.template_vertices = template_mesh.numVertices ();
+  r.template_faces = template_mesh.numFaces ();
+  r.control_vertices = control.numVertices ();
+  r.control_faces = control.numFaces ();
+  r.template_genus = in.genus;
+  r.control_genus = out.genus;
+  r.self_intersections = countSelfIntersections (control);
+  if (why.str ().empty () && r.self_intersections > 0)
+    why << "it has " << r.self_intersections << " self-intersecting triangle pairs";
+  if (!why.str ().empty ())
+    throw InputError ("[autopose::buildControlMesh] the control mesh of " + std::to_string (control.numFaces ()) +
+                      " triangles is unusable: " + why.str () +
+                      ". Try a larger -faces, or a template whose parts do not touch");
+  if (control.numFaces () > 2 * options.target_faces)
+    PCL_WARN ("[autopose::buildControlMesh] stopped at %ld triangles (target %d): no further collapse "
+              "keeps the mesh manifold, well shaped and free of self-intersections\n",
+              static_cast<long> (control.numFaces ()), options.target_faces);
+  return control;
+}
+
+} // namespace autopose
