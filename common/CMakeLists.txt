@@ -9,4 +9,4 @@ autopose_add_library(common
     src/units.cpp
     src/default_template.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
-  PRIVATE_DEPS pcl_io assimp::assimp)
+  PRIVATE_DEPS pcl_io assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

@@ -6,7 +6,14 @@
 #include <pcl/PolygonMesh.h>
 #include <pcl/console/print.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/io/vtk_lib_io.h>
+
+#include <vtkCellArray.h>
+#include <vtkCommand.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataReader.h>
+#include <vtkTriangleFilter.h>
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -78,9 +85,25 @@ loadWithAssimp (const std::string& path, const std::string& mesh_name)
   Assimp::Importer importer;
   // JoinIdenticalVertices joins only vertices equal in every attribute (UV, normal): the
   // welding by position is ours (weldVertices).
-  const aiScene* scene = importer.ReadFile (path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  // ValidateDataStructure runs first and rejects the inconsistent scenes some importers build from
+  // truncated files (a cut OFF file otherwise aborts in Assimp's triangulation).
+  const aiScene* scene = importer.ReadFile (path, 0);
   if (!scene || !scene->mRootNode)
-    throw FileError ("'" + path + "': cannot be read as a mesh (" + importer.GetErrorString () + ")");
+    throw FileError ("'" + path + "': cannot be read as a mesh, truncated or malformed (Assimp: " +
+                     importer.GetErrorString () + ")");
+  std::size_t raw_faces = 0, raw_vertices = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    raw_faces += scene->mMeshes[m]->mNumFaces;
+    raw_vertices += scene->mMeshes[m]->mNumVertices;
+  }
+  if (raw_faces == 0)  // a point set (e.g. an OBJ of "v" lines only): validation would say less
+    throw FileError ("'" + path + "': holds no triangles (" + std::to_string (raw_vertices) +
+                     " vertices); a template must be a triangle or polygon mesh, a point set is a cloud (loadCloud)");
+  scene = importer.ApplyPostProcessing (aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                        aiProcess_JoinIdenticalVertices);
+  if (!scene || !scene->mRootNode)
+    throw FileError ("'" + path + "': cannot be read as a mesh, truncated or malformed (Assimp: " +
+                     importer.GetErrorString () + ")");
 
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
@@ -103,14 +126,93 @@ loadWithAssimp (const std::string& path, const std::string& mesh_name)
   return mesh;
 }
 
+/** Collects VTK's error messages (VTK reports them through events, not return codes). */
+class VTKErrorObserver : public vtkCommand
+{
+public:
+  static VTKErrorObserver*
+  New ()
+  {
+    return new VTKErrorObserver;
+  }
+  /** Thrown out of VTK on its first error: VTK 9.1's vtkPolyDataReader keeps reading from the
+    * file it has just closed after a failed cell read (truncated ASCII file) and crashes. */
+  struct Abort
+  {
+    std::string message;
+  };
+  void
+  Execute (vtkObject*, unsigned long, void* data) override
+  {
+    throw Abort {data ? static_cast<const char*> (data) : ""};
+  }
+};
+
 TriangleMesh
 loadWithVTK (const std::string& path)
 {
-  pcl::PolygonMesh pmesh;
-  if (pcl::io::loadPolygonFileVTK (path, pmesh) <= 0 && pmesh.polygons.empty ())
-    throw FileError ("'" + path + "': cannot be read as a legacy VTK polygon file");
+  // vtkPolyDataReader directly, not pcl::io::loadPolygonFileVTK: PCL's conversion crashes on the
+  // partial poly data VTK returns for a truncated file, and VTK's errors come only as events.
+  vtkNew<VTKErrorObserver> errors;
+  vtkNew<vtkPolyDataReader> reader;
+  reader->AddObserver (vtkCommand::ErrorEvent, errors);
+  reader->SetFileName (path.c_str ());
+  std::string why;
+  bool failed = false;
+  try {
+    reader->Update ();
+  }
+  catch (const VTKErrorObserver::Abort& abort) {
+    failed = true;
+    why = abort.message;
+  }
+  vtkPolyData* poly = failed ? nullptr : reader->GetOutput ();
+  if (failed || !poly || !poly->GetPoints ()) {
+    // Keep VTK's sentence only: drop "ERROR: In <file>, line N\nvtkPolyDataReader (0x...): ".
+    const std::size_t reader_name = why.find ("vtkPolyDataReader (");
+    const std::size_t colon = why.find ("): ", reader_name == std::string::npos ? 0 : reader_name);
+    if (reader_name != std::string::npos && colon != std::string::npos)
+      why.erase (0, colon + 3);
+    while (!why.empty () && (why.back () == '\n' || why.back () == ' '))
+      why.pop_back ();
+    throw FileError ("'" + path + "': cannot be read as a legacy VTK polygon file (truncated or malformed" +
+                     (why.empty () ? std::string () : ": VTK says \"" + why + "\"") + ")");
+  }
+  // Polygons and strips to triangles (lines and vertices are dropped, as they are not surface).
+  vtkNew<vtkTriangleFilter> triangles;
+  triangles->SetInputData (poly);
+  triangles->PassLinesOff ();
+  triangles->PassVertsOff ();
+  triangles->Update ();
+  vtkPolyData* tri = triangles->GetOutput ();
+
   TriangleMesh mesh;
-  fromPolygonMesh (pmesh, mesh);
+  const vtkIdType nv = poly->GetNumberOfPoints ();
+  mesh.vertices.resize (nv, 3);
+  for (vtkIdType i = 0; i < nv; ++i) {
+    double p[3];
+    poly->GetPoint (i, p);
+    mesh.vertices.row (i) << p[0], p[1], p[2];
+  }
+  std::vector<Eigen::Vector3i> faces;
+  vtkCellArray* cells = tri->GetPolys ();
+  vtkNew<vtkIdList> ids;
+  for (cells->InitTraversal (); cells->GetNextCell (ids);) {
+    if (ids->GetNumberOfIds () != 3)
+      continue;
+    Eigen::Vector3i t;
+    for (int k = 0; k < 3; ++k) {
+      const vtkIdType id = ids->GetId (k);
+      if (id < 0 || id >= nv)
+        throw FileError ("'" + path + "': a polygon refers to point " + std::to_string (id) + " of " +
+                         std::to_string (nv));
+      t[k] = static_cast<int> (id);
+    }
+    faces.push_back (t);
+  }
+  mesh.faces.resize (static_cast<Eigen::Index> (faces.size ()), 3);
+  for (std::size_t f = 0; f < faces.size (); ++f)
+    mesh.faces.row (static_cast<Eigen::Index> (f)) = faces[f].transpose ();
   return mesh;
 }
 

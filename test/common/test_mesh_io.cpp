@@ -10,6 +10,7 @@
 #include <assimp/scene.h>
 
 #include <filesystem>
+#include <sstream>
 
 using autopose::FileError;
 using autopose::loadMesh;
@@ -207,4 +208,58 @@ TEST (MeshIO, BadFilesGiveClearErrors)
   }
   // An unwritable output is an error naming the file, and leaves nothing behind.
   EXPECT_THROW (autopose::saveMeshPLY (dir + "/no/such/folder/out.ply", mesh), FileError);
+}
+
+TEST (MeshIO, TruncatedFilesOfEveryFormatNeverCrash)
+{
+  // A cut file must give a FileError or, for text formats whose cut is undetectable (OBJ, OFF,
+  // ASCII STL, Collada ending in a complete element), a smaller mesh; never a crash or abort
+  // (Assimp 5.2 aborts on a cut OFF without its ValidateDataStructure step, VTK 9.1 crashes on a
+  // cut legacy file). Binary formats announce their size and must always be rejected.
+  const std::string dir = at::scratchDir ("mesh_io_truncated");
+  const TriangleMesh mesh = at::torus (24, 16);
+  struct Case
+  {
+    std::string format, ext;
+    bool binary;
+  };
+  const std::vector<Case> cases = {{"obj", "obj", false}, {"stl", "stl", false}, {"stlb", "stl", true},
+                                   {"plyb", "ply", true}, {"ply", "ply", false}, {"collada", "dae", false},
+                                   {"glb2", "glb", true}, {"off", "off", false}, {"vtk", "vtk", false}};
+  for (const auto& c : cases) {
+    const std::string full = dir + "/full_" + c.format + "." + c.ext;
+    if (c.format == "off" || c.format == "vtk") {
+      std::ostringstream text;
+      if (c.format == "off")
+        text << "OFF\n" << mesh.numVertices () << " " << mesh.numFaces () << " 0\n";
+      else
+        text << "# vtk DataFile Version 3.0\ntorus\nASCII\nDATASET POLYDATA\nPOINTS " << mesh.numVertices ()
+             << " double\n";
+      text.precision (17);
+      for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
+        text << mesh.vertices (i, 0) << " " << mesh.vertices (i, 1) << " " << mesh.vertices (i, 2) << "\n";
+      if (c.format == "vtk")
+        text << "POLYGONS " << mesh.numFaces () << " " << 4 * mesh.numFaces () << "\n";
+      for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+        text << "3 " << mesh.faces (f, 0) << " " << mesh.faces (f, 1) << " " << mesh.faces (f, 2) << "\n";
+      at::writeText (full, text.str ());
+    }
+    else
+      exportWithAssimp (mesh, c.format, full);
+    const TriangleMesh whole = loadMesh (full);
+    ASSERT_EQ (whole.numVertices (), mesh.numVertices ()) << full;
+    ASSERT_EQ (whole.numFaces (), mesh.numFaces ()) << full;
+    for (double fraction : {0.2, 0.5, 0.8, 0.97}) {
+      const std::string cut = dir + "/cut_" + c.format + "." + c.ext;
+      at::truncateCopy (full, cut, static_cast<std::uintmax_t> (fraction * std::filesystem::file_size (full)));
+      try {
+        const TriangleMesh partial = loadMesh (cut);
+        EXPECT_FALSE (c.binary) << cut << " (cut at " << fraction << ") was accepted";
+        EXPECT_LT (partial.numFaces (), mesh.numFaces ()) << cut << " (cut at " << fraction << ")";
+      }
+      catch (const FileError& e) {
+        EXPECT_NE (std::string (e.what ()).find ("cut_" + c.format), std::string::npos) << e.what ();
+      }
+    }
+  }
 }
