@@ -8,4 +8,5 @@ autopose_add_library(surface
     src/mean_value_coordinates.cpp
     src/quadric_decimation.cpp
     src/control_mesh.cpp
+    src/template_bundle.cpp
   PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX)

@@ -3,3 +3,4 @@ autopose_add_test(test_mesh_sampling SOURCES test_mesh_sampling.cpp DEPS autopos
 autopose_add_test(test_tetrahedralize SOURCES test_tetrahedralize.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_mean_value_coordinates SOURCES test_mean_value_coordinates.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_control_mesh SOURCES test_control_mesh.cpp DEPS autopose_surface TIMEOUT 120)
+autopose_add_test(test_template_bundle SOURCES test_template_bundle.cpp DEPS autopose_surface TIMEOUT 120)

@@ -3,9 +3,11 @@
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/surface/mesh_sampling.h>
 #include <autopose/surface/tetrahedral_mesh.h>
+#include <autopose/surface/tetgen/tetrahedralize.h>
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <string>
 
 namespace autopose {
@@ -35,5 +37,68 @@ struct TemplateBundle
   Eigen::MatrixXd sample_embedding;    ///< samples x k GPS embedding (empty when not computed)
   Eigen::VectorXd sample_eigenvalues;  ///< k eigenvalues of the samples' Laplacian
 };
+
+/** \brief Everything that decides the bundle besides the template (part of the cache key). */
+struct TemplateBundleOptions
+{
+  int control_faces = 1000;                   ///< ControlMeshOptions::target_faces
+  double max_normal_change = 60.0;            ///< ControlMeshOptions::max_normal_change
+  double min_triangle_quality = 0.1;          ///< ControlMeshOptions::min_triangle_quality
+  tetgen::TetrahedralizeOptions volume;       ///< TetGen quality bounds
+};
+
+/** \brief Seconds spent in each step (zero for steps not run). */
+struct TemplateBundleTimings
+{
+  double control_mesh = 0.0;  ///< decimation and its checks
+  double volume = 0.0;        ///< TetGen
+  double weights = 0.0;       ///< mean value coordinates
+  double cache_load = 0.0;    ///< reading and checking the cache file
+  double cache_save = 0.0;    ///< writing it
+  bool from_cache = false;    ///< true when the bundle was loaded, not built
+};
+
+/** \brief Builds the bundle: control mesh (buildControlMesh), TetGen volume, MVC weights of the
+  * template vertices. GPS samples are left empty.
+  * \throws InputError when the template is not a closed manifold or its control mesh fails a check
+  * \throws tetgen::TetGenError when TetGen fails */
+TemplateBundle
+buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOptions& options = TemplateBundleOptions (),
+                     TemplateBundleTimings* timings = nullptr);
+
+/** \brief Content key of a template and options: 64-bit FNV-1a over the vertex coordinates,
+  * faces, options and the cache format version. */
+std::uint64_t
+templateBundleKey (const TriangleMesh& template_mesh, const TemplateBundleOptions& options);
+
+/** \brief Writes the bundle (binary, with its key and a checksum of the content), whole or not
+  * at all (temporary file + rename).
+  * \throws FileError naming the file when it cannot be written */
+void
+saveTemplateBundle (const std::string& path, const TemplateBundle& bundle, std::uint64_t key);
+
+/** \brief Reads a bundle written by saveTemplateBundle. Never trusts the file: magic, format
+  * version, key, size, checksum and the bundle's own consistency are all checked.
+  * \param[in] path the cache file
+  * \param[in] key the expected key (templateBundleKey of the template in hand)
+  * \param[out] bundle the bundle when true is returned
+  * \param[out] why when false is returned: why the file was not usable (missing, other template,
+  *            corrupt, ...)
+  * \return true when the file held a valid bundle of that key */
+bool
+loadTemplateBundle (const std::string& path, std::uint64_t key, TemplateBundle& bundle, std::string* why = nullptr);
+
+/** \brief Loads the bundle from cache_path when it is the bundle of this template and these
+  * options, else builds it and (re)writes the cache. An empty cache_path builds without caching.
+  * \param[out] status what happened ("loaded ...", or "built: <why the cache was not used>") */
+TemplateBundle
+loadOrBuildTemplateBundle (const TriangleMesh& template_mesh, const std::string& cache_path,
+                           const TemplateBundleOptions& options = TemplateBundleOptions (),
+                           TemplateBundleTimings* timings = nullptr, std::string* status = nullptr);
+
+/** \brief A per-user cache file for a template: $XDG_CACHE_HOME (or ~/.cache, or /tmp) +
+  * /autopose/bundle-<key>.bin. */
+std::string
+defaultTemplateBundleCachePath (const TriangleMesh& template_mesh, const TemplateBundleOptions& options);
 
 } // namespace autopose
