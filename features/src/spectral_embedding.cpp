@@ -96,6 +96,8 @@ checkParameters (const SpectralEmbeddingParameters& p)
     s << "radius_probe_points is " << p.radius_probe_points << "; it must be >= 1 (paper: 10)";
   else if (!(p.radius_scale > 0.0) || !std::isfinite (p.radius_scale))
     s << "radius_scale is " << p.radius_scale << "; it must be a finite number > 0 (default 1)";
+  else if (!(p.fixed_radius >= 0.0) || !std::isfinite (p.fixed_radius))
+    s << "fixed_radius is " << p.fixed_radius << "; it must be 0 (estimate r) or a finite radius > 0";
   else if (!(p.kernel_scale > 0.0) || !std::isfinite (p.kernel_scale))
     s << "kernel_scale is " << p.kernel_scale << "; it must be a finite number > 0 (default 1)";
   else if (!(p.edge_weight_cutoff >= 0.0 && p.edge_weight_cutoff < 1.0))
@@ -304,7 +306,9 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   // 2. r = mean distance to the neighbour_rank-th neighbour of seeded probe points.
   SpectralEmbedding result;
   result.num_unique_points = m;
-  {
+  if (parameters.fixed_radius > 0.0)
+    result.radius = parameters.fixed_radius;
+  else {
     std::mt19937_64 rng (parameters.seed);
     std::vector<int> idx (k_nb + 1);
     std::vector<float> d2 (k_nb + 1);

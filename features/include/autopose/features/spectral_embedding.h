@@ -22,6 +22,7 @@ struct SpectralEmbeddingParameters
   int neighbour_rank = 20;       ///< r = mean distance to this neighbour ...
   int radius_probe_points = 10;  ///< ... over this many seeded random points
   double radius_scale = 1.0;     ///< multiplies r (larger for noisy input)
+  double fixed_radius = 0.0;     ///< > 0: use this r (input units) instead of estimating it; radius_scale is then ignored
   double kernel_scale = 1.0;     ///< multiplies h = r^2 / 36
   /** Edges whose Gaussian weight is below this fraction of its peak are dropped (0: keep every
     * edge shorter than r, the paper's graph). The default 0.01 keeps d < 0.72 r: the dropped
