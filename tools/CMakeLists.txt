@@ -9,3 +9,6 @@ target_compile_definitions(autopose_benchmark_correspondence PRIVATE
   AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # -- simulation --
 autopose_add_tool(simulate SOURCES autopose_simulate.cpp DEPS autopose_simulation autopose_common pcl_visualization)
+# -- surface --
+autopose_add_tool(control_mesh SOURCES autopose_control_mesh.cpp
+  DEPS autopose_surface autopose_common pcl_visualization VTK::IOLegacy VTK::CommonDataModel)
