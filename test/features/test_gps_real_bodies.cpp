@@ -1,0 +1,81 @@
+// GPS embeddings of one person in two poses (AMA "bouncing", vertex i <-> vertex i) agree.
+#include <gtest/gtest.h>
+
+#include "embedding_test_utils.h"
+
+#include <autopose/common/mesh_io.h>
+#include <autopose/features/spectral_embedding.h>
+
+#include <fstream>
+#include <string>
+
+namespace t = autopose::test;
+
+namespace {
+
+std::string
+dataFile (const std::string& name)
+{
+  return std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/" + name;
+}
+
+bool
+haveData ()
+{
+  return std::ifstream (dataFile ("source.obj")).good () && std::ifstream (dataFile ("whole_target.obj")).good ();
+}
+
+// RMS of the relative change of edge lengths between two meshes of the same connectivity: how
+// far the pose change is from an isometry.
+double
+metricDistortion (const autopose::TriangleMesh& a, const autopose::TriangleMesh& b)
+{
+  double sum = 0.0;
+  for (Eigen::Index f = 0; f < a.numFaces (); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = a.faces (f, k), j = a.faces (f, (k + 1) % 3);
+      const double la = (a.vertices.row (i) - a.vertices.row (j)).norm ();
+      const double lb = (b.vertices.row (i) - b.vertices.row (j)).norm ();
+      sum += (lb / la - 1.0) * (lb / la - 1.0);
+    }
+  return std::sqrt (sum / (3.0 * a.numFaces ()));
+}
+
+} // namespace
+
+TEST (GPSRealBodies, TwoPosesOfOnePersonAgreeAfterAlignment)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "real data not found: expected " << dataFile ("source.obj") << " and "
+                  << dataFile ("whole_target.obj") << " (AUTOPOSE_DATA_DIR)";
+  const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
+  const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
+  ASSERT_EQ (source.numVertices (), target.numVertices ());
+  ASSERT_EQ (source.numVertices (), 10002);
+
+  const autopose::SpectralEmbedding a = autopose::computeSpectralEmbedding (source.vertices);
+  const autopose::SpectralEmbedding b = autopose::computeSpectralEmbedding (target.vertices);
+  ASSERT_EQ (a.num_components, 1);
+  ASSERT_EQ (b.num_components, 1);
+  // The bound below assumes well separated eigenvalues (otherwise the eigenvectors of the two
+  // poses may rotate into each other and only a block alignment makes sense).
+  ASSERT_TRUE ((a.eigengaps ().array () > 0.3).all ()) << a.eigengaps ().transpose ();
+  ASSERT_TRUE ((b.eigengaps ().array () > 0.3).all ()) << b.eigengaps ().transpose ();
+  // Same person: the spectra agree to the metric distortion (Dey et al. 2010, the paper's [29]).
+  const double distortion = metricDistortion (source, target);
+  RecordProperty ("metric_distortion", std::to_string (distortion));
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR (b.eigenvalues[i] / a.eigenvalues[i], 1.0, 0.2) << "eigenvalue " << i;
+
+  const double rel = t::alignedRelativeRms (a.gps, b.gps, t::degenerateBlocks (3, a.near_degenerate, b.near_degenerate));
+  RecordProperty ("relative_rms", std::to_string (rel));
+  std::cout << "relative RMS disagreement " << rel << " of the embedding's diameter (metric distortion "
+            << distortion << ")\n";
+  // Bound: eigenvectors of a near-isometric deformation move by O(distortion / relative gap)
+  // (Davis-Kahan). The edge-length distortion (recorded, ~9 % RMS here) is mostly local (cloth,
+  // mesh noise) and averages out of the three smoothest eigenfunctions, the gaps are > 0.3
+  // (asserted): a disagreement of a few per cent of the diameter. 5 % is also what extrema
+  // correspondence (paper §2.2) can absorb: the extremities sit at the far tips of the squeezed
+  // embedding, tens of per cent of the diameter apart, so each stays nearest its counterpart.
+  EXPECT_LT (rel, 0.05);
+}
