@@ -7,5 +7,6 @@ autopose_add_library(simulation
     src/scan_simulation.cpp
     src/poseable_template.cpp
     src/pose_presets.cpp
+    src/dataset_manifest.cpp
   PUBLIC_DEPS autopose_surface autopose_common
   PRIVATE_DEPS OpenMP::OpenMP_CXX)

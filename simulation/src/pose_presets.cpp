@@ -246,7 +246,7 @@ PoseableTemplate::presetPose (const std::string& name) const
     b.aimBoth (left_wrist, Eigen::Vector3d (1, -0.05, 0));
   }
   else if (name == "arms_raised") {
-    b.localBoth (left_clavicle, rotZ (30));
+    b.localBoth (left_clavicle, rotZ (20));
     b.aimBoth (left_shoulder, Eigen::Vector3d (0.5, 1, 0.05));
     b.aimBoth (left_elbow, Eigen::Vector3d (0.2, 1, 0.1));
     b.aimBoth (left_wrist, Eigen::Vector3d (0.15, 1, 0.1));

@@ -106,6 +106,7 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
   std::vector<int> label (static_cast<std::size_t> (nv), -1);
   std::vector<double> dist (static_cast<std::size_t> (nv), 0.0);
   Eigen::MatrixXd bone_distance (nv, kNumSkinnedJoints);
+  const double lateral = 0.3 * std::abs (skeleton_[left_shoulder].x () - skeleton_[right_shoulder].x ());
   for (Eigen::Index i = 0; i < nv; ++i) {
     const Eigen::Vector3d p = rest_.vertices.row (i).transpose ();
     for (int j = 0; j < kNumSkinnedJoints; ++j)
@@ -113,6 +114,14 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
     for (int c = 1; c < kNumJoints; ++c) {
       const int j = jointParent (c);
       bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton_[j], skeleton_[c]));
+    }
+    // The torso is wide and its bones run down its middle: without a lateral extent, the sides
+    // of the chest are nearer to the clavicles and shoulders than to the spine, and raising an
+    // arm would swing them out. Spine and chest get a segment across the body, 60 % of the
+    // shoulder half-width each way.
+    for (int j : {spine, chest}) {
+      const Eigen::Vector3d across (lateral, 0.0, 0.0);
+      bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton_[j] - across, skeleton_[j] + across));
     }
     Eigen::Index best;
     dist[static_cast<std::size_t> (i)] = bone_distance.row (i).minCoeff (&best);

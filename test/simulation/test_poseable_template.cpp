@@ -191,8 +191,8 @@ TEST (PoseableTemplate, PresetsReachTheirTargets)
   EXPECT_NEAR (tp[left_wrist].y (), tp[left_shoulder].y (), 0.01);      // arms horizontal
   EXPECT_GT (tp[left_hand_tip].x (), rest[left_hand_tip].x () + 0.2);
   const Skeleton up = t.posedSkeleton (t.presetPose ("arms_raised"));
-  EXPECT_GT (up[left_hand_tip].y (), up[head_top].y () + 0.3);           // hands above the head
-  EXPECT_GT (up[right_hand_tip].y (), up[head_top].y () + 0.3);
+  EXPECT_GT (up[left_hand_tip].y (), up[head_top].y () + 0.15);          // hands above the head
+  EXPECT_GT (up[right_hand_tip].y (), up[head_top].y () + 0.15);
   const Skeleton kr = t.posedSkeleton (t.presetPose ("knee_raised"));
   EXPECT_GT (kr[left_knee].y (), kr[left_hip].y () - 0.15);              // thigh near horizontal
   const Skeleton cr = t.posedSkeleton (t.presetPose ("crouch"));

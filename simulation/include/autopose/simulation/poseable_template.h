@@ -64,10 +64,9 @@ enum class SkinningMethod
 struct SkinningOptions
 {
   /** Heat strength c of H = c / d^2 (d: distance to the nearest bone); larger gives sharper
-    * joints. Pinocchio uses 1; 1.3 is the value in [1, 1.6] at which every preset of the default
-    * template poses without a triangle inversion (1 folds the armpits with arms raised, 1.6
-    * folds the back of the knees in a crouch; doc/simulation.md). */
-  double heat_strength = 1.3;
+    * joints. Pinocchio's 1 poses every preset of the default template without a triangle
+    * inversion (doc/simulation.md). */
+  double heat_strength = 1.0;
   /** Weights below this are dropped and the rest renormalised (keeps the skinning sparse). */
   double min_weight = 1e-3;
 };
