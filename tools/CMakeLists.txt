@@ -12,5 +12,3 @@ autopose_add_tool(simulate SOURCES autopose_simulate.cpp DEPS autopose_simulatio
 # -- surface --
 autopose_add_tool(control_mesh SOURCES autopose_control_mesh.cpp
   DEPS autopose_surface autopose_common pcl_visualization VTK::IOLegacy VTK::CommonDataModel)
-# -- features (GPS) --
-autopose_add_tool(gps SOURCES autopose_gps.cpp DEPS autopose_features autopose_surface autopose_common pcl_io pcl_visualization)
