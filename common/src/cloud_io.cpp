@@ -140,6 +140,8 @@ readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& 
     pcl::console::setVerbosityLevel (level);
     if (rc < 0) {
       const std::vector<Eigen::Vector3d> points = detail::loadVerticesWithAssimp (path);
+      if (points.empty ())
+        throw FileError ("'" + path + "': holds no points (no vertex)");
       pcl::PointCloud<pcl::PointXYZ> cloud;
       cloud.resize (points.size ());
       for (std::size_t i = 0; i < points.size (); ++i)
@@ -151,6 +153,8 @@ readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& 
   else {  // xyz text
     pcl::PointCloud<pcl::PointXYZ> cloud;
     readXYZText (path, cloud);
+    if (cloud.empty ())
+      throw FileError ("'" + path + "': holds no points (only comments or blank lines)");
     pcl::toPCLPointCloud2 (cloud, blob);
     rc = 0;
   }
@@ -183,6 +187,8 @@ loadCloud (const std::string& path)
     if (!hasXYZ (blob))
       throw FileError ("'" + path + "': has no x, y, z fields (a point cloud needs them)");
     requireComplete (blob, path);
+    if (static_cast<std::uintmax_t> (blob.width) * blob.height == 0)  // PCL's conversion indexes data[0]
+      throw FileError ("'" + path + "': holds no points");
     pcl::fromPCLPointCloud2 (blob, raw);
   }
   if (raw.empty ())

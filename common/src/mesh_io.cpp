@@ -153,20 +153,26 @@ loadWithVTK (const std::string& path)
 {
   // vtkPolyDataReader directly, not pcl::io::loadPolygonFileVTK: PCL's conversion crashes on the
   // partial poly data VTK returns for a truncated file, and VTK's errors come only as events.
+  // ReadMeshSimple is called directly, outside VTK's pipeline, so that the exception leaves no
+  // pipeline reference behind (the reader and the observer are freed).
   vtkNew<VTKErrorObserver> errors;
   vtkNew<vtkPolyDataReader> reader;
   reader->AddObserver (vtkCommand::ErrorEvent, errors);
-  reader->SetFileName (path.c_str ());
+  vtkNew<vtkPolyData> output;
   std::string why;
   bool failed = false;
   try {
-    reader->Update ();
+    failed = reader->ReadMeshSimple (path, output) == 0;
   }
   catch (const VTKErrorObserver::Abort& abort) {
     failed = true;
     why = abort.message;
+    // VTK holds an extra reference on an observer while it executes; the exception skipped its
+    // release. Held now: ours (vtkNew) and the reader's; anything above that is the stale one.
+    if (errors->GetReferenceCount () > 2)
+      errors->UnRegister (nullptr);
   }
-  vtkPolyData* poly = failed ? nullptr : reader->GetOutput ();
+  vtkPolyData* poly = failed ? nullptr : output.GetPointer ();
   if (failed || !poly || !poly->GetPoints ()) {
     // Keep VTK's sentence only: drop "ERROR: In <file>, line N\nvtkPolyDataReader (0x...): ".
     const std::size_t reader_name = why.find ("vtkPolyDataReader (");

@@ -2,6 +2,11 @@
 autopose_add_test(test_mesh_validation SOURCES test_mesh_validation.cpp DEPS autopose_common TIMEOUT 60)
 autopose_add_test(test_units SOURCES test_units.cpp DEPS autopose_common TIMEOUT 60)
 autopose_add_test(test_mesh_io SOURCES test_mesh_io.cpp DEPS autopose_common assimp::assimp TIMEOUT 60)
+if(AUTOPOSE_SANITIZE)
+  # Third-party leaks on the error paths of cut files (see lsan.supp); ours are still reported.
+  set_tests_properties(test_mesh_io PROPERTIES
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+endif()
 autopose_add_test(test_cloud_io SOURCES test_cloud_io.cpp DEPS autopose_common pcl_io TIMEOUT 60)
 autopose_add_test(test_shared_data SOURCES test_shared_data.cpp DEPS autopose_common TIMEOUT 120)
 
