@@ -1,0 +1,177 @@
+// autopose_make_dataset: regenerates the benchmark set of simulated scans with exact ground
+// truth (doc/simulation.md): the default template in every pose preset and in 20 seeded random
+// poses, "another person" by shape variation, one and three cameras, clean and Gaussian noise,
+// a rigid motion on every case. Deterministic: the same build writes the same bytes.
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/simulation/dataset_manifest.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s out_dir <options>\n", name);
+  print_info ("  Writes the simulated benchmark set into out_dir: manifest.tsv (one line per case), template.ply,\n"
+              "  template_extremities.txt, meshes/*.ply (posed meshes), scans/*.pcd (binary clouds),\n"
+              "  truth/*_gt.txt (per-point ground truth). Format: doc/simulation.md.\n");
+  print_info ("  where options are:\n");
+  print_info ("     -points n   = points per scan (default: "); print_value ("20000"); print_info (")\n");
+  print_info ("     -random n   = number of seeded random poses (default: "); print_value ("20"); print_info (")\n");
+  print_info ("     -h          = this help\n");
+}
+
+struct Group
+{
+  std::string pose;   // preset name or randomK
+  std::string shape;  // template or another_person
+  autopose::Pose value;
+  std::vector<std::string> cameras;       // camera presets scanned
+  std::vector<double> sigmas_three;       // noise levels (metres) with three cameras
+  std::vector<double> sigmas_front;       // noise levels with the front camera
+};
+
+std::string
+sigmaName (double sigma)
+{
+  if (sigma == 0.0)
+    return "clean";
+  char buf[32];
+  std::snprintf (buf, sizeof (buf), "sigma%g", sigma * 1000.0);
+  return buf;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return (argc < 2 ? 1 : 0);
+  }
+  const std::string out = argv[1];
+  if (out.empty () || out[0] == '-') {
+    print_error ("The first argument must be the output folder (got '%s').\n", out.c_str ());
+    return 1;
+  }
+  int points = 20000, random_poses = 20;
+  parse_argument (argc, argv, "-points", points);
+  parse_argument (argc, argv, "-random", random_poses);
+  if (points <= 0 || random_poses < 0) {
+    print_error ("-points must be > 0 and -random >= 0 (got %d, %d).\n", points, random_poses);
+    return 1;
+  }
+  try {
+    TicToc tt;
+    tt.tic ();
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (const char* sub : {"", "meshes", "scans", "truth"}) {
+      fs::create_directories (fs::path (out) / sub, ec);
+      if (ec) {
+        print_error ("Cannot create folder %s: %s\n", (fs::path (out) / sub).string ().c_str (), ec.message ().c_str ());
+        return 1;
+      }
+    }
+    const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+    autopose::saveMeshPLY ((fs::path (out) / "template.ply").string (), poseable.restMesh ());
+    {
+      FILE* f = std::fopen ((fs::path (out) / "template_extremities.txt").string ().c_str (), "wb");
+      if (!f)
+        throw autopose::FileError ("cannot write template_extremities.txt in " + out);
+      const auto e = poseable.extremities ();
+      std::fprintf (f, "# vertex indices (0-based) of the five extremities of template.ply; left = the person's own left (+X)\n");
+      std::fprintf (f, "head_top %d\nleft_hand %d\nright_hand %d\nleft_foot %d\nright_foot %d\n", e.head_top, e.left_hand,
+                    e.right_hand, e.left_foot, e.right_foot);
+      std::fclose (f);
+    }
+
+    // The cases (doc/simulation.md): presets x {front, three} x {clean, 2, 5, 10, 20 mm};
+    // another person: presets x {front, three} x {clean, 5 mm}; random poses: three x {clean,
+    // 5 mm} and front x clean.
+    const std::vector<double> all_sigmas = {0.0, 0.002, 0.005, 0.010, 0.020};
+    std::vector<Group> groups;
+    for (const auto& name : autopose::PoseableTemplate::presetNames ())
+      groups.push_back ({name, "template", poseable.presetPose (name), {"front", "three"}, all_sigmas, all_sigmas});
+    for (const auto& name : autopose::PoseableTemplate::presetNames ())
+      groups.push_back ({name, "another_person", poseable.presetPose (name), {"front", "three"}, {0.0, 0.005}, {0.0, 0.005}});
+    for (int k = 0; k < random_poses; ++k)
+      groups.push_back ({"random" + std::to_string (k), "template", poseable.randomPose (1000u + static_cast<std::uint64_t> (k), 0.7),
+                         {"front", "three"}, {0.0, 0.005}, {0.0}});
+
+    std::vector<autopose::DatasetCase> cases;
+    const autopose::ShapeVariation another = autopose::ShapeVariation::anotherPerson ();
+    std::uint64_t group_seed = 0;
+    for (std::size_t g = 0; g < groups.size (); ++g) {
+      const Group& grp = groups[g];
+      const autopose::TriangleMesh mesh =
+          poseable.posed (grp.value, grp.shape == "another_person" ? another : autopose::ShapeVariation ());
+      const std::string mesh_name = "meshes/" + grp.pose + "_" + grp.shape + ".ply";
+      autopose::saveMeshPLY ((fs::path (out) / mesh_name).string (), mesh);
+      for (const auto& cam_name : grp.cameras) {
+        ++group_seed;
+        const auto cameras = autopose::cameraPreset (cam_name, mesh);
+        autopose::ScanOptions options;
+        options.point_count = static_cast<std::size_t> (points);
+        options.seed = 7919u * group_seed;
+        // A person anywhere within 1 m of the origin, facing any way, slightly tilted.
+        options.motion = autopose::randomRigidMotion (options.seed);
+        const std::string base = grp.pose + "_" + grp.shape + "_" + cam_name;
+        const std::string gt_name = "truth/" + base + "_gt.txt";
+        bool wrote_truth = false;
+        for (double sigma : cam_name == "three" ? grp.sigmas_three : grp.sigmas_front) {
+          options.noise = autopose::NoiseModel ();
+          options.noise.sigma = sigma;
+          const autopose::SimulatedScan scan = autopose::simulateScan (mesh, cameras, options);
+          // Noise does not change which surface points are drawn (separate random streams), so
+          // one ground-truth file serves the whole noise series of a pose and camera setup.
+          if (!wrote_truth) {
+            autopose::saveScanGroundTruth ((fs::path (out) / gt_name).string (), scan);
+            wrote_truth = true;
+          }
+          autopose::DatasetCase c;
+          c.name = base + "_" + sigmaName (sigma);
+          c.pose = grp.pose;
+          c.shape = grp.shape;
+          c.cameras = cam_name;
+          c.noise = sigma == 0.0 ? "clean" : "gaussian";
+          c.sigma = sigma;
+          c.cloud = "scans/" + c.name + ".pcd";
+          c.posed_mesh = mesh_name;
+          c.ground_truth = gt_name;
+          c.motion = scan.motion;
+          c.points = scan.size ();
+          autopose::saveCloudPCD ((fs::path (out) / c.cloud).string (), *autopose::scanToCloud (scan));
+          cases.push_back (c);
+        }
+      }
+      print_info ("\r  [%zu/%zu] %s %s        ", g + 1, groups.size (), grp.pose.c_str (), grp.shape.c_str ());
+      std::fflush (stdout);
+    }
+    autopose::saveDatasetManifest ((fs::path (out) / "manifest.tsv").string (), cases);
+    print_info ("\nWrote "); print_value ("%zu", cases.size ()); print_info (" cases ("); print_value ("%zu", groups.size ());
+    print_info (" posed meshes) to "); print_value ("%s/manifest.tsv", out.c_str ());
+    print_info (" in "); print_value ("%.1f s\n", tt.toc () / 1000.0);
+  }
+  catch (const pcl::PCLException& e) {
+    print_error ("%s\n", e.what ());
+    return 1;
+  }
+  return 0;
+}
