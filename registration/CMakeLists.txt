@@ -14,7 +14,9 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/invertible_fem.cpp
-  src/gradient_flow_solver.cpp)
+  src/gradient_flow_solver.cpp
+  src/mesh_distance.cpp
+  src/non_rigid_gradient_flow_registration.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration

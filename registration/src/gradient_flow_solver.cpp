@@ -2,9 +2,7 @@
 
 #include <autopose/common/exceptions.h>
 
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
+#include "nearest_neighbour.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -30,19 +28,6 @@ estimateSimilarity (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, bo
 
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-void
-toCloud (const Eigen::MatrixX3d& points, Eigen::Index rows, Cloud& cloud)
-{
-  cloud.resize (rows);
-  for (Eigen::Index i = 0; i < rows; ++i)
-    cloud[i].getVector3fMap () = points.row (i).transpose ().cast<float> ();
-  cloud.width = static_cast<std::uint32_t> (rows);
-  cloud.height = 1;
-  cloud.is_dense = true;
-}
-
 } // namespace
 
 /** Everything sized once per solve; the iteration loop only writes into it. */
@@ -52,6 +37,7 @@ struct GradientFlowSolver::Impl
   Eigen::MatrixX3d target;
   Eigen::MatrixX3d corr_template;
   Eigen::MatrixX3d corr_target;
+  Eigen::MatrixXf sample_weights;
   bool has_volume = false;
 };
 
@@ -63,6 +49,12 @@ GradientFlowSolver::setControlVolume (const TetrahedralMesh& volume)
 {
   impl_->volume = volume;
   impl_->has_volume = true;
+}
+
+void
+GradientFlowSolver::setSurfaceSamples (const Eigen::MatrixXf& weights)
+{
+  impl_->sample_weights = weights;
 }
 
 void
@@ -175,12 +167,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const double dt = par.cfl_number / (1.5 * lambda_max);
 
   // kd-tree over the scan, built once.
-  Cloud::Ptr scan_cloud (new Cloud);
-  toCloud (scan, scan.rows (), *scan_cloud);
-  pcl::KdTreeFLANN<pcl::PointXYZ> scan_tree;
-  scan_tree.setInputCloud (scan_cloud);
-  Cloud::Ptr surface_cloud (new Cloud);
-  pcl::KdTreeFLANN<pcl::PointXYZ> surface_tree;
+  detail::NearestNeighbour scan_tree, surface_tree;
+  scan_tree.build (scan, scan.rows ());
+  std::vector<int> nn_index;
+  std::vector<float> nn_d2;
 
   // State and spring buffers (allocated once).
   Eigen::MatrixX3d x = rest;
@@ -189,9 +179,6 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   Eigen::MatrixX3d spring_target (nv, 3);// sum of rate * anchor per vertex
   Eigen::VectorXd spring_energy_c (nv);  // sum of rate * |anchor|^2 (for the energy)
   const Eigen::Index np = scan.rows ();
-  std::vector<int> point_vertex (np, -1);
-  Eigen::VectorXd scan_nn_d2 (ns);
-  Eigen::MatrixX3d scan_nn (ns, 3);
   const double sigma2 = par.falloff_width * par.falloff_width;
   const double outlier2 = par.outlier_distance * par.outlier_distance;
 
@@ -212,78 +199,134 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     }
   };
 
-  // Cloud->mesh assignment: nearest control surface vertex of every scan point (frozen between
-  // re-queries, paper §3.4); mean count per used vertex makes K_p independent of scan density.
-  std::vector<int> counts (ns);
-  double mean_count = 1.0;
-  auto assignCloudToMesh = [&] () {
-    toCloud (x, ns, *surface_cloud);
-    surface_tree.setInputCloud (surface_cloud);
-#pragma omp parallel
+  // Surface samples: points of the template surface as rows of MVC weights over the control
+  // surface vertices (CSR), so that the cloud springs act on the template's own surface and a
+  // template that already fits feels no pull. Without samples: the control vertices themselves
+  // (the paper's formulation).
+  std::vector<int> s_start, s_col;
+  std::vector<double> s_w;
+  Eigen::Index n_samples = 0;
+  if (d.sample_weights.rows () > 0)
+  {
+    if (d.sample_weights.cols () != ns)
+      throw InputError ("GradientFlowSolver: surface sample weights have " + std::to_string (d.sample_weights.cols ()) +
+                        " columns, the control surface has " + std::to_string (ns) + " vertices");
+    n_samples = d.sample_weights.rows ();
+    s_start.push_back (0);
+    for (Eigen::Index r = 0; r < n_samples; ++r)
     {
-      std::vector<int> k_index (1);
-      std::vector<float> k_d2 (1);
-#pragma omp for schedule(static)
-      for (Eigen::Index p = 0; p < np; ++p)
-      {
-        pcl::PointXYZ q;
-        q.getVector3fMap () = scan.row (p).transpose ().cast<float> ();
-        int v = -1;
-        if (surface_tree.nearestKSearch (q, 1, k_index, k_d2) == 1 && k_d2[0] <= outlier2)
-          v = k_index[0];
-        point_vertex[p] = v;
-      }
+      // Mean value weights decay with distance: drop those under 1e-3 of the row's largest and
+      // renormalise, so that rows still sum to 1 (translations stay exact).
+      const double big = d.sample_weights.row (r).cwiseAbs ().maxCoeff ();
+      double sum = 0.0;
+      const std::size_t first = s_w.size ();
+      for (Eigen::Index c = 0; c < ns; ++c)
+        if (std::abs (d.sample_weights (r, c)) >= 1e-3 * big)
+        {
+          s_col.push_back (static_cast<int> (c));
+          s_w.push_back (d.sample_weights (r, c));
+          sum += d.sample_weights (r, c);
+        }
+      for (std::size_t k = first; k < s_w.size (); ++k)
+        s_w[k] /= sum;
+      s_start.push_back (static_cast<int> (s_w.size ()));
     }
-    std::fill (counts.begin (), counts.end (), 0);
-    for (Eigen::Index p = 0; p < np; ++p)
-      if (point_vertex[p] >= 0)
-        ++counts[point_vertex[p]];
-    int used = 0;
-    long total = 0;
-    for (int c : counts)
-      if (c > 0)
-      {
-        ++used;
-        total += c;
-      }
-    mean_count = used > 0 ? static_cast<double> (total) / used : 1.0;
+  }
+  else
+  {
+    n_samples = ns;
+    for (Eigen::Index r = 0; r <= ns; ++r)
+      s_start.push_back (static_cast<int> (r));
+    for (Eigen::Index r = 0; r < ns; ++r)
+    {
+      s_col.push_back (static_cast<int> (r));
+      s_w.push_back (1.0);
+    }
+  }
+  Eigen::VectorXd s_abs_sum (n_samples);
+  for (Eigen::Index r = 0; r < n_samples; ++r)
+  {
+    double a = 0.0;
+    for (int k = s_start[r]; k < s_start[r + 1]; ++k)
+      a += std::abs (s_w[k]);
+    s_abs_sum[r] = a;
+  }
+  // Each sample stands for an equal share of the control surface's mass (rate-based springs).
+  const double sample_mass = mass.head (ns).sum () / static_cast<double> (n_samples);
+  Eigen::MatrixX3d sample_pos (n_samples, 3), sample_res (n_samples, 3), point_sum (n_samples, 3);
+  Eigen::VectorXd sample_c (n_samples), point_count (n_samples), point_sq (n_samples);
+  Eigen::MatrixX3d jac_target (nv, 3);
+  Eigen::VectorXd jac_rate (nv);
+  auto samplePositions = [&] (const Eigen::MatrixX3d& p) {
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+    {
+      Eigen::RowVector3d q = Eigen::RowVector3d::Zero ();
+      for (int k = s_start[r]; k < s_start[r + 1]; ++k)
+        q += s_w[k] * p.row (s_col[k]);
+      sample_pos.row (r) = q;
+    }
   };
 
-  auto buildCloudSprings = [&] () {
-    const double kc = par.alignment_stiffness;
-    const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio / mean_count;
-    // mesh -> cloud: every surface vertex to its nearest scan point, Gaussian falloff.
-#pragma omp parallel
-    {
-      std::vector<int> k_index (1);
-      std::vector<float> k_d2 (1);
-#pragma omp for schedule(static)
-      for (Eigen::Index v = 0; v < ns; ++v)
-      {
-        pcl::PointXYZ q;
-        q.getVector3fMap () = x.row (v).transpose ().cast<float> ();
-        scan_tree.nearestKSearch (q, 1, k_index, k_d2);
-        scan_nn.row (v) = scan.row (k_index[0]);
-        scan_nn_d2[v] = (x.row (v) - scan.row (k_index[0])).squaredNorm ();
-      }
-    }
-    for (Eigen::Index v = 0; v < ns; ++v)
-    {
-      const double rate = kc * std::exp (-scan_nn_d2[v] / sigma2);
-      spring_rate[v] += rate;
-      spring_target.row (v) += rate * scan_nn.row (v);
-      spring_energy_c[v] += rate * scan_nn.row (v).squaredNorm ();
-    }
-    // cloud -> mesh: every scan point to its (frozen) nearest surface vertex.
+  // Cloud->mesh assignment: nearest sample of every scan point (frozen between re-queries,
+  // paper §3.4); the mean count per used sample makes K_p independent of the scan's density.
+  double mean_count = 1.0;
+  auto assignCloudToMesh = [&] () {
+    samplePositions (x);
+    surface_tree.build (sample_pos, n_samples);
+    surface_tree.query (scan, np, nn_index, nn_d2);
+    point_sum.setZero ();
+    point_count.setZero ();
+    point_sq.setZero ();
     for (Eigen::Index p = 0; p < np; ++p)
+      if (nn_d2[p] <= outlier2)
+      {
+        const int r = nn_index[p];
+        point_sum.row (r) += scan.row (p);
+        point_count[r] += 1.0;
+        point_sq[r] += scan.row (p).squaredNorm ();
+      }
+    const Eigen::Index used = (point_count.array () > 0.0).count ();
+    mean_count = used > 0 ? point_count.sum () / static_cast<double> (used) : 1.0;
+  };
+
+  // Cloud springs at positions p (= the extrapolated point): their energy, and per control
+  // vertex a diagonal (Jacobi) spring with the same gradient, whose rate is the Gershgorin bound
+  // of the springs' Hessian W^T K W, so that the implicit step stays stable.
+  auto buildCloudSprings = [&] (const Eigen::MatrixX3d& p) {
+    const double kc = par.alignment_stiffness * sample_mass;
+    const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio * sample_mass / mean_count;
+    samplePositions (p);
+    // mesh -> cloud: every sample to its nearest scan point, Gaussian falloff.
+    scan_tree.query (sample_pos, n_samples, nn_index, nn_d2);
+    double energy = 0.0;
+    for (Eigen::Index r = 0; r < n_samples; ++r)
     {
-      const int v = point_vertex[p];
-      if (v < 0)
-        continue;
-      spring_rate[v] += kp;
-      spring_target.row (v) += kp * scan.row (p);
-      spring_energy_c[v] += kp * scan.row (p).squaredNorm ();
+      const Eigen::RowVector3d q = scan.row (nn_index[r]);
+      const double dist2 = (q - sample_pos.row (r)).squaredNorm ();
+      const double kr = kc * std::exp (-dist2 / sigma2);
+      // cloud -> mesh: the points assigned to this sample
+      sample_res.row (r) = kr * (q - sample_pos.row (r)) + kp * (point_sum.row (r) - point_count[r] * sample_pos.row (r));
+      sample_c[r] = kr + kp * point_count[r];
+      energy += 0.5 * kr * dist2 +
+                0.5 * kp * (point_sq[r] - 2.0 * sample_pos.row (r).dot (point_sum.row (r)) + point_count[r] * sample_pos.row (r).squaredNorm ());
     }
+    jac_target.setZero ();
+    jac_rate.setZero ();
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+      for (int k = s_start[r]; k < s_start[r + 1]; ++k)
+      {
+        const int v = s_col[k];
+        jac_target.row (v) += s_w[k] * sample_res.row (r);       // gradient W^T r
+        jac_rate[v] += std::abs (s_w[k]) * sample_c[r] * s_abs_sum[r];  // Gershgorin row
+      }
+    for (Eigen::Index v = 0; v < ns; ++v)
+      if (jac_rate[v] > 0.0)
+      {
+        // rate D/m towards y + g / D, i.e. target += (D y + g) / m
+        jac_target.row (v) = (jac_rate[v] * p.row (v) + jac_target.row (v)) * inv_mass[v];
+        jac_rate[v] *= inv_mass[v];
+      }
+    return energy;
   };
 
   // Energy of the springs at positions p: sum_i m_i / 2 sum_j k_j |p_i - anchor_j|^2, expanded.
@@ -320,42 +363,48 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       spring_rate.setZero ();
       spring_target.setZero ();
       spring_energy_c.setZero ();
+      const double t_next = 0.5 * (1.0 + std::sqrt (1.0 + 4.0 * t * t));
+      const double beta = (t - 1.0) / t_next;
+      y = x + beta * (x - x_prev);
+      double cloud_energy = 0.0;
       if (stage == 1)
+      {
         addCorrespondenceSprings (par.correspondence_stiffness);
+        jac_rate.setZero ();
+        jac_target.setZero ();
+      }
       else
       {
         if (it > 0 && it % std::max (1, par.requery_interval) == 0)
           assignCloudToMesh ();
-        buildCloudSprings ();
+        cloud_energy = buildCloudSprings (y);
         addCorrespondenceSprings (par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
       }
-      const double t_next = 0.5 * (1.0 + std::sqrt (1.0 + 4.0 * t * t));
-      const double beta = (t - 1.0) / t_next;
-      y = x + beta * (x - x_prev);
       const double elastic = fem.computeForces (y, forces);
-      const double energy = elastic + springEnergy (y);
+      const double energy = elastic + springEnergy (y) + cloud_energy;
       // x' = (y + dt (f(y)/m + sum k p)) / (1 + dt sum k)
       double speed2 = 0.0, restart = 0.0;
       x_prev = x;
-#pragma omp parallel for schedule(static) reduction(+ : speed2, restart) if (nv > 512)
+#pragma omp parallel for schedule(static) reduction(+ : speed2, restart) if (nv > 20000)
       for (Eigen::Index v = 0; v < nv; ++v)
       {
         const Eigen::RowVector3d next =
-            (y.row (v) + dt * (inv_mass[v] * forces.row (v) + spring_target.row (v))) / (1.0 + dt * spring_rate[v]);
+            (y.row (v) + dt * (inv_mass[v] * forces.row (v) + spring_target.row (v) + jac_target.row (v))) /
+            (1.0 + dt * (spring_rate[v] + jac_rate[v]));
         speed2 += (next - x.row (v)).squaredNorm ();
         restart += mass[v] * (y.row (v) - next).dot (next - x.row (v));
         x.row (v) = next;
       }
       t = restart > 0.0 ? 1.0 : t_next;
       const double rms_speed = std::sqrt (speed2 / nv) / dt;
-      result.energy_history.push_back (energy * L * L);
+      result.energy_history.push_back (energy);
       if (observer_)
       {
         observed = (x * L).rowwise () + centre;
         GradientFlowIterationInfo info;
         info.stage = stage;
         info.iteration = it;
-        info.energy = energy * L * L;
+        info.energy = energy;
         info.rms_speed = rms_speed;
         observer_ (info, observed);
       }
@@ -376,7 +425,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     result.iterations[stage - 1] = it;
     result.converged = result.converged && stage_converged;
   }
-  result.elastic_energy = fem.computeEnergy (x) * L * L;
+  result.elastic_energy = fem.computeEnergy (x);
   result.inverted_tetrahedra = fem.countInverted (x);
   result.positions = (x * L).rowwise () + centre;
 }

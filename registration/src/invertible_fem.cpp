@@ -190,7 +190,7 @@ InvertibleFEM::computeForces (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& force
   if (x.rows () != nv)
     throw InputError ("InvertibleFEM::computeForces: positions have " + std::to_string (x.rows ()) +
                       " rows, the rest shape has " + std::to_string (nv));
-#pragma omp parallel for schedule(static) if (nt > 512)
+#pragma omp parallel for schedule(static) if (nt > 20000)
   for (Eigen::Index i = 0; i < nt; ++i)
   {
     const Eigen::Vector4i t = tets_.row (i).transpose ();
@@ -205,7 +205,7 @@ InvertibleFEM::computeForces (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& force
   }
   if (forces.rows () != nv)
     forces.resize (nv, 3);
-#pragma omp parallel for schedule(static) if (nt > 512)
+#pragma omp parallel for schedule(static) if (nt > 20000)
   for (Eigen::Index v = 0; v < nv; ++v)
   {
     Eigen::RowVector3d f = Eigen::RowVector3d::Zero ();
@@ -221,7 +221,7 @@ InvertibleFEM::computeEnergy (const Eigen::MatrixX3d& x) const
 {
   const Eigen::Index nt = tets_.rows ();
   double energy = 0.0;
-#pragma omp parallel for schedule(static) if (nt > 512) reduction(+ : energy)
+#pragma omp parallel for schedule(static) if (nt > 20000) reduction(+ : energy)
   for (Eigen::Index i = 0; i < nt; ++i)
   {
     const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * dm_inverse_[i];
@@ -235,7 +235,7 @@ InvertibleFEM::countInverted (const Eigen::MatrixX3d& x) const
 {
   const Eigen::Index nt = tets_.rows ();
   int count = 0;
-#pragma omp parallel for schedule(static) if (nt > 512) reduction(+ : count)
+#pragma omp parallel for schedule(static) if (nt > 20000) reduction(+ : count)
   for (Eigen::Index i = 0; i < nt; ++i)
     if (edgeMatrix (x, tets_.row (i).transpose ()).determinant () <= 0.0)
       ++count;

@@ -38,7 +38,7 @@ struct GradientFlowParameters
     * (0: the cloud alone decides, as in the paper). */
   double correspondence_weight_in_cloud_stage = 0.1;
   /** Young's modulus of the control volume in units of K_i L^2 per unit volume (small: paper §3.2). */
-  double youngs_modulus = 0.02;
+  double youngs_modulus = 5e-4;
   /** Poisson ratio (large: volume kept while joints bend). */
   double poisson_ratio = 0.45;
   /** Similarity (true: the person's size may differ from the template's) or rigid pre-alignment. */
@@ -47,8 +47,8 @@ struct GradientFlowParameters
   double cfl_number = 0.9;
   /** Converged when the RMS speed of the control vertices falls below this (fraction of L per
     * unit flow time) and the energy changes by less than energy_tolerance relatively. */
-  double speed_tolerance = 2e-4;
-  double energy_tolerance = 1e-5;
+  double speed_tolerance = 1e-3;
+  double energy_tolerance = 1e-4;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
   /** The cloud->mesh nearest vertices are re-queried every this many iterations
@@ -61,7 +61,7 @@ struct GradientFlowIterationInfo
 {
   int stage = 0;          ///< 1 = initial alignment (correspondences), 2 = cloud alignment
   int iteration = 0;      ///< within the stage
-  double energy = 0.0;    ///< total energy (elastic + springs), input units
+  double energy = 0.0;    ///< total energy (elastic + springs), in the normalised frame
   double rms_speed = 0.0; ///< relative to L per unit flow time
 };
 
@@ -75,8 +75,8 @@ struct GradientFlowResult
   int iterations[2] = {0, 0};          ///< per stage
   double time_step = 0.0;              ///< flow time step used
   int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
-  std::vector<double> energy_history;  ///< total energy after each iteration, both stages
-  double elastic_energy = 0.0;         ///< at the end
+  std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)
+  double elastic_energy = 0.0;         ///< at the end (normalised frame)
   double body_size = 0.0;              ///< L in input units
 };
 
@@ -110,6 +110,13 @@ public:
     * and where they are in the scan. At least 3 non-collinear pairs. */
   void
   setCorrespondences (const Eigen::MatrixX3d& template_points, const Eigen::MatrixX3d& target_points);
+
+  /** \brief Points of the template surface where the cloud springs act, as rows of mean value
+    * weights over the control surface vertices (e.g. rows of TemplateBundle::weights for a
+    * subset of template vertices). Optional: without them the springs act on the control
+    * vertices (the paper), which pulls a control mesh that does not lie on the template. */
+  void
+  setSurfaceSamples (const Eigen::MatrixXf& weights);
 
   /** \brief Called after every iteration with the current control volume positions. */
   void

@@ -1,0 +1,203 @@
+#pragma once
+
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/mesh_distance.h>
+
+#include <pcl/console/print.h>
+
+#include <cmath>
+
+namespace autopose {
+namespace registration {
+
+template <typename PointSource, typename PointTarget, typename Scalar> bool
+NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose ()
+{
+  error_.clear ();
+  converged_ = false;
+  fitness_ = std::numeric_limits<double>::quiet_NaN ();
+  used_correspondences_.clear ();
+  if (!bundle_ || bundle_->volume.numTetrahedra () == 0 || bundle_->template_mesh.empty ())
+  {
+    error_ = "no template bundle (setTemplateBundle with a built control volume)";
+    return (false);
+  }
+  const TemplateBundle& bundle = *bundle_;
+  if (!target_ || target_->empty ())
+  {
+    error_ = "the target (scan) is empty or not set (setInputTarget)";
+    return (false);
+  }
+  // Source: template points the correspondences index; the template vertices by default.
+  PointCloudSourceConstPtr source = source_;
+  if (!source)
+  {
+    PointCloudSourcePtr vertices (new PointCloudSource);
+    vertices->resize (bundle.template_mesh.numVertices ());
+    for (Eigen::Index i = 0; i < bundle.template_mesh.numVertices (); ++i)
+    {
+      (*vertices)[i].x = static_cast<float> (bundle.template_mesh.vertices (i, 0));
+      (*vertices)[i].y = static_cast<float> (bundle.template_mesh.vertices (i, 1));
+      (*vertices)[i].z = static_cast<float> (bundle.template_mesh.vertices (i, 2));
+    }
+    source = vertices;
+  }
+
+  // Correspondences: given, or estimated and rejected here.
+  pcl::Correspondences corrs;
+  if (correspondences_)
+    corrs = *correspondences_;
+  else if (estimation_)
+  {
+    estimation_->setInputSource (source);
+    estimation_->setInputTarget (target_);
+    estimation_->determineCorrespondences (corrs);
+  }
+  else
+  {
+    error_ = "no correspondences (setCorrespondences or setCorrespondenceEstimation)";
+    return (false);
+  }
+  for (const auto& rejector : rejectors_)
+  {
+    pcl::CorrespondencesPtr in (new pcl::Correspondences (corrs));
+    rejector->setInputCorrespondences (in);
+    rejector->getCorrespondences (corrs);
+  }
+  for (const auto& c : corrs)
+    if (c.index_query >= 0 && static_cast<std::size_t> (c.index_query) < source->size () && c.index_match >= 0 &&
+        static_cast<std::size_t> (c.index_match) < target_->size ())
+      used_correspondences_.push_back (c);
+  if (used_correspondences_.size () < 3)
+  {
+    error_ = "only " + std::to_string (used_correspondences_.size ()) +
+             " usable correspondences (need at least 3; are the source and target the ones the "
+             "correspondences index?)";
+    return (false);
+  }
+
+  const Eigen::Index nc = static_cast<Eigen::Index> (used_correspondences_.size ());
+  Eigen::MatrixX3d a (nc, 3), b (nc, 3);
+  for (Eigen::Index j = 0; j < nc; ++j)
+  {
+    const auto& c = used_correspondences_[j];
+    const auto& p = (*source)[c.index_query];
+    const auto& q = (*target_)[c.index_match];
+    a.row (j) << p.x, p.y, p.z;
+    b.row (j) << q.x, q.y, q.z;
+  }
+  Eigen::MatrixX3d scan (target_->size (), 3);
+  for (std::size_t i = 0; i < target_->size (); ++i)
+    scan.row (i) << (*target_)[i].x, (*target_)[i].y, (*target_)[i].z;
+  if (!scan.allFinite ())
+  {
+    error_ = "the target has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)";
+    return (false);
+  }
+
+  GradientFlowSolver solver;
+  solver.setParameters (parameters_);
+  solver.setControlVolume (bundle.volume);
+  solver.setTarget (scan);
+  solver.setCorrespondences (a, b);
+  {
+    // The cloud springs act on about 3,000 template vertices (every k-th), through their mean
+    // value weights: enough to cover the surface at a fraction of the template's size.
+    const Eigen::Index nt = bundle.weights.weights.rows ();
+    const Eigen::Index stride = std::max<Eigen::Index> (1, nt / 3000);
+    Eigen::MatrixXf rows ((nt + stride - 1) / stride, bundle.weights.weights.cols ());
+    for (Eigen::Index i = 0, r = 0; i < nt; i += stride, ++r)
+      rows.row (r) = bundle.weights.weights.row (i);
+    solver.setSurfaceSamples (rows);
+  }
+  if (update_visualizer_)
+  {
+    const Eigen::Index ns = bundle.volume.num_surface_vertices;
+    auto control_cloud = std::make_shared<PointCloudSource> ();
+    pcl::Indices src_idx, tgt_idx;
+    solver.setObserver ([this, ns, control_cloud, src_idx, tgt_idx] (const GradientFlowIterationInfo&,
+                                                                    const Eigen::MatrixX3d& x) mutable {
+      control_cloud->resize (ns);
+      for (Eigen::Index i = 0; i < ns; ++i)
+      {
+        (*control_cloud)[i].x = static_cast<float> (x (i, 0));
+        (*control_cloud)[i].y = static_cast<float> (x (i, 1));
+        (*control_cloud)[i].z = static_cast<float> (x (i, 2));
+      }
+      update_visualizer_ (*control_cloud, src_idx, *target_, tgt_idx);
+    });
+  }
+  try
+  {
+    solver.solve (result_);
+  }
+  catch (const pcl::PCLException& e)
+  {
+    error_ = e.what ();
+    return (false);
+  }
+
+  posed_template_.faces = bundle.template_mesh.faces;
+  bundle.weights.apply (result_.positions, posed_template_.vertices);
+  displacements_ = (result_.positions - bundle.volume.vertices).template cast<float> ();
+  // Fitness as pcl::Registration: mean squared distance target -> posed template (surface).
+  const Eigen::VectorXd d = pointToMeshDistances (posed_template_, scan);
+  fitness_ = d.squaredNorm () / static_cast<double> (d.size ());
+  converged_ = result_.converged;
+  if (result_.inverted_tetrahedra > 0)
+    PCL_WARN ("[autopose::%s::align] %d inverted control tetrahedra at the end (of %ld)\n", getClassName ().c_str (),
+              result_.inverted_tetrahedra, static_cast<long> (bundle.volume.numTetrahedra ()));
+  if (!converged_)
+    PCL_WARN ("[autopose::%s::align] not converged within %d iterations per stage\n", getClassName ().c_str (),
+              parameters_.max_iterations_per_stage);
+  return (true);
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar> void
+NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::align (PointCloudSource& output)
+{
+  output.clear ();
+  if (!computePose ())
+  {
+    PCL_ERROR ("[autopose::%s::align] %s\n", getClassName ().c_str (), error_.c_str ());
+    converged_ = false;
+    return;
+  }
+  output.resize (posed_template_.numVertices ());
+  for (Eigen::Index i = 0; i < posed_template_.numVertices (); ++i)
+  {
+    output[i].x = static_cast<float> (posed_template_.vertices (i, 0));
+    output[i].y = static_cast<float> (posed_template_.vertices (i, 1));
+    output[i].z = static_cast<float> (posed_template_.vertices (i, 2));
+  }
+  output.width = static_cast<std::uint32_t> (output.size ());
+  output.height = 1;
+  output.is_dense = true;
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar> void
+NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::align (pcl::PolygonMesh& output)
+{
+  output = pcl::PolygonMesh ();
+  if (!computePose ())
+  {
+    PCL_ERROR ("[autopose::%s::align] %s\n", getClassName ().c_str (), error_.c_str ());
+    converged_ = false;
+    return;
+  }
+  toPolygonMesh (posed_template_, output);
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar> TriangleMesh
+NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::getPosedControlMesh () const
+{
+  TriangleMesh m;
+  if (!bundle_ || result_.positions.rows () == 0)
+    return m;
+  m.faces = bundle_->control_mesh.faces;
+  m.vertices = result_.positions.topRows (bundle_->volume.num_surface_vertices);
+  return m;
+}
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,216 @@
+#pragma once
+
+#include <autopose/registration/gradient_flow_solver.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/correspondence.h>
+#include <pcl/pcl_base.h>
+#include <pcl/point_cloud.h>
+#include <pcl/registration/correspondence_estimation.h>
+#include <pcl/registration/correspondence_rejection.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief @b NonRigidGradientFlowRegistration poses a template mesh to a scan (paper §3.2-3.4):
+  * the template's tetrahedral control volume evolves by explicit gradient flow of
+  * E_elastic (invertible FEM) + E_align, and the template follows through mean value coordinates.
+  *
+  * E_align is first the correspondence springs K_i (after a similarity pre-alignment from the
+  * same correspondences), then nearest-neighbour springs both ways, mesh->cloud with the Gaussian
+  * falloff K_c (parts with no data nearby are not dragged) and cloud->mesh K_p.
+  * It is a pcl::PCLBase, not a pcl::Registration (whose users assume output = T * input); names
+  * follow pcl::Registration. The source is any cloud of template points in the rest pose that the
+  * correspondences index (e.g. the bundle's GPS samples, or the template vertices, the default).
+  * \code
+  * NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
+  * reg.setTemplateBundle (bundle);
+  * reg.setInputSource (samples);   // optional; default: the template vertices
+  * reg.setInputTarget (scan);
+  * reg.setCorrespondences (correspondences);  // or setCorrespondenceEstimation (estimator)
+  * pcl::PolygonMesh posed;
+  * reg.align (posed);
+  * \endcode
+  * \author posing \ingroup registration
+  */
+template <typename PointSource, typename PointTarget, typename Scalar = float>
+class NonRigidGradientFlowRegistration : public pcl::PCLBase<PointSource>
+{
+public:
+  using Ptr = pcl::shared_ptr<NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>;
+  using ConstPtr = pcl::shared_ptr<const NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>;
+  using Matrix4 = Eigen::Matrix<Scalar, 4, 4>;
+  using PointCloudSource = pcl::PointCloud<PointSource>;
+  using PointCloudSourcePtr = typename PointCloudSource::Ptr;
+  using PointCloudSourceConstPtr = typename PointCloudSource::ConstPtr;
+  using PointCloudTarget = pcl::PointCloud<PointTarget>;
+  using PointCloudTargetPtr = typename PointCloudTarget::Ptr;
+  using PointCloudTargetConstPtr = typename PointCloudTarget::ConstPtr;
+  using CorrespondenceEstimation = pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>;
+  using CorrespondenceEstimationPtr = typename CorrespondenceEstimation::Ptr;
+  using CorrespondenceRejectorPtr = pcl::registration::CorrespondenceRejector::Ptr;
+  /** As pcl::Registration: the current control surface vertices and their correspondence
+    * indices, the target and its indices. Called once per iteration. */
+  using UpdateVisualizerCallbackSignature = void (const pcl::PointCloud<PointSource>&, const pcl::Indices&,
+                                                  const pcl::PointCloud<PointTarget>&, const pcl::Indices&);
+
+  NonRigidGradientFlowRegistration () = default;
+
+  /** \brief Template points in the rest pose that correspondences index (index_query).
+    * Optional: the template's vertices when not set. */
+  void
+  setInputSource (const PointCloudSourceConstPtr& cloud)
+  {
+    source_ = cloud;
+    pcl::PCLBase<PointSource>::setInputCloud (cloud);
+  }
+  PointCloudSourceConstPtr
+  getInputSource () const { return (source_); }
+
+  /** \brief The scan. */
+  void
+  setInputTarget (const PointCloudTargetConstPtr& cloud) { target_ = cloud; }
+  PointCloudTargetConstPtr
+  getInputTarget () const { return (target_); }
+
+  /** \brief Template mesh, control volume and mean value weights (surface::loadOrBuildTemplateBundle). */
+  void
+  setTemplateBundle (const std::shared_ptr<const TemplateBundle>& bundle) { bundle_ = bundle; }
+  std::shared_ptr<const TemplateBundle>
+  getTemplateBundle () const { return (bundle_); }
+
+  /** \brief Correspondences source index -> target index (e.g. from ExtremaCorrespondenceEstimation). */
+  void
+  setCorrespondences (const pcl::CorrespondencesConstPtr& correspondences) { correspondences_ = correspondences; }
+
+  /** \brief Used by align when no correspondences were set: determineCorrespondences is called
+    * on it with this object's source and target, then every rejector in order. */
+  void
+  setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
+  void
+  addCorrespondenceRejector (const CorrespondenceRejectorPtr& rejector) { rejectors_.push_back (rejector); }
+  void
+  clearCorrespondenceRejectors () { rejectors_.clear (); }
+
+  /** \brief Correspondences used by the last align (after rejection). */
+  const pcl::Correspondences&
+  getCorrespondences () const { return (used_correspondences_); }
+
+  /** \brief All parameters (GradientFlowParameters, doc/posing.md). */
+  void
+  setParameters (const GradientFlowParameters& parameters) { parameters_ = parameters; }
+  const GradientFlowParameters&
+  getParameters () const { return (parameters_); }
+
+  /** \brief The shape-versus-fit knob (paper Figure 5): multiplies K_c and K_p. */
+  void
+  setAlignmentStiffness (double k) { parameters_.alignment_stiffness = k; }
+  double
+  getAlignmentStiffness () const { return (parameters_.alignment_stiffness); }
+
+  /** \brief Safety limit of iterations per stage (convergence normally stops earlier). */
+  void
+  setMaximumIterations (int n) { parameters_.max_iterations_per_stage = n; }
+  int
+  getMaximumIterations () const { return (parameters_.max_iterations_per_stage); }
+
+  /** \brief Poses the template; output = posed template vertices (template vertex order).
+    * On failure: PCL_ERROR, empty output, hasConverged () == false. */
+  void
+  align (PointCloudSource& output);
+
+  /** \brief Same, output as a mesh with the template's faces. */
+  void
+  align (pcl::PolygonMesh& output);
+
+  /** \brief Both stages met their tolerances. */
+  bool
+  hasConverged () const { return (converged_); }
+
+  /** \brief Mean squared distance from the target points to the nearest posed template vertex
+    * (squared input units, like pcl::Registration::getFitnessScore). */
+  double
+  getFitnessScore () const { return (fitness_); }
+
+  /** \brief The similarity pre-alignment template -> scan (rigid when estimate_scale is false). */
+  Matrix4
+  getFinalTransformation () const { return (result_.pre_alignment.template cast<Scalar> ()); }
+
+  /** \brief Posed minus rest position of every control volume vertex. */
+  const Eigen::MatrixX3f&
+  getControlPointDisplacements () const { return (displacements_); }
+
+  /** \brief The posed template (same as align's output, with double precision). */
+  const TriangleMesh&
+  getPosedTemplate () const { return (posed_template_); }
+
+  /** \brief The posed control surface (bundle's control mesh faces). */
+  TriangleMesh
+  getPosedControlMesh () const;
+
+  /** \brief Iterations, step, energy history, inverted tets of the last align. */
+  const GradientFlowResult&
+  getResult () const { return (result_); }
+
+  /** \brief Tets with det F <= 0 at the end of the last align. */
+  int
+  getNumberOfInvertedTetrahedra () const { return (result_.inverted_tetrahedra); }
+
+  /** \brief Per-iteration callback (e.g. pcl::registration visualiser or PCLVisualizer). */
+  bool
+  registerVisualizationCallback (std::function<UpdateVisualizerCallbackSignature>& visualizer_callback)
+  {
+    if (!visualizer_callback)
+      return (false);
+    update_visualizer_ = visualizer_callback;
+    return (true);
+  }
+
+  /** \brief Why the last align failed (empty when it did not). */
+  const std::string&
+  getErrorMessage () const { return (error_); }
+
+  const std::string&
+  getClassName () const { return (reg_name_); }
+
+  PCL_MAKE_ALIGNED_OPERATOR_NEW
+
+protected:
+  /** Hidden: use setInputSource. */
+  using pcl::PCLBase<PointSource>::setInputCloud;
+
+  /** Runs everything; false (with error_) when an input is unusable. */
+  bool
+  computePose ();
+
+  std::string reg_name_ = "NonRigidGradientFlowRegistration";
+  PointCloudSourceConstPtr source_;
+  PointCloudTargetConstPtr target_;
+  std::shared_ptr<const TemplateBundle> bundle_;
+  pcl::CorrespondencesConstPtr correspondences_;
+  CorrespondenceEstimationPtr estimation_;
+  std::vector<CorrespondenceRejectorPtr> rejectors_;
+  pcl::Correspondences used_correspondences_;
+  GradientFlowParameters parameters_;
+  std::function<UpdateVisualizerCallbackSignature> update_visualizer_;
+
+  GradientFlowResult result_;
+  TriangleMesh posed_template_;
+  Eigen::MatrixX3f displacements_;
+  bool converged_ = false;
+  double fitness_ = std::numeric_limits<double>::quiet_NaN ();
+  std::string error_;
+};
+
+} // namespace registration
+} // namespace autopose
+
+#ifdef AUTOPOSE_NO_PRECOMPILE
+#include <autopose/registration/impl/non_rigid_gradient_flow_registration.hpp>
+#endif

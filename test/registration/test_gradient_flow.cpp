@@ -1,0 +1,194 @@
+// Tests of NonRigidGradientFlowRegistration on real data (ama_bouncing, paper §3.2-3.4) with
+// ground-truth correspondences, so that posing is measured apart from the correspondence stage.
+#include <autopose/common/mesh_io.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <pcl/point_types.h>
+
+#include <fstream>
+#include <random>
+
+using namespace autopose;
+using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
+
+namespace {
+
+const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
+
+struct Fixture
+{
+  std::shared_ptr<const TemplateBundle> bundle;
+  TriangleMesh target;  // whole_target.obj: vertex i is where source vertex i lands
+};
+
+const Fixture&
+fixture ()
+{
+  static Fixture f = [] {
+    Fixture x;
+    const TriangleMesh source = loadMesh (kData + "source.obj");
+    x.target = loadMesh (kData + "whole_target.obj");
+    x.bundle = std::make_shared<const TemplateBundle> (loadOrBuildTemplateBundle (
+        source, std::string (AUTOPOSE_BINARY_DIR) + "/test_gradient_flow_bundle.bin"));
+    return x;
+  }();
+  return f;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+toCloud (const Eigen::MatrixX3d& v)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr c (new pcl::PointCloud<pcl::PointXYZ>);
+  for (Eigen::Index i = 0; i < v.rows (); ++i)
+    c->push_back (pcl::PointXYZ (v (i, 0), v (i, 1), v (i, 2)));
+  return c;
+}
+
+/** 60 seeded vertex pairs i <-> i (the paper's extended correspondences are about 60). */
+pcl::CorrespondencesPtr
+groundTruthCorrespondences (Eigen::Index num_vertices, int count = 60)
+{
+  std::mt19937 rng (3);
+  std::uniform_int_distribution<int> u (0, static_cast<int> (num_vertices) - 1);
+  pcl::CorrespondencesPtr c (new pcl::Correspondences);
+  for (int j = 0; j < count; ++j)
+  {
+    const int i = u (rng);
+    c->emplace_back (i, i, 0.0f);
+  }
+  return c;
+}
+
+double
+vertexRms (const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
+{
+  return std::sqrt ((a - b).rowwise ().squaredNorm ().mean ());
+}
+
+bool
+haveData ()
+{
+  return std::ifstream (kData + "source.obj").good ();
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespondences)
+{
+  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  const Fixture& f = fixture ();
+  Registration reg;
+  reg.setTemplateBundle (f.bundle);
+  reg.setInputTarget (toCloud (f.target.vertices));
+  reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
+  pcl::PolygonMesh out;
+  reg.align (out);
+  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  const TriangleMesh& posed = reg.getPosedTemplate ();
+  ASSERT_EQ (posed.numVertices (), f.target.numVertices ());
+  EXPECT_EQ (out.polygons.size (), static_cast<std::size_t> (f.bundle->template_mesh.numFaces ()));
+
+  // Scan -> mesh: the paper reports < 10 mm mean "in most cases"; a full, clean target with exact
+  // correspondences is the easiest case, so the mean must be below that.
+  const auto scan_to_mesh = registration::summarizeDistances (
+      registration::pointToMeshDistances (posed, f.target.vertices), 0.01);
+  EXPECT_LT (scan_to_mesh.mean, 0.010);
+  // Vertex error against the truth: the similarity pre-alignment alone leaves the pose change
+  // (~115 mm RMS here, measured by the pre-alignment itself below); posing must remove at least
+  // three quarters of it. The 12 mm target is a benchmark figure, not asserted here.
+  const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();
+  const Eigen::MatrixX3d rigid =
+      (f.bundle->template_mesh.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
+  const double rigid_rms = vertexRms (rigid, f.target.vertices);
+  const double posed_rms = vertexRms (posed.vertices, f.target.vertices);
+  EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
+  // The similarity of two frames of the same person has scale 1 (within 2 %: clothing moves).
+  EXPECT_NEAR (reg.getResult ().scale, 1.0, 0.02);
+  // Invertible FEM keeps every element the right way out at equilibrium.
+  EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
+  // Energy decreases over each stage (the springs of stage 2 are re-queried, so compare its ends).
+  const auto& e = reg.getResult ().energy_history;
+  const int n1 = reg.getResult ().iterations[0];
+  ASSERT_GT (n1, 1);
+  EXPECT_LT (e[n1 - 1], e[0]);
+  EXPECT_LT (e.back (), e[n1]);
+  EXPECT_EQ (reg.getControlPointDisplacements ().rows (), f.bundle->volume.numVertices ());
+}
+
+TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  pcl::PointCloud<pcl::PointXYZ> out1, out2;
+  for (auto* out : {&out1, &out2})
+  {
+    Registration reg;
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (toCloud (f.target.vertices));
+    reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
+    reg.align (*out);
+  }
+  ASSERT_EQ (out1.size (), out2.size ());
+  ASSERT_FALSE (out1.empty ());
+  for (std::size_t i = 0; i < out1.size (); ++i)
+    ASSERT_EQ (out1[i].getVector3fMap (), out2[i].getVector3fMap ()) << "vertex " << i;
+}
+
+TEST (NonRigidGradientFlowRegistration, RecoversPureRigidMotion)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd (0.7, Eigen::Vector3d (0.3, 1.0, -0.2).normalized ()).toRotationMatrix ();
+  const Eigen::RowVector3d t (0.4, -0.1, 1.5);
+  const Eigen::MatrixX3d moved = (tpl.vertices * R.transpose ()).rowwise () + t;
+  Registration reg;
+  reg.setTemplateBundle (f.bundle);
+  reg.setInputTarget (toCloud (moved));
+  reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
+  pcl::PointCloud<pcl::PointXYZ> out;
+  reg.align (out);
+  ASSERT_TRUE (reg.hasConverged ());
+  // The pre-alignment from exact correspondences is the motion itself.
+  const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();
+  EXPECT_LT ((T.block<3, 3> (0, 0) - R).norm (), 1e-4);
+  EXPECT_LT ((T.block<3, 1> (0, 3) - t.transpose ()).norm (), 1e-4);
+  // The cloud springs then pull control vertices only by how far the control surface lies from
+  // the template's vertices: the posed template must stay within half the mean edge length.
+  double edge = 0.0;
+  for (Eigen::Index i = 0; i < tpl.numFaces (); ++i)
+    edge += (tpl.vertices.row (tpl.faces (i, 0)) - tpl.vertices.row (tpl.faces (i, 1))).norm ();
+  edge /= tpl.numFaces ();
+  EXPECT_LT (vertexRms (reg.getPosedTemplate ().vertices, moved), 0.5 * edge);
+  EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
+}
+
+TEST (NonRigidGradientFlowRegistration, RefusesMissingInputs)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  Registration reg;
+  pcl::PointCloud<pcl::PointXYZ> out;
+  out.push_back (pcl::PointXYZ (1, 2, 3));
+  reg.align (out);  // no bundle
+  EXPECT_FALSE (reg.hasConverged ());
+  EXPECT_TRUE (out.empty ());
+  reg.setTemplateBundle (f.bundle);
+  reg.setInputTarget (toCloud (f.target.vertices));
+  reg.align (out);  // no correspondences
+  EXPECT_FALSE (reg.hasConverged ());
+  EXPECT_NE (reg.getErrorMessage ().find ("correspondences"), std::string::npos);
+  pcl::CorrespondencesPtr two (new pcl::Correspondences);
+  two->emplace_back (0, 0, 0.0f);
+  two->emplace_back (1, 1, 0.0f);
+  reg.setCorrespondences (two);
+  reg.align (out);  // too few
+  EXPECT_FALSE (reg.hasConverged ());
+  EXPECT_TRUE (out.empty ());
+}
