@@ -10,7 +10,6 @@ target_compile_definitions(autopose_benchmark_correspondence PRIVATE
 # -- simulation --
 autopose_add_tool(simulate SOURCES autopose_simulate.cpp DEPS autopose_simulation autopose_common pcl_visualization)
 autopose_add_tool(make_dataset SOURCES autopose_make_dataset.cpp DEPS autopose_simulation autopose_common)
-autopose_add_tool(make_dataset SOURCES autopose_make_dataset.cpp DEPS autopose_simulation autopose_common)
 # -- surface --
 autopose_add_tool(control_mesh SOURCES autopose_control_mesh.cpp
   DEPS autopose_surface autopose_common pcl_visualization VTK::IOLegacy VTK::CommonDataModel)
