@@ -124,7 +124,7 @@ meanValueCoordinates (const MeanValueControl& control, const Eigen::Vector3d& po
   if (scratch.vertex.rows () != n)
     scratch.vertex.resize (n, 4);
   if (scratch.edge.rows () != control.edges.rows ())
-    scratch.edge.resize (control.edges.rows (), 3);
+    scratch.edge.resize (control.edges.rows (), 8);
   const double diagonal = control.diagonal;
 
   // Snap points within surface_tolerance of a face to their closest point on it (see
@@ -183,21 +183,29 @@ meanValueCoordinates (const MeanValueControl& control, const Eigen::Vector3d& po
       dp += p * p;
     }
     const double half_sin = 0.5 * std::sqrt (dm), half_cos = 0.5 * std::sqrt (dp);
-    scratch.edge (e, 0) = 2.0 * std::atan2 (half_sin, half_cos);
-    scratch.edge (e, 1) = 2.0 * half_sin * half_cos;
-    scratch.edge (e, 2) = half_cos * half_cos - half_sin * half_sin;
+    const double sin_theta = 2.0 * half_sin * half_cos;
+    double* row = scratch.edge.row (e).data ();
+    row[0] = 2.0 * std::atan2 (half_sin, half_cos);
+    row[1] = sin_theta;
+    row[2] = half_cos * half_cos - half_sin * half_sin;
+    row[3] = half_sin;
+    row[4] = half_cos;
+    row[5] = sin_theta > 0.0 ? 1.0 / sin_theta : 0.0;  // 0 marks an edge seen end-on
   }
 
   double total = 0.0;
   for (Eigen::Index f = 0; f < faces.rows (); ++f) {
     int idx[3];
-    double theta[3], sin_theta[3], cos_theta[3], d[3];
+    double theta[3], sin_theta[3], cos_theta[3], hs[3], hc[3], inv_sin[3], d[3];
     for (int i = 0; i < 3; ++i) {
       idx[i] = faces (f, i);
-      const Eigen::Index e = control.face_edges (f, i);
-      theta[i] = scratch.edge (e, 0);
-      sin_theta[i] = scratch.edge (e, 1);
-      cos_theta[i] = scratch.edge (e, 2);
+      const double* row = scratch.edge.row (control.face_edges (f, i)).data ();
+      theta[i] = row[0];
+      sin_theta[i] = row[1];
+      cos_theta[i] = row[2];
+      hs[i] = row[3];
+      hc[i] = row[4];
+      inv_sin[i] = row[5];
       d[i] = scratch.vertex (idx[i], 3);
     }
     const double h = 0.5 * (theta[0] + theta[1] + theta[2]);
@@ -217,17 +225,19 @@ meanValueCoordinates (const MeanValueControl& control, const Eigen::Vector3d& po
     const Eigen::Vector3d u1 = scratch.vertex.block<1, 3> (idx[1], 0).transpose ();
     const Eigen::Vector3d u2 = scratch.vertex.block<1, 3> (idx[2], 0).transpose ();
     const double sign = u0.dot (u1.cross (u2)) < 0.0 ? -1.0 : 1.0;
-    const double sin_h = std::sin (h), cos_h = std::cos (h);
+    // sin h and cos h of h = sum of the half angles, by the addition formulas: no trigonometric
+    // call per face.
+    const double sin_h = hs[0] * hc[1] * hc[2] + hc[0] * hs[1] * hc[2] + hc[0] * hc[1] * hs[2] - hs[0] * hs[1] * hs[2];
+    const double cos_h = hc[0] * hc[1] * hc[2] - hc[0] * hs[1] * hs[2] - hs[0] * hc[1] * hs[2] - hs[0] * hs[1] * hc[2];
+    if (inv_sin[0] == 0.0 || inv_sin[1] == 0.0 || inv_sin[2] == 0.0)
+      continue;  // two directions coincide: the triangle is seen edge-on, no contribution
     double c[3], s[3];
     bool coplanar = false;
     for (int i = 0; i < 3; ++i) {
-      const double denom = sin_theta[(i + 1) % 3] * sin_theta[(i + 2) % 3];
-      if (!(denom > 0.0)) {
-        coplanar = true;  // two directions coincide: the triangle is seen edge-on
-        break;
-      }
       // sin (h - theta_i) by the difference formula (theta's sine and cosine are known).
-      c[i] = 2.0 * sin_h * (sin_h * cos_theta[i] - cos_h * sin_theta[i]) / denom - 1.0;
+      c[i] = 2.0 * sin_h * (sin_h * cos_theta[i] - cos_h * sin_theta[i]) * inv_sin[(i + 1) % 3] *
+                 inv_sin[(i + 2) % 3] -
+             1.0;
       const double one_minus = 1.0 - c[i] * c[i];
       s[i] = sign * std::sqrt (one_minus > 0.0 ? one_minus : 0.0);
       if (std::abs (s[i]) <= options.coplanar_tolerance)
@@ -237,7 +247,7 @@ meanValueCoordinates (const MeanValueControl& control, const Eigen::Vector3d& po
       continue;  // in the triangle's plane but outside it: no contribution
     for (int i = 0; i < 3; ++i) {
       const int ip = (i + 1) % 3, im = (i + 2) % 3;
-      const double w = (theta[i] - c[ip] * theta[im] - c[im] * theta[ip]) / (d[i] * sin_theta[ip] * s[im]);
+      const double w = (theta[i] - c[ip] * theta[im] - c[im] * theta[ip]) * inv_sin[ip] / (d[i] * s[im]);
       weights[idx[i]] += w;
       total += w;
     }

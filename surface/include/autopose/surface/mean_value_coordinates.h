@@ -49,8 +49,12 @@ struct MeanValueControl
 /** \brief Per-thread work space of meanValueCoordinates, so the hot loop allocates nothing. */
 struct MeanValueScratch
 {
-  Eigen::MatrixX4d vertex;  ///< u_j (unit direction to vertex j) and d_j (its distance)
-  Eigen::MatrixX3d edge;    ///< theta, sin theta, cos theta of each edge seen from the point
+  /** Per vertex: u_j (unit direction to vertex j), d_j (its distance); row-major, so one
+    * vertex is one cache line. */
+  Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> vertex;
+  /** Per edge: theta, sin theta, cos theta, sin theta/2, cos theta/2, 1 / sin theta (seen from
+    * the point). */
+  Eigen::Matrix<double, Eigen::Dynamic, 8, Eigen::RowMajor> edge;
 };
 
 /** \brief Mean value coordinates of one point with respect to a closed triangle mesh (Ju,
