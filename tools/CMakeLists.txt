@@ -18,3 +18,8 @@ autopose_add_tool(gps SOURCES autopose_gps.cpp DEPS autopose_features autopose_s
 autopose_add_tool(benchmark_surface SOURCES autopose_benchmark_surface.cpp DEPS autopose_surface autopose_common pcl_common)
 target_compile_definitions(autopose_benchmark_surface PRIVATE
   AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+autopose_add_tool(benchmark_gps SOURCES autopose_benchmark_gps.cpp DEPS autopose_features autopose_surface autopose_common)
+target_compile_definitions(autopose_benchmark_gps PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# -- posing --
+autopose_add_tool(pose SOURCES autopose_pose.cpp
+  DEPS autopose_registration autopose_features autopose_surface autopose_common pcl_filters pcl_visualization)
