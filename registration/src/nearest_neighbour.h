@@ -51,7 +51,7 @@ public:
     flann::Matrix<int> idx (index.data (), rows, k);
     flann::Matrix<float> dist (d2.data (), rows, k);
     flann::SearchParams params (-1, 0.0f);  // exact (unlimited checks)
-    params.cores = 0;                       // FLANN picks the thread count (one OpenMP region)
+    params.cores = 1;  // serial: a few thousand queries; threads only add barrier waits on a busy machine
     index_->knnSearch (flann::Matrix<float> (query_.data (), rows, 3), idx, dist, k, params);
   }
 

@@ -1,0 +1,449 @@
+// autopose_pose: poses a template mesh to a scan of a person (the whole pipeline of the paper:
+// extremity correspondences -> gradient-flow deformation of the control volume -> MVC).
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/default_template.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/mesh_validation.h>
+#include <autopose/common/units.h>
+#include <autopose/features/spectral_embedding.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_noise.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/surface/mesh_sampling.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <pcl/common/common.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/visualization/pcl_visualizer.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s [template] scan out.ply <options>\n", name);
+  print_info ("  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
+              "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
+              "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
+              "  the five extremities (head, hands, feet).\n");
+  print_info ("  where options are:\n");
+  print_info ("     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: ");
+  print_value ("1");
+  print_info (")\n");
+  print_info ("     -n count         = correspondences including the 5 extremities (default: ");
+  print_value ("60");
+  print_info (")\n");
+  print_info ("     -samples count   = template surface samples for the correspondences (default: ");
+  print_value ("20000");
+  print_info (")\n");
+  print_info ("     -max_points n    = larger scans are voxel-down-sampled to about n points (default: ");
+  print_value ("20000");
+  print_info (")\n");
+  print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
+  print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
+  print_info ("     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n");
+  print_info ("     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n");
+  print_info ("     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n");
+  print_info ("     -control out.ply = write the posed control mesh\n");
+  print_info ("     -no_cache        = build the template bundle without reading or writing the cache\n");
+  print_info ("     -vis             = show the control mesh evolving over the scan, then the result by distance\n");
+  print_info ("     -screenshot f.png = render the result coloured by distance to f.png (needs a display: xvfb-run -a)\n");
+  print_info ("     -h               = this help\n");
+}
+
+Cloud::Ptr
+toCloud (const Eigen::MatrixX3d& m)
+{
+  Cloud::Ptr c (new Cloud);
+  c->resize (static_cast<std::size_t> (m.rows ()));
+  for (Eigen::Index i = 0; i < m.rows (); ++i)
+    (*c)[static_cast<std::size_t> (i)].getVector3fMap () = m.row (i).transpose ().cast<float> ();
+  return c;
+}
+
+Eigen::MatrixX3d
+toMatrix (const Cloud& c)
+{
+  Eigen::MatrixX3d m (static_cast<Eigen::Index> (c.size ()), 3);
+  for (std::size_t i = 0; i < c.size (); ++i)
+    m.row (static_cast<Eigen::Index> (i)) = c[i].getVector3fMap ().cast<double> ().transpose ();
+  return m;
+}
+
+/** Voxel grid whose leaf is searched (bisection on a log scale) to give about target points. */
+Cloud::Ptr
+downSample (const Cloud::Ptr& cloud, std::size_t target)
+{
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*cloud, lo, hi);
+  double a = 1e-4 * (hi - lo).head<3> ().norm (), b = 0.2 * (hi - lo).head<3> ().norm ();
+  Cloud::Ptr out (new Cloud);
+  for (int it = 0; it < 12; ++it)
+  {
+    const double leaf = std::sqrt (a * b);
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    grid.setInputCloud (cloud);
+    grid.setLeafSize (leaf, leaf, leaf);
+    grid.filter (*out);
+    if (out->size () > target)
+      a = leaf;
+    else
+      b = leaf;
+  }
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud (cloud);
+  grid.setLeafSize (b, b, b);
+  grid.filter (*out);
+  return out;
+}
+
+/** Colours a mesh's vertices by distance (blue 0 -> red at max_distance) as a PCL mesh. */
+pcl::PolygonMesh
+colouredMesh (const autopose::TriangleMesh& mesh, const Eigen::VectorXd& distance, double max_distance)
+{
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
+  {
+    pcl::PointXYZRGB p;
+    p.getVector3fMap () = mesh.vertices.row (i).transpose ().cast<float> ();
+    const double t = std::min (1.0, distance[i] / max_distance);
+    p.r = static_cast<std::uint8_t> (255 * t);
+    p.g = static_cast<std::uint8_t> (255 * (1.0 - std::abs (2.0 * t - 1.0)));
+    p.b = static_cast<std::uint8_t> (255 * (1.0 - t));
+    cloud.push_back (p);
+  }
+  pcl::PolygonMesh out;
+  pcl::toPCLPointCloud2 (cloud, out.cloud);
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+  {
+    pcl::Vertices v;
+    v.vertices = {static_cast<pcl::index_t> (mesh.faces (f, 0)), static_cast<pcl::index_t> (mesh.faces (f, 1)),
+                  static_cast<pcl::index_t> (mesh.faces (f, 2))};
+    out.polygons.push_back (v);
+  }
+  return out;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return 0;
+  }
+  // Positional arguments: those not starting with '-' and not the value of an option.
+  static const std::vector<std::string> with_value = {"-k", "-n", "-samples", "-max_points", "-unit", "-truth",
+                                                      "-corr", "-control", "-screenshot"};
+  std::vector<std::string> positional;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (!a.empty () && a[0] == '-')
+    {
+      if (std::find (with_value.begin (), with_value.end (), a) != with_value.end ())
+        ++i;
+      continue;
+    }
+    positional.push_back (a);
+  }
+  if (positional.size () < 2 || positional.size () > 3)
+  {
+    printHelp (argv[0]);
+    print_error ("Expected [template] scan out.ply, got %zu file arguments.\n", positional.size ());
+    return 1;
+  }
+  const std::string template_path = positional.size () == 3 ? positional[0] : "default";
+  const std::string scan_path = positional[positional.size () - 2], out_path = positional.back ();
+  double k = 1.0;
+  int n = 60, samples = 20000, max_points = 20000;
+  std::string unit_name, truth_path, corr_path, control_path, screenshot;
+  parse_argument (argc, argv, "-k", k);
+  parse_argument (argc, argv, "-n", n);
+  parse_argument (argc, argv, "-samples", samples);
+  parse_argument (argc, argv, "-max_points", max_points);
+  parse_argument (argc, argv, "-unit", unit_name);
+  parse_argument (argc, argv, "-truth", truth_path);
+  parse_argument (argc, argv, "-corr", corr_path);
+  parse_argument (argc, argv, "-control", control_path);
+  parse_argument (argc, argv, "-screenshot", screenshot);
+  const bool gps = find_switch (argc, argv, "-gps"), vis = find_switch (argc, argv, "-vis");
+  if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000)
+  {
+    print_error ("-k must be > 0 (got %g), -n >= 5 (got %d), -samples >= 1000 (got %d), -max_points >= 1000 (got %d).\n",
+                 k, n, samples, max_points);
+    return 1;
+  }
+  if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".ply")
+  {
+    print_error ("The output %s must be a .ply file.\n", out_path.c_str ());
+    return 1;
+  }
+
+  try
+  {
+    struct Stage
+    {
+      std::string name;
+      double ms;
+    };
+    std::vector<Stage> stages;
+    TicToc total, tt;
+    total.tic ();
+    tt.tic ();
+    print_highlight ("Loading ");
+    print_value ("%s", template_path.c_str ());
+    print_info (" and ");
+    print_value ("%s\n", scan_path.c_str ());
+    autopose::TriangleMesh mesh =
+        template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (template_path);
+    autopose::requireTemplateMesh (mesh, template_path);
+    Cloud::Ptr scan = autopose::loadCloud (scan_path);
+    if (scan->size () < 1000)
+    {
+      print_error ("The scan %s has %zu points; a whole body needs at least 1000.\n", scan_path.c_str (), scan->size ());
+      return 1;
+    }
+    if (scan->size () > static_cast<std::size_t> (1.5 * max_points))
+    {
+      const std::size_t before = scan->size ();
+      scan = downSample (scan, static_cast<std::size_t> (max_points));
+      print_info ("  the scan has %zu points: voxel-down-sampled to ", before);
+      print_value ("%zu", scan->size ());
+      print_info (" (-max_points %d)\n", max_points);
+    }
+    const autopose::LengthUnit unit = unit_name.empty ()
+                                          ? autopose::guessLengthUnit (autopose::boundingBoxExtent (mesh.vertices).maxCoeff ())
+                                          : autopose::parseLengthUnit (unit_name);
+    stages.push_back ({"load", tt.toc ()});
+
+    tt.tic ();
+    print_highlight ("Template bundle ");
+    autopose::TemplateBundleOptions bundle_options;
+    std::string status;
+    const std::string cache =
+        find_switch (argc, argv, "-no_cache") ? std::string () : autopose::defaultTemplateBundleCachePath (mesh, bundle_options);
+    auto bundle = std::make_shared<const autopose::TemplateBundle> (
+        autopose::loadOrBuildTemplateBundle (mesh, cache, bundle_options, nullptr, &status));
+    print_info ("%s: %ld control vertices, %ld tets\n", status.c_str (), static_cast<long> (bundle->control_mesh.numVertices ()),
+                static_cast<long> (bundle->volume.numTetrahedra ()));
+    stages.push_back ({"template bundle", tt.toc ()});
+
+    tt.tic ();
+    print_highlight ("Correspondences ");
+    print_info ("(%d template samples, %zu scan points) ...\n", samples, scan->size ());
+    const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, static_cast<std::size_t> (samples), 42);
+    Cloud::Ptr source = toCloud (sampled.points);
+    Estimation::Ptr est (new Estimation);
+    autopose::registration::ExtremaParameters par = est->getParameters ();
+    par.num_correspondences = n;
+    est->setParameters (par);
+    est->setSourceLocations (sampled.locations);
+    if (gps)
+    {
+      const Eigen::MatrixX3d scan_points = toMatrix (*scan);
+      est->setSourceEmbedding (autopose::computeSpectralEmbedding (
+                                   sampled.points, autopose::registration::noiseAdaptedEmbeddingParameters (sampled.points))
+                                   .gps.leftCols (3));
+      est->setTargetEmbedding (autopose::computeSpectralEmbedding (
+                                   scan_points, autopose::registration::noiseAdaptedEmbeddingParameters (scan_points))
+                                   .gps.leftCols (3));
+    }
+    est->setInputSource (source);
+    est->setInputTarget (scan);
+    pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+    est->determineCorrespondences (*corr);
+    stages.push_back ({"correspondences", tt.toc ()});
+    if (!est->getTargetExtremities ().complete || corr->size () < 5)
+    {
+      print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());
+      print_error ("Nothing written. A scan must show the head, both hands and both feet.\n");
+      return 1;
+    }
+    print_info ("  %zu correspondences (confidence %.2f)\n", corr->size (), est->getConfidence ());
+
+    tt.tic ();
+    print_highlight ("Gradient flow ");
+    print_info ("...\n");
+    Registration reg;
+    reg.setTemplateBundle (bundle);
+    reg.setInputSource (source);
+    reg.setInputTarget (scan);
+    reg.setCorrespondences (corr);
+    autopose::registration::GradientFlowParameters gp;
+    gp.alignment_stiffness = k;
+    gp.estimate_scale = !find_switch (argc, argv, "-rigid");
+    reg.setParameters (gp);
+
+    pcl::visualization::PCLVisualizer::Ptr viewer;
+    if (vis)
+    {
+      viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
+      viewer->setBackgroundColor (1, 1, 1);
+      pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> grey (scan, 90, 90, 90);
+      viewer->addPointCloud<pcl::PointXYZ> (scan, grey, "scan");
+      viewer->resetCamera ();
+    }
+    int last_stage_print = 0;
+    std::function<Registration::UpdateVisualizerCallbackSignature> callback =
+        [&] (const Cloud& control, const pcl::Indices&, const Cloud&, const pcl::Indices&) {
+          static int calls = 0;
+          ++calls;
+          if (calls - last_stage_print >= 100)
+          {
+            last_stage_print = calls;
+            print_info ("  iteration %d\r", calls);
+            std::fflush (stdout);
+          }
+          if (viewer && calls % 10 == 0)
+          {
+            autopose::TriangleMesh c;
+            c.vertices = toMatrix (control);
+            c.faces = bundle->control_mesh.faces;
+            pcl::PolygonMesh pm;
+            autopose::toPolygonMesh (c, pm);
+            if (!viewer->updatePolygonMesh (pm, "control"))
+              viewer->addPolygonMesh (pm, "control");
+            viewer->spinOnce (1);
+          }
+        };
+    reg.registerVisualizationCallback (callback);
+    pcl::PolygonMesh posed;
+    reg.align (posed);
+    stages.push_back ({"gradient flow + MVC", tt.toc ()});
+    if (posed.polygons.empty ())
+    {
+      print_error ("Posing failed: %s. Nothing written.\n", reg.getErrorMessage ().c_str ());
+      return 1;
+    }
+    const auto& result = reg.getResult ();
+    print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f\n", result.iterations[0], result.iterations[1],
+                result.time_step, reg.hasConverged () ? "converged" : "NOT converged", result.scale);
+
+    tt.tic ();
+    const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
+    autopose::saveMeshPLY (out_path, posed_mesh);
+    if (!control_path.empty ())
+      autopose::saveMeshPLY (control_path, reg.getPosedControlMesh ());
+    if (!corr_path.empty ())
+    {
+      std::ofstream out (corr_path);
+      out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
+      for (const auto& c : *corr)
+        out << sampled.nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
+      if (!out)
+      {
+        print_error ("Cannot write %s.\n", corr_path.c_str ());
+        return 1;
+      }
+    }
+    stages.push_back ({"write", tt.toc ()});
+    const double total_ms = total.toc ();
+
+    // Figures.
+    const double mm = unit.to_millimetres;
+    const Eigen::MatrixX3d scan_points = toMatrix (*scan);
+    const auto fit = autopose::registration::summarizeDistances (
+        autopose::registration::pointToMeshDistances (posed_mesh, scan_points), 10.0 / mm);
+    print_highlight ("Stage times\n");
+    for (const auto& s : stages)
+    {
+      print_info ("  %-22s ", s.name.c_str ());
+      print_value ("%8.0f", s.ms);
+      print_info (" ms\n");
+    }
+    print_info ("  %-22s ", "total");
+    print_value ("%8.0f", total_ms);
+    print_info (" ms\n");
+    print_highlight ("Fit ");
+    print_info ("(scan -> posed template, %zu points)\n", scan->size ());
+    print_info ("  mean ");
+    print_value ("%.1f mm", fit.mean * mm);
+    print_info (", 95th percentile ");
+    print_value ("%.1f mm", fit.p95 * mm);
+    print_info (", within 10 mm ");
+    print_value ("%.1f %%", 100.0 * fit.fraction_within);
+    print_info (", inverted tets ");
+    print_value ("%d\n", reg.getNumberOfInvertedTetrahedra ());
+    if (!truth_path.empty ())
+    {
+      const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
+      if (truth.numVertices () != posed_mesh.numVertices ())
+        print_warn ("  -truth %s has %ld vertices, the template %ld: no vertex error\n", truth_path.c_str (),
+                    static_cast<long> (truth.numVertices ()), static_cast<long> (posed_mesh.numVertices ()));
+      else
+      {
+        const Eigen::VectorXd e = (posed_mesh.vertices - truth.vertices).rowwise ().norm ();
+        const auto v = autopose::registration::summarizeDistances (e, 10.0 / mm);
+        print_highlight ("Vertex error ");
+        print_info ("against %s: mean ", truth_path.c_str ());
+        print_value ("%.1f mm", v.mean * mm);
+        print_info (", RMS ");
+        print_value ("%.1f mm", v.rms * mm);
+        print_info (", 95th percentile ");
+        print_value ("%.1f mm\n", v.p95 * mm);
+      }
+    }
+    print_highlight ("Wrote ");
+    print_value ("%s\n", out_path.c_str ());
+
+    if (vis || !screenshot.empty ())
+    {
+      const Eigen::VectorXd to_scan = autopose::registration::pointToMeshDistances (
+          [&] {
+            autopose::TriangleMesh s;
+            s.vertices = scan_points;
+            return s;
+          }(),
+          posed_mesh.vertices, 1);  // vertex -> nearest scan point
+      const pcl::PolygonMesh coloured = colouredMesh (posed_mesh, to_scan, 20.0 / mm);
+      if (!viewer)
+      {
+        viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
+        viewer->setBackgroundColor (1, 1, 1);
+      }
+      viewer->removeAllPointClouds ();
+      viewer->removeAllShapes ();
+      viewer->removePolygonMesh ("control");
+      viewer->addPolygonMesh (coloured, "posed");
+      viewer->addText ("posed template, blue = on the scan, red >= 20 mm", 10, 10, 14, 0, 0, 0, "legend");
+      viewer->resetCamera ();
+      if (!screenshot.empty ())
+      {
+        viewer->spinOnce (1);
+        viewer->saveScreenshot (screenshot);
+        print_highlight ("Wrote ");
+        print_value ("%s\n", screenshot.c_str ());
+      }
+      if (vis)
+        viewer->spin ();
+    }
+  }
+  catch (const pcl::PCLException& e)
+  {
+    print_error ("%s\n", e.what ());
+    return 1;
+  }
+  catch (const std::exception& e)
+  {
+    print_error ("Error: %s\n", e.what ());
+    return 1;
+  }
+  return 0;
+}
