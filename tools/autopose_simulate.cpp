@@ -256,8 +256,8 @@ main (int argc, char** argv)
 
     print_info ("Scanned "); print_value ("%lld", static_cast<long long> (mesh.numVertices ()));
     print_info (" vertices with "); print_value ("%zu", cameras.size ()); print_info (" camera(s)");
-    for (const auto& c : cameras)
-      print_info (" at distance %.0f mm", (c.centre () - 0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ()).norm () * unit.to_millimetres);
+    if (!cameras.empty ())
+      print_info (" at distance %.0f mm", (cameras[0].centre () - 0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ()).norm () * unit.to_millimetres);
     print_info ("\n  visible points "); print_value ("%zu", scan.visible_points);
     print_info (", written "); print_value ("%zu", scan.size ());
     print_info (", outliers "); print_value ("%zu", static_cast<std::size_t> (std::count (scan.outlier.begin (), scan.outlier.end (), 1)));
@@ -286,8 +286,10 @@ main (int argc, char** argv)
         addFrustum (viewer, cameras[c], scan.motion, 0.6 * 1000.0 * mm, "camera" + std::to_string (c));
       // View from the front and above, far enough to see the cameras.
       const Eigen::Vector3d centre = scan.motion * (0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ());
-      const Eigen::Vector3d front = scan.motion.linear () * Eigen::Vector3d (0.35, 0.0, 1.0).normalized ();
-      const double back = cameras.size () > 1 ? 8.0 : 5.5;
+      // One camera: from the side, so that the unseen back shows as bare mesh.
+      const Eigen::Vector3d front = scan.motion.linear () * (cameras.size () == 1 ? Eigen::Vector3d (1.0, 0.0, 0.6)
+                                                                                 : Eigen::Vector3d (0.35, 0.0, 1.0)).normalized ();
+      const double back = cameras.size () > 1 ? 7.0 : 5.0;
       const Eigen::Vector3d eye = centre + back * 1000.0 * mm * front + scan.motion.linear () * Eigen::Vector3d (0, 2.5 * 1000.0 * mm, 0);
       const Eigen::Vector3d up = scan.motion.linear () * Eigen::Vector3d::UnitY ();
       viewer.setSize (1280, 960);

@@ -294,3 +294,37 @@ TEST (ScanSimulation, RejectsBadInput)
 }
 
 } // namespace
+
+#include <autopose/simulation/dataset_manifest.h>
+
+namespace {
+
+TEST (DatasetManifest, RoundTrip)
+{
+  autopose::DatasetCase c;
+  c.name = "walking_template_three_sigma5";
+  c.pose = "walking";
+  c.shape = "template";
+  c.cameras = "three";
+  c.noise = "gaussian";
+  c.sigma = 0.005;
+  c.points = 20000;
+  c.cloud = "scans/a.pcd";
+  c.posed_mesh = "meshes/a.ply";
+  c.ground_truth = "truth/a_gt.txt";
+  c.motion = autopose::randomRigidMotion (5);
+  const std::string path = ::testing::TempDir () + "/manifest.tsv";
+  autopose::saveDatasetManifest (path, {c, c});
+  const auto back = autopose::loadDatasetManifest (path);
+  ASSERT_EQ (back.size (), 2u);
+  EXPECT_EQ (back[1].name, c.name);
+  EXPECT_EQ (back[1].ground_truth, c.ground_truth);
+  EXPECT_EQ (back[1].sigma, c.sigma);  // %.17g is lossless
+  EXPECT_EQ (back[1].points, c.points);
+  EXPECT_TRUE (back[1].motion.matrix () == c.motion.matrix ());
+  EXPECT_THROW (autopose::loadDatasetManifest ("/nonexistent/manifest.tsv"), autopose::FileError);
+  std::ofstream (::testing::TempDir () + "/bad.tsv") << "not a manifest\n";
+  EXPECT_THROW (autopose::loadDatasetManifest (::testing::TempDir () + "/bad.tsv"), autopose::FileError);
+}
+
+} // namespace
