@@ -178,8 +178,12 @@ loadCloud (const std::string& path)
 
   pcl::PointCloud<pcl::PointXYZ> raw;
   if (mesh_format) {
-    const TriangleMesh mesh = loadMesh (path);
-    raw = *verticesToCloud (mesh);
+    // All vertices, faces or not (a point-only file is a cloud too).
+    const std::vector<Eigen::Vector3d> points =
+        ext == "vtk" ? detail::loadVerticesWithVTK (path) : detail::loadVerticesWithAssimp (path);
+    raw.resize (points.size ());
+    for (std::size_t i = 0; i < points.size (); ++i)
+      raw[i].getVector3fMap () = points[i].cast<float> ();
   }
   else {
     pcl::PCLPointCloud2 blob;

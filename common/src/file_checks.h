@@ -35,11 +35,17 @@ minimumBinaryPLYSize (const std::string& path);
 void
 requireCompletePLY (const std::string& path);
 
-/** Every vertex position of every mesh in the file (points and lines included), read with Assimp
-  * and welded by exact position; for readers PCL lacks (e.g. tab-separated OBJ).
+/** Every vertex position of every mesh in the file (points and lines included, node transforms
+  * applied), read with Assimp and welded by exact position; for clouds in formats PCL cannot read
+  * (e.g. tab-separated OBJ, STL, OFF, Collada, glTF).
   * \throws FileError naming path when Assimp cannot read it */
 std::vector<Eigen::Vector3d>
 loadVerticesWithAssimp (const std::string& path);
+
+/** Every point of a legacy VTK file (faces or not), read as loadMesh reads it.
+  * \throws FileError naming path when VTK cannot read it */
+std::vector<Eigen::Vector3d>
+loadVerticesWithVTK (const std::string& path);
 
 /** Writes through write_temp (given a temporary name beside path; returns false on failure),
   * then renames over path, so that path is written whole or not at all.

@@ -268,20 +268,44 @@ namespace detail {
 std::vector<Eigen::Vector3d>
 loadVerticesWithAssimp (const std::string& path)
 {
+  // No post-processing: only vertices are read, and Assimp's steps are what abort on cut files.
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile (path, aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile (path, 0);
   if (!scene || !scene->mRootNode)
-    throw FileError ("'" + path + "': cannot be read (" + importer.GetErrorString () + ")");
+    throw FileError ("'" + path + "': cannot be read, truncated or malformed (Assimp: " +
+                     importer.GetErrorString () + ")");
   std::vector<Eigen::Vector3d> points;
   std::unordered_map<PositionKey, int, PositionKeyHash> seen;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene->mMeshes[m];
-    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
-      const Eigen::Vector3d p (mesh.mVertices[v].x, mesh.mVertices[v].y, mesh.mVertices[v].z);
-      if (seen.emplace (positionKey (p), static_cast<int> (points.size ())).second)
-        points.push_back (p);
+  // Every mesh instance with its node transform (scene formats place meshes by their nodes).
+  std::vector<std::pair<const aiNode*, aiMatrix4x4>> stack = {{scene->mRootNode, aiMatrix4x4 ()}};
+  while (!stack.empty ()) {
+    const aiNode* node = stack.back ().first;
+    const aiMatrix4x4 transform = stack.back ().second * node->mTransformation;
+    stack.pop_back ();
+    for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+      if (node->mMeshes[m] >= scene->mNumMeshes)
+        continue;
+      const aiMesh& mesh = *scene->mMeshes[node->mMeshes[m]];
+      for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+        const aiVector3D q = transform * mesh.mVertices[v];
+        const Eigen::Vector3d p (q.x, q.y, q.z);
+        if (seen.emplace (positionKey (p), static_cast<int> (points.size ())).second)
+          points.push_back (p);
+      }
     }
+    for (unsigned c = 0; c < node->mNumChildren; ++c)
+      stack.emplace_back (node->mChildren[c], transform);
   }
+  return points;
+}
+
+std::vector<Eigen::Vector3d>
+loadVerticesWithVTK (const std::string& path)
+{
+  const TriangleMesh mesh = loadWithVTK (path);
+  std::vector<Eigen::Vector3d> points (static_cast<std::size_t> (mesh.numVertices ()));
+  for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
+    points[static_cast<std::size_t> (i)] = mesh.vertices.row (i).transpose ();
   return points;
 }
 

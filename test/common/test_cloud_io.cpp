@@ -93,6 +93,22 @@ TEST (CloudIO, OtherFormatsAndRoundTrip)
   // A mesh format gives its (welded) vertices.
   autopose::saveMeshPLY (dir + "/cube.ply", at::cube ());
   EXPECT_EQ (loadCloud (dir + "/cube.ply")->size (), 8u);
+  at::writeText (dir + "/cube.off", "OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+                                    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n");
+  EXPECT_EQ (loadCloud (dir + "/cube.off")->size (), 8u);
+  // A legacy VTK file of points only (no polygons) is a cloud, not an error.
+  at::writeText (dir + "/points.vtk", "# vtk DataFile Version 3.0\npts\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n"
+                                      "0 0 0 1 0 0 0 1 0\n");
+  EXPECT_EQ (loadCloud (dir + "/points.vtk")->size (), 3u);
+  // A cut OFF file gives an error or fewer points, never an abort (Assimp's post-processing
+  // aborts on it; clouds read it without).
+  at::writeText (dir + "/cut.off", "OFF\n8 6 0\n0 0 0\n1 0 0\n");
+  try {
+    EXPECT_LE (loadCloud (dir + "/cut.off")->size (), 2u);
+  }
+  catch (const FileError& e) {
+    EXPECT_NE (std::string (e.what ()).find ("cut.off"), std::string::npos) << e.what ();
+  }
 }
 
 TEST (CloudIO, NaNOnlyEmptyAndWrongExtension)
