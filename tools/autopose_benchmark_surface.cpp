@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -36,6 +37,7 @@ struct Row
   double min_dihedral = 0, max_radius_edge = 0;
   double t_control = 0, t_volume = 0, t_weights = 0, t_save = 0, t_load = 0, t_apply = 0;
   double linear_precision = 0;
+  double cpu_build = 0, cpu_apply = 0;  // process CPU seconds (all threads)
 };
 
 double
@@ -53,7 +55,9 @@ measure (const std::string& name, const autopose::TriangleMesh& mesh, const auto
   print_highlight ("%s: ", name.c_str ());
   print_info ("building ...\n");
   autopose::TemplateBundleTimings timings;
+  std::clock_t cpu = std::clock ();
   const autopose::TemplateBundle b = autopose::buildTemplateBundle (mesh, options, &timings);
+  r.cpu_build = static_cast<double> (std::clock () - cpu) / CLOCKS_PER_SEC;
   r.t_control = timings.control_mesh;
   r.t_volume = timings.volume;
   r.t_weights = timings.weights;
@@ -94,9 +98,11 @@ measure (const std::string& name, const autopose::TriangleMesh& mesh, const auto
   b.weights.apply (b.volume.vertices, out);  // warm-up, sizes out
   r.linear_precision = (out - mesh.vertices).rowwise ().norm ().maxCoeff () * 1000.0;
   start = std::chrono::steady_clock::now ();
+  cpu = std::clock ();
   for (int i = 0; i < apply_runs; ++i)
     b.weights.apply (b.volume.vertices, out);
   r.t_apply = seconds (start) / apply_runs;
+  r.cpu_apply = static_cast<double> (std::clock () - cpu) / CLOCKS_PER_SEC / apply_runs;
   return r;
 }
 
@@ -107,16 +113,16 @@ table (const std::vector<Row>& rows)
   char buf[512];
   s << "| template | template V / F | control V / F | genus | tets (interior V) | max template→control | "
        "mean | max control→template | template V outside | min dihedral | worst radius-edge | "
-       "control mesh | TetGen | weights | total build | cache save | cache load | apply | linear precision |\n";
+       "control mesh | TetGen | weights | total build (CPU) | cache save | cache load | apply (CPU) | linear precision |\n";
   s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows) {
     std::snprintf (buf, sizeof (buf),
                    "| %s | %ld / %ld | %ld / %ld | %d → %d | %ld (%ld) | %.1f mm | %.2f mm | %.1f mm | %.1f %% | "
-                   "%.2f° | %.1f | %.3f s | %.3f s | %.3f s | %.3f s | %.3f s | %.3f s | %.2f ms | %.4f mm |\n",
+                   "%.2f° | %.1f | %.3f s | %.3f s | %.3f s | %.3f s (%.3f s) | %.3f s | %.3f s | %.2f ms (%.2f ms) | %.4f mm |\n",
                    r.name.c_str (), r.tv, r.tf, r.cv, r.cf, r.genus_t, r.genus_c, r.tets, r.steiner, r.max_tc,
                    r.mean_tc, r.max_ct, r.outside, r.min_dihedral, r.max_radius_edge, r.t_control, r.t_volume,
-                   r.t_weights, r.t_control + r.t_volume + r.t_weights, r.t_save, r.t_load, 1000.0 * r.t_apply,
-                   r.linear_precision);
+                   r.t_weights, r.t_control + r.t_volume + r.t_weights, r.cpu_build, r.t_save, r.t_load,
+                   1000.0 * r.t_apply, 1000.0 * r.cpu_apply, r.linear_precision);
     s << buf;
   }
   return s.str ();
@@ -198,7 +204,9 @@ main (int argc, char** argv)
        << "Control mesh target " << options.control_faces << " triangles; TetGen -"
        << autopose::tetgen::switchesFor (options.volume) << ". Distances are vertex-to-surface in mm "
        << "(inputs in metres). \"linear precision\" is the largest |W · control − template| in the rest pose "
-       << "(float weights). Apply: mean of " << runs << " runs of `MeanValueWeights::apply`.\n\n"
+       << "(float weights). Apply: mean of " << runs << " runs of `MeanValueWeights::apply`. Times are wall "
+       << "clock; (CPU) is the process CPU time summed over threads, the better measure on a loaded machine "
+       << "(the build's TetGen child process is not counted).\n\n"
        << "The paper reports about 1K control triangles and 3.5K tets for its SCAPE template; "
        << "goals of issue 6: whole surface stage ≤ 2 s once for a 13K-vertex template, apply ≤ 10 ms.\n\n"
        << t << "\nCommand: `autopose_benchmark_surface` (defaults: -faces 1000 -runs 50).\n";
