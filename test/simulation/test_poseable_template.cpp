@@ -314,3 +314,61 @@ TEST (PoseableTemplate, ShapeVariationMakesAnotherPerson)
 }
 
 } // namespace
+
+#include <autopose/simulation/scan_simulation.h>
+
+namespace {
+
+// Self-occlusion on the body: with the arms crossed in front of the chest, the front camera must
+// not see the chest behind the forearms. Checked independently of the renderer's pixel-box code:
+// brute-force ray casting from the camera to each scan point against every triangle.
+TEST (PoseableTemplate, ForearmsHideTheChestFromTheFrontCamera)
+{
+  using namespace autopose;
+  const auto& t = poseable ();
+  const TriangleMesh m = t.posed (t.presetPose ("arms_crossed"));
+  const auto cams = cameraPreset ("front", m);
+  ScanOptions opt;
+  opt.point_count = 400;
+  const SimulatedScan scan = simulateScan (m, cams, opt);
+  const Eigen::Vector3d o = cams[0].centre ();
+  for (std::size_t i = 0; i < scan.size (); ++i) {
+    const Eigen::Vector3d p = scan.clean_points.row (static_cast<Eigen::Index> (i));
+    const Eigen::Vector3d d = p - o;  // the point is at ray parameter 1
+    for (Eigen::Index f = 0; f < m.numFaces (); ++f) {
+      if (f == scan.locations[i].face)
+        continue;
+      const Eigen::Vector3d a = m.vertices.row (m.faces (f, 0)), b = m.vertices.row (m.faces (f, 1)),
+                            c = m.vertices.row (m.faces (f, 2));
+      const Eigen::Vector3d e1 = b - a, e2 = c - a, q = d.cross (e2);
+      const double det = e1.dot (q);
+      if (std::abs (det) < 1e-300)
+        continue;
+      const Eigen::Vector3d s = o - a;
+      const double u = s.dot (q) / det;
+      const Eigen::Vector3d r = s.cross (e1);
+      const double v = d.dot (r) / det;
+      const double tt = e2.dot (r) / det;
+      // A hit clearly in front of the point (1e-9 of the ray length: shared edges and vertices of
+      // the point's own neighbourhood hit at tt = 1 up to round-off).
+      ASSERT_FALSE (u > 1e-9 && v > 1e-9 && u + v < 1.0 - 1e-9 && tt > 1e-6 && tt < 1.0 - 1e-9)
+          << "scan point " << i << " (face " << scan.locations[i].face << ") is hidden by face " << f;
+    }
+  }
+  // And the chest behind the forearms is indeed hidden: fewer chest points than in the rest pose.
+  auto chest_points = [&] (const TriangleMesh& mesh) {
+    ScanOptions all;
+    all.point_count = 0;
+    const SimulatedScan s = simulateScan (mesh, cameraPreset ("front", mesh), all);
+    const auto dom = t.dominantJoint ();
+    std::size_t n = 0;
+    for (const auto& l : s.locations)
+      n += dom[static_cast<std::size_t> (mesh.faces (l.face, 0))] == chest ? 1 : 0;
+    return n;
+  };
+  const std::size_t crossed = chest_points (m), rest = chest_points (t.restMesh ());
+  std::printf ("front-camera chest points: rest %zu, arms crossed %zu\n", rest, crossed);
+  EXPECT_LT (crossed, rest);
+}
+
+} // namespace
