@@ -48,6 +48,10 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -quick      = presets only, no random poses (a smoke run)\n");
   print_info ("     -gps        = also give both GPS embeddings to the stage (slow: two eigensolves per case)\n");
+  print_info ("     -nodes n    = graph nodes per body (default: ");
+  print_value ("4000");
+  print_info (")\n");
+  print_info ("     -v          = print every case that is not fully right\n");
   print_info ("     -h          = this help\n");
 }
 
@@ -60,6 +64,7 @@ struct CaseResult
   std::vector<double> ext_error_m;  // extended pairs, metres
   double height = 1.0;
   double ms = 0.0;
+  double label_error[5] = {0, 0, 0, 0, 0};  // fraction of height
 };
 
 struct Condition
@@ -105,8 +110,10 @@ evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pair
         .norm ();
   };
   r.all_five = true;
-  for (int e = 0; e < 5; ++e)
+  for (int e = 0; e < 5; ++e) {
+    r.label_error[e] = err (e, e) / height;
     r.all_five = r.all_five && err (e, e) <= 0.05 * height;
+  }
   r.sides_right = err (1, 1) < err (1, 2) && err (2, 2) < err (2, 1) && err (3, 3) < err (3, 4) && err (4, 4) < err (4, 3);
   for (const auto& p : pairs)
     if (p.label < 0)
@@ -145,6 +152,9 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-random", random);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
+  const bool verbose = find_switch (argc, argv, "-v");
+  autopose::registration::ExtremaParameters parameters;
+  parse_argument (argc, argv, "-nodes", parameters.graph.target_nodes);
   if (quick)
     random = 0;
   if (random < 0) {
@@ -166,6 +176,7 @@ main (int argc, char** argv)
         scan.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
       const double height = source.vertices.col (1).maxCoeff () - source.vertices.col (1).minCoeff ();
       ExtremaMatcher m;
+      m.setParameters (parameters);
       Eigen::MatrixXd se, te;
       if (gps) {
         se = embedding (source.vertices);
@@ -204,6 +215,7 @@ main (int argc, char** argv)
     const autopose::MeshSamples samples = autopose::sampleMeshUniform (rest, 20000, 42);
     const double rest_height = rest.vertices.col (1).maxCoeff () - rest.vertices.col (1).minCoeff ();
     ExtremaMatcher m;
+    m.setParameters (parameters);
     Eigen::MatrixXd template_embedding;
     if (gps)
       template_embedding = embedding (samples.points);
@@ -275,6 +287,12 @@ main (int argc, char** argv)
         const bool ok = m.match (scan.points, gps ? &scan_embedding : nullptr, pairs);
         const double ms = now_ms () - t0;
         c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms));
+        if (verbose && (!c.cases.back ().all_five))
+          print_info ("    %s: complete %d visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
+                      c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
+                      c.cases.back ().label_error[1], c.cases.back ().label_error[2], c.cases.back ().label_error[3],
+                      c.cases.back ().label_error[4], m.getScanExtremities ().geodesic_error,
+                      m.getScanExtremities ().side_confidence, m.getScanExtremities ().message.c_str ());
       }
       conditions.push_back (c);
     }

@@ -4,6 +4,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -144,32 +145,48 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   if (n <= k)
     return;
 
-  // Symmetric kNN graph.
-  std::vector<int> all (static_cast<std::size_t> (n));
-  std::iota (all.begin (), all.end (), 0);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud (toCloud (centroid, all));
+  // Neighbours: nodes in the 26 adjacent voxels (a radius graph of about 1.7 voxels, found by
+  // hashing instead of kd-tree queries, which cost 10x more here).
+  std::unordered_map<std::uint64_t, int> node_of_key;
+  node_of_key.reserve (static_cast<std::size_t> (n) * 2);
+  std::vector<std::array<std::int64_t, 3>> cell (static_cast<std::size_t> (n));
+  auto key_of = [] (std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t> (x & 0x1FFFFF) << 42) | (static_cast<std::uint64_t> (y & 0x1FFFFF) << 21) |
+           static_cast<std::uint64_t> (z & 0x1FFFFF);
+  };
+  for (int i : valid) {
+    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
+    if (node_of_key.size () == static_cast<std::size_t> (n))
+      break;
+    const Eigen::Vector3d q = (points.row (i).transpose () - lo) / size;
+    const std::array<std::int64_t, 3> c{{static_cast<std::int64_t> (std::max (0.0, std::floor (q.x ()))),
+                                         static_cast<std::int64_t> (std::max (0.0, std::floor (q.y ()))),
+                                         static_cast<std::int64_t> (std::max (0.0, std::floor (q.z ())))}};
+    if (node_of_key.emplace (key_of (c[0], c[1], c[2]), v).second)
+      cell[static_cast<std::size_t> (v)] = c;
+  }
   std::vector<std::vector<std::pair<int, double>>> adjacency (static_cast<std::size_t> (n));
   std::vector<double> edge_lengths;
-  edge_lengths.reserve (static_cast<std::size_t> (n * k));
-  {
-    pcl::Indices nn;
-    std::vector<float> d2;
-    pcl::PointXYZ q;
-    for (int v = 0; v < n; ++v) {
-      q.getVector3fMap () = centroid.row (v).transpose ().cast<float> ();
-      tree.nearestKSearch (q, k + 1, nn, d2);
-      for (std::size_t j = 0; j < nn.size (); ++j) {
-        const int u = static_cast<int> (nn[j]);
-        if (u == v)
-          continue;
-        const double len = (centroid.row (v) - centroid.row (u)).norm ();
-        adjacency[static_cast<std::size_t> (v)].emplace_back (u, len);
-        adjacency[static_cast<std::size_t> (u)].emplace_back (v, len);
-        edge_lengths.push_back (len);
-      }
-    }
+  edge_lengths.reserve (static_cast<std::size_t> (n) * 13);
+  for (int v = 0; v < n; ++v) {
+    const auto& c = cell[static_cast<std::size_t> (v)];
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0)
+            continue;
+          auto it = node_of_key.find (key_of (c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == node_of_key.end () || it->second <= v)
+            continue;
+          const int u = it->second;
+          const double len = (centroid.row (v) - centroid.row (u)).norm ();
+          adjacency[static_cast<std::size_t> (v)].emplace_back (u, len);
+          adjacency[static_cast<std::size_t> (u)].emplace_back (v, len);
+          edge_lengths.push_back (len);
+        }
   }
+  if (edge_lengths.empty ())
+    return;
   std::nth_element (edge_lengths.begin (), edge_lengths.begin () + static_cast<long> (edge_lengths.size () / 2),
                     edge_lengths.end ());
   const double max_edge = parameters.max_edge_factor * edge_lengths[edge_lengths.size () / 2];

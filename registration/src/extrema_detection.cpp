@@ -359,9 +359,10 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   }
 
   if (!(best <= parameters.max_geodesic_error)) {
-    // Find what is there: the largest consistent partial labelling (at least three extremities).
+    // Find what is there: a consistent labelling of four extremities (three fit clutter too easily:
+    // a room scene gave a "head, hand and foot"); otherwise all five are reported missing.
     std::vector<int> found_labels;
-    for (int k = std::min (m, 4); k >= 3 && found_labels.empty (); --k) {
+    for (int k = std::min (m, 4); k >= 4 && found_labels.empty (); --k) {
       double best_partial = parameters.max_geodesic_error;
       for (int mask = 0; mask < (1 << kNumExtremities); ++mask) {
         if (__builtin_popcount (static_cast<unsigned> (mask)) != k)

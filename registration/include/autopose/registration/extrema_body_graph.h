@@ -13,7 +13,7 @@ namespace registration {
   *
   * The cloud is averaged on a voxel grid sized for about BodyGraphParameters::target_nodes nodes
   * (which also averages noise down and makes the stage independent of the input density), linked
-  * by a symmetric kNN graph; overlong edges (outliers) are cut, small pieces dropped, and the
+  * to the nodes of the 26 adjacent voxels; overlong edges (outliers) are cut, small pieces dropped, and the
   * remaining pieces bridged at their closest points (occlusion gaps). \ingroup registration */
 struct BodyGraph
 {

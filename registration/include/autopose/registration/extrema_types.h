@@ -39,7 +39,7 @@ extremityName (int e)
 struct BodyGraphParameters
 {
   int target_nodes = 4000;             ///< the cloud is voxel-averaged to about this many nodes
-  int k_neighbours = 8;                ///< k of the symmetric kNN graph on the nodes
+  int k_neighbours = 8;                ///< fewer usable points than this give an empty graph
   double max_edge_factor = 4.0;        ///< edges longer than this x median edge are cut (outliers)
   double min_component_fraction = 0.01;///< smaller graph pieces are dropped as clutter
   double max_bridge_fraction = 0.15;   ///< pieces closer than this x bbox diagonal are bridged
@@ -61,7 +61,7 @@ struct ExtremaParameters
   double merge_radius = 0.12;
   /** Labellings whose relative geodesic mismatch (sum |G_T - s G_S| / sum G_T over the ten
     * extremity pairs) exceeds this are refused. */
-  double max_geodesic_error = 0.12;
+  double max_geodesic_error = 0.09;
   /** Candidates weaker than this (persistence / eccentricity) may not be labelled: real
     * extremities measured >= 0.25 on AMA scans, clutter tips of a room scene < 0.1. */
   double min_labelled_strength = 0.12;
