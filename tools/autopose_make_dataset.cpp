@@ -102,7 +102,7 @@ main (int argc, char** argv)
       std::fclose (f);
     }
 
-    // The cases (doc/simulation.md): presets x {front, three} x {clean, 2, 5, 10, 20 mm};
+    // The cases (doc/simulation.md): presets x {front, three} x {clean, 2, 5, 10, 20 mm, depth camera};
     // another person: presets x {front, three} x {clean, 5 mm}; random poses: three x {clean,
     // 5 mm} and front x clean.
     const std::vector<double> all_sigmas = {0.0, 0.002, 0.005, 0.010, 0.020};
@@ -135,9 +135,16 @@ main (int argc, char** argv)
         const std::string base = grp.pose + "_" + grp.shape + "_" + cam_name;
         const std::string gt_name = "truth/" + base + "_gt.txt";
         bool wrote_truth = false;
-        for (double sigma : cam_name == "three" ? grp.sigmas_three : grp.sigmas_front) {
+        std::vector<double> levels = cam_name == "three" ? grp.sigmas_three : grp.sigmas_front;
+        // Presets of the template also get the Kinect-like depth-camera model (coded as -1).
+        if (grp.shape == "template" && grp.pose.compare (0, 6, "random") != 0)
+          levels.push_back (-1.0);
+        for (double level : levels) {
+          const bool depth = level < 0.0;
+          const double sigma = depth ? 0.0 : level;
           options.noise = autopose::NoiseModel ();
           options.noise.sigma = sigma;
+          options.noise.depth_camera = depth;
           const autopose::SimulatedScan scan = autopose::simulateScan (mesh, cameras, options);
           // Noise does not change which surface points are drawn (separate random streams), so
           // one ground-truth file serves the whole noise series of a pose and camera setup.
@@ -146,11 +153,11 @@ main (int argc, char** argv)
             wrote_truth = true;
           }
           autopose::DatasetCase c;
-          c.name = base + "_" + sigmaName (sigma);
+          c.name = base + "_" + (depth ? std::string ("depth_camera") : sigmaName (sigma));
           c.pose = grp.pose;
           c.shape = grp.shape;
           c.cameras = cam_name;
-          c.noise = sigma == 0.0 ? "clean" : "gaussian";
+          c.noise = depth ? "depth_camera" : sigma == 0.0 ? "clean" : "gaussian";
           c.sigma = sigma;
           c.cloud = "scans/" + c.name + ".pcd";
           c.posed_mesh = mesh_name;

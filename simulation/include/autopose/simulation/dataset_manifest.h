@@ -16,8 +16,8 @@ struct DatasetCase
   std::string pose;          ///< preset name or "random<seed>"
   std::string shape;         ///< "template" or "another_person"
   std::string cameras;       ///< "front", "three" or "complete"
-  std::string noise;         ///< "clean", "gaussian", "depth_camera"
-  double sigma = 0.0;        ///< Gaussian sigma in metres
+  std::string noise;         ///< "clean", "gaussian" or "depth_camera" (NoiseModel defaults)
+  double sigma = 0.0;        ///< Gaussian sigma in metres (0 for clean and depth_camera)
   std::string cloud;         ///< scan cloud, binary PCD (scan frame)
   std::string posed_mesh;    ///< posed mesh, PLY (template connectivity, mesh frame)
   std::string ground_truth;  ///< per-point ground truth (saveScanGroundTruth format)
