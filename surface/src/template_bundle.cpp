@@ -3,6 +3,8 @@
 #include <autopose/surface/mean_value_coordinates.h>
 #include <autopose/surface/template_bundle.h>
 
+#include <pcl/console/print.h>
+
 #include <unistd.h>
 
 #include <chrono>
@@ -83,8 +85,10 @@ public:
   {
     value (static_cast<std::uint64_t> (m.rows ()));
     value (static_cast<std::uint64_t> (m.cols ()));
-    const char* p = reinterpret_cast<const char*> (m.data ());
-    buffer_.insert (buffer_.end (), p, p + sizeof (typename Derived::Scalar) * m.size ());
+    if (m.size () > 0) {
+      const char* p = reinterpret_cast<const char*> (m.data ());
+      buffer_.insert (buffer_.end (), p, p + sizeof (typename Derived::Scalar) * m.size ());
+    }
   }
   std::vector<char> buffer_;
 };
@@ -118,7 +122,8 @@ public:
     if (cols != 0 && rows > left / cols)
       return false;  // sizes larger than the file: corrupt
     m.resize (static_cast<Eigen::Index> (rows), static_cast<Eigen::Index> (cols));
-    std::memcpy (m.data (), p_, sizeof (Scalar) * rows * cols);
+    if (rows * cols > 0)  // an empty matrix has no data pointer (memcpy from/to null is UB)
+      std::memcpy (m.data (), p_, sizeof (Scalar) * rows * cols);
     p_ += sizeof (Scalar) * rows * cols;
     return true;
   }
@@ -354,13 +359,21 @@ loadOrBuildTemplateBundle (const TriangleMesh& template_mesh, const std::string&
       why = "cache '" + cache_path + "' not used: its template differs (hash collision)";
   }
   TemplateBundle b = buildTemplateBundle (template_mesh, options, &t);
+  std::string saved;
   if (!cache_path.empty ()) {
     const Clock::time_point start = Clock::now ();
-    saveTemplateBundle (cache_path, b, key);
+    try {
+      saveTemplateBundle (cache_path, b, key);
+    }
+    catch (const FileError& e) {
+      // The bundle is good; only the next run will have to build it again.
+      PCL_WARN ("[autopose::loadOrBuildTemplateBundle] %s: the bundle is not cached\n", e.what ());
+      saved = "; not cached: " + std::string (e.what ());
+    }
     t.cache_save = since (start);
   }
   if (status)
-    *status = "built (" + why + ")";
+    *status = "built (" + why + ")" + saved;
   return b;
 }
 

@@ -178,6 +178,35 @@ TEST (TemplateBundle, CorruptCacheIsDetectedAndRebuilt)
 TEST (TemplateBundle, UnwritableCacheIsAClearError)
 {
   EXPECT_THROW (autopose::saveTemplateBundle ("/nonexistent-folder/x.bin", TemplateBundle (), 1), autopose::FileError);
+  // loadOrBuild still returns the built bundle and says it was not cached.
+  std::string status;
+  const TemplateBundle b = autopose::loadOrBuildTemplateBundle (autopose::test::icosphere (3),
+                                                                "/nonexistent-folder/x.bin", smallOptions (),
+                                                                nullptr, &status);
+  EXPECT_GT (b.volume.numTetrahedra (), 0);
+  EXPECT_NE (status.find ("not cached"), std::string::npos) << status;
+}
+
+TEST (TemplateBundle, EmptyFieldsRoundTrip)
+{
+  // A bundle with GPS samples (normally empty) keeps them through the cache.
+  TemplateBundle b = autopose::buildTemplateBundle (autopose::test::icosphere (3), smallOptions ());
+  b.samples.points = Eigen::MatrixX3d::Random (5, 3);
+  b.samples.locations.resize (5);
+  b.samples.locations[2].face = 7;
+  b.samples.locations[2].barycentric << 0.2, 0.3, 0.5;
+  b.sample_embedding = Eigen::MatrixXd::Random (5, 4);
+  const std::string path = tempPath ("samples.bin");
+  autopose::saveTemplateBundle (path, b, 42);
+  TemplateBundle c;
+  std::string why;
+  ASSERT_TRUE (autopose::loadTemplateBundle (path, 42, c, &why)) << why;
+  EXPECT_TRUE (c.samples.points == b.samples.points);
+  EXPECT_EQ (c.samples.locations[2].face, 7);
+  EXPECT_TRUE (c.samples.locations[2].barycentric == b.samples.locations[2].barycentric);
+  EXPECT_TRUE (c.sample_embedding == b.sample_embedding);
+  EXPECT_EQ (c.sample_eigenvalues.size (), 0);
+  std::remove (path.c_str ());
 }
 
 TEST (TemplateBundle, DefaultTemplate)
