@@ -269,7 +269,7 @@ computeMeanValueWeights (const TriangleMesh& control_mesh, const Eigen::MatrixX3
   {
     Eigen::VectorXd w (n);
     MeanValueScratch scratch;
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(dynamic, 64) reduction(|| : failed)
     for (Eigen::Index i = 0; i < m; ++i) {
       meanValueCoordinates (control, points.row (i).transpose (), options, w, scratch);
       if (!w.allFinite ())
