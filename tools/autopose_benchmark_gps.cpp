@@ -180,32 +180,37 @@ main (int argc, char** argv)
      << "process. Machine: 2 cores shared with other jobs; load average at start " << load[0] << ", "
      << load[1] << ", " << load[2] << " (wall times include that contention; CPU time is the process's "
      << "user + system time, summed over both threads of the graph build).\n\n"
-     << "| samples | graph build (s) | eigen-solve (s) | total wall (s) | total CPU (s) | growth exponent (wall) | peak RSS (MiB) | growth of RSS (MiB) | lambda~_1 |\n"
-     << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+     << "| samples | graph build (s) | eigen-solve (s) | total wall (s) | total CPU (s) | growth exponent (wall) | growth exponent (CPU) | peak RSS (MiB) | growth of RSS (MiB) | lambda~_1 |\n"
+     << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   print_info ("%9s %10s %10s %10s %10s %8s %10s %10s %10s\n", "samples", "build s", "solve s", "wall s", "cpu s",
               "growth", "peak MiB", "delta MiB", "lambda1");
   for (std::size_t i = 0; i < rows.size (); ++i) {
     const Row& r = rows[i];
     const double wall = r.build + r.solve;
-    std::string growth = "-";
+    std::string growth = "-", growth_cpu = "-";
     if (i > 0) {
-      const double e = std::log (wall / (rows[i - 1].build + rows[i - 1].solve)) / std::log (double (r.n) / rows[i - 1].n);
+      const double dn = std::log (double (r.n) / rows[i - 1].n);
       char buf[32];
-      std::snprintf (buf, sizeof (buf), "%.2f", e);
+      std::snprintf (buf, sizeof (buf), "%.2f", std::log (wall / (rows[i - 1].build + rows[i - 1].solve)) / dn);
       growth = buf;
+      std::snprintf (buf, sizeof (buf), "%.2f", std::log (r.cpu / rows[i - 1].cpu) / dn);
+      growth_cpu = buf;
     }
     print_info ("%9d %10.3f %10.3f %10.3f %10.3f %8s %10.1f %10.1f %10.3f\n", r.n, r.build, r.solve, wall, r.cpu,
                 growth.c_str (), r.hwm, r.hwm - r.rss_before, r.lambda1);
     char line[512];
-    std::snprintf (line, sizeof (line), "| %d | %.3f | %.3f | %.3f | %.3f | %s | %.1f | %.1f | %.3f |\n", r.n, r.build,
-                   r.solve, wall, r.cpu, growth.c_str (), r.hwm, r.hwm - r.rss_before, r.lambda1);
+    std::snprintf (line, sizeof (line), "| %d | %.3f | %.3f | %.3f | %.3f | %s | %s | %.1f | %.1f | %.3f |\n", r.n,
+                   r.build, r.solve, wall, r.cpu, growth.c_str (), growth_cpu.c_str (), r.hwm, r.hwm - r.rss_before,
+                   r.lambda1);
     md << line;
   }
   if (rows.size () >= 2) {
     const Row& a = rows.front ();
     const Row& b = rows.back ();
     const double e = std::log ((b.build + b.solve) / (a.build + a.solve)) / std::log (double (b.n) / a.n);
-    md << "\nOverall growth exponent (wall time ~ N^e from " << a.n << " to " << b.n << "): e = " << e << ".\n";
+    const double ec = std::log (b.cpu / a.cpu) / std::log (double (b.n) / a.n);
+    md << "\nOverall growth exponent (time ~ N^e from " << a.n << " to " << b.n << "): wall e = " << e
+       << ", CPU e = " << ec << ".\n";
     print_info ("Overall growth exponent: ");
     print_value ("%.2f\n", e);
   }

@@ -340,12 +340,11 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   std::vector<std::vector<int>> thread_nb (max_threads);
   std::vector<std::vector<double>> thread_w (max_threads);
   std::vector<int> thread_begin (max_threads + 1, m);
-  std::vector<std::vector<ForcedEdge>> longer (max_threads);
   // Support: the paper's r, or where the weight falls below edge_weight_cutoff of its peak.
   double support2 = r2;
   if (parameters.edge_weight_cutoff > 0.0)
     support2 = std::min (r2, -4.0 * h * std::log (parameters.edge_weight_cutoff));
-  const float search_radius = static_cast<float> (r * (1.0 + 1e-6));
+  const float search_radius = static_cast<float> (std::sqrt (support2) * (1.0 + 1e-6));
   const double inv_4h = 1.0 / (4.0 * h);
 #pragma omp parallel num_threads(max_threads)
   {
@@ -377,8 +376,6 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
         const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
         if (d2 < support2)
           row.emplace_back (q, std::exp (-d2 * inv_4h));
-        else if (d2 < r2)
-          longer[t].push_back ({p, q, d2});  // may be needed to keep the paper's components
       }
       std::sort (row.begin (), row.end ());
       upper_count[p] = static_cast<int> (row.size ());
@@ -414,12 +411,28 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
       if (a != b)
         parent[std::max (a, b)] = std::min (a, b);
     }
+  // Any edge of the radius-r graph that joins two truncated pieces has an end outside the largest
+  // piece: only those (usually few) points are searched again with radius r.
   std::vector<ForcedEdge> bridges;
-  for (const auto& list : longer)
-    for (const auto& e : list)
-      if (findRoot (parent, e.p) != findRoot (parent, e.q))
-        bridges.push_back (e);
-  std::vector<std::vector<ForcedEdge>> ().swap (longer);
+  if (support2 < r2) {
+    std::vector<int> piece_size (m, 0);
+    for (int p = 0; p < m; ++p)
+      ++piece_size[findRoot (parent, p)];
+    const int largest_piece = static_cast<int> (std::max_element (piece_size.begin (), piece_size.end ()) - piece_size.begin ());
+    std::vector<int> k_idx;
+    std::vector<float> k_d2;
+    const float r_search = static_cast<float> (r * (1.0 + 1e-6));
+    for (int p = 0; p < m; ++p) {
+      if (findRoot (parent, p) == largest_piece)
+        continue;
+      tree.radiusSearch ((*cloud)[p], r_search, k_idx, k_d2);
+      for (const int q : k_idx) {
+        const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
+        if (q != p && d2 >= support2 && d2 < r2 && findRoot (parent, p) != findRoot (parent, q))
+          bridges.push_back ({std::min (p, q), std::max (p, q), d2});
+      }
+    }
+  }
   std::sort (bridges.begin (), bridges.end (), [] (const ForcedEdge& a, const ForcedEdge& b) {
     return a.w != b.w ? a.w < b.w : (a.p != b.p ? a.p < b.p : a.q < b.q);  // w holds d^2 here
   });

@@ -291,3 +291,30 @@ TEST (SpectralEmbedding, TruncatedKernelAgreesWithThePapersGraph)
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR (b.eigenvalues[i] / a.eigenvalues[i], 1.0, 6.0 / std::sqrt (3000.0));
 }
+
+TEST (SpectralEmbedding, TruncationKeepsThePapersComponents)
+{
+  // A 30 x 30 grid of spacing 0.1 and r fixed at 0.5: the truncated support is
+  // sqrt (-4 h ln 0.01) = 0.358 with h = r^2 / 36. A point 0.42 beyond the grid's corner is
+  // inside r (one component in the paper's graph) but outside the support: it must be bridged,
+  // not cut off. At 0.6 (> r) it is a separate piece in both graphs.
+  const auto grid = [] (double extra) {
+    Eigen::MatrixX3d p (901, 3);
+    for (int i = 0; i < 30; ++i)
+      for (int j = 0; j < 30; ++j)
+        p.row (30 * i + j) << 0.1 * i, 0.1 * j, 0.0;
+    p.row (900) << 2.9 + extra, 2.9, 0.0;
+    return p;
+  };
+  SpectralEmbeddingParameters par;
+  par.fixed_radius = 0.5;
+  par.component_policy = ComponentPolicy::kRefuse;
+  const SpectralEmbedding e = computeSpectralEmbedding (grid (0.42), par);
+  EXPECT_EQ (e.num_components, 1);
+  EXPECT_TRUE (e.gps.allFinite ());
+  par.component_policy = ComponentPolicy::kLargest;
+  const SpectralEmbedding f = computeSpectralEmbedding (grid (0.6), par);
+  EXPECT_EQ (f.num_components, 2);
+  EXPECT_EQ (f.used_indices.size (), 900u);
+  EXPECT_TRUE (f.gps.row (900).array ().isNaN ().all ());
+}
