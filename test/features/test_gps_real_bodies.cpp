@@ -5,6 +5,7 @@
 
 #include <autopose/common/mesh_io.h>
 #include <autopose/features/spectral_embedding.h>
+#include <autopose/surface/mesh_sampling.h>
 
 #include <fstream>
 #include <string>
@@ -77,5 +78,26 @@ TEST (GPSRealBodies, TwoPosesOfOnePersonAgreeAfterAlignment)
   // (asserted): a disagreement of a few per cent of the diameter. 5 % is also what extrema
   // correspondence (paper §2.2) can absorb: the extremities sit at the far tips of the squeezed
   // embedding, tens of per cent of the diameter apart, so each stays nearest its counterpart.
+  EXPECT_LT (rel, 0.05);
+}
+
+TEST (GPSRealBodies, ResampledLikeTheTemplateAgreeToo)
+{
+  // The template path: 25,000 area-uniform samples of the source; the same barycentric locations
+  // on the target pose are the ground-truth counterparts. The samples are i.i.d. (noisier than
+  // mesh vertices, doc/gps.md) but 2.5x denser; same bound and reasoning as above.
+  if (!haveData ())
+    GTEST_SKIP () << "real data not found: expected " << dataFile ("source.obj") << " (AUTOPOSE_DATA_DIR)";
+  const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
+  const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
+  const autopose::MeshSamples samples = autopose::sampleMeshUniform (source, 25000, 42);
+  const Eigen::MatrixX3d on_target = autopose::locationsToPoints (target, samples.locations);
+  const autopose::SpectralEmbedding a = autopose::computeSpectralEmbedding (samples.points);
+  const autopose::SpectralEmbedding b = autopose::computeSpectralEmbedding (on_target);
+  ASSERT_EQ (a.used_indices.size (), 25000u);
+  ASSERT_EQ (b.used_indices.size (), 25000u);
+  const double rel = t::alignedRelativeRms (a.gps, b.gps, t::degenerateBlocks (3, a.near_degenerate, b.near_degenerate));
+  RecordProperty ("relative_rms", std::to_string (rel));
+  std::cout << "25K samples: relative RMS disagreement " << rel << " of the embedding's diameter\n";
   EXPECT_LT (rel, 0.05);
 }
