@@ -328,3 +328,34 @@ TEST (DatasetManifest, RoundTrip)
 }
 
 } // namespace
+
+namespace {
+
+// The ground-truth location of each pixel is where its ray meets the surface: the point
+// depth * ((u - cx) / fx, (v - cy) / fy, 1) in camera coordinates equals the barycentric
+// interpolation on the hit triangle (up to double round-off), and lies in that triangle.
+TEST (DepthCamera, PixelGroundTruthIsTheRayHit)
+{
+  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0.1, 1, 0.05});
+  const DepthCamera cam = DepthCamera::lookingAt ({0.3, 1.4, 2.5}, {0, 1, 0});
+  const autopose::DepthImage img = autopose::renderDepth (sphere, cam);
+  std::size_t hits = 0;
+  for (int v = 0; v < img.height; ++v)
+    for (int u = 0; u < img.width; ++u) {
+      const std::size_t k = img.index (u, v);
+      if (img.face[k] < 0)
+        continue;
+      ++hits;
+      const Eigen::Vector3d pc ((u + 0.5 - cam.cx) / cam.fx * img.depth[k], (v + 0.5 - cam.cy) / cam.fy * img.depth[k],
+                                img.depth[k]);
+      const Eigen::Vector3d ray_point = cam.camera_to_world * pc;
+      const std::vector<autopose::SurfaceLocation> loc = {{img.face[k], img.barycentric[k]}};
+      const Eigen::Vector3d on_mesh = autopose::locationsToPoints (sphere, loc).row (0).transpose ();
+      ASSERT_LT ((ray_point - on_mesh).norm (), 1e-12) << "pixel " << u << " " << v;
+      ASSERT_GE (img.barycentric[k].minCoeff (), 0.0);
+      ASSERT_NEAR (img.barycentric[k].sum (), 1.0, 1e-12);
+    }
+  EXPECT_GT (hits, 5000u);
+}
+
+} // namespace
