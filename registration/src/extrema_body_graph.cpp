@@ -110,7 +110,9 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     return;
 
   // A body's surface area is about diagonal^2 / 2; refine the voxel size on the actual count.
-  const int target = std::max (50, parameters.target_nodes);
+  // At least two points per node on average: finer voxels than the sampling leave holes in the
+  // voxel adjacency (3,000 random template samples lost an arm that way).
+  const int target = std::max (50, std::min (parameters.target_nodes, static_cast<int> (valid.size ()) / 2));
   double size = std::sqrt (0.5 * diagonal * diagonal / target);
   VoxelResult vox;
   for (int iteration = 0; iteration < 4; ++iteration) {

@@ -1,0 +1,123 @@
+// Smoke and format tests of the autopose_correspond tool (run as a child process).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <vector>
+
+namespace {
+
+const std::string kData = AUTOPOSE_DATA_DIR;
+const std::string kTool = std::string (AUTOPOSE_BINARY_DIR) + "/tools/autopose_correspond";
+
+int
+run (const std::string& args)
+{
+  const std::string cmd = kTool + " " + args + " > /dev/null 2>&1";
+  const int status = std::system (cmd.c_str ());
+  return WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+}
+
+bool
+exists (const std::string& p)
+{
+  return std::ifstream (p).good ();
+}
+
+std::string
+tmp (const std::string& name)
+{
+  return std::string (AUTOPOSE_BINARY_DIR) + "/test_correspondence_tool_" + name;
+}
+
+} // namespace
+
+TEST (CorrespondTool, HelpAndBadInput)
+{
+  EXPECT_EQ (run ("-h"), 0);
+  EXPECT_EQ (run (""), 1);
+  EXPECT_EQ (run ("/nonexistent.obj /nonexistent.pcd " + tmp ("x.txt")), 1);
+}
+
+TEST (CorrespondTool, WritesLabelledLines)
+{
+  if (!exists (kData + "/ama_bouncing/source.obj"))
+    GTEST_SKIP () << "missing " << kData;
+  const std::string out = tmp ("bouncing.txt");
+  std::remove (out.c_str ());
+  ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + out + " -samples 5000"), 0);
+  std::ifstream f (out);
+  ASSERT_TRUE (f.good ());
+  std::string line;
+  std::vector<std::string> labels;
+  bool confidence_comment = false;
+  while (std::getline (f, line)) {
+    if (line.empty ())
+      continue;
+    if (line[0] == '#') {
+      confidence_comment = confidence_comment || line.find ("confidence") != std::string::npos;
+      continue;
+    }
+    std::istringstream s (line);
+    long vertex = -1, point = -1;
+    std::string label, extra;
+    ASSERT_TRUE (static_cast<bool> (s >> vertex >> point >> label)) << line;
+    EXPECT_FALSE (static_cast<bool> (s >> extra)) << line;
+    // Both bodies have 10,002 vertices.
+    EXPECT_GE (vertex, 0);
+    EXPECT_LT (vertex, 10002);
+    EXPECT_GE (point, 0);
+    EXPECT_LT (point, 10002);
+    labels.push_back (label);
+  }
+  EXPECT_TRUE (confidence_comment);
+  ASSERT_EQ (labels.size (), 60u);
+  const std::vector<std::string> five = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+  for (std::size_t i = 0; i < 5; ++i)
+    EXPECT_EQ (labels[i], five[i]);
+  for (std::size_t i = 5; i < labels.size (); ++i)
+    EXPECT_EQ (labels[i], "ext");
+}
+
+TEST (CorrespondTool, KinectRefusedWithMissingList)
+{
+  if (!exists (kData + "/kinect_person/person.pcd"))
+    GTEST_SKIP () << "missing " << kData;
+  const std::string out = tmp ("kinect.txt");
+  EXPECT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/kinect_person/person.pcd " + out + " -samples 5000"), 1);
+  std::ifstream f (out);
+  std::string line, missing;
+  int data_lines = 0;
+  while (std::getline (f, line)) {
+    if (line.rfind ("# missing:", 0) == 0)
+      missing = line;
+    else if (!line.empty () && line[0] != '#')
+      ++data_lines;
+  }
+  EXPECT_EQ (data_lines, 0);
+  EXPECT_NE (missing.find ("left_foot"), std::string::npos);
+  EXPECT_NE (missing.find ("right_foot"), std::string::npos);
+}
+
+TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
+{
+  if (!std::getenv ("DISPLAY"))
+    GTEST_SKIP () << "no DISPLAY (the test runner wraps ctest in xvfb-run -a)";
+  if (!exists (kData + "/ama_bouncing/source.obj"))
+    GTEST_SKIP () << "missing " << kData;
+  const std::string png = tmp ("shot.png");
+  std::remove (png.c_str ());
+  ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + tmp ("shot.txt") +
+                  " -samples 3000 -screenshot " + png),
+             0);
+  struct stat st;
+  ASSERT_EQ (stat (png.c_str (), &st), 0);
+  // A uniform 1600 x 900 PNG deflates to a few kB; two bodies, lines and labels measured ~90 kB.
+  EXPECT_GT (st.st_size, 20000);
+}
