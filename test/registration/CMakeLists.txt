@@ -17,3 +17,14 @@ target_link_libraries(pose_example PRIVATE autopose_registration autopose_featur
 add_test(NAME test_pose_example COMMAND pose_example ${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
   ${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj ${CMAKE_BINARY_DIR}/pose_example_posed.ply)
 set_tests_properties(test_pose_example PROPERTIES TIMEOUT 120)
+# Smoke runs of autopose_pose (the screenshot one needs a display: scripts/run_tests.sh wraps ctest in xvfb-run).
+if(TARGET autopose_pose)
+  add_test(NAME test_pose_tool_refuses_kinect COMMAND ${CMAKE_COMMAND} -DMODE=refuse -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/kinect_person/person.pcd
+    -DOUT=${CMAKE_BINARY_DIR}/pose_tool_kinect.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+  add_test(NAME test_pose_tool_screenshot COMMAND ${CMAKE_COMMAND} -DMODE=screenshot -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
+    -DOUT=${CMAKE_BINARY_DIR}/pose_tool_out.ply -DPNG=${CMAKE_BINARY_DIR}/pose_tool_out.png
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+  set_tests_properties(test_pose_tool_refuses_kinect test_pose_tool_screenshot PROPERTIES TIMEOUT 180)
+endif()

@@ -1,0 +1,27 @@
+# Smoke tests of autopose_pose, run by ctest (MODE = refuse | screenshot).
+#  refuse:     the Kinect frame (head to chest) must be refused: exit 1, no output written.
+#  screenshot: a whole-body scan is posed and the -screenshot PNG is written and not blank
+#              (a blank render compresses to a few kB; a coloured body is far larger).
+file(REMOVE "${OUT}" "${PNG}")
+if(MODE STREQUAL "refuse")
+  execute_process(COMMAND "${TOOL}" "${TEMPLATE}" "${SCAN}" "${OUT}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc EQUAL 0)
+    message(FATAL_ERROR "autopose_pose accepted ${SCAN} (exit 0); expected a refusal.\n${out}\n${err}")
+  endif()
+  if(EXISTS "${OUT}")
+    message(FATAL_ERROR "autopose_pose refused but wrote ${OUT}")
+  endif()
+  if(NOT err MATCHES "Refused")
+    message(FATAL_ERROR "no 'Refused' message:\n${err}")
+  endif()
+else()
+  execute_process(COMMAND "${TOOL}" "${TEMPLATE}" "${SCAN}" "${OUT}" -screenshot "${PNG}" RESULT_VARIABLE rc
+                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS "${OUT}" OR NOT EXISTS "${PNG}")
+    message(FATAL_ERROR "autopose_pose failed (exit ${rc}) or wrote no ${OUT} / ${PNG}:\n${out}\n${err}")
+  endif()
+  file(SIZE "${PNG}" size)
+  if(size LESS 20000)
+    message(FATAL_ERROR "${PNG} is only ${size} bytes: blank render?")
+  endif()
+endif()
