@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -64,6 +65,7 @@ struct CaseResult
   std::vector<double> ext_error_m;  // extended pairs, metres
   double height = 1.0;
   double ms = 0.0;
+  double cpu = 0.0;
   double label_error[5] = {0, 0, 0, 0, 0};  // fraction of height
 };
 
@@ -129,6 +131,13 @@ embedding (const Eigen::MatrixX3d& points)
   return e.gps;
 }
 
+/** Process CPU time (all threads), ms: unlike wall time, barely affected by other processes. */
+double
+cpu_ms ()
+{
+  return 1000.0 * static_cast<double> (std::clock ()) / CLOCKS_PER_SEC;
+}
+
 double
 now_ms ()
 {
@@ -190,12 +199,13 @@ main (int argc, char** argv)
       Eigen::MatrixX3d truth_moved =
           (truth.vertices * motion.linear ().transpose ()).rowwise () + motion.translation ().transpose ();
       std::vector<ExtremaPair> pairs;
-      const double t0 = now_ms ();
+      const double t0 = now_ms (), c0 = cpu_ms ();
       const bool ok = m.match (moved, gps ? &te : nullptr, pairs);
-      const double ms = now_ms () - t0;
+      const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
       Condition c;
       c.name = name;
       c.cases.push_back (evaluate (m, ok, pairs, truth_moved, moved, height, ms));
+      c.cases.back ().cpu = cpu;
       if (!ok)
         print_warn ("    refused: %s\n", m.getScanExtremities ().message.c_str ());
       conditions.push_back (c);
@@ -283,10 +293,11 @@ main (int argc, char** argv)
         if (gps)
           scan_embedding = embedding (scan.points);
         std::vector<ExtremaPair> pairs;
-        const double t0 = now_ms ();
+        const double t0 = now_ms (), c0 = cpu_ms ();
         const bool ok = m.match (scan.points, gps ? &scan_embedding : nullptr, pairs);
-        const double ms = now_ms () - t0;
+        const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
         c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms));
+        c.cases.back ().cpu = cpu;
         if (verbose && (!c.cases.back ().all_five))
           print_info ("    %s: complete %d visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
@@ -305,11 +316,11 @@ main (int argc, char** argv)
   // ---- table ----
   std::ostringstream md;
   md << "| condition | cases | refused | all five within 5 % | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
-        "stage ms (median) |\n|---|---|---|---|---|---|---|---|\n";
+        "stage ms wall / CPU (median) |\n|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {
     int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
         wrong_visible = 0, wrong_hidden = 0;
-    std::vector<double> e_mm, e_pct, ms;
+    std::vector<double> e_mm, e_pct, ms, cpu;
     for (const CaseResult& r : c.cases) {
       refused += !r.complete;
       five += r.all_five;
@@ -319,6 +330,7 @@ main (int argc, char** argv)
       wrong_visible += r.visible && r.complete && !r.all_five;
       wrong_hidden += !r.visible && r.complete;
       ms.push_back (r.ms);
+      cpu.push_back (r.cpu);
       for (double e : r.ext_error_m) {
         e_mm.push_back (e * 1000.0);
         e_pct.push_back (100.0 * e / r.height);
@@ -326,9 +338,10 @@ main (int argc, char** argv)
     }
     char line[512];
     const double pc = n > 0 ? 100.0 / n : 0.0;
-    std::snprintf (line, sizeof (line), "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f |\n",
+    std::snprintf (line, sizeof (line), "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f |\n",
                    c.name.c_str (), n, refused * pc, five * pc, sides * pc, percentile (e_mm, 0.5),
-                   percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5));
+                   percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5),
+                   percentile (cpu, 0.5));
     md << line;
     if (visible < n) {
       std::snprintf (line, sizeof (line),
@@ -347,7 +360,8 @@ main (int argc, char** argv)
     << "cases, those accepted with each hand and foot nearer its own truth than the other side's. Extended errors: distance\n"
     << "between the matched scan point and where the template sample truly lies, over all extended pairs of accepted\n"
     << "cases. Stage time: matching one scan to the analysed template (" << (gps ? "embeddings given" : "no embeddings")
-    << "), without loading.\n\n"
+    << "), without loading; wall time and process CPU time (all threads; less affected by the\n"
+    << "other processes of a shared machine).\n\n"
     << md.str ();
   if (!f) {
     print_error ("Cannot write %s.\n", out.c_str ());
