@@ -32,9 +32,12 @@ estimateNoise (const Eigen::MatrixX3d& points, int neighbour_rank, int probes, s
   std::vector<float> d2;
   for (int p = 0; p < probes; ++p) {
     const std::size_t i = static_cast<std::size_t> (rng () % cloud->size ());
-    if (tree.nearestKSearch ((*cloud)[i], k + 1, nn, d2) < k + 1)
+    // The plane fit needs a neighbourhood much wider than the noise: with only the 20 nearest,
+    // 8 mm noise on a 5 mm grid read as 5 mm (neighbours come from the query's own layer).
+    const int fit = std::max (k + 1, 3 * k + 1);
+    if (static_cast<int> (cloud->size ()) <= fit || tree.nearestKSearch ((*cloud)[i], fit, nn, d2) < fit)
       continue;
-    spacings.push_back (std::sqrt (d2.back ()));
+    spacings.push_back (std::sqrt (d2[static_cast<std::size_t> (k)]));
     Eigen::Vector3d mean = Eigen::Vector3d::Zero ();
     for (auto j : nn)
       mean += (*cloud)[static_cast<std::size_t> (j)].getVector3fMap ().cast<double> ();

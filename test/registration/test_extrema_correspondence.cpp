@@ -7,11 +7,13 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/registration/correspondence_rejection_extrema.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_noise.h>
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <fstream>
+#include <random>
 #include <string>
 
 using autopose::registration::Extremity;
@@ -241,5 +243,56 @@ TEST (ExtremaCorrespondence, RejectorKeepsExtremitiesDropsOutliers)
   for (const auto& c : out) {
     EXPECT_NE (c.index_query, 50);
     EXPECT_NE (c.index_query, 51);
+  }
+}
+
+TEST (ExtremaCorrespondence, ReciprocalIsASubsetKeepingTheFive)
+{
+  if (!haveData ())
+    GTEST_SKIP () << "missing " << kData;
+  const Bodies& b = bouncing ();
+  Estimation est;
+  est.setInputSource (b.source);
+  est.setInputTarget (b.target);
+  pcl::Correspondences all, reciprocal;
+  est.determineCorrespondences (all);
+  est.determineReciprocalCorrespondences (reciprocal);
+  ASSERT_GE (reciprocal.size (), 5u);
+  EXPECT_LE (reciprocal.size (), all.size ());
+  for (int e = 0; e < 5; ++e) {
+    EXPECT_EQ (reciprocal[e].index_query, all[e].index_query);
+    EXPECT_EQ (reciprocal[e].index_match, all[e].index_match);
+  }
+  for (const auto& r : reciprocal)
+    EXPECT_NE (std::find_if (all.begin (), all.end (),
+                             [&r] (const pcl::Correspondence& c) {
+                               return c.index_query == r.index_query && c.index_match == r.index_match;
+                             }),
+               all.end ());
+}
+
+TEST (ExtremaCorrespondence, NoiseEstimateOnANoisyPlane)
+{
+  // A 1 m square sampled on a 5 mm grid with Gaussian noise of sigma along the normal: the plane
+  // residual of 20-neighbourhoods is sigma up to the fit's loss of 3 of ~21 degrees of freedom
+  // (sqrt (18/21) = 0.93) and the median's sampling spread; 25 % covers both.
+  for (double sigma : {0.002, 0.008}) {
+    std::mt19937_64 rng (3);
+    std::normal_distribution<double> n (0.0, sigma);
+    Eigen::MatrixX3d p (200 * 200, 3);
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 200; ++j)
+        p.row (i * 200 + j) << i * 0.005, j * 0.005, n (rng);
+    const auto est = autopose::registration::estimateNoise (p);
+    EXPECT_NEAR (est.sigma, sigma, 0.25 * sigma);
+    // The 20th neighbour on a 5 mm grid lies ~12.6 mm away in the plane (20 points in a disc of
+    // 25 mm^2 each); the noise of both points adds sqrt (2) sigma across it.
+    const double planar = 0.0126;
+    EXPECT_GT (est.spacing, 0.9 * planar);
+    EXPECT_LT (est.spacing, 1.1 * std::sqrt (planar * planar + 2.0 * sigma * sigma));
+    // The guarantee of the adaptation: the widened radius spans three estimated sigmas.
+    const auto par = autopose::registration::noiseAdaptedEmbeddingParameters (p);
+    EXPECT_GE (par.radius_scale, 1.0);
+    EXPECT_GE (par.radius_scale * est.spacing, 0.99 * 3.0 * est.sigma);
   }
 }

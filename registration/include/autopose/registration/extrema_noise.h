@@ -9,7 +9,7 @@
 namespace autopose {
 namespace registration {
 
-/** \brief Noise and spacing of a cloud: at seeded probe points, the RMS distance of the k
+/** \brief Noise and spacing of a cloud: at seeded probe points, the RMS distance of the 3k
   * nearest neighbours to their best-fit plane (median over probes) and the mean distance to the
   * k-th neighbour. \ingroup registration */
 struct NoiseEstimate
