@@ -124,10 +124,11 @@ TEST (PoseableTemplate, SkeletonFitsTheDefaultTemplate)
   // The hand tips are the vertices farthest from the wrists.
   const auto dom = t.dominantJoint ();
   for (int i = 0; i < v.rows (); ++i)
-    if (dom[static_cast<std::size_t> (i)] == autopose::left_wrist)
+    if (dom[static_cast<std::size_t> (i)] == autopose::left_wrist) {
       EXPECT_LE ((v.row (i).transpose () - s[autopose::left_wrist]).dot (s[autopose::left_hand_tip] - s[autopose::left_wrist]),
                (v.row (e.left_hand).transpose () - s[autopose::left_wrist]).dot (s[autopose::left_hand_tip] - s[autopose::left_wrist]) + 1e-12)
         << i;
+    }
 }
 
 TEST (PoseableTemplate, WeightsAreNonNegativeAndSumToOne)
