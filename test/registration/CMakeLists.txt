@@ -28,3 +28,5 @@ if(TARGET autopose_pose)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
   set_tests_properties(test_pose_tool_refuses_kinect test_pose_tool_screenshot PROPERTIES TIMEOUT 180)
 endif()
+autopose_add_test(test_extrema_default_template SOURCES test_extrema_default_template.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
