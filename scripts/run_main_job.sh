@@ -1,13 +1,33 @@
 #!/usr/bin/env bash
-# README command (a): install every dependency, build, and run the main job on the default data.
-# The main job grows with the pipeline; today it writes the default template (MakeHuman base mesh).
+# README command (a): install every dependency, build, and run the main job on the default data:
+#   simulate a noisy three-camera scan of the default template (MakeHuman base mesh) in a pose
+#   preset, pose the template to it, and print the accuracy against the simulator's ground truth.
+# Leaves the scan, the posed mesh and a screenshot in <build>/main_job/.
+# Usage: bash scripts/run_main_job.sh [build-dir] [pose preset] [noise sigma in mm]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
+pose="${2:-walking}"
+sigma="${3:-5}"
 bash "$here/scripts/install_deps.sh"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" --parallel "$(nproc)"
+
 out="$build/main_job"
 mkdir -p "$out"
-"$build/tools/autopose_template" "$out/default_template.ply"
-echo "[main job] results in $out"
+tools="$build/tools"
+runner=()
+if [ -z "${DISPLAY:-}" ]; then runner=(xvfb-run -a -s "-screen 0 1280x1024x24"); fi
+
+echo "== 1/3 the default template"
+"$tools/autopose_template" "$out/default_template.ply"
+
+echo "== 2/3 simulate: pose '$pose', three depth cameras 120 deg apart, sigma $sigma mm, random rigid motion"
+"$tools/autopose_simulate" "$out/scan.pcd" -pose "$pose" -cameras three -sigma "$sigma" \
+  -motion random -motion_seed 7 -points 20000 -seed 7
+
+echo "== 3/3 pose the default template to the scan"
+"${runner[@]}" "$tools/autopose_pose" "$out/scan.pcd" "$out/posed.ply" \
+  -truth "$out/scan_truth.ply" -screenshot "$out/posed.png"
+
+echo "[main job] scan, posed mesh and screenshot in $out"

@@ -31,7 +31,8 @@ printHelp (const char* name)
   print_error ("Syntax is: %s output.pcd <options>\n", name);
   print_info ("  Simulates a depth-camera scan with per-point ground truth. Writes output.pcd (binary),\n"
               "  output_gt.txt (ground truth: triangle + barycentric on the scanned mesh, see doc/simulation.md)\n"
-              "  and, when posing, output_posed.ply (the posed template: vertex i = template vertex i).\n");
+              "  and, when posing, output_posed.ply (the posed template: vertex i = template vertex i) and\n"
+              "  output_truth.ply (the same moved by the scan's rigid motion: the truth for autopose_pose -truth).\n");
   print_info ("  where options are:\n");
   print_info ("     -i mesh         = scan this mesh instead of the default template (no posing then)\n");
   print_info ("     -pose name      = pose preset: rest t_pose arms_raised walking knee_raised arms_crossed crouch,\n"
@@ -251,8 +252,15 @@ main (int argc, char** argv)
     const std::string out = argv[pcd[0]];
     autopose::saveCloudPCD (out, *autopose::scanToCloud (scan));
     autopose::saveScanGroundTruth (stem (out) + "_gt.txt", scan);
-    if (posed)
+    if (posed) {
       autopose::saveMeshPLY (stem (out) + "_posed.ply", mesh);
+      // The same mesh moved like the scan: where every template vertex truly lies in the scan's
+      // frame, ready for autopose_pose -truth.
+      autopose::TriangleMesh truth = mesh;
+      for (Eigen::Index i = 0; i < truth.numVertices (); ++i)
+        truth.vertices.row (i) = (scan.motion * mesh.vertices.row (i).transpose ()).transpose ();
+      autopose::saveMeshPLY (stem (out) + "_truth.ply", truth);
+    }
 
     print_info ("Scanned "); print_value ("%lld", static_cast<long long> (mesh.numVertices ()));
     print_info (" vertices with "); print_value ("%zu", cameras.size ()); print_info (" camera(s)");
@@ -269,6 +277,7 @@ main (int argc, char** argv)
     print_info ("\n  wrote "); print_value ("%s", out.c_str ()); print_info (", "); print_value ("%s_gt.txt", stem (out).c_str ());
     if (posed) {
       print_info (", "); print_value ("%s_posed.ply", stem (out).c_str ());
+      print_info (", "); print_value ("%s_truth.ply", stem (out).c_str ());
     }
     print_info (" in "); print_value ("%.0f ms\n", tt.toc ());
 
