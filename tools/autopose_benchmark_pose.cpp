@@ -97,6 +97,7 @@ run (const Case& c)
     const autopose::TriangleMesh mesh =
         c.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (c.template_path);
     Cloud::Ptr scan = autopose::loadCloud (c.scan_path);
+    const Eigen::MatrixX3d clean_scan = toMatrix (*scan);  // before noise: ground-truth lookup
     if (c.noise_mm > 0.0)
     {
       std::mt19937 rng (11);
@@ -124,14 +125,15 @@ run (const Case& c)
       std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
       // The scan point at truth vertex i (partial scans keep whole_target's points, reordered).
       const autopose::TriangleMesh truth = autopose::loadMesh (c.truth_path);
-      const Eigen::MatrixX3d sp = toMatrix (*scan);
+      // (loadCloud's point order need not be loadMesh's vertex order: look the points up.)
+      const Eigen::MatrixX3d& sp = clean_scan;
       for (int j = 0; j < 60; ++j)
       {
         const int i = u (rng);
         Eigen::Index best;
         const double d2 = (sp.rowwise () - truth.vertices.row (i)).rowwise ().squaredNorm ().minCoeff (&best);
-        if (c.noise_mm > 0.0 || d2 < 1e-12)
-          corr->emplace_back (i, static_cast<int> (c.noise_mm > 0.0 ? i : best), 0.0f);
+        if (d2 < 1e-12)
+          corr->emplace_back (i, static_cast<int> (best), 0.0f);
       }
     }
     else
@@ -321,6 +323,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-data", data);
   parse_argument (argc, argv, "-out", out);
   const bool quick = find_switch (argc, argv, "-quick");
+  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
   if (!std::ifstream (ab + "source.obj").good ())
   {
@@ -354,6 +357,10 @@ main (int argc, char** argv)
   }
 
   std::vector<Row> rows_gt, rows_nogt, rows_noise;
+  if (noise_only)
+    gt.clear ();
+  if (noise_only)
+    nogt.clear ();
   for (const Case& c : gt)
   {
     print_info ("  %s ...\n", c.name.c_str ());

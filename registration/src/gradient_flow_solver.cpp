@@ -322,9 +322,11 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     for (Eigen::Index v = 0; v < ns; ++v)
       if (jac_rate[v] > 0.0)
       {
-        // rate D/m towards y + g / D, i.e. target += (D y + g) / m
-        jac_target.row (v) = (jac_rate[v] * p.row (v) + jac_target.row (v)) * inv_mass[v];
-        jac_rate[v] *= inv_mass[v];
+        // rate 2D/m towards y + g / (2D), i.e. target += (2D y + g) / m: the factor 2 keeps the
+        // preconditioned spring Hessian below 1/2, so that with the elastic part (<= cfl / 1.5)
+        // the accelerated step stays below 1 / L (FISTA's condition).
+        jac_target.row (v) = (2.0 * jac_rate[v] * p.row (v) + jac_target.row (v)) * inv_mass[v];
+        jac_rate[v] *= 2.0 * inv_mass[v];
       }
     return energy;
   };
