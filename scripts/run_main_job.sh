@@ -27,7 +27,9 @@ echo "== 2/3 simulate: pose '$pose', three depth cameras 120 deg apart, sigma $s
   -motion random -motion_seed 7 -points 20000 -seed 7
 
 echo "== 3/3 pose the default template to the scan"
-"${runner[@]}" "$tools/autopose_pose" "$out/scan.pcd" "$out/posed.ply" \
+# The scan is of the template's own body, so the pre-alignment is rigid (-rigid); for another
+# person leave it out (similarity pre-alignment, see doc/posing.md).
+"${runner[@]}" "$tools/autopose_pose" "$out/scan.pcd" "$out/posed.ply" -rigid \
   -truth "$out/scan_truth.ply" -screenshot "$out/posed.png"
 
 echo "[main job] scan, posed mesh and screenshot in $out"
