@@ -47,7 +47,7 @@ metricDistortion (const autopose::TriangleMesh& a, const autopose::TriangleMesh&
 TEST (GPSRealBodies, TwoPosesOfOnePersonAgreeAfterAlignment)
 {
   if (!haveData ())
-    GTEST_SKIP () << "real data not found: expected " << dataFile ("source.obj") << " and "
+    GTEST_FAIL () << "real data not found: expected " << dataFile ("source.obj") << " and "
                   << dataFile ("whole_target.obj") << " (AUTOPOSE_DATA_DIR)";
   const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
   const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
@@ -87,7 +87,7 @@ TEST (GPSRealBodies, ResampledLikeTheTemplateAgreeToo)
   // on the target pose are the ground-truth counterparts. The samples are i.i.d. (noisier than
   // mesh vertices, doc/gps.md) but 2.5x denser; same bound and reasoning as above.
   if (!haveData ())
-    GTEST_SKIP () << "real data not found: expected " << dataFile ("source.obj") << " (AUTOPOSE_DATA_DIR)";
+    GTEST_FAIL () << "real data not found: expected " << dataFile ("source.obj") << " (AUTOPOSE_DATA_DIR)";
   const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
   const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (source, 25000, 42);

@@ -49,7 +49,7 @@ TEST (GPSTool, HelpAndBadInput)
 TEST (GPSTool, WritesSignaturesAndANonBlankScreenshot)
 {
   if (!std::ifstream (source ()).good ())
-    GTEST_SKIP () << "real data not found: " << source ();
+    GTEST_FAIL () << "real data not found: " << source ();
   const std::string dir = AUTOPOSE_BINARY_DIR;
   const std::string pcd = dir + "/test_gps_tool.pcd", png = dir + "/test_gps_tool.png";
   std::remove (pcd.c_str ());

@@ -48,7 +48,7 @@ TEST (CorrespondTool, HelpAndBadInput)
 TEST (CorrespondTool, WritesLabelledLines)
 {
   if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const std::string out = tmp ("bouncing.txt");
   std::remove (out.c_str ());
   ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + out + " -samples 5000"), 0);
@@ -88,7 +88,7 @@ TEST (CorrespondTool, WritesLabelledLines)
 TEST (CorrespondTool, KinectRefusedWithMissingList)
 {
   if (!exists (kData + "/kinect_person/person.pcd"))
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const std::string out = tmp ("kinect.txt");
   EXPECT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/kinect_person/person.pcd " + out + " -samples 5000"), 1);
   std::ifstream f (out);
@@ -108,9 +108,9 @@ TEST (CorrespondTool, KinectRefusedWithMissingList)
 TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
 {
   if (!std::getenv ("DISPLAY"))
-    GTEST_SKIP () << "no DISPLAY (the test runner wraps ctest in xvfb-run -a)";
+    GTEST_FAIL () << "no DISPLAY (the test runner wraps ctest in xvfb-run -a)";
   if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const std::string png = tmp ("shot.png");
   std::remove (png.c_str ());
   ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + tmp ("shot.txt") +

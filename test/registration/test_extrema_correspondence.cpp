@@ -82,7 +82,7 @@ labelError (Estimation& est, const Cloud& target_truth, Extremity e, Extremity t
 TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const Bodies& b = bouncing ();
   Estimation est;
   est.setInputSource (b.source);
@@ -116,7 +116,7 @@ TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
 TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const Bodies& b = bouncing ();
   Eigen::Matrix3f mirror = Eigen::Matrix3f::Identity ();
   mirror (0, 0) = -1.0f;
@@ -138,7 +138,7 @@ TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)
 TEST (ExtremaCorrespondence, RigidMotionOfTargetChangesNothing)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const Bodies& b = bouncing ();
   const Eigen::Matrix3f r =
       (Eigen::AngleAxisf (2.1f, Eigen::Vector3f (0.3f, 1.0f, -0.2f).normalized ())).toRotationMatrix ();
@@ -167,7 +167,7 @@ TEST (ExtremaCorrespondence, RigidMotionOfTargetChangesNothing)
 TEST (ExtremaCorrespondence, Deterministic)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const Bodies& b = bouncing ();
   pcl::Correspondences c1, c2;
   for (pcl::Correspondences* c : {&c1, &c2}) {
@@ -188,7 +188,7 @@ TEST (ExtremaCorrespondence, KinectHeadToChestIsRefused)
 {
   const std::string path = kData + "/kinect_person/person.pcd";
   if (!haveData () || !std::ifstream (path).good ())
-    GTEST_SKIP () << "missing " << path;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
   Estimation est;
   est.setInputSource (bouncing ().source);
   est.setInputTarget (autopose::loadCloud (path));
@@ -206,7 +206,7 @@ TEST (ExtremaCorrespondence, KinectHeadToChestIsRefused)
 TEST (ExtremaCorrespondence, EmptyAndTinyInputsGiveNothing)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   Estimation est;
   est.setInputSource (bouncing ().source);
   Cloud::Ptr tiny (new Cloud);
@@ -249,7 +249,7 @@ TEST (ExtremaCorrespondence, RejectorKeepsExtremitiesDropsOutliers)
 TEST (ExtremaCorrespondence, ReciprocalIsASubsetKeepingTheFive)
 {
   if (!haveData ())
-    GTEST_SKIP () << "missing " << kData;
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
   const Bodies& b = bouncing ();
   Estimation est;
   est.setInputSource (b.source);

@@ -15,7 +15,7 @@ TEST (ExtremaDefaultTemplate, RestPoseRuleMatchesNamedExtremities)
     mesh = autopose::loadDefaultTemplate ();
   }
   catch (const std::exception& e) {
-    GTEST_SKIP () << e.what ();
+    GTEST_FAIL () << e.what ();
   }
   const autopose::TemplateExtremities named = autopose::findExtremities (mesh, autopose::defaultTemplateSkeleton ());
   const auto truth = named.asArray ();

@@ -78,7 +78,7 @@ TEST (ControlMeshTool, WritesControlTetsAndBundle)
 TEST (ControlMeshTool, ScreenshotIsNotBlank)
 {
   if (!std::getenv ("DISPLAY"))
-    GTEST_SKIP () << "no DISPLAY: run under xvfb-run -a (scripts/run_tests.sh does)";
+    GTEST_FAIL () << "no DISPLAY: run under xvfb-run -a (scripts/run_tests.sh does)";
   const std::string in = temp ("torus.ply"), prefix = temp ("shot"), png = temp ("shot.png");
   autopose::saveMeshPLY (in, autopose::test::torus (64, 24));
   ASSERT_EQ (run (in + " " + prefix + " -faces 400 -screenshot " + png), 0);
