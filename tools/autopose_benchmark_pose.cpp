@@ -15,7 +15,10 @@
 
 #include <vtkImageData.h>
 #include <vtkNew.h>
+#include <vtkFreeTypeTools.h>
+#include <vtkStdString.h>
 #include <vtkPNGWriter.h>
+#include <vtkTextProperty.h>
 
 #include <sys/resource.h>
 
@@ -235,12 +238,43 @@ table (const std::vector<Row>& rows)
   return t.str ();
 }
 
+/** Draws text with its lower-left corner at pixel (x, y) of an RGB image (FreeType, no OpenGL:
+  * the benchmark needs no display). */
+void
+drawText (vtkImageData* img, int x, int y, const std::string& text, int size = 13, double rotation = 0.0)
+{
+  vtkNew<vtkTextProperty> prop;
+  prop->SetFontSize (size);
+  prop->SetColor (0.1, 0.1, 0.1);
+  prop->SetOrientation (rotation);
+  vtkNew<vtkImageData> glyphs;
+  int dims[2] = {0, 0};
+  if (!vtkFreeTypeTools::GetInstance ()->RenderString (prop, vtkStdString (text), 72, glyphs.Get (), dims))
+    return;
+  int ext[6];
+  glyphs->GetExtent (ext);
+  int size_xy[3];
+  img->GetDimensions (size_xy);
+  auto* dst = static_cast<unsigned char*> (img->GetScalarPointer ());
+  for (int j = ext[2]; j <= ext[3]; ++j)
+    for (int i = ext[0]; i <= ext[1]; ++i) {
+      const auto* src = static_cast<unsigned char*> (glyphs->GetScalarPointer (i, j, 0));
+      const int u = x + i - ext[0], v = y + j - ext[2];
+      if (u < 0 || v < 0 || u >= size_xy[0] || v >= size_xy[1])
+        continue;
+      const double alpha = src[3] / 255.0;
+      unsigned char* p = dst + 3 * (v * size_xy[0] + u);
+      for (int c = 0; c < 3; ++c)
+        p[c] = static_cast<unsigned char> ((1.0 - alpha) * p[c] + alpha * src[c]);
+    }
+}
+
 /** A small line plot (two series against noise) drawn into an RGB image and written as PNG. */
 void
 plotPNG (const std::string& path, const std::vector<double>& x, const std::vector<double>& a,
          const std::vector<double>& b)
 {
-  const int W = 640, H = 400, m = 50;
+  const int W = 720, H = 460, m = 64;
   vtkNew<vtkImageData> img;
   img->SetDimensions (W, H, 1);
   img->AllocateScalars (VTK_UNSIGNED_CHAR, 3);
@@ -299,6 +333,20 @@ plotPNG (const std::string& path, const std::vector<double>& x, const std::vecto
   };
   series (a, 200, 30, 30);  // red: mean scan->mesh distance
   series (b, 30, 60, 200);  // blue: mean vertex error
+  for (double g = 0; g <= xmax + 1e-9; g += 5)
+    drawText (img, X (g) - 6, m - 20, std::to_string (static_cast<int> (g)));
+  for (double g = 0; g < ymax; g += 5)
+    drawText (img, m - 26, Y (g) - 5, std::to_string (static_cast<int> (g)));
+  drawText (img, W / 2 - 90, 12, "noise magnitude (mm)", 14);
+  drawText (img, 14, H / 2 - 40, "distance (mm)", 14, 90.0);
+  drawText (img, m, H - 30, "Fit against noise (paper Figure 10), ama_bouncing full target", 15);
+  for (int i = 0; i < 24; ++i)
+    for (int dj = -1; dj <= 1; ++dj) {
+      put (m + 20 + i, H - m - 14 + dj, 200, 30, 30);
+      put (m + 20 + i, H - m - 34 + dj, 30, 60, 200);
+    }
+  drawText (img, m + 50, H - m - 20, "mean scan -> posed mesh distance");
+  drawText (img, m + 50, H - m - 40, "mean vertex error against the clean truth");
   vtkNew<vtkPNGWriter> w;
   w->SetFileName (path.c_str ());
   w->SetInputData (img);
