@@ -1,6 +1,7 @@
 // autopose_benchmark_pose: accuracy and speed of the whole posing pipeline on ../shared/data
 // (cases with and without ground truth) and the paper's Figure 10 (fit against noise).
 // Prints the tables and writes them to doc/benchmark_pose.md (+ doc/benchmark_pose_noise.png).
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
@@ -68,23 +69,7 @@ peakMegabytes ()
   return u.ru_maxrss / 1024.0;
 }
 
-Cloud::Ptr
-toCloud (const Eigen::MatrixX3d& m)
-{
-  Cloud::Ptr c (new Cloud);
-  for (Eigen::Index i = 0; i < m.rows (); ++i)
-    c->push_back (pcl::PointXYZ (m (i, 0), m (i, 1), m (i, 2)));
-  return c;
-}
 
-Eigen::MatrixX3d
-toMatrix (const Cloud& c)
-{
-  Eigen::MatrixX3d m (c.size (), 3);
-  for (std::size_t i = 0; i < c.size (); ++i)
-    m.row (i) = c[i].getVector3fMap ().cast<double> ().transpose ();
-  return m;
-}
 
 std::map<std::string, std::shared_ptr<const autopose::TemplateBundle>> bundles;
 
@@ -100,7 +85,7 @@ run (const Case& c)
     const autopose::TriangleMesh mesh =
         c.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (c.template_path);
     Cloud::Ptr scan = autopose::loadCloud (c.scan_path);
-    const Eigen::MatrixX3d clean_scan = toMatrix (*scan);  // before noise: ground-truth lookup
+    const Eigen::MatrixX3d clean_scan = autopose::cloudToPoints (*scan);  // before noise: ground-truth lookup
     if (c.noise_mm > 0.0)
     {
       std::mt19937 rng (11);
@@ -123,7 +108,7 @@ run (const Case& c)
     Cloud::Ptr source;
     if (c.ground_truth_correspondences)
     {
-      source = toCloud (mesh.vertices);
+      source = autopose::pointsToCloud (mesh.vertices);
       std::mt19937 rng (3);
       std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
       // The scan point at truth vertex i (partial scans keep whole_target's points, reordered).
@@ -142,7 +127,7 @@ run (const Case& c)
     else
     {
       const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
-      source = toCloud (samples.points);
+      source = autopose::pointsToCloud (samples.points);
       Estimation est;
       est.setSourceLocations (samples.locations);
       est.setInputSource (source);
@@ -182,7 +167,7 @@ run (const Case& c)
       row.note = "not converged";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     const auto s = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed, toMatrix (*scan)), 0.010);
+        autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 0.010);
     row.s_mean = 1000 * s.mean;
     row.s_p95 = 1000 * s.p95;
     row.s_within = 100 * s.fraction_within;

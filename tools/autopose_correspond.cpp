@@ -1,6 +1,7 @@
 // autopose_correspond: the five labelled extremities and ~60 correspondences between a template
 // mesh and a scan (paper §2.2-2.3), written as "<template vertex> <scan point> <label>" lines.
 
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -59,24 +60,7 @@ printHelp (const char* name)
   print_info ("     -h              = this help\n");
 }
 
-Cloud::Ptr
-toCloud (const Eigen::MatrixX3d& m)
-{
-  Cloud::Ptr c (new Cloud);
-  c->resize (static_cast<std::size_t> (m.rows ()));
-  for (Eigen::Index i = 0; i < m.rows (); ++i)
-    (*c)[static_cast<std::size_t> (i)].getVector3fMap () = m.row (i).transpose ().cast<float> ();
-  return c;
-}
 
-Eigen::MatrixX3d
-toMatrix (const Cloud& c)
-{
-  Eigen::MatrixX3d m (static_cast<Eigen::Index> (c.size ()), 3);
-  for (std::size_t i = 0; i < c.size (); ++i)
-    m.row (static_cast<Eigen::Index> (i)) = c[i].getVector3fMap ().cast<double> ().transpose ();
-  return m;
-}
 
 Eigen::MatrixXd
 embed (const Eigen::MatrixX3d& points, const char* what)
@@ -171,7 +155,7 @@ main (int argc, char** argv)
         template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (template_path);
     Cloud::Ptr scan = autopose::loadCloud (scan_path);
     const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, static_cast<std::size_t> (samples), 42);
-    Cloud::Ptr source = toCloud (sampled.points);
+    Cloud::Ptr source = autopose::pointsToCloud (sampled.points);
 
     Estimation est;
     autopose::registration::ExtremaParameters par;
@@ -200,7 +184,7 @@ main (int argc, char** argv)
     Eigen::MatrixXd source_embedding, scan_embedding;
     if (gps || vis || !screenshot.empty ()) {
       source_embedding = embed (sampled.points, "template samples");
-      scan_embedding = embed (toMatrix (*scan), "scan");
+      scan_embedding = embed (autopose::cloudToPoints (*scan), "scan");
       if (gps) {
         est.setSourceEmbedding (source_embedding);
         est.setTargetEmbedding (scan_embedding);
@@ -271,11 +255,11 @@ main (int argc, char** argv)
       // Model space: template on the left of the scan.
       const Eigen::Vector3d lo = sampled.points.colwise ().minCoeff ().transpose ();
       const Eigen::Vector3d hi = sampled.points.colwise ().maxCoeff ().transpose ();
-      const Eigen::MatrixX3d scan_m = toMatrix (*scan);
+      const Eigen::MatrixX3d scan_m = autopose::cloudToPoints (*scan);
       const Eigen::Vector3d slo = scan_m.colwise ().minCoeff ().transpose ();
       Eigen::MatrixX3d moved = scan_m;
       moved.rowwise () += (Eigen::Vector3d (hi.x () + 0.3 * (hi - lo).norm () - slo.x (), lo.y () - slo.y (), 0.0)).transpose ();
-      Cloud::Ptr scan_shown = toCloud (moved);
+      Cloud::Ptr scan_shown = autopose::pointsToCloud (moved);
       const double radius = 0.02 * (hi - lo).norm ();
       addBody (v, source, "template", 0.7, 0.7, 0.7, model);
       addBody (v, scan_shown, "scan", 0.9, 0.7, 0.4, model);
@@ -290,7 +274,7 @@ main (int argc, char** argv)
       if (source_embedding.rows () > 0) {
         const double escale = (source_embedding.leftCols (3).colwise ().maxCoeff () - source_embedding.leftCols (3).colwise ().minCoeff ()).norm ();
         const Eigen::MatrixX3d te = source_embedding.leftCols (3);
-        Cloud::Ptr tcloud = toCloud (te);
+        Cloud::Ptr tcloud = autopose::pointsToCloud (te);
         addBody (v, tcloud, "template_gps", 0.7, 0.7, 0.7, spectral);
         if (result.complete) {
           Eigen::Matrix<double, 5, 3> from, to;
@@ -303,7 +287,7 @@ main (int argc, char** argv)
             for (Eigen::Index i = 0; i < aligned.rows (); ++i)
               if (!aligned.row (i).allFinite ())
                 aligned.row (i).setConstant (0.0);
-            Cloud::Ptr scloud = toCloud (aligned);
+            Cloud::Ptr scloud = autopose::pointsToCloud (aligned);
             addBody (v, scloud, "scan_gps", 0.9, 0.7, 0.4, spectral);
             v.addCorrespondences<pcl::PointXYZ> (tcloud, scloud, corr, "cs", spectral);
             addExtremities (v, *scloud, result.index, 0.02 * escale, "ss", spectral);

@@ -1,5 +1,6 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole pipeline of the paper:
 // extremity correspondences -> gradient-flow deformation of the control volume -> MVC).
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -65,24 +66,7 @@ printHelp (const char* name)
   print_info ("     -h               = this help\n");
 }
 
-Cloud::Ptr
-toCloud (const Eigen::MatrixX3d& m)
-{
-  Cloud::Ptr c (new Cloud);
-  c->resize (static_cast<std::size_t> (m.rows ()));
-  for (Eigen::Index i = 0; i < m.rows (); ++i)
-    (*c)[static_cast<std::size_t> (i)].getVector3fMap () = m.row (i).transpose ().cast<float> ();
-  return c;
-}
 
-Eigen::MatrixX3d
-toMatrix (const Cloud& c)
-{
-  Eigen::MatrixX3d m (static_cast<Eigen::Index> (c.size ()), 3);
-  for (std::size_t i = 0; i < c.size (); ++i)
-    m.row (static_cast<Eigen::Index> (i)) = c[i].getVector3fMap ().cast<double> ().transpose ();
-  return m;
-}
 
 /** Voxel grid whose leaf is searched (bisection on a log scale) to give about target points. */
 Cloud::Ptr
@@ -249,7 +233,7 @@ main (int argc, char** argv)
     print_highlight ("Correspondences ");
     print_info ("(%d template samples, %zu scan points) ...\n", samples, scan->size ());
     const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, static_cast<std::size_t> (samples), 42);
-    Cloud::Ptr source = toCloud (sampled.points);
+    Cloud::Ptr source = autopose::pointsToCloud (sampled.points);
     Estimation::Ptr est (new Estimation);
     autopose::registration::ExtremaParameters par = est->getParameters ();
     par.num_correspondences = n;
@@ -257,7 +241,7 @@ main (int argc, char** argv)
     est->setSourceLocations (sampled.locations);
     if (gps)
     {
-      const Eigen::MatrixX3d scan_points = toMatrix (*scan);
+      const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
       est->setSourceEmbedding (autopose::computeSpectralEmbedding (
                                    sampled.points, autopose::registration::noiseAdaptedEmbeddingParameters (sampled.points))
                                    .gps.leftCols (3));
@@ -314,7 +298,7 @@ main (int argc, char** argv)
           if (viewer && calls % 10 == 0)
           {
             autopose::TriangleMesh c;
-            c.vertices = toMatrix (control);
+            c.vertices = autopose::cloudToPoints (control);
             c.faces = bundle->control_mesh.faces;
             pcl::PolygonMesh pm;
             autopose::toPolygonMesh (c, pm);
@@ -358,7 +342,7 @@ main (int argc, char** argv)
 
     // Figures.
     const double mm = unit.to_millimetres;
-    const Eigen::MatrixX3d scan_points = toMatrix (*scan);
+    const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
     const auto fit = autopose::registration::summarizeDistances (
         autopose::registration::pointToMeshDistances (posed_mesh, scan_points), 10.0 / mm);
     print_highlight ("Stage times\n");

@@ -43,11 +43,26 @@ fromPolygonMesh (const pcl::PolygonMesh& in, TriangleMesh& mesh)
 pcl::PointCloud<pcl::PointXYZ>::Ptr
 verticesToCloud (const TriangleMesh& mesh)
 {
+  return pointsToCloud (mesh.vertices);
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+pointsToCloud (const Eigen::MatrixX3d& points)
+{
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->resize (static_cast<std::size_t> (mesh.numVertices ()));
-  for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
-    (*cloud)[static_cast<std::size_t> (i)].getVector3fMap () = mesh.vertices.row (i).transpose ().cast<float> ();
+  cloud->resize (static_cast<std::size_t> (points.rows ()));
+  for (Eigen::Index i = 0; i < points.rows (); ++i)
+    (*cloud)[static_cast<std::size_t> (i)].getVector3fMap () = points.row (i).transpose ().cast<float> ();
   return cloud;
+}
+
+Eigen::MatrixX3d
+cloudToPoints (const pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  Eigen::MatrixX3d points (static_cast<Eigen::Index> (cloud.size ()), 3);
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+    points.row (static_cast<Eigen::Index> (i)) = cloud[i].getVector3fMap ().cast<double> ().transpose ();
+  return points;
 }
 
 Eigen::Vector3d

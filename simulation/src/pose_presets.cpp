@@ -27,33 +27,6 @@ rotX (double deg) { return rot (Eigen::Vector3d::UnitX (), deg); }
 Eigen::Quaterniond
 rotZ (double deg) { return rot (Eigen::Vector3d::UnitZ (), deg); }
 
-// The child whose direction is a joint's bone direction.
-int
-boneChild (int j)
-{
-  switch (j) {
-  case pelvis: return spine;
-  case spine: return chest;
-  case chest: return neck;
-  case neck: return head;
-  case head: return head_top;
-  case left_clavicle: return left_shoulder;
-  case left_shoulder: return left_elbow;
-  case left_elbow: return left_wrist;
-  case left_wrist: return left_hand_tip;
-  case right_clavicle: return right_shoulder;
-  case right_shoulder: return right_elbow;
-  case right_elbow: return right_wrist;
-  case right_wrist: return right_hand_tip;
-  case left_hip: return left_knee;
-  case left_knee: return left_ankle;
-  case left_ankle: return left_toe;
-  case right_hip: return right_knee;
-  case right_knee: return right_ankle;
-  case right_ankle: return right_toe;
-  default: return -1;
-  }
-}
 
 // The right-side twin of a left joint (and back); the torso maps to itself.
 int
@@ -106,7 +79,7 @@ public:
   aim (int j, const Eigen::Vector3d& dir)
   {
     update ();
-    const Eigen::Vector3d rest = s_[boneChild (j)] - s_[j];
+    const Eigen::Vector3d rest = s_[jointBoneChild (j)] - s_[j];
     const Eigen::Quaterniond g = Eigen::Quaterniond::FromTwoVectors (rest, dir.normalized ());
     const int p = jointParent (j);
     pose_.rotations[static_cast<std::size_t> (j)] = (p < 0 ? g : global_[static_cast<std::size_t> (p)].conjugate () * g);

@@ -24,33 +24,6 @@ segmentDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen
   return (a + t * ab - p).norm ();
 }
 
-// The child that gives a joint's bone direction (for joints with several children).
-int
-mainChild (int j)
-{
-  switch (j) {
-  case pelvis: return spine;
-  case spine: return chest;
-  case chest: return neck;
-  case neck: return head;
-  case head: return head_top;
-  case left_clavicle: return left_shoulder;
-  case left_shoulder: return left_elbow;
-  case left_elbow: return left_wrist;
-  case left_wrist: return left_hand_tip;
-  case right_clavicle: return right_shoulder;
-  case right_shoulder: return right_elbow;
-  case right_elbow: return right_wrist;
-  case right_wrist: return right_hand_tip;
-  case left_hip: return left_knee;
-  case left_knee: return left_ankle;
-  case left_ankle: return left_toe;
-  case right_hip: return right_knee;
-  case right_knee: return right_ankle;
-  case right_ankle: return right_toe;
-  default: return -1;
-  }
-}
 
 struct DualQuaternion
 {
@@ -285,7 +258,7 @@ PoseableTemplate::applyShape (const ShapeVariation& shape, Eigen::MatrixX3d& ver
   // with the skinning weights, which keeps the surface smooth across joints.
   std::vector<Eigen::Matrix3d> s (kNumJoints, Eigen::Matrix3d::Identity ());
   for (int j = 0; j < kNumSkinnedJoints; ++j) {
-    const Eigen::Vector3d d = (skeleton_[mainChild (j)] - skeleton_[j]).normalized ();
+    const Eigen::Vector3d d = (skeleton_[jointBoneChild (j)] - skeleton_[j]).normalized ();
     const Eigen::Matrix3d along = d * d.transpose ();
     s[static_cast<std::size_t> (j)] = shape.length_scale[static_cast<std::size_t> (j)] * along +
                                       shape.girth_scale[static_cast<std::size_t> (j)] * (Eigen::Matrix3d::Identity () - along);

@@ -45,6 +45,33 @@ jointParent (int joint)
   return kParents[joint];
 }
 
+int
+jointBoneChild (int j)
+{
+  switch (j) {
+  case pelvis: return spine;
+  case spine: return chest;
+  case chest: return neck;
+  case neck: return head;
+  case head: return head_top;
+  case left_clavicle: return left_shoulder;
+  case left_shoulder: return left_elbow;
+  case left_elbow: return left_wrist;
+  case left_wrist: return left_hand_tip;
+  case right_clavicle: return right_shoulder;
+  case right_shoulder: return right_elbow;
+  case right_elbow: return right_wrist;
+  case right_wrist: return right_hand_tip;
+  case left_hip: return left_knee;
+  case left_knee: return left_ankle;
+  case left_ankle: return left_toe;
+  case right_hip: return right_knee;
+  case right_knee: return right_ankle;
+  case right_ankle: return right_toe;
+  default: return -1;
+  }
+}
+
 const char*
 jointName (int joint)
 {

@@ -43,6 +43,14 @@ fromPolygonMesh (const pcl::PolygonMesh& in, TriangleMesh& mesh);
 pcl::PointCloud<pcl::PointXYZ>::Ptr
 verticesToCloud (const TriangleMesh& mesh);
 
+/** \brief N x 3 positions as a PCL cloud (float), in row order. */
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+pointsToCloud (const Eigen::MatrixX3d& points);
+
+/** \brief A PCL cloud's positions as an N x 3 matrix (double), in point order. */
+Eigen::MatrixX3d
+cloudToPoints (const pcl::PointCloud<pcl::PointXYZ>& cloud);
+
 /** \brief Axis-aligned bounding box extent (max - min per axis); zero for an empty mesh. */
 Eigen::Vector3d
 boundingBoxExtent (const Eigen::MatrixX3d& points);

@@ -37,6 +37,11 @@ constexpr int kNumJoints = 24;
 int
 jointParent (int joint);
 
+/** \brief The child whose direction is a joint's bone direction (for joints with several
+  * children, the one along the limb or spine); -1 for the end sites. */
+int
+jointBoneChild (int joint);
+
 /** \brief snake_case name of a joint ("left_elbow"). */
 const char*
 jointName (int joint);
