@@ -4,7 +4,7 @@ autopose_add_test(test_gps_estimation SOURCES test_gps_estimation.cpp DEPS autop
 autopose_add_test(test_gps_real_bodies SOURCES test_gps_real_bodies.cpp DEPS autopose_features autopose_surface TIMEOUT 120)
 if(TARGET autopose_gps)
   # Not autopose_add_test: the command is wrapped in xvfb-run -a when there is no display.
-  add_executable(test_gps_tool test_gps_tool.cpp)
+  add_executable(test_gps_tool test_gps_tool.cpp ${AUTOPOSE_SANITIZER_SOURCES})
   target_link_libraries(test_gps_tool PRIVATE autopose_features pcl_io VTK::IOImage GTest::gtest autopose_build_flags)
   target_compile_definitions(test_gps_tool PRIVATE
     AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -12,7 +12,7 @@ if(TARGET autopose_correspond)
 endif()
 # The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> GPS -> extrema correspondences ->
 # rejector -> gradient flow), built and run on ama_bouncing's partial cloud.
-add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp)
+add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
 target_link_libraries(pose_example PRIVATE autopose_registration autopose_features autopose_surface autopose_common pcl_filters autopose_build_flags)
 add_test(NAME test_pose_example COMMAND pose_example ${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
   ${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj ${CMAKE_BINARY_DIR}/pose_example_posed.ply)
