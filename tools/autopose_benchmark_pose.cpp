@@ -1,5 +1,7 @@
 // autopose_benchmark_pose: accuracy and speed of the whole posing pipeline on ../shared/data
-// (cases with and without ground truth) and the paper's Figure 10 (fit against noise).
+// (cases with and without ground truth), on the simulator's sets (pose presets, random poses,
+// another person, noise, one and three cameras; exact per-vertex truth), the end-to-end time,
+// and the paper's Figure 10 (fit against noise).
 // Prints the tables and writes them to doc/benchmark_pose.md (+ doc/benchmark_pose_noise.png).
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
@@ -8,11 +10,16 @@
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
 #include <autopose/surface/mesh_sampling.h>
 #include <autopose/surface/template_bundle.h>
 
+#include <pcl/common/common.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
+#include <pcl/filters/voxel_grid.h>
 
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -22,8 +29,11 @@
 #include <vtkTextProperty.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -40,25 +50,68 @@ using Registration = autopose::registration::NonRigidGradientFlowRegistration<pc
 
 namespace {
 
+/** Which scan->mesh target of the issue a case is judged against. */
+enum class Target
+{
+  none,          ///< diagnostic row, or noise larger than the target itself (see the doc)
+  clean_full,    ///< scan->mesh mean <= 5 mm
+  noisy_partial  ///< scan->mesh mean <= 10 mm
+};
+
+/** A scan made by the simulator in memory (doc/simulation.md), of the default template. */
+struct Simulation
+{
+  bool on = false;
+  std::string pose;               ///< preset name, or "random"
+  std::uint64_t pose_seed = 0;    ///< for "random" (amount 0.7, as the dataset)
+  bool another_person = false;    ///< ShapeVariation::anotherPerson ()
+  std::string cameras = "complete";
+  double sigma_mm = 0.0;          ///< Gaussian noise, per coordinate
+  std::uint64_t seed = 1;         ///< scan sampling and its random rigid motion
+};
+
 struct Case
 {
   std::string name, template_path, scan_path, truth_path;  // truth empty: no ground truth
   bool ground_truth_correspondences = false;               // vertex i <-> vertex i (posing alone)
-  double noise_mm = 0.0;                                   // Gaussian noise added to the scan
+  double noise_mm = 0.0;                                   // Gaussian noise added to the scan (RMS length)
+  bool rigid = false;                                      // rigid pre-alignment (the template's own body)
+  bool must_refuse = false;                                // a refusal is the right answer
+  Target target = Target::none;
+  Simulation sim;
 };
+
+/** A case read from the data folder. */
+Case
+dataCase (const std::string& name, const std::string& template_path, const std::string& scan_path,
+          const std::string& truth_path, Target target, bool ground_truth_correspondences = false)
+{
+  Case c;
+  c.name = name;
+  c.template_path = template_path;
+  c.scan_path = scan_path;
+  c.truth_path = truth_path;
+  c.target = target;
+  c.ground_truth_correspondences = ground_truth_correspondences;
+  return c;
+}
 
 struct Row
 {
   std::string name;
   bool ok = false;
   std::string note;
+  std::size_t points = 0;
   double v_mean = NAN, v_rms = NAN, v_p95 = NAN;
   double s_mean = NAN, s_p95 = NAN, s_within = NAN;
+  double clean_mean = NAN;  // clean (noise-free) scan points -> posed mesh, when noise was added here
   int inverted = -1;
   int iterations = 0;
   double t_bundle = 0, t_corr = 0, t_flow = 0, cpu_flow = 0;
   double peak_mb = 0;
   bool failure = false;
+  Target target = Target::none;
+  bool diagnostic = false;  // ground-truth correspondences: posing measured alone, not a pipeline run
 };
 
 double
@@ -69,23 +122,135 @@ peakMegabytes ()
   return u.ru_maxrss / 1024.0;
 }
 
+std::string
+loadAverage ()
+{
+  std::ifstream f ("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return f ? a + " " + b + " " + c : std::string ("unknown");
+}
 
+/** Voxel grid whose leaf is bisected (log scale) to give about target points: what autopose_pose
+  * does with a scan much larger than needed (kinect_person), so that the benchmark sees the same cloud. */
+Cloud::Ptr
+downSample (const Cloud::Ptr& cloud, std::size_t target)
+{
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*cloud, lo, hi);
+  double a = 1e-4 * (hi - lo).head<3> ().norm (), b = 0.2 * (hi - lo).head<3> ().norm ();
+  Cloud::Ptr out (new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud (cloud);
+  for (int it = 0; it < 12; ++it)
+  {
+    const double leaf = std::sqrt (a * b);
+    grid.setLeafSize (leaf, leaf, leaf);
+    grid.filter (*out);
+    if (out->size () > target)
+      a = leaf;
+    else
+      b = leaf;
+  }
+  grid.setLeafSize (b, b, b);
+  grid.filter (*out);
+  return out;
+}
+
+const autopose::PoseableTemplate&
+poseableTemplate ()
+{
+  static const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  return poseable;
+}
+
+/** The simulated scan of a case and the truth (template vertex i in the scan frame). */
+void
+simulate (const Simulation& s, Cloud::Ptr& scan, Eigen::MatrixX3d& clean, autopose::TriangleMesh& truth)
+{
+  const autopose::PoseableTemplate& poseable = poseableTemplate ();
+  const autopose::Pose pose = s.pose == "random" ? poseable.randomPose (s.pose_seed, 0.7) : poseable.presetPose (s.pose);
+  const autopose::TriangleMesh person =
+      poseable.posed (pose, s.another_person ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ());
+  autopose::ScanOptions opt;  // 20,000 points (the paper's "about 20K")
+  opt.noise.sigma = s.sigma_mm / 1000.0;
+  opt.seed = s.seed;
+  opt.motion = autopose::randomRigidMotion (s.seed);
+  const autopose::SimulatedScan sim = autopose::simulateScan (person, autopose::cameraPreset (s.cameras, person), opt);
+  scan = autopose::scanToCloud (sim);
+  clean = sim.clean_points;
+  truth = person;
+  truth.vertices = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+}
 
 std::map<std::string, std::shared_ptr<const autopose::TemplateBundle>> bundles;
+
+std::shared_ptr<const autopose::TemplateBundle>
+bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
+{
+  auto& bundle = bundles[key];
+  if (!bundle)
+  {
+    autopose::TemplateBundleOptions options;
+    bundle = std::make_shared<const autopose::TemplateBundle> (
+        autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, options), options));
+  }
+  return bundle;
+}
+
+/** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
+  * Returns false (and the estimator's message) when the scan is refused. */
+bool
+extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
+                        pcl::Correspondences& corr, std::string& message)
+{
+  const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
+  source = autopose::pointsToCloud (samples.points);
+  Estimation est;
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (source);
+  est.setInputTarget (scan);
+  est.determineCorrespondences (corr);
+  message = est.getMessage ();
+  return est.getTargetExtremities ().complete && corr.size () >= 5;
+}
 
 Row
 run (const Case& c)
 {
   Row row;
   row.name = c.name;
+  row.target = c.target;
+  row.diagnostic = c.ground_truth_correspondences;
   using clock = std::chrono::steady_clock;
   auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
   try
   {
     const autopose::TriangleMesh mesh =
         c.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (c.template_path);
-    Cloud::Ptr scan = autopose::loadCloud (c.scan_path);
-    const Eigen::MatrixX3d clean_scan = autopose::cloudToPoints (*scan);  // before noise: ground-truth lookup
+    Cloud::Ptr scan;
+    Eigen::MatrixX3d clean_scan;  // before noise: ground-truth lookup and the clean fit
+    autopose::TriangleMesh truth;
+    bool added_noise = c.noise_mm > 0.0;
+    if (c.sim.on)
+    {
+      simulate (c.sim, scan, clean_scan, truth);
+      added_noise = c.sim.sigma_mm > 0.0;
+    }
+    else
+    {
+      scan = autopose::loadCloud (c.scan_path);
+      if (scan->size () > 30000)  // as autopose_pose: more than 1.5 x its -max_points 20000
+      {
+        const std::size_t before = scan->size ();
+        scan = downSample (scan, 20000);
+        row.note = "voxel-down-sampled from " + std::to_string (before) + "; ";
+      }
+      clean_scan = autopose::cloudToPoints (*scan);
+      if (!c.truth_path.empty ())
+        truth = autopose::loadMesh (c.truth_path);
+    }
+    row.points = scan->size ();
     if (c.noise_mm > 0.0)
     {
       std::mt19937 rng (11);
@@ -94,13 +259,7 @@ run (const Case& c)
         p.getVector3fMap () += Eigen::Vector3f (g (rng), g (rng), g (rng));
     }
     auto t0 = clock::now ();
-    auto& bundle = bundles[c.template_path];
-    if (!bundle)
-    {
-      autopose::TemplateBundleOptions options;
-      bundle = std::make_shared<const autopose::TemplateBundle> (autopose::loadOrBuildTemplateBundle (
-          mesh, autopose::defaultTemplateBundleCachePath (mesh, options), options));
-    }
+    const auto bundle = bundleFor (c.template_path, mesh);
     row.t_bundle = ms (t0);
 
     t0 = clock::now ();
@@ -111,9 +270,8 @@ run (const Case& c)
       source = autopose::pointsToCloud (mesh.vertices);
       std::mt19937 rng (3);
       std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
-      // The scan point at truth vertex i (partial scans keep whole_target's points, reordered).
-      const autopose::TriangleMesh truth = autopose::loadMesh (c.truth_path);
-      // (loadCloud's point order need not be loadMesh's vertex order: look the points up.)
+      // The scan point at truth vertex i (partial scans keep whole_target's points, reordered;
+      // loadCloud's point order need not be loadMesh's vertex order: look the points up).
       const Eigen::MatrixX3d& sp = clean_scan;
       for (int j = 0; j < 60; ++j)
       {
@@ -126,18 +284,14 @@ run (const Case& c)
     }
     else
     {
-      const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
-      source = autopose::pointsToCloud (samples.points);
-      Estimation est;
-      est.setSourceLocations (samples.locations);
-      est.setInputSource (source);
-      est.setInputTarget (scan);
-      est.determineCorrespondences (*corr);
-      if (!est.getTargetExtremities ().complete || corr->size () < 5)
+      std::string message;
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message))
       {
-        row.note = "refused: " + est.getMessage ();
-        row.failure = true;
         row.t_corr = ms (t0);
+        // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
+        row.failure = !c.must_refuse;
+        row.note += (c.must_refuse ? "refused as required: " : "refused: ") + message;
+        row.peak_mb = peakMegabytes ();
         return row;
       }
     }
@@ -150,49 +304,203 @@ run (const Case& c)
     reg.setInputSource (source);
     reg.setInputTarget (scan);
     reg.setCorrespondences (corr);
+    autopose::registration::GradientFlowParameters gp = reg.getParameters ();
+    gp.estimate_scale = !c.rigid;  // doc/posing.md "Scale of the pre-alignment"
+    reg.setParameters (gp);
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);
     row.t_flow = ms (t0);
     row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
+    row.peak_mb = peakMegabytes ();
     if (out.empty ())
     {
-      row.note = "align failed: " + reg.getErrorMessage ();
-      row.failure = true;
+      row.note += "align failed: " + reg.getErrorMessage ();
+      row.failure = !c.must_refuse;
       return row;
     }
     row.ok = true;
     row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
     row.inverted = reg.getNumberOfInvertedTetrahedra ();
     if (!reg.hasConverged ())
-      row.note = "not converged";
+      row.note += "not converged";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     const auto s = autopose::registration::summarizeDistances (
         autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 0.010);
     row.s_mean = 1000 * s.mean;
     row.s_p95 = 1000 * s.p95;
     row.s_within = 100 * s.fraction_within;
-    if (!c.truth_path.empty ())
+    if (added_noise)
+      row.clean_mean =
+          1000 * autopose::registration::summarizeDistances (autopose::registration::pointToMeshDistances (posed, clean_scan), 0.010)
+                     .mean;
+    if (truth.numVertices () > 0 && truth.numVertices () == posed.numVertices ())
     {
-      const autopose::TriangleMesh truth = autopose::loadMesh (c.truth_path);
-      if (truth.numVertices () == posed.numVertices ())
-      {
-        const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 0.01);
-        row.v_mean = 1000 * v.mean;
-        row.v_rms = 1000 * v.rms;
-        row.v_p95 = 1000 * v.p95;
-      }
+      const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 0.01);
+      row.v_mean = 1000 * v.mean;
+      row.v_rms = 1000 * v.rms;
+      row.v_p95 = 1000 * v.p95;
     }
     // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
-    // (With scan noise, the scan->mesh mean includes the noise itself: judged on the vertex error.)
-    row.failure = (row.v_mean > 30.0) || (c.noise_mm == 0.0 && row.s_mean > 10.0);
+    // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
+    // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
+    const double fit = added_noise ? row.clean_mean : row.s_mean;
+    row.failure = (row.v_mean > 30.0) || (fit > 10.0);
+    if (c.must_refuse)
+    {
+      row.failure = true;
+      row.note += " posed a scan that must be refused";
+    }
   }
   catch (const std::exception& e)
   {
-    row.note = std::string ("error: ") + e.what ();
-    row.failure = true;
+    row.note += std::string ("error: ") + e.what ();
+    row.failure = true;  // an error is never the right refusal
   }
   row.peak_mb = peakMegabytes ();
   return row;
+}
+
+/** End-to-end time of one posing (child process, so that its peak memory is its own). */
+struct EndToEnd
+{
+  std::string name;
+  bool ok = false;
+  std::string note;
+  int points = 0, vertices = 0;
+  double wall = NAN, corr = NAN, flow = NAN, cpu = NAN, peak_mb = NAN;
+};
+
+/** The child side of the end-to-end measurement ("-e2e name"): loads (not timed), makes sure the
+  * template bundle is cached, then times correspondences + gradient flow + MVC output (the posed
+  * pcl::PolygonMesh) three times and prints the median run as one "E2E ..." line. */
+int
+endToEndChild (const std::string& which, const std::string& data)
+{
+  try
+  {
+    autopose::TriangleMesh mesh;
+    Cloud::Ptr scan;
+    bool rigid = false;
+    if (which == "ama_bouncing")
+    {
+      mesh = autopose::loadMesh (data + "/ama_bouncing/source.obj");
+      scan = autopose::loadCloud (data + "/ama_bouncing/target_pc.obj");
+    }
+    else if (which == "simulated")
+    {
+      Simulation s;
+      s.on = true;
+      s.pose = "walking";
+      s.cameras = "three";
+      s.sigma_mm = 5.0;
+      s.seed = 7;
+      Eigen::MatrixX3d clean;
+      autopose::TriangleMesh truth;
+      simulate (s, scan, clean, truth);
+      mesh = autopose::loadDefaultTemplate ();
+      rigid = true;
+    }
+    else
+    {
+      print_error ("-e2e: unknown case '%s' (expected ama_bouncing or simulated).\n", which.c_str ());
+      return 1;
+    }
+    const auto bundle = bundleFor (which, mesh);  // built (and cached) here when missing: not timed
+    struct Run
+    {
+      double wall, corr, flow, cpu;
+    };
+    std::vector<Run> runs;
+    using clock = std::chrono::steady_clock;
+    for (int rep = 0; rep < 3; ++rep)
+    {
+      const auto t0 = clock::now ();
+      const std::clock_t cpu0 = std::clock ();
+      Cloud::Ptr source;
+      pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+      std::string message;
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message))
+      {
+        std::printf ("E2E refused %s\n", message.c_str ());
+        return 0;
+      }
+      const auto t1 = clock::now ();
+      Registration reg;
+      reg.setTemplateBundle (bundle);
+      reg.setInputSource (source);
+      reg.setInputTarget (scan);
+      reg.setCorrespondences (corr);
+      autopose::registration::GradientFlowParameters gp = reg.getParameters ();
+      gp.estimate_scale = !rigid;
+      reg.setParameters (gp);
+      pcl::PolygonMesh posed;
+      reg.align (posed);
+      const auto t2 = clock::now ();
+      if (posed.polygons.empty ())
+      {
+        std::printf ("E2E failed %s\n", reg.getErrorMessage ().c_str ());
+        return 0;
+      }
+      runs.push_back ({std::chrono::duration<double, std::milli> (t2 - t0).count (),
+                       std::chrono::duration<double, std::milli> (t1 - t0).count (),
+                       std::chrono::duration<double, std::milli> (t2 - t1).count (),
+                       1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC});
+    }
+    std::sort (runs.begin (), runs.end (), [] (const Run& a, const Run& b) { return a.wall < b.wall; });
+    const Run& m = runs[runs.size () / 2];
+    std::printf ("E2E ok %.1f %.1f %.1f %.1f %.1f %zu %ld\n", m.wall, m.corr, m.flow, m.cpu, peakMegabytes (), scan->size (),
+                 static_cast<long> (mesh.numVertices ()));
+    return 0;
+  }
+  catch (const std::exception& e)
+  {
+    std::printf ("E2E error %s\n", e.what ());
+    return 0;
+  }
+}
+
+EndToEnd
+endToEnd (const std::string& name, const std::string& which, const std::string& data)
+{
+  EndToEnd r;
+  r.name = name;
+  char exe[4096] = {0};
+  const ssize_t n = readlink ("/proc/self/exe", exe, sizeof (exe) - 1);
+  if (n <= 0)
+  {
+    r.note = "cannot find this executable (/proc/self/exe)";
+    return r;
+  }
+  const std::string cmd = "'" + std::string (exe, n) + "' -e2e " + which + " -data '" + data + "' 2>/dev/null";
+  FILE* pipe = popen (cmd.c_str (), "r");
+  if (!pipe)
+  {
+    r.note = "cannot run " + cmd;
+    return r;
+  }
+  char line[4096];
+  while (std::fgets (line, sizeof (line), pipe))
+  {
+    std::string l (line);
+    if (l.compare (0, 4, "E2E ") != 0)
+      continue;
+    while (!l.empty () && (l.back () == '\n' || l.back () == '\r'))
+      l.pop_back ();
+    std::istringstream in (l.substr (4));
+    std::string status;
+    in >> status;
+    if (status == "ok")
+    {
+      in >> r.wall >> r.corr >> r.flow >> r.cpu >> r.peak_mb >> r.points >> r.vertices;
+      r.ok = static_cast<bool> (in);
+    }
+    else
+      r.note = l.substr (4);
+  }
+  const int rc = pclose (pipe);
+  if (!r.ok && r.note.empty ())
+    r.note = "the measuring process ended without a result (exit status " + std::to_string (rc) + ")";
+  return r;
 }
 
 std::string
@@ -211,13 +519,13 @@ std::string
 table (const std::vector<Row>& rows)
 {
   std::ostringstream t;
-  t << "| case | vertex mean / RMS / p95 (mm) | scan→mesh mean / p95 (mm) | within 10 mm | inverted tets | iterations | "
-       "bundle / corr. / flow (ms) | flow CPU (ms) | peak MB | failure | note |\n";
-  t << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  t << "| case | scan points | vertex mean / RMS / p95 (mm) | scan→mesh mean / p95 (mm) | clean→mesh mean (mm) | within 10 mm | "
+       "inverted tets | iterations | bundle / corr. / flow (ms) | flow CPU (ms) | peak MB | failure | note |\n";
+  t << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
-    t << "| " << r.name << " | " << fmt (r.v_mean) << " / " << fmt (r.v_rms) << " / " << fmt (r.v_p95) << " | "
-      << fmt (r.s_mean) << " / " << fmt (r.s_p95) << " | " << fmt (r.s_within) << " % | "
-      << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
+    t << "| " << r.name << " | " << r.points << " | " << fmt (r.v_mean) << " / " << fmt (r.v_rms) << " / " << fmt (r.v_p95)
+      << " | " << fmt (r.s_mean) << " / " << fmt (r.s_p95) << " | " << fmt (r.clean_mean) << " | " << fmt (r.s_within)
+      << " % | " << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
       << fmt (r.t_bundle, 0) << " / " << fmt (r.t_corr, 0) << " / " << fmt (r.t_flow, 0) << " | " << fmt (r.cpu_flow, 0)
       << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << r.note << " |\n";
   return t.str ();
@@ -254,88 +562,115 @@ drawText (vtkImageData* img, int x, int y, const std::string& text, int size = 1
     }
 }
 
-/** A small line plot (two series against noise) drawn into an RGB image and written as PNG. */
-void
-plotPNG (const std::string& path, const std::vector<double>& x, const std::vector<double>& a,
-         const std::vector<double>& b)
+/** One line series of a plot panel. */
+struct Series
 {
-  const int W = 720, H = 460, m = 64;
-  vtkNew<vtkImageData> img;
-  img->SetDimensions (W, H, 1);
-  img->AllocateScalars (VTK_UNSIGNED_CHAR, 3);
+  std::vector<double> y;
+  unsigned char r, g, b;
+  std::string label;
+};
+
+/** A line-plot panel (series against x) drawn into the image at horizontal offset x0. */
+void
+drawPanel (vtkImageData* img, int x0, int w, int h, const std::vector<double>& x, const std::vector<Series>& series,
+           double ymax, const std::string& title, const std::string& xlabel, const std::string& ylabel)
+{
+  int dims[3];
+  img->GetDimensions (dims);
   auto* px = static_cast<unsigned char*> (img->GetScalarPointer ());
-  std::fill (px, px + 3 * W * H, 255);
   auto put = [&] (int i, int j, int r, int g, int bb) {
-    if (i < 0 || j < 0 || i >= W || j >= H)
+    if (i < 0 || j < 0 || i >= dims[0] || j >= dims[1])
       return;
-    unsigned char* p = px + 3 * (j * W + i);  // VTK rows go up: j = 0 is the bottom
+    unsigned char* p = px + 3 * (j * dims[0] + i);  // VTK rows go up: j = 0 is the bottom
     p[0] = r;
     p[1] = g;
     p[2] = bb;
   };
-  double ymax = 1.0;
-  for (double v : a)
-    if (!std::isnan (v))
-      ymax = std::max (ymax, v);
-  for (double v : b)
-    if (!std::isnan (v))
-      ymax = std::max (ymax, v);
-  ymax *= 1.1;
+  const int m = 64;
   const double xmax = x.empty () ? 1.0 : std::max (1.0, x.back ());
-  auto X = [&] (double v) { return m + static_cast<int> ((W - 2 * m) * v / xmax); };
-  auto Y = [&] (double v) { return m + static_cast<int> ((H - 2 * m) * v / ymax); };
+  auto X = [&] (double v) { return x0 + m + static_cast<int> ((w - 2 * m) * v / xmax); };
+  auto Y = [&] (double v) { return m + static_cast<int> ((h - 2 * m) * v / ymax); };
   // axes and a grid line every 5 mm
-  for (int i = m; i < W - m; ++i)
+  for (int i = x0 + m; i < x0 + w - m; ++i)
     put (i, m, 0, 0, 0);
-  for (int j = m; j < H - m; ++j)
-    put (m, j, 0, 0, 0);
+  for (int j = m; j < h - m; ++j)
+    put (x0 + m, j, 0, 0, 0);
   for (double g = 5; g < ymax; g += 5)
-    for (int i = m; i < W - m; i += 4)
+    for (int i = x0 + m; i < x0 + w - m; i += 4)
       put (i, Y (g), 180, 180, 180);
   for (double g = 5; g <= xmax; g += 5)
-    for (int j = m; j < H - m; j += 4)
+    for (int j = m; j < h - m; j += 4)
       put (X (g), j, 180, 180, 180);
-  auto series = [&] (const std::vector<double>& s, int r, int g, int bb) {
+  for (const Series& s : series)
+  {
     for (std::size_t k = 0; k + 1 < x.size (); ++k)
     {
-      if (std::isnan (s[k]) || std::isnan (s[k + 1]))
+      if (std::isnan (s.y[k]) || std::isnan (s.y[k + 1]))
         continue;
       const int n = 200;
       for (int t = 0; t <= n; ++t)
       {
         const double u = static_cast<double> (t) / n;
-        const int i = X (x[k] + u * (x[k + 1] - x[k])), j = Y (s[k] + u * (s[k + 1] - s[k]));
+        const int i = X (x[k] + u * (x[k + 1] - x[k])), j = Y (s.y[k] + u * (s.y[k + 1] - s.y[k]));
         for (int di = -1; di <= 1; ++di)
           for (int dj = -1; dj <= 1; ++dj)
-            put (i + di, j + dj, r, g, bb);
+            put (i + di, j + dj, s.r, s.g, s.b);
       }
     }
     for (std::size_t k = 0; k < x.size (); ++k)
-      if (!std::isnan (s[k]))
+      if (!std::isnan (s.y[k]))
         for (int di = -4; di <= 4; ++di)
           for (int dj = -4; dj <= 4; ++dj)
-            put (X (x[k]) + di, Y (s[k]) + dj, r, g, bb);
-  };
-  series (a, 200, 30, 30);  // red: mean scan->mesh distance
-  series (b, 30, 60, 200);  // blue: mean vertex error
+            put (X (x[k]) + di, Y (s.y[k]) + dj, s.r, s.g, s.b);
+  }
   for (double g = 0; g <= xmax + 1e-9; g += 5)
     drawText (img, X (g) - 6, m - 20, std::to_string (static_cast<int> (g)));
   for (double g = 0; g < ymax; g += 5)
-    drawText (img, m - 26, Y (g) - 5, std::to_string (static_cast<int> (g)));
-  drawText (img, W / 2 - 90, 12, "noise magnitude (mm)", 14);
-  drawText (img, 14, H / 2 - 40, "distance (mm)", 14, 90.0);
-  drawText (img, m, H - 30, "Fit against noise (paper Figure 10), ama_bouncing full target", 15);
-  for (int i = 0; i < 24; ++i)
-    for (int dj = -1; dj <= 1; ++dj) {
-      put (m + 20 + i, H - m - 14 + dj, 200, 30, 30);
-      put (m + 20 + i, H - m - 34 + dj, 30, 60, 200);
-    }
-  drawText (img, m + 50, H - m - 20, "mean scan -> posed mesh distance");
-  drawText (img, m + 50, H - m - 40, "mean vertex error against the clean truth");
+    drawText (img, x0 + m - 26, Y (g) - 5, std::to_string (static_cast<int> (g)));
+  drawText (img, x0 + w / 2 - 90, 12, xlabel, 14);
+  drawText (img, x0 + 14, h / 2 - 40, ylabel, 14, 90.0);
+  drawText (img, x0 + m, h - 30, title, 15);
+  for (std::size_t k = 0; k < series.size (); ++k)
+  {
+    const int yy = h - m - 14 - 20 * static_cast<int> (k);
+    for (int i = 0; i < 24; ++i)
+      for (int dj = -1; dj <= 1; ++dj)
+        put (x0 + m + 20 + i, yy + dj, series[k].r, series[k].g, series[k].b);
+    drawText (img, x0 + m + 50, yy - 6, series[k].label);
+  }
+}
+
+/** The Figure 10 PNG: left, the fit (scan -> posed mesh) against noise, as in the paper; right,
+  * beside it, the vertex error against the truth. Same y scale in both panels. */
+bool
+plotPNG (const std::string& path, const std::vector<double>& x, const std::vector<double>& fit,
+         const std::vector<double>& clean_fit, const std::vector<double>& v_mean, const std::vector<double>& v_rms)
+{
+  const int W = 1280, H = 460;
+  vtkNew<vtkImageData> img;
+  img->SetDimensions (W, H, 1);
+  img->AllocateScalars (VTK_UNSIGNED_CHAR, 3);
+  auto* px = static_cast<unsigned char*> (img->GetScalarPointer ());
+  std::fill (px, px + 3 * W * H, 255);
+  double ymax = 1.0;
+  for (const auto* s : {&fit, &clean_fit, &v_mean, &v_rms})
+    for (double v : *s)
+      if (!std::isnan (v))
+        ymax = std::max (ymax, v);
+  ymax *= 1.25;  // room for the legend
+  drawPanel (img, 0, W / 2, H, x,
+             {{fit, 200, 30, 30, "mean noisy scan -> posed mesh distance"},
+              {clean_fit, 230, 140, 20, "mean clean scan -> posed mesh distance"}},
+             ymax, "Fit against noise (paper Figure 10), ama_bouncing full target", "noise magnitude (mm)", "distance (mm)");
+  drawPanel (img, W / 2, W / 2, H, x,
+             {{v_mean, 30, 60, 200, "mean vertex error against the truth"},
+              {v_rms, 20, 140, 160, "RMS vertex error against the truth"}},
+             ymax, "Vertex error against the truth, same scans", "noise magnitude (mm)", "vertex error (mm)");
   vtkNew<vtkPNGWriter> w;
   w->SetFileName (path.c_str ());
   w->SetInputData (img);
   w->Write ();
+  return std::ifstream (path).good ();
 }
 
 } // namespace
@@ -345,16 +680,22 @@ main (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h"))
   {
-    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick]\n", argv[0]);
+    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only]\n", argv[0]);
     print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
     print_value ("%s", AUTOPOSE_DATA_DIR);
-    print_info (")\n  and writes the tables (and doc/benchmark_pose_noise.png, the paper's Figure 10).\n"
-                "  -quick = only the ground-truth cases and three noise levels\n");
+    print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
+                "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
+                "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
+                "  -noise_only = only the Figure 10 sweep\n"
+                "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
   std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
   parse_argument (argc, argv, "-data", data);
   parse_argument (argc, argv, "-out", out);
+  std::string e2e;
+  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
+    return endToEndChild (e2e, data);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
@@ -363,87 +704,284 @@ main (int argc, char** argv)
     print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
     return 1;
   }
+  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
+  {
+    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
+    return 1;
+  }
+  const std::string load_before = loadAverage ();
+  std::time_t now = std::time (nullptr);
+  char started[64];
+  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
 
+  const Target full = Target::clean_full, partial = Target::noisy_partial;
+  const Target none = Target::none;
   std::vector<Case> gt = {
-      {"ama_bouncing full (GT corr.)", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", true},
-      {"ama_bouncing partial cloud (GT corr.)", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj", false},
-      {"ama_bouncing full", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj"},
-      {"ama_bouncing partial mesh", ab + "source.obj", ab + "target_mesh.obj", ab + "whole_target.obj"},
-      {"ama_bouncing partial cloud", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj"},
-      {"ama_jumping dense noise", aj + "mesh_0000_source.obj", aj + "mesh_0011_target_densenoise03.obj",
-       aj + "mesh_0011_target_densenoise03.obj"},
-      {"ama_jumping sparse noise", aj + "mesh_0000_source.obj", aj + "mesh_0018_target_sparsenoise005.obj",
-       aj + "mesh_0018_target_sparsenoise005.obj"},
+      dataCase ("ama_bouncing full (GT corr.)", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true),
+      dataCase ("ama_bouncing partial cloud (GT corr.)", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj", none, true),
+      dataCase ("ama_bouncing full", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", full),
+      dataCase ("ama_bouncing partial mesh", ab + "source.obj", ab + "target_mesh.obj", ab + "whole_target.obj", partial),
+      dataCase ("ama_bouncing partial cloud", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj", partial),
+      dataCase ("ama_jumping dense noise", aj + "mesh_0000_source.obj", aj + "mesh_0011_target_densenoise03.obj",
+                aj + "mesh_0011_target_densenoise03.obj", partial),
+      dataCase ("ama_jumping sparse noise", aj + "mesh_0000_source.obj", aj + "mesh_0018_target_sparsenoise005.obj",
+                aj + "mesh_0018_target_sparsenoise005.obj", partial),
   };
-  gt[1].ground_truth_correspondences = true;
   std::vector<Case> nogt;
   if (!quick)
   {
     for (const char* f : {"color_mesh_0020.ply", "color_mesh_0050.ply", "color_mesh_0080.ply"})
-      nogt.push_back ({std::string ("ama_bouncing_partial ") + f, ab + "source.obj", data + "/ama_bouncing_partial/" + f, ""});
-    nogt.push_back ({"single_view_capture target", ab + "source.obj", data + "/single_view_capture/target.obj", ""});
-    nogt.push_back ({"default template → ama_bouncing full", "default", ab + "whole_target.obj", ""});
-    nogt.push_back ({"default template → ama_jumping source", "default", aj + "mesh_0000_source.obj", ""});
+      nogt.push_back (dataCase (std::string ("ama_bouncing_partial ") + f, ab + "source.obj", data + "/ama_bouncing_partial/" + f,
+                                "", partial));
+    nogt.push_back (dataCase ("single_view_capture target", ab + "source.obj", data + "/single_view_capture/target.obj", "", partial));
+    nogt.push_back (dataCase ("default template → ama_bouncing full", "default", ab + "whole_target.obj", "", full));
+    nogt.push_back (dataCase ("default template → ama_jumping source", "default", aj + "mesh_0000_source.obj", "", full));
     for (const char* f : {"01.obj", "09.obj", "13.obj", "20.obj"})
-      nogt.push_back ({std::string ("default template → bodies_apose/") + f, "default", data + "/bodies_apose/" + f, ""});
-    nogt.push_back ({"kinect_person (must refuse)", "default", data + "/kinect_person/person.pcd", ""});
+      nogt.push_back (dataCase (std::string ("default template → bodies_apose/") + f, "default", data + "/bodies_apose/" + f, "", full));
+  }
+  nogt.push_back (dataCase ("kinect_person (must refuse)", "default", data + "/kinect_person/person.pcd", "", none));
+  nogt.back ().must_refuse = true;
+
+  // The simulator's sets: the default template posed to its own simulated scans (rigid
+  // pre-alignment), "another person" with the similarity; every scan 20,000 points and moved by
+  // its own seeded random rigid motion (seed = scan seed).
+  std::vector<Case> sim;
+  std::uint64_t seed = 100;
+  auto add = [&] (const std::string& name, const std::string& pose, std::uint64_t pose_seed, bool another, const std::string& cameras,
+                  double sigma_mm, Target target) {
+    Case c;
+    c.name = name;
+    c.template_path = "default";
+    c.rigid = !another;
+    c.target = target;
+    c.sim.on = true;
+    c.sim.pose = pose;
+    c.sim.pose_seed = pose_seed;
+    c.sim.another_person = another;
+    c.sim.cameras = cameras;
+    c.sim.sigma_mm = sigma_mm;
+    c.sim.seed = ++seed;
+    sim.push_back (c);
+  };
+  if (quick)
+  {
+    add ("walking, complete, clean", "walking", 0, false, "complete", 0, full);
+    add ("random pose 1000, complete, clean", "random", 1000, false, "complete", 0, full);
+    add ("another person walking, complete, clean", "walking", 0, true, "complete", 0, full);
+    add ("walking, complete, σ 5 mm", "walking", 0, false, "complete", 5, partial);
+    add ("arms_crossed, three cameras, clean", "arms_crossed", 0, false, "three", 0, partial);
+    add ("walking, one camera, clean", "walking", 0, false, "front", 0, partial);
+  }
+  else if (!noise_only)
+  {
+    for (const auto& p : autopose::PoseableTemplate::presetNames ())
+      add (p + ", complete, clean", p, 0, false, "complete", 0, full);
+    for (std::uint64_t k = 1000; k < 1005; ++k)
+      add ("random pose " + std::to_string (k) + ", complete, clean", "random", k, false, "complete", 0, full);
+    for (const char* p : {"t_pose", "walking", "arms_crossed"})
+      add (std::string ("another person ") + p + ", complete, clean", p, 0, true, "complete", 0, full);
+    for (const char* p : {"walking", "arms_crossed"})
+      for (double s : {2.0, 5.0, 10.0, 20.0})
+        // sigma 20 mm: the noise alone puts the scan 0.8 sigma = 16 mm off the surface on average,
+        // above the 10 mm target: not judged against it (still counted for failures, on the clean points).
+        add (std::string (p) + ", complete, σ " + fmt (s, 0) + " mm", p, 0, false, "complete", s, s < 15.0 ? partial : none);
+    for (const char* p : {"walking", "arms_crossed", "crouch"})
+      add (std::string (p) + ", three cameras, clean", p, 0, false, "three", 0, partial);
+    for (const char* p : {"walking", "t_pose", "knee_raised"})
+      add (std::string (p) + ", one camera, clean", p, 0, false, "front", 0, partial);
+  }
+  if (noise_only)
+  {
+    gt.clear ();
+    nogt.clear ();
+    sim.clear ();
   }
 
-  std::vector<Row> rows_gt, rows_nogt, rows_noise;
-  if (noise_only)
-    gt.clear ();
-  if (noise_only)
-    nogt.clear ();
-  for (const Case& c : gt)
+  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
+  const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
+  std::size_t done = 0;
+  for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
+    for (const Case& c : *cases)
+    {
+      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
+      rows->push_back (run (c));
+      print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
+    }
+
+  // End-to-end time, each in its own process (its own peak memory).
+  std::vector<EndToEnd> e2e_rows;
+  if (!noise_only)
   {
-    print_info ("  %s ...\n", c.name.c_str ());
-    rows_gt.push_back (run (c));
-    print_info ("%s", table ({rows_gt.back ()}).c_str () + table ({}).size ());
+    print_info ("  end-to-end: ama_bouncing ...\n");
+    e2e_rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → target_pc", "ama_bouncing", data));
+    print_info ("  end-to-end: simulated ...\n");
+    e2e_rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
   }
-  for (const Case& c : nogt)
-  {
-    print_info ("  %s ...\n", c.name.c_str ());
-    rows_nogt.push_back (run (c));
-    print_info ("%s", table ({rows_nogt.back ()}).c_str () + table ({}).size ());
-  }
+
   // Figure 10: Gaussian noise of magnitude (RMS length of the displacement) 0-25 mm on the full
   // ama_bouncing target, ground-truth correspondences so that only the deformation is measured.
   std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
-  std::vector<double> fit_mean, vertex_mean;
+  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
   for (double mm : levels)
   {
-    Case c{"noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", true, mm};
+    Case c = dataCase ("noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true);
+    c.noise_mm = mm;
     print_info ("  %s ...\n", c.name.c_str ());
     rows_noise.push_back (run (c));
-    fit_mean.push_back (rows_noise.back ().s_mean);
-    vertex_mean.push_back (rows_noise.back ().v_mean);
+    const Row& r = rows_noise.back ();
+    fit_mean.push_back (r.s_mean);
+    clean_mean.push_back (mm == 0.0 ? r.s_mean : r.clean_mean);  // no noise: the scan is the clean scan
+    vertex_mean.push_back (r.v_mean);
+    vertex_rms.push_back (r.v_rms);
   }
   const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
-  plotPNG (png, levels, fit_mean, vertex_mean);
+  const bool png_ok = plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  if (!png_ok)
+    print_error ("Could not write the plot %s.\n", png.c_str ());
 
+  // Failure accounting over the pipeline runs (not the GT-corr. diagnostics): a refusal of a case
+  // that must be refused is a success, any other refusal or error a failure.
   int failures = 0, total = 0;
-  for (const auto* rows : {&rows_gt, &rows_nogt})
+  std::vector<std::string> failed;
+  for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
     for (const Row& r : *rows)
-      if (r.name.find ("must refuse") == std::string::npos)
+      if (!r.diagnostic)
       {
         ++total;
-        failures += r.failure ? 1 : 0;
+        if (r.failure)
+        {
+          ++failures;
+          failed.push_back (r.name);
+        }
       }
+  const double failure_pct = total > 0 ? 100.0 * failures / total : 0.0;
+
+  // The targets table.
+  struct Verdict
+  {
+    std::string target, measured, verdict;
+  };
+  std::vector<Verdict> verdicts;
+  auto groupVerdict = [&] (Target t, double limit, const std::string& label) {
+    int n = 0, within = 0;
+    double worst = 0.0;
+    std::string worst_name, misses;
+    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+      for (const Row& r : *rows)
+        if (r.target == t && !r.diagnostic)
+        {
+          ++n;
+          const bool in = !std::isnan (r.s_mean) && r.s_mean <= limit;
+          within += in ? 1 : 0;
+          if (!in)
+            misses += (misses.empty () ? "" : "; ") + r.name + (std::isnan (r.s_mean) ? " (refused)" : " " + fmt (r.s_mean));
+          if (!std::isnan (r.s_mean) && r.s_mean > worst)
+          {
+            worst = r.s_mean;
+            worst_name = r.name;
+          }
+        }
+    if (n == 0)
+      return;
+    std::ostringstream m;
+    m << within << " of " << n << " cases within; worst posed " << fmt (worst) << " mm (" << worst_name << ")";
+    if (!misses.empty ())
+      m << "; missed: " << misses;
+    verdicts.push_back ({label, m.str (), within == n ? "met" : "**missed**"});
+  };
+  groupVerdict (Target::clean_full, 5.0, "scan→mesh mean ≤ 5 mm, full clean scans");
+  groupVerdict (Target::noisy_partial, 10.0, "scan→mesh mean ≤ 10 mm, noisy and partial scans");
+  {
+    std::ostringstream m;
+    m << failures << " of " << total << " (" << fmt (failure_pct) << " %)";
+    verdicts.push_back ({"failures ≤ 2 %", m.str (), failure_pct <= 2.0 ? "met" : "**missed**"});
+  }
+  for (const Row& r : rows_gt)
+    if (r.name == "ama_bouncing partial cloud")
+    {
+      std::string ref;
+      for (const Row& q : rows_gt)
+        if (q.name == "ama_bouncing partial cloud (GT corr.)")
+          ref = "; with 60 ground-truth pairs instead: " + fmt (q.v_rms) + " mm";
+      verdicts.push_back ({"ama_bouncing partial cloud vertex RMS ≤ 12 mm", fmt (r.v_rms) + " mm (extrema correspondences)" + ref,
+                           !std::isnan (r.v_rms) && r.v_rms <= 12.0 ? "met" : "**missed**"});
+    }
+  if (!e2e_rows.empty ())
+  {
+    bool met = true;
+    std::ostringstream m;
+    for (const EndToEnd& e : e2e_rows)
+    {
+      met = met && e.ok && e.wall <= 2000.0;
+      m << (m.tellp () > 0 ? "; " : "") << e.name << ": " << (e.ok ? fmt (e.wall, 0) + " ms wall, " + fmt (e.cpu, 0) + " ms CPU" : e.note);
+    }
+    verdicts.push_back ({"end-to-end ≤ 2 s (10K template, 10–20K scan, bundle cached)", m.str (), met ? "met" : "**missed**"});
+  }
+  verdicts.push_back ({"Figure 10 redone (0–25 mm) with the vertex error beside it",
+                       png_ok ? "`" + png.substr (png.find_last_of ('/') + 1) + "`, " + std::to_string (levels.size ()) + " noise levels"
+                              : "plot not written",
+                       png_ok && levels.size () >= 6 ? "met" : "**missed**"});
+
+  const std::string load_after = loadAverage ();
   std::ostringstream md;
   md << "# Posing benchmark (autopose_benchmark_pose)\n\n"
-     << "Generated by `autopose_benchmark_pose" << (quick ? " -quick" : "") << "` on this machine (2 cores; wall times grow with "
-     << "the machine's load, the flow CPU column is the process CPU time of the gradient flow). Template bundles come from the cache when present (bundle column ≈ 0 then).\n"
-     << "Vertex error: posed template vertex i against truth vertex i (the jumping targets carry their noise). "
-     << "scan→mesh: every scan point to the posed template's surface. Failure: mean vertex error > 30 mm or "
-     << "mean scan→mesh > 10 mm. 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema "
-     << "correspondences (posing measured alone).\n\n"
-     << "## Cases with ground truth\n\n" << table (rows_gt) << "\n## Cases without ground truth\n\n"
-     << table (rows_nogt) << "\nFailures: " << failures << " of " << total << " cases.\n\n"
-     << "## Figure 10 of the paper: fit against noise\n\n"
+     << "Generated by `autopose_benchmark_pose" << (quick ? " -quick" : "") << (noise_only ? " -noise_only" : "") << "` on " << started
+     << ". **The machine is shared** (2 cores, several engineers building at the same time): load average "
+     << "(/proc/loadavg, 1/5/15 min) " << load_before << " at the start, " << load_after << " at the end. Wall times grow with "
+     << "the load; the flow CPU column is the process CPU time of the gradient flow (all threads). Template bundles come from "
+     << "the cache when present (bundle column ≈ 0 then). Peak MB: the benchmark process's peak resident memory so far.\n\n"
+     << "Vertex error: posed template vertex i against truth vertex i (the jumping targets carry their noise; simulated "
+     << "scans: the simulator's posed mesh moved by the scan's rigid motion). scan→mesh: every scan point to the posed "
+     << "template's surface; clean→mesh: the same for the noise-free points where this benchmark added the noise. "
+     << "Failure (issue 7): mean vertex error > 30 mm or mean scan→mesh > 10 mm (on the clean points where the benchmark "
+     << "added noise, since the noisy distance contains the noise); a refusal is a failure unless the case must be "
+     << "refused. 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
+     << "alone; diagnostic rows, not counted).\n\n";
+  md << "## Against the issue's targets\n\n| target | measured | verdict |\n|---|---|---|\n";
+  for (const Verdict& v : verdicts)
+    md << "| " << v.target << " | " << v.measured << " | " << v.verdict << " |\n";
+  md << "\nFailures: " << failures << " of " << total << " (" << fmt (failure_pct) << " %) against the ≤ 2 % target"
+     << (failed.empty () ? std::string (".") : ": " + [&] {
+           std::string s;
+           for (const auto& f : failed)
+             s += (s.empty () ? "" : ", ") + f;
+           return s;
+         }() + ".")
+     << " Judged groups: full clean = ama_bouncing full, the default template → other people's full meshes, "
+        "simulated complete clean scans; noisy and partial = the partial and noisy data sets, simulated σ ≤ 10 mm, one and three cameras.\n\n";
+  if (!e2e_rows.empty ())
+  {
+    md << "## End-to-end time\n\n"
+       << "Correspondences (20,000 template samples, extrema + extended) + gradient flow + MVC output (the posed "
+       << "`pcl::PolygonMesh`), template bundle cached, file loading excluded; each case in its own process (peak memory "
+       << "is that process's, loading included), median of 3 runs.\n\n"
+       << "| case | template v | scan points | end-to-end wall (ms) | corr. / flow + MVC (ms) | process CPU (ms) | peak MB | note |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
+    for (const EndToEnd& e : e2e_rows)
+      md << "| " << e.name << " | " << e.vertices << " | " << e.points << " | " << fmt (e.wall, 0) << " | " << fmt (e.corr, 0)
+         << " / " << fmt (e.flow, 0) << " | " << fmt (e.cpu, 0) << " | " << fmt (e.peak_mb, 0) << " | " << e.note << " |\n";
+    md << "\n";
+  }
+  if (!rows_gt.empty ())
+    md << "## Cases with ground truth\n\n" << table (rows_gt) << "\n";
+  if (!rows_nogt.empty ())
+    md << "## Cases without ground truth\n\n" << table (rows_nogt) << "\n";
+  if (!rows_sim.empty ())
+    md << "## The simulator's sets\n\n"
+       << "The default template (13,380 vertices) posed to simulated scans of itself (rigid pre-alignment, "
+       << "doc/posing.md) and of \"another person\" (`ShapeVariation::anotherPerson ()`, similarity pre-alignment), "
+       << "generated in memory (doc/simulation.md): 20,000 points each, complete = area-uniform samples of the whole "
+       << "surface, three cameras = the paper's Figure 6 set-up, one camera = front only; σ = Gaussian noise per "
+       << "coordinate; every scan moved by its own seeded random rigid motion (yaw ±180°, tilt ≤ 10°, ±1 m); random "
+       << "poses: `randomPose (seed, 0.7)`.\n\n"
+       << table (rows_sim) << "\n";
+  md << "## Figure 10 of the paper: fit against noise\n\n"
      << "Gaussian noise (RMS displacement length as given) added to every point of the full ama_bouncing target; "
      << "ground-truth correspondences. Plot: `" << png.substr (png.find_last_of ('/') + 1)
-     << "` (red: mean scan→mesh distance, blue: mean vertex error against the clean truth; x: noise mm, "
-     << "grid every 5 mm).\n\n"
+     << "`: left, the paper's figure (red: mean noisy scan→mesh distance, orange: the clean points'); right, beside "
+     << "it, the vertex error against the clean truth (blue: mean, teal: RMS); x: noise mm, grid every 5 mm, same y "
+     << "scale.\n\n"
+     << "![Figure 10](" << png.substr (png.find_last_of ('/') + 1) << ")\n\n"
      << table (rows_noise);
   std::ofstream f (out);
   f << md.str ();
