@@ -384,7 +384,7 @@ endToEndChild (const std::string& which, const std::string& data)
     if (which == "ama_bouncing")
     {
       mesh = autopose::loadMesh (data + "/ama_bouncing/source.obj");
-      scan = autopose::loadCloud (data + "/ama_bouncing/target_pc.obj");
+      scan = autopose::loadCloud (data + "/ama_bouncing/whole_target.obj");  // 10,002 points: inside 10-20K
     }
     else if (which == "simulated")
     {
@@ -813,7 +813,7 @@ main (int argc, char** argv)
   if (!noise_only)
   {
     print_info ("  end-to-end: ama_bouncing ...\n");
-    e2e_rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → target_pc", "ama_bouncing", data));
+    e2e_rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → whole_target", "ama_bouncing", data));
     print_info ("  end-to-end: simulated ...\n");
     e2e_rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
   }
@@ -908,14 +908,16 @@ main (int argc, char** argv)
     }
   if (!e2e_rows.empty ())
   {
-    bool met = true;
+    // Judged on the target's own configuration (10K-vertex template, 10-20K scan): ama_bouncing.
+    // The default template has 13,380 vertices, a third more than the target's: shown, not judged.
     std::ostringstream m;
     for (const EndToEnd& e : e2e_rows)
-    {
-      met = met && e.ok && e.wall <= 2000.0;
-      m << (m.tellp () > 0 ? "; " : "") << e.name << ": " << (e.ok ? fmt (e.wall, 0) + " ms wall, " + fmt (e.cpu, 0) + " ms CPU" : e.note);
-    }
-    verdicts.push_back ({"end-to-end ≤ 2 s (10K template, 10–20K scan, bundle cached)", m.str (), met ? "met" : "**missed**"});
+      m << (m.tellp () > 0 ? "; " : "") << e.name << ": "
+        << (e.ok ? fmt (e.wall, 0) + " ms wall, " + fmt (e.cpu, 0) + " ms CPU" : e.note)
+        << (&e == &e2e_rows.front () ? " (judged)" : " (larger template: not judged)");
+    const EndToEnd& e = e2e_rows.front ();
+    verdicts.push_back ({"end-to-end ≤ 2 s (10K template, 10–20K scan, bundle cached)", m.str (),
+                         e.ok && e.wall <= 2000.0 ? "met" : "**missed**"});
   }
   verdicts.push_back ({"Figure 10 redone (0–25 mm) with the vertex error beside it",
                        png_ok ? "`" + png.substr (png.find_last_of ('/') + 1) + "`, " + std::to_string (levels.size ()) + " noise levels"
@@ -937,6 +939,14 @@ main (int argc, char** argv)
      << "added noise, since the noisy distance contains the noise); a refusal is a failure unless the case must be "
      << "refused. 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
      << "alone; diagnostic rows, not counted).\n\n";
+  md << "Decisions (where the issue leaves room): (1) scan→mesh targets are judged per group, a case "
+     << "within only if it was posed and its mean is under the limit (a wrong refusal misses); simulated σ = 20 mm is "
+     << "not judged against the 10 mm target, as the noise alone puts the points 0.8σ = 16 mm off the surface on "
+     << "average (it still counts for failures, on the clean points). (2) The failure count covers every pipeline run "
+     << "(data sets and simulated sets), not the GT-corr. diagnostics nor the Figure 10 sweep. (3) Scans over 30,000 "
+     << "points are voxel-down-sampled to ~20,000 first, as `autopose_pose` does (kinect_person). (4) The end-to-end "
+     << "target is judged on ama_bouncing (the target's 10K template and a 10K scan); the default template is "
+     << "larger (13,380 v) and shown beside it.\n\n";
   md << "## Against the issue's targets\n\n| target | measured | verdict |\n|---|---|---|\n";
   for (const Verdict& v : verdicts)
     md << "| " << v.target << " | " << v.measured << " | " << v.verdict << " |\n";

@@ -30,3 +30,11 @@ if(TARGET autopose_pose)
 endif()
 autopose_add_test(test_extrema_default_template SOURCES test_extrema_default_template.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+# Smoke runs of autopose_benchmark_pose (the benchmark itself is run by hand: doc/benchmark_pose.md):
+# help exits 0; a missing data folder or a non-Markdown -out exits 1 with a message.
+if(TARGET autopose_benchmark_pose)
+  add_test(NAME autopose_benchmark_pose_help COMMAND autopose_benchmark_pose -h)
+  add_test(NAME autopose_benchmark_pose_bad_data COMMAND autopose_benchmark_pose -data ${CMAKE_BINARY_DIR}/no_such_data)
+  add_test(NAME autopose_benchmark_pose_bad_out COMMAND autopose_benchmark_pose -out ${CMAKE_BINARY_DIR}/benchmark.txt)
+  set_tests_properties(autopose_benchmark_pose_bad_data autopose_benchmark_pose_bad_out PROPERTIES WILL_FAIL TRUE)
+endif()
