@@ -52,7 +52,7 @@ printHelp (const char* name)
   print_info ("     -nodes n    = graph nodes per body (default: ");
   print_value ("4000");
   print_info (")\n");
-  print_info ("     -v          = print every case that is not fully right\n");
+  print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");
 }
 
@@ -161,7 +161,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-random", random);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
-  const bool verbose = find_switch (argc, argv, "-v");
+  const bool verbose = find_switch (argc, argv, "-v") || find_switch (argc, argv, "-vv");
+  const bool verbose_all = find_switch (argc, argv, "-vv");
   autopose::registration::ExtremaParameters parameters;
   parse_argument (argc, argv, "-nodes", parameters.graph.target_nodes);
   if (quick)
@@ -298,11 +299,26 @@ main (int argc, char** argv)
         const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
         c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms));
         c.cases.back ().cpu = cpu;
-        if (verbose && (!c.cases.back ().all_five))
-          print_info ("    %s: complete %d visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
+        if (verbose_all && ok) {
+          const auto& sb = m.getScanBody ();
+          const Eigen::Vector3d up = sb.up, fw = sb.forward, left = up.cross (fw);
+          const Eigen::Vector3d off = (scan.clean_points.row (m.getScanExtremities ().index[0]) -
+                                       truth.row (m.getTemplateExtremities ().index[0])).transpose ();
+          print_info ("    %s head error %.3f, offset / height: up %+.3f forward %+.3f left %+.3f\n", poses[k].first.c_str (),
+                      c.cases.back ().label_error[0],
+                      off.dot (up) / (rest_height * shape.height_scale), off.dot (fw) / (rest_height * shape.height_scale),
+                      off.dot (left) / (rest_height * shape.height_scale));
+        }
+        if (verbose && (!c.cases.back ().all_five || verbose_all))
+          print_info ("    %s: complete %d visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
                       c.cases.back ().label_error[1], c.cases.back ().label_error[2], c.cases.back ().label_error[3],
-                      c.cases.back ().label_error[4], m.getScanExtremities ().geodesic_error,
+                      c.cases.back ().label_error[4], m.getScanExtremities ().extremity_error[0],
+                      m.getScanExtremities ().extremity_error[1], m.getScanExtremities ().extremity_error[2],
+                      m.getScanExtremities ().extremity_error[3], m.getScanExtremities ().extremity_error[4],
+                      m.getScanExtremities ().extremity_coverage[0], m.getScanExtremities ().extremity_coverage[1],
+                      m.getScanExtremities ().extremity_coverage[2], m.getScanExtremities ().extremity_coverage[3],
+                      m.getScanExtremities ().extremity_coverage[4], m.getScanExtremities ().geodesic_error,
                       m.getScanExtremities ().side_confidence, m.getScanExtremities ().message.c_str ());
       }
       conditions.push_back (c);

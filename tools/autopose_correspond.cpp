@@ -57,6 +57,7 @@ printHelp (const char* name)
               "                       the kernel widened for the estimated noise)\n");
   print_info ("     -vis            = show both bodies and both aligned embeddings with the matches\n");
   print_info ("     -screenshot f.png = save that view to f.png (needs a display; use xvfb-run -a)\n");
+  print_info ("     -v              = also print the scan's extremity candidates and the per-extremity fit\n");
   print_info ("     -h              = this help\n");
 }
 
@@ -141,6 +142,7 @@ main (int argc, char** argv)
   }
   const bool gps = find_switch (argc, argv, "-gps");
   const bool vis = find_switch (argc, argv, "-vis");
+  const bool verbose = find_switch (argc, argv, "-v");
   std::string screenshot;
   parse_argument (argc, argv, "-screenshot", screenshot);
 
@@ -198,6 +200,23 @@ main (int argc, char** argv)
     const double stage_ms = stage.toc ();
 
     const auto& result = est.getTargetExtremities ();
+    if (verbose) {
+      const auto& scan_body = est.getMatcher ().getScanAnalysis ();
+      print_info ("  scan graph: %d nodes, voxel %.4f, %d piece(s), %d point(s) dropped; eccentricity %.4f\n",
+                  scan_body.graph.size (), scan_body.graph.voxel_size, scan_body.graph.pieces,
+                  scan_body.graph.dropped_points, scan_body.eccentricity);
+      for (std::size_t c = 0; c < scan_body.candidates.size (); ++c) {
+        const Eigen::RowVector3d p = scan_body.graph.nodes.row (scan_body.candidates[c]);
+        print_info ("    candidate %zu: strength %.3f%s at %.3f %.3f %.3f\n", c, scan_body.strength[c],
+                    scan_body.from_embedding[c] ? " (embedding)" : "", p.x (), p.y (), p.z ());
+      }
+      for (int e = 0; e < 5; ++e)
+        if (result.index[static_cast<std::size_t> (e)] >= 0)
+          print_info ("    %-10s point %d, fit residual %.3f\n", extremityName (e), result.index[static_cast<std::size_t> (e)],
+                      result.extremity_error[static_cast<std::size_t> (e)]);
+      print_info ("    geodesic mismatch %.3f, scale %.3f, side confidence %.2f, confidence %.2f\n",
+                  result.geodesic_error, result.scale, result.side_confidence, result.confidence);
+    }
     std::ofstream out (out_path);
     if (!out) {
       print_error ("Cannot write %s.\n", out_path.c_str ());

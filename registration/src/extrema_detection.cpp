@@ -230,6 +230,55 @@ computeSides (const BodyGraph& graph, LabelledBody& out)
   for (int e = 0; e < kNumExtremities; ++e)
     fields[static_cast<std::size_t> (e)] = &out.distance[static_cast<std::size_t> (e)];
   sideEvidence (graph, out.node, fields, out.hand_side, out.foot_side, out.up, out.forward);
+  const std::vector<double>& head = out.distance[kH];
+  const double length = 0.5 * (head[static_cast<std::size_t> (out.node[kLF])] + head[static_cast<std::size_t> (out.node[kRF])]);
+  const double radius = kTipRadiusFraction * length;
+  for (int e = 0; e < kNumExtremities; ++e) {
+    int count = 0;
+    for (double d : out.distance[static_cast<std::size_t> (e)])
+      count += d < radius;
+    out.tip_area[static_cast<std::size_t> (e)] =
+        radius > 0.0 ? count * graph.voxel_size * graph.voxel_size / (radius * radius) : 0.0;
+  }
+}
+
+/** Moves the head from the geodesic peak, which wanders over the round dome with the pose (5-7 %
+  * of height), to the node of the head cap (within kHeadCapFraction x head-foot distance of the
+  * peak) farthest along the body's up axis (mid-hips to head): the crown. Done on the template and
+  * on the scan alike; recomputes the head's distance field and geodesic row. */
+void
+refineHead (const BodyGraph& graph, LabelledBody& out)
+{
+  constexpr double kHeadCapFraction = 0.05;
+  const std::vector<double>& head = out.distance[kH];
+  const double length = 0.5 * (head[static_cast<std::size_t> (out.node[kLF])] + head[static_cast<std::size_t> (out.node[kRF])]);
+  const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
+  const Eigen::Vector3d hips = 0.5 * (ringCentroid (graph, out.distance[kLF], 0.42 * length, band) +
+                                      ringCentroid (graph, out.distance[kRF], 0.42 * length, band));
+  if (!hips.allFinite ())
+    return;
+  Eigen::Vector3d axis = graph.nodes.row (out.node[kH]).transpose () - hips;
+  if (axis.norm () == 0.0)
+    return;
+  axis.normalize ();
+  int best = out.node[kH];
+  double best_height = (graph.nodes.row (best).transpose () - hips).dot (axis);
+  for (int v = 0; v < graph.size (); ++v)
+    if (head[static_cast<std::size_t> (v)] < kHeadCapFraction * length) {
+      const double h = (graph.nodes.row (v).transpose () - hips).dot (axis);
+      if (h > best_height) {
+        best_height = h;
+        best = v;
+      }
+    }
+  if (best == out.node[kH])
+    return;
+  out.node[kH] = best;
+  geodesicDistances (graph, best, out.distance[kH]);
+  for (int j = 0; j < kNumExtremities; ++j)
+    if (j != kH)
+      out.geodesic (kH, j) = out.geodesic (j, kH) =
+          geodesicBetween (out.distance[kH], out.distance[static_cast<std::size_t> (j)], out.node[kH], out.node[static_cast<std::size_t> (j)]);
 }
 
 } // namespace
@@ -284,6 +333,7 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
     std::swap (label[kLF], label[kRF]);
   }
   fillLabelled (body, label, out);
+  refineHead (body.graph, out);
   computeSides (body.graph, out);
   if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
     std::ostringstream s;
@@ -455,6 +505,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   if (winner & 2)
     std::swap (best_label[kLF], best_label[kRF]);
   fillLabelled (scan, best_label, scan_body);
+  refineHead (scan.graph, scan_body);
   computeSides (scan.graph, scan_body);
 
   double scale;
@@ -465,6 +516,18 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *
       std::min (1.0, std::isfinite (second) ? (second - best) / std::max (best, 0.02) : 1.0);
   result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
+  for (int e = 0; e < kNumExtremities; ++e) {
+    double diff = 0.0, sum = 0.0;
+    for (int j = 0; j < kNumExtremities; ++j)
+      if (j != e) {
+        diff += scan_body.geodesic (e, j) - scale * template_body.geodesic (e, j);
+        sum += scale * template_body.geodesic (e, j);
+      }
+    result.extremity_error[static_cast<std::size_t> (e)] = sum > 0.0 ? diff / sum : 0.0;
+    const double t = template_body.tip_area[static_cast<std::size_t> (e)];
+    result.extremity_coverage[static_cast<std::size_t> (e)] = t > 0.0 ? scan_body.tip_area[static_cast<std::size_t> (e)] / t : 0.0;
+  }
+
   for (int e = 0; e < kNumExtremities; ++e) {
     const int v = scan_body.node[static_cast<std::size_t> (e)];
     result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];

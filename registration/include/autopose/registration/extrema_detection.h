@@ -48,7 +48,15 @@ struct LabelledBody
   double foot_side = 0.0;   ///< same for the feet
   Eigen::Vector3d up = Eigen::Vector3d::Zero ();      ///< head minus hips
   Eigen::Vector3d forward = Eigen::Vector3d::Zero (); ///< from the toes
+  /** Per extremity: surface area (nodes x voxel^2) within a geodesic radius of
+    * kTipRadiusFraction x the head-foot distance of the tip, divided by that radius squared
+    * (scale-free); a tip seen from one side only has about half the template's. */
+  std::array<double, kNumExtremities> tip_area{{0.0, 0.0, 0.0, 0.0, 0.0}};
 };
+
+/** Geodesic radius of LabelledBody::tip_area as a fraction of the head-foot distance (about a
+  * head's radius: 10 cm on a 1.7 m body). */
+constexpr double kTipRadiusFraction = 0.06;
 
 /** \brief Extrinsic left/right evidence: with up = head - hips and forward = toe direction
   * (perpendicular to the shins and to up), the person's left is up x forward. Returns the

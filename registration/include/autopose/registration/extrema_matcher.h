@@ -85,6 +85,18 @@ public:
   {
     return (scan_);
   }
+  /** The last scan's labelled body (extremity nodes, distance fields, up and forward). */
+  const LabelledBody&
+  getScanBody () const
+  {
+    return (scan_body_);
+  }
+  /** The template's labelled body. */
+  const LabelledBody&
+  getTemplateBody () const
+  {
+    return (template_body_);
+  }
   /** Reciprocal check of the last match: for each pair, whether the scan point's best template
     * match (among all template nodes) is within one voxel of the pair's template point. */
   std::vector<char>

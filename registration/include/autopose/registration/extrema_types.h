@@ -69,8 +69,10 @@ struct ExtremaParameters
     * length unit: s = 1 for a person of the template's size). */
   double min_scale = 0.6;
   double max_scale = 1.67;
-  /** Left/right decisions with a confidence below this are refused (never guess a side). */
-  double min_side_confidence = 0.1;
+  /** Left/right decisions with a confidence below this are refused (never guess a side): over
+    * the 243 simulated benchmark cases no right labelling had a margin below 0.4, while the three
+    * wrongly accepted ones at 0.1 had 0.20-0.37 (doc/correspondence.md). */
+  double min_side_confidence = 0.4;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
 };
@@ -84,6 +86,13 @@ struct LabelledExtremities
   double side_confidence = 0.0;      ///< 0..1, left/right margin alone
   double geodesic_error = 0.0;       ///< relative geodesic mismatch of the chosen labelling
   double scale = 1.0;                ///< scan length per template length
+  /** Per extremity: signed relative mismatch of its four geodesic distances to the others,
+    * sum (G_S - s G_T) / sum (s G_T); negative = the extremity sits short of the template's (a
+    * truncated tip, e.g. a head without its crown on a single view). */
+  std::array<double, kNumExtremities> extremity_error{{0.0, 0.0, 0.0, 0.0, 0.0}};
+  /** Per extremity: surface around the tip relative to the template's (about 1 when the tip is
+    * seen all round, about 0.5 when seen from one side only). */
+  std::array<double, kNumExtremities> extremity_coverage{{0.0, 0.0, 0.0, 0.0, 0.0}};
   bool complete = false;             ///< all five found and accepted
   std::vector<Extremity> missing;    ///< extremities that could not be found
   std::string message;               ///< why the labelling was refused (empty if complete)
