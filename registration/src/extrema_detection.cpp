@@ -288,6 +288,7 @@ labelTemplateFromNodes (const BodyAnalysis& body, const std::array<int, kNumExtr
 {
   out = LabelledBody ();
   out.node = nodes;
+  out.eccentricity = body.eccentricity;
   for (int e = 0; e < kNumExtremities; ++e)
     geodesicDistances (body.graph, nodes[static_cast<std::size_t> (e)], out.distance[static_cast<std::size_t> (e)]);
   for (int i = 0; i < kNumExtremities; ++i)
@@ -333,6 +334,7 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
     std::swap (label[kLF], label[kRF]);
   }
   fillLabelled (body, label, out);
+  out.eccentricity = body.eccentricity;
   refineHead (body.graph, out);
   computeSides (body.graph, out);
   if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
@@ -367,6 +369,16 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
                                      scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
                                      scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])]);
   const Eigen::MatrixXd gt = template_body.geodesic;
+  // Inputs are expected in the same length unit; a scan more than 5x larger or smaller than the
+  // template (by graph eccentricity) is in another unit (mm vs m, or a model 0.17 units tall), so
+  // the scale range is centred on that size ratio instead of refusing every labelling (5x: a room
+  // scene around a person, the Kinect frame, measured 4.4x and must keep the normal range).
+  double min_scale = parameters.min_scale, max_scale = parameters.max_scale;
+  const double size_ratio = template_body.eccentricity > 0.0 ? scan.eccentricity / template_body.eccentricity : 1.0;
+  if (size_ratio > 5.0 || size_ratio < 0.2) {
+    min_scale *= size_ratio;
+    max_scale *= size_ratio;
+  }
 
   double best = std::numeric_limits<double>::infinity ();
   double second = std::numeric_limits<double>::infinity ();  // best of a different structure
@@ -376,7 +388,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     for (int i = 0; i < kNumExtremities; ++i)
       for (int j = 0; j < kNumExtremities; ++j)
         sub (i, j) = gs (p[static_cast<std::size_t> (i)], p[static_cast<std::size_t> (j)]);
-    return matrixMismatch (gt, sub, parameters.min_scale, parameters.max_scale, scale);
+    return matrixMismatch (gt, sub, min_scale, max_scale, scale);
   };
   if (m >= kNumExtremities) {
     for (int h = 0; h < m; ++h)
@@ -433,7 +445,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
               for (int j = 0; j < k; ++j)
                 s (i, j) = gs (pick[static_cast<std::size_t> (i)], pick[static_cast<std::size_t> (j)]);
             double scale;
-            const double e = matrixMismatch (t, s, parameters.min_scale, parameters.max_scale, scale);
+            const double e = matrixMismatch (t, s, min_scale, max_scale, scale);
             if (e < best_partial) {
               best_partial = e;
               found_labels = labels;

@@ -52,6 +52,7 @@ struct LabelledBody
     * kTipRadiusFraction x the head-foot distance of the tip, divided by that radius squared
     * (scale-free); a tip seen from one side only has about half the template's. */
   std::array<double, kNumExtremities> tip_area{{0.0, 0.0, 0.0, 0.0, 0.0}};
+  double eccentricity = 0.0; ///< the body's largest geodesic distance from its centre
 };
 
 /** Geodesic radius of LabelledBody::tip_area as a fraction of the head-foot distance (about a
