@@ -74,7 +74,7 @@ GradientFlowSolver::setCorrespondences (const Eigen::MatrixX3d& template_points,
 void
 GradientFlowSolver::solve (GradientFlowResult& result)
 {
-  const GradientFlowParameters& par = parameters_;
+  const GradientFlowParameters par = parameters_;
   Impl& d = *impl_;
   if (!d.has_volume || d.volume.numTetrahedra () == 0)
     throw InputError ("GradientFlowSolver: no control volume (set the template bundle)");
@@ -145,26 +145,30 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   }
   const Eigen::VectorXd inv_mass = mass.cwiseInverse ();
   // CFL-like bound of the explicit elastic part: the step is 1 / lambda_max (M^-1 K), with
-  // lambda_max measured by power iteration on the rest-state stiffness (forces are linear
-  // there); the springs are integrated implicitly (they are diagonal) and do not limit it.
-  double lambda_max = 0.0;
-  {
-    Eigen::MatrixX3d v = Eigen::MatrixX3d::Ones (nv, 3);
+  // lambda_max measured by power iteration on the stiffness linearised at `base` (the rest state,
+  // or the current shape after a plastic update); the springs are integrated implicitly (they
+  // are diagonal) and do not limit it.
+  double elastic_scale = 1.0;  // lowered by plastic_stiffness_factor each plastic round
+  Eigen::MatrixX3d power_v (nv, 3), power_f (nv, 3), power_f0 (nv, 3), power_kv (nv, 3);
+  auto stableStep = [&] (const Eigen::MatrixX3d& base) {
     for (Eigen::Index i = 0; i < nv; ++i)
-      v.row (i) << std::sin (1.0 + i), std::cos (2.0 * i), std::sin (0.5 * i + 3.0);  // fixed, not random
-    Eigen::MatrixX3d f (nv, 3);
+      power_v.row (i) << std::sin (1.0 + i), std::cos (2.0 * i), std::sin (0.5 * i + 3.0);  // fixed, not random
     const double eps = 1e-6;
+    fem.computeForces (base, power_f0);
+    double lambda_max = 0.0;
     for (int k = 0; k < 40; ++k)
     {
-      v /= std::sqrt ((v.array ().square ().colwise () * mass.array ()).sum ());
-      fem.computeForces (rest + eps * v, f);
-      const Eigen::MatrixX3d kv = -(inv_mass.asDiagonal () * f) / eps;  // M^-1 K v
-      lambda_max = ((kv.array () * v.array ()).colwise () * mass.array ()).sum ();  // Rayleigh, M metric
-      v = kv;
+      power_v /= std::sqrt ((power_v.array ().square ().colwise () * mass.array ()).sum ());
+      fem.computeForces (base + eps * power_v, power_f);
+      power_kv = -(inv_mass.asDiagonal () * (power_f - power_f0)) / eps;  // M^-1 K v
+      lambda_max = ((power_kv.array () * power_v.array ()).colwise () * mass.array ()).sum ();  // Rayleigh, M metric
+      power_v = power_kv;
     }
-  }
-  // Safety margin: 40 power steps under-estimate, and rotations and compression stiffen.
-  const double dt = par.cfl_number / (1.5 * lambda_max);
+    // Safety margin: 40 power steps under-estimate, and rotations and compression stiffen.
+    return par.cfl_number / (1.5 * lambda_max * elastic_scale);
+  };
+  double dt = stableStep (rest);
+  const double dt0 = dt;
 
   // kd-tree over the scan, built once.
   detail::NearestNeighbour scan_tree, surface_tree;
@@ -183,6 +187,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const double outlier2 = par.outlier_distance * par.outlier_distance;
 
   result.energy_history.clear ();
+  result.iterations[0] = result.iterations[1] = 0;
   result.converged = true;
   result.time_step = dt;
   result.body_size = L;
@@ -350,9 +355,30 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   Eigen::MatrixX3d x_prev = x, y = x;
   Eigen::MatrixX3d observed;
   result.energy_history.reserve (2 * par.max_iterations_per_stage);
-  for (int stage = 1; stage <= 2; ++stage)
+  const int last_stage = 2 + std::max (0, par.plastic_rounds);
+  result.iterations[1] = 0;
+  result.plastic_rounds = 0;
+  for (int stage = 1; stage <= last_stage; ++stage)
   {
-    if (stage == 2)
+    if (stage >= 3)
+    {
+      // Plastic continuation: accept the converged shape as the new rest state (bounded stretch),
+      // so the next cloud stage is resisted only by the change from here.
+      fem.updateRestShape (x, par.plastic_min_stretch, par.plastic_max_stretch);
+      elastic_scale *= par.plastic_stiffness_factor;
+      if (par.plastic_poisson_ratio >= 0.0 && par.plastic_poisson_ratio != par.poisson_ratio)
+      {
+        // Same shear modulus (keeps the surface from sliding), lower bulk modulus (lets the body
+        // take the scan's volume): E' = 2 mu (1 + nu').
+        InvertibleFEMParameters m = material;
+        m.poisson_ratio = par.plastic_poisson_ratio;
+        m.youngs_modulus = material.youngs_modulus / (1.0 + material.poisson_ratio) * (1.0 + m.poisson_ratio);
+        fem.setMaterial (m);
+      }
+      dt = std::min (stableStep (x), par.max_step_growth * dt0);
+      ++result.plastic_rounds;
+    }
+    if (stage >= 2)
       assignCloudToMesh ();
     double previous_energy = std::numeric_limits<double>::infinity ();
     double t = 1.0;
@@ -382,7 +408,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         cloud_energy = buildCloudSprings (y);
         addCorrespondenceSprings (par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
       }
-      const double elastic = fem.computeForces (y, forces);
+      const double elastic = elastic_scale * fem.computeForces (y, forces);
       const double energy = elastic + springEnergy (y) + cloud_energy;
       // x' = (y + dt (f(y)/m + sum k p)) / (1 + dt sum k)
       double speed2 = 0.0, restart = 0.0;
@@ -391,7 +417,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       for (Eigen::Index v = 0; v < nv; ++v)
       {
         const Eigen::RowVector3d next =
-            (y.row (v) + dt * (inv_mass[v] * forces.row (v) + spring_target.row (v) + jac_target.row (v))) /
+            (y.row (v) + dt * (elastic_scale * inv_mass[v] * forces.row (v) + spring_target.row (v) + jac_target.row (v))) /
             (1.0 + dt * (spring_rate[v] + jac_rate[v]));
         speed2 += (next - x.row (v)).squaredNorm ();
         restart += mass[v] * (y.row (v) - next).dot (next - x.row (v));
@@ -424,7 +450,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         break;
       }
     }
-    result.iterations[stage - 1] = it;
+    result.iterations[std::min (stage, 2) - 1] += it;
     result.converged = result.converged && stage_converged;
   }
   result.elastic_energy = fem.computeEnergy (x);

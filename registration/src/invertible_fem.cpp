@@ -155,6 +155,46 @@ InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4
       incidence_[fill[tets_ (i, a)]++] = static_cast<int> (4 * i + a);
   tet_forces_.resize (4 * nt, 3);
   tet_energy_.resize (nt);
+  dm_inverse_original_ = dm_inverse_;
+  volumes_original_ = volumes_;
+}
+
+void
+InvertibleFEM::setMaterial (const InvertibleFEMParameters& parameters)
+{
+  if (!(parameters.youngs_modulus > 0.0))
+    throw InputError ("InvertibleFEM: youngs_modulus must be > 0");
+  if (!(parameters.poisson_ratio >= 0.0 && parameters.poisson_ratio < 0.5))
+    throw InputError ("InvertibleFEM: poisson_ratio must be in [0, 0.5)");
+  if (!(parameters.min_singular_value > 0.0 && parameters.min_singular_value < 1.0))
+    throw InputError ("InvertibleFEM: min_singular_value must be in (0, 1)");
+  parameters_ = parameters;
+  const double E = parameters.youngs_modulus, nu = parameters.poisson_ratio;
+  mu_ = E / (2.0 * (1.0 + nu));
+  lambda_ = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+}
+
+void
+InvertibleFEM::updateRestShape (const Eigen::MatrixX3d& x, double min_stretch, double max_stretch)
+{
+  const Eigen::Index nt = tets_.rows ();
+  if (x.rows () != masses_.size ())
+    throw InputError ("InvertibleFEM::updateRestShape: positions have " + std::to_string (x.rows ()) +
+                      " rows, the rest shape has " + std::to_string (masses_.size ()));
+  if (!(min_stretch > 0.0 && min_stretch <= 1.0 && max_stretch >= 1.0))
+    throw InputError ("InvertibleFEM::updateRestShape: need 0 < min_stretch <= 1 <= max_stretch");
+  for (Eigen::Index i = 0; i < nt; ++i)
+  {
+    // F0 = U Sigma V^T against the original rest; new rest edges Dm = V Sigma_p V^T Dm0, so that
+    // F = Ds Dm^-1 = U (Sigma / Sigma_p) V^T: only the unaccepted stretch is left elastic.
+    const Eigen::Matrix3d F0 = edgeMatrix (x, tets_.row (i).transpose ()) * dm_inverse_original_[i];
+    Eigen::Matrix3d U, V;
+    Eigen::Vector3d sigma;
+    svdRotations (F0, U, sigma, V);
+    const Eigen::Vector3d sp = sigma.cwiseMax (min_stretch).cwiseMin (max_stretch);
+    dm_inverse_[i] = dm_inverse_original_[i] * V * sp.cwiseInverse ().asDiagonal () * V.transpose ();
+    volumes_[i] = volumes_original_[i] * sp.prod ();
+  }
 }
 
 double

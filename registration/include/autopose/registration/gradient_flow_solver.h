@@ -36,11 +36,26 @@ struct GradientFlowParameters
   double outlier_distance = 0.08;
   /** Keep the correspondence springs during cloud alignment with this fraction of K_i
     * (0: the cloud alone decides, as in the paper). */
-  double correspondence_weight_in_cloud_stage = 0.1;
+  double correspondence_weight_in_cloud_stage = 0.0;
   /** Young's modulus of the control volume in units of K_i L^2 per unit volume (small: paper §3.2). */
   double youngs_modulus = 5e-4;
   /** Poisson ratio (large: volume kept while joints bend). */
   double poisson_ratio = 0.45;
+  /** Plastic continuation: after the cloud stage converges, the FEM rest state is set to the
+    * current shape (InvertibleFEM::updateRestShape) and the cloud stage runs again, this many
+    * times. The elastic energy then resists only the change of the last round, so the pose and
+    * body shape follow the scan (another person, clothing) while each round still keeps the
+    * elements regular. 0 = the paper's single cloud stage. */
+  int plastic_rounds = 3;
+  /** Bounds of the accumulated plastic stretch (singular values against the template's rest). */
+  double plastic_min_stretch = 0.6;
+  double plastic_max_stretch = 1.6;
+  /** The elastic stiffness is multiplied by this at each plastic round (1 = kept). */
+  double plastic_stiffness_factor = 1.0;
+  /** Poisson ratio during the plastic rounds, same shear modulus (< 0: poisson_ratio). */
+  double plastic_poisson_ratio = 0.0;
+  /** The step after a plastic round may grow to this multiple of the first stage's step. */
+  double max_step_growth = 4.0;
   /** Similarity (true: the person's size may differ from the template's) or rigid pre-alignment. */
   bool estimate_scale = true;
   /** Fraction of the explicit stability bound used as the step (CFL number, < 1). */
@@ -59,7 +74,8 @@ struct GradientFlowParameters
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
 struct GradientFlowIterationInfo
 {
-  int stage = 0;          ///< 1 = initial alignment (correspondences), 2 = cloud alignment
+  int stage = 0;          ///< 1 = initial alignment (correspondences), 2 = cloud alignment,
+                          ///< 3... = cloud alignment after each plastic update of the rest state
   int iteration = 0;      ///< within the stage
   double energy = 0.0;    ///< total energy (elastic + springs), in the normalised frame
   double rms_speed = 0.0; ///< relative to L per unit flow time
@@ -72,7 +88,8 @@ struct GradientFlowResult
   Eigen::Matrix4d pre_alignment = Eigen::Matrix4d::Identity (); ///< similarity template -> scan
   double scale = 1.0;                  ///< its scale factor
   bool converged = false;              ///< both stages met the tolerances
-  int iterations[2] = {0, 0};          ///< per stage
+  int iterations[2] = {0, 0};          ///< initial alignment, cloud alignment (all rounds)
+  int plastic_rounds = 0;              ///< plastic updates of the rest state done
   double time_step = 0.0;              ///< flow time step used
   int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
   std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)

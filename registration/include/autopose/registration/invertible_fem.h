@@ -72,6 +72,23 @@ public:
   double
   computeEnergy (const Eigen::MatrixX3d& x) const;
 
+  /** \brief Plastic update of the rest state (continuation): every tet's rest shape becomes its
+    * shape at x up to a rotation, i.e. its stretch V Sigma V^T relative to the ORIGINAL rest
+    * shape (the one given to setRestShape), with the singular values clamped to
+    * [min_stretch, max_stretch]. Rest volumes follow; masses do not change (they are the metric
+    * of the gradient flow). An inverted tet's negative singular value is clamped to min_stretch,
+    * so every rest state stays positively oriented. The elastic energy at x then measures only
+    * the remaining stretch Sigma / clamp (Sigma).
+    * \param[in] x current positions (V x 3)
+    * \param[in] min_stretch, max_stretch bounds of the accumulated plastic stretch, 0 < min <= 1 <= max
+    */
+  void
+  updateRestShape (const Eigen::MatrixX3d& x, double min_stretch, double max_stretch);
+
+  /** \brief Changes the material, keeping the rest state (e.g. between plastic rounds). */
+  void
+  setMaterial (const InvertibleFEMParameters& parameters);
+
   /** \brief Number of tets with det F <= 0 at x. */
   int
   countInverted (const Eigen::MatrixX3d& x) const;
@@ -108,6 +125,9 @@ private:
   Eigen::MatrixX4i tets_;
   Matrix3dVector dm_inverse_;
   Eigen::VectorXd volumes_;
+  /** Rest state given to setRestShape (updateRestShape measures the plastic stretch from it). */
+  Matrix3dVector dm_inverse_original_;
+  Eigen::VectorXd volumes_original_;
   Eigen::VectorXd masses_;
   Eigen::VectorXd stiffness_over_mass_;
   InvertibleFEMParameters parameters_;
