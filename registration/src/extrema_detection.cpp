@@ -1,4 +1,5 @@
 #include <autopose/registration/extrema_detection.h>
+#include <autopose/registration/extrema_embedding_fit.h>
 
 #include <Eigen/Geometry>
 
@@ -242,6 +243,15 @@ computeSides (const BodyGraph& graph, LabelledBody& out)
   }
 }
 
+void
+fillEmbedding (const BodyAnalysis& body, LabelledBody& out)
+{
+  if (body.node_embedding.rows () != body.graph.size () || body.node_embedding.cols () < 3)
+    return;
+  for (int e = 0; e < kNumExtremities; ++e)
+    out.embedding.row (e) = body.node_embedding.row (out.node[static_cast<std::size_t> (e)]).leftCols (3);
+}
+
 /** Moves the head from the geodesic peak, which wanders over the round dome with the pose (5-7 %
   * of height), to the node of the head cap (within kHeadCapFraction x head-foot distance of the
   * peak) farthest along the body's up axis (mid-hips to head): the crown. Done on the template and
@@ -336,6 +346,7 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
   fillLabelled (body, label, out);
   out.eccentricity = body.eccentricity;
   refineHead (body.graph, out);
+  fillEmbedding (body, out);
   computeSides (body.graph, out);
   if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
     std::ostringstream s;
@@ -518,6 +529,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     std::swap (best_label[kLF], best_label[kRF]);
   fillLabelled (scan, best_label, scan_body);
   refineHead (scan.graph, scan_body);
+  fillEmbedding (scan, scan_body);
   computeSides (scan.graph, scan_body);
 
   double scale;
@@ -544,6 +556,21 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     const int v = scan_body.node[static_cast<std::size_t> (e)];
     result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];
     result.position[static_cast<std::size_t> (e)] = scan.graph.nodes.row (v).transpose ();
+  }
+  // The paper's rule (4! limb assignments, each with its best orthogonal map) as a check: it cannot
+  // tell left from right (reflections tie), but it can tell a hand from a foot.
+  const EmbeddingFit fit = fitExtremityEmbeddings (template_body.embedding, scan_body.embedding);
+  if (fit.valid) {
+    result.embedding_error = fit.grouping_error;
+    result.embedding_other_error = fit.other_error;
+    if (parameters.embedding_check_ratio > 0.0 && fit.other_error < parameters.embedding_check_ratio * fit.grouping_error) {
+      std::ostringstream s;
+      s << "the squeezed-embedding fit (paper: 4! limb assignments with the best rotation) takes a hand for a foot: "
+           "residual "
+        << fit.other_error << " against " << fit.grouping_error << " for the geodesic labelling";
+      result.message = s.str ();
+      return;
+    }
   }
   if (result.side_confidence < parameters.min_side_confidence) {
     std::ostringstream s;

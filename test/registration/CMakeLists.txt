@@ -38,3 +38,5 @@ if(TARGET autopose_benchmark_pose)
   add_test(NAME autopose_benchmark_pose_bad_out COMMAND autopose_benchmark_pose -out ${CMAKE_BINARY_DIR}/benchmark.txt)
   set_tests_properties(autopose_benchmark_pose_bad_data autopose_benchmark_pose_bad_out PROPERTIES WILL_FAIL TRUE)
 endif()
+# -- correspondences: the paper's 4! embedding fit (synthetic, Eigen only) --
+autopose_add_test(test_extrema_embedding_fit SOURCES test_extrema_embedding_fit.cpp DEPS autopose_registration TIMEOUT 60)

@@ -8,10 +8,12 @@
 #include <autopose/registration/correspondence_rejection_extrema.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extrema_noise.h>
+#include <autopose/features/spectral_embedding.h>
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <random>
 #include <string>
@@ -111,6 +113,34 @@ TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
                    b.height);
   std::nth_element (err.begin (), err.begin () + err.size () / 2, err.end ());
   EXPECT_LT (err[err.size () / 2], 0.10);
+}
+
+TEST (ExtremaCorrespondence, PaperEmbeddingFitAgreesOnBouncing)
+{
+  if (!haveData ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  const Bodies& b = bouncing ();
+  auto embed = [] (const Cloud& c) {
+    const Eigen::MatrixX3d p = autopose::cloudToPoints (c);
+    return autopose::computeSpectralEmbedding (p, autopose::registration::noiseAdaptedEmbeddingParameters (p)).gps;
+  };
+  Estimation est;
+  est.setInputSource (b.source);
+  est.setInputTarget (b.target);
+  est.setSourceEmbedding (embed (*b.source));
+  est.setTargetEmbedding (embed (*b.target));
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  ASSERT_TRUE (est.getTargetExtremities ().complete) << est.getMessage ();
+  // The labelling is right (ground truth, first test); the paper's rule, the best of the 4! limb
+  // assignments with the best orthogonal map, must then keep its hands and feet: the best of the
+  // 20 assignments that take a hand for a foot fits worse than the best of the 4 that do not.
+  const auto& t = est.getTargetExtremities ();
+  ASSERT_TRUE (std::isfinite (t.embedding_error)) << "embedding rows missing at an extremity";
+  EXPECT_LT (t.embedding_error, t.embedding_other_error);
+  for (int e = 0; e < 5; ++e)
+    EXPECT_LT (labelError (est, *b.target, static_cast<Extremity> (e), static_cast<Extremity> (e), b.height), 0.05)
+        << extremityName (e);
 }
 
 TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,9 @@ struct LabelledBody
     * (scale-free); a tip seen from one side only has about half the template's. */
   std::array<double, kNumExtremities> tip_area{{0.0, 0.0, 0.0, 0.0, 0.0}};
   double eccentricity = 0.0; ///< the body's largest geodesic distance from its centre
+  /** Squeezed embedding (3 columns) at the five extremity nodes; NaN when no embedding was given. */
+  Eigen::Matrix<double, kNumExtremities, 3> embedding =
+      Eigen::Matrix<double, kNumExtremities, 3>::Constant (std::numeric_limits<double>::quiet_NaN ());
 };
 
 /** Geodesic radius of LabelledBody::tip_area as a fraction of the head-foot distance (about a

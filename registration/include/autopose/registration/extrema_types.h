@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,11 @@ struct ExtremaParameters
     * length unit: s = 1 for a person of the template's size). */
   double min_scale = 0.6;
   double max_scale = 1.67;
+  /** When both embeddings are given, the paper's 4! embedding fit (best orthogonal map per limb
+    * assignment) checks the chosen labelling: it is refused when an assignment that takes a hand
+    * for a foot fits with a residual below this fraction of the best assignment that keeps the
+    * labelling's hands and feet. 0 disables the check. */
+  double embedding_check_ratio = 0.5;
   /** Left/right decisions with a confidence below this are refused (never guess a side): over
     * the 243 simulated benchmark cases no right labelling had a margin below 0.4, while the three
     * wrongly accepted ones at 0.1 had 0.20-0.37 (doc/correspondence.md). */
@@ -93,6 +99,10 @@ struct LabelledExtremities
   /** Per extremity: surface around the tip relative to the template's (about 1 when the tip is
     * seen all round, about 0.5 when seen from one side only). */
   std::array<double, kNumExtremities> extremity_coverage{{0.0, 0.0, 0.0, 0.0, 0.0}};
+  /** Paper §2.2 embedding fit of the labelling (both embeddings given; NaN otherwise): best
+    * residual of the 4 limb assignments keeping its hands and feet, and of the other 20. */
+  double embedding_error = std::numeric_limits<double>::quiet_NaN ();
+  double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();
   bool complete = false;             ///< all five found and accepted
   std::vector<Extremity> missing;    ///< extremities that could not be found
   std::string message;               ///< why the labelling was refused (empty if complete)
