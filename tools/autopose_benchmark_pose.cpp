@@ -79,6 +79,7 @@ struct Case
   bool must_refuse = false;                                // a refusal is the right answer
   Target target = Target::none;
   Simulation sim;
+  std::string set;  // simulated set, for the per-set summary
 };
 
 /** A case read from the data folder. */
@@ -112,6 +113,7 @@ struct Row
   bool failure = false;
   Target target = Target::none;
   bool diagnostic = false;  // ground-truth correspondences: posing measured alone, not a pipeline run
+  std::string set;
 };
 
 double
@@ -129,6 +131,39 @@ loadAverage ()
   std::string a, b, c;
   f >> a >> b >> c;
   return f ? a + " " + b + " " + c : std::string ("unknown");
+}
+
+/** First line printed by a shell command ("" when it fails). */
+std::string
+firstLine (const std::string& cmd)
+{
+  std::string line;
+  if (FILE* pipe = popen ((cmd + " 2>/dev/null").c_str (), "r"))
+  {
+    char buf[512];
+    if (std::fgets (buf, sizeof (buf), pipe))
+      line = buf;
+    pclose (pipe);
+  }
+  while (!line.empty () && (line.back () == '\n' || line.back () == '\r'))
+    line.pop_back ();
+  return line;
+}
+
+/** Which source the figures come from: the commit, and the library folders with uncommitted
+  * changes (the working tree is shared by several engineers). */
+std::string
+sourceState ()
+{
+  const std::string dir = AUTOPOSE_SOURCE_DIR;
+  const std::string head = firstLine ("git -C '" + dir + "' rev-parse --short HEAD");
+  if (head.empty ())
+    return "unknown (not a git checkout)";
+  std::string dirty;
+  for (const char* d : {"common", "surface", "features", "registration", "simulation", "tools"})
+    if (!firstLine ("git -C '" + dir + "' status --porcelain -- " + d).empty ())
+      dirty += (dirty.empty () ? "" : ", ") + std::string (d) + "/";
+  return "commit " + head + (dirty.empty () ? " (clean tree)" : " + uncommitted changes in " + dirty);
 }
 
 /** Voxel grid whose leaf is bisected (log scale) to give about target points: what autopose_pose
@@ -222,6 +257,7 @@ run (const Case& c)
   row.name = c.name;
   row.target = c.target;
   row.diagnostic = c.ground_truth_correspondences;
+  row.set = c.set;
   using clock = std::chrono::steady_clock;
   auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
   try
@@ -531,6 +567,53 @@ table (const std::vector<Row>& rows)
   return t.str ();
 }
 
+double
+median (std::vector<double> v)
+{
+  v.erase (std::remove_if (v.begin (), v.end (), [] (double x) { return std::isnan (x); }), v.end ());
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
+}
+
+/** One line per simulated set: how many were posed, failures, medians over the posed cases. */
+std::string
+setSummary (const std::vector<Row>& rows)
+{
+  std::vector<std::string> sets;
+  for (const Row& r : rows)
+    if (std::find (sets.begin (), sets.end (), r.set) == sets.end ())
+      sets.push_back (r.set);
+  std::ostringstream t;
+  t << "| set | cases | posed | failures | median vertex mean / RMS (mm) | median scan→mesh mean (mm) | median inverted tets | "
+       "median flow wall / CPU (ms) |\n|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& set : sets)
+  {
+    int n = 0, posed = 0, failures = 0;
+    std::vector<double> vm, vr, sm, inv, tw, tc;
+    for (const Row& r : rows)
+      if (r.set == set)
+      {
+        ++n;
+        failures += r.failure ? 1 : 0;
+        if (!r.ok)
+          continue;
+        ++posed;
+        vm.push_back (r.v_mean);
+        vr.push_back (r.v_rms);
+        sm.push_back (r.s_mean);
+        inv.push_back (r.inverted);
+        tw.push_back (r.t_flow);
+        tc.push_back (r.cpu_flow);
+      }
+    t << "| " << set << " | " << n << " | " << posed << " | " << failures << " | " << fmt (median (vm)) << " / "
+      << fmt (median (vr)) << " | " << fmt (median (sm)) << " | " << fmt (median (inv), 0) << " | " << fmt (median (tw), 0)
+      << " / " << fmt (median (tc), 0) << " |\n";
+  }
+  return t.str ();
+}
+
 /** Draws text with its lower-left corner at pixel (x, y) of an RGB image (FreeType, no OpenGL:
   * the benchmark needs no display). */
 void
@@ -710,6 +793,7 @@ main (int argc, char** argv)
     return 1;
   }
   const std::string load_before = loadAverage ();
+  const std::string source = sourceState ();
   std::time_t now = std::time (nullptr);
   char started[64];
   std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
@@ -747,10 +831,12 @@ main (int argc, char** argv)
   // its own seeded random rigid motion (seed = scan seed).
   std::vector<Case> sim;
   std::uint64_t seed = 100;
+  std::string set;
   auto add = [&] (const std::string& name, const std::string& pose, std::uint64_t pose_seed, bool another, const std::string& cameras,
                   double sigma_mm, Target target) {
     Case c;
     c.name = name;
+    c.set = set;
     c.template_path = "default";
     c.rigid = !another;
     c.target = target;
@@ -765,6 +851,7 @@ main (int argc, char** argv)
   };
   if (quick)
   {
+    set = "quick subset";
     add ("walking, complete, clean", "walking", 0, false, "complete", 0, full);
     add ("random pose 1000, complete, clean", "random", 1000, false, "complete", 0, full);
     add ("another person walking, complete, clean", "walking", 0, true, "complete", 0, full);
@@ -774,19 +861,25 @@ main (int argc, char** argv)
   }
   else if (!noise_only)
   {
+    set = "pose presets, complete, clean";
     for (const auto& p : autopose::PoseableTemplate::presetNames ())
       add (p + ", complete, clean", p, 0, false, "complete", 0, full);
+    set = "random poses, complete, clean";
     for (std::uint64_t k = 1000; k < 1005; ++k)
       add ("random pose " + std::to_string (k) + ", complete, clean", "random", k, false, "complete", 0, full);
+    set = "another person, complete, clean";
     for (const char* p : {"t_pose", "walking", "arms_crossed"})
       add (std::string ("another person ") + p + ", complete, clean", p, 0, true, "complete", 0, full);
+    set = "noise σ 2-20 mm, complete";
     for (const char* p : {"walking", "arms_crossed"})
       for (double s : {2.0, 5.0, 10.0, 20.0})
         // sigma 20 mm: the noise alone puts the scan 0.8 sigma = 16 mm off the surface on average,
         // above the 10 mm target: not judged against it (still counted for failures, on the clean points).
         add (std::string (p) + ", complete, σ " + fmt (s, 0) + " mm", p, 0, false, "complete", s, s < 15.0 ? partial : none);
+    set = "three cameras, clean";
     for (const char* p : {"walking", "arms_crossed", "crouch"})
       add (std::string (p) + ", three cameras, clean", p, 0, false, "three", 0, partial);
+    set = "one camera, clean";
     for (const char* p : {"walking", "t_pose", "knee_raised"})
       add (std::string (p) + ", one camera, clean", p, 0, false, "front", 0, partial);
   }
@@ -804,8 +897,10 @@ main (int argc, char** argv)
     for (const Case& c : *cases)
     {
       print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
+      std::fflush (stdout);  // progress visible when stdout is a file
       rows->push_back (run (c));
       print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
+      std::fflush (stdout);
     }
 
   // End-to-end time, each in its own process (its own peak memory).
@@ -927,7 +1022,7 @@ main (int argc, char** argv)
   const std::string load_after = loadAverage ();
   std::ostringstream md;
   md << "# Posing benchmark (autopose_benchmark_pose)\n\n"
-     << "Generated by `autopose_benchmark_pose" << (quick ? " -quick" : "") << (noise_only ? " -noise_only" : "") << "` on " << started
+     << "Generated by `autopose_benchmark_pose" << (quick ? " -quick" : "") << (noise_only ? " -noise_only" : "") << "` on " << started << ", source " << source
      << ". **The machine is shared** (2 cores, several engineers building at the same time): load average "
      << "(/proc/loadavg, 1/5/15 min) " << load_before << " at the start, " << load_after << " at the end. Wall times grow with "
      << "the load; the flow CPU column is the process CPU time of the gradient flow (all threads). Template bundles come from "
@@ -984,7 +1079,7 @@ main (int argc, char** argv)
        << "surface, three cameras = the paper's Figure 6 set-up, one camera = front only; σ = Gaussian noise per "
        << "coordinate; every scan moved by its own seeded random rigid motion (yaw ±180°, tilt ≤ 10°, ±1 m); random "
        << "poses: `randomPose (seed, 0.7)`.\n\n"
-       << table (rows_sim) << "\n";
+       << setSummary (rows_sim) << "\n" << table (rows_sim) << "\n";
   md << "## Figure 10 of the paper: fit against noise\n\n"
      << "Gaussian noise (RMS displacement length as given) added to every point of the full ama_bouncing target; "
      << "ground-truth correspondences. Plot: `" << png.substr (png.find_last_of ('/') + 1)
