@@ -173,7 +173,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // kd-tree over the scan, built once.
   detail::NearestNeighbour scan_tree, surface_tree;
   scan_tree.build (scan, scan.rows ());
-  std::vector<int> nn_index;
+  std::vector<int> nn_index, mc_index;
   std::vector<float> nn_d2;
 
   // State and spring buffers (allocated once).
@@ -297,16 +297,19 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // Cloud springs at positions p (= the extrapolated point): their energy, and per control
   // vertex a diagonal (Jacobi) spring with the same gradient, whose rate is the Gershgorin bound
   // of the springs' Hessian W^T K W, so that the implicit step stays stable.
-  auto buildCloudSprings = [&] (const Eigen::MatrixX3d& p) {
+  auto buildCloudSprings = [&] (const Eigen::MatrixX3d& p, bool requery) {
     const double kc = par.alignment_stiffness * sample_mass;
     const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio * sample_mass / mean_count;
     samplePositions (p);
     // mesh -> cloud: every sample to its nearest scan point, Gaussian falloff.
-    scan_tree.query (sample_pos, n_samples, nn_index, nn_d2);
+    // (nearest scan points re-queried with the cloud->mesh pairs, frozen in between as in the
+    // paper §3.4: the FLANN search was a third of the flow's time when done every iteration)
+    if (requery)
+      scan_tree.query (sample_pos, n_samples, mc_index, nn_d2);
     double energy = 0.0;
     for (Eigen::Index r = 0; r < n_samples; ++r)
     {
-      const Eigen::RowVector3d q = scan.row (nn_index[r]);
+      const Eigen::RowVector3d q = scan.row (mc_index[r]);
       const double dist2 = (q - sample_pos.row (r)).squaredNorm ();
       const double kr = kc * std::exp (-dist2 / sigma2);
       // cloud -> mesh: the points assigned to this sample
@@ -403,9 +406,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
       else
       {
-        if (it > 0 && it % std::max (1, par.requery_interval) == 0)
+        const bool requery = it % std::max (1, par.requery_interval) == 0;
+        if (it > 0 && requery)
           assignCloudToMesh ();
-        cloud_energy = buildCloudSprings (y);
+        cloud_energy = buildCloudSprings (y, requery);
         addCorrespondenceSprings (par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
       }
       const double elastic = elastic_scale * fem.computeForces (y, forces);

@@ -66,8 +66,8 @@ struct GradientFlowParameters
   double energy_tolerance = 1e-4;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
-  /** The cloud->mesh nearest vertices are re-queried every this many iterations
-    * (mesh->cloud ones every iteration: the scan's kd-tree is built once). */
+  /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
+    * and frozen in between (paper §3.4; the scan's kd-tree is built once). */
   int requery_interval = 5;
 };
 
