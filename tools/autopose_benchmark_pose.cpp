@@ -814,7 +814,8 @@ main (int argc, char** argv)
   std::vector<Case> nogt;
   if (!quick)
   {
-    for (const char* f : {"color_mesh_0020.ply", "color_mesh_0050.ply", "color_mesh_0080.ply"})
+    for (const char* f : {"color_mesh_0020.ply", "color_mesh_0030.ply", "color_mesh_0040.ply", "color_mesh_0050.ply",
+                          "color_mesh_0060.ply", "color_mesh_0070.ply", "color_mesh_0080.ply"})
       nogt.push_back (dataCase (std::string ("ama_bouncing_partial ") + f, ab + "source.obj", data + "/ama_bouncing_partial/" + f,
                                 "", partial));
     nogt.push_back (dataCase ("single_view_capture target", ab + "source.obj", data + "/single_view_capture/target.obj", "", partial));
