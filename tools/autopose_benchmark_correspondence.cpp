@@ -6,6 +6,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/features/spectral_embedding.h>
+#include <autopose/registration/correspondence_rejection_extrema.h>
 #include <autopose/registration/extrema_matcher.h>
 #include <autopose/registration/extrema_noise.h>
 #include <autopose/simulation/depth_camera.h>
@@ -63,6 +64,9 @@ struct CaseResult
   bool sides_right = false;   // labelled hands and feet each nearer their own truth than the other side's
   bool visible = true;        // all five truths have scan points nearby (partial views)
   std::vector<double> ext_error_m;  // extended pairs, metres
+  std::vector<double> rejected_error_m;    // extended pairs kept by CorrespondenceRejectorExtremaResidual
+  std::vector<double> reciprocal_error_m;  // extended pairs kept by the reciprocal check
+  std::vector<double> neighbour_error_m;   // extended pairs kept by CorrespondenceRejectorExtremaNeighbourhood
   double height = 1.0;
   double ms = 0.0;
   double cpu = 0.0;
@@ -89,7 +93,8 @@ percentile (std::vector<double> v, double q)
   * body (scan frame); truth_of_scan (M x 3): noise-free scan points. */
 CaseResult
 evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pairs, const Eigen::MatrixX3d& truth_of_source,
-          const Eigen::MatrixX3d& truth_of_scan, double height, double ms)
+          const Eigen::MatrixX3d& truth_of_scan, double height, double ms, const Eigen::MatrixX3d& source_points,
+          const Eigen::MatrixX3d& scan_points)
 {
   CaseResult r;
   r.height = height;
@@ -120,6 +125,32 @@ evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pair
   for (const auto& p : pairs)
     if (p.label < 0)
       r.ext_error_m.push_back ((truth_of_scan.row (p.target) - truth_of_source.row (p.source)).norm ());
+  // The same pairs through the rejector the posing stage may use, and through the reciprocal check.
+  pcl::CorrespondencesPtr all (new pcl::Correspondences);
+  for (const auto& p : pairs)
+    all->emplace_back (p.source, p.target, static_cast<float> (p.residual * p.residual));
+  autopose::registration::CorrespondenceRejectorExtremaResidual rejector;
+  rejector.setInputCorrespondences (all);
+  pcl::Correspondences kept;
+  rejector.getCorrespondences (kept);
+  for (const auto& c : kept)
+    if (c.distance > 0.0f)
+      r.rejected_error_m.push_back ((truth_of_scan.row (c.index_match) - truth_of_source.row (c.index_query)).norm ());
+  {
+    autopose::registration::CorrespondenceRejectorExtremaNeighbourhood nr;  // defaults: k = 4, 0.3
+    nr.setSourceMatrix (source_points);
+    nr.setTargetMatrix (scan_points);
+    nr.setInputCorrespondences (all);
+    pcl::Correspondences nk;
+    nr.getCorrespondences (nk);
+    for (const auto& c : nk)
+      if (c.distance > 0.0f)
+        r.neighbour_error_m.push_back ((truth_of_scan.row (c.index_match) - truth_of_source.row (c.index_query)).norm ());
+  }
+  const std::vector<char> reciprocal = m.reciprocalFlags (pairs);
+  for (std::size_t i = 0; i < pairs.size (); ++i)
+    if (pairs[i].label < 0 && reciprocal[i])
+      r.reciprocal_error_m.push_back ((truth_of_scan.row (pairs[i].target) - truth_of_source.row (pairs[i].source)).norm ());
   return r;
 }
 
@@ -205,7 +236,7 @@ main (int argc, char** argv)
       const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
       Condition c;
       c.name = name;
-      c.cases.push_back (evaluate (m, ok, pairs, truth_moved, moved, height, ms));
+      c.cases.push_back (evaluate (m, ok, pairs, truth_moved, moved, height, ms, source.vertices, moved));
       c.cases.back ().cpu = cpu;
       if (!ok)
         print_warn ("    refused: %s\n", m.getScanExtremities ().message.c_str ());
@@ -297,7 +328,7 @@ main (int argc, char** argv)
         const double t0 = now_ms (), c0 = cpu_ms ();
         const bool ok = m.match (scan.points, gps ? &scan_embedding : nullptr, pairs);
         const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
-        c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms));
+        c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms, samples.points, scan.points));
         c.cases.back ().cpu = cpu;
         if (verbose_all && ok) {
           const auto& sb = m.getScanBody ();
@@ -334,11 +365,12 @@ main (int argc, char** argv)
   // ---- table ----
   std::ostringstream md;
   md << "| condition | cases | refused | all five within 5 % | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
-        "stage ms wall / CPU (median) |\n|---|---|---|---|---|---|---|---|\n";
+        "stage ms wall / CPU (median) | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {
     int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
         wrong_visible = 0, wrong_hidden = 0;
-    std::vector<double> e_mm, e_pct, ms, cpu;
+    std::vector<double> e_mm, e_pct, ms, cpu, rej_pct, rec_pct, nb_pct;
     for (const CaseResult& r : c.cases) {
       refused += !r.complete;
       five += r.all_five;
@@ -349,6 +381,12 @@ main (int argc, char** argv)
       wrong_hidden += !r.visible && r.complete;
       ms.push_back (r.ms);
       cpu.push_back (r.cpu);
+      for (double e : r.rejected_error_m)
+        rej_pct.push_back (100.0 * e / r.height);
+      for (double e : r.reciprocal_error_m)
+        rec_pct.push_back (100.0 * e / r.height);
+      for (double e : r.neighbour_error_m)
+        nb_pct.push_back (100.0 * e / r.height);
       for (double e : r.ext_error_m) {
         e_mm.push_back (e * 1000.0);
         e_pct.push_back (100.0 * e / r.height);
@@ -356,15 +394,20 @@ main (int argc, char** argv)
     }
     char line[512];
     const double pc = n > 0 ? 100.0 / n : 0.0;
-    std::snprintf (line, sizeof (line), "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f |\n",
+    const int accepted = n - refused;
+    std::snprintf (line, sizeof (line),
+                   "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
                    c.name.c_str (), n, refused * pc, five * pc, sides * pc, percentile (e_mm, 0.5),
                    percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5),
-                   percentile (cpu, 0.5));
+                   percentile (cpu, 0.5), accepted > 0 ? static_cast<double> (rej_pct.size ()) / accepted : 0.0,
+                   percentile (rej_pct, 0.9), accepted > 0 ? static_cast<double> (rec_pct.size ()) / accepted : 0.0,
+                   percentile (rec_pct, 0.9), accepted > 0 ? static_cast<double> (nb_pct.size ()) / accepted : 0.0,
+                   percentile (nb_pct, 0.5), percentile (nb_pct, 0.9));
     md << line;
     if (visible < n) {
       std::snprintf (line, sizeof (line),
-                     "| ... of which all five visible | %d | | %.0f %% | | | | |\n| ... wrong labellings: all visible / some hidden "
-                     "| %d / %d | | | | | | |\n",
+                     "| ... of which all five visible | %d | | %.0f %% | | | | | | | |\n| ... wrong labellings: all visible / some hidden "
+                     "| %d / %d | | | | | | | | | |\n",
                      visible, visible > 0 ? 100.0 * five_visible / visible : 0.0, wrong_visible, wrong_hidden);
       md << line;
     }

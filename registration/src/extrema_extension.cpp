@@ -36,7 +36,45 @@ farthestPointNodes (const BodyGraph& graph, const std::vector<int>& seeds, int c
   return out;
 }
 
+void
+addFrontLandmark (const BodyGraph& graph, LabelledBody& body)
+{
+  body.front = -1;
+  body.front_distance.clear ();
+  const auto& head = body.distance[static_cast<std::size_t> (Extremity::kHead)];
+  if (head.empty () || body.up.norm () == 0.0 || body.forward.norm () == 0.0)
+    return;
+  const double length = 0.5 * (head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kLeftFoot)])] +
+                               head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kRightFoot)])]);
+  const Eigen::Vector3d left = body.up.cross (body.forward).normalized ();
+  // The mid-plane through the head and the middle of the hands' and feet's lateral positions.
+  const Eigen::Vector3d head_position = graph.nodes.row (body.node[0]).transpose ();
+  int best = -1;
+  double best_forward = -std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < graph.size (); ++v) {
+    const double d = head[static_cast<std::size_t> (v)];
+    if (!(d > 0.22 * length && d < 0.32 * length))
+      continue;
+    const Eigen::Vector3d p = graph.nodes.row (v).transpose () - head_position;
+    if (std::abs (p.dot (left)) > 0.06 * length)
+      continue;
+    if (p.dot (body.forward) > best_forward) {
+      best_forward = p.dot (body.forward);
+      best = v;
+    }
+  }
+  if (best < 0)
+    return;
+  body.front = best;
+  geodesicDistances (graph, best, body.front_distance);
+}
+
 namespace {
+/** Weight of the front-landmark distance in the Manhattan descriptor distance: the same as each
+  * extremity distance (measured: weight 1 lowered the clean-scan 90th percentile from 10.2 % to
+  * 8.8 % of height, weight 2 to 8.7 % with a higher median). */
+constexpr double kFrontWeight = 1.0;
+
 double
 headFoot (const LabelledBody& body)
 {
@@ -55,15 +93,18 @@ matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_b
   scan_nodes.assign (static_cast<std::size_t> (nt), -1);
   residual.assign (static_cast<std::size_t> (nt), std::numeric_limits<double>::infinity ());
   const double norm = 1.0 / (scale * headFoot (template_body));
+  const bool front = !template_body.front_distance.empty () && !scan_body.front_distance.empty ();
+  const double front_weight = front ? kFrontWeight : 0.0;
 #pragma omp parallel for schedule(static)
   for (int t = 0; t < nt; ++t) {
     double q[kNumExtremities];
     for (int e = 0; e < kNumExtremities; ++e)
       q[e] = scale * template_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (template_nodes[static_cast<std::size_t> (t)])];
+    const double qf = front ? scale * template_body.front_distance[static_cast<std::size_t> (template_nodes[static_cast<std::size_t> (t)])] : 0.0;
     double best = std::numeric_limits<double>::infinity ();
     int best_node = -1;
     for (int v = 0; v < ns; ++v) {
-      double sum = 0.0;
+      double sum = front ? front_weight * std::abs (qf - scan_body.front_distance[static_cast<std::size_t> (v)]) : 0.0;
       for (int e = 0; e < kNumExtremities && sum < best; ++e)
         sum += std::abs (q[e] - scan_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (v)]);
       if (sum < best) {
@@ -82,10 +123,13 @@ matchScanToTemplate (const LabelledBody& template_body, const LabelledBody& scan
                      std::vector<int>& template_nodes)
 {
   template_nodes.assign (scan_nodes.size (), -1);
+  const bool front = !template_body.front_distance.empty () && !scan_body.front_distance.empty ();
   for (std::size_t s = 0; s < scan_nodes.size (); ++s) {
     double best = std::numeric_limits<double>::infinity ();
     for (int t : template_candidates) {
-      double sum = 0.0;
+      double sum = front ? kFrontWeight * std::abs (scale * template_body.front_distance[static_cast<std::size_t> (t)] -
+                                                    scan_body.front_distance[static_cast<std::size_t> (scan_nodes[s])])
+                         : 0.0;
       for (int e = 0; e < kNumExtremities && sum < best; ++e)
         sum += std::abs (scale * template_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (t)] -
                          scan_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (scan_nodes[s])]);

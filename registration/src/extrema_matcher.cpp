@@ -48,6 +48,7 @@ ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::Matrix
   for (int e = 0; e < kNumExtremities; ++e)
     template_result_.position[static_cast<std::size_t> (e)] =
         points.row (template_result_.index[static_cast<std::size_t> (e)]).transpose ();
+  addFrontLandmark (template_.graph, template_body_);
   template_result_.complete = true;
   template_result_.confidence = 1.0;
   template_result_.side_confidence = std::min (1.0, std::min (std::abs (template_body_.hand_side), std::abs (template_body_.foot_side)));
@@ -78,6 +79,9 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
   if (!scan_result_.complete)
     return (false);
+  // The front landmark only when the template has one (the descriptors must match in length).
+  if (template_body_.front >= 0)
+    addFrontLandmark (scan_.graph, scan_body_);
 
   for (int e = 0; e < kNumExtremities; ++e)
     pairs.push_back ({template_result_.index[static_cast<std::size_t> (e)], scan_result_.index[static_cast<std::size_t> (e)], 0.0, e});

@@ -326,3 +326,44 @@ TEST (ExtremaCorrespondence, NoiseEstimateOnANoisyPlane)
     EXPECT_GE (par.radius_scale * est.spacing, 0.99 * 3.0 * est.sigma);
   }
 }
+
+TEST (ExtremaCorrespondence, NeighbourhoodRejectorDropsAPairOnTheWrongSide)
+{
+  // Template: a 5 x 5 grid of samples 0.2 apart on the front of a box (z = +0.1) and the same grid
+  // on its back (z = -0.1); the scan is the template moved rigidly and scaled by 1.1. All pairs map
+  // each sample to its own image except one front sample matched to its mirror on the back: it is
+  // 0.2 x 1.1 off, the depth of the box. Its nearest template neighbours lie 0.2 away (four on the
+  // front, one behind it); on the scan the wrong point is sqrt (2) x 0.2 x 1.1 from the front ones
+  // (41 % disagreement) and 0 from the one behind (100 %): every one is above the 30 % default.
+  Cloud::Ptr source (new Cloud), target (new Cloud);
+  const Eigen::Matrix3f r = Eigen::AngleAxisf (0.8f, Eigen::Vector3f (0.2f, 1.0f, 0.1f).normalized ()).toRotationMatrix ();
+  for (float z : {0.1f, -0.1f})
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j) {
+        const Eigen::Vector3f p (0.2f * i, 0.2f * j, z);
+        pcl::PointXYZ a, b;
+        a.getVector3fMap () = p;
+        b.getVector3fMap () = 1.1f * (r * p) + Eigen::Vector3f (1.0f, 2.0f, 3.0f);
+        source->push_back (a);
+        target->push_back (b);
+      }
+  pcl::CorrespondencesPtr in (new pcl::Correspondences);
+  for (int i = 0; i < 50; ++i)
+    in->emplace_back (i, i, i < 2 ? 0.0f : 0.001f);  // the first two stand for labelled extremities
+  const int wrong = 12;                            // centre of the front grid
+  (*in)[wrong].index_match = wrong + 25;           // its mirror on the back
+  autopose::registration::CorrespondenceRejectorExtremaNeighbourhood rej;
+  rej.setInputSource<pcl::PointXYZ> (source);
+  rej.setInputTarget<pcl::PointXYZ> (target);
+  rej.setInputCorrespondences (in);
+  pcl::Correspondences out;
+  rej.getCorrespondences (out);
+  // The wrong pair is rejected; the exact ones (disagreement 0 up to float rounding) are kept,
+  // except at most the wrong pair's neighbours, for which one of four distances is wrong (the
+  // median of four ignores one outlier).
+  for (const auto& c : out)
+    EXPECT_NE (c.index_query, wrong);
+  EXPECT_EQ (out.size (), 49u);
+  EXPECT_EQ (out[0].index_query, 0);
+  EXPECT_EQ (out[1].index_query, 1);
+}

@@ -1,9 +1,13 @@
 #pragma once
 
 #include <pcl/registration/correspondence_rejection.h>
+#include <pcl/point_cloud.h>
+
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -106,6 +110,167 @@ protected:
   double max_residual_ = 0.05;
   double median_factor_ = 3.0;
   bool reject_duplicates_ = true;
+};
+
+/** \brief @b CorrespondenceRejectorExtremaNeighbourhood rejects pairs of
+  * ExtremaCorrespondenceEstimation that disagree with their neighbours: for each pair, the
+  * distances to the k pairs nearest to it on the template (rest pose) are compared with the same
+  * distances on the scan, times the scan/template scale (the median ratio over all neighbour
+  * pairs). A pair whose median relative disagreement exceeds the maximum is rejected. Nearby
+  * distances survive articulation (the k nearest of ~60 samples lie on the same or the adjacent
+  * body part), while a pair matched to the wrong side of the torso or a limb, the ambiguity of the
+  * distance descriptor, is off by the body's depth from all of its neighbours. Pairs with distance
+  * 0 (the five labelled extremities) are never rejected.
+  * \author autopose correspondence
+  * \ingroup registration
+  */
+class CorrespondenceRejectorExtremaNeighbourhood : public pcl::registration::CorrespondenceRejector
+{
+public:
+  using Ptr = pcl::shared_ptr<CorrespondenceRejectorExtremaNeighbourhood>;
+  using ConstPtr = pcl::shared_ptr<const CorrespondenceRejectorExtremaNeighbourhood>;
+
+  CorrespondenceRejectorExtremaNeighbourhood () { rejection_name_ = "CorrespondenceRejectorExtremaNeighbourhood"; }
+
+  /** \brief The template samples (the estimation's source, rest pose). */
+  template <typename PointT>
+  void
+  setInputSource (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
+  {
+    source_ = toMatrix<PointT> (*cloud);
+  }
+  /** \brief The scan (the estimation's target). */
+  template <typename PointT>
+  void
+  setInputTarget (const typename pcl::PointCloud<PointT>::ConstPtr& cloud)
+  {
+    target_ = toMatrix<PointT> (*cloud);
+  }
+  /** \brief The template samples as an N x 3 matrix (instead of setInputSource). */
+  void
+  setSourceMatrix (const Eigen::MatrixX3d& points)
+  {
+    source_ = points;
+  }
+  /** \brief The scan as an M x 3 matrix (instead of setInputTarget). */
+  void
+  setTargetMatrix (const Eigen::MatrixX3d& points)
+  {
+    target_ = points;
+  }
+  /** \brief Neighbours compared per pair (default 4). */
+  void
+  setNumberOfNeighbours (int k)
+  {
+    k_ = k;
+  }
+  int
+  getNumberOfNeighbours () const
+  {
+    return (k_);
+  }
+  /** \brief Largest median relative disagreement |d_scan - s d_template| / (s d_template) kept
+    * (default 0.3). */
+  void
+  setMaximumDisagreement (double d)
+  {
+    max_disagreement_ = d;
+  }
+  double
+  getMaximumDisagreement () const
+  {
+    return (max_disagreement_);
+  }
+
+  void
+  getRemainingCorrespondences (const pcl::Correspondences& original, pcl::Correspondences& remaining) override
+  {
+    remaining.clear ();
+    const std::size_t n = original.size ();
+    const int k = std::min<int> (k_, static_cast<int> (n) - 1);
+    if (k < 1 || source_.rows () == 0 || target_.rows () == 0) {
+      if (source_.rows () == 0 || target_.rows () == 0)
+        PCL_WARN ("[autopose::%s::getRemainingCorrespondences] No source or target cloud given; nothing rejected.\n",
+                  getClassName ().c_str ());
+      remaining = original;
+      return;
+    }
+    for (const auto& c : original)
+      if (c.index_query < 0 || c.index_query >= source_.rows () || c.index_match < 0 || c.index_match >= target_.rows ()) {
+        PCL_ERROR ("[autopose::%s::getRemainingCorrespondences] Correspondence %d -> %d is outside the source (%ld) or "
+                   "target (%ld) cloud; nothing rejected.\n",
+                   getClassName ().c_str (), c.index_query, c.index_match, static_cast<long> (source_.rows ()),
+                   static_cast<long> (target_.rows ()));
+        remaining = original;
+        return;
+      }
+    // k nearest pairs on the template (brute force: about 60 pairs).
+    std::vector<std::vector<std::pair<double, std::size_t>>> near (n);
+    std::vector<double> ratios;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<std::pair<double, std::size_t>> d;
+      d.reserve (n);
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != i)
+          d.emplace_back ((source_.row (original[i].index_query) - source_.row (original[j].index_query)).norm (), j);
+      std::partial_sort (d.begin (), d.begin () + k, d.end ());
+      d.resize (static_cast<std::size_t> (k));
+      for (const auto& e : d)
+        if (e.first > 0.0)
+          ratios.push_back ((target_.row (original[i].index_match) - target_.row (original[e.second].index_match)).norm () /
+                            e.first);
+      near[i] = d;
+    }
+    if (ratios.empty ()) {
+      remaining = original;
+      return;
+    }
+    std::nth_element (ratios.begin (), ratios.begin () + static_cast<long> (ratios.size () / 2), ratios.end ());
+    const double scale = ratios[ratios.size () / 2];
+    for (std::size_t i = 0; i < n; ++i) {
+      if (original[i].distance == 0.0f) {
+        remaining.push_back (original[i]);
+        continue;
+      }
+      std::vector<double> disagreement;
+      for (const auto& e : near[i]) {
+        if (!(e.first > 0.0))
+          continue;
+        const double d = (target_.row (original[i].index_match) - target_.row (original[e.second].index_match)).norm ();
+        disagreement.push_back (std::abs (d - scale * e.first) / (scale * e.first));
+      }
+      if (disagreement.empty ()) {
+        remaining.push_back (original[i]);
+        continue;
+      }
+      std::nth_element (disagreement.begin (), disagreement.begin () + static_cast<long> (disagreement.size () / 2),
+                        disagreement.end ());
+      if (disagreement[disagreement.size () / 2] <= max_disagreement_)
+        remaining.push_back (original[i]);
+    }
+  }
+
+protected:
+  void
+  applyRejection (pcl::Correspondences& correspondences) override
+  {
+    getRemainingCorrespondences (*input_correspondences_, correspondences);
+  }
+
+  template <typename PointT>
+  static Eigen::MatrixX3d
+  toMatrix (const pcl::PointCloud<PointT>& cloud)
+  {
+    Eigen::MatrixX3d m (static_cast<Eigen::Index> (cloud.size ()), 3);
+    for (std::size_t i = 0; i < cloud.size (); ++i)
+      m.row (static_cast<Eigen::Index> (i)) << cloud[i].x, cloud[i].y, cloud[i].z;
+    return m;
+  }
+
+  Eigen::MatrixX3d source_;
+  Eigen::MatrixX3d target_;
+  int k_ = 4;
+  double max_disagreement_ = 0.3;
 };
 
 } // namespace registration

@@ -54,6 +54,10 @@ struct LabelledBody
     * (scale-free); a tip seen from one side only has about half the template's. */
   std::array<double, kNumExtremities> tip_area{{0.0, 0.0, 0.0, 0.0, 0.0}};
   double eccentricity = 0.0; ///< the body's largest geodesic distance from its centre
+  /** Front landmark (chest front, see addFrontLandmark) and its geodesic distance field; -1 and
+    * empty when not found. Breaks the front/back symmetry of the five-distance descriptor. */
+  int front = -1;
+  std::vector<double> front_distance;
   /** Squeezed embedding (3 columns) at the five extremity nodes; NaN when no embedding was given. */
   Eigen::Matrix<double, kNumExtremities, 3> embedding =
       Eigen::Matrix<double, kNumExtremities, 3>::Constant (std::numeric_limits<double>::quiet_NaN ());
