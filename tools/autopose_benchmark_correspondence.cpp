@@ -364,9 +364,9 @@ main (int argc, char** argv)
 
   // ---- table ----
   std::ostringstream md;
-  md << "| condition | cases | refused | all five within 5 % | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
+  md << "| condition | cases | refused | all five within 5 % | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
         "stage ms wall / CPU (median) | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {
     int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
         wrong_visible = 0, wrong_hidden = 0;
@@ -396,8 +396,8 @@ main (int argc, char** argv)
     const double pc = n > 0 ? 100.0 / n : 0.0;
     const int accepted = n - refused;
     std::snprintf (line, sizeof (line),
-                   "| %s | %d | %.0f %% | %.0f %% | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
-                   c.name.c_str (), n, refused * pc, five * pc, sides * pc, percentile (e_mm, 0.5),
+                   "| %s | %d | %.0f %% | %.0f %% | %d | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
+                   c.name.c_str (), n, refused * pc, five * pc, accepted - five, sides * pc, percentile (e_mm, 0.5),
                    percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5),
                    percentile (cpu, 0.5), accepted > 0 ? static_cast<double> (rej_pct.size ()) / accepted : 0.0,
                    percentile (rej_pct, 0.9), accepted > 0 ? static_cast<double> (rec_pct.size ()) / accepted : 0.0,
@@ -406,8 +406,8 @@ main (int argc, char** argv)
     md << line;
     if (visible < n) {
       std::snprintf (line, sizeof (line),
-                     "| ... of which all five visible | %d | | %.0f %% | | | | | | | |\n| ... wrong labellings: all visible / some hidden "
-                     "| %d / %d | | | | | | | | | |\n",
+                     "| ... of which all five visible | %d | | %.0f %% | | | | | | | | |\n| ... wrong labellings: all visible / some hidden "
+                     "| %d / %d | | | | | | | | | | |\n",
                      visible, visible > 0 ? 100.0 * five_visible / visible : 0.0, wrong_visible, wrong_hidden);
       md << line;
     }
