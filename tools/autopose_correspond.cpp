@@ -17,6 +17,8 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "visualizer_teardown.h"
+
 #include <Eigen/SVD>
 
 #include <cstdlib>
@@ -266,6 +268,7 @@ main (int argc, char** argv)
         return 1;
       }
       pcl::visualization::PCLVisualizer v ("autopose_correspond");
+      const autopose::tools::VisualizerTeardown teardown (v);
       int model = 0, spectral = 0;
       v.createViewPort (0.0, 0.0, 0.5, 1.0, model);
       v.createViewPort (0.5, 0.0, 1.0, 1.0, spectral);

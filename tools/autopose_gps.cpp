@@ -14,6 +14,8 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "visualizer_teardown.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -122,6 +124,7 @@ showEmbedding (const pcl::PointCloud<pcl::PointXYZ>& body, const autopose::Spect
     right->push_back (p);
   }
   pcl::visualization::PCLVisualizer viewer ("autopose_gps: body coloured by phi_1 | GPS embedding");
+  const autopose::tools::VisualizerTeardown teardown (viewer);
   viewer.setSize (1200, 600);
   int v1 = 0, v2 = 1;
   viewer.createViewPort (0.0, 0.0, 0.5, 1.0, v1);
