@@ -383,6 +383,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     }
     if (stage >= 2)
       assignCloudToMesh ();
+    // The initial alignment only prepares the cloud stage: looser tolerances (see the parameter).
+    const double tolerance_factor = stage == 1 ? par.initial_alignment_tolerance_factor : 1.0;
     double previous_energy = std::numeric_limits<double>::infinity ();
     double t = 1.0;
     x_prev = x;
@@ -443,7 +445,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       const double change = std::abs (previous_energy - energy) / std::max (energy, 1e-300);
       previous_energy = energy;
       // Calm for a few iterations in a row, so that a re-query does not end a stage early.
-      if (rms_speed < par.speed_tolerance && change < par.energy_tolerance)
+      if (rms_speed < tolerance_factor * par.speed_tolerance && change < tolerance_factor * par.energy_tolerance)
         ++calm;
       else
         calm = 0;

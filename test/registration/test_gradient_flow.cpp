@@ -192,3 +192,78 @@ TEST (NonRigidGradientFlowRegistration, RefusesMissingInputs)
   EXPECT_FALSE (reg.hasConverged ());
   EXPECT_TRUE (out.empty ());
 }
+
+namespace {
+
+double
+meanEdgeLength (const TriangleMesh& m)
+{
+  double edge = 0.0;
+  for (Eigen::Index i = 0; i < m.numFaces (); ++i)
+    edge += (m.vertices.row (m.faces (i, 0)) - m.vertices.row (m.faces (i, 1))).norm ();
+  return edge / static_cast<double> (m.numFaces ());
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, RecoversTheScaleOfAScaledCopy)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  const double s = 1.25;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd (-0.4, Eigen::Vector3d (0.1, 1.0, 0.3).normalized ()).toRotationMatrix ();
+  const Eigen::RowVector3d t (-0.3, 0.2, 0.8);
+  const Eigen::MatrixX3d scaled = (s * tpl.vertices * R.transpose ()).rowwise () + t;
+  Registration reg;
+  reg.setTemplateBundle (f.bundle);
+  reg.setInputTarget (toCloud (scaled));
+  reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
+  pcl::PointCloud<pcl::PointXYZ> out;
+  reg.align (out);
+  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  // Exact pairs of an exact similarity: Umeyama returns it, up to the float32 rounding of the
+  // clouds (relative 1e-7 of coordinates ~2 m): 1e-5 leaves a wide margin.
+  EXPECT_NEAR (reg.getResult ().scale, s, 1e-5);
+  // The FEM rest shape is the scaled template, so nothing fights the size: the posed template
+  // stays within half a (scaled) mean edge of the copy, as for a pure rigid motion.
+  EXPECT_LT (vertexRms (reg.getPosedTemplate ().vertices, scaled), 0.5 * s * meanEdgeLength (tpl));
+  EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
+}
+
+TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  // A person 8 % larger, posed with a RIGID pre-alignment: only the deformation can take up the
+  // size. With the template's own rest shape the (nearly incompressible) elastic energy resists
+  // the growth; the plastic rounds accept it round by round (stretch bound 1.6 > 1.08).
+  const Eigen::RowVector3d c = tpl.vertices.colwise ().mean ();
+  const Eigen::MatrixX3d larger = ((tpl.vertices.rowwise () - c) * 1.08).rowwise () + c;
+  double fit[2];
+  int rounds[2] = {0, 3};
+  for (int k = 0; k < 2; ++k)
+  {
+    Registration reg;
+    registration::GradientFlowParameters p = reg.getParameters ();
+    p.estimate_scale = false;
+    p.plastic_rounds = rounds[k];
+    reg.setParameters (p);
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (toCloud (larger));
+    reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    ASSERT_TRUE (reg.hasConverged ()) << "plastic rounds " << rounds[k];
+    EXPECT_EQ (reg.getResult ().plastic_rounds, rounds[k]);
+    // Local shape stays regular: no inverted element with or without the rounds.
+    EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0) << "plastic rounds " << rounds[k];
+    fit[k] = registration::summarizeDistances (registration::pointToMeshDistances (reg.getPosedTemplate (), larger), 0.01)
+                 .mean;
+  }
+  // Each round restarts the elastic energy from the converged shape, so the remaining gap must
+  // shrink: after three rounds at most half of the single-stage residual (a round that gained
+  // nothing would leave it unchanged).
+  EXPECT_LT (fit[1], 0.5 * fit[0]) << "without rounds " << fit[0] << ", with " << fit[1];
+}

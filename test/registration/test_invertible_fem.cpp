@@ -183,3 +183,71 @@ TEST (InvertibleFEM, RejectsBadInput)
   tet << 0, 1, 2, 3;
   EXPECT_THROW (fem.setRestShape (rest, tet, bad), autopose::InputError);
 }
+
+TEST_F (InvertibleFEMTest, PlasticUpdateMakesTheCurrentShapeTheRest)
+{
+  // A smooth bend plus a rotation and a stretch well inside the bounds [0.5, 2]: after the
+  // update this shape is the rest state, so it has no force and no energy (up to round-off).
+  Eigen::MatrixX3d x = rest_;
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+  {
+    const double a = 0.15 * rest_ (i, 2);  // bend about y, 0.6 rad over the bar
+    x.row (i) << 1.2 * (rest_ (i, 0) * std::cos (a) + rest_ (i, 2) * std::sin (a)), rest_ (i, 1),
+        1.1 * (-rest_ (i, 0) * std::sin (a) + rest_ (i, 2) * std::cos (a));
+  }
+  Eigen::MatrixX3d f;
+  const double before = fem_.computeForces (x, f);
+  ASSERT_GT (before, 1e-3);
+  fem_.updateRestShape (x, 0.5, 2.0);
+  const double after = fem_.computeForces (x, f);
+  EXPECT_LT (after, 1e-12 * before);
+  EXPECT_LT (maxAbs (f), 1e-10);
+  // Rigid motion of the new rest shape: still no force (the rest rotation does not matter).
+  const Eigen::Matrix3d R = Eigen::AngleAxisd (1.1, Eigen::Vector3d (1, 2, 3).normalized ()).toRotationMatrix ();
+  fem_.computeForces (x * R.transpose (), f);
+  EXPECT_LT (maxAbs (f), 1e-10);
+  // Masses are the flow's metric and stay those of the original rest shape (4 unit cubes).
+  EXPECT_NEAR (fem_.getMasses ().sum (), 4.0, 1e-12);
+  // The rest volumes are those of the shape at x (no stretch was clamped).
+  InvertibleFEM at_x;
+  at_x.setRestShape (x, tets_);
+  EXPECT_NEAR (fem_.getRestVolumes ().sum (), at_x.getRestVolumes ().sum (), 1e-9);
+}
+
+TEST_F (InvertibleFEMTest, PlasticStretchIsClampedToItsBounds)
+{
+  // A uniform stretch by 3 with the accumulated plastic stretch limited to 2: the rest state
+  // takes 2 and the remaining elastic stretch 3 / 2 = 1.5 has the energy of a bar stretched by
+  // 1.5 with 2^3 times the volume (energy density depends on the singular values only).
+  const Eigen::MatrixX3d x = 3.0 * rest_;
+  fem_.updateRestShape (x, 0.5, 2.0);
+  const double plastic = fem_.computeEnergy (x);
+  InvertibleFEM reference;
+  reference.setRestShape (rest_, tets_);
+  const double expected = 8.0 * reference.computeEnergy (1.5 * rest_);
+  EXPECT_NEAR (plastic, expected, 1e-9 * expected);
+  // An inverted tet's rest state stays positively oriented (its negative singular value is
+  // clamped to the lower bound), so the update never makes an inverted rest.
+  Eigen::MatrixX3d y = rest_;
+  y.col (2) *= -1.0;  // mirror: every tet inverted
+  fem_.updateRestShape (y, 0.5, 2.0);
+  EXPECT_GT (fem_.getRestVolumes ().minCoeff (), 0.0);
+  EXPECT_EQ (fem_.countInverted (y), static_cast<int> (tets_.rows ()));
+  EXPECT_THROW (fem_.updateRestShape (y, 0.0, 2.0), autopose::InputError);
+  EXPECT_THROW (fem_.updateRestShape (y, 0.5, 0.9), autopose::InputError);
+}
+
+TEST_F (InvertibleFEMTest, SetMaterialKeepsTheRestState)
+{
+  // Changing the material scales the energy of a given deformation; the rest state (no force
+  // at the rest positions) is unchanged.
+  const Eigen::MatrixX3d x = 1.1 * rest_;
+  const double e1 = fem_.computeEnergy (x);
+  InvertibleFEMParameters stiffer = fem_.getParameters ();
+  stiffer.youngs_modulus *= 3.0;
+  fem_.setMaterial (stiffer);
+  EXPECT_NEAR (fem_.computeEnergy (x), 3.0 * e1, 1e-12 * e1);
+  Eigen::MatrixX3d f;
+  fem_.computeForces (rest_, f);
+  EXPECT_LT (maxAbs (f), 1e-12);
+}

@@ -64,6 +64,11 @@ struct GradientFlowParameters
     * unit flow time) and the energy changes by less than energy_tolerance relatively. */
   double speed_tolerance = 1e-3;
   double energy_tolerance = 1e-4;
+  /** Both tolerances are multiplied by this for the initial alignment (stage 1): it only has to
+    * bring the pose near enough for the cloud springs, and flowing it to equilibrium pulls the
+    * body onto its wrong correspondences (measured in doc/posing.md). Later stages use the
+    * tolerances themselves. */
+  double initial_alignment_tolerance_factor = 20.0;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
