@@ -367,3 +367,30 @@ TEST (ExtremaCorrespondence, NeighbourhoodRejectorDropsAPairOnTheWrongSide)
   EXPECT_EQ (out[0].index_query, 0);
   EXPECT_EQ (out[1].index_query, 1);
 }
+
+TEST (ExtremaCorrespondence, TargetInAnotherUnitIsLabelledAtItsScale)
+{
+  if (!haveData ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  // The target shrunk 10x (like bodies_apose/13.obj, 0.17 units tall): more than 5x off the
+  // template's size, so it is taken to be in another unit. The scale is exactly 0.1 and the labels
+  // must be the same body places as on the unscaled target (ground truth, first test).
+  const Bodies& b = bouncing ();
+  Cloud::Ptr small = transformed (*b.target, 0.1f * Eigen::Matrix3f::Identity (), Eigen::Vector3f (0.5f, 0.0f, 0.0f));
+  Estimation est;
+  est.setInputSource (b.source);
+  est.setInputTarget (small);
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  ASSERT_TRUE (est.getTargetExtremities ().complete) << est.getMessage ();
+  // The fitted scale of a 10x smaller copy: 0.1 up to the pose's geodesic mismatch (a few %).
+  EXPECT_NEAR (est.getTargetExtremities ().scale, 0.1, 0.01);
+  // Point indices are those of the unscaled target: compare there.
+  for (int e = 0; e < 5; ++e) {
+    const int s = est.getSourceExtremities ().index[e];
+    const int t = est.getTargetExtremities ().index[e];
+    ASSERT_GE (t, 0);
+    EXPECT_LT (((*b.target)[t].getVector3fMap () - (*b.target)[s].getVector3fMap ()).norm () / b.height, 0.05)
+        << extremityName (e);
+  }
+}
