@@ -55,8 +55,9 @@ printHelp (const char* name)
   print_info ("     -up x,y,z       = the template's up axis (default: ");
   print_value ("0,1,0");
   print_info (")\n");
-  print_info ("     -gps            = also compute the squeezed GPS embeddings (adds their norm maxima as candidates;\n"
-              "                       the kernel widened for the estimated noise)\n");
+  print_info ("     -gps            = also compute the squeezed GPS embeddings (the kernel widened for the estimated\n"
+              "                       noise): the paper's 4! embedding fit checks the labelling, and their norm maxima\n"
+              "                       fill in when fewer than five strong geodesic peaks exist\n");
   print_info ("     -vis            = show both bodies and both aligned embeddings with the matches\n");
   print_info ("     -screenshot f.png = save that view to f.png (needs a display; use xvfb-run -a)\n");
   print_info ("     -v              = also print the scan's extremity candidates and the per-extremity fit\n");

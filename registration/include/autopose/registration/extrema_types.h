@@ -54,7 +54,8 @@ struct ExtremaParameters
     * persistence (peak minus the saddle where it joins a higher peak) is at least this fraction
     * of the largest geodesic distance from the centre. */
   double min_persistence = 0.06;
-  /** Same for peaks of the norm of the squeezed embedding (used when embeddings are given). */
+  /** Same for peaks of the norm of the squeezed embedding (used when embeddings are given and
+    * fewer than five geodesic peaks reach min_labelled_strength). */
   double min_embedding_persistence = 0.08;
   int max_candidates = 12;             ///< strongest candidates kept for the labelling search
   /** An embedding peak within this fraction of the centre's eccentricity (geodesic) of an
