@@ -449,7 +449,12 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         ++calm;
       else
         calm = 0;
-      if (calm >= std::max (3, par.requery_interval + 1))
+      // Creeping: still moving (a part sliding along the scan) but the energy fell by less than
+      // 10x the per-iteration tolerance over the last 100 iterations; more flow gains nothing.
+      const std::size_t h = result.energy_history.size ();
+      const bool creeping = it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
+                                             10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
+      if (calm >= std::max (3, par.requery_interval + 1) || creeping)
       {
         stage_converged = true;
         ++it;
