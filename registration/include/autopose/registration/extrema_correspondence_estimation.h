@@ -20,13 +20,18 @@ namespace registration {
   * (target), and extends them to about 60 correspondences (paper §2.2-2.3).
   *
   * Beyond the paper (doc/correspondence.md): candidates are persistent peaks of the geodesic
-  * distance from the body centre on a noise-averaged neighbour graph (plus persistent peaks of
-  * the squeezed-embedding norm when embeddings are given); the labelling is the choice of head,
-  * hand pair and foot pair whose 5 x 5 geodesic distance matrix best fits the template's
-  * (pose-invariant, unlike the embedding's sign and axis flips); left and right come from an
-  * extrinsic chirality test (left = up x forward, forward from the toes) compared with the
-  * template's, plus the intrinsic same-side geodesic test, with a confidence; extension matches
-  * the normalised 5-distance descriptors by Manhattan distance against every scan node.
+  * distance from the body centre on a noise-averaged neighbour graph (persistent peaks of the
+  * squeezed-embedding norm fill in when embeddings are given and fewer than five are strong);
+  * the head is moved to its crown; the labelling is the choice of head, hand pair and foot pair
+  * whose 5 x 5 geodesic distance matrix best fits the template's (pose-invariant, unlike the
+  * embedding's sign and axis flips), checked, when both embeddings are given, by the paper's rule
+  * (4! limb assignments, each with its best orthogonal map: fitExtremityEmbeddings); left and
+  * right come from an extrinsic chirality test (left = up x forward, forward from the toes)
+  * compared with the template's, plus the intrinsic same-side geodesic test, with a confidence;
+  * extension matches the normalised distance descriptors (five extremities and a chest-front
+  * landmark) by Manhattan distance against every scan node. A scan more than 5x the template's
+  * size is taken to be in another unit. For fewer gross errors among the extended pairs, use
+  * CorrespondenceRejectorExtremaNeighbourhood.
   * Scans without five consistent extremities (e.g. head to chest only) give no correspondences
   * and getMissingExtremities () says which are missing.
   *
