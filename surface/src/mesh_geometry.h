@@ -1,7 +1,12 @@
 #pragma once
 // Small exact-enough geometric predicates shared by the control mesh code (private header).
 
+#include <autopose/common/triangle_mesh.h>
+
 #include <Eigen/Geometry>
+
+#include <algorithm>
+#include <vector>
 
 namespace autopose {
 namespace detail {
@@ -89,6 +94,66 @@ squaredDistanceToTriangle (const Eigen::Vector3d& p, const Eigen::Vector3d& a, c
   const double denom = 1.0 / (va + vb + vc);
   return (p - (a + vb * denom * ab + vc * denom * ac)).squaredNorm ();
 }
+
+/** Face bounding boxes in sweep order along x: the candidate pairs for triangle-triangle tests.
+  * Used by countSelfIntersections (control_mesh.cpp) and the decimator's clean-up pass. */
+class FaceSweep
+{
+public:
+  explicit FaceSweep (const TriangleMesh& mesh)
+    : mesh_ (mesh), lo_ (mesh.numFaces ()), hi_ (mesh.numFaces ()), order_ (mesh.numFaces ())
+  {
+    for (Eigen::Index f = 0; f < mesh.numFaces (); ++f) {
+      lo_[f] = hi_[f] = mesh.vertices.row (mesh.faces (f, 0)).transpose ();
+      for (int k = 1; k < 3; ++k) {
+        lo_[f] = lo_[f].cwiseMin (mesh.vertices.row (mesh.faces (f, k)).transpose ());
+        hi_[f] = hi_[f].cwiseMax (mesh.vertices.row (mesh.faces (f, k)).transpose ());
+      }
+      order_[f] = static_cast<int> (f);
+    }
+    std::sort (order_.begin (), order_.end (), [&] (int x, int y) { return lo_[x].x () < lo_[y].x (); });
+  }
+
+  Eigen::Index
+  size () const
+  {
+    return (static_cast<Eigen::Index> (order_.size ()));
+  }
+
+  /** Calls visit (f, g) for every face g after the i-th face f of the sweep whose triangle
+    * intersects f's (sharing vertices does not count, see trianglesIntersect), in sweep order. */
+  template <typename Visit>
+  void
+  intersectionsAt (Eigen::Index i, Visit visit) const
+  {
+    const int f = order_[i];
+    int idf[3];
+    Eigen::Vector3d pf[3];
+    for (int k = 0; k < 3; ++k) {
+      idf[k] = mesh_.faces (f, k);
+      pf[k] = mesh_.vertices.row (idf[k]).transpose ();
+    }
+    const Eigen::Index nf = size ();
+    for (Eigen::Index j = i + 1; j < nf && lo_[order_[j]].x () <= hi_[f].x (); ++j) {
+      const int g = order_[j];
+      if ((lo_[g].array () > hi_[f].array ()).any () || (hi_[g].array () < lo_[f].array ()).any ())
+        continue;
+      int idg[3];
+      Eigen::Vector3d pg[3];
+      for (int k = 0; k < 3; ++k) {
+        idg[k] = mesh_.faces (g, k);
+        pg[k] = mesh_.vertices.row (idg[k]).transpose ();
+      }
+      if (trianglesIntersect (idf, pf, idg, pg))
+        visit (f, g);
+    }
+  }
+
+private:
+  const TriangleMesh& mesh_;
+  std::vector<Eigen::Vector3d> lo_, hi_;
+  std::vector<int> order_;
+};
 
 } // namespace detail
 } // namespace autopose

@@ -214,40 +214,9 @@ public:
   intersectingPairs (const TriangleMesh& mesh)
   {
     std::vector<std::pair<int, int>> pairs;
-    const Eigen::Index nf = mesh.numFaces ();
-    std::vector<Eigen::Vector3d> lo (nf), hi (nf);
-    std::vector<int> order (nf);
-    for (Eigen::Index f = 0; f < nf; ++f) {
-      lo[f] = hi[f] = mesh.vertices.row (mesh.faces (f, 0)).transpose ();
-      for (int k = 1; k < 3; ++k) {
-        lo[f] = lo[f].cwiseMin (mesh.vertices.row (mesh.faces (f, k)).transpose ());
-        hi[f] = hi[f].cwiseMax (mesh.vertices.row (mesh.faces (f, k)).transpose ());
-      }
-      order[f] = static_cast<int> (f);
-    }
-    std::sort (order.begin (), order.end (), [&] (int x, int y) { return lo[x].x () < lo[y].x (); });
-    for (Eigen::Index i = 0; i < nf; ++i) {
-      const int f = order[i];
-      int idf[3];
-      Eigen::Vector3d pf[3];
-      for (int k = 0; k < 3; ++k) {
-        idf[k] = mesh.faces (f, k);
-        pf[k] = mesh.vertices.row (idf[k]).transpose ();
-      }
-      for (Eigen::Index j = i + 1; j < nf && lo[order[j]].x () <= hi[f].x (); ++j) {
-        const int g = order[j];
-        if ((lo[g].array () > hi[f].array ()).any () || (hi[g].array () < lo[f].array ()).any ())
-          continue;
-        int idg[3];
-        Eigen::Vector3d pg[3];
-        for (int k = 0; k < 3; ++k) {
-          idg[k] = mesh.faces (g, k);
-          pg[k] = mesh.vertices.row (idg[k]).transpose ();
-        }
-        if (detail::trianglesIntersect (idf, pf, idg, pg))
-          pairs.emplace_back (f, g);
-      }
-    }
+    const detail::FaceSweep sweep (mesh);
+    for (Eigen::Index i = 0; i < sweep.size (); ++i)
+      sweep.intersectionsAt (i, [&pairs] (int f, int g) { pairs.emplace_back (f, g); });
     return pairs;
   }
 
