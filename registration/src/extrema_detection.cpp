@@ -580,8 +580,13 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   }
   if (result.side_confidence < parameters.min_side_confidence) {
     std::ostringstream s;
+    // Name the weaker pair: its chirality vote (|triple product|, 1 = clear) is what is missing.
+    const bool hands_weaker = std::abs (scan_body.hand_side) < std::abs (scan_body.foot_side);
     s << "five extremities found but left and right are undecidable (side confidence " << result.side_confidence
-      << " < " << parameters.min_side_confidence << "; toes not visible?)";
+      << " < " << parameters.min_side_confidence << "); weakest: "
+      << (hands_weaker ? "left_hand / right_hand" : "left_foot / right_foot") << " (chirality "
+      << std::abs (hands_weaker ? scan_body.hand_side : scan_body.foot_side) << "; hands "
+      << std::abs (scan_body.hand_side) << ", feet " << std::abs (scan_body.foot_side) << "; toes not visible?)";
     result.message = s.str ();
     return;
   }
