@@ -335,8 +335,9 @@ main (int argc, char** argv)
           const Eigen::Vector3d up = sb.up, fw = sb.forward, left = up.cross (fw);
           const Eigen::Vector3d off = (scan.clean_points.row (m.getScanExtremities ().index[0]) -
                                        truth.row (m.getTemplateExtremities ().index[0])).transpose ();
-          print_info ("    %s embedding fit %.3f other %.3f\n", poses[k].first.c_str (), m.getScanExtremities ().embedding_error,
-                      m.getScanExtremities ().embedding_other_error);
+          print_info ("    %s embedding fit %.3f other %.3f confidence %.3f\n", poses[k].first.c_str (),
+                      m.getScanExtremities ().embedding_error, m.getScanExtremities ().embedding_other_error,
+                      m.getScanExtremities ().confidence);
           print_info ("    %s head error %.3f, offset / height: up %+.3f forward %+.3f left %+.3f\n", poses[k].first.c_str (),
                       c.cases.back ().label_error[0],
                       off.dot (up) / (rest_height * shape.height_scale), off.dot (fw) / (rest_height * shape.height_scale),
