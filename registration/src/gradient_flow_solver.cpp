@@ -194,9 +194,12 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   result.pre_alignment = T;
   result.scale = scale;
 
+  std::vector<char> corr_active (nc, 1);  // cleared by the residual rejection after stage 1
   auto addCorrespondenceSprings = [&] (double rate) {
     for (Eigen::Index j = 0; j < nc; ++j)
     {
+      if (!corr_active[j])
+        continue;
       const int v = corr_vertex[j];
       spring_rate[v] += rate;
       spring_target.row (v) += rate * corr_dst.row (j);
@@ -361,6 +364,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const int last_stage = 2 + std::max (0, par.plastic_rounds);
   result.iterations[1] = 0;
   result.plastic_rounds = 0;
+  result.rejected_correspondences = 0;
+  bool rejected = !(par.correspondence_rejection > 0.0);  // true: no rejection pass (left)
   for (int stage = 1; stage <= last_stage; ++stage)
   {
     if (stage >= 3)
@@ -384,7 +389,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     if (stage >= 2)
       assignCloudToMesh ();
     // The initial alignment only prepares the cloud stage: looser tolerances (see the parameter).
-    const double tolerance_factor = stage == 1 ? par.initial_alignment_tolerance_factor : 1.0;
+    const double tolerance_factor = stage == 1 && !rejected ? par.initial_alignment_tolerance_factor : 1.0;
     double previous_energy = std::numeric_limits<double>::infinity ();
     double t = 1.0;
     x_prev = x;
@@ -462,6 +467,31 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
     }
     result.iterations[std::min (stage, 2) - 1] += it;
+    if (stage == 1 && !rejected)
+    {
+      // Residual rejection: after a rough initial alignment a wrong correspondence is the one
+      // its spring cannot bring home against the elastic energy: drop residuals above
+      // median + k * 1.4826 MAD (robust sigma), then flow stage 1 again to the real tolerances.
+      std::vector<double> r (nc), dev (nc);
+      for (Eigen::Index j = 0; j < nc; ++j)
+        r[j] = (x.row (corr_vertex[j]) - corr_dst.row (j)).norm ();
+      std::vector<double> sorted = r;
+      std::nth_element (sorted.begin (), sorted.begin () + nc / 2, sorted.end ());
+      const double median = sorted[nc / 2];
+      for (Eigen::Index j = 0; j < nc; ++j)
+        dev[j] = std::abs (r[j] - median);
+      std::nth_element (dev.begin (), dev.begin () + nc / 2, dev.end ());
+      const double threshold = median + par.correspondence_rejection * 1.4826 * dev[nc / 2];
+      for (Eigen::Index j = 0; j < nc; ++j)
+        if (r[j] > threshold)
+        {
+          corr_active[j] = 0;
+          ++result.rejected_correspondences;
+        }
+      rejected = true;
+      --stage;  // stage 1 again, with the inliers
+      continue;
+    }
     result.converged = result.converged && stage_converged;
   }
   result.elastic_energy = fem.computeEnergy (x);

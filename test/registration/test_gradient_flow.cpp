@@ -267,3 +267,36 @@ TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
   // nothing would leave it unchanged).
   EXPECT_LT (fit[1], 0.5 * fit[0]) << "without rounds " << fit[0] << ", with " << fit[1];
 }
+
+TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  // 60 exact pairs of a rigidly moved template, 6 of them re-pointed at the vertex farthest from
+  // their own (a body length away): after the initial alignment their springs are far from home
+  // while the exact ones sit within the control mesh's offset from the template (a few mm), so
+  // median + 3 MAD separates them. By construction at most half can be dropped.
+  pcl::CorrespondencesPtr c = groundTruthCorrespondences (tpl.numVertices ());
+  for (int j = 0; j < 6; ++j)
+  {
+    Eigen::Index far;
+    (tpl.vertices.rowwise () - tpl.vertices.row ((*c)[j].index_query)).rowwise ().squaredNorm ().maxCoeff (&far);
+    (*c)[j].index_match = static_cast<int> (far);
+  }
+  Registration reg;
+  registration::GradientFlowParameters p = reg.getParameters ();
+  p.estimate_scale = false;  // the similarity of 54 exact pairs + 6 wild ones is still near rigid,
+  p.plastic_rounds = 0;      // but this test is about the rejection alone
+  reg.setParameters (p);
+  reg.setTemplateBundle (f.bundle);
+  reg.setInputTarget (toCloud (tpl.vertices));
+  reg.setCorrespondences (c);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  reg.align (out);
+  ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+  EXPECT_GE (reg.getResult ().rejected_correspondences, 6);
+  EXPECT_LE (reg.getResult ().rejected_correspondences, 30);
+  // With the wild pairs gone, the template (the scan itself) is recovered: within one mean edge.
+  EXPECT_LT (vertexRms (reg.getPosedTemplate ().vertices, tpl.vertices), meanEdgeLength (tpl));
+}

@@ -69,6 +69,10 @@ struct GradientFlowParameters
     * body onto its wrong correspondences (measured in doc/posing.md). Later stages use the
     * tolerances themselves. */
   double initial_alignment_tolerance_factor = 20.0;
+  /** After that rough initial alignment, correspondences whose residual exceeds
+    * median + k * 1.4826 MAD are dropped and stage 1 flows on to the real tolerances with the
+    * rest; this is k (<= 0: no rejection, stage 1 ends at the loose tolerances). */
+  double correspondence_rejection = 3.0;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
@@ -95,6 +99,7 @@ struct GradientFlowResult
   bool converged = false;              ///< both stages met the tolerances
   int iterations[2] = {0, 0};          ///< initial alignment, cloud alignment (all rounds)
   int plastic_rounds = 0;              ///< plastic updates of the rest state done
+  int rejected_correspondences = 0;    ///< dropped by the residual rejection after stage 1
   double time_step = 0.0;              ///< flow time step used
   int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
   std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)
