@@ -1,7 +1,7 @@
 // Tests of the virtual depth cameras and the scan simulator (issue 3).
 #include <gtest/gtest.h>
 
-#include "test_shapes.h"
+#include "../common/synthetic_meshes.h"
 
 #include <autopose/common/exceptions.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -61,11 +61,11 @@ TEST (DepthCamera, LooksAtTarget)
 TEST (DepthCamera, SphereBehindSphereIsHidden)
 {
   const double r = 0.3;
-  const TriangleMesh front = autopose_test::icosphere (r, {0, 1, 0});
+  const TriangleMesh front = autopose::test::icosphere (4, r, {0, 1, 0});
   ASSERT_GT (autopose::signedVolume (front), 0.0);  // outward faces
   // Seen from 2.5 m the front sphere spans asin(0.3/2.5) = 6.9 deg, the back one at 4 m only
   // asin(0.3/4) = 4.3 deg on the same axis: it is wholly hidden.
-  const TriangleMesh scene = autopose_test::merge (front, autopose_test::icosphere (r, {0, 1, -1.5}));
+  const TriangleMesh scene = autopose::test::merge (front, autopose::test::icosphere (4, r, {0, 1, -1.5}));
   const DepthCamera cam = DepthCamera::lookingAt ({0, 1, 2.5}, {0, 1, 0});
   ScanOptions opt;
   opt.point_count = 0;  // keep every measured pixel
@@ -83,8 +83,8 @@ TEST (DepthCamera, PartlyHiddenSphereShowsOnlyUnoccludedPoints)
 {
   const double r = 0.3;
   const Eigen::Vector3d c_front (0, 1, 0);
-  const TriangleMesh front = autopose_test::icosphere (r, c_front);
-  const TriangleMesh scene = autopose_test::merge (front, autopose_test::icosphere (r, {0.35, 1, -1.5}));
+  const TriangleMesh front = autopose::test::icosphere (4, r, c_front);
+  const TriangleMesh scene = autopose::test::merge (front, autopose::test::icosphere (4, r, {0.35, 1, -1.5}));
   const DepthCamera cam = DepthCamera::lookingAt ({0, 1, 2.5}, {0, 1, 0});
   ScanOptions opt;
   opt.point_count = 0;
@@ -110,7 +110,7 @@ TEST (DepthCamera, PartlyHiddenSphereShowsOnlyUnoccludedPoints)
 
 TEST (DepthCamera, BoxShowsOnlyFacesTowardTheCamera)
 {
-  const TriangleMesh cube = autopose_test::box ({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5});
+  const TriangleMesh cube = autopose::test::box ({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5});
   // From a corner direction exactly three faces (+X, +Y, +Z) face the camera.
   const DepthCamera cam = DepthCamera::lookingAt ({2, 2, 2}, {0, 0, 0});
   ScanOptions opt;
@@ -135,7 +135,7 @@ TEST (DepthCamera, BoxShowsOnlyFacesTowardTheCamera)
 
 TEST (ScanSimulation, PointsLieOnTheMeshAndFollowTheMotion)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0, 1, 0});
   ScanOptions opt;
   opt.point_count = 3000;
   opt.motion = autopose::randomRigidMotion (9);
@@ -162,7 +162,7 @@ TEST (ScanSimulation, PointsLieOnTheMeshAndFollowTheMotion)
 
 TEST (ScanSimulation, GaussianNoiseMatchesSigma)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0, 1, 0});
   for (double sigma : {0.002, 0.01}) {
     ScanOptions opt;
     opt.point_count = 20000;
@@ -181,7 +181,7 @@ TEST (ScanSimulation, GaussianNoiseMatchesSigma)
 
 TEST (ScanSimulation, DepthCameraNoiseIsAlongTheRayAndGrowsWithDepth)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0, 1, 0});
   ScanOptions opt;
   opt.point_count = 0;
   opt.noise.depth_camera = true;
@@ -218,7 +218,7 @@ TEST (ScanSimulation, DepthCameraNoiseIsAlongTheRayAndGrowsWithDepth)
 
 TEST (ScanSimulation, OutlierFractionAndDistance)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0, 1, 0});
   ScanOptions opt;
   opt.point_count = 20000;
   opt.noise.outlier_fraction = 0.05;
@@ -240,7 +240,7 @@ TEST (ScanSimulation, OutlierFractionAndDistance)
 
 TEST (ScanSimulation, SameSeedSameBytes)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0, 1, 0});
   const auto cams = autopose::cameraPreset ("three", sphere);
   auto run = [&] (std::uint64_t seed, const std::string& path) {
     ScanOptions opt;
@@ -278,7 +278,7 @@ TEST (ScanSimulation, SameSeedSameBytes)
 
 TEST (ScanSimulation, RejectsBadInput)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0, 1, 0}, 1);
+  const TriangleMesh sphere = autopose::test::icosphere (1, 0.4, {0, 1, 0});
   ScanOptions opt;
   opt.noise.sigma = -1.0;
   EXPECT_THROW (autopose::simulateScan (sphere, {}, opt), autopose::InputError);
@@ -336,7 +336,7 @@ namespace {
 // interpolation on the hit triangle (up to double round-off), and lies in that triangle.
 TEST (DepthCamera, PixelGroundTruthIsTheRayHit)
 {
-  const TriangleMesh sphere = autopose_test::icosphere (0.4, {0.1, 1, 0.05});
+  const TriangleMesh sphere = autopose::test::icosphere (4, 0.4, {0.1, 1, 0.05});
   const DepthCamera cam = DepthCamera::lookingAt ({0.3, 1.4, 2.5}, {0, 1, 0});
   const autopose::DepthImage img = autopose::renderDepth (sphere, cam);
   std::size_t hits = 0;

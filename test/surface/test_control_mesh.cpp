@@ -7,7 +7,7 @@
 #include <autopose/surface/control_mesh.h>
 
 #include "surface_test_data.h"
-#include "synthetic_meshes.h"
+#include "../common/synthetic_meshes.h"
 
 #include <cmath>
 

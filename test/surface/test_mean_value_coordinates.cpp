@@ -3,7 +3,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/surface/mean_value_coordinates.h>
 
-#include "synthetic_meshes.h"
+#include "../common/synthetic_meshes.h"
 
 #include <Eigen/Geometry>
 

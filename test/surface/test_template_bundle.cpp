@@ -5,7 +5,7 @@
 #include <autopose/surface/template_bundle.h>
 
 #include "surface_test_data.h"
-#include "synthetic_meshes.h"
+#include "../common/synthetic_meshes.h"
 
 #include <cstdio>
 #include <fstream>

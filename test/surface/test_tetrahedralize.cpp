@@ -3,7 +3,7 @@
 #include <autopose/surface/tetgen/tetrahedralize.h>
 #include <autopose/surface/tetrahedral_mesh.h>
 
-#include "synthetic_meshes.h"
+#include "../common/synthetic_meshes.h"
 
 #include <algorithm>
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Closed synthetic meshes with known geometry for the surface tests.
+// Closed synthetic meshes with known geometry, shared by the surface and simulation tests.
 
 #include <autopose/common/triangle_mesh.h>
 
@@ -13,9 +13,10 @@
 namespace autopose {
 namespace test {
 
-/** Icosphere of the given radius: 20 * 4^levels outward triangles, genus 0. */
+/** Icosphere of the given radius and centre: 20 * 4^levels outward (counter-clockwise) triangles,
+  * genus 0 (levels 4 = 5120 faces). */
 inline TriangleMesh
-icosphere (int levels, double radius = 1.0)
+icosphere (int levels, double radius = 1.0, const Eigen::Vector3d& centre = Eigen::Vector3d::Zero ())
 {
   const double t = (1.0 + std::sqrt (5.0)) / 2.0;
   std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
@@ -50,7 +51,7 @@ icosphere (int levels, double radius = 1.0)
   TriangleMesh m;
   m.vertices.resize (static_cast<Eigen::Index> (v.size ()), 3);
   for (std::size_t i = 0; i < v.size (); ++i)
-    m.vertices.row (static_cast<Eigen::Index> (i)) = radius * v[i].transpose ();
+    m.vertices.row (static_cast<Eigen::Index> (i)) = (centre + radius * v[i]).transpose ();
   m.faces.resize (static_cast<Eigen::Index> (f.size ()), 3);
   for (std::size_t i = 0; i < f.size (); ++i)
     m.faces.row (static_cast<Eigen::Index> (i)) = f[i].transpose ();
@@ -79,6 +80,36 @@ torus (int n, int m, double R = 1.0, double r = 0.35)
       mesh.faces.row (2 * (i * m + j) + 1) << a, c, d;
     }
   return mesh;
+}
+
+/** Axis-aligned box (12 outward CCW triangles). */
+inline TriangleMesh
+box (const Eigen::Vector3d& lo, const Eigen::Vector3d& hi)
+{
+  TriangleMesh m;
+  m.vertices.resize (8, 3);
+  for (int i = 0; i < 8; ++i)
+    m.vertices.row (i) << ((i & 1) ? hi.x () : lo.x ()), ((i & 2) ? hi.y () : lo.y ()), ((i & 4) ? hi.z () : lo.z ());
+  m.faces.resize (12, 3);
+  m.faces << 0, 2, 1, 1, 2, 3,  // z = lo
+      4, 5, 6, 5, 7, 6,         // z = hi
+      0, 1, 4, 1, 5, 4,         // y = lo
+      2, 6, 3, 3, 6, 7,         // y = hi
+      0, 4, 2, 2, 4, 6,         // x = lo
+      1, 3, 5, 3, 7, 5;         // x = hi
+  return m;
+}
+
+/** Two meshes as one (faces of b shifted after a's). */
+inline TriangleMesh
+merge (const TriangleMesh& a, const TriangleMesh& b)
+{
+  TriangleMesh m;
+  m.vertices.resize (a.numVertices () + b.numVertices (), 3);
+  m.vertices << a.vertices, b.vertices;
+  m.faces.resize (a.numFaces () + b.numFaces (), 3);
+  m.faces << a.faces, (b.faces.array () + static_cast<int> (a.numVertices ())).matrix ();
+  return m;
 }
 
 } // namespace test
