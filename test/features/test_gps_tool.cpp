@@ -7,6 +7,8 @@
 
 #include <pcl/io/pcd_io.h>
 
+#include "../common/tool_runner.h"
+
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGReader.h>
@@ -24,8 +26,7 @@ std::string tool;
 int
 run (const std::string& args)
 {
-  const int status = std::system ((tool + " " + args + " > /dev/null 2>&1").c_str ());
-  return WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  return autopose::test::runTool (tool, args);
 }
 
 std::string

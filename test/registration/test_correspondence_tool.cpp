@@ -1,6 +1,8 @@
 // Smoke and format tests of the autopose_correspond tool (run as a child process).
 #include <gtest/gtest.h>
 
+#include "../common/tool_runner.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -19,9 +21,7 @@ const std::string kTool = std::string (AUTOPOSE_BINARY_DIR) + "/tools/autopose_c
 int
 run (const std::string& args)
 {
-  const std::string cmd = kTool + " " + args + " > /dev/null 2>&1";
-  const int status = std::system (cmd.c_str ());
-  return WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  return autopose::test::runTool (kTool, args);
 }
 
 bool

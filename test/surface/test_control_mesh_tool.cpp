@@ -5,7 +5,8 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/surface/template_bundle.h>
 
-#include "synthetic_meshes.h"
+#include "../common/synthetic_meshes.h"
+#include "../common/tool_runner.h"
 
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -26,8 +27,7 @@ std::string tool_path;
 int
 run (const std::string& args)
 {
-  const int status = std::system ((tool_path + " " + args + " > /dev/null 2>&1").c_str ());
-  return WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  return autopose::test::runTool (tool_path, args);
 }
 
 std::string
