@@ -56,6 +56,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
   print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
+  print_info ("     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: ");
+  print_value ("3");
+  print_info (")\n");
   print_info ("     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n");
   print_info ("     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n");
   print_info ("     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n");
@@ -133,7 +136,7 @@ main (int argc, char** argv)
     return 0;
   }
   // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k", "-n", "-samples", "-max_points", "-unit", "-truth",
+  static const std::vector<std::string> with_value = {"-k", "-n", "-rounds", "-samples", "-max_points", "-unit", "-truth",
                                                       "-corr", "-control", "-screenshot"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i)
@@ -156,10 +159,11 @@ main (int argc, char** argv)
   const std::string template_path = positional.size () == 3 ? positional[0] : "default";
   const std::string scan_path = positional[positional.size () - 2], out_path = positional.back ();
   double k = 1.0;
-  int n = 60, samples = 20000, max_points = 20000;
+  int n = 60, samples = 20000, max_points = 20000, rounds = 3;
   std::string unit_name, truth_path, corr_path, control_path, screenshot;
   parse_argument (argc, argv, "-k", k);
   parse_argument (argc, argv, "-n", n);
+  parse_argument (argc, argv, "-rounds", rounds);
   parse_argument (argc, argv, "-samples", samples);
   parse_argument (argc, argv, "-max_points", max_points);
   parse_argument (argc, argv, "-unit", unit_name);
@@ -168,10 +172,11 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-control", control_path);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool gps = find_switch (argc, argv, "-gps"), vis = find_switch (argc, argv, "-vis");
-  if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000)
+  if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000 || rounds < 0 || rounds > 20)
   {
-    print_error ("-k must be > 0 (got %g), -n >= 5 (got %d), -samples >= 1000 (got %d), -max_points >= 1000 (got %d).\n",
-                 k, n, samples, max_points);
+    print_error ("-k must be > 0 (got %g), -n >= 5 (got %d), -samples >= 1000 (got %d), -max_points >= 1000 (got %d), "
+                 "-rounds in [0, 20] (got %d).\n",
+                 k, n, samples, max_points, rounds);
     return 1;
   }
   if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".ply")
@@ -273,6 +278,7 @@ main (int argc, char** argv)
     autopose::registration::GradientFlowParameters gp;
     gp.alignment_stiffness = k;
     gp.estimate_scale = !find_switch (argc, argv, "-rigid");
+    gp.plastic_rounds = rounds;
     reg.setParameters (gp);
 
     pcl::visualization::PCLVisualizer::Ptr viewer;
@@ -317,8 +323,10 @@ main (int argc, char** argv)
       return 1;
     }
     const auto& result = reg.getResult ();
-    print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f\n", result.iterations[0], result.iterations[1],
-                result.time_step, reg.hasConverged () ? "converged" : "NOT converged", result.scale);
+    print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f, %d correspondences rejected, %d plastic rounds\n",
+                result.iterations[0], result.iterations[1], result.time_step,
+                reg.hasConverged () ? "converged" : "NOT converged", result.scale, result.rejected_correspondences,
+                result.plastic_rounds);
 
     tt.tic ();
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
