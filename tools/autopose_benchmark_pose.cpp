@@ -358,7 +358,10 @@ run (const Case& c)
     row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
     row.inverted = reg.getNumberOfInvertedTetrahedra ();
     if (!reg.hasConverged ())
-      row.note += "not converged";
+      row.note += "not converged; ";
+    if (reg.getResult ().rejected_correspondences > 0)
+      row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
+                  " correspondences rejected";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     const auto s = autopose::registration::summarizeDistances (
         autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 0.010);
@@ -1033,7 +1036,7 @@ main (int argc, char** argv)
      << "template's surface; clean→mesh: the same for the noise-free points where this benchmark added the noise. "
      << "Failure (issue 7): mean vertex error > 30 mm or mean scan→mesh > 10 mm (on the clean points where the benchmark "
      << "added noise, since the noisy distance contains the noise); a refusal is a failure unless the case must be "
-     << "refused. 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
+     << "refused. Parameters: the library defaults, which are `autopose_pose`'s (no tuning per case). 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
      << "alone; diagnostic rows, not counted).\n\n";
   md << "Decisions (where the issue leaves room): (1) scan→mesh targets are judged per group, a case "
      << "within only if it was posed and its mean is under the limit (a wrong refusal misses); simulated σ = 20 mm is "
