@@ -93,6 +93,12 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       !(par.falloff_width > 0.0) || !(par.youngs_modulus > 0.0) || !(par.cfl_number > 0.0 && par.cfl_number < 1.0))
     throw InputError ("GradientFlowSolver: alignment_stiffness, correspondence_stiffness >= 0, "
                       "falloff_width, youngs_modulus > 0 and cfl_number in (0, 1) are required");
+  if (par.plastic_rounds < 0 || !(par.plastic_min_stretch > 0.0 && par.plastic_min_stretch <= 1.0) ||
+      !(par.plastic_max_stretch >= 1.0) || !(par.plastic_stiffness_factor > 0.0) || !(par.max_step_growth >= 1.0) ||
+      !(par.plastic_poisson_ratio < 0.5) || !(par.initial_alignment_tolerance_factor >= 1.0))
+    throw InputError ("GradientFlowSolver: plastic_rounds >= 0, plastic_min_stretch in (0, 1], plastic_max_stretch >= 1, "
+                      "plastic_stiffness_factor > 0, max_step_growth >= 1, plastic_poisson_ratio < 0.5 and "
+                      "initial_alignment_tolerance_factor >= 1 are required");
 
   // --- Pre-alignment (similarity, paper §3.3 decided in doc/posing.md) ----------------------
   // Each correspondence acts on the control surface vertex nearest its template point.

@@ -64,10 +64,10 @@ struct GradientFlowParameters
     * unit flow time) and the energy changes by less than energy_tolerance relatively. */
   double speed_tolerance = 1e-3;
   double energy_tolerance = 1e-4;
-  /** Both tolerances are multiplied by this for the initial alignment (stage 1): it only has to
-    * bring the pose near enough for the cloud springs, and flowing it to equilibrium pulls the
-    * body onto its wrong correspondences (measured in doc/posing.md). Later stages use the
-    * tolerances themselves. */
+  /** Both tolerances are multiplied by this for the first pass of the initial alignment (stage 1):
+    * it only has to bring the pose near enough to tell wrong correspondences by their residual;
+    * flowing it to equilibrium pulls the body onto them (measured in doc/posing.md). The second
+    * pass (after the rejection) and later stages use the tolerances themselves. */
   double initial_alignment_tolerance_factor = 20.0;
   /** After that rough initial alignment, correspondences whose residual exceeds
     * median + k * 1.4826 MAD are dropped and stage 1 flows on to the real tolerances with the
