@@ -16,6 +16,8 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "visualizer_teardown.h"
+
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
 #include <vtkIdList.h>
@@ -213,6 +215,7 @@ main (int argc, char** argv)
 
     if (vis || !screenshot.empty ()) {
       pcl::visualization::PCLVisualizer viewer ("autopose_control_mesh");
+      const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1.0, 1.0, 1.0);
       pcl::PolygonMesh templ, control, cut;
       autopose::toPolygonMesh (mesh, templ);

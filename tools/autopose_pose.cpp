@@ -22,6 +22,8 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "visualizer_teardown.h"
+
 #include <fstream>
 #include <string>
 #include <vector>
@@ -425,6 +427,7 @@ main (int argc, char** argv)
       }
       if (vis)
         viewer->spin ();
+      autopose::tools::releaseVisualizer (*viewer);
     }
   }
   catch (const pcl::PCLException& e)

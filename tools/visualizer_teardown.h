@@ -49,6 +49,19 @@ pinDriDrivers ()
 } // namespace detail
 #endif
 
+/** \brief Breaks PCL 1.13's reference cycle so that the viewer's scene is freed with it (see
+  * VisualizerTeardown); call it when the viewer will not be used again. */
+inline void
+releaseVisualizer (pcl::visualization::PCLVisualizer& viewer)
+{
+  vtkRenderWindow* window = viewer.getRenderWindow ();
+  if (window && window->GetInteractor ())
+    window->GetInteractor ()->SetInteractorStyle (nullptr);
+#if defined(__SANITIZE_ADDRESS__)
+  detail::pinDriDrivers ();
+#endif
+}
+
 /** \brief Frees a PCLVisualizer's scene with the viewer (PCL 1.13 leaks it otherwise).
   *
   * PCL 1.13's PCLVisualizer leaves a reference cycle behind (PointCloudLibrary/pcl#2225): the
@@ -61,7 +74,8 @@ pinDriDrivers ()
   * keeps the GL driver loaded (detail::pinDriDrivers), so that freeing the scene does not turn
   * the driver's own static blocks into false leak reports.
   *
-  * Declare it right after the viewer, so that it runs first on every way out of the scope:
+  * Declare it right after the viewer, so that it runs first on every way out of the scope (or
+  * call releaseVisualizer for a viewer held by pointer):
   * \code
   * pcl::visualization::PCLVisualizer viewer ("name");
   * const autopose::tools::VisualizerTeardown teardown (viewer);
@@ -75,15 +89,7 @@ public:
   VisualizerTeardown&
   operator= (const VisualizerTeardown&) = delete;
 
-  ~VisualizerTeardown ()
-  {
-    vtkRenderWindow* window = viewer_.getRenderWindow ();
-    if (window && window->GetInteractor ())
-      window->GetInteractor ()->SetInteractorStyle (nullptr);
-#if defined(__SANITIZE_ADDRESS__)
-    detail::pinDriDrivers ();
-#endif
-  }
+  ~VisualizerTeardown () { releaseVisualizer (viewer_); }
 
 private:
   pcl::visualization::PCLVisualizer& viewer_;
