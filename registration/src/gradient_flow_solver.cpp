@@ -487,7 +487,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       for (Eigen::Index j = 0; j < nc; ++j)
         dev[j] = std::abs (r[j] - median);
       std::nth_element (dev.begin (), dev.begin () + nc / 2, dev.end ());
-      const double threshold = median + par.correspondence_rejection * 1.4826 * dev[nc / 2];
+      // Floor of 0.5 % of L (~1 cm on a body): residuals that small are never a wrong pair, and
+      // a near-zero MAD (exact pairs) must not turn noise into rejections.
+      const double threshold = std::max (median + par.correspondence_rejection * 1.4826 * dev[nc / 2], 0.005);
       for (Eigen::Index j = 0; j < nc; ++j)
         if (r[j] > threshold)
         {
