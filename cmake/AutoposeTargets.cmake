@@ -11,6 +11,13 @@ function(autopose_add_library module)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:autopose_build_flags>)
+  if(AUTOPOSE_SANITIZE)
+    # An installed sanitizer build carries its ABI to the user (the build tree has it globally, see
+    # AutoposeCompilerSettings.cmake): Eigen objects that cross the library boundary must be
+    # allocated and freed the same way, and the libraries need the ASan/UBSan runtime first.
+    target_compile_definitions(${target} INTERFACE $<INSTALL_INTERFACE:EIGEN_MALLOC_ALREADY_ALIGNED=1>)
+    target_link_options(${target} INTERFACE $<INSTALL_INTERFACE:-fsanitize=address,undefined>)
+  endif()
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${module})
   set_property(GLOBAL APPEND PROPERTY AUTOPOSE_EXPORTED_TARGETS ${target})
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/include/autopose")

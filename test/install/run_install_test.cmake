@@ -1,6 +1,7 @@
 # ctest driver: installs the build tree into a folder of the build dir, then configures, builds
 # and runs test/install/downstream against it with find_package(autopose).
-# Variables: BUILD_DIR, PREFIX, DOWNSTREAM_SOURCE, DOWNSTREAM_BUILD, GENERATOR, CXX_FLAGS, CONFIG.
+# Variables: BUILD_DIR, PREFIX, DOWNSTREAM_SOURCE, DOWNSTREAM_BUILD, GENERATOR, CONFIG and
+# INSTRUMENTED_CXX_FLAGS (sanitizer builds: a second downstream build compiled with these flags).
 foreach(_v BUILD_DIR PREFIX DOWNSTREAM_SOURCE DOWNSTREAM_BUILD GENERATOR)
   if(NOT DEFINED ${_v})
     message(FATAL_ERROR "run_install_test.cmake: ${_v} not set")
@@ -27,11 +28,22 @@ file(GLOB_RECURSE _configs "${PREFIX}/*/autoposeConfig.cmake")
 if(NOT _configs)
   message(FATAL_ERROR "install test: no autoposeConfig.cmake under ${PREFIX}")
 endif()
-run("configure downstream" ${CMAKE_COMMAND} -S "${DOWNSTREAM_SOURCE}" -B "${DOWNSTREAM_BUILD}" -G "${GENERATOR}"
-    "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_BUILD_TYPE=${CONFIG}" "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}"
-    "-DCMAKE_EXE_LINKER_FLAGS=${CXX_FLAGS}")
-run("build downstream" ${CMAKE_COMMAND} --build "${DOWNSTREAM_BUILD}")
-run("run downstream" "${DOWNSTREAM_BUILD}/downstream")
-message(STATUS "${last_output}")
+# The plain downstream build gets no flags: everything it needs must come from find_package.
+set(_variants plain)
+if(INSTRUMENTED_CXX_FLAGS)
+  list(APPEND _variants instrumented)
+endif()
+foreach(_variant ${_variants})
+  set(_build "${DOWNSTREAM_BUILD}/${_variant}")
+  set(_flags "")
+  if(_variant STREQUAL "instrumented")
+    set(_flags "${INSTRUMENTED_CXX_FLAGS}")
+  endif()
+  run("configure downstream (${_variant})" ${CMAKE_COMMAND} -S "${DOWNSTREAM_SOURCE}" -B "${_build}" -G "${GENERATOR}"
+      "-DCMAKE_PREFIX_PATH=${PREFIX}" "-DCMAKE_BUILD_TYPE=${CONFIG}" "-DCMAKE_CXX_FLAGS=${_flags}")
+  run("build downstream (${_variant})" ${CMAKE_COMMAND} --build "${_build}")
+  run("run downstream (${_variant})" "${_build}/downstream")
+  message(STATUS "${last_output}")
+endforeach()
 # The installed tool runs from the install tree (RPATH $ORIGIN/../lib).
 run("run installed autopose_template -h" "${PREFIX}/bin/autopose_template" -h)

@@ -5,6 +5,12 @@
 
 #include <cstdio>
 
+// Eigen picks its allocator per translation unit, and under ASan it would pick its hand-made
+// aligned malloc while the libraries use plain malloc: the exported targets must say which.
+#if defined(__SANITIZE_ADDRESS__) && !EIGEN_MALLOC_ALREADY_ALIGNED
+#error "autopose's exported targets did not define EIGEN_MALLOC_ALREADY_ALIGNED=1 for an ASan build"
+#endif
+
 int
 main ()
 {
