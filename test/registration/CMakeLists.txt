@@ -40,3 +40,10 @@ if(TARGET autopose_benchmark_pose)
 endif()
 # -- correspondences: the paper's 4! embedding fit (synthetic, Eigen only) --
 autopose_add_test(test_extrema_embedding_fit SOURCES test_extrema_embedding_fit.cpp DEPS autopose_registration TIMEOUT 60)
+# -- posing: a bad -rounds value is refused with a message (check_pose_tool.cmake) --
+if(TARGET autopose_pose)
+  add_test(NAME test_pose_tool_bad_rounds COMMAND ${CMAKE_COMMAND} -DMODE=bad_rounds -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
+    -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_rounds.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+  set_tests_properties(test_pose_tool_bad_rounds PROPERTIES TIMEOUT 60)
+endif()

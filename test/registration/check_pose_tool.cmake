@@ -1,9 +1,16 @@
-# Smoke tests of autopose_pose, run by ctest (MODE = refuse | screenshot).
+# Smoke tests of autopose_pose, run by ctest (MODE = refuse | screenshot | bad_rounds).
 #  refuse:     the Kinect frame (head to chest) must be refused: exit 1, no output written.
 #  screenshot: a whole-body scan is posed and the -screenshot PNG is written and not blank
 #              (a blank render compresses to a few kB; a coloured body is far larger).
+#  bad_rounds: -rounds -1 is refused before any work: exit 1, a message naming -rounds, no output.
 file(REMOVE "${OUT}" "${PNG}")
-if(MODE STREQUAL "refuse")
+if(MODE STREQUAL "bad_rounds")
+  execute_process(COMMAND "${TOOL}" "${TEMPLATE}" "${SCAN}" "${OUT}" -rounds -1 RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL 1 OR EXISTS "${OUT}" OR NOT err MATCHES "-rounds")
+    message(FATAL_ERROR "autopose_pose -rounds -1: exit ${rc} (expected 1), output written: ${OUT}\n${out}\n${err}")
+  endif()
+elseif(MODE STREQUAL "refuse")
   execute_process(COMMAND "${TOOL}" "${TEMPLATE}" "${SCAN}" "${OUT}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(rc EQUAL 0)
     message(FATAL_ERROR "autopose_pose accepted ${SCAN} (exit 0); expected a refusal.\n${out}\n${err}")
