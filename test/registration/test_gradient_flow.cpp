@@ -11,6 +11,7 @@
 
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <fstream>
 #include <random>
 
@@ -299,4 +300,98 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   EXPECT_LE (reg.getResult ().rejected_correspondences, 30);
   // With the wild pairs gone, the template (the scan itself) is recovered: within one mean edge.
   EXPECT_LT (vertexRms (reg.getPosedTemplate ().vertices, tpl.vertices), meanEdgeLength (tpl));
+}
+
+namespace {
+
+/** A 1 x 1 x n bar of unit cubes, 6 tets each (Kuhn): every vertex is on its surface. */
+TetrahedralMesh
+makeBar (int n)
+{
+  TetrahedralMesh m;
+  m.vertices.resize (4 * (n + 1), 3);
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j < 4; ++j)
+      m.vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
+  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
+  m.tetrahedra.resize (6 * n, 4);
+  for (int k = 0; k < n; ++k)
+  {
+    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
+    for (int p = 0; p < 6; ++p)
+      m.tetrahedra.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
+  }
+  m.num_surface_vertices = m.vertices.rows ();
+  return m;
+}
+
+/** The bar bent by a quarter turn about an axis parallel to y at x = R (arc length kept). */
+Eigen::RowVector3d
+bend (const Eigen::RowVector3d& p, double R)
+{
+  const double a = p.z () / R;
+  return Eigen::RowVector3d (R - (R - p.x ()) * std::cos (a), p.y (), (R - p.x ()) * std::sin (a));
+}
+
+} // namespace
+
+TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
+{
+  // Synthetic bend: an 8-unit bar bent by 90 degrees (no data folder needed). The scan is its
+  // bent surface sampled every 0.25; 9 correspondences along one edge.
+  const int n = 8;
+  const TetrahedralMesh bar = makeBar (n);
+  const double R = n / (0.5 * M_PI);
+  std::vector<Eigen::RowVector3d> pts;
+  for (double z = 0.0; z <= n + 1e-9; z += 0.25)
+    for (double u = 0.0; u <= 1.0 + 1e-9; u += 0.25)
+    {
+      pts.push_back (bend (Eigen::RowVector3d (u, 0.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (u, 1.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (0.0, u, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (1.0, u, z), R));
+    }
+  Eigen::MatrixX3d scan (pts.size (), 3);
+  for (std::size_t i = 0; i < pts.size (); ++i)
+    scan.row (i) = pts[i];
+  Eigen::MatrixX3d src (n + 1, 3), dst (n + 1, 3);
+  Eigen::MatrixX3d bent (bar.numVertices (), 3);
+  for (Eigen::Index v = 0; v < bar.numVertices (); ++v)
+    bent.row (v) = bend (bar.vertices.row (v), R);
+  for (int k = 0; k <= n; ++k)
+  {
+    src.row (k) = bar.vertices.row (4 * k);
+    dst.row (k) = bent.row (4 * k);
+  }
+  double error[2];
+  const int rounds[2] = {0, 3};
+  for (int r = 0; r < 2; ++r)
+  {
+    registration::GradientFlowSolver solver;
+    registration::GradientFlowParameters p;
+    p.estimate_scale = false;  // the bend changes the pairs' spread, not the size
+    p.plastic_rounds = rounds[r];
+    solver.setParameters (p);
+    solver.setControlVolume (bar);
+    solver.setTarget (scan);
+    solver.setCorrespondences (src, dst);
+    registration::GradientFlowResult result;
+    solver.solve (result);
+    // Invertible FEM at every equilibrium, and rest states that are never inverted: no element
+    // ends inside out, with or without the rounds.
+    EXPECT_EQ (result.inverted_tetrahedra, 0) << "plastic rounds " << rounds[r];
+    EXPECT_EQ (result.plastic_rounds, rounds[r]);
+    // Fit: mean distance of the bar's vertices to the nearest scan point (sliding along the bar
+    // is invisible to the springs, so the vertex-to-vertex error would not judge the fit).
+    double sum = 0.0;
+    for (Eigen::Index v = 0; v < result.positions.rows (); ++v)
+      sum += std::sqrt ((scan.rowwise () - result.positions.row (v)).rowwise ().squaredNorm ().minCoeff ());
+    error[r] = sum / static_cast<double> (result.positions.rows ());
+  }
+  // The rounds restart the elastic energy from each converged bend, so the bar must get closer
+  // to the bent shape than with a single cloud stage (which the elastic energy holds back).
+  EXPECT_LT (error[1], error[0]) << "single stage " << error[0] << ", three rounds " << error[1];
+  // ... and within half the scan's sampling step (0.25) of it: a vertex on the bent surface is
+  // at most 0.18 (half a diagonal) from a sample and at 0 on the sample grid where it started.
+  EXPECT_LT (error[1], 0.125);
 }
