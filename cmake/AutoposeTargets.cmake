@@ -52,6 +52,11 @@ function(autopose_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  if(AUTOPOSE_SANITIZE)
+    # ASan + UBSan slow our Eigen numerics down ~14x (test_gradient_flow: 9.8 s Release, 134 s
+    # sanitized); the timeouts are set for Release.
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 5")
+  endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   if(ARG_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
