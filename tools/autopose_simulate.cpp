@@ -16,6 +16,8 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "visualizer_teardown.h"
+
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -196,6 +198,7 @@ main (int argc, char** argv)
 
     if (all_poses) {
       pcl::visualization::PCLVisualizer viewer ("autopose_simulate: pose presets");
+      const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1, 1, 1);
       const auto names = autopose::PoseableTemplate::presetNames ();
       for (std::size_t k = 0; k < gallery.size (); ++k) {
@@ -283,6 +286,7 @@ main (int argc, char** argv)
 
     if (vis) {
       pcl::visualization::PCLVisualizer viewer ("autopose_simulate");
+      const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1, 1, 1);
       autopose::TriangleMesh moved = mesh;
       for (Eigen::Index i = 0; i < moved.numVertices (); ++i)
