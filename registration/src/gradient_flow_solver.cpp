@@ -37,6 +37,7 @@ struct GradientFlowSolver::Impl
   Eigen::MatrixX3d target;
   Eigen::MatrixX3d corr_template;
   Eigen::MatrixX3d corr_target;
+  std::vector<bool> corr_kept;  // never dropped by the residual rejection (empty: none)
   Eigen::MatrixXf sample_weights;
   bool has_volume = false;
 };
@@ -65,10 +66,12 @@ GradientFlowSolver::setTarget (const Eigen::MatrixX3d& points)
 
 void
 GradientFlowSolver::setCorrespondences (const Eigen::MatrixX3d& template_points,
-                                        const Eigen::MatrixX3d& target_points)
+                                        const Eigen::MatrixX3d& target_points,
+                                        const std::vector<bool>& never_rejected)
 {
   impl_->corr_template = template_points;
   impl_->corr_target = target_points;
+  impl_->corr_kept = never_rejected;
 }
 
 void
@@ -89,6 +92,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   if (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ())
     throw InputError ("GradientFlowSolver: need at least 3 correspondences, got " +
                       std::to_string (d.corr_template.rows ()));
+  if (!d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
+    throw InputError ("GradientFlowSolver: " + std::to_string (d.corr_kept.size ()) + " never-rejected flags for " +
+                      std::to_string (d.corr_template.rows ()) + " correspondences (need one per pair, or none)");
   if (!(par.alignment_stiffness >= 0.0) || !(par.correspondence_stiffness >= 0.0) ||
       !(par.falloff_width > 0.0) || !(par.youngs_modulus > 0.0) || !(par.cfl_number > 0.0 && par.cfl_number < 1.0))
     throw InputError ("GradientFlowSolver: alignment_stiffness, correspondence_stiffness >= 0, "
@@ -462,9 +468,12 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         calm = 0;
       // Creeping: still moving (a part sliding along the scan) but the energy fell by less than
       // 10x the per-iteration tolerance over the last 100 iterations; more flow gains nothing.
+      // Not in the second pass of the initial alignment: its energy is dominated by the springs
+      // of the pairs that are still far from home, so a limb still swinging a metre into place
+      // (arms_raised) lowers it by less than that; the speed test and the iteration limit end it.
       const std::size_t h = result.energy_history.size ();
-      const bool creeping = it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
-                                             10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
+      const bool creeping = (stage >= 2 || !rejected) && it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
+                                                          10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
       if (calm >= std::max (3, par.requery_interval + 1) || creeping)
       {
         stage_converged = true;
@@ -491,7 +500,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // a near-zero MAD (exact pairs) must not turn noise into rejections.
       const double threshold = std::max (median + par.correspondence_rejection * 1.4826 * dev[nc / 2], 0.005);
       for (Eigen::Index j = 0; j < nc; ++j)
-        if (r[j] > threshold)
+        if (r[j] > threshold && (d.corr_kept.empty () || !d.corr_kept[j]))
         {
           corr_active[j] = 0;
           ++result.rejected_correspondences;

@@ -47,3 +47,6 @@ if(TARGET autopose_pose)
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_rounds.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
   set_tests_properties(test_pose_tool_bad_rounds PROPERTIES TIMEOUT 60)
 endif()
+# -- posing: the largest preset pose change (arms_raised) through the whole pipeline (issue 7 regression) --
+autopose_add_test(test_pose_large_motion SOURCES test_pose_large_motion.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)

@@ -279,6 +279,10 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   // while the exact ones sit within the control mesh's offset from the template (a few mm), so
   // median + 3 MAD separates them. By construction at most half can be dropped.
   pcl::CorrespondencesPtr c = groundTruthCorrespondences (tpl.numVertices ());
+  // As extension pairs: a positive descriptor mismatch (distance 0 marks the labelled
+  // extremities, which the rejection never drops: RaisesBothArmsOfTheDefaultTemplate).
+  for (auto& pair : *c)
+    pair.distance = 0.01f;
   for (int j = 0; j < 6; ++j)
   {
     Eigen::Index far;
@@ -300,6 +304,17 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   EXPECT_LE (reg.getResult ().rejected_correspondences, 30);
   // With the wild pairs gone, the template (the scan itself) is recovered: within one mean edge.
   EXPECT_LT (vertexRms (reg.getPosedTemplate ().vertices, tpl.vertices), meanEdgeLength (tpl));
+
+  // The same pairs marked as labelled extremities (distance 0) are all kept. The rejection is
+  // decided after the first pass, so a short flow is enough to see it.
+  for (auto& pair : *c)
+    pair.distance = 0.0f;
+  p.max_iterations_per_stage = 200;
+  reg.setParameters (p);
+  reg.setCorrespondences (c);
+  reg.align (out);
+  ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+  EXPECT_EQ (reg.getResult ().rejected_correspondences, 0);
 }
 
 namespace {

@@ -134,9 +134,14 @@ public:
   setTarget (const Eigen::MatrixX3d& points);
 
   /** \brief Correspondences: template_points (rest pose, any points on or near the template)
-    * and where they are in the scan. At least 3 non-collinear pairs. */
+    * and where they are in the scan. At least 3 non-collinear pairs.
+    * \param[in] never_rejected optional, one flag per pair: true = the residual rejection after
+    * the rough initial alignment never drops it (the labelled extremities: the pairs farthest
+    * along the limbs, whose residual is the largest exactly when the pose change is, see
+    * doc/posing.md). They still count in the median and MAD. Empty: every pair may be dropped. */
   void
-  setCorrespondences (const Eigen::MatrixX3d& template_points, const Eigen::MatrixX3d& target_points);
+  setCorrespondences (const Eigen::MatrixX3d& template_points, const Eigen::MatrixX3d& target_points,
+                      const std::vector<bool>& never_rejected = std::vector<bool> ());
 
   /** \brief Points of the template surface where the cloud springs act, as rows of mean value
     * weights over the control surface vertices (e.g. rows of TemplateBundle::weights for a

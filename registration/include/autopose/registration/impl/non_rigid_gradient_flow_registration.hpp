@@ -78,9 +78,15 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
 
   const Eigen::Index nc = static_cast<Eigen::Index> (used_correspondences_.size ());
   Eigen::MatrixX3d a (nc, 3), b (nc, 3);
+  // Pairs with distance 0 (no descriptor mismatch: ExtremaCorrespondenceEstimation's five labelled
+  // extremities, as CorrespondenceRejectorExtrema keeps them) are never dropped by the residual
+  // rejection: on a large pose change they are the pairs with the largest residual after the
+  // rough initial alignment while being right (doc/posing.md, arms_raised).
+  std::vector<bool> never_rejected (nc);
   for (Eigen::Index j = 0; j < nc; ++j)
   {
     const auto& c = used_correspondences_[j];
+    never_rejected[j] = c.distance == 0.0f;
     const auto& p = (*source)[c.index_query];
     const auto& q = (*target_)[c.index_match];
     a.row (j) << p.x, p.y, p.z;
@@ -99,7 +105,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   solver.setParameters (parameters_);
   solver.setControlVolume (bundle.volume);
   solver.setTarget (scan);
-  solver.setCorrespondences (a, b);
+  solver.setCorrespondences (a, b, never_rejected);
   {
     // The cloud springs act on about 3,000 template vertices (every k-th), through their mean
     // value weights: enough to cover the surface at a fraction of the template's size.
