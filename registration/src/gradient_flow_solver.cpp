@@ -378,6 +378,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   result.plastic_rounds = 0;
   result.rejected_correspondences = 0;
   bool rejected = !(par.correspondence_rejection > 0.0);  // true: no rejection pass (left)
+  double rejection_threshold = std::numeric_limits<double>::infinity ();  // set by the rejection
   for (int stage = 1; stage <= last_stage; ++stage)
   {
     if (stage >= 3)
@@ -468,11 +469,16 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         calm = 0;
       // Creeping: still moving (a part sliding along the scan) but the energy fell by less than
       // 10x the per-iteration tolerance over the last 100 iterations; more flow gains nothing.
-      // Not in the second pass of the initial alignment: its energy is dominated by the springs
-      // of the pairs that are still far from home, so a limb still swinging a metre into place
-      // (arms_raised) lowers it by less than that; the speed test and the iteration limit end it.
+      // Not in the second pass of the initial alignment while a kept (labelled extremity) pair is
+      // still farther from its scan point than the rejection threshold: the energy is dominated by
+      // the loose extension pairs, so a limb still swinging a metre into place (arms_raised)
+      // lowers it by less than that; the speed test and the iteration limit end it then.
       const std::size_t h = result.energy_history.size ();
-      const bool creeping = (stage >= 2 || !rejected) && it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
+      bool arriving = false;
+      if (stage == 1 && rejected && !d.corr_kept.empty () && it >= 200)
+        for (Eigen::Index j = 0; j < nc && !arriving; ++j)
+          arriving = d.corr_kept[j] && (x.row (corr_vertex[j]) - corr_dst.row (j)).norm () > rejection_threshold;
+      const bool creeping = !arriving && it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
                                                           10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
       if (calm >= std::max (3, par.requery_interval + 1) || creeping)
       {
@@ -499,6 +505,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // Floor of 0.5 % of L (~1 cm on a body): residuals that small are never a wrong pair, and
       // a near-zero MAD (exact pairs) must not turn noise into rejections.
       const double threshold = std::max (median + par.correspondence_rejection * 1.4826 * dev[nc / 2], 0.005);
+      rejection_threshold = threshold;
       for (Eigen::Index j = 0; j < nc; ++j)
         if (r[j] > threshold && (d.corr_kept.empty () || !d.corr_kept[j]))
         {
