@@ -13,6 +13,18 @@ namespace registration {
 
 namespace {
 
+/** Throws InputError naming the first material parameter out of its range. */
+void
+checkMaterial (const InvertibleFEMParameters& parameters)
+{
+  if (!(parameters.youngs_modulus > 0.0))
+    throw InputError ("InvertibleFEM: youngs_modulus must be > 0");
+  if (!(parameters.poisson_ratio >= 0.0 && parameters.poisson_ratio < 0.5))
+    throw InputError ("InvertibleFEM: poisson_ratio must be in [0, 0.5)");
+  if (!(parameters.min_singular_value > 0.0 && parameters.min_singular_value < 1.0))
+    throw InputError ("InvertibleFEM: min_singular_value must be in (0, 1)");
+}
+
 Eigen::Matrix3d
 edgeMatrix (const Eigen::MatrixX3d& x, const Eigen::Vector4i& t)
 {
@@ -74,12 +86,7 @@ void
 InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4i& tetrahedra,
                              const InvertibleFEMParameters& parameters)
 {
-  if (!(parameters.youngs_modulus > 0.0))
-    throw InputError ("InvertibleFEM: youngs_modulus must be > 0");
-  if (!(parameters.poisson_ratio >= 0.0 && parameters.poisson_ratio < 0.5))
-    throw InputError ("InvertibleFEM: poisson_ratio must be in [0, 0.5)");
-  if (!(parameters.min_singular_value > 0.0 && parameters.min_singular_value < 1.0))
-    throw InputError ("InvertibleFEM: min_singular_value must be in (0, 1)");
+  checkMaterial (parameters);
   const Eigen::Index nv = rest.rows ();
   const Eigen::Index nt = tetrahedra.rows ();
   if (nt == 0)
@@ -162,12 +169,7 @@ InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4
 void
 InvertibleFEM::setMaterial (const InvertibleFEMParameters& parameters)
 {
-  if (!(parameters.youngs_modulus > 0.0))
-    throw InputError ("InvertibleFEM: youngs_modulus must be > 0");
-  if (!(parameters.poisson_ratio >= 0.0 && parameters.poisson_ratio < 0.5))
-    throw InputError ("InvertibleFEM: poisson_ratio must be in [0, 0.5)");
-  if (!(parameters.min_singular_value > 0.0 && parameters.min_singular_value < 1.0))
-    throw InputError ("InvertibleFEM: min_singular_value must be in (0, 1)");
+  checkMaterial (parameters);
   parameters_ = parameters;
   const double E = parameters.youngs_modulus, nu = parameters.poisson_ratio;
   mu_ = E / (2.0 * (1.0 + nu));
