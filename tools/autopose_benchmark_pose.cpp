@@ -766,13 +766,15 @@ main (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h"))
   {
-    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only]\n", argv[0]);
+    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b]\n", argv[0]);
     print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
     print_value ("%s", AUTOPOSE_DATA_DIR);
     print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
                 "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
                 "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
                 "  -noise_only = only the Figure 10 sweep\n"
+                "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
+                "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
@@ -784,6 +786,22 @@ main (int argc, char** argv)
     return endToEndChild (e2e, data);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
+  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
+  {
+    std::string list;
+    if (parse_argument (argc, argv, "-only", list) >= 0)
+    {
+      std::stringstream ss (list);
+      for (std::string item; std::getline (ss, item, ',');)
+        if (!item.empty ())
+          only.push_back (item);
+      if (only.empty ())
+      {
+        print_error ("-only needs comma-separated parts of case names (got '%s'), e.g. -only arms_crossed,09.obj\n", list.c_str ());
+        return 1;
+      }
+    }
+  }
   const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
   if (!std::ifstream (ab + "source.obj").good ())
   {
@@ -894,6 +912,20 @@ main (int argc, char** argv)
     sim.clear ();
   }
 
+  if (!only.empty ())
+  {
+    const auto unwanted = [&] (const Case& c) {
+      return std::none_of (only.begin (), only.end (), [&] (const std::string& o) { return c.name.find (o) != std::string::npos; });
+    };
+    for (auto* cases : {&gt, &nogt, &sim})
+      cases->erase (std::remove_if (cases->begin (), cases->end (), unwanted), cases->end ());
+    if (gt.empty () && nogt.empty () && sim.empty ())
+    {
+      print_error ("-only: no case name contains any of the given strings (see the case names in doc/benchmark_pose.md).\n");
+      return 1;
+    }
+  }
+
   std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
   const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
   std::size_t done = 0;
@@ -906,6 +938,21 @@ main (int argc, char** argv)
       print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
       std::fflush (stdout);
     }
+
+  if (!only.empty ())
+  {
+    // A development subset: the rows were printed above; the doc tables need the whole run.
+    int failures = 0, total = 0;
+    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+      for (const Row& r : *rows)
+        if (!r.diagnostic)
+        {
+          ++total;
+          failures += r.failure ? 1 : 0;
+        }
+    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
+    return 0;
+  }
 
   // End-to-end time, each in its own process (its own peak memory).
   std::vector<EndToEnd> e2e_rows;
