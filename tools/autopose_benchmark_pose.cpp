@@ -4,6 +4,7 @@
 // and the paper's Figure 10 (fit against noise).
 // Prints the tables and writes them to doc/benchmark_pose.md (+ doc/benchmark_pose_noise.png).
 #include <autopose/common/triangle_mesh.h>
+#include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
@@ -19,7 +20,6 @@
 #include <pcl/common/common.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
-#include <pcl/filters/voxel_grid.h>
 
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -166,32 +166,6 @@ sourceState ()
   return "commit " + head + (dirty.empty () ? " (clean tree)" : " + uncommitted changes in " + dirty);
 }
 
-/** Voxel grid whose leaf is bisected (log scale) to give about target points: what autopose_pose
-  * does with a scan much larger than needed (kinect_person), so that the benchmark sees the same cloud. */
-Cloud::Ptr
-downSample (const Cloud::Ptr& cloud, std::size_t target)
-{
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D (*cloud, lo, hi);
-  double a = 1e-4 * (hi - lo).head<3> ().norm (), b = 0.2 * (hi - lo).head<3> ().norm ();
-  Cloud::Ptr out (new Cloud);
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud (cloud);
-  for (int it = 0; it < 12; ++it)
-  {
-    const double leaf = std::sqrt (a * b);
-    grid.setLeafSize (leaf, leaf, leaf);
-    grid.filter (*out);
-    if (out->size () > target)
-      a = leaf;
-    else
-      b = leaf;
-  }
-  grid.setLeafSize (b, b, b);
-  grid.filter (*out);
-  return out;
-}
-
 const autopose::PoseableTemplate&
 poseableTemplate ()
 {
@@ -279,7 +253,7 @@ run (const Case& c)
       if (scan->size () > 30000)  // as autopose_pose: more than 1.5 x its -max_points 20000
       {
         const std::size_t before = scan->size ();
-        scan = downSample (scan, 20000);
+        scan = autopose::voxelDownSample (*scan, 20000);
         row.note = "voxel-down-sampled from " + std::to_string (before) + "; ";
       }
       clean_scan = autopose::cloudToPoints (*scan);

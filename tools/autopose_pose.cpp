@@ -1,6 +1,7 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole pipeline of the paper:
 // extremity correspondences -> gradient-flow deformation of the control volume -> MVC).
 #include <autopose/common/triangle_mesh.h>
+#include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -19,7 +20,6 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "visualizer_teardown.h"
@@ -72,33 +72,6 @@ printHelp (const char* name)
 }
 
 
-
-/** Voxel grid whose leaf is searched (bisection on a log scale) to give about target points. */
-Cloud::Ptr
-downSample (const Cloud::Ptr& cloud, std::size_t target)
-{
-  Eigen::Vector4f lo, hi;
-  pcl::getMinMax3D (*cloud, lo, hi);
-  double a = 1e-4 * (hi - lo).head<3> ().norm (), b = 0.2 * (hi - lo).head<3> ().norm ();
-  Cloud::Ptr out (new Cloud);
-  for (int it = 0; it < 12; ++it)
-  {
-    const double leaf = std::sqrt (a * b);
-    pcl::VoxelGrid<pcl::PointXYZ> grid;
-    grid.setInputCloud (cloud);
-    grid.setLeafSize (leaf, leaf, leaf);
-    grid.filter (*out);
-    if (out->size () > target)
-      a = leaf;
-    else
-      b = leaf;
-  }
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud (cloud);
-  grid.setLeafSize (b, b, b);
-  grid.filter (*out);
-  return out;
-}
 
 /** Colours a mesh's vertices by distance (blue 0 -> red at max_distance) as a PCL mesh. */
 pcl::PolygonMesh
@@ -214,7 +187,7 @@ main (int argc, char** argv)
     if (scan->size () > static_cast<std::size_t> (1.5 * max_points))
     {
       const std::size_t before = scan->size ();
-      scan = downSample (scan, static_cast<std::size_t> (max_points));
+      scan = autopose::voxelDownSample (*scan, static_cast<std::size_t> (max_points));
       print_info ("  the scan has %zu points: voxel-down-sampled to ", before);
       print_value ("%zu", scan->size ());
       print_info (" (-max_points %d)\n", max_points);

@@ -2,6 +2,7 @@
 
 #include "test_helpers.h"
 
+#include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -11,6 +12,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <random>
 
 using autopose::FileError;
 using autopose::loadCloud;
@@ -157,4 +159,32 @@ TEST (CloudIO, TruncatedBinaryPLYAndPCD)
       EXPECT_NE (error.find ("cut" + ext), std::string::npos) << error;
     }
   }
+}
+
+// voxelDownSample: the bisection keeps the finest tried leaf with at most target points, and the
+// last two leaves differ by 2000^(1/4096) (0.2 %), so the count is within a few % below target
+// (a 0.2 % leaf change moves a surface cloud's voxel count by ~0.4 %; 10 % leaves room for the
+// grid's discreteness); the input is not modified and the result is the same on a second run.
+TEST (CloudDownsampling, ReachesAboutTheTargetCount)
+{
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  std::mt19937 rng (3);
+  std::normal_distribution<float> gauss (0.0f, 1.0f);
+  for (int i = 0; i < 120000; ++i)
+  {
+    // A unit sphere surface: a body-like 2-D point density.
+    Eigen::Vector3f p (gauss (rng), gauss (rng), gauss (rng));
+    p.normalize ();
+    cloud.push_back (pcl::PointXYZ (p.x (), p.y (), p.z ()));
+  }
+  const pcl::PointXYZ first = cloud[0];
+  const auto out = autopose::voxelDownSample (cloud, 20000);
+  EXPECT_LE (out->size (), 20000u);
+  EXPECT_GE (out->size (), 18000u);
+  EXPECT_EQ (cloud.size (), 120000u);
+  EXPECT_EQ (cloud[0].x, first.x);
+  const auto again = autopose::voxelDownSample (cloud, 20000);
+  ASSERT_EQ (again->size (), out->size ());
+  EXPECT_EQ ((*again)[0].x, (*out)[0].x);
+  EXPECT_TRUE (autopose::voxelDownSample (cloud, 0)->empty ());
 }
