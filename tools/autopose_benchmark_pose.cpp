@@ -224,6 +224,21 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   return est.getTargetExtremities ().complete && corr.size () >= 5;
 }
 
+/** The registration as autopose_pose sets it up: library defaults, the similarity pre-alignment
+  * unless rigid (doc/posing.md "Scale of the pre-alignment"). */
+void
+setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Cloud::Ptr& source,
+                   const Cloud::Ptr& scan, const pcl::CorrespondencesPtr& corr, bool rigid)
+{
+  reg.setTemplateBundle (bundle);
+  reg.setInputSource (source);
+  reg.setInputTarget (scan);
+  reg.setCorrespondences (corr);
+  autopose::registration::GradientFlowParameters gp = reg.getParameters ();
+  gp.estimate_scale = !rigid;
+  reg.setParameters (gp);
+}
+
 Row
 run (const Case& c)
 {
@@ -310,13 +325,7 @@ run (const Case& c)
     t0 = clock::now ();
     const std::clock_t cpu0 = std::clock ();
     Registration reg;
-    reg.setTemplateBundle (bundle);
-    reg.setInputSource (source);
-    reg.setInputTarget (scan);
-    reg.setCorrespondences (corr);
-    autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-    gp.estimate_scale = !c.rigid;  // doc/posing.md "Scale of the pre-alignment"
-    reg.setParameters (gp);
+    setUpRegistration (reg, bundle, source, scan, corr, c.rigid);
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);
     row.t_flow = ms (t0);
@@ -439,13 +448,7 @@ endToEndChild (const std::string& which, const std::string& data)
       }
       const auto t1 = clock::now ();
       Registration reg;
-      reg.setTemplateBundle (bundle);
-      reg.setInputSource (source);
-      reg.setInputTarget (scan);
-      reg.setCorrespondences (corr);
-      autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-      gp.estimate_scale = !rigid;
-      reg.setParameters (gp);
+      setUpRegistration (reg, bundle, source, scan, corr, rigid);
       pcl::PolygonMesh posed;
       reg.align (posed);
       const auto t2 = clock::now ();
