@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the autopose_common tests: crafted meshes and a scratch folder in the build tree.
 
+#include "synthetic_meshes.h"  // icosphere, torus, box, merge
+
 #include <autopose/common/triangle_mesh.h>
 
 #include <gtest/gtest.h>
@@ -66,28 +68,6 @@ cube ()
       1, 2, 6, 1, 6, 5,         // x = 1, +x
       0, 4, 7, 0, 7, 3;         // x = 0, -x
   return m;
-}
-
-/** Torus grid of n x m quads (each two triangles): closed, orientable, genus 1. */
-inline TriangleMesh
-torus (int n = 12, int m = 8)
-{
-  TriangleMesh t;
-  t.vertices.resize (n * m, 3);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double u = 2 * M_PI * i / n, v = 2 * M_PI * j / m;
-      t.vertices.row (i * m + j) << (2 + std::cos (v)) * std::cos (u), (2 + std::cos (v)) * std::sin (u), std::sin (v);
-    }
-  t.faces.resize (2 * n * m, 3);
-  int f = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const int a = i * m + j, b = ((i + 1) % n) * m + j, c = ((i + 1) % n) * m + (j + 1) % m, d = i * m + (j + 1) % m;
-      t.faces.row (f++) << a, b, c;
-      t.faces.row (f++) << a, c, d;
-    }
-  return t;
 }
 
 /** Path to a file of the shared data folder; fails the test (never skips) when the folder is missing. */

@@ -12,17 +12,6 @@ namespace at = autopose::test;
 
 namespace {
 
-TriangleMesh
-concat (const TriangleMesh& a, const TriangleMesh& b)
-{
-  TriangleMesh m;
-  m.vertices.resize (a.numVertices () + b.numVertices (), 3);
-  m.vertices << a.vertices, b.vertices;
-  m.faces.resize (a.numFaces () + b.numFaces (), 3);
-  m.faces << a.faces, (b.faces.array () + static_cast<int> (a.numVertices ())).matrix ();
-  return m;
-}
-
 bool
 mentions (const MeshValidationReport& r, const std::string& word)
 {
@@ -43,7 +32,7 @@ TEST (MeshValidation, ClosedMeshesAreValidWithTheirGenus)
   const MeshValidationReport cube = validateMesh (at::cube ());
   EXPECT_TRUE (cube.isValidTemplate ());
   EXPECT_EQ (cube.genus, 0);
-  const MeshValidationReport torus = validateMesh (at::torus ());
+  const MeshValidationReport torus = validateMesh (at::torus (12, 8));
   EXPECT_TRUE (torus.isValidTemplate ()) << (torus.problems.empty () ? "" : torus.problems[0]);
   EXPECT_EQ (torus.genus, 1);  // V - E + F = nm - 3nm + 2nm = 0
 }
@@ -63,7 +52,7 @@ TEST (MeshValidation, HoleIsFound)
 
 TEST (MeshValidation, TwoComponentsAreFound)
 {
-  const TriangleMesh m = concat (at::tetrahedron (), at::tetrahedron (Eigen::Vector3d (5, 0, 0)));
+  const TriangleMesh m = at::merge (at::tetrahedron (), at::tetrahedron (Eigen::Vector3d (5, 0, 0)));
   const MeshValidationReport r = validateMesh (m);
   EXPECT_FALSE (r.isValidTemplate ());
   EXPECT_EQ (r.components, 2);
@@ -138,7 +127,7 @@ TEST (MeshValidation, DegenerateTrianglesAreFound)
 
 TEST (MeshValidation, RequireTemplateNamesTheSourceAndEveryCheck)
 {
-  TriangleMesh m = concat (at::tetrahedron (), at::tetrahedron (Eigen::Vector3d (5, 0, 0)));
+  TriangleMesh m = at::merge (at::tetrahedron (), at::tetrahedron (Eigen::Vector3d (5, 0, 0)));
   m.faces.conservativeResize (7, 3);  // second tetrahedron open too
   try {
     autopose::requireTemplateMesh (m, "crafted.ply");
