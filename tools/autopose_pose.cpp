@@ -24,6 +24,7 @@
 
 #include "visualizer_teardown.h"
 
+#include <cmath>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -58,6 +59,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
   print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
+  print_info ("     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
+              "                        geodesics' ratio, pose-invariant)\n");
+  print_info ("     -umeyama         = similarity with Umeyama's least-squares scale (biased low by wrong pairs)\n");
   print_info ("     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: ");
   print_value ("3");
   print_info (")\n");
@@ -111,8 +115,8 @@ main (int argc, char** argv)
     return 0;
   }
   // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k", "-n", "-rounds", "-samples", "-max_points", "-unit", "-truth",
-                                                      "-corr", "-control", "-screenshot"};
+  static const std::vector<std::string> with_value = {"-k",   "-n",     "-rounds", "-scale",   "-samples",   "-max_points",
+                                                      "-unit", "-truth", "-corr",   "-control", "-screenshot"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i)
   {
@@ -139,6 +143,14 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-k", k);
   parse_argument (argc, argv, "-n", n);
   parse_argument (argc, argv, "-rounds", rounds);
+  double fixed_scale = 0.0;
+  if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
+  {
+    const int at = find_argument (argc, argv, "-scale") + 1;
+    print_error ("-scale must be a positive number (scan length per template length, e.g. 1.05), got '%s'.\n",
+                 at < argc ? argv[at] : "");
+    return 1;
+  }
   parse_argument (argc, argv, "-samples", samples);
   parse_argument (argc, argv, "-max_points", max_points);
   parse_argument (argc, argv, "-unit", unit_name);
@@ -253,6 +265,10 @@ main (int argc, char** argv)
     autopose::registration::GradientFlowParameters gp;
     gp.alignment_stiffness = k;
     gp.estimate_scale = !find_switch (argc, argv, "-rigid");
+    // The similarity's scale: the extremity geodesics' (pose-invariant) unless told otherwise.
+    gp.pre_alignment_scale = fixed_scale > 0.0 ? fixed_scale
+                             : find_switch (argc, argv, "-umeyama") ? 0.0
+                                                                    : est->getTargetExtremities ().scale;
     gp.plastic_rounds = rounds;
     reg.setParameters (gp);
 

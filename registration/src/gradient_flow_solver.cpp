@@ -26,9 +26,20 @@ estimateSimilarity (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, bo
   return Eigen::umeyama (a, b, estimate_scale);
 }
 
-namespace {
-
-} // namespace
+Eigen::Matrix4d
+estimateSimilarityWithScale (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, double scale)
+{
+  if (!(scale > 0.0) || !std::isfinite (scale))
+    throw InputError ("estimateSimilarityWithScale: the scale must be positive and finite, got " + std::to_string (scale));
+  // Minimising sum |s R a_j + t - b_j|^2 over R for a fixed s is the rigid Procrustes problem of
+  // the centred pairs (s only scales the cross-covariance), so Umeyama's rotation is optimal.
+  Eigen::Matrix4d T = estimateSimilarity (src, dst, false);
+  const Eigen::Vector3d mean_src = src.colwise ().mean ().transpose ();
+  const Eigen::Vector3d mean_dst = dst.colwise ().mean ().transpose ();
+  T.block<3, 3> (0, 0) *= scale;
+  T.block<3, 1> (0, 3) = mean_dst - T.block<3, 3> (0, 0) * mean_src;
+  return T;
+}
 
 /** Everything sized once per solve; the iteration loop only writes into it. */
 struct GradientFlowSolver::Impl
@@ -101,10 +112,11 @@ GradientFlowSolver::solve (GradientFlowResult& result)
                       "falloff_width, youngs_modulus > 0 and cfl_number in (0, 1) are required");
   if (par.plastic_rounds < 0 || !(par.plastic_min_stretch > 0.0 && par.plastic_min_stretch <= 1.0) ||
       !(par.plastic_max_stretch >= 1.0) || !(par.plastic_stiffness_factor > 0.0) || !(par.max_step_growth >= 1.0) ||
-      !(par.plastic_poisson_ratio < 0.5) || !(par.initial_alignment_tolerance_factor >= 1.0))
+      !(par.plastic_poisson_ratio < 0.5) || !(par.initial_alignment_tolerance_factor >= 1.0) ||
+      !(par.pre_alignment_scale >= 0.0) || !std::isfinite (par.pre_alignment_scale))
     throw InputError ("GradientFlowSolver: plastic_rounds >= 0, plastic_min_stretch in (0, 1], plastic_max_stretch >= 1, "
-                      "plastic_stiffness_factor > 0, max_step_growth >= 1, plastic_poisson_ratio < 0.5 and "
-                      "initial_alignment_tolerance_factor >= 1 are required");
+                      "plastic_stiffness_factor > 0, max_step_growth >= 1, plastic_poisson_ratio < 0.5, "
+                      "initial_alignment_tolerance_factor >= 1 and a finite pre_alignment_scale >= 0 are required");
 
   // --- Pre-alignment (similarity, paper §3.3 decided in doc/posing.md) ----------------------
   // Each correspondence acts on the control surface vertex nearest its template point.
@@ -118,7 +130,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     corr_vertex[j] = static_cast<int> (best);
     corr_src.row (j) = d.corr_template.row (j);
   }
-  const Eigen::Matrix4d T = estimateSimilarity (corr_src, d.corr_target, par.estimate_scale);
+  const Eigen::Matrix4d T = par.estimate_scale && par.pre_alignment_scale > 0.0
+                                ? estimateSimilarityWithScale (corr_src, d.corr_target, par.pre_alignment_scale)
+                                : estimateSimilarity (corr_src, d.corr_target, par.estimate_scale);
   const double scale = T.block<3, 3> (0, 0).col (0).norm ();
   if (!(scale > 0.0) || !std::isfinite (scale))
     throw InputError ("GradientFlowSolver: the correspondences give no usable alignment (collinear or repeated points)");

@@ -58,6 +58,13 @@ struct GradientFlowParameters
   double max_step_growth = 4.0;
   /** Similarity (true: the person's size may differ from the template's) or rigid pre-alignment. */
   bool estimate_scale = true;
+  /** With estimate_scale: > 0 = the similarity's scale (scan length per template length) is this,
+    * rotation and translation are the least-squares fit for it; 0 = Umeyama's own scale, which
+    * correspondence errors bias low (0.915 on the template's own body, doc/posing.md). A
+    * pose-invariant value is LabelledExtremities::scale (extremity geodesics) of
+    * ExtremaCorrespondenceEstimation; NonRigidGradientFlowRegistration takes it from its
+    * correspondence estimation when it is one. Ignored by the rigid fit. */
+  double pre_alignment_scale = 0.0;
   /** Fraction of the explicit stability bound used as the step (CFL number, < 1). */
   double cfl_number = 0.9;
   /** Converged when the RMS speed of the control vertices falls below this (fraction of L per
@@ -171,6 +178,12 @@ private:
   * least-squares sense (Umeyama 1991). \throws InputError for fewer than 3 pairs. */
 Eigen::Matrix4d
 estimateSimilarity (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, bool estimate_scale);
+
+/** \brief Similarity transform with a given scale s taking src onto dst in the least-squares
+  * sense: the rotation is Umeyama's (it does not depend on s), the translation
+  * mean (dst) - s R mean (src). \throws InputError for fewer than 3 pairs or s <= 0. */
+Eigen::Matrix4d
+estimateSimilarityWithScale (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst, double scale);
 
 } // namespace registration
 } // namespace autopose

@@ -90,7 +90,9 @@ public:
   setCorrespondences (const pcl::CorrespondencesConstPtr& correspondences) { correspondences_ = correspondences; }
 
   /** \brief Used by align when no correspondences were set: determineCorrespondences is called
-    * on it with this object's source and target, then every rejector in order. */
+    * on it with this object's source and target, then every rejector in order. When it is an
+    * ExtremaCorrespondenceEstimation and GradientFlowParameters::pre_alignment_scale is 0, the
+    * similarity pre-alignment uses its pose-invariant scale (LabelledExtremities::scale). */
   void
   setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
   void

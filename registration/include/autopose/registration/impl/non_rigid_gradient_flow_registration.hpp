@@ -1,6 +1,7 @@
 #pragma once
 
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/mesh_distance.h>
 
 #include <pcl/console/print.h>
@@ -58,6 +59,15 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     error_ = "no correspondences (setCorrespondences or setCorrespondenceEstimation)";
     return (false);
   }
+  // The similarity's scale from the extremity geodesics when the estimation measured it: it does
+  // not change with the pose, unlike Umeyama's, which wrong pairs bias low (doc/posing.md).
+  GradientFlowParameters parameters = parameters_;
+  if (parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0) && estimation_ && !correspondences_)
+  {
+    const auto* extrema = dynamic_cast<const ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>*> (estimation_.get ());
+    if (extrema && !corrs.empty () && extrema->getTargetExtremities ().scale > 0.0)
+      parameters.pre_alignment_scale = extrema->getTargetExtremities ().scale;
+  }
   for (const auto& rejector : rejectors_)
   {
     pcl::CorrespondencesPtr in (new pcl::Correspondences (corrs));
@@ -102,7 +112,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   }
 
   GradientFlowSolver solver;
-  solver.setParameters (parameters_);
+  solver.setParameters (parameters);
   solver.setControlVolume (bundle.volume);
   solver.setTarget (scan);
   solver.setCorrespondences (a, b, never_rejected);
