@@ -53,14 +53,21 @@ printHelp (const char* name)
   print_info ("     -nodes n    = graph nodes per body (default: ");
   print_value ("4000");
   print_info (")\n");
+  print_info ("     -no_partial = refuse every scan without five extremities (ExtremaParameters::allow_one_missing off)\n");
+  print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
+  print_value ("0.06, 0.6, 0.01");
+  print_info ("; to measure their distributions)\n");
   print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");
 }
 
 struct CaseResult
 {
-  bool complete = false;
-  bool all_five = false;      // every label within 5 % of height of its truth
+  bool complete = false;      // accepted: five labelled, or four with one missing
+  bool partial = false;       // accepted with one extremity missing
+  int missing = -1;           // the missing one of a partial labelling
+  bool right = false;         // every labelled extremity within 5 % of height of its truth, sides right
+  bool all_five = false;      // five labelled and right
   bool sides_right = false;   // labelled hands and feet each nearer their own truth than the other side's
   bool visible = true;        // all five truths have scan points nearby (partial views)
   std::vector<double> ext_error_m;  // extended pairs, metres
@@ -111,17 +118,30 @@ evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pair
   if (!ok)
     return r;
   const auto& se = m.getScanExtremities ();
+  r.partial = !se.complete;
+  auto labelled = [&] (int label) { return se.index[static_cast<std::size_t> (label)] >= 0; };
   auto err = [&] (int label, int truth) {
+    if (!labelled (label))
+      return 0.0;  // a missing extremity (partial labelling) is not an error
     return (truth_of_scan.row (se.index[static_cast<std::size_t> (label)]) -
             truth_of_source.row (te.index[static_cast<std::size_t> (truth)]))
         .norm ();
   };
-  r.all_five = true;
+  r.right = true;
   for (int e = 0; e < 5; ++e) {
+    if (!labelled (e))
+      r.missing = e;
     r.label_error[e] = err (e, e) / height;
-    r.all_five = r.all_five && err (e, e) <= 0.05 * height;
+    r.right = r.right && err (e, e) <= 0.05 * height;
   }
-  r.sides_right = err (1, 1) < err (1, 2) && err (2, 2) < err (2, 1) && err (3, 3) < err (3, 4) && err (4, 4) < err (4, 3);
+  // Each labelled hand and foot nearer its own truth than the other side's (a partial labelling's
+  // single hand or foot included).
+  r.sides_right = true;
+  for (const auto& pair : {std::make_pair (1, 2), std::make_pair (2, 1), std::make_pair (3, 4), std::make_pair (4, 3)})
+    if (labelled (pair.first))
+      r.sides_right = r.sides_right && err (pair.first, pair.first) < err (pair.first, pair.second);
+  r.right = r.right && r.sides_right;
+  r.all_five = r.right && !r.partial;
   for (const auto& p : pairs)
     if (p.label < 0)
       r.ext_error_m.push_back ((truth_of_scan.row (p.target) - truth_of_source.row (p.source)).norm ());
@@ -196,6 +216,12 @@ main (int argc, char** argv)
   const bool verbose_all = find_switch (argc, argv, "-vv");
   autopose::registration::ExtremaParameters parameters;
   parse_argument (argc, argv, "-nodes", parameters.graph.target_nodes);
+  // Development: the partial-labelling thresholds (to measure right and wrong distributions).
+  parse_argument (argc, argv, "-partial_error", parameters.max_partial_geodesic_error);
+  parse_argument (argc, argv, "-partial_side", parameters.min_partial_side_confidence);
+  parse_argument (argc, argv, "-partial_margin", parameters.min_partial_margin);
+  if (find_switch (argc, argv, "-no_partial"))
+    parameters.allow_one_missing = false;
   if (quick)
     random = 0;
   if (random < 0) {
@@ -240,6 +266,9 @@ main (int argc, char** argv)
       c.cases.back ().cpu = cpu;
       if (!ok)
         print_warn ("    refused: %s\n", m.getScanExtremities ().message.c_str ());
+      else if (!m.getScanExtremities ().complete)
+        print_info ("    %s (side confidence %.2f, %s)\n", m.getScanExtremities ().message.c_str (),
+                    m.getScanExtremities ().side_confidence, c.cases.back ().right ? "right" : "WRONG");
       conditions.push_back (c);
     };
     const std::string b = data + "/ama_bouncing/", j = data + "/ama_jumping_noise/";
@@ -265,6 +294,8 @@ main (int argc, char** argv)
       throw autopose::InputError ("default template: " + m.getMessage ());
     // The rest-pose rule against the template's named extremity vertices (person's own left = +X).
     {
+      const auto& ta = m.getTemplateBody ().tip_area;
+      print_info ("    template tip areas (head, hands, feet): %.2f %.2f %.2f %.2f %.2f\n", ta[0], ta[1], ta[2], ta[3], ta[4]);
       const auto te = m.getTemplateExtremities ();
       const auto named = pt.extremities ().asArray ();
       for (int e = 0; e < 5; ++e) {
@@ -344,7 +375,9 @@ main (int argc, char** argv)
                       off.dot (left) / (rest_height * shape.height_scale));
         }
         if (verbose && (!c.cases.back ().all_five || verbose_all))
-          print_info ("    %s: complete %d visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
+          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
+                      c.cases.back ().partial ? " partial, missing " : "",
+                      c.cases.back ().partial ? autopose::registration::extremityName (c.cases.back ().missing) : "",
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
                       c.cases.back ().label_error[1], c.cases.back ().label_error[2], c.cases.back ().label_error[3],
                       c.cases.back ().label_error[4], m.getScanExtremities ().extremity_error[0],
@@ -365,21 +398,24 @@ main (int argc, char** argv)
 
   // ---- table ----
   std::ostringstream md;
-  md << "| condition | cases | refused | all five within 5 % | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
+  md << "| condition | cases | refused | all five within 5 % | partial (4 of 5): right / wrong | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
         "stage ms wall / CPU (median) | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {
     int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
-        wrong_visible = 0, wrong_hidden = 0;
+        wrong_visible = 0, wrong_hidden = 0, partial_right = 0, partial_wrong = 0, wrong = 0;
     std::vector<double> e_mm, e_pct, ms, cpu, rej_pct, rec_pct, nb_pct;
     for (const CaseResult& r : c.cases) {
       refused += !r.complete;
       five += r.all_five;
+      partial_right += r.complete && r.partial && r.right;
+      partial_wrong += r.complete && r.partial && !r.right;
+      wrong += r.complete && !r.right;
       sides += r.complete && r.sides_right;
       visible += r.visible;
       five_visible += r.visible && r.all_five;
-      wrong_visible += r.visible && r.complete && !r.all_five;
-      wrong_hidden += !r.visible && r.complete;
+      wrong_visible += r.visible && r.complete && !r.right;
+      wrong_hidden += !r.visible && r.complete && !r.right;
       ms.push_back (r.ms);
       cpu.push_back (r.cpu);
       for (double e : r.rejected_error_m)
@@ -397,8 +433,8 @@ main (int argc, char** argv)
     const double pc = n > 0 ? 100.0 / n : 0.0;
     const int accepted = n - refused;
     std::snprintf (line, sizeof (line),
-                   "| %s | %d | %.0f %% | %.0f %% | %d | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
-                   c.name.c_str (), n, refused * pc, five * pc, accepted - five, sides * pc, percentile (e_mm, 0.5),
+                   "| %s | %d | %.0f %% | %.0f %% | %d / %d | %d | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
+                   c.name.c_str (), n, refused * pc, five * pc, partial_right, partial_wrong, wrong, sides * pc, percentile (e_mm, 0.5),
                    percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5),
                    percentile (cpu, 0.5), accepted > 0 ? static_cast<double> (rej_pct.size ()) / accepted : 0.0,
                    percentile (rej_pct, 0.9), accepted > 0 ? static_cast<double> (rec_pct.size ()) / accepted : 0.0,
@@ -407,8 +443,8 @@ main (int argc, char** argv)
     md << line;
     if (visible < n) {
       std::snprintf (line, sizeof (line),
-                     "| ... of which all five visible | %d | | %.0f %% | | | | | | | | |\n| ... wrong labellings: all visible / some hidden "
-                     "| %d / %d | | | | | | | | | | |\n",
+                     "| ... of which all five visible | %d | | %.0f %% | | | | | | | | | |\n| ... wrong labellings: all visible / some hidden "
+                     "| %d / %d | | | | | | | | | | | |\n",
                      visible, visible > 0 ? 100.0 * five_visible / visible : 0.0, wrong_visible, wrong_hidden);
       md << line;
     }

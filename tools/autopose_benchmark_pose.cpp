@@ -208,10 +208,11 @@ bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
 }
 
 /** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
-  * Returns false (and the estimator's message) when the scan is refused. */
+  * Returns false (and the estimator's message) when the scan is refused; scale = the extremity
+  * geodesics' scan-per-template length ratio, autopose_pose's similarity scale. */
 bool
 extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
-                        pcl::Correspondences& corr, std::string& message)
+                        pcl::Correspondences& corr, std::string& message, double& scale)
 {
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
   source = autopose::pointsToCloud (samples.points);
@@ -221,14 +222,16 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   est.setInputTarget (scan);
   est.determineCorrespondences (corr);
   message = est.getMessage ();
-  return est.getTargetExtremities ().complete && corr.size () >= 5;
+  scale = est.getTargetExtremities ().scale;
+  return est.getTargetExtremities ().accepted && corr.size () >= 4;
 }
 
 /** The registration as autopose_pose sets it up: library defaults, the similarity pre-alignment
-  * unless rigid (doc/posing.md "Scale of the pre-alignment"). */
+  * with the given scale (0 = Umeyama's, for the ground-truth pairs) unless rigid (doc/posing.md
+  * "Scale of the pre-alignment"). */
 void
 setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Cloud::Ptr& source,
-                   const Cloud::Ptr& scan, const pcl::CorrespondencesPtr& corr, bool rigid)
+                   const Cloud::Ptr& scan, const pcl::CorrespondencesPtr& corr, bool rigid, double scale)
 {
   reg.setTemplateBundle (bundle);
   reg.setInputSource (source);
@@ -236,6 +239,7 @@ setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::Temp
   reg.setCorrespondences (corr);
   autopose::registration::GradientFlowParameters gp = reg.getParameters ();
   gp.estimate_scale = !rigid;
+  gp.pre_alignment_scale = scale;
   reg.setParameters (gp);
 }
 
@@ -290,6 +294,7 @@ run (const Case& c)
     t0 = clock::now ();
     pcl::CorrespondencesPtr corr (new pcl::Correspondences);
     Cloud::Ptr source;
+    double scale = 0.0;  // the similarity scale: Umeyama's for the ground-truth pairs, else the extremities'
     if (c.ground_truth_correspondences)
     {
       source = autopose::pointsToCloud (mesh.vertices);
@@ -310,7 +315,7 @@ run (const Case& c)
     else
     {
       std::string message;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message))
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale))
       {
         row.t_corr = ms (t0);
         // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
@@ -325,7 +330,7 @@ run (const Case& c)
     t0 = clock::now ();
     const std::clock_t cpu0 = std::clock ();
     Registration reg;
-    setUpRegistration (reg, bundle, source, scan, corr, c.rigid);
+    setUpRegistration (reg, bundle, source, scan, corr, c.rigid, scale);
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);
     row.t_flow = ms (t0);
@@ -441,14 +446,15 @@ endToEndChild (const std::string& which, const std::string& data)
       Cloud::Ptr source;
       pcl::CorrespondencesPtr corr (new pcl::Correspondences);
       std::string message;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message))
+      double scale = 0.0;
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale))
       {
         std::printf ("E2E refused %s\n", message.c_str ());
         return 0;
       }
       const auto t1 = clock::now ();
       Registration reg;
-      setUpRegistration (reg, bundle, source, scan, corr, rigid);
+      setUpRegistration (reg, bundle, source, scan, corr, rigid, scale);
       pcl::PolygonMesh posed;
       reg.align (posed);
       const auto t2 = clock::now ();

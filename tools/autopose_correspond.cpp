@@ -42,7 +42,10 @@ printHelp (const char* name)
               "             template; scan = a point cloud or mesh (.pcd .ply .obj .xyz; NaNs are dropped and not\n"
               "             counted). Writes one line per correspondence, '<template vertex> <scan point> <label>',\n"
               "             label = head, left_hand, right_hand, left_foot, right_foot or ext; '#' comment lines\n"
-              "             give the confidence and any missing extremity. Exit 1 when refused.\n");
+              "             give the confidence and any missing extremity. When exactly one extremity is missing and\n"
+              "             the other four are labelled with strict evidence (a partial labelling, e.g. a hand\n"
+              "             against the body), the four are written with a '# missing: <name>' line and the exit\n"
+              "             code is 0. Exit 1 when refused.\n");
   print_info ("  where options are:\n");
   print_info ("     -n count        = correspondences including the 5 extremities (default: ");
   print_value ("60");
@@ -230,7 +233,7 @@ main (int argc, char** argv)
     out << "# confidence " << result.confidence << " side_confidence " << result.side_confidence
         << " geodesic_error " << result.geodesic_error << " scale " << result.scale << "\n";
     if (!result.complete) {
-      out << "# refused: " << est.getMessage () << "\n";
+      out << (result.accepted ? "# partial: " : "# refused: ") << est.getMessage () << "\n";
       out << "# missing:";
       for (Extremity e : est.getMissingExtremities ())
         out << " " << extremityName (e);
@@ -246,10 +249,12 @@ main (int argc, char** argv)
       print_error ("Writing %s failed.\n", out_path.c_str ());
       return 1;
     }
-    if (!result.complete) {
+    if (!result.accepted) {
       print_error ("No correspondences: %s\n", est.getMessage ().c_str ());
     }
     else {
+      if (!result.complete)
+        print_warn ("Partial labelling: %s\n", est.getMessage ().c_str ());
       print_highlight ("Wrote ");
       print_value ("%zu", corr.size ());
       print_info (" correspondences to ");
@@ -290,8 +295,9 @@ main (int argc, char** argv)
       addExtremities (v, *scan_shown, result.index, radius, "sm", model);
       if (!corr.empty ())
         v.addCorrespondences<pcl::PointXYZ> (source, scan_shown, corr, "cm", model);
-      v.addText (result.complete ? "model space: labelled extremities and correspondences"
-                                 : ("refused: " + est.getMessage ()).substr (0, 120),
+      v.addText (result.complete   ? "model space: labelled extremities and correspondences"
+                 : result.accepted ? ("partial: " + est.getMessage ()).substr (0, 120)
+                                   : ("refused: " + est.getMessage ()).substr (0, 120),
                  10, 10, 14, 1, 1, 1, "tm_text", model);
       // Embedding space (paper Figure 4): scan embedding aligned on the five extremities.
       if (source_embedding.rows () > 0) {
@@ -330,7 +336,7 @@ main (int argc, char** argv)
       if (vis)
         v.spin ();
     }
-    return (result.complete ? 0 : 1);
+    return (result.accepted ? 0 : 1);
   }
   catch (const pcl::PCLException& e) {
     print_error ("%s\n", e.what ());

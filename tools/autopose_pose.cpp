@@ -246,7 +246,7 @@ main (int argc, char** argv)
     pcl::CorrespondencesPtr corr (new pcl::Correspondences);
     est->determineCorrespondences (*corr);
     stages.push_back ({"correspondences", tt.toc ()});
-    if (!est->getTargetExtremities ().complete || corr->size () < 5)
+    if (!est->getTargetExtremities ().accepted || corr->size () < 4)
     {
       print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());
       print_error ("Nothing written. A scan must show the head, both hands and both feet.\n");

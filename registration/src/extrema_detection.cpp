@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 namespace autopose {
 namespace registration {
@@ -51,6 +52,13 @@ double
 geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b)
 {
   return 0.5 * (from_a[static_cast<std::size_t> (b)] + from_b[static_cast<std::size_t> (a)]);
+}
+
+/** Head-foot geodesic distance of a complete labelled body (mean of the two feet). */
+double
+headFootLength (const LabelledBody& body)
+{
+  return 0.5 * (body.geodesic (kH, kLF) + body.geodesic (kH, kRF));
 }
 
 /** Relative mismatch of two 5 x 5 (or k x k) geodesic matrices, with the best scale in range. */
@@ -220,27 +228,172 @@ void
 fillLabelled (const BodyAnalysis& body, const std::array<int, kNumExtremities>& candidate_of_label, LabelledBody& out)
 {
   for (int e = 0; e < kNumExtremities; ++e) {
-    out.node[static_cast<std::size_t> (e)] = body.candidates[static_cast<std::size_t> (candidate_of_label[static_cast<std::size_t> (e)])];
-    out.distance[static_cast<std::size_t> (e)] = body.distance[static_cast<std::size_t> (candidate_of_label[static_cast<std::size_t> (e)])];
+    const int c = candidate_of_label[static_cast<std::size_t> (e)];
+    // -1: the extremity is missing (a partial labelling); it keeps no node and no field.
+    out.node[static_cast<std::size_t> (e)] = c >= 0 ? body.candidates[static_cast<std::size_t> (c)] : -1;
+    if (c >= 0)
+      out.distance[static_cast<std::size_t> (e)] = body.distance[static_cast<std::size_t> (c)];
+    else
+      out.distance[static_cast<std::size_t> (e)].clear ();
   }
   for (int i = 0; i < kNumExtremities; ++i)
     for (int j = 0; j < kNumExtremities; ++j)
-      out.geodesic (i, j) = i == j ? 0.0
-                                   : geodesicBetween (out.distance[static_cast<std::size_t> (i)], out.distance[static_cast<std::size_t> (j)],
-                                                      out.node[static_cast<std::size_t> (i)], out.node[static_cast<std::size_t> (j)]);
+      out.geodesic (i, j) = i == j || out.node[static_cast<std::size_t> (i)] < 0 || out.node[static_cast<std::size_t> (j)] < 0
+                                ? 0.0
+                                : geodesicBetween (out.distance[static_cast<std::size_t> (i)], out.distance[static_cast<std::size_t> (j)],
+                                                   out.node[static_cast<std::size_t> (i)], out.node[static_cast<std::size_t> (j)]);
 }
 
+/** Side evidence of a partial labelling (one extremity missing: node -1). A pair with both limbs
+  * is voted as in sideEvidence; a single limb is voted against the body's midline: its upper arm
+  * (thigh) minus a midline point, perpendicular to up, along left = up x forward. Midline points:
+  * the mid-hips for a single hand; for a single foot the centroid of the torso (the nodes off the
+  * labelled limbs; the unlabelled leg stays in it and pulls it towards the missing side, i.e. away
+  * from the tested foot). Up: head - mid-hips (hand missing), head - torso (foot missing),
+  * torso - mid-hips (head missing: the head cap is part of the torso set). Lengths that need the
+  * missing head come from the template's geodesic matrix times the scale. */
 void
-computeSides (const BodyGraph& graph, LabelledBody& out)
+partialSideEvidence (const BodyGraph& graph, const LabelledBody& b, const LabelledBody& template_body, double scale,
+                     double& hand_side, double& foot_side, Eigen::Vector3d& up, Eigen::Vector3d& forward)
 {
-  std::array<const std::vector<double>*, kNumExtremities> fields;
-  for (int e = 0; e < kNumExtremities; ++e)
-    fields[static_cast<std::size_t> (e)] = &out.distance[static_cast<std::size_t> (e)];
-  sideEvidence (graph, out.node, fields, out.hand_side, out.foot_side, out.up, out.forward);
-  const std::vector<double>& head = out.distance[kH];
-  const double length = 0.5 * (head[static_cast<std::size_t> (out.node[kLF])] + head[static_cast<std::size_t> (out.node[kRF])]);
+  hand_side = foot_side = 0.0;
+  up.setZero ();
+  forward.setZero ();
+  auto present = [&b] (int e) { return b.node[static_cast<std::size_t> (e)] >= 0; };
+  auto field = [&b] (int e) -> const std::vector<double>& { return b.distance[static_cast<std::size_t> (e)]; };
+  auto position = [&graph] (int v) -> Eigen::Vector3d { return graph.nodes.row (v).transpose (); };
+  auto head_to = [&] (int e) {
+    return present (kH) ? field (kH)[static_cast<std::size_t> (b.node[static_cast<std::size_t> (e)])]
+                        : scale * template_body.geodesic (kH, e);
+  };
+  double length = 0.0;
+  int feet = 0;
+  for (int f : {kLF, kRF})
+    if (present (f)) {
+      length += head_to (f);
+      ++feet;
+    }
+  if (feet == 0 || !(length > 0.0))
+    return;
+  length /= feet;
+  const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant (std::numeric_limits<double>::quiet_NaN ());
+  std::array<Eigen::Vector3d, kNumExtremities> root;  // upper arm / upper thigh per limb
+  root.fill (nan);
+  for (int f : {kLF, kRF})
+    if (present (f))
+      root[static_cast<std::size_t> (f)] = ringCentroid (graph, field (f), 0.42 * length, band);
+  for (int h : {kLH, kRH})
+    if (present (h))
+      root[static_cast<std::size_t> (h)] = ringCentroid (graph, field (h), 0.5 * head_to (h), band);
+  Eigen::Vector3d torso = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v) {
+    bool limb = false;
+    for (int h : {kLH, kRH})
+      limb = limb || (present (h) && field (h)[static_cast<std::size_t> (v)] < 0.6 * head_to (h));
+    for (int f : {kLF, kRF})
+      limb = limb || (present (f) && field (f)[static_cast<std::size_t> (v)] < 0.45 * length);
+    if (!limb) {
+      torso += position (v);
+      ++count;
+    }
+  }
+  if (count == 0)
+    return;
+  torso /= count;
+  const Eigen::Vector3d hips = 0.5 * (root[kLF] + root[kRF]);  // NaN when a foot is missing
+  if (!present (kH))
+    up = torso - hips;
+  else if (!present (kLF) || !present (kRF))
+    up = position (b.node[kH]) - torso;
+  else
+    up = position (b.node[kH]) - hips;
+  if (!up.allFinite () || up.norm () == 0.0) {
+    up.setZero ();
+    return;
+  }
+  up.normalize ();
+  for (int f : {kLF, kRF}) {
+    if (!present (f))
+      continue;
+    const Eigen::Vector3d tip = position (b.node[static_cast<std::size_t> (f)]);
+    const Eigen::Vector3d mid = ringCentroid (graph, field (f), 0.07 * length, band);
+    const Eigen::Vector3d ankle = ringCentroid (graph, field (f), 0.13 * length, band);
+    const Eigen::Vector3d shin = ringCentroid (graph, field (f), 0.24 * length, band);
+    if (!mid.allFinite () || !ankle.allFinite () || !shin.allFinite ())
+      continue;
+    Eigen::Vector3d axis = ankle - shin;
+    Eigen::Vector3d toe = tip - mid;
+    if (axis.norm () > 0.0) {
+      axis.normalize ();
+      toe -= toe.dot (axis) * axis;
+    }
+    forward += toe;
+  }
+  forward -= forward.dot (up) * up;
+  // The toe vector of one foot is half of two: the same reliability per foot.
+  const double reliability = std::min (1.0, forward.norm () / (0.04 * feet * length));
+  if (forward.norm () == 0.0)
+    return;
+  forward.normalize ();
+  const Eigen::Vector3d left = up.cross (forward);
+  auto pair_vote = [&] (const Eigen::Vector3d& a, const Eigen::Vector3d& c) {
+    const Eigen::Vector3d lateral = a - c;
+    if (!lateral.allFinite () || lateral.norm () == 0.0)
+      return 0.0;
+    return lateral.dot (left) / lateral.norm ();
+  };
+  auto midline_vote = [&] (const Eigen::Vector3d& p, const Eigen::Vector3d& origin) {
+    Eigen::Vector3d v = p - origin;
+    v -= v.dot (up) * up;
+    if (!v.allFinite () || v.norm () == 0.0)
+      return 0.0;
+    return v.dot (left) / v.norm ();
+  };
+  if (present (kLH) && present (kRH))
+    hand_side = pair_vote (root[kLH], root[kRH]);
+  else if (present (kLH))
+    hand_side = midline_vote (root[kLH], hips);
+  else if (present (kRH))
+    hand_side = -midline_vote (root[kRH], hips);
+  if (present (kLF) && present (kRF))
+    foot_side = pair_vote (root[kLF], root[kRF]);
+  else if (present (kLF))
+    foot_side = midline_vote (root[kLF], torso);
+  else if (present (kRF))
+    foot_side = -midline_vote (root[kRF], torso);
+  hand_side *= reliability;
+  foot_side *= reliability;
+}
+
+/** Side evidence and tip areas. With an extremity missing (node -1) the partial evidence is used;
+  * template_body and scale then supply the lengths the missing head would give. */
+void
+computeSides (const BodyGraph& graph, LabelledBody& out, const LabelledBody* template_body = nullptr, double scale = 1.0)
+{
+  const bool partial = std::find (out.node.begin (), out.node.end (), -1) != out.node.end ();
+  double length = 0.0;
+  if (partial) {
+    if (!template_body)
+      return;
+    partialSideEvidence (graph, out, *template_body, scale, out.hand_side, out.foot_side, out.up, out.forward);
+    length = scale * headFootLength (*template_body);
+  }
+  else {
+    std::array<const std::vector<double>*, kNumExtremities> fields;
+    for (int e = 0; e < kNumExtremities; ++e)
+      fields[static_cast<std::size_t> (e)] = &out.distance[static_cast<std::size_t> (e)];
+    sideEvidence (graph, out.node, fields, out.hand_side, out.foot_side, out.up, out.forward);
+    const std::vector<double>& head = out.distance[kH];
+    length = 0.5 * (head[static_cast<std::size_t> (out.node[kLF])] + head[static_cast<std::size_t> (out.node[kRF])]);
+  }
   const double radius = kTipRadiusFraction * length;
   for (int e = 0; e < kNumExtremities; ++e) {
+    if (out.node[static_cast<std::size_t> (e)] < 0) {
+      out.tip_area[static_cast<std::size_t> (e)] = 0.0;
+      continue;
+    }
     int count = 0;
     for (double d : out.distance[static_cast<std::size_t> (e)])
       count += d < radius;
@@ -255,7 +408,8 @@ fillEmbedding (const BodyAnalysis& body, LabelledBody& out)
   if (body.node_embedding.rows () != body.graph.size () || body.node_embedding.cols () < 3)
     return;
   for (int e = 0; e < kNumExtremities; ++e)
-    out.embedding.row (e) = body.node_embedding.row (out.node[static_cast<std::size_t> (e)]).leftCols (3);
+    if (out.node[static_cast<std::size_t> (e)] >= 0)
+      out.embedding.row (e) = body.node_embedding.row (out.node[static_cast<std::size_t> (e)]).leftCols (3);
 }
 
 /** Moves the head from the geodesic peak, which wanders over the round dome with the pose (5-7 %
@@ -266,11 +420,25 @@ void
 refineHead (const BodyGraph& graph, LabelledBody& out)
 {
   constexpr double kHeadCapFraction = 0.05;
+  if (out.node[kH] < 0)
+    return;
   const std::vector<double>& head = out.distance[kH];
-  const double length = 0.5 * (head[static_cast<std::size_t> (out.node[kLF])] + head[static_cast<std::size_t> (out.node[kRF])]);
+  // With a foot missing (partial labelling) the one foot gives the length and the hip.
+  double length = 0.0;
+  int feet = 0;
+  for (int f : {kLF, kRF})
+    if (out.node[static_cast<std::size_t> (f)] >= 0) {
+      length += head[static_cast<std::size_t> (out.node[static_cast<std::size_t> (f)])];
+      ++feet;
+    }
+  if (feet == 0)
+    return;
+  length /= feet;
   const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
-  const Eigen::Vector3d hips = 0.5 * (ringCentroid (graph, out.distance[kLF], 0.42 * length, band) +
-                                      ringCentroid (graph, out.distance[kRF], 0.42 * length, band));
+  Eigen::Vector3d hips = Eigen::Vector3d::Zero ();
+  for (int f : {kLF, kRF})
+    if (out.node[static_cast<std::size_t> (f)] >= 0)
+      hips += ringCentroid (graph, out.distance[static_cast<std::size_t> (f)], 0.42 * length, band) / feet;
   if (!hips.allFinite ())
     return;
   Eigen::Vector3d axis = graph.nodes.row (out.node[kH]).transpose () - hips;
@@ -292,7 +460,7 @@ refineHead (const BodyGraph& graph, LabelledBody& out)
   out.node[kH] = best;
   geodesicDistances (graph, best, out.distance[kH]);
   for (int j = 0; j < kNumExtremities; ++j)
-    if (j != kH)
+    if (j != kH && out.node[static_cast<std::size_t> (j)] >= 0)
       out.geodesic (kH, j) = out.geodesic (j, kH) =
           geodesicBetween (out.distance[kH], out.distance[static_cast<std::size_t> (j)], out.node[kH], out.node[static_cast<std::size_t> (j)]);
 }
@@ -364,6 +532,223 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
   }
   return true;
 }
+
+namespace {
+
+/** Best labelling of k of the five extremities (the others missing) among the usable candidates. */
+struct SubsetFit
+{
+  double best = std::numeric_limits<double>::infinity ();
+  double second = std::numeric_limits<double>::infinity ();  ///< best of another structure
+  std::array<int, kNumExtremities> pick{{-1, -1, -1, -1, -1}}; ///< usable index per label, -1 = missing
+  double scale = 1.0;
+};
+
+/** Relative geodesic mismatch of a labelling of some extremities (usable index per label, -1 =
+  * missing) over its present pairs, with the best scale in range; no allocation. */
+double
+subsetMismatch (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
+                double min_scale, double max_scale, double& scale)
+{
+  double tt = 0.0, ts = 0.0, sum_t = 0.0;
+  for (int i = 0; i < kNumExtremities; ++i)
+    for (int j = i + 1; j < kNumExtremities; ++j) {
+      const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
+      if (a < 0 || b < 0)
+        continue;
+      tt += gt (i, j) * gt (i, j);
+      ts += gt (i, j) * gs (a, b);
+      sum_t += gt (i, j);
+    }
+  scale = tt > 0.0 ? ts / tt : 1.0;
+  scale = std::min (max_scale, std::max (min_scale, scale));
+  double err = 0.0;
+  for (int i = 0; i < kNumExtremities; ++i)
+    for (int j = i + 1; j < kNumExtremities; ++j) {
+      const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
+      if (a >= 0 && b >= 0)
+        err += std::abs (scale * gt (i, j) - gs (a, b));
+    }
+  return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();
+}
+
+/** Structure of a labelling: the head's candidate and the unordered candidates of the hands and
+  * of the feet (left/right swaps, which the geodesic fit cannot tell apart, are one structure). */
+long
+structureKey (const std::array<int, kNumExtremities>& pick)
+{
+  auto code = [&pick] (int e) { return static_cast<long> (pick[static_cast<std::size_t> (e)] + 1); };
+  const long h0 = std::min (code (kLH), code (kRH)), h1 = std::max (code (kLH), code (kRH));
+  const long f0 = std::min (code (kLF), code (kRF)), f1 = std::max (code (kLF), code (kRF));
+  return code (kH) | h0 << 8 | h1 << 16 | f0 << 24 | f1 << 32;
+}
+
+/** Every labelling of k of the five extremities by distinct usable candidates (all subsets of k
+  * labels, all injective maps): the best and the best of another structure. */
+SubsetFit
+fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double min_scale, double max_scale)
+{
+  SubsetFit fit;
+  const int m = static_cast<int> (gs.rows ());
+  if (m < k || k < 2)
+    return fit;
+  std::unordered_map<long, double> by_structure;
+  long best_key = -1;
+  std::array<int, kNumExtremities> pick;
+  std::array<int, kNumExtremities> labels;
+  std::function<void (int)> recurse = [&] (int depth) {
+    if (depth == k) {
+      double scale;
+      const double e = subsetMismatch (gt, gs, pick, min_scale, max_scale, scale);
+      const long key = structureKey (pick);
+      auto it = by_structure.find (key);
+      if (it == by_structure.end ())
+        by_structure.emplace (key, e);
+      else if (e < it->second)
+        it->second = e;
+      if (e < fit.best) {
+        fit.best = e;
+        fit.pick = pick;
+        fit.scale = scale;
+        best_key = key;
+      }
+      return;
+    }
+    const int label = labels[static_cast<std::size_t> (depth)];
+    for (int c = 0; c < m; ++c) {
+      if (std::find (pick.begin (), pick.end (), c) != pick.end ())
+        continue;
+      pick[static_cast<std::size_t> (label)] = c;
+      recurse (depth + 1);
+      pick[static_cast<std::size_t> (label)] = -1;
+    }
+  };
+  for (int mask = 0; mask < (1 << kNumExtremities); ++mask) {
+    if (__builtin_popcount (static_cast<unsigned> (mask)) != k)
+      continue;
+    int n = 0;
+    for (int e = 0; e < kNumExtremities; ++e)
+      if (mask & (1 << e))
+        labels[static_cast<std::size_t> (n++)] = e;
+    pick.fill (-1);
+    recurse (0);
+  }
+  for (const auto& kv : by_structure)
+    if (kv.first != best_key)
+      fit.second = std::min (fit.second, kv.second);
+  return fit;
+}
+
+/** A partial labelling (four.pick has one -1): left and right from the side evidence of the four
+  * (partialSideEvidence) and the same-side geodesic test, as for five; accepted (result.accepted)
+  * when the side confidence reaches min_partial_side_confidence, else result.message says why. */
+void
+labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const std::vector<int>& usable,
+              const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const SubsetFit& four, double five_error,
+              double min_scale, double max_scale, const ExtremaParameters& parameters, LabelledBody& scan_body,
+              LabelledExtremities& result)
+{
+  auto to_candidates = [&usable] (std::array<int, kNumExtremities> p) {
+    for (auto& c : p)
+      if (c >= 0)
+        c = usable[static_cast<std::size_t> (c)];
+    return p;
+  };
+  std::array<int, kNumExtremities> label = four.pick;
+  fillLabelled (scan, to_candidates (label), scan_body);
+  computeSides (scan.graph, scan_body, &template_body, four.scale);
+  const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
+  const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  double score[4];
+  for (int variant = 0; variant < 4; ++variant) {
+    std::array<int, kNumExtremities> p = label;
+    if (variant & 1)
+      std::swap (p[kLH], p[kRH]);
+    if (variant & 2)
+      std::swap (p[kLF], p[kRF]);
+    double scale;
+    const double geo = subsetMismatch (gt, gs, p, min_scale, max_scale, scale);
+    score[variant] = ((variant & 1) ? -th : th) * scan_body.hand_side + ((variant & 2) ? -tf : tf) * scan_body.foot_side -
+                     (geo - four.best) / 0.05;
+  }
+  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
+  double runner_up = -std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < 4; ++v)
+    if (v != winner)
+      runner_up = std::max (runner_up, score[v]);
+  if (winner & 1)
+    std::swap (label[kLH], label[kRH]);
+  if (winner & 2)
+    std::swap (label[kLF], label[kRF]);
+
+  result = LabelledExtremities ();
+  double scale;
+  result.geodesic_error = subsetMismatch (gt, gs, label, min_scale, max_scale, scale);
+  result.scale = scale;
+  fillLabelled (scan, to_candidates (label), scan_body);
+  refineHead (scan.graph, scan_body);
+  fillEmbedding (scan, scan_body);
+  computeSides (scan.graph, scan_body, &template_body, scale);
+  scan_body.eccentricity = scan.eccentricity;
+  int missing = -1;
+  for (int e = 0; e < kNumExtremities; ++e)
+    if (label[static_cast<std::size_t> (e)] < 0)
+      missing = e;
+  result.missing.push_back (static_cast<Extremity> (missing));
+  result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
+  const double structure_confidence =
+      std::max (0.0, 1.0 - result.geodesic_error / parameters.max_partial_geodesic_error) *
+      std::min (1.0, std::isfinite (four.second) ? (four.second - four.best) / std::max (four.best, 0.02) : 1.0);
+  result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
+  for (int e = 0; e < kNumExtremities; ++e) {
+    const int v = scan_body.node[static_cast<std::size_t> (e)];
+    if (v < 0) {
+      result.position[static_cast<std::size_t> (e)].setConstant (std::numeric_limits<double>::quiet_NaN ());
+      continue;
+    }
+    result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];
+    result.position[static_cast<std::size_t> (e)] = scan.graph.nodes.row (v).transpose ();
+    double diff = 0.0, sum = 0.0;
+    for (int j = 0; j < kNumExtremities; ++j)
+      if (j != e && scan_body.node[static_cast<std::size_t> (j)] >= 0) {
+        diff += scan_body.geodesic (e, j) - scale * template_body.geodesic (e, j);
+        sum += scale * template_body.geodesic (e, j);
+      }
+    result.extremity_error[static_cast<std::size_t> (e)] = sum > 0.0 ? diff / sum : 0.0;
+    const double t = template_body.tip_area[static_cast<std::size_t> (e)];
+    result.extremity_coverage[static_cast<std::size_t> (e)] = t > 0.0 ? scan_body.tip_area[static_cast<std::size_t> (e)] / t : 0.0;
+  }
+  std::ostringstream s;
+  // A head and a hand swapped fit the six geodesic distances as well when the hand touches the
+  // body (the contact shortens its distances to the feet below the head's). The head has more
+  // surface around its tip than a hand (template ratio r about 1.5): right labellings give a scan
+  // ratio about r, swapped ones about 1/r; the geometric mean of the two, 1, is the threshold.
+  if (scan_body.node[kH] >= 0)
+    for (int h : {kLH, kRH})
+      if (scan_body.node[static_cast<std::size_t> (h)] >= 0 &&
+          scan_body.tip_area[kH] < scan_body.tip_area[static_cast<std::size_t> (h)]) {
+        s << "four extremities found (" << extremityName (missing) << " missing) but the labelled head has less surface "
+          << "around its tip than the " << extremityName (h) << " (" << scan_body.tip_area[kH] << " < "
+          << scan_body.tip_area[static_cast<std::size_t> (h)] << "; a head and a hand swapped?)";
+        result.message = s.str ();
+        result.missing.clear ();
+        return;
+      }
+  if (result.side_confidence < parameters.min_partial_side_confidence) {
+    s << "four extremities found (" << extremityName (missing) << " missing) but left and right are not clear enough "
+      << "(side confidence " << result.side_confidence << " < " << parameters.min_partial_side_confidence << ")";
+    result.message = s.str ();
+    result.missing.clear ();
+    return;
+  }
+  s << "partial labelling: " << extremityName (missing) << " missing (no five candidates fit: best mismatch " << five_error
+    << " > " << parameters.max_geodesic_error << "; the four others fit at " << result.geodesic_error
+    << ", the next choice of four at " << four.second << ")";
+  result.message = s.str ();
+  result.accepted = true;
+}
+
+} // namespace
 
 void
 labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& scan, const ExtremaParameters& parameters,
@@ -438,61 +823,60 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   }
 
   if (!(best <= parameters.max_geodesic_error)) {
-    // Find what is there: a consistent labelling of four extremities (three fit clutter too easily:
-    // a room scene gave a "head, hand and foot"); otherwise all five are reported missing.
-    std::vector<int> found_labels;
-    for (int k = std::min (m, 4); k >= 4 && found_labels.empty (); --k) {
-      double best_partial = parameters.max_geodesic_error;
-      for (int mask = 0; mask < (1 << kNumExtremities); ++mask) {
-        if (__builtin_popcount (static_cast<unsigned> (mask)) != k)
-          continue;
-        std::vector<int> labels;
-        for (int e = 0; e < kNumExtremities; ++e)
-          if (mask & (1 << e))
-            labels.push_back (e);
-        Eigen::MatrixXd t (k, k), s (k, k);
-        for (int i = 0; i < k; ++i)
-          for (int j = 0; j < k; ++j)
-            t (i, j) = gt (labels[static_cast<std::size_t> (i)], labels[static_cast<std::size_t> (j)]);
-        // Injective maps of the k labels to candidates.
-        std::vector<int> pick (static_cast<std::size_t> (k), 0);
-        std::function<void (int)> recurse = [&] (int depth) {
-          if (depth == k) {
-            for (int i = 0; i < k; ++i)
-              for (int j = 0; j < k; ++j)
-                s (i, j) = gs (pick[static_cast<std::size_t> (i)], pick[static_cast<std::size_t> (j)]);
-            double scale;
-            const double e = matrixMismatch (t, s, min_scale, max_scale, scale);
-            if (e < best_partial) {
-              best_partial = e;
-              found_labels = labels;
-            }
-            return;
-          }
-          for (int c = 0; c < m; ++c) {
-            if (std::find (pick.begin (), pick.begin () + depth, c) != pick.begin () + depth)
-              continue;
-            pick[static_cast<std::size_t> (depth)] = c;
-            recurse (depth + 1);
-          }
-        };
-        recurse (0);
+    result.geodesic_error = best;
+    // What is there: the best consistent labelling of four (three fit clutter too easily: a room
+    // scene gave a "head, hand and foot"; they are only reported when there are no more).
+    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale);
+    const bool four_fits = four.best <= parameters.max_geodesic_error;
+    std::string partial_reason;
+    if (four_fits && parameters.allow_one_missing) {
+      std::ostringstream r;
+      if (four.best > parameters.max_partial_geodesic_error)
+        r << "the best four fit at " << four.best << " > " << parameters.max_partial_geodesic_error
+          << " (max_partial_geodesic_error)";
+      else if (four.second - four.best < parameters.min_partial_margin)
+        r << "another choice of four fits almost as well (" << four.second << " against " << four.best << ")";
+      else {
+        labelPartial (template_body, scan, usable, gt, gs, four, best, min_scale, max_scale, parameters, scan_body,
+                      result);
+        if (result.accepted)
+          return;
+        r << result.message;
       }
+      partial_reason = r.str ();
     }
-    for (int e = 0; e < kNumExtremities; ++e)
-      if (std::find (found_labels.begin (), found_labels.end (), e) == found_labels.end ())
+    const SubsetFit three = !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale) : SubsetFit ();
+    const bool three_fits = three.best <= parameters.max_geodesic_error;
+    const std::array<int, kNumExtremities>& found = four_fits ? four.pick : three.pick;
+    result = LabelledExtremities ();
+    result.geodesic_error = best;
+    std::vector<Extremity> present;
+    for (int e = 0; e < kNumExtremities; ++e) {
+      if ((four_fits || three_fits) && found[static_cast<std::size_t> (e)] >= 0)
+        present.push_back (static_cast<Extremity> (e));
+      else
         result.missing.push_back (static_cast<Extremity> (e));
+    }
     std::ostringstream s;
     if (m < kNumExtremities)
-      s << "only " << m << " extremity candidate(s) strong enough on the scan";
+      s << "only " << m << " extremity candidate(s) strong enough on the scan (5 needed, or 4 with one missing)";
     else
       s << "no five candidates match the template's extremity distances (best relative mismatch " << best
         << " > max " << parameters.max_geodesic_error << ")";
+    if (!present.empty ()) {
+      s << "; found:";
+      for (Extremity e : present)
+        s << " " << extremityName (e);
+      s << " (geodesic mismatch " << (four_fits ? four.best : three.best) << "; left/right of a single hand or foot not decided)";
+    }
+    else if (m > 0)
+      s << "; none of them fit as four extremities";
+    if (!partial_reason.empty ())
+      s << "; not accepted as a partial labelling: " << partial_reason;
     s << "; missing:";
     for (Extremity e : result.missing)
       s << " " << extremityName (e);
     result.message = s.str ();
-    result.geodesic_error = best;
     return;
   }
 
@@ -591,6 +975,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     return;
   }
   result.complete = true;
+  result.accepted = true;
 }
 
 } // namespace registration

@@ -42,10 +42,20 @@ addFrontLandmark (const BodyGraph& graph, LabelledBody& body)
   body.front = -1;
   body.front_distance.clear ();
   const auto& head = body.distance[static_cast<std::size_t> (Extremity::kHead)];
-  if (head.empty () || body.up.norm () == 0.0 || body.forward.norm () == 0.0)
+  // Without the head (a partial labelling) there is no landmark: the descriptor keeps the others.
+  if (head.empty () || body.node[static_cast<std::size_t> (Extremity::kHead)] < 0 || body.up.norm () == 0.0 ||
+      body.forward.norm () == 0.0)
     return;
-  const double length = 0.5 * (head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kLeftFoot)])] +
-                               head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kRightFoot)])]);
+  double length = 0.0;
+  int feet = 0;
+  for (Extremity f : {Extremity::kLeftFoot, Extremity::kRightFoot})
+    if (body.node[static_cast<std::size_t> (f)] >= 0) {
+      length += head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (f)])];
+      ++feet;
+    }
+  if (feet == 0)
+    return;
+  length /= feet;
   const Eigen::Vector3d left = body.up.cross (body.forward).normalized ();
   // The mid-plane through the head and the middle of the hands' and feet's lateral positions.
   const Eigen::Vector3d head_position = graph.nodes.row (body.node[0]).transpose ();
@@ -82,13 +92,25 @@ headFoot (const LabelledBody& body)
   return 0.5 * (head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kLeftFoot)])] +
                 head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (Extremity::kRightFoot)])]);
 }
+/** The extremities the scan body has (a partial labelling lacks one); returns their number. */
+int
+presentExtremities (const LabelledBody& body, int* present)
+{
+  int count = 0;
+  for (int e = 0; e < kNumExtremities; ++e)
+    if (body.node[static_cast<std::size_t> (e)] >= 0 && !body.distance[static_cast<std::size_t> (e)].empty ())
+      present[count++] = e;
+  return count;
+}
 } // namespace
 
 void
 matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_body, double scale,
                    const std::vector<int>& template_nodes, std::vector<int>& scan_nodes, std::vector<double>& residual)
 {
-  const int ns = static_cast<int> (scan_body.distance[0].size ());
+  int present[kNumExtremities];
+  const int count = presentExtremities (scan_body, present);
+  const int ns = count > 0 ? static_cast<int> (scan_body.distance[static_cast<std::size_t> (present[0])].size ()) : 0;
   const int nt = static_cast<int> (template_nodes.size ());
   scan_nodes.assign (static_cast<std::size_t> (nt), -1);
   residual.assign (static_cast<std::size_t> (nt), std::numeric_limits<double>::infinity ());
@@ -105,8 +127,8 @@ matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_b
     int best_node = -1;
     for (int v = 0; v < ns; ++v) {
       double sum = front ? front_weight * std::abs (qf - scan_body.front_distance[static_cast<std::size_t> (v)]) : 0.0;
-      for (int e = 0; e < kNumExtremities && sum < best; ++e)
-        sum += std::abs (q[e] - scan_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (v)]);
+      for (int k = 0; k < count && sum < best; ++k)
+        sum += std::abs (q[present[k]] - scan_body.distance[static_cast<std::size_t> (present[k])][static_cast<std::size_t> (v)]);
       if (sum < best) {
         best = sum;
         best_node = v;
@@ -123,6 +145,8 @@ matchScanToTemplate (const LabelledBody& template_body, const LabelledBody& scan
                      std::vector<int>& template_nodes)
 {
   template_nodes.assign (scan_nodes.size (), -1);
+  int present[kNumExtremities];
+  const int count = presentExtremities (scan_body, present);
   const bool front = !template_body.front_distance.empty () && !scan_body.front_distance.empty ();
   for (std::size_t s = 0; s < scan_nodes.size (); ++s) {
     double best = std::numeric_limits<double>::infinity ();
@@ -130,9 +154,9 @@ matchScanToTemplate (const LabelledBody& template_body, const LabelledBody& scan
       double sum = front ? kFrontWeight * std::abs (scale * template_body.front_distance[static_cast<std::size_t> (t)] -
                                                     scan_body.front_distance[static_cast<std::size_t> (scan_nodes[s])])
                          : 0.0;
-      for (int e = 0; e < kNumExtremities && sum < best; ++e)
-        sum += std::abs (scale * template_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (t)] -
-                         scan_body.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (scan_nodes[s])]);
+      for (int k = 0; k < count && sum < best; ++k)
+        sum += std::abs (scale * template_body.distance[static_cast<std::size_t> (present[k])][static_cast<std::size_t> (t)] -
+                         scan_body.distance[static_cast<std::size_t> (present[k])][static_cast<std::size_t> (scan_nodes[s])]);
       if (sum < best) {
         best = sum;
         template_nodes[s] = t;

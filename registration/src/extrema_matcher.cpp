@@ -50,6 +50,7 @@ ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::Matrix
         points.row (template_result_.index[static_cast<std::size_t> (e)]).transpose ();
   addFrontLandmark (template_.graph, template_body_);
   template_result_.complete = true;
+  template_result_.accepted = true;
   template_result_.confidence = 1.0;
   template_result_.side_confidence = std::min (1.0, std::min (std::abs (template_body_.hand_side), std::abs (template_body_.foot_side)));
   std::vector<int> seeds (template_body_.node.begin (), template_body_.node.end ());
@@ -77,14 +78,16 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     return (false);
   }
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
-  if (!scan_result_.complete)
+  if (!scan_result_.accepted)
     return (false);
   // The front landmark only when the template has one (the descriptors must match in length).
   if (template_body_.front >= 0)
     addFrontLandmark (scan_.graph, scan_body_);
 
+  // The labelled extremities first, in Extremity order; a missing one (partial labelling) has no pair.
   for (int e = 0; e < kNumExtremities; ++e)
-    pairs.push_back ({template_result_.index[static_cast<std::size_t> (e)], scan_result_.index[static_cast<std::size_t> (e)], 0.0, e});
+    if (scan_result_.index[static_cast<std::size_t> (e)] >= 0)
+      pairs.push_back ({template_result_.index[static_cast<std::size_t> (e)], scan_result_.index[static_cast<std::size_t> (e)], 0.0, e});
   const std::vector<int> extended (template_nodes_.begin () + std::min<std::size_t> (kNumExtremities, template_nodes_.size ()),
                                    template_nodes_.end ());
   std::vector<int> scan_nodes;
@@ -100,7 +103,7 @@ std::vector<char>
 ExtremaMatcher::reciprocalFlags (const std::vector<ExtremaPair>& pairs) const
 {
   std::vector<char> flags (pairs.size (), 0);
-  if (!scan_result_.complete)
+  if (!scan_result_.accepted)
     return (flags);
   std::vector<int> all (static_cast<std::size_t> (template_.graph.size ()));
   std::iota (all.begin (), all.end (), 0);

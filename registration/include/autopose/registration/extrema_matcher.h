@@ -57,9 +57,11 @@ public:
   /** \brief Finds and labels the scan's extremities and extends the correspondences.
     * \param[in] points M x 3 scan points (NaN rows ignored)
     * \param[in] embedding M x k squeezed embedding of the scan, or nullptr
-    * \param[out] pairs the five extremities (Extremity order) then the extended pairs; empty
-    *             when the scan is refused (see getScanExtremities ().message / missing)
-    * \return true when all five extremities were found and labelled */
+    * \param[out] pairs the labelled extremities (Extremity order; four when one is missing)
+    *             then the extended pairs; empty when the scan is refused (see
+    *             getScanExtremities ().message / missing)
+    * \return true when the labelling is accepted: all five, or four with exactly one missing
+    *         (ExtremaParameters::allow_one_missing; getScanExtremities ().missing names it) */
   bool
   match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, std::vector<ExtremaPair>& pairs);
 

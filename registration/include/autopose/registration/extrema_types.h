@@ -80,6 +80,21 @@ struct ExtremaParameters
     * the 243 simulated benchmark cases no right labelling had a margin below 0.4, while the three
     * wrongly accepted ones at 0.1 had 0.20-0.37 (doc/correspondence.md). */
   double min_side_confidence = 0.4;
+  /** When no five-labelling fits, accept a labelling of four with exactly one extremity missing
+    * (a hand hidden against the body, a foot or the head out of view): the four are labelled and
+    * extended, the missing one is named in LabelledExtremities::missing and never invented.
+    * Stricter evidence than for five is required (max_partial_geodesic_error,
+    * min_partial_side_confidence, min_partial_margin). false = refuse as before. */
+  bool allow_one_missing = true;
+  /** A four-labelling is accepted only below this relative geodesic mismatch over its 6 pairs
+    * (doc/correspondence.md: measured distributions of right and wrong partial labellings). */
+  double max_partial_geodesic_error = 0.06;
+  /** Left/right confidence a partial labelling needs (one pair is decided from a single limb
+    * against the body's midline, so more margin is asked than min_side_confidence). */
+  double min_partial_side_confidence = 0.6;
+  /** The best four-labelling must fit at least this much better (relative mismatch difference)
+    * than the best one of another structure (other extremity missing or other candidates). */
+  double min_partial_margin = 0.01;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
 };
@@ -105,8 +120,13 @@ struct LabelledExtremities
   double embedding_error = std::numeric_limits<double>::quiet_NaN ();
   double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();
   bool complete = false;             ///< all five found and accepted
-  std::vector<Extremity> missing;    ///< extremities that could not be found
-  std::string message;               ///< why the labelling was refused (empty if complete)
+  /** Correspondences are returned: complete, or a partial labelling with exactly one extremity
+    * missing (ExtremaParameters::allow_one_missing; its index is -1 and it is in missing). */
+  bool accepted = false;
+  std::vector<Extremity> missing;    ///< extremities that could not be found (exactly those)
+  /** Why the labelling was refused, or which extremity a partial labelling lacks and why
+    * (empty if complete). */
+  std::string message;
 };
 
 } // namespace registration
