@@ -17,6 +17,7 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/invertible_fem.cpp
   src/gradient_flow_solver.cpp
   src/mesh_distance.cpp
+  src/extremity_scale.cpp
   src/non_rigid_gradient_flow_registration.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)

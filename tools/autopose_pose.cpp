@@ -11,6 +11,7 @@
 #include <autopose/features/spectral_embedding.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extrema_noise.h>
+#include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/surface/mesh_sampling.h>
@@ -268,7 +269,7 @@ main (int argc, char** argv)
     // The similarity's scale: the extremity geodesics' (pose-invariant) unless told otherwise.
     gp.pre_alignment_scale = fixed_scale > 0.0 ? fixed_scale
                              : find_switch (argc, argv, "-umeyama") ? 0.0
-                                                                    : est->getTargetExtremities ().scale;
+                                                                    : autopose::registration::extremityScale (est->getMatcher ());
     gp.plastic_rounds = rounds;
     reg.setParameters (gp);
 

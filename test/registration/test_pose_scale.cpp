@@ -1,11 +1,12 @@
 // Tests of the similarity pre-alignment's scale (doc/posing.md "Scale of the pre-alignment"):
 // the least-squares fit for a given scale, and the pose-invariant scale of the extremity
-// geodesics (LabelledExtremities::scale) that NonRigidGradientFlowRegistration takes from an
+// geodesics (extremityScale: median ratio) that NonRigidGradientFlowRegistration takes from an
 // ExtremaCorrespondenceEstimation, against Umeyama's scale, which wrong pairs bias low.
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/gradient_flow_solver.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/simulation/depth_camera.h>
@@ -22,6 +23,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 using namespace autopose;
@@ -108,6 +110,40 @@ TEST (GradientFlowSolver, FixedScaleSimilarityIsTheLeastSquaresFit)
   EXPECT_THROW (registration::estimateSimilarityWithScale (a, b, 0.0), InputError);
 }
 
+TEST (ExtremityScale, MedianIgnoresAShortcutLimbAndMissingExtremities)
+{
+  // Template geodesics of a body (head, hands, feet; metres), the scan 1.1 times larger, except
+  // that its left hand touches its thigh: the graph shortcuts the four paths through the left hand
+  // by 30 % (a contact only ever shortens a graph geodesic). The median of the ten ratios is the
+  // true scale (six exact ratios, four low); the ratio of the sums is pulled low.
+  Eigen::Matrix<double, 5, 5> t;
+  t << 0.0, 1.1, 1.1, 1.85, 1.85,  //
+      1.1, 0.0, 1.6, 1.95, 1.95,   //
+      1.1, 1.6, 0.0, 1.95, 1.95,   //
+      1.85, 1.95, 1.95, 0.0, 1.75, //
+      1.85, 1.95, 1.95, 1.75, 0.0;
+  Eigen::Matrix<double, 5, 5> s = 1.1 * t;
+  for (int j = 0; j < 5; ++j)
+    if (j != 1)
+      s (1, j) = s (j, 1) = 0.7 * s (1, j);
+  const std::array<bool, 5> all{{true, true, true, true, true}};
+  EXPECT_NEAR (registration::medianGeodesicScale (t, s, all), 1.1, 1e-12);
+  EXPECT_LT (s.sum () / t.sum (), 1.0);  // what the ratio of the sums would give
+  // A partial labelling (right foot missing: six pairs, three through the left hand): the median
+  // of 3 exact and 3 low ratios lies between them, and without the shortcut it is exact.
+  std::array<bool, 5> four = all;
+  four[4] = false;
+  const double partial = registration::medianGeodesicScale (t, s, four);
+  EXPECT_GT (partial, 0.7 * 1.1);
+  EXPECT_LT (partial, 1.1 + 1e-12);
+  EXPECT_NEAR (registration::medianGeodesicScale (t, 1.1 * t, four), 1.1, 1e-12);
+  // Fewer than three usable pairs (two labelled extremities; or unreachable = infinite): no scale.
+  EXPECT_EQ (registration::medianGeodesicScale (t, s, {{true, false, false, true, false}}), 0.0);
+  s.row (0).setConstant (std::numeric_limits<double>::infinity ());
+  s.col (0) = s.row (0).transpose ();
+  EXPECT_EQ (registration::medianGeodesicScale (t, s, {{true, false, true, true, false}}), 0.0);
+}
+
 TEST (NonRigidGradientFlowRegistration, ExtremityScaleOfTheTemplatesOwnWalkingBody)
 {
   // The main job's case (doc/posing.md): the default template's own body walking, three
@@ -128,7 +164,7 @@ TEST (NonRigidGradientFlowRegistration, ExtremityScaleOfTheTemplatesOwnWalkingBo
   pcl::Correspondences corr;
   m.estimation->determineCorrespondences (corr);
   ASSERT_TRUE (m.estimation->getTargetExtremities ().complete) << m.estimation->getMessage ();
-  EXPECT_NEAR (m.estimation->getTargetExtremities ().scale, 1.0, 0.03);
+  EXPECT_NEAR (registration::extremityScale (m.estimation->getMatcher ()), 1.0, 0.03);
 }
 
 TEST (NonRigidGradientFlowRegistration, UsesTheExtremityScaleOfItsEstimation)
@@ -154,7 +190,7 @@ TEST (NonRigidGradientFlowRegistration, UsesTheExtremityScaleOfItsEstimation)
   reg.align (out);
   ASSERT_FALSE (out.polygons.empty ()) << reg.getErrorMessage ();
   // The registration's similarity has exactly the estimation's scale (no Umeyama refit) ...
-  EXPECT_NEAR (reg.getResult ().scale, m.estimation->getTargetExtremities ().scale, 1e-12);
+  EXPECT_NEAR (reg.getResult ().scale, registration::extremityScale (m.estimation->getMatcher ()), 1e-12);
   // ... and that is the true one within the geodesics' 3 % (previous test).
   EXPECT_NEAR (reg.getResult ().scale, s, 0.03 * s);
   // The pose is then recovered as with the template's own size: vertex RMS within the issue's

@@ -61,7 +61,7 @@ struct GradientFlowParameters
   /** With estimate_scale: > 0 = the similarity's scale (scan length per template length) is this,
     * rotation and translation are the least-squares fit for it; 0 = Umeyama's own scale, which
     * correspondence errors bias low (0.915 on the template's own body, doc/posing.md). A
-    * pose-invariant value is LabelledExtremities::scale (extremity geodesics) of
+    * pose-invariant value is extremityScale (extremity_scale.h: extremity geodesics) of an
     * ExtremaCorrespondenceEstimation; NonRigidGradientFlowRegistration takes it from its
     * correspondence estimation when it is one. Ignored by the rigid fit. */
   double pre_alignment_scale = 0.0;

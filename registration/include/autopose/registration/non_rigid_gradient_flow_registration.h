@@ -92,7 +92,7 @@ public:
   /** \brief Used by align when no correspondences were set: determineCorrespondences is called
     * on it with this object's source and target, then every rejector in order. When it is an
     * ExtremaCorrespondenceEstimation and GradientFlowParameters::pre_alignment_scale is 0, the
-    * similarity pre-alignment uses its pose-invariant scale (LabelledExtremities::scale). */
+    * similarity pre-alignment uses its pose-invariant scale (extremityScale: extremity geodesics). */
   void
   setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
   void

@@ -2,6 +2,7 @@
 
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 
 #include <pcl/console/print.h>
@@ -65,8 +66,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   if (parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0) && estimation_ && !correspondences_)
   {
     const auto* extrema = dynamic_cast<const ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>*> (estimation_.get ());
-    if (extrema && !corrs.empty () && extrema->getTargetExtremities ().scale > 0.0)
-      parameters.pre_alignment_scale = extrema->getTargetExtremities ().scale;
+    if (extrema && !corrs.empty ())
+      parameters.pre_alignment_scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
   }
   for (const auto& rejector : rejectors_)
   {
