@@ -53,3 +53,6 @@ autopose_add_test(test_pose_large_motion SOURCES test_pose_large_motion.cpp
 # -- posing: the similarity pre-alignment's scale (fixed-scale fit, extremity geodesics) --
 autopose_add_test(test_pose_scale SOURCES test_pose_scale.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+# -- correspondences: partial labellings (four of five; simulated scans in memory, the Kinect frame) --
+autopose_add_test(test_extrema_partial SOURCES test_extrema_partial.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)

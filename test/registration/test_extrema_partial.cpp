@@ -1,0 +1,210 @@
+// Partial labellings (ExtremaParameters::allow_one_missing): when no five extremities fit but four
+// do, the four are labelled and the fifth is named missing, never invented. Simulated scans of the
+// poseable default template (exact ground truth: each template sample's location on the posed
+// mesh), made in memory as autopose_benchmark_correspondence makes them; the Kinect frame (head to
+// chest only) must stay refused.
+#include <gtest/gtest.h>
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/registration/extrema_matcher.h>
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+#include <autopose/surface/mesh_sampling.h>
+
+#include <fstream>
+#include <string>
+
+using autopose::registration::Extremity;
+using autopose::registration::ExtremaMatcher;
+using autopose::registration::ExtremaPair;
+using autopose::registration::extremityName;
+
+namespace {
+
+const std::string kData = AUTOPOSE_DATA_DIR;
+
+struct TemplateSetup
+{
+  autopose::PoseableTemplate pt = autopose::PoseableTemplate::fromDefaultTemplate ();
+  autopose::MeshSamples samples;
+  double height = 0.0;
+  TemplateSetup ()
+  {
+    samples = autopose::sampleMeshUniform (pt.restMesh (), 20000, 42);
+    height = pt.restMesh ().vertices.col (1).maxCoeff () - pt.restMesh ().vertices.col (1).minCoeff ();
+  }
+};
+
+const TemplateSetup&
+setup ()
+{
+  static const TemplateSetup s;
+  return s;
+}
+
+struct Scan
+{
+  Eigen::MatrixX3d points;
+  Eigen::MatrixX3d truth_of_sample;  // where each template sample lies on the scanned body (scan frame)
+  double height = 0.0;
+};
+
+/** A complete clean scan of a preset, seeded as the correspondence benchmark seeds preset k. */
+Scan
+simulate (const std::string& preset, int k, bool another_person)
+{
+  const TemplateSetup& s = setup ();
+  const autopose::ShapeVariation shape =
+      another_person ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
+  const autopose::TriangleMesh posed = s.pt.posed (s.pt.presetPose (preset), shape);
+  autopose::ScanOptions options;
+  options.point_count = 20000;
+  options.seed = static_cast<std::uint64_t> (100 + k);
+  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (200 + k));
+  const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options);
+  Scan out;
+  out.points = scan.points;
+  out.truth_of_sample = autopose::locationsToPoints (posed, s.samples.locations);
+  out.truth_of_sample = (out.truth_of_sample * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
+  out.height = s.height * shape.height_scale;
+  return out;
+}
+
+/** Distance (fraction of height) of the scan point labelled e from the truth of the template's
+  * extremity t. */
+double
+error (const ExtremaMatcher& m, const Scan& scan, int e, int t)
+{
+  const int si = m.getScanExtremities ().index[static_cast<std::size_t> (e)];
+  const int ti = m.getTemplateExtremities ().index[static_cast<std::size_t> (t)];
+  return (scan.points.row (si) - scan.truth_of_sample.row (ti)).norm () / scan.height;
+}
+
+/** The partial labelling must be exactly right: one extremity missing and named, each of the four
+  * labelled within 5 % of height of its own truth (the issue's criterion, ~9 cm: smaller than a
+  * hand, so a wrong limb is caught) and nearer its own truth than the other side's (left/right),
+  * and the pairs: the four labelled first (Extremity order), then extended ones. */
+void
+expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const std::vector<ExtremaPair>& pairs)
+{
+  const auto& r = m.getScanExtremities ();
+  ASSERT_TRUE (ok) << r.message;
+  EXPECT_TRUE (r.accepted);
+  EXPECT_FALSE (r.complete);
+  ASSERT_EQ (r.missing.size (), 1u) << r.message;
+  const int missing = static_cast<int> (r.missing[0]);
+  EXPECT_EQ (r.index[static_cast<std::size_t> (missing)], -1);
+  EXPECT_NE (r.message.find (extremityName (missing)), std::string::npos) << r.message;
+  const int other_side[5] = {0, 2, 1, 4, 3};
+  int labelled = 0;
+  for (int e = 0; e < 5; ++e) {
+    if (e == missing)
+      continue;
+    ASSERT_GE (r.index[static_cast<std::size_t> (e)], 0) << extremityName (e);
+    EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
+    if (e != 0)
+      EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+    EXPECT_EQ (pairs[static_cast<std::size_t> (labelled)].label, e);
+    EXPECT_EQ (pairs[static_cast<std::size_t> (labelled)].residual, 0.0);
+    ++labelled;
+  }
+  // The extension still runs: 60 template nodes, 5 of them the template's extremities, of which the
+  // missing one has no pair, so 4 + 55 pairs.
+  EXPECT_EQ (pairs.size (), 59u);
+  for (std::size_t i = 4; i < pairs.size (); ++i)
+    EXPECT_EQ (pairs[i].label, -1);
+}
+
+} // namespace
+
+// Arms crossed over the chest: a hand touches the body, the contact short-circuits the neighbour
+// graph and no five-labelling fits (mismatch 0.10-0.12 > 0.09); the four others fit at 0.03.
+TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  for (bool another : {false, true}) {
+    SCOPED_TRACE (another ? "another person" : "default template");
+    const Scan scan = simulate ("arms_crossed", 5, another);
+    std::vector<ExtremaPair> pairs;
+    const bool ok = m.match (scan.points, nullptr, pairs);
+    expectRightPartial (m, scan, ok, pairs);
+    // A hand is the missing one (the other hand's contact is what broke the five).
+    const Extremity missing = m.getScanExtremities ().missing.empty () ? Extremity::kHead : m.getScanExtremities ().missing[0];
+    EXPECT_TRUE (missing == Extremity::kLeftHand || missing == Extremity::kRightHand) << extremityName (missing);
+  }
+}
+
+// The switch: without allow_one_missing the same scan is refused, with the hand named missing.
+TEST (ExtremaPartial, SwitchedOffRefusesAndNamesTheHand)
+{
+  const TemplateSetup& s = setup ();
+  autopose::registration::ExtremaParameters p;
+  p.allow_one_missing = false;
+  ExtremaMatcher m;
+  m.setParameters (p);
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const Scan scan = simulate ("arms_crossed", 5, false);
+  std::vector<ExtremaPair> pairs;
+  EXPECT_FALSE (m.match (scan.points, nullptr, pairs));
+  EXPECT_TRUE (pairs.empty ());
+  EXPECT_FALSE (m.getScanExtremities ().accepted);
+  const auto& missing = m.getScanExtremities ().missing;
+  ASSERT_EQ (missing.size (), 1u) << m.getScanExtremities ().message;
+  EXPECT_TRUE (missing[0] == Extremity::kLeftHand || missing[0] == Extremity::kRightHand);
+}
+
+// A hand hidden: the hand and forearm (the points within 25 % of height of the right hand's tip)
+// removed from a T-pose scan; the upper-arm stump is too short to be a candidate. The hand must be
+// named missing and the other four right. (Known limit, doc/correspondence.md: with only the hand
+// removed, 7-20 % of height, the wrist or forearm stump still fits the five at 0.02-0.09 and is
+// labelled as the hand, 7-20 % off; no geodesic or coverage quantity measured here separates it.)
+TEST (ExtremaPartial, HiddenHandIsNamedMissing)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  Scan scan = simulate ("t_pose", 1, false);
+  const int hand = m.getTemplateExtremities ().index[static_cast<std::size_t> (Extremity::kRightHand)];
+  const Eigen::RowVector3d tip = scan.truth_of_sample.row (hand);
+  Eigen::MatrixX3d kept (scan.points.rows (), 3);
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < scan.points.rows (); ++i)
+    if ((scan.points.row (i) - tip).norm () > 0.25 * scan.height)
+      kept.row (n++) = scan.points.row (i);
+  ASSERT_LT (n, scan.points.rows ());
+  scan.points = kept.topRows (n);
+  std::vector<ExtremaPair> pairs;
+  const bool ok = m.match (scan.points, nullptr, pairs);
+  const auto& r = m.getScanExtremities ();
+  // Either refused or partial with the right hand missing; never the hand placed elsewhere.
+  if (r.accepted && r.index[static_cast<std::size_t> (Extremity::kRightHand)] >= 0)
+    EXPECT_LT (error (m, scan, 2, 2), 0.05) << "a hand invented: fit " << r.extremity_error[2] << " coverage " << r.extremity_coverage[2] << " geo " << r.geodesic_error << " " << r.message;
+  expectRightPartial (m, scan, ok, pairs);
+  ASSERT_EQ (r.missing.size (), 1u);
+  EXPECT_EQ (r.missing[0], Extremity::kRightHand);
+}
+
+TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
+{
+  const std::string path = kData + "/kinect_person/person.pcd";
+  if (!std::ifstream (path).good ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const auto cloud = autopose::loadCloud (path);
+  Eigen::MatrixX3d points (static_cast<Eigen::Index> (cloud->size ()), 3);
+  for (std::size_t i = 0; i < cloud->size (); ++i)
+    points.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
+  std::vector<ExtremaPair> pairs;
+  EXPECT_FALSE (m.match (points, nullptr, pairs));
+  EXPECT_TRUE (pairs.empty ());
+  EXPECT_FALSE (m.getScanExtremities ().accepted);
+  // Head to chest: no legs, so at least both feet are missing (two: never a partial labelling).
+  const auto& missing = m.getScanExtremities ().missing;
+  EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kLeftFoot), missing.end ());
+  EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kRightFoot), missing.end ());
+}
