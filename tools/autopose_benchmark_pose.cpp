@@ -9,6 +9,7 @@
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/simulation/depth_camera.h>
@@ -209,7 +210,7 @@ bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
 
 /** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
   * Returns false (and the estimator's message) when the scan is refused; scale = the extremity
-  * geodesics' scan-per-template length ratio, autopose_pose's similarity scale. */
+  * geodesics' scan-per-template length ratio (extremityScale), autopose_pose's similarity scale. */
 bool
 extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
                         pcl::Correspondences& corr, std::string& message, double& scale)
@@ -222,7 +223,7 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   est.setInputTarget (scan);
   est.determineCorrespondences (corr);
   message = est.getMessage ();
-  scale = est.getTargetExtremities ().scale;
+  scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
   return est.getTargetExtremities ().accepted && corr.size () >= 4;
 }
 
