@@ -55,7 +55,7 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -no_partial = refuse every scan without five extremities (ExtremaParameters::allow_one_missing off)\n");
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
-  print_value ("0.06, 0.6, 0.01");
+  print_value ("0.06, 0.5, 0.02");
   print_info ("; to measure their distributions)\n");
   print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");

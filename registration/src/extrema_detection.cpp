@@ -583,10 +583,55 @@ structureKey (const std::array<int, kNumExtremities>& pick)
   return code (kH) | h0 << 8 | h1 << 16 | f0 << 24 | f1 << 32;
 }
 
+/** Surface around each candidate tip (nodes within kTipRadiusFraction x the template's head-foot
+  * length times the size ratio, as LabelledBody::tip_area), per usable candidate. */
+std::vector<double>
+candidateTipAreas (const BodyAnalysis& scan, const std::vector<int>& usable, double length)
+{
+  std::vector<double> area (usable.size (), 0.0);
+  const double radius = kTipRadiusFraction * length;
+  if (!(radius > 0.0))
+    return area;
+  for (std::size_t i = 0; i < usable.size (); ++i) {
+    int count = 0;
+    for (double d : scan.distance[static_cast<std::size_t> (usable[i])])
+      count += d < radius;
+    area[i] = count * scan.graph.voxel_size * scan.graph.voxel_size / (radius * radius);
+  }
+  return area;
+}
+
+/** Head against hand by the surface around the tip (the geodesic fit of four or three cannot tell
+  * them apart when a hand touches the body): the template's head has r = 1.7 times a hand's. With
+  * both labelled, the head's area must exceed the hand's (right: ratio about r, swapped about
+  * 1/r; the geometric mean is 1). A lone head or hand (three labelled, for the refusal message)
+  * must be on its side of the geometric mean of the template's head and hand areas. */
+bool
+tipAreasPlausible (const std::array<int, kNumExtremities>& pick, const std::vector<double>& area, double head_like)
+{
+  if (area.empty ())
+    return true;
+  const int h = pick[kH];
+  for (int hand : {kLH, kRH}) {
+    const int c = pick[static_cast<std::size_t> (hand)];
+    if (c < 0)
+      continue;
+    if (h >= 0 && area[static_cast<std::size_t> (h)] < area[static_cast<std::size_t> (c)])
+      return false;
+    if (h < 0 && head_like > 0.0 && area[static_cast<std::size_t> (c)] >= head_like)
+      return false;
+  }
+  if (h >= 0 && head_like > 0.0 && pick[kLH] < 0 && pick[kRH] < 0 && area[static_cast<std::size_t> (h)] < head_like)
+    return false;
+  return true;
+}
+
 /** Every labelling of k of the five extremities by distinct usable candidates (all subsets of k
-  * labels, all injective maps): the best and the best of another structure. */
+  * labels, all injective maps) that tipAreasPlausible accepts (area empty: all): the best and the
+  * best of another structure. head_like > 0 also checks a lone head or hand (see there). */
 SubsetFit
-fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double min_scale, double max_scale)
+fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double min_scale, double max_scale,
+            const std::vector<double>& area = std::vector<double> (), double head_like = 0.0)
 {
   SubsetFit fit;
   const int m = static_cast<int> (gs.rows ());
@@ -598,6 +643,8 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   std::array<int, kNumExtremities> labels;
   std::function<void (int)> recurse = [&] (int depth) {
     if (depth == k) {
+      if (!tipAreasPlausible (pick, area, head_like))
+        return;
       double scale;
       const double e = subsetMismatch (gt, gs, pick, min_scale, max_scale, scale);
       const long key = structureKey (pick);
@@ -721,8 +768,9 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   std::ostringstream s;
   // A head and a hand swapped fit the six geodesic distances as well when the hand touches the
   // body (the contact shortens its distances to the feet below the head's). The head has more
-  // surface around its tip than a hand (template ratio r about 1.5): right labellings give a scan
-  // ratio about r, swapped ones about 1/r; the geometric mean of the two, 1, is the threshold.
+  // surface around its tip than a hand (ratio r = 2.97 / 1.73 = 1.7 on the default template):
+  // right labellings give a scan ratio about r, swapped ones about 1/r; the geometric mean of the
+  // two, 1, is the threshold. (The search already skips such labellings: tipAreasPlausible.)
   if (scan_body.node[kH] >= 0)
     for (int h : {kLH, kRH})
       if (scan_body.node[static_cast<std::size_t> (h)] >= 0 &&
@@ -826,7 +874,11 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     result.geodesic_error = best;
     // What is there: the best consistent labelling of four (three fit clutter too easily: a room
     // scene gave a "head, hand and foot"; they are only reported when there are no more).
-    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale);
+    // Tip areas at the size-ratio scale (the fit's own scale is not known before the fit).
+    const double length_estimate = std::min (max_scale, std::max (min_scale, size_ratio)) * headFootLength (template_body);
+    const std::vector<double> area = candidateTipAreas (scan, usable, length_estimate);
+    const double head_like = std::sqrt (template_body.tip_area[kH] * 0.5 * (template_body.tip_area[kLH] + template_body.tip_area[kRH]));
+    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale, area);
     const bool four_fits = four.best <= parameters.max_geodesic_error;
     std::string partial_reason;
     if (four_fits && parameters.allow_one_missing) {
@@ -845,7 +897,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       }
       partial_reason = r.str ();
     }
-    const SubsetFit three = !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale) : SubsetFit ();
+    const SubsetFit three = !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like) : SubsetFit ();
     const bool three_fits = three.best <= parameters.max_geodesic_error;
     const std::array<int, kNumExtremities>& found = four_fits ? four.pick : three.pick;
     result = LabelledExtremities ();
@@ -867,7 +919,11 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       s << "; found:";
       for (Extremity e : present)
         s << " " << extremityName (e);
-      s << " (geodesic mismatch " << (four_fits ? four.best : three.best) << "; left/right of a single hand or foot not decided)";
+      s << " (geodesic mismatch " << (four_fits ? four.best : three.best);
+      const std::array<int, kNumExtremities>& f = found;
+      if ((f[kLH] >= 0) != (f[kRH] >= 0) || (f[kLF] >= 0) != (f[kRF] >= 0))
+        s << "; left/right of a single hand or foot not decided, so a missing one may be its other side";
+      s << ")";
     }
     else if (m > 0)
       s << "; none of them fit as four extremities";
