@@ -10,6 +10,9 @@ autopose_add_test(test_correspondence_tool SOURCES test_correspondence_tool.cpp 
 if(TARGET autopose_correspond)
   add_dependencies(test_correspondence_tool autopose_correspond)
 endif()
+if(TARGET autopose_simulate)
+  add_dependencies(test_correspondence_tool autopose_simulate)  # the partial-labelling scan
+endif()
 # The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> GPS -> extrema correspondences ->
 # rejector -> gradient flow), built and run on ama_bouncing's partial cloud.
 add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})

@@ -121,3 +121,44 @@ TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
   // A uniform 1600 x 900 PNG deflates to a few kB; two bodies, lines and labels measured ~90 kB.
   EXPECT_GT (st.st_size, 20000);
 }
+
+// A partial labelling (arms crossed: a hand against the chest, four of five labelled): exit 0, the
+// four labelled lines, and a '# missing:' line naming exactly the fifth. The scan comes from
+// autopose_simulate (the arms_crossed preset, complete, seeded as the correspondence benchmark's).
+TEST (CorrespondTool, PartialLabellingWritesFourAndNamesTheMissing)
+{
+  const std::string simulate = std::string (AUTOPOSE_BINARY_DIR) + "/tools/autopose_simulate";
+  if (!exists (simulate))
+    GTEST_FAIL () << "autopose_simulate not built: " << simulate;
+  const std::string scan = tmp ("arms_crossed.pcd");
+  ASSERT_EQ (autopose::test::runTool (simulate, scan + " -pose arms_crossed -cameras complete -seed 105"), 0);
+  const std::string out = tmp ("arms_crossed.txt");
+  std::remove (out.c_str ());
+  ASSERT_EQ (run ("default " + scan + " " + out), 0);
+  std::ifstream f (out);
+  ASSERT_TRUE (f.good ());
+  std::string line, missing;
+  std::set<std::string> labelled;
+  int ext = 0;
+  while (std::getline (f, line)) {
+    if (line.rfind ("# missing:", 0) == 0)
+      missing = line.substr (10);
+    if (line.empty () || line[0] == '#')
+      continue;
+    std::istringstream s (line);
+    int v, p;
+    std::string label;
+    ASSERT_TRUE (static_cast<bool> (s >> v >> p >> label)) << line;
+    if (label == "ext")
+      ++ext;
+    else
+      EXPECT_TRUE (labelled.insert (label).second) << "label written twice: " << label;
+  }
+  // Exactly one hand missing, the four others labelled once each.
+  EXPECT_EQ (labelled.size (), 4u);
+  EXPECT_TRUE (missing == " left_hand" || missing == " right_hand") << "'" << missing << "'";
+  EXPECT_EQ (labelled.count (missing.empty () ? std::string () : missing.substr (1)), 0u);
+  for (const char* e : {"head", "left_foot", "right_foot"})
+    EXPECT_EQ (labelled.count (e), 1u) << e;
+  EXPECT_GT (ext, 40);
+}

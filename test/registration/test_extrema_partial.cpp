@@ -12,6 +12,7 @@
 #include <autopose/simulation/scan_simulation.h>
 #include <autopose/surface/mesh_sampling.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 
@@ -207,4 +208,29 @@ TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
   const auto& missing = m.getScanExtremities ().missing;
   EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kLeftFoot), missing.end ());
   EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kRightFoot), missing.end ());
+}
+
+// Too few candidates: the AMA jumping source as a scan of the default template has its hands
+// against the thighs (closer than a graph voxel), so only the head and the feet are candidates. The
+// refusal must name what was found and exactly the two hands as missing (not all five).
+TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
+{
+  const std::string path = kData + "/ama_jumping_noise/mesh_0000_source.obj";
+  if (!std::ifstream (path).good ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const auto cloud = autopose::loadCloud (path);
+  Eigen::MatrixX3d points (static_cast<Eigen::Index> (cloud->size ()), 3);
+  for (std::size_t i = 0; i < cloud->size (); ++i)
+    points.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
+  std::vector<ExtremaPair> pairs;
+  EXPECT_FALSE (m.match (points, nullptr, pairs));
+  const auto& r = m.getScanExtremities ();
+  EXPECT_FALSE (r.accepted);
+  ASSERT_EQ (r.missing.size (), 2u) << r.message;
+  EXPECT_EQ (r.missing[0], Extremity::kLeftHand) << r.message;
+  EXPECT_EQ (r.missing[1], Extremity::kRightHand) << r.message;
+  EXPECT_NE (r.message.find ("found: head left_foot right_foot"), std::string::npos) << r.message;
 }
