@@ -18,6 +18,7 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/gradient_flow_solver.cpp
   src/mesh_distance.cpp
   src/extremity_scale.cpp
+  src/surface_detail.cpp
   src/non_rigid_gradient_flow_registration.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)

@@ -66,6 +66,9 @@ printHelp (const char* name)
   print_info ("     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: ");
   print_value ("3");
   print_info (")\n");
+  print_info ("     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: ");
+  print_value ("3");
+  print_info (")\n");
   print_info ("     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n");
   print_info ("     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n");
   print_info ("     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n");
@@ -116,8 +119,8 @@ main (int argc, char** argv)
     return 0;
   }
   // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k",   "-n",     "-rounds", "-scale",   "-samples",   "-max_points",
-                                                      "-unit", "-truth", "-corr",   "-control", "-screenshot"};
+  static const std::vector<std::string> with_value = {"-k",     "-n",     "-rounds",  "-scale",     "-detail", "-samples",
+                                                      "-max_points", "-unit", "-truth", "-corr", "-control", "-screenshot"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i)
   {
@@ -144,6 +147,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-k", k);
   parse_argument (argc, argv, "-n", n);
   parse_argument (argc, argv, "-rounds", rounds);
+  int detail_rounds = 3;
+  parse_argument (argc, argv, "-detail", detail_rounds);
   double fixed_scale = 0.0;
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
@@ -160,11 +165,12 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-control", control_path);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool gps = find_switch (argc, argv, "-gps"), vis = find_switch (argc, argv, "-vis");
-  if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000 || rounds < 0 || rounds > 20)
+  if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000 || rounds < 0 || rounds > 20 || detail_rounds < 0 ||
+      detail_rounds > 20)
   {
     print_error ("-k must be > 0 (got %g), -n >= 5 (got %d), -samples >= 1000 (got %d), -max_points >= 1000 (got %d), "
-                 "-rounds in [0, 20] (got %d).\n",
-                 k, n, samples, max_points, rounds);
+                 "-rounds in [0, 20] (got %d), -detail in [0, 20] (got %d).\n",
+                 k, n, samples, max_points, rounds, detail_rounds);
     return 1;
   }
   if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".ply")
@@ -272,6 +278,9 @@ main (int argc, char** argv)
                                                                     : autopose::registration::extremityScale (est->getMatcher ());
     gp.plastic_rounds = rounds;
     reg.setParameters (gp);
+    autopose::registration::SurfaceDetailParameters detail = reg.getSurfaceDetail ();
+    detail.rounds = detail_rounds;
+    reg.setSurfaceDetail (detail);
 
     pcl::visualization::PCLVisualizer::Ptr viewer;
     if (vis)

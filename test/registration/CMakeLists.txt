@@ -59,3 +59,5 @@ autopose_add_test(test_pose_scale SOURCES test_pose_scale.cpp
 # -- correspondences: partial labellings (four of five; simulated scans in memory, the Kinect frame) --
 autopose_add_test(test_extrema_partial SOURCES test_extrema_partial.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+# -- posing: the final normal offset onto the scan (fitSurfaceDetail) --
+autopose_add_test(test_surface_detail SOURCES test_surface_detail.cpp DEPS autopose_registration autopose_common TIMEOUT 60)

@@ -20,71 +20,129 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
 
 using namespace autopose;
 
-TEST (NonRigidGradientFlowRegistration, RaisesBothArmsOfTheDefaultTemplate)
+namespace {
+
+/** The benchmark's arms_raised case (complete, clean, 20,000 points, seeded rigid motion) and
+  * its extrema correspondences, built once for both tests. */
+struct ArmsRaised
 {
-  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-  const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_raised"));
-  ScanOptions opt;  // the benchmark's case: complete, clean, 20,000 points, seeded rigid motion
-  opt.seed = 103;
-  opt.motion = randomRigidMotion (103);
-  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = scanToCloud (sim);
-  const Eigen::MatrixX3d truth =
-      ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  TriangleMesh tpl;
+  std::shared_ptr<const TemplateBundle> bundle;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr source, scan;
+  Eigen::MatrixX3d truth;
+  pcl::CorrespondencesPtr corr;
+  std::vector<int> labels;  // Extremity per correspondence, -1 = extension
+  std::string message;
+};
 
-  const TriangleMesh tpl = loadDefaultTemplate ();
-  const auto bundle = std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_large_motion_bundle.bin"));
-  const MeshSamples samples = sampleMeshUniform (tpl, 20000, 42);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr source (new pcl::PointCloud<pcl::PointXYZ>);
-  for (Eigen::Index i = 0; i < samples.points.rows (); ++i)
-    source->push_back (pcl::PointXYZ (samples.points (i, 0), samples.points (i, 1), samples.points (i, 2)));
-  registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (source);
-  est.setInputTarget (scan);
-  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  est.determineCorrespondences (*corr);
-  ASSERT_GE (corr->size (), 5u) << est.getMessage ();
+const ArmsRaised&
+armsRaised ()
+{
+  static const ArmsRaised c = [] {
+    ArmsRaised a;
+    const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+    const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_raised"));
+    ScanOptions opt;
+    opt.seed = 103;
+    opt.motion = randomRigidMotion (103);
+    const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
+    a.scan = scanToCloud (sim);
+    a.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+    a.tpl = loadDefaultTemplate ();
+    a.bundle = std::make_shared<const TemplateBundle> (
+        loadOrBuildTemplateBundle (a.tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_large_motion_bundle.bin"));
+    const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
+    a.source.reset (new pcl::PointCloud<pcl::PointXYZ>);
+    for (Eigen::Index i = 0; i < samples.points.rows (); ++i)
+      a.source->push_back (pcl::PointXYZ (samples.points (i, 0), samples.points (i, 1), samples.points (i, 2)));
+    registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
+    est.setSourceLocations (samples.locations);
+    est.setInputSource (a.source);
+    est.setInputTarget (a.scan);
+    a.corr.reset (new pcl::Correspondences);
+    est.determineCorrespondences (*a.corr);
+    a.labels = est.getCorrespondenceLabels ();
+    a.message = est.getMessage ();
+    return a;
+  }();
+  return c;
+}
 
+/** Poses the template with these correspondences (rigid pre-alignment, the template's own
+  * body: doc/posing.md "Scale of the pre-alignment") and checks the labelled pairs kept, both
+  * hand tips and the vertex error. */
+void
+poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
+{
+  const ArmsRaised& a = armsRaised ();
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
   registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;  // the template's own body (doc/posing.md "Scale of the pre-alignment")
+  p.estimate_scale = false;
   reg.setParameters (p);
-  reg.setTemplateBundle (bundle);
-  reg.setInputSource (source);
-  reg.setInputTarget (scan);
+  reg.setTemplateBundle (a.bundle);
+  reg.setInputSource (a.source);
+  reg.setInputTarget (a.scan);
   reg.setCorrespondences (corr);
   pcl::PolygonMesh out;
   reg.align (out);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
-  const double height = tpl.vertices.col (1).maxCoeff () - tpl.vertices.col (1).minCoeff ();
+  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
 
   // The labelled extremities carry distance 0 and must survive the residual rejection.
   int kept_extremities = 0;
   for (const auto& c : reg.getCorrespondences ())
     kept_extremities += c.distance == 0.0f;
-  EXPECT_EQ (kept_extremities, 5);
+  EXPECT_EQ (kept_extremities, expected_labelled);
 
   // Each hand tip (the simulator's named vertex) within 10 % of the height (17 cm) of its truth:
   // the correspondence stage puts the hand pairs within 5 % of the height (its own test), and a
   // hand left behind is a forearm (25+ cm) away; it was ~400 mm.
-  const TemplateExtremities named = findExtremities (tpl, defaultTemplateSkeleton ());
+  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
   for (int v : {named.left_hand, named.right_hand})
-    std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * (posed.row (v) - truth.row (v)).norm ());
+    std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * (posed.row (v) - a.truth.row (v)).norm ());
   for (int v : {named.left_hand, named.right_hand})
-    EXPECT_LT ((posed.row (v) - truth.row (v)).norm (), 0.1 * height) << "hand vertex " << v;
+    EXPECT_LT ((posed.row (v) - a.truth.row (v)).norm (), 0.1 * height) << "hand vertex " << v;
 
   // Vertex error: the rigid pre-alignment alone leaves the whole pose change; posing must remove
   // at least three quarters of it (as on ama_bouncing in test_gradient_flow).
   const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();
-  const Eigen::MatrixX3d rigid = (tpl.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
-  const double rigid_rms = std::sqrt ((rigid - truth).rowwise ().squaredNorm ().mean ());
-  const double posed_rms = std::sqrt ((posed - truth).rowwise ().squaredNorm ().mean ());
+  const Eigen::MatrixX3d rigid =
+      (a.tpl.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
+  const double rigid_rms = std::sqrt ((rigid - a.truth).rowwise ().squaredNorm ().mean ());
+  const double posed_rms = std::sqrt ((posed - a.truth).rowwise ().squaredNorm ().mean ());
   std::printf ("vertex RMS: rigid pre-alignment %.1f mm, posed %.1f mm\n", 1000.0 * rigid_rms, 1000.0 * posed_rms);
   EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, RaisesBothArmsOfTheDefaultTemplate)
+{
+  const ArmsRaised& a = armsRaised ();
+  ASSERT_GE (a.corr->size (), 5u) << a.message;
+  poseAndCheckHands (a.corr, 5);
+}
+
+TEST (NonRigidGradientFlowRegistration, RaisesBothArmsWithFourLabelledExtremities)
+{
+  // A partial labelling (ExtremaParameters::allow_one_missing): the right foot's labelled pair is
+  // gone, four pairs keep distance 0. The rejection must keep exactly those four, and the
+  // creeping stop must wait for those four only ("once every labelled extremity is within the
+  // rejection threshold"): the hands are what matters here and are both still labelled.
+  const ArmsRaised& a = armsRaised ();
+  ASSERT_GE (a.corr->size (), 5u) << a.message;
+  ASSERT_EQ (a.labels.size (), a.corr->size ());
+  pcl::CorrespondencesPtr four (new pcl::Correspondences);
+  for (std::size_t j = 0; j < a.corr->size (); ++j)
+    if (a.labels[j] != static_cast<int> (registration::Extremity::kRightFoot))
+      four->push_back ((*a.corr)[j]);
+  ASSERT_EQ (four->size (), a.corr->size () - 1);
+  poseAndCheckHands (four, 4);
 }

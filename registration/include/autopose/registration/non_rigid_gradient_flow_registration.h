@@ -1,6 +1,7 @@
 #pragma once
 
 #include <autopose/registration/gradient_flow_solver.h>
+#include <autopose/registration/surface_detail.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <pcl/PolygonMesh.h>
@@ -116,6 +117,13 @@ public:
   double
   getAlignmentStiffness () const { return (parameters_.alignment_stiffness); }
 
+  /** \brief The final normal-offset step of the posed template onto the scan (fitSurfaceDetail;
+    * rounds = 0: the posed template is the cage's MVC image alone, as in the paper). */
+  void
+  setSurfaceDetail (const SurfaceDetailParameters& parameters) { detail_ = parameters; }
+  const SurfaceDetailParameters&
+  getSurfaceDetail () const { return (detail_); }
+
   /** \brief Safety limit of iterations per stage (convergence normally stops earlier). */
   void
   setMaximumIterations (int n) { parameters_.max_iterations_per_stage = n; }
@@ -200,6 +208,7 @@ protected:
   std::vector<CorrespondenceRejectorPtr> rejectors_;
   pcl::Correspondences used_correspondences_;
   GradientFlowParameters parameters_;
+  SurfaceDetailParameters detail_;
   std::function<UpdateVisualizerCallbackSignature> update_visualizer_;
 
   GradientFlowResult result_;

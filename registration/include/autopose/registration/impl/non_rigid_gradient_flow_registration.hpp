@@ -156,6 +156,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
 
   posed_template_.faces = bundle.template_mesh.faces;
   bundle.weights.apply (result_.positions, posed_template_.vertices);
+  if (detail_.rounds > 0)
+    fitSurfaceDetail (posed_template_, scan, detail_);
   displacements_ = (result_.positions - bundle.volume.vertices).template cast<float> ();
   // Fitness as pcl::Registration: mean squared distance target -> posed template (surface).
   const Eigen::VectorXd d = pointToMeshDistances (posed_template_, scan);
