@@ -32,11 +32,13 @@ namespace registration {
   * landmark) by Manhattan distance against every scan node. A scan more than 5x the template's
   * size is taken to be in another unit. For fewer gross errors among the extended pairs, use
   * CorrespondenceRejectorExtremaNeighbourhood.
-  * Scans without five consistent extremities (e.g. head to chest only) give no correspondences
-  * and getMissingExtremities () says which are missing.
+  * Scans without five consistent extremities give a partial labelling when exactly one is missing
+  * and the other four fit under stricter gates (ExtremaParameters::allow_one_missing: e.g. a hand
+  * against the chest; getTargetExtremities ().accepted true, complete false); otherwise (e.g. head
+  * to chest only) no correspondences. getMissingExtremities () says which are missing.
   *
-  * Output: correspondences (template sample index -> scan point index); the first five are the
-  * extremities in Extremity order (getCorrespondenceLabels ()). Correspondence::distance holds
+  * Output: correspondences (template sample index -> scan point index); the first five (four for
+  * a partial labelling) are the labelled extremities in Extremity order (getCorrespondenceLabels ()). Correspondence::distance holds
   * the squared relative descriptor mismatch (0 for the extremities); max_distance in
   * determineCorrespondences applies to its square root. The source is the template's samples in
   * its rest pose; with setSourceLocations each sample keeps its triangle and barycentric

@@ -94,9 +94,11 @@ labelTemplateFromNodes (const BodyAnalysis& body, const std::array<int, kNumExtr
   * hand pair and foot pair among the candidates is scored by the relative mismatch of its 5 x 5
   * geodesic distance matrix with the template's (pose-invariant); left/right is decided by the
   * extrinsic side evidence compared with the template's, plus the intrinsic same-side
-  * geodesic test. Refuses (result.complete = false, result.missing filled) when fewer than five
-  * consistent extremities exist or the side is undecidable.
-  * \param[out] scan_body the chosen labelling of the scan (valid when result.complete) */
+  * geodesic test. When no five fit, a labelling of four with exactly one missing is accepted under
+  * stricter gates (ExtremaParameters::allow_one_missing; result.accepted, !result.complete,
+  * result.missing = the fifth, its node -1). Refuses (result.accepted = false, result.missing
+  * filled, result.message saying what was found) otherwise or when the side is undecidable.
+  * \param[out] scan_body the chosen labelling of the scan (valid when result.accepted) */
 void
 labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& scan, const ExtremaParameters& parameters,
                       LabelledBody& scan_body, LabelledExtremities& result);
