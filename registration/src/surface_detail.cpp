@@ -69,7 +69,10 @@ fitSurfaceDetail (TriangleMesh& mesh, const Eigen::MatrixX3d& scan, const Surfac
       for (int k = 0; k < par.neighbours; ++k)
         if (d2[i * par.neighbours + k] <= r2)
         {
-          sum += (scan.row (index[i * par.neighbours + k]) - mesh.vertices.row (i)).dot (normals.row (i));
+          const double along = (scan.row (index[i * par.neighbours + k]) - mesh.vertices.row (i)).dot (normals.row (i));
+          if (std::abs (along) < par.min_normal_cosine * std::sqrt (static_cast<double> (d2[i * par.neighbours + k])))
+            continue;
+          sum += along;
           ++count;
         }
       if (count > 0)

@@ -86,3 +86,31 @@ TEST (SurfaceDetail, OffRoundsAndTooFewPointsChangeNothing)
   EXPECT_EQ (registration::fitSurfaceDetail (mesh, Eigen::MatrixX3d (0, 3), registration::SurfaceDetailParameters ()), 0.0);
   EXPECT_EQ ((mesh.vertices - before).norm (), 0.0);
 }
+
+TEST (SurfaceDetail, IgnoresScanPointsOffToTheSide)
+{
+  // A unit square in the xy plane (normal +z), no smoothing: vertex 0 has a scan point straight
+  // above it (0.1 along its normal), vertex 2's nearest scan point is 0.3 to the side and 0.1
+  // up: 72 degrees off the normal (cosine 0.32 < 0.5), as the silhouette rim is for a vertex no
+  // camera saw. Vertex 0 moves up by 0.1, vertex 2 must not move.
+  TriangleMesh mesh;
+  mesh.vertices.resize (4, 3);
+  mesh.vertices << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  mesh.faces.resize (2, 3);
+  mesh.faces << 0, 1, 2, 0, 2, 3;
+  Eigen::MatrixX3d scan (2, 3);
+  scan << 0, 0, 0.1, 1.3, 1, 0.1;
+  registration::SurfaceDetailParameters p;
+  p.rounds = 1;
+  p.radius = 1.0;  // x L = 1.41: both points are candidates for every vertex
+  p.max_offset = 0.2;
+  p.smoothing_iterations = 0;
+  registration::fitSurfaceDetail (mesh, scan, p);
+  EXPECT_NEAR (mesh.vertices (0, 2), 0.1, 1e-12);
+  EXPECT_EQ (mesh.vertices (2, 2), 0.0);
+  // Without the rule the sideways point's normal component (0.1) moves vertex 2 as well.
+  mesh.vertices.col (2).setZero ();
+  p.min_normal_cosine = 0.0;
+  registration::fitSurfaceDetail (mesh, scan, p);
+  EXPECT_NEAR (mesh.vertices (2, 2), 0.1, 1e-12);
+}

@@ -22,6 +22,10 @@ struct SurfaceDetailParameters
   /** Offsets within this (x L) are left alone (0: none; a dead zone of 0.003 kept the vertex
     * error of averaged neighbours but lost half the fit, doc/posing.md). */
   double dead_zone = 0.0;
+  /** A scan point counts only when it lies within this angle of the vertex's normal line
+    * (cosine): the nearest point of a vertex that no camera saw is on the silhouette rim, off to
+    * the side, and says nothing about that vertex. 0 = any direction. */
+  double min_normal_cosine = 0.5;
 };
 
 /** \brief Moves the vertices of a posed template along their normals onto the scan: the detail
