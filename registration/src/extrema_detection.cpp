@@ -631,7 +631,7 @@ tipAreasPlausible (const std::array<int, kNumExtremities>& pick, const std::vect
   * best of another structure. head_like > 0 also checks a lone head or hand (see there). */
 SubsetFit
 fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double min_scale, double max_scale,
-            const std::vector<double>& area = std::vector<double> (), double head_like = 0.0)
+            const std::vector<double>& area = std::vector<double> (), double head_like = 0.0, int excluded = -1)
 {
   SubsetFit fit;
   const int m = static_cast<int> (gs.rows ());
@@ -663,7 +663,7 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
     }
     const int label = labels[static_cast<std::size_t> (depth)];
     for (int c = 0; c < m; ++c) {
-      if (std::find (pick.begin (), pick.end (), c) != pick.end ())
+      if (c == excluded || std::find (pick.begin (), pick.end (), c) != pick.end ())
         continue;
       pick[static_cast<std::size_t> (label)] = c;
       recurse (depth + 1);
@@ -686,12 +686,50 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   return fit;
 }
 
+/** A truncated limb (a hand or foot cut off by the view, a head without its top) leaves a stump
+  * that is still a geodesic peak and fits the five almost as well, so it would be labelled 7-20 %
+  * of height off. Its distances to the other labelled extremities all fall short of the
+  * template's by the cut length: with the scale fitted on the pairs without it, the mean shortfall
+  * of its own pairs, as a fraction of the head-foot length. Returns the label whose shortfall
+  * exceeds max_truncation the most, or -1. */
+int
+truncatedExtremity (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
+                    double max_truncation, double min_scale, double max_scale, double& shortfall)
+{
+  int worst = -1;
+  shortfall = 0.0;
+  const double length = 0.5 * (gt (kH, kLF) + gt (kH, kRF));
+  if (!(max_truncation > 0.0) || !(length > 0.0))
+    return -1;
+  for (int e = 0; e < kNumExtremities; ++e) {
+    if (pick[static_cast<std::size_t> (e)] < 0)
+      continue;
+    std::array<int, kNumExtremities> others = pick;
+    others[static_cast<std::size_t> (e)] = -1;
+    double scale;
+    subsetMismatch (gt, gs, others, min_scale, max_scale, scale);
+    double sum = 0.0;
+    int count = 0;
+    for (int j = 0; j < kNumExtremities; ++j)
+      if (j != e && pick[static_cast<std::size_t> (j)] >= 0) {
+        sum += gs (pick[static_cast<std::size_t> (e)], pick[static_cast<std::size_t> (j)]) - scale * gt (e, j);
+        ++count;
+      }
+    const double offset = count > 0 ? sum / count / (scale * length) : 0.0;
+    if (offset < -max_truncation && offset < -shortfall) {
+      shortfall = -offset;
+      worst = e;
+    }
+  }
+  return worst;
+}
+
 /** A partial labelling (four.pick has one -1): left and right from the side evidence of the four
   * (partialSideEvidence) and the same-side geodesic test, as for five; accepted (result.accepted)
   * when the side confidence reaches min_partial_side_confidence, else result.message says why. */
 void
 labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const std::vector<int>& usable,
-              const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const SubsetFit& four, double five_error,
+              const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const SubsetFit& four, const std::string& five_reason,
               double min_scale, double max_scale, const ExtremaParameters& parameters, LabelledBody& scan_body,
               LabelledExtremities& result)
 {
@@ -789,8 +827,8 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
     result.missing.clear ();
     return;
   }
-  s << "partial labelling: " << extremityName (missing) << " missing (no five candidates fit: best mismatch " << five_error
-    << " > " << parameters.max_geodesic_error << "; the four others fit at " << result.geodesic_error
+  s << "partial labelling: " << extremityName (missing) << " missing (" << five_reason << "; the four others fit at "
+    << result.geodesic_error
     << ", the next choice of four at " << four.second << ")";
   result.message = s.str ();
   result.accepted = true;
@@ -870,7 +908,14 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
             }
   }
 
-  if (!(best <= parameters.max_geodesic_error)) {
+  // A stump labelled as an extremity fits the five too well to be refused by the mismatch: it is
+  // taken out (the partial search below may then label the other four).
+  double stump_shortfall = 0.0;
+  const int stump = best <= parameters.max_geodesic_error
+                        ? truncatedExtremity (gt, gs, best_label, parameters.max_truncation, min_scale, max_scale, stump_shortfall)
+                        : -1;
+  const int excluded = stump >= 0 ? best_label[static_cast<std::size_t> (stump)] : -1;
+  if (!(best <= parameters.max_geodesic_error) || stump >= 0) {
     result.geodesic_error = best;
     // What is there: the best consistent labelling of four (three fit clutter too easily: a room
     // scene gave a "head, hand and foot"; they are only reported when there are no more).
@@ -878,26 +923,39 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     const double length_estimate = std::min (max_scale, std::max (min_scale, size_ratio)) * headFootLength (template_body);
     const std::vector<double> area = candidateTipAreas (scan, usable, length_estimate);
     const double head_like = std::sqrt (template_body.tip_area[kH] * 0.5 * (template_body.tip_area[kLH] + template_body.tip_area[kRH]));
-    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale, area);
+    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale, area, 0.0, excluded);
     const bool four_fits = four.best <= parameters.max_geodesic_error;
     std::string partial_reason;
     if (four_fits && parameters.allow_one_missing) {
       std::ostringstream r;
+      double four_shortfall = 0.0;
+      const int four_stump =
+          truncatedExtremity (gt, gs, four.pick, parameters.max_truncation, min_scale, max_scale, four_shortfall);
       if (four.best > parameters.max_partial_geodesic_error)
         r << "the best four fit at " << four.best << " > " << parameters.max_partial_geodesic_error
           << " (max_partial_geodesic_error)";
+      else if (four_stump >= 0)
+        r << "its " << extremityName (four_stump) << " falls short of the template's distances by " << four_shortfall
+          << " of the body length (a truncated limb?)";
       else if (four.second - four.best < parameters.min_partial_margin)
         r << "another choice of four fits almost as well (" << four.second << " against " << four.best << ")";
       else {
-        labelPartial (template_body, scan, usable, gt, gs, four, best, min_scale, max_scale, parameters, scan_body,
-                      result);
+        std::ostringstream five_reason;
+        if (stump >= 0)
+          five_reason << "the five fit at " << best << " but their " << extremityName (stump) << " falls short by "
+                      << stump_shortfall << " of the body length: a truncated limb";
+        else
+          five_reason << "no five candidates fit: best mismatch " << best << " > " << parameters.max_geodesic_error;
+        labelPartial (template_body, scan, usable, gt, gs, four, five_reason.str (), min_scale, max_scale, parameters,
+                      scan_body, result);
         if (result.accepted)
           return;
         r << result.message;
       }
       partial_reason = r.str ();
     }
-    const SubsetFit three = !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like) : SubsetFit ();
+    const SubsetFit three =
+        !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like, excluded) : SubsetFit ();
     const bool three_fits = three.best <= parameters.max_geodesic_error;
     const std::array<int, kNumExtremities>& found = four_fits ? four.pick : three.pick;
     result = LabelledExtremities ();
@@ -910,7 +968,11 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
         result.missing.push_back (static_cast<Extremity> (e));
     }
     std::ostringstream s;
-    if (m < kNumExtremities)
+    if (stump >= 0)
+      s << "five candidates fit (mismatch " << best << "), but the " << extremityName (stump)
+        << " falls short of the template's distances by " << stump_shortfall
+        << " of the body length (max_truncation " << parameters.max_truncation << "): a truncated limb, not an extremity";
+    else if (m < kNumExtremities)
       s << "only " << m << " extremity candidate(s) strong enough on the scan (5 needed, or 4 with one missing)";
     else
       s << "no five candidates match the template's extremity distances (best relative mismatch " << best

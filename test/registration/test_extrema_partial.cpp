@@ -157,35 +157,51 @@ TEST (ExtremaPartial, SwitchedOffRefusesAndNamesTheHand)
   EXPECT_TRUE (missing[0] == Extremity::kLeftHand || missing[0] == Extremity::kRightHand);
 }
 
-// A hand hidden: the hand and forearm (the points within 25 % of height of the right hand's tip)
-// removed from a T-pose scan; the upper-arm stump is too short to be a candidate. The hand must be
-// named missing and the other four right. (Known limit, doc/correspondence.md: with only the hand
-// removed, 7-20 % of height, the wrist or forearm stump still fits the five at 0.02-0.09 and is
-// labelled as the hand, 7-20 % off; no geodesic or coverage quantity measured here separates it.)
-TEST (ExtremaPartial, HiddenHandIsNamedMissing)
+/** The scan with the points within radius (fraction of height) of the true tip of e removed. */
+Scan
+hide (Scan scan, const ExtremaMatcher& m, Extremity e, double radius)
+{
+  const int ti = m.getTemplateExtremities ().index[static_cast<std::size_t> (e)];
+  const Eigen::RowVector3d tip = scan.truth_of_sample.row (ti);
+  Eigen::MatrixX3d kept (scan.points.rows (), 3);
+  Eigen::Index n = 0;
+  for (Eigen::Index i = 0; i < scan.points.rows (); ++i)
+    if ((scan.points.row (i) - tip).norm () > radius * scan.height)
+      kept.row (n++) = scan.points.row (i);
+  scan.points = kept.topRows (n);
+  return scan;
+}
+
+// An extremity hidden: the points within 18-25 % of height of its true tip removed (a hand and
+// forearm, a foot and shin, the head and neck out of the view). What is left of the limb is a
+// stump that may still be a candidate and fit the five (mismatch 0.02-0.09): the truncation test
+// (max_truncation, its distances fall short by 0.10-0.16 of the body length) takes it out, and the
+// extremity must be named missing with the other four right, never the stump labelled in its
+// place (it would sit 18-25 % of height from the truth). This covers the three partial branches
+// (a single hand, a single foot against the midline, a missing head: up from the torso).
+TEST (ExtremaPartial, HiddenExtremityIsNamedMissing)
 {
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
-  Scan scan = simulate ("t_pose", 1, false);
-  const int hand = m.getTemplateExtremities ().index[static_cast<std::size_t> (Extremity::kRightHand)];
-  const Eigen::RowVector3d tip = scan.truth_of_sample.row (hand);
-  Eigen::MatrixX3d kept (scan.points.rows (), 3);
-  Eigen::Index n = 0;
-  for (Eigen::Index i = 0; i < scan.points.rows (); ++i)
-    if ((scan.points.row (i) - tip).norm () > 0.25 * scan.height)
-      kept.row (n++) = scan.points.row (i);
-  ASSERT_LT (n, scan.points.rows ());
-  scan.points = kept.topRows (n);
-  std::vector<ExtremaPair> pairs;
-  const bool ok = m.match (scan.points, nullptr, pairs);
-  const auto& r = m.getScanExtremities ();
-  // Either refused or partial with the right hand missing; never the hand placed elsewhere.
-  if (r.accepted && r.index[static_cast<std::size_t> (Extremity::kRightHand)] >= 0)
-    EXPECT_LT (error (m, scan, 2, 2), 0.05) << "a hand invented: fit " << r.extremity_error[2] << " coverage " << r.extremity_coverage[2] << " geo " << r.geodesic_error << " " << r.message;
-  expectRightPartial (m, scan, ok, pairs);
-  ASSERT_EQ (r.missing.size (), 1u);
-  EXPECT_EQ (r.missing[0], Extremity::kRightHand);
+  struct Hidden
+  {
+    const char* preset;
+    int k;
+    Extremity e;
+    double radius;
+  };
+  for (const Hidden& h : {Hidden{"t_pose", 1, Extremity::kRightHand, 0.25}, Hidden{"walking", 3, Extremity::kRightHand, 0.18},
+                          Hidden{"walking", 3, Extremity::kRightFoot, 0.18}, Hidden{"walking", 3, Extremity::kHead, 0.18}}) {
+    SCOPED_TRACE (std::string (h.preset) + " without " + extremityName (h.e));
+    const Scan scan = hide (simulate (h.preset, h.k, false), m, h.e, h.radius);
+    std::vector<ExtremaPair> pairs;
+    const bool ok = m.match (scan.points, nullptr, pairs);
+    expectRightPartial (m, scan, ok, pairs);
+    const auto& r = m.getScanExtremities ();
+    ASSERT_EQ (r.missing.size (), 1u);
+    EXPECT_EQ (r.missing[0], h.e) << r.message;
+  }
 }
 
 TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
@@ -234,3 +250,4 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
   EXPECT_EQ (r.missing[1], Extremity::kRightHand) << r.message;
   EXPECT_NE (r.message.find ("found: head left_foot right_foot"), std::string::npos) << r.message;
 }
+

@@ -80,6 +80,13 @@ struct ExtremaParameters
     * the 243 simulated benchmark cases no right labelling had a margin below 0.4, while the three
     * wrongly accepted ones at 0.1 had 0.20-0.37 (doc/correspondence.md). */
   double min_side_confidence = 0.4;
+  /** A labelled extremity whose distances to the others fall short of the template's (scale
+    * fitted on the other pairs) by more than this fraction of the head-foot length is a truncated
+    * limb's stump (a hand or foot cut off by the view), not the extremity: the five are then not
+    * accepted, and four without it may be (allow_one_missing). Right extremities of the benchmark
+    * measured shortfalls up to 0.092 (two at sigma 20 mm: 0.112, 0.150); stumps of hands, feet and
+    * heads cut 12-25 % of height from the tip 0.05-0.16 (doc/correspondence.md). 0 disables. */
+  double max_truncation = 0.10;
   /** When no five-labelling fits, accept a labelling of four with exactly one extremity missing
     * (a hand hidden against the body, a foot or the head out of view): the four are labelled and
     * extended, the missing one is named in LabelledExtremities::missing and never invented.
