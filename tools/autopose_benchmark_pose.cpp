@@ -107,6 +107,7 @@ struct Row
   double v_mean = NAN, v_rms = NAN, v_p95 = NAN;
   double s_mean = NAN, s_p95 = NAN, s_within = NAN;
   double clean_mean = NAN;  // clean (noise-free) scan points -> posed mesh, when noise was added here
+  double cage_s_mean = NAN, cage_v_mean = NAN;  // the control mesh's MVC image alone (before the surface detail)
   int inverted = -1;
   int iterations = 0;
   double t_bundle = 0, t_corr = 0, t_flow = 0, cpu_flow = 0;
@@ -352,6 +353,17 @@ run (const Case& c)
       row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
                   " correspondences rejected";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
+    {
+      // The paper's output, the control mesh's MVC image, before the final surface-detail offset
+      // (doc/posing.md): shows what the detail step adds to the fit.
+      autopose::TriangleMesh cage = posed;
+      bundle->weights.apply (reg.getResult ().positions, cage.vertices);
+      row.cage_s_mean = 1000 * autopose::registration::summarizeDistances (
+                                   autopose::registration::pointToMeshDistances (cage, added_noise ? clean_scan : autopose::cloudToPoints (*scan)), 0.010)
+                                   .mean;
+      if (truth.numVertices () > 0 && truth.numVertices () == cage.numVertices ())
+        row.cage_v_mean = 1000 * (cage.vertices - truth.vertices).rowwise ().norm ().mean ();
+    }
     const auto s = autopose::registration::summarizeDistances (
         autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 0.010);
     row.s_mean = 1000 * s.mean;
@@ -543,12 +555,12 @@ table (const std::vector<Row>& rows)
 {
   std::ostringstream t;
   t << "| case | scan points | vertex mean / RMS / p95 (mm) | scan→mesh mean / p95 (mm) | clean→mesh mean (mm) | within 10 mm | "
-       "inverted tets | iterations | bundle / corr. / flow (ms) | flow CPU (ms) | peak MB | failure | note |\n";
-  t << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "MVC image alone: scan→mesh / vertex mean (mm) | inverted tets | iterations | bundle / corr. / flow (ms) | flow CPU (ms) | peak MB | failure | note |\n";
+  t << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
     t << "| " << r.name << " | " << r.points << " | " << fmt (r.v_mean) << " / " << fmt (r.v_rms) << " / " << fmt (r.v_p95)
       << " | " << fmt (r.s_mean) << " / " << fmt (r.s_p95) << " | " << fmt (r.clean_mean) << " | " << fmt (r.s_within)
-      << " % | " << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
+      << " % | " << fmt (r.cage_s_mean) << " / " << fmt (r.cage_v_mean) << " | " << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
       << fmt (r.t_bundle, 0) << " / " << fmt (r.t_corr, 0) << " / " << fmt (r.t_flow, 0) << " | " << fmt (r.cpu_flow, 0)
       << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << r.note << " |\n";
   return t.str ();
@@ -1068,7 +1080,9 @@ main (int argc, char** argv)
      << "Failure (issue 7): mean vertex error > 30 mm or mean scan→mesh > 10 mm (on the clean points where the benchmark "
      << "added noise, since the noisy distance contains the noise); a refusal is a failure unless the case must be "
      << "refused. Parameters: the library defaults, which are `autopose_pose`'s (no tuning per case). 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
-     << "alone; diagnostic rows, not counted).\n\n";
+     << "alone; diagnostic rows, not counted). 'MVC image alone': the control mesh's mean value coordinate image, the "
+     << "paper's output, before the final surface-detail offset onto the scan (doc/posing.md); its scan→mesh is on the "
+     << "clean points where the benchmark added noise.\n\n";
   md << "Decisions (where the issue leaves room): (1) scan→mesh targets are judged per group, a case "
      << "within only if it was posed and its mean is under the limit (a wrong refusal misses); simulated σ = 20 mm is "
      << "not judged against the 10 mm target, as the noise alone puts the points 0.8σ = 16 mm off the surface on "
