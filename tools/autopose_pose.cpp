@@ -66,6 +66,10 @@ printHelp (const char* name)
   print_info ("     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: ");
   print_value ("3");
   print_info (")\n");
+  print_info ("     -anchor_points k = each mesh->cloud spring pulls to the mean of the k nearest scan points; 8 helps on\n"
+              "                        scans with 10 mm of noise or more, hurts on clean ones (default: ");
+  print_value ("1");
+  print_info (")\n");
   print_info ("     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: ");
   print_value ("3");
   print_info (")\n");
@@ -119,7 +123,7 @@ main (int argc, char** argv)
     return 0;
   }
   // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k",     "-n",     "-rounds",  "-scale",     "-detail", "-samples",
+  static const std::vector<std::string> with_value = {"-k",     "-n",     "-rounds",  "-scale",     "-detail", "-anchor_points", "-samples",
                                                       "-max_points", "-unit", "-truth", "-corr", "-control", "-screenshot"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i)
@@ -147,8 +151,9 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-k", k);
   parse_argument (argc, argv, "-n", n);
   parse_argument (argc, argv, "-rounds", rounds);
-  int detail_rounds = 3;
+  int detail_rounds = 3, anchor_points = 1;
   parse_argument (argc, argv, "-detail", detail_rounds);
+  parse_argument (argc, argv, "-anchor_points", anchor_points);
   double fixed_scale = 0.0;
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
@@ -166,11 +171,11 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool gps = find_switch (argc, argv, "-gps"), vis = find_switch (argc, argv, "-vis");
   if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000 || rounds < 0 || rounds > 20 || detail_rounds < 0 ||
-      detail_rounds > 20)
+      detail_rounds > 20 || anchor_points < 1 || anchor_points > 64)
   {
     print_error ("-k must be > 0 (got %g), -n >= 5 (got %d), -samples >= 1000 (got %d), -max_points >= 1000 (got %d), "
-                 "-rounds in [0, 20] (got %d), -detail in [0, 20] (got %d).\n",
-                 k, n, samples, max_points, rounds, detail_rounds);
+                 "-rounds in [0, 20] (got %d), -detail in [0, 20] (got %d), -anchor_points in [1, 64] (got %d).\n",
+                 k, n, samples, max_points, rounds, detail_rounds, anchor_points);
     return 1;
   }
   if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".ply")
@@ -277,6 +282,7 @@ main (int argc, char** argv)
                              : find_switch (argc, argv, "-umeyama") ? 0.0
                                                                     : autopose::registration::extremityScale (est->getMatcher ());
     gp.plastic_rounds = rounds;
+    gp.cloud_neighbours = anchor_points;
     reg.setParameters (gp);
     autopose::registration::SurfaceDetailParameters detail = reg.getSurfaceDetail ();
     detail.rounds = detail_rounds;

@@ -196,6 +196,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   double dt = stableStep (rest);
   const double dt0 = dt;
 
+  // Scan points averaged per mesh->cloud anchor (at most all of them).
+  const int cloud_k =
+      static_cast<int> (std::max<Eigen::Index> (1, std::min<Eigen::Index> (par.cloud_neighbours, d.target.rows ())));
   // kd-tree over the scan, built once.
   detail::NearestNeighbour scan_tree, surface_tree;
   scan_tree.build (scan, scan.rows ());
@@ -287,7 +290,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   }
   // Each sample stands for an equal share of the control surface's mass (rate-based springs).
   const double sample_mass = mass.head (ns).sum () / static_cast<double> (n_samples);
-  Eigen::MatrixX3d sample_pos (n_samples, 3), sample_res (n_samples, 3), point_sum (n_samples, 3);
+  Eigen::MatrixX3d sample_pos (n_samples, 3), sample_res (n_samples, 3), point_sum (n_samples, 3), mc_anchor (n_samples, 3);
   Eigen::VectorXd sample_c (n_samples), point_count (n_samples), point_sq (n_samples);
   Eigen::MatrixX3d jac_target (nv, 3);
   Eigen::VectorXd jac_rate (nv);
@@ -334,11 +337,23 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     // (nearest scan points re-queried with the cloud->mesh pairs, frozen in between as in the
     // paper §3.4: the FLANN search was a third of the flow's time when done every iteration)
     if (requery)
-      scan_tree.query (sample_pos, n_samples, mc_index, nn_d2);
+    {
+      // The mean of the k nearest scan points: on a noisy scan the nearest one alone carries the
+      // full noise into the spring's anchor; k points average it down by ~sqrt (k).
+      const int k = cloud_k;
+      scan_tree.queryK (sample_pos, n_samples, k, mc_index, nn_d2);
+      for (Eigen::Index r = 0; r < n_samples; ++r)
+      {
+        Eigen::RowVector3d q = Eigen::RowVector3d::Zero ();
+        for (int j = 0; j < k; ++j)
+          q += scan.row (mc_index[r * k + j]);
+        mc_anchor.row (r) = q / static_cast<double> (k);
+      }
+    }
     double energy = 0.0;
     for (Eigen::Index r = 0; r < n_samples; ++r)
     {
-      const Eigen::RowVector3d q = scan.row (mc_index[r]);
+      const Eigen::RowVector3d q = mc_anchor.row (r);
       const double dist2 = (q - sample_pos.row (r)).squaredNorm ();
       const double kr = kc * std::exp (-dist2 / sigma2);
       // cloud -> mesh: the points assigned to this sample

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 using namespace autopose;
@@ -409,4 +410,40 @@ TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
   // ... and within half the scan's sampling step (0.25) of it: a vertex on the bent surface is
   // at most 0.18 (half a diagonal) from a sample and at 0 on the sample grid where it started.
   EXPECT_LT (error[1], 0.125);
+}
+
+TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  // The full ama_bouncing target with Gaussian noise of 20 mm per coordinate (seeded), exact
+  // pairs. With cloud_neighbours = 8 each mesh->cloud anchor is the mean of 8 nearest scan
+  // points, whose noise is ~sqrt (8) smaller than a single point's, so the posed template must
+  // be closer to the truth than with the nearest point alone (the paper's, the default).
+  std::mt19937 rng (21);
+  std::normal_distribution<double> g (0.0, 0.020);
+  Eigen::MatrixX3d noisy = f.target.vertices;
+  for (Eigen::Index i = 0; i < noisy.rows (); ++i)
+    for (int c = 0; c < 3; ++c)
+      noisy (i, c) += g (rng);
+  double rms[2];
+  const int k[2] = {8, 1};
+  for (int r = 0; r < 2; ++r)
+  {
+    Registration reg;
+    registration::GradientFlowParameters p = reg.getParameters ();
+    p.cloud_neighbours = k[r];
+    reg.setParameters (p);
+    registration::SurfaceDetailParameters detail;
+    detail.rounds = 0;  // the cloud stage alone
+    reg.setSurfaceDetail (detail);
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (toCloud (noisy));
+    reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+    rms[r] = vertexRms (reg.getPosedTemplate ().vertices, f.target.vertices);
+  }
+  EXPECT_LT (rms[0], rms[1]) << "8 points " << rms[0] << ", nearest " << rms[1];
 }

@@ -31,6 +31,13 @@ struct GradientFlowParameters
     * (paper: lambda = 1 / (w L)^2). Mesh parts farther than a few w L from any scan point are
     * not dragged (occlusion). */
   double falloff_width = 0.03;
+  /** Each mesh->cloud spring pulls towards the mean of this many nearest scan points (1: the
+    * nearest point, the paper). On noisy scans the nearest point carries the full noise into the
+    * anchor: 8 measured better from about 10 mm of noise (walking, complete, sigma 10 / 20 mm:
+    * vertex mean 18.9 -> 13.3 / 26.0 -> 22.4 mm) but worse on clean and 5 mm scans (the mean of 8
+    * sits inside convex parts and drifts to denser sampling); no noise estimate told them apart
+    * reliably, so it is a user's choice (autopose_pose -anchor_points), doc/posing.md. */
+  int cloud_neighbours = 1;
   /** The cloud->mesh springs are dropped for scan points farther than this (fraction of L) from
     * every control vertex (outliers, clutter). */
   double outlier_distance = 0.08;
