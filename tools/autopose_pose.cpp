@@ -123,8 +123,10 @@ main (int argc, char** argv)
     return 0;
   }
   // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k",     "-n",     "-rounds",  "-scale",     "-detail", "-anchor_points", "-samples",
-                                                      "-max_points", "-unit", "-truth", "-corr", "-control", "-screenshot"};
+  static const std::vector<std::string> with_value = {"-k",         "-n",          "-rounds", "-scale",
+                                                      "-detail",    "-anchor_points", "-samples", "-max_points",
+                                                      "-unit",      "-truth",      "-corr",   "-control",
+                                                      "-screenshot"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i)
   {
