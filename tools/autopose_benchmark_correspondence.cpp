@@ -53,6 +53,8 @@ printHelp (const char* name)
   print_info ("     -nodes n    = graph nodes per body (default: ");
   print_value ("4000");
   print_info (")\n");
+  print_info ("     -hidden     = also the hidden-extremity sets: each preset with one extremity cut out (the points\n"
+              "                   within 12, 18, 25 %% of height of its tip), 35 scans each\n");
   print_info ("     -no_partial = refuse every scan without five extremities (ExtremaParameters::allow_one_missing off)\n");
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
   print_value ("0.06, 0.5, 0.02");
@@ -212,6 +214,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-random", random);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
+  const bool hidden = find_switch (argc, argv, "-hidden");
   const bool verbose = find_switch (argc, argv, "-v") || find_switch (argc, argv, "-vv");
   const bool verbose_all = find_switch (argc, argv, "-vv");
   autopose::registration::ExtremaParameters parameters;
@@ -390,6 +393,53 @@ main (int argc, char** argv)
       }
       conditions.push_back (c);
     }
+
+    // ---- hidden extremities (-hidden): one extremity cut out of a clean complete scan ----
+    // The points within r x height of one extremity's true tip removed (a hand or foot out of the
+    // view, a head without its top), every preset x every extremity; right = the hidden one named
+    // missing (or its stump never labelled more than 5 % off) and the rest right.
+    for (double radius : hidden ? std::vector<double>{0.12, 0.18, 0.25} : std::vector<double> ()) {
+      Condition c;
+      char name[128];
+      std::snprintf (name, sizeof (name), "simulated complete, one extremity hidden (%.0f %% of height)", 100.0 * radius);
+      c.name = name;
+      print_info ("  %s ...\n", name);
+      const auto presets = autopose::PoseableTemplate::presetNames ();
+      for (std::size_t k = 0; k < presets.size (); ++k) {
+        const autopose::TriangleMesh posed = pt.posed (pt.presetPose (presets[k]));
+        autopose::ScanOptions options;
+        options.point_count = 20000;
+        options.seed = 100 + k;
+        options.motion = autopose::randomRigidMotion (200 + k);
+        const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options);
+        Eigen::MatrixX3d truth = autopose::locationsToPoints (posed, samples.locations);
+        truth = (truth * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
+        for (int e = 0; e < 5; ++e) {
+          const Eigen::RowVector3d tip = truth.row (m.getTemplateExtremities ().index[static_cast<std::size_t> (e)]);
+          Eigen::MatrixX3d points (scan.points.rows (), 3), clean (scan.points.rows (), 3);
+          Eigen::Index n = 0;
+          for (Eigen::Index i = 0; i < scan.points.rows (); ++i)
+            if ((scan.clean_points.row (i) - tip).norm () > radius * rest_height) {
+              points.row (n) = scan.points.row (i);
+              clean.row (n++) = scan.clean_points.row (i);
+            }
+          points.conservativeResize (n, 3);
+          clean.conservativeResize (n, 3);
+          std::vector<ExtremaPair> pairs;
+          const double t0 = now_ms (), c0 = cpu_ms ();
+          const bool ok = m.match (points, nullptr, pairs);
+          const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
+          c.cases.push_back (evaluate (m, ok, pairs, truth, clean, rest_height, ms, samples.points, points));
+          c.cases.back ().cpu = cpu;
+          if (verbose && (ok && !c.cases.back ().right))
+            print_info ("    %s without %s: accepted wrong%s (errors %.3f %.3f %.3f %.3f %.3f) %s\n", presets[k].c_str (),
+                        autopose::registration::extremityName (e), c.cases.back ().partial ? " (partial)" : "",
+                        c.cases.back ().label_error[0], c.cases.back ().label_error[1], c.cases.back ().label_error[2],
+                        c.cases.back ().label_error[3], c.cases.back ().label_error[4], m.getScanExtremities ().message.c_str ());
+        }
+      }
+      conditions.push_back (c);
+    }
   }
   catch (const pcl::PCLException& e) {
     print_error ("%s\n", e.what ());
@@ -452,7 +502,7 @@ main (int argc, char** argv)
   std::cout << "\n" << md.str ();
   std::ofstream f (out);
   f << "# Benchmark: extremity correspondences\n\n"
-    << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "")
+    << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "") << (hidden ? " -hidden" : "")
     << "` (Release, this machine). Every scan gets a seeded rigid motion. \"all five within 5 %\": every labelled\n"
     << "extremity lies within 5 % of body height of its true position (left/right included). \"left/right right\": of all\n"
     << "cases, those accepted with each hand and foot nearer its own truth than the other side's. Extended errors: distance\n"
