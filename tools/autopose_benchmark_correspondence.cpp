@@ -55,6 +55,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -hidden     = also the hidden-extremity sets: each preset with one extremity cut out (the points\n"
               "                   within 12, 18, 25 %% of height of its tip), 35 scans each\n");
+  print_info ("     -max_truncation t = the truncated-limb threshold (default: ");
+  print_value ("0.10");
+  print_info ("; 0 = off)\n");
   print_info ("     -no_partial = refuse every scan without five extremities (ExtremaParameters::allow_one_missing off)\n");
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
   print_value ("0.06, 0.5, 0.02");
@@ -223,6 +226,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-partial_error", parameters.max_partial_geodesic_error);
   parse_argument (argc, argv, "-partial_side", parameters.min_partial_side_confidence);
   parse_argument (argc, argv, "-partial_margin", parameters.min_partial_margin);
+  parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
   if (find_switch (argc, argv, "-no_partial"))
     parameters.allow_one_missing = false;
   if (quick)
