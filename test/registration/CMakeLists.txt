@@ -61,3 +61,16 @@ autopose_add_test(test_extrema_partial SOURCES test_extrema_partial.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 # -- posing: the final normal offset onto the scan (fitSurfaceDetail) --
 autopose_add_test(test_surface_detail SOURCES test_surface_detail.cpp DEPS autopose_registration autopose_common TIMEOUT 60)
+# -- posing: bad -scale / -detail / -anchor_points values are refused with a message naming them --
+if(TARGET autopose_pose)
+  foreach(bad "-scale;0" "-detail;-1" "-anchor_points;0")
+    list(GET bad 0 option)
+    list(GET bad 1 value)
+    string(REPLACE "-" "" name "${option}")
+    add_test(NAME test_pose_tool_bad_${name} COMMAND ${CMAKE_COMMAND} -DMODE=bad_option -DOPTION=${option} -DVALUE=${value}
+      -DTOOL=$<TARGET_FILE:autopose_pose> -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
+      -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_${name}.ply
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+    set_tests_properties(test_pose_tool_bad_${name} PROPERTIES TIMEOUT 60)
+  endforeach()
+endif()
