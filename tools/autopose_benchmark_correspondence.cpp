@@ -381,6 +381,12 @@ main (int argc, char** argv)
                       off.dot (up) / (rest_height * shape.height_scale), off.dot (fw) / (rest_height * shape.height_scale),
                       off.dot (left) / (rest_height * shape.height_scale));
         }
+        if (verbose_all && ok) {
+          const auto& sf = m.getScanExtremities ().shortfall;
+          print_info ("    %s shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n", poses[k].first.c_str (),
+                      sf[0], sf[1], sf[2], sf[3], sf[4], c.cases.back ().label_error[0], c.cases.back ().label_error[1],
+                      c.cases.back ().label_error[2], c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
+        }
         if (verbose && (!c.cases.back ().all_five || verbose_all))
           print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().partial ? " partial, missing " : "",
@@ -435,6 +441,13 @@ main (int argc, char** argv)
           const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
           c.cases.push_back (evaluate (m, ok, pairs, truth, clean, rest_height, ms, samples.points, points));
           c.cases.back ().cpu = cpu;
+          if (verbose_all && ok) {
+            const auto& sf = m.getScanExtremities ().shortfall;
+            print_info ("    %s without %s: shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n",
+                        presets[k].c_str (), autopose::registration::extremityName (e), sf[0], sf[1], sf[2], sf[3], sf[4],
+                        c.cases.back ().label_error[0], c.cases.back ().label_error[1], c.cases.back ().label_error[2],
+                        c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
+          }
           if (verbose && (ok && !c.cases.back ().right))
             print_info ("    %s without %s: accepted wrong%s (errors %.3f %.3f %.3f %.3f %.3f) %s\n", presets[k].c_str (),
                         autopose::registration::extremityName (e), c.cases.back ().partial ? " (partial)" : "",

@@ -690,17 +690,16 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   * that is still a geodesic peak and fits the five almost as well, so it would be labelled 7-20 %
   * of height off. Its distances to the other labelled extremities all fall short of the
   * template's by the cut length: with the scale fitted on the pairs without it, the mean shortfall
-  * of its own pairs, as a fraction of the head-foot length. Returns the label whose shortfall
-  * exceeds max_truncation the most, or -1. */
-int
-truncatedExtremity (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                    double max_truncation, double min_scale, double max_scale, double& shortfall)
+  * of its own pairs, as a fraction of the head-foot length (positive = short; NaN = not labelled). */
+std::array<double, kNumExtremities>
+extremityShortfalls (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
+                     double min_scale, double max_scale)
 {
-  int worst = -1;
-  shortfall = 0.0;
+  std::array<double, kNumExtremities> out;
+  out.fill (std::numeric_limits<double>::quiet_NaN ());
   const double length = 0.5 * (gt (kH, kLF) + gt (kH, kRF));
-  if (!(max_truncation > 0.0) || !(length > 0.0))
-    return -1;
+  if (!(length > 0.0))
+    return out;
   for (int e = 0; e < kNumExtremities; ++e) {
     if (pick[static_cast<std::size_t> (e)] < 0)
       continue;
@@ -715,12 +714,26 @@ truncatedExtremity (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const 
         sum += gs (pick[static_cast<std::size_t> (e)], pick[static_cast<std::size_t> (j)]) - scale * gt (e, j);
         ++count;
       }
-    const double offset = count > 0 ? sum / count / (scale * length) : 0.0;
-    if (offset < -max_truncation && offset < -shortfall) {
-      shortfall = -offset;
+    out[static_cast<std::size_t> (e)] = count > 0 ? -sum / count / (scale * length) : 0.0;
+  }
+  return out;
+}
+
+/** The label whose extremityShortfalls value exceeds max_truncation the most, or -1. */
+int
+truncatedExtremity (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
+                    double max_truncation, double min_scale, double max_scale, double& shortfall)
+{
+  int worst = -1;
+  shortfall = 0.0;
+  if (!(max_truncation > 0.0))
+    return -1;
+  const std::array<double, kNumExtremities> f = extremityShortfalls (gt, gs, pick, min_scale, max_scale);
+  for (int e = 0; e < kNumExtremities; ++e)
+    if (f[static_cast<std::size_t> (e)] > max_truncation && f[static_cast<std::size_t> (e)] > shortfall) {
+      shortfall = f[static_cast<std::size_t> (e)];
       worst = e;
     }
-  }
   return worst;
 }
 
@@ -769,6 +782,7 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   result = LabelledExtremities ();
   double scale;
   result.geodesic_error = subsetMismatch (gt, gs, label, min_scale, max_scale, scale);
+  result.shortfall = extremityShortfalls (gt, gs, label, min_scale, max_scale);
   result.scale = scale;
   fillLabelled (scan, to_candidates (label), scan_body);
   refineHead (scan.graph, scan_body);
@@ -1043,6 +1057,12 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   double scale;
   result.geodesic_error = evaluate_candidates (best_label, scale);
   result.scale = scale;
+  {
+    std::array<int, kNumExtremities> u = best_label;
+    for (auto& c : u)
+      c = static_cast<int> (std::find (usable.begin (), usable.end (), c) - usable.begin ());
+    result.shortfall = extremityShortfalls (gt, gs, u, min_scale, max_scale);
+  }
   result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
   const double structure_confidence =
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *

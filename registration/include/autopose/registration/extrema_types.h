@@ -84,8 +84,9 @@ struct ExtremaParameters
     * fitted on the other pairs) by more than this fraction of the head-foot length is a truncated
     * limb's stump (a hand or foot cut off by the view), not the extremity: the five are then not
     * accepted, and four without it may be (allow_one_missing). Right extremities of the benchmark
-    * measured shortfalls up to 0.092 (two at sigma 20 mm: 0.112, 0.150); stumps of hands, feet and
-    * heads cut 12-25 % of height from the tip 0.05-0.16 (doc/correspondence.md). 0 disables. */
+    * measured shortfalls up to 0.092 with five labelled and 0.097 with four (two at sigma 20 mm over
+    * it: 0.112, 0.148); stumps labelled in the hidden-extremity sets -0.013-0.158, median 0.096
+    * (doc/correspondence.md). 0 disables. */
   double max_truncation = 0.10;
   /** When no five-labelling fits, accept a labelling of four with exactly one extremity missing
     * (a hand hidden against the body, a foot or the head out of view): the four are labelled and
@@ -125,6 +126,10 @@ struct LabelledExtremities
   /** Per extremity: surface around the tip relative to the template's (about 1 when the tip is
     * seen all round, about 0.5 when seen from one side only). */
   std::array<double, kNumExtremities> extremity_coverage{{0.0, 0.0, 0.0, 0.0, 0.0}};
+  /** Per extremity: how far its geodesic distances to the other labelled ones fall short of the
+    * template's (scale fitted on the pairs without it), as a fraction of the head-foot length;
+    * above ExtremaParameters::max_truncation it is taken for a truncated limb. NaN = not labelled. */
+  std::array<double, kNumExtremities> shortfall{{0.0, 0.0, 0.0, 0.0, 0.0}};
   /** Paper §2.2 embedding fit of the labelling (both embeddings given; NaN otherwise): best
     * residual of the 4 limb assignments keeping its hands and feet, and of the other 20. */
   double embedding_error = std::numeric_limits<double>::quiet_NaN ();
