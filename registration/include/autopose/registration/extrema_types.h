@@ -96,15 +96,16 @@ struct ExtremaParameters
   bool allow_one_missing = true;
   /** A four-labelling is accepted only below this relative geodesic mismatch over its 6 pairs.
     * Measured on the 243 simulated benchmark cases with the gates open (doc/correspondence.md):
-    * right partial labellings 0.026-0.056, wrong ones 0.056-0.070. */
+    * right partial labellings 0.020-0.056, wrong ones 0.020-0.070. */
   double max_partial_geodesic_error = 0.06;
   /** Left/right confidence a partial labelling needs (one pair is decided from a single limb
     * against the body's midline): right ones measured 0.44-1.0, wrong ones 0.07-0.75 (the 0.75 one
-    * is caught by min_partial_margin); 0.5 keeps a margin above the wrong 0.34. */
+    * is caught by min_partial_margin); 0.5 keeps a margin above the wrong left/right 0.34. */
   double min_partial_side_confidence = 0.5;
   /** The best four-labelling must fit at least this much better (relative mismatch difference)
     * than the best one of another structure (another extremity missing or other candidates):
-    * right ones measured 0.027-0.065, wrong ones 0.0066-0.011. */
+    * right ones measured 0.027-0.148, wrong ones 0.0066-0.011 (and one at sigma 20 mm, 0.068, whose
+    * error is the noise's). */
   double min_partial_margin = 0.02;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
