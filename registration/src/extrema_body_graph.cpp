@@ -3,6 +3,8 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -99,15 +101,36 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   if (static_cast<int> (valid.size ()) <= k)
     return;
 
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
-  Eigen::Vector3d hi = -lo;
+  // The voxel grid lives in the points' own principal frame, with cell boundaries at multiples of
+  // the voxel size from their centroid: the same body moved rigidly then gives the same nodes and
+  // graph (an axis-aligned grid gave other nodes, other extended correspondences and a different
+  // pose: simulated arms_crossed, 10 mm vertex error unmoved, 40 mm under a random motion). Axis
+  // sign flips of the principal frame map this grid onto itself.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero ();
+  for (int i : valid)
+    mean += points.row (i).transpose ();
+  mean /= static_cast<double> (valid.size ());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero ();
   for (int i : valid) {
-    lo = lo.cwiseMin (points.row (i).transpose ());
-    hi = hi.cwiseMax (points.row (i).transpose ());
+    const Eigen::Vector3d d = points.row (i).transpose () - mean;
+    covariance += d * d.transpose ();
   }
-  const double diagonal = (hi - lo).norm ();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca (covariance);
+  const Eigen::Matrix3d axes = pca.eigenvectors ();
+  Eigen::MatrixX3d frame = Eigen::MatrixX3d::Constant (points.rows (), 3, std::numeric_limits<double>::quiet_NaN ());
+  for (int i : valid)
+    frame.row (i) = (points.row (i) - mean.transpose ()) * axes;
+  Eigen::Vector3d frame_lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
+  Eigen::Vector3d frame_hi = -frame_lo;
+  for (int i : valid) {
+    frame_lo = frame_lo.cwiseMin (frame.row (i).transpose ());
+    frame_hi = frame_hi.cwiseMax (frame.row (i).transpose ());
+  }
+  const double diagonal = (frame_hi - frame_lo).norm ();
   if (!(diagonal > 0.0))
     return;
+  // Grid origin: the cell corner at or below frame_lo on the centroid-anchored lattice.
+  auto grid_origin = [&] (double cell) { return (cell * (frame_lo / cell).array ().floor ()).matrix ().eval (); };
 
   // A body's surface area is about diagonal^2 / 2; refine the voxel size on the actual count.
   // At least two points per node on average: finer voxels than the sampling leave holes in the
@@ -116,13 +139,14 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   double size = std::sqrt (0.5 * diagonal * diagonal / target);
   VoxelResult vox;
   for (int iteration = 0; iteration < 4; ++iteration) {
-    vox = voxelize (points, valid, lo, size);
+    vox = voxelize (frame, valid, grid_origin (size), size);
     const double ratio = static_cast<double> (vox.count) / target;
     if (ratio > 0.85 && ratio < 1.15)
       break;
     size *= std::sqrt (ratio);
   }
   graph.voxel_size = size;
+  const Eigen::Vector3d lo = grid_origin (size);
 
   const int n = vox.count;
   Eigen::MatrixX3d centroid = Eigen::MatrixX3d::Zero (n, 3);
@@ -160,7 +184,7 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
     if (node_of_key.size () == static_cast<std::size_t> (n))
       break;
-    const Eigen::Vector3d q = (points.row (i).transpose () - lo) / size;
+    const Eigen::Vector3d q = (frame.row (i).transpose () - lo) / size;
     const std::array<std::int64_t, 3> c{{static_cast<std::int64_t> (std::max (0.0, std::floor (q.x ()))),
                                          static_cast<std::int64_t> (std::max (0.0, std::floor (q.y ()))),
                                          static_cast<std::int64_t> (std::max (0.0, std::floor (q.z ())))}};
@@ -303,9 +327,9 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     if (w < 0)
       ++graph.dropped_points;
   }
-  Eigen::Vector3d nlo = graph.nodes.colwise ().minCoeff ().transpose ();
-  Eigen::Vector3d nhi = graph.nodes.colwise ().maxCoeff ().transpose ();
-  graph.diagonal = (nhi - nlo).norm ();
+  // In the principal frame too (invariant to a rigid motion).
+  const Eigen::MatrixX3d node_frame = (graph.nodes.rowwise () - mean.transpose ()) * axes;
+  graph.diagonal = (node_frame.colwise ().maxCoeff () - node_frame.colwise ().minCoeff ()).norm ();
 }
 
 void

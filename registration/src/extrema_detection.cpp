@@ -969,7 +969,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       partial_reason = r.str ();
     }
     const SubsetFit three =
-        !four_fits && m == 3 ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like, excluded) : SubsetFit ();
+        !four_fits && (m == 3 || m == 4) ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like, excluded) : SubsetFit ();
     const bool three_fits = three.best <= parameters.max_geodesic_error;
     const std::array<int, kNumExtremities>& found = four_fits ? four.pick : three.pick;
     result = LabelledExtremities ();

@@ -139,14 +139,24 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   Eigen::MatrixX3d rest = (d.volume.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () +
                           T.block<3, 1> (0, 3).transpose ();
 
-  // Normalised frame: lengths in units of the body size L, origin at the centroid.
-  const Eigen::RowVector3d lo = rest.colwise ().minCoeff (), hi = rest.colwise ().maxCoeff ();
-  const double L = (hi - lo).norm ();
+  // Normalised frame: lengths in units of the body size L, origin at the centroid. L is the
+  // bounding-box diagonal of the pre-aligned volume in the scan's axes, so it still varies by a
+  // few % with the scan's orientation (a yawed body has another axis-aligned box). The box in the
+  // template's own axes would be invariant, but it is up to 10 % smaller for a bent pose and the
+  // length defaults were measured with this one (test PlasticRoundsBendABarWithoutInverting:
+  // 0.085 -> 0.29 mean distance): not changed without re-measuring them (doc/posing.md).
+  const double L = (rest.colwise ().maxCoeff () - rest.colwise ().minCoeff ()).norm ();
+  // The frame is also turned back to the template's own orientation (row vectors times the
+  // pre-alignment's rotation R undo it): the explicit step's Gershgorin bounds depend on the axes,
+  // and with the world's axes a rigid motion of the scan changed the step, the iteration count
+  // and the pose. Apart from L, the flow is then the same for any rigid motion of the scan.
+  const Eigen::Matrix3d R = T.block<3, 3> (0, 0) / scale;
   const Eigen::RowVector3d centre = rest.colwise ().mean ();
   const double inv_L = 1.0 / L;
-  rest = (rest.rowwise () - centre) * inv_L;
-  const Eigen::MatrixX3d scan = (d.target.rowwise () - centre) * inv_L;
-  const Eigen::MatrixX3d corr_dst = (d.corr_target.rowwise () - centre) * inv_L;
+  rest = ((rest.rowwise () - centre) * inv_L) * R;
+  const Eigen::MatrixX3d scan = ((d.target.rowwise () - centre) * inv_L) * R;
+  const Eigen::MatrixX3d corr_dst = ((d.corr_target.rowwise () - centre) * inv_L) * R;
+  const Eigen::Matrix3d LRt = L * R.transpose ();  // normalised frame -> world: x * L R^T + centre
 
   InvertibleFEMParameters material;
   material.youngs_modulus = par.youngs_modulus;
@@ -481,7 +491,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       result.energy_history.push_back (energy);
       if (observer_)
       {
-        observed = (x * L).rowwise () + centre;
+        observed = (x * LRt).rowwise () + centre;
         GradientFlowIterationInfo info;
         info.stage = stage;
         info.iteration = it;
@@ -549,7 +559,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   }
   result.elastic_energy = fem.computeEnergy (x);
   result.inverted_tetrahedra = fem.countInverted (x);
-  result.positions = (x * L).rowwise () + centre;
+  result.positions = (x * LRt).rowwise () + centre;
 }
 
 } // namespace registration

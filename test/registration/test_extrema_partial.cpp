@@ -251,3 +251,29 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
   EXPECT_NE (r.message.find ("found: head left_foot right_foot"), std::string::npos) << r.message;
 }
 
+
+// The neighbour graph is voxelised in the points' principal frame (extrema_body_graph.cpp), so a
+// rigid motion of the scan changes nothing but rounding: the same labelling and the same pairs.
+// With the former axis-aligned grid a random motion gave other nodes and other extended pairs (on
+// this scan only 2 of 60 pairs stayed, and the extremities moved to other points). Rounding can
+// move a point across a voxel boundary, so 95 % identical
+// pairs is asked of the extension; the labelled extremities must be identical.
+TEST (ExtremaPartial, RigidMotionOfTheScanGivesTheSamePairs)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const Scan scan = simulate ("walking", 1, false);
+  std::vector<ExtremaPair> before, after;
+  ASSERT_TRUE (m.match (scan.points, nullptr, before)) << m.getScanExtremities ().message;
+  const auto labelled = m.getScanExtremities ().index;
+  const Eigen::Isometry3d motion = autopose::randomRigidMotion (77);
+  const Eigen::MatrixX3d moved = (scan.points * motion.linear ().transpose ()).rowwise () + motion.translation ().transpose ();
+  ASSERT_TRUE (m.match (moved, nullptr, after)) << m.getScanExtremities ().message;
+  EXPECT_EQ (m.getScanExtremities ().index, labelled);
+  ASSERT_EQ (after.size (), before.size ());
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < before.size (); ++i)
+    same += (before[i].source == after[i].source && before[i].target == after[i].target) ? 1 : 0;
+  EXPECT_GE (static_cast<double> (same), 0.95 * static_cast<double> (before.size ())) << same << " of " << before.size ();
+}

@@ -24,7 +24,7 @@ struct BodyGraph
   std::vector<int> targets;           ///< CSR neighbour indices
   std::vector<double> lengths;        ///< CSR edge lengths
   double voxel_size = 0.0;
-  double diagonal = 0.0;              ///< bounding-box diagonal of the kept nodes
+  double diagonal = 0.0;              ///< bounding-box diagonal of the kept nodes in their principal frame
   int pieces = 0;                     ///< pieces before bridging (after dropping clutter)
   int dropped_points = 0;             ///< input points in dropped pieces
 
