@@ -104,8 +104,9 @@ expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const st
       continue;
     ASSERT_GE (r.index[static_cast<std::size_t> (e)], 0) << extremityName (e);
     EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
-    if (e != 0)
+    if (e != 0) {
       EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+    }
     EXPECT_EQ (pairs[static_cast<std::size_t> (labelled)].label, e);
     EXPECT_EQ (pairs[static_cast<std::size_t> (labelled)].residual, 0.0);
     ++labelled;

@@ -65,8 +65,9 @@ TEST (SurfaceDetail, LeavesPartsWithoutDataAlone)
   double top_r = 0.0;
   for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
   {
-    if (rest.vertices (i, 1) < -0.6)
+    if (rest.vertices (i, 1) < -0.6) {
       EXPECT_NEAR (mesh.vertices.row (i).norm (), 1.0, 1e-3) << "vertex " << i;
+    }
     if (rest.vertices (i, 1) > 0.5)
     {
       top_r += mesh.vertices.row (i).norm ();
