@@ -48,6 +48,26 @@ ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, doubl
   return sum / count;
 }
 
+/** Toe vector of one foot: tip minus mid-foot, with its component along the shin removed (so it
+  * points forward). False when a ring of the foot is not found (e.g. a foot cut by the view). */
+bool
+toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector<double>& distance, double length,
+           double band, Eigen::Vector3d& toe)
+{
+  const Eigen::Vector3d mid = ringCentroid (graph, distance, 0.07 * length, band);
+  const Eigen::Vector3d ankle = ringCentroid (graph, distance, 0.13 * length, band);
+  const Eigen::Vector3d shin = ringCentroid (graph, distance, 0.24 * length, band);
+  if (!mid.allFinite () || !ankle.allFinite () || !shin.allFinite ())
+    return false;
+  Eigen::Vector3d axis = ankle - shin;
+  toe = tip - mid;
+  if (axis.norm () > 0.0) {
+    axis.normalize ();
+    toe -= toe.dot (axis) * axis;
+  }
+  return true;
+}
+
 double
 geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b)
 {
@@ -192,19 +212,9 @@ sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& no
   // Toes point forward: tip minus mid-foot, perpendicular to the shin.
   forward.setZero ();
   for (int foot : {kLF, kRF}) {
-    const Eigen::Vector3d tip = position (node[foot]);
-    const Eigen::Vector3d mid = ringCentroid (graph, *distance[foot], 0.07 * length, band);
-    const Eigen::Vector3d ankle = ringCentroid (graph, *distance[foot], 0.13 * length, band);
-    const Eigen::Vector3d shin = ringCentroid (graph, *distance[foot], 0.24 * length, band);
-    if (!mid.allFinite () || !ankle.allFinite () || !shin.allFinite ())
-      continue;
-    Eigen::Vector3d axis = ankle - shin;
-    Eigen::Vector3d toe = tip - mid;
-    if (axis.norm () > 0.0) {
-      axis.normalize ();
-      toe -= toe.dot (axis) * axis;
-    }
-    forward += toe;
+    Eigen::Vector3d toe;
+    if (toeVector (graph, position (node[foot]), *distance[foot], length, band, toe))
+      forward += toe;
   }
   forward -= forward.dot (up) * up;
   const double reliability = std::min (1.0, forward.norm () / (0.08 * length));
@@ -317,19 +327,9 @@ partialSideEvidence (const BodyGraph& graph, const LabelledBody& b, const Labell
   for (int f : {kLF, kRF}) {
     if (!present (f))
       continue;
-    const Eigen::Vector3d tip = position (b.node[static_cast<std::size_t> (f)]);
-    const Eigen::Vector3d mid = ringCentroid (graph, field (f), 0.07 * length, band);
-    const Eigen::Vector3d ankle = ringCentroid (graph, field (f), 0.13 * length, band);
-    const Eigen::Vector3d shin = ringCentroid (graph, field (f), 0.24 * length, band);
-    if (!mid.allFinite () || !ankle.allFinite () || !shin.allFinite ())
-      continue;
-    Eigen::Vector3d axis = ankle - shin;
-    Eigen::Vector3d toe = tip - mid;
-    if (axis.norm () > 0.0) {
-      axis.normalize ();
-      toe -= toe.dot (axis) * axis;
-    }
-    forward += toe;
+    Eigen::Vector3d toe;
+    if (toeVector (graph, position (b.node[static_cast<std::size_t> (f)]), field (f), length, band, toe))
+      forward += toe;
   }
   forward -= forward.dot (up) * up;
   // The toe vector of one foot is half of two: the same reliability per foot.

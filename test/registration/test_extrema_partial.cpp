@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <autopose/common/cloud_io.h>
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/extrema_matcher.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
@@ -213,10 +214,7 @@ TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
-  const auto cloud = autopose::loadCloud (path);
-  Eigen::MatrixX3d points (static_cast<Eigen::Index> (cloud->size ()), 3);
-  for (std::size_t i = 0; i < cloud->size (); ++i)
-    points.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
+  const Eigen::MatrixX3d points = autopose::cloudToPoints (*autopose::loadCloud (path));
   std::vector<ExtremaPair> pairs;
   EXPECT_FALSE (m.match (points, nullptr, pairs));
   EXPECT_TRUE (pairs.empty ());
@@ -238,10 +236,7 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
-  const auto cloud = autopose::loadCloud (path);
-  Eigen::MatrixX3d points (static_cast<Eigen::Index> (cloud->size ()), 3);
-  for (std::size_t i = 0; i < cloud->size (); ++i)
-    points.row (static_cast<Eigen::Index> (i)) = (*cloud)[i].getVector3fMap ().cast<double> ().transpose ();
+  const Eigen::MatrixX3d points = autopose::cloudToPoints (*autopose::loadCloud (path));
   std::vector<ExtremaPair> pairs;
   EXPECT_FALSE (m.match (points, nullptr, pairs));
   const auto& r = m.getScanExtremities ();

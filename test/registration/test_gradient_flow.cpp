@@ -1,6 +1,7 @@
 // Tests of NonRigidGradientFlowRegistration on real data (ama_bouncing, paper §3.2-3.4) with
 // ground-truth correspondences, so that posing is measured apart from the correspondence stage.
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/surface/template_bundle.h>
@@ -43,15 +44,6 @@ fixture ()
   return f;
 }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr
-toCloud (const Eigen::MatrixX3d& v)
-{
-  pcl::PointCloud<pcl::PointXYZ>::Ptr c (new pcl::PointCloud<pcl::PointXYZ>);
-  for (Eigen::Index i = 0; i < v.rows (); ++i)
-    c->push_back (pcl::PointXYZ (v (i, 0), v (i, 1), v (i, 2)));
-  return c;
-}
-
 /** 60 seeded vertex pairs i <-> i (the paper's extended correspondences are about 60). */
 pcl::CorrespondencesPtr
 groundTruthCorrespondences (Eigen::Index num_vertices, int count = 60)
@@ -87,7 +79,7 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   const Fixture& f = fixture ();
   Registration reg;
   reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (toCloud (f.target.vertices));
+  reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
   reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
   pcl::PolygonMesh out;
   reg.align (out);
@@ -132,7 +124,7 @@ TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
   {
     Registration reg;
     reg.setTemplateBundle (f.bundle);
-    reg.setInputTarget (toCloud (f.target.vertices));
+    reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
     reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
     reg.align (*out);
   }
@@ -152,7 +144,7 @@ TEST (NonRigidGradientFlowRegistration, RecoversPureRigidMotion)
   const Eigen::MatrixX3d moved = (tpl.vertices * R.transpose ()).rowwise () + t;
   Registration reg;
   reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (toCloud (moved));
+  reg.setInputTarget (autopose::pointsToCloud (moved));
   reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
   pcl::PointCloud<pcl::PointXYZ> out;
   reg.align (out);
@@ -182,7 +174,7 @@ TEST (NonRigidGradientFlowRegistration, RefusesMissingInputs)
   EXPECT_FALSE (reg.hasConverged ());
   EXPECT_TRUE (out.empty ());
   reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (toCloud (f.target.vertices));
+  reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
   reg.align (out);  // no correspondences
   EXPECT_FALSE (reg.hasConverged ());
   EXPECT_NE (reg.getErrorMessage ().find ("correspondences"), std::string::npos);
@@ -219,7 +211,7 @@ TEST (NonRigidGradientFlowRegistration, RecoversTheScaleOfAScaledCopy)
   const Eigen::MatrixX3d scaled = (s * tpl.vertices * R.transpose ()).rowwise () + t;
   Registration reg;
   reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (toCloud (scaled));
+  reg.setInputTarget (autopose::pointsToCloud (scaled));
   reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
   pcl::PointCloud<pcl::PointXYZ> out;
   reg.align (out);
@@ -253,7 +245,7 @@ TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
     p.plastic_rounds = rounds[k];
     reg.setParameters (p);
     reg.setTemplateBundle (f.bundle);
-    reg.setInputTarget (toCloud (larger));
+    reg.setInputTarget (autopose::pointsToCloud (larger));
     reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);
@@ -296,7 +288,7 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   p.plastic_rounds = 0;      // but this test is about the rejection alone
   reg.setParameters (p);
   reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (toCloud (tpl.vertices));
+  reg.setInputTarget (autopose::pointsToCloud (tpl.vertices));
   reg.setCorrespondences (c);
   pcl::PointCloud<pcl::PointXYZ> out;
   reg.align (out);
@@ -438,7 +430,7 @@ TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
     detail.rounds = 0;  // the cloud stage alone
     reg.setSurfaceDetail (detail);
     reg.setTemplateBundle (f.bundle);
-    reg.setInputTarget (toCloud (noisy));
+    reg.setInputTarget (autopose::pointsToCloud (noisy));
     reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);

@@ -5,6 +5,7 @@
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/gradient_flow_solver.h>
@@ -31,15 +32,6 @@ using Estimation = registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, 
 
 namespace {
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr
-toCloud (const Eigen::MatrixX3d& v)
-{
-  pcl::PointCloud<pcl::PointXYZ>::Ptr c (new pcl::PointCloud<pcl::PointXYZ>);
-  for (Eigen::Index i = 0; i < v.rows (); ++i)
-    c->push_back (pcl::PointXYZ (v (i, 0), v (i, 1), v (i, 2)));
-  return c;
-}
-
 double
 residual (const Eigen::Matrix4d& T, const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
 {
@@ -60,7 +52,7 @@ makeMatching (const TriangleMesh& tpl)
 {
   Matching m;
   m.samples = sampleMeshUniform (tpl, 20000, 42);
-  m.source = toCloud (m.samples.points);
+  m.source = autopose::pointsToCloud (m.samples.points);
   m.estimation.reset (new Estimation);
   m.estimation->setSourceLocations (m.samples.locations);
   m.estimation->setInputSource (m.source);
@@ -160,7 +152,7 @@ TEST (NonRigidGradientFlowRegistration, ExtremityScaleOfTheTemplatesOwnWalkingBo
   opt.motion = randomRigidMotion (7, 1.0);
   const SimulatedScan sim = simulateScan (person, cameraPreset ("three", person, 2.5), opt);
   Matching m = makeMatching (loadDefaultTemplate ());
-  m.estimation->setInputTarget (toCloud (sim.points));
+  m.estimation->setInputTarget (autopose::pointsToCloud (sim.points));
   pcl::Correspondences corr;
   m.estimation->determineCorrespondences (corr);
   ASSERT_TRUE (m.estimation->getTargetExtremities ().complete) << m.estimation->getMessage ();
@@ -184,7 +176,7 @@ TEST (NonRigidGradientFlowRegistration, UsesTheExtremityScaleOfItsEstimation)
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
   reg.setTemplateBundle (bundle);
   reg.setInputSource (m.source);
-  reg.setInputTarget (toCloud (truth));
+  reg.setInputTarget (autopose::pointsToCloud (truth));
   reg.setCorrespondenceEstimation (m.estimation);
   pcl::PolygonMesh out;
   reg.align (out);
