@@ -1064,6 +1064,9 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     result.shortfall = extremityShortfalls (gt, gs, u, min_scale, max_scale);
   }
   result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
+  // Margin of every other left/right variant, indexed by the swaps relative to the chosen one.
+  for (int v = 0; v < 4; ++v)
+    result.side_gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
   const double structure_confidence =
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *
       std::min (1.0, std::isfinite (second) ? (second - best) / std::max (best, 0.02) : 1.0);
@@ -1110,6 +1113,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       << std::abs (hands_weaker ? scan_body.hand_side : scan_body.foot_side) << "; hands "
       << std::abs (scan_body.hand_side) << ", feet " << std::abs (scan_body.foot_side) << "; toes not visible?)";
     result.message = s.str ();
+    result.side_undecided = true;
     return;
   }
   result.complete = true;

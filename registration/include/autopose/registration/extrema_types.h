@@ -118,6 +118,15 @@ struct LabelledExtremities
   std::array<Eigen::Vector3d, kNumExtremities> position;          ///< their positions
   double confidence = 0.0;           ///< 0..1, product of the labelling and left/right margins
   double side_confidence = 0.0;      ///< 0..1, left/right margin alone
+  /** Five labelled: how much worse (same units as side_confidence, before its clamp to 1) each
+    * left/right variant of the chosen labelling scored, indexed by swap mask relative to it
+    * (bit 0: hands swapped, bit 1: feet swapped; [0] = 0). Infinite when not computed. */
+  std::array<double, 4> side_gap{{0.0, std::numeric_limits<double>::infinity (), std::numeric_limits<double>::infinity (),
+                                  std::numeric_limits<double>::infinity ()}};
+  /** Five extremities labelled and only left/right left undecided (side_confidence below
+    * ExtremaParameters::min_side_confidence): refused, but the labelling and its side variants
+    * are there for a caller that can test them (e.g. by posing, ExtremaMatcher::matchSideVariant). */
+  bool side_undecided = false;
   double geodesic_error = 0.0;       ///< relative geodesic mismatch of the chosen labelling
   double scale = 1.0;                ///< scan length per template length
   /** Per extremity: signed relative mismatch of its four geodesic distances to the others,
