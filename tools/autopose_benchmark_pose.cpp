@@ -212,9 +212,21 @@ bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
 /** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
   * Returns false (and the estimator's message) when the scan is refused; scale = the extremity
   * geodesics' scan-per-template length ratio (extremityScale), autopose_pose's similarity scale. */
+/** Left/right variants of the labelling (swap masks) and their correspondences, as autopose_pose
+  * poses them when the side is undecided (several), or nothing (the labelling alone). */
+struct Hypotheses
+{
+  std::vector<pcl::CorrespondencesConstPtr> sets;
+  std::vector<int> masks;
+};
+
+/** Diagnostic (-side_variants): every case with five labelled is posed with each of its four
+  * left/right variants separately, and the criteria are printed beside the vertex error. */
+bool diagnose_side_variants = false;
+
 bool
 extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
-                        pcl::Correspondences& corr, std::string& message, double& scale)
+                        pcl::Correspondences& corr, std::string& message, double& scale, Hypotheses& hypotheses)
 {
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
   source = autopose::pointsToCloud (samples.points);
@@ -225,6 +237,23 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   est.determineCorrespondences (corr);
   message = est.getMessage ();
   scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
+  hypotheses = Hypotheses ();
+  std::vector<int> masks = est.getSideHypotheses ();
+  if (diagnose_side_variants && !masks.empty ())
+    masks = {0, 1, 2, 3};
+  if (masks.size () > 1)
+  {
+    for (int m : masks)
+    {
+      pcl::CorrespondencesPtr c (new pcl::Correspondences);
+      est.determineSideVariantCorrespondences (m, *c);
+      hypotheses.sets.push_back (c);
+      hypotheses.masks.push_back (m);
+    }
+    if (corr.empty ())
+      corr = *hypotheses.sets.front ();
+    return true;
+  }
   return est.getTargetExtremities ().accepted && corr.size () >= 4;
 }
 
@@ -239,6 +268,7 @@ setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::Temp
   reg.setInputSource (source);
   reg.setInputTarget (scan);
   reg.setCorrespondences (corr);
+  reg.setCorrespondenceHypotheses (std::vector<pcl::CorrespondencesConstPtr> ());
   autopose::registration::GradientFlowParameters gp = reg.getParameters ();
   gp.estimate_scale = !rigid;
   gp.pre_alignment_scale = scale;
@@ -297,6 +327,7 @@ run (const Case& c)
     pcl::CorrespondencesPtr corr (new pcl::Correspondences);
     Cloud::Ptr source;
     double scale = 0.0;  // the similarity scale: Umeyama's for the ground-truth pairs, else the extremities'
+    Hypotheses hypotheses;
     if (c.ground_truth_correspondences)
     {
       source = autopose::pointsToCloud (mesh.vertices);
@@ -317,7 +348,7 @@ run (const Case& c)
     else
     {
       std::string message;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale))
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
       {
         row.t_corr = ms (t0);
         // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
@@ -332,7 +363,31 @@ run (const Case& c)
     t0 = clock::now ();
     const std::clock_t cpu0 = std::clock ();
     Registration reg;
+    if (diagnose_side_variants && hypotheses.sets.size () > 1)
+    {
+      // Each variant alone: its final energies and fit beside its vertex error.
+      for (std::size_t h = 0; h < hypotheses.sets.size (); ++h)
+      {
+        pcl::CorrespondencesPtr one (new pcl::Correspondences (*hypotheses.sets[h]));
+        setUpRegistration (reg, bundle, source, scan, one, c.rigid, scale);
+        pcl::PointCloud<pcl::PointXYZ> o;
+        reg.align (o);
+        if (o.empty ())
+          continue;
+        const auto& r = reg.getResult ();
+        autopose::TriangleMesh cage = reg.getPosedTemplate ();
+        bundle->weights.apply (r.positions, cage.vertices);
+        const double s2m = 1000 * autopose::registration::pointToMeshDistances (cage, autopose::cloudToPoints (*scan)).mean ();
+        const double vm =
+            truth.numVertices () == cage.numVertices () ? 1000 * (cage.vertices - truth.vertices).rowwise ().norm ().mean () : NAN;
+        print_info ("SIDE\t%s\tmask %d\tenergy %.6g\telastic %.6g\tscan->cage %.2f mm\tinverted %d\tvertex mean %.1f mm\n",
+                    c.name.c_str (), hypotheses.masks[h], r.energy_history.empty () ? NAN : r.energy_history.back (),
+                    r.elastic_energy, s2m, r.inverted_tetrahedra, vm);
+      }
+    }
     setUpRegistration (reg, bundle, source, scan, corr, c.rigid, scale);
+    if (hypotheses.sets.size () > 1)
+      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
     pcl::PointCloud<pcl::PointXYZ> out;
     reg.align (out);
     row.t_flow = ms (t0);
@@ -349,6 +404,12 @@ run (const Case& c)
     row.inverted = reg.getNumberOfInvertedTetrahedra ();
     if (!reg.hasConverged ())
       row.note += "not converged; ";
+    if (reg.getHypothesisFits ().size () > 1)
+    {
+      const auto& fits = reg.getHypothesisFits ();
+      row.note += "left/right undecided: " + std::to_string (fits.size ()) + " variants posed, kept " +
+                  std::to_string (fits[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask) + "; ";
+    }
     if (reg.getResult ().rejected_correspondences > 0)
       row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
                   " correspondences rejected";
@@ -460,7 +521,8 @@ endToEndChild (const std::string& which, const std::string& data)
       pcl::CorrespondencesPtr corr (new pcl::Correspondences);
       std::string message;
       double scale = 0.0;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale))
+      Hypotheses hypotheses;
+      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
       {
         std::printf ("E2E refused %s\n", message.c_str ());
         return 0;
@@ -468,6 +530,8 @@ endToEndChild (const std::string& which, const std::string& data)
       const auto t1 = clock::now ();
       Registration reg;
       setUpRegistration (reg, bundle, source, scan, corr, rigid, scale);
+      if (hypotheses.sets.size () > 1)
+        reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
       pcl::PolygonMesh posed;
       reg.align (posed);
       const auto t2 = clock::now ();
@@ -771,6 +835,8 @@ main (int argc, char** argv)
                 "  -noise_only = only the Figure 10 sweep\n"
                 "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
                 "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
+                "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
+                "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
@@ -781,6 +847,7 @@ main (int argc, char** argv)
   if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
     return endToEndChild (e2e, data);
   const bool quick = find_switch (argc, argv, "-quick");
+  diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   std::vector<std::string> only;  // case-name filters (-only): a subset run for development
   {

@@ -44,7 +44,9 @@ printHelp (const char* name)
   print_info ("  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
               "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
               "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
-              "  the five extremities (head, hands, feet).\n");
+              "  the five extremities (head, hands, feet), or four of them with the fifth clearly missing. When\n"
+              "  the five are found but left and right cannot be told apart (e.g. the toes are not seen), every\n"
+              "  left/right variant the evidence cannot exclude is posed and the least-energy fit kept.\n");
   print_info ("  where options are:\n");
   print_info ("     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: ");
   print_value ("1");
@@ -259,8 +261,26 @@ main (int argc, char** argv)
     est->setInputTarget (scan);
     pcl::CorrespondencesPtr corr (new pcl::Correspondences);
     est->determineCorrespondences (*corr);
+    const double extremity_scale = autopose::registration::extremityScale (est->getMatcher ());
+    // Left and right undecided on the scan (e.g. toes not visible): pose every variant the
+    // evidence cannot exclude and keep the least-energy fit (doc/posing.md) instead of refusing.
+    const std::vector<int> variants = est->getSideHypotheses ();
+    std::vector<pcl::CorrespondencesConstPtr> hypotheses;
+    if (variants.size () > 1)
+    {
+      print_info ("  left and right are undecided (side confidence %.2f): posing %zu left/right variants, keeping the "
+                  "least-energy fit\n",
+                  est->getTargetExtremities ().side_confidence, variants.size ());
+      for (int v : variants)
+      {
+        pcl::CorrespondencesPtr c (new pcl::Correspondences);
+        est->determineSideVariantCorrespondences (v, *c);
+        hypotheses.push_back (c);
+      }
+      *corr = *hypotheses.front ();
+    }
     stages.push_back ({"correspondences", tt.toc ()});
-    if (!est->getTargetExtremities ().accepted || corr->size () < 4)
+    if ((!est->getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
     {
       print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());
       print_error ("Nothing written. A scan must show the head, both hands and both feet.\n");
@@ -276,13 +296,15 @@ main (int argc, char** argv)
     reg.setInputSource (source);
     reg.setInputTarget (scan);
     reg.setCorrespondences (corr);
+    if (!hypotheses.empty ())
+      reg.setCorrespondenceHypotheses (hypotheses, variants);
     autopose::registration::GradientFlowParameters gp;
     gp.alignment_stiffness = k;
     gp.estimate_scale = !find_switch (argc, argv, "-rigid");
     // The similarity's scale: the extremity geodesics' (pose-invariant) unless told otherwise.
     gp.pre_alignment_scale = fixed_scale > 0.0 ? fixed_scale
                              : find_switch (argc, argv, "-umeyama") ? 0.0
-                                                                    : autopose::registration::extremityScale (est->getMatcher ());
+                                                                    : extremity_scale;
     gp.plastic_rounds = rounds;
     gp.cloud_neighbours = anchor_points;
     reg.setParameters (gp);
@@ -330,6 +352,18 @@ main (int argc, char** argv)
     {
       print_error ("Posing failed: %s. Nothing written.\n", reg.getErrorMessage ().c_str ());
       return 1;
+    }
+    if (reg.getHypothesisFits ().size () > 1)
+    {
+      const auto& fits = reg.getHypothesisFits ();
+      for (std::size_t h = 0; h < fits.size (); ++h)
+        print_info ("  variant %d (%s): final energy %.4g, elastic %.4g, scan -> mesh %.1f mm%s\n", fits[h].swap_mask,
+                    fits[h].swap_mask == 0 ? "as labelled" : fits[h].swap_mask == 1 ? "hands swapped"
+                                                           : fits[h].swap_mask == 2 ? "feet swapped"
+                                                                                    : "hands and feet swapped",
+                    fits[h].energy, fits[h].elastic_energy, fits[h].scan_to_mesh * unit.to_millimetres,
+                    static_cast<int> (h) == reg.getChosenHypothesis () ? "  <- kept" : "");
+      *corr = *hypotheses[static_cast<std::size_t> (reg.getChosenHypothesis ())];
     }
     const auto& result = reg.getResult ();
     print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f, %d correspondences rejected, %d plastic rounds\n",

@@ -1,6 +1,7 @@
 #include <autopose/registration/extrema_extension.h>
 #include <autopose/registration/extrema_matcher.h>
 
+#include <algorithm>
 #include <numeric>
 #include <sstream>
 
@@ -64,6 +65,7 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
 {
   pairs.clear ();
   scan_result_ = LabelledExtremities ();
+  matched_result_ = LabelledExtremities ();
   if (!template_ready_) {
     scan_result_.message = "no labelled template (setTemplate failed or was not called)";
     return (false);
@@ -78,8 +80,69 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     return (false);
   }
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
+  matched_body_ = scan_body_;
+  matched_result_ = scan_result_;
   if (!scan_result_.accepted)
     return (false);
+  extend (pairs);
+  return (true);
+}
+
+bool
+ExtremaMatcher::matchSideVariant (int swap_mask, std::vector<ExtremaPair>& pairs)
+{
+  pairs.clear ();
+  const bool five = std::all_of (matched_result_.index.begin (), matched_result_.index.end (), [] (int i) { return i >= 0; });
+  if (!template_ready_ || !five || !(matched_result_.accepted || matched_result_.side_undecided) || swap_mask < 0 ||
+      swap_mask > 3)
+    return (false);
+  scan_body_ = matched_body_;
+  scan_result_ = matched_result_;
+  // Swapping two labels permutes every per-extremity field of the labelled body; the side
+  // evidence of a swapped pair changes sign, and up, forward and the tip areas' sum stay.
+  auto swap_labels = [this] (int a, int b) {
+    const auto ua = static_cast<std::size_t> (a), ub = static_cast<std::size_t> (b);
+    std::swap (scan_body_.node[ua], scan_body_.node[ub]);
+    std::swap (scan_body_.distance[ua], scan_body_.distance[ub]);
+    std::swap (scan_body_.tip_area[ua], scan_body_.tip_area[ub]);
+    scan_body_.geodesic.row (a).swap (scan_body_.geodesic.row (b));
+    scan_body_.geodesic.col (a).swap (scan_body_.geodesic.col (b));
+    scan_body_.embedding.row (a).swap (scan_body_.embedding.row (b));
+    std::swap (scan_result_.index[ua], scan_result_.index[ub]);
+    std::swap (scan_result_.position[ua], scan_result_.position[ub]);
+    std::swap (scan_result_.extremity_error[ua], scan_result_.extremity_error[ub]);
+    std::swap (scan_result_.extremity_coverage[ua], scan_result_.extremity_coverage[ub]);
+    std::swap (scan_result_.shortfall[ua], scan_result_.shortfall[ub]);
+  };
+  if (swap_mask & 1) {
+    swap_labels (static_cast<int> (Extremity::kLeftHand), static_cast<int> (Extremity::kRightHand));
+    scan_body_.hand_side = -scan_body_.hand_side;
+  }
+  if (swap_mask & 2) {
+    swap_labels (static_cast<int> (Extremity::kLeftFoot), static_cast<int> (Extremity::kRightFoot));
+    scan_body_.foot_side = -scan_body_.foot_side;
+  }
+  // The variant's margins relative to itself: the gaps of the others shift by its own.
+  const std::array<double, 4> gap = matched_result_.side_gap;
+  for (int v = 0; v < 4; ++v)
+    scan_result_.side_gap[static_cast<std::size_t> (v)] =
+        gap[static_cast<std::size_t> (v ^ swap_mask)] - gap[static_cast<std::size_t> (swap_mask)];
+  scan_result_.accepted = true;
+  scan_result_.complete = true;
+  if (swap_mask != 0) {
+    std::ostringstream s;
+    s << "left/right variant " << swap_mask << " (" << ((swap_mask & 1) ? "hands" : "")
+      << (swap_mask == 3 ? " and " : "") << ((swap_mask & 2) ? "feet" : "") << " swapped) of: " << matched_result_.message;
+    scan_result_.message = s.str ();
+  }
+  extend (pairs);
+  return (true);
+}
+
+void
+ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
+{
+  pairs.clear ();
   // The front landmark only when the template has one (the descriptors must match in length).
   if (template_body_.front >= 0)
     addFrontLandmark (scan_.graph, scan_body_);
@@ -96,7 +159,6 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
   for (std::size_t i = 0; i < extended.size (); ++i)
     pairs.push_back ({template_.graph.representative[static_cast<std::size_t> (extended[i])],
                       scan_.graph.representative[static_cast<std::size_t> (scan_nodes[i])], residual[i], -1});
-  return (true);
 }
 
 std::vector<char>

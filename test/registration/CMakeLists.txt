@@ -74,3 +74,6 @@ if(TARGET autopose_pose)
     set_tests_properties(test_pose_tool_bad_${name} PROPERTIES TIMEOUT 60)
   endforeach()
 endif()
+# -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing) --
+autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cpp
+  DEPS autopose_registration autopose_surface autopose_common TIMEOUT 120)

@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -183,6 +185,36 @@ public:
   void
   determineReciprocalCorrespondences (pcl::Correspondences& correspondences,
                                       double max_distance = std::numeric_limits<double>::max ()) override;
+
+  /** \brief The left/right variants of the last labelling that its evidence cannot exclude:
+    * swap masks (bit 0: hands swapped, bit 1: feet swapped; 0 = as labelled, always first) whose
+    * side margin (LabelledExtremities::side_gap) is below max_gap. Non-empty only when all five
+    * were labelled: accepted, or refused only because left and right are undecidable
+    * (LabelledExtremities::side_undecided), in which case a caller that can test the variants
+    * (NonRigidGradientFlowRegistration poses each and keeps the lowest-energy fit) may.
+    * \param[in] max_gap margin below which a variant stays; <= 0: ExtremaParameters::min_side_confidence */
+  std::vector<int>
+  getSideHypotheses (double max_gap = 0.0) const
+  {
+    std::vector<int> masks;
+    const LabelledExtremities& r = matcher_.getScanExtremities ();
+    const bool five = std::all_of (r.index.begin (), r.index.end (), [] (int i) { return i >= 0; });
+    if (!five || !(r.accepted || r.side_undecided))
+      return (masks);
+    const double limit = max_gap > 0.0 ? max_gap : matcher_.getParameters ().min_side_confidence;
+    masks.push_back (0);
+    for (int v = 1; v < 4; ++v)
+      if (r.side_gap[static_cast<std::size_t> (v)] < limit)
+        masks.push_back (v);
+    return (masks);
+  }
+
+  /** \brief The correspondences of a left/right variant of the last labelling (see
+    * getSideHypotheses), without analysing the scan again; afterwards getTargetExtremities ()
+    * is that variant. Empty when the last labelling did not have all five. */
+  void
+  determineSideVariantCorrespondences (int swap_mask, pcl::Correspondences& correspondences,
+                                       double max_distance = std::numeric_limits<double>::max ());
 
   typename Base::Ptr
   clone () const override

@@ -65,6 +65,15 @@ public:
   bool
   match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, std::vector<ExtremaPair>& pairs);
 
+  /** \brief Re-extends the last match with its left/right labels swapped: bit 0 of swap_mask
+    * swaps the hands, bit 1 the feet (0 = the labelling as chosen). Valid after a match that
+    * labelled all five, accepted or refused only for an undecidable side
+    * (LabelledExtremities::side_undecided); the scan is not analysed again. The variant becomes
+    * the scan's labelling (getScanExtremities, getScanBody) until the next match.
+    * \return false (pairs empty) when the last match did not label all five */
+  bool
+  matchSideVariant (int swap_mask, std::vector<ExtremaPair>& pairs);
+
   /** The template's labelled extremities (template point indices). */
   const LabelledExtremities&
   getTemplateExtremities () const
@@ -111,6 +120,10 @@ public:
   }
 
 private:
+  /** The labelled extremities first (Extremity order), then the extended pairs. */
+  void
+  extend (std::vector<ExtremaPair>& pairs);
+
   ExtremaParameters parameters_;
   BodyAnalysis template_;
   LabelledBody template_body_;
@@ -119,6 +132,8 @@ private:
   BodyAnalysis scan_;
   LabelledBody scan_body_;
   LabelledExtremities scan_result_;
+  LabelledBody matched_body_;           ///< scan_body_ as labelled by the last match
+  LabelledExtremities matched_result_;  ///< scan_result_ of the last match
   bool template_ready_ = false;
   std::string message_;
 };

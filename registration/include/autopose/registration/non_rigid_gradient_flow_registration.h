@@ -40,6 +40,19 @@ namespace registration {
   * \endcode
   * \author posing \ingroup registration
   */
+/** \brief How one correspondence hypothesis posed (NonRigidGradientFlowRegistration tries
+  * several when left and right are undecided). Energies are in the flow's normalised frame. */
+struct CorrespondenceHypothesisFit
+{
+  int swap_mask = 0;              ///< left/right variant (bit 0: hands, bit 1: feet swapped), -1 = given set
+  bool posed = false;             ///< the flow ran
+  double energy = 0.0;            ///< total energy at the end (elastic + springs)
+  double elastic_energy = 0.0;    ///< elastic part at the end
+  double scan_to_mesh = 0.0;      ///< mean scan -> posed template (MVC image) distance, input units
+  int inverted_tetrahedra = 0;
+  std::size_t correspondences = 0;///< used (after rejectors)
+};
+
 template <typename PointSource, typename PointTarget, typename Scalar = float>
 class NonRigidGradientFlowRegistration : public pcl::PCLBase<PointSource>
 {
@@ -96,6 +109,37 @@ public:
     * similarity pre-alignment uses its pose-invariant scale (extremityScale: extremity geodesics). */
   void
   setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
+  /** \brief Several candidate correspondence sets (e.g. the left/right variants of a labelling
+    * whose side is undecided, ExtremaCorrespondenceEstimation::getSideHypotheses): align poses
+    * the template with each and keeps the fit of least final energy (doc/posing.md). While set,
+    * it replaces setCorrespondences. swap_masks (optional, same length) label them in
+    * getHypothesisFits (). */
+  void
+  setCorrespondenceHypotheses (const std::vector<pcl::CorrespondencesConstPtr>& hypotheses,
+                               const std::vector<int>& swap_masks = std::vector<int> ())
+  {
+    hypotheses_ = hypotheses;
+    hypothesis_masks_ = swap_masks;
+  }
+
+  /** \brief With an ExtremaCorrespondenceEstimation: when the labelling's left/right variants
+    * cannot be excluded (side margin below max_gap, <= 0: the estimator's min_side_confidence),
+    * pose each and keep the least-energy fit instead of refusing or trusting a weak side
+    * decision. On by default. */
+  void
+  setSideHypothesisTesting (bool enabled, double max_gap = 0.0)
+  {
+    test_side_hypotheses_ = enabled;
+    side_max_gap_ = max_gap;
+  }
+
+  /** \brief One entry per correspondence set posed by the last align (one when there was no
+    * choice), and which of them was kept. */
+  const std::vector<CorrespondenceHypothesisFit>&
+  getHypothesisFits () const { return (hypothesis_fits_); }
+  int
+  getChosenHypothesis () const { return (chosen_hypothesis_); }
+
   void
   addCorrespondenceRejector (const CorrespondenceRejectorPtr& rejector) { rejectors_.push_back (rejector); }
   void
@@ -199,11 +243,23 @@ protected:
   bool
   computePose ();
 
+  /** Rejectors, pre-alignment and flow for one correspondence set; fills result_,
+    * posed_template_ (the MVC image), used_correspondences_ and fit. */
+  bool
+  poseWith (const pcl::Correspondences& correspondences, const PointCloudSource& source, const Eigen::MatrixX3d& scan,
+            const GradientFlowParameters& parameters, CorrespondenceHypothesisFit& fit);
+
   std::string reg_name_ = "NonRigidGradientFlowRegistration";
   PointCloudSourceConstPtr source_;
   PointCloudTargetConstPtr target_;
   std::shared_ptr<const TemplateBundle> bundle_;
   pcl::CorrespondencesConstPtr correspondences_;
+  std::vector<pcl::CorrespondencesConstPtr> hypotheses_;
+  std::vector<int> hypothesis_masks_;
+  bool test_side_hypotheses_ = true;
+  double side_max_gap_ = 0.0;
+  std::vector<CorrespondenceHypothesisFit> hypothesis_fits_;
+  int chosen_hypothesis_ = -1;
   CorrespondenceEstimationPtr estimation_;
   std::vector<CorrespondenceRejectorPtr> rejectors_;
   pcl::Correspondences used_correspondences_;

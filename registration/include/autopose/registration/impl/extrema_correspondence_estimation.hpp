@@ -112,6 +112,24 @@ ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineCorr
 
 template <typename PointSource, typename PointTarget, typename Scalar>
 void
+ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineSideVariantCorrespondences (
+    int swap_mask, pcl::Correspondences& correspondences, double max_distance)
+{
+  correspondences.clear ();
+  labels_.clear ();
+  std::vector<ExtremaPair> pairs;
+  if (!matcher_.matchSideVariant (swap_mask, pairs))
+    return;
+  for (const ExtremaPair& p : pairs) {
+    if (p.label < 0 && p.residual > max_distance)
+      continue;
+    correspondences.emplace_back (p.source, p.target, static_cast<float> (p.residual * p.residual));
+    labels_.push_back (p.label);
+  }
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar>
+void
 ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineReciprocalCorrespondences (
     pcl::Correspondences& correspondences, double max_distance)
 {

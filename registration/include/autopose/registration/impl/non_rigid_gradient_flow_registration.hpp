@@ -19,6 +19,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   converged_ = false;
   fitness_ = std::numeric_limits<double>::quiet_NaN ();
   used_correspondences_.clear ();
+  hypothesis_fits_.clear ();
+  chosen_hypothesis_ = -1;
   if (!bundle_ || bundle_->volume.numTetrahedra () == 0 || bundle_->template_mesh.empty ())
   {
     error_ = "no template bundle (setTemplateBundle with a built control volume)";
@@ -44,31 +46,138 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     }
     source = vertices;
   }
+  Eigen::MatrixX3d scan (target_->size (), 3);
+  for (std::size_t i = 0; i < target_->size (); ++i)
+    scan.row (i) << (*target_)[i].x, (*target_)[i].y, (*target_)[i].z;
+  if (!scan.allFinite ())
+  {
+    error_ = "the target has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)";
+    return (false);
+  }
 
-  // Correspondences: given, or estimated and rejected here.
-  pcl::Correspondences corrs;
-  if (correspondences_)
-    corrs = *correspondences_;
+  // Correspondence sets to pose: the given hypotheses, the given set, or the estimator's (with its
+  // left/right variants when the labelling's side is undecided).
+  std::vector<pcl::Correspondences> sets;
+  std::vector<int> masks;
+  GradientFlowParameters parameters = parameters_;
+  if (!hypotheses_.empty ())
+  {
+    for (std::size_t h = 0; h < hypotheses_.size (); ++h)
+    {
+      sets.push_back (hypotheses_[h] ? *hypotheses_[h] : pcl::Correspondences ());
+      masks.push_back (h < hypothesis_masks_.size () ? hypothesis_masks_[h] : -1);
+    }
+  }
+  else if (correspondences_)
+  {
+    sets.push_back (*correspondences_);
+    masks.push_back (-1);
+  }
   else if (estimation_)
   {
     estimation_->setInputSource (source);
     estimation_->setInputTarget (target_);
+    pcl::Correspondences corrs;
     estimation_->determineCorrespondences (corrs);
+    auto* extrema = dynamic_cast<ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>*> (estimation_.get ());
+    // The similarity's scale from the extremity geodesics when the estimation measured it: it does
+    // not change with the pose, unlike Umeyama's, which wrong pairs bias low (doc/posing.md).
+    if (extrema && parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0))
+      parameters.pre_alignment_scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
+    const std::vector<int> variants =
+        extrema && test_side_hypotheses_ ? extrema->getSideHypotheses (side_max_gap_) : std::vector<int> ();
+    if (variants.size () > 1)
+    {
+      for (int v : variants)
+      {
+        pcl::Correspondences c;
+        extrema->determineSideVariantCorrespondences (v, c);
+        sets.push_back (c);
+        masks.push_back (v);
+      }
+    }
+    else
+    {
+      sets.push_back (corrs);
+      masks.push_back (variants.empty () ? -1 : 0);
+    }
   }
   else
   {
     error_ = "no correspondences (setCorrespondences or setCorrespondenceEstimation)";
     return (false);
   }
-  // The similarity's scale from the extremity geodesics when the estimation measured it: it does
-  // not change with the pose, unlike Umeyama's, which wrong pairs bias low (doc/posing.md).
-  GradientFlowParameters parameters = parameters_;
-  if (parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0) && estimation_ && !correspondences_)
+
+  // Pose with each; keep the least final energy (doc/posing.md: a wrong left/right variant must
+  // twist a limb half a turn, which the elastic energy and the springs both pay for).
+  GradientFlowResult best_result;
+  TriangleMesh best_posed;
+  pcl::Correspondences best_used;
+  std::string first_error;
+  for (std::size_t h = 0; h < sets.size (); ++h)
   {
-    const auto* extrema = dynamic_cast<const ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>*> (estimation_.get ());
-    if (extrema && !corrs.empty ())
-      parameters.pre_alignment_scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
+    CorrespondenceHypothesisFit fit;
+    fit.swap_mask = masks[h];
+    if (sets.size () > 1)
+      PCL_INFO ("[autopose::%s::align] correspondence hypothesis %zu of %zu (left/right variant %d)\n",
+                getClassName ().c_str (), h + 1, sets.size (), masks[h]);
+    error_.clear ();
+    const bool ok = poseWith (sets[h], *source, scan, parameters, fit);
+    if (ok && sets.size () > 1)
+      fit.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
+    if (!ok && first_error.empty ())
+      first_error = error_;
+    hypothesis_fits_.push_back (fit);
+    if (ok && (chosen_hypothesis_ < 0 || fit.energy < hypothesis_fits_[static_cast<std::size_t> (chosen_hypothesis_)].energy))
+    {
+      chosen_hypothesis_ = static_cast<int> (h);
+      if (sets.size () > 1)
+      {
+        best_result = result_;
+        best_posed = posed_template_;
+        best_used = used_correspondences_;
+      }
+    }
   }
+  if (chosen_hypothesis_ < 0)
+  {
+    error_ = first_error.empty () ? "no correspondence set could be posed" : first_error;
+    return (false);
+  }
+  error_.clear ();
+  if (sets.size () > 1)
+  {
+    result_ = best_result;
+    posed_template_ = best_posed;
+    used_correspondences_ = best_used;
+  }
+
+  if (detail_.rounds > 0)
+    fitSurfaceDetail (posed_template_, scan, detail_);
+  displacements_ = (result_.positions - bundle.volume.vertices).template cast<float> ();
+  // Fitness as pcl::Registration: mean squared distance target -> posed template (surface).
+  const Eigen::VectorXd d = pointToMeshDistances (posed_template_, scan);
+  fitness_ = d.squaredNorm () / static_cast<double> (d.size ());
+  converged_ = result_.converged;
+  if (result_.inverted_tetrahedra > 0)
+    PCL_WARN ("[autopose::%s::align] %d inverted control tetrahedra at the end (of %ld)\n", getClassName ().c_str (),
+              result_.inverted_tetrahedra, static_cast<long> (bundle.volume.numTetrahedra ()));
+  if (!converged_)
+    PCL_WARN ("[autopose::%s::align] not converged within %d iterations per stage\n", getClassName ().c_str (),
+              parameters_.max_iterations_per_stage);
+  return (true);
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar> bool
+NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (const pcl::Correspondences& input,
+                                                                             const PointCloudSource& source,
+                                                                             const Eigen::MatrixX3d& scan,
+                                                                             const GradientFlowParameters& parameters,
+                                                                             CorrespondenceHypothesisFit& fit)
+{
+  const TemplateBundle& bundle = *bundle_;
+  used_correspondences_.clear ();
+  pcl::Correspondences corrs = input;
   for (const auto& rejector : rejectors_)
   {
     pcl::CorrespondencesPtr in (new pcl::Correspondences (corrs));
@@ -76,9 +185,10 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     rejector->getCorrespondences (corrs);
   }
   for (const auto& c : corrs)
-    if (c.index_query >= 0 && static_cast<std::size_t> (c.index_query) < source->size () && c.index_match >= 0 &&
+    if (c.index_query >= 0 && static_cast<std::size_t> (c.index_query) < source.size () && c.index_match >= 0 &&
         static_cast<std::size_t> (c.index_match) < target_->size ())
       used_correspondences_.push_back (c);
+  fit.correspondences = used_correspondences_.size ();
   if (used_correspondences_.size () < 3)
   {
     error_ = "only " + std::to_string (used_correspondences_.size ()) +
@@ -98,18 +208,10 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   {
     const auto& c = used_correspondences_[j];
     never_rejected[j] = c.distance == 0.0f;
-    const auto& p = (*source)[c.index_query];
+    const auto& p = source[c.index_query];
     const auto& q = (*target_)[c.index_match];
     a.row (j) << p.x, p.y, p.z;
     b.row (j) << q.x, q.y, q.z;
-  }
-  Eigen::MatrixX3d scan (target_->size (), 3);
-  for (std::size_t i = 0; i < target_->size (); ++i)
-    scan.row (i) << (*target_)[i].x, (*target_)[i].y, (*target_)[i].z;
-  if (!scan.allFinite ())
-  {
-    error_ = "the target has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)";
-    return (false);
   }
 
   GradientFlowSolver solver;
@@ -156,19 +258,10 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
 
   posed_template_.faces = bundle.template_mesh.faces;
   bundle.weights.apply (result_.positions, posed_template_.vertices);
-  if (detail_.rounds > 0)
-    fitSurfaceDetail (posed_template_, scan, detail_);
-  displacements_ = (result_.positions - bundle.volume.vertices).template cast<float> ();
-  // Fitness as pcl::Registration: mean squared distance target -> posed template (surface).
-  const Eigen::VectorXd d = pointToMeshDistances (posed_template_, scan);
-  fitness_ = d.squaredNorm () / static_cast<double> (d.size ());
-  converged_ = result_.converged;
-  if (result_.inverted_tetrahedra > 0)
-    PCL_WARN ("[autopose::%s::align] %d inverted control tetrahedra at the end (of %ld)\n", getClassName ().c_str (),
-              result_.inverted_tetrahedra, static_cast<long> (bundle.volume.numTetrahedra ()));
-  if (!converged_)
-    PCL_WARN ("[autopose::%s::align] not converged within %d iterations per stage\n", getClassName ().c_str (),
-              parameters_.max_iterations_per_stage);
+  fit.posed = true;
+  fit.energy = result_.energy_history.empty () ? 0.0 : result_.energy_history.back ();
+  fit.elastic_energy = result_.elastic_energy;
+  fit.inverted_tetrahedra = result_.inverted_tetrahedra;
   return (true);
 }
 

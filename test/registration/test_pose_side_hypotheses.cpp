@@ -1,0 +1,148 @@
+// Tests of the left/right hypothesis test of the posing (doc/posing.md "Left and right undecided"):
+// when the correspondence stage cannot tell left from right, NonRigidGradientFlowRegistration
+// poses every left/right variant of the labelling and keeps the one of least final energy. A
+// wrong variant makes the flow twist a limb half a turn (or pull the hands and feet across the
+// body), which both the elastic energy and the unmatched springs pay for.
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/triangle_mesh.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/surface/mesh_sampling.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <gtest/gtest.h>
+
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+using namespace autopose;
+using Estimation = registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
+
+namespace {
+
+const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
+
+bool
+haveData ()
+{
+  return std::ifstream (kData + "source.obj").good () && std::ifstream (kData + "target_pc.obj").good () &&
+         std::ifstream (kData + "whole_target.obj").good ();
+}
+
+/** Labelled-extremity error of the estimator's current labelling against the truth: the largest
+  * distance of a labelled scan point from the truth position of its template extremity. */
+double
+labellingError (const Estimation& est, const TriangleMesh& source, const Eigen::MatrixX3d& scan,
+                const TriangleMesh& truth)
+{
+  double worst = 0.0;
+  for (int e = 0; e < registration::kNumExtremities; ++e)
+  {
+    const int s = est.getSourceExtremities ().index[static_cast<std::size_t> (e)];
+    const int t = est.getTargetExtremities ().index[static_cast<std::size_t> (e)];
+    const int v = est.getSourceVertex (source, s);
+    if (v < 0 || t < 0)
+      return std::numeric_limits<double>::infinity ();
+    worst = std::max (worst, (scan.row (t) - truth.vertices.row (v)).norm ());
+  }
+  return worst;
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariantByEnergy)
+{
+  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  const TriangleMesh source = loadMesh (kData + "source.obj");
+  const TriangleMesh truth = loadMesh (kData + "whole_target.obj");  // vertex i = where source vertex i lands
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");
+  const Eigen::MatrixX3d scan_points = cloudToPoints (*scan);
+  const double height = source.vertices.col (1).maxCoeff () - source.vertices.col (1).minCoeff ();
+
+  const MeshSamples samples = sampleMeshUniform (source, 20000, 42);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr samples_cloud = pointsToCloud (samples.points);
+  Estimation est;
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (samples_cloud);
+  est.setInputTarget (scan);
+  pcl::Correspondences labelled;
+  est.determineCorrespondences (labelled);
+  ASSERT_TRUE (est.getTargetExtremities ().complete) << est.getMessage ();
+
+  // All four variants as hypotheses; find the right one from the truth (the correspondence stage
+  // labels this scan right, so it should be variant 0, but the test does not assume it).
+  std::vector<pcl::CorrespondencesConstPtr> sets;
+  const std::vector<int> masks{0, 1, 2, 3};
+  int right = -1;
+  for (int m : masks)
+  {
+    pcl::CorrespondencesPtr c (new pcl::Correspondences);
+    est.determineSideVariantCorrespondences (m, *c);
+    ASSERT_GE (c->size (), 5u) << "variant " << m;
+    // Each variant relabels the same five scan points: the tips stay where they are.
+    sets.push_back (c);
+    // Within 5 % of the height: the criterion for a right extremity (a swapped hand or
+    // foot is half a shoulder or hip width away at least, ~15 % of the height).
+    if (labellingError (est, source, scan_points, truth) < 0.05 * height)
+    {
+      EXPECT_EQ (right, -1) << "two variants cannot both be right";
+      right = m;
+    }
+  }
+  ASSERT_GE (right, 0) << "no variant of the labelling is right: the correspondence stage failed on this scan";
+
+  Registration reg;
+  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
+  reg.setInputSource (samples_cloud);
+  reg.setInputTarget (scan);
+  reg.setCorrespondenceHypotheses (sets, masks);
+  pcl::PolygonMesh out;
+  reg.align (out);
+  ASSERT_FALSE (out.polygons.empty ()) << reg.getErrorMessage ();
+  ASSERT_EQ (reg.getHypothesisFits ().size (), masks.size ());
+  for (const auto& f : reg.getHypothesisFits ())
+    std::printf ("variant %d: energy %.4g, elastic %.4g, scan->mesh %.1f mm, %d inverted\n", f.swap_mask, f.energy,
+                 f.elastic_energy, 1000.0 * f.scan_to_mesh, f.inverted_tetrahedra);
+  ASSERT_GE (reg.getChosenHypothesis (), 0);
+  EXPECT_EQ (reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, right);
+
+  // The kept fit is the right one's: no failure by the definition (vertex mean <= 30 mm).
+  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - truth.vertices).rowwise ().norm ();
+  std::printf ("kept variant %d: vertex mean %.1f mm\n",
+               reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, 1000.0 * err.mean ());
+  EXPECT_LT (err.mean (), 0.030);
+}
+
+TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
+{
+  // Before any match there is no labelling: no variants, and no correspondences for one.
+  Estimation est;
+  EXPECT_TRUE (est.getSideHypotheses ().empty ());
+  pcl::Correspondences c;
+  est.determineSideVariantCorrespondences (1, c);
+  EXPECT_TRUE (c.empty ());
+  // Hypotheses that cannot be posed (empty sets) make align fail with a message, not a crash.
+  Registration reg;
+  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  const TriangleMesh source = loadMesh (kData + "source.obj");
+  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
+  reg.setInputTarget (loadCloud (kData + "target_pc.obj"));
+  reg.setCorrespondenceHypotheses ({pcl::CorrespondencesConstPtr (new pcl::Correspondences),
+                                    pcl::CorrespondencesConstPtr (new pcl::Correspondences)});
+  pcl::PolygonMesh out;
+  reg.align (out);
+  EXPECT_TRUE (out.polygons.empty ());
+  EXPECT_FALSE (reg.getErrorMessage ().empty ());
+  EXPECT_EQ (reg.getHypothesisFits ().size (), 2u);
+  EXPECT_EQ (reg.getChosenHypothesis (), -1);
+}
