@@ -201,7 +201,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       power_v = power_kv;
     }
     // Safety margin: 40 power steps under-estimate, and rotations and compression stiffen.
-    return par.cfl_number / (1.5 * lambda_max * elastic_scale);
+    // Power iteration finds the eigenvalue of largest magnitude; linearised at a deformed state
+    // (after a plastic update, inverted or compressed tets) the stiffness may be indefinite and
+    // that eigenvalue negative: the stability bound is the spectral radius, so |lambda|.
+    return par.cfl_number / (1.5 * std::abs (lambda_max) * elastic_scale);
   };
   double dt = stableStep (rest);
   const double dt0 = dt;
@@ -435,7 +438,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         m.youngs_modulus = material.youngs_modulus / (1.0 + material.poisson_ratio) * (1.0 + m.poisson_ratio);
         fem.setMaterial (m);
       }
-      dt = std::min (stableStep (x), par.max_step_growth * dt0);
+      const double step = stableStep (x);
+      if (std::isfinite (step) && step > 0.0)  // else keep the last stable step
+        dt = std::min (step, par.max_step_growth * dt0);
       ++result.plastic_rounds;
     }
     if (stage >= 2)
