@@ -412,14 +412,98 @@ fillEmbedding (const BodyAnalysis& body, LabelledBody& out)
       out.embedding.row (e) = body.node_embedding.row (out.node[static_cast<std::size_t> (e)]).leftCols (3);
 }
 
+/** Head's own up axis: from the neck (the cross-section kNeckFraction x head-foot geodesic distance
+  * below the crown) to the centroid of the head cap (nodes within kHeadCentreFraction). It turns
+  * with the head; mid-hips to head does not (the simulated poses tilt the neck and head by up to
+  * 30 degrees each, which moved the crown picked along the body axis by 2-4 % of height). */
+bool
+headOwnAxis (const BodyGraph& graph, const std::vector<double>& from_crown, double length, double band,
+             Eigen::Vector3d& axis)
+{
+  constexpr double kNeckFraction = 0.13;
+  constexpr double kHeadCentreFraction = 0.08;
+  const Eigen::Vector3d neck = ringCentroid (graph, from_crown, kNeckFraction * length, band);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v)
+    if (from_crown[static_cast<std::size_t> (v)] < kHeadCentreFraction * length) {
+      centre += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  if (!neck.allFinite () || count == 0)
+    return false;
+  axis = centre / count - neck;
+  if (!(axis.norm () > 0.0))
+    return false;
+  axis.normalize ();
+  return true;
+}
+
+/** Crown of a head cap (nodes with from_peak below cap) along axis: the centroid of the top slab
+  * (within slab of the highest node), snapped to the nearest slab node. The dome is flat on top, so
+  * the single highest node wanders with noise and small tilts of the axis; the slab's centroid
+  * does not. slab = 0: the highest node. */
+int
+crownAlong (const BodyGraph& graph, const std::vector<double>& from_peak, double cap, const Eigen::Vector3d& axis,
+            double slab, int fallback)
+{
+  double top = -std::numeric_limits<double>::infinity ();
+  int highest = fallback;
+  for (int v = 0; v < graph.size (); ++v)
+    if (from_peak[static_cast<std::size_t> (v)] < cap) {
+      const double h = graph.nodes.row (v).dot (axis.transpose ());
+      if (h > top) {
+        top = h;
+        highest = v;
+      }
+    }
+  if (!(slab > 0.0) || highest < 0)
+    return highest;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v)
+    if (from_peak[static_cast<std::size_t> (v)] < cap && graph.nodes.row (v).dot (axis.transpose ()) > top - slab) {
+      c += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  c /= count;
+  int best = highest;
+  double nearest = std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < graph.size (); ++v)
+    if (from_peak[static_cast<std::size_t> (v)] < cap && graph.nodes.row (v).dot (axis.transpose ()) > top - slab) {
+      const double d = (graph.nodes.row (v).transpose () - c).squaredNorm ();
+      if (d < nearest) {
+        nearest = d;
+        best = v;
+      }
+    }
+  return best;
+}
+
 /** Moves the head from the geodesic peak, which wanders over the round dome with the pose (5-7 %
-  * of height), to the node of the head cap (within kHeadCapFraction x head-foot distance of the
-  * peak) farthest along the body's up axis (mid-hips to head): the crown. Done on the template and
-  * on the scan alike; recomputes the head's distance field and geodesic row. */
+  * of height), to the crown of the head cap (within kHeadCapFraction x head-foot distance of the
+  * peak): the centroid of the top slab along a direction (crownAlong).
+  * - Template (template_body nullptr, rest pose): along the body's up axis (mid-hips to head), and
+  *   the rotation from the head's own axis to that direction is kept in head_tilt.
+  * - Scan whose head is seen all round (head tip area at least kOwnAxisCoverage of the template's)
+  *   with the body frame known: along its own head axis turned by the template's head_tilt, twice
+  *   (the second time from the first crown). The crown then turns with a tilted head.
+  * - Otherwise (one-sided views: the head centre of a half-seen cap is biased towards the camera):
+  *   the highest node along the body's up axis, as before.
+  * Recomputes the head's distance field and geodesic row. */
 void
-refineHead (const BodyGraph& graph, LabelledBody& out)
+refineHead (const BodyGraph& graph, LabelledBody& out, const LabelledBody* template_body)
 {
   constexpr double kHeadCapFraction = 0.05;
+  // A slab of 1.2 % of the head-foot length (2 cm, under a voxel): the flat top of the dome.
+  constexpr double kSlabFraction = 0.012;
+  // Heads seen all round measure a tip area of 0.83-1.6 x the template's on the complete simulated
+  // scans, one- and three-camera views 0.37-0.82 (doc/correspondence.md step 2).
+  constexpr double kOwnAxisCoverage = 0.85;
+  // A head's own axis more than 60 degrees from the body's up is not a tilt but a failed estimate
+  // (self-occlusion): neck and head together tilt at most about 55 degrees in the simulator's
+  // joint limits (neck 30 + head 20 forward, 15 + 15 sideways) and about 50 in people.
+  const double kMaxTiltCosine = std::cos (60.0 * EIGEN_PI / 180.0);
   if (out.node[kH] < 0)
     return;
   const std::vector<double>& head = out.distance[kH];
@@ -435,26 +519,72 @@ refineHead (const BodyGraph& graph, LabelledBody& out)
     return;
   length /= feet;
   const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
+  const double cap = kHeadCapFraction * length;
   Eigen::Vector3d hips = Eigen::Vector3d::Zero ();
   for (int f : {kLF, kRF})
     if (out.node[static_cast<std::size_t> (f)] >= 0)
       hips += ringCentroid (graph, out.distance[static_cast<std::size_t> (f)], 0.42 * length, band) / feet;
   if (!hips.allFinite ())
     return;
-  Eigen::Vector3d axis = graph.nodes.row (out.node[kH]).transpose () - hips;
-  if (axis.norm () == 0.0)
+  Eigen::Vector3d body_up = graph.nodes.row (out.node[kH]).transpose () - hips;
+  if (body_up.norm () == 0.0)
     return;
-  axis.normalize ();
+  body_up.normalize ();
+  // The body frame (up, forward, left) of computeSides, when it is there.
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Zero ();
+  const bool have_frame = out.up.norm () > 0.5 && out.forward.norm () > 0.5;
+  if (have_frame) {
+    frame.col (0) = out.up.normalized ();
+    frame.col (1) = out.forward.normalized ();
+    frame.col (2) = frame.col (0).cross (frame.col (1)).normalized ();
+  }
+
   int best = out.node[kH];
-  double best_height = (graph.nodes.row (best).transpose () - hips).dot (axis);
-  for (int v = 0; v < graph.size (); ++v)
-    if (head[static_cast<std::size_t> (v)] < kHeadCapFraction * length) {
-      const double h = (graph.nodes.row (v).transpose () - hips).dot (axis);
-      if (h > best_height) {
-        best_height = h;
-        best = v;
+  if (!template_body) {
+    best = crownAlong (graph, head, cap, body_up, kSlabFraction * length, best);
+    out.head_tilt.setZero ();
+    std::vector<double> from;
+    geodesicDistances (graph, best, from);
+    Eigen::Vector3d own;
+    if (have_frame && headOwnAxis (graph, from, length, band, own)) {
+      const Eigen::Vector3d k = own.cross (body_up);
+      const double angle = std::atan2 (k.norm (), own.dot (body_up));
+      if (k.norm () > 0.0)
+        out.head_tilt = frame.transpose () * (k.normalized () * angle);
+    }
+  }
+  else {
+    bool all_round = false;
+    if (have_frame) {
+      const double radius = kTipRadiusFraction * length;
+      int count = 0;
+      for (double d : head)
+        count += d < radius;
+      const double area = radius > 0.0 ? count * graph.voxel_size * graph.voxel_size / (radius * radius) : 0.0;
+      all_round = template_body->tip_area[kH] > 0.0 && area >= kOwnAxisCoverage * template_body->tip_area[kH];
+    }
+    bool moved = false;
+    if (all_round) {
+      const Eigen::Vector3d tilt = frame * template_body->head_tilt;
+      std::vector<double> from = head;
+      for (int iteration = 0; iteration < 2; ++iteration) {
+        if (iteration > 0)
+          geodesicDistances (graph, best, from);
+        Eigen::Vector3d own;
+        if (!headOwnAxis (graph, from, length, band, own))
+          break;
+        const Eigen::Vector3d direction = tilt.norm () > 0.0 ? Eigen::AngleAxisd (tilt.norm (), tilt.normalized ()) * own : own;
+        if (direction.dot (body_up) < kMaxTiltCosine) {
+          moved = false;
+          break;
+        }
+        best = crownAlong (graph, from, cap, direction, kSlabFraction * length, best);
+        moved = true;
       }
     }
+    if (!moved)
+      best = crownAlong (graph, head, cap, body_up, 0.0, out.node[kH]);
+  }
   if (best == out.node[kH])
     return;
   out.node[kH] = best;
@@ -519,7 +649,7 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
   }
   fillLabelled (body, label, out);
   out.eccentricity = body.eccentricity;
-  refineHead (body.graph, out);
+  refineHead (body.graph, out, nullptr);
   fillEmbedding (body, out);
   computeSides (body.graph, out);
   if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
@@ -785,7 +915,7 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   result.shortfall = extremityShortfalls (gt, gs, label, min_scale, max_scale);
   result.scale = scale;
   fillLabelled (scan, to_candidates (label), scan_body);
-  refineHead (scan.graph, scan_body);
+  refineHead (scan.graph, scan_body, &template_body);
   fillEmbedding (scan, scan_body);
   computeSides (scan.graph, scan_body, &template_body, scale);
   scan_body.eccentricity = scan.eccentricity;
@@ -1050,7 +1180,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   if (winner & 2)
     std::swap (best_label[kLF], best_label[kRF]);
   fillLabelled (scan, best_label, scan_body);
-  refineHead (scan.graph, scan_body);
+  refineHead (scan.graph, scan_body, &template_body);
   fillEmbedding (scan, scan_body);
   computeSides (scan.graph, scan_body);
 

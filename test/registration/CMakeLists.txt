@@ -77,3 +77,6 @@ endif()
 # -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing) --
 autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cpp
   DEPS autopose_registration autopose_surface autopose_common TIMEOUT 120)
+# -- correspondences: where the labelled tips land (the head's crown on tilted simulated heads) --
+autopose_add_test(test_extrema_tips SOURCES test_extrema_tips.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)

@@ -58,6 +58,11 @@ struct LabelledBody
     * empty when not found. Breaks the front/back symmetry of the five-distance descriptor. */
   int front = -1;
   std::vector<double> front_distance;
+  /** Template only: the rotation (axis times angle, the axis in body coordinates up, forward,
+    * left) from the head's own axis (neck to head centre) to the direction of its crown (the body's
+    * up in the rest pose); zero when not measured. A scan seen all round finds its crown along its
+    * own head axis turned by this rotation, so the crown follows a tilted head. */
+  Eigen::Vector3d head_tilt = Eigen::Vector3d::Zero ();
   /** Squeezed embedding (3 columns) at the five extremity nodes; NaN when no embedding was given. */
   Eigen::Matrix<double, kNumExtremities, 3> embedding =
       Eigen::Matrix<double, kNumExtremities, 3>::Constant (std::numeric_limits<double>::quiet_NaN ());
