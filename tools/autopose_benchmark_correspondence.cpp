@@ -376,8 +376,11 @@ main (int argc, char** argv)
           print_info ("    %s embedding fit %.3f other %.3f confidence %.3f\n", poses[k].first.c_str (),
                       m.getScanExtremities ().embedding_error, m.getScanExtremities ().embedding_other_error,
                       m.getScanExtremities ().confidence);
-          print_info ("    %s head error %.3f, offset / height: up %+.3f forward %+.3f left %+.3f\n", poses[k].first.c_str (),
-                      c.cases.back ().label_error[0],
+          const double nearest_to_truth =
+              (scan.clean_points.rowwise () - truth.row (m.getTemplateExtremities ().index[0])).rowwise ().norm ().minCoeff () /
+              (rest_height * shape.height_scale);
+          print_info ("    %s head error %.3f (nearest scan point to its truth %.3f), offset / height: up %+.3f forward %+.3f left %+.3f\n",
+                      poses[k].first.c_str (), c.cases.back ().label_error[0], nearest_to_truth,
                       off.dot (up) / (rest_height * shape.height_scale), off.dot (fw) / (rest_height * shape.height_scale),
                       off.dot (left) / (rest_height * shape.height_scale));
         }
