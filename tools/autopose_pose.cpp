@@ -46,7 +46,8 @@ printHelp (const char* name)
               "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
               "  the five extremities (head, hands, feet), or four of them with the fifth clearly missing. When\n"
               "  the five are found but left and right cannot be told apart (e.g. the toes are not seen), every\n"
-              "  left/right variant the evidence cannot exclude is posed and the least-energy fit kept.\n");
+              "  left/right variant the evidence cannot exclude is posed and the best fit kept (least elastic\n"
+              "  energy x scan->mesh distance).\n");
   print_info ("  where options are:\n");
   print_info ("     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: ");
   print_value ("1");
@@ -263,13 +264,13 @@ main (int argc, char** argv)
     est->determineCorrespondences (*corr);
     const double extremity_scale = autopose::registration::extremityScale (est->getMatcher ());
     // Left and right undecided on the scan (e.g. toes not visible): pose every variant the
-    // evidence cannot exclude and keep the least-energy fit (doc/posing.md) instead of refusing.
+    // evidence cannot exclude and keep the best fit (doc/posing.md) instead of refusing.
     const std::vector<int> variants = est->getSideHypotheses ();
     std::vector<pcl::CorrespondencesConstPtr> hypotheses;
     if (variants.size () > 1)
     {
       print_info ("  left and right are undecided (side confidence %.2f): posing %zu left/right variants, keeping the "
-                  "least-energy fit\n",
+                  "best fit\n",
                   est->getTargetExtremities ().side_confidence, variants.size ());
       for (int v : variants)
       {
@@ -357,12 +358,18 @@ main (int argc, char** argv)
     {
       const auto& fits = reg.getHypothesisFits ();
       for (std::size_t h = 0; h < fits.size (); ++h)
-        print_info ("  variant %d (%s): final energy %.4g, elastic %.4g, scan -> mesh %.1f mm%s\n", fits[h].swap_mask,
-                    fits[h].swap_mask == 0 ? "as labelled" : fits[h].swap_mask == 1 ? "hands swapped"
-                                                           : fits[h].swap_mask == 2 ? "feet swapped"
-                                                                                    : "hands and feet swapped",
-                    fits[h].energy, fits[h].elastic_energy, fits[h].scan_to_mesh * unit.to_millimetres,
-                    static_cast<int> (h) == reg.getChosenHypothesis () ? "  <- kept" : "");
+      {
+        const char* name = fits[h].swap_mask == 0   ? "as labelled"
+                           : fits[h].swap_mask == 1 ? "hands swapped"
+                           : fits[h].swap_mask == 2 ? "feet swapped"
+                                                    : "hands and feet swapped";
+        if (!fits[h].posed)
+          print_info ("  variant %d (%s): not posed: %s\n", fits[h].swap_mask, name, fits[h].error.c_str ());
+        else
+          print_info ("  variant %d (%s): elastic energy %.4g x scan -> mesh %.1f mm = score %.4g%s\n", fits[h].swap_mask, name,
+                      fits[h].elastic_energy, fits[h].scan_to_mesh * unit.to_millimetres, fits[h].score,
+                      static_cast<int> (h) == reg.getChosenHypothesis () ? "  <- kept" : "");
+      }
       *corr = *hypotheses[static_cast<std::size_t> (reg.getChosenHypothesis ())];
     }
     const auto& result = reg.getResult ();

@@ -1,8 +1,8 @@
 // Tests of the left/right hypothesis test of the posing (doc/posing.md "Left and right undecided"):
 // when the correspondence stage cannot tell left from right, NonRigidGradientFlowRegistration
-// poses every left/right variant of the labelling and keeps the one of least final energy. A
-// wrong variant makes the flow twist a limb half a turn (or pull the hands and feet across the
-// body), which both the elastic energy and the unmatched springs pay for.
+// poses every left/right variant of the labelling and keeps the best fit (least elastic energy x
+// mean scan -> mesh distance). A wrong variant makes the flow twist a limb half a turn (or pull the
+// hands and feet across the body): more elastic energy, and scan parts left unexplained.
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/triangle_mesh.h>
@@ -58,7 +58,7 @@ labellingError (const Estimation& est, const TriangleMesh& source, const Eigen::
 
 } // namespace
 
-TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariantByEnergy)
+TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
 {
   ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
   const TriangleMesh source = loadMesh (kData + "source.obj");
@@ -110,8 +110,9 @@ TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariantByEnergy)
   ASSERT_FALSE (out.polygons.empty ()) << reg.getErrorMessage ();
   ASSERT_EQ (reg.getHypothesisFits ().size (), masks.size ());
   for (const auto& f : reg.getHypothesisFits ())
-    std::printf ("variant %d: energy %.4g, elastic %.4g, scan->mesh %.1f mm, %d inverted\n", f.swap_mask, f.energy,
-                 f.elastic_energy, 1000.0 * f.scan_to_mesh, f.inverted_tetrahedra);
+    std::printf ("variant %d: energy %.4g, elastic %.4g, scan->mesh %.1f mm, score %.4g, %d inverted%s\n", f.swap_mask,
+                 f.energy, f.elastic_energy, 1000.0 * f.scan_to_mesh, f.score, f.inverted_tetrahedra,
+                 f.posed ? "" : (" not posed: " + f.error).c_str ());
   ASSERT_GE (reg.getChosenHypothesis (), 0);
   EXPECT_EQ (reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, right);
 

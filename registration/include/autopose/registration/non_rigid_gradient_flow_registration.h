@@ -51,6 +51,10 @@ struct CorrespondenceHypothesisFit
   double scan_to_mesh = 0.0;      ///< mean scan -> posed template (MVC image) distance, input units
   int inverted_tetrahedra = 0;
   std::size_t correspondences = 0;///< used (after rejectors)
+  std::string error;              ///< why it was not posed (empty when posed)
+  /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
+    * more for a wrong left/right variant, doc/posing.md). */
+  double score = 0.0;
 };
 
 template <typename PointSource, typename PointTarget, typename Scalar = float>
@@ -111,7 +115,8 @@ public:
   setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
   /** \brief Several candidate correspondence sets (e.g. the left/right variants of a labelling
     * whose side is undecided, ExtremaCorrespondenceEstimation::getSideHypotheses): align poses
-    * the template with each and keeps the fit of least final energy (doc/posing.md). While set,
+    * the template with each and keeps the best fit (least CorrespondenceHypothesisFit::score,
+    * doc/posing.md). While set,
     * it replaces setCorrespondences. swap_masks (optional, same length) label them in
     * getHypothesisFits (). */
   void
@@ -124,7 +129,7 @@ public:
 
   /** \brief With an ExtremaCorrespondenceEstimation: when the labelling's left/right variants
     * cannot be excluded (side margin below max_gap, <= 0: the estimator's min_side_confidence),
-    * pose each and keep the least-energy fit instead of refusing or trusting a weak side
+    * pose each and keep the best fit (CorrespondenceHypothesisFit::score) instead of refusing or trusting a weak side
     * decision. On by default. */
   void
   setSideHypothesisTesting (bool enabled, double max_gap = 0.0)

@@ -4,6 +4,7 @@
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
+#include <autopose/common/exceptions.h>
 
 #include <pcl/console/print.h>
 
@@ -108,8 +109,10 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     return (false);
   }
 
-  // Pose with each; keep the least final energy (doc/posing.md: a wrong left/right variant must
-  // twist a limb half a turn, which the elastic energy and the springs both pay for).
+  // Pose with each; keep the least product of the elastic energy and the mean scan -> mesh distance
+  // (doc/posing.md "Left and right undecided"): a wrong variant twists limbs half a turn (more
+  // elastic energy) and leaves scan parts unexplained. Not the total energy: the mesh -> cloud
+  // springs fade with distance, so a limb left away from the data costs little there.
   GradientFlowResult best_result;
   TriangleMesh best_posed;
   pcl::Correspondences best_used;
@@ -124,11 +127,20 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     error_.clear ();
     const bool ok = poseWith (sets[h], *source, scan, parameters, fit);
     if (ok && sets.size () > 1)
+    {
       fit.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
-    if (!ok && first_error.empty ())
-      first_error = error_;
+      fit.score = fit.scan_to_mesh * std::max (fit.elastic_energy, 1e-300);
+    }
+    if (!ok)
+    {
+      fit.error = error_;
+      if (first_error.empty ())
+        first_error = error_;
+      if (sets.size () > 1)
+        PCL_WARN ("[autopose::%s::align] hypothesis %zu not posed: %s\n", getClassName ().c_str (), h + 1, error_.c_str ());
+    }
     hypothesis_fits_.push_back (fit);
-    if (ok && (chosen_hypothesis_ < 0 || fit.energy < hypothesis_fits_[static_cast<std::size_t> (chosen_hypothesis_)].energy))
+    if (ok && (chosen_hypothesis_ < 0 || fit.score < hypothesis_fits_[static_cast<std::size_t> (chosen_hypothesis_)].score))
     {
       chosen_hypothesis_ = static_cast<int> (h);
       if (sets.size () > 1)
@@ -229,13 +241,23 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
       rows.row (r) = bundle.weights.weights.row (i);
     solver.setSurfaceSamples (rows);
   }
-  if (update_visualizer_)
   {
+    // Watchdog: a flow that runs away (seen with a wrong left/right variant on a partial scan,
+    // whose twisted limbs invert many tets) ends with an error instead of feeding far-away
+    // points to the neighbour search; the hypothesis is then not posed.
+    const Eigen::RowVector3d scan_centre = scan.colwise ().mean ();
+    const double reach = 4.0 * (scan.colwise ().maxCoeff () - scan.colwise ().minCoeff ()).norm () +
+                         2.0 * (bundle.volume.vertices.colwise ().maxCoeff () - bundle.volume.vertices.colwise ().minCoeff ()).norm ();
     const Eigen::Index ns = bundle.volume.num_surface_vertices;
     auto control_cloud = std::make_shared<PointCloudSource> ();
     pcl::Indices src_idx, tgt_idx;
-    solver.setObserver ([this, ns, control_cloud, src_idx, tgt_idx] (const GradientFlowIterationInfo&,
-                                                                    const Eigen::MatrixX3d& x) mutable {
+    solver.setObserver ([this, ns, control_cloud, src_idx, tgt_idx, scan_centre, reach] (const GradientFlowIterationInfo& info,
+                                                                                      const Eigen::MatrixX3d& x) mutable {
+      if (!x.allFinite () || (x.rowwise () - scan_centre).rowwise ().norm ().maxCoeff () > reach)
+        throw InputError ("the gradient flow diverged (stage " + std::to_string (info.stage) + ", iteration " +
+                          std::to_string (info.iteration) + "): control vertices left the scan's neighbourhood");
+      if (!update_visualizer_)
+        return;
       control_cloud->resize (ns);
       for (Eigen::Index i = 0; i < ns; ++i)
       {
