@@ -415,12 +415,17 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   Eigen::MatrixX3d x_prev = x, y = x;
   Eigen::MatrixX3d observed;
   result.energy_history.reserve (2 * par.max_iterations_per_stage);
-  const int last_stage = 2 + std::max (0, par.plastic_rounds);
+  int last_stage = 2 + std::max (0, par.plastic_rounds);
   result.iterations[1] = 0;
   result.plastic_rounds = 0;
   result.rejected_correspondences = 0;
   bool rejected = !(par.correspondence_rejection > 0.0);  // true: no rejection pass (left)
   double rejection_threshold = std::numeric_limits<double>::infinity ();  // set by the rejection
+  bool rechecked = false, rerun = false;  // the re-check after the first cloud stage
+  double last_cloud_energy = 0.0, first_cloud_energy = 0.0;
+  Eigen::MatrixX3d x_first;
+  result.rechecked_correspondences = 0;
+  result.recheck_reverted = false;
   for (int stage = 1; stage <= last_stage; ++stage)
   {
     if (stage >= 3)
@@ -446,7 +451,11 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     if (stage >= 2)
       assignCloudToMesh ();
     // The initial alignment only prepares the cloud stage: looser tolerances (see the parameter).
-    const double tolerance_factor = stage == 1 && !rejected ? par.initial_alignment_tolerance_factor : 1.0;
+    // The re-checked pass of stage 1 starts next to its goal and only has to shift the body off
+    // the dropped pairs before the cloud takes over: the rough tolerances too (measured the same
+    // accuracy for 20-35 % fewer iterations than flowing it to the real ones, doc/posing.md).
+    const double tolerance_factor =
+        stage == 1 && (!rejected || rerun) ? par.initial_alignment_tolerance_factor : 1.0;
     double previous_energy = std::numeric_limits<double>::infinity ();
     double t = 1.0;
     x_prev = x;
@@ -474,6 +483,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         if (it > 0 && requery)
           assignCloudToMesh ();
         cloud_energy = buildCloudSprings (y, requery);
+        last_cloud_energy = cloud_energy;
         addCorrespondenceSprings (par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
       }
       const double elastic = elastic_scale * fem.computeForces (y, forces);
@@ -561,6 +571,48 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       continue;
     }
     result.converged = result.converged && stage_converged;
+    if (stage == 2 && rerun)
+    {
+      // The flow after the re-check must fit the scan about as well as the first one: if its
+      // cloud energy is clearly higher, the scan-placed body the re-check trusted was wrong
+      // somewhere (measured: crossed arms, whose first cloud stage put a forearm on the other
+      // arm, +22 % against +0.3...1.3 % where the re-check helped): back to the first result.
+      rerun = false;
+      if (last_cloud_energy > (1.0 + par.recheck_fit_tolerance) * first_cloud_energy)
+      {
+        x = x_first;
+        result.recheck_reverted = true;
+      }
+    }
+    if (stage == 2 && !rechecked && par.recheck_distance > 0.0)
+    {
+      // Re-check after the first cloud stage: the correspondence springs are off there, so the
+      // scan alone has placed the body, and the elastic energy has relaxed the local bumps that
+      // wrong pairs pulled in stage 1; each pair's residual is now about its own error (measured
+      // on the main job's scan against the truth). A pair farther than recheck_distance from its
+      // scan point (the cloud springs' own reach, falloff_width) is dropped, and stage 1 and the
+      // first cloud stage flow again from here with the rest. Labelled extremities are kept.
+      rechecked = true;
+      int dropped = 0;
+      for (Eigen::Index j = 0; j < nc; ++j)
+        if (corr_active[j] && (d.corr_kept.empty () || !d.corr_kept[j]) &&
+            (x.row (corr_vertex[j]) - corr_dst.row (j)).norm () > par.recheck_distance)
+        {
+          corr_active[j] = 0;
+          ++dropped;
+        }
+      result.rechecked_correspondences = dropped;
+      if (dropped > 0)
+      {
+        rerun = true;
+        x_first = x;
+        first_cloud_energy = last_cloud_energy;
+        stage = 0;  // stage 1 (inliers, rough tolerances), then the first cloud stage again,
+        if (last_stage > 2)  // which takes the place of one plastic round (time; same accuracy)
+          --last_stage;
+        continue;
+      }
+    }
   }
   result.elastic_energy = fem.computeEnergy (x);
   result.inverted_tetrahedra = fem.countInverted (x);

@@ -379,6 +379,7 @@ TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
     registration::GradientFlowParameters p;
     p.estimate_scale = false;  // the bend changes the pairs' spread, not the size
     p.plastic_rounds = rounds[r];
+    p.recheck_distance = 0.0;  // the rounds alone (a re-check's second flow takes a round's place)
     solver.setParameters (p);
     solver.setControlVolume (bar);
     solver.setTarget (scan);
@@ -438,4 +439,63 @@ TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
     rms[r] = vertexRms (reg.getPosedTemplate ().vertices, f.target.vertices);
   }
   EXPECT_LT (rms[0], rms[1]) << "8 points " << rms[0] << ", nearest " << rms[1];
+}
+
+TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  // ama_bouncing source -> whole_target with 60 exact pairs, 12 of them made loose like the
+  // extrema stage's extension pairs: re-pointed at a target vertex 12-20 cm from the right one
+  // (2-3x the re-check distance 0.03 L ~ 6 cm). After the first cloud stage the scan has placed
+  // the body (exact pairs: vertex error ~5 mm mean, 17 mm p95 in the benchmark's GT rows, far
+  // under 6 cm), so the loose pairs are the ones far from home: all 12 go, by the robust
+  // rejection after the rough pass or by the re-check.
+  pcl::CorrespondencesPtr c = groundTruthCorrespondences (tpl.numVertices ());
+  for (auto& pair : *c)
+    pair.distance = 0.01f;  // extension pairs (distance 0 = labelled extremities, never dropped)
+  int loose = 0;
+  for (int j = 0; j < 60 && loose < 12; j += 5)
+  {
+    const Eigen::RowVector3d p = f.target.vertices.row ((*c)[j].index_match);
+    const Eigen::VectorXd d = (f.target.vertices.rowwise () - p).rowwise ().norm ();
+    Eigen::Index best = -1;
+    for (Eigen::Index i = 0; i < d.size (); ++i)
+      if (d[i] > 0.12 && d[i] < 0.20 && (best < 0 || std::abs (d[i] - 0.16) < std::abs (d[best] - 0.16)))
+        best = i;
+    ASSERT_GE (best, 0);
+    (*c)[j].index_match = static_cast<int> (best);
+    ++loose;
+  }
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = autopose::pointsToCloud (f.target.vertices);
+  double rms[2];
+  int dropped[2];
+  for (int on = 0; on < 2; ++on)
+  {
+    Registration reg;
+    registration::GradientFlowParameters p = reg.getParameters ();
+    if (!on)
+      p.recheck_distance = 0.0;
+    reg.setParameters (p);
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (scan);
+    reg.setCorrespondences (c);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+    rms[on] = vertexRms (reg.getPosedTemplate ().vertices, f.target.vertices);
+    dropped[on] = reg.getResult ().rejected_correspondences + reg.getResult ().rechecked_correspondences;
+    if (on)
+    {
+      EXPECT_FALSE (reg.getResult ().recheck_reverted);
+    }
+  }
+  // All loose ones, and at most 3 of the 48 exact ones (the fingers' few percent of vertices err
+  // more than the 17 mm p95, so an exact pair there may lie past 6 cm after the first cloud stage).
+  EXPECT_GE (dropped[1], loose);
+  EXPECT_LE (dropped[1], loose + 3);
+  EXPECT_LT (dropped[0], loose) << "the robust rejection alone finds them all: this test would show nothing";
+  // Without them the flow is pulled by fewer wrong springs: closer to the truth than without the re-check.
+  EXPECT_LT (rms[1], rms[0]) << "re-check " << rms[1] << ", without " << rms[0];
 }

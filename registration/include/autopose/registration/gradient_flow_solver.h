@@ -87,6 +87,18 @@ struct GradientFlowParameters
     * median + k * 1.4826 MAD are dropped and stage 1 flows on to the real tolerances with the
     * rest; this is k (<= 0: no rejection, stage 1 ends at the loose tolerances). */
   double correspondence_rejection = 3.0;
+  /** Re-check of the correspondences after the first cloud stage (fraction of L; <= 0: off).
+    * The scan alone has placed the body there, so a pair's residual is about its own error;
+    * pairs farther than this from their scan point are dropped (labelled extremities kept) and
+    * stage 1 (to the rough tolerances) and the first cloud stage flow again with the rest, in
+    * place of one of the plastic_rounds. 0.03 = falloff_width, the reach
+    * of the cloud springs: a pair off by more pulls a part where the scan cannot pull it back.
+    * Main job's scan (walking, three cameras, sigma 5 mm) vertex mean 24.2 -> 14.0 mm, doc/posing.md. */
+  double recheck_distance = 0.03;
+  /** The re-checked flow is kept only if its cloud energy at the end of the first cloud stage is
+    * at most this fraction above the first flow's (else the first is restored: the scan-placed
+    * body was wrong somewhere, e.g. crossed arms). */
+  double recheck_fit_tolerance = 0.05;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
@@ -114,6 +126,8 @@ struct GradientFlowResult
   int iterations[2] = {0, 0};          ///< initial alignment, cloud alignment (all rounds)
   int plastic_rounds = 0;              ///< plastic updates of the rest state done
   int rejected_correspondences = 0;    ///< dropped by the residual rejection after stage 1
+  int rechecked_correspondences = 0;   ///< dropped by the re-check after the first cloud stage
+  bool recheck_reverted = false;       ///< the re-checked flow fitted worse: the first one was kept
   double time_step = 0.0;              ///< flow time step used
   int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
   std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)
