@@ -18,6 +18,8 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <chrono>
 #include <ctime>
 #include <cmath>
@@ -32,6 +34,44 @@ using autopose::registration::ExtremaMatcher;
 using autopose::registration::ExtremaPair;
 
 namespace {
+
+/** Development measure (-vv): per labelled extremity, how hollow its tip's plateau is: the nodes of
+  * the tip region (within 0.06 x head-foot of the tip) whose distance from the body centre lies
+  * within 1.5 voxels of the tip's; the distance from their centroid to the nearest node, in voxels.
+  * A closed tip's plateau is a small patch (centroid on the surface); the open rim of a cut limb is
+  * a ring (centroid in the hollow). */
+std::array<double, 5>
+tipHollowness (const ExtremaMatcher& m)
+{
+  std::array<double, 5> out{{-1, -1, -1, -1, -1}};
+  const auto& g = m.getScanAnalysis ().graph;
+  const auto& b = m.getScanBody ();
+  if (m.getScanAnalysis ().centre < 0 || b.node[0] < 0 || b.node[3] < 0)
+    return out;
+  std::vector<double> from_centre;
+  autopose::registration::geodesicDistances (g, m.getScanAnalysis ().centre, from_centre);
+  const double length = b.distance[0][static_cast<std::size_t> (b.node[3])];
+  for (int e = 0; e < 5; ++e) {
+    const int tip = b.node[static_cast<std::size_t> (e)];
+    if (tip < 0)
+      continue;
+    const double top = from_centre[static_cast<std::size_t> (tip)];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero ();
+    int count = 0;
+    for (int v = 0; v < g.size (); ++v)
+      if (b.distance[static_cast<std::size_t> (e)][static_cast<std::size_t> (v)] < 0.06 * length &&
+          from_centre[static_cast<std::size_t> (v)] > top - 1.5 * g.voxel_size) {
+        c += g.nodes.row (v).transpose ();
+        ++count;
+      }
+    c /= count;
+    double nearest = std::numeric_limits<double>::infinity ();
+    for (int v = 0; v < g.size (); ++v)
+      nearest = std::min (nearest, (g.nodes.row (v).transpose () - c).norm ());
+    out[static_cast<std::size_t> (e)] = nearest / g.voxel_size;
+  }
+  return out;
+}
 
 void
 printHelp (const char* name)
@@ -386,6 +426,8 @@ main (int argc, char** argv)
         }
         if (verbose_all && ok) {
           const auto& sf = m.getScanExtremities ().shortfall;
+          const auto hollow = tipHollowness (m);
+          print_info ("    %s hollow %.2f %.2f %.2f %.2f %.2f\n", poses[k].first.c_str (), hollow[0], hollow[1], hollow[2], hollow[3], hollow[4]);
           print_info ("    %s shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n", poses[k].first.c_str (),
                       sf[0], sf[1], sf[2], sf[3], sf[4], c.cases.back ().label_error[0], c.cases.back ().label_error[1],
                       c.cases.back ().label_error[2], c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
@@ -446,6 +488,9 @@ main (int argc, char** argv)
           c.cases.back ().cpu = cpu;
           if (verbose_all && ok) {
             const auto& sf = m.getScanExtremities ().shortfall;
+            const auto hollow = tipHollowness (m);
+            print_info ("    %s without %s: hollow %.2f %.2f %.2f %.2f %.2f\n", presets[k].c_str (), autopose::registration::extremityName (e),
+                        hollow[0], hollow[1], hollow[2], hollow[3], hollow[4]);
             print_info ("    %s without %s: shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n",
                         presets[k].c_str (), autopose::registration::extremityName (e), sf[0], sf[1], sf[2], sf[3], sf[4],
                         c.cases.back ().label_error[0], c.cases.back ().label_error[1], c.cases.back ().label_error[2],
