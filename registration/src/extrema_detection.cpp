@@ -925,6 +925,8 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
       missing = e;
   result.missing.push_back (static_cast<Extremity> (missing));
   result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
+  for (int v = 0; v < 4; ++v)
+    result.side_gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
   const double structure_confidence =
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_partial_geodesic_error) *
       std::min (1.0, std::isfinite (four.second) ? (four.second - four.best) / std::max (four.best, 0.02) : 1.0);
@@ -968,7 +970,9 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
     s << "four extremities found (" << extremityName (missing) << " missing) but left and right are not clear enough "
       << "(side confidence " << result.side_confidence << " < " << parameters.min_partial_side_confidence << ")";
     result.message = s.str ();
-    result.missing.clear ();
+    // The four and the missing one stay: only the side is undecided (side_undecided), which a
+    // caller may test by posing (ExtremaMatcher::matchSideVariant).
+    result.side_undecided = true;
     return;
   }
   s << "partial labelling: " << extremityName (missing) << " missing (" << five_reason << "; the four others fit at "
@@ -1070,6 +1074,8 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale, area, 0.0, excluded);
     const bool four_fits = four.best <= parameters.max_geodesic_error;
     std::string partial_reason;
+    LabelledExtremities undecided_partial;
+    LabelledBody undecided_body;
     if (four_fits && parameters.allow_one_missing) {
       std::ostringstream r;
       double four_shortfall = 0.0;
@@ -1094,6 +1100,10 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
                       scan_body, result);
         if (result.accepted)
           return;
+        if (result.side_undecided) {
+          undecided_partial = result;
+          undecided_body = scan_body;
+        }
         r << result.message;
       }
       partial_reason = r.str ();
@@ -1138,6 +1148,11 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     s << "; missing:";
     for (Extremity e : result.missing)
       s << " " << extremityName (e);
+    if (undecided_partial.side_undecided) {
+      // Refused, but the partial labelling whose side alone is unclear is what is returned.
+      result = undecided_partial;
+      scan_body = undecided_body;
+    }
     result.message = s.str ();
     return;
   }

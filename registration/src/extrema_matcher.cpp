@@ -92,9 +92,9 @@ bool
 ExtremaMatcher::matchSideVariant (int swap_mask, std::vector<ExtremaPair>& pairs)
 {
   pairs.clear ();
-  const bool five = std::all_of (matched_result_.index.begin (), matched_result_.index.end (), [] (int i) { return i >= 0; });
-  if (!template_ready_ || !five || !(matched_result_.accepted || matched_result_.side_undecided) || swap_mask < 0 ||
-      swap_mask > 3)
+  const auto labelled = std::count_if (matched_result_.index.begin (), matched_result_.index.end (), [] (int i) { return i >= 0; });
+  if (!template_ready_ || labelled < kNumExtremities - 1 || !(matched_result_.accepted || matched_result_.side_undecided) ||
+      swap_mask < 0 || swap_mask > 3)
     return (false);
   scan_body_ = matched_body_;
   scan_result_ = matched_result_;
@@ -128,7 +128,12 @@ ExtremaMatcher::matchSideVariant (int swap_mask, std::vector<ExtremaPair>& pairs
     scan_result_.side_gap[static_cast<std::size_t> (v)] =
         gap[static_cast<std::size_t> (v ^ swap_mask)] - gap[static_cast<std::size_t> (swap_mask)];
   scan_result_.accepted = true;
-  scan_result_.complete = true;
+  scan_result_.complete = labelled == kNumExtremities;
+  // A partial labelling's missing one moves with its pair (a lone hand relabelled as the other).
+  scan_result_.missing.clear ();
+  for (int e = 0; e < kNumExtremities; ++e)
+    if (scan_result_.index[static_cast<std::size_t> (e)] < 0)
+      scan_result_.missing.push_back (static_cast<Extremity> (e));
   if (swap_mask != 0) {
     std::ostringstream s;
     s << "left/right variant " << swap_mask << " (" << ((swap_mask & 1) ? "hands" : "")

@@ -147,3 +147,52 @@ TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
   EXPECT_EQ (reg.getHypothesisFits ().size (), 2u);
   EXPECT_EQ (reg.getChosenHypothesis (), -1);
 }
+
+TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelling)
+{
+  // A labelling refused only for its side: forced here by a side gate no evidence can reach (the
+  // confidence is at most 1). Through the estimator path
+  // (setCorrespondenceEstimation) align must test the variants and keep the right one: the
+  // labelling itself, which the first test checks against the truth on this scan.
+  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  const TriangleMesh source = loadMesh (kData + "source.obj");
+  const TriangleMesh truth = loadMesh (kData + "whole_target.obj");
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");
+  const MeshSamples samples = sampleMeshUniform (source, 20000, 42);
+  Estimation::Ptr est (new Estimation);
+  registration::ExtremaParameters par = est->getParameters ();
+  par.min_side_confidence = 1.01;
+  est->setParameters (par);
+  est->setSourceLocations (samples.locations);
+
+  Registration reg;
+  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
+  reg.setInputSource (pointsToCloud (samples.points));
+  reg.setInputTarget (scan);
+  reg.setCorrespondenceEstimation (est);
+  // Every variant whose margin is below 100 (all of them: margins are sums of two votes <= 1 and a
+  // geodesic term of a few units at most) is tested.
+  reg.setSideHypothesisTesting (true, 100.0);
+  pcl::PolygonMesh out;
+  reg.align (out);
+  ASSERT_FALSE (out.polygons.empty ()) << reg.getErrorMessage ();
+  ASSERT_EQ (reg.getHypothesisFits ().size (), 4u) << "the refused labelling's variants were not all tested";
+  EXPECT_EQ (reg.getHypothesisFits ().front ().swap_mask, 0);
+  ASSERT_GE (reg.getChosenHypothesis (), 0);
+  EXPECT_EQ (reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, 0);
+  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - truth.vertices).rowwise ().norm ();
+  EXPECT_LT (err.mean (), 0.030);  // the failure limit
+
+  // Switched off, the same refusal gives no pose and says why.
+  Registration off;
+  off.setTemplateBundle (reg.getTemplateBundle ());
+  off.setInputSource (pointsToCloud (samples.points));
+  off.setInputTarget (scan);
+  off.setCorrespondenceEstimation (est);
+  off.setSideHypothesisTesting (false);
+  pcl::PolygonMesh none;
+  off.align (none);
+  EXPECT_TRUE (none.polygons.empty ());
+  EXPECT_FALSE (off.getErrorMessage ().empty ());
+}

@@ -188,20 +188,23 @@ public:
 
   /** \brief The left/right variants of the last labelling that its evidence cannot exclude:
     * swap masks (bit 0: hands swapped, bit 1: feet swapped; 0 = as labelled, always first) whose
-    * side margin (LabelledExtremities::side_gap) is below max_gap. Non-empty only when all five
-    * were labelled: accepted, or refused only because left and right are undecidable
-    * (LabelledExtremities::side_undecided), in which case a caller that can test the variants
-    * (NonRigidGradientFlowRegistration poses each and keeps the lowest-energy fit) may.
-    * \param[in] max_gap margin below which a variant stays; <= 0: ExtremaParameters::min_side_confidence */
+    * side margin (LabelledExtremities::side_gap) is below max_gap. Non-empty only when five, or
+    * four with one missing, were labelled: accepted, or refused only because left and right are
+    * undecidable (LabelledExtremities::side_undecided), in which case a caller that can test the
+    * variants (NonRigidGradientFlowRegistration poses each and keeps the best fit) may.
+    * \param[in] max_gap margin below which a variant stays; <= 0: the acceptance gate,
+    *            ExtremaParameters::min_side_confidence (five) or min_partial_side_confidence (four) */
   std::vector<int>
   getSideHypotheses (double max_gap = 0.0) const
   {
     std::vector<int> masks;
     const LabelledExtremities& r = matcher_.getScanExtremities ();
-    const bool five = std::all_of (r.index.begin (), r.index.end (), [] (int i) { return i >= 0; });
-    if (!five || !(r.accepted || r.side_undecided))
+    const auto labelled = std::count_if (r.index.begin (), r.index.end (), [] (int i) { return i >= 0; });
+    if (labelled < kNumExtremities - 1 || !(r.accepted || r.side_undecided))
       return (masks);
-    const double limit = max_gap > 0.0 ? max_gap : matcher_.getParameters ().min_side_confidence;
+    const double limit = max_gap > 0.0                   ? max_gap
+                         : labelled == kNumExtremities ? matcher_.getParameters ().min_side_confidence
+                                                       : matcher_.getParameters ().min_partial_side_confidence;
     masks.push_back (0);
     for (int v = 1; v < 4; ++v)
       if (r.side_gap[static_cast<std::size_t> (v)] < limit)

@@ -123,9 +123,10 @@ struct LabelledExtremities
     * (bit 0: hands swapped, bit 1: feet swapped; [0] = 0). Infinite when not computed. */
   std::array<double, 4> side_gap{{0.0, std::numeric_limits<double>::infinity (), std::numeric_limits<double>::infinity (),
                                   std::numeric_limits<double>::infinity ()}};
-  /** Five extremities labelled and only left/right left undecided (side_confidence below
-    * ExtremaParameters::min_side_confidence): refused, but the labelling and its side variants
-    * are there for a caller that can test them (e.g. by posing, ExtremaMatcher::matchSideVariant). */
+  /** Five extremities labelled (or four with one missing) and only left/right left undecided
+    * (side_confidence below ExtremaParameters::min_side_confidence, or min_partial_side_confidence):
+    * refused, but the labelling and its side variants are there for a caller that can test them
+    * (e.g. by posing, ExtremaMatcher::matchSideVariant). */
   bool side_undecided = false;
   double geodesic_error = 0.0;       ///< relative geodesic mismatch of the chosen labelling
   double scale = 1.0;                ///< scan length per template length

@@ -97,6 +97,12 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
         masks.push_back (v);
       }
     }
+    else if (corrs.empty ())
+    {
+      error_ = "the correspondence estimation found no correspondences" +
+               (extrema ? ": " + extrema->getMessage () : std::string ());
+      return (false);
+    }
     else
     {
       sets.push_back (corrs);
