@@ -275,6 +275,15 @@ setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::Temp
   reg.setParameters (gp);
 }
 
+/** A note without its trailing separator ("a; b; " -> "a; b"). */
+std::string
+trimNote (std::string note)
+{
+  while (!note.empty () && (note.back () == ' ' || note.back () == ';'))
+    note.pop_back ();
+  return note;
+}
+
 Row
 run (const Case& c)
 {
@@ -412,7 +421,10 @@ run (const Case& c)
     }
     if (reg.getResult ().rejected_correspondences > 0)
       row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
-                  " correspondences rejected";
+                  " correspondences rejected; ";
+    if (reg.getResult ().rechecked_correspondences > 0)
+      row.note += std::to_string (reg.getResult ().rechecked_correspondences) + " dropped by the re-check" +
+                  (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     {
       // The paper's output, the control mesh's MVC image, before the final surface-detail offset
@@ -626,7 +638,7 @@ table (const std::vector<Row>& rows)
       << " | " << fmt (r.s_mean) << " / " << fmt (r.s_p95) << " | " << fmt (r.clean_mean) << " | " << fmt (r.s_within)
       << " % | " << fmt (r.cage_s_mean) << " / " << fmt (r.cage_v_mean) << " | " << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
       << fmt (r.t_bundle, 0) << " / " << fmt (r.t_corr, 0) << " / " << fmt (r.t_flow, 0) << " | " << fmt (r.cpu_flow, 0)
-      << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << r.note << " |\n";
+      << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << trimNote (r.note) << " |\n";
   return t.str ();
 }
 

@@ -373,9 +373,11 @@ main (int argc, char** argv)
       *corr = *hypotheses[static_cast<std::size_t> (reg.getChosenHypothesis ())];
     }
     const auto& result = reg.getResult ();
-    print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f, %d correspondences rejected, %d plastic rounds\n",
+    print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f, %d correspondences rejected after the initial "
+                "alignment, %d by the re-check after the first cloud stage%s, %d plastic rounds\n",
                 result.iterations[0], result.iterations[1], result.time_step,
                 reg.hasConverged () ? "converged" : "NOT converged", result.scale, result.rejected_correspondences,
+                result.rechecked_correspondences, result.recheck_reverted ? " (re-checked flow fitted worse: reverted)" : "",
                 result.plastic_rounds);
 
     tt.tic ();
