@@ -9,5 +9,6 @@ autopose_add_library(common
     src/units.cpp
     src/default_template.cpp
     src/cloud_downsampling.cpp
+    src/text_io.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_filters assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

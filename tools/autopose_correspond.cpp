@@ -6,6 +6,7 @@
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/units.h>
 #include <autopose/features/spectral_embedding.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
@@ -22,7 +23,7 @@
 #include <Eigen/SVD>
 
 #include <cstdlib>
-#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -223,11 +224,7 @@ main (int argc, char** argv)
       print_info ("    geodesic mismatch %.3f, scale %.3f, side confidence %.2f, confidence %.2f\n",
                   result.geodesic_error, result.scale, result.side_confidence, result.confidence);
     }
-    std::ofstream out (out_path);
-    if (!out) {
-      print_error ("Cannot write %s.\n", out_path.c_str ());
-      return 1;
-    }
+    std::ostringstream out;
     out << "# autopose_correspond " << template_path << " " << scan_path << "\n";
     out << "# format: <template vertex> <scan point> <label>\n";
     out << "# confidence " << result.confidence << " side_confidence " << result.side_confidence
@@ -244,11 +241,7 @@ main (int argc, char** argv)
       out << sampled.nearestVertex (mesh, static_cast<std::size_t> (corr[i].index_query)) << " " << corr[i].index_match
           << " " << (label >= 0 ? extremityName (label) : "ext") << "\n";
     }
-    out.close ();
-    if (!out) {
-      print_error ("Writing %s failed.\n", out_path.c_str ());
-      return 1;
-    }
+    autopose::saveTextFile (out_path, out.str ());  // whole or not at all; FileError names the file
     if (!result.accepted) {
       print_error ("No correspondences: %s\n", est.getMessage ().c_str ());
     }

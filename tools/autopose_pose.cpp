@@ -6,6 +6,7 @@
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/common/units.h>
 #include <autopose/features/spectral_embedding.h>
@@ -26,7 +27,7 @@
 #include "visualizer_teardown.h"
 
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -387,15 +388,11 @@ main (int argc, char** argv)
       autopose::saveMeshPLY (control_path, reg.getPosedControlMesh ());
     if (!corr_path.empty ())
     {
-      std::ofstream out (corr_path);
+      std::ostringstream out;
       out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
       for (const auto& c : *corr)
         out << sampled.nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
-      if (!out)
-      {
-        print_error ("Cannot write %s.\n", corr_path.c_str ());
-        return 1;
-      }
+      autopose::saveTextFile (corr_path, out.str ());  // whole or not at all; FileError names the file
     }
     stages.push_back ({"write", tt.toc ()});
     const double total_ms = total.toc ();

@@ -6,11 +6,14 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <random>
 
@@ -187,4 +190,31 @@ TEST (CloudDownsampling, ReachesAboutTheTargetCount)
   ASSERT_EQ (again->size (), out->size ());
   EXPECT_EQ ((*again)[0].x, (*out)[0].x);
   EXPECT_TRUE (autopose::voxelDownSample (cloud, 0)->empty ());
+}
+
+TEST (TextIO, WrittenWholeOrNotAtAll)
+{
+  const std::string dir = at::scratchDir ("text_io");
+  const std::string path = dir + "/corr.txt";
+  const std::string text = "# header\n1 2 head\n3 4 ext\n";
+  autopose::saveTextFile (path, text);
+  std::ifstream in (path, std::ios::binary);
+  std::stringstream back;
+  back << in.rdbuf ();
+  EXPECT_EQ (back.str (), text);
+  // A folder that does not exist: FileError naming the file, and nothing left behind (no
+  // temporary file either).
+  const std::string missing = dir + "/no_such_folder/corr.txt";
+  try {
+    autopose::saveTextFile (missing, text);
+    ADD_FAILURE () << "no error for " << missing;
+  }
+  catch (const autopose::FileError& e) {
+    EXPECT_NE (std::string (e.what ()).find (missing), std::string::npos) << e.what ();
+  }
+  EXPECT_FALSE (std::filesystem::exists (dir + "/no_such_folder"));
+  std::size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator (dir))
+    files += entry.is_regular_file ();
+  EXPECT_EQ (files, 1u) << "only corr.txt, no temporary file";
 }
