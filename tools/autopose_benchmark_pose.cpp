@@ -37,6 +37,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -238,18 +239,11 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   message = est.getMessage ();
   scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
   hypotheses = Hypotheses ();
-  std::vector<int> masks = est.getSideHypotheses ();
-  if (diagnose_side_variants && !masks.empty ())
-    masks = {0, 1, 2, 3};
-  if (masks.size () > 1)
+  // The diagnostic admits every variant (any finite margin).
+  est.determineSideHypotheses (hypotheses.sets, hypotheses.masks,
+                               diagnose_side_variants ? std::numeric_limits<double>::max () : 0.0);
+  if (!hypotheses.sets.empty ())
   {
-    for (int m : masks)
-    {
-      pcl::CorrespondencesPtr c (new pcl::Correspondences);
-      est.determineSideVariantCorrespondences (m, *c);
-      hypotheses.sets.push_back (c);
-      hypotheses.masks.push_back (m);
-    }
     if (corr.empty ())
       corr = *hypotheses.sets.front ();
     return true;

@@ -266,19 +266,15 @@ main (int argc, char** argv)
     const double extremity_scale = autopose::registration::extremityScale (est->getMatcher ());
     // Left and right undecided on the scan (e.g. toes not visible): pose every variant the
     // evidence cannot exclude and keep the best fit (doc/posing.md) instead of refusing.
-    const std::vector<int> variants = est->getSideHypotheses ();
+    const double side_confidence = est->getTargetExtremities ().side_confidence;
     std::vector<pcl::CorrespondencesConstPtr> hypotheses;
-    if (variants.size () > 1)
+    std::vector<int> variants;
+    est->determineSideHypotheses (hypotheses, variants);
+    if (!hypotheses.empty ())
     {
       print_info ("  left and right are undecided (side confidence %.2f): posing %zu left/right variants, keeping the "
                   "best fit\n",
-                  est->getTargetExtremities ().side_confidence, variants.size ());
-      for (int v : variants)
-      {
-        pcl::CorrespondencesPtr c (new pcl::Correspondences);
-        est->determineSideVariantCorrespondences (v, *c);
-        hypotheses.push_back (c);
-      }
+                  side_confidence, variants.size ());
       *corr = *hypotheses.front ();
     }
     stages.push_back ({"correspondences", tt.toc ()});

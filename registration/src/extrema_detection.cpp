@@ -183,6 +183,22 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
   }
 }
 
+double
+headToFeetLength (const LabelledBody& body)
+{
+  const std::vector<double>& head = body.distance[kH];
+  if (body.node[kH] < 0 || head.empty ())
+    return 0.0;
+  double length = 0.0;
+  int feet = 0;
+  for (int f : {kLF, kRF})
+    if (body.node[static_cast<std::size_t> (f)] >= 0) {
+      length += head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (f)])];
+      ++feet;
+    }
+  return feet > 0 ? length / feet : 0.0;
+}
+
 void
 sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& node,
               const std::array<const std::vector<double>*, kNumExtremities>& distance, double& hand_side,
@@ -508,16 +524,10 @@ refineHead (const BodyGraph& graph, LabelledBody& out, const LabelledBody* templ
     return;
   const std::vector<double>& head = out.distance[kH];
   // With a foot missing (partial labelling) the one foot gives the length and the hip.
-  double length = 0.0;
-  int feet = 0;
-  for (int f : {kLF, kRF})
-    if (out.node[static_cast<std::size_t> (f)] >= 0) {
-      length += head[static_cast<std::size_t> (out.node[static_cast<std::size_t> (f)])];
-      ++feet;
-    }
-  if (feet == 0)
+  const double length = headToFeetLength (out);
+  if (!(length > 0.0))
     return;
-  length /= feet;
+  const int feet = (out.node[kLF] >= 0) + (out.node[kRF] >= 0);
   const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
   const double cap = kHeadCapFraction * length;
   Eigen::Vector3d hips = Eigen::Vector3d::Zero ();
@@ -664,6 +674,44 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
 }
 
 namespace {
+
+/** The left/right decision of a labelling: its margin and the margins of the other variants. */
+struct SideDecision
+{
+  double confidence = 0.0;  ///< 0..1: half the score lead of the winner over the runner-up, clamped
+  std::array<double, 4> gap{{0.0, 0.0, 0.0, 0.0}};  ///< per swap mask relative to the winner
+};
+
+/** Scores the four left/right variants of label (swap mask bit 0: hands, bit 1: feet) with
+  * score_of (variant labelling, mask), swaps label to the winner and returns its margins. */
+template <typename ScoreOf>
+SideDecision
+decideSides (std::array<int, kNumExtremities>& label, const ScoreOf& score_of)
+{
+  double score[4];
+  for (int variant = 0; variant < 4; ++variant) {
+    std::array<int, kNumExtremities> p = label;
+    if (variant & 1)
+      std::swap (p[kLH], p[kRH]);
+    if (variant & 2)
+      std::swap (p[kLF], p[kRF]);
+    score[variant] = score_of (p, variant);
+  }
+  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
+  double runner_up = -std::numeric_limits<double>::infinity ();
+  for (int v = 0; v < 4; ++v)
+    if (v != winner)
+      runner_up = std::max (runner_up, score[v]);
+  if (winner & 1)
+    std::swap (label[kLH], label[kRH]);
+  if (winner & 2)
+    std::swap (label[kLF], label[kRF]);
+  SideDecision d;
+  d.confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
+  for (int v = 0; v < 4; ++v)
+    d.gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
+  return d;
+}
 
 /** Best labelling of k of the five extremities (the others missing) among the usable candidates. */
 struct SubsetFit
@@ -887,27 +935,12 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   computeSides (scan.graph, scan_body, &template_body, four.scale);
   const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
   const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
-  double score[4];
-  for (int variant = 0; variant < 4; ++variant) {
-    std::array<int, kNumExtremities> p = label;
-    if (variant & 1)
-      std::swap (p[kLH], p[kRH]);
-    if (variant & 2)
-      std::swap (p[kLF], p[kRF]);
+  const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& p, int variant) {
     double scale;
     const double geo = subsetMismatch (gt, gs, p, min_scale, max_scale, scale);
-    score[variant] = ((variant & 1) ? -th : th) * scan_body.hand_side + ((variant & 2) ? -tf : tf) * scan_body.foot_side -
-                     (geo - four.best) / 0.05;
-  }
-  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
-  double runner_up = -std::numeric_limits<double>::infinity ();
-  for (int v = 0; v < 4; ++v)
-    if (v != winner)
-      runner_up = std::max (runner_up, score[v]);
-  if (winner & 1)
-    std::swap (label[kLH], label[kRH]);
-  if (winner & 2)
-    std::swap (label[kLF], label[kRF]);
+    return ((variant & 1) ? -th : th) * scan_body.hand_side + ((variant & 2) ? -tf : tf) * scan_body.foot_side -
+           (geo - four.best) / 0.05;
+  });
 
   result = LabelledExtremities ();
   double scale;
@@ -924,9 +957,8 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
     if (label[static_cast<std::size_t> (e)] < 0)
       missing = e;
   result.missing.push_back (static_cast<Extremity> (missing));
-  result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
-  for (int v = 0; v < 4; ++v)
-    result.side_gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
+  result.side_confidence = sides.confidence;
+  result.side_gap = sides.gap;
   const double structure_confidence =
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_partial_geodesic_error) *
       std::min (1.0, std::isfinite (four.second) ? (four.second - four.best) / std::max (four.best, 0.02) : 1.0);
@@ -1170,30 +1202,15 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
   computeSides (scan.graph, scan_body);
   const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
   const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
-  double score[4], geo[4];
-  for (int variant = 0; variant < 4; ++variant) {
+  const SideDecision sides = decideSides (best_label, [&] (const std::array<int, kNumExtremities>& p, int variant) {
     const double sh = (variant & 1) ? -1.0 : 1.0;
     const double sf = (variant & 2) ? -1.0 : 1.0;
-    std::array<int, kNumExtremities> p = best_label;
-    if (variant & 1)
-      std::swap (p[kLH], p[kRH]);
-    if (variant & 2)
-      std::swap (p[kLF], p[kRF]);
     double scale;
-    geo[variant] = evaluate_candidates (p, scale);
+    const double geo = evaluate_candidates (p, scale);
     // Same-side geodesic test: the intrinsic pairing evidence, weighted so that a 5 % worse
     // geodesic fit costs as much as a fully reliable extrinsic vote.
-    score[variant] = sh * th * scan_body.hand_side + sf * tf * scan_body.foot_side - (geo[variant] - best) / 0.05;
-  }
-  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
-  double runner_up = -std::numeric_limits<double>::infinity ();
-  for (int v = 0; v < 4; ++v)
-    if (v != winner)
-      runner_up = std::max (runner_up, score[v]);
-  if (winner & 1)
-    std::swap (best_label[kLH], best_label[kRH]);
-  if (winner & 2)
-    std::swap (best_label[kLF], best_label[kRF]);
+    return sh * th * scan_body.hand_side + sf * tf * scan_body.foot_side - (geo - best) / 0.05;
+  });
   fillLabelled (scan, best_label, scan_body);
   refineHead (scan.graph, scan_body, &template_body);
   fillEmbedding (scan, scan_body);
@@ -1208,10 +1225,8 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       c = static_cast<int> (std::find (usable.begin (), usable.end (), c) - usable.begin ());
     result.shortfall = extremityShortfalls (gt, gs, u, min_scale, max_scale);
   }
-  result.side_confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
-  // Margin of every other left/right variant, indexed by the swaps relative to the chosen one.
-  for (int v = 0; v < 4; ++v)
-    result.side_gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
+  result.side_confidence = sides.confidence;
+  result.side_gap = sides.gap;  // margin of every other left/right variant, by swap mask relative to the chosen one
   const double structure_confidence =
       std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *
       std::min (1.0, std::isfinite (second) ? (second - best) / std::max (best, 0.02) : 1.0);

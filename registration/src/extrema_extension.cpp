@@ -46,16 +46,9 @@ addFrontLandmark (const BodyGraph& graph, LabelledBody& body)
   if (head.empty () || body.node[static_cast<std::size_t> (Extremity::kHead)] < 0 || body.up.norm () == 0.0 ||
       body.forward.norm () == 0.0)
     return;
-  double length = 0.0;
-  int feet = 0;
-  for (Extremity f : {Extremity::kLeftFoot, Extremity::kRightFoot})
-    if (body.node[static_cast<std::size_t> (f)] >= 0) {
-      length += head[static_cast<std::size_t> (body.node[static_cast<std::size_t> (f)])];
-      ++feet;
-    }
-  if (feet == 0)
+  const double length = headToFeetLength (body);
+  if (!(length > 0.0))
     return;
-  length /= feet;
   const Eigen::Vector3d left = body.up.cross (body.forward).normalized ();
   // The mid-plane through the head and the middle of the hands' and feet's lateral positions.
   const Eigen::Vector3d head_position = graph.nodes.row (body.node[0]).transpose ();

@@ -3,6 +3,8 @@
 // poseable default template (exact ground truth: each template sample's location on the posed
 // mesh), made in memory as autopose_benchmark_correspondence makes them; the Kinect frame (head to
 // chest only) must stay refused.
+#include "extrema_test_template.h"
+
 #include <gtest/gtest.h>
 
 #include <autopose/common/cloud_io.h>
@@ -26,24 +28,8 @@ namespace {
 
 const std::string kData = AUTOPOSE_DATA_DIR;
 
-struct TemplateSetup
-{
-  autopose::PoseableTemplate pt = autopose::PoseableTemplate::fromDefaultTemplate ();
-  autopose::MeshSamples samples;
-  double height = 0.0;
-  TemplateSetup ()
-  {
-    samples = autopose::sampleMeshUniform (pt.restMesh (), 20000, 42);
-    height = pt.restMesh ().vertices.col (1).maxCoeff () - pt.restMesh ().vertices.col (1).minCoeff ();
-  }
-};
-
-const TemplateSetup&
-setup ()
-{
-  static const TemplateSetup s;
-  return s;
-}
+using autopose::test::TemplateSetup;
+using autopose::test::setup;
 
 struct Scan
 {

@@ -4,6 +4,8 @@
 // hard one: its dome is flat on top and the simulated poses tilt the neck and the head by up to
 // 30 degrees each, so a crown picked along the body's axis (mid-hips to head) landed 2-4 % of
 // height from the template's crown in tilted poses, and up to the 5 % criterion with noise.
+#include "extrema_test_template.h"
+
 #include <gtest/gtest.h>
 
 #include <autopose/common/triangle_mesh.h>
@@ -24,24 +26,8 @@ using autopose::registration::extremityName;
 
 namespace {
 
-struct TemplateSetup
-{
-  autopose::PoseableTemplate pt = autopose::PoseableTemplate::fromDefaultTemplate ();
-  autopose::MeshSamples samples;
-  double height = 0.0;
-  TemplateSetup ()
-  {
-    samples = autopose::sampleMeshUniform (pt.restMesh (), 20000, 42);
-    height = pt.restMesh ().vertices.col (1).maxCoeff () - pt.restMesh ().vertices.col (1).minCoeff ();
-  }
-};
-
-const TemplateSetup&
-setup ()
-{
-  static const TemplateSetup s;
-  return s;
-}
+using autopose::test::TemplateSetup;
+using autopose::test::setup;
 
 /** Head error (fraction of height) of random pose s at noise sigma (metres) on a complete scan,
   * seeded as the benchmark seeds random pose s; negative when the scan is not labelled with all

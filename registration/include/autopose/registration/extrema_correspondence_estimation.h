@@ -219,6 +219,12 @@ public:
   determineSideVariantCorrespondences (int swap_mask, pcl::Correspondences& correspondences,
                                        double max_distance = std::numeric_limits<double>::max ());
 
+  /** \brief The correspondences of every variant of getSideHypotheses (max_gap), in its order
+    * (swap masks in masks); both empty when there is no choice to test (fewer than two variants). */
+  void
+  determineSideHypotheses (std::vector<pcl::CorrespondencesConstPtr>& sets, std::vector<int>& masks,
+                           double max_gap = 0.0);
+
   typename Base::Ptr
   clone () const override
   {
@@ -229,6 +235,10 @@ protected:
   /** Checks inputs, (re-)analyses the template when needed, matches the target. */
   bool
   compute (std::vector<ExtremaPair>& pairs);
+
+  /** pairs -> correspondences and labels_ (extended pairs above max_distance dropped). */
+  void
+  toCorrespondences (const std::vector<ExtremaPair>& pairs, double max_distance, pcl::Correspondences& correspondences);
 
 private:
   ExtremaMatcher matcher_;

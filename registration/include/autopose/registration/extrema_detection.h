@@ -68,6 +68,11 @@ struct LabelledBody
       Eigen::Matrix<double, kNumExtremities, 3>::Constant (std::numeric_limits<double>::quiet_NaN ());
 };
 
+/** \brief Mean geodesic distance from the labelled head to the labelled feet (one foot when the
+  * other is missing); 0 without the head or without a foot. */
+double
+headToFeetLength (const LabelledBody& body);
+
 /** Geodesic radius of LabelledBody::tip_area as a fraction of the head-foot distance (about a
   * head's radius: 10 cm on a 1.7 m body). */
 constexpr double kTipRadiusFraction = 0.06;

@@ -102,6 +102,16 @@ ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineCorr
   std::vector<ExtremaPair> pairs;
   if (!compute (pairs))
     return;
+  toCorrespondences (pairs, max_distance, correspondences);
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar>
+void
+ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::toCorrespondences (
+    const std::vector<ExtremaPair>& pairs, double max_distance, pcl::Correspondences& correspondences)
+{
+  correspondences.clear ();
+  labels_.clear ();
   for (const ExtremaPair& p : pairs) {
     if (p.label < 0 && p.residual > max_distance)
       continue;
@@ -118,13 +128,25 @@ ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineSide
   correspondences.clear ();
   labels_.clear ();
   std::vector<ExtremaPair> pairs;
-  if (!matcher_.matchSideVariant (swap_mask, pairs))
+  if (matcher_.matchSideVariant (swap_mask, pairs))
+    toCorrespondences (pairs, max_distance, correspondences);
+}
+
+template <typename PointSource, typename PointTarget, typename Scalar>
+void
+ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::determineSideHypotheses (
+    std::vector<pcl::CorrespondencesConstPtr>& sets, std::vector<int>& masks, double max_gap)
+{
+  sets.clear ();
+  masks = getSideHypotheses (max_gap);
+  if (masks.size () < 2) {
+    masks.clear ();
     return;
-  for (const ExtremaPair& p : pairs) {
-    if (p.label < 0 && p.residual > max_distance)
-      continue;
-    correspondences.emplace_back (p.source, p.target, static_cast<float> (p.residual * p.residual));
-    labels_.push_back (p.label);
+  }
+  for (int m : masks) {
+    pcl::CorrespondencesPtr c (new pcl::Correspondences);
+    determineSideVariantCorrespondences (m, *c);
+    sets.push_back (c);
   }
 }
 

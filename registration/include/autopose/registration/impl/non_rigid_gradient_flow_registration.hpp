@@ -85,17 +85,13 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     // not change with the pose, unlike Umeyama's, which wrong pairs bias low (doc/posing.md).
     if (extrema && parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0))
       parameters.pre_alignment_scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
-    const std::vector<int> variants =
-        extrema && test_side_hypotheses_ ? extrema->getSideHypotheses (side_max_gap_) : std::vector<int> ();
-    if (variants.size () > 1)
+    std::vector<pcl::CorrespondencesConstPtr> variant_sets;
+    if (extrema && test_side_hypotheses_)
+      extrema->determineSideHypotheses (variant_sets, masks, side_max_gap_);
+    if (!variant_sets.empty ())
     {
-      for (int v : variants)
-      {
-        pcl::Correspondences c;
-        extrema->determineSideVariantCorrespondences (v, c);
-        sets.push_back (c);
-        masks.push_back (v);
-      }
+      for (const auto& c : variant_sets)
+        sets.push_back (*c);
     }
     else if (corrs.empty ())
     {
@@ -106,7 +102,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     else
     {
       sets.push_back (corrs);
-      masks.push_back (variants.empty () ? -1 : 0);
+      // 0: the labelling as chosen by an extrema estimator; -1: a set of unknown origin.
+      masks.push_back (extrema && test_side_hypotheses_ && !extrema->getSideHypotheses (side_max_gap_).empty () ? 0 : -1);
     }
   }
   else
