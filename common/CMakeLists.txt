@@ -10,5 +10,6 @@ autopose_add_library(common
     src/default_template.cpp
     src/cloud_downsampling.cpp
     src/text_io.cpp
+    src/command_line.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_filters assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

@@ -3,6 +3,7 @@
 // in a child process (this binary with -child N) so that its peak memory is its own.
 // Prints a table and writes it as Markdown.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/features/spectral_embedding.h>
@@ -109,6 +110,11 @@ main (int argc, char** argv)
   if (find_switch (argc, argv, "-h")) {
     printHelp (argv[0]);
     return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-child", "-out", "-repeat", "-sizes"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   int repeat = 3;
   parse_argument (argc, argv, "-repeat", repeat);

@@ -3,6 +3,7 @@
 // another person, noise, one and three cameras; exact per-vertex truth), the end-to-end time,
 // and the paper's Figure 10 (fit against noise).
 // Prints the tables and writes them to doc/benchmark_pose.md (+ doc/benchmark_pose_noise.png).
+#include <autopose/common/command_line.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
@@ -845,6 +846,11 @@ main (int argc, char** argv)
                 "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out"}, {"-noise_only", "-quick", "-side_variants"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
   parse_argument (argc, argv, "-data", data);

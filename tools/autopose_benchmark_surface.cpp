@@ -3,6 +3,7 @@
 // quality, the time of each step, cache save/load and MVC apply. Prints a table and writes it as
 // Markdown (default doc/benchmark_surface.md).
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -157,6 +158,11 @@ main (int argc, char** argv)
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-data", "-faces", "-out", "-runs"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   std::string data = AUTOPOSE_DATA_DIR;
   std::string out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_surface.md";

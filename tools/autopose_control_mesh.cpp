@@ -3,6 +3,7 @@
 // <prefix>_tets.vtk (VTK unstructured grid), <prefix>_bundle.bin (the cacheable bundle).
 // -vis / -screenshot show the template, the control mesh as wire-frame and a cut-away of the tets.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -121,6 +122,11 @@ main (int argc, char** argv)
     return (argc < 3 && !(argc == 2 && (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))))
                ? 1
                : 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-faces", "-radius_edge", "-screenshot", "-unit"}, {"-vis"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   const std::string input = argv[1];
   const std::string prefix = argv[2];

@@ -1,6 +1,8 @@
 // autopose_gps: the (squeezed) GPS embedding of a body (paper §2.1) as a PCD of signatures;
 // -vis / -screenshot show the body coloured by phi_1 beside the embedding (paper Figure 3).
 
+#include <autopose/common/command_line.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -185,8 +187,13 @@ run (const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const autopose::SpectralE
   print_info ("\n");
   for (const int i : embedding.near_degenerate)
     print_warn ("Eigenvalues %d and %d are nearly equal: their eigenvectors may swap or mix.\n", i + 1, i + 2);
-  if (pcl::io::savePCDFileBinary (out_path, out) != 0) {
-    print_error ("Cannot write '%s' (check the folder exists and is writable).\n", out_path.c_str ());
+  try {  // whole or not at all
+    autopose::writeFileAtomically (out_path, [&] (const std::string& temp) {
+      return pcl::io::savePCDFileBinary (temp, out) == 0;
+    });
+  }
+  catch (const autopose::FileError& e) {
+    print_error ("%s\n", e.what ());
     return false;
   }
   print_info ("Wrote ");
@@ -203,6 +210,11 @@ main (int argc, char** argv)
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-cutoff", "-k", "-kernel_scale", "-n", "-points", "-radius_scale", "-refuse", "-samples", "-screenshot", "-seed"}, {"-vis"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   // Positional arguments: everything that is neither an option nor an option's value.
   std::vector<int> all_args;
@@ -225,6 +237,10 @@ main (int argc, char** argv)
   const std::string out_path = argv[all_args[1]];
   if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".pcd") {
     print_error ("The output '%s' must be a .pcd file.\n", out_path.c_str ());
+    return 1;
+  }
+  if (const std::string why = autopose::checkOutputPath (out_path); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());  // before the eigen-solve, not after it
     return 1;
   }
   int n = 3, samples = 25000, k = 20, refuse = 0, seed = 42;

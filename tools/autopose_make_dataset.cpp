@@ -3,6 +3,7 @@
 // poses, "another person" by shape variation, one and three cameras, clean and Gaussian noise,
 // a rigid motion on every case. Deterministic: the same build writes the same bytes.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -64,6 +65,11 @@ main (int argc, char** argv)
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
+  }
+  static const autopose::CommandLineOptions command_line{{"-points", "-random"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   const std::string out = argv[1];
   if (out.empty () || out[0] == '-') {

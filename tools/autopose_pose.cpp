@@ -3,6 +3,7 @@
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
+#include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -126,23 +127,17 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  // Positional arguments: those not starting with '-' and not the value of an option.
-  static const std::vector<std::string> with_value = {"-k",         "-n",          "-rounds", "-scale",
-                                                      "-detail",    "-anchor_points", "-samples", "-max_points",
-                                                      "-unit",      "-truth",      "-corr",   "-control",
-                                                      "-screenshot"};
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i)
+  static const autopose::CommandLineOptions command_line{
+      {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
+       "-corr", "-control", "-screenshot"},
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis"}};
+  const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
+  if (!bad_option.empty ())
   {
-    const std::string a = argv[i];
-    if (!a.empty () && a[0] == '-')
-    {
-      if (std::find (with_value.begin (), with_value.end (), a) != with_value.end ())
-        ++i;
-      continue;
-    }
-    positional.push_back (a);
+    print_error ("%s\n", bad_option.c_str ());
+    return 1;
   }
+  const std::vector<std::string> positional = autopose::positionalArguments (argc, argv, command_line);
   if (positional.size () < 2 || positional.size () > 3)
   {
     printHelp (argv[0]);
@@ -188,6 +183,18 @@ main (int argc, char** argv)
   {
     print_error ("The output %s must be a .ply file.\n", out_path.c_str ());
     return 1;
+  }
+  // Fail before the long work, not after it, when an output cannot be written.
+  const std::pair<const char*, const std::string*> outputs[] = {
+      {"out.ply", &out_path}, {"-corr", &corr_path}, {"-control", &control_path}, {"-screenshot", &screenshot}};
+  for (const auto& [name, output] : outputs)
+  {
+    const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output);
+    if (!why.empty ())
+    {
+      print_error ("%s: %s\n", name, why.c_str ());
+      return 1;
+    }
   }
 
   try

@@ -3,6 +3,7 @@
 // motion, down-sampling) and writes the cloud (binary PCD), the posed mesh (PLY) and the
 // per-point ground truth (text, doc/simulation.md). -vis / -screenshot show mesh, frusta, points.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -105,6 +106,11 @@ main (int argc, char** argv)
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
+  }
+  static const autopose::CommandLineOptions command_line{{"-cameras", "-depth_noise", "-distance", "-i", "-motion", "-motion_seed", "-outlier_distance", "-outliers", "-points", "-pose", "-pose_amount", "-pose_seed", "-screenshot", "-seed", "-shape", "-shape_seed", "-sigma", "-unit"}, {"-vis"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   const std::vector<int> pcd = parse_file_extension_argument (argc, argv, ".pcd");
   std::string input, pose_name, shape_name = "template", cameras_name = "front", motion_arg = "none", unit_name = "m";

@@ -3,6 +3,7 @@
 // With -i, does the same for any mesh: loads, welds, validates it as a template (exit 1 with
 // every failed check when it is not one).
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -53,6 +54,11 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
+  static const autopose::CommandLineOptions command_line{{"-ascii", "-i", "-mesh", "-unit", "-weld"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
   std::vector<int> ply_files;
   for (int idx : parse_file_extension_argument (argc, argv, ".ply"))
     if (idx < 2 || std::string (argv[idx - 1]) != "-i")  // -i in.ply is the input, not the output
@@ -63,6 +69,10 @@ main (int argc, char** argv)
     return 1;
   }
   const std::string output = argv[ply_files[0]];
+  if (const std::string why = autopose::checkOutputPath (output); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
   int ascii = 0;
   parse_argument (argc, argv, "-ascii", ascii);
   std::string unit_name;

@@ -17,4 +17,10 @@ saveTextFile (const std::string& path, const std::string& text)
   });
 }
 
+void
+writeFileAtomically (const std::string& path, const std::function<bool (const std::string&)>& write_temp)
+{
+  detail::writeAtomically (path, write_temp);
+}
+
 } // namespace autopose

@@ -1,6 +1,7 @@
 # Tests of autopose_common.
 autopose_add_test(test_mesh_validation SOURCES test_mesh_validation.cpp DEPS autopose_common TIMEOUT 60)
 autopose_add_test(test_units SOURCES test_units.cpp DEPS autopose_common TIMEOUT 60)
+autopose_add_test(test_command_line SOURCES test_command_line.cpp DEPS autopose_common TIMEOUT 60)
 autopose_add_test(test_mesh_io SOURCES test_mesh_io.cpp DEPS autopose_common assimp::assimp TIMEOUT 60)
 if(AUTOPOSE_SANITIZE)
   # Third-party leaks on the error paths of cut files (see lsan.supp); ours are still reported.

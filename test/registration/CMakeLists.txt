@@ -63,10 +63,11 @@ autopose_add_test(test_extrema_partial SOURCES test_extrema_partial.cpp
 autopose_add_test(test_surface_detail SOURCES test_surface_detail.cpp DEPS autopose_registration autopose_common TIMEOUT 60)
 # -- posing: bad -scale / -detail / -anchor_points values are refused with a message naming them --
 if(TARGET autopose_pose)
-  foreach(bad "-scale;0" "-detail;-1" "-anchor_points;0")
+  # and an unknown option (a typo of -rigid) or an output in a missing folder, before any work
+  foreach(bad "-scale;0" "-detail;-1" "-anchor_points;0" "-rigd;1" "-corr;${CMAKE_BINARY_DIR}/no_such_folder/c.txt")
     list(GET bad 0 option)
     list(GET bad 1 value)
-    string(REPLACE "-" "" name "${option}")
+    string(REGEX REPLACE "^-" "" name "${option}")
     add_test(NAME test_pose_tool_bad_${name} COMMAND ${CMAKE_COMMAND} -DMODE=bad_option -DOPTION=${option} -DVALUE=${value}
       -DTOOL=$<TARGET_FILE:autopose_pose> -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
       -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_${name}.ply
