@@ -25,6 +25,7 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "pose_result_view.h"
 #include "visualizer_teardown.h"
 
 #include <cmath>
@@ -84,38 +85,12 @@ printHelp (const char* name)
   print_info ("     -control out.ply = write the posed control mesh\n");
   print_info ("     -no_cache        = build the template bundle without reading or writing the cache\n");
   print_info ("     -vis             = show the control mesh evolving over the scan, then the result by distance\n");
-  print_info ("     -screenshot f.png = render the result coloured by distance to f.png (needs a display: xvfb-run -a)\n");
+  print_info ("     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
+              "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n");
   print_info ("     -h               = this help\n");
 }
 
 
-
-/** Colours a mesh's vertices by distance (blue 0 -> red at max_distance) as a PCL mesh. */
-pcl::PolygonMesh
-colouredMesh (const autopose::TriangleMesh& mesh, const Eigen::VectorXd& distance, double max_distance)
-{
-  pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
-  {
-    pcl::PointXYZRGB p;
-    p.getVector3fMap () = mesh.vertices.row (i).transpose ().cast<float> ();
-    const double t = std::min (1.0, distance[i] / max_distance);
-    p.r = static_cast<std::uint8_t> (255 * t);
-    p.g = static_cast<std::uint8_t> (255 * (1.0 - std::abs (2.0 * t - 1.0)));
-    p.b = static_cast<std::uint8_t> (255 * (1.0 - t));
-    cloud.push_back (p);
-  }
-  pcl::PolygonMesh out;
-  pcl::toPCLPointCloud2 (cloud, out.cloud);
-  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
-  {
-    pcl::Vertices v;
-    v.vertices = {static_cast<pcl::index_t> (mesh.faces (f, 0)), static_cast<pcl::index_t> (mesh.faces (f, 1)),
-                  static_cast<pcl::index_t> (mesh.faces (f, 2))};
-    out.polygons.push_back (v);
-  }
-  return out;
-}
 
 } // namespace
 
@@ -425,6 +400,8 @@ main (int argc, char** argv)
     print_value ("%.1f %%", 100.0 * fit.fraction_within);
     print_info (", inverted tets ");
     print_value ("%d\n", reg.getNumberOfInvertedTetrahedra ());
+    Eigen::VectorXd truth_error;
+    std::string truth_text;
     if (!truth_path.empty ())
     {
       const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
@@ -433,8 +410,13 @@ main (int argc, char** argv)
                     static_cast<long> (truth.numVertices ()), static_cast<long> (posed_mesh.numVertices ()));
       else
       {
-        const Eigen::VectorXd e = (posed_mesh.vertices - truth.vertices).rowwise ().norm ();
+        truth_error = (posed_mesh.vertices - truth.vertices).rowwise ().norm ();
+        const Eigen::VectorXd& e = truth_error;
         const auto v = autopose::registration::summarizeDistances (e, 10.0 / mm);
+        char text[160];
+        std::snprintf (text, sizeof (text), "vertex error mean %.1f mm, RMS %.1f mm, 95th percentile %.1f mm",
+                       v.mean * mm, v.rms * mm, v.p95 * mm);
+        truth_text = text;
         print_highlight ("Vertex error ");
         print_info ("against %s: mean ", truth_path.c_str ());
         print_value ("%.1f mm", v.mean * mm);
@@ -456,18 +438,37 @@ main (int argc, char** argv)
             return s;
           }(),
           posed_mesh.vertices, 1);  // vertex -> nearest scan point
-      const pcl::PolygonMesh coloured = colouredMesh (posed_mesh, to_scan, 20.0 / mm);
-      if (!viewer)
+      autopose::tools::PoseResultView view;
+      view.posed = &posed_mesh;
+      view.to_scan = to_scan;
+      view.truth_error = truth_error;
+      view.truth_text = truth_text;
+      view.mm = mm;
+      char fit_text[160];
+      std::snprintf (fit_text, sizeof (fit_text), "scan -> mesh mean %.1f mm, 95th percentile %.1f mm, %.1f %% within 10 mm",
+                     fit.mean * mm, fit.p95 * mm, 100.0 * fit.fraction_within);
+      view.fit_text = fit_text;
+      // The scan's labelled extremities, with the left/right variant the registration kept.
+      const auto& x = est->getTargetExtremities ();
+      const int swap = reg.getHypothesisFits ().size () > 1
+                           ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
+                           : 0;
+      for (int e = 0; e < 5; ++e)
       {
-        viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
-        viewer->setBackgroundColor (1, 1, 1);
+        int from = e;
+        if ((swap & 1) && (e == 1 || e == 2))
+          from = 3 - e; // hands swapped
+        if ((swap & 2) && (e == 3 || e == 4))
+          from = 7 - e; // feet swapped
+        view.labelled[static_cast<std::size_t> (e)] = x.index[static_cast<std::size_t> (from)] >= 0;
+        view.extremity[static_cast<std::size_t> (e)] = x.position[static_cast<std::size_t> (from)];
       }
+      if (!viewer)
+        viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
       viewer->removeAllPointClouds ();
       viewer->removeAllShapes ();
       viewer->removePolygonMesh ("control");
-      viewer->addPolygonMesh (coloured, "posed");
-      viewer->addText ("posed template, blue = on the scan, red >= 20 mm", 10, 10, 14, 0, 0, 0, "legend");
-      viewer->resetCamera ();
+      autopose::tools::showPoseResult (*viewer, view);
       if (!screenshot.empty ())
       {
         viewer->spinOnce (1);

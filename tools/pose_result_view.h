@@ -1,0 +1,137 @@
+#pragma once
+// autopose_pose's result view (tools only: pcl_visualization is never linked into a library): the
+// posed template coloured by its distance to the scan, the scan's labelled extremities and, when
+// the truth is known, the same mesh coloured by its vertex error, side by side, with colour scales.
+
+#include <autopose/common/triangle_mesh.h>
+#include <autopose/registration/extrema_types.h>
+
+#include <pcl/PolygonMesh.h>
+#include <pcl/conversions.h>
+#include <pcl/point_types.h>
+#include <pcl/visualization/pcl_visualizer.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace autopose {
+namespace tools {
+
+/** Blue (0) -> green -> red (>= 1) for t in [0, 1]. */
+inline Eigen::Vector3d
+heatColour (double t)
+{
+  t = std::min (1.0, std::max (0.0, t));
+  return {t, 1.0 - std::abs (2.0 * t - 1.0), 1.0 - t};
+}
+
+/** The mesh with its vertices coloured by value (0 blue -> max_value red). */
+inline pcl::PolygonMesh
+heatMesh (const TriangleMesh& mesh, const Eigen::VectorXd& value, double max_value)
+{
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  cloud.reserve (static_cast<std::size_t> (mesh.numVertices ()));
+  for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
+  {
+    pcl::PointXYZRGB p;
+    p.getVector3fMap () = mesh.vertices.row (i).transpose ().cast<float> ();
+    const Eigen::Vector3d c = 255.0 * heatColour (value[i] / max_value);
+    p.r = static_cast<std::uint8_t> (c[0]);
+    p.g = static_cast<std::uint8_t> (c[1]);
+    p.b = static_cast<std::uint8_t> (c[2]);
+    cloud.push_back (p);
+  }
+  pcl::PolygonMesh out;
+  pcl::toPCLPointCloud2 (cloud, out.cloud);
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+  {
+    pcl::Vertices v;
+    v.vertices = {static_cast<pcl::index_t> (mesh.faces (f, 0)), static_cast<pcl::index_t> (mesh.faces (f, 1)),
+                  static_cast<pcl::index_t> (mesh.faces (f, 2))};
+    out.polygons.push_back (v);
+  }
+  return out;
+}
+
+/** A colour scale as coloured text: "<title>  0  5  10 ... max mm" at (x, y) of the viewport. */
+inline void
+addColourScale (pcl::visualization::PCLVisualizer& v, const std::string& title, double max_mm, int x, int y,
+                const std::string& id, int viewport)
+{
+  v.addText (title, x, y, 14, 0, 0, 0, id + "_title", viewport);
+  const int steps = 4;
+  for (int s = 0; s <= steps; ++s)
+  {
+    const double t = static_cast<double> (s) / steps;
+    const Eigen::Vector3d c = heatColour (t);
+    char label[32];
+    std::snprintf (label, sizeof (label), s == steps ? ">= %.0f mm" : "%.0f", t * max_mm);
+    v.addText (label, x + 14 * static_cast<int> (title.size ()) / 2 + 12 + 48 * s, y, 14, c[0] * 0.85, c[1] * 0.85,
+               c[2] * 0.85, id + "_" + std::to_string (s), viewport);
+  }
+}
+
+/** What the result view shows. Distances in the mesh's unit; mm = that unit in millimetres. */
+struct PoseResultView
+{
+  const TriangleMesh* posed = nullptr;
+  Eigen::VectorXd to_scan;             ///< per posed vertex: distance to the nearest scan point
+  Eigen::VectorXd truth_error;         ///< per posed vertex: distance to its truth (empty = no truth)
+  std::array<Eigen::Vector3d, 5> extremity{};  ///< the scan's labelled extremities
+  std::array<bool, 5> labelled{{false, false, false, false, false}};
+  std::string fit_text;                ///< e.g. "scan -> mesh mean 4.1 mm, ..."
+  std::string truth_text;              ///< e.g. "vertex error mean 15.2 mm, ..."
+  double mm = 1000.0;
+};
+
+/** Fills the (fresh) visualizer with the result: one viewport, or two when the truth is known. */
+inline void
+showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
+{
+  const bool truth = r.truth_error.size () == r.posed->numVertices () && r.truth_error.size () > 0;
+  int fit_port = 0, truth_port = 0;
+  if (truth)
+  {
+    v.createViewPort (0.0, 0.0, 0.5, 1.0, fit_port);
+    v.createViewPort (0.5, 0.0, 1.0, 1.0, truth_port);
+    v.setBackgroundColor (1, 1, 1, truth_port);
+  }
+  v.setBackgroundColor (1, 1, 1, fit_port);
+  const double fit_max = 20.0 / r.mm;   // 20 mm: twice the 10 mm "within" figure
+  const double truth_max = 30.0 / r.mm; // 30 mm: the failure limit for the vertex error
+  v.addPolygonMesh (heatMesh (*r.posed, r.to_scan, fit_max), "posed", fit_port);
+  const Eigen::Vector3d lo = r.posed->vertices.colwise ().minCoeff ().transpose ();
+  const Eigen::Vector3d hi = r.posed->vertices.colwise ().maxCoeff ().transpose ();
+  const double radius = 0.015 * (hi - lo).norm ();
+  static const double colour[5][3] = {{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.6, 0.1}, {0.8, 0.2, 0.8}, {0.1, 0.5, 0.9}};
+  for (int e = 0; e < 5; ++e)
+  {
+    if (!r.labelled[static_cast<std::size_t> (e)])
+      continue;
+    const Eigen::Vector3d& x = r.extremity[static_cast<std::size_t> (e)];
+    const pcl::PointXYZ p (static_cast<float> (x[0]), static_cast<float> (x[1]), static_cast<float> (x[2]));
+    const std::string name = registration::extremityName (e);
+    v.addSphere (p, radius, colour[e][0], colour[e][1], colour[e][2], "x_" + name, fit_port);
+    v.addText3D (name, p, radius * 1.6, colour[e][0], colour[e][1], colour[e][2], "xt_" + name, fit_port);
+  }
+  v.addText ("fit: distance to the scan; spheres = the scan's labelled extremities", 10, 50, 14, 0, 0, 0, "fit_legend",
+             fit_port);
+  v.addText (r.fit_text, 10, 30, 14, 0, 0, 0, "fit_figures", fit_port);
+  addColourScale (v, "distance to the scan:", fit_max * r.mm, 10, 10, "fit_scale", fit_port);
+  if (truth)
+  {
+    v.addPolygonMesh (heatMesh (*r.posed, r.truth_error, truth_max), "truth_error", truth_port);
+    v.addText ("vertex error against the truth (-truth)", 10, 50, 14, 0, 0, 0, "truth_legend", truth_port);
+    v.addText (r.truth_text, 10, 30, 14, 0, 0, 0, "truth_figures", truth_port);
+    addColourScale (v, "vertex error:", truth_max * r.mm, 10, 10, "truth_scale", truth_port);
+  }
+  v.resetCamera ();
+  v.setSize (truth ? 1400 : 800, 800);
+}
+
+} // namespace tools
+} // namespace autopose
