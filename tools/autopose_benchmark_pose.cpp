@@ -25,11 +25,16 @@
 
 
 #include "benchmark_plot.h"
+#include "pose_result_view.h"
+#include "visualizer_teardown.h"
 
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -114,7 +119,11 @@ struct Row
   Target target = Target::none;
   bool diagnostic = false;  // ground-truth correspondences: posing measured alone, not a pipeline run
   std::string set;
+  std::string picture;      // file name of its picture in picture_dir (failures only), or empty
 };
+
+/** How the tables link a picture: relative to the Markdown file when they sit in its images/. */
+std::string picture_link_prefix;
 
 double
 peakMegabytes ()
@@ -216,7 +225,87 @@ struct Hypotheses
 {
   std::vector<pcl::CorrespondencesConstPtr> sets;
   std::vector<int> masks;
+  autopose::registration::LabelledExtremities tips;  ///< the scan's labelled extremities (pictures)
 };
+
+/** -pictures dir: a picture of every failed posed case (pose_result_view.h) goes there. */
+std::string picture_dir;
+
+/** A failed case kept for its picture, rendered after every case is measured (the renderer's
+  * memory would otherwise count in the later cases' peak memory). */
+struct PendingPicture
+{
+  std::string path, title;
+  autopose::TriangleMesh posed, truth;
+  Eigen::MatrixX3d scan;
+  autopose::registration::LabelledExtremities tips;
+  int swap_mask = 0;
+};
+std::vector<PendingPicture> pending_pictures;
+
+/** A file name from a case name ("arms_crossed, complete, σ 5 mm" -> "arms_crossed_complete_5_mm"). */
+std::string
+slug (const std::string& name)
+{
+  std::string out;
+  for (const char ch : name)
+  {
+    if (std::isalnum (static_cast<unsigned char> (ch)))
+      out += static_cast<char> (std::tolower (static_cast<unsigned char> (ch)));
+    else if (!out.empty () && out.back () != '_')
+      out += '_';
+  }
+  while (!out.empty () && out.back () == '_')
+    out.pop_back ();
+  return out;
+}
+
+/** Renders the posed case as autopose_pose -screenshot does (fit and vertex-error heat maps, the
+  * labelled extremities in the kept variant) to path; false when it cannot (no display). */
+bool
+savePicture (const std::string& path, const autopose::TriangleMesh& posed, const Eigen::MatrixX3d& scan,
+             const autopose::TriangleMesh& truth, const autopose::registration::LabelledExtremities& tips, int swap_mask,
+             const std::string& title)
+{
+  if (!std::getenv ("DISPLAY"))
+    return false;
+  autopose::tools::PoseResultView view;
+  view.posed = &posed;
+  autopose::TriangleMesh points;
+  points.vertices = scan;
+  view.to_scan = autopose::registration::pointToMeshDistances (points, posed.vertices, 1);
+  const auto fit = autopose::registration::summarizeDistances (
+      autopose::registration::pointToMeshDistances (posed, scan), 0.010);
+  char text[200];
+  std::snprintf (text, sizeof (text), "%s: scan -> mesh mean %.1f mm, %.1f %% within 10 mm", title.c_str (), 1000 * fit.mean,
+                 100 * fit.fraction_within);
+  view.fit_text = text;
+  if (truth.numVertices () == posed.numVertices ())
+  {
+    view.truth_error = (posed.vertices - truth.vertices).rowwise ().norm ();
+    const auto v = autopose::registration::summarizeDistances (view.truth_error, 0.010);
+    std::snprintf (text, sizeof (text), "vertex error mean %.1f mm, RMS %.1f mm, 95th percentile %.1f mm", 1000 * v.mean,
+                   1000 * v.rms, 1000 * v.p95);
+    view.truth_text = text;
+  }
+  for (int e = 0; e < 5; ++e)
+  {
+    int from = e;
+    if ((swap_mask & 1) && (e == 1 || e == 2))
+      from = 3 - e;
+    if ((swap_mask & 2) && (e == 3 || e == 4))
+      from = 7 - e;
+    view.labelled[static_cast<std::size_t> (e)] = tips.index[static_cast<std::size_t> (from)] >= 0;
+    view.extremity[static_cast<std::size_t> (e)] = tips.position[static_cast<std::size_t> (from)];
+  }
+  pcl::visualization::PCLVisualizer viewer ("autopose_benchmark_pose");
+  autopose::tools::showPoseResult (viewer, view);
+  viewer.spinOnce (1);
+  const std::string temp = path + ".tmp.png";
+  viewer.saveScreenshot (temp);
+  autopose::tools::releaseVisualizer (viewer);
+  return std::rename (temp.c_str (), path.c_str ()) == 0;
+}
 
 /** Diagnostic (-side_variants): every case with five labelled is posed with each of its four
   * left/right variants separately, and the criteria are printed beside the vertex error. */
@@ -236,6 +325,7 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   message = est.getMessage ();
   scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
   hypotheses = Hypotheses ();
+  hypotheses.tips = est.getTargetExtremities ();
   // The diagnostic admits every variant (any finite margin).
   est.determineSideHypotheses (hypotheses.sets, hypotheses.masks,
                                diagnose_side_variants ? std::numeric_limits<double>::max () : 0.0);
@@ -454,6 +544,15 @@ run (const Case& c)
       row.failure = true;
       row.note += " posed a scan that must be refused";
     }
+    if (row.failure && !picture_dir.empty ())
+    {
+      const int swap = reg.getHypothesisFits ().size () > 1
+                           ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
+                           : 0;
+      row.picture = "benchmark_pose_" + slug (c.name) + ".png";
+      pending_pictures.push_back ({picture_dir + "/" + row.picture, c.name, posed, truth,
+                                   added_noise ? clean_scan : autopose::cloudToPoints (*scan), hypotheses.tips, swap});
+    }
   }
   catch (const std::exception& e)
   {
@@ -629,7 +728,8 @@ table (const std::vector<Row>& rows)
       << " | " << fmt (r.s_mean) << " / " << fmt (r.s_p95) << " | " << fmt (r.clean_mean) << " | " << fmt (r.s_within)
       << " % | " << fmt (r.cage_s_mean) << " / " << fmt (r.cage_v_mean) << " | " << (r.inverted < 0 ? std::string ("–") : std::to_string (r.inverted)) << " | " << r.iterations << " | "
       << fmt (r.t_bundle, 0) << " / " << fmt (r.t_corr, 0) << " / " << fmt (r.t_flow, 0) << " | " << fmt (r.cpu_flow, 0)
-      << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << trimNote (r.note) << " |\n";
+      << " | " << fmt (r.peak_mb, 0) << " | " << (r.failure ? "**yes**" : "no") << " | " << trimNote (r.note)
+      << (r.picture.empty () ? std::string () : " ([picture](" + picture_link_prefix + r.picture + "))") << " |\n";
   return t.str ();
 }
 
@@ -687,7 +787,7 @@ main (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h"))
   {
-    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b]\n", argv[0]);
+    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", argv[0]);
     print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
     print_value ("%s", AUTOPOSE_DATA_DIR);
     print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
@@ -696,12 +796,15 @@ main (int argc, char** argv)
                 "  -noise_only = only the Figure 10 sweep\n"
                 "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
                 "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
+                "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
+                "                the labelled extremities); default on a full run with a display: <out folder>/images\n"
+                "                (run under xvfb-run -a), linked from the tables\n"
                 "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
                 "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out"}, {"-noise_only", "-quick", "-side_variants"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -713,6 +816,28 @@ main (int argc, char** argv)
   if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
     return endToEndChild (e2e, data);
   const bool quick = find_switch (argc, argv, "-quick");
+  // Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run
+  // with a display.
+  if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
+    picture_link_prefix = picture_dir + "/";
+  else if (std::getenv ("DISPLAY") && find_argument (argc, argv, "-only") < 0)
+  {
+    const std::size_t slash = out.find_last_of ('/');
+    picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
+    picture_link_prefix = "images/";
+  }
+  if (!picture_dir.empty ())
+  {
+    std::error_code ec;
+    std::filesystem::create_directories (picture_dir, ec);
+    if (!std::filesystem::is_directory (picture_dir))
+    {
+      print_error ("-pictures: cannot create the folder '%s'.\n", picture_dir.c_str ());
+      return 1;
+    }
+  }
+  else if (!std::getenv ("DISPLAY"))
+    print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   std::vector<std::string> only;  // case-name filters (-only): a subset run for development
@@ -868,8 +993,27 @@ main (int argc, char** argv)
       std::fflush (stdout);
     }
 
+  // The failed cases' pictures, once every case is measured (see PendingPicture).
+  const auto render_pictures = [&] {
+    for (const PendingPicture& p : pending_pictures)
+    {
+      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
+      if (ok)
+        print_info ("  picture: %s\n", p.path.c_str ());
+      else
+        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
+      if (!ok)
+        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+          for (Row& r : *rows)
+            if (r.name == p.title)
+              r.picture.clear ();
+    }
+    pending_pictures.clear ();
+  };
+
   if (!only.empty ())
   {
+    render_pictures ();
     // A development subset: the rows were printed above; the doc tables need the whole run.
     int failures = 0, total = 0;
     for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
@@ -909,6 +1053,7 @@ main (int argc, char** argv)
     vertex_mean.push_back (r.v_mean);
     vertex_rms.push_back (r.v_rms);
   }
+  render_pictures ();
   const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
   const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
   if (!png_ok)
