@@ -204,9 +204,12 @@ main (int argc, char** argv)
       print_value ("%zu", scan->size ());
       print_info (" (-max_points %d)\n", max_points);
     }
-    const autopose::LengthUnit unit = unit_name.empty ()
-                                          ? autopose::guessLengthUnit (autopose::boundingBoxExtent (mesh.vertices).maxCoeff ())
-                                          : autopose::parseLengthUnit (unit_name);
+    // The figures are distances in the scan's frame, so they are in the scan's unit: -unit, or
+    // guessed after posing from the posed template's height in that frame (a template in metres
+    // posed to a scan in millimetres reports millimetres, not metres x 1000).
+    autopose::LengthUnit unit;
+    if (!unit_name.empty ())
+      unit = autopose::parseLengthUnit (unit_name);
     stages.push_back ({"load", tt.toc ()});
 
     tt.tic ();
@@ -333,6 +336,25 @@ main (int argc, char** argv)
       print_error ("Posing failed: %s. Nothing written.\n", reg.getErrorMessage ().c_str ());
       return 1;
     }
+    const double posed_height = autopose::boundingBoxExtent (reg.getPosedTemplate ().vertices).maxCoeff ();
+    if (unit_name.empty ())
+      unit = autopose::guessLengthUnit (posed_height);
+    const bool known_unit = unit.name != "units";
+    // Lengths for the report: millimetres, or the scan's own units when they are unknown.
+    const auto length = [&] (double x) {
+      char text[48];
+      if (known_unit)
+        std::snprintf (text, sizeof (text), "%.1f mm", x * unit.to_millimetres);
+      else
+        std::snprintf (text, sizeof (text), "%.3g units", x);
+      return std::string (text);
+    };
+    // "within 10 mm"; in unknown units 10 mm of a 1.7 m body: 0.6 % of the height.
+    const double within = known_unit ? 10.0 / unit.to_millimetres : 0.0059 * posed_height;
+    const std::string within_label = known_unit ? "within 10 mm" : "within 0.6 % of the height";
+    if (!known_unit)
+      print_info ("  the scan's unit is unknown (posed height %g): lengths in its units (-unit m/cm/mm to say)\n",
+                  posed_height);
     if (reg.getHypothesisFits ().size () > 1)
     {
       const auto& fits = reg.getHypothesisFits ();
@@ -345,8 +367,8 @@ main (int argc, char** argv)
         if (!fits[h].posed)
           print_info ("  variant %d (%s): not posed: %s\n", fits[h].swap_mask, name, fits[h].error.c_str ());
         else
-          print_info ("  variant %d (%s): elastic energy %.4g x scan -> mesh %.1f mm = score %.4g%s\n", fits[h].swap_mask, name,
-                      fits[h].elastic_energy, fits[h].scan_to_mesh * unit.to_millimetres, fits[h].score,
+          print_info ("  variant %d (%s): elastic energy %.4g x scan -> mesh %s = score %.4g%s\n", fits[h].swap_mask, name,
+                      fits[h].elastic_energy, length (fits[h].scan_to_mesh).c_str (), fits[h].score,
                       static_cast<int> (h) == reg.getChosenHypothesis () ? "  <- kept" : "");
       }
       *corr = *hypotheses[static_cast<std::size_t> (reg.getChosenHypothesis ())];
@@ -379,7 +401,7 @@ main (int argc, char** argv)
     const double mm = unit.to_millimetres;
     const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
     const auto fit = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed_mesh, scan_points), 10.0 / mm);
+        autopose::registration::pointToMeshDistances (posed_mesh, scan_points), within);
     print_highlight ("Stage times\n");
     for (const auto& s : stages)
     {
@@ -393,10 +415,10 @@ main (int argc, char** argv)
     print_highlight ("Fit ");
     print_info ("(scan -> posed template, %zu points)\n", scan->size ());
     print_info ("  mean ");
-    print_value ("%.1f mm", fit.mean * mm);
+    print_value ("%s", length (fit.mean).c_str ());
     print_info (", 95th percentile ");
-    print_value ("%.1f mm", fit.p95 * mm);
-    print_info (", within 10 mm ");
+    print_value ("%s", length (fit.p95).c_str ());
+    print_info (", %s ", within_label.c_str ());
     print_value ("%.1f %%", 100.0 * fit.fraction_within);
     print_info (", inverted tets ");
     print_value ("%d\n", reg.getNumberOfInvertedTetrahedra ());
@@ -412,18 +434,15 @@ main (int argc, char** argv)
       {
         truth_error = (posed_mesh.vertices - truth.vertices).rowwise ().norm ();
         const Eigen::VectorXd& e = truth_error;
-        const auto v = autopose::registration::summarizeDistances (e, 10.0 / mm);
-        char text[160];
-        std::snprintf (text, sizeof (text), "vertex error mean %.1f mm, RMS %.1f mm, 95th percentile %.1f mm",
-                       v.mean * mm, v.rms * mm, v.p95 * mm);
-        truth_text = text;
+        const auto v = autopose::registration::summarizeDistances (e, within);
+        truth_text = "vertex error mean " + length (v.mean) + ", RMS " + length (v.rms) + ", 95th percentile " + length (v.p95);
         print_highlight ("Vertex error ");
         print_info ("against %s: mean ", truth_path.c_str ());
-        print_value ("%.1f mm", v.mean * mm);
+        print_value ("%s", length (v.mean).c_str ());
         print_info (", RMS ");
-        print_value ("%.1f mm", v.rms * mm);
+        print_value ("%s", length (v.rms).c_str ());
         print_info (", 95th percentile ");
-        print_value ("%.1f mm\n", v.p95 * mm);
+        print_value ("%s\n", length (v.p95).c_str ());
       }
     }
     print_highlight ("Wrote ");
@@ -443,11 +462,11 @@ main (int argc, char** argv)
       view.to_scan = to_scan;
       view.truth_error = truth_error;
       view.truth_text = truth_text;
-      view.mm = mm;
-      char fit_text[160];
-      std::snprintf (fit_text, sizeof (fit_text), "scan -> mesh mean %.1f mm, 95th percentile %.1f mm, %.1f %% within 10 mm",
-                     fit.mean * mm, fit.p95 * mm, 100.0 * fit.fraction_within);
-      view.fit_text = fit_text;
+      view.mm = known_unit ? mm : 1700.0 / posed_height;  // unknown unit: mm of a 1.7 m body
+      char within_text[48];
+      std::snprintf (within_text, sizeof (within_text), "%.1f %% ", 100.0 * fit.fraction_within);
+      view.fit_text = "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " +
+                      within_text + within_label;
       // The scan's labelled extremities, with the left/right variant the registration kept.
       const auto& x = est->getTargetExtremities ();
       const int swap = reg.getHypothesisFits ().size () > 1

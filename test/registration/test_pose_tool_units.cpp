@@ -1,0 +1,86 @@
+// autopose_pose reports in the scan's unit: a template in metres posed to the same scan in
+// millimetres must give the same figures in mm (the figures are distances in the scan's frame;
+// they were once converted with the template's unit and came out 1000x too large).
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/triangle_mesh.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+namespace {
+
+const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
+
+std::string
+scratch ()
+{
+  const std::filesystem::path dir = std::filesystem::path (AUTOPOSE_BINARY_DIR) / "test_scratch" / "pose_tool_units";
+  std::filesystem::create_directories (dir);
+  return dir.string ();
+}
+
+/** The tool's stdout and stderr, and its exit code. */
+std::string
+run (const std::string& args, int& exit_code)
+{
+  std::string out;
+  FILE* p = popen ((std::string (AUTOPOSE_POSE_TOOL) + " " + args + " 2>&1").c_str (), "r");
+  if (!p)
+  {
+    exit_code = -1;
+    return out;
+  }
+  char buffer[4096];
+  while (std::fgets (buffer, sizeof (buffer), p))
+    out += buffer;
+  const int status = pclose (p);
+  exit_code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  return out;
+}
+
+/** "<label> ... mean X mm, RMS Y mm" -> Y (NaN when the line is not there). */
+double
+figure (const std::string& output, const std::string& pattern)
+{
+  std::smatch m;
+  if (!std::regex_search (output, m, std::regex (pattern)))
+    return std::nan ("");
+  return std::stod (m[1].str ());
+}
+
+} // namespace
+
+TEST (PoseToolUnits, MillimetreScanReportsMillimetres)
+{
+  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good () && std::ifstream (kData + "whole_target.obj").good ())
+      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  const std::string dir = scratch ();
+  // The partial cloud and its truth, both in millimetres; the template stays in metres.
+  auto cloud = autopose::loadCloud (kData + "target_pc.obj");
+  for (auto& p : *cloud)
+    p.getVector3fMap () *= 1000.0f;
+  autopose::saveCloudPCD (dir + "/scan_mm.pcd", *cloud);
+  autopose::TriangleMesh truth = autopose::loadMesh (kData + "whole_target.obj");
+  truth.vertices *= 1000.0;
+  autopose::saveMeshPLY (dir + "/truth_mm.ply", truth);
+
+  int rc = 0;
+  const std::string out = run (kData + "source.obj " + dir + "/scan_mm.pcd " + dir + "/posed_mm.ply -truth " + dir +
+                                   "/truth_mm.ply",
+                               rc);
+  ASSERT_EQ (rc, 0) << out;
+  const double rms = figure (out, "Vertex error against [^\\n]*RMS ([0-9.]+) mm");
+  const double fit = figure (out, "Fit [^\\n]*\\n +mean ([0-9.]+) mm");
+  // Issue 7's target for this very pair is a vertex RMS <= 12 mm (met in metres, doc/benchmark_pose.md);
+  // in millimetres the same posing must report the same, not 1000x it.
+  EXPECT_LE (rms, 12.0) << out;
+  EXPECT_GT (rms, 0.1) << out;  // a figure in metres would read 0.00x
+  // Full-body clean scans fit within 5 mm (issue 7); the partial cloud is noise-free too.
+  EXPECT_LE (fit, 5.0) << out;
+}
