@@ -9,6 +9,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/units.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
@@ -507,32 +508,46 @@ run (const Case& c)
       row.note += std::to_string (reg.getResult ().rechecked_correspondences) + " dropped by the re-check" +
                   (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
+    // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
+    // units tall); there, lengths are millimetres at the template's size (the posed height in the
+    // scan's frame against the template's own), so that the 10 mm limits mean the same.
+    const double posed_height = autopose::boundingBoxExtent (posed.vertices).maxCoeff ();
+    const autopose::LengthUnit scan_unit = autopose::guessLengthUnit (posed_height);
+    const double mm = scan_unit.name != "units"
+                          ? scan_unit.to_millimetres
+                          : 1000.0 * autopose::boundingBoxExtent (mesh.vertices).maxCoeff () / posed_height;
+    if (scan_unit.name == "units")
+    {
+      char scale_text[32];
+      std::snprintf (scale_text, sizeof (scale_text), "%.2f", mm / 1000.0);
+      row.note += std::string ("unknown unit: lengths in mm at the template's size (scan lengths x ") + scale_text + " m); ";
+    }
     {
       // The paper's output, the control mesh's MVC image, before the final surface-detail offset
       // (doc/posing.md): shows what the detail step adds to the fit.
       autopose::TriangleMesh cage = posed;
       bundle->weights.apply (reg.getResult ().positions, cage.vertices);
-      row.cage_s_mean = 1000 * autopose::registration::summarizeDistances (
-                                   autopose::registration::pointToMeshDistances (cage, added_noise ? clean_scan : autopose::cloudToPoints (*scan)), 0.010)
+      row.cage_s_mean = mm * autopose::registration::summarizeDistances (
+                                   autopose::registration::pointToMeshDistances (cage, added_noise ? clean_scan : autopose::cloudToPoints (*scan)), 10.0 / mm)
                                    .mean;
       if (truth.numVertices () > 0 && truth.numVertices () == cage.numVertices ())
-        row.cage_v_mean = 1000 * (cage.vertices - truth.vertices).rowwise ().norm ().mean ();
+        row.cage_v_mean = mm * (cage.vertices - truth.vertices).rowwise ().norm ().mean ();
     }
     const auto s = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 0.010);
-    row.s_mean = 1000 * s.mean;
-    row.s_p95 = 1000 * s.p95;
+        autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 10.0 / mm);
+    row.s_mean = mm * s.mean;
+    row.s_p95 = mm * s.p95;
     row.s_within = 100 * s.fraction_within;
     if (added_noise)
       row.clean_mean =
-          1000 * autopose::registration::summarizeDistances (autopose::registration::pointToMeshDistances (posed, clean_scan), 0.010)
+          mm * autopose::registration::summarizeDistances (autopose::registration::pointToMeshDistances (posed, clean_scan), 10.0 / mm)
                      .mean;
     if (truth.numVertices () > 0 && truth.numVertices () == posed.numVertices ())
     {
-      const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 0.01);
-      row.v_mean = 1000 * v.mean;
-      row.v_rms = 1000 * v.rms;
-      row.v_p95 = 1000 * v.p95;
+      const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 10.0 / mm);
+      row.v_mean = mm * v.mean;
+      row.v_rms = mm * v.rms;
+      row.v_p95 = mm * v.p95;
     }
     // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
     // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
