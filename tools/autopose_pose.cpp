@@ -263,6 +263,14 @@ main (int argc, char** argv)
       *corr = *hypotheses.front ();
     }
     stages.push_back ({"correspondences", tt.toc ()});
+    const auto& template_tips = est->getSourceExtremities ().index;
+    if (std::find (template_tips.begin (), template_tips.end (), -1) != template_tips.end ())
+    {
+      // The template, not the scan, is the problem: say so.
+      print_error ("The template %s is not usable: %s\n", template_path.c_str (), est->getMessage ().c_str ());
+      print_error ("Nothing written. A template must be a whole body in a rest pose (limbs apart, Y up).\n");
+      return 1;
+    }
     if ((!est->getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
     {
       print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());

@@ -1,9 +1,12 @@
-// autopose_pose reports in the scan's unit: a template in metres posed to the same scan in
+// autopose_pose's reports: in the scan's unit, and a bad template named as the template.
+// Units: autopose_pose reports in the scan's unit: a template in metres posed to the same scan in
 // millimetres must give the same figures in mm (the figures are distances in the scan's frame;
 // they were once converted with the template's unit and came out 1000x too large).
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/triangle_mesh.h>
+
+#include "../common/synthetic_meshes.h"
 
 #include <gtest/gtest.h>
 
@@ -83,4 +86,20 @@ TEST (PoseToolUnits, MillimetreScanReportsMillimetres)
   EXPECT_GT (rms, 0.1) << out;  // a figure in metres would read 0.00x
   // Full-body clean scans fit within 5 mm (issue 7); the partial cloud is noise-free too.
   EXPECT_LE (fit, 5.0) << out;
+}
+
+TEST (PoseToolUnits, NonHumanTemplateIsNamedAsTheProblem)
+{
+  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good ())
+      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  // A watertight sphere passes the mesh checks but has no head, hands or feet: the refusal must
+  // blame the template (not "the scan does not show a whole body") and write nothing.
+  const std::string dir = scratch ();
+  autopose::saveMeshPLY (dir + "/sphere.ply", autopose::test::icosphere (4, 0.8));
+  std::filesystem::remove (dir + "/sphere_posed.ply");
+  int rc = 0;
+  const std::string out = run (dir + "/sphere.ply " + kData + "target_pc.obj " + dir + "/sphere_posed.ply", rc);
+  EXPECT_EQ (rc, 1) << out;
+  EXPECT_NE (out.find ("The template " + dir + "/sphere.ply is not usable"), std::string::npos) << out;
+  EXPECT_FALSE (std::filesystem::exists (dir + "/sphere_posed.ply"));
 }
