@@ -389,8 +389,26 @@ main (int argc, char** argv)
                 result.rechecked_correspondences, result.recheck_reverted ? " (re-checked flow fitted worse: reverted)" : "",
                 result.plastic_rounds);
 
-    tt.tic ();
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
+    const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
+    const Eigen::VectorXd scan_to_mesh = autopose::registration::pointToMeshDistances (posed_mesh, scan_points);
+    {
+      // Never a silent garbage result: a posed template that does not lie on the scan is not
+      // written. The median (robust to some clutter and outliers) against 2 % of the body height:
+      // Gaussian noise of 25 mm RMS (the largest of the benchmark) alone puts it at ~10 mm, 0.6 %
+      // of a 1.7 m body; a scan of several people or a diverged flow is far above.
+      Eigen::VectorXd sorted = scan_to_mesh;
+      std::nth_element (sorted.data (), sorted.data () + sorted.size () / 2, sorted.data () + sorted.size ());
+      const double median = sorted[sorted.size () / 2];
+      if (!(median <= 0.02 * posed_height))
+      {
+        print_error ("\nThe fit failed: the median scan point is %s from the posed template, more than 2 %% of its "
+                     "height (%s). Nothing written. Is the scan one person, cropped from the room?\n",
+                     length (median).c_str (), length (0.02 * posed_height).c_str ());
+        return 1;
+      }
+    }
+    tt.tic ();
     autopose::saveMeshPLY (out_path, posed_mesh);
     if (!control_path.empty ())
       autopose::saveMeshPLY (control_path, reg.getPosedControlMesh ());
@@ -407,9 +425,7 @@ main (int argc, char** argv)
 
     // Figures.
     const double mm = unit.to_millimetres;
-    const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
-    const auto fit = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed_mesh, scan_points), within);
+    const auto fit = autopose::registration::summarizeDistances (scan_to_mesh, within);
     print_highlight ("Stage times\n");
     for (const auto& s : stages)
     {

@@ -81,9 +81,9 @@ autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cp
 # -- correspondences: where the labelled tips land (the head's crown on tilted simulated heads) --
 autopose_add_test(test_extrema_tips SOURCES test_extrema_tips.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
-# -- posing tool: figures in the scan's unit (a millimetre scan of a metre template) --
+# -- posing tool: figures in the scan's unit, a bad template named, a failed fit not written --
 if(TARGET autopose_pose)
-  autopose_add_test(test_pose_tool_units SOURCES test_pose_tool_units.cpp DEPS autopose_common pcl_io TIMEOUT 120)
-  target_compile_definitions(test_pose_tool_units PRIVATE AUTOPOSE_POSE_TOOL="$<TARGET_FILE:autopose_pose>")
-  add_dependencies(test_pose_tool_units autopose_pose)
+  autopose_add_test(test_pose_tool_checks SOURCES test_pose_tool_checks.cpp DEPS autopose_common pcl_io TIMEOUT 120)
+  target_compile_definitions(test_pose_tool_checks PRIVATE AUTOPOSE_POSE_TOOL="$<TARGET_FILE:autopose_pose>")
+  add_dependencies(test_pose_tool_checks autopose_pose)
 endif()

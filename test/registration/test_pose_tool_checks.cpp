@@ -1,4 +1,5 @@
-// autopose_pose's reports: in the scan's unit, and a bad template named as the template.
+// autopose_pose's checks: reports in the scan's unit, a bad template named as the template, a fit
+// that does not lie on the scan not written.
 // Units: autopose_pose reports in the scan's unit: a template in metres posed to the same scan in
 // millimetres must give the same figures in mm (the figures are distances in the scan's frame;
 // they were once converted with the template's unit and came out 1000x too large).
@@ -23,7 +24,7 @@ const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
 std::string
 scratch ()
 {
-  const std::filesystem::path dir = std::filesystem::path (AUTOPOSE_BINARY_DIR) / "test_scratch" / "pose_tool_units";
+  const std::filesystem::path dir = std::filesystem::path (AUTOPOSE_BINARY_DIR) / "test_scratch" / "pose_tool_checks";
   std::filesystem::create_directories (dir);
   return dir.string ();
 }
@@ -59,7 +60,7 @@ figure (const std::string& output, const std::string& pattern)
 
 } // namespace
 
-TEST (PoseToolUnits, MillimetreScanReportsMillimetres)
+TEST (PoseToolChecks, MillimetreScanReportsMillimetres)
 {
   ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good () && std::ifstream (kData + "whole_target.obj").good ())
       << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
@@ -88,7 +89,7 @@ TEST (PoseToolUnits, MillimetreScanReportsMillimetres)
   EXPECT_LE (fit, 5.0) << out;
 }
 
-TEST (PoseToolUnits, NonHumanTemplateIsNamedAsTheProblem)
+TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblem)
 {
   ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good ())
       << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
@@ -102,4 +103,26 @@ TEST (PoseToolUnits, NonHumanTemplateIsNamedAsTheProblem)
   EXPECT_EQ (rc, 1) << out;
   EXPECT_NE (out.find ("The template " + dir + "/sphere.ply is not usable"), std::string::npos) << out;
   EXPECT_FALSE (std::filesystem::exists (dir + "/sphere_posed.ply"));
+}
+
+TEST (PoseToolChecks, FitOffTheScanIsNotWritten)
+{
+  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good ())
+      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  // Three copies of the person 2 m apart: whichever one the template is posed to, two thirds of
+  // the scan lie metres from it, so the median scan point is far off (the gate: 2 % of the height)
+  // and nothing may be written.
+  const std::string dir = scratch ();
+  const auto one = autopose::loadCloud (kData + "target_pc.obj");
+  pcl::PointCloud<pcl::PointXYZ> three;
+  for (int copy = 0; copy < 3; ++copy)
+    for (const auto& p : *one)
+      three.push_back (pcl::PointXYZ (p.x + 2.0f * copy, p.y, p.z));
+  autopose::saveCloudPCD (dir + "/three_people.pcd", three);
+  std::filesystem::remove (dir + "/three_posed.ply");
+  int rc = 0;
+  const std::string out = run (kData + "source.obj " + dir + "/three_people.pcd " + dir + "/three_posed.ply", rc);
+  EXPECT_EQ (rc, 1) << out;
+  EXPECT_NE (out.find ("The fit failed"), std::string::npos) << out;
+  EXPECT_FALSE (std::filesystem::exists (dir + "/three_posed.ply"));
 }
