@@ -40,3 +40,4 @@ if(AUTOPOSE_BUILD_TESTS)
 endif()
 
 include(AutoposeInstall)
+include(AutoposeDocs)

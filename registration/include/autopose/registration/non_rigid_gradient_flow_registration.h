@@ -19,6 +19,23 @@
 namespace autopose {
 namespace registration {
 
+/** \brief How one correspondence hypothesis posed (NonRigidGradientFlowRegistration tries
+  * several when left and right are undecided). Energies are in the flow's normalised frame. */
+struct CorrespondenceHypothesisFit
+{
+  int swap_mask = 0;              ///< left/right variant (bit 0: hands, bit 1: feet swapped), -1 = given set
+  bool posed = false;             ///< the flow ran
+  double energy = 0.0;            ///< total energy at the end (elastic + springs)
+  double elastic_energy = 0.0;    ///< elastic part at the end
+  double scan_to_mesh = 0.0;      ///< mean scan -> posed template (MVC image) distance, input units
+  int inverted_tetrahedra = 0;    ///< inverted control tetrahedra at the end
+  std::size_t correspondences = 0;///< used (after rejectors)
+  std::string error;              ///< why it was not posed (empty when posed)
+  /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
+    * more for a wrong left/right variant, doc/posing.md). */
+  double score = 0.0;
+};
+
 /** \brief @b NonRigidGradientFlowRegistration poses a template mesh to a scan (paper §3.2-3.4):
   * the template's tetrahedral control volume evolves by explicit gradient flow of
   * E_elastic (invertible FEM) + E_align, and the template follows through mean value coordinates.
@@ -40,23 +57,6 @@ namespace registration {
   * \endcode
   * \author posing \ingroup registration
   */
-/** \brief How one correspondence hypothesis posed (NonRigidGradientFlowRegistration tries
-  * several when left and right are undecided). Energies are in the flow's normalised frame. */
-struct CorrespondenceHypothesisFit
-{
-  int swap_mask = 0;              ///< left/right variant (bit 0: hands, bit 1: feet swapped), -1 = given set
-  bool posed = false;             ///< the flow ran
-  double energy = 0.0;            ///< total energy at the end (elastic + springs)
-  double elastic_energy = 0.0;    ///< elastic part at the end
-  double scan_to_mesh = 0.0;      ///< mean scan -> posed template (MVC image) distance, input units
-  int inverted_tetrahedra = 0;
-  std::size_t correspondences = 0;///< used (after rejectors)
-  std::string error;              ///< why it was not posed (empty when posed)
-  /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
-    * more for a wrong left/right variant, doc/posing.md). */
-  double score = 0.0;
-};
-
 template <typename PointSource, typename PointTarget, typename Scalar = float>
 class NonRigidGradientFlowRegistration : public pcl::PCLBase<PointSource>
 {
