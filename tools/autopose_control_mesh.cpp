@@ -17,6 +17,7 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "display_check.h"
 #include "visualizer_teardown.h"
 
 #include <vtkCellArray.h>
@@ -147,6 +148,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-unit", unit_name);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool vis = find_switch (argc, argv, "-vis");
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
 
   try {
     TicToc tt;

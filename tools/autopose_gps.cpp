@@ -16,6 +16,7 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "display_check.h"
 #include "visualizer_teardown.h"
 
 #include <algorithm>
@@ -257,6 +258,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-points", points_path);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool vis = find_switch (argc, argv, "-vis");
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
   if (n < 1 || n > 16) {
     print_error ("-n is %d; it must be in 1..16 (3 = the squeezed embedding).\n", n);
     return 1;

@@ -26,6 +26,7 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "pose_result_view.h"
+#include "display_check.h"
 #include "visualizer_teardown.h"
 
 #include <cmath>
@@ -146,6 +147,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-control", control_path);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool gps = find_switch (argc, argv, "-gps"), vis = find_switch (argc, argv, "-vis");
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
   if (!(k > 0.0) || n < 5 || samples < 1000 || max_points < 1000 || rounds < 0 || rounds > 20 || detail_rounds < 0 ||
       detail_rounds > 20 || anchor_points < 1 || anchor_points > 64)
   {

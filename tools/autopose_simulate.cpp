@@ -17,6 +17,7 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "display_check.h"
 #include "visualizer_teardown.h"
 
 #include <cmath>
@@ -136,6 +137,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-unit", unit_name);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool vis = find_switch (argc, argv, "-vis") || !screenshot.empty ();
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
   const bool all_poses = pose_name == "all";
   if (pcd.size () != 1 && !all_poses) {
     print_error ("Need exactly one output file ending in .pcd (got %zu).\n", pcd.size ());

@@ -74,6 +74,12 @@ if(TARGET autopose_pose)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
     set_tests_properties(test_pose_tool_bad_${name} PROPERTIES TIMEOUT 60)
   endforeach()
+  # -screenshot without a display: refused before any work (VTK would abort the process at the end)
+  add_test(NAME test_pose_tool_no_display COMMAND ${CMAKE_COMMAND} -DMODE=bad_option -DOPTION=-screenshot
+    -DVALUE=${CMAKE_BINARY_DIR}/pose_tool_no_display.png -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
+    -DOUT=${CMAKE_BINARY_DIR}/pose_tool_no_display.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+  set_tests_properties(test_pose_tool_no_display PROPERTIES TIMEOUT 60 ENVIRONMENT "DISPLAY=")
 endif()
 # -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing) --
 autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cpp
