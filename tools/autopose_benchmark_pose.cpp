@@ -229,6 +229,14 @@ struct Hypotheses
   autopose::registration::LabelledExtremities tips;  ///< the scan's labelled extremities (pictures)
 };
 
+/** A display to render on (DISPLAY set and not empty; VTK aborts without one). */
+bool
+haveDisplay ()
+{
+  const char* display = std::getenv ("DISPLAY");
+  return display && *display;
+}
+
 /** -pictures dir: a picture of every failed posed case (pose_result_view.h) goes there. */
 std::string picture_dir;
 
@@ -268,7 +276,7 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
              const autopose::TriangleMesh& truth, const autopose::registration::LabelledExtremities& tips, int swap_mask,
              const std::string& title)
 {
-  if (!std::getenv ("DISPLAY"))
+  if (!haveDisplay ())
     return false;
   autopose::tools::PoseResultView view;
   view.posed = &posed;
@@ -835,7 +843,7 @@ main (int argc, char** argv)
   // with a display.
   if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
     picture_link_prefix = picture_dir + "/";
-  else if (std::getenv ("DISPLAY") && find_argument (argc, argv, "-only") < 0)
+  else if (haveDisplay () && find_argument (argc, argv, "-only") < 0)
   {
     const std::size_t slash = out.find_last_of ('/');
     picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
@@ -851,7 +859,7 @@ main (int argc, char** argv)
       return 1;
     }
   }
-  else if (!std::getenv ("DISPLAY"))
+  else if (!haveDisplay ())
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
