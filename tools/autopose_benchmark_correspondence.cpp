@@ -102,6 +102,18 @@ printHelp (const char* name)
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
   print_value ("0.06, 0.5, 0.02");
   print_info ("; to measure their distributions)\n");
+  print_info ("     -min_strength s, -min_persistence p = candidate thresholds (defaults: ");
+  print_value ("%g, %g", autopose::registration::ExtremaParameters ().min_labelled_strength,
+               autopose::registration::ExtremaParameters ().min_persistence);
+  print_info ("; to measure their distributions)\n");
+  print_info ("     -refine f   = graph refinement factor for bodies with fewer than four strong candidates (default: ");
+  print_value ("%g", autopose::registration::ExtremaParameters ().refine_factor);
+  print_info ("; 1 = off)\n");
+  print_info ("     -max_edge f = graph edges longer than f x the median are cut (default: ");
+  print_value ("%g", autopose::registration::BodyGraphParameters ().max_edge_factor);
+  print_info (")\n");
+  print_info ("     -only a,b   = only the conditions whose name contains one of these (comma separated, e.g.\n"
+              "                   \"sigma 10,one camera\"); prints those rows, writes no file unless -out is given\n");
   print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");
 }
@@ -253,7 +265,7 @@ main (int argc, char** argv)
   std::string out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_correspondence.md";
   int random = 20;
   parse_argument (argc, argv, "-data", data);
-  parse_argument (argc, argv, "-out", out);
+  const bool out_given = parse_argument (argc, argv, "-out", out) >= 0;
   parse_argument (argc, argv, "-random", random);
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
@@ -267,8 +279,30 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-partial_side", parameters.min_partial_side_confidence);
   parse_argument (argc, argv, "-partial_margin", parameters.min_partial_margin);
   parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
+  parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
+  parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
+  parse_argument (argc, argv, "-refine", parameters.refine_factor);
+  parse_argument (argc, argv, "-min_persistence", parameters.min_persistence);
   if (find_switch (argc, argv, "-no_partial"))
     parameters.allow_one_missing = false;
+  std::string only_list;
+  parse_argument (argc, argv, "-only", only_list);
+  std::vector<std::string> only;
+  {
+    std::stringstream ss (only_list);
+    std::string item;
+    while (std::getline (ss, item, ','))
+      if (!item.empty ())
+        only.push_back (item);
+  }
+  auto selected = [&only] (const std::string& name) {
+    if (only.empty ())
+      return true;
+    for (const auto& o : only)
+      if (name.find (o) != std::string::npos)
+        return true;
+    return false;
+  };
   if (quick)
     random = 0;
   if (random < 0) {
@@ -281,6 +315,8 @@ main (int argc, char** argv)
     // ---- real data: vertex i of the source lands on vertex i of the target ----
     auto real = [&] (const std::string& name, const std::string& source_path, const std::string& target_path,
                      const std::string& truth_path) {
+      if (!selected (name))
+        return;
       print_info ("  %s ...\n", name.c_str ());
       const autopose::TriangleMesh source = autopose::loadMesh (source_path);
       const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
@@ -375,6 +411,8 @@ main (int argc, char** argv)
         {"simulated one camera, clean", "front", 0.0, false},
     };
     for (const SimCondition& sc : sims) {
+      if (!selected (sc.name))
+        continue;
       Condition c;
       c.name = sc.name;
       print_info ("  %s (%zu poses) ...\n", sc.name.c_str (), poses.size ());
@@ -458,6 +496,8 @@ main (int argc, char** argv)
       char name[128];
       std::snprintf (name, sizeof (name), "simulated complete, one extremity hidden (%.0f %% of height)", 100.0 * radius);
       c.name = name;
+      if (!selected (c.name))
+        continue;
       print_info ("  %s ...\n", name);
       const auto presets = autopose::PoseableTemplate::presetNames ();
       for (std::size_t k = 0; k < presets.size (); ++k) {
@@ -565,6 +605,15 @@ main (int argc, char** argv)
     }
   }
   std::cout << "\n" << md.str ();
+  if (!only.empty () && conditions.empty ()) {
+    print_error ("-only %s matches no condition (names as in the table, e.g. \"sigma 10\", \"one camera\", \"AMA\").\n",
+                 only_list.c_str ());
+    return 1;
+  }
+  if (!only.empty () && !out_given) {
+    print_info ("Subset (-only): nothing written (give -out f.md to write it).\n");
+    return 0;
+  }
   std::ofstream f (out);
   f << "# Benchmark: extremity correspondences\n\n"
     << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "") << (hidden ? " -hidden" : "")

@@ -102,11 +102,52 @@ matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, doubl
   return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();
 }
 
+void
+analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+                 BodyAnalysis& body);
+
+int
+strongCandidates (const BodyAnalysis& body, double min_strength)
+{
+  int strong = 0;
+  for (double st : body.strength)
+    strong += st >= min_strength;
+  return strong;
+}
+
 } // namespace
 
 void
 analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
              BodyAnalysis& body)
+{
+  analyseBodyOnce (points, embedding, parameters, body);
+  // Fewer than four strong candidates (so not even a partial labelling is possible): an extremity
+  // may touch the body (crossed arms) closer than the voxel, so hand and body share nodes and the
+  // hand's peak merges. The voxel grows with noise (the node count is fixed and a noisy shell fills
+  // more voxels: crossed arms at sigma 0 / 5 / 10 / 20 mm gave voxels of 2.0 / 2.4 / 2.8 / 3.3 cm),
+  // which is what lost both hands at sigma 10 mm. One finer graph resolves such a contact; it is
+  // kept only when it has more strong candidates, and the labelling's gates judge it as any other.
+  // Not with four: those can be labelled partially on this graph, and the finer one was measured to
+  // change such results (doc/correspondence.md step 13).
+  if (!(parameters.refine_factor > 1.0) || body.graph.size () < 10)
+    return;
+  const int strong = strongCandidates (body, parameters.min_labelled_strength);
+  if (strong >= kNumExtremities - 1)
+    return;
+  ExtremaParameters fine = parameters;
+  fine.graph.target_nodes = static_cast<int> (std::lround (parameters.refine_factor * parameters.graph.target_nodes));
+  BodyAnalysis finer;
+  analyseBodyOnce (points, embedding, fine, finer);
+  if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && strongCandidates (finer, parameters.min_labelled_strength) > strong)
+    body = std::move (finer);
+}
+
+namespace {
+
+void
+analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+                 BodyAnalysis& body)
 {
   body = BodyAnalysis ();
   buildBodyGraph (points, parameters.graph, body.graph);
@@ -182,6 +223,8 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
     }
   }
 }
+
+} // namespace
 
 double
 headToFeetLength (const LabelledBody& body)
@@ -783,13 +826,22 @@ candidateTipAreas (const BodyAnalysis& scan, const std::vector<int>& usable, dou
   * them apart when a hand touches the body): the template's head has r = 1.7 times a hand's. With
   * both labelled, the head's area must exceed the hand's (right: ratio about r, swapped about
   * 1/r; the geometric mean is 1). A lone head or hand (three labelled, for the refusal message)
-  * must be on its side of the geometric mean of the template's head and hand areas. */
+  * must be on its side of the geometric mean of the template's head and hand areas; so must a
+  * foot of three labelled without the head (the head has more than twice a foot's area: 3.52 against
+  * 1.51 / 1.72 on the default template; without this, the head and feet of crossed arms at sigma
+  * 10 mm were reported as "two hands and a foot": a head at 3.85 labelled as a foot). */
 bool
 tipAreasPlausible (const std::array<int, kNumExtremities>& pick, const std::vector<double>& area, double head_like)
 {
   if (area.empty ())
     return true;
   const int h = pick[kH];
+  if (h < 0 && head_like > 0.0)
+    for (int foot : {kLF, kRF}) {
+      const int c = pick[static_cast<std::size_t> (foot)];
+      if (c >= 0 && area[static_cast<std::size_t> (c)] >= head_like)
+        return false;
+    }
   for (int hand : {kLH, kRH}) {
     const int c = pick[static_cast<std::size_t> (hand)];
     if (c < 0)

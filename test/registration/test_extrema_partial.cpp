@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <string>
 
 using autopose::registration::Extremity;
@@ -38,9 +39,11 @@ struct Scan
   double height = 0.0;
 };
 
-/** A complete clean scan of a preset, seeded as the correspondence benchmark seeds preset k. */
+/** A complete scan of a preset (clean unless sigma > 0, metres), seeded as the correspondence
+  * benchmark seeds preset k (or with scan_seed for both the sampling and the rigid motion, as the
+  * pose benchmark seeds its cases). */
 Scan
-simulate (const std::string& preset, int k, bool another_person)
+simulate (const std::string& preset, int k, bool another_person, double sigma = 0.0, int scan_seed = -1)
 {
   const TemplateSetup& s = setup ();
   const autopose::ShapeVariation shape =
@@ -48,8 +51,9 @@ simulate (const std::string& preset, int k, bool another_person)
   const autopose::TriangleMesh posed = s.pt.posed (s.pt.presetPose (preset), shape);
   autopose::ScanOptions options;
   options.point_count = 20000;
-  options.seed = static_cast<std::uint64_t> (100 + k);
-  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (200 + k));
+  options.noise.sigma = sigma;
+  options.seed = static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 100 + k);
+  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 200 + k));
   const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options);
   Scan out;
   out.points = scan.points;
@@ -143,6 +147,74 @@ TEST (ExtremaPartial, SwitchedOffRefusesAndNamesTheHand)
   const auto& missing = m.getScanExtremities ().missing;
   ASSERT_EQ (missing.size (), 1u) << m.getScanExtremities ().message;
   EXPECT_TRUE (missing[0] == Extremity::kLeftHand || missing[0] == Extremity::kRightHand);
+}
+
+// Crossed arms under sigma = 10 mm noise: the voxel grows with the noise (2.0 cm clean, 2.8 cm here,
+// the node count being fixed), a hand touching the other arm shares nodes with it and both hands
+// lose their peaks (strength < 0.08, 0.12 needed): only the head and the feet are candidates, so the
+// scan was refused. With fewer than five strong candidates the body is analysed once more on a
+// graph of twice the nodes (refine_factor), which separates the left hand: the same partial
+// labelling as on the clean scan (the right hand, tucked under the left arm, missing) must follow,
+// each labelled extremity within 5 % of height of its truth (the criterion).
+TEST (ExtremaPartial, FinerGraphSeparatesAHandTouchingTheBodyUnderNoise)
+{
+  const TemplateSetup& s = setup ();
+  const Scan scan = simulate ("arms_crossed", 5, false, 0.010);
+  autopose::registration::ExtremaParameters off;
+  off.refine_factor = 1.0;
+  ExtremaMatcher coarse;
+  coarse.setParameters (off);
+  ASSERT_TRUE (coarse.setTemplate (s.samples.points, nullptr)) << coarse.getMessage ();
+  std::vector<ExtremaPair> pairs;
+  // Without the finer graph: refused, both hands named missing (the cause this test guards).
+  EXPECT_FALSE (coarse.match (scan.points, nullptr, pairs)) << coarse.getScanExtremities ().message;
+  EXPECT_EQ (coarse.getScanExtremities ().missing.size (), 2u) << coarse.getScanExtremities ().message;
+
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const bool ok = m.match (scan.points, nullptr, pairs);
+  expectRightPartial (m, scan, ok, pairs);
+  ASSERT_EQ (m.getScanExtremities ().missing.size (), 1u);
+  EXPECT_EQ (m.getScanExtremities ().missing[0], Extremity::kRightHand) << m.getScanExtremities ().message;
+  // The finer graph is the one labelled: more nodes than the coarse one.
+  EXPECT_GT (m.getScanAnalysis ().graph.size (), coarse.getScanAnalysis ().graph.size () * 3 / 2);
+}
+
+// The refusal's report of three candidates: the pose benchmark's crossed arms at sigma 10 mm (its
+// seed 122) has three strong candidates without the finer graph, at the true head and feet, and
+// the report must name those as found and the two hands as missing (before, the head was taken
+// for a foot: its tip area, 3.85, is more than twice a foot's, so it cannot be one).
+TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
+{
+  const TemplateSetup& s = setup ();
+  const Scan scan = simulate ("arms_crossed", 0, false, 0.010, 122);
+  autopose::registration::ExtremaParameters off;
+  off.refine_factor = 1.0;
+  ExtremaMatcher m;
+  m.setParameters (off);
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  std::vector<ExtremaPair> pairs;
+  ASSERT_FALSE (m.match (scan.points, nullptr, pairs));
+  // Ground truth: the strong candidates are the head and the two feet (each within 5 % of height of
+  // the truth of one of them).
+  const auto& a = m.getScanAnalysis ();
+  int strong = 0;
+  for (std::size_t c = 0; c < a.candidates.size (); ++c) {
+    if (a.strength[c] < off.min_labelled_strength)
+      continue;
+    ++strong;
+    double nearest = std::numeric_limits<double>::infinity ();
+    for (int e : {0, 3, 4}) {
+      const int ti = m.getTemplateExtremities ().index[static_cast<std::size_t> (e)];
+      nearest = std::min (nearest, (a.graph.nodes.row (a.candidates[c]) - scan.truth_of_sample.row (ti)).norm () / scan.height);
+    }
+    EXPECT_LT (nearest, 0.05) << "candidate " << c;
+  }
+  ASSERT_EQ (strong, 3);
+  const auto& missing = m.getScanExtremities ().missing;
+  ASSERT_EQ (missing.size (), 2u) << m.getScanExtremities ().message;
+  EXPECT_EQ (missing[0], Extremity::kLeftHand) << m.getScanExtremities ().message;
+  EXPECT_EQ (missing[1], Extremity::kRightHand) << m.getScanExtremities ().message;
 }
 
 /** The scan with the points within radius (fraction of height) of the true tip of e removed. */

@@ -109,6 +109,13 @@ struct ExtremaParameters
   double min_partial_margin = 0.02;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
+  /** A body with fewer than four candidates of min_labelled_strength (nothing can be labelled) is
+    * analysed once more on a graph of this many times graph.target_nodes, kept when it has more
+    * strong candidates (a hand touching the body, closer than the voxel, separates on the finer
+    * graph: crossed arms at sigma 10 mm). 1 = off. Measured (doc/correspondence.md step 13): 2 turns
+    * the refused sigma 10 mm crossed arms into a right partial labelling and changes nothing else
+    * in the benchmark. */
+  double refine_factor = 2.0;
 };
 
 /** \brief Five labelled extremities of one shape. Index -1 = not found. \ingroup registration */
