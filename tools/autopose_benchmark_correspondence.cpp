@@ -471,7 +471,7 @@ main (int argc, char** argv)
                       c.cases.back ().label_error[2], c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
         }
         if (verbose && (!c.cases.back ().all_five || verbose_all))
-          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f %s\n", poses[k].first.c_str (), ok,
+          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms CPU %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().partial ? " partial, missing " : "",
                       c.cases.back ().partial ? autopose::registration::extremityName (c.cases.back ().missing) : "",
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
@@ -482,7 +482,8 @@ main (int argc, char** argv)
                       m.getScanExtremities ().extremity_coverage[0], m.getScanExtremities ().extremity_coverage[1],
                       m.getScanExtremities ().extremity_coverage[2], m.getScanExtremities ().extremity_coverage[3],
                       m.getScanExtremities ().extremity_coverage[4], m.getScanExtremities ().geodesic_error,
-                      m.getScanExtremities ().side_confidence, m.getScanExtremities ().message.c_str ());
+                      m.getScanExtremities ().side_confidence, m.getScanAnalysis ().graph.size (), c.cases.back ().cpu,
+                      m.getScanExtremities ().message.c_str ());
       }
       conditions.push_back (c);
     }
