@@ -50,6 +50,7 @@ struct GradientFlowSolver::Impl
   Eigen::MatrixX3d corr_target;
   std::vector<bool> corr_kept;  // never dropped by the residual rejection (empty: none)
   Eigen::MatrixXf sample_weights;
+  Eigen::MatrixX3d sample_normals;  // template normals at the samples, rest pose (empty: none)
   bool has_volume = false;
 };
 
@@ -67,6 +68,12 @@ void
 GradientFlowSolver::setSurfaceSamples (const Eigen::MatrixXf& weights)
 {
   impl_->sample_weights = weights;
+}
+
+void
+GradientFlowSolver::setSurfaceSampleNormals (const Eigen::MatrixX3d& normals)
+{
+  impl_->sample_normals = normals;
 }
 
 void
@@ -320,6 +327,37 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // Cloud->mesh assignment: nearest sample of every scan point (frozen between re-queries,
   // paper §3.4); the mean count per used sample makes K_p independent of the scan's density.
   double mean_count = 1.0;
+  // Normal-line rule of the mesh->cloud springs (cloud_normal_angle; >= 90 degrees or no sample
+  // normals: off). Each sample follows the control tet whose centroid is nearest its rest
+  // position (the rest frame is the template's own orientation, so its normals need no turn).
+  const bool normal_rule = par.cloud_normal_angle < 90.0 && d.sample_normals.rows () == n_samples && n_samples > 0;
+  const double normal_cos = std::cos (std::max (0.0, par.cloud_normal_angle) * M_PI / 180.0);
+  Eigen::VectorXd mc_valid = Eigen::VectorXd::Ones (n_samples);
+  std::vector<int> sample_tet;
+  std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>> sample_dm_inverse;
+  if (normal_rule)
+  {
+    const Eigen::Index nt = d.volume.numTetrahedra ();
+    Eigen::MatrixX3d centroid (nt, 3);
+    for (Eigen::Index t = 0; t < nt; ++t)
+      centroid.row (t) = 0.25 * (rest.row (d.volume.tetrahedra (t, 0)) + rest.row (d.volume.tetrahedra (t, 1)) +
+                                 rest.row (d.volume.tetrahedra (t, 2)) + rest.row (d.volume.tetrahedra (t, 3)));
+    sample_tet.resize (n_samples);
+    sample_dm_inverse.resize (n_samples);
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+    {
+      Eigen::RowVector3d q = Eigen::RowVector3d::Zero ();
+      for (int k = s_start[r]; k < s_start[r + 1]; ++k)
+        q += s_w[k] * rest.row (s_col[k]);
+      Eigen::Index best;
+      (centroid.rowwise () - q).rowwise ().squaredNorm ().minCoeff (&best);
+      sample_tet[r] = static_cast<int> (best);
+      Eigen::Matrix3d Dm;
+      for (int c = 0; c < 3; ++c)
+        Dm.col (c) = (rest.row (d.volume.tetrahedra (best, c + 1)) - rest.row (d.volume.tetrahedra (best, 0))).transpose ();
+      sample_dm_inverse[r] = Dm.inverse ();
+    }
+  }
   auto assignCloudToMesh = [&] () {
     samplePositions (x);
     surface_tree.build (sample_pos, n_samples);
@@ -362,13 +400,38 @@ GradientFlowSolver::solve (GradientFlowResult& result)
           q += scan.row (mc_index[r * k + j]);
         mc_anchor.row (r) = q / static_cast<double> (k);
       }
+      if (normal_rule)
+      {
+        // The normal-line rule: a sample's nearest scan point counts only when it lies within
+        // cloud_normal_angle of the sample's normal line (either side). Off to the side, it is
+        // not the sample's own surface but a rim or another part: the silhouette of a single
+        // view seen from an unseen side (which thinned the body round after round), or a limb
+        // resting on another. The normal is the template's own at rest, carried by the affine
+        // map F of the sample's control tet (normals map by cof (F) = det (F) F^-T; the sign does
+        // not matter for a line). Frozen with the anchors until the next re-query.
+        for (Eigen::Index r = 0; r < n_samples; ++r)
+        {
+          const Eigen::Vector4i tet = d.volume.tetrahedra.row (sample_tet[r]);
+          Eigen::Matrix3d Ds;
+          for (int c = 0; c < 3; ++c)
+            Ds.col (c) = (p.row (tet[c + 1]) - p.row (tet[0])).transpose ();
+          const Eigen::Matrix3d F = Ds * sample_dm_inverse[r];
+          const Eigen::Vector3d n0 = d.sample_normals.row (r).transpose ();
+          const Eigen::Vector3d n =
+              F.col (1).cross (F.col (2)) * n0[0] + F.col (2).cross (F.col (0)) * n0[1] + F.col (0).cross (F.col (1)) * n0[2];
+          const Eigen::Vector3d dir = (mc_anchor.row (r) - sample_pos.row (r)).transpose ();
+          const double nn = n.norm (), dn = dir.norm ();
+          // a sample on its scan point (dn = 0) or with a degenerate normal keeps its spring
+          mc_valid[r] = nn > 0.0 && dn > 0.0 && std::abs (n.dot (dir)) < normal_cos * nn * dn ? 0.0 : 1.0;
+        }
+      }
     }
     double energy = 0.0;
     for (Eigen::Index r = 0; r < n_samples; ++r)
     {
       const Eigen::RowVector3d q = mc_anchor.row (r);
       const double dist2 = (q - sample_pos.row (r)).squaredNorm ();
-      const double kr = kc * std::exp (-dist2 / sigma2);
+      const double kr = mc_valid[r] * kc * std::exp (-dist2 / sigma2);
       // cloud -> mesh: the points assigned to this sample
       sample_res.row (r) = kr * (q - sample_pos.row (r)) + kp * (point_sum.row (r) - point_count[r] * sample_pos.row (r));
       sample_c[r] = kr + kp * point_count[r];

@@ -13,6 +13,7 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -244,6 +245,9 @@ TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
     p.estimate_scale = false;
     p.plastic_rounds = rounds[k];
     reg.setParameters (p);
+    registration::SurfaceDetailParameters no_detail;
+    no_detail.rounds = 0;  // the flow's own fit: the detail step would close the gap either way
+    reg.setSurfaceDetail (no_detail);
     reg.setTemplateBundle (f.bundle);
     reg.setInputTarget (autopose::pointsToCloud (larger));
     reg.setCorrespondences (groundTruthCorrespondences (tpl.numVertices ()));
@@ -498,4 +502,65 @@ TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
   EXPECT_LT (dropped[0], loose) << "the robust rejection alone finds them all: this test would show nothing";
   // Without them the flow is pulled by fewer wrong springs: closer to the truth than without the re-check.
   EXPECT_LT (rms[1], rms[0]) << "re-check " << rms[1] << ", without " << rms[0];
+}
+
+TEST (NonRigidGradientFlowRegistration, NormalLineRuleKeepsTheUnseenSideOfASingleView)
+{
+  ASSERT_TRUE (haveData ());
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  const TriangleMesh& target = f.target;
+  // A single view of whole_target: the vertices whose normal faces the camera direction (no
+  // occlusion test; the rim and the unseen back are what matters). The truth is whole_target.
+  Eigen::MatrixX3d vn = Eigen::MatrixX3d::Zero (target.numVertices (), 3);
+  for (Eigen::Index i = 0; i < target.numFaces (); ++i)
+  {
+    const Eigen::RowVector3d n = (target.vertices.row (target.faces (i, 1)) - target.vertices.row (target.faces (i, 0)))
+                                     .cross (target.vertices.row (target.faces (i, 2)) - target.vertices.row (target.faces (i, 0)));
+    for (int k = 0; k < 3; ++k)
+      vn.row (target.faces (i, k)) += n;
+  }
+  const Eigen::RowVector3d view (0.0, 0.0, 1.0);
+  std::vector<int> seen_index (target.numVertices (), -1);
+  std::vector<Eigen::RowVector3d> seen;
+  for (Eigen::Index i = 0; i < target.numVertices (); ++i)
+    if (vn.row (i).dot (view) > 0.2 * vn.row (i).norm ())
+    {
+      seen_index[i] = static_cast<int> (seen.size ());
+      seen.push_back (target.vertices.row (i));
+    }
+  Eigen::MatrixX3d points (seen.size (), 3);
+  for (std::size_t i = 0; i < seen.size (); ++i)
+    points.row (i) = seen[i];
+  // Exact pairs on the seen side only (posing measured apart from the correspondence stage).
+  pcl::CorrespondencesPtr c (new pcl::Correspondences);
+  const pcl::CorrespondencesPtr candidates = groundTruthCorrespondences (tpl.numVertices (), 200);
+  for (const auto& pair : *candidates)
+    if (seen_index[pair.index_query] >= 0 && c->size () < 60)
+      c->emplace_back (pair.index_query, seen_index[pair.index_query], 0.0f);
+  ASSERT_GE (c->size (), 30u);
+  double rms[2];
+  for (int on = 0; on < 2; ++on)
+  {
+    Registration reg;
+    registration::GradientFlowParameters p = reg.getParameters ();
+    if (!on)
+      p.cloud_normal_angle = 90.0;  // off: the paper's nearest point, wherever it lies
+    reg.setParameters (p);
+    registration::SurfaceDetailParameters no_detail;
+    no_detail.rounds = 0;  // the flow's own result (the cage's MVC image)
+    reg.setSurfaceDetail (no_detail);
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (autopose::pointsToCloud (points));
+    reg.setCorrespondences (c);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+    rms[on] = vertexRms (reg.getPosedTemplate ().vertices, target.vertices);
+  }
+  std::printf ("single view: vertex RMS with the rule %.4f, without %.4f\n", rms[1], rms[0]);
+  // The rule only removes springs to points off the normal line, so on the unseen side the body
+  // keeps its elastic shape instead of being drawn to the rim: closer to the truth (measured
+  // 44 against 56 mm RMS; this view is mostly the body's side, hence the large errors of both).
+  EXPECT_LT (rms[1], rms[0]);
 }

@@ -38,6 +38,16 @@ struct GradientFlowParameters
     * sits inside convex parts and drifts to denser sampling); no noise estimate told them apart
     * reliably, so it is a user's choice (autopose_pose -anchor_points), doc/posing.md. */
   int cloud_neighbours = 1;
+  /** Normal-line rule (degrees; >= 90: off, the paper): a mesh->cloud spring acts only when the
+    * sample's nearest scan point lies within this angle of the sample's normal line (either
+    * side; the template's normal carried by its control tet, setSurfaceSampleNormals). A nearest
+    * point far off to the side is a rim or another part, not the sample's own surface: on single
+    * views the silhouette seen from the unseen side thinned the body in every plastic round, and
+    * a limb lying on another part held on to it. 70 measured best of 60-90 (benchmark subset,
+    * doc/posing.md "Normal-line rule"): arms_crossed sigma 2 mm 35.1 -> 26.6 mm, walking three
+    * cameras 15.4 -> 10.0, one camera 20.9 / 25.7 / 21.2 -> 18.3 / 19.7 / 19.6; ama_bouncing
+    * full 3.4 -> 4.8 (60: 5.4, and another person arms_crossed 17.5 -> 43.9). */
+  double cloud_normal_angle = 70.0;
   /** The cloud->mesh springs are dropped for scan points farther than this (fraction of L) from
     * every control vertex (outliers, clutter). */
   double outlier_distance = 0.08;
@@ -177,6 +187,12 @@ public:
     * vertices (the paper), which pulls a control mesh that does not lie on the template. */
   void
   setSurfaceSamples (const Eigen::MatrixXf& weights);
+
+  /** \brief The template's surface normals at those samples, rest pose (one row per row of the
+    * sample weights; any length, either sign). Optional: they enable the normal-line rule of the
+    * mesh->cloud springs (GradientFlowParameters::cloud_normal_angle); without them it is off. */
+  void
+  setSurfaceSampleNormals (const Eigen::MatrixX3d& normals);
 
   /** \brief Called after every iteration with the current control volume positions. */
   void
