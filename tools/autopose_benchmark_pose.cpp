@@ -9,6 +9,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/units.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extremity_scale.h>
@@ -26,6 +27,10 @@
 
 
 #include "benchmark_plot.h"
+
+#include <vtkCamera.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
 #include "pose_result_view.h"
 #include "visualizer_teardown.h"
 
@@ -282,7 +287,7 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
   view.posed = &posed;
   autopose::TriangleMesh points;
   points.vertices = scan;
-  view.to_scan = autopose::registration::pointToMeshDistances (points, posed.vertices, 1);
+  view.to_scan = autopose::tools::vertexToScanDistance (posed.vertices, scan);
   const auto fit = autopose::registration::summarizeDistances (
       autopose::registration::pointToMeshDistances (posed, scan), 0.010);
   char text[200];
@@ -803,6 +808,110 @@ setSummary (const std::vector<Row>& rows)
   return t.str ();
 }
 
+/** One posing of the paper's Figure 5: the alignment stiffness and what it gave. */
+struct StiffnessRow
+{
+  double k = 0.0;
+  bool ok = false;
+  double s_mean = NAN, s_p95 = NAN, elastic = NAN;
+  autopose::TriangleMesh posed;
+};
+
+/** The paper's Figure 5 redone: the default template posed to another person (ama_bouncing's full
+  * target) with a small, the default and a large alignment stiffness (-k), side by side, coloured
+  * by distance to the scan, to png (needs a display). */
+std::vector<StiffnessRow>
+stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
+{
+  std::vector<StiffnessRow> rows;
+  png_ok = false;
+  const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+  const Cloud::Ptr scan = autopose::loadCloud (data + "/ama_bouncing/whole_target.obj");
+  const auto bundle = bundleFor ("default", mesh);
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  Cloud::Ptr source;
+  std::string message;
+  double scale = 0.0;
+  Hypotheses hypotheses;
+  if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
+  {
+    print_error ("Figure 5: the correspondences were refused: %s\n", message.c_str ());
+    return rows;
+  }
+  const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
+  for (const double k : {0.1, 1.0, 10.0})
+  {
+    print_info ("  Figure 5: k = %g ...\n", k);
+    StiffnessRow row;
+    row.k = k;
+    Registration reg;
+    setUpRegistration (reg, bundle, source, scan, corr, false, scale);
+    if (hypotheses.sets.size () > 1)
+      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
+    autopose::registration::GradientFlowParameters gp = reg.getParameters ();
+    gp.alignment_stiffness = k;
+    reg.setParameters (gp);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    if (!out.empty ())
+    {
+      row.ok = true;
+      row.posed = reg.getPosedTemplate ();
+      const auto fit = autopose::registration::summarizeDistances (
+          autopose::registration::pointToMeshDistances (row.posed, scan_points), 0.010);
+      row.s_mean = 1000 * fit.mean;
+      row.s_p95 = 1000 * fit.p95;
+      row.elastic = reg.getResult ().elastic_energy;
+    }
+    rows.push_back (row);
+  }
+  if (!haveDisplay ())
+    return rows;
+  pcl::visualization::PCLVisualizer viewer ("Figure 5");
+  const int panels = 1 + static_cast<int> (rows.size ());
+  autopose::TriangleMesh scan_mesh;
+  scan_mesh.vertices = scan_points;
+  int first_port = 0;
+  for (int p = 0; p < panels; ++p)
+  {
+    int port = 0;
+    viewer.createViewPort (static_cast<double> (p) / panels, 0.0, static_cast<double> (p + 1) / panels, 1.0, port);
+    if (p == 0)
+      first_port = port;
+    viewer.setBackgroundColor (1, 1, 1, port);
+    const std::string id = "panel" + std::to_string (p);
+    if (p == 0)
+    {
+      pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> grey (scan, 110, 110, 110);
+      viewer.addPointCloud<pcl::PointXYZ> (scan, grey, id, port);
+      viewer.addText ("the scan (another person)", 10, 30, 14, 0, 0, 0, id + "_t", port);
+      continue;
+    }
+    const StiffnessRow& r = rows[static_cast<std::size_t> (p - 1)];
+    if (!r.ok)
+      continue;
+    const Eigen::VectorXd d = autopose::tools::vertexToScanDistance (r.posed.vertices, scan_points);
+    viewer.addPolygonMesh (autopose::tools::heatMesh (r.posed, d, 0.010), id, port);
+    char text[120];
+    std::snprintf (text, sizeof (text), "k = %g: scan -> mesh %.1f mm", r.k, r.s_mean);
+    viewer.addText (text, 10, 30, 14, 0, 0, 0, id + "_t", port);
+  }
+  viewer.resetCamera ();
+  // Each panel holds one body: frame it closer than the reset does (the panels share one camera).
+  auto renderers = viewer.getRendererCollection ();
+  renderers->InitTraversal ();
+  if (vtkRenderer* first = renderers->GetNextItem ())
+    first->GetActiveCamera ()->Zoom (1.6);
+  viewer.addText ("colour: blue 0 -> red >= 10 mm from the scan", 10, 10, 13, 0, 0, 0, "legend", first_port);
+  viewer.setSize (350 * panels, 700);
+  viewer.spinOnce (1);
+  const std::string temp = png + ".tmp.png";
+  viewer.saveScreenshot (temp);
+  autopose::tools::releaseVisualizer (viewer);
+  png_ok = std::rename (temp.c_str (), png.c_str ()) == 0;
+  return rows;
+}
+
 } // namespace
 
 int
@@ -817,6 +926,7 @@ main (int argc, char** argv)
                 "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
                 "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
                 "  -noise_only = only the Figure 10 sweep\n"
+                "  -stiffness_only = only the Figure 5 picture (<out>_stiffness.png: the -k knob on another person)\n"
                 "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
                 "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
                 "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
@@ -827,7 +937,7 @@ main (int argc, char** argv)
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -863,6 +973,20 @@ main (int argc, char** argv)
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
+  if (find_switch (argc, argv, "-stiffness_only"))
+  {
+    // Only the Figure 5 picture (beside the tables), its rows printed.
+    bool ok = false;
+    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
+      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
+                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
+    if (ok)
+      print_info ("Wrote %s\n", stiffness_png.c_str ());
+    else
+      print_warn ("No picture (no display: run under xvfb-run -a).\n");
+    return 0;
+  }
   std::vector<std::string> only;  // case-name filters (-only): a subset run for development
   {
     std::string list;
@@ -1077,6 +1201,12 @@ main (int argc, char** argv)
     vertex_rms.push_back (r.v_rms);
   }
   render_pictures ();
+  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
+  std::vector<StiffnessRow> stiffness_rows;
+  bool stiffness_png_ok = false;
+  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+  if (!noise_only && !quick)
+    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
   const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
   const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
   if (!png_ok)
@@ -1238,11 +1368,27 @@ main (int argc, char** argv)
      << "scale.\n\n"
      << "![Figure 10](" << png.substr (png.find_last_of ('/') + 1) << ")\n\n"
      << table (rows_noise);
-  std::ofstream f (out);
-  f << md.str ();
-  if (!f)
+  if (!stiffness_rows.empty ())
   {
-    print_error ("Cannot write %s\n", out.c_str ());
+    md << "\n## Figure 5 of the paper: the stiffness knob\n\n"
+       << "The default template posed to another person (ama_bouncing's full target, similarity pre-alignment) with "
+       << "the alignment stiffness `-k` (GradientFlowParameters::alignment_stiffness) small, default and large: "
+       << "larger fits the scan closer, smaller keeps more of the template's own shape (elastic energy at the end, in "
+       << "the flow's normalised units).\n\n";
+    if (stiffness_png_ok)
+      md << "![Figure 5](" << stiffness_png.substr (stiffness_png.find_last_of ('/') + 1) << ")\n\n";
+    md << "| k | scan→mesh mean / p95 (mm) | elastic energy |\n|---|---|---|\n";
+    for (const StiffnessRow& r : stiffness_rows)
+      md << "| " << fmt (r.k, 1) << " | " << (r.ok ? fmt (r.s_mean) + " / " + fmt (r.s_p95) : std::string ("not posed"))
+         << " | " << (r.ok ? fmt (r.elastic, 4) : std::string ("–")) << " |\n";
+  }
+  try
+  {
+    autopose::saveTextFile (out, md.str ());  // whole or not at all
+  }
+  catch (const std::exception& e)
+  {
+    print_error ("Cannot write %s: %s\n", out.c_str (), e.what ());
     return 1;
   }
   print_info ("%s", md.str ().c_str ());

@@ -477,13 +477,7 @@ main (int argc, char** argv)
 
     if (vis || !screenshot.empty ())
     {
-      const Eigen::VectorXd to_scan = autopose::registration::pointToMeshDistances (
-          [&] {
-            autopose::TriangleMesh s;
-            s.vertices = scan_points;
-            return s;
-          }(),
-          posed_mesh.vertices, 1);  // vertex -> nearest scan point
+      const Eigen::VectorXd to_scan = autopose::tools::vertexToScanDistance (posed_mesh.vertices, scan_points);
       autopose::tools::PoseResultView view;
       view.posed = &posed_mesh;
       view.to_scan = to_scan;

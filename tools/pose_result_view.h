@@ -8,14 +8,18 @@
 
 #include <pcl/PolygonMesh.h>
 #include <pcl/conversions.h>
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <vector>
 #include <string>
 
 namespace autopose {
@@ -27,6 +31,56 @@ heatColour (double t)
 {
   t = std::min (1.0, std::max (0.0, t));
   return {t, 1.0 - std::abs (2.0 * t - 1.0), 1.0 - t};
+}
+
+/** Per vertex: its distance to the scan's surface, read off the scan as a cloud: to the plane of
+  * its k nearest scan points when it lies over them, else to the nearest point. The plain distance
+  * to the nearest point would colour a perfect fit by the scan's point spacing (about 10 mm on a
+  * 10,000-point body). */
+inline Eigen::VectorXd
+vertexToScanDistance (const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan, int k = 8)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize (static_cast<std::size_t> (scan.rows ()));
+  for (Eigen::Index i = 0; i < scan.rows (); ++i)
+    (*cloud)[static_cast<std::size_t> (i)].getVector3fMap () = scan.row (i).transpose ().cast<float> ();
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud (cloud);
+  k = static_cast<int> (std::min<Eigen::Index> (k, scan.rows ()));
+  Eigen::VectorXd out (vertices.rows ());
+  pcl::Indices nn;
+  std::vector<float> d2;
+  for (Eigen::Index v = 0; v < vertices.rows (); ++v)
+  {
+    const Eigen::Vector3d x = vertices.row (v).transpose ();
+    pcl::PointXYZ q (static_cast<float> (x[0]), static_cast<float> (x[1]), static_cast<float> (x[2]));
+    if (k <= 0 || tree.nearestKSearch (q, k, nn, d2) <= 0)
+    {
+      out[v] = std::numeric_limits<double>::infinity ();
+      continue;
+    }
+    Eigen::Vector3d c = Eigen::Vector3d::Zero ();
+    for (const auto i : nn)
+      c += scan.row (i).transpose ();
+    c /= static_cast<double> (nn.size ());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero ();
+    double spread = 0.0;
+    for (const auto i : nn)
+    {
+      const Eigen::Vector3d d = scan.row (i).transpose () - c;
+      cov += d * d.transpose ();
+      spread = std::max (spread, d.norm ());
+    }
+    const double nearest = std::sqrt (static_cast<double> (d2[0]));
+    if (nn.size () < 3 || nearest > 2.0 * spread)
+    {
+      out[v] = nearest;  // off the patch: the point distance is the honest one
+      continue;
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca (cov);
+    out[v] = std::abs (pca.eigenvectors ().col (0).dot (x - c));
+  }
+  return out;
 }
 
 /** The mesh with its vertices coloured by value (0 blue -> max_value red). */
