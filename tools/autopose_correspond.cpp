@@ -1,6 +1,7 @@
 // autopose_correspond: the five labelled extremities and ~60 correspondences between a template
 // mesh and a scan (paper §2.2-2.3), written as "<template vertex> <scan point> <label>" lines.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
@@ -127,6 +128,11 @@ main (int argc, char** argv)
   if (argc < 4 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return (argc < 4 && !(find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) ? 1 : 0);
+  }
+  static const autopose::CommandLineOptions command_line{{"-n", "-samples", "-screenshot"}, {"-gps", "-v", "-vis"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   const std::string template_path = argv[1], scan_path = argv[2], out_path = argv[3];
   int n = 60, samples = 20000;
