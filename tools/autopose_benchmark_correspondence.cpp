@@ -106,6 +106,9 @@ printHelp (const char* name)
   print_value ("%g, %g", autopose::registration::ExtremaParameters ().min_labelled_strength,
                autopose::registration::ExtremaParameters ().min_persistence);
   print_info ("; to measure their distributions)\n");
+  print_info ("     -side c     = the five-labelling side-confidence threshold (default: ");
+  print_value ("%g", autopose::registration::ExtremaParameters ().min_side_confidence);
+  print_info ("; 0 = gate open, to measure the distribution)\n");
   print_info ("     -refine f   = graph refinement factor for bodies with fewer than four strong candidates (default: ");
   print_value ("%g", autopose::registration::ExtremaParameters ().refine_factor);
   print_info ("; 1 = off)\n");
@@ -282,6 +285,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
   parse_argument (argc, argv, "-refine", parameters.refine_factor);
+  parse_argument (argc, argv, "-side", parameters.min_side_confidence);
   parse_argument (argc, argv, "-min_persistence", parameters.min_persistence);
   if (find_switch (argc, argv, "-no_partial"))
     parameters.allow_one_missing = false;

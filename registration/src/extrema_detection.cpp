@@ -49,11 +49,17 @@ ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, doubl
 }
 
 /** Toe vector of one foot: tip minus mid-foot, with its component along the shin removed (so it
-  * points forward). False when a ring of the foot is not found (e.g. a foot cut by the view). */
+  * points forward). Its direction is taken from the centroid of the toe cap (nodes within
+  * kToeCapFraction x head-foot of the tip) rather than from the tip node alone, its length from the
+  * tip (the reliability of the side vote scales with it): the single tip node of a noisy or
+  * one-sided foot wanders sideways, the cap's centroid much less (measured, doc/correspondence.md
+  * step 4). False when a ring of the foot is not found (e.g. a foot cut by the view). */
 bool
 toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector<double>& distance, double length,
            double band, Eigen::Vector3d& toe)
 {
+  // 4 % of head-foot (7 cm on a 1.7 m body): the front third of the foot, short of the mid-foot ring.
+  constexpr double kToeCapFraction = 0.04;
   const Eigen::Vector3d mid = ringCentroid (graph, distance, 0.07 * length, band);
   const Eigen::Vector3d ankle = ringCentroid (graph, distance, 0.13 * length, band);
   const Eigen::Vector3d shin = ringCentroid (graph, distance, 0.24 * length, band);
@@ -61,6 +67,15 @@ toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector
     return false;
   Eigen::Vector3d axis = ankle - shin;
   toe = tip - mid;
+  Eigen::Vector3d cap = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v)
+    if (distance[static_cast<std::size_t> (v)] < kToeCapFraction * length) {
+      cap += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  if (count > 0 && (cap / count - mid).norm () > 0.0)
+    toe = (cap / count - mid).normalized () * toe.norm ();
   if (axis.norm () > 0.0) {
     axis.normalize ();
     toe -= toe.dot (axis) * axis;
