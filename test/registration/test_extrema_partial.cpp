@@ -217,6 +217,45 @@ TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
   EXPECT_EQ (missing[1], Extremity::kRightHand) << m.getScanExtremities ().message;
 }
 
+// Left and right on a single view: the toe vector's direction comes from the toe cap's centroid
+// (0.04 x head-foot), not from the tip node alone, which wanders sideways on a half-seen foot. These
+// two one-camera random poses of the benchmark (random7, random11: k = 7 + s) were refused as "left
+// and right undecidable" (side confidence 0.37, 0.38 < 0.4) with the tip node; they must now be
+// labelled with all five within 5 % of height of their truth (the issue's criterion) and each hand
+// and foot nearer its own truth than the other side's, at a side confidence above the gate.
+TEST (ExtremaPartial, OneCameraSidesFromTheToeCap)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const int other_side[5] = {0, 2, 1, 4, 3};
+  for (int r : {7, 11}) {
+    SCOPED_TRACE ("random" + std::to_string (r));
+    const int k = 7 + r;
+    const autopose::TriangleMesh posed = s.pt.posed (s.pt.randomPose (static_cast<std::uint64_t> (1000 + r)));
+    autopose::ScanOptions options;
+    options.point_count = 20000;
+    options.seed = static_cast<std::uint64_t> (100 + k);
+    options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (200 + k));
+    const autopose::SimulatedScan sim = autopose::simulateScan (posed, autopose::cameraPreset ("front", posed), options);
+    Scan scan;
+    scan.points = sim.points;
+    scan.truth_of_sample = autopose::locationsToPoints (posed, s.samples.locations);
+    scan.truth_of_sample = (scan.truth_of_sample * sim.motion.linear ().transpose ()).rowwise () + sim.motion.translation ().transpose ();
+    scan.height = s.height;
+    std::vector<ExtremaPair> pairs;
+    ASSERT_TRUE (m.match (scan.points, nullptr, pairs)) << m.getScanExtremities ().message;
+    const auto& res = m.getScanExtremities ();
+    EXPECT_TRUE (res.complete) << res.message;
+    EXPECT_GE (res.side_confidence, m.getParameters ().min_side_confidence);
+    for (int e = 0; e < 5; ++e) {
+      EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
+      if (e != 0)
+        EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+    }
+  }
+}
+
 /** The scan with the points within radius (fraction of height) of the true tip of e removed. */
 Scan
 hide (Scan scan, const ExtremaMatcher& m, Extremity e, double radius)
