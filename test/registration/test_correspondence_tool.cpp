@@ -131,7 +131,9 @@ TEST (CorrespondTool, PartialLabellingWritesFourAndNamesTheMissing)
   if (!exists (simulate))
     GTEST_FAIL () << "autopose_simulate not built: " << simulate;
   const std::string scan = tmp ("arms_crossed.pcd");
-  ASSERT_EQ (autopose::test::runTool (simulate, scan + " -pose arms_crossed -cameras complete -seed 105"), 0);
+  // sigma 5 mm: the right hand tucked under the left arm is not found even on the matcher's finer
+  // graph (clean, it is, and all five are labelled), so four are labelled and the hand named.
+  ASSERT_EQ (autopose::test::runTool (simulate, scan + " -pose arms_crossed -cameras complete -sigma 5 -seed 105"), 0);
   const std::string out = tmp ("arms_crossed.txt");
   std::remove (out.c_str ());
   ASSERT_EQ (run ("default " + scan + " " + out), 0);

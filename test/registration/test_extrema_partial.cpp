@@ -113,10 +113,14 @@ expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const st
 
 // Arms crossed over the chest: a hand touches the body, the contact short-circuits the neighbour
 // graph and no five-labelling fits (mismatch 0.10-0.12 > 0.09); the four others fit at 0.03.
+// On the default graph alone (refine_factor 1: the finer graph's retry of the matcher off).
 TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
 {
   const TemplateSetup& s = setup ();
+  autopose::registration::ExtremaParameters coarse;
+  coarse.refine_factor = 1.0;
   ExtremaMatcher m;
+  m.setParameters (coarse);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   for (bool another : {false, true}) {
     SCOPED_TRACE (another ? "another person" : "default template");
@@ -130,12 +134,37 @@ TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
   }
 }
 
+// With the defaults the matcher retries a labelling of fewer than five on a graph of twice the
+// nodes (ExtremaMatcher::match, doc/correspondence.md): there the right hand tucked under the left
+// arm separates from it, and all five must be labelled right: each within 5 % of height of its own
+// truth (the criterion) and nearer it than the other side's.
+TEST (ExtremaPartial, ArmsCrossedFiveOnTheFinerGraph)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  for (bool another : {false, true}) {
+    SCOPED_TRACE (another ? "another person" : "default template");
+    const Scan scan = simulate ("arms_crossed", 5, another);
+    std::vector<ExtremaPair> pairs;
+    ASSERT_TRUE (m.match (scan.points, nullptr, pairs)) << m.getScanExtremities ().message;
+    ASSERT_TRUE (m.getScanExtremities ().complete) << m.getScanExtremities ().message;
+    const int other_side[5] = {0, 2, 1, 4, 3};
+    for (int e = 0; e < 5; ++e) {
+      EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
+      if (e != 0)
+        EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+    }
+  }
+}
+
 // The switch: without allow_one_missing the same scan is refused, with the hand named missing.
 TEST (ExtremaPartial, SwitchedOffRefusesAndNamesTheHand)
 {
   const TemplateSetup& s = setup ();
   autopose::registration::ExtremaParameters p;
   p.allow_one_missing = false;
+  p.refine_factor = 1.0;  // the default graph alone, as above
   ExtremaMatcher m;
   m.setParameters (p);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
