@@ -314,7 +314,7 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
   }
   pcl::visualization::PCLVisualizer viewer ("autopose_benchmark_pose");
   autopose::tools::showPoseResult (viewer, view);
-  viewer.spinOnce (1);
+  viewer.getRenderWindow ()->Render ();  // no spinOnce: a second visualizer's interactor crashed in ProcessEvents
   const std::string temp = path + ".tmp.png";
   viewer.saveScreenshot (temp);
   autopose::tools::releaseVisualizer (viewer);
@@ -904,7 +904,7 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
     first->GetActiveCamera ()->Zoom (1.6);
   viewer.addText ("colour: blue 0 -> red >= 10 mm from the scan", 10, 10, 13, 0, 0, 0, "legend", first_port);
   viewer.setSize (350 * panels, 700);
-  viewer.spinOnce (1);
+  viewer.getRenderWindow ()->Render ();  // no spinOnce: a second visualizer's interactor crashed in ProcessEvents
   const std::string temp = png + ".tmp.png";
   viewer.saveScreenshot (temp);
   autopose::tools::releaseVisualizer (viewer);
