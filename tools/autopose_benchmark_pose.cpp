@@ -1380,7 +1380,13 @@ main (int argc, char** argv)
     md << "| k | scan→mesh mean / p95 (mm) | elastic energy |\n|---|---|---|\n";
     for (const StiffnessRow& r : stiffness_rows)
       md << "| " << fmt (r.k, 1) << " | " << (r.ok ? fmt (r.s_mean) + " / " + fmt (r.s_p95) : std::string ("not posed"))
-         << " | " << (r.ok ? fmt (r.elastic, 4) : std::string ("–")) << " |\n";
+         << " | " << (r.ok ? [&] {
+              char e[32];
+              std::snprintf (e, sizeof (e), "%.3g", r.elastic);  // ~1e-8: fixed notation showed 0
+              return std::string (e);
+            }()
+                         : std::string ("–"))
+         << " |\n";
   }
   try
   {
