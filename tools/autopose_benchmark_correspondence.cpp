@@ -2,6 +2,7 @@
 // (ExtremaMatcher, the core of ExtremaCorrespondenceEstimation) on real scans with ground truth
 // and on simulated scans of the poseable default template. Prints a table and writes Markdown.
 
+#include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -263,6 +264,13 @@ main (int argc, char** argv)
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return 0;
+  }
+  static const autopose::CommandLineOptions command_line{
+      {"-data", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-side"},
+      {"-gps", "-hidden", "-no_partial", "-quick", "-v", "-vv"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
   }
   std::string data = AUTOPOSE_DATA_DIR;
   std::string out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_correspondence.md";
