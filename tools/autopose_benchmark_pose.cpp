@@ -31,6 +31,7 @@
 #include <vtkCamera.h>
 #include <vtkRenderer.h>
 #include <vtkRendererCollection.h>
+#include "display_check.h"
 #include "pose_result_view.h"
 #include "visualizer_teardown.h"
 
@@ -234,14 +235,6 @@ struct Hypotheses
   autopose::registration::LabelledExtremities tips;  ///< the scan's labelled extremities (pictures)
 };
 
-/** A display to render on (DISPLAY set and not empty; VTK aborts without one). */
-bool
-haveDisplay ()
-{
-  const char* display = std::getenv ("DISPLAY");
-  return display && *display;
-}
-
 /** -pictures dir: a picture of every failed posed case (pose_result_view.h) goes there. */
 std::string picture_dir;
 
@@ -281,7 +274,7 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
              const autopose::TriangleMesh& truth, const autopose::registration::LabelledExtremities& tips, int swap_mask,
              const std::string& title)
 {
-  if (!haveDisplay ())
+  if (!autopose::tools::hasDisplay ())
     return false;
   autopose::tools::PoseResultView view;
   view.posed = &posed;
@@ -302,23 +295,12 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
                    1000 * v.rms, 1000 * v.p95);
     view.truth_text = text;
   }
-  for (int e = 0; e < 5; ++e)
-  {
-    int from = e;
-    if ((swap_mask & 1) && (e == 1 || e == 2))
-      from = 3 - e;
-    if ((swap_mask & 2) && (e == 3 || e == 4))
-      from = 7 - e;
-    view.labelled[static_cast<std::size_t> (e)] = tips.index[static_cast<std::size_t> (from)] >= 0;
-    view.extremity[static_cast<std::size_t> (e)] = tips.position[static_cast<std::size_t> (from)];
-  }
+  autopose::tools::setLabelledExtremities (view, tips, swap_mask);
   pcl::visualization::PCLVisualizer viewer ("autopose_benchmark_pose");
   autopose::tools::showPoseResult (viewer, view);
-  viewer.getRenderWindow ()->Render ();  // no spinOnce: a second visualizer's interactor crashed in ProcessEvents
-  const std::string temp = path + ".tmp.png";
-  viewer.saveScreenshot (temp);
+  const bool ok = autopose::tools::saveScreenshotWhole (viewer, path);
   autopose::tools::releaseVisualizer (viewer);
-  return std::rename (temp.c_str (), path.c_str ()) == 0;
+  return ok;
 }
 
 /** Diagnostic (-side_variants): every case with five labelled is posed with each of its four
@@ -865,7 +847,7 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
     }
     rows.push_back (row);
   }
-  if (!haveDisplay ())
+  if (!autopose::tools::hasDisplay ())
     return rows;
   pcl::visualization::PCLVisualizer viewer ("Figure 5");
   const int panels = 1 + static_cast<int> (rows.size ());
@@ -904,11 +886,8 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
     first->GetActiveCamera ()->Zoom (1.6);
   viewer.addText ("colour: blue 0 -> red >= 10 mm from the scan", 10, 10, 13, 0, 0, 0, "legend", first_port);
   viewer.setSize (350 * panels, 700);
-  viewer.getRenderWindow ()->Render ();  // no spinOnce: a second visualizer's interactor crashed in ProcessEvents
-  const std::string temp = png + ".tmp.png";
-  viewer.saveScreenshot (temp);
+  png_ok = autopose::tools::saveScreenshotWhole (viewer, png);
   autopose::tools::releaseVisualizer (viewer);
-  png_ok = std::rename (temp.c_str (), png.c_str ()) == 0;
   return rows;
 }
 
@@ -953,7 +932,7 @@ main (int argc, char** argv)
   // with a display.
   if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
     picture_link_prefix = picture_dir + "/";
-  else if (haveDisplay () && find_argument (argc, argv, "-only") < 0)
+  else if (autopose::tools::hasDisplay () && find_argument (argc, argv, "-only") < 0)
   {
     const std::size_t slash = out.find_last_of ('/');
     picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
@@ -969,7 +948,7 @@ main (int argc, char** argv)
       return 1;
     }
   }
-  else if (!haveDisplay ())
+  else if (!autopose::tools::hasDisplay ())
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep

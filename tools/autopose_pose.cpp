@@ -352,14 +352,7 @@ main (int argc, char** argv)
       unit = autopose::guessLengthUnit (posed_height);
     const bool known_unit = unit.name != "units";
     // Lengths for the report: millimetres, or the scan's own units when they are unknown.
-    const auto length = [&] (double x) {
-      char text[48];
-      if (known_unit)
-        std::snprintf (text, sizeof (text), "%.1f mm", x * unit.to_millimetres);
-      else
-        std::snprintf (text, sizeof (text), "%.3g units", x);
-      return std::string (text);
-    };
+    const auto length = [&] (double x) { return autopose::formatLength (x, unit); };
     // "within 10 mm"; in unknown units 10 mm of a 1.7 m body: 0.6 % of the height.
     const double within = known_unit ? 10.0 / unit.to_millimetres : 0.0059 * posed_height;
     const std::string within_label = known_unit ? "within 10 mm" : "within 0.6 % of the height";
@@ -489,20 +482,10 @@ main (int argc, char** argv)
       view.fit_text = "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " +
                       within_text + within_label;
       // The scan's labelled extremities, with the left/right variant the registration kept.
-      const auto& x = est->getTargetExtremities ();
       const int swap = reg.getHypothesisFits ().size () > 1
                            ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
                            : 0;
-      for (int e = 0; e < 5; ++e)
-      {
-        int from = e;
-        if ((swap & 1) && (e == 1 || e == 2))
-          from = 3 - e; // hands swapped
-        if ((swap & 2) && (e == 3 || e == 4))
-          from = 7 - e; // feet swapped
-        view.labelled[static_cast<std::size_t> (e)] = x.index[static_cast<std::size_t> (from)] >= 0;
-        view.extremity[static_cast<std::size_t> (e)] = x.position[static_cast<std::size_t> (from)];
-      }
+      autopose::tools::setLabelledExtremities (view, est->getTargetExtremities (), swap);
       if (!viewer)
         viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
       viewer->removeAllPointClouds ();

@@ -9,12 +9,19 @@
 namespace autopose {
 namespace tools {
 
+/** A display to render on: DISPLAY set and not empty. */
+inline bool
+hasDisplay ()
+{
+  const char* display = std::getenv ("DISPLAY");
+  return display && *display;
+}
+
 /** False (and a message saying how to get one) when a view is wanted and there is no display. */
 inline bool
 displayAvailable (bool view_wanted)
 {
-  const char* display = std::getenv ("DISPLAY");
-  if (!view_wanted || (display && *display))
+  if (!view_wanted || hasDisplay ())
     return true;
   pcl::console::print_error ("-vis/-screenshot need a display (DISPLAY is not set): run under xvfb-run -a, or leave "
                              "them out.\n");

@@ -12,12 +12,15 @@
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include <vtkRenderWindow.h>
+
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <vector>
 #include <string>
@@ -141,6 +144,34 @@ struct PoseResultView
   std::string truth_text;              ///< e.g. "vertex error mean 15.2 mm, ..."
   double mm = 1000.0;
 };
+
+/** The scan's labelled extremities as the view shows them, in the left/right variant the
+  * registration kept (swap_mask: bit 0 hands swapped, bit 1 feet swapped). */
+inline void
+setLabelledExtremities (PoseResultView& view, const registration::LabelledExtremities& tips, int swap_mask)
+{
+  for (int e = 0; e < 5; ++e)
+  {
+    int from = e;
+    if ((swap_mask & 1) && (e == 1 || e == 2))
+      from = 3 - e;  // hands swapped
+    if ((swap_mask & 2) && (e == 3 || e == 4))
+      from = 7 - e;  // feet swapped
+    view.labelled[static_cast<std::size_t> (e)] = tips.index[static_cast<std::size_t> (from)] >= 0;
+    view.extremity[static_cast<std::size_t> (e)] = tips.position[static_cast<std::size_t> (from)];
+  }
+}
+
+/** Renders the visualizer and writes its screenshot to path whole or not at all (a temporary file,
+  * then renamed). No spinOnce: a second visualizer's interactor crashed in ProcessEvents. */
+inline bool
+saveScreenshotWhole (pcl::visualization::PCLVisualizer& viewer, const std::string& path)
+{
+  viewer.getRenderWindow ()->Render ();
+  const std::string temp = path + ".tmp.png";
+  viewer.saveScreenshot (temp);
+  return std::rename (temp.c_str (), path.c_str ()) == 0;
+}
 
 /** Fills the (fresh) visualizer with the result: one viewport, or two when the truth is known. */
 inline void

@@ -86,6 +86,19 @@ surfaceArea (const TriangleMesh& mesh)
   return area;
 }
 
+void
+areaWeightedVertexNormals (const TriangleMesh& mesh, Eigen::MatrixX3d& normals)
+{
+  normals.setZero (mesh.numVertices (), 3);
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f) {
+    const Eigen::RowVector3d a = mesh.vertices.row (mesh.faces (f, 0)), b = mesh.vertices.row (mesh.faces (f, 1)),
+                             c = mesh.vertices.row (mesh.faces (f, 2));
+    const Eigen::RowVector3d n = (b - a).cross (c - a);
+    for (int k = 0; k < 3; ++k)
+      normals.row (mesh.faces (f, k)) += n;
+  }
+}
+
 double
 signedVolume (const TriangleMesh& mesh)
 {

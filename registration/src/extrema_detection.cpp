@@ -150,12 +150,22 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
   const int strong = strongCandidates (body, parameters.min_labelled_strength);
   if (strong >= kNumExtremities - 1)
     return;
+  BodyAnalysis finer;
+  analyseBodyOnce (points, embedding, finerGraphParameters (parameters), finer);
+  if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && strongCandidates (finer, parameters.min_labelled_strength) > strong)
+  {
+    body = std::move (finer);
+    body.refined = true;
+  }
+}
+
+ExtremaParameters
+finerGraphParameters (const ExtremaParameters& parameters)
+{
   ExtremaParameters fine = parameters;
   fine.graph.target_nodes = static_cast<int> (std::lround (parameters.refine_factor * parameters.graph.target_nodes));
-  BodyAnalysis finer;
-  analyseBodyOnce (points, embedding, fine, finer);
-  if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && strongCandidates (finer, parameters.min_labelled_strength) > strong)
-    body = std::move (finer);
+  fine.refine_factor = 1.0;
+  return fine;
 }
 
 namespace {

@@ -2,7 +2,6 @@
 #include <autopose/registration/extrema_matcher.h>
 
 #include <algorithm>
-#include <cmath>
 #include <numeric>
 #include <sstream>
 
@@ -81,15 +80,13 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     return (false);
   }
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
-  if (!scan_result_.complete && parameters_.refine_factor > 1.0)
+  if (!scan_result_.complete && parameters_.refine_factor > 1.0 && !scan_.refined)
   {
     // Fewer than five labelled: a hand tucked against the body (crossed arms) may only separate
-    // from it on a finer graph (doc/correspondence.md step 13). The finer labelling is taken
-    // only when it labels all five and passes every gate of a five-labelling.
-    ExtremaParameters fine = parameters_;
-    fine.graph.target_nodes =
-        static_cast<int> (std::lround (parameters_.refine_factor * parameters_.graph.target_nodes));
-    fine.refine_factor = 1.0;
+    // from it on a finer graph (doc/correspondence.md step 13b). The finer labelling is taken
+    // only when it labels all five and passes every gate of a five-labelling. (A body analysed
+    // on the finer graph already was labelled there: the same analysis would be repeated.)
+    const ExtremaParameters fine = finerGraphParameters (parameters_);
     BodyAnalysis finer;
     analyseBody (points, embedding, fine, finer);
     if (finer.graph.size () >= 10 && finer.eccentricity > 0.0)
@@ -99,6 +96,7 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
       labelScanExtremities (template_body_, finer, fine, fine_body, fine_result);
       if (fine_result.accepted && fine_result.complete)
       {
+        finer.refined = true;
         scan_ = std::move (finer);
         scan_body_ = fine_body;
         scan_result_ = fine_result;

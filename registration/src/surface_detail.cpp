@@ -45,16 +45,7 @@ fitSurfaceDetail (TriangleMesh& mesh, const Eigen::MatrixX3d& scan, const Surfac
   double moved = 0.0;
   for (int round = 0; round < par.rounds; ++round)
   {
-    // Area-weighted vertex normals.
-    normals.setZero ();
-    for (Eigen::Index f = 0; f < nf; ++f)
-    {
-      const Eigen::RowVector3d a = mesh.vertices.row (mesh.faces (f, 0)), b = mesh.vertices.row (mesh.faces (f, 1)),
-                               c = mesh.vertices.row (mesh.faces (f, 2));
-      const Eigen::RowVector3d n = (b - a).cross (c - a);
-      for (int k = 0; k < 3; ++k)
-        normals.row (mesh.faces (f, k)) += n;
-    }
+    areaWeightedVertexNormals (mesh, normals);
     tree.queryK (mesh.vertices, nv, par.neighbours, index, d2);
     for (Eigen::Index i = 0; i < nv; ++i)
     {

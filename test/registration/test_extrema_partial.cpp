@@ -109,6 +109,16 @@ expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const st
     EXPECT_EQ (pairs[i].label, -1);
 }
 
+/** A matcher on the default graph alone (refine_factor 1: no finer graph, neither in the analysis
+  * nor in the matcher's retry), with the template of s. */
+void
+setUpCoarse (ExtremaMatcher& m, const TemplateSetup& s, autopose::registration::ExtremaParameters p = {})
+{
+  p.refine_factor = 1.0;
+  m.setParameters (p);
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+}
+
 } // namespace
 
 // Arms crossed over the chest: a hand touches the body, the contact short-circuits the neighbour
@@ -117,11 +127,10 @@ expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const st
 TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
 {
   const TemplateSetup& s = setup ();
-  autopose::registration::ExtremaParameters coarse;
-  coarse.refine_factor = 1.0;
   ExtremaMatcher m;
-  m.setParameters (coarse);
-  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  setUpCoarse (m, s);
+  if (HasFatalFailure ())
+    return;
   for (bool another : {false, true}) {
     SCOPED_TRACE (another ? "another person" : "default template");
     const Scan scan = simulate ("arms_crossed", 5, another);
@@ -164,10 +173,10 @@ TEST (ExtremaPartial, SwitchedOffRefusesAndNamesTheHand)
   const TemplateSetup& s = setup ();
   autopose::registration::ExtremaParameters p;
   p.allow_one_missing = false;
-  p.refine_factor = 1.0;  // the default graph alone, as above
   ExtremaMatcher m;
-  m.setParameters (p);
-  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  setUpCoarse (m, s, p);  // the default graph alone, as above
+  if (HasFatalFailure ())
+    return;
   const Scan scan = simulate ("arms_crossed", 5, false);
   std::vector<ExtremaPair> pairs;
   EXPECT_FALSE (m.match (scan.points, nullptr, pairs));
@@ -189,11 +198,10 @@ TEST (ExtremaPartial, FinerGraphSeparatesAHandTouchingTheBodyUnderNoise)
 {
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 5, false, 0.010);
-  autopose::registration::ExtremaParameters off;
-  off.refine_factor = 1.0;
   ExtremaMatcher coarse;
-  coarse.setParameters (off);
-  ASSERT_TRUE (coarse.setTemplate (s.samples.points, nullptr)) << coarse.getMessage ();
+  setUpCoarse (coarse, s);
+  if (HasFatalFailure ())
+    return;
   std::vector<ExtremaPair> pairs;
   // Without the finer graph: refused, both hands named missing (the cause this test guards).
   EXPECT_FALSE (coarse.match (scan.points, nullptr, pairs)) << coarse.getScanExtremities ().message;
@@ -217,11 +225,10 @@ TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
 {
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 0, false, 0.010, 122);
-  autopose::registration::ExtremaParameters off;
-  off.refine_factor = 1.0;
   ExtremaMatcher m;
-  m.setParameters (off);
-  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  setUpCoarse (m, s);
+  if (HasFatalFailure ())
+    return;
   std::vector<ExtremaPair> pairs;
   ASSERT_FALSE (m.match (scan.points, nullptr, pairs));
   // Ground truth: the strong candidates are the head and the two feet (each within 5 % of height of
@@ -229,7 +236,7 @@ TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
   const auto& a = m.getScanAnalysis ();
   int strong = 0;
   for (std::size_t c = 0; c < a.candidates.size (); ++c) {
-    if (a.strength[c] < off.min_labelled_strength)
+    if (a.strength[c] < m.getParameters ().min_labelled_strength)
       continue;
     ++strong;
     double nearest = std::numeric_limits<double>::infinity ();

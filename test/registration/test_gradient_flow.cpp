@@ -512,14 +512,8 @@ TEST (NonRigidGradientFlowRegistration, NormalLineRuleKeepsTheUnseenSideOfASingl
   const TriangleMesh& target = f.target;
   // A single view of whole_target: the vertices whose normal faces the camera direction (no
   // occlusion test; the rim and the unseen back are what matters). The truth is whole_target.
-  Eigen::MatrixX3d vn = Eigen::MatrixX3d::Zero (target.numVertices (), 3);
-  for (Eigen::Index i = 0; i < target.numFaces (); ++i)
-  {
-    const Eigen::RowVector3d n = (target.vertices.row (target.faces (i, 1)) - target.vertices.row (target.faces (i, 0)))
-                                     .cross (target.vertices.row (target.faces (i, 2)) - target.vertices.row (target.faces (i, 0)));
-    for (int k = 0; k < 3; ++k)
-      vn.row (target.faces (i, k)) += n;
-  }
+  Eigen::MatrixX3d vn;
+  areaWeightedVertexNormals (target, vn);
   const Eigen::RowVector3d view (0.0, 0.0, 1.0);
   std::vector<int> seen_index (target.numVertices (), -1);
   std::vector<Eigen::RowVector3d> seen;

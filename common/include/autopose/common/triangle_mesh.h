@@ -63,4 +63,11 @@ surfaceArea (const TriangleMesh& mesh);
 double
 signedVolume (const TriangleMesh& mesh);
 
+/** \brief Area-weighted vertex normals, not normalised: each vertex sums the cross products
+  * (b - a) x (c - a) of its triangles (twice their area along their normal). normals is resized to
+  * the vertex count only when it differs (no allocation when reused); a vertex of no triangle gets 0.
+  */
+void
+areaWeightedVertexNormals (const TriangleMesh& mesh, Eigen::MatrixX3d& normals);
+
 } // namespace autopose

@@ -25,7 +25,13 @@ struct BodyAnalysis
   std::vector<char> from_embedding;///< candidate found only as an embedding-norm peak
   std::vector<std::vector<double>> distance; ///< geodesic distance field of each candidate
   Eigen::MatrixXd node_embedding;  ///< nodes x 3 squeezed embedding (empty when not given)
+  bool refined = false;            ///< analysed on the finer graph (ExtremaParameters::refine_factor)
 };
+
+/** \brief The same parameters with a graph of refine_factor x the nodes, and no further
+  * refinement: the finer analysis of analyseBody and of ExtremaMatcher::match. */
+ExtremaParameters
+finerGraphParameters (const ExtremaParameters& parameters);
 
 /** \brief Builds the graph and finds candidate extremities: persistent peaks of the geodesic
   * distance from the body centre (robust to folded limbs and merged embedding maxima), plus

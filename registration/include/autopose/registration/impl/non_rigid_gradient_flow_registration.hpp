@@ -246,14 +246,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
     // Their rest normals (area-weighted vertex normals of the template) for the normal-line
     // rule of the mesh->cloud springs (GradientFlowParameters::cloud_normal_angle).
     const TriangleMesh& tm = bundle.template_mesh;
-    Eigen::MatrixX3d vn = Eigen::MatrixX3d::Zero (tm.numVertices (), 3);
-    for (Eigen::Index f = 0; f < tm.numFaces (); ++f)
-    {
-      const Eigen::RowVector3d n = (tm.vertices.row (tm.faces (f, 1)) - tm.vertices.row (tm.faces (f, 0)))
-                                       .cross (tm.vertices.row (tm.faces (f, 2)) - tm.vertices.row (tm.faces (f, 0)));
-      for (int k = 0; k < 3; ++k)
-        vn.row (tm.faces (f, k)) += n;
-    }
+    Eigen::MatrixX3d vn;
+    areaWeightedVertexNormals (tm, vn);
     if (tm.numVertices () == nt)
     {
       Eigen::MatrixX3d sample_normals (rows.rows (), 3);
