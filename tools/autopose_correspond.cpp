@@ -19,6 +19,7 @@
 #include <pcl/console/time.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "display_check.h"
 #include "visualizer_teardown.h"
 
 #include <Eigen/SVD>
@@ -129,7 +130,8 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 4 && !(find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) ? 1 : 0);
   }
-  static const autopose::CommandLineOptions command_line{{"-n", "-samples", "-screenshot"}, {"-gps", "-v", "-vis"}};
+  static const autopose::CommandLineOptions command_line{{"-n", "-samples", "-screenshot", "-extremities", "-up"},
+                                                                 {"-gps", "-v", "-vis"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -158,6 +160,14 @@ main (int argc, char** argv)
   const bool verbose = find_switch (argc, argv, "-v");
   std::string screenshot;
   parse_argument (argc, argv, "-screenshot", screenshot);
+  // Before the long work: a missing display or an unwritable output would only show after it.
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
+  for (const std::string& path : {out_path, screenshot})
+    if (const std::string why = path.empty () ? std::string () : autopose::checkOutputPath (path); !why.empty ()) {
+      print_error ("%s\n", why.c_str ());
+      return 1;
+    }
 
   try {
     TicToc tt;
@@ -268,10 +278,6 @@ main (int argc, char** argv)
     }
 
     if (vis || !screenshot.empty ()) {
-      if (!std::getenv ("DISPLAY")) {
-        print_error ("-vis/-screenshot need a display (DISPLAY is not set; run under xvfb-run -a).\n");
-        return 1;
-      }
       pcl::visualization::PCLVisualizer v ("autopose_correspond");
       const autopose::tools::VisualizerTeardown teardown (v);
       int model = 0, spectral = 0;

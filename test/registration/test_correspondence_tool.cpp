@@ -164,3 +164,72 @@ TEST (CorrespondTool, PartialLabellingWritesFourAndNamesTheMissing)
     EXPECT_EQ (labelled.count (e), 1u) << e;
   EXPECT_GT (ext, 40);
 }
+
+namespace {
+
+/** The template vertex written for each of the five labels (-1 where absent), from an output file. */
+std::vector<long>
+labelledTemplateVertices (const std::string& path)
+{
+  const std::vector<std::string> five = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+  std::vector<long> vertex (5, -1);
+  std::ifstream f (path);
+  std::string line;
+  while (std::getline (f, line)) {
+    if (line.empty () || line[0] == '#')
+      continue;
+    std::istringstream s (line);
+    long v, p;
+    std::string label;
+    if (s >> v >> p >> label)
+      for (std::size_t e = 0; e < 5; ++e)
+        if (label == five[e])
+          vertex[e] = v;
+  }
+  return vertex;
+}
+
+} // namespace
+
+// -extremities and -up are options of the tool (its help lists them); a wrong count or a vertex
+// that is not one is refused, and the output is not written.
+TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
+{
+  if (!exists (kData + "/ama_bouncing/source.obj"))
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
+  const std::string derived = tmp ("derived.txt"), given = tmp ("given.txt");
+  std::remove (derived.c_str ());
+  std::remove (given.c_str ());
+  ASSERT_EQ (run (bodies + derived + " -samples 5000"), 0);
+  const std::vector<long> v = labelledTemplateVertices (derived);
+  for (long x : v)
+    ASSERT_GE (x, 0) << "the derived labelling lacks an extremity";
+  // The derived extremities given back (and the default up axis): accepted, five labelled again.
+  std::ostringstream list;
+  list << v[0] << "," << v[1] << "," << v[2] << "," << v[3] << "," << v[4];
+  ASSERT_EQ (run (bodies + given + " -samples 5000 -up 0,1,0 -extremities " + list.str ()), 0);
+  for (long x : labelledTemplateVertices (given))
+    EXPECT_GE (x, 0);
+  // Bad values: refused (exit 1), nothing written.
+  for (const std::string& bad : {std::string ("-extremities 1,2,3"), std::string ("-extremities 1,2,3,4,99999999"),
+                                 std::string ("-up 0,1")}) {
+    std::remove (given.c_str ());
+    EXPECT_EQ (run (bodies + given + " -samples 5000 " + bad), 1) << bad;
+    EXPECT_FALSE (exists (given)) << bad;
+  }
+}
+
+// Checked before any work: an output in a missing folder, and -screenshot without a display
+// (VTK would abort the process when the window opens, after the matching).
+TEST (CorrespondTool, OutputAndDisplayCheckedFirst)
+{
+  if (!exists (kData + "/ama_bouncing/source.obj"))
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
+  EXPECT_EQ (run (bodies + tmp ("no_such_folder/x.txt")), 1);
+  const std::string out = tmp ("no_display.txt");
+  std::remove (out.c_str ());
+  EXPECT_EQ (autopose::test::runTool ("DISPLAY= " + kTool, bodies + out + " -screenshot " + tmp ("no_display.png")), 1);
+  EXPECT_FALSE (exists (out));
+}
