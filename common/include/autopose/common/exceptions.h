@@ -13,6 +13,7 @@ namespace autopose {
 class InputError : public pcl::PCLException
 {
 public:
+  /** \brief Takes the complete message (input, what is wrong, what would be right); what () returns it as is. */
   explicit InputError (const std::string& message) : pcl::PCLException (message), message_ (message) {}
   /** The message alone (pcl::PCLException prefixes an empty location, ": "). */
   const char*
@@ -29,6 +30,7 @@ private:
 class FileError : public pcl::PCLException
 {
 public:
+  /** \brief Takes the complete message (naming the file); what () returns it as is. */
   explicit FileError (const std::string& message) : pcl::PCLException (message), message_ (message) {}
   /** The message alone (pcl::PCLException prefixes an empty location, ": "). */
   const char*

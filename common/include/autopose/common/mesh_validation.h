@@ -12,20 +12,20 @@ namespace autopose {
   */
 struct MeshValidationReport
 {
-  Eigen::Index num_vertices = 0;
-  Eigen::Index num_faces = 0;
+  Eigen::Index num_vertices = 0;         ///< vertex count of the mesh checked
+  Eigen::Index num_faces = 0;            ///< triangle count of the mesh checked
   Eigen::Index boundary_edges = 0;       ///< edges in exactly one triangle (holes)
   Eigen::Index non_manifold_edges = 0;   ///< edges in three or more triangles
   Eigen::Index non_manifold_vertices = 0;///< vertices whose triangle fan is not one disk
   Eigen::Index inconsistent_edges = 0;   ///< edges used twice in the same direction (a flipped face)
   Eigen::Index degenerate_faces = 0;     ///< repeated index or (near) zero area
-  Eigen::Index unreferenced_vertices = 0;
+  Eigen::Index unreferenced_vertices = 0;///< vertices in no triangle (isolated)
   int components = 0;                    ///< connected components (by shared edges)
   int vertex_components = 0;             ///< connected components by shared vertices ("pieces")
-  int genus = -1;                        ///< for a closed, orientable, connected mesh; else -1
+  int genus = -1;                        ///< set only when every check passed (closed, orientable, connected); else -1
   std::vector<std::string> problems;     ///< one sentence per failed check, with counts and an example
 
-  /** Watertight, one component, manifold, consistently oriented, no degenerate triangle. */
+  /** Watertight, one component, manifold, consistently oriented, no degenerate triangle, no isolated vertex. */
   bool isValidTemplate () const { return problems.empty (); }
 };
 

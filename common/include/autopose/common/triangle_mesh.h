@@ -20,8 +20,11 @@ struct TriangleMesh
   Eigen::MatrixX3d vertices;  ///< V x 3 positions
   Eigen::MatrixX3i faces;     ///< F x 3 vertex indices
 
+  /** Number of vertices V. */
   Eigen::Index numVertices () const { return vertices.rows (); }
+  /** Number of triangles F. */
   Eigen::Index numFaces () const { return faces.rows (); }
+  /** True when the mesh has no vertex or no triangle. */
   bool empty () const { return vertices.rows () == 0 || faces.rows () == 0; }
 };
 

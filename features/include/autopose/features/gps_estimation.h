@@ -26,8 +26,11 @@ template <typename PointInT, typename PointOutT = GPSSignature3>
 class GPSEstimation : public pcl::Feature<PointInT, PointOutT>
 {
 public:
+  /** Shared pointer to this class (PCL convention). */
   using Ptr = pcl::shared_ptr<GPSEstimation<PointInT, PointOutT>>;
+  /** Shared pointer to a const instance of this class (PCL convention). */
   using ConstPtr = pcl::shared_ptr<const GPSEstimation<PointInT, PointOutT>>;
+  /** The output cloud type, pcl::PointCloud<PointOutT> (from pcl::Feature). */
   using PointCloudOut = typename pcl::Feature<PointInT, PointOutT>::PointCloudOut;
 
   GPSEstimation ()
@@ -43,6 +46,7 @@ public:
   {
     parameters_.num_eigenpairs = n;
   }
+  /** \brief Number of non-zero eigenpairs computed (default PointOutT::descriptorSize ()). */
   int
   getNumberOfEigenpairs () const
   {
@@ -55,6 +59,7 @@ public:
   {
     parameters_.radius_probe_points = n;
   }
+  /** \brief Number of probe points for the radius estimate (default 10). */
   int
   getRadiusProbePoints () const
   {
@@ -67,6 +72,7 @@ public:
   {
     parameters_.radius_scale = s;
   }
+  /** \brief Factor on the estimated graph radius r (default 1). */
   double
   getRadiusScale () const
   {
@@ -79,6 +85,7 @@ public:
   {
     parameters_.kernel_scale = s;
   }
+  /** \brief Factor on the kernel width h = r^2 / 36 (default 1). */
   double
   getKernelScale () const
   {
@@ -91,6 +98,7 @@ public:
   {
     parameters_.edge_weight_cutoff = c;
   }
+  /** \brief Fraction of the kernel's peak below which edges are dropped (default 0.01). */
   double
   getEdgeWeightCutoff () const
   {
@@ -103,6 +111,7 @@ public:
   {
     parameters_.degeneracy_threshold = t;
   }
+  /** \brief Relative eigengap below which a pair is reported as near-degenerate (default 0.1). */
   double
   getDegeneracyThreshold () const
   {
@@ -115,6 +124,7 @@ public:
   {
     parameters_.component_policy = p;
   }
+  /** \brief What is done when the neighbour graph falls into pieces (default ComponentPolicy::kLargest). */
   ComponentPolicy
   getComponentPolicy () const
   {
@@ -127,6 +137,7 @@ public:
   {
     parameters_.seed = seed;
   }
+  /** \brief Seed of the probe points (default 42). */
   std::uint64_t
   getSeed () const
   {
@@ -139,6 +150,8 @@ public:
   {
     parameters_ = p;
   }
+  /** \brief The parameters as stored; at compute, neighbour_rank is replaced by setKSearch's k, or
+    * fixed_radius by setRadiusSearch's radius when one is set. */
   const SpectralEmbeddingParameters&
   getParameters () const
   {

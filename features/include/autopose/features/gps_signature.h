@@ -13,7 +13,8 @@ namespace autopose {
   * \ingroup features */
 struct GPSSignature3
 {
-  float gps[3];
+  float gps[3];  ///< GPS coordinates 1..3 (descriptor entries)
+  /** Number of entries in gps (3): GPSEstimation's default and largest number of eigenpairs. */
   static constexpr int
   descriptorSize ()
   {
@@ -25,7 +26,8 @@ struct GPSSignature3
   * \ingroup features */
 struct GPSSignature16
 {
-  float gps[16];
+  float gps[16];  ///< GPS coordinates 1..16; entries past the number of eigenpairs computed are NaN
+  /** Number of entries in gps (16): GPSEstimation's default and largest number of eigenpairs. */
   static constexpr int
   descriptorSize ()
   {

@@ -18,7 +18,7 @@ enum class ComponentPolicy
   * from the data (scale-free). \ingroup features */
 struct SpectralEmbeddingParameters
 {
-  int num_eigenpairs = 3;        ///< non-zero eigenpairs kept (3 = the squeezed embedding), up to >= 16
+  int num_eigenpairs = 3;        ///< non-zero eigenpairs kept (3 = the squeezed embedding), 1 to 256
   int neighbour_rank = 20;       ///< r = mean distance to this neighbour ...
   int radius_probe_points = 10;  ///< ... over this many seeded random points
   double radius_scale = 1.0;     ///< multiplies r (larger for noisy input)
@@ -30,6 +30,7 @@ struct SpectralEmbeddingParameters
     * (doc/gps.md). */
   double edge_weight_cutoff = 0.01;
   std::uint64_t seed = 42;       ///< for the probe points
+  /** What to do when the neighbour graph falls into pieces (default: embed the largest). */
   ComponentPolicy component_policy = ComponentPolicy::kLargest;
   /** Relative eigengap (lambda_{i+1} - lambda_i) / lambda_i below which a pair is reported in
     * SpectralEmbedding::near_degenerate (doc/gps.md: why 0.1). */

@@ -26,17 +26,21 @@ namespace registration {
 class CorrespondenceRejectorExtremaResidual : public pcl::registration::CorrespondenceRejector
 {
 public:
+  /** Shared pointer to this class (PCL convention). */
   using Ptr = pcl::shared_ptr<CorrespondenceRejectorExtremaResidual>;
+  /** Shared pointer to a const instance of this class (PCL convention). */
   using ConstPtr = pcl::shared_ptr<const CorrespondenceRejectorExtremaResidual>;
 
   CorrespondenceRejectorExtremaResidual () { rejection_name_ = "CorrespondenceRejectorExtremaResidual"; }
 
-  /** \brief Residual (relative descriptor mismatch) always accepted below this (default 0.05). */
+  /** \brief Residual (relative descriptor mismatch) up to which a pair always passes the residual
+    * test, whatever the median (default 0.05); the duplicate test still applies. */
   void
   setMaximumResidual (double r)
   {
     max_residual_ = r;
   }
+  /** \brief Residual up to which a pair always passes the residual test (default 0.05). */
   double
   getMaximumResidual () const
   {
@@ -48,6 +52,7 @@ public:
   {
     median_factor_ = f;
   }
+  /** \brief Multiple of the median residual above which pairs are rejected (default 3). */
   double
   getMedianFactor () const
   {
@@ -59,12 +64,19 @@ public:
   {
     reject_duplicates_ = b;
   }
+  /** \brief Whether only the best pair per scan point is kept (default true). */
   bool
   getRejectDuplicates () const
   {
     return (reject_duplicates_);
   }
 
+  /** \brief Keeps, in their order, the pairs of distance 0 (the labelled extremities) and the pairs
+    * whose residual sqrt(distance) is at most max(maximum residual, median factor x the median
+    * residual of the non-zero pairs) and, with reject duplicates, that have the smallest distance of
+    * all pairs to their scan point.
+    * \param[in] original the correspondences to filter
+    * \param[out] remaining the correspondences kept */
   void
   getRemainingCorrespondences (const pcl::Correspondences& original, pcl::Correspondences& remaining) override
   {
@@ -101,15 +113,17 @@ public:
   }
 
 protected:
+  /** \brief PCL's rejection step (behind getCorrespondences): getRemainingCorrespondences applied
+    * to the input correspondences. */
   void
   applyRejection (pcl::Correspondences& correspondences) override
   {
     getRemainingCorrespondences (*input_correspondences_, correspondences);
   }
 
-  double max_residual_ = 0.05;
-  double median_factor_ = 3.0;
-  bool reject_duplicates_ = true;
+  double max_residual_ = 0.05;    ///< residual that always passes the residual test (setMaximumResidual)
+  double median_factor_ = 3.0;    ///< rejection above this multiple of the median residual (setMedianFactor)
+  bool reject_duplicates_ = true; ///< keep only the best pair per scan point (setRejectDuplicates)
 };
 
 /** \brief @b CorrespondenceRejectorExtremaNeighbourhood rejects pairs of
@@ -127,7 +141,9 @@ protected:
 class CorrespondenceRejectorExtremaNeighbourhood : public pcl::registration::CorrespondenceRejector
 {
 public:
+  /** Shared pointer to this class (PCL convention). */
   using Ptr = pcl::shared_ptr<CorrespondenceRejectorExtremaNeighbourhood>;
+  /** Shared pointer to a const instance of this class (PCL convention). */
   using ConstPtr = pcl::shared_ptr<const CorrespondenceRejectorExtremaNeighbourhood>;
 
   CorrespondenceRejectorExtremaNeighbourhood () { rejection_name_ = "CorrespondenceRejectorExtremaNeighbourhood"; }
@@ -164,6 +180,7 @@ public:
   {
     k_ = k;
   }
+  /** \brief Neighbouring pairs compared per pair (default 4; at most the number of pairs - 1 are used). */
   int
   getNumberOfNeighbours () const
   {
@@ -176,12 +193,19 @@ public:
   {
     max_disagreement_ = d;
   }
+  /** \brief Largest median relative disagreement kept (default 0.3). */
   double
   getMaximumDisagreement () const
   {
     return (max_disagreement_);
   }
 
+  /** \brief Keeps, in their order, the pairs of distance 0 (the labelled extremities) and the pairs
+    * whose median relative disagreement with their k template-nearest pairs is at most the maximum.
+    * Rejects nothing when fewer than two pairs are given, when the source or target is missing
+    * (PCL_WARN) or when a pair's index is outside them (PCL_ERROR).
+    * \param[in] original the correspondences to filter
+    * \param[out] remaining the correspondences kept */
   void
   getRemainingCorrespondences (const pcl::Correspondences& original, pcl::Correspondences& remaining) override
   {
@@ -251,12 +275,15 @@ public:
   }
 
 protected:
+  /** \brief PCL's rejection step (behind getCorrespondences): getRemainingCorrespondences applied
+    * to the input correspondences. */
   void
   applyRejection (pcl::Correspondences& correspondences) override
   {
     getRemainingCorrespondences (*input_correspondences_, correspondences);
   }
 
+  /** \brief The x, y, z of a cloud as an N x 3 matrix (double), in point order. */
   template <typename PointT>
   static Eigen::MatrixX3d
   toMatrix (const pcl::PointCloud<PointT>& cloud)
@@ -267,10 +294,10 @@ protected:
     return m;
   }
 
-  Eigen::MatrixX3d source_;
-  Eigen::MatrixX3d target_;
-  int k_ = 4;
-  double max_disagreement_ = 0.3;
+  Eigen::MatrixX3d source_;       ///< template samples (rest pose), rows indexed by Correspondence::index_query
+  Eigen::MatrixX3d target_;       ///< scan points, rows indexed by Correspondence::index_match
+  int k_ = 4;                     ///< neighbouring pairs compared per pair (setNumberOfNeighbours)
+  double max_disagreement_ = 0.3; ///< largest median relative disagreement kept (setMaximumDisagreement)
 };
 
 } // namespace registration

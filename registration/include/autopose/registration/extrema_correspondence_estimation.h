@@ -53,8 +53,11 @@ class ExtremaCorrespondenceEstimation
 : public pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>
 {
 public:
+  /** Shared pointer to this class (PCL convention). */
   using Ptr = pcl::shared_ptr<ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>>;
+  /** Shared pointer to a const instance of this class (PCL convention). */
   using ConstPtr = pcl::shared_ptr<const ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>>;
+  /** The PCL base class (source and target clouds, determineCorrespondences interface). */
   using Base = pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>;
   using Base::corr_name_;
   using Base::getClassName;
@@ -70,6 +73,7 @@ public:
     matcher_.setParameters (parameters);
     source_dirty_ = true;
   }
+  /** \brief The current parameters (those of the underlying ExtremaMatcher). */
   const ExtremaParameters&
   getParameters () const
   {
@@ -84,6 +88,7 @@ public:
     p.num_correspondences = n;
     setParameters (p);
   }
+  /** \brief Number of correspondences asked for, including the five extremities (default 60). */
   int
   getNumberOfCorrespondences () const
   {
@@ -111,6 +116,7 @@ public:
   {
     source_locations_ = locations;
   }
+  /** \brief The source samples' template-mesh locations (empty unless setSourceLocations was called). */
   const std::vector<SurfaceLocation>&
   getSourceLocations () const
   {
@@ -163,7 +169,8 @@ public:
   {
     return (labels_);
   }
-  /** The template vertex nearest a source sample (needs setSourceLocations and the mesh). */
+  /** The template vertex of a source sample: the corner of its triangle with the largest barycentric
+    * coordinate (needs setSourceLocations and the mesh; -1 when the index or triangle is out of range). */
   int
   getSourceVertex (const TriangleMesh& mesh, int source_index) const;
   /** The non-template core (graphs, candidates) for inspection and visualisation. */
@@ -214,7 +221,8 @@ public:
 
   /** \brief The correspondences of a left/right variant of the last labelling (see
     * getSideHypotheses), without analysing the scan again; afterwards getTargetExtremities ()
-    * is that variant. Empty when the last labelling did not have all five. */
+    * is that variant. Empty when the last labelling did not have five, or four with one missing
+    * (accepted, or refused only for an undecidable side; as getSideHypotheses), or swap_mask is not 0..3. */
   void
   determineSideVariantCorrespondences (int swap_mask, pcl::Correspondences& correspondences,
                                        double max_distance = std::numeric_limits<double>::max ());
@@ -225,6 +233,8 @@ public:
   determineSideHypotheses (std::vector<pcl::CorrespondencesConstPtr>& sets, std::vector<int>& masks,
                            double max_gap = 0.0);
 
+  /** \brief A copy of this estimator as a base pointer (PCL's virtual copy): parameters, embeddings,
+    * source locations, the analysed template and the last labelling are all copied. */
   typename Base::Ptr
   clone () const override
   {

@@ -18,14 +18,16 @@ namespace autopose {
   */
 struct DepthCamera
 {
-  int width = 640;
-  int height = 480;
-  double fx = 589.4;  ///< focal length in pixels: 320 / tan(28.5 deg)
-  double fy = 609.0;  ///< 240 / tan(21.5 deg)
-  double cx = 320.0;
-  double cy = 240.0;
-  double min_depth = 0.4;  ///< nearer surfaces are not measured (Kinect's near limit, metres)
-  double max_depth = 8.0;  ///< farther surfaces are not measured
+  int width = 640;    ///< image width in pixels
+  int height = 480;   ///< image height in pixels
+  double fx = 589.4;  ///< horizontal focal length in pixels: about 320 / tan(28.5 deg) = 589.37
+  double fy = 609.0;  ///< vertical focal length in pixels: about 240 / tan(21.5 deg) = 609.28 (lookingAt: exact)
+  double cx = 320.0;  ///< principal point, column in pixels (default: image centre)
+  double cy = 240.0;  ///< principal point, row in pixels (default: image centre)
+  double min_depth = 0.4;  ///< nearer surfaces are not measured (mesh units; 0.4 m is Kinect's near limit)
+  double max_depth = 8.0;  ///< farther surfaces are not measured (mesh units)
+  /** Camera pose: maps camera coordinates (x right, y down, z forward) to world coordinates; its
+    * translation is the camera centre. Identity: at the origin looking along +Z. */
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity ();
 
   /** \brief A camera at eye looking at target, with up as close to "up" in the image as possible.
@@ -55,8 +57,8 @@ struct DepthCamera
 /** \brief A rendered depth image: for each pixel the first surface its ray meets. */
 struct DepthImage
 {
-  int width = 0;
-  int height = 0;
+  int width = 0;   ///< image width in pixels (the camera's)
+  int height = 0;  ///< image height in pixels (the camera's)
   std::vector<double> depth;               ///< distance along the optical axis (z), 0 = no hit
   std::vector<int> face;                   ///< hit triangle, -1 = no hit
   std::vector<Eigen::Vector3d> barycentric;///< barycentric coordinates of the hit in its face

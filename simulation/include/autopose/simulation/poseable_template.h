@@ -21,9 +21,11 @@ namespace autopose {
   */
 struct Pose
 {
+  /** Local rotation R_j of each joint, indexed by JointId (exactly kNumJoints entries, normalised
+    * before use); the end sites' entries move nothing (they have no weights and no children). */
   std::vector<Eigen::Quaterniond> rotations =
       std::vector<Eigen::Quaterniond> (kNumJoints, Eigen::Quaterniond::Identity ());
-  Eigen::Vector3d root_translation = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d root_translation = Eigen::Vector3d::Zero (); ///< body translation after the rotations (mesh units)
 };
 
 /** \brief Body-shape variation ("another person"): per-joint bone length and girth scales,
@@ -34,9 +36,13 @@ struct Pose
   */
 struct ShapeVariation
 {
+  /** Per joint (kNumJoints entries, > 0): scales joint j's body part along its bone (towards
+    * jointBoneChild), which moves its children; the end sites' entries are unused. */
   std::vector<double> length_scale = std::vector<double> (kNumJoints, 1.0);
+  /** Per joint (kNumJoints entries, > 0): scales joint j's body part across its bone; the end
+    * sites' entries are unused. */
   std::vector<double> girth_scale = std::vector<double> (kNumJoints, 1.0);
-  double height_scale = 1.0;
+  double height_scale = 1.0; ///< overall scale (> 0) about the floor under the pelvis, after the per-joint scales
 
   /** True when every scale is 1. */
   bool

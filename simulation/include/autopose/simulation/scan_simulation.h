@@ -43,13 +43,14 @@ struct NoiseModel
 /** \brief What to simulate besides the mesh and cameras. */
 struct ScanOptions
 {
-  NoiseModel noise;
+  NoiseModel noise;  ///< noise added before the motion (default: none)
   /** Points in the output: the merged visible points are down-sampled to this many by a seeded
-    * random subset (or area-uniform samples for a "complete" scan). 0 = keep all. */
+    * random subset (or area-uniform samples for a "complete" scan). 0 = keep all (a "complete"
+    * scan then takes 20000 samples). */
   std::size_t point_count = 20000;
   /** Rigid motion applied to the whole scan after noise (scan = motion * simulated points). */
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity ();
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;  ///< seeds the down-sampling, the complete-scan samples and each noise part (own streams)
 };
 
 /** \brief A simulated scan and its per-point ground truth.
@@ -62,14 +63,15 @@ struct ScanOptions
   */
 struct SimulatedScan
 {
-  Eigen::MatrixX3d points;
-  Eigen::MatrixX3d clean_points;
-  std::vector<SurfaceLocation> locations;
+  Eigen::MatrixX3d points;             ///< N x 3 reported points: noise, then motion (scan frame)
+  Eigen::MatrixX3d clean_points;       ///< N x 3 noise-free points: motion * source position (scan frame)
+  std::vector<SurfaceLocation> locations; ///< source-mesh triangle and barycentric position of each point
   std::vector<int> camera;             ///< camera index of each point; -1 for a complete scan
   std::vector<std::uint8_t> outlier;   ///< 1 when the point was displaced as an outlier
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity (); ///< mesh frame -> scan frame
   std::size_t visible_points = 0;      ///< points seen by the cameras before down-sampling
 
+  /** Number of points N (of locations: points is empty after loadScanGroundTruth). */
   std::size_t
   size () const { return locations.size (); }
 };

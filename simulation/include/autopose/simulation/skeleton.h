@@ -49,11 +49,12 @@ jointName (int joint);
 /** \brief A joint layout: the rest position of every joint (mesh units). \ingroup simulation */
 struct Skeleton
 {
-  std::array<Eigen::Vector3d, kNumJoints> positions;
+  std::array<Eigen::Vector3d, kNumJoints> positions; ///< rest position of each joint, indexed by JointId
 
   /** Position of joint j. */
   const Eigen::Vector3d&
   operator[] (int j) const { return positions[static_cast<std::size_t> (j)]; }
+  /** Position of joint j, writable. */
   Eigen::Vector3d&
   operator[] (int j) { return positions[static_cast<std::size_t> (j)]; }
 };
@@ -71,11 +72,11 @@ defaultTemplateSkeleton ();
   */
 struct TemplateExtremities
 {
-  int head_top = -1;
+  int head_top = -1;    ///< top of the head (crown)
   int left_hand = -1;   ///< tip of the person's own left hand (+X on the default template)
-  int right_hand = -1;
+  int right_hand = -1;  ///< tip of the person's own right hand (-X on the default template)
   int left_foot = -1;   ///< toe tip of the person's own left foot
-  int right_foot = -1;
+  int right_foot = -1;  ///< toe tip of the person's own right foot
 
   /** The five indices in the order head, left hand, right hand, left foot, right foot. */
   std::array<int, 5>

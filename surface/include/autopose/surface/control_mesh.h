@@ -26,9 +26,9 @@ struct ControlMeshOptions
 /** \brief How well a control mesh represents its template. Distances in mesh units. */
 struct ControlMeshReport
 {
-  Eigen::Index template_vertices = 0, template_faces = 0;
-  Eigen::Index control_vertices = 0, control_faces = 0;
-  int template_genus = -1, control_genus = -1;
+  Eigen::Index template_vertices = 0 /**< template vertex count */, template_faces = 0; ///< template triangle count
+  Eigen::Index control_vertices = 0 /**< control mesh vertex count */, control_faces = 0; ///< control triangle count
+  int template_genus = -1 /**< template genus (-1: unknown) */, control_genus = -1; ///< control genus (-1: unknown)
   /** Largest distance of a template vertex to the control surface. */
   double max_template_to_control = 0.0;
   /** Largest distance of a control vertex to the template surface. */

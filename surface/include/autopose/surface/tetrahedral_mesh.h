@@ -19,9 +19,11 @@ struct TetrahedralMesh
   Eigen::MatrixX3d vertices;          ///< V x 3
   Eigen::MatrixX4i tetrahedra;        ///< T x 4 vertex indices
   Eigen::MatrixX3i surface_faces;     ///< boundary triangles (outward), indices into vertices
-  Eigen::Index num_surface_vertices = 0;
+  Eigen::Index num_surface_vertices = 0; ///< leading vertices that are the control surface's, in its order
 
+  /** Number of vertices V, surface and interior (Steiner) ones. */
   Eigen::Index numVertices () const { return vertices.rows (); }
+  /** Number of tetrahedra T. */
   Eigen::Index numTetrahedra () const { return tetrahedra.rows (); }
 };
 
