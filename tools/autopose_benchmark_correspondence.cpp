@@ -26,6 +26,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -118,6 +119,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -only a,b   = only the conditions whose name contains one of these (comma separated, e.g.\n"
               "                   \"sigma 10,one camera\"); prints those rows, writes no file unless -out is given\n");
+  print_info ("     -repeat n   = run each scan's stage n times and time the fastest run (default: 1; the\n"
+              "                   results are the same every run; less disturbed by other processes)\n");
+  print_info ("     -dump f.txt = write every case's labelled extremities and pairs (to compare two builds)\n");
   print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");
 }
@@ -256,6 +260,44 @@ now_ms ()
   return std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
 }
 
+/** The stage run repeat times on the same input (the same result every time): wall and CPU time
+  * of the fastest run, so that another process's burst does not count. */
+template <typename Stage>
+bool
+timedStage (int repeat, const Stage& stage, double& ms, double& cpu)
+{
+  bool ok = false;
+  ms = cpu = std::numeric_limits<double>::infinity ();
+  for (int r = 0; r < std::max (1, repeat); ++r) {
+    const double t0 = now_ms (), c0 = cpu_ms ();
+    ok = stage ();
+    const double wall = now_ms () - t0, used = cpu_ms () - c0;
+    if (wall < ms) {
+      ms = wall;
+      cpu = used;
+    }
+  }
+  return ok;
+}
+
+/** One case in the -dump file: the labelled extremities (scan point per Extremity, -1 missing)
+  * and every pair (template point, scan point, label), so two builds can be compared exactly. */
+void
+dumpCase (std::ofstream* dump, const std::string& condition, const std::string& name, bool ok, const ExtremaMatcher& m,
+          const std::vector<ExtremaPair>& pairs)
+{
+  if (!dump)
+    return;
+  const auto& r = m.getScanExtremities ();
+  *dump << condition << " | " << name << " | ok " << ok << " complete " << r.complete << " nodes " << m.getScanAnalysis ().graph.size ()
+        << " | extremities";
+  for (int i : r.index)
+    *dump << " " << i;
+  *dump << " | " << r.message << "\n";
+  for (const auto& p : pairs)
+    *dump << "  " << p.source << " " << p.target << " " << p.label << "\n";
+}
+
 } // namespace
 
 int
@@ -266,7 +308,7 @@ main (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-data", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-side"},
+      {"-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side"},
       {"-gps", "-hidden", "-no_partial", "-quick", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
@@ -278,6 +320,22 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-data", data);
   const bool out_given = parse_argument (argc, argv, "-out", out) >= 0;
   parse_argument (argc, argv, "-random", random);
+  int repeat = 1;
+  parse_argument (argc, argv, "-repeat", repeat);
+  if (repeat < 1) {
+    print_error ("-repeat %d: the number of timed runs per scan must be at least 1.\n", repeat);
+    return 1;
+  }
+  std::string dump_path;
+  std::unique_ptr<std::ofstream> dump_file;
+  if (parse_argument (argc, argv, "-dump", dump_path) >= 0) {
+    dump_file.reset (new std::ofstream (dump_path));
+    if (!*dump_file) {
+      print_error ("-dump %s: cannot write this file (a writable path is needed).\n", dump_path.c_str ());
+      return 1;
+    }
+  }
+  std::ofstream* dump = dump_file.get ();
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
   const bool hidden = find_switch (argc, argv, "-hidden");
@@ -352,9 +410,9 @@ main (int argc, char** argv)
       Eigen::MatrixX3d truth_moved =
           (truth.vertices * motion.linear ().transpose ()).rowwise () + motion.translation ().transpose ();
       std::vector<ExtremaPair> pairs;
-      const double t0 = now_ms (), c0 = cpu_ms ();
-      const bool ok = m.match (moved, gps ? &te : nullptr, pairs);
-      const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
+      double ms, cpu;
+      const bool ok = timedStage (repeat, [&] { return m.match (moved, gps ? &te : nullptr, pairs); }, ms, cpu);
+      dumpCase (dump, name, "scan", ok, m, pairs);
       Condition c;
       c.name = name;
       c.cases.push_back (evaluate (m, ok, pairs, truth_moved, moved, height, ms, source.vertices, moved));
@@ -453,9 +511,9 @@ main (int argc, char** argv)
         if (gps)
           scan_embedding = embedding (scan.points);
         std::vector<ExtremaPair> pairs;
-        const double t0 = now_ms (), c0 = cpu_ms ();
-        const bool ok = m.match (scan.points, gps ? &scan_embedding : nullptr, pairs);
-        const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
+        double ms, cpu;
+        const bool ok = timedStage (repeat, [&] { return m.match (scan.points, gps ? &scan_embedding : nullptr, pairs); }, ms, cpu);
+        dumpCase (dump, sc.name, poses[k].first, ok, m, pairs);
         c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms, samples.points, scan.points));
         c.cases.back ().cpu = cpu;
         if (verbose_all && ok) {
@@ -534,9 +592,9 @@ main (int argc, char** argv)
           points.conservativeResize (n, 3);
           clean.conservativeResize (n, 3);
           std::vector<ExtremaPair> pairs;
-          const double t0 = now_ms (), c0 = cpu_ms ();
-          const bool ok = m.match (points, nullptr, pairs);
-          const double ms = now_ms () - t0, cpu = cpu_ms () - c0;
+          double ms, cpu;
+          const bool ok = timedStage (repeat, [&] { return m.match (points, nullptr, pairs); }, ms, cpu);
+          dumpCase (dump, c.name, presets[k] + " without " + autopose::registration::extremityName (e), ok, m, pairs);
           c.cases.push_back (evaluate (m, ok, pairs, truth, clean, rest_height, ms, samples.points, points));
           c.cases.back ().cpu = cpu;
           if (verbose_all && ok) {
@@ -567,7 +625,7 @@ main (int argc, char** argv)
   // ---- table ----
   std::ostringstream md;
   md << "| condition | cases | refused | all five within 5 % | partial (4 of 5): right / wrong | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
-        "stage ms wall / CPU (median) | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
+        "stage ms wall / CPU: median, max | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {
     int n = static_cast<int> (c.cases.size ()), refused = 0, five = 0, sides = 0, visible = 0, five_visible = 0,
@@ -601,10 +659,10 @@ main (int argc, char** argv)
     const double pc = n > 0 ? 100.0 / n : 0.0;
     const int accepted = n - refused;
     std::snprintf (line, sizeof (line),
-                   "| %s | %d | %.0f %% | %.0f %% | %d / %d | %d | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
+                   "| %s | %d | %.0f %% | %.0f %% | %d / %d | %d | %.0f %% | %.0f (%.1f %%) | %.0f (%.1f %%) | %.0f / %.0f, %.0f / %.0f | %.0f, %.1f %% | %.0f, %.1f %% | %.0f, %.1f %%, %.1f %% |\n",
                    c.name.c_str (), n, refused * pc, five * pc, partial_right, partial_wrong, wrong, sides * pc, percentile (e_mm, 0.5),
                    percentile (e_pct, 0.5), percentile (e_mm, 0.9), percentile (e_pct, 0.9), percentile (ms, 0.5),
-                   percentile (cpu, 0.5), accepted > 0 ? static_cast<double> (rej_pct.size ()) / accepted : 0.0,
+                   percentile (cpu, 0.5), percentile (ms, 1.0), percentile (cpu, 1.0), accepted > 0 ? static_cast<double> (rej_pct.size ()) / accepted : 0.0,
                    percentile (rej_pct, 0.9), accepted > 0 ? static_cast<double> (rec_pct.size ()) / accepted : 0.0,
                    percentile (rec_pct, 0.9), accepted > 0 ? static_cast<double> (nb_pct.size ()) / accepted : 0.0,
                    percentile (nb_pct, 0.5), percentile (nb_pct, 0.9));

@@ -12,7 +12,6 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <queue>
 #include <unordered_map>
 
 namespace autopose {
@@ -38,31 +37,111 @@ extremityName (Extremity e)
 
 namespace {
 
+constexpr std::int64_t kKeyMask = 0x1FFFFF;  // 21 bits per axis in a hash key
+
+std::uint64_t
+cellKey (std::int64_t x, std::int64_t y, std::int64_t z)
+{
+  return (static_cast<std::uint64_t> (x & kKeyMask) << 42) | (static_cast<std::uint64_t> (y & kKeyMask) << 21) |
+         static_cast<std::uint64_t> (z & kKeyMask);
+}
+
+/** Voxel ids of the cells of a grid: a dense array over the occupied box when it is small enough
+  * (a body is about 100 x 40 x 30 cells: far cheaper than hashing), else a hash map of the cell keys. */
+class CellLookup
+{
+public:
+  /** Dense when every coordinate fits the hash key and the box has at most kMaxDenseCells cells. */
+  void
+  reset (const std::array<std::int64_t, 3>& max_cell)
+  {
+    dense_.clear ();
+    sparse_.clear ();
+    dims_ = {{max_cell[0] + 1, max_cell[1] + 1, max_cell[2] + 1}};
+    use_dense_ = max_cell[0] < kKeyMask && max_cell[1] < kKeyMask && max_cell[2] < kKeyMask &&
+                 dims_[0] * dims_[1] * dims_[2] <= kMaxDenseCells;
+    if (use_dense_)
+      dense_.assign (static_cast<std::size_t> (dims_[0] * dims_[1] * dims_[2]), -1);
+  }
+  /** The id of the cell, inserting next_id when the cell is new; second = inserted. */
+  std::pair<int, bool>
+  emplace (const std::array<std::int64_t, 3>& c, int next_id)
+  {
+    if (use_dense_) {
+      int& slot = dense_[static_cast<std::size_t> ((c[0] * dims_[1] + c[1]) * dims_[2] + c[2])];
+      if (slot >= 0)
+        return {slot, false};
+      slot = next_id;
+      return {next_id, true};
+    }
+    auto it = sparse_.emplace (cellKey (c[0], c[1], c[2]), next_id);
+    return {it.first->second, it.second};
+  }
+  /** The id of the cell, -1 when empty (negative coordinates are empty). */
+  int
+  find (std::int64_t x, std::int64_t y, std::int64_t z) const
+  {
+    if (use_dense_) {
+      if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2])
+        return -1;
+      return dense_[static_cast<std::size_t> ((x * dims_[1] + y) * dims_[2] + z)];
+    }
+    const auto it = sparse_.find (cellKey (x, y, z));
+    return it == sparse_.end () ? -1 : it->second;
+  }
+
+private:
+  static constexpr std::int64_t kMaxDenseCells = std::int64_t (1) << 24;
+  std::array<std::int64_t, 3> dims_{{0, 0, 0}};
+  bool use_dense_ = false;
+  std::vector<int> dense_;
+  std::unordered_map<std::uint64_t, int> sparse_;
+};
+
+/** Cell of a point of the principal frame on the grid with corner lo and cell size. */
+std::array<std::int64_t, 3>
+cellOf (const Eigen::MatrixX3d& frame, int i, const Eigen::Vector3d& lo, double size)
+{
+  const Eigen::Vector3d q = (frame.row (i).transpose () - lo) / size;
+  return {{static_cast<std::int64_t> (std::max (0.0, std::floor (q.x ()))),
+           static_cast<std::int64_t> (std::max (0.0, std::floor (q.y ()))),
+           static_cast<std::int64_t> (std::max (0.0, std::floor (q.z ())))}};
+}
+
 struct VoxelResult
 {
   std::vector<int> voxel_of_point;
+  std::vector<std::array<std::int64_t, 3>> cell;  ///< per voxel
+  CellLookup lookup;                              ///< cell -> voxel
+  double size = 0.0;                              ///< the cell size used
   int count = 0;
 };
 
-VoxelResult
-voxelize (const Eigen::MatrixX3d& points, const std::vector<int>& valid, const Eigen::Vector3d& lo, double size)
+/** Voxel ids in order of first appearance among the valid points (the graph's node order). */
+void
+voxelize (const Eigen::MatrixX3d& frame, const std::vector<int>& valid, const Eigen::Vector3d& lo, double size,
+          std::vector<std::array<std::int64_t, 3>>& cells, VoxelResult& out)
 {
-  VoxelResult out;
-  out.voxel_of_point.assign (static_cast<std::size_t> (points.rows ()), -1);
-  std::unordered_map<std::uint64_t, int> ids;
-  ids.reserve (valid.size ());
-  for (int i : valid) {
-    const Eigen::Vector3d q = (points.row (i).transpose () - lo) / size;
-    const std::uint64_t x = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.x ()))) & 0x1FFFFF;
-    const std::uint64_t y = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.y ()))) & 0x1FFFFF;
-    const std::uint64_t z = static_cast<std::uint64_t> (std::max (0.0, std::floor (q.z ()))) & 0x1FFFFF;
-    const std::uint64_t key = (x << 42) | (y << 21) | z;
-    auto it = ids.emplace (key, out.count);
-    if (it.second)
-      ++out.count;
-    out.voxel_of_point[static_cast<std::size_t> (i)] = it.first->second;
+  out.voxel_of_point.assign (static_cast<std::size_t> (frame.rows ()), -1);
+  out.cell.clear ();
+  out.size = size;
+  out.count = 0;
+  cells.resize (valid.size ());
+  std::array<std::int64_t, 3> max_cell{{0, 0, 0}};
+  for (std::size_t k = 0; k < valid.size (); ++k) {
+    cells[k] = cellOf (frame, valid[k], lo, size);
+    for (int a = 0; a < 3; ++a)
+      max_cell[static_cast<std::size_t> (a)] = std::max (max_cell[static_cast<std::size_t> (a)], cells[k][static_cast<std::size_t> (a)]);
   }
-  return out;
+  out.lookup.reset (max_cell);
+  for (std::size_t k = 0; k < valid.size (); ++k) {
+    const auto id = out.lookup.emplace (cells[k], out.count);
+    if (id.second) {
+      ++out.count;
+      out.cell.push_back (cells[k]);
+    }
+    out.voxel_of_point[static_cast<std::size_t> (valid[k])] = id.first;
+  }
 }
 
 int
@@ -138,8 +217,9 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   const int target = std::max (50, std::min (parameters.target_nodes, static_cast<int> (valid.size ()) / 2));
   double size = std::sqrt (0.5 * diagonal * diagonal / target);
   VoxelResult vox;
+  std::vector<std::array<std::int64_t, 3>> cells;
   for (int iteration = 0; iteration < 4; ++iteration) {
-    vox = voxelize (frame, valid, grid_origin (size), size);
+    voxelize (frame, valid, grid_origin (size), size, cells, vox);
     const double ratio = static_cast<double> (vox.count) / target;
     if (ratio > 0.85 && ratio < 1.15)
       break;
@@ -172,25 +252,31 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     return;
 
   // Neighbours: nodes in the 26 adjacent voxels (a radius graph of about 1.7 voxels, found by
-  // hashing instead of kd-tree queries, which cost 10x more here).
-  std::unordered_map<std::uint64_t, int> node_of_key;
-  node_of_key.reserve (static_cast<std::size_t> (n) * 2);
-  std::vector<std::array<std::int64_t, 3>> cell (static_cast<std::size_t> (n));
-  auto key_of = [] (std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (static_cast<std::uint64_t> (x & 0x1FFFFF) << 42) | (static_cast<std::uint64_t> (y & 0x1FFFFF) << 21) |
-           static_cast<std::uint64_t> (z & 0x1FFFFF);
-  };
-  for (int i : valid) {
-    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
-    if (node_of_key.size () == static_cast<std::size_t> (n))
-      break;
-    const Eigen::Vector3d q = (frame.row (i).transpose () - lo) / size;
-    const std::array<std::int64_t, 3> c{{static_cast<std::int64_t> (std::max (0.0, std::floor (q.x ()))),
-                                         static_cast<std::int64_t> (std::max (0.0, std::floor (q.y ()))),
-                                         static_cast<std::int64_t> (std::max (0.0, std::floor (q.z ())))}};
-    if (node_of_key.emplace (key_of (c[0], c[1], c[2]), v).second)
-      cell[static_cast<std::size_t> (v)] = c;
+  // cell lookup instead of kd-tree queries, which cost 10x more here). When the size search above
+  // stopped without converging, the last voxels were made with the size before the last update:
+  // their cells on the final grid are then those of each voxel's first point (a collision keeps
+  // the first voxel, the others keep cell 0), as the hashed version always did.
+  std::vector<std::array<std::int64_t, 3>> cell;
+  CellLookup stale;
+  const bool current = vox.size == size;
+  if (current)
+    cell = vox.cell;
+  else {
+    cell.assign (static_cast<std::size_t> (n), std::array<std::int64_t, 3>{{0, 0, 0}});
+    stale.reset ({{kKeyMask, kKeyMask, kKeyMask}});  // hashed
+    int inserted = 0;
+    for (int i : valid) {
+      if (inserted == n)
+        break;
+      const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
+      const auto c = cellOf (frame, i, lo, size);
+      if (stale.emplace (c, v).second) {
+        cell[static_cast<std::size_t> (v)] = c;
+        ++inserted;
+      }
+    }
   }
+  const CellLookup& node_of_cell = current ? vox.lookup : stale;
   std::vector<std::vector<std::pair<int, double>>> adjacency (static_cast<std::size_t> (n));
   std::vector<double> edge_lengths;
   edge_lengths.reserve (static_cast<std::size_t> (n) * 13);
@@ -201,10 +287,9 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
         for (int dz = -1; dz <= 1; ++dz) {
           if (c[0] + dx < 0 || c[1] + dy < 0 || c[2] + dz < 0)
             continue;
-          auto it = node_of_key.find (key_of (c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == node_of_key.end () || it->second <= v)
+          const int u = node_of_cell.find (c[0] + dx, c[1] + dy, c[2] + dz);
+          if (u <= v)
             continue;
-          const int u = it->second;
           const double len = (centroid.row (v) - centroid.row (u)).norm ();
           adjacency[static_cast<std::size_t> (v)].emplace_back (u, len);
           adjacency[static_cast<std::size_t> (u)].emplace_back (v, len);
@@ -332,6 +417,95 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   graph.diagonal = (node_frame.colwise ().maxCoeff () - node_frame.colwise ().minCoeff ()).norm ();
 }
 
+namespace {
+
+/** Indexed binary min-heap of nodes keyed by their distance, with decrease-key: each node enters
+  * once (the lazy-deletion priority queue pushed every improvement, 2-3 x the nodes). Any correct
+  * label-setting order gives the same distances: a node's distance is the minimum of its settled
+  * neighbours' distance plus the edge, each sum rounded once. */
+class NodeHeap
+{
+public:
+  void
+  reset (int n)
+  {
+    heap_.clear ();
+    heap_.reserve (static_cast<std::size_t> (n));
+    position_.assign (static_cast<std::size_t> (n), -1);
+  }
+  bool
+  empty () const
+  {
+    return heap_.empty ();
+  }
+  /** Inserts v or moves it up after its key (distance[v]) decreased. */
+  void
+  update (int v, const double* key)
+  {
+    int i = position_[static_cast<std::size_t> (v)];
+    if (i < 0) {
+      i = static_cast<int> (heap_.size ());
+      heap_.push_back (v);
+    }
+    siftUp (i, v, key);
+  }
+  int
+  pop (const double* key)
+  {
+    const int top = heap_.front ();
+    position_[static_cast<std::size_t> (top)] = -1;
+    const int last = heap_.back ();
+    heap_.pop_back ();
+    if (!heap_.empty ())
+      siftDown (0, last, key);
+    return top;
+  }
+
+private:
+  void
+  siftUp (int i, int v, const double* key)
+  {
+    const double k = key[v];
+    while (i > 0) {
+      const int parent = (i - 1) / 2;
+      const int p = heap_[static_cast<std::size_t> (parent)];
+      if (!(k < key[p]))
+        break;
+      heap_[static_cast<std::size_t> (i)] = p;
+      position_[static_cast<std::size_t> (p)] = i;
+      i = parent;
+    }
+    heap_[static_cast<std::size_t> (i)] = v;
+    position_[static_cast<std::size_t> (v)] = i;
+  }
+  void
+  siftDown (int i, int v, const double* key)
+  {
+    const double k = key[v];
+    const int size = static_cast<int> (heap_.size ());
+    for (;;) {
+      int child = 2 * i + 1;
+      if (child >= size)
+        break;
+      if (child + 1 < size && key[heap_[static_cast<std::size_t> (child + 1)]] < key[heap_[static_cast<std::size_t> (child)]])
+        ++child;
+      const int c = heap_[static_cast<std::size_t> (child)];
+      if (!(key[c] < k))
+        break;
+      heap_[static_cast<std::size_t> (i)] = c;
+      position_[static_cast<std::size_t> (c)] = i;
+      i = child;
+    }
+    heap_[static_cast<std::size_t> (i)] = v;
+    position_[static_cast<std::size_t> (v)] = i;
+  }
+
+  std::vector<int> heap_;
+  std::vector<int> position_;  ///< index in heap_, -1 when not in it
+};
+
+} // namespace
+
 void
 geodesicDistances (const BodyGraph& graph, int source, std::vector<double>& distance)
 {
@@ -339,24 +513,25 @@ geodesicDistances (const BodyGraph& graph, int source, std::vector<double>& dist
   distance.assign (static_cast<std::size_t> (n), std::numeric_limits<double>::infinity ());
   if (source < 0 || source >= n)
     return;
-  using Item = std::pair<double, int>;
-  std::vector<Item> storage;
-  storage.reserve (static_cast<std::size_t> (n) * 2);
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue (std::greater<Item> (), std::move (storage));
-  distance[static_cast<std::size_t> (source)] = 0.0;
-  queue.emplace (0.0, source);
-  while (!queue.empty ()) {
-    const Item top = queue.top ();
-    queue.pop ();
-    const int v = top.second;
-    if (top.first > distance[static_cast<std::size_t> (v)])
-      continue;
-    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
-      const int u = graph.targets[static_cast<std::size_t> (e)];
-      const double d = top.first + graph.lengths[static_cast<std::size_t> (e)];
-      if (d < distance[static_cast<std::size_t> (u)]) {
-        distance[static_cast<std::size_t> (u)] = d;
-        queue.emplace (d, u);
+  // One heap per thread, reused: no allocation per run once it has grown (candidate fields are
+  // computed in parallel, analyseBody).
+  thread_local NodeHeap heap;
+  heap.reset (n);
+  double* d = distance.data ();
+  const int* offsets = graph.offsets.data ();
+  const int* targets = graph.targets.data ();
+  const double* lengths = graph.lengths.data ();
+  d[source] = 0.0;
+  heap.update (source, d);
+  while (!heap.empty ()) {
+    const int v = heap.pop (d);
+    const double dv = d[v];
+    for (int e = offsets[v]; e < offsets[v + 1]; ++e) {
+      const int u = targets[e];
+      const double du = dv + lengths[e];
+      if (du < d[u]) {
+        d[u] = du;
+        heap.update (u, d);
       }
     }
   }

@@ -93,3 +93,9 @@ if(TARGET autopose_pose)
   target_compile_definitions(test_pose_tool_checks PRIVATE AUTOPOSE_POSE_TOOL="$<TARGET_FILE:autopose_pose>")
   add_dependencies(test_pose_tool_checks autopose_pose)
 endif()
+# -- correspondences: the speed work changes no result (heap Dijkstra, one thread against all) --
+autopose_add_test(test_extrema_graph SOURCES test_extrema_graph.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+# -- posing: roll search of the labelled extremities --
+autopose_add_test(test_extremity_roll SOURCES test_extremity_roll.cpp
+  DEPS autopose_registration autopose_simulation autopose_common TIMEOUT 60)

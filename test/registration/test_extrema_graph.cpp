@@ -1,0 +1,156 @@
+// The stage's speed work must not change its results (doc/correspondence.md step 14): the geodesic
+// distances of the indexed-heap Dijkstra against a plain lazy-deletion priority-queue Dijkstra, and
+// whole matches run on one thread against the same matches on every thread. Simulated scans of the
+// poseable default template seeded as autopose_benchmark_correspondence seeds preset k, among them
+// the ones that take the finer-graph paths (crossed arms and a raised knee at sigma 20 mm).
+#include "extrema_test_template.h"
+
+#include <gtest/gtest.h>
+
+#include <autopose/registration/extrema_body_graph.h>
+#include <autopose/registration/extrema_matcher.h>
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/scan_simulation.h>
+
+#include <omp.h>
+
+#include <functional>
+#include <limits>
+#include <queue>
+#include <string>
+#include <vector>
+
+using autopose::registration::BodyGraph;
+using autopose::registration::ExtremaMatcher;
+using autopose::registration::ExtremaPair;
+
+namespace {
+
+using autopose::test::TemplateSetup;
+using autopose::test::setup;
+
+/** Complete scan of preset k (the benchmark's seeds), noise sigma in metres. */
+Eigen::MatrixX3d
+simulate (const std::string& preset, int k, double sigma)
+{
+  const TemplateSetup& s = setup ();
+  const autopose::TriangleMesh posed = s.pt.posed (s.pt.presetPose (preset));
+  autopose::ScanOptions options;
+  options.point_count = 20000;
+  options.noise.sigma = sigma;
+  options.seed = static_cast<std::uint64_t> (100 + k);
+  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (200 + k));
+  return autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options).points;
+}
+
+/** The textbook Dijkstra (lazy deletion: every improvement pushed), as the stage had it. */
+std::vector<double>
+referenceDistances (const BodyGraph& g, int source)
+{
+  std::vector<double> d (static_cast<std::size_t> (g.size ()), std::numeric_limits<double>::infinity ());
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  d[static_cast<std::size_t> (source)] = 0.0;
+  queue.emplace (0.0, source);
+  while (!queue.empty ()) {
+    const Item top = queue.top ();
+    queue.pop ();
+    if (top.first > d[static_cast<std::size_t> (top.second)])
+      continue;
+    for (int e = g.offsets[static_cast<std::size_t> (top.second)]; e < g.offsets[static_cast<std::size_t> (top.second) + 1]; ++e) {
+      const int u = g.targets[static_cast<std::size_t> (e)];
+      const double du = top.first + g.lengths[static_cast<std::size_t> (e)];
+      if (du < d[static_cast<std::size_t> (u)]) {
+        d[static_cast<std::size_t> (u)] = du;
+        queue.emplace (du, u);
+      }
+    }
+  }
+  return d;
+}
+
+struct MatchResult
+{
+  bool ok = false;
+  bool complete = false;
+  int nodes = 0;
+  std::array<int, 5> index{{-1, -1, -1, -1, -1}};
+  std::vector<ExtremaPair> pairs;
+};
+
+MatchResult
+matchWithThreads (const Eigen::MatrixX3d& scan, int threads)
+{
+  const int before = omp_get_max_threads ();
+  omp_set_num_threads (threads);
+  ExtremaMatcher m;
+  MatchResult r;
+  if (m.setTemplate (setup ().samples.points, nullptr)) {
+    r.ok = m.match (scan, nullptr, r.pairs);
+    r.complete = m.getScanExtremities ().complete;
+    r.index = m.getScanExtremities ().index;
+    r.nodes = m.getScanAnalysis ().graph.size ();
+  }
+  omp_set_num_threads (before);
+  return r;
+}
+
+} // namespace
+
+// Exact equality, not a tolerance: every label-setting order gives a node the minimum over its
+// settled neighbours of (their distance + the edge), each sum rounded once, so the heap may change
+// the order of equal keys but not one bit of a distance; the labelling compares distances with
+// thresholds, so a last-bit difference could flip a decision.
+TEST (ExtremaGraph, GeodesicDistancesEqualTheTextbookDijkstraBitForBit)
+{
+  autopose::registration::ExtremaParameters p;
+  for (double sigma : {0.0, 0.020}) {
+    BodyGraph g;
+    autopose::registration::buildBodyGraph (simulate ("arms_crossed", 5, sigma), p.graph, g);
+    ASSERT_GT (g.size (), 1000) << "sigma " << sigma;
+    for (int source : {0, g.size () / 3, g.size () - 1}) {
+      std::vector<double> d;
+      autopose::registration::geodesicDistances (g, source, d);
+      const std::vector<double> ref = referenceDistances (g, source);
+      ASSERT_EQ (d.size (), ref.size ());
+      int differ = 0;
+      for (std::size_t v = 0; v < d.size (); ++v)
+        differ += !(d[v] == ref[v]);
+      EXPECT_EQ (differ, 0) << "sigma " << sigma << ", source " << source;
+    }
+  }
+}
+
+// The parallel parts (candidate fields, graph cells, descriptor matching) must give exactly the
+// pairs of a single thread: same labelled points, same graph, same pairs in the same order.
+// arms_crossed and knee_raised at sigma 20 mm go through the finer graph (the analysis' refinement
+// and the matcher's retry); walking clean through the normal path.
+TEST (ExtremaGraph, OneThreadAndAllThreadsGiveIdenticalPairs)
+{
+  const struct
+  {
+    const char* preset;
+    int k;
+    double sigma;
+  } cases[] = {{"walking", 3, 0.0}, {"knee_raised", 4, 0.020}, {"arms_crossed", 5, 0.020}};
+  for (const auto& c : cases) {
+    const Eigen::MatrixX3d scan = simulate (c.preset, c.k, c.sigma);
+    const MatchResult one = matchWithThreads (scan, 1);
+    const MatchResult all = matchWithThreads (scan, std::max (2, omp_get_num_procs ()));
+    // The crossed arms at sigma 20 mm keep the finer graph (about 8,300 nodes against 4,000): the
+    // path this test is about.
+    if (std::string (c.preset) == "arms_crossed") {
+      EXPECT_GT (one.nodes, 6000);
+    }
+    EXPECT_EQ (one.ok, all.ok) << c.preset;
+    EXPECT_EQ (one.complete, all.complete) << c.preset;
+    EXPECT_EQ (one.nodes, all.nodes) << c.preset;
+    EXPECT_EQ (one.index, all.index) << c.preset;
+    ASSERT_EQ (one.pairs.size (), all.pairs.size ()) << c.preset;
+    int differ = 0;
+    for (std::size_t i = 0; i < one.pairs.size (); ++i)
+      differ += one.pairs[i].source != all.pairs[i].source || one.pairs[i].target != all.pairs[i].target ||
+                one.pairs[i].label != all.pairs[i].label || !(one.pairs[i].residual == all.pairs[i].residual);
+    EXPECT_EQ (differ, 0) << c.preset;
+  }
+}
