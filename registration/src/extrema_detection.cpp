@@ -3,6 +3,8 @@
 
 #include <Eigen/Geometry>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -119,7 +121,7 @@ matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, doubl
 
 void
 analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
-                 BodyAnalysis& body);
+                 const AnalysisStop& stop, BodyAnalysis& body);
 
 int
 strongCandidates (const BodyAnalysis& body, double min_strength)
@@ -136,7 +138,16 @@ void
 analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
              BodyAnalysis& body)
 {
-  analyseBodyOnce (points, embedding, parameters, body);
+  analyseBody (points, embedding, parameters, AnalysisStop (), body);
+}
+
+void
+analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+             const AnalysisStop& stop, BodyAnalysis& body)
+{
+  analyseBodyOnce (points, embedding, parameters, stop, body);
+  if (stop.min_strong_peaks > 0 && body.candidates.empty ())
+    return;  // stopped (or no body): nothing to refine
   // Fewer than four strong candidates (so not even a partial labelling is possible): an extremity
   // may touch the body (crossed arms) closer than the voxel, so hand and body share nodes and the
   // hand's peak merges. The voxel grows with noise (the node count is fixed and a noisy shell fills
@@ -150,13 +161,15 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
   const int strong = strongCandidates (body, parameters.min_labelled_strength);
   if (strong >= kNumExtremities - 1)
     return;
-  BodyAnalysis finer;
-  analyseBodyOnce (points, embedding, finerGraphParameters (parameters), finer);
-  if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && strongCandidates (finer, parameters.min_labelled_strength) > strong)
+  auto finer = std::make_shared<BodyAnalysis> ();
+  analyseBodyOnce (points, embedding, finerGraphParameters (parameters), AnalysisStop (), *finer);
+  if (finer->graph.size () >= 10 && finer->eccentricity > 0.0 && strongCandidates (*finer, parameters.min_labelled_strength) > strong)
   {
-    body = std::move (finer);
+    body = std::move (*finer);
     body.refined = true;
   }
+  else
+    body.unused_finer = finer;  // the matcher's retry would build the same (doc/correspondence.md step 14)
 }
 
 ExtremaParameters
@@ -172,7 +185,7 @@ namespace {
 
 void
 analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
-                 BodyAnalysis& body)
+                 const AnalysisStop& stop, BodyAnalysis& body)
 {
   body = BodyAnalysis ();
   buildBodyGraph (points, parameters.graph, body.graph);
@@ -204,28 +217,63 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
     return;
 
   const double merge = parameters.merge_radius * body.eccentricity;
-  auto try_add = [&] (int node, double strength, bool embedded) {
+  auto covered = [&] (int node) {
     for (const auto& field : body.distance)
       if (field[static_cast<std::size_t> (node)] < merge)
-        return;  // a stronger candidate already covers this extremity
-    body.candidates.push_back (node);
-    body.strength.push_back (strength);
-    body.from_embedding.push_back (embedded ? 1 : 0);
-    body.distance.emplace_back ();
-    geodesicDistances (g, node, body.distance.back ());
+        return true;  // a stronger candidate already covers this extremity
+    return false;
+  };
+  // Peaks in order become candidates unless a stronger candidate covers them, up to
+  // max_candidates. Their distance fields, the bulk of the analysis, are computed in parallel
+  // batches of one peak per thread; which peaks are kept is decided in order afterwards, exactly
+  // as one at a time (a peak covered by a batch-mate wastes its field).
+  const int batch_size = std::max (1, omp_get_max_threads ());
+  std::vector<std::vector<double>> fields;
+  std::vector<std::size_t> batch;
+  // strength: persistence / eccentricity, or for embedding-norm peaks 0.5 x persistence / max norm.
+  double max_norm = 0.0;
+  auto add_peaks = [&] (const std::vector<std::pair<int, double>>& peaks, bool embedded) {
+    std::size_t next = 0;
+    while (next < peaks.size () && static_cast<int> (body.candidates.size ()) < parameters.max_candidates) {
+      const int room = parameters.max_candidates - static_cast<int> (body.candidates.size ());
+      batch.clear ();
+      for (; next < peaks.size () && static_cast<int> (batch.size ()) < std::min (room, batch_size); ++next)
+        if (!covered (peaks[next].first))
+          batch.push_back (next);
+      fields.resize (batch.size ());
+      const int count = static_cast<int> (batch.size ());
+#pragma omp parallel for schedule(dynamic, 1) if (count > 1)
+      for (int b = 0; b < count; ++b)
+        geodesicDistances (g, peaks[batch[static_cast<std::size_t> (b)]].first, fields[static_cast<std::size_t> (b)]);
+      for (int b = 0; b < count; ++b) {
+        const auto& p = peaks[batch[static_cast<std::size_t> (b)]];
+        if (static_cast<int> (body.candidates.size ()) >= parameters.max_candidates)
+          break;
+        if (covered (p.first))
+          continue;
+        body.candidates.push_back (p.first);
+        body.strength.push_back (embedded ? 0.5 * p.second / max_norm : p.second / body.eccentricity);
+        body.from_embedding.push_back (embedded ? 1 : 0);
+        body.distance.push_back (std::move (fields[static_cast<std::size_t> (b)]));
+      }
+    }
   };
 
   const auto peaks = persistentPeaks (g, from_centre, parameters.min_persistence * body.eccentricity);
-  for (const auto& p : peaks) {
-    if (static_cast<int> (body.candidates.size ()) >= parameters.max_candidates)
-      break;
-    try_add (p.first, p.second / body.eccentricity, false);
+  const bool have_embedding = embedding && embedding->cols () >= 3 && embedding->rows () == points.rows ();
+  if (stop.min_strong_peaks > 0 && !have_embedding) {
+    // Peaks are sorted by persistence: count those of labelling strength.
+    int strong = 0;
+    for (const auto& p : peaks)
+      strong += p.second / body.eccentricity >= parameters.min_labelled_strength;
+    if (strong < stop.min_strong_peaks)
+      return;
   }
+  add_peaks (peaks, false);
 
-  if (embedding && embedding->cols () >= 3 && embedding->rows () == points.rows ()) {
+  if (have_embedding) {
     body.node_embedding = averageOverNodes (g, embedding->leftCols (3));
     std::vector<double> norm (static_cast<std::size_t> (n));
-    double max_norm = 0.0;
     for (int v = 0; v < n; ++v) {
       norm[static_cast<std::size_t> (v)] = body.node_embedding.row (v).norm ();  // NaN stays NaN
       if (std::isfinite (norm[static_cast<std::size_t> (v)]))
@@ -239,12 +287,8 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
       strong += st >= parameters.min_labelled_strength;
     if (max_norm > 0.0 && strong < kNumExtremities) {
       const auto epeaks = persistentPeaks (g, norm, parameters.min_embedding_persistence * max_norm);
-      for (const auto& p : epeaks) {
-        if (static_cast<int> (body.candidates.size ()) >= parameters.max_candidates)
-          break;
-        // Embedding peaks rank after every geodesic one of the same strength.
-        try_add (p.first, 0.5 * p.second / max_norm, true);
-      }
+      // Embedding peaks rank after every geodesic one of the same strength.
+      add_peaks (epeaks, true);
     }
   }
 }

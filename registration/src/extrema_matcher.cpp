@@ -86,10 +86,19 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     // from it on a finer graph (doc/correspondence.md step 13b). The finer labelling is taken
     // only when it labels all five and passes every gate of a five-labelling. (A body analysed
     // on the finer graph already was labelled there: the same analysis would be repeated.)
+    // The finer analysis is built once: analyseBody may have made it already (and not kept it);
+    // otherwise it stops before the candidates' fields when fewer than five peaks are strong
+    // enough, since then no five can be labelled there (doc/correspondence.md step 14).
     const ExtremaParameters fine = finerGraphParameters (parameters_);
     BodyAnalysis finer;
-    analyseBody (points, embedding, fine, finer);
-    if (finer.graph.size () >= 10 && finer.eccentricity > 0.0)
+    if (scan_.unused_finer)
+      finer = std::move (*scan_.unused_finer);
+    else {
+      AnalysisStop stop;
+      stop.min_strong_peaks = kNumExtremities;
+      analyseBody (points, embedding, fine, stop, finer);
+    }
+    if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && !finer.candidates.empty ())
     {
       LabelledBody fine_body;
       LabelledExtremities fine_result;
@@ -103,6 +112,7 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
       }
     }
   }
+  scan_.unused_finer.reset ();  // not kept with the scan's analysis
   matched_body_ = scan_body_;
   matched_result_ = scan_result_;
   if (!scan_result_.accepted)

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,18 @@ struct BodyAnalysis
   std::vector<std::vector<double>> distance; ///< geodesic distance field of each candidate
   Eigen::MatrixXd node_embedding;  ///< nodes x 3 squeezed embedding (empty when not given)
   bool refined = false;            ///< analysed on the finer graph (ExtremaParameters::refine_factor)
+  /** The finer-graph analysis analyseBody made and did not keep (fewer than four strong
+    * candidates, and no more on the finer graph), for ExtremaMatcher's retry of an incomplete
+    * labelling on the same graph: built once. Null when none was made. */
+  std::shared_ptr<BodyAnalysis> unused_finer;
+};
+
+/** \brief Stop an analysis before the candidates' distance fields when fewer than this many
+  * geodesic peaks reach ExtremaParameters::min_labelled_strength (no embedding given): such a body
+  * cannot be labelled with all five, and a finer-graph retry is taken only when it is. */
+struct AnalysisStop
+{
+  int min_strong_peaks = 0;  ///< 0 = never stop
 };
 
 /** \brief The same parameters with a graph of refine_factor x the nodes, and no further
@@ -43,6 +56,13 @@ finerGraphParameters (const ExtremaParameters& parameters);
 void
 analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
              BodyAnalysis& body);
+
+/** \brief As analyseBody, but the candidates (and their fields) are left empty when stop applies:
+  * fewer than stop.min_strong_peaks geodesic peaks of labelling strength and no embedding. Used by
+  * ExtremaMatcher's finer-graph retry, which needs five. */
+void
+analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
+             const AnalysisStop& stop, BodyAnalysis& body);
 
 /** \brief The five extremities of a body as graph nodes, with their geodesic fields and
   * left/right evidence. \ingroup registration */
