@@ -51,6 +51,7 @@ struct GradientFlowSolver::Impl
   std::vector<bool> corr_kept;  // never dropped by the residual rejection (empty: none)
   Eigen::MatrixXf sample_weights;
   Eigen::MatrixX3d sample_normals;  // template normals at the samples, rest pose (empty: none)
+  std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
   bool has_volume = false;
 };
 
@@ -74,6 +75,12 @@ void
 GradientFlowSolver::setSurfaceSampleNormals (const Eigen::MatrixX3d& normals)
 {
   impl_->sample_normals = normals;
+}
+
+void
+GradientFlowSolver::setRollRegions (const std::vector<RollRegion>& regions)
+{
+  impl_->roll_regions = regions;
 }
 
 void
@@ -358,6 +365,11 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       sample_dm_inverse[r] = Dm.inverse ();
     }
   }
+  // Roll search state: the samples of turned regions and their turned positions, springs active
+  // during the first plastic round only.
+  std::vector<int> roll_sample;
+  Eigen::MatrixX3d roll_anchor (0, 3);
+  bool roll_active = false, roll_searched = false;
   auto assignCloudToMesh = [&] () {
     samplePositions (x);
     surface_tree.build (sample_pos, n_samples);
@@ -438,6 +450,16 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       energy += 0.5 * kr * dist2 +
                 0.5 * kp * (point_sq[r] - 2.0 * sample_pos.row (r).dot (point_sum.row (r)) + point_count[r] * sample_pos.row (r).squaredNorm ());
     }
+    // Roll springs (roll search): the turned region's samples towards their turned positions.
+    const double kroll = par.roll_stiffness * kc;
+    for (std::size_t i = 0; roll_active && i < roll_sample.size (); ++i)
+    {
+      const int r = roll_sample[i];
+      const Eigen::RowVector3d diff = roll_anchor.row (static_cast<Eigen::Index> (i)) - sample_pos.row (r);
+      sample_res.row (r) += kroll * diff;
+      sample_c[r] += kroll;
+      energy += 0.5 * kroll * diff.squaredNorm ();
+    }
     jac_target.setZero ();
     jac_rate.setZero ();
     for (Eigen::Index r = 0; r < n_samples; ++r)
@@ -489,8 +511,64 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   Eigen::MatrixX3d x_first;
   result.rechecked_correspondences = 0;
   result.recheck_reverted = false;
+  result.roll_searches.clear ();
+  result.turned_regions = 0;
   for (int stage = 1; stage <= last_stage; ++stage)
   {
+    roll_active = false;
+    if (stage == 3 && !roll_searched && par.roll_angles > 0 && !d.roll_regions.empty () && d.sample_weights.rows () > 0)
+    {
+      // Roll search after the (final) first cloud stage, before the first plastic update: each
+      // labelled extremity's region (the template's rest shape of it) turned about its limb's
+      // axis and scored against the scan points around its labelled scan point; a clear winner
+      // gets springs to its turned positions in this first plastic round, whose rest update
+      // afterwards keeps the turn. doc/posing.md "Roll search".
+      roll_searched = true;
+      samplePositions (rest);  // the template's shape (pre-aligned, normalised frame)
+      const Eigen::MatrixX3d rest_sample_pos = sample_pos;
+      samplePositions (x);
+      Eigen::MatrixX3d points, turned;
+      const double radius2 = par.roll_region_radius * par.roll_region_radius;
+      for (const RollRegion& region : d.roll_regions)
+      {
+        RollRegion valid;
+        for (int sidx : region.samples)
+          if (sidx >= 0 && sidx < n_samples)
+            valid.samples.push_back (sidx);
+        for (int sidx : region.ring)
+          if (sidx >= 0 && sidx < n_samples)
+            valid.ring.push_back (sidx);
+        // The region's scan points: within the region radius of its labelled scan point (the
+        // tip, e.g. a finger tip: the ball holds the hand and not the forearm beyond the wrist).
+        // Measured better than the points whose nearest sample is in the region (arms_raised's
+        // turned hand 0.82 -> 0.77 of the current score, the highest unturned minimum
+        // 0.89 -> 0.88): a turned hand's samples do not lie on its own scan points.
+        points.resize (0, 3);
+        if (region.correspondence >= 0 && region.correspondence < nc)
+        {
+          const Eigen::RowVector3d tip = corr_dst.row (region.correspondence);
+          Eigen::Index count = 0;
+          for (Eigen::Index q = 0; q < np; ++q)
+            count += (scan.row (q) - tip).squaredNorm () <= radius2;
+          points.resize (count, 3);
+          for (Eigen::Index q = 0, c = 0; q < np; ++q)
+            if ((scan.row (q) - tip).squaredNorm () <= radius2)
+              points.row (c++) = scan.row (q);
+        }
+        RollSearchResult rs = searchRoll (sample_pos, rest_sample_pos, valid, points, par.roll_angles, par.roll_truncation, turned);
+        rs.turned = !rs.scores.empty () && rs.angle != 0.0 && rs.score_best < (1.0 - par.roll_margin) * rs.score_current;
+        if (rs.turned)
+        {
+          const Eigen::Index old = roll_anchor.rows ();
+          roll_anchor.conservativeResize (old + turned.rows (), 3);
+          roll_anchor.bottomRows (turned.rows ()) = turned;
+          roll_sample.insert (roll_sample.end (), valid.samples.begin (), valid.samples.end ());
+          ++result.turned_regions;
+        }
+        result.roll_searches.push_back (rs);
+      }
+      roll_active = !roll_sample.empty ();
+    }
     if (stage >= 3)
     {
       // Plastic continuation: accept the converged shape as the new rest state (bounded stretch),

@@ -110,6 +110,15 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
   for (int v : {named.left_hand, named.right_hand})
     EXPECT_LT ((posed.row (v) - a.truth.row (v)).norm (), 0.1 * height) << "hand vertex " << v;
 
+  // Roll search (doc/posing.md "Roll search"): without it one hand of this case ends turned 67
+  // degrees about its forearm (rigid fit of its vertices to the truth; the surface fit cannot see
+  // it), which the search must find: at least one region turned, and at most the two hands (the
+  // feet and the head are not turned in this pose).
+  const auto& searches = reg.getResult ().roll_searches;
+  EXPECT_EQ (searches.size (), static_cast<std::size_t> (expected_labelled));
+  EXPECT_GE (reg.getResult ().turned_regions, 1);
+  EXPECT_LE (reg.getResult ().turned_regions, 2);
+
   // Vertex error: the rigid pre-alignment alone leaves the whole pose change; posing must remove
   // at least three quarters of it (as on ama_bouncing in test_gradient_flow).
   const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();

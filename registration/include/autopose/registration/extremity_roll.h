@@ -19,6 +19,7 @@ struct RollRegion
 {
   std::vector<int> samples;  ///< the extremity: geodesically within the radius of its tip
   std::vector<int> ring;     ///< beyond it: between the radius and radius + ring width
+  int correspondence = -1;   ///< the solver's correspondence whose scan point is the tip (-1: none, no search)
 };
 
 /** \brief What the roll search found for one region (lengths in the solver's normalised frame). */

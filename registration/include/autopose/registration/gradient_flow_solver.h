@@ -1,5 +1,6 @@
 #pragma once
 
+#include <autopose/registration/extremity_roll.h>
 #include <autopose/registration/invertible_fem.h>
 #include <autopose/surface/tetrahedral_mesh.h>
 
@@ -114,6 +115,29 @@ struct GradientFlowParameters
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
     * and frozen in between (paper §3.4; the scan's kd-tree is built once). */
   int requery_interval = 5;
+  /** Roll search of the labelled extremities (doc/posing.md "Roll search"): after the first
+    * cloud stage, each region given by setRollRegions (a hand, a foot, the head) is turned about
+    * its limb's axis by 360 k / roll_angles degrees and scored by its Chamfer fit to its scan
+    * points; a turn that beats the current placement by roll_margin gets springs from the
+    * region's samples to their turned positions during the first plastic round. Swinging an arm
+    * far by its tip leaves its roll to the path (arms_raised: hands turned 50-120 degrees) and the
+    * cloud stage alone corrects only ~40 degrees. 0: off. */
+  int roll_angles = 24;
+  /** A turn is taken when its score is below (1 - roll_margin) times the current one's. 0.18:
+    * midway between arms_raised's turned hand (0.77 of the current score) and the lowest
+    * minimum of every unturned region on the benchmark subset (0.88: arms_crossed sigma 5 mm's
+    * hand against the torso; doc/posing.md "Roll search"). */
+  double roll_margin = 0.18;
+  /** Rate of the roll springs relative to the mesh->cloud springs' K_c. */
+  double roll_stiffness = 4.0;
+  /** Geodesic radius of a region around its labelled tip, as a fraction of the template's
+    * bounding-box diagonal at rest (NonRigidGradientFlowRegistration builds the regions; ~19 cm on
+    * the default template: a hand up to the wrist); the ring that gives the axis reaches 30 % of
+    * it further. The region's scan points are those within this radius (fraction of L) of the
+    * labelled scan point. */
+  double roll_region_radius = 0.1;
+  /** Truncation of the Chamfer distances of the roll score (fraction of L). */
+  double roll_truncation = 0.02;
 };
 
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
@@ -143,6 +167,8 @@ struct GradientFlowResult
   std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)
   double elastic_energy = 0.0;         ///< at the end (normalised frame)
   double body_size = 0.0;              ///< L in input units
+  std::vector<RollSearchResult> roll_searches; ///< one per roll region (empty: no search ran)
+  int turned_regions = 0;              ///< regions turned by the roll search
 };
 
 /** \brief The Eigen-only core of NonRigidGradientFlowRegistration: explicit gradient flow
@@ -193,6 +219,12 @@ public:
     * mesh->cloud springs (GradientFlowParameters::cloud_normal_angle); without them it is off. */
   void
   setSurfaceSampleNormals (const Eigen::MatrixX3d& normals);
+
+  /** \brief Regions of the roll search (GradientFlowParameters::roll_angles), e.g. from
+    * geodesicRollRegions around the labelled extremities; sample indices refer to
+    * setSurfaceSamples' rows. Optional: none = no roll search. */
+  void
+  setRollRegions (const std::vector<RollRegion>& regions);
 
   /** \brief Called after every iteration with the current control volume positions. */
   void
