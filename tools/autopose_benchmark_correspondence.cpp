@@ -121,6 +121,7 @@ printHelp (const char* name)
               "                   \"sigma 10,one camera\"); prints those rows, writes no file unless -out is given\n");
   print_info ("     -repeat n   = run each scan's stage n times and time the fastest run (default: 1; the\n"
               "                   results are the same every run; less disturbed by other processes)\n");
+  print_info ("     -threads n  = threads for the stage's candidate fields and descriptor matching (default: 1)\n");
   print_info ("     -dump f.txt = write every case's labelled extremities and pairs (to compare two builds)\n");
   print_info ("     -v          = print every case that is not fully right (-vv: every case)\n");
   print_info ("     -h          = this help\n");
@@ -308,7 +309,7 @@ main (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side"},
+      {"-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side", "-threads"},
       {"-gps", "-hidden", "-no_partial", "-quick", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
@@ -352,6 +353,11 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
   parse_argument (argc, argv, "-refine", parameters.refine_factor);
   parse_argument (argc, argv, "-side", parameters.min_side_confidence);
+  parse_argument (argc, argv, "-threads", parameters.threads);
+  if (parameters.threads < 1) {
+    print_error ("-threads %d: the stage's thread count must be at least 1.\n", parameters.threads);
+    return 1;
+  }
   parse_argument (argc, argv, "-min_persistence", parameters.min_persistence);
   if (find_switch (argc, argv, "-no_partial"))
     parameters.allow_one_missing = false;
@@ -541,7 +547,7 @@ main (int argc, char** argv)
                       c.cases.back ().label_error[2], c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
         }
         if (verbose && (!c.cases.back ().all_five || verbose_all))
-          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms CPU %s\n", poses[k].first.c_str (), ok,
+          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms wall %.0f ms CPU %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().partial ? " partial, missing " : "",
                       c.cases.back ().partial ? autopose::registration::extremityName (c.cases.back ().missing) : "",
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
@@ -552,7 +558,7 @@ main (int argc, char** argv)
                       m.getScanExtremities ().extremity_coverage[0], m.getScanExtremities ().extremity_coverage[1],
                       m.getScanExtremities ().extremity_coverage[2], m.getScanExtremities ().extremity_coverage[3],
                       m.getScanExtremities ().extremity_coverage[4], m.getScanExtremities ().geodesic_error,
-                      m.getScanExtremities ().side_confidence, m.getScanAnalysis ().graph.size (), c.cases.back ().cpu,
+                      m.getScanExtremities ().side_confidence, m.getScanAnalysis ().graph.size (), c.cases.back ().ms, c.cases.back ().cpu,
                       m.getScanExtremities ().message.c_str ());
       }
       conditions.push_back (c);

@@ -127,12 +127,16 @@ voxelize (const Eigen::MatrixX3d& frame, const std::vector<int>& valid, const Ei
   out.size = size;
   out.count = 0;
   cells.resize (valid.size ());
-  std::array<std::int64_t, 3> max_cell{{0, 0, 0}};
-  for (std::size_t k = 0; k < valid.size (); ++k) {
-    cells[k] = cellOf (frame, valid[k], lo, size);
-    for (int a = 0; a < 3; ++a)
-      max_cell[static_cast<std::size_t> (a)] = std::max (max_cell[static_cast<std::size_t> (a)], cells[k][static_cast<std::size_t> (a)]);
+  const int count = static_cast<int> (valid.size ());
+  std::int64_t max_x = 0, max_y = 0, max_z = 0;
+  for (int k = 0; k < count; ++k) {
+    const auto c = cellOf (frame, valid[static_cast<std::size_t> (k)], lo, size);
+    cells[static_cast<std::size_t> (k)] = c;
+    max_x = std::max (max_x, c[0]);
+    max_y = std::max (max_y, c[1]);
+    max_z = std::max (max_z, c[2]);
   }
+  const std::array<std::int64_t, 3> max_cell{{max_x, max_y, max_z}};
   out.lookup.reset (max_cell);
   for (std::size_t k = 0; k < valid.size (); ++k) {
     const auto id = out.lookup.emplace (cells[k], out.count);
@@ -277,11 +281,16 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     }
   }
   const CellLookup& node_of_cell = current ? vox.lookup : stale;
-  std::vector<std::vector<std::pair<int, double>>> adjacency (static_cast<std::size_t> (n));
-  std::vector<double> edge_lengths;
-  edge_lengths.reserve (static_cast<std::size_t> (n) * 13);
+  // Each node's larger neighbours, found once per edge and sorted by index, in its own slots (at
+  // most 26). Serial: the whole graph takes about 4 ms on 4,000 nodes, and parallel regions this
+  // small cost more than they save on a busy machine (doc/correspondence.md step 14).
+  constexpr int kSlots = 26;
+  std::vector<std::pair<int, double>> larger (static_cast<std::size_t> (n) * kSlots);
+  std::vector<int> larger_count (static_cast<std::size_t> (n), 0);
   for (int v = 0; v < n; ++v) {
     const auto& c = cell[static_cast<std::size_t> (v)];
+    const auto first = larger.begin () + static_cast<long> (v) * kSlots;
+    int found = 0;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
@@ -290,28 +299,49 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
           const int u = node_of_cell.find (c[0] + dx, c[1] + dy, c[2] + dz);
           if (u <= v)
             continue;
-          const double len = (centroid.row (v) - centroid.row (u)).norm ();
-          adjacency[static_cast<std::size_t> (v)].emplace_back (u, len);
-          adjacency[static_cast<std::size_t> (u)].emplace_back (v, len);
-          edge_lengths.push_back (len);
+          first[found++] = {u, (centroid.row (v) - centroid.row (u)).norm ()};
         }
+    std::sort (first, first + found);
+    larger_count[static_cast<std::size_t> (v)] = found;
   }
+  std::vector<double> edge_lengths;
+  edge_lengths.reserve (static_cast<std::size_t> (n) * 13);
+  for (int v = 0; v < n; ++v)
+    for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j)
+      edge_lengths.push_back (larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)].second);
   if (edge_lengths.empty ())
     return;
   std::nth_element (edge_lengths.begin (), edge_lengths.begin () + static_cast<long> (edge_lengths.size () / 2),
                     edge_lengths.end ());
   const double max_edge = parameters.max_edge_factor * edge_lengths[edge_lengths.size () / 2];
-  for (auto& list : adjacency) {
-    std::sort (list.begin (), list.end ());
-    list.erase (std::unique (list.begin (), list.end (),
-                             [] (const std::pair<int, double>& a, const std::pair<int, double>& b) {
-                               return a.first == b.first;
-                             }),
-                list.end ());
-    list.erase (std::remove_if (list.begin (), list.end (),
-                                [max_edge] (const std::pair<int, double>& e) { return e.second > max_edge; }),
-                list.end ());
-  }
+  // Adjacency in CSR, each node's list sorted by neighbour index: its smaller neighbours (appended
+  // in increasing order while they are visited) before its larger ones. Overlong edges are cut.
+  std::vector<int> degree (static_cast<std::size_t> (n), 0);
+  for (int v = 0; v < n; ++v)
+    for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j) {
+      const auto& edge = larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)];
+      if (!(edge.second > max_edge)) {
+        ++degree[static_cast<std::size_t> (v)];
+        ++degree[static_cast<std::size_t> (edge.first)];
+      }
+    }
+  std::vector<int> adjacency_offsets (static_cast<std::size_t> (n) + 1, 0);
+  for (int v = 0; v < n; ++v)
+    adjacency_offsets[static_cast<std::size_t> (v) + 1] = adjacency_offsets[static_cast<std::size_t> (v)] + degree[static_cast<std::size_t> (v)];
+  std::vector<std::pair<int, double>> adjacency_edges (static_cast<std::size_t> (adjacency_offsets.back ()));
+  std::vector<int> fill (adjacency_offsets.begin (), adjacency_offsets.end () - 1);
+  for (int v = 0; v < n; ++v)
+    for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j) {
+      const auto& edge = larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)];
+      if (edge.second > max_edge)
+        continue;
+      adjacency_edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (v)]++)] = edge;
+      adjacency_edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (edge.first)]++)] = {v, edge.second};
+    }
+  auto edges_of = [&] (int v) {
+    return std::make_pair (adjacency_edges.begin () + adjacency_offsets[static_cast<std::size_t> (v)],
+                           adjacency_edges.begin () + adjacency_offsets[static_cast<std::size_t> (v) + 1]);
+  };
 
   // Pieces.
   std::vector<int> component (static_cast<std::size_t> (n), -1);
@@ -327,10 +357,11 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
       const int v = stack.back ();
       stack.pop_back ();
       ++component_size[static_cast<std::size_t> (c)];
-      for (const auto& e : adjacency[static_cast<std::size_t> (v)])
-        if (component[static_cast<std::size_t> (e.first)] < 0) {
-          component[static_cast<std::size_t> (e.first)] = c;
-          stack.push_back (e.first);
+      const auto range = edges_of (v);
+      for (auto e = range.first; e != range.second; ++e)
+        if (component[static_cast<std::size_t> (e->first)] < 0) {
+          component[static_cast<std::size_t> (e->first)] = c;
+          stack.push_back (e->first);
         }
     }
   }
@@ -351,6 +382,14 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   for (int v = 0; v < n; ++v)
     in_main[static_cast<std::size_t> (v)] = component[static_cast<std::size_t> (v)] == largest;
   const double max_gap = parameters.max_bridge_fraction * diagonal;
+  // Bridges follow a node's own edges, in the order they were made.
+  struct Bridge
+  {
+    int a, b;
+    double length;
+  };
+  std::vector<Bridge> bridges;
+  std::vector<char> has_bridge (static_cast<std::size_t> (n), 0);
   for (int merge = 1; merge < pieces; ++merge) {
     std::vector<int> main_nodes;
     for (int v = 0; v < n; ++v)
@@ -376,8 +415,8 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     if (best_from < 0 || std::sqrt (best_gap) > max_gap)
       break;
     const double len = (centroid.row (best_from) - centroid.row (best_to)).norm ();
-    adjacency[static_cast<std::size_t> (best_from)].emplace_back (best_to, len);
-    adjacency[static_cast<std::size_t> (best_to)].emplace_back (best_from, len);
+    bridges.push_back ({best_from, best_to, len});
+    has_bridge[static_cast<std::size_t> (best_from)] = has_bridge[static_cast<std::size_t> (best_to)] = 1;
     const int c = component[static_cast<std::size_t> (best_from)];
     for (int v = 0; v < n; ++v)
       if (component[static_cast<std::size_t> (v)] == c)
@@ -393,17 +432,29 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   graph.nodes.resize (m, 3);
   graph.representative.resize (static_cast<std::size_t> (m));
   graph.offsets.assign (static_cast<std::size_t> (m) + 1, 0);
+  graph.targets.reserve (adjacency_edges.size () + 2 * bridges.size ());
+  graph.lengths.reserve (adjacency_edges.size () + 2 * bridges.size ());
   for (int v = 0; v < n; ++v) {
     const int w = new_index[static_cast<std::size_t> (v)];
     if (w < 0)
       continue;
     graph.nodes.row (w) = centroid.row (v);
     graph.representative[static_cast<std::size_t> (w)] = representative[static_cast<std::size_t> (v)];
-    for (const auto& e : adjacency[static_cast<std::size_t> (v)])
-      if (new_index[static_cast<std::size_t> (e.first)] >= 0) {
-        graph.targets.push_back (new_index[static_cast<std::size_t> (e.first)]);
-        graph.lengths.push_back (e.second);
+    const auto range = edges_of (v);
+    for (auto e = range.first; e != range.second; ++e)
+      if (new_index[static_cast<std::size_t> (e->first)] >= 0) {
+        graph.targets.push_back (new_index[static_cast<std::size_t> (e->first)]);
+        graph.lengths.push_back (e->second);
       }
+    if (has_bridge[static_cast<std::size_t> (v)])
+      for (const Bridge& bridge : bridges)
+        if (bridge.a == v || bridge.b == v) {
+          const int other = bridge.a == v ? bridge.b : bridge.a;
+          if (new_index[static_cast<std::size_t> (other)] >= 0) {
+            graph.targets.push_back (new_index[static_cast<std::size_t> (other)]);
+            graph.lengths.push_back (bridge.length);
+          }
+        }
     graph.offsets[static_cast<std::size_t> (w) + 1] = static_cast<int> (graph.targets.size ());
   }
   for (int i : valid) {
@@ -419,10 +470,11 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
 
 namespace {
 
-/** Indexed binary min-heap of nodes keyed by their distance, with decrease-key: each node enters
-  * once (the lazy-deletion priority queue pushed every improvement, 2-3 x the nodes). Any correct
-  * label-setting order gives the same distances: a node's distance is the minimum of its settled
-  * neighbours' distance plus the edge, each sum rounded once. */
+/** Indexed binary min-heap of nodes by distance, with decrease-key: each node enters once (the
+  * lazy-deletion priority queue pushed every improvement, 2-3 x the nodes), and the keys live in
+  * the heap entries (no indirection while sifting). Any correct label-setting order gives the same
+  * distances: a node's distance is the minimum of its settled neighbours' distance plus the edge,
+  * each sum rounded once; only the order of equal keys may differ. */
 class NodeHeap
 {
 public:
@@ -438,69 +490,73 @@ public:
   {
     return heap_.empty ();
   }
-  /** Inserts v or moves it up after its key (distance[v]) decreased. */
+  /** Inserts v with key k, or lowers its key to k. */
   void
-  update (int v, const double* key)
+  update (int v, double k)
   {
     int i = position_[static_cast<std::size_t> (v)];
     if (i < 0) {
       i = static_cast<int> (heap_.size ());
-      heap_.push_back (v);
+      heap_.push_back ({k, v});
     }
-    siftUp (i, v, key);
+    siftUp (i, {k, v});
   }
+  /** Removes the node of least key. */
   int
-  pop (const double* key)
+  pop ()
   {
-    const int top = heap_.front ();
+    const int top = heap_.front ().node;
     position_[static_cast<std::size_t> (top)] = -1;
-    const int last = heap_.back ();
+    const Entry last = heap_.back ();
     heap_.pop_back ();
     if (!heap_.empty ())
-      siftDown (0, last, key);
+      siftDown (0, last);
     return top;
   }
 
 private:
-  void
-  siftUp (int i, int v, const double* key)
+  struct Entry
   {
-    const double k = key[v];
-    while (i > 0) {
-      const int parent = (i - 1) / 2;
-      const int p = heap_[static_cast<std::size_t> (parent)];
-      if (!(k < key[p]))
-        break;
-      heap_[static_cast<std::size_t> (i)] = p;
-      position_[static_cast<std::size_t> (p)] = i;
-      i = parent;
-    }
-    heap_[static_cast<std::size_t> (i)] = v;
-    position_[static_cast<std::size_t> (v)] = i;
+    double key;
+    int node;
+  };
+  void
+  place (int i, const Entry& e)
+  {
+    heap_[static_cast<std::size_t> (i)] = e;
+    position_[static_cast<std::size_t> (e.node)] = i;
   }
   void
-  siftDown (int i, int v, const double* key)
+  siftUp (int i, const Entry& e)
   {
-    const double k = key[v];
+    while (i > 0) {
+      const int parent = (i - 1) / 2;
+      if (!(e.key < heap_[static_cast<std::size_t> (parent)].key))
+        break;
+      place (i, heap_[static_cast<std::size_t> (parent)]);
+      i = parent;
+    }
+    place (i, e);
+  }
+  void
+  siftDown (int i, const Entry& e)
+  {
     const int size = static_cast<int> (heap_.size ());
     for (;;) {
       int child = 2 * i + 1;
       if (child >= size)
         break;
-      if (child + 1 < size && key[heap_[static_cast<std::size_t> (child + 1)]] < key[heap_[static_cast<std::size_t> (child)]])
+      if (child + 1 < size && heap_[static_cast<std::size_t> (child + 1)].key < heap_[static_cast<std::size_t> (child)].key)
         ++child;
-      const int c = heap_[static_cast<std::size_t> (child)];
-      if (!(key[c] < k))
+      if (!(heap_[static_cast<std::size_t> (child)].key < e.key))
         break;
-      heap_[static_cast<std::size_t> (i)] = c;
-      position_[static_cast<std::size_t> (c)] = i;
+      place (i, heap_[static_cast<std::size_t> (child)]);
       i = child;
     }
-    heap_[static_cast<std::size_t> (i)] = v;
-    position_[static_cast<std::size_t> (v)] = i;
+    place (i, e);
   }
 
-  std::vector<int> heap_;
+  std::vector<Entry> heap_;
   std::vector<int> position_;  ///< index in heap_, -1 when not in it
 };
 
@@ -513,8 +569,8 @@ geodesicDistances (const BodyGraph& graph, int source, std::vector<double>& dist
   distance.assign (static_cast<std::size_t> (n), std::numeric_limits<double>::infinity ());
   if (source < 0 || source >= n)
     return;
-  // One heap per thread, reused: no allocation per run once it has grown (candidate fields are
-  // computed in parallel, analyseBody).
+  // One heap per thread, reused: no allocation per run once it has grown (candidate fields may be
+  // computed in parallel, ExtremaParameters::threads).
   thread_local NodeHeap heap;
   heap.reset (n);
   double* d = distance.data ();
@@ -522,16 +578,16 @@ geodesicDistances (const BodyGraph& graph, int source, std::vector<double>& dist
   const int* targets = graph.targets.data ();
   const double* lengths = graph.lengths.data ();
   d[source] = 0.0;
-  heap.update (source, d);
+  heap.update (source, 0.0);
   while (!heap.empty ()) {
-    const int v = heap.pop (d);
+    const int v = heap.pop ();
     const double dv = d[v];
     for (int e = offsets[v]; e < offsets[v + 1]; ++e) {
       const int u = targets[e];
       const double du = dv + lengths[e];
       if (du < d[u]) {
         d[u] = du;
-        heap.update (u, d);
+        heap.update (u, du);
       }
     }
   }

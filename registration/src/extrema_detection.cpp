@@ -3,8 +3,6 @@
 
 #include <Eigen/Geometry>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -224,10 +222,11 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
     return false;
   };
   // Peaks in order become candidates unless a stronger candidate covers them, up to
-  // max_candidates. Their distance fields, the bulk of the analysis, are computed in parallel
-  // batches of one peak per thread; which peaks are kept is decided in order afterwards, exactly
-  // as one at a time (a peak covered by a batch-mate wastes its field).
-  const int batch_size = std::max (1, omp_get_max_threads ());
+  // max_candidates. With ExtremaParameters::threads > 1 their distance fields are computed in
+  // parallel batches of one peak per thread; which peaks are kept is decided in order afterwards,
+  // exactly as one at a time (a peak covered by a batch-mate wastes its field).
+  const int threads = std::max (1, parameters.threads);
+  const int batch_size = threads;
   std::vector<std::vector<double>> fields;
   std::vector<std::size_t> batch;
   // strength: persistence / eccentricity, or for embedding-norm peaks 0.5 x persistence / max norm.
@@ -242,7 +241,7 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
           batch.push_back (next);
       fields.resize (batch.size ());
       const int count = static_cast<int> (batch.size ());
-#pragma omp parallel for schedule(dynamic, 1) if (count > 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (count > 1)
       for (int b = 0; b < count; ++b)
         geodesicDistances (g, peaks[batch[static_cast<std::size_t> (b)]].first, fields[static_cast<std::size_t> (b)]);
       for (int b = 0; b < count; ++b) {

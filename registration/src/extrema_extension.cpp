@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace autopose {
 namespace registration {
@@ -99,7 +100,8 @@ presentExtremities (const LabelledBody& body, int* present)
 
 void
 matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_body, double scale,
-                   const std::vector<int>& template_nodes, std::vector<int>& scan_nodes, std::vector<double>& residual)
+                   const std::vector<int>& template_nodes, std::vector<int>& scan_nodes, std::vector<double>& residual,
+                   int threads)
 {
   int present[kNumExtremities];
   const int count = presentExtremities (scan_body, present);
@@ -110,7 +112,29 @@ matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_b
   const double norm = 1.0 / (scale * headFoot (template_body));
   const bool front = !template_body.front_distance.empty () && !scan_body.front_distance.empty ();
   const double front_weight = front ? kFrontWeight : 0.0;
-#pragma omp parallel for schedule(static)
+  if (count == 0)
+    return;
+  // The search is pruned by one descriptor component: the Manhattan sum is at least each of its
+  // (non-negative) terms, so scan nodes whose distance to the first extremity differs from the
+  // template node's by more than the best sum so far cannot win. The scan nodes are visited in
+  // order of that distance outward from the template node's; the winner is the node of least sum,
+  // the lowest index among equal sums, exactly as the full scan over every node in index order.
+  const std::vector<double>& key = scan_body.distance[static_cast<std::size_t> (present[0])];
+  bool finite = true;
+  for (double k : key)
+    finite = finite && std::isfinite (k);
+  std::vector<int> order (static_cast<std::size_t> (ns));
+  for (int v = 0; v < ns; ++v)
+    order[static_cast<std::size_t> (v)] = v;
+  std::sort (order.begin (), order.end (), [&key] (int a, int b) {
+    return key[static_cast<std::size_t> (a)] < key[static_cast<std::size_t> (b)] ||
+           (key[static_cast<std::size_t> (a)] == key[static_cast<std::size_t> (b)] && a < b);
+  });
+  std::vector<double> sorted_key (static_cast<std::size_t> (ns));
+  for (int i = 0; i < ns; ++i)
+    sorted_key[static_cast<std::size_t> (i)] = key[static_cast<std::size_t> (order[static_cast<std::size_t> (i)])];
+  threads = std::max (1, threads);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int t = 0; t < nt; ++t) {
     double q[kNumExtremities];
     for (int e = 0; e < kNumExtremities; ++e)
@@ -118,13 +142,43 @@ matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_b
     const double qf = front ? scale * template_body.front_distance[static_cast<std::size_t> (template_nodes[static_cast<std::size_t> (t)])] : 0.0;
     double best = std::numeric_limits<double>::infinity ();
     int best_node = -1;
-    for (int v = 0; v < ns; ++v) {
+    // The same sum, term for term, as the unpruned search; continued while it does not exceed
+    // best, so that a tie is recognised.
+    auto visit = [&] (int v) {
       double sum = front ? front_weight * std::abs (qf - scan_body.front_distance[static_cast<std::size_t> (v)]) : 0.0;
-      for (int k = 0; k < count && sum < best; ++k)
+      for (int k = 0; k < count && sum <= best; ++k)
         sum += std::abs (q[present[k]] - scan_body.distance[static_cast<std::size_t> (present[k])][static_cast<std::size_t> (v)]);
-      if (sum < best) {
+      if (sum < best || (sum == best && v < best_node)) {
         best = sum;
         best_node = v;
+      }
+    };
+    const double q0 = q[present[0]];
+    if (!finite || !std::isfinite (q0)) {
+      for (int v = 0; v < ns; ++v)
+        visit (v);
+    }
+    else {
+      int up = static_cast<int> (std::lower_bound (sorted_key.begin (), sorted_key.end (), q0) - sorted_key.begin ());
+      int down = up - 1;
+      bool go_up = up < ns, go_down = down >= 0;
+      while (go_up || go_down) {
+        if (go_up) {
+          if (sorted_key[static_cast<std::size_t> (up)] - q0 > best)
+            go_up = false;
+          else {
+            visit (order[static_cast<std::size_t> (up)]);
+            go_up = ++up < ns;
+          }
+        }
+        if (go_down) {
+          if (q0 - sorted_key[static_cast<std::size_t> (down)] > best)
+            go_down = false;
+          else {
+            visit (order[static_cast<std::size_t> (down)]);
+            go_down = --down >= 0;
+          }
+        }
       }
     }
     scan_nodes[static_cast<std::size_t> (t)] = best_node;

@@ -193,7 +193,7 @@ ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
                                    template_nodes_.end ());
   std::vector<int> scan_nodes;
   std::vector<double> residual;
-  matchByDescriptor (template_body_, scan_body_, scan_result_.scale, extended, scan_nodes, residual);
+  matchByDescriptor (template_body_, scan_body_, scan_result_.scale, extended, scan_nodes, residual, parameters_.threads);
   for (std::size_t i = 0; i < extended.size (); ++i)
     pairs.push_back ({template_.graph.representative[static_cast<std::size_t> (extended[i])],
                       scan_.graph.representative[static_cast<std::size_t> (scan_nodes[i])], residual[i], -1});

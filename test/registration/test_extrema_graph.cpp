@@ -81,9 +81,10 @@ struct MatchResult
 MatchResult
 matchWithThreads (const Eigen::MatrixX3d& scan, int threads)
 {
-  const int before = omp_get_max_threads ();
-  omp_set_num_threads (threads);
   ExtremaMatcher m;
+  autopose::registration::ExtremaParameters p;
+  p.threads = threads;
+  m.setParameters (p);
   MatchResult r;
   if (m.setTemplate (setup ().samples.points, nullptr)) {
     r.ok = m.match (scan, nullptr, r.pairs);
@@ -91,7 +92,6 @@ matchWithThreads (const Eigen::MatrixX3d& scan, int threads)
     r.index = m.getScanExtremities ().index;
     r.nodes = m.getScanAnalysis ().graph.size ();
   }
-  omp_set_num_threads (before);
   return r;
 }
 
@@ -121,8 +121,8 @@ TEST (ExtremaGraph, GeodesicDistancesEqualTheTextbookDijkstraBitForBit)
   }
 }
 
-// The parallel parts (candidate fields, graph cells, descriptor matching) must give exactly the
-// pairs of a single thread: same labelled points, same graph, same pairs in the same order.
+// The parallel parts (ExtremaParameters::threads: candidate fields, descriptor matching) must give
+// exactly the pairs of a single thread: same labelled points, same graph, same pairs in the same order.
 // arms_crossed and knee_raised at sigma 20 mm go through the finer graph (the analysis' refinement
 // and the matcher's retry); walking clean through the normal path.
 TEST (ExtremaGraph, OneThreadAndAllThreadsGiveIdenticalPairs)
@@ -136,7 +136,7 @@ TEST (ExtremaGraph, OneThreadAndAllThreadsGiveIdenticalPairs)
   for (const auto& c : cases) {
     const Eigen::MatrixX3d scan = simulate (c.preset, c.k, c.sigma);
     const MatchResult one = matchWithThreads (scan, 1);
-    const MatchResult all = matchWithThreads (scan, std::max (2, omp_get_num_procs ()));
+    const MatchResult all = matchWithThreads (scan, std::max (2, omp_get_num_procs ()));  // oversubscribed is fine here
     // The crossed arms at sigma 20 mm keep the finer graph (about 8,300 nodes against 4,000): the
     // path this test is about.
     if (std::string (c.preset) == "arms_crossed") {

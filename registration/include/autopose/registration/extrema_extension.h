@@ -30,10 +30,12 @@ addFrontLandmark (const BodyGraph& graph, LabelledBody& body);
   * scan node rather than over a second farthest-point set (that removes the sampling floor).
   * When both bodies have a front landmark, its distance is a sixth descriptor component.
   * \param[out] scan_nodes matched scan node per template node
-  * \param[out] residual Manhattan descriptor distance / (scale x template head-foot distance) */
+  * \param[out] residual Manhattan descriptor distance / (scale x template head-foot distance)
+  * \param[in] threads OpenMP threads over the template nodes (ExtremaParameters::threads) */
 void
 matchByDescriptor (const LabelledBody& template_body, const LabelledBody& scan_body, double scale,
-                   const std::vector<int>& template_nodes, std::vector<int>& scan_nodes, std::vector<double>& residual);
+                   const std::vector<int>& template_nodes, std::vector<int>& scan_nodes, std::vector<double>& residual,
+                   int threads = 1);
 
 /** \brief For each scan node, the template node (among candidates) of nearest descriptor; used
   * for reciprocal correspondences. */

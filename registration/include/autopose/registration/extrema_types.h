@@ -116,6 +116,11 @@ struct ExtremaParameters
     * the refused sigma 10 mm crossed arms into a right partial labelling and changes nothing else
     * in the benchmark. */
   double refine_factor = 2.0;
+  /** Threads for the candidates' distance fields and the descriptor matching (OpenMP). 1 = serial,
+    * the default: on the shared 2-core machine two threads made the stage 4x slower whenever other
+    * processes ran (every parallel region waits for a descheduled thread), while serial stays
+    * within 50 ms (doc/correspondence.md step 14). The results do not depend on it. */
+  int threads = 1;
 };
 
 /** \brief Five labelled extremities of one shape. Index -1 = not found. \ingroup registration */
