@@ -694,13 +694,16 @@ main (int argc, char** argv)
   std::ofstream f (out);
   f << "# Benchmark: extremity correspondences\n\n"
     << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "") << (hidden ? " -hidden" : "")
+    << (repeat > 1 ? " -repeat " + std::to_string (repeat) : std::string ())
+    << (parameters.threads > 1 ? " -threads " + std::to_string (parameters.threads) : std::string ())
     << "` (Release, this machine). Every scan gets a seeded rigid motion. \"all five within 5 %\": every labelled\n"
     << "extremity lies within 5 % of body height of its true position (left/right included). \"left/right right\": of all\n"
     << "cases, those accepted with each hand and foot nearer its own truth than the other side's. Extended errors: distance\n"
     << "between the matched scan point and where the template sample truly lies, over all extended pairs of accepted\n"
     << "cases. Stage time: matching one scan to the analysed template (" << (gps ? "embeddings given" : "no embeddings")
-    << "), without loading; wall time and process CPU time (all threads; less affected by the\n"
-    << "other processes of a shared machine).\n\n"
+    << "), without loading, on " << parameters.threads << " thread(s); wall time and process CPU time (all threads; less affected by the\n"
+    << "other processes of a shared machine)" << (repeat > 1 ? ", of the fastest of " + std::to_string (repeat) + " runs per scan" : std::string ())
+    << "; median and maximum over the condition's cases.\n\n"
     << md.str ();
   if (!f) {
     print_error ("Cannot write %s.\n", out.c_str ());

@@ -99,3 +99,12 @@ autopose_add_test(test_extrema_graph SOURCES test_extrema_graph.cpp
 # -- posing: roll search of the labelled extremities --
 autopose_add_test(test_extremity_roll SOURCES test_extremity_roll.cpp
   DEPS autopose_registration autopose_simulation autopose_common TIMEOUT 60)
+# -- correspondences: autopose_benchmark_correspondence smoke runs (the benchmark itself is run by hand:
+# doc/benchmark_correspondence.md): help exits 0; a bad -repeat or -threads exits 1 with a message --
+if(TARGET autopose_benchmark_correspondence)
+  add_test(NAME autopose_benchmark_correspondence_help COMMAND autopose_benchmark_correspondence -h)
+  add_test(NAME autopose_benchmark_correspondence_bad_repeat COMMAND autopose_benchmark_correspondence -repeat 0)
+  add_test(NAME autopose_benchmark_correspondence_bad_threads COMMAND autopose_benchmark_correspondence -threads 0)
+  set_tests_properties(autopose_benchmark_correspondence_bad_repeat autopose_benchmark_correspondence_bad_threads
+    PROPERTIES WILL_FAIL TRUE)
+endif()
