@@ -161,8 +161,9 @@ TEST (ExtremaPartial, ArmsCrossedFiveOnTheFinerGraph)
     const int other_side[5] = {0, 2, 1, 4, 3};
     for (int e = 0; e < 5; ++e) {
       EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
-      if (e != 0)
+      if (e != 0) {
         EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+      }
     }
   }
 }
@@ -286,8 +287,9 @@ TEST (ExtremaPartial, OneCameraSidesFromTheToeCap)
     EXPECT_GE (res.side_confidence, m.getParameters ().min_side_confidence);
     for (int e = 0; e < 5; ++e) {
       EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
-      if (e != 0)
+      if (e != 0) {
         EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+      }
     }
   }
 }
