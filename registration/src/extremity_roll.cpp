@@ -113,54 +113,73 @@ searchRoll (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos
   const Eigen::Matrix4d fit = Eigen::umeyama (rest, current, false);
   const Eigen::Matrix3Xd base = (fit.block<3, 3> (0, 0) * rest).colwise () + fit.block<3, 1> (0, 3);
 
+  // The score is a mean: every s-th sample and point (at most ~200 and ~400, a hand of the default
+  // template has ~400 samples and ~500-1,500 points) gives the same curve at a fraction of the cost
+  // (the search runs for every labelled extremity of every pose).
+  const Eigen::Index sample_step = (n + 499) / 500, point_step = (points.rows () + 799) / 800;
+  const Eigen::Index m = (n + sample_step - 1) / sample_step, mp = (points.rows () + point_step - 1) / point_step;
+  Eigen::Matrix3Xd base_few (3, m);
+  for (Eigen::Index i = 0; i < m; ++i)
+    base_few.col (i) = base.col (i * sample_step);
+  Eigen::MatrixX3d few_points (mp, 3);
+  for (Eigen::Index i = 0; i < mp; ++i)
+    few_points.row (i) = points.row (i * point_step);
+
   detail::NearestNeighbour scan_tree, turned_tree;
-  scan_tree.build (points, points.rows ());
-  std::vector<int> index;
+  scan_tree.build (few_points, mp);
+  std::vector<int> index, used;
   std::vector<float> d2;
-  Eigen::MatrixX3d q (n, 3), best_q;
+  Eigen::MatrixX3d q (m, 3);
+  Eigen::Matrix3Xd from (3, m), to (3, m);
   result.scores.resize (static_cast<std::size_t> (angles));
   int best = 0;
+  Eigen::Matrix4d best_transform = Eigen::Matrix4d::Identity ();
   for (int k = 0; k < angles; ++k)
   {
     const double angle = 2.0 * M_PI * k / angles;
-    const Eigen::Matrix3d R = Eigen::AngleAxisd (angle, axis).toRotationMatrix ();
-    q = ((R * (base.colwise () - pivot)).colwise () + pivot).transpose ();
+    // The candidate as one rigid map of the placed rest shape: the turn about the pivot, then the
+    // ICP steps.
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity ();
+    M.block<3, 3> (0, 0) = Eigen::AngleAxisd (angle, axis).toRotationMatrix ();
+    M.block<3, 1> (0, 3) = pivot - M.block<3, 3> (0, 0) * pivot;
+    q = ((M.block<3, 3> (0, 0) * base_few).colwise () + M.block<3, 1> (0, 3)).transpose ();
     // A few rigid ICP steps (pairs within the truncation) settle each start on the scan, so that
     // a small offset of the rigid placement does not decide between the turns.
     for (int step = 0; step < 3; ++step)
     {
-      scan_tree.query (q, n, index, d2);
-      std::vector<int> used;
-      for (Eigen::Index i = 0; i < n; ++i)
+      scan_tree.query (q, m, index, d2);
+      used.clear ();
+      for (Eigen::Index i = 0; i < m; ++i)
         if (std::sqrt (static_cast<double> (d2[i])) < truncation)
           used.push_back (static_cast<int> (i));
       if (used.size () < 10)
         break;
-      Eigen::Matrix3Xd from (3, used.size ()), to (3, used.size ());
-      for (std::size_t u = 0; u < used.size (); ++u)
+      const Eigen::Index nu = static_cast<Eigen::Index> (used.size ());
+      for (Eigen::Index u = 0; u < nu; ++u)
       {
         from.col (u) = q.row (used[u]).transpose ();
-        to.col (u) = points.row (index[used[u]]).transpose ();
+        to.col (u) = few_points.row (index[used[u]]).transpose ();
       }
-      const Eigen::Matrix4d T = Eigen::umeyama (from, to, false);
+      const Eigen::Matrix4d T = Eigen::umeyama (from.leftCols (nu), to.leftCols (nu), false);
       q = ((q * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ()).eval ();
+      M = T * M;
     }
     // Truncated: samples the scan did not see (occlusion) and scan points of a neighbouring part
     // cost at most the truncation, so they cannot decide the turn.
-    scan_tree.query (q, n, index, d2);
+    scan_tree.query (q, m, index, d2);
     double to_scan = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index i = 0; i < m; ++i)
       to_scan += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
-    turned_tree.build (q, n);
-    turned_tree.query (points, points.rows (), index, d2);
+    turned_tree.build (q, m);
+    turned_tree.query (few_points, mp, index, d2);
     double to_mesh = 0.0;
-    for (Eigen::Index i = 0; i < points.rows (); ++i)
+    for (Eigen::Index i = 0; i < mp; ++i)
       to_mesh += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
-    result.scores[static_cast<std::size_t> (k)] = to_scan / n + to_mesh / points.rows ();
+    result.scores[static_cast<std::size_t> (k)] = to_scan / m + to_mesh / mp;
     if (k == 0 || result.scores[static_cast<std::size_t> (k)] < result.scores[static_cast<std::size_t> (best)])
     {
       best = k;
-      best_q = q;
+      best_transform = M;
     }
   }
   result.samples = static_cast<int> (n);
@@ -169,7 +188,7 @@ searchRoll (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos
   result.score_best = result.scores[static_cast<std::size_t> (best)];
   const double degrees = 360.0 * best / angles;
   result.angle = degrees > 180.0 ? degrees - 360.0 : degrees;
-  turned = best_q;
+  turned = ((best_transform.block<3, 3> (0, 0) * base).colwise () + best_transform.block<3, 1> (0, 3)).transpose ();
   return result;
 }
 

@@ -114,6 +114,9 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   EXPECT_LT (e[n1 - 1], e[0]);
   EXPECT_LT (e.back (), e[n1]);
   EXPECT_EQ (reg.getControlPointDisplacements ().rows (), f.bundle->volume.numVertices ());
+  // 60 exact pairs with distance 0 are not extremity labels (at most five): no roll search.
+  EXPECT_TRUE (reg.getResult ().roll_searches.empty ());
+  EXPECT_EQ (reg.getResult ().turned_regions, 0);
 }
 
 TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
