@@ -384,6 +384,17 @@ main (int argc, char** argv)
                 reg.hasConverged () ? "converged" : "NOT converged", result.scale, result.rejected_correspondences,
                 result.rechecked_correspondences, result.recheck_reverted ? " (re-checked flow fitted worse: reverted)" : "",
                 result.plastic_rounds);
+    if (!result.roll_searches.empty ()) {
+      // The roll search (doc/posing.md): a hand or foot turned about its limb's axis fits the
+      // surface as well as the right one; say which regions it turned, by how much.
+      print_info ("  roll search of %zu labelled region(s): %d turned", result.roll_searches.size (),
+                  result.turned_regions);
+      for (const auto& roll : result.roll_searches)
+        if (roll.turned)
+          print_info (" (%.0f deg, score %.2f of the current)", roll.angle,
+                      roll.score_current > 0.0 ? roll.score_best / roll.score_current : 0.0);
+      print_info ("\n");
+    }
 
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
     const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
