@@ -296,6 +296,7 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
     view.truth_text = text;
   }
   autopose::tools::setLabelledExtremities (view, tips, swap_mask);
+  autopose::tools::quietVtkWarnings ();
   pcl::visualization::PCLVisualizer viewer ("autopose_benchmark_pose");
   autopose::tools::showPoseResult (viewer, view);
   const bool ok = autopose::tools::saveScreenshotWhole (viewer, path);
@@ -849,6 +850,7 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
   }
   if (!autopose::tools::hasDisplay ())
     return rows;
+  autopose::tools::quietVtkWarnings ();
   pcl::visualization::PCLVisualizer viewer ("Figure 5");
   const int panels = 1 + static_cast<int> (rows.size ());
   autopose::TriangleMesh scan_mesh;

@@ -223,6 +223,7 @@ main (int argc, char** argv)
     print_info (" s\n");
 
     if (vis || !screenshot.empty ()) {
+      autopose::tools::quietVtkWarnings ();
       pcl::visualization::PCLVisualizer viewer ("autopose_control_mesh");
       const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1.0, 1.0, 1.0);

@@ -24,6 +24,7 @@
 
 #include <Eigen/SVD>
 
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <string>
@@ -119,6 +120,49 @@ addExtremities (pcl::visualization::PCLVisualizer& v, const Cloud& cloud, const 
     v.addText3D (extremityName (e), p, radius * 1.5, kLabelColour[e][0], kLabelColour[e][1], kLabelColour[e][2],
                  id + "t" + extremityName (e), viewport);
   }
+}
+
+/** A refused or partial labelling: every extremity candidate of the scan's analysis, so that a
+  * person sees why (a hand merged into the body has a weak peak or none). Yellow: strong enough to
+  * be labelled; grey: weaker. The strength is written beside it. */
+void
+addCandidates (pcl::visualization::PCLVisualizer& v, const autopose::registration::BodyAnalysis& body,
+               const Eigen::RowVector3d& offset, double min_strength, double radius, int viewport)
+{
+  for (std::size_t c = 0; c < body.candidates.size (); ++c) {
+    const Eigen::RowVector3d q = body.graph.nodes.row (body.candidates[c]) + offset;
+    const pcl::PointXYZ p (static_cast<float> (q.x ()), static_cast<float> (q.y ()), static_cast<float> (q.z ()));
+    const bool strong = body.strength[c] >= min_strength;
+    const double r = strong ? 1.0 : 0.6, g = strong ? 0.9 : 0.6, b = strong ? 0.2 : 0.6;
+    const std::string id = "candidate" + std::to_string (c);
+    v.addSphere (p, 0.7 * radius, r, g, b, id, viewport);
+    char text[32];
+    std::snprintf (text, sizeof (text), "%.2f", body.strength[c]);
+    v.addText3D (text, pcl::PointXYZ (p.x + static_cast<float> (radius), p.y, p.z), radius * 1.2, r, g, b, id + "t", viewport);
+  }
+}
+
+/** A message over several lines at the bottom of a half-window viewport (long refusals ran over
+  * into the other viewport). */
+void
+addWrappedText (pcl::visualization::PCLVisualizer& v, const std::string& text, const std::string& id, int viewport)
+{
+  const std::size_t width = 105;  // characters per line at font size 14 in an 800-pixel viewport
+  std::vector<std::string> lines;
+  std::istringstream words (text);
+  std::string word, line;
+  while (words >> word) {
+    if (!line.empty () && line.size () + 1 + word.size () > width) {
+      lines.push_back (line);
+      line.clear ();
+    }
+    line += (line.empty () ? "" : " ") + word;
+  }
+  if (!line.empty ())
+    lines.push_back (line);
+  for (std::size_t i = 0; i < lines.size (); ++i)
+    v.addText (lines[i], 10, static_cast<int> (10 + 18 * (lines.size () - 1 - i)), 14, 1, 1, 1, id + std::to_string (i),
+               viewport);
 }
 
 } // namespace
@@ -278,6 +322,7 @@ main (int argc, char** argv)
     }
 
     if (vis || !screenshot.empty ()) {
+      autopose::tools::quietVtkWarnings ();
       pcl::visualization::PCLVisualizer v ("autopose_correspond");
       const autopose::tools::VisualizerTeardown teardown (v);
       int model = 0, spectral = 0;
@@ -290,8 +335,9 @@ main (int argc, char** argv)
       const Eigen::Vector3d hi = sampled.points.colwise ().maxCoeff ().transpose ();
       const Eigen::MatrixX3d scan_m = autopose::cloudToPoints (*scan);
       const Eigen::Vector3d slo = scan_m.colwise ().minCoeff ().transpose ();
+      const Eigen::RowVector3d offset (hi.x () + 0.3 * (hi - lo).norm () - slo.x (), lo.y () - slo.y (), 0.0);
       Eigen::MatrixX3d moved = scan_m;
-      moved.rowwise () += (Eigen::Vector3d (hi.x () + 0.3 * (hi - lo).norm () - slo.x (), lo.y () - slo.y (), 0.0)).transpose ();
+      moved.rowwise () += offset;
       Cloud::Ptr scan_shown = autopose::pointsToCloud (moved);
       const double radius = 0.02 * (hi - lo).norm ();
       addBody (v, source, "template", 0.7, 0.7, 0.7, model);
@@ -300,10 +346,14 @@ main (int argc, char** argv)
       addExtremities (v, *scan_shown, result.index, radius, "sm", model);
       if (!corr.empty ())
         v.addCorrespondences<pcl::PointXYZ> (source, scan_shown, corr, "cm", model);
-      v.addText (result.complete   ? "model space: labelled extremities and correspondences"
-                 : result.accepted ? ("partial: " + est.getMessage ()).substr (0, 120)
-                                   : ("refused: " + est.getMessage ()).substr (0, 120),
-                 10, 10, 14, 1, 1, 1, "tm_text", model);
+      if (!result.complete)
+        addCandidates (v, est.getMatcher ().getScanAnalysis (), offset, par.min_labelled_strength, radius, model);
+      addWrappedText (v,
+                      result.complete   ? "model space: labelled extremities and correspondences"
+                      : result.accepted ? est.getMessage () + " (yellow: candidates strong enough to label, grey: weaker)"
+                                        : "refused: " + est.getMessage () + " (yellow: candidates strong enough to "
+                                                                           "label, grey: weaker)",
+                      "tm_text", model);
       // Embedding space (paper Figure 4): scan embedding aligned on the five extremities.
       if (source_embedding.rows () > 0) {
         const double escale = (source_embedding.leftCols (3).colwise ().maxCoeff () - source_embedding.leftCols (3).colwise ().minCoeff ()).norm ();
@@ -328,7 +378,9 @@ main (int argc, char** argv)
           }
         }
         addExtremities (v, *tcloud, est.getSourceExtremities ().index, 0.02 * escale, "ts", spectral);
-        v.addText ("squeezed GPS embeddings, scan aligned on the extremities", 10, 10, 14, 1, 1, 1, "ts_text", spectral);
+        v.addText (result.complete ? "squeezed GPS embeddings, scan aligned on the extremities"
+                                   : "squeezed GPS embedding of the template (the scan's is aligned when all five are labelled)",
+                   10, 10, 14, 1, 1, 1, "ts_text", spectral);
       }
       v.resetCamera ();
       v.setSize (1600, 900);

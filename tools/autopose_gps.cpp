@@ -126,6 +126,7 @@ showEmbedding (const pcl::PointCloud<pcl::PointXYZ>& body, const autopose::Spect
       p.data[c] = c < k ? static_cast<float> ((e.gps (i, c) - emb_centre[c]) / emb_size * body_size) : 0.0f;
     right->push_back (p);
   }
+  autopose::tools::quietVtkWarnings ();
   pcl::visualization::PCLVisualizer viewer ("autopose_gps: body coloured by phi_1 | GPS embedding");
   const autopose::tools::VisualizerTeardown teardown (viewer);
   viewer.setSize (1200, 600);

@@ -309,6 +309,7 @@ main (int argc, char** argv)
     pcl::visualization::PCLVisualizer::Ptr viewer;
     if (vis)
     {
+      autopose::tools::quietVtkWarnings ();
       viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
       viewer->setBackgroundColor (1, 1, 1);
       pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> grey (scan, 90, 90, 90);
@@ -498,7 +499,10 @@ main (int argc, char** argv)
                            : 0;
       autopose::tools::setLabelledExtremities (view, est->getTargetExtremities (), swap);
       if (!viewer)
+      {
+        autopose::tools::quietVtkWarnings ();
         viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
+      }
       viewer->removeAllPointClouds ();
       viewer->removeAllShapes ();
       viewer->removePolygonMesh ("control");

@@ -206,6 +206,7 @@ main (int argc, char** argv)
     }
 
     if (all_poses) {
+      autopose::tools::quietVtkWarnings ();
       pcl::visualization::PCLVisualizer viewer ("autopose_simulate: pose presets");
       const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1, 1, 1);
@@ -294,6 +295,7 @@ main (int argc, char** argv)
     print_info (" in "); print_value ("%.0f ms\n", tt.toc ());
 
     if (vis) {
+      autopose::tools::quietVtkWarnings ();
       pcl::visualization::PCLVisualizer viewer ("autopose_simulate");
       const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1, 1, 1);

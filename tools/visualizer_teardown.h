@@ -3,6 +3,7 @@
 
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include <vtkLogger.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 
@@ -48,6 +49,15 @@ pinDriDrivers ()
 
 } // namespace detail
 #endif
+
+/** \brief Keeps VTK's own warnings off the terminal; errors are still shown. VTK 9.1 logs a dozen
+  * deprecation WARN lines (vtkOpenGLPolyDataMapper::SetVertexShaderCode ...) for the text actors
+  * PCL 1.13 draws, which bury the tool's own output. Call before a viewer is created. */
+inline void
+quietVtkWarnings ()
+{
+  vtkLogger::SetStderrVerbosity (vtkLogger::VERBOSITY_ERROR);
+}
 
 /** \brief Breaks PCL 1.13's reference cycle so that the viewer's scene is freed with it (see
   * VisualizerTeardown); call it when the viewer will not be used again. */
