@@ -61,23 +61,25 @@ template <typename PointSource, typename PointTarget, typename Scalar = float>
 class NonRigidGradientFlowRegistration : public pcl::PCLBase<PointSource>
 {
 public:
-  using Ptr = pcl::shared_ptr<NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>;
-  using ConstPtr = pcl::shared_ptr<const NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>;
-  using Matrix4 = Eigen::Matrix<Scalar, 4, 4>;
-  using PointCloudSource = pcl::PointCloud<PointSource>;
-  using PointCloudSourcePtr = typename PointCloudSource::Ptr;
-  using PointCloudSourceConstPtr = typename PointCloudSource::ConstPtr;
-  using PointCloudTarget = pcl::PointCloud<PointTarget>;
-  using PointCloudTargetPtr = typename PointCloudTarget::Ptr;
-  using PointCloudTargetConstPtr = typename PointCloudTarget::ConstPtr;
+  using Ptr = pcl::shared_ptr<NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>; ///< shared pointer
+  using ConstPtr = pcl::shared_ptr<const NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>>; ///< shared pointer to const
+  using Matrix4 = Eigen::Matrix<Scalar, 4, 4>; ///< homogeneous transformation (getFinalTransformation)
+  using PointCloudSource = pcl::PointCloud<PointSource>; ///< template points (rest pose)
+  using PointCloudSourcePtr = typename PointCloudSource::Ptr; ///< shared pointer to template points
+  using PointCloudSourceConstPtr = typename PointCloudSource::ConstPtr; ///< shared pointer to const template points
+  using PointCloudTarget = pcl::PointCloud<PointTarget>; ///< the scan
+  using PointCloudTargetPtr = typename PointCloudTarget::Ptr; ///< shared pointer to the scan
+  using PointCloudTargetConstPtr = typename PointCloudTarget::ConstPtr; ///< shared pointer to the const scan
+  /** Any PCL correspondence estimator; ExtremaCorrespondenceEstimation is the one that needs no initial alignment. */
   using CorrespondenceEstimation = pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>;
-  using CorrespondenceEstimationPtr = typename CorrespondenceEstimation::Ptr;
-  using CorrespondenceRejectorPtr = pcl::registration::CorrespondenceRejector::Ptr;
+  using CorrespondenceEstimationPtr = typename CorrespondenceEstimation::Ptr; ///< shared pointer to the estimator
+  using CorrespondenceRejectorPtr = pcl::registration::CorrespondenceRejector::Ptr; ///< shared pointer to a PCL rejector
   /** As pcl::Registration: the current control surface vertices and their correspondence
     * indices, the target and its indices. Called once per iteration. */
   using UpdateVisualizerCallbackSignature = void (const pcl::PointCloud<PointSource>&, const pcl::Indices&,
                                                   const pcl::PointCloud<PointTarget>&, const pcl::Indices&);
 
+  /** \brief Empty: set the template bundle, source, target and correspondences (or an estimator), then align. */
   NonRigidGradientFlowRegistration () = default;
 
   /** \brief Template points in the rest pose that correspondences index (index_query).
@@ -88,18 +90,21 @@ public:
     source_ = cloud;
     pcl::PCLBase<PointSource>::setInputCloud (cloud);
   }
+  /** \brief The template points set by setInputSource (null when not set). */
   PointCloudSourceConstPtr
   getInputSource () const { return (source_); }
 
   /** \brief The scan. */
   void
   setInputTarget (const PointCloudTargetConstPtr& cloud) { target_ = cloud; }
+  /** \brief The scan set by setInputTarget (null when not set). */
   PointCloudTargetConstPtr
   getInputTarget () const { return (target_); }
 
   /** \brief Template mesh, control volume and mean value weights (surface::loadOrBuildTemplateBundle). */
   void
   setTemplateBundle (const std::shared_ptr<const TemplateBundle>& bundle) { bundle_ = bundle; }
+  /** \brief The template bundle set by setTemplateBundle (null when not set). */
   std::shared_ptr<const TemplateBundle>
   getTemplateBundle () const { return (bundle_); }
 
@@ -142,11 +147,14 @@ public:
     * choice), and which of them was kept. */
   const std::vector<CorrespondenceHypothesisFit>&
   getHypothesisFits () const { return (hypothesis_fits_); }
+  /** \brief Index into getHypothesisFits of the fit kept by the last align (-1 before any). */
   int
   getChosenHypothesis () const { return (chosen_hypothesis_); }
 
+  /** \brief Appends a PCL rejector, applied in order to the correspondences before the pre-alignment. */
   void
   addCorrespondenceRejector (const CorrespondenceRejectorPtr& rejector) { rejectors_.push_back (rejector); }
+  /** \brief Removes every rejector. */
   void
   clearCorrespondenceRejectors () { rejectors_.clear (); }
 
@@ -157,12 +165,14 @@ public:
   /** \brief All parameters (GradientFlowParameters, doc/posing.md). */
   void
   setParameters (const GradientFlowParameters& parameters) { parameters_ = parameters; }
+  /** \brief The parameters used by the next align. */
   const GradientFlowParameters&
   getParameters () const { return (parameters_); }
 
   /** \brief The shape-versus-fit knob (paper Figure 5): multiplies K_c and K_p. */
   void
   setAlignmentStiffness (double k) { parameters_.alignment_stiffness = k; }
+  /** \brief The shape-versus-fit knob (1 by default). */
   double
   getAlignmentStiffness () const { return (parameters_.alignment_stiffness); }
 
@@ -170,12 +180,14 @@ public:
     * rounds = 0: the posed template is the cage's MVC image alone, as in the paper). */
   void
   setSurfaceDetail (const SurfaceDetailParameters& parameters) { detail_ = parameters; }
+  /** \brief The parameters of the final normal-offset step. */
   const SurfaceDetailParameters&
   getSurfaceDetail () const { return (detail_); }
 
   /** \brief Safety limit of iterations per stage (convergence normally stops earlier). */
   void
   setMaximumIterations (int n) { parameters_.max_iterations_per_stage = n; }
+  /** \brief The iteration safety limit per stage. */
   int
   getMaximumIterations () const { return (parameters_.max_iterations_per_stage); }
 
@@ -235,6 +247,7 @@ public:
   const std::string&
   getErrorMessage () const { return (error_); }
 
+  /** \brief "NonRigidGradientFlowRegistration", as pcl::Registration::getClassName. */
   const std::string&
   getClassName () const { return (reg_name_); }
 
@@ -254,30 +267,30 @@ protected:
   poseWith (const pcl::Correspondences& correspondences, const PointCloudSource& source, const Eigen::MatrixX3d& scan,
             const GradientFlowParameters& parameters, CorrespondenceHypothesisFit& fit);
 
-  std::string reg_name_ = "NonRigidGradientFlowRegistration";
-  PointCloudSourceConstPtr source_;
-  PointCloudTargetConstPtr target_;
-  std::shared_ptr<const TemplateBundle> bundle_;
-  pcl::CorrespondencesConstPtr correspondences_;
-  std::vector<pcl::CorrespondencesConstPtr> hypotheses_;
-  std::vector<int> hypothesis_masks_;
-  bool test_side_hypotheses_ = true;
-  double side_max_gap_ = 0.0;
-  std::vector<CorrespondenceHypothesisFit> hypothesis_fits_;
-  int chosen_hypothesis_ = -1;
-  CorrespondenceEstimationPtr estimation_;
-  std::vector<CorrespondenceRejectorPtr> rejectors_;
-  pcl::Correspondences used_correspondences_;
-  GradientFlowParameters parameters_;
-  SurfaceDetailParameters detail_;
-  std::function<UpdateVisualizerCallbackSignature> update_visualizer_;
+  std::string reg_name_ = "NonRigidGradientFlowRegistration"; ///< getClassName
+  PointCloudSourceConstPtr source_; ///< template points indexed by the correspondences (optional)
+  PointCloudTargetConstPtr target_; ///< the scan
+  std::shared_ptr<const TemplateBundle> bundle_; ///< template mesh, control volume, mean value weights
+  pcl::CorrespondencesConstPtr correspondences_; ///< given correspondences (or null: estimation_)
+  std::vector<pcl::CorrespondencesConstPtr> hypotheses_; ///< given candidate sets (replace correspondences_)
+  std::vector<int> hypothesis_masks_; ///< their left/right swap masks (labels in hypothesis_fits_)
+  bool test_side_hypotheses_ = true; ///< pose the side variants of an undecided labelling
+  double side_max_gap_ = 0.0; ///< side margin below which the variants are posed (<= 0: the estimator's)
+  std::vector<CorrespondenceHypothesisFit> hypothesis_fits_; ///< one per set posed by the last align
+  int chosen_hypothesis_ = -1; ///< the kept one
+  CorrespondenceEstimationPtr estimation_; ///< used when no correspondences are given
+  std::vector<CorrespondenceRejectorPtr> rejectors_; ///< applied in order
+  pcl::Correspondences used_correspondences_; ///< after rejection, of the kept hypothesis
+  GradientFlowParameters parameters_; ///< flow parameters
+  SurfaceDetailParameters detail_; ///< final normal-offset step
+  std::function<UpdateVisualizerCallbackSignature> update_visualizer_; ///< per-iteration callback (may be empty)
 
-  GradientFlowResult result_;
-  TriangleMesh posed_template_;
-  Eigen::MatrixX3f displacements_;
-  bool converged_ = false;
-  double fitness_ = std::numeric_limits<double>::quiet_NaN ();
-  std::string error_;
+  GradientFlowResult result_; ///< of the kept hypothesis
+  TriangleMesh posed_template_; ///< the posed template (double precision)
+  Eigen::MatrixX3f displacements_; ///< posed minus rest control vertices
+  bool converged_ = false; ///< both stages met their tolerances
+  double fitness_ = std::numeric_limits<double>::quiet_NaN (); ///< getFitnessScore
+  std::string error_; ///< why the last align failed (empty: it did not)
 };
 
 } // namespace registration
