@@ -20,10 +20,13 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "display_check.h"
+#include "view_camera.h"
 #include "visualizer_teardown.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -98,6 +101,38 @@ alignEmbedding (const Eigen::MatrixXd& scan, const Eigen::Matrix<double, 5, 3>& 
   return out;
 }
 
+/** The rigid motion that turns the scan into the template's frame for the picture: the best
+  * rotation (no reflection, no scale) of the extremities labelled on both, when three or more
+  * are; otherwise the identity. Display only: the matching never sees it. */
+Eigen::Isometry3d
+displayTurn (const Eigen::MatrixX3d& scan, const std::array<int, 5>& scan_index, const Eigen::MatrixX3d& templ,
+             const std::array<int, 5>& template_index)
+{
+  std::vector<Eigen::Vector3d> from, to;
+  for (std::size_t e = 0; e < 5; ++e)
+    if (scan_index[e] >= 0 && scan_index[e] < scan.rows () && template_index[e] >= 0 && template_index[e] < templ.rows ()) {
+      from.push_back (scan.row (scan_index[e]).transpose ());
+      to.push_back (templ.row (template_index[e]).transpose ());
+    }
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity ();
+  if (from.size () < 3)
+    return turn;
+  Eigen::Vector3d mf = Eigen::Vector3d::Zero (), mt = Eigen::Vector3d::Zero ();
+  for (std::size_t i = 0; i < from.size (); ++i) {
+    mf += from[i] / static_cast<double> (from.size ());
+    mt += to[i] / static_cast<double> (from.size ());
+  }
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero ();
+  for (std::size_t i = 0; i < from.size (); ++i)
+    cov += (to[i] - mt) * (from[i] - mf).transpose ();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd (cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity ();
+  fix (2, 2) = (svd.matrixU () * svd.matrixV ().transpose ()).determinant () < 0.0 ? -1.0 : 1.0;
+  turn.linear () = svd.matrixU () * fix * svd.matrixV ().transpose ();
+  turn.translation () = mt - turn.linear () * mf;
+  return turn;
+}
+
 const double kLabelColour[5][3] = {{1, 1, 1}, {1, 0.2, 0.2}, {0.2, 1, 0.2}, {1, 0.3, 1}, {0.2, 0.9, 1}};
 
 void
@@ -127,10 +162,10 @@ addExtremities (pcl::visualization::PCLVisualizer& v, const Cloud& cloud, const 
   * be labelled; grey: weaker. The strength is written beside it. */
 void
 addCandidates (pcl::visualization::PCLVisualizer& v, const autopose::registration::BodyAnalysis& body,
-               const Eigen::RowVector3d& offset, double min_strength, double radius, int viewport)
+               const Eigen::Isometry3d& shown, double min_strength, double radius, int viewport)
 {
   for (std::size_t c = 0; c < body.candidates.size (); ++c) {
-    const Eigen::RowVector3d q = body.graph.nodes.row (body.candidates[c]) + offset;
+    const Eigen::Vector3d q = shown * body.graph.nodes.row (body.candidates[c]).transpose ();
     const pcl::PointXYZ p (static_cast<float> (q.x ()), static_cast<float> (q.y ()), static_cast<float> (q.z ()));
     const bool strong = body.strength[c] >= min_strength;
     const double r = strong ? 1.0 : 0.6, g = strong ? 0.9 : 0.6, b = strong ? 0.2 : 0.6;
@@ -328,16 +363,24 @@ main (int argc, char** argv)
       int model = 0, spectral = 0;
       v.createViewPort (0.0, 0.0, 0.5, 1.0, model);
       v.createViewPort (0.5, 0.0, 1.0, 1.0, spectral);
+      autopose::tools::ownCamera (v, model);
+      autopose::tools::ownCamera (v, spectral);
       v.setBackgroundColor (0.1, 0.1, 0.15, model);
       v.setBackgroundColor (0.15, 0.1, 0.1, spectral);
-      // Model space: template on the left of the scan.
+      // Model space: template on the left of the scan. The scan is turned into the template's
+      // frame by the rigid fit of the extremities found on it (three or more, refused labellings
+      // too), so that a person compares like with like; shown as it is otherwise.
       const Eigen::Vector3d lo = sampled.points.colwise ().minCoeff ().transpose ();
       const Eigen::Vector3d hi = sampled.points.colwise ().maxCoeff ().transpose ();
       const Eigen::MatrixX3d scan_m = autopose::cloudToPoints (*scan);
-      const Eigen::Vector3d slo = scan_m.colwise ().minCoeff ().transpose ();
+      const Eigen::Isometry3d turn = displayTurn (scan_m, result.index, autopose::cloudToPoints (*source),
+                                                  est.getSourceExtremities ().index);
+      Eigen::MatrixX3d moved = (scan_m * turn.linear ().transpose ()).rowwise () + turn.translation ().transpose ();
+      const Eigen::Vector3d slo = moved.colwise ().minCoeff ().transpose ();
       const Eigen::RowVector3d offset (hi.x () + 0.3 * (hi - lo).norm () - slo.x (), lo.y () - slo.y (), 0.0);
-      Eigen::MatrixX3d moved = scan_m;
       moved.rowwise () += offset;
+      Eigen::Isometry3d shown = turn;
+      shown.pretranslate (offset.transpose ());
       Cloud::Ptr scan_shown = autopose::pointsToCloud (moved);
       const double radius = 0.02 * (hi - lo).norm ();
       addBody (v, source, "template", 0.7, 0.7, 0.7, model);
@@ -347,7 +390,7 @@ main (int argc, char** argv)
       if (!corr.empty ())
         v.addCorrespondences<pcl::PointXYZ> (source, scan_shown, corr, "cm", model);
       if (!result.complete)
-        addCandidates (v, est.getMatcher ().getScanAnalysis (), offset, par.min_labelled_strength, radius, model);
+        addCandidates (v, est.getMatcher ().getScanAnalysis (), shown, par.min_labelled_strength, radius, model);
       addWrappedText (v,
                       result.complete   ? "model space: labelled extremities and correspondences"
                       : result.accepted ? est.getMessage () + " (yellow: candidates strong enough to label, grey: weaker)"
@@ -355,7 +398,9 @@ main (int argc, char** argv)
                                                                            "label, grey: weaker)",
                       "tm_text", model);
       // Embedding space (paper Figure 4): scan embedding aligned on the five extremities.
+      Eigen::MatrixX3d spectral_points;  // everything shown in the embedding half, to frame it
       if (source_embedding.rows () > 0) {
+        spectral_points = source_embedding.leftCols (3);
         const double escale = (source_embedding.leftCols (3).colwise ().maxCoeff () - source_embedding.leftCols (3).colwise ().minCoeff ()).norm ();
         const Eigen::MatrixX3d te = source_embedding.leftCols (3);
         Cloud::Ptr tcloud = autopose::pointsToCloud (te);
@@ -372,17 +417,27 @@ main (int argc, char** argv)
               if (!aligned.row (i).allFinite ())
                 aligned.row (i).setConstant (0.0);
             Cloud::Ptr scloud = autopose::pointsToCloud (aligned);
+            Eigen::MatrixX3d both (spectral_points.rows () + aligned.rows (), 3);
+            both << spectral_points, aligned;
+            spectral_points = both;
             addBody (v, scloud, "scan_gps", 0.9, 0.7, 0.4, spectral);
             v.addCorrespondences<pcl::PointXYZ> (tcloud, scloud, corr, "cs", spectral);
-            addExtremities (v, *scloud, result.index, 0.02 * escale, "ss", spectral);
+            addExtremities (v, *scloud, result.index, 0.006 * escale, "ss", spectral);
           }
         }
-        addExtremities (v, *tcloud, est.getSourceExtremities ().index, 0.02 * escale, "ts", spectral);
+        addExtremities (v, *tcloud, est.getSourceExtremities ().index, 0.006 * escale, "ts", spectral);
         v.addText (result.complete ? "squeezed GPS embeddings, scan aligned on the extremities"
                                    : "squeezed GPS embedding of the template (the scan's is aligned when all five are labelled)",
                    10, 10, 14, 1, 1, 1, "ts_text", spectral);
       }
-      v.resetCamera ();
+      // Each half framed on its own (PCLVisualizer's viewports share one camera).
+      Eigen::MatrixX3d framed (sampled.points.rows () + moved.rows (), 3);
+      framed << sampled.points, moved;
+      const Eigen::Vector3d up_axis = up.size () == 3 ? Eigen::Vector3d (up[0], up[1], up[2]) : Eigen::Vector3d::UnitY ();
+      autopose::tools::frameViewport (v, model, framed, up_axis, Eigen::Vector3d::UnitZ (), 800.0 / 900.0, 1.2);
+      if (spectral_points.rows () > 0)
+        autopose::tools::frameViewport (v, spectral, spectral_points, Eigen::Vector3d::UnitY (),
+                                        Eigen::Vector3d::UnitZ (), 800.0 / 900.0);
       v.setSize (1600, 900);
       if (!screenshot.empty ()) {
         v.spinOnce (100);
