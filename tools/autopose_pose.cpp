@@ -498,6 +498,14 @@ main (int argc, char** argv)
                            ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
                            : 0;
       autopose::tools::setLabelledExtremities (view, est->getTargetExtremities (), swap);
+      // Seen from the posed body's front: the template's up (Y) and front (Z) turned by the
+      // pre-alignment, so a scan taken from any side is shown facing the viewer.
+      const Eigen::Matrix3d turn = reg.getFinalTransformation ().topLeftCorner<3, 3> ().cast<double> ();
+      if (turn.allFinite () && turn.col (1).norm () > 0.0 && turn.col (2).norm () > 0.0)
+      {
+        view.up = turn.col (1).normalized ();
+        view.front = turn.col (2).normalized ();
+      }
       if (!viewer)
       {
         autopose::tools::quietVtkWarnings ();

@@ -12,6 +12,8 @@
 #include <pcl/point_types.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include "view_camera.h"
+
 #include <vtkRenderWindow.h>
 
 #include <Eigen/Core>
@@ -143,6 +145,8 @@ struct PoseResultView
   std::string fit_text;                ///< e.g. "scan -> mesh mean 4.1 mm, ..."
   std::string truth_text;              ///< e.g. "vertex error mean 15.2 mm, ..."
   double mm = 1000.0;
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY ();     ///< the posed body's up (screen up)
+  Eigen::Vector3d front = Eigen::Vector3d::UnitZ ();  ///< the side of the body the camera looks at
 };
 
 /** The scan's labelled extremities as the view shows them, in the left/right variant the
@@ -214,7 +218,21 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
     v.addText (r.truth_text, 10, 30, 14, 0, 0, 0, "truth_figures", truth_port);
     addColourScale (v, "vertex error:", truth_max * r.mm, 10, 10, "truth_scale", truth_port);
   }
-  v.resetCamera ();
+  // Framed on the body, seen from its front (VTK's reset fits a bounding sphere: a small body).
+  // Both halves share one camera, so they turn together.
+  // One more point below the feet keeps the body clear of the legend at the bottom.
+  Eigen::MatrixX3d framed (r.posed->vertices.rows () + 6, 3);
+  framed.topRows (r.posed->vertices.rows ()) = r.posed->vertices;
+  const Eigen::VectorXd height_along_up = r.posed->vertices * r.up;
+  Eigen::Index lowest = 0;
+  height_along_up.minCoeff (&lowest);
+  framed.row (framed.rows () - 1) = r.posed->vertices.row (lowest) -
+                                    0.12 * (height_along_up.maxCoeff () - height_along_up.minCoeff ()) * r.up.transpose ();
+  for (int e = 0; e < 5; ++e)
+    framed.row (r.posed->vertices.rows () + e) = r.labelled[static_cast<std::size_t> (e)]
+                                                     ? Eigen::RowVector3d (r.extremity[static_cast<std::size_t> (e)].transpose ())
+                                                     : Eigen::RowVector3d (r.posed->vertices.row (0));
+  frameViewport (v, 0, framed, r.up, r.front, truth ? 700.0 / 800.0 : 1.0, 1.25);
   v.setSize (truth ? 1400 : 800, 800);
 }
 
