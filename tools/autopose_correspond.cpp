@@ -341,8 +341,12 @@ main (int argc, char** argv)
       print_error ("No correspondences: %s\n", est.getMessage ().c_str ());
     }
     else {
-      if (!result.complete)
-        print_warn ("Partial labelling: %s\n", est.getMessage ().c_str ());
+      if (!result.complete) {
+        // The estimator's message already starts with "partial labelling: ".
+        const std::string prefix = "partial labelling: ";
+        const std::string& why = est.getMessage ();
+        print_warn ("Partial labelling: %s\n", why.compare (0, prefix.size (), prefix) == 0 ? why.c_str () + prefix.size () : why.c_str ());
+      }
       print_highlight ("Wrote ");
       print_value ("%zu", corr.size ());
       print_info (" correspondences to ");
