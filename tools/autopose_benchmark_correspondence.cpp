@@ -117,6 +117,9 @@ printHelp (const char* name)
   print_info ("     -max_edge f = graph edges longer than f x the median are cut (default: ");
   print_value ("%g", autopose::registration::BodyGraphParameters ().max_edge_factor);
   print_info (")\n");
+  print_info ("     -contact g  = the contact retry's midpoint gap, x the voxel (default: ");
+  print_value ("%g", autopose::registration::ExtremaParameters ().contact_retry_gap);
+  print_info ("; 0 = off)\n");
   print_info ("     -only a,b   = only the conditions whose name contains one of these (comma separated, e.g.\n"
               "                   \"sigma 10,one camera\"); prints those rows, writes no file unless -out is given\n");
   print_info ("     -repeat n   = run each scan's stage n times and time the fastest run (default: 1; the\n"
@@ -309,7 +312,7 @@ main (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side", "-threads"},
+      {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side", "-threads"},
       {"-gps", "-hidden", "-no_partial", "-quick", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
@@ -352,6 +355,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
   parse_argument (argc, argv, "-refine", parameters.refine_factor);
+  parse_argument (argc, argv, "-contact", parameters.contact_retry_gap);
   parse_argument (argc, argv, "-side", parameters.min_side_confidence);
   parse_argument (argc, argv, "-threads", parameters.threads);
   if (parameters.threads < 1) {

@@ -681,3 +681,195 @@ persistentPeaks (const BodyGraph& graph, const std::vector<double>& f, double mi
 
 } // namespace registration
 } // namespace autopose
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+/** The input points binned on a dense grid of cells at least 2r wide (fewer cells to fill; a few
+  * points per cell): every point within r of a
+  * query lies in the 27 cells around the query's cell (an exact radius test, ~20 x cheaper than a
+  * kd-tree query for the ~15,000 edge midpoints of a body). */
+class PointBins
+{
+public:
+  PointBins (const Eigen::MatrixX3d& points, double r) : points_ (points)
+  {
+    lo_ = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
+    Eigen::Vector3d hi = -lo_;
+    for (Eigen::Index i = 0; i < points.rows (); ++i)
+      if (points.row (i).allFinite ()) {
+        lo_ = lo_.cwiseMin (points.row (i).transpose ());
+        hi = hi.cwiseMax (points.row (i).transpose ());
+      }
+    if (!(hi.x () >= lo_.x ()))
+      return;
+    // Cells of at least r, at most 2^22 of them (a huge box gets wider cells: still exact).
+    const Eigen::Vector3d extent = hi - lo_ + Eigen::Vector3d::Constant (r);
+    cell_ = std::max (2.0 * r, std::cbrt (extent.prod () / static_cast<double> (1 << 22)));
+    for (int a = 0; a < 3; ++a)
+      dims_[a] = static_cast<std::int64_t> (std::floor (extent[a] / cell_)) + 1;
+    start_.assign (static_cast<std::size_t> (dims_[0] * dims_[1] * dims_[2] + 1), 0);
+    std::vector<std::int64_t> cell_of (static_cast<std::size_t> (points.rows ()), -1);
+    for (Eigen::Index i = 0; i < points.rows (); ++i)
+      if (points.row (i).allFinite ()) {
+        cell_of[static_cast<std::size_t> (i)] = index (points.row (i).transpose ());
+        ++start_[static_cast<std::size_t> (cell_of[static_cast<std::size_t> (i)]) + 1];
+      }
+    for (std::size_t c = 1; c < start_.size (); ++c)
+      start_[c] += start_[c - 1];
+    members_.resize (static_cast<std::size_t> (start_.back ()));
+    std::vector<int> fill (start_.begin (), start_.end () - 1);
+    for (Eigen::Index i = 0; i < points.rows (); ++i)
+      if (cell_of[static_cast<std::size_t> (i)] >= 0)
+        members_[static_cast<std::size_t> (fill[static_cast<std::size_t> (cell_of[static_cast<std::size_t> (i)])]++)] =
+            static_cast<int> (i);
+  }
+  /** Whether any point lies within r of q (r at most the cell width). */
+  bool
+  anyWithin (const Eigen::Vector3d& q, double r) const
+  {
+    if (start_.empty ())
+      return false;
+    const double r2 = r * r;
+    std::array<std::int64_t, 3> c;
+    for (int a = 0; a < 3; ++a)
+      c[a] = static_cast<std::int64_t> (std::floor ((q[a] - lo_[a]) / cell_));
+    for (std::int64_t x = c[0] - 1; x <= c[0] + 1; ++x)
+      for (std::int64_t y = c[1] - 1; y <= c[1] + 1; ++y)
+        for (std::int64_t z = c[2] - 1; z <= c[2] + 1; ++z) {
+          if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2])
+            continue;
+          const std::size_t k = static_cast<std::size_t> ((x * dims_[1] + y) * dims_[2] + z);
+          for (int m = start_[k]; m < start_[k + 1]; ++m)
+            if ((points_.row (members_[static_cast<std::size_t> (m)]).transpose () - q).squaredNorm () <= r2)
+              return true;
+        }
+    return false;
+  }
+
+private:
+  std::int64_t
+  index (const Eigen::Vector3d& p) const
+  {
+    std::array<std::int64_t, 3> c;
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::min (dims_[a] - 1, std::max<std::int64_t> (0, static_cast<std::int64_t> (std::floor ((p[a] - lo_[a]) / cell_))));
+    return (c[0] * dims_[1] + c[1]) * dims_[2] + c[2];
+  }
+
+  const Eigen::MatrixX3d& points_;
+  Eigen::Vector3d lo_;
+  double cell_ = 1.0;
+  std::array<std::int64_t, 3> dims_{{0, 0, 0}};
+  std::vector<int> start_;
+  std::vector<int> members_;
+};
+
+} // namespace
+
+int
+cutContactEdges (const Eigen::MatrixX3d& points, BodyGraph& graph, double gap)
+{
+  const int n = graph.size ();
+  if (n < 10 || !(graph.voxel_size > 0.0))
+    return 0;
+  const double empty = gap * graph.voxel_size;
+  if (!(empty > 0.0))
+    return 0;
+  const PointBins bins (points, empty);
+  // A contact edge spans the air between two sheets: the midpoint of its two surface points is far
+  // from every input point, while on one sheet (even around a curved limb) it lies on or near it.
+  // Edges shorter than 1.2 voxels join neighbouring voxels of one sheet.
+  std::vector<char> cut (graph.targets.size (), 0);
+  int cuts = 0;
+  for (int v = 0; v < n; ++v) {
+    const int pv = graph.representative[static_cast<std::size_t> (v)];
+    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
+      const int u = graph.targets[static_cast<std::size_t> (e)];
+      if (u < v || graph.lengths[static_cast<std::size_t> (e)] < 1.2 * graph.voxel_size)
+        continue;
+      const int pu = graph.representative[static_cast<std::size_t> (u)];
+      const Eigen::Vector3d mid = 0.5 * (points.row (pv) + points.row (pu)).transpose ();
+      if (!bins.anyWithin (mid, empty)) {
+        cut[static_cast<std::size_t> (e)] = 1;
+        ++cuts;
+      }
+    }
+  }
+  if (cuts == 0)
+    return 0;
+  // Symmetric: an edge is cut when either direction is.
+  for (int v = 0; v < n; ++v)
+    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e)
+      if (cut[static_cast<std::size_t> (e)]) {
+        const int u = graph.targets[static_cast<std::size_t> (e)];
+        for (int f = graph.offsets[static_cast<std::size_t> (u)]; f < graph.offsets[static_cast<std::size_t> (u) + 1]; ++f)
+          if (graph.targets[static_cast<std::size_t> (f)] == v)
+            cut[static_cast<std::size_t> (f)] = 1;
+      }
+  // A contact is a second connection: a cut that splits a piece off was not one. Restore the cuts
+  // at nodes off the main piece until it holds every node.
+  std::vector<int> component (static_cast<std::size_t> (n));
+  for (int round = 0; round < 8; ++round) {
+    std::fill (component.begin (), component.end (), -1);
+    std::vector<int> size;
+    for (int s = 0; s < n; ++s) {
+      if (component[static_cast<std::size_t> (s)] >= 0)
+        continue;
+      const int c = static_cast<int> (size.size ());
+      size.push_back (0);
+      std::vector<int> stack{s};
+      component[static_cast<std::size_t> (s)] = c;
+      while (!stack.empty ()) {
+        const int v = stack.back ();
+        stack.pop_back ();
+        ++size.back ();
+        for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
+          const int u = graph.targets[static_cast<std::size_t> (e)];
+          if (!cut[static_cast<std::size_t> (e)] && component[static_cast<std::size_t> (u)] < 0) {
+            component[static_cast<std::size_t> (u)] = c;
+            stack.push_back (u);
+          }
+        }
+      }
+    }
+    if (size.size () == 1)
+      break;
+    const int main = static_cast<int> (std::max_element (size.begin (), size.end ()) - size.begin ());
+    for (int v = 0; v < n; ++v)
+      if (component[static_cast<std::size_t> (v)] != main)
+        for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e)
+          if (cut[static_cast<std::size_t> (e)]) {
+            cut[static_cast<std::size_t> (e)] = 0;
+            const int u = graph.targets[static_cast<std::size_t> (e)];
+            for (int f = graph.offsets[static_cast<std::size_t> (u)]; f < graph.offsets[static_cast<std::size_t> (u) + 1]; ++f)
+              if (graph.targets[static_cast<std::size_t> (f)] == v)
+                cut[static_cast<std::size_t> (f)] = 0;
+          }
+  }
+  std::vector<int> offsets (static_cast<std::size_t> (n) + 1, 0);
+  std::vector<int> targets;
+  std::vector<double> lengths;
+  targets.reserve (graph.targets.size ());
+  lengths.reserve (graph.targets.size ());
+  int kept_cuts = 0;
+  for (int v = 0; v < n; ++v) {
+    for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e)
+      if (!cut[static_cast<std::size_t> (e)]) {
+        targets.push_back (graph.targets[static_cast<std::size_t> (e)]);
+        lengths.push_back (graph.lengths[static_cast<std::size_t> (e)]);
+      }
+      else
+        ++kept_cuts;
+    offsets[static_cast<std::size_t> (v) + 1] = static_cast<int> (targets.size ());
+  }
+  graph.offsets = std::move (offsets);
+  graph.targets = std::move (targets);
+  graph.lengths = std::move (lengths);
+  return kept_cuts / 2;
+}
+
+} // namespace registration
+} // namespace autopose

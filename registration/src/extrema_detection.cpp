@@ -187,6 +187,8 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
 {
   body = BodyAnalysis ();
   buildBodyGraph (points, parameters.graph, body.graph);
+  if (parameters.graph.cut_contacts)
+    cutContactEdges (points, body.graph, parameters.graph.contact_gap);
   const BodyGraph& g = body.graph;
   const int n = g.size ();
   if (n < 10)

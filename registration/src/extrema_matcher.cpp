@@ -113,6 +113,33 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     }
   }
   scan_.unused_finer.reset ();  // not kept with the scan's analysis
+  if (!scan_result_.complete && parameters_.contact_retry_gap > 0.0 && !parameters_.graph.cut_contacts)
+  {
+    // Still fewer than five: a forearm or hand against the body links the two surfaces in the
+    // graph, and the geodesic distances through the contact are too short for the five to fit
+    // (doc/correspondence.md step 15). Cut the edges that span air and label again; taken only
+    // when all five are labelled and pass every gate, as the finer-graph retry.
+    ExtremaParameters contact = parameters_;
+    contact.graph.cut_contacts = true;
+    contact.graph.contact_gap = parameters_.contact_retry_gap;
+    contact.refine_factor = 1.0;
+    BodyAnalysis cut;
+    AnalysisStop stop;
+    stop.min_strong_peaks = kNumExtremities;
+    analyseBody (points, embedding, contact, stop, cut);
+    if (cut.graph.size () >= 10 && cut.eccentricity > 0.0 && !cut.candidates.empty ())
+    {
+      LabelledBody cut_body;
+      LabelledExtremities cut_result;
+      labelScanExtremities (template_body_, cut, contact, cut_body, cut_result);
+      if (cut_result.accepted && cut_result.complete)
+      {
+        scan_ = std::move (cut);
+        scan_body_ = cut_body;
+        scan_result_ = cut_result;
+      }
+    }
+  }
   matched_body_ = scan_body_;
   matched_result_ = scan_result_;
   if (!scan_result_.accepted)

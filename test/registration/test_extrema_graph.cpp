@@ -154,3 +154,78 @@ TEST (ExtremaGraph, OneThreadAndAllThreadsGiveIdenticalPairs)
     EXPECT_EQ (differ, 0) << c.preset;
   }
 }
+
+namespace {
+
+/** A hairpin: two parallel 1 m x 0.2 m strips, gap apart along z, joined at x = 0 by a half
+  * cylinder; points on a square lattice of the given spacing (exact surface points). */
+Eigen::MatrixX3d
+hairpin (double gap, double spacing)
+{
+  std::vector<Eigen::Vector3d> p;
+  const double r = 0.5 * gap;
+  for (double y = 0.0; y <= 0.2 + 1e-9; y += spacing) {
+    for (double x = 0.0; x <= 1.0 + 1e-9; x += spacing) {
+      p.emplace_back (x, y, 0.0);
+      p.emplace_back (x, y, gap);
+    }
+    for (double a = spacing / r; a < M_PI - 0.5 * spacing / r; a += spacing / r)
+      p.emplace_back (-r * std::sin (a), y, r - r * std::cos (a));
+  }
+  Eigen::MatrixX3d m (static_cast<Eigen::Index> (p.size ()), 3);
+  for (std::size_t i = 0; i < p.size (); ++i)
+    m.row (static_cast<Eigen::Index> (i)) = p[i].transpose ();
+  return m;
+}
+
+/** Graph distance between the nodes of the points nearest a and b. */
+double
+distanceBetween (const BodyGraph& g, const Eigen::MatrixX3d& points, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+{
+  Eigen::Index ia, ib;
+  (points.rowwise () - a.transpose ()).rowwise ().squaredNorm ().minCoeff (&ia);
+  (points.rowwise () - b.transpose ()).rowwise ().squaredNorm ().minCoeff (&ib);
+  std::vector<double> d;
+  autopose::registration::geodesicDistances (g, g.node_of_point[static_cast<std::size_t> (ia)], d);
+  return d[static_cast<std::size_t> (g.node_of_point[static_cast<std::size_t> (ib)])];
+}
+
+} // namespace
+
+// Contact edges (doc/correspondence.md step 15): two sheets closer than the voxel adjacency reaches
+// (a forearm against the torso) are linked by graph edges across the air, and the geodesic distance
+// from one free end to the other drops from the surface length, 2 x 1 m + pi x gap / 2, to about the
+// gap. cutContactEdges must remove that shortcut and keep the surface connected (the fold).
+TEST (ExtremaGraph, ContactEdgesAcrossAGapAreCut)
+{
+  autopose::registration::BodyGraphParameters parameters;
+  parameters.target_nodes = 2000;
+  // The gap: 1.6 voxels, within the 26-neighbourhood (a cell apart) but wider than the sheets.
+  BodyGraph probe;
+  autopose::registration::buildBodyGraph (hairpin (0.04, 0.005), parameters, probe);
+  const double gap = 1.6 * probe.voxel_size;
+  const Eigen::MatrixX3d points = hairpin (gap, 0.005);
+  BodyGraph g;
+  autopose::registration::buildBodyGraph (points, parameters, g);
+  const Eigen::Vector3d end_a (1.0, 0.1, 0.0), end_b (1.0, 0.1, gap);
+  const double surface = 2.0 + M_PI * 0.5 * gap;
+  const double before = distanceBetween (g, points, end_a, end_b);
+  // The shortcut is there: far below the surface length (the test would be empty otherwise).
+  ASSERT_LT (before, 0.25 * surface);
+  const int cut = autopose::registration::cutContactEdges (points, g, 0.4);
+  EXPECT_GT (cut, 0);
+  const double after = distanceBetween (g, points, end_a, end_b);
+  // Graph geodesics on the 26-neighbourhood lie within about 10 % of the surface length (the
+  // zigzag of voxel centroids: longer, never much shorter); no contact edge may be left.
+  EXPECT_GT (after, 0.9 * surface);
+  EXPECT_LT (after, 1.2 * surface);
+  // One sheet alone (the same lattice, no gap): on a plane the midpoint of two surface points lies
+  // within spacing / sqrt (2) = 3.5 mm of a point, far below 0.4 voxel (about 9 mm): nothing is cut.
+  Eigen::MatrixX3d sheet (static_cast<Eigen::Index> (201 * 41), 3);
+  for (int i = 0; i <= 200; ++i)
+    for (int j = 0; j <= 40; ++j)
+      sheet.row (i * 41 + j) << 0.005 * i, 0.005 * j, 0.0;
+  BodyGraph flat;
+  autopose::registration::buildBodyGraph (sheet, parameters, flat);
+  EXPECT_EQ (autopose::registration::cutContactEdges (sheet, flat, 0.4), 0);
+}

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <autopose/common/cloud_io.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/extrema_matcher.h>
 #include <autopose/simulation/depth_camera.h>
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <fstream>
 #include <limits>
+#include <queue>
 #include <string>
 
 using autopose::registration::Extremity;
@@ -110,11 +112,12 @@ expectRightPartial (const ExtremaMatcher& m, const Scan& scan, bool ok, const st
 }
 
 /** A matcher on the default graph alone (refine_factor 1: no finer graph, neither in the analysis
-  * nor in the matcher's retry), with the template of s. */
+  * nor in the matcher's retry; no contact retry), with the template of s. */
 void
 setUpCoarse (ExtremaMatcher& m, const TemplateSetup& s, autopose::registration::ExtremaParameters p = {})
 {
   p.refine_factor = 1.0;
+  p.contact_retry_gap = 0.0;
   m.setParameters (p);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
 }
@@ -140,6 +143,33 @@ TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
     // A hand is the missing one (the other hand's contact is what broke the five).
     const Extremity missing = m.getScanExtremities ().missing.empty () ? Extremity::kHead : m.getScanExtremities ().missing[0];
     EXPECT_TRUE (missing == Extremity::kLeftHand || missing == Extremity::kRightHand) << extremityName (missing);
+  }
+}
+
+// The contact retry alone (no finer graph): the edges across the air between the crossed forearms
+// and the body are cut (doc/correspondence.md step 15), and all five must be labelled right, by
+// the same criterion as on the finer graph below.
+TEST (ExtremaPartial, ArmsCrossedFiveWithContactEdgesCut)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  autopose::registration::ExtremaParameters p;
+  p.refine_factor = 1.0;
+  m.setParameters (p);
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  for (bool another : {false, true}) {
+    SCOPED_TRACE (another ? "another person" : "default template");
+    const Scan scan = simulate ("arms_crossed", 5, another);
+    std::vector<ExtremaPair> pairs;
+    ASSERT_TRUE (m.match (scan.points, nullptr, pairs)) << m.getScanExtremities ().message;
+    ASSERT_TRUE (m.getScanExtremities ().complete) << m.getScanExtremities ().message;
+    const int other_side[5] = {0, 2, 1, 4, 3};
+    for (int e = 0; e < 5; ++e) {
+      EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
+      if (e != 0) {
+        EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
+      }
+    }
   }
 }
 
@@ -360,9 +390,10 @@ TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
   EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kRightFoot), missing.end ());
 }
 
-// Too few candidates: the AMA jumping source as a scan of the default template has its hands
-// against the thighs (closer than a graph voxel), so only the head and the feet are candidates. The
-// refusal must name what was found and exactly the two hands as missing (not all five).
+// Too few candidates: the AMA jumping source as a scan of the default template has its forearms
+// against the torso (3-5 cm: the graph's voxel adjacency links them), so only the head and the feet
+// are strong candidates on the graph as built. Without the contact retry (doc/correspondence.md step
+// 15) the refusal must name what was found and exactly the two hands as missing (not all five).
 TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
 {
   const std::string path = kData + "/ama_jumping_noise/mesh_0000_source.obj";
@@ -370,6 +401,9 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
     GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
+  autopose::registration::ExtremaParameters parameters;
+  parameters.contact_retry_gap = 0.0;
+  m.setParameters (parameters);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   const Eigen::MatrixX3d points = autopose::cloudToPoints (*autopose::loadCloud (path));
   std::vector<ExtremaPair> pairs;
@@ -382,6 +416,86 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
   EXPECT_NE (r.message.find ("found: head left_foot right_foot"), std::string::npos) << r.message;
 }
 
+// The same scan with the contact retry (the default): the edges across the air between forearm and
+// torso are cut and all five are labelled. Ground truth is the source mesh's own surface, which has
+// no contact (no two vertices within 2 cm are more than 0.3 m apart along it): the five labelled
+// points' geodesic distances along the mesh edges must fit the template's matrix as a real body does
+// (the stage's five-labelling limit 0.09; real and simulated bodies fit at 0.01-0.06, a hand taken
+// at the elbow or the hip falls short by 0.3 m or more), and the head must be the top of the body.
+TEST (ExtremaPartial, ContactRetryLabelsTheForearmsAgainstTheTorso)
+{
+  const std::string path = kData + "/ama_jumping_noise/mesh_0000_source.obj";
+  if (!std::ifstream (path).good ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  const autopose::TriangleMesh mesh = autopose::loadMesh (path);
+  const Eigen::MatrixX3d points = autopose::cloudToPoints (*autopose::loadCloud (path));
+  std::vector<ExtremaPair> pairs;
+  ASSERT_TRUE (m.match (points, nullptr, pairs)) << m.getScanExtremities ().message;
+  const auto& r = m.getScanExtremities ();
+  ASSERT_TRUE (r.complete) << r.message;
+  // Mesh-edge Dijkstra from the mesh vertex at each labelled point (the mesh loader may order the
+  // vertices differently from the cloud loader).
+  std::array<int, 5> vertex;
+  for (int e = 0; e < 5; ++e) {
+    Eigen::Index v;
+    (mesh.vertices.rowwise () - points.row (r.index[static_cast<std::size_t> (e)])).rowwise ().squaredNorm ().minCoeff (&v);
+    vertex[static_cast<std::size_t> (e)] = static_cast<int> (v);
+  }
+  std::vector<std::vector<std::pair<int, double>>> adjacency (static_cast<std::size_t> (mesh.numVertices ()));
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.faces (f, k), b = mesh.faces (f, (k + 1) % 3);
+      const double l = (mesh.vertices.row (a) - mesh.vertices.row (b)).norm ();
+      adjacency[static_cast<std::size_t> (a)].emplace_back (b, l);
+      adjacency[static_cast<std::size_t> (b)].emplace_back (a, l);
+    }
+  Eigen::Matrix<double, 5, 5> geodesic;
+  for (int e = 0; e < 5; ++e) {
+    std::vector<double> d (adjacency.size (), std::numeric_limits<double>::infinity ());
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    d[static_cast<std::size_t> (vertex[static_cast<std::size_t> (e)])] = 0.0;
+    queue.emplace (0.0, vertex[static_cast<std::size_t> (e)]);
+    while (!queue.empty ()) {
+      const Item top = queue.top ();
+      queue.pop ();
+      if (top.first > d[static_cast<std::size_t> (top.second)])
+        continue;
+      for (const auto& edge : adjacency[static_cast<std::size_t> (top.second)])
+        if (top.first + edge.second < d[static_cast<std::size_t> (edge.first)]) {
+          d[static_cast<std::size_t> (edge.first)] = top.first + edge.second;
+          queue.emplace (d[static_cast<std::size_t> (edge.first)], edge.first);
+        }
+    }
+    for (int j = 0; j < 5; ++j)
+      geodesic (e, j) = d[static_cast<std::size_t> (vertex[static_cast<std::size_t> (j)])];
+  }
+  const Eigen::Matrix<double, 5, 5>& t = m.getTemplateBody ().geodesic;
+  double tt = 0.0, ts = 0.0;
+  for (int i = 0; i < 5; ++i)
+    for (int j = i + 1; j < 5; ++j) {
+      tt += t (i, j) * t (i, j);
+      ts += t (i, j) * geodesic (i, j);
+    }
+  const double scale = ts / tt;
+  double err = 0.0, sum = 0.0;
+  for (int i = 0; i < 5; ++i)
+    for (int j = i + 1; j < 5; ++j) {
+      err += std::abs (scale * t (i, j) - geodesic (i, j));
+      sum += scale * t (i, j);
+    }
+  EXPECT_LT (err / sum, 0.09) << "the five labelled points do not fit the template along the mesh surface:\n" << geodesic << "\ntemplate x " << scale << ":\n" << scale * t;
+  // Left and right: along the mesh, as on the template, each hand is nearer its own side's foot (by
+  // about the hip width: the template's 1.957 / 2.030 and 1.946 / 2.037).
+  EXPECT_LT (geodesic (1, 3), geodesic (1, 4)) << geodesic;
+  EXPECT_LT (geodesic (2, 4), geodesic (2, 3)) << geodesic;
+  Eigen::Index top;
+  points.col (1).maxCoeff (&top);
+  EXPECT_LT ((points.row (top) - points.row (r.index[0])).norm (), 0.1) << "the head is not at the top";
+}
 
 // The neighbour graph is voxelised in the points' principal frame (extrema_body_graph.cpp), so a
 // rigid motion of the scan changes nothing but rounding: the same labelling and the same pairs.

@@ -43,6 +43,18 @@ struct BodyGraph
 void
 buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& parameters, BodyGraph& graph);
 
+/** \brief Cuts the graph's contact edges: edges that span the air between two surface sheets (a
+  * forearm against the torso, a hand against a thigh, closer than the voxel adjacency reaches),
+  * which shorten geodesic distances through the contact. An edge (of at least 1.2 voxels) is cut
+  * when the midpoint of its nodes' representative points lies farther than gap x the voxel size from
+  * every input point; on one sheet, even around a curved limb, it lies on or near the surface. Cuts
+  * that would split a piece off are restored (a contact is a second connection).
+  * \param[in] points the points the graph was built from
+  * \param[in] gap see above (BodyGraphParameters::contact_gap)
+  * \return the number of edges cut */
+int
+cutContactEdges (const Eigen::MatrixX3d& points, BodyGraph& graph, double gap);
+
 /** \brief Single-source shortest paths (Dijkstra) on the graph; unreachable = +inf.
   * \param[out] distance resized to graph.size () */
 void

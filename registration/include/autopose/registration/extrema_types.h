@@ -44,6 +44,12 @@ struct BodyGraphParameters
   double max_edge_factor = 4.0;        ///< edges longer than this x median edge are cut (outliers)
   double min_component_fraction = 0.01;///< smaller graph pieces are dropped as clutter
   double max_bridge_fraction = 0.15;   ///< pieces closer than this x bbox diagonal are bridged
+  /** Cut contact edges (cutContactEdges: edges across the air between two surface sheets, e.g. a
+    * forearm against the torso) after building the graph. */
+  bool cut_contacts = false;
+  /** An edge is a contact edge when the midpoint of its nodes' surface points is farther than this
+    * x the voxel size from every input point. */
+  double contact_gap = 0.4;
 };
 
 /** \brief Parameters of ExtremaCorrespondenceEstimation. \ingroup registration */
@@ -121,6 +127,13 @@ struct ExtremaParameters
     * processes ran (every parallel region waits for a descheduled thread), while serial stays
     * within 50 ms (doc/correspondence.md step 14). The results do not depend on it. */
   int threads = 1;
+  /** When the labelling is still not complete (after the finer-graph retry), the scan is analysed
+    * once more with its contact edges cut (BodyGraphParameters::cut_contacts, midpoint gap this x
+    * the voxel size: a forearm or hand against the body shortens the geodesic distances through the
+    * contact), and that labelling is taken only when it labels all five and passes every gate of a
+    * five-labelling. 0 = off. Cutting every graph (the template's too) made one-camera scans wrong
+    * (doc/correspondence.md step 15). */
+  double contact_retry_gap = 0.4;
 };
 
 /** \brief Five labelled extremities of one shape. Index -1 = not found. \ingroup registration */
