@@ -52,6 +52,7 @@ struct GradientFlowSolver::Impl
   Eigen::MatrixXf sample_weights;
   Eigen::MatrixX3d sample_normals;  // template normals at the samples, rest pose (empty: none)
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
+  LimbRegion limb;  // the missing extremity's limb (empty: no missing-limb search)
   bool has_volume = false;
 };
 
@@ -81,6 +82,12 @@ void
 GradientFlowSolver::setRollRegions (const std::vector<RollRegion>& regions)
 {
   impl_->roll_regions = regions;
+}
+
+void
+GradientFlowSolver::setMissingLimb (const LimbRegion& region)
+{
+  impl_->limb = region;
 }
 
 void
@@ -134,7 +141,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
 
   // --- Pre-alignment (similarity, paper §3.3 decided in doc/posing.md) ----------------------
   // Each correspondence acts on the control surface vertex nearest its template point.
-  const Eigen::Index nc = d.corr_template.rows ();
+  Eigen::Index nc = d.corr_template.rows ();  // grows by the placed limb's pairs
+  std::vector<bool> corr_kept = d.corr_kept;  // never rejected (the placed limb's pairs join them)
   std::vector<int> corr_vertex (nc);
   Eigen::MatrixX3d corr_src (nc, 3);
   for (Eigen::Index j = 0; j < nc; ++j)
@@ -169,7 +177,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const double inv_L = 1.0 / L;
   rest = ((rest.rowwise () - centre) * inv_L) * R;
   const Eigen::MatrixX3d scan = ((d.target.rowwise () - centre) * inv_L) * R;
-  const Eigen::MatrixX3d corr_dst = ((d.corr_target.rowwise () - centre) * inv_L) * R;
+  Eigen::MatrixX3d corr_dst = ((d.corr_target.rowwise () - centre) * inv_L) * R;
   const Eigen::Matrix3d LRt = L * R.transpose ();  // normalised frame -> world: x * L R^T + centre
 
   InvertibleFEMParameters material;
@@ -492,6 +500,104 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     return e;
   };
 
+  // Missing-limb search (doc/posing.md "Missing limb search"), after the first cloud stage: the
+  // scan points within the missing limb's reach that no posed sample outside the limb explains
+  // are its data (a hand tucked against the body that the labelling could not name: the wrong
+  // extension pairs there pull the arm onto another part of the scan, where the cloud holds it).
+  // The limb's rest shape is swung onto them (searchMissingLimb); a clear winner replaces the
+  // limb's correspondences by pairs to its placed samples, for the re-checked flow that follows.
+  result.limb_search = LimbSearchResult ();
+  auto searchLimb = [&] () {
+    const LimbRegion& limb = d.limb;
+    if (par.limb_directions <= 0 || par.limb_twists <= 0 || limb.distal.empty () || limb.root.empty () ||
+        d.sample_weights.rows () == 0)
+      return false;
+    std::vector<char> in_limb (static_cast<std::size_t> (n_samples), 0);
+    for (const std::vector<int>* part : {&limb.distal, &limb.proximal})
+      for (int sidx : *part)
+        if (sidx < 0 || sidx >= n_samples)
+          return false;
+        else
+          in_limb[static_cast<std::size_t> (sidx)] = 1;
+    for (const std::vector<int>* part : {&limb.root, &limb.joint})
+      for (int sidx : *part)
+        if (sidx < 0 || sidx >= n_samples)
+          return false;
+    samplePositions (rest);
+    const Eigen::MatrixX3d rest_sample_pos = sample_pos;
+    samplePositions (x);
+    // The limb's reach from its root pivot, on the rest shape (with 10 % to spare).
+    Eigen::RowVector3d pivot = Eigen::RowVector3d::Zero (), rest_pivot = Eigen::RowVector3d::Zero ();
+    for (int sidx : limb.root)
+    {
+      pivot += sample_pos.row (sidx);
+      rest_pivot += rest_sample_pos.row (sidx);
+    }
+    pivot /= static_cast<double> (limb.root.size ());
+    rest_pivot /= static_cast<double> (limb.root.size ());
+    double reach = 0.0;
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+      if (in_limb[static_cast<std::size_t> (r)])
+        reach = std::max (reach, (rest_sample_pos.row (r) - rest_pivot).norm ());
+    reach *= 1.1;
+    Eigen::MatrixX3d others (n_samples, 3);
+    Eigen::Index no = 0;
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+      if (!in_limb[static_cast<std::size_t> (r)])
+        others.row (no++) = sample_pos.row (r);
+    if (no < 10)
+      return false;
+    detail::NearestNeighbour others_tree;
+    others_tree.build (others, no);
+    others_tree.query (scan, np, nn_index, nn_d2);
+    const double tau2 = par.limb_unexplained_distance * par.limb_unexplained_distance;
+    Eigen::Index nu = 0;
+    for (Eigen::Index p = 0; p < np; ++p)
+      nu += nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach;
+    Eigen::MatrixX3d unexplained (nu, 3), placed;
+    for (Eigen::Index p = 0, u = 0; p < np; ++p)
+      if (nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach)
+        unexplained.row (u++) = scan.row (p);
+    LimbSearchResult ls = searchMissingLimb (sample_pos, rest_sample_pos, limb, unexplained, par.limb_directions, par.limb_twists,
+                                             par.limb_truncation, placed);
+    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current;
+    result.limb_search = ls;
+    if (!ls.placed)
+      return false;
+    // The limb's own correspondences (wrong: they put it where it is) give way to pairs from
+    // evenly spread limb samples (their control vertex of largest weight) to their placements.
+    for (int j : limb.pairs)
+      if (j >= 0 && j < nc)
+        corr_active[static_cast<std::size_t> (j)] = 0;
+    const Eigen::Index n_limb = placed.rows ();
+    const int pairs = std::max (1, par.limb_pairs);
+    const Eigen::Index old = nc;
+    nc += pairs;
+    corr_dst.conservativeResize (nc, 3);
+    if (corr_kept.empty ())
+      corr_kept.assign (static_cast<std::size_t> (old), false);
+    for (int k = 0; k < pairs; ++k)
+    {
+      const Eigen::Index i = std::min<Eigen::Index> (n_limb - 1, (2 * k + 1) * n_limb / (2 * pairs));
+      const int sidx = i < static_cast<Eigen::Index> (limb.distal.size ())
+                           ? limb.distal[static_cast<std::size_t> (i)]
+                           : limb.proximal[static_cast<std::size_t> (i - static_cast<Eigen::Index> (limb.distal.size ()))];
+      int v = s_col[s_start[sidx]];
+      double wmax = -std::numeric_limits<double>::infinity ();
+      for (int c = s_start[sidx]; c < s_start[sidx + 1]; ++c)
+        if (s_w[c] > wmax)
+        {
+          wmax = s_w[c];
+          v = s_col[c];
+        }
+      corr_vertex.push_back (v);
+      corr_dst.row (old + k) = placed.row (i);
+      corr_active.push_back (1);
+      corr_kept.push_back (true);
+    }
+    return true;
+  };
+
   // Accelerated explicit gradient flow (FISTA, Beck & Teboulle 2009, with the gradient restart
   // of O'Donoghue & Candes 2015): the elastic force is explicit at the extrapolated point y, the
   // springs implicit (their proximal step). Without momentum (t = 1 always) this is the plain
@@ -670,9 +776,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // lowers it by less than that; the speed test and the iteration limit end it then.
       const std::size_t h = result.energy_history.size ();
       bool arriving = false;
-      if (stage == 1 && rejected && !d.corr_kept.empty () && it >= 200)
+      if (stage == 1 && rejected && !corr_kept.empty () && it >= 200)
         for (Eigen::Index j = 0; j < nc && !arriving; ++j)
-          arriving = d.corr_kept[j] && (x.row (corr_vertex[j]) - corr_dst.row (j)).norm () > rejection_threshold;
+          arriving = corr_kept[j] && (x.row (corr_vertex[j]) - corr_dst.row (j)).norm () > rejection_threshold;
       const bool creeping = !arriving && it >= 200 && std::abs (result.energy_history[h - 101] - energy) <
                                                           10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
       if (calm >= std::max (3, par.requery_interval + 1) || creeping)
@@ -702,7 +808,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       const double threshold = std::max (median + par.correspondence_rejection * 1.4826 * dev[nc / 2], 0.005);
       rejection_threshold = threshold;
       for (Eigen::Index j = 0; j < nc; ++j)
-        if (r[j] > threshold && (d.corr_kept.empty () || !d.corr_kept[j]))
+        if (r[j] > threshold && (corr_kept.empty () || !corr_kept[j]))
         {
           corr_active[j] = 0;
           ++result.rejected_correspondences;
@@ -734,16 +840,17 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // scan point (the cloud springs' own reach, falloff_width) is dropped, and stage 1 and the
       // first cloud stage flow again from here with the rest. Labelled extremities are kept.
       rechecked = true;
+      const bool limb_placed = searchLimb ();
       int dropped = 0;
       for (Eigen::Index j = 0; j < nc; ++j)
-        if (corr_active[j] && (d.corr_kept.empty () || !d.corr_kept[j]) &&
+        if (corr_active[j] && (corr_kept.empty () || !corr_kept[j]) &&
             (x.row (corr_vertex[j]) - corr_dst.row (j)).norm () > par.recheck_distance)
         {
           corr_active[j] = 0;
           ++dropped;
         }
       result.rechecked_correspondences = dropped;
-      if (dropped > 0)
+      if (dropped > 0 || limb_placed)
       {
         rerun = true;
         x_first = x;

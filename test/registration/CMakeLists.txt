@@ -108,3 +108,6 @@ if(TARGET autopose_benchmark_correspondence)
   set_tests_properties(autopose_benchmark_correspondence_bad_repeat autopose_benchmark_correspondence_bad_threads
     PROPERTIES WILL_FAIL TRUE)
 endif()
+# -- posing: missing-limb search (the extremity a partial labelling lacks) --
+autopose_add_test(test_missing_limb SOURCES test_missing_limb.cpp
+  DEPS autopose_registration autopose_simulation autopose_common TIMEOUT 60)

@@ -118,6 +118,16 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
   EXPECT_EQ (searches.size (), static_cast<std::size_t> (expected_labelled));
   EXPECT_GE (reg.getResult ().turned_regions, 1);
   EXPECT_LE (reg.getResult ().turned_regions, 2);
+  const auto& limb = reg.getResult ().limb_search;
+  std::printf ("limb search: %d unexplained points, %d starts, score %.4f -> %.4f, placed %d\n", limb.unexplained_points,
+               limb.starts, limb.score_current, limb.score_best, static_cast<int> (limb.placed));
+  // Missing-limb search (doc/posing.md "Missing limb search"): none with five labelled (it costs
+  // nothing then); with the right foot's label removed it searches the right leg, which its
+  // extension pairs and the cloud have posed right here, so it must keep it.
+  if (expected_labelled == 5)
+    EXPECT_EQ (limb.starts, 0);
+  else
+    EXPECT_FALSE (limb.placed);
 
   // Vertex error: the rigid pre-alignment alone leaves the whole pose change; posing must remove
   // at least three quarters of it (as on ama_bouncing in test_gradient_flow).
@@ -154,4 +164,67 @@ TEST (NonRigidGradientFlowRegistration, RaisesBothArmsWithFourLabelledExtremitie
       four->push_back ((*a.corr)[j]);
   ASSERT_EQ (four->size (), a.corr->size () - 1);
   poseAndCheckHands (four, 4);
+}
+
+TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
+{
+  // The benchmark's `arms_crossed, complete, sigma 5 mm` case (seed 121): the right hand is tucked
+  // under the left arm, touching the body, so it is no geodesic extremity and the labelling is
+  // partial (its label withheld here if the correspondence stage ever finds it). Without the
+  // missing-limb search (doc/posing.md "Missing limb search") the wrong extension pairs pulled the
+  // right arm up beside the head: the hand tip 635 mm from its truth, vertex mean 87.5 mm.
+  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+  const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
+  ScanOptions opt;
+  opt.seed = 121;
+  opt.motion = randomRigidMotion (121);
+  opt.noise.sigma = 0.005;
+  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = scanToCloud (sim);
+  const Eigen::MatrixX3d truth =
+      ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
+  registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
+  const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (a.source);
+  est.setInputTarget (scan);
+  pcl::Correspondences all;
+  est.determineCorrespondences (all);
+  ASSERT_GE (all.size (), 4u) << est.getMessage ();
+  const std::vector<int>& labels = est.getCorrespondenceLabels ();
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  for (std::size_t j = 0; j < all.size (); ++j)
+    if (labels[j] != static_cast<int> (registration::Extremity::kRightHand))
+      corr->push_back (all[j]);
+  int labelled = 0;
+  for (const auto& c : *corr)
+    labelled += c.distance == 0.0f;
+  ASSERT_EQ (labelled, 4);
+
+  registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
+  registration::GradientFlowParameters p = reg.getParameters ();
+  p.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
+  reg.setParameters (p);
+  reg.setTemplateBundle (a.bundle);
+  reg.setInputSource (a.source);
+  reg.setInputTarget (scan);
+  reg.setCorrespondences (corr);
+  pcl::PolygonMesh out;
+  reg.align (out);
+  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  const auto& search = reg.getResult ().limb_search;
+  std::printf ("limb search: %d unexplained points, %d starts, score %.4f -> %.4f, placed %d\n", search.unexplained_points,
+               search.starts, search.score_current, search.score_best, static_cast<int> (search.placed));
+  EXPECT_TRUE (search.placed);
+  const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
+  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
+  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
+  const double hand_error = (posed.row (named.right_hand) - truth.row (named.right_hand)).norm ();
+  const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
+  std::printf ("right hand tip %.1f mm from its truth, vertex mean %.1f mm\n", 1000.0 * hand_error, 1000.0 * vertex_mean);
+  // The hand within 10 % of the height of its truth (the bound of the raised hands above; it was
+  // 38 % off), and the pose under the failure line of 30 mm vertex mean (it was 87.5).
+  EXPECT_LT (hand_error, 0.1 * height);
+  EXPECT_LT (vertex_mean, 0.030);
 }

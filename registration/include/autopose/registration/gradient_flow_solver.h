@@ -2,6 +2,7 @@
 
 #include <autopose/registration/extremity_roll.h>
 #include <autopose/registration/invertible_fem.h>
+#include <autopose/registration/missing_limb.h>
 #include <autopose/surface/tetrahedral_mesh.h>
 
 #include <Eigen/Core>
@@ -138,6 +139,31 @@ struct GradientFlowParameters
   double roll_region_radius = 0.1;
   /** Truncation of the Chamfer distances of the roll score (fraction of L). */
   double roll_truncation = 0.02;
+  /** Missing-limb search (doc/posing.md "Missing limb search"): with a limb region set
+    * (setMissingLimb: the extremity a partial labelling lacks), after the first cloud stage the
+    * scan points within the limb's reach that the rest of the body does not explain are its data;
+    * the template's rest shape of the limb is swung about its root and joint from
+    * limb_directions x limb_twists starts (articulated ICP) onto them, and a placement that beats
+    * the current one by limb_margin replaces the limb's correspondences by limb_pairs pairs to its
+    * placed samples for the re-checked flow. 0: off. */
+  int limb_directions = 32;
+  int limb_twists = 4;
+  /** Root radius of the limb region: this fraction of the missing tip's geodesic distance to the
+    * nearest labelled tip on the template (a hand: up to the shoulder). */
+  double limb_root_fraction = 0.6;
+  /** Joint (elbow) radius as a fraction of the root radius (geodesicLimbRegion). */
+  double limb_joint_fraction = 0.75;
+  /** A scan point is unexplained when farther than this (fraction of L) from every posed sample
+    * outside the limb: falloff_width, the cloud springs' reach (0.01 and 0.02 L took the gaps
+    * between the ~3,000 samples and the noise for data: 7,076 / 1,609 points at sigma 5 mm). */
+  double limb_unexplained_distance = 0.03;
+  /** Truncation of the Chamfer distances of the limb score (fraction of L). */
+  double limb_truncation = 0.03;
+  /** A placement is taken when its score is below (1 - limb_margin) times the current one's
+    * (arms_crossed sigma 5 / 10 mm: 0.60 / 0.70). */
+  double limb_margin = 0.2;
+  /** Correspondences given to the placed limb (evenly spread over its samples). */
+  int limb_pairs = 12;
 };
 
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
@@ -169,6 +195,7 @@ struct GradientFlowResult
   double body_size = 0.0;              ///< L in input units
   std::vector<RollSearchResult> roll_searches; ///< one per roll region (empty: no search ran)
   int turned_regions = 0;              ///< regions turned by the roll search
+  LimbSearchResult limb_search;        ///< the missing-limb search (starts 0: it did not run)
 };
 
 /** \brief The Eigen-only core of NonRigidGradientFlowRegistration: explicit gradient flow
@@ -225,6 +252,12 @@ public:
     * setSurfaceSamples' rows. Optional: none = no roll search. */
   void
   setRollRegions (const std::vector<RollRegion>& regions);
+
+  /** \brief The limb of the extremity a partial labelling lacks (geodesicLimbRegion; its pairs
+    * index setCorrespondences' rows), for the missing-limb search (GradientFlowParameters::
+    * limb_directions). Optional: none = no search. */
+  void
+  setMissingLimb (const LimbRegion& region);
 
   /** \brief Called after every iteration with the current control volume positions. */
   void

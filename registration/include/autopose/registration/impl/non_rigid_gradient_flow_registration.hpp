@@ -5,6 +5,7 @@
 #include <autopose/registration/extremity_roll.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/missing_limb.h>
 #include <autopose/common/exceptions.h>
 
 #include <pcl/console/print.h>
@@ -282,6 +283,22 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
       for (std::size_t g = 0; g < regions.size (); ++g)
         regions[g].correspondence = pair[g];
       solver.setRollRegions (regions);
+    }
+    // Missing-limb search (GradientFlowParameters::limb_directions): a partial labelling (exactly
+    // four labelled extremities) lacks one; its limb on the template is the region around the
+    // template point farthest from the four (doc/posing.md "Missing limb search").
+    if (parameters.limb_directions > 0 && tm.numVertices () == nt && labelled == 4)
+    {
+      std::vector<int> sample_vertex;
+      for (Eigen::Index i = 0; i < nt; i += stride)
+        sample_vertex.push_back (static_cast<int> (i));
+      Eigen::MatrixX3d tips (labelled, 3);
+      for (Eigen::Index j = 0, t = 0; j < nc; ++j)
+        if (never_rejected[j])
+          tips.row (t++) = a.row (j);
+      LimbRegion limb;
+      geodesicLimbRegion (tm, sample_vertex, tips, a, parameters.limb_root_fraction, parameters.limb_joint_fraction, limb);
+      solver.setMissingLimb (limb);
     }
   }
   {

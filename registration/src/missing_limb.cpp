@@ -1,0 +1,343 @@
+#include <autopose/registration/missing_limb.h>
+
+#include "nearest_neighbour.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+/** Vertex adjacency (CSR) of a triangle mesh; duplicate edges are harmless for Dijkstra. */
+void
+meshAdjacency (const TriangleMesh& mesh, std::vector<int>& start, std::vector<int>& adj)
+{
+  const Eigen::Index nv = mesh.numVertices ();
+  start.assign (static_cast<std::size_t> (nv + 1), 0);
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+    for (int k = 0; k < 3; ++k)
+      start[mesh.faces (f, k) + 1] += 2;
+  for (Eigen::Index v = 0; v < nv; ++v)
+    start[v + 1] += start[v];
+  adj.resize (start[nv]);
+  std::vector<int> fill (start.begin (), start.end () - 1);
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+    for (int k = 0; k < 3; ++k)
+    {
+      const int a = mesh.faces (f, k), b = mesh.faces (f, (k + 1) % 3);
+      adj[fill[a]++] = b;
+      adj[fill[b]++] = a;
+    }
+}
+
+/** Geodesic (edge-path) distance from the nearest of the sources to every vertex. */
+void
+geodesicFrom (const TriangleMesh& mesh, const std::vector<int>& start, const std::vector<int>& adj,
+              const std::vector<int>& sources, std::vector<double>& dist)
+{
+  using Item = std::pair<double, int>;
+  dist.assign (static_cast<std::size_t> (mesh.numVertices ()), std::numeric_limits<double>::infinity ());
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int s : sources)
+  {
+    dist[s] = 0.0;
+    queue.emplace (0.0, s);
+  }
+  while (!queue.empty ())
+  {
+    const Item top = queue.top ();
+    queue.pop ();
+    const int v = top.second;
+    if (top.first > dist[v])
+      continue;
+    for (int k = start[v]; k < start[v + 1]; ++k)
+    {
+      const int w = adj[k];
+      const double nd = top.first + (mesh.vertices.row (v) - mesh.vertices.row (w)).norm ();
+      if (nd < dist[w])
+      {
+        dist[w] = nd;
+        queue.emplace (nd, w);
+      }
+    }
+  }
+}
+
+/** Rotation about a fixed pivot taking the centred from-points onto the centred to-points in the
+  * least-squares sense (Kabsch without translation; a proper rotation). */
+Eigen::Matrix3d
+pivotRotation (const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, const Eigen::Vector3d& pivot)
+{
+  const Eigen::Matrix3d H = (from.colwise () - pivot) * (to.colwise () - pivot).transpose ();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd (H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity ();
+  D (2, 2) = (svd.matrixV () * svd.matrixU ().transpose ()).determinant () < 0.0 ? -1.0 : 1.0;
+  return svd.matrixV () * D * svd.matrixU ().transpose ();
+}
+
+} // namespace
+
+void
+geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
+                    const Eigen::MatrixX3d& pair_points, double root_fraction, double joint_fraction, LimbRegion& region)
+{
+  region = LimbRegion ();
+  const Eigen::Index nv = mesh.numVertices ();
+  if (nv == 0 || mesh.numFaces () == 0 || labelled_tips.rows () == 0 || !(root_fraction > 0.0) ||
+      !(joint_fraction > 0.0 && joint_fraction < 1.0))
+    return;
+  std::vector<int> start, adj;
+  meshAdjacency (mesh, start, adj);
+  std::vector<int> tips;
+  for (Eigen::Index t = 0; t < labelled_tips.rows (); ++t)
+  {
+    Eigen::Index v;
+    (mesh.vertices.rowwise () - labelled_tips.row (t)).rowwise ().squaredNorm ().minCoeff (&v);
+    tips.push_back (static_cast<int> (v));
+  }
+  // The missing tip: farthest from every labelled one (finite: on the labelled tips' component).
+  std::vector<double> from_labelled;
+  geodesicFrom (mesh, start, adj, tips, from_labelled);
+  int missing = -1;
+  for (Eigen::Index v = 0; v < nv; ++v)
+    if (std::isfinite (from_labelled[v]) && (missing < 0 || from_labelled[v] > from_labelled[missing]))
+      missing = static_cast<int> (v);
+  if (missing < 0 || !(from_labelled[missing] > 0.0))
+    return;
+  region.tip = mesh.vertices.row (missing);
+  std::vector<double> dist;
+  geodesicFrom (mesh, start, adj, std::vector<int> (1, missing), dist);
+  const double root = root_fraction * from_labelled[missing];
+  const double joint = joint_fraction * root, joint_half_width = 0.1 * root;
+  for (std::size_t s = 0; s < sample_vertex.size (); ++s)
+  {
+    const int v = sample_vertex[s];
+    if (v < 0 || v >= nv)
+      continue;
+    const double g = dist[v];
+    const int si = static_cast<int> (s);
+    if (g < joint)
+      region.distal.push_back (si);
+    else if (g < root)
+      region.proximal.push_back (si);
+    else if (g < 1.3 * root)
+      region.root.push_back (si);
+    if (std::abs (g - joint) < joint_half_width)
+      region.joint.push_back (si);
+  }
+  for (Eigen::Index j = 0; j < pair_points.rows (); ++j)
+  {
+    Eigen::Index v;
+    (mesh.vertices.rowwise () - pair_points.row (j)).rowwise ().squaredNorm ().minCoeff (&v);
+    if (dist[v] < root)
+      region.pairs.push_back (static_cast<int> (j));
+  }
+}
+
+LimbSearchResult
+searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos, const LimbRegion& region,
+                   const Eigen::MatrixX3d& points, int directions, int twists, double truncation, Eigen::MatrixX3d& placed)
+{
+  LimbSearchResult result;
+  placed.resize (0, 3);
+  result.unexplained_points = static_cast<int> (points.rows ());
+  const Eigen::Index nd = static_cast<Eigen::Index> (region.distal.size ());
+  const Eigen::Index n = nd + static_cast<Eigen::Index> (region.proximal.size ());
+  // Too little to place a limb: a tiny region, no pivots, or too few unexplained points (the limb
+  // is where the scan has it, or the scan does not show it).
+  if (nd < 10 || n - nd < 10 || region.root.size () < 3 || region.joint.size () < 3 || points.rows () < 30 ||
+      directions < 1 || twists < 1 || rest_pos.rows () != sample_pos.rows () || !(truncation > 0.0))
+    return result;
+  auto sampleAt = [&] (Eigen::Index i) { return i < nd ? region.distal[i] : region.proximal[i - nd]; };
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero (), rest_pivot = Eigen::Vector3d::Zero (), rest_joint = Eigen::Vector3d::Zero ();
+  for (int s : region.root)
+  {
+    pivot += sample_pos.row (s).transpose ();
+    rest_pivot += rest_pos.row (s).transpose ();
+  }
+  pivot /= static_cast<double> (region.root.size ());
+  rest_pivot /= static_cast<double> (region.root.size ());
+  for (int s : region.joint)
+    rest_joint += rest_pos.row (s).transpose ();
+  rest_joint /= static_cast<double> (region.joint.size ());
+  const Eigen::Vector3d e0 = rest_joint - rest_pivot;
+  if (!(e0.norm () > 0.0))
+    return result;
+
+  // Every s-th limb sample and point: the score is a mean (at most ~250 samples and ~500 points).
+  const Eigen::Index step = (n + 249) / 250, point_step = (points.rows () + 499) / 500;
+  const Eigen::Index m = (n + step - 1) / step, mp = (points.rows () + point_step - 1) / point_step;
+  Eigen::Matrix3Xd a (3, m), current (3, m);  // rest shape relative to the rest pivot; posed
+  std::vector<char> is_distal (static_cast<std::size_t> (m));
+  for (Eigen::Index i = 0; i < m; ++i)
+  {
+    const int s = sampleAt (i * step);
+    a.col (i) = rest_pos.row (s).transpose () - rest_pivot;
+    current.col (i) = sample_pos.row (s).transpose ();
+    is_distal[static_cast<std::size_t> (i)] = i * step < nd;
+  }
+  Eigen::MatrixX3d few_points (mp, 3);
+  for (Eigen::Index i = 0; i < mp; ++i)
+    few_points.row (i) = points.row (i * point_step);
+  detail::NearestNeighbour point_tree, limb_tree;
+  point_tree.build (few_points, mp);
+  std::vector<int> index, back_index;
+  std::vector<float> d2, back_d2;
+  Eigen::MatrixX3d q (m, 3);
+  auto score = [&] (const Eigen::MatrixX3d& limb) {
+    point_tree.query (limb, m, index, d2);
+    double to_points = 0.0;
+    for (Eigen::Index i = 0; i < m; ++i)
+      to_points += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
+    limb_tree.build (limb, m);
+    limb_tree.query (few_points, mp, back_index, back_d2);
+    double to_limb = 0.0;
+    for (Eigen::Index i = 0; i < mp; ++i)
+      to_limb += std::min (std::sqrt (static_cast<double> (back_d2[i])), truncation);
+    return to_points / m + to_limb / mp;
+  };
+  q = current.transpose ();
+  result.score_current = score (q);
+
+  // Limb pose: upper part q = Rp a + pivot; joint E = Rp e0 + pivot; lower part q = Rd Rp (a - e0) + E.
+  auto place = [&] (const Eigen::Matrix3d& Rp, const Eigen::Matrix3d& Rd, const Eigen::Matrix3Xd& rest, Eigen::Matrix3Xd& out,
+                    const std::vector<char>& lower) {
+    const Eigen::Vector3d joint = Rp * e0 + pivot;
+    for (Eigen::Index i = 0; i < rest.cols (); ++i)
+      out.col (i) = lower[static_cast<std::size_t> (i)] ? Eigen::Vector3d (Rd * Rp * (rest.col (i) - e0) + joint)
+                                                        : Eigen::Vector3d (Rp * rest.col (i) + pivot);
+  };
+  Eigen::Matrix3Xd pos (3, m), from (3, m + mp), to (3, m + mp);
+  // Starts: the upper part's direction on a Fibonacci sphere (evenly spread, no random choice),
+  // its twist, and the lower part bent at the joint about an axis across the upper part (the
+  // twists turn that hinge round the upper part). Each is scored as placed; the best few are
+  // settled by articulated ICP (the score of a start tells the basin, the ICP the fit).
+  const Eigen::Vector3d u0 = e0.normalized ();
+  const Eigen::Vector3d hinge0 = u0.unitOrthogonal ();
+  const double golden = M_PI * (3.0 - std::sqrt (5.0));
+  const int bends = 4;  // 0, 45, 90, 135 degrees: a straight to a folded elbow
+  struct Start
+  {
+    double score;
+    Eigen::Matrix3d Rp, Rd;
+  };
+  std::vector<Start> starts;
+  starts.reserve (static_cast<std::size_t> (directions * twists * bends));
+  for (int k = 0; k < directions; ++k)
+  {
+    const double z = 1.0 - (2.0 * k + 1.0) / directions, r = std::sqrt (std::max (0.0, 1.0 - z * z));
+    const Eigen::Vector3d dir (r * std::cos (golden * k), r * std::sin (golden * k), z);
+    const Eigen::Matrix3d base = Eigen::Quaterniond::FromTwoVectors (u0, dir).toRotationMatrix ();
+    for (int t = 0; t < twists; ++t)
+    {
+      const Eigen::Matrix3d Rp = Eigen::AngleAxisd (2.0 * M_PI * t / twists, dir).toRotationMatrix () * base;
+      for (int b = 0; b < bends; ++b)
+      {
+        // The bend in the rest frame (about the hinge at the joint), carried by Rp: Rd = Rp B Rp^T.
+        const Eigen::Matrix3d B = Eigen::AngleAxisd (M_PI * b / bends, hinge0).toRotationMatrix ();
+        Start st;
+        st.Rp = Rp;
+        st.Rd = Rp * B * Rp.transpose ();
+        place (st.Rp, st.Rd, a, pos, is_distal);
+        q = pos.transpose ();
+        st.score = score (q);
+        starts.push_back (st);
+      }
+    }
+  }
+  const std::size_t kept = std::min<std::size_t> (starts.size (), 24);
+  std::partial_sort (starts.begin (), starts.begin () + static_cast<std::ptrdiff_t> (kept), starts.end (),
+                     [] (const Start& x, const Start& y) { return x.score < y.score; });
+  result.starts = static_cast<int> (starts.size ());
+  double best = std::numeric_limits<double>::infinity ();
+  Eigen::Matrix3d best_p = Eigen::Matrix3d::Identity (), best_d = Eigen::Matrix3d::Identity ();
+  for (std::size_t c = 0; c < kept; ++c)
+  {
+    Eigen::Matrix3d Rp = starts[c].Rp, Rd = starts[c].Rd;
+    // Articulated ICP: the whole limb about the root pivot, then the lower part about the joint;
+    // pairs both ways (limb -> points, points -> limb) within a truncation that starts wide.
+    for (int it = 0; it < 10; ++it)
+    {
+      const double reach = (it < 4 ? 2.0 : 1.0) * truncation;
+      const double reach2 = reach * reach;
+      place (Rp, Rd, a, pos, is_distal);
+      q = pos.transpose ();
+      point_tree.query (q, m, index, d2);
+      limb_tree.build (q, m);
+      limb_tree.query (few_points, mp, back_index, back_d2);
+      Eigen::Index np = 0;
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (d2[i] <= reach2)
+        {
+          from.col (np) = pos.col (i);
+          to.col (np++) = few_points.row (index[i]).transpose ();
+        }
+      for (Eigen::Index i = 0; i < mp; ++i)
+        if (back_d2[i] <= reach2)
+        {
+          from.col (np) = pos.col (back_index[i]);
+          to.col (np++) = few_points.row (i).transpose ();
+        }
+      if (np < 10)
+        break;
+      const Eigen::Matrix3d dR = pivotRotation (from.leftCols (np), to.leftCols (np), pivot);
+      Rp = dR * Rp;
+      Rd = dR * Rd * dR.transpose ();  // the lower part turns with the whole limb
+      // The lower part about the joint, on its own pairs (both ways).
+      place (Rp, Rd, a, pos, is_distal);
+      const Eigen::Vector3d joint = Rp * e0 + pivot;
+      q = pos.transpose ();
+      point_tree.query (q, m, index, d2);
+      limb_tree.build (q, m);
+      limb_tree.query (few_points, mp, back_index, back_d2);
+      Eigen::Index nl = 0;
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (is_distal[static_cast<std::size_t> (i)] && d2[i] <= reach2)
+        {
+          from.col (nl) = pos.col (i);
+          to.col (nl++) = few_points.row (index[i]).transpose ();
+        }
+      for (Eigen::Index i = 0; i < mp; ++i)
+        if (is_distal[static_cast<std::size_t> (back_index[i])] && back_d2[i] <= reach2)
+        {
+          from.col (nl) = pos.col (back_index[i]);
+          to.col (nl++) = few_points.row (i).transpose ();
+        }
+      if (nl >= 10)
+        Rd = pivotRotation (from.leftCols (nl), to.leftCols (nl), joint) * Rd;
+    }
+    place (Rp, Rd, a, pos, is_distal);
+    q = pos.transpose ();
+    const double s = score (q);
+    if (s < best)
+    {
+      best = s;
+      best_p = Rp;
+      best_d = Rd;
+    }
+  }
+  result.score_best = best;
+  // Every limb sample (distal then proximal) at the best placement.
+  Eigen::Matrix3Xd all (3, n), out (3, n);
+  std::vector<char> lower (static_cast<std::size_t> (n));
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    all.col (i) = rest_pos.row (sampleAt (i)).transpose () - rest_pivot;
+    lower[static_cast<std::size_t> (i)] = i < nd;
+  }
+  place (best_p, best_d, all, out, lower);
+  placed = out.transpose ();
+  return result;
+}
+
+} // namespace registration
+} // namespace autopose
