@@ -186,7 +186,10 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
                  const AnalysisStop& stop, BodyAnalysis& body)
 {
   body = BodyAnalysis ();
-  buildBodyGraph (points, parameters.graph, body.graph);
+  if (stop.graph)
+    body.graph = *stop.graph;
+  else
+    buildBodyGraph (points, parameters.graph, body.graph);
   if (parameters.graph.cut_contacts)
     cutContactEdges (points, body.graph, parameters.graph.contact_gap);
   const BodyGraph& g = body.graph;
@@ -233,14 +236,23 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
   std::vector<std::size_t> batch;
   // strength: persistence / eccentricity, or for embedding-norm peaks 0.5 x persistence / max norm.
   double max_norm = 0.0;
+  auto strength_of = [&] (double persistence, bool embedded) {
+    return embedded ? 0.5 * persistence / max_norm : persistence / body.eccentricity;
+  };
   auto add_peaks = [&] (const std::vector<std::pair<int, double>>& peaks, bool embedded) {
     std::size_t next = 0;
     while (next < peaks.size () && static_cast<int> (body.candidates.size ()) < parameters.max_candidates) {
       const int room = parameters.max_candidates - static_cast<int> (body.candidates.size ());
       batch.clear ();
-      for (; next < peaks.size () && static_cast<int> (batch.size ()) < std::min (room, batch_size); ++next)
+      for (; next < peaks.size () && static_cast<int> (batch.size ()) < std::min (room, batch_size); ++next) {
+        // Peaks come by decreasing persistence: past the labelling strength nothing more is needed.
+        if (stop.strong_only && strength_of (peaks[next].second, embedded) < parameters.min_labelled_strength) {
+          next = peaks.size ();
+          break;
+        }
         if (!covered (peaks[next].first))
           batch.push_back (next);
+      }
       fields.resize (batch.size ());
       const int count = static_cast<int> (batch.size ());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (count > 1)
@@ -253,7 +265,7 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
         if (covered (p.first))
           continue;
         body.candidates.push_back (p.first);
-        body.strength.push_back (embedded ? 0.5 * p.second / max_norm : p.second / body.eccentricity);
+        body.strength.push_back (strength_of (p.second, embedded));
         body.from_embedding.push_back (embedded ? 1 : 0);
         body.distance.push_back (std::move (fields[static_cast<std::size_t> (b)]));
       }

@@ -80,7 +80,39 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     return (false);
   }
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
-  if (!scan_result_.complete && parameters_.refine_factor > 1.0 && !scan_.refined)
+  if (!scan_result_.complete && parameters_.contact_retry_gap > 0.0 && !parameters_.graph.cut_contacts && !scan_.refined)
+  {
+    // Fewer than five: a forearm or hand against the body links the two surfaces in the graph, and
+    // the geodesic distances through the contact are too short for the five to fit
+    // (doc/correspondence.md step 15). Cut the edges that span air (on a copy of this graph) and
+    // label again; taken only when all five are labelled and pass every gate. Before the finer
+    // graph (half the cost), and not on a body analysed on the finer graph already (fewer than
+    // four strong: no scan of the benchmark was labelled that way, and it kept the stage within
+    // 50 ms).
+    ExtremaParameters contact = parameters_;
+    contact.graph.cut_contacts = true;
+    contact.graph.contact_gap = parameters_.contact_retry_gap;
+    contact.refine_factor = 1.0;
+    BodyAnalysis cut;
+    AnalysisStop stop;
+    stop.min_strong_peaks = kNumExtremities;
+    stop.strong_only = true;
+    stop.graph = &scan_.graph;
+    analyseBody (points, embedding, contact, stop, cut);
+    if (cut.graph.size () >= 10 && cut.eccentricity > 0.0 && !cut.candidates.empty ())
+    {
+      LabelledBody cut_body;
+      LabelledExtremities cut_result;
+      labelScanExtremities (template_body_, cut, contact, cut_body, cut_result);
+      if (cut_result.accepted && cut_result.complete)
+      {
+        scan_ = std::move (cut);
+        scan_body_ = cut_body;
+        scan_result_ = cut_result;
+      }
+    }
+  }
+  if (!scan_result_.complete && parameters_.finer_retry && parameters_.refine_factor > 1.0 && !scan_.refined)
   {
     // Fewer than five labelled: a hand tucked against the body (crossed arms) may only separate
     // from it on a finer graph (doc/correspondence.md step 13b). The finer labelling is taken
@@ -96,6 +128,7 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     else {
       AnalysisStop stop;
       stop.min_strong_peaks = kNumExtremities;
+      stop.strong_only = true;
       analyseBody (points, embedding, fine, stop, finer);
     }
     if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && !finer.candidates.empty ())
@@ -113,33 +146,6 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     }
   }
   scan_.unused_finer.reset ();  // not kept with the scan's analysis
-  if (!scan_result_.complete && parameters_.contact_retry_gap > 0.0 && !parameters_.graph.cut_contacts)
-  {
-    // Still fewer than five: a forearm or hand against the body links the two surfaces in the
-    // graph, and the geodesic distances through the contact are too short for the five to fit
-    // (doc/correspondence.md step 15). Cut the edges that span air and label again; taken only
-    // when all five are labelled and pass every gate, as the finer-graph retry.
-    ExtremaParameters contact = parameters_;
-    contact.graph.cut_contacts = true;
-    contact.graph.contact_gap = parameters_.contact_retry_gap;
-    contact.refine_factor = 1.0;
-    BodyAnalysis cut;
-    AnalysisStop stop;
-    stop.min_strong_peaks = kNumExtremities;
-    analyseBody (points, embedding, contact, stop, cut);
-    if (cut.graph.size () >= 10 && cut.eccentricity > 0.0 && !cut.candidates.empty ())
-    {
-      LabelledBody cut_body;
-      LabelledExtremities cut_result;
-      labelScanExtremities (template_body_, cut, contact, cut_body, cut_result);
-      if (cut_result.accepted && cut_result.complete)
-      {
-        scan_ = std::move (cut);
-        scan_body_ = cut_body;
-        scan_result_ = cut_result;
-      }
-    }
-  }
   matched_body_ = scan_body_;
   matched_result_ = scan_result_;
   if (!scan_result_.accepted)

@@ -173,7 +173,7 @@ TEST (ExtremaPartial, ArmsCrossedFiveWithContactEdgesCut)
   }
 }
 
-// With the defaults the matcher retries a labelling of fewer than five on a graph of twice the
+// With finer_retry the matcher retries a labelling of fewer than five on a graph of twice the
 // nodes (ExtremaMatcher::match, doc/correspondence.md): there the right hand tucked under the left
 // arm separates from it, and all five must be labelled right: each within 5 % of height of its own
 // truth (the criterion) and nearer it than the other side's.
@@ -181,6 +181,11 @@ TEST (ExtremaPartial, ArmsCrossedFiveOnTheFinerGraph)
 {
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
+  // The finer-graph retry alone (off by default since the contact retry does this, step 15).
+  autopose::registration::ExtremaParameters p;
+  p.finer_retry = true;
+  p.contact_retry_gap = 0.0;
+  m.setParameters (p);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   for (bool another : {false, true}) {
     SCOPED_TRACE (another ? "another person" : "default template");

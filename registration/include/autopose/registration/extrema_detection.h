@@ -39,6 +39,12 @@ struct BodyAnalysis
 struct AnalysisStop
 {
   int min_strong_peaks = 0;  ///< 0 = never stop
+  /** Only candidates of labelling strength (and their fields): the matcher's retries take a result
+    * only when it labels all five, which uses no weaker candidate (saves up to 7 Dijkstra runs). */
+  bool strong_only = false;
+  /** When set, this graph (copied; then cut when BodyGraphParameters::cut_contacts) is analysed
+    * instead of one built from the points (which must be the points it was built from). */
+  const BodyGraph* graph = nullptr;
 };
 
 /** \brief The same parameters with a graph of refine_factor x the nodes, and no further

@@ -134,6 +134,11 @@ struct ExtremaParameters
     * five-labelling. 0 = off. Cutting every graph (the template's too) made one-camera scans wrong
     * (doc/correspondence.md step 15). */
   double contact_retry_gap = 0.4;
+  /** After the contact retry, a labelling still not complete is retried on a graph of refine_factor
+    * x the nodes (doc/correspondence.md step 13b; the analysis's own refinement of step 13 is
+    * refine_factor alone). Off by default: since the contact retry (step 15) the benchmark's every
+    * labelled point and pair is the same without it, and the scans that took it paid 2 x the time. */
+  bool finer_retry = false;
 };
 
 /** \brief Five labelled extremities of one shape. Index -1 = not found. \ingroup registration */
