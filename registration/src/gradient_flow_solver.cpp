@@ -560,7 +560,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         unexplained.row (u++) = scan.row (p);
     LimbSearchResult ls = searchMissingLimb (sample_pos, rest_sample_pos, limb, unexplained, par.limb_directions, par.limb_twists,
                                              par.limb_truncation, placed);
-    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current;
+    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current &&
+                ls.score_best <= par.limb_max_score;
     result.limb_search = ls;
     if (!ls.placed)
       return false;

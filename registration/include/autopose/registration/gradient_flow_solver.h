@@ -162,6 +162,10 @@ struct GradientFlowParameters
   /** A placement is taken when its score is below (1 - limb_margin) times the current one's
     * (arms_crossed sigma 5 / 10 mm: 0.60 / 0.70). */
   double limb_margin = 0.2;
+  /** ... and only when its score is at most this (fraction of L): a placement that still fits its
+    * points that loosely is a wrong one (measured: right placements 0.027-0.031, a wrong one at
+    * sigma 7 mm 0.039, which made that pose worse, 69.0 -> 73.7 mm). */
+  double limb_max_score = 0.035;
   /** Correspondences given to the placed limb (evenly spread over its samples). */
   int limb_pairs = 12;
 };
