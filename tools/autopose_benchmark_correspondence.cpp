@@ -120,7 +120,8 @@ printHelp (const char* name)
   print_info ("     -contact g  = the contact retry's midpoint gap, x the voxel (default: ");
   print_value ("%g", autopose::registration::ExtremaParameters ().contact_retry_gap);
   print_info ("; 0 = off)\n");
-  print_info ("     -no_finer_retry = no finer-graph retry of an incomplete labelling (doc/correspondence.md step 13b)\n");
+  print_info ("     -finer_retry = also the finer-graph retry of an incomplete labelling (doc/correspondence.md step 13b;\n"
+              "                   off by default since the contact retry, step 15)\n");
   print_info ("     -only a,b   = only the conditions whose name contains one of these (comma separated, e.g.\n"
               "                   \"sigma 10,one camera\"); prints those rows, writes no file unless -out is given\n");
   print_info ("     -repeat n   = run each scan's stage n times and time the fastest run (default: 1; the\n"
@@ -314,7 +315,7 @@ main (int argc, char** argv)
   }
   static const autopose::CommandLineOptions command_line{
       {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side", "-threads"},
-      {"-gps", "-hidden", "-no_finer_retry", "-no_partial", "-quick", "-v", "-vv"}};
+      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-quick", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -364,8 +365,8 @@ main (int argc, char** argv)
     return 1;
   }
   parse_argument (argc, argv, "-min_persistence", parameters.min_persistence);
-  if (find_switch (argc, argv, "-no_finer_retry"))
-    parameters.finer_retry = false;
+  if (find_switch (argc, argv, "-finer_retry"))
+    parameters.finer_retry = true;
   if (find_switch (argc, argv, "-no_partial"))
     parameters.allow_one_missing = false;
   std::string only_list;

@@ -123,8 +123,8 @@ TEST (ExtremaGraph, GeodesicDistancesEqualTheTextbookDijkstraBitForBit)
 
 // The parallel parts (ExtremaParameters::threads: candidate fields, descriptor matching) must give
 // exactly the pairs of a single thread: same labelled points, same graph, same pairs in the same order.
-// arms_crossed and knee_raised at sigma 20 mm go through the finer graph (the analysis' refinement
-// and the matcher's retry); walking clean through the normal path.
+// arms_crossed at sigma 20 mm goes through the analysis' finer graph, knee_raised at sigma 20 mm through
+// the matcher's contact retry (doc/correspondence.md step 15); walking clean through the normal path.
 TEST (ExtremaGraph, OneThreadAndAllThreadsGiveIdenticalPairs)
 {
   const struct
