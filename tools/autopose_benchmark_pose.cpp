@@ -503,6 +503,10 @@ run (const Case& c)
     if (reg.getResult ().rechecked_correspondences > 0)
       row.note += std::to_string (reg.getResult ().rechecked_correspondences) + " dropped by the re-check" +
                   (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
+    if (reg.getResult ().turned_regions > 0)
+      row.note += "roll search turned " + std::to_string (reg.getResult ().turned_regions) + " region(s); ";
+    if (reg.getResult ().limb_search.placed)
+      row.note += "missing limb placed by the search; ";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
     // units tall); there, lengths are millimetres at the template's size (the posed height in the

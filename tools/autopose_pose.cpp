@@ -396,6 +396,15 @@ main (int argc, char** argv)
                       roll.score_current > 0.0 ? roll.score_best / roll.score_current : 0.0);
       print_info ("\n");
     }
+    if (result.limb_search.starts > 0)
+    {
+      // The missing-limb search (doc/posing.md): a partial labelling's fifth limb swung onto the
+      // scan points no other part explains.
+      const auto& limb = result.limb_search;
+      print_info ("  missing-limb search on %d unexplained scan points: %s (score %.3g, the current placement %.3g)\n",
+                  limb.unexplained_points, limb.placed ? "limb placed" : "limb left where the flow put it",
+                  limb.score_best, limb.score_current);
+    }
 
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
     const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
