@@ -68,7 +68,7 @@ struct GradientFlowParameters
   int plastic_rounds = 3;
   /** Bounds of the accumulated plastic stretch (singular values against the template's rest). */
   double plastic_min_stretch = 0.6;
-  double plastic_max_stretch = 1.6;
+  double plastic_max_stretch = 1.6;  ///< upper bound (plastic_min_stretch: the lower)
   /** The elastic stiffness is multiplied by this at each plastic round (1 = kept). */
   double plastic_stiffness_factor = 1.0;
   /** Poisson ratio during the plastic rounds, same shear modulus (< 0: poisson_ratio). */
@@ -89,7 +89,7 @@ struct GradientFlowParameters
   /** Converged when the RMS speed of the control vertices falls below this (fraction of L per
     * unit flow time) and the energy changes by less than energy_tolerance relatively. */
   double speed_tolerance = 1e-3;
-  double energy_tolerance = 1e-4;
+  double energy_tolerance = 1e-4;  ///< relative energy change per iteration (see speed_tolerance)
   /** Both tolerances are multiplied by this for the first pass of the initial alignment (stage 1):
     * it only has to bring the pose near enough to tell wrong correspondences by their residual;
     * flowing it to equilibrium pulls the body onto them (measured in doc/posing.md). The second
@@ -147,7 +147,7 @@ struct GradientFlowParameters
     * the current one by limb_margin replaces the limb's correspondences by limb_pairs pairs to its
     * placed samples for the re-checked flow. 0: off. */
   int limb_directions = 32;
-  int limb_twists = 4;
+  int limb_twists = 4;  ///< turns of the joint's hinge about the upper part, per swing direction (see limb_directions)
   /** Root radius of the limb region: this fraction of the missing tip's geodesic distance to the
     * nearest labelled tip on the template (a hand: up to the shoulder). */
   double limb_root_fraction = 0.6;
@@ -209,13 +209,16 @@ struct GradientFlowResult
 class GradientFlowSolver
 {
 public:
+  /** Called once per iteration with its figures and the current control vertex positions. */
   using Observer = std::function<void (const GradientFlowIterationInfo&, const Eigen::MatrixX3d&)>;
 
   GradientFlowSolver ();
   ~GradientFlowSolver ();
 
+  /** \brief All parameters (doc/posing.md). */
   void
   setParameters (const GradientFlowParameters& parameters) { parameters_ = parameters; }
+  /** \brief The parameters used by the next solve. */
   const GradientFlowParameters&
   getParameters () const { return parameters_; }
 
@@ -230,6 +233,8 @@ public:
 
   /** \brief Correspondences: template_points (rest pose, any points on or near the template)
     * and where they are in the scan. At least 3 non-collinear pairs.
+    * \param[in] template_points one row per pair, on or near the template at rest
+    * \param[in] target_points the same rows' scan points
     * \param[in] never_rejected optional, one flag per pair: true = the residual rejection after
     * the rough initial alignment never drops it (the labelled extremities: the pairs farthest
     * along the limbs, whose residual is the largest exactly when the pose change is, see

@@ -106,12 +106,15 @@ public:
   const Eigen::VectorXd&
   getRestVolumes () const { return volumes_; }
 
+  /** \brief Vertices of the volume (set by setRestShape). */
   Eigen::Index
   numVertices () const { return masses_.size (); }
 
+  /** \brief Tetrahedra of the volume. */
   Eigen::Index
   numTetrahedra () const { return tets_.rows (); }
 
+  /** \brief The material parameters. */
   const InvertibleFEMParameters&
   getParameters () const { return parameters_; }
 

@@ -24,9 +24,12 @@ pointToMeshDistances (const TriangleMesh& mesh, const Eigen::MatrixX3d& points, 
   * within a threshold. */
 struct DistanceSummary
 {
-  double mean = 0.0, rms = 0.0, p95 = 0.0, max = 0.0;
+  double mean = 0.0;             ///< mean distance
+  double rms = 0.0;              ///< root mean square distance
+  double p95 = 0.0;              ///< 95th percentile
+  double max = 0.0;              ///< largest distance
   double fraction_within = 0.0;  ///< of values <= threshold
-  Eigen::Index count = 0;
+  Eigen::Index count = 0;        ///< number of values summarised
 };
 
 /** \brief Summarises distances (threshold for fraction_within, same unit). */
