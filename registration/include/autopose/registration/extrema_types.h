@@ -127,11 +127,12 @@ struct ExtremaParameters
     * processes ran (every parallel region waits for a descheduled thread), while serial stays
     * within 50 ms (doc/correspondence.md step 14). The results do not depend on it. */
   int threads = 1;
-  /** When the labelling is still not complete (after the finer-graph retry), the scan is analysed
-    * once more with its contact edges cut (BodyGraphParameters::cut_contacts, midpoint gap this x
-    * the voxel size: a forearm or hand against the body shortens the geodesic distances through the
-    * contact), and that labelling is taken only when it labels all five and passes every gate of a
-    * five-labelling. 0 = off. Cutting every graph (the template's too) made one-camera scans wrong
+  /** When the labelling on the normal graph is not complete, the scan's graph is copied and
+    * analysed once more with its contact edges cut (BodyGraphParameters::cut_contacts, midpoint gap
+    * this x the voxel size: a forearm or hand beside the body, bridged by the voxel adjacency,
+    * shortens the geodesic distances through the contact), and that labelling is taken only when it
+    * labels all five and passes every gate of a five-labelling. Not for a body already analysed on
+    * the finer graph (refine_factor). 0 = off. Cutting every graph (the template's too) made one-camera scans wrong
     * (doc/correspondence.md step 15). */
   double contact_retry_gap = 0.4;
   /** After the contact retry, a labelling still not complete is retried on a graph of refine_factor
