@@ -23,11 +23,12 @@ struct BodyGraph
   std::vector<int> offsets;           ///< CSR: edges of node i are [offsets[i], offsets[i+1])
   std::vector<int> targets;           ///< CSR neighbour indices
   std::vector<double> lengths;        ///< CSR edge lengths
-  double voxel_size = 0.0;
+  double voxel_size = 0.0;            ///< edge of the averaging voxel (input units)
   double diagonal = 0.0;              ///< bounding-box diagonal of the kept nodes in their principal frame
   int pieces = 0;                     ///< pieces before bridging (after dropping clutter)
   int dropped_points = 0;             ///< input points in dropped pieces
 
+  /** Number of nodes. */
   int
   size () const
   {

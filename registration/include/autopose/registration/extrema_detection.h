@@ -18,7 +18,7 @@ namespace registration {
   * centre, and the candidate extremities with their geodesic distance fields. \ingroup registration */
 struct BodyAnalysis
 {
-  BodyGraph graph;
+  BodyGraph graph;                 ///< the neighbour graph (nodes, edges) the rest refers to
   int centre = -1;                 ///< node minimising the geodesic distance to the farthest tips
   double eccentricity = 0.0;       ///< largest geodesic distance from the centre
   std::vector<int> candidates;     ///< candidate extremity nodes, strongest first
@@ -74,8 +74,9 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
   * left/right evidence. \ingroup registration */
 struct LabelledBody
 {
-  std::array<int, kNumExtremities> node{{-1, -1, -1, -1, -1}};
-  std::array<std::vector<double>, kNumExtremities> distance;
+  std::array<int, kNumExtremities> node{{-1, -1, -1, -1, -1}};  ///< graph node per Extremity (-1 = missing)
+  std::array<std::vector<double>, kNumExtremities> distance;    ///< geodesic distance field of each extremity
+  /** Geodesic distances between the five extremities (Extremity order). */
   Eigen::Matrix<double, kNumExtremities, kNumExtremities> geodesic = Eigen::Matrix<double, 5, 5>::Zero ();
   double hand_side = 0.0;   ///< chirality of the hands: > 0 when left_hand is on the left
   double foot_side = 0.0;   ///< same for the feet
@@ -89,7 +90,7 @@ struct LabelledBody
   /** Front landmark (chest front, see addFrontLandmark) and its geodesic distance field; -1 and
     * empty when not found. Breaks the front/back symmetry of the five-distance descriptor. */
   int front = -1;
-  std::vector<double> front_distance;
+  std::vector<double> front_distance;  ///< geodesic distance field of the front landmark
   /** Template only: the rotation (axis times angle, the axis in body coordinates up, forward,
     * left) from the head's own axis (neck to head centre) to the direction of its crown (the body's
     * up in the rest pose); zero when not measured. A scan seen all round finds its crown along its

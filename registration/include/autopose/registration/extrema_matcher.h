@@ -27,12 +27,14 @@ struct ExtremaPair
 class ExtremaMatcher
 {
 public:
+  /** \brief Sets the parameters; the template must be set again afterwards. */
   void
   setParameters (const ExtremaParameters& parameters)
   {
     parameters_ = parameters;
     template_ready_ = false;
   }
+  /** The parameters in use. */
   const ExtremaParameters&
   getParameters () const
   {
@@ -48,6 +50,7 @@ public:
   setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
                const std::array<int, kNumExtremities>* labels = nullptr);
 
+  /** Whether setTemplate succeeded since the last setParameters. */
   bool
   hasTemplate () const
   {
@@ -87,11 +90,13 @@ public:
   {
     return (scan_result_);
   }
+  /** The template's graph and candidates. */
   const BodyAnalysis&
   getTemplateAnalysis () const
   {
     return (template_);
   }
+  /** The last scan's graph and candidates (of the graph it was labelled on). */
   const BodyAnalysis&
   getScanAnalysis () const
   {

@@ -55,7 +55,7 @@ struct BodyGraphParameters
 /** \brief Parameters of ExtremaCorrespondenceEstimation. \ingroup registration */
 struct ExtremaParameters
 {
-  BodyGraphParameters graph;
+  BodyGraphParameters graph;  ///< the neighbour graph of each body
   /** A peak of the geodesic distance from the body centre is a candidate extremity when its
     * persistence (peak minus the saddle where it joins a higher peak) is at least this fraction
     * of the largest geodesic distance from the centre. */
@@ -75,8 +75,8 @@ struct ExtremaParameters
   double min_labelled_strength = 0.12;
   /** Scan-to-template scale s is searched in [min_scale, max_scale] (both inputs in the same
     * length unit: s = 1 for a person of the template's size). */
-  double min_scale = 0.6;
-  double max_scale = 1.67;
+  double min_scale = 0.6;   ///< smallest scan/template scale searched
+  double max_scale = 1.67;  ///< largest scan/template scale searched
   /** When both embeddings are given, the paper's 4! embedding fit (best orthogonal map per limb
     * assignment) checks the chosen labelling: it is refused when an assignment that takes a hand
     * for a foot fits with a residual below this fraction of the best assignment that keeps the
@@ -175,7 +175,7 @@ struct LabelledExtremities
   /** Paper §2.2 embedding fit of the labelling (both embeddings given; NaN otherwise): best
     * residual of the 4 limb assignments keeping its hands and feet, and of the other 20. */
   double embedding_error = std::numeric_limits<double>::quiet_NaN ();
-  double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();
+  double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();  ///< see embedding_error
   bool complete = false;             ///< all five found and accepted
   /** Correspondences are returned: complete, or a partial labelling with exactly one extremity
     * missing (ExtremaParameters::allow_one_missing; its index is -1 and it is in missing). */
