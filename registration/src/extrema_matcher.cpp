@@ -80,6 +80,20 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     return (false);
   }
   labelScanExtremities (template_body_, scan_, parameters_, scan_body_, scan_result_);
+  // A retry's analysis replaces the scan's only when it labels all five and passes every gate.
+  auto adopt_if_complete = [&] (BodyAnalysis& retry, const ExtremaParameters& retry_parameters) {
+    if (retry.graph.size () < 10 || !(retry.eccentricity > 0.0) || retry.candidates.empty ())
+      return;
+    LabelledBody retry_body;
+    LabelledExtremities retry_result;
+    labelScanExtremities (template_body_, retry, retry_parameters, retry_body, retry_result);
+    if (retry_result.accepted && retry_result.complete)
+    {
+      scan_ = std::move (retry);
+      scan_body_ = retry_body;
+      scan_result_ = retry_result;
+    }
+  };
   if (!scan_result_.complete && parameters_.contact_retry_gap > 0.0 && !parameters_.graph.cut_contacts && !scan_.refined)
   {
     // Fewer than five: a forearm or hand against the body links the two surfaces in the graph, and
@@ -99,18 +113,7 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     stop.strong_only = true;
     stop.graph = &scan_.graph;
     analyseBody (points, embedding, contact, stop, cut);
-    if (cut.graph.size () >= 10 && cut.eccentricity > 0.0 && !cut.candidates.empty ())
-    {
-      LabelledBody cut_body;
-      LabelledExtremities cut_result;
-      labelScanExtremities (template_body_, cut, contact, cut_body, cut_result);
-      if (cut_result.accepted && cut_result.complete)
-      {
-        scan_ = std::move (cut);
-        scan_body_ = cut_body;
-        scan_result_ = cut_result;
-      }
-    }
+    adopt_if_complete (cut, contact);
   }
   if (!scan_result_.complete && parameters_.finer_retry && parameters_.refine_factor > 1.0 && !scan_.refined)
   {
@@ -131,19 +134,8 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
       stop.strong_only = true;
       analyseBody (points, embedding, fine, stop, finer);
     }
-    if (finer.graph.size () >= 10 && finer.eccentricity > 0.0 && !finer.candidates.empty ())
-    {
-      LabelledBody fine_body;
-      LabelledExtremities fine_result;
-      labelScanExtremities (template_body_, finer, fine, fine_body, fine_result);
-      if (fine_result.accepted && fine_result.complete)
-      {
-        finer.refined = true;
-        scan_ = std::move (finer);
-        scan_body_ = fine_body;
-        scan_result_ = fine_result;
-      }
-    }
+    finer.refined = true;  // kept only if adopted
+    adopt_if_complete (finer, fine);
   }
   scan_.unused_finer.reset ();  // not kept with the scan's analysis
   matched_body_ = scan_body_;

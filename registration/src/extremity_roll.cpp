@@ -1,5 +1,6 @@
 #include <autopose/registration/extremity_roll.h>
 
+#include "mesh_adjacency.h"
 #include "nearest_neighbour.h"
 
 #include <Eigen/Geometry>
@@ -22,25 +23,8 @@ geodesicRollRegions (const TriangleMesh& mesh, const std::vector<int>& sample_ve
   const Eigen::Index nv = mesh.numVertices ();
   if (nv == 0 || mesh.numFaces () == 0 || !(radius > 0.0))
     return;
-  // Vertex adjacency (CSR) from the faces' edges; duplicates are harmless for Dijkstra.
-  std::vector<int> start (nv + 1, 0), adj;
-  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
-    for (int k = 0; k < 3; ++k)
-    {
-      ++start[mesh.faces (f, k) + 1];
-      ++start[mesh.faces (f, k) + 1];
-    }
-  for (Eigen::Index v = 0; v < nv; ++v)
-    start[v + 1] += start[v];
-  adj.resize (start[nv]);
-  std::vector<int> fill (start.begin (), start.end () - 1);
-  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
-    for (int k = 0; k < 3; ++k)
-    {
-      const int a = mesh.faces (f, k), b = mesh.faces (f, (k + 1) % 3);
-      adj[fill[a]++] = b;
-      adj[fill[b]++] = a;
-    }
+  std::vector<int> start, adj;
+  detail::meshVertexAdjacency (mesh, start, adj);
   std::vector<std::vector<int>> samples_of (nv);
   for (std::size_t s = 0; s < sample_vertex.size (); ++s)
     if (sample_vertex[s] >= 0 && sample_vertex[s] < nv)

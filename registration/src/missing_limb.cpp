@@ -1,5 +1,6 @@
 #include <autopose/registration/missing_limb.h>
 
+#include "mesh_adjacency.h"
 #include "nearest_neighbour.h"
 
 #include <Eigen/Dense>
@@ -16,28 +17,6 @@ namespace autopose {
 namespace registration {
 
 namespace {
-
-/** Vertex adjacency (CSR) of a triangle mesh; duplicate edges are harmless for Dijkstra. */
-void
-meshAdjacency (const TriangleMesh& mesh, std::vector<int>& start, std::vector<int>& adj)
-{
-  const Eigen::Index nv = mesh.numVertices ();
-  start.assign (static_cast<std::size_t> (nv + 1), 0);
-  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
-    for (int k = 0; k < 3; ++k)
-      start[mesh.faces (f, k) + 1] += 2;
-  for (Eigen::Index v = 0; v < nv; ++v)
-    start[v + 1] += start[v];
-  adj.resize (start[nv]);
-  std::vector<int> fill (start.begin (), start.end () - 1);
-  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
-    for (int k = 0; k < 3; ++k)
-    {
-      const int a = mesh.faces (f, k), b = mesh.faces (f, (k + 1) % 3);
-      adj[fill[a]++] = b;
-      adj[fill[b]++] = a;
-    }
-}
 
 /** Geodesic (edge-path) distance from the nearest of the sources to every vertex. */
 void
@@ -96,7 +75,7 @@ geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_ver
       !(joint_fraction > 0.0 && joint_fraction < 1.0))
     return;
   std::vector<int> start, adj;
-  meshAdjacency (mesh, start, adj);
+  detail::meshVertexAdjacency (mesh, start, adj);
   std::vector<int> tips;
   for (Eigen::Index t = 0; t < labelled_tips.rows (); ++t)
   {
@@ -254,6 +233,28 @@ searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& r
       }
     }
   }
+  // The ICP's pairs of the placed limb (pos) both ways within reach (squared), into from / to:
+  // every limb sample, or only the lower part's.
+  auto gather_pairs = [&] (double reach2, bool lower_only) {
+    q = pos.transpose ();
+    point_tree.query (q, m, index, d2);
+    limb_tree.build (q, m);
+    limb_tree.query (few_points, mp, back_index, back_d2);
+    Eigen::Index n_pairs = 0;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if ((!lower_only || is_distal[static_cast<std::size_t> (i)]) && d2[i] <= reach2)
+      {
+        from.col (n_pairs) = pos.col (i);
+        to.col (n_pairs++) = few_points.row (index[i]).transpose ();
+      }
+    for (Eigen::Index i = 0; i < mp; ++i)
+      if ((!lower_only || is_distal[static_cast<std::size_t> (back_index[i])]) && back_d2[i] <= reach2)
+      {
+        from.col (n_pairs) = pos.col (back_index[i]);
+        to.col (n_pairs++) = few_points.row (i).transpose ();
+      }
+    return n_pairs;
+  };
   const std::size_t kept = std::min<std::size_t> (starts.size (), 24);
   std::partial_sort (starts.begin (), starts.begin () + static_cast<std::ptrdiff_t> (kept), starts.end (),
                      [] (const Start& x, const Start& y) { return x.score < y.score; });
@@ -270,23 +271,7 @@ searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& r
       const double reach = (it < 4 ? 2.0 : 1.0) * truncation;
       const double reach2 = reach * reach;
       place (Rp, Rd, a, pos, is_distal);
-      q = pos.transpose ();
-      point_tree.query (q, m, index, d2);
-      limb_tree.build (q, m);
-      limb_tree.query (few_points, mp, back_index, back_d2);
-      Eigen::Index np = 0;
-      for (Eigen::Index i = 0; i < m; ++i)
-        if (d2[i] <= reach2)
-        {
-          from.col (np) = pos.col (i);
-          to.col (np++) = few_points.row (index[i]).transpose ();
-        }
-      for (Eigen::Index i = 0; i < mp; ++i)
-        if (back_d2[i] <= reach2)
-        {
-          from.col (np) = pos.col (back_index[i]);
-          to.col (np++) = few_points.row (i).transpose ();
-        }
+      const Eigen::Index np = gather_pairs (reach2, false);
       if (np < 10)
         break;
       const Eigen::Matrix3d dR = pivotRotation (from.leftCols (np), to.leftCols (np), pivot);
@@ -295,23 +280,7 @@ searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& r
       // The lower part about the joint, on its own pairs (both ways).
       place (Rp, Rd, a, pos, is_distal);
       const Eigen::Vector3d joint = Rp * e0 + pivot;
-      q = pos.transpose ();
-      point_tree.query (q, m, index, d2);
-      limb_tree.build (q, m);
-      limb_tree.query (few_points, mp, back_index, back_d2);
-      Eigen::Index nl = 0;
-      for (Eigen::Index i = 0; i < m; ++i)
-        if (is_distal[static_cast<std::size_t> (i)] && d2[i] <= reach2)
-        {
-          from.col (nl) = pos.col (i);
-          to.col (nl++) = few_points.row (index[i]).transpose ();
-        }
-      for (Eigen::Index i = 0; i < mp; ++i)
-        if (is_distal[static_cast<std::size_t> (back_index[i])] && back_d2[i] <= reach2)
-        {
-          from.col (nl) = pos.col (back_index[i]);
-          to.col (nl++) = few_points.row (i).transpose ();
-        }
+      const Eigen::Index nl = gather_pairs (reach2, true);
       if (nl >= 10)
         Rd = pivotRotation (from.leftCols (nl), to.leftCols (nl), joint) * Rd;
     }

@@ -258,13 +258,11 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
         sample_normals.row (r) = vn.row (i);
       solver.setSurfaceSampleNormals (sample_normals);
     }
-    // Roll search regions (GradientFlowParameters::roll_angles): the samples geodesically near
-    // each labelled extremity on the template at rest. The labelled extremities are the
-    // distance-0 pairs when there are at most five of them (ExtremaCorrespondenceEstimation's
-    // five, or four with one missing); more are not extremity labels (e.g. exact pairs given
-    // with distance 0) and get no search.
+    // The labelled extremities are the distance-0 pairs when there are at most five of them
+    // (ExtremaCorrespondenceEstimation's five, or four with one missing); more are not extremity
+    // labels (e.g. exact pairs given with distance 0) and get neither search below.
     const auto labelled = std::count (never_rejected.begin (), never_rejected.end (), true);
-    if (parameters.roll_angles > 0 && tm.numVertices () == nt && labelled > 0 && labelled <= 5)
+    if (tm.numVertices () == nt && labelled > 0 && labelled <= 5)
     {
       std::vector<int> sample_vertex, pair;
       for (Eigen::Index i = 0; i < nt; i += stride)
@@ -276,29 +274,28 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
           tips.row (t++) = a.row (j);
           pair.push_back (static_cast<int> (j));
         }
-      const double size = (tm.vertices.colwise ().maxCoeff () - tm.vertices.colwise ().minCoeff ()).norm ();
-      const double radius = parameters.roll_region_radius * size;
-      std::vector<RollRegion> regions;
-      geodesicRollRegions (tm, sample_vertex, tips, radius, 0.3 * radius, regions);
-      for (std::size_t g = 0; g < regions.size (); ++g)
-        regions[g].correspondence = pair[g];
-      solver.setRollRegions (regions);
-    }
-    // Missing-limb search (GradientFlowParameters::limb_directions): a partial labelling (exactly
-    // four labelled extremities) lacks one; its limb on the template is the region around the
-    // template point farthest from the four (doc/posing.md "Missing limb search").
-    if (parameters.limb_directions > 0 && tm.numVertices () == nt && labelled == 4)
-    {
-      std::vector<int> sample_vertex;
-      for (Eigen::Index i = 0; i < nt; i += stride)
-        sample_vertex.push_back (static_cast<int> (i));
-      Eigen::MatrixX3d tips (labelled, 3);
-      for (Eigen::Index j = 0, t = 0; j < nc; ++j)
-        if (never_rejected[j])
-          tips.row (t++) = a.row (j);
-      LimbRegion limb;
-      geodesicLimbRegion (tm, sample_vertex, tips, a, parameters.limb_root_fraction, parameters.limb_joint_fraction, limb);
-      solver.setMissingLimb (limb);
+      // Roll search regions (GradientFlowParameters::roll_angles): the samples geodesically near
+      // each labelled extremity on the template at rest.
+      if (parameters.roll_angles > 0)
+      {
+        const double size = (tm.vertices.colwise ().maxCoeff () - tm.vertices.colwise ().minCoeff ()).norm ();
+        const double radius = parameters.roll_region_radius * size;
+        std::vector<RollRegion> regions;
+        geodesicRollRegions (tm, sample_vertex, tips, radius, 0.3 * radius, regions);
+        for (std::size_t g = 0; g < regions.size (); ++g)
+          regions[g].correspondence = pair[g];
+        solver.setRollRegions (regions);
+      }
+      // Missing-limb search (GradientFlowParameters::limb_directions): a partial labelling
+      // (exactly four labelled extremities) lacks one; its limb on the template is the region
+      // around the template point farthest from the four (doc/posing.md "Missing limb search").
+      if (parameters.limb_directions > 0 && labelled == 4)
+      {
+        LimbRegion limb;
+        geodesicLimbRegion (tm, sample_vertex, tips, a, parameters.limb_root_fraction, parameters.limb_joint_fraction,
+                            limb);
+        solver.setMissingLimb (limb);
+      }
     }
   }
   {
