@@ -104,6 +104,11 @@ printHelp (const char* name)
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
   print_value ("0.06, 0.5, 0.02");
   print_info ("; to measure their distributions)\n");
+  print_info ("     -two_missing = accept the head and both feet with both hands missing (ExtremaParameters::allow_two_missing,\n"
+              "                   default off); -two_missing_error e, -two_missing_margin d = its thresholds (defaults: ");
+  print_value ("%g, %g", autopose::registration::ExtremaParameters ().max_two_missing_geodesic_error,
+               autopose::registration::ExtremaParameters ().min_two_missing_margin);
+  print_info (")\n");
   print_info ("     -min_strength s, -min_persistence p = candidate thresholds (defaults: ");
   print_value ("%g, %g", autopose::registration::ExtremaParameters ().min_labelled_strength,
                autopose::registration::ExtremaParameters ().min_persistence);
@@ -137,6 +142,7 @@ struct CaseResult
   bool complete = false;      // accepted: five labelled, or four with one missing
   bool partial = false;       // accepted with one extremity missing
   int missing = -1;           // the missing one of a partial labelling
+  std::string missing_names;  // all missing ones (two: the head and feet labelled, both hands missing)
   bool right = false;         // every labelled extremity within 5 % of height of its truth, sides right
   bool all_five = false;      // five labelled and right
   bool sides_right = false;   // labelled hands and feet each nearer their own truth than the other side's
@@ -201,7 +207,10 @@ evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pair
   r.right = true;
   for (int e = 0; e < 5; ++e) {
     if (!labelled (e))
+    {
       r.missing = e;
+      r.missing_names += std::string (r.missing_names.empty () ? "" : " ") + autopose::registration::extremityName (e);
+    }
     r.label_error[e] = err (e, e) / height;
     r.right = r.right && err (e, e) <= 0.05 * height;
   }
@@ -314,8 +323,8 @@ main (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-refine", "-repeat", "-side", "-threads"},
-      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-quick", "-v", "-vv"}};
+      {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-two_missing_error", "-two_missing_margin", "-refine", "-repeat", "-side", "-threads"},
+      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-quick", "-two_missing", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -353,6 +362,10 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-partial_error", parameters.max_partial_geodesic_error);
   parse_argument (argc, argv, "-partial_side", parameters.min_partial_side_confidence);
   parse_argument (argc, argv, "-partial_margin", parameters.min_partial_margin);
+  parse_argument (argc, argv, "-two_missing_error", parameters.max_two_missing_geodesic_error);
+  parse_argument (argc, argv, "-two_missing_margin", parameters.min_two_missing_margin);
+  if (find_switch (argc, argv, "-two_missing"))
+    parameters.allow_two_missing = true;
   parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
   parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
@@ -557,7 +570,7 @@ main (int argc, char** argv)
         if (verbose && (!c.cases.back ().all_five || verbose_all))
           print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms wall %.0f ms CPU %s\n", poses[k].first.c_str (), ok,
                       c.cases.back ().partial ? " partial, missing " : "",
-                      c.cases.back ().partial ? autopose::registration::extremityName (c.cases.back ().missing) : "",
+                      c.cases.back ().partial ? c.cases.back ().missing_names.c_str () : "",
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
                       c.cases.back ().label_error[1], c.cases.back ().label_error[2], c.cases.back ().label_error[3],
                       c.cases.back ().label_error[4], m.getScanExtremities ().extremity_error[0],
@@ -638,7 +651,7 @@ main (int argc, char** argv)
 
   // ---- table ----
   std::ostringstream md;
-  md << "| condition | cases | refused | all five within 5 % | partial (4 of 5): right / wrong | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
+  md << "| condition | cases | refused | all five within 5 % | partial (4 or 3 of 5): right / wrong | accepted but wrong | left/right right | ext. median mm (% h) | ext. p90 mm (% h) | "
         "stage ms wall / CPU: median, max | after rejector: pairs, p90 % h | reciprocal: pairs, p90 % h | neighbourhood rejector: pairs, median, p90 % h |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Condition& c : conditions) {

@@ -998,6 +998,51 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   return fit;
 }
 
+/** The head and both feet among the usable candidates (both hands missing; doc/correspondence.md
+  * step 16). The two head-foot distances are the triangle's reliable sides: the scale is fitted on
+  * them, and their relative mismatch counts in full. The foot-foot distance runs through the crotch,
+  * where the thighs touch and the graph joins them lower down the more noise widens the voxel
+  * (measured on 20 crossed-arms scans at sigma 20 mm: 0.80-0.90 x the template's), so it counts only
+  * when it is longer than the template's (contact never lengthens a geodesic) or shorter than
+  * kFeetFloor x the template's. Relative to the template's three distances. best / second: the best
+  * labelling and the best with another head or another pair of feet. */
+constexpr double kFeetFloor = 0.75;
+
+SubsetFit
+fitHeadAndFeet (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, double min_scale, double max_scale)
+{
+  SubsetFit fit;
+  const int m = static_cast<int> (gs.rows ());
+  const double t_sum = gt (kH, kLF) + gt (kH, kRF) + gt (kLF, kRF);
+  for (int h = 0; h < m; ++h)
+    for (int a = 0; a < m; ++a)
+      for (int b = 0; b < m; ++b) {
+        if (a == h || b == h || a == b)
+          continue;
+        const double scale =
+            std::min (max_scale, std::max (min_scale, (gs (h, a) + gs (h, b)) / (gt (kH, kLF) + gt (kH, kRF))));
+        const double ff = scale * gt (kLF, kRF);
+        const double err = (std::abs (scale * gt (kH, kLF) - gs (h, a)) + std::abs (scale * gt (kH, kRF) - gs (h, b)) +
+                            std::max (0.0, gs (a, b) - ff) + std::max (0.0, kFeetFloor * ff - gs (a, b))) /
+                           (scale * t_sum);
+        std::array<int, kNumExtremities> pick{{h, -1, -1, a, b}};
+        if (err < fit.best) {
+          // Another structure: a different head or pair of feet (a left/right swap is the same one).
+          if (fit.pick[kH] != h || std::min (fit.pick[kLF], fit.pick[kRF]) != std::min (a, b) ||
+              std::max (fit.pick[kLF], fit.pick[kRF]) != std::max (a, b))
+            fit.second = fit.best;
+          fit.best = err;
+          fit.pick = pick;
+          fit.scale = scale;
+        }
+        else if (err < fit.second &&
+                 (fit.pick[kH] != h || std::min (fit.pick[kLF], fit.pick[kRF]) != std::min (a, b) ||
+                  std::max (fit.pick[kLF], fit.pick[kRF]) != std::max (a, b)))
+          fit.second = err;
+      }
+  return fit;
+}
+
 /** A truncated limb (a hand or foot cut off by the view, a head without its top) leaves a stump
   * that is still a geodesic peak and fits the five almost as well, so it would be labelled 7-20 %
   * of height off. Its distances to the other labelled extremities all fall short of the
@@ -1056,7 +1101,7 @@ void
 labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const std::vector<int>& usable,
               const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const SubsetFit& four, const std::string& five_reason,
               double min_scale, double max_scale, const ExtremaParameters& parameters, LabelledBody& scan_body,
-              LabelledExtremities& result)
+              LabelledExtremities& result, double max_error)
 {
   auto to_candidates = [&usable] (std::array<int, kNumExtremities> p) {
     for (auto& c : p)
@@ -1069,7 +1114,12 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   computeSides (scan.graph, scan_body, &template_body, four.scale);
   const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
   const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  // Both hands missing (three labelled): swapping them changes nothing, so those variants are no
+  // competitors; only the feet's two variants are decided.
+  const bool no_hands = label[kLH] < 0 && label[kRH] < 0;
   const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& p, int variant) {
+    if (no_hands && (variant & 1))
+      return -std::numeric_limits<double>::infinity ();
     double scale;
     const double geo = subsetMismatch (gt, gs, p, min_scale, max_scale, scale);
     return ((variant & 1) ? -th : th) * scan_body.hand_side + ((variant & 2) ? -tf : tf) * scan_body.foot_side -
@@ -1087,14 +1137,18 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
   computeSides (scan.graph, scan_body, &template_body, scale);
   scan_body.eccentricity = scan.eccentricity;
   int missing = -1;
+  std::string missing_names;
   for (int e = 0; e < kNumExtremities; ++e)
-    if (label[static_cast<std::size_t> (e)] < 0)
+    if (label[static_cast<std::size_t> (e)] < 0) {
       missing = e;
-  result.missing.push_back (static_cast<Extremity> (missing));
+      result.missing.push_back (static_cast<Extremity> (e));
+      missing_names += std::string (missing_names.empty () ? "" : " ") + extremityName (e);
+    }
+  const bool three = result.missing.size () == 2;
   result.side_confidence = sides.confidence;
   result.side_gap = sides.gap;
   const double structure_confidence =
-      std::max (0.0, 1.0 - result.geodesic_error / parameters.max_partial_geodesic_error) *
+      std::max (0.0, 1.0 - result.geodesic_error / max_error) *
       std::min (1.0, std::isfinite (four.second) ? (four.second - four.best) / std::max (four.best, 0.02) : 1.0);
   result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
   for (int e = 0; e < kNumExtremities; ++e) {
@@ -1133,17 +1187,22 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
         return;
       }
   if (result.side_confidence < parameters.min_partial_side_confidence) {
-    s << "four extremities found (" << extremityName (missing) << " missing) but left and right are not clear enough "
+    s << (three ? "three" : "four") << " extremities found (" << missing_names << " missing) but left and right are not clear enough "
       << "(side confidence " << result.side_confidence << " < " << parameters.min_partial_side_confidence << ")";
     result.message = s.str ();
+    if (three) {
+      // Not offered for posing by side variants (matchSideVariant needs four): a plain refusal.
+      result.missing.clear ();
+      return;
+    }
     // The four and the missing one stay: only the side is undecided (side_undecided), which a
     // caller may test by posing (ExtremaMatcher::matchSideVariant).
     result.side_undecided = true;
     return;
   }
-  s << "partial labelling: " << extremityName (missing) << " missing (" << five_reason << "; the four others fit at "
-    << result.geodesic_error
-    << ", the next choice of four at " << four.second << ")";
+  s << "partial labelling: " << missing_names << " missing (" << five_reason << "; the " << (three ? "three" : "four")
+    << " others fit at " << result.geodesic_error << ", the next choice of " << (three ? "three" : "four") << " at "
+    << four.second << ")";
   result.message = s.str ();
   result.accepted = true;
 }
@@ -1171,6 +1230,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
                                      scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
                                      scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])]);
   const Eigen::MatrixXd gt = template_body.geodesic;
+
   // Inputs are expected in the same length unit; a scan more than 5x larger or smaller than the
   // template (by graph eccentricity) is in another unit (mm vs m, or a model 0.17 units tall), so
   // the scale range is centred on that size ratio instead of refusing every labelling (5x: a room
@@ -1263,7 +1323,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
         else
           five_reason << "no five candidates fit: best mismatch " << best << " > " << parameters.max_geodesic_error;
         labelPartial (template_body, scan, usable, gt, gs, four, five_reason.str (), min_scale, max_scale, parameters,
-                      scan_body, result);
+                      scan_body, result, parameters.max_partial_geodesic_error);
         if (result.accepted)
           return;
         if (result.side_undecided) {
@@ -1277,12 +1337,68 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     const SubsetFit three =
         !four_fits && (m == 3 || m == 4) ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like, excluded) : SubsetFit ();
     const bool three_fits = three.best <= parameters.max_geodesic_error;
-    const std::array<int, kNumExtremities>& found = four_fits ? four.pick : three.pick;
+    // Two missing (doc/correspondence.md step 16): the head and both feet, when no four fit and at
+    // most four candidates are strong (with more, three fit clutter); the two head-foot distances
+    // fit (fitHeadAndFeet), the head is clearly the apex (margin over another head or pair), and the
+    // feet's sides are clear.
+    std::string three_reason;
+    // The head and feet, when their fit and margin pass (reported as what was found even if another
+    // gate refuses them: the best three of any structure may take a foot for the head).
+    bool feet_found = false;
+    SubsetFit feet;
+    if (!four_fits && (m == 3 || m == 4) && parameters.allow_two_missing) {
+      feet = fitHeadAndFeet (gt, gs, min_scale, max_scale);
+      feet_found = feet.best <= parameters.max_two_missing_geodesic_error &&
+                   feet.second - feet.best >= parameters.min_two_missing_margin && !area.empty () &&
+                   area[static_cast<std::size_t> (feet.pick[kH])] >= head_like;
+      std::ostringstream r;
+      if (!(feet.best <= parameters.max_two_missing_geodesic_error))
+        r << "the head and feet fit at " << feet.best << " > " << parameters.max_two_missing_geodesic_error
+          << " (max_two_missing_geodesic_error)";
+      else if (area.empty () || area[static_cast<std::size_t> (feet.pick[kH])] < head_like)
+        // A hand or a neck stump has two near-equal distances to the feet as well (crossed arms with
+        // the head hidden: a hand 30 % of height off was taken for the head); the head must have a
+        // head's surface (as in step 7's three-candidate report).
+        r << "the labelled head has less surface around its tip than a head ("
+          << (area.empty () ? 0.0 : area[static_cast<std::size_t> (feet.pick[kH])]) << " < " << head_like << ")";
+      else if (feet.second - feet.best < parameters.min_two_missing_margin)
+        r << "another head or pair of feet fits almost as well (" << feet.second << " against " << feet.best << ")";
+      else {
+        SubsetFit as_subset = feet;
+        as_subset.best = subsetMismatch (gt, gs, feet.pick, min_scale, max_scale, as_subset.scale);
+        as_subset.second = as_subset.best + (feet.second - feet.best);  // the margin, on the subset measure
+        LabelledExtremities three_result;
+        LabelledBody three_body;
+        labelPartial (template_body, scan, usable, gt, gs, as_subset, "only three extremities fit", min_scale, max_scale,
+                      parameters, three_body, three_result, parameters.max_two_missing_geodesic_error);
+        if (three_result.accepted) {
+          // The gate's measure and margin, not the three pairs' plain mismatch (the feet's distance
+          // is contact-shortened, see fitHeadAndFeet).
+          three_result.geodesic_error = feet.best;
+          three_result.scale = feet.scale;  // from the head-foot distances (the descriptors use it)
+          three_result.confidence =
+              std::sqrt (std::max (0.0, 1.0 - feet.best / parameters.max_two_missing_geodesic_error) *
+                         std::min (1.0, (feet.second - feet.best) / std::max (feet.best, 0.02)) * three_result.side_confidence);
+          std::ostringstream t;
+          t << "partial labelling: left_hand right_hand missing (only " << m
+            << " strong candidates and no four fit; the head and feet fit at " << feet.best << " (head-foot distances; the "
+            << "feet's own distance " << gs (feet.pick[kLF], feet.pick[kRF]) / (feet.scale * gt (kLF, kRF))
+            << " x the template's), another head or pair of feet at " << feet.second << ")";
+          three_result.message = t.str ();
+          result = three_result;
+          scan_body = three_body;
+          return;
+        }
+        r << three_result.message;
+      }
+      three_reason = r.str ();
+    }
+    const std::array<int, kNumExtremities>& found = four_fits ? four.pick : feet_found ? feet.pick : three.pick;
     result = LabelledExtremities ();
     result.geodesic_error = best;
     std::vector<Extremity> present;
     for (int e = 0; e < kNumExtremities; ++e) {
-      if ((four_fits || three_fits) && found[static_cast<std::size_t> (e)] >= 0)
+      if ((four_fits || three_fits || feet_found) && found[static_cast<std::size_t> (e)] >= 0)
         present.push_back (static_cast<Extremity> (e));
       else
         result.missing.push_back (static_cast<Extremity> (e));
@@ -1301,7 +1417,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       s << "; found:";
       for (Extremity e : present)
         s << " " << extremityName (e);
-      s << " (geodesic mismatch " << (four_fits ? four.best : three.best);
+      s << " (geodesic mismatch " << (four_fits ? four.best : feet_found ? feet.best : three.best);
       const std::array<int, kNumExtremities>& f = found;
       if ((f[kLH] >= 0) != (f[kRH] >= 0) || (f[kLF] >= 0) != (f[kRF] >= 0))
         s << "; left/right of a single hand or foot not decided, so a missing one may be its other side";
@@ -1311,6 +1427,8 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
       s << "; none of them fit as four extremities";
     if (!partial_reason.empty ())
       s << "; not accepted as a partial labelling: " << partial_reason;
+    if (!three_reason.empty ())
+      s << "; not accepted with both hands missing: " << three_reason;
     s << "; missing:";
     for (Extremity e : result.missing)
       s << " " << extremityName (e);

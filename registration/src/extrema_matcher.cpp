@@ -214,8 +214,27 @@ ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
   for (int e = 0; e < kNumExtremities; ++e)
     if (scan_result_.index[static_cast<std::size_t> (e)] >= 0)
       pairs.push_back ({template_result_.index[static_cast<std::size_t> (e)], scan_result_.index[static_cast<std::size_t> (e)], 0.0, e});
-  const std::vector<int> extended (template_nodes_.begin () + std::min<std::size_t> (kNumExtremities, template_nodes_.size ()),
-                                   template_nodes_.end ());
+  std::vector<int> extended (template_nodes_.begin () + std::min<std::size_t> (kNumExtremities, template_nodes_.size ()),
+                             template_nodes_.end ());
+  if (scan_result_.missing.size () >= 2) {
+    // Two missing (both hands): a template node on a missing arm has no labelled extremity near it,
+    // and its distances to the head and feet run through the shoulder on the template but through
+    // the contact on the scan, so its match would be wrong; no pair there rather than a wrong one.
+    // The arm: nearer its hand than 0.6 x the hand-head distance (the torso set of the partial side
+    // evidence; the shoulder lies at about half of it).
+    const auto on_missing_arm = [this] (int v) {
+      for (Extremity e : scan_result_.missing) {
+        const int h = static_cast<int> (e);
+        if (e != Extremity::kLeftHand && e != Extremity::kRightHand)
+          continue;
+        if (template_body_.distance[static_cast<std::size_t> (h)][static_cast<std::size_t> (v)] <
+            0.6 * template_body_.geodesic (static_cast<int> (Extremity::kHead), h))
+          return true;
+      }
+      return false;
+    };
+    extended.erase (std::remove_if (extended.begin (), extended.end (), on_missing_arm), extended.end ());
+  }
   std::vector<int> scan_nodes;
   std::vector<double> residual;
   matchByDescriptor (template_body_, scan_body_, scan_result_.scale, extended, scan_nodes, residual, parameters_.threads);

@@ -235,7 +235,9 @@ TEST (ExtremaPartial, FinerGraphSeparatesAHandTouchingTheBodyUnderNoise)
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 5, false, 0.010);
   ExtremaMatcher coarse;
-  setUpCoarse (coarse, s);
+  autopose::registration::ExtremaParameters no_three;
+  no_three.allow_two_missing = false;  // the head and feet alone would be accepted (step 16)
+  setUpCoarse (coarse, s, no_three);
   if (HasFatalFailure ())
     return;
   std::vector<ExtremaPair> pairs;
@@ -253,11 +255,59 @@ TEST (ExtremaPartial, FinerGraphSeparatesAHandTouchingTheBodyUnderNoise)
   EXPECT_GT (m.getScanAnalysis ().graph.size (), coarse.getScanAnalysis ().graph.size () * 3 / 2);
 }
 
-// The refusal's report of three candidates: the pose benchmark's crossed arms at sigma 10 mm (its
-// seed 122) has three strong candidates without the finer graph, at the true head and feet, and
-// the report must name those as found and the two hands as missing (before, the head was taken
-// for a foot: its tip area, 3.85, is more than twice a foot's, so it cannot be one).
-TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
+/** A labelling of the head and both feet (ExtremaParameters::allow_two_missing): both hands named
+  * missing with no pair, the three within 5 % of height of their truth (the issue's criterion, about
+  * 9 cm: less than the 0.3 m between the feet, so a foot taken for the other, or for the head, 1.7 m
+  * away, fails), each foot nearer its own truth than the other's, and no extended pair on a template
+  * arm (nearer its hand than 0.6 x the hand-head distance: such a pair would be matched through the
+  * contact, wrongly). With strict_feet false (sigma 20 mm) a foot need only lie within half the true
+  * feet's separation of its own truth (0.15 m here: the point is at that foot and at no other tip;
+  * at sigma 20 mm the tips wander, measured 1-7 % of height on 17 held-out crossed-arms scans). */
+void
+expectRightHeadAndFeet (const ExtremaMatcher& m, const Scan& scan, bool ok, const std::vector<ExtremaPair>& pairs,
+                        bool strict_feet = true)
+{
+  const auto& r = m.getScanExtremities ();
+  ASSERT_TRUE (ok) << r.message;
+  EXPECT_TRUE (r.accepted);
+  EXPECT_FALSE (r.complete);
+  ASSERT_EQ (r.missing.size (), 2u) << r.message;
+  EXPECT_EQ (r.missing[0], Extremity::kLeftHand);
+  EXPECT_EQ (r.missing[1], Extremity::kRightHand);
+  EXPECT_NE (r.message.find ("left_hand right_hand missing"), std::string::npos) << r.message;
+  for (int e : {1, 2})
+    EXPECT_EQ (r.index[static_cast<std::size_t> (e)], -1);
+  const auto truth = [&] (int t) {
+    return scan.truth_of_sample.row (m.getTemplateExtremities ().index[static_cast<std::size_t> (t)]);
+  };
+  const double feet_apart = (truth (3) - truth (4)).norm () / scan.height;
+  for (int e : {0, 3, 4}) {
+    ASSERT_GE (r.index[static_cast<std::size_t> (e)], 0) << extremityName (e);
+    EXPECT_LT (error (m, scan, e, e), e == 0 || strict_feet ? 0.05 : 0.5 * feet_apart) << extremityName (e);
+  }
+  EXPECT_LT (error (m, scan, 3, 3), error (m, scan, 3, 4)) << "left_foot on the wrong side";
+  EXPECT_LT (error (m, scan, 4, 4), error (m, scan, 4, 3)) << "right_foot on the wrong side";
+  ASSERT_GE (pairs.size (), 3u + 30u);  // the three, and the extension off the arms (about 45)
+  EXPECT_EQ (pairs[0].label, 0);
+  EXPECT_EQ (pairs[1].label, 3);
+  EXPECT_EQ (pairs[2].label, 4);
+  const auto& tb = m.getTemplateBody ();
+  const auto& graph = m.getTemplateAnalysis ().graph;
+  for (std::size_t i = 3; i < pairs.size (); ++i) {
+    EXPECT_EQ (pairs[i].label, -1);
+    const int v = graph.node_of_point[static_cast<std::size_t> (pairs[i].source)];
+    for (int h : {1, 2})
+      EXPECT_GE (tb.distance[static_cast<std::size_t> (h)][static_cast<std::size_t> (v)], 0.6 * tb.geodesic (0, h))
+          << "extended pair " << i << " on the template's " << extremityName (h) << " arm";
+  }
+}
+
+// The pose benchmark's crossed arms at sigma 10 mm (its seed 122) on the default graph alone has
+// three strong candidates, at the true head and feet (ground truth below): with both hands against
+// the body they are labelled as the head and both feet, both hands missing (step 16). With
+// allow_two_missing off the refusal's report must name those as found and the two hands as missing
+// (before, the head was taken for a foot: its tip area, 3.85, is more than twice a foot's).
+TEST (ExtremaPartial, ThreeCandidatesAreLabelledAsHeadAndFeet)
 {
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 0, false, 0.010, 122);
@@ -266,7 +316,7 @@ TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
   if (HasFatalFailure ())
     return;
   std::vector<ExtremaPair> pairs;
-  ASSERT_FALSE (m.match (scan.points, nullptr, pairs));
+  const bool ok = m.match (scan.points, nullptr, pairs);
   // Ground truth: the strong candidates are the head and the two feet (each within 5 % of height of
   // the truth of one of them).
   const auto& a = m.getScanAnalysis ();
@@ -283,10 +333,36 @@ TEST (ExtremaPartial, ThreeCandidatesAreReportedAsHeadAndFeet)
     EXPECT_LT (nearest, 0.05) << "candidate " << c;
   }
   ASSERT_EQ (strong, 3);
-  const auto& missing = m.getScanExtremities ().missing;
-  ASSERT_EQ (missing.size (), 2u) << m.getScanExtremities ().message;
-  EXPECT_EQ (missing[0], Extremity::kLeftHand) << m.getScanExtremities ().message;
-  EXPECT_EQ (missing[1], Extremity::kRightHand) << m.getScanExtremities ().message;
+  expectRightHeadAndFeet (m, scan, ok, pairs);
+
+  ExtremaMatcher off;
+  autopose::registration::ExtremaParameters no_three;
+  no_three.allow_two_missing = false;
+  setUpCoarse (off, s, no_three);
+  if (HasFatalFailure ())
+    return;
+  ASSERT_FALSE (off.match (scan.points, nullptr, pairs));
+  const auto& missing = off.getScanExtremities ().missing;
+  ASSERT_EQ (missing.size (), 2u) << off.getScanExtremities ().message;
+  EXPECT_EQ (missing[0], Extremity::kLeftHand) << off.getScanExtremities ().message;
+  EXPECT_EQ (missing[1], Extremity::kRightHand) << off.getScanExtremities ().message;
+  EXPECT_NE (off.getScanExtremities ().message.find ("found: head left_foot right_foot"), std::string::npos)
+      << off.getScanExtremities ().message;
+}
+
+// The pose benchmark's refused crossed arms at sigma 20 mm (seed 123, default parameters): only the
+// head and the feet are strong candidates (the hands lie against the body inside the noise layer),
+// and the plain three-pair mismatch is 0.08 (the feet's distance through the crotch is 0.82 x the
+// template's: the thighs join in the graph). Labelled as the head and both feet, both hands missing.
+TEST (ExtremaPartial, CrossedArmsUnderHeavyNoiseAreLabelledAsHeadAndFeet)
+{
+  const TemplateSetup& s = setup ();
+  const Scan scan = simulate ("arms_crossed", 0, false, 0.020, 123);
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  std::vector<ExtremaPair> pairs;
+  const bool ok = m.match (scan.points, nullptr, pairs);
+  expectRightHeadAndFeet (m, scan, ok, pairs, false);
 }
 
 // Left and right on a single view: the toe vector's direction comes from the toe cap's centroid
@@ -526,4 +602,27 @@ TEST (ExtremaPartial, RigidMotionOfTheScanGivesTheSamePairs)
   for (std::size_t i = 0; i < before.size (); ++i)
     same += (before[i].source == after[i].source && before[i].target == after[i].target) ? 1 : 0;
   EXPECT_GE (static_cast<double> (same), 0.95 * static_cast<double> (before.size ())) << same << " of " << before.size ();
+}
+
+// Must stay refused: crossed arms with the head hidden (points within 18 or 25 % of height of its tip
+// removed). Four candidates (the free hand, the neck stump, the feet) and no four fit; the free hand
+// has two near-equal distances to the feet, like a head, and was labelled as the head 30 % of height
+// off until the head-area gate (step 16): a hand's tip has less surface than a head's.
+TEST (ExtremaPartial, HandIsNotTakenForAHiddenHead)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  for (double radius : {0.18, 0.25}) {
+    SCOPED_TRACE ("arms_crossed without the head, radius " + std::to_string (radius));
+    const Scan scan = hide (simulate ("arms_crossed", 5, false), m, Extremity::kHead, radius);
+    std::vector<ExtremaPair> pairs;
+    const bool ok = m.match (scan.points, nullptr, pairs);
+    const auto& r = m.getScanExtremities ();
+    if (ok) {
+      // Accepted only without a head label (the head is not in view).
+      EXPECT_EQ (r.index[0], -1) << r.message;
+    }
+    EXPECT_NE (std::find (r.missing.begin (), r.missing.end (), Extremity::kHead), r.missing.end ()) << r.message;
+  }
 }

@@ -113,6 +113,23 @@ struct ExtremaParameters
     * right ones measured 0.027-0.148, wrong ones 0.0066-0.011 (and one at sigma 20 mm, 0.068, whose
     * error is the noise's). */
   double min_partial_margin = 0.02;
+  /** When no four can be labelled and the scan has three or four strong candidates, accept the head
+    * and both feet with both hands missing (hands against the body, e.g. crossed arms under noise):
+    * the three are labelled and extended (no extended pair on the template's arms), both hands are
+    * named in LabelledExtremities::missing. Gates (doc/correspondence.md step 16): the two head-foot
+    * distances fit at most max_two_missing_geodesic_error (the feet's own distance only bounded: it
+    * is contact-shortened at the crotch), min_two_missing_margin better than another head or pair of
+    * feet, the head with a head's tip area, side confidence min_partial_side_confidence. Measured
+    * (-hidden): 3 more right labellings, no new wrong one; false = refuse as before. */
+  bool allow_two_missing = true;
+  /** Relative mismatch of a head-and-feet labelling (allow_two_missing) up to which it is accepted:
+    * the two head-foot distances in full, the feet's distance only when longer than the template's
+    * or shorter than 0.75 x it, over the template's three (as the four-labelling's gate; right ones
+    * measured 0.0001-0.013, doc/correspondence.md step 16). */
+  double max_two_missing_geodesic_error = 0.06;
+  /** The head-and-feet labelling must fit at least this much better than the best one with another
+    * head or another pair of feet (as min_partial_margin; right ones measured 0.021-0.17). */
+  double min_two_missing_margin = 0.02;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
   /** A body with fewer than four candidates of min_labelled_strength (nothing can be labelled) is
@@ -178,7 +195,8 @@ struct LabelledExtremities
   double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();  ///< see embedding_error
   bool complete = false;             ///< all five found and accepted
   /** Correspondences are returned: complete, or a partial labelling with exactly one extremity
-    * missing (ExtremaParameters::allow_one_missing; its index is -1 and it is in missing). */
+    * missing (ExtremaParameters::allow_one_missing; its index is -1 and it is in missing), or the
+    * head and feet with both hands missing (ExtremaParameters::allow_two_missing). */
   bool accepted = false;
   std::vector<Extremity> missing;    ///< extremities that could not be found (exactly those)
   /** Why the labelling was refused, or which extremity a partial labelling lacks and why
