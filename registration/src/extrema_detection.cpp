@@ -1008,6 +1008,19 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   * labelling and the best with another head or another pair of feet. */
 constexpr double kFeetFloor = 0.75;
 
+/** The head of a head-and-feet labelling by its tip area: a head's (at least head_like, the geometric
+  * mean of the template's head and hand areas) or, for a head seen from one side only, more than
+  * either labelled foot. */
+bool
+headAreaPlausible (const std::array<int, kNumExtremities>& pick, const std::vector<double>& area, double head_like)
+{
+  if (area.empty () || pick[kH] < 0)
+    return false;
+  const double h = area[static_cast<std::size_t> (pick[kH])];
+  return h >= head_like ||
+         (h > area[static_cast<std::size_t> (pick[kLF])] && h > area[static_cast<std::size_t> (pick[kRF])]);
+}
+
 SubsetFit
 fitHeadAndFeet (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, double min_scale, double max_scale)
 {
@@ -1349,18 +1362,20 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     if (!four_fits && (m == 3 || m == 4) && parameters.allow_two_missing) {
       feet = fitHeadAndFeet (gt, gs, min_scale, max_scale);
       feet_found = feet.best <= parameters.max_two_missing_geodesic_error &&
-                   feet.second - feet.best >= parameters.min_two_missing_margin && !area.empty () &&
-                   area[static_cast<std::size_t> (feet.pick[kH])] >= head_like;
+                   feet.second - feet.best >= parameters.min_two_missing_margin &&
+                   headAreaPlausible (feet.pick, area, head_like);
       std::ostringstream r;
       if (!(feet.best <= parameters.max_two_missing_geodesic_error))
         r << "the head and feet fit at " << feet.best << " > " << parameters.max_two_missing_geodesic_error
           << " (max_two_missing_geodesic_error)";
-      else if (area.empty () || area[static_cast<std::size_t> (feet.pick[kH])] < head_like)
+      else if (!headAreaPlausible (feet.pick, area, head_like))
         // A hand or a neck stump has two near-equal distances to the feet as well (crossed arms with
-        // the head hidden: a hand 30 % of height off was taken for the head); the head must have a
-        // head's surface (as in step 7's three-candidate report).
+        // the head hidden: a hand 30 % of height off was taken for the head, with less surface than
+        // a head and than either foot); the head must have a head's surface (as in step 7's
+        // three-candidate report) or, seen from one side only, more than either foot.
         r << "the labelled head has less surface around its tip than a head ("
-          << (area.empty () ? 0.0 : area[static_cast<std::size_t> (feet.pick[kH])]) << " < " << head_like << ")";
+          << (area.empty () ? 0.0 : area[static_cast<std::size_t> (feet.pick[kH])]) << " < " << head_like
+          << ") and than a foot";
       else if (feet.second - feet.best < parameters.min_two_missing_margin)
         r << "another head or pair of feet fits almost as well (" << feet.second << " against " << feet.best << ")";
       else {
