@@ -52,7 +52,7 @@ struct GradientFlowSolver::Impl
   Eigen::MatrixXf sample_weights;
   Eigen::MatrixX3d sample_normals;  // template normals at the samples, rest pose (empty: none)
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
-  LimbRegion limb;  // the missing extremity's limb (empty: no missing-limb search)
+  std::vector<LimbRegion> limbs;  // the missing extremities' limbs (empty: no missing-limb search)
   bool has_volume = false;
 };
 
@@ -87,7 +87,13 @@ GradientFlowSolver::setRollRegions (const std::vector<RollRegion>& regions)
 void
 GradientFlowSolver::setMissingLimb (const LimbRegion& region)
 {
-  impl_->limb = region;
+  impl_->limbs.assign (1, region);
+}
+
+void
+GradientFlowSolver::setMissingLimbs (const std::vector<LimbRegion>& regions)
+{
+  impl_->limbs = regions;
 }
 
 void
@@ -507,96 +513,137 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // The limb's rest shape is swung onto them (searchMissingLimb); a clear winner replaces the
   // limb's correspondences by pairs to its placed samples, for the re-checked flow that follows.
   result.limb_search = LimbSearchResult ();
+  result.limb_searches.clear ();
+  std::vector<char> limb_done (d.limbs.size (), 0);  // placed (not searched again)
+  // With two limbs missing (three labelled) they are searched in turn, the one with the most
+  // unexplained points first; a placed limb's samples move to its placement, so that the points it
+  // now explains are no longer the next one's data (doc/posing.md "Two missing limbs").
   auto searchLimb = [&] () {
-    const LimbRegion& limb = d.limb;
-    if (par.limb_directions <= 0 || par.limb_twists <= 0 || limb.distal.empty () || limb.root.empty () ||
-        d.sample_weights.rows () == 0)
+    if (par.limb_directions <= 0 || par.limb_twists <= 0 || d.limbs.empty () || d.sample_weights.rows () == 0)
       return false;
-    std::vector<char> in_limb (static_cast<std::size_t> (n_samples), 0);
-    for (const std::vector<int>* part : {&limb.distal, &limb.proximal})
-      for (int sidx : *part)
-        if (sidx < 0 || sidx >= n_samples)
-          return false;
-        else
-          in_limb[static_cast<std::size_t> (sidx)] = 1;
-    for (const std::vector<int>* part : {&limb.root, &limb.joint})
-      for (int sidx : *part)
-        if (sidx < 0 || sidx >= n_samples)
-          return false;
+    for (const LimbRegion& limb : d.limbs)
+    {
+      if (limb.distal.empty () || limb.root.empty ())
+        return false;
+      for (const std::vector<int>* part : {&limb.distal, &limb.proximal, &limb.root, &limb.joint})
+        for (int sidx : *part)
+          if (sidx < 0 || sidx >= n_samples)
+            return false;
+    }
     samplePositions (rest);
     const Eigen::MatrixX3d rest_sample_pos = sample_pos;
     samplePositions (x);
-    // The limb's reach from its root pivot, on the rest shape (with 10 % to spare).
-    Eigen::RowVector3d pivot = Eigen::RowVector3d::Zero (), rest_pivot = Eigen::RowVector3d::Zero ();
-    for (int sidx : limb.root)
+    Eigen::MatrixX3d current = sample_pos;  // the samples, with the limbs placed so far
+    std::vector<char> in_limb (static_cast<std::size_t> (n_samples));
+    // The scan points within the limb's reach that no current sample outside it explains.
+    auto unexplainedOf = [&] (const LimbRegion& limb, Eigen::MatrixX3d& unexplained) {
+      std::fill (in_limb.begin (), in_limb.end (), 0);
+      for (const std::vector<int>* part : {&limb.distal, &limb.proximal})
+        for (int sidx : *part)
+          in_limb[static_cast<std::size_t> (sidx)] = 1;
+      // The limb's reach from its root pivot, on the rest shape (with 10 % to spare).
+      Eigen::RowVector3d pivot = Eigen::RowVector3d::Zero (), rest_pivot = Eigen::RowVector3d::Zero ();
+      for (int sidx : limb.root)
+      {
+        pivot += current.row (sidx);
+        rest_pivot += rest_sample_pos.row (sidx);
+      }
+      pivot /= static_cast<double> (limb.root.size ());
+      rest_pivot /= static_cast<double> (limb.root.size ());
+      double reach = 0.0;
+      for (Eigen::Index r = 0; r < n_samples; ++r)
+        if (in_limb[static_cast<std::size_t> (r)])
+          reach = std::max (reach, (rest_sample_pos.row (r) - rest_pivot).norm ());
+      reach *= 1.1;
+      Eigen::MatrixX3d others (n_samples, 3);
+      Eigen::Index no = 0;
+      for (Eigen::Index r = 0; r < n_samples; ++r)
+        if (!in_limb[static_cast<std::size_t> (r)])
+          others.row (no++) = current.row (r);
+      unexplained.resize (0, 3);
+      if (no < 10)
+        return false;
+      detail::NearestNeighbour others_tree;
+      others_tree.build (others, no);
+      others_tree.query (scan, np, nn_index, nn_d2);
+      const double tau2 = par.limb_unexplained_distance * par.limb_unexplained_distance;
+      Eigen::Index nu = 0;
+      for (Eigen::Index p = 0; p < np; ++p)
+        nu += nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach;
+      unexplained.resize (nu, 3);
+      for (Eigen::Index p = 0, u = 0; p < np; ++p)
+        if (nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach)
+          unexplained.row (u++) = scan.row (p);
+      return true;
+    };
+    Eigen::MatrixX3d unexplained, placed;
+    // The limbs not placed yet, most unexplained points first.
+    std::vector<std::size_t> order;
+    for (std::size_t l = 0; l < d.limbs.size (); ++l)
+      if (!limb_done[l])
+        order.push_back (l);
+    if (order.size () > 1)
     {
-      pivot += sample_pos.row (sidx);
-      rest_pivot += rest_sample_pos.row (sidx);
+      std::vector<Eigen::Index> count (d.limbs.size (), 0);
+      for (std::size_t l : order)
+        if (unexplainedOf (d.limbs[l], unexplained))
+          count[l] = unexplained.rows ();
+      std::stable_sort (order.begin (), order.end (), [&count] (std::size_t i, std::size_t j) { return count[i] > count[j]; });
     }
-    pivot /= static_cast<double> (limb.root.size ());
-    rest_pivot /= static_cast<double> (limb.root.size ());
-    double reach = 0.0;
-    for (Eigen::Index r = 0; r < n_samples; ++r)
-      if (in_limb[static_cast<std::size_t> (r)])
-        reach = std::max (reach, (rest_sample_pos.row (r) - rest_pivot).norm ());
-    reach *= 1.1;
-    Eigen::MatrixX3d others (n_samples, 3);
-    Eigen::Index no = 0;
-    for (Eigen::Index r = 0; r < n_samples; ++r)
-      if (!in_limb[static_cast<std::size_t> (r)])
-        others.row (no++) = sample_pos.row (r);
-    if (no < 10)
-      return false;
-    detail::NearestNeighbour others_tree;
-    others_tree.build (others, no);
-    others_tree.query (scan, np, nn_index, nn_d2);
-    const double tau2 = par.limb_unexplained_distance * par.limb_unexplained_distance;
-    Eigen::Index nu = 0;
-    for (Eigen::Index p = 0; p < np; ++p)
-      nu += nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach;
-    Eigen::MatrixX3d unexplained (nu, 3), placed;
-    for (Eigen::Index p = 0, u = 0; p < np; ++p)
-      if (nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach)
-        unexplained.row (u++) = scan.row (p);
-    LimbSearchResult ls = searchMissingLimb (sample_pos, rest_sample_pos, limb, unexplained, par.limb_directions, par.limb_twists,
-                                             par.limb_truncation, placed);
-    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current &&
-                ls.score_best <= par.limb_max_score;
-    result.limb_search = ls;
-    if (!ls.placed)
-      return false;
-    // The limb's own correspondences (wrong: they put it where it is) give way to pairs from
-    // evenly spread limb samples (their control vertex of largest weight) to their placements.
-    for (int j : limb.pairs)
-      if (j >= 0 && j < nc)
-        corr_active[static_cast<std::size_t> (j)] = 0;
-    const Eigen::Index n_limb = placed.rows ();
-    const int pairs = std::max (1, par.limb_pairs);
-    const Eigen::Index old = nc;
-    nc += pairs;
-    corr_dst.conservativeResize (nc, 3);
-    if (corr_kept.empty ())
-      corr_kept.assign (static_cast<std::size_t> (old), false);
-    for (int k = 0; k < pairs; ++k)
+    bool any = false;
+    for (std::size_t l : order)
     {
-      const Eigen::Index i = std::min<Eigen::Index> (n_limb - 1, (2 * k + 1) * n_limb / (2 * pairs));
-      const int sidx = i < static_cast<Eigen::Index> (limb.distal.size ())
-                           ? limb.distal[static_cast<std::size_t> (i)]
-                           : limb.proximal[static_cast<std::size_t> (i - static_cast<Eigen::Index> (limb.distal.size ()))];
-      int v = s_col[s_start[sidx]];
-      double wmax = -std::numeric_limits<double>::infinity ();
-      for (int c = s_start[sidx]; c < s_start[sidx + 1]; ++c)
-        if (s_w[c] > wmax)
-        {
-          wmax = s_w[c];
-          v = s_col[c];
-        }
-      corr_vertex.push_back (v);
-      corr_dst.row (old + k) = placed.row (i);
-      corr_active.push_back (1);
-      corr_kept.push_back (true);
+      const LimbRegion& limb = d.limbs[l];
+      if (!unexplainedOf (limb, unexplained))
+        return any;
+      LimbSearchResult ls = searchMissingLimb (current, rest_sample_pos, limb, unexplained, par.limb_directions, par.limb_twists,
+                                               par.limb_truncation, placed);
+      ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current &&
+                  ls.score_best <= par.limb_max_score;
+      result.limb_searches.push_back (ls);
+      if (result.limb_searches.size () == 1 || (ls.placed && !result.limb_search.placed))
+        result.limb_search = ls;
+      if (!ls.placed)
+        continue;
+      any = true;
+      limb_done[l] = 1;
+      // The limb's own correspondences (wrong: they put it where it is) give way to pairs from
+      // evenly spread limb samples (their control vertex of largest weight) to their placements.
+      for (int j : limb.pairs)
+        if (j >= 0 && j < nc)
+          corr_active[static_cast<std::size_t> (j)] = 0;
+      const Eigen::Index n_limb = placed.rows ();
+      const Eigen::Index n_distal = static_cast<Eigen::Index> (limb.distal.size ());
+      auto sampleOf = [&] (Eigen::Index i) {
+        return i < n_distal ? limb.distal[static_cast<std::size_t> (i)] : limb.proximal[static_cast<std::size_t> (i - n_distal)];
+      };
+      for (Eigen::Index i = 0; i < n_limb; ++i)
+        current.row (sampleOf (i)) = placed.row (i);
+      const int pairs = std::max (1, par.limb_pairs);
+      const Eigen::Index old = nc;
+      nc += pairs;
+      corr_dst.conservativeResize (nc, 3);
+      if (corr_kept.empty ())
+        corr_kept.assign (static_cast<std::size_t> (old), false);
+      for (int k = 0; k < pairs; ++k)
+      {
+        const Eigen::Index i = std::min<Eigen::Index> (n_limb - 1, (2 * k + 1) * n_limb / (2 * pairs));
+        const int sidx = sampleOf (i);
+        int v = s_col[s_start[sidx]];
+        double wmax = -std::numeric_limits<double>::infinity ();
+        for (int c = s_start[sidx]; c < s_start[sidx + 1]; ++c)
+          if (s_w[c] > wmax)
+          {
+            wmax = s_w[c];
+            v = s_col[c];
+          }
+        corr_vertex.push_back (v);
+        corr_dst.row (old + k) = placed.row (i);
+        corr_active.push_back (1);
+        corr_kept.push_back (true);
+      }
     }
-    return true;
+    return any;
   };
 
   // Accelerated explicit gradient flow (FISTA, Beck & Teboulle 2009, with the gradient restart
@@ -614,6 +661,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   bool rejected = !(par.correspondence_rejection > 0.0);  // true: no rejection pass (left)
   double rejection_threshold = std::numeric_limits<double>::infinity ();  // set by the rejection
   bool rechecked = false, rerun = false;  // the re-check after the first cloud stage
+  bool limb_retry = false;  // a second missing-limb search after the re-checked flow (two missing, one placed)
   double last_cloud_energy = 0.0, first_cloud_energy = 0.0;
   Eigen::MatrixX3d x_first;
   result.rechecked_correspondences = 0;
@@ -832,6 +880,23 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         result.recheck_reverted = true;
       }
     }
+    if (stage == 2 && limb_retry)
+    {
+      // Two limbs missing, one placed by the search after the first cloud stage and one not: the
+      // re-checked flow has now fitted the placed one to its points, so the other one's data is
+      // what is left unexplained; it is searched once more, and a placement flows once more.
+      limb_retry = false;
+      if (!result.recheck_reverted && searchLimb ())
+      {
+        rerun = true;
+        x_first = x;
+        first_cloud_energy = last_cloud_energy;
+        stage = 0;
+        if (last_stage > 2)
+          --last_stage;
+        continue;
+      }
+    }
     if (stage == 2 && !rechecked && par.recheck_distance > 0.0)
     {
       // Re-check after the first cloud stage: the correspondence springs are off there, so the
@@ -842,6 +907,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // first cloud stage flow again from here with the rest. Labelled extremities are kept.
       rechecked = true;
       const bool limb_placed = searchLimb ();
+      limb_retry = limb_placed && std::find (limb_done.begin (), limb_done.end (), 0) != limb_done.end ();
       int dropped = 0;
       for (Eigen::Index j = 0; j < nc; ++j)
         if (corr_active[j] && (corr_kept.empty () || !corr_kept[j]) &&

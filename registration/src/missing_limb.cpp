@@ -66,12 +66,13 @@ pivotRotation (const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, const E
 } // namespace
 
 void
-geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
-                    const Eigen::MatrixX3d& pair_points, double root_fraction, double joint_fraction, LimbRegion& region)
+geodesicLimbRegions (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
+                     const Eigen::MatrixX3d& pair_points, int missing_count, double root_fraction, double joint_fraction,
+                     std::vector<LimbRegion>& regions)
 {
-  region = LimbRegion ();
+  regions.clear ();
   const Eigen::Index nv = mesh.numVertices ();
-  if (nv == 0 || mesh.numFaces () == 0 || labelled_tips.rows () == 0 || !(root_fraction > 0.0) ||
+  if (nv == 0 || mesh.numFaces () == 0 || labelled_tips.rows () == 0 || missing_count < 1 || !(root_fraction > 0.0) ||
       !(joint_fraction > 0.0 && joint_fraction < 1.0))
     return;
   std::vector<int> start, adj;
@@ -83,43 +84,82 @@ geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_ver
     (mesh.vertices.rowwise () - labelled_tips.row (t)).rowwise ().squaredNorm ().minCoeff (&v);
     tips.push_back (static_cast<int> (v));
   }
-  // The missing tip: farthest from every labelled one (finite: on the labelled tips' component).
-  std::vector<double> from_labelled;
-  geodesicFrom (mesh, start, adj, tips, from_labelled);
-  int missing = -1;
-  for (Eigen::Index v = 0; v < nv; ++v)
-    if (std::isfinite (from_labelled[v]) && (missing < 0 || from_labelled[v] > from_labelled[missing]))
-      missing = static_cast<int> (v);
-  if (missing < 0 || !(from_labelled[missing] > 0.0))
-    return;
-  region.tip = mesh.vertices.row (missing);
-  std::vector<double> dist;
-  geodesicFrom (mesh, start, adj, std::vector<int> (1, missing), dist);
-  const double root = root_fraction * from_labelled[missing];
-  const double joint = joint_fraction * root, joint_half_width = 0.1 * root;
-  for (std::size_t s = 0; s < sample_vertex.size (); ++s)
+  // The missing tips in turn: each the vertex farthest from every labelled tip and every missing
+  // one found before (the extremities are the peaks of geodesic distance; finite: on the labelled
+  // tips' component).
+  std::vector<int> missing;
+  std::vector<double> from_tips, nearest_tip;
+  for (int m = 0; m < missing_count; ++m)
   {
-    const int v = sample_vertex[s];
-    if (v < 0 || v >= nv)
-      continue;
-    const double g = dist[v];
-    const int si = static_cast<int> (s);
-    if (g < joint)
-      region.distal.push_back (si);
-    else if (g < root)
-      region.proximal.push_back (si);
-    else if (g < 1.3 * root)
-      region.root.push_back (si);
-    if (std::abs (g - joint) < joint_half_width)
-      region.joint.push_back (si);
+    geodesicFrom (mesh, start, adj, tips, from_tips);
+    int far = -1;
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (std::isfinite (from_tips[v]) && (far < 0 || from_tips[v] > from_tips[far]))
+        far = static_cast<int> (v);
+    if (far < 0 || !(from_tips[far] > 0.0))
+      return;
+    missing.push_back (far);
+    nearest_tip.push_back (from_tips[far]);  // to the labelled tips and the missing ones before
+    tips.push_back (far);
   }
-  for (Eigen::Index j = 0; j < pair_points.rows (); ++j)
+  // Each limb's root radius from the nearest other tip, labelled or missing (a hand: the head);
+  // a sample within two limbs' radii (legs meeting at the crotch) goes to the nearer tip.
+  const std::size_t nm = missing.size ();
+  std::vector<std::vector<double>> dist (nm);
+  std::vector<double> root (nm);
+  for (std::size_t m = 0; m < nm; ++m)
   {
-    Eigen::Index v;
-    (mesh.vertices.rowwise () - pair_points.row (j)).rowwise ().squaredNorm ().minCoeff (&v);
-    if (dist[v] < root)
-      region.pairs.push_back (static_cast<int> (j));
+    geodesicFrom (mesh, start, adj, std::vector<int> (1, missing[m]), dist[m]);
+    double nearest = nearest_tip[m];
+    for (std::size_t o = m + 1; o < nm; ++o)  // the missing ones found after it
+      nearest = std::min (nearest, dist[m][missing[o]]);
+    root[m] = root_fraction * nearest;
   }
+  auto nearer_other = [&] (std::size_t m, int v) {
+    for (std::size_t o = 0; o < nm; ++o)
+      if (o != m && dist[o][v] < dist[m][v])
+        return true;
+    return false;
+  };
+  regions.resize (nm);
+  for (std::size_t m = 0; m < nm; ++m)
+  {
+    LimbRegion& region = regions[m];
+    region.tip = mesh.vertices.row (missing[m]);
+    const double joint = joint_fraction * root[m], joint_half_width = 0.1 * root[m];
+    for (std::size_t s = 0; s < sample_vertex.size (); ++s)
+    {
+      const int v = sample_vertex[s];
+      if (v < 0 || v >= nv || nearer_other (m, v))
+        continue;
+      const double g = dist[m][v];
+      const int si = static_cast<int> (s);
+      if (g < joint)
+        region.distal.push_back (si);
+      else if (g < root[m])
+        region.proximal.push_back (si);
+      else if (g < 1.3 * root[m])
+        region.root.push_back (si);
+      if (std::abs (g - joint) < joint_half_width)
+        region.joint.push_back (si);
+    }
+    for (Eigen::Index j = 0; j < pair_points.rows (); ++j)
+    {
+      Eigen::Index v;
+      (mesh.vertices.rowwise () - pair_points.row (j)).rowwise ().squaredNorm ().minCoeff (&v);
+      if (dist[m][v] < root[m] && !nearer_other (m, static_cast<int> (v)))
+        region.pairs.push_back (static_cast<int> (j));
+    }
+  }
+}
+
+void
+geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
+                    const Eigen::MatrixX3d& pair_points, double root_fraction, double joint_fraction, LimbRegion& region)
+{
+  std::vector<LimbRegion> regions;
+  geodesicLimbRegions (mesh, sample_vertex, labelled_tips, pair_points, 1, root_fraction, joint_fraction, regions);
+  region = regions.empty () ? LimbRegion () : regions.front ();
 }
 
 LimbSearchResult

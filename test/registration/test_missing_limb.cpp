@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -138,4 +139,62 @@ TEST (MissingLimb, TooFewPointsSearchNothing)
   EXPECT_EQ (r.starts, 0);
   EXPECT_EQ (placed.rows (), 0);
   EXPECT_FALSE (r.placed);
+}
+
+TEST (MissingLimb, TwoMissingHandsGiveBothArms)
+{
+  // Three labelled (head and both feet: both hands tucked against the body, doc/posing.md "Two
+  // missing limbs"): the two regions are the two arms, one per hand, disjoint, and the first one's
+  // region is the one geodesicLimbRegion finds for that hand from the other four tips.
+  const LimbCase& l = limbCase ();
+  Eigen::MatrixX3d tips (3, 3);
+  tips << l.tpl.vertices.row (l.named.head_top), l.tpl.vertices.row (l.named.left_foot), l.tpl.vertices.row (l.named.right_foot);
+  Eigen::MatrixX3d pairs (3, 3);
+  pairs.row (0) = l.tpl.vertices.row (l.named.right_hand);
+  pairs.row (1) = l.tpl.vertices.row (l.named.left_hand);
+  pairs.row (2) = l.tpl.vertices.row (l.named.left_foot);
+  std::vector<LimbRegion> limbs;
+  geodesicLimbRegions (l.tpl, l.sample_vertex, tips, pairs, 2, 0.6, 0.75, limbs);
+  ASSERT_EQ (limbs.size (), 2u);
+  // Each tip on one of the named hands (the peak of geodesic distance lies on the fingers, the
+  // named vertex is the hand's lowest point: within 5 % of the height, as above), one each.
+  int on_left = 0, on_right = 0;
+  for (const LimbRegion& limb : limbs)
+  {
+    const double to_left = (limb.tip - l.tpl.vertices.row (l.named.left_hand)).norm ();
+    const double to_right = (limb.tip - l.tpl.vertices.row (l.named.right_hand)).norm ();
+    on_left += to_left < 0.05 * l.height;
+    on_right += to_right < 0.05 * l.height;
+    ASSERT_GE (limb.distal.size (), 10u);
+    ASSERT_GE (limb.proximal.size (), 10u);
+    ASSERT_GE (limb.root.size (), 3u);
+    ASSERT_GE (limb.joint.size (), 3u);
+    // An arm, not a leg (as above), and only its own hand's pair.
+    const double floor = l.tpl.vertices.col (1).minCoeff ();
+    for (const std::vector<int>* part : {&limb.distal, &limb.proximal})
+      for (int s : *part)
+        ASSERT_GT (l.samples (s, 1) - floor, 0.45 * l.height) << "sample " << s << " of an arm lies on a leg";
+    ASSERT_EQ (limb.pairs.size (), 1u);
+    EXPECT_EQ (limb.pairs.front (), to_left < to_right ? 1 : 0);
+  }
+  EXPECT_EQ (on_left, 1);
+  EXPECT_EQ (on_right, 1);
+  // Disjoint: no sample in both arms.
+  std::vector<int> count (l.sample_vertex.size (), 0);
+  for (const LimbRegion& limb : limbs)
+    for (const std::vector<int>* part : {&limb.distal, &limb.proximal})
+      for (int s : *part)
+        ++count[static_cast<std::size_t> (s)];
+  EXPECT_EQ (*std::max_element (count.begin (), count.end ()), 1);
+  // One missing: the same region as geodesicLimbRegion's (the right hand from the other four).
+  Eigen::MatrixX3d four (4, 3);
+  four << l.tpl.vertices.row (l.named.head_top), l.tpl.vertices.row (l.named.left_hand), l.tpl.vertices.row (l.named.left_foot),
+      l.tpl.vertices.row (l.named.right_foot);
+  std::vector<LimbRegion> one;
+  geodesicLimbRegions (l.tpl, l.sample_vertex, four, pairs.topRows (2), 1, 0.6, 0.75, one);
+  ASSERT_EQ (one.size (), 1u);
+  EXPECT_EQ (one.front ().distal, l.limb.distal);
+  EXPECT_EQ (one.front ().proximal, l.limb.proximal);
+  EXPECT_EQ (one.front ().root, l.limb.root);
+  EXPECT_EQ (one.front ().pairs, l.limb.pairs);
 }

@@ -6,6 +6,7 @@
 // the arms were still rising, which left the hands ~400 mm off.
 #include <autopose/common/default_template.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_extension.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
@@ -227,4 +228,104 @@ TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
   // 38 % off), and the pose under the failure line of 30 mm vertex mean (it was 87.5).
   EXPECT_LT (hand_error, 0.1 * height);
   EXPECT_LT (vertex_mean, 0.030);
+}
+
+TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
+{
+  // Two extremities missing (doc/posing.md "Two missing limbs"): the benchmark's crossed arms at
+  // sigma 5 mm (seed 121) with both hands' labels withheld, and the extension redone from the three
+  // left (head, feet), as the correspondence stage extends a three-labelling. Without the two-limb
+  // search (and with the arms' pairs kept) this was 80.7 mm vertex mean, the hands 383 / 350 mm off.
+  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+  const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
+  ScanOptions opt;
+  opt.seed = 121;
+  opt.motion = randomRigidMotion (121);
+  opt.noise.sigma = 0.005;
+  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = scanToCloud (sim);
+  const Eigen::MatrixX3d truth =
+      ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
+  registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
+  const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (a.source);
+  est.setInputTarget (scan);
+  pcl::Correspondences all;
+  est.determineCorrespondences (all);
+  ASSERT_GE (all.size (), 4u) << est.getMessage ();
+  const std::vector<int>& labels = est.getCorrespondenceLabels ();
+  // The three-labelled extension: each extended template node matched again by its distances to
+  // the head and the feet only.
+  const registration::ExtremaMatcher& matcher = est.getMatcher ();
+  registration::LabelledBody three = matcher.getScanBody ();
+  three.node[static_cast<std::size_t> (registration::Extremity::kLeftHand)] = -1;
+  three.node[static_cast<std::size_t> (registration::Extremity::kRightHand)] = -1;
+  std::vector<int> template_nodes, scan_nodes;
+  std::vector<double> residual;
+  for (std::size_t j = 0; j < all.size (); ++j)
+    if (labels[j] < 0)
+      template_nodes.push_back (matcher.getTemplateAnalysis ().graph.node_of_point[static_cast<std::size_t> (all[j].index_query)]);
+  registration::matchByDescriptor (matcher.getTemplateBody (), three, matcher.getScanExtremities ().scale, template_nodes, scan_nodes,
+                                   residual);
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  for (std::size_t j = 0, k = 0; j < all.size (); ++j)
+    if (labels[j] < 0)
+    {
+      pcl::Correspondence c = all[j];
+      c.index_match = matcher.getScanAnalysis ().graph.representative[static_cast<std::size_t> (scan_nodes[k])];
+      c.distance = static_cast<float> (residual[k++]);
+      corr->push_back (c);
+    }
+    else if (labels[j] != static_cast<int> (registration::Extremity::kLeftHand) &&
+             labels[j] != static_cast<int> (registration::Extremity::kRightHand))
+      corr->push_back (all[j]);
+  int labelled = 0;
+  for (const auto& c : *corr)
+    labelled += c.distance == 0.0f;
+  ASSERT_EQ (labelled, 3);
+
+  registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
+  registration::GradientFlowParameters p = reg.getParameters ();
+  p.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
+  reg.setParameters (p);
+  reg.setTemplateBundle (a.bundle);
+  reg.setInputSource (a.source);
+  reg.setInputTarget (scan);
+  reg.setCorrespondences (corr);
+  pcl::PolygonMesh out;
+  reg.align (out);
+  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  // Posed with the arms' pairs kept and dropped (GradientFlowParameters::limb_drop_pairs_two_missing);
+  // this extension puts pairs on the arms (three distances: left and right confused), so the
+  // better fit must be the pose without them (with them the arms end 166-391 mm off, 64.0 mm).
+  const auto& fits = reg.getHypothesisFits ();
+  ASSERT_EQ (fits.size (), 2u);
+  ASSERT_GE (reg.getChosenHypothesis (), 0);
+  EXPECT_TRUE (fits[static_cast<std::size_t> (reg.getChosenHypothesis ())].limb_pairs_dropped);
+  const auto& searches = reg.getResult ().limb_searches;
+  int placed = 0;
+  for (const auto& s : searches)
+  {
+    std::printf ("limb search: %d unexplained points, score %.4f -> %.4f, placed %d\n", s.unexplained_points, s.score_current,
+                 s.score_best, static_cast<int> (s.placed));
+    placed += s.placed;
+  }
+  // Both arms placed by the search (the second one after the first has been fitted).
+  EXPECT_EQ (placed, 2);
+  const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
+  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
+  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
+  for (int v : {named.left_hand, named.right_hand})
+  {
+    const double e = (posed.row (v) - truth.row (v)).norm ();
+    std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * e);
+    // Within 10 % of the height of its truth, the bound of the one missing hand above (a hand left
+    // on the wrong arm or beside the head is 35-40 % off).
+    EXPECT_LT (e, 0.1 * height) << "hand vertex " << v;
+  }
+  const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
+  std::printf ("vertex mean %.1f mm\n", 1000.0 * vertex_mean);
+  EXPECT_LT (vertex_mean, 0.030);  // the failure line (it was 80.7 mm)
 }

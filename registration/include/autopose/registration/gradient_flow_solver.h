@@ -168,6 +168,15 @@ struct GradientFlowParameters
   double limb_max_score = 0.035;
   /** Correspondences given to the placed limb (evenly spread over its samples). */
   int limb_pairs = 12;
+  /** Two limbs missing (three labelled): NonRigidGradientFlowRegistration also poses the set with
+    * the correspondences within either limb's region dropped before the pre-alignment, and keeps
+    * the better fit (least elastic energy x mean scan -> mesh distance, as for left/right
+    * variants). The descriptor of three distances confuses the two arms when both hands lie
+    * against the body (crossed arms, both hands withheld, sigma 5 / 10 mm: 64.0 / 55.8 mm vertex
+    * mean with the pairs, 10.6 / 12.0 mm without) and tells them apart when the arms are free
+    * (walking sigma 10 mm: 13.3 with, 27.8 without); the fit picked the better of the two on 11 of
+    * 11 held-out scans (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
+  bool limb_drop_pairs_two_missing = true;
 };
 
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
@@ -199,7 +208,9 @@ struct GradientFlowResult
   double body_size = 0.0;              ///< L in input units
   std::vector<RollSearchResult> roll_searches; ///< one per roll region (empty: no search ran)
   int turned_regions = 0;              ///< regions turned by the roll search
-  LimbSearchResult limb_search;        ///< the missing-limb search (starts 0: it did not run)
+  LimbSearchResult limb_search;        ///< the missing-limb search (starts 0: it did not run); with two
+                                       ///< limbs the first one placed, else the first one searched
+  std::vector<LimbSearchResult> limb_searches; ///< every limb searched, in search order (empty: none)
 };
 
 /** \brief The Eigen-only core of NonRigidGradientFlowRegistration: explicit gradient flow
@@ -267,6 +278,13 @@ public:
     * limb_directions). Optional: none = no search. */
   void
   setMissingLimb (const LimbRegion& region);
+
+  /** \brief The limbs of the extremities a partial labelling lacks (geodesicLimbRegions: two when
+    * three are labelled). After the first cloud stage they are searched one after the other, the
+    * one with the most unexplained scan points first; a placed limb then explains its points for
+    * the next one's search (doc/posing.md "Two missing limbs"). Replaces setMissingLimb's. */
+  void
+  setMissingLimbs (const std::vector<LimbRegion>& regions);
 
   /** \brief Called after every iteration with the current control volume positions. */
   void

@@ -51,6 +51,19 @@ void
 geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
                     const Eigen::MatrixX3d& pair_points, double root_fraction, double joint_fraction, LimbRegion& region);
 
+/** \brief The regions of the missing_count template extremities not among the labelled tips
+  * (three labelled: two missing, e.g. both hands tucked against the body). The missing tips are
+  * found in turn, each the vertex geodesically farthest from the labelled tips and the missing
+  * ones before it; each root radius is root_fraction times the tip's geodesic distance to the
+  * nearest other tip (labelled or missing), and a sample or pair within two limbs' radii belongs
+  * to the nearer tip. With missing_count 1 this is geodesicLimbRegion.
+  * \param[out] regions one per missing tip, in the order found; empty on the conditions of
+  * geodesicLimbRegion or when missing_count < 1 */
+void
+geodesicLimbRegions (const TriangleMesh& mesh, const std::vector<int>& sample_vertex, const Eigen::MatrixX3d& labelled_tips,
+                     const Eigen::MatrixX3d& pair_points, int missing_count, double root_fraction, double joint_fraction,
+                     std::vector<LimbRegion>& regions);
+
 /** \brief Missing-limb search: the template's rest shape of the limb is swung about its root
   * pivot (upper part) and bent about its joint pivot (lower part) from directions x twists x 4
   * bends (0-135 degrees) starts, each scored by the symmetric Chamfer fit (mean nearest

@@ -115,6 +115,26 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     return (false);
   }
 
+  // Three labelled (two limbs missing): each such set is posed with the two limbs' pairs kept and
+  // with them dropped (GradientFlowParameters::limb_drop_pairs_two_missing), and the better fit is
+  // kept like a left/right variant: the descriptor of three distances either tells the arms apart
+  // (arms away from the body) or confuses them (both hands against it), and only the fit tells.
+  std::vector<char> drop_limb_pairs (sets.size (), 0);
+  if (parameters.limb_directions > 0 && parameters.limb_drop_pairs_two_missing)
+  {
+    const std::size_t n_sets = sets.size ();
+    for (std::size_t h = 0; h < n_sets; ++h)
+    {
+      const auto labelled = std::count_if (sets[h].begin (), sets[h].end (), [] (const pcl::Correspondence& c) { return c.distance == 0.0f; });
+      if (labelled == 3)
+      {
+        sets.push_back (sets[h]);
+        masks.push_back (masks[h]);
+        drop_limb_pairs.push_back (1);
+      }
+    }
+  }
+
   // Pose with each; keep the least product of the elastic energy and the mean scan -> mesh distance
   // (doc/posing.md "Left and right undecided"): a wrong variant twists limbs half a turn (more
   // elastic energy) and leaves scan parts unexplained. Not the total energy: the mesh -> cloud
@@ -127,11 +147,14 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   {
     CorrespondenceHypothesisFit fit;
     fit.swap_mask = masks[h];
+    fit.limb_pairs_dropped = drop_limb_pairs[h] != 0;
     if (sets.size () > 1)
-      PCL_INFO ("[autopose::%s::align] correspondence hypothesis %zu of %zu (left/right variant %d)\n",
-                getClassName ().c_str (), h + 1, sets.size (), masks[h]);
+      PCL_INFO ("[autopose::%s::align] correspondence hypothesis %zu of %zu (left/right variant %d%s)\n",
+                getClassName ().c_str (), h + 1, sets.size (), masks[h], fit.limb_pairs_dropped ? ", missing limbs' pairs dropped" : "");
     error_.clear ();
-    const bool ok = poseWith (sets[h], *source, scan, parameters, fit);
+    GradientFlowParameters hypothesis_parameters = parameters;
+    hypothesis_parameters.limb_drop_pairs_two_missing = fit.limb_pairs_dropped;
+    const bool ok = poseWith (sets[h], *source, scan, hypothesis_parameters, fit);
     if (ok && sets.size () > 1)
     {
       fit.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
@@ -142,7 +165,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
       fit.error = error_;
       if (first_error.empty ())
         first_error = error_;
-      if (sets.size () > 1)
+      if (sets.size () > 1 && !(drop_limb_pairs[h] && !fit.limb_pairs_dropped))  // not a skipped repetition
         PCL_WARN ("[autopose::%s::align] hypothesis %zu not posed: %s\n", getClassName ().c_str (), h + 1, error_.c_str ());
     }
     hypothesis_fits_.push_back (fit);
@@ -236,7 +259,6 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
   solver.setParameters (parameters);
   solver.setControlVolume (bundle.volume);
   solver.setTarget (scan);
-  solver.setCorrespondences (a, b, never_rejected);
   {
     // The cloud springs act on about 3,000 template vertices (every k-th), through their mean
     // value weights: enough to cover the surface at a fraction of the template's size.
@@ -274,6 +296,59 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
           tips.row (t++) = a.row (j);
           pair.push_back (static_cast<int> (j));
         }
+      // Missing-limb search (GradientFlowParameters::limb_directions): a partial labelling
+      // (four or three labelled extremities) lacks one or two; each limb on the template is the
+      // region around the template point farthest from the labelled ones (and the missing one
+      // found before it): doc/posing.md "Missing limb search", "Two missing limbs".
+      if (parameters.limb_directions > 0 && (labelled == 4 || labelled == 3))
+      {
+        std::vector<LimbRegion> limbs;
+        geodesicLimbRegions (tm, sample_vertex, tips, a, static_cast<int> (5 - labelled), parameters.limb_root_fraction,
+                             parameters.limb_joint_fraction, limbs);
+        // Two missing (GradientFlowParameters::limb_drop_pairs_two_missing): the extension's
+        // descriptor of three distances cannot tell one missing limb from the other (an arm's
+        // distances to the head and the feet are nearly the same left and right), so the pairs on
+        // the two limbs are dropped before the pre-alignment; the cloud and the search place them.
+        if (limbs.size () >= 2 && parameters.limb_drop_pairs_two_missing)
+        {
+          std::vector<char> drop (static_cast<std::size_t> (nc), 0);
+          bool any = false;
+          for (LimbRegion& limb : limbs)
+          {
+            for (int j : limb.pairs)
+              any = (drop[static_cast<std::size_t> (j)] = !never_rejected[j]) || any;
+            limb.pairs.clear ();
+          }
+          if (!any)
+          {
+            // Nothing on the limbs (ExtremaMatcher extends a head-and-feet labelling off the
+            // arms): this pose would repeat the one with the pairs kept.
+            fit.limb_pairs_dropped = false;
+            error_ = "no correspondence on the missing limbs to drop";
+            return (false);
+          }
+          Eigen::Index kept = 0;
+          pcl::Correspondences used;
+          for (Eigen::Index j = 0; j < nc; ++j)
+            if (!drop[static_cast<std::size_t> (j)])
+            {
+              a.row (kept) = a.row (j);
+              b.row (kept) = b.row (j);
+              never_rejected[kept++] = never_rejected[j];
+              used.push_back (used_correspondences_[j]);
+            }
+          a.conservativeResize (kept, 3);
+          b.conservativeResize (kept, 3);
+          never_rejected.resize (kept);
+          used_correspondences_ = used;
+          fit.correspondences = used.size ();
+          pair.clear ();  // the labelled pairs' rows, renumbered (never dropped)
+          for (Eigen::Index j = 0; j < kept; ++j)
+            if (never_rejected[j])
+              pair.push_back (static_cast<int> (j));
+        }
+        solver.setMissingLimbs (limbs);
+      }
       // Roll search regions (GradientFlowParameters::roll_angles): the samples geodesically near
       // each labelled extremity on the template at rest.
       if (parameters.roll_angles > 0)
@@ -286,18 +361,9 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
           regions[g].correspondence = pair[g];
         solver.setRollRegions (regions);
       }
-      // Missing-limb search (GradientFlowParameters::limb_directions): a partial labelling
-      // (exactly four labelled extremities) lacks one; its limb on the template is the region
-      // around the template point farthest from the four (doc/posing.md "Missing limb search").
-      if (parameters.limb_directions > 0 && labelled == 4)
-      {
-        LimbRegion limb;
-        geodesicLimbRegion (tm, sample_vertex, tips, a, parameters.limb_root_fraction, parameters.limb_joint_fraction,
-                            limb);
-        solver.setMissingLimb (limb);
-      }
     }
   }
+  solver.setCorrespondences (a, b, never_rejected);
   {
     // Watchdog: a flow that runs away (seen with a wrong left/right variant on a partial scan,
     // whose twisted limbs invert many tets) ends with an error instead of feeding far-away
