@@ -301,9 +301,8 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   // this extension puts pairs on the arms (three distances: left and right confused), so the
   // better fit must be the pose without them (with them the arms end 166-391 mm off, 64.0 mm).
   const auto& fits = reg.getHypothesisFits ();
-  ASSERT_EQ (fits.size (), 2u);
-  ASSERT_GE (reg.getChosenHypothesis (), 0);
-  EXPECT_TRUE (fits[static_cast<std::size_t> (reg.getChosenHypothesis ())].limb_pairs_dropped);
+  ASSERT_EQ (fits.size (), 1u);  // one set: both poses are of the same hypothesis (tools index them)
+  EXPECT_TRUE (fits.front ().limb_pairs_dropped);
   const auto& searches = reg.getResult ().limb_searches;
   int placed = 0;
   for (const auto& s : searches)

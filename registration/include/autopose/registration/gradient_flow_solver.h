@@ -169,7 +169,8 @@ struct GradientFlowParameters
   /** Correspondences given to the placed limb (evenly spread over its samples). */
   int limb_pairs = 12;
   /** Two limbs missing (three labelled): NonRigidGradientFlowRegistration also poses the set with
-    * the correspondences within either limb's region dropped before the pre-alignment, and keeps
+    * the correspondences within either limb's region dropped before the pre-alignment (not when
+    * there are none there: ExtremaMatcher puts none on the arms of a head-and-feet labelling), and keeps
     * the better fit (least elastic energy x mean scan -> mesh distance, as for left/right
     * variants). The descriptor of three distances confuses the two arms when both hands lie
     * against the body (crossed arms, both hands withheld, sigma 5 / 10 mm: 64.0 / 55.8 mm vertex

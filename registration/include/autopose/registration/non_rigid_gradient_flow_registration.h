@@ -31,8 +31,9 @@ struct CorrespondenceHypothesisFit
   int inverted_tetrahedra = 0;    ///< inverted control tetrahedra at the end
   std::size_t correspondences = 0;///< used (after rejectors)
   std::string error;              ///< why it was not posed (empty when posed)
-  /** Three labelled (two limbs missing): this pose dropped the two limbs' correspondences
-    * (GradientFlowParameters::limb_drop_pairs_two_missing); such a set is posed both ways. */
+  /** Three labelled (two limbs missing): the kept pose is the one with the two limbs'
+    * correspondences dropped (GradientFlowParameters::limb_drop_pairs_two_missing: such a set is
+    * posed both ways and the better fit kept; the figures above are the kept pose's). */
   bool limb_pairs_dropped = false;
   /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
     * more for a wrong left/right variant, doc/posing.md). */

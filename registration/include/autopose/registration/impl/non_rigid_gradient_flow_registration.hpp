@@ -115,26 +115,6 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     return (false);
   }
 
-  // Three labelled (two limbs missing): each such set is posed with the two limbs' pairs kept and
-  // with them dropped (GradientFlowParameters::limb_drop_pairs_two_missing), and the better fit is
-  // kept like a left/right variant: the descriptor of three distances either tells the arms apart
-  // (arms away from the body) or confuses them (both hands against it), and only the fit tells.
-  std::vector<char> drop_limb_pairs (sets.size (), 0);
-  if (parameters.limb_directions > 0 && parameters.limb_drop_pairs_two_missing)
-  {
-    const std::size_t n_sets = sets.size ();
-    for (std::size_t h = 0; h < n_sets; ++h)
-    {
-      const auto labelled = std::count_if (sets[h].begin (), sets[h].end (), [] (const pcl::Correspondence& c) { return c.distance == 0.0f; });
-      if (labelled == 3)
-      {
-        sets.push_back (sets[h]);
-        masks.push_back (masks[h]);
-        drop_limb_pairs.push_back (1);
-      }
-    }
-  }
-
   // Pose with each; keep the least product of the elastic energy and the mean scan -> mesh distance
   // (doc/posing.md "Left and right undecided"): a wrong variant twists limbs half a turn (more
   // elastic energy) and leaves scan parts unexplained. Not the total energy: the mesh -> cloud
@@ -147,25 +127,55 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   {
     CorrespondenceHypothesisFit fit;
     fit.swap_mask = masks[h];
-    fit.limb_pairs_dropped = drop_limb_pairs[h] != 0;
     if (sets.size () > 1)
-      PCL_INFO ("[autopose::%s::align] correspondence hypothesis %zu of %zu (left/right variant %d%s)\n",
-                getClassName ().c_str (), h + 1, sets.size (), masks[h], fit.limb_pairs_dropped ? ", missing limbs' pairs dropped" : "");
+      PCL_INFO ("[autopose::%s::align] correspondence hypothesis %zu of %zu (left/right variant %d)\n",
+                getClassName ().c_str (), h + 1, sets.size (), masks[h]);
     error_.clear ();
-    GradientFlowParameters hypothesis_parameters = parameters;
-    hypothesis_parameters.limb_drop_pairs_two_missing = fit.limb_pairs_dropped;
-    const bool ok = poseWith (sets[h], *source, scan, hypothesis_parameters, fit);
-    if (ok && sets.size () > 1)
+    GradientFlowParameters kept_pairs = parameters;
+    kept_pairs.limb_drop_pairs_two_missing = false;
+    bool ok = poseWith (sets[h], *source, scan, kept_pairs, fit);
+    // Three labelled (two limbs missing): posed again with the two limbs' pairs dropped
+    // (GradientFlowParameters::limb_drop_pairs_two_missing), the better fit kept, as between
+    // left/right variants: the descriptor of three distances tells the arms apart when they are
+    // free and confuses them when both hands lie against the body, and only the fit tells which.
+    const bool two_missing =
+        std::count_if (sets[h].begin (), sets[h].end (), [] (const pcl::Correspondence& c) { return c.distance == 0.0f; }) == 3;
+    if (ok && (sets.size () > 1 || (two_missing && parameters.limb_drop_pairs_two_missing && parameters.limb_directions > 0)))
     {
       fit.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
       fit.score = fit.scan_to_mesh * std::max (fit.elastic_energy, 1e-300);
+    }
+    if (ok && two_missing && parameters.limb_drop_pairs_two_missing && parameters.limb_directions > 0)
+    {
+      const GradientFlowResult kept_result = result_;
+      const TriangleMesh kept_posed = posed_template_;
+      const pcl::Correspondences kept_used = used_correspondences_;
+      CorrespondenceHypothesisFit dropped = fit;
+      dropped.limb_pairs_dropped = true;
+      dropped.posed = false;
+      if (poseWith (sets[h], *source, scan, parameters, dropped))  // false also when nothing was dropped
+      {
+        dropped.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
+        dropped.score = dropped.scan_to_mesh * std::max (dropped.elastic_energy, 1e-300);
+        PCL_INFO ("[autopose::%s::align] two missing limbs: fit score %g with their pairs, %g without\n", getClassName ().c_str (),
+                  fit.score, dropped.score);
+      }
+      if (dropped.limb_pairs_dropped && dropped.posed && dropped.score < fit.score)
+        fit = dropped;
+      else
+      {
+        result_ = kept_result;
+        posed_template_ = kept_posed;
+        used_correspondences_ = kept_used;
+      }
+      error_.clear ();
     }
     if (!ok)
     {
       fit.error = error_;
       if (first_error.empty ())
         first_error = error_;
-      if (sets.size () > 1 && !(drop_limb_pairs[h] && !fit.limb_pairs_dropped))  // not a skipped repetition
+      if (sets.size () > 1)
         PCL_WARN ("[autopose::%s::align] hypothesis %zu not posed: %s\n", getClassName ().c_str (), h + 1, error_.c_str ());
     }
     hypothesis_fits_.push_back (fit);
