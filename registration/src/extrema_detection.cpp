@@ -1359,11 +1359,15 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
     // gate refuses them: the best three of any structure may take a foot for the head).
     bool feet_found = false;
     SubsetFit feet;
-    if (!four_fits && (m == 3 || m == 4) && parameters.allow_two_missing) {
+    if (!four_fits && (m == 3 || m == 4)) {
       feet = fitHeadAndFeet (gt, gs, min_scale, max_scale);
       feet_found = feet.best <= parameters.max_two_missing_geodesic_error &&
                    feet.second - feet.best >= parameters.min_two_missing_margin &&
                    headAreaPlausible (feet.pick, area, head_like);
+    }
+    if (!four_fits && (m == 3 || m == 4) && !parameters.allow_two_missing && feet_found)
+      three_reason = "allow_two_missing is off";
+    if (!four_fits && (m == 3 || m == 4) && parameters.allow_two_missing) {
       std::ostringstream r;
       if (!(feet.best <= parameters.max_two_missing_geodesic_error))
         r << "the head and feet fit at " << feet.best << " > " << parameters.max_two_missing_geodesic_error

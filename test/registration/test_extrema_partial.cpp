@@ -312,7 +312,9 @@ TEST (ExtremaPartial, ThreeCandidatesAreLabelledAsHeadAndFeet)
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 0, false, 0.010, 122);
   ExtremaMatcher m;
-  setUpCoarse (m, s);
+  autopose::registration::ExtremaParameters three;
+  three.allow_two_missing = true;
+  setUpCoarse (m, s, three);
   if (HasFatalFailure ())
     return;
   std::vector<ExtremaPair> pairs;
@@ -350,7 +352,7 @@ TEST (ExtremaPartial, ThreeCandidatesAreLabelledAsHeadAndFeet)
       << off.getScanExtremities ().message;
 }
 
-// The pose benchmark's refused crossed arms at sigma 20 mm (seed 123, default parameters): only the
+// The pose benchmark's refused crossed arms at sigma 20 mm (seed 123; allow_two_missing on): only the
 // head and the feet are strong candidates (the hands lie against the body inside the noise layer),
 // and the plain three-pair mismatch is 0.08 (the feet's distance through the crotch is 0.82 x the
 // template's: the thighs join in the graph). Labelled as the head and both feet, both hands missing.
@@ -359,10 +361,21 @@ TEST (ExtremaPartial, CrossedArmsUnderHeavyNoiseAreLabelledAsHeadAndFeet)
   const TemplateSetup& s = setup ();
   const Scan scan = simulate ("arms_crossed", 0, false, 0.020, 123);
   ExtremaMatcher m;
+  autopose::registration::ExtremaParameters three;
+  three.allow_two_missing = true;
+  m.setParameters (three);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   std::vector<ExtremaPair> pairs;
   const bool ok = m.match (scan.points, nullptr, pairs);
   expectRightHeadAndFeet (m, scan, ok, pairs, false);
+  // Off (the default): refused, both hands named missing, the head and feet named found.
+  ExtremaMatcher off;
+  ASSERT_TRUE (off.setTemplate (s.samples.points, nullptr)) << off.getMessage ();
+  EXPECT_FALSE (off.match (scan.points, nullptr, pairs));
+  EXPECT_FALSE (off.getScanExtremities ().accepted);
+  ASSERT_EQ (off.getScanExtremities ().missing.size (), 2u) << off.getScanExtremities ().message;
+  EXPECT_EQ (off.getScanExtremities ().missing[0], Extremity::kLeftHand);
+  EXPECT_EQ (off.getScanExtremities ().missing[1], Extremity::kRightHand);
 }
 
 // Left and right on a single view: the toe vector's direction comes from the toe cap's centroid
@@ -612,6 +625,9 @@ TEST (ExtremaPartial, HandIsNotTakenForAHiddenHead)
 {
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
+  autopose::registration::ExtremaParameters three;
+  three.allow_two_missing = true;
+  m.setParameters (three);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   for (double radius : {0.18, 0.25}) {
     SCOPED_TRACE ("arms_crossed without the head, radius " + std::to_string (radius));
