@@ -376,7 +376,11 @@ main (int argc, char** argv)
                       fits[h].elastic_energy, length (fits[h].scan_to_mesh).c_str (), fits[h].score,
                       static_cast<int> (h) == reg.getChosenHypothesis () ? "  <- kept" : "");
       }
-      *corr = *hypotheses[static_cast<std::size_t> (reg.getChosenHypothesis ())];
+      // The kept variant's correspondences, for -corr and the picture. The registration may pose
+      // more than one way per correspondence set, so never index past the sets given to it.
+      const int chosen = reg.getChosenHypothesis ();
+      if (chosen >= 0 && static_cast<std::size_t> (chosen) < hypotheses.size ())
+        *corr = *hypotheses[static_cast<std::size_t> (chosen)];
     }
     const auto& result = reg.getResult ();
     print_info ("  %d + %d iterations (step %.3g), %s, scale %.3f, %d correspondences rejected after the initial "
@@ -503,8 +507,10 @@ main (int argc, char** argv)
       view.fit_text = "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " +
                       within_text + within_label;
       // The scan's labelled extremities, with the left/right variant the registration kept.
-      const int swap = reg.getHypothesisFits ().size () > 1
-                           ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
+      const auto& fits = reg.getHypothesisFits ();
+      const int chosen = reg.getChosenHypothesis ();
+      const int swap = fits.size () > 1 && chosen >= 0 && static_cast<std::size_t> (chosen) < fits.size ()
+                           ? fits[static_cast<std::size_t> (chosen)].swap_mask
                            : 0;
       autopose::tools::setLabelledExtremities (view, est->getTargetExtremities (), swap);
       // Seen from the posed body's front: the template's up (Y) and front (Z) turned by the
