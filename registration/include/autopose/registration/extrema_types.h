@@ -121,8 +121,8 @@ struct ExtremaParameters
     * is contact-shortened at the crotch), min_two_missing_margin better than another head or pair of
     * feet, the head with a head's tip area, side confidence min_partial_side_confidence. Measured
     * (-hidden -two_missing): 3 more right labellings, no new wrong one. Off by default: the posing
-    * of such a labelling is not yet right (crossed arms sigma 20 mm posed at 125 mm vertex mean) and
-    * autopose_pose cannot yet report its pose hypotheses (doc/correspondence.md step 16). */
+    * cannot yet place two missing arms (crossed arms at sigma 20 mm posed at 125 mm vertex mean
+    * instead of refused; doc/correspondence.md step 16). */
   bool allow_two_missing = false;
   /** Relative mismatch of a head-and-feet labelling (allow_two_missing) up to which it is accepted:
     * the two head-foot distances in full, the feet's distance only when longer than the template's
