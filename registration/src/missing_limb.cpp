@@ -162,6 +162,44 @@ geodesicLimbRegion (const TriangleMesh& mesh, const std::vector<int>& sample_ver
   region = regions.empty () ? LimbRegion () : regions.front ();
 }
 
+int
+mirrorTip (const TriangleMesh& mesh, const Eigen::MatrixX3d& labelled_tips, const Eigen::RowVector3d& missing_tip)
+{
+  const Eigen::Index nt = labelled_tips.rows ();
+  if (mesh.numVertices () == 0 || nt < 2)
+    return -1;
+  std::vector<int> start, adj;
+  detail::meshVertexAdjacency (mesh, start, adj);
+  auto nearestVertex = [&mesh] (const Eigen::RowVector3d& p) {
+    Eigen::Index v;
+    (mesh.vertices.rowwise () - p).rowwise ().squaredNorm ().minCoeff (&v);
+    return static_cast<int> (v);
+  };
+  std::vector<int> tips;
+  for (Eigen::Index t = 0; t < nt; ++t)
+    tips.push_back (nearestVertex (labelled_tips.row (t)));
+  std::vector<double> from_missing;
+  geodesicFrom (mesh, start, adj, std::vector<int> (1, nearestVertex (missing_tip)), from_missing);
+  std::vector<std::vector<double>> from (static_cast<std::size_t> (nt));
+  for (Eigen::Index t = 0; t < nt; ++t)
+    geodesicFrom (mesh, start, adj, std::vector<int> (1, tips[static_cast<std::size_t> (t)]), from[static_cast<std::size_t> (t)]);
+  int best = -1;
+  double best_mismatch = std::numeric_limits<double>::infinity ();
+  for (Eigen::Index p = 0; p < nt; ++p)
+  {
+    double mismatch = 0.0;
+    for (Eigen::Index o = 0; o < nt; ++o)
+      if (o != p)
+        mismatch += std::abs (from[static_cast<std::size_t> (p)][tips[static_cast<std::size_t> (o)]] - from_missing[tips[static_cast<std::size_t> (o)]]);
+    if (std::isfinite (mismatch) && mismatch < best_mismatch)
+    {
+      best_mismatch = mismatch;
+      best = static_cast<int> (p);
+    }
+  }
+  return best;
+}
+
 LimbSearchResult
 searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos, const LimbRegion& region,
                    const Eigen::MatrixX3d& points, int directions, int twists, double truncation, Eigen::MatrixX3d& placed)

@@ -111,3 +111,6 @@ endif()
 # -- posing: missing-limb search (the extremity a partial labelling lacks) --
 autopose_add_test(test_missing_limb SOURCES test_missing_limb.cpp
   DEPS autopose_registration autopose_simulation autopose_common TIMEOUT 60)
+# -- posing: one arm missing, posed also without its mirror's label (doc/posing.md "Two missing limbs") --
+autopose_add_test(test_missing_limb_mirror SOURCES test_missing_limb_mirror.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)

@@ -178,6 +178,12 @@ struct GradientFlowParameters
     * (walking sigma 10 mm: 13.3 with, 27.8 without); the fit picked the better of the two on 11 of
     * 11 held-out scans (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
   bool limb_drop_pairs_two_missing = true;
+  /** One arm missing (four labelled, the missing tip above a quarter of the template's height):
+    * NonRigidGradientFlowRegistration also poses the set without the label of the missing tip's
+    * mirror (mirrorTip: the other hand), as three
+    * labelled, and keeps the better fit (elastic x scan -> mesh). Held-out crossed arms: sigma 7 mm
+    * seed 144 69.0 -> 11.6 mm vertex mean (doc/posing.md "Two missing limbs"). */
+  bool limb_mirror_hypothesis = true;
 };
 
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */

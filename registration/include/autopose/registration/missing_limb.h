@@ -64,6 +64,13 @@ geodesicLimbRegions (const TriangleMesh& mesh, const std::vector<int>& sample_ve
                      const Eigen::MatrixX3d& pair_points, int missing_count, double root_fraction, double joint_fraction,
                      std::vector<LimbRegion>& regions);
 
+/** \brief The labelled tip mirroring the missing one (a missing right hand: the left hand): the row
+  * of labelled_tips whose geodesic distances to the other labelled tips differ least (sum of
+  * absolute differences) from the missing tip's distances to them, on the template at rest.
+  * \return -1 with fewer than two tips or an empty mesh */
+int
+mirrorTip (const TriangleMesh& mesh, const Eigen::MatrixX3d& labelled_tips, const Eigen::RowVector3d& missing_tip);
+
 /** \brief Missing-limb search: the template's rest shape of the limb is swung about its root
   * pivot (upper part) and bent about its joint pivot (lower part) from directions x twists x 4
   * bends (0-135 degrees) starts, each scored by the symmetric Chamfer fit (mean nearest

@@ -35,6 +35,9 @@ struct CorrespondenceHypothesisFit
     * correspondences dropped (GradientFlowParameters::limb_drop_pairs_two_missing: such a set is
     * posed both ways and the better fit kept; the figures above are the kept pose's). */
   bool limb_pairs_dropped = false;
+  /** Four labelled (one missing): the kept pose is the one without the label of the missing
+    * tip's mirror (GradientFlowParameters::limb_mirror_hypothesis). */
+  bool mirror_label_dropped = false;
   /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
     * more for a wrong left/right variant, doc/posing.md). */
   double score = 0.0;

@@ -170,6 +170,78 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
       }
       error_.clear ();
     }
+    // Four labelled (one missing): also posed without the label of the missing tip's mirror (a
+    // missing right hand: the left hand's), as a three-labelling with both limbs searched; the
+    // better fit kept (GradientFlowParameters::limb_mirror_hypothesis, doc/posing.md "Two missing
+    // limbs"): a hand tucked against the body often has its partner close by, whose own pairs
+    // then hold the missing arm wrong.
+    const bool one_missing =
+        std::count_if (sets[h].begin (), sets[h].end (), [] (const pcl::Correspondence& c) { return c.distance == 0.0f; }) == 4;
+    if (ok && one_missing && parameters.limb_mirror_hypothesis && parameters.limb_directions > 0 && bundle_ &&
+        bundle_->template_mesh.numVertices () > 0)
+    {
+      if (!(sets.size () > 1))
+      {
+        fit.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
+        fit.score = fit.scan_to_mesh * std::max (fit.elastic_energy, 1e-300);
+      }
+      const TriangleMesh& tm = bundle_->template_mesh;
+      std::vector<std::size_t> label_rows;
+      Eigen::MatrixX3d tips (4, 3);
+      for (std::size_t j = 0; j < sets[h].size () && label_rows.size () < 4; ++j)
+      {
+        const pcl::Correspondence& c = sets[h][j];
+        if (c.distance == 0.0f && c.index_query >= 0 && static_cast<std::size_t> (c.index_query) < source->size ())
+        {
+          const auto& q = (*source)[c.index_query];
+          tips.row (static_cast<Eigen::Index> (label_rows.size ())) << q.x, q.y, q.z;
+          label_rows.push_back (j);
+        }
+      }
+      LimbRegion missing;
+      if (label_rows.size () == 4)
+        geodesicLimbRegion (tm, std::vector<int> (), tips, Eigen::MatrixX3d (0, 3), parameters.limb_root_fraction,
+                            parameters.limb_joint_fraction, missing);
+      // Arms only (the template stands Y up: a foot's tip lies at the bottom): a missing foot's
+      // mirror is the other foot, whose label the legs need (arms_raised with the right foot's
+      // label removed: 44.5 -> 47.3 mm vertex RMS when the fit chose the pose without the left's).
+      const double floor = tm.vertices.col (1).minCoeff (), height = tm.vertices.col (1).maxCoeff () - floor;
+      const bool arm = missing.tip.allFinite () && missing.tip (1) - floor > 0.25 * height;
+      const int mirror = label_rows.size () == 4 && arm ? mirrorTip (tm, tips, missing.tip) : -1;
+      if (mirror >= 0)
+      {
+        pcl::Correspondences three;
+        for (std::size_t j = 0; j < sets[h].size (); ++j)
+          if (j != label_rows[static_cast<std::size_t> (mirror)])
+            three.push_back (sets[h][j]);
+        const GradientFlowResult kept_result = result_;
+        const TriangleMesh kept_posed = posed_template_;
+        const pcl::Correspondences kept_used = used_correspondences_;
+        CorrespondenceHypothesisFit alt = fit;
+        alt.posed = false;
+        GradientFlowParameters alt_parameters = parameters;
+        alt_parameters.limb_drop_pairs_two_missing = false;
+        if (poseWith (three, *source, scan, alt_parameters, alt))
+        {
+          alt.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
+          alt.score = alt.scan_to_mesh * std::max (alt.elastic_energy, 1e-300);
+          PCL_INFO ("[autopose::%s::align] one missing limb: fit score %g with the mirror's label, %g without\n",
+                    getClassName ().c_str (), fit.score, alt.score);
+        }
+        if (alt.posed && alt.score < fit.score)
+        {
+          alt.mirror_label_dropped = true;
+          fit = alt;
+        }
+        else
+        {
+          result_ = kept_result;
+          posed_template_ = kept_posed;
+          used_correspondences_ = kept_used;
+        }
+        error_.clear ();
+      }
+    }
     if (!ok)
     {
       fit.error = error_;
