@@ -505,8 +505,24 @@ run (const Case& c)
                   (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
     if (reg.getResult ().turned_regions > 0)
       row.note += "roll search turned " + std::to_string (reg.getResult ().turned_regions) + " region(s); ";
-    if (reg.getResult ().limb_search.placed)
-      row.note += "missing limb placed by the search; ";
+    {
+      const auto& limbs = reg.getResult ().limb_searches;
+      const long placed = limbs.empty () ? (reg.getResult ().limb_search.placed ? 1 : 0)
+                                         : std::count_if (limbs.begin (), limbs.end (), [] (const auto& l) { return l.placed; });
+      if (placed == 1)
+        row.note += "missing limb placed by the search; ";
+      else if (placed > 1)
+        row.note += std::to_string (placed) + " missing limbs placed by the search; ";
+      const auto& fits = reg.getHypothesisFits ();
+      const int chosen = reg.getChosenHypothesis ();
+      if (chosen >= 0 && static_cast<std::size_t> (chosen) < fits.size ())
+      {
+        if (fits[static_cast<std::size_t> (chosen)].mirror_label_dropped)
+          row.note += "kept the pose without the other hand's label; ";
+        if (fits[static_cast<std::size_t> (chosen)].limb_pairs_dropped)
+          row.note += "kept the pose without the missing limbs' pairs; ";
+      }
+    }
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
     // units tall); there, lengths are millimetres at the template's size (the posed height in the

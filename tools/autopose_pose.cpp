@@ -400,14 +400,28 @@ main (int argc, char** argv)
                       roll.score_current > 0.0 ? roll.score_best / roll.score_current : 0.0);
       print_info ("\n");
     }
-    if (result.limb_search.starts > 0)
     {
-      // The missing-limb search (doc/posing.md): a partial labelling's fifth limb swung onto the
-      // scan points no other part explains.
-      const auto& limb = result.limb_search;
-      print_info ("  missing-limb search on %d unexplained scan points: %s (score %.3g, the current placement %.3g)\n",
-                  limb.unexplained_points, limb.placed ? "limb placed" : "limb left where the flow put it",
-                  limb.score_best, limb.score_current);
+      // The missing-limb search (doc/posing.md): a partial labelling's missing limbs swung onto
+      // the scan points no other part explains, one line per limb searched (in search order).
+      std::vector<autopose::registration::LimbSearchResult> limbs = result.limb_searches;
+      if (limbs.empty () && result.limb_search.starts > 0)
+        limbs.push_back (result.limb_search);
+      for (std::size_t i = 0; i < limbs.size (); ++i)
+        print_info ("  missing-limb search%s on %d unexplained scan points: %s (score %.3g, the current placement %.3g)\n",
+                    limbs.size () > 1 ? (" " + std::to_string (i + 1) + " of " + std::to_string (limbs.size ())).c_str () : "",
+                    limbs[i].unexplained_points, limbs[i].placed ? "limb placed" : "limb left where the flow put it",
+                    limbs[i].score_best, limbs[i].score_current);
+      // Which of the partial labelling's alternative poses was kept (doc/posing.md).
+      const auto& fits = reg.getHypothesisFits ();
+      const int chosen = reg.getChosenHypothesis ();
+      if (chosen >= 0 && static_cast<std::size_t> (chosen) < fits.size ())
+      {
+        const auto& kept = fits[static_cast<std::size_t> (chosen)];
+        if (kept.mirror_label_dropped)
+          print_info ("  kept the pose without the other hand's label (both arms searched): it fits better\n");
+        if (kept.limb_pairs_dropped)
+          print_info ("  kept the pose without the missing limbs' correspondences: it fits better\n");
+      }
     }
 
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
