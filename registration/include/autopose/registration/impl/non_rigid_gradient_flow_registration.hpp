@@ -123,6 +123,36 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   TriangleMesh best_posed;
   pcl::Correspondences best_used;
   std::string first_error;
+  // A partial labelling's other reading of the set being posed (its missing limbs' pairs dropped,
+  // or a mirror's label): posed from a copy of the current fit and kept, pose, pairs and fit, only
+  // when it fits better; otherwise the current pose is restored. Returns whether it was kept.
+  const auto keepIfBetter = [&] (const pcl::Correspondences& set, const GradientFlowParameters& alt_parameters,
+                                 CorrespondenceHypothesisFit alt, CorrespondenceHypothesisFit& fit, const char* what,
+                                 const char* with) -> bool
+  {
+    const GradientFlowResult kept_result = result_;
+    const TriangleMesh kept_posed = posed_template_;
+    const pcl::Correspondences kept_used = used_correspondences_;
+    alt.posed = false;
+    const bool posed = poseWith (set, *source, scan, alt_parameters, alt);
+    if (posed)
+    {
+      alt.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
+      alt.score = alt.scan_to_mesh * std::max (alt.elastic_energy, 1e-300);
+      PCL_INFO ("[autopose::%s::align] %s: fit score %g with %s, %g without\n", getClassName ().c_str (), what, fit.score,
+                with, alt.score);
+    }
+    error_.clear ();
+    if (posed && alt.posed && alt.score < fit.score)
+    {
+      fit = alt;
+      return (true);
+    }
+    result_ = kept_result;
+    posed_template_ = kept_posed;
+    used_correspondences_ = kept_used;
+    return (false);
+  };
   for (std::size_t h = 0; h < sets.size (); ++h)
   {
     CorrespondenceHypothesisFit fit;
@@ -147,28 +177,9 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
     }
     if (ok && two_missing && parameters.limb_drop_pairs_two_missing && parameters.limb_directions > 0)
     {
-      const GradientFlowResult kept_result = result_;
-      const TriangleMesh kept_posed = posed_template_;
-      const pcl::Correspondences kept_used = used_correspondences_;
       CorrespondenceHypothesisFit dropped = fit;
-      dropped.limb_pairs_dropped = true;
-      dropped.posed = false;
-      if (poseWith (sets[h], *source, scan, parameters, dropped))  // false also when nothing was dropped
-      {
-        dropped.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
-        dropped.score = dropped.scan_to_mesh * std::max (dropped.elastic_energy, 1e-300);
-        PCL_INFO ("[autopose::%s::align] two missing limbs: fit score %g with their pairs, %g without\n", getClassName ().c_str (),
-                  fit.score, dropped.score);
-      }
-      if (dropped.limb_pairs_dropped && dropped.posed && dropped.score < fit.score)
-        fit = dropped;
-      else
-      {
-        result_ = kept_result;
-        posed_template_ = kept_posed;
-        used_correspondences_ = kept_used;
-      }
-      error_.clear ();
+      dropped.limb_pairs_dropped = true;  // poseWith fails (nothing kept) when no pair was dropped
+      keepIfBetter (sets[h], parameters, dropped, fit, "two missing limbs", "their pairs");
     }
     // Four labelled (one missing): also posed without the label of the missing tip's mirror (a
     // missing right hand: the left hand's), as a three-labelling with both limbs searched; the
@@ -214,32 +225,10 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
         for (std::size_t j = 0; j < sets[h].size (); ++j)
           if (j != label_rows[static_cast<std::size_t> (mirror)])
             three.push_back (sets[h][j]);
-        const GradientFlowResult kept_result = result_;
-        const TriangleMesh kept_posed = posed_template_;
-        const pcl::Correspondences kept_used = used_correspondences_;
-        CorrespondenceHypothesisFit alt = fit;
-        alt.posed = false;
         GradientFlowParameters alt_parameters = parameters;
         alt_parameters.limb_drop_pairs_two_missing = false;
-        if (poseWith (three, *source, scan, alt_parameters, alt))
-        {
-          alt.scan_to_mesh = pointToMeshDistances (posed_template_, scan).mean ();
-          alt.score = alt.scan_to_mesh * std::max (alt.elastic_energy, 1e-300);
-          PCL_INFO ("[autopose::%s::align] one missing limb: fit score %g with the mirror's label, %g without\n",
-                    getClassName ().c_str (), fit.score, alt.score);
-        }
-        if (alt.posed && alt.score < fit.score)
-        {
-          alt.mirror_label_dropped = true;
-          fit = alt;
-        }
-        else
-        {
-          result_ = kept_result;
-          posed_template_ = kept_posed;
-          used_correspondences_ = kept_used;
-        }
-        error_.clear ();
+        if (keepIfBetter (three, alt_parameters, fit, fit, "one missing limb", "the mirror's label"))
+          fit.mirror_label_dropped = true;
       }
     }
     if (!ok)
