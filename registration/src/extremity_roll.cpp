@@ -150,16 +150,10 @@ searchRoll (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos
     }
     // Truncated: samples the scan did not see (occlusion) and scan points of a neighbouring part
     // cost at most the truncation, so they cannot decide the turn.
-    scan_tree.query (q, m, index, d2);
-    double to_scan = 0.0;
-    for (Eigen::Index i = 0; i < m; ++i)
-      to_scan += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
+    const double to_scan = detail::truncatedMeanDistance (scan_tree, q, m, truncation, index, d2);
     turned_tree.build (q, m);
-    turned_tree.query (few_points, mp, index, d2);
-    double to_mesh = 0.0;
-    for (Eigen::Index i = 0; i < mp; ++i)
-      to_mesh += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
-    result.scores[static_cast<std::size_t> (k)] = to_scan / m + to_mesh / mp;
+    result.scores[static_cast<std::size_t> (k)] =
+        to_scan + detail::truncatedMeanDistance (turned_tree, few_points, mp, truncation, index, d2);
     if (k == 0 || result.scores[static_cast<std::size_t> (k)] < result.scores[static_cast<std::size_t> (best)])
     {
       best = k;

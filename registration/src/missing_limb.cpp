@@ -251,16 +251,9 @@ searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& r
   std::vector<float> d2, back_d2;
   Eigen::MatrixX3d q (m, 3);
   auto score = [&] (const Eigen::MatrixX3d& limb) {
-    point_tree.query (limb, m, index, d2);
-    double to_points = 0.0;
-    for (Eigen::Index i = 0; i < m; ++i)
-      to_points += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
+    const double to_points = detail::truncatedMeanDistance (point_tree, limb, m, truncation, index, d2);
     limb_tree.build (limb, m);
-    limb_tree.query (few_points, mp, back_index, back_d2);
-    double to_limb = 0.0;
-    for (Eigen::Index i = 0; i < mp; ++i)
-      to_limb += std::min (std::sqrt (static_cast<double> (back_d2[i])), truncation);
-    return to_points / m + to_limb / mp;
+    return to_points + detail::truncatedMeanDistance (limb_tree, few_points, mp, truncation, back_index, back_d2);
   };
   q = current.transpose ();
   result.score_current = score (q);

@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -60,6 +62,21 @@ private:
   std::vector<float> query_;
   std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
 };
+
+/** Mean distance of the first rows of queries to their nearest tree point, each distance capped at
+  * truncation. A symmetric truncated Chamfer score is two of these (the roll and missing-limb
+  * searches): a cap, so that what one side did not see (occlusion, a neighbouring part) costs at
+  * most the truncation and cannot decide the fit. index and d2 are the query's reused buffers. */
+inline double
+truncatedMeanDistance (NearestNeighbour& tree, const Eigen::MatrixX3d& queries, Eigen::Index rows, double truncation,
+                       std::vector<int>& index, std::vector<float>& d2)
+{
+  tree.query (queries, rows, index, d2);
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < rows; ++i)
+    sum += std::min (std::sqrt (static_cast<double> (d2[i])), truncation);
+  return (sum / rows);
+}
 
 } // namespace detail
 } // namespace registration
