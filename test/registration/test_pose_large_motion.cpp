@@ -75,6 +75,62 @@ armsRaised ()
   return c;
 }
 
+/** Poses the template to scan with these correspondences: rigid pre-alignment, the template's own
+  * body (doc/posing.md "Scale of the pre-alignment"), as the benchmark's simulated sets. */
+void
+poseTemplate (const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan, const pcl::CorrespondencesPtr& corr,
+              registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>& reg)
+{
+  const ArmsRaised& a = armsRaised ();
+  registration::GradientFlowParameters p = reg.getParameters ();
+  p.estimate_scale = false;
+  reg.setParameters (p);
+  reg.setTemplateBundle (a.bundle);
+  reg.setInputSource (a.source);
+  reg.setInputTarget (scan);
+  reg.setCorrespondences (corr);
+  pcl::PolygonMesh out;
+  reg.align (out);
+}
+
+/** The benchmark's `arms_crossed, complete, sigma 5 mm` case (seed 121) and its extrema
+  * correspondences against the template samples of armsRaised, built once for the tests below. */
+struct CrossedArms
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  Eigen::MatrixX3d truth;
+  std::shared_ptr<registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>> est;
+  pcl::Correspondences all;
+  std::vector<int> labels;  // Extremity per correspondence, -1 = extension
+};
+
+const CrossedArms&
+crossedArms ()
+{
+  static const CrossedArms c = [] {
+    CrossedArms x;
+    const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+    const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
+    ScanOptions opt;
+    opt.seed = 121;
+    opt.motion = randomRigidMotion (121);
+    opt.noise.sigma = 0.005;
+    const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
+    x.scan = scanToCloud (sim);
+    x.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+    const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
+    x.est = std::make_shared<registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>> ();
+    const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
+    x.est->setSourceLocations (samples.locations);
+    x.est->setInputSource (a.source);
+    x.est->setInputTarget (x.scan);
+    x.est->determineCorrespondences (x.all);
+    x.labels = x.est->getCorrespondenceLabels ();
+    return x;
+  }();
+  return c;
+}
+
 /** Poses the template with these correspondences (rigid pre-alignment, the template's own
   * body: doc/posing.md "Scale of the pre-alignment") and checks the labelled pairs kept, both
   * hand tips and the vertex error. */
@@ -83,15 +139,7 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
 {
   const ArmsRaised& a = armsRaised ();
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-  registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;
-  reg.setParameters (p);
-  reg.setTemplateBundle (a.bundle);
-  reg.setInputSource (a.source);
-  reg.setInputTarget (a.scan);
-  reg.setCorrespondences (corr);
-  pcl::PolygonMesh out;
-  reg.align (out);
+  poseTemplate (a.scan, corr, reg);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
   const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
@@ -174,26 +222,13 @@ TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
   // partial (its label withheld here if the correspondence stage ever finds it). Without the
   // missing-limb search (doc/posing.md "Missing limb search") the wrong extension pairs pulled the
   // right arm up beside the head: the hand tip 635 mm from its truth, vertex mean 87.5 mm.
-  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-  const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
-  ScanOptions opt;
-  opt.seed = 121;
-  opt.motion = randomRigidMotion (121);
-  opt.noise.sigma = 0.005;
-  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = scanToCloud (sim);
-  const Eigen::MatrixX3d truth =
-      ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  const CrossedArms& x = crossedArms ();
   const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
-  registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
-  const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (a.source);
-  est.setInputTarget (scan);
-  pcl::Correspondences all;
-  est.determineCorrespondences (all);
-  ASSERT_GE (all.size (), 4u) << est.getMessage ();
-  const std::vector<int>& labels = est.getCorrespondenceLabels ();
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = x.scan;
+  const Eigen::MatrixX3d& truth = x.truth;
+  const pcl::Correspondences& all = x.all;
+  ASSERT_GE (all.size (), 4u) << x.est->getMessage ();
+  const std::vector<int>& labels = x.labels;
   pcl::CorrespondencesPtr corr (new pcl::Correspondences);
   for (std::size_t j = 0; j < all.size (); ++j)
     if (labels[j] != static_cast<int> (registration::Extremity::kRightHand))
@@ -204,15 +239,7 @@ TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
   ASSERT_EQ (labelled, 4);
 
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-  registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
-  reg.setParameters (p);
-  reg.setTemplateBundle (a.bundle);
-  reg.setInputSource (a.source);
-  reg.setInputTarget (scan);
-  reg.setCorrespondences (corr);
-  pcl::PolygonMesh out;
-  reg.align (out);
+  poseTemplate (scan, corr, reg);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const auto& search = reg.getResult ().limb_search;
   std::printf ("limb search: %d unexplained points, %d starts, score %.4f -> %.4f, placed %d\n", search.unexplained_points,
@@ -236,29 +263,16 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   // sigma 5 mm (seed 121) with both hands' labels withheld, and the extension redone from the three
   // left (head, feet), as the correspondence stage extends a three-labelling. Without the two-limb
   // search (and with the arms' pairs kept) this was 80.7 mm vertex mean, the hands 383 / 350 mm off.
-  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-  const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
-  ScanOptions opt;
-  opt.seed = 121;
-  opt.motion = randomRigidMotion (121);
-  opt.noise.sigma = 0.005;
-  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = scanToCloud (sim);
-  const Eigen::MatrixX3d truth =
-      ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  const CrossedArms& x = crossedArms ();
   const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
-  registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
-  const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (a.source);
-  est.setInputTarget (scan);
-  pcl::Correspondences all;
-  est.determineCorrespondences (all);
-  ASSERT_GE (all.size (), 4u) << est.getMessage ();
-  const std::vector<int>& labels = est.getCorrespondenceLabels ();
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = x.scan;
+  const Eigen::MatrixX3d& truth = x.truth;
+  const pcl::Correspondences& all = x.all;
+  ASSERT_GE (all.size (), 4u) << x.est->getMessage ();
+  const std::vector<int>& labels = x.labels;
   // The three-labelled extension: each extended template node matched again by its distances to
   // the head and the feet only.
-  const registration::ExtremaMatcher& matcher = est.getMatcher ();
+  const registration::ExtremaMatcher& matcher = x.est->getMatcher ();
   registration::LabelledBody three = matcher.getScanBody ();
   three.node[static_cast<std::size_t> (registration::Extremity::kLeftHand)] = -1;
   three.node[static_cast<std::size_t> (registration::Extremity::kRightHand)] = -1;
@@ -287,15 +301,7 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   ASSERT_EQ (labelled, 3);
 
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-  registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
-  reg.setParameters (p);
-  reg.setTemplateBundle (a.bundle);
-  reg.setInputSource (a.source);
-  reg.setInputTarget (scan);
-  reg.setCorrespondences (corr);
-  pcl::PolygonMesh out;
-  reg.align (out);
+  poseTemplate (scan, corr, reg);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   // Posed with the arms' pairs kept and dropped (GradientFlowParameters::limb_drop_pairs_two_missing);
   // this extension puts pairs on the arms (three distances: left and right confused), so the
