@@ -146,15 +146,16 @@ TEST (ExtremaPartial, ArmsCrossedIsLabelledPartiallyAndRight)
   }
 }
 
-// The contact retry alone (no finer graph): the edges across the air between the crossed forearms
-// and the body are cut (doc/correspondence.md step 15), and all five must be labelled right, by
-// the same criterion as on the finer graph below.
-TEST (ExtremaPartial, ArmsCrossedFiveWithContactEdgesCut)
+namespace {
+
+/** Crossed arms at sigma 5 mm, the default template's own body and another person's, matched with
+  * these parameters: all five labelled, each within 5 % of height of its own truth (the issue's
+  * criterion) and nearer it than the other side's. */
+void
+expectCrossedArmsFiveRight (const autopose::registration::ExtremaParameters& p)
 {
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
-  autopose::registration::ExtremaParameters p;
-  p.refine_factor = 1.0;
   m.setParameters (p);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   for (bool another : {false, true}) {
@@ -173,34 +174,29 @@ TEST (ExtremaPartial, ArmsCrossedFiveWithContactEdgesCut)
   }
 }
 
+} // namespace
+
+// The contact retry alone (no finer graph): the edges across the air between the crossed forearms
+// and the body are cut (doc/correspondence.md step 15), and all five must be labelled right, by
+// the same criterion as on the finer graph below.
+TEST (ExtremaPartial, ArmsCrossedFiveWithContactEdgesCut)
+{
+  autopose::registration::ExtremaParameters p;
+  p.refine_factor = 1.0;
+  expectCrossedArmsFiveRight (p);
+}
+
 // With finer_retry the matcher retries a labelling of fewer than five on a graph of twice the
 // nodes (ExtremaMatcher::match, doc/correspondence.md): there the right hand tucked under the left
 // arm separates from it, and all five must be labelled right: each within 5 % of height of its own
 // truth (the criterion) and nearer it than the other side's.
 TEST (ExtremaPartial, ArmsCrossedFiveOnTheFinerGraph)
 {
-  const TemplateSetup& s = setup ();
-  ExtremaMatcher m;
   // The finer-graph retry alone (off by default since the contact retry does this, step 15).
   autopose::registration::ExtremaParameters p;
   p.finer_retry = true;
   p.contact_retry_gap = 0.0;
-  m.setParameters (p);
-  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
-  for (bool another : {false, true}) {
-    SCOPED_TRACE (another ? "another person" : "default template");
-    const Scan scan = simulate ("arms_crossed", 5, another);
-    std::vector<ExtremaPair> pairs;
-    ASSERT_TRUE (m.match (scan.points, nullptr, pairs)) << m.getScanExtremities ().message;
-    ASSERT_TRUE (m.getScanExtremities ().complete) << m.getScanExtremities ().message;
-    const int other_side[5] = {0, 2, 1, 4, 3};
-    for (int e = 0; e < 5; ++e) {
-      EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
-      if (e != 0) {
-        EXPECT_LT (error (m, scan, e, e), error (m, scan, e, other_side[e])) << extremityName (e) << " on the wrong side";
-      }
-    }
-  }
+  expectCrossedArmsFiveRight (p);
 }
 
 // The switch: without allow_one_missing the same scan is refused, with the hand named missing.
