@@ -308,6 +308,10 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
   * left/right variants separately, and the criteria are printed beside the vertex error. */
 bool diagnose_side_variants = false;
 
+/** Development switch (-two_missing): accept the head and both feet with both hands missing
+  * (ExtremaParameters::allow_two_missing), so that its posing can be measured on every case. */
+bool allow_two_missing = false;
+
 bool
 extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
                         pcl::Correspondences& corr, std::string& message, double& scale, Hypotheses& hypotheses)
@@ -315,6 +319,12 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
   source = autopose::pointsToCloud (samples.points);
   Estimation est;
+  if (allow_two_missing)
+  {
+    autopose::registration::ExtremaParameters par = est.getParameters ();
+    par.allow_two_missing = true;
+    est.setParameters (par);
+  }
   est.setSourceLocations (samples.locations);
   est.setInputSource (source);
   est.setInputTarget (scan);
@@ -935,10 +945,12 @@ main (int argc, char** argv)
                 "                (run under xvfb-run -a), linked from the tables\n"
                 "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
                 "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
+                "  -two_missing = accept the head and both feet with both hands missing\n"
+                "                (ExtremaParameters::allow_two_missing, off by default; development)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -973,6 +985,7 @@ main (int argc, char** argv)
   else if (!autopose::tools::hasDisplay ())
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
+  allow_two_missing = find_switch (argc, argv, "-two_missing");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   if (find_switch (argc, argv, "-stiffness_only"))
   {

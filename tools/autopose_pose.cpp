@@ -66,6 +66,8 @@ printHelp (const char* name)
   print_value ("20000");
   print_info (")\n");
   print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
+  print_info ("     -two_missing     = also accept the head and both feet with both hands missing (off by default:\n"
+              "                        ExtremaParameters::allow_two_missing, doc/correspondence.md step 16)\n");
   print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
   print_info ("     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
               "                        geodesics' ratio, pose-invariant)\n");
@@ -106,7 +108,7 @@ main (int argc, char** argv)
   static const autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
        "-corr", "-control", "-screenshot"},
-      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis"}};
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -235,6 +237,8 @@ main (int argc, char** argv)
     Estimation::Ptr est (new Estimation);
     autopose::registration::ExtremaParameters par = est->getParameters ();
     par.num_correspondences = n;
+    if (find_switch (argc, argv, "-two_missing"))
+      par.allow_two_missing = true;
     est->setParameters (par);
     est->setSourceLocations (sampled.locations);
     if (gps)
