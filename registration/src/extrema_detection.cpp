@@ -1008,6 +1008,16 @@ fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double 
   * labelling and the best with another head or another pair of feet. */
 constexpr double kFeetFloor = 0.75;
 
+/** A head-and-feet labelling leaves the other strong candidates unlabelled: they must be the missing
+  * hands (or their stumps), and a hand's geodesic distances to the head and feet are at most the
+  * template's farthest hand's times the scale, since contact only shortens a geodesic. A candidate
+  * farther than kUnlabelledReach x that from the labelled head or a labelled foot is another tip of a
+  * larger body, so the labelling's scale is wrong (ama_bouncing_partial color_mesh_0040: the hand on
+  * the hip as the "head" of a 0.6 x body fitted at 0.009, the true head 1.44 x the farthest hand's
+  * reach from the feet; doc/correspondence.md step 17). 1.15: geodesics on a noisy graph run longer
+  * than on the template by up to the fit's own tolerance (0.06) and more along zigzags. */
+constexpr double kUnlabelledReach = 1.15;
+
 /** The head of a head-and-feet labelling by its tip area: a head's (at least head_like, the geometric
   * mean of the template's head and hand areas) or, for a head seen from one side only, more than
   * either labelled foot. */
@@ -1027,6 +1037,8 @@ fitHeadAndFeet (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, double min
   SubsetFit fit;
   const int m = static_cast<int> (gs.rows ());
   const double t_sum = gt (kH, kLF) + gt (kH, kRF) + gt (kLF, kRF);
+  const double hand_to_head = std::max (gt (kH, kLH), gt (kH, kRH));
+  const double hand_to_foot = std::max ({gt (kLH, kLF), gt (kLH, kRF), gt (kRH, kLF), gt (kRH, kRF)});
   for (int h = 0; h < m; ++h)
     for (int a = 0; a < m; ++a)
       for (int b = 0; b < m; ++b) {
@@ -1039,6 +1051,14 @@ fitHeadAndFeet (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, double min
                             std::max (0.0, gs (a, b) - ff) + std::max (0.0, kFeetFloor * ff - gs (a, b))) /
                            (scale * t_sum);
         std::array<int, kNumExtremities> pick{{h, -1, -1, a, b}};
+        // Every other strong candidate within a hand's reach of the head and feet at this scale.
+        double reach = 0.0;
+        for (int c = 0; c < m; ++c)
+          if (c != h && c != a && c != b)
+            reach = std::max ({reach, gs (c, h) / (scale * hand_to_head), gs (c, a) / (scale * hand_to_foot),
+                               gs (c, b) / (scale * hand_to_foot)});
+        if (reach > kUnlabelledReach)
+          continue;
         if (err < fit.best) {
           // Another structure: a different head or pair of feet (a left/right swap is the same one).
           if (fit.pick[kH] != h || std::min (fit.pick[kLF], fit.pick[kRF]) != std::min (a, b) ||
@@ -1203,13 +1223,9 @@ labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const
     s << (three ? "three" : "four") << " extremities found (" << missing_names << " missing) but left and right are not clear enough "
       << "(side confidence " << result.side_confidence << " < " << parameters.min_partial_side_confidence << ")";
     result.message = s.str ();
-    if (three) {
-      // Not offered for posing by side variants (matchSideVariant needs four): a plain refusal.
-      result.missing.clear ();
-      return;
-    }
-    // The four and the missing one stay: only the side is undecided (side_undecided), which a
-    // caller may test by posing (ExtremaMatcher::matchSideVariant).
+    // The four and the missing one (or the head and feet and both hands) stay: only the side is
+    // undecided (side_undecided), which a caller may test by posing (ExtremaMatcher::matchSideVariant;
+    // three labelled: the feet's two variants, doc/left_right_hypotheses.md).
     result.side_undecided = true;
     return;
   }
@@ -1390,7 +1406,7 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
         LabelledBody three_body;
         labelPartial (template_body, scan, usable, gt, gs, as_subset, "only three extremities fit", min_scale, max_scale,
                       parameters, three_body, three_result, parameters.max_two_missing_geodesic_error);
-        if (three_result.accepted) {
+        if (three_result.accepted || three_result.side_undecided) {
           // The gate's measure and margin, not the three pairs' plain mismatch (the feet's distance
           // is contact-shortened, see fitHeadAndFeet).
           three_result.geodesic_error = feet.best;
@@ -1403,10 +1419,17 @@ labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& sca
             << " strong candidates and no four fit; the head and feet fit at " << feet.best << " (head-foot distances; the "
             << "feet's own distance " << gs (feet.pick[kLF], feet.pick[kRF]) / (feet.scale * gt (kLF, kRF))
             << " x the template's), another head or pair of feet at " << feet.second << ")";
-          three_result.message = t.str ();
-          result = three_result;
-          scan_body = three_body;
-          return;
+          if (three_result.accepted) {
+            three_result.message = t.str ();
+            result = three_result;
+            scan_body = three_body;
+            return;
+          }
+          // Only the feet's side is undecided (a side view: toes across the view, thighs overlapping):
+          // refused like an undecided four, the labelling kept for a caller that poses both feet
+          // variants (getSideHypotheses; doc/left_right_hypotheses.md, "Three labelled").
+          undecided_partial = three_result;
+          undecided_body = three_body;
         }
         r << three_result.message;
       }

@@ -151,8 +151,11 @@ ExtremaMatcher::matchSideVariant (int swap_mask, std::vector<ExtremaPair>& pairs
 {
   pairs.clear ();
   const auto labelled = std::count_if (matched_result_.index.begin (), matched_result_.index.end (), [] (int i) { return i >= 0; });
-  if (!template_ready_ || labelled < kNumExtremities - 1 || !(matched_result_.accepted || matched_result_.side_undecided) ||
-      swap_mask < 0 || swap_mask > 3)
+  // Three labelled only as the head and feet (both hands missing, ExtremaParameters::allow_two_missing).
+  const bool head_and_feet = labelled == 3 && matched_result_.index[static_cast<std::size_t> (Extremity::kLeftHand)] < 0 &&
+                             matched_result_.index[static_cast<std::size_t> (Extremity::kRightHand)] < 0;
+  if (!template_ready_ || (labelled < kNumExtremities - 1 && !head_and_feet) ||
+      !(matched_result_.accepted || matched_result_.side_undecided) || swap_mask < 0 || swap_mask > 3)
     return (false);
   scan_body_ = matched_body_;
   scan_result_ = matched_result_;

@@ -394,3 +394,72 @@ TEST (ExtremaCorrespondence, TargetInAnotherUnitIsLabelledAtItsScale)
         << extremityName (e);
   }
 }
+
+// ama_bouncing_partial/color_mesh_0040 (a side view of the same person as the template, upright, Y up,
+// standing on the floor): four strong candidates, both feet, the head and the near hand resting on the
+// hip; the far hand is hidden. With allow_two_missing it is the head and both feet (doc/correspondence.md
+// step 17). Ground truth from the scan's own geometry: the head is the top of the body and the feet
+// its bottom, so each must lie within 5 % of the body's height (the criterion) of the scan's
+// highest or lowest point. The hand on the hip, 0.85 m below the top, was taken for the head of a body
+// 0.6 x the template's (fit 0.009) until the unlabelled candidates had to be within a hand's reach.
+// The feet's two variants are both offered to the posing (getSideHypotheses: masks 0 and 2), and the
+// feet-swapped variant is the same three points with the feet's labels exchanged.
+TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
+{
+  const std::string path = kData + "/ama_bouncing_partial/color_mesh_0040.ply";
+  if (!std::ifstream (path).good ())
+    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  const Bodies& b = bouncing ();
+  Cloud::Ptr scan = autopose::loadCloud (path);
+  float lo = 1e9f, hi = -1e9f;
+  for (const auto& p : *scan) {
+    lo = std::min (lo, p.y);
+    hi = std::max (hi, p.y);
+  }
+  const float height = hi - lo;
+  ASSERT_GT (height, 1.0f);  // a standing person in metres
+  Estimation est;
+  autopose::registration::ExtremaParameters parameters = est.getParameters ();
+  parameters.allow_two_missing = true;
+  est.setParameters (parameters);
+  est.setInputSource (b.source);
+  est.setInputTarget (scan);
+  pcl::Correspondences corr;
+  est.determineCorrespondences (corr);
+  const auto& r = est.getTargetExtremities ();
+  ASSERT_TRUE (r.accepted || r.side_undecided) << est.getMessage ();
+  ASSERT_EQ (r.missing.size (), 2u) << est.getMessage ();
+  EXPECT_EQ (r.missing[0], Extremity::kLeftHand);
+  EXPECT_EQ (r.missing[1], Extremity::kRightHand);
+  ASSERT_GE (r.index[0], 0);
+  EXPECT_LT (hi - (*scan)[r.index[0]].y, 0.05f * height) << "the head is not the top of the body";
+  for (int e : {3, 4}) {
+    ASSERT_GE (r.index[e], 0) << extremityName (e);
+    EXPECT_LT ((*scan)[r.index[e]].y - lo, 0.05f * height) << extremityName (e) << " is not at the bottom";
+  }
+  EXPECT_NE (r.index[3], r.index[4]);
+  // Both feet variants, whatever the side margin (the feet's vote alone decides them).
+  const std::vector<int> masks = est.getSideHypotheses ();
+  ASSERT_EQ (masks.size (), 2u);
+  EXPECT_EQ (masks[0], 0);
+  EXPECT_EQ (masks[1], 2);
+  const int head = r.index[0], left = r.index[3], right = r.index[4];
+  pcl::Correspondences swapped;
+  est.determineSideVariantCorrespondences (2, swapped);
+  const auto& v = est.getTargetExtremities ();
+  EXPECT_TRUE (v.accepted);
+  EXPECT_EQ (v.index[0], head);
+  EXPECT_EQ (v.index[3], right);
+  EXPECT_EQ (v.index[4], left);
+  ASSERT_GE (swapped.size (), 3u + 30u);  // the three, and the extension off the arms
+  const std::vector<int>& labels = est.getCorrespondenceLabels ();
+  EXPECT_EQ (std::count_if (labels.begin (), labels.end (), [] (int l) { return l >= 0; }), 3);
+
+  // Off (the default): refused, the same three named found.
+  Estimation off;
+  off.setInputSource (b.source);
+  off.setInputTarget (scan);
+  off.determineCorrespondences (corr);
+  EXPECT_TRUE (corr.empty ());
+  EXPECT_NE (off.getMessage ().find ("found: head left_foot right_foot"), std::string::npos) << off.getMessage ();
+}

@@ -196,7 +196,7 @@ public:
   /** \brief The left/right variants of the last labelling that its evidence cannot exclude:
     * swap masks (bit 0: hands swapped, bit 1: feet swapped; 0 = as labelled, always first) whose
     * side margin (LabelledExtremities::side_gap) is below max_gap. Non-empty only when five, or
-    * four with one missing, were labelled: accepted, or refused only because left and right are
+    * four with one missing, or the head and feet with both hands missing were labelled: accepted, or refused only because left and right are
     * undecidable (LabelledExtremities::side_undecided), in which case a caller that can test the
     * variants (NonRigidGradientFlowRegistration poses each and keeps the best fit) may.
     * \param[in] max_gap margin below which a variant stays; <= 0: the acceptance gate,
@@ -207,9 +207,16 @@ public:
     std::vector<int> masks;
     const LabelledExtremities& r = matcher_.getScanExtremities ();
     const auto labelled = std::count_if (r.index.begin (), r.index.end (), [] (int i) { return i >= 0; });
-    if (labelled < kNumExtremities - 1 || !(r.accepted || r.side_undecided))
+    // Or three: the head and feet with both hands missing (only the feet's variants have a finite gap).
+    const bool head_and_feet = labelled == 3 && r.index[static_cast<std::size_t> (Extremity::kLeftHand)] < 0 &&
+                               r.index[static_cast<std::size_t> (Extremity::kRightHand)] < 0;
+    if ((labelled < kNumExtremities - 1 && !head_and_feet) || !(r.accepted || r.side_undecided))
       return (masks);
+    // The head and feet: both feet variants whatever the margin (their side has only the feet's own
+    // vote; on color_mesh_0040, a side view, the vote's side posed 4 x worse than the swap,
+    // doc/left_right_hypotheses.md "Three labelled").
     const double limit = max_gap > 0.0                   ? max_gap
+                         : head_and_feet               ? std::numeric_limits<double>::max ()
                          : labelled == kNumExtremities ? matcher_.getParameters ().min_side_confidence
                                                        : matcher_.getParameters ().min_partial_side_confidence;
     masks.push_back (0);

@@ -71,7 +71,7 @@ public:
   /** \brief Re-extends the last match with its left/right labels swapped: bit 0 of swap_mask
     * swaps the hands, bit 1 the feet (0 = the labelling as chosen; a lone hand or foot of a
     * partial labelling moves to the other side's label). Valid after a match that labelled five,
-    * or four with one missing, accepted or refused only for an undecidable side
+    * or four with one missing, or the head and feet with both hands missing, accepted or refused only for an undecidable side
     * (LabelledExtremities::side_undecided); the scan is not analysed again. The variant becomes
     * the scan's labelling (getScanExtremities, getScanBody) until the next match.
     * \return false (pairs empty) when the last match did not label four or five */

@@ -176,7 +176,9 @@ struct LabelledExtremities
   /** Five extremities labelled (or four with one missing) and only left/right left undecided
     * (side_confidence below ExtremaParameters::min_side_confidence, or min_partial_side_confidence):
     * refused, but the labelling and its side variants are there for a caller that can test them
-    * (e.g. by posing, ExtremaMatcher::matchSideVariant). */
+    * (e.g. by posing, ExtremaMatcher::matchSideVariant). Also the head and both feet
+    * (ExtremaParameters::allow_two_missing) whose feet's side is below min_partial_side_confidence:
+    * only the feet's variants (swap mask 2) have a finite side_gap then. */
   bool side_undecided = false;
   double geodesic_error = 0.0;       ///< relative geodesic mismatch of the chosen labelling
   double scale = 1.0;                ///< scan length per template length
