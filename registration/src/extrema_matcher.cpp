@@ -8,6 +8,12 @@
 namespace autopose {
 namespace registration {
 
+namespace {
+/** Both hands missing: extended pairs only this near a labelled foot, as a fraction of the template's
+  * head-foot geodesic distance (the knee lies at about 0.28). */
+constexpr double kLowerLegReach = 0.3;
+} // namespace
+
 bool
 ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
                              const std::array<int, kNumExtremities>* labels)
@@ -237,6 +243,20 @@ ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
       return false;
     };
     extended.erase (std::remove_if (extended.begin (), extended.end (), on_missing_arm), extended.end ());
+    // And only on the lower legs (nearer a labelled foot than kLowerLegReach x the head-foot distance):
+    // with both hands against the body the torso's descriptor (three distances and the chest front,
+    // which the crossed forearms cover) is ambiguous front to back and the thighs' meet the contact,
+    // so those pairs were wrong (doc/correspondence.md step 17: 19 held-out crossed-arms scans at
+    // sigma 5-20 mm, pairs 100 mm or more off: 26-34 % of all, 6-13 % of the lower legs'); a few right
+    // pairs rather than many wrong ones.
+    const double head_foot = 0.5 * (template_body_.geodesic (static_cast<int> (Extremity::kHead), static_cast<int> (Extremity::kLeftFoot)) +
+                                    template_body_.geodesic (static_cast<int> (Extremity::kHead), static_cast<int> (Extremity::kRightFoot)));
+    const auto off_lower_legs = [this, head_foot] (int v) {
+      const auto u = static_cast<std::size_t> (v);
+      return std::min (template_body_.distance[static_cast<std::size_t> (Extremity::kLeftFoot)][u],
+                       template_body_.distance[static_cast<std::size_t> (Extremity::kRightFoot)][u]) >= kLowerLegReach * head_foot;
+    };
+    extended.erase (std::remove_if (extended.begin (), extended.end (), off_lower_legs), extended.end ());
   }
   std::vector<int> scan_nodes;
   std::vector<double> residual;

@@ -451,7 +451,7 @@ TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
   EXPECT_EQ (v.index[0], head);
   EXPECT_EQ (v.index[3], right);
   EXPECT_EQ (v.index[4], left);
-  ASSERT_GE (swapped.size (), 3u + 30u);  // the three, and the extension off the arms
+  ASSERT_GE (swapped.size (), 3u + 4u);  // the three, and the extension on the lower legs (two per leg at least)
   const std::vector<int>& labels = est.getCorrespondenceLabels ();
   EXPECT_EQ (std::count_if (labels.begin (), labels.end (), [] (int l) { return l >= 0; }), 3);
 

@@ -37,6 +37,7 @@ using autopose::test::setup;
 struct Scan
 {
   Eigen::MatrixX3d points;
+  Eigen::MatrixX3d clean_points;     // the points without their noise (scan frame)
   Eigen::MatrixX3d truth_of_sample;  // where each template sample lies on the scanned body (scan frame)
   double height = 0.0;
 };
@@ -59,6 +60,7 @@ simulate (const std::string& preset, int k, bool another_person, double sigma = 
   const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options);
   Scan out;
   out.points = scan.points;
+  out.clean_points = scan.clean_points;
   out.truth_of_sample = autopose::locationsToPoints (posed, s.samples.locations);
   out.truth_of_sample = (out.truth_of_sample * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
   out.height = s.height * shape.height_scale;
@@ -254,9 +256,12 @@ TEST (ExtremaPartial, FinerGraphSeparatesAHandTouchingTheBodyUnderNoise)
 /** A labelling of the head and both feet (ExtremaParameters::allow_two_missing): both hands named
   * missing with no pair, the three within 5 % of height of their truth (the issue's criterion, about
   * 9 cm: less than the 0.3 m between the feet, so a foot taken for the other, or for the head, 1.7 m
-  * away, fails), each foot nearer its own truth than the other's, and no extended pair on a template
-  * arm (nearer its hand than 0.6 x the hand-head distance: such a pair would be matched through the
-  * contact, wrongly). With strict_feet false (sigma 20 mm) a foot need only lie within half the true
+  * away, fails), each foot nearer its own truth than the other's, and extended pairs only on the
+  * template's lower legs (nearer a foot than 0.3 x the head-foot distance: on the arms a pair is matched
+  * through the contact, on the torso and thighs front and back are confused; doc/correspondence.md
+  * step 17), every one of them within 0.1 x the body's height of its truth (about 17 cm: measured at
+  * most 152 mm on 26 held-out crossed-arms scans at sigma 5-20 mm, while a pair on the wrong leg or
+  * the torso lies 0.3 m or more away). With strict_feet false (sigma 20 mm) a foot need only lie within half the true
   * feet's separation of its own truth (0.15 m here: the point is at that foot and at no other tip;
   * at sigma 20 mm the tips wander, measured 1-7 % of height on 17 held-out crossed-arms scans). */
 void
@@ -283,18 +288,22 @@ expectRightHeadAndFeet (const ExtremaMatcher& m, const Scan& scan, bool ok, cons
   }
   EXPECT_LT (error (m, scan, 3, 3), error (m, scan, 3, 4)) << "left_foot on the wrong side";
   EXPECT_LT (error (m, scan, 4, 4), error (m, scan, 4, 3)) << "right_foot on the wrong side";
-  ASSERT_GE (pairs.size (), 3u + 30u);  // the three, and the extension off the arms (about 45)
+  // The three, and the extension on the lower legs: 8 of the template's 55 farthest-point nodes lie
+  // there; at least 4 (two per leg) so that the legs are held.
+  ASSERT_GE (pairs.size (), 3u + 4u);
   EXPECT_EQ (pairs[0].label, 0);
   EXPECT_EQ (pairs[1].label, 3);
   EXPECT_EQ (pairs[2].label, 4);
   const auto& tb = m.getTemplateBody ();
   const auto& graph = m.getTemplateAnalysis ().graph;
+  const double head_foot = 0.5 * (tb.geodesic (0, 3) + tb.geodesic (0, 4));
   for (std::size_t i = 3; i < pairs.size (); ++i) {
     EXPECT_EQ (pairs[i].label, -1);
     const int v = graph.node_of_point[static_cast<std::size_t> (pairs[i].source)];
-    for (int h : {1, 2})
-      EXPECT_GE (tb.distance[static_cast<std::size_t> (h)][static_cast<std::size_t> (v)], 0.6 * tb.geodesic (0, h))
-          << "extended pair " << i << " on the template's " << extremityName (h) << " arm";
+    EXPECT_LT (std::min (tb.distance[3][static_cast<std::size_t> (v)], tb.distance[4][static_cast<std::size_t> (v)]), 0.3 * head_foot)
+        << "extended pair " << i << " off the template's lower legs";
+    EXPECT_LT ((scan.clean_points.row (pairs[i].target) - scan.truth_of_sample.row (pairs[i].source)).norm (), 0.1 * scan.height)
+        << "extended pair " << i;
   }
 }
 
@@ -420,12 +429,15 @@ hide (Scan scan, const ExtremaMatcher& m, Extremity e, double radius)
 {
   const int ti = m.getTemplateExtremities ().index[static_cast<std::size_t> (e)];
   const Eigen::RowVector3d tip = scan.truth_of_sample.row (ti);
-  Eigen::MatrixX3d kept (scan.points.rows (), 3);
+  Eigen::MatrixX3d kept (scan.points.rows (), 3), kept_clean (scan.points.rows (), 3);
   Eigen::Index n = 0;
   for (Eigen::Index i = 0; i < scan.points.rows (); ++i)
-    if ((scan.points.row (i) - tip).norm () > radius * scan.height)
+    if ((scan.points.row (i) - tip).norm () > radius * scan.height) {
+      kept_clean.row (n) = scan.clean_points.row (i);
       kept.row (n++) = scan.points.row (i);
+    }
   scan.points = kept.topRows (n);
+  scan.clean_points = kept_clean.topRows (n);
   return scan;
 }
 
