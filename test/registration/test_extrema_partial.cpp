@@ -490,6 +490,18 @@ TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
   const auto& missing = m.getScanExtremities ().missing;
   EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kLeftFoot), missing.end ());
   EXPECT_NE (std::find (missing.begin (), missing.end (), Extremity::kRightFoot), missing.end ());
+  // With the head-and-feet labelling on (allow_two_missing): still refused, and nothing offered for
+  // posing by side variants (no feet, so no head and feet).
+  ExtremaMatcher three;
+  autopose::registration::ExtremaParameters p;
+  p.allow_two_missing = true;
+  three.setParameters (p);
+  ASSERT_TRUE (three.setTemplate (s.samples.points, nullptr)) << three.getMessage ();
+  EXPECT_FALSE (three.match (points, nullptr, pairs));
+  EXPECT_TRUE (pairs.empty ());
+  EXPECT_FALSE (three.getScanExtremities ().accepted);
+  EXPECT_FALSE (three.getScanExtremities ().side_undecided);
+  EXPECT_FALSE (three.matchSideVariant (0, pairs));
 }
 
 // Too few candidates: the AMA jumping source as a scan of the default template has its forearms
