@@ -104,8 +104,9 @@ printHelp (const char* name)
   print_info ("     -partial_error e, -partial_side c, -partial_margin d = the partial-labelling thresholds (defaults: ");
   print_value ("0.06, 0.5, 0.02");
   print_info ("; to measure their distributions)\n");
-  print_info ("     -two_missing = accept the head and both feet with both hands missing (ExtremaParameters::allow_two_missing,\n"
-              "                   default off); -two_missing_error e, -two_missing_margin d = its thresholds (defaults: ");
+  print_info ("     -no_two_missing = refuse the head and both feet with both hands missing (ExtremaParameters::allow_two_missing\n"
+              "                   off; on by default; -two_missing = on, the default); -two_missing_error e, -two_missing_margin d =\n"
+              "                   its thresholds (defaults: ");
   print_value ("%g, %g", autopose::registration::ExtremaParameters ().max_two_missing_geodesic_error,
                autopose::registration::ExtremaParameters ().min_two_missing_margin);
   print_info (")\n");
@@ -324,7 +325,7 @@ main (int argc, char** argv)
   }
   static const autopose::CommandLineOptions command_line{
       {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-two_missing_error", "-two_missing_margin", "-refine", "-repeat", "-side", "-threads"},
-      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-quick", "-two_missing", "-v", "-vv"}};
+      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-no_two_missing", "-quick", "-two_missing", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -366,6 +367,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-two_missing_margin", parameters.min_two_missing_margin);
   if (find_switch (argc, argv, "-two_missing"))
     parameters.allow_two_missing = true;
+  if (find_switch (argc, argv, "-no_two_missing"))
+    parameters.allow_two_missing = false;
   parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
   parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
@@ -716,6 +719,7 @@ main (int argc, char** argv)
   f << "# Benchmark: extremity correspondences\n\n"
     << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "") << (hidden ? " -hidden" : "")
     << (repeat > 1 ? " -repeat " + std::to_string (repeat) : std::string ())
+    << (parameters.allow_two_missing ? "" : " -no_two_missing")
     << (parameters.threads > 1 ? " -threads " + std::to_string (parameters.threads) : std::string ())
     << "` (Release, this machine). Every scan gets a seeded rigid motion. \"all five within 5 %\": every labelled\n"
     << "extremity lies within 5 % of body height of its true position (left/right included). \"left/right right\": of all\n"

@@ -455,8 +455,11 @@ TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
   const std::vector<int>& labels = est.getCorrespondenceLabels ();
   EXPECT_EQ (std::count_if (labels.begin (), labels.end (), [] (int l) { return l >= 0; }), 3);
 
-  // Off (the default): refused, the same three named found.
+  // Off: refused, the same three named found.
   Estimation off;
+  autopose::registration::ExtremaParameters no_three = off.getParameters ();
+  no_three.allow_two_missing = false;
+  off.setParameters (no_three);
   off.setInputSource (b.source);
   off.setInputTarget (scan);
   off.determineCorrespondences (corr);

@@ -373,8 +373,11 @@ TEST (ExtremaPartial, CrossedArmsUnderHeavyNoiseAreLabelledAsHeadAndFeet)
   std::vector<ExtremaPair> pairs;
   const bool ok = m.match (scan.points, nullptr, pairs);
   expectRightHeadAndFeet (m, scan, ok, pairs, false);
-  // Off (the default): refused, both hands named missing, the head and feet named found.
+  // Off: refused, both hands named missing, the head and feet named found.
   ExtremaMatcher off;
+  autopose::registration::ExtremaParameters no_three;
+  no_three.allow_two_missing = false;
+  off.setParameters (no_three);
   ASSERT_TRUE (off.setTemplate (s.samples.points, nullptr)) << off.getMessage ();
   EXPECT_FALSE (off.match (scan.points, nullptr, pairs));
   EXPECT_FALSE (off.getScanExtremities ().accepted);
@@ -517,6 +520,7 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
   ExtremaMatcher m;
   autopose::registration::ExtremaParameters parameters;
   parameters.contact_retry_gap = 0.0;
+  parameters.allow_two_missing = false;  // the refusal's report (on, the head and feet would be labelled)
   m.setParameters (parameters);
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
   const Eigen::MatrixX3d points = autopose::cloudToPoints (*autopose::loadCloud (path));

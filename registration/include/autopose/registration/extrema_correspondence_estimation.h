@@ -36,8 +36,9 @@ namespace registration {
   * CorrespondenceRejectorExtremaNeighbourhood.
   * Scans without five consistent extremities give a partial labelling when exactly one is missing
   * and the other four fit under stricter gates (ExtremaParameters::allow_one_missing: e.g. a hand
-  * against the chest; getTargetExtremities ().accepted true, complete false); otherwise (e.g. head
-  * to chest only) no correspondences. getMissingExtremities () says which are missing.
+  * against the chest; getTargetExtremities ().accepted true, complete false), or the head and both
+  * feet with both hands missing (ExtremaParameters::allow_two_missing, on by default); otherwise (e.g.
+  * head to chest only) no correspondences. getMissingExtremities () says which are missing.
   *
   * Output: correspondences (template sample index -> scan point index); the first five (four for
   * a partial labelling) are the labelled extremities in Extremity order (getCorrespondenceLabels ()). Correspondence::distance holds

@@ -119,11 +119,13 @@ struct ExtremaParameters
     * named in LabelledExtremities::missing. Gates (doc/correspondence.md step 16): the two head-foot
     * distances fit at most max_two_missing_geodesic_error (the feet's own distance only bounded: it
     * is contact-shortened at the crotch), min_two_missing_margin better than another head or pair of
-    * feet, the head with a head's tip area, side confidence min_partial_side_confidence. Measured
-    * (-hidden -two_missing): 3 more right labellings, no new wrong one. Off by default: the posing
-    * cannot yet place two missing arms (crossed arms at sigma 20 mm posed at 125 mm vertex mean
-    * instead of refused; doc/correspondence.md step 16). */
-  bool allow_two_missing = false;
+    * feet, the head with a head's tip area, every other strong candidate within a hand's reach (step
+    * 17); a feet's side confidence below min_partial_side_confidence leaves it side_undecided, and both
+    * feet variants are offered for posing (getSideHypotheses). Measured (-hidden -two_missing, 9a12398):
+    * six right labellings, no new wrong one, the Kinect frame refused; posed (pose benchmark): the crossed
+    * arms at sigma 20 mm 18.6 mm vertex mean and color_mesh_0040 2.7 mm scan->mesh, both refused when off.
+    * On by default since step 17 (doc/correspondence.md); false = refuse three as before. */
+  bool allow_two_missing = true;
   /** Relative mismatch of a head-and-feet labelling (allow_two_missing) up to which it is accepted:
     * the two head-foot distances in full, the feet's distance only when longer than the template's
     * or shorter than 0.75 x it, over the template's three (as the four-labelling's gate; right ones
