@@ -4,6 +4,9 @@
 
 #include "nearest_neighbour.h"
 
+#include <autopose/registration/extrema_noise.h>
+#include <autopose/registration/scan_denoise.h>
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
@@ -515,6 +518,14 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   result.limb_search = LimbSearchResult ();
   result.limb_searches.clear ();
   std::vector<char> limb_done (d.limbs.size (), 0);  // placed (not searched again)
+  Eigen::MatrixX3d limb_scan;  // the denoised scan of the two-limb search (empty: not computed)
+  // Per limb: 1 when its first search found data for it (unexplained points, at least a quarter
+  // of the limb's share of the scan) and the flow's placement not fitting them (score above
+  // limb_max_score); 0 otherwise. Such a limb that no search ever placed is "unplaced".
+  std::vector<char> limb_misfit (d.limbs.size (), 0), limb_searched (d.limbs.size (), 0);
+  result.unplaced_limbs.clear ();
+  result.unplaced_limb_tips.resize (0, 3);
+  result.limb_noise_sigma = 0.0;
   // With two limbs missing (three labelled) they are searched in turn, the one with the most
   // unexplained points first; a placed limb's samples move to its placement, so that the points it
   // now explains are no longer the next one's data (doc/posing.md "Two missing limbs").
@@ -535,6 +546,15 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     samplePositions (x);
     Eigen::MatrixX3d current = sample_pos;  // the samples, with the limbs placed so far
     std::vector<char> in_limb (static_cast<std::size_t> (n_samples));
+    // Two limbs missing: the search's data from a denoised copy of the scan (computed once), so
+    // that heavy noise neither counts as unexplained nor lifts the right placement's score.
+    if (d.limbs.size () >= 2 && par.limb_denoise_sigmas > 0.0 && limb_scan.rows () == 0)
+    {
+      const NoiseEstimate noise = estimateNoise (scan);
+      denoiseByNeighbourMean (scan, par.limb_denoise_sigmas * noise.sigma, 64, limb_scan);
+      result.limb_noise_sigma = noise.sigma * L;
+    }
+    const Eigen::MatrixX3d& search_scan = limb_scan.rows () == np ? limb_scan : scan;
     // The scan points within the limb's reach that no current sample outside it explains.
     auto unexplainedOf = [&] (const LimbRegion& limb, Eigen::MatrixX3d& unexplained) {
       std::fill (in_limb.begin (), in_limb.end (), 0);
@@ -565,15 +585,15 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         return false;
       detail::NearestNeighbour others_tree;
       others_tree.build (others, no);
-      others_tree.query (scan, np, nn_index, nn_d2);
+      others_tree.query (search_scan, np, nn_index, nn_d2);
       const double tau2 = par.limb_unexplained_distance * par.limb_unexplained_distance;
       Eigen::Index nu = 0;
       for (Eigen::Index p = 0; p < np; ++p)
-        nu += nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach;
+        nu += nn_d2[p] > tau2 && (search_scan.row (p) - pivot).norm () <= reach;
       unexplained.resize (nu, 3);
       for (Eigen::Index p = 0, u = 0; p < np; ++p)
-        if (nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach)
-          unexplained.row (u++) = scan.row (p);
+        if (nn_d2[p] > tau2 && (search_scan.row (p) - pivot).norm () <= reach)
+          unexplained.row (u++) = search_scan.row (p);
       return true;
     };
     Eigen::MatrixX3d unexplained, placed;
@@ -601,6 +621,13 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current &&
                   ls.score_best <= par.limb_max_score;
       result.limb_searches.push_back (ls);
+      if (!limb_searched[l])
+      {
+        limb_searched[l] = 1;
+        const double share = static_cast<double> (limb.distal.size () + limb.proximal.size ()) / static_cast<double> (n_samples);
+        limb_misfit[l] = ls.starts > 0 && ls.score_current > par.limb_max_score &&
+                         static_cast<double> (ls.unexplained_points) >= 0.25 * share * static_cast<double> (np);
+      }
       if (result.limb_searches.size () == 1 || (ls.placed && !result.limb_search.placed))
         result.limb_search = ls;
       if (!ls.placed)
@@ -756,6 +783,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     double t = 1.0;
     x_prev = x;
     int calm = 0;
+    bool loose_pairs = false;  // an active pair that the rejection may drop (an extension pair)
+    for (Eigen::Index j = 0; j < nc && !loose_pairs; ++j)
+      loose_pairs = corr_active[j] && (corr_kept.empty () || !corr_kept[static_cast<std::size_t> (j)]);
     int it = 0;
     bool stage_converged = false;
     for (; it < par.max_iterations_per_stage; ++it)
@@ -838,6 +868,11 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
     }
     result.iterations[std::min (stage, 2) - 1] += it;
+    // Three labelled, posed with its labels only (limb_labels_only_two_missing): nothing to
+    // reject, so no second pass, which would only creep about the near-collinear head-feet line to
+    // the iteration limit (measured: 3,000 iterations, "not converged"). Other sets as before.
+    if (stage == 1 && !rejected && !loose_pairs && d.limbs.size () >= 2)
+      rejected = true;
     if (stage == 1 && !rejected)
     {
       // Residual rejection: after a rough initial alignment a wrong correspondence is the one
@@ -929,6 +964,17 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
     }
   }
+  // Two limbs missing: a limb with data that the flow misplaced and no search placed (doc/posing.md
+  // "Unplaced limbs"): the pose is likely wrong there though it may lie on the scan (an arm on the
+  // other arm's data), so it is reported, not hidden. A limb without data (hidden in a view) is not.
+  if (d.limbs.size () >= 2 && par.limb_report_unplaced)
+    for (std::size_t l = 0; l < d.limbs.size (); ++l)
+      if (limb_misfit[l] && !limb_done[l])
+      {
+        result.unplaced_limbs.push_back (static_cast<int> (l));
+        result.unplaced_limb_tips.conservativeResize (result.unplaced_limb_tips.rows () + 1, 3);
+        result.unplaced_limb_tips.bottomRows (1) = d.limbs[l].tip;
+      }
   result.elastic_energy = fem.computeEnergy (x);
   result.inverted_tetrahedra = fem.countInverted (x);
   result.positions = (x * LRt).rowwise () + centre;

@@ -114,3 +114,16 @@ autopose_add_test(test_missing_limb SOURCES test_missing_limb.cpp
 # -- posing: one arm missing, posed also without its mirror's label (doc/posing.md "Two missing limbs") --
 autopose_add_test(test_missing_limb_mirror SOURCES test_missing_limb_mirror.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+# -- posing: three labelled on noisy crossed arms through the tools (labels-only pose, unplaced limbs;
+#    doc/posing.md "Two missing limbs at high noise"; check_pose_two_missing.cmake) --
+if(TARGET autopose_pose AND TARGET autopose_simulate)
+  add_test(NAME test_pose_two_missing_posed COMMAND ${CMAKE_COMMAND} -DMODE=posed -DSIGMA=15 -DSEED=203
+    -DTOOL=$<TARGET_FILE:autopose_pose> -DSIMULATE=$<TARGET_FILE:autopose_simulate>
+    -DSCAN=${CMAKE_BINARY_DIR}/pose_two_missing_posed.pcd -DOUT=${CMAKE_BINARY_DIR}/pose_two_missing_posed.ply
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_two_missing.cmake)
+  add_test(NAME test_pose_two_missing_unplaced COMMAND ${CMAKE_COMMAND} -DMODE=unplaced -DSIGMA=20 -DSEED=202
+    -DTOOL=$<TARGET_FILE:autopose_pose> -DSIMULATE=$<TARGET_FILE:autopose_simulate>
+    -DSCAN=${CMAKE_BINARY_DIR}/pose_two_missing_unplaced.pcd -DOUT=${CMAKE_BINARY_DIR}/pose_two_missing_unplaced.ply
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_two_missing.cmake)
+  set_tests_properties(test_pose_two_missing_posed test_pose_two_missing_unplaced PROPERTIES TIMEOUT 180)
+endif()

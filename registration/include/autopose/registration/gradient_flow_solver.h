@@ -168,6 +168,18 @@ struct GradientFlowParameters
   double limb_max_score = 0.035;
   /** Correspondences given to the placed limb (evenly spread over its samples). */
   int limb_pairs = 12;
+  /** Two limbs missing (three labelled, setMissingLimbs with two regions): when > 0, the
+    * unexplained points and the limb scores are taken on a denoised copy of the scan, each point
+    * the mean of its neighbours within this many times the scan's estimated noise (estimateNoise,
+    * scale-free); 0: the scan itself. Measured and not adopted (off): on 14 crossed-arms scans at
+    * sigma 15-25 mm (the extension of before 9a12398), 2 sigmas fixed some poses and broke as many,
+    * 3 sigmas was worse (doc/posing.md "Two missing limbs at high noise"). Never used with one
+    * limb missing. */
+  double limb_denoise_sigmas = 0.0;
+  /** Two limbs missing: fill GradientFlowResult::unplaced_limbs (a limb with data that the flow
+    * misplaced and no search placed). NonRigidGradientFlowRegistration turns it off for the mirror
+    * hypothesis of a four-labelled set, whose figures stay those of a four-labelled pose. */
+  bool limb_report_unplaced = true;
   /** Two limbs missing (three labelled): NonRigidGradientFlowRegistration also poses the set with
     * the correspondences within either limb's region dropped before the pre-alignment (not when
     * there are none there: ExtremaMatcher puts none on the arms of a head-and-feet labelling), and keeps
@@ -178,6 +190,12 @@ struct GradientFlowParameters
     * (walking sigma 10 mm: 13.3 with, 27.8 without); the fit picked the better of the two on 11 of
     * 11 held-out scans (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
   bool limb_drop_pairs_two_missing = true;
+  /** Two limbs missing (three labelled), with limb_drop_pairs_two_missing: the set is also posed
+    * with only its three labelled pairs (every extension pair dropped) and the better fit kept
+    * (a converged pose only). Held-out crossed arms at sigma 15-25 mm, head and feet labelled:
+    * failures (vertex mean > 30 mm) 6 -> 3 of 13, the benchmark's sigma 20 mm scan 57.5 -> 19.1 mm;
+    * doc/posing.md "Two missing limbs at high noise". The solver itself ignores it. */
+  bool limb_labels_only_two_missing = true;
   /** One arm missing (four labelled, the missing tip above a quarter of the template's height):
     * NonRigidGradientFlowRegistration also poses the set without the label of the missing tip's
     * mirror (mirrorTip: the other hand), as three
@@ -218,6 +236,14 @@ struct GradientFlowResult
   LimbSearchResult limb_search;        ///< the missing-limb search (starts 0: it did not run); with two
                                        ///< limbs the first one placed, else the first one searched
   std::vector<LimbSearchResult> limb_searches; ///< every limb searched, in search order (empty: none)
+  double limb_noise_sigma = 0.0;       ///< two-limb search: the scan noise estimated for its denoising (scan units; 0: none)
+  /** Two limbs missing (three labelled): the limbs (indices of setMissingLimbs' regions) that had
+    * data (unexplained scan points, at least a quarter of the limb's share of the scan) which the
+    * flow's placement did not fit (score above limb_max_score at the limb's first search), and that
+    * no search placed. Such a pose is likely wrong on that limb even where it lies on the scan;
+    * empty with four or five labelled, and for a limb without data (hidden in a view). */
+  std::vector<int> unplaced_limbs;
+  Eigen::MatrixX3d unplaced_limb_tips = Eigen::MatrixX3d (0, 3); ///< their tips on the template (rest, template units), one per row
 };
 
 /** \brief The Eigen-only core of NonRigidGradientFlowRegistration: explicit gradient flow

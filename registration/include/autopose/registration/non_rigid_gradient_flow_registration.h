@@ -35,6 +35,10 @@ struct CorrespondenceHypothesisFit
     * correspondences dropped (GradientFlowParameters::limb_drop_pairs_two_missing: such a set is
     * posed both ways and the better fit kept; the figures above are the kept pose's). */
   bool limb_pairs_dropped = false;
+  /** Three labelled: the kept pose is the one with only the three labelled pairs, every extension
+    * pair dropped (GradientFlowParameters::limb_labels_only_two_missing; limb_pairs_dropped is
+    * then true as well). */
+  bool extension_pairs_dropped = false;
   /** Four labelled (one missing): the kept pose is the one without the label of the missing
     * tip's mirror (GradientFlowParameters::limb_mirror_hypothesis). */
   bool mirror_label_dropped = false;
@@ -235,6 +239,16 @@ public:
   /** \brief Iterations, step, energy history, inverted tets of the last align. */
   const GradientFlowResult&
   getResult () const { return (result_); }
+
+  /** \brief Three labelled extremities (two limbs missing): the tips, on the template at rest,
+    * of the missing limbs that had data on the scan which the flow did not fit and that no
+    * missing-limb search could place (GradientFlowResult::unplaced_limbs). Non-empty: the pose is
+    * likely wrong on those limbs even where it lies on the scan (e.g. one arm on the other's
+    * data), and a tool should refuse it rather than write it; hasConverged () does not say this
+    * (it is about the flow's tolerances). Empty with four or five labelled, and for a limb that
+    * the scan does not show (hidden in a view: it follows elastically). doc/posing.md. */
+  const Eigen::MatrixX3d&
+  getUnplacedLimbTips () const { return (result_.unplaced_limb_tips); }
 
   /** \brief Tets with det F <= 0 at the end of the last align. */
   int

@@ -128,7 +128,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   // when it fits better; otherwise the current pose is restored. Returns whether it was kept.
   const auto keepIfBetter = [&] (const pcl::Correspondences& set, const GradientFlowParameters& alt_parameters,
                                  CorrespondenceHypothesisFit alt, CorrespondenceHypothesisFit& fit, const char* what,
-                                 const char* with) -> bool
+                                 const char* with, bool converged_only = false) -> bool
   {
     const GradientFlowResult kept_result = result_;
     const TriangleMesh kept_posed = posed_template_;
@@ -143,7 +143,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
                 with, alt.score);
     }
     error_.clear ();
-    if (posed && alt.posed && alt.score < fit.score)
+    if (posed && alt.posed && alt.score < fit.score && (!converged_only || result_.converged))
     {
       fit = alt;
       return (true);
@@ -180,6 +180,21 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
       CorrespondenceHypothesisFit dropped = fit;
       dropped.limb_pairs_dropped = true;  // poseWith fails (nothing kept) when no pair was dropped
       keepIfBetter (sets[h], parameters, dropped, fit, "two missing limbs", "their pairs");
+    }
+    // ... and with only the three labels (every extension pair dropped; the cloud and the limb
+    // searches place the rest), the better fit kept: under heavy noise even the head-and-feet
+    // labelling's few extension pairs (on the lower legs) are tens of mm off and hold the body
+    // where the arms cannot be searched free (held-out crossed arms sigma 15-25 mm: 6 -> 3
+    // failures of 13, doc/posing.md "Two missing limbs at high noise").
+    if (ok && two_missing && parameters.limb_drop_pairs_two_missing && parameters.limb_labels_only_two_missing &&
+        parameters.limb_directions > 0)
+    {
+      CorrespondenceHypothesisFit labels_only = fit;
+      labels_only.limb_pairs_dropped = true;  // the limbs' pairs are among those dropped
+      labels_only.extension_pairs_dropped = true;
+      // Only a converged pose: with three springs the initial alignment can creep to the iteration
+      // limit (crossed arms sigma 5 mm, hands withheld), and the other poses already are.
+      keepIfBetter (sets[h], parameters, labels_only, fit, "two missing limbs", "the extension pairs", true);
     }
     // Four labelled (one missing): also posed without the label of the missing tip's mirror (a
     // missing right hand: the left hand's), as a three-labelling with both limbs searched; the
@@ -227,6 +242,8 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
             three.push_back (sets[h][j]);
         GradientFlowParameters alt_parameters = parameters;
         alt_parameters.limb_drop_pairs_two_missing = false;
+        alt_parameters.limb_denoise_sigmas = 0.0;  // the four-labelled case posed as measured before
+        alt_parameters.limb_report_unplaced = false;  // and reported as before (four labelled)
         if (keepIfBetter (three, alt_parameters, fit, fit, "one missing limb", "the mirror's label"))
           fit.mirror_label_dropped = true;
       }
@@ -277,6 +294,9 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   if (!converged_)
     PCL_WARN ("[autopose::%s::align] not converged within %d iterations per stage\n", getClassName ().c_str (),
               parameters_.max_iterations_per_stage);
+  if (!result_.unplaced_limbs.empty ())
+    PCL_WARN ("[autopose::%s::align] %zu missing limb(s) with data on the scan that no search could place: the pose "
+              "is likely wrong there (getResult ().unplaced_limbs)\n", getClassName ().c_str (), result_.unplaced_limbs.size ());
   return (true);
 }
 
@@ -390,11 +410,17 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::poseWith (co
               any = (drop[static_cast<std::size_t> (j)] = !never_rejected[j]) || any;
             limb.pairs.clear ();
           }
+          // The pose with only the three labels (GradientFlowParameters::limb_labels_only_two_missing):
+          // every extension pair dropped, not only the limbs'.
+          if (fit.extension_pairs_dropped)
+            for (Eigen::Index j = 0; j < nc; ++j)
+              any = (drop[static_cast<std::size_t> (j)] = !never_rejected[j]) || any;
           if (!any)
           {
             // Nothing on the limbs (ExtremaMatcher extends a head-and-feet labelling off the
             // arms): this pose would repeat the one with the pairs kept.
             fit.limb_pairs_dropped = false;
+            fit.extension_pairs_dropped = false;
             error_ = "no correspondence on the missing limbs to drop";
             return (false);
           }
