@@ -127,3 +127,5 @@ if(TARGET autopose_pose AND TARGET autopose_simulate)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_two_missing.cmake)
   set_tests_properties(test_pose_two_missing_posed test_pose_two_missing_unplaced PROPERTIES TIMEOUT 180)
 endif()
+# -- posing: the optional denoised data of the two-limb search (scan_denoise.h) --
+autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
