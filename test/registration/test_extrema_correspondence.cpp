@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -402,7 +403,7 @@ TEST (ExtremaCorrespondence, TargetInAnotherUnitIsLabelledAtItsScale)
 // its bottom, so each must lie within 5 % of the body's height (the criterion) of the scan's
 // highest or lowest point. The hand on the hip, 0.85 m below the top, was taken for the head of a body
 // 0.6 x the template's (fit 0.009) until the unlabelled candidates had to be within a hand's reach.
-// The feet's two variants are both offered to the posing (getSideHypotheses: masks 0 and 2), and the
+// The feet's two variants are the only ones (getSideHypotheses: masks 0 and 2 at most), and the
 // feet-swapped variant is the same three points with the feet's labels exchanged.
 TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
 {
@@ -438,11 +439,16 @@ TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
     EXPECT_LT ((*scan)[r.index[e]].y - lo, 0.05f * height) << extremityName (e) << " is not at the bottom";
   }
   EXPECT_NE (r.index[3], r.index[4]);
-  // Both feet variants, whatever the side margin (the feet's vote alone decides them).
+  // The feet's variants: both below the partial side gate, else the labelling alone; with every finite
+  // margin admitted, exactly the feet's two (swapping two missing hands is no variant).
   const std::vector<int> masks = est.getSideHypotheses ();
-  ASSERT_EQ (masks.size (), 2u);
+  ASSERT_FALSE (masks.empty ());
   EXPECT_EQ (masks[0], 0);
-  EXPECT_EQ (masks[1], 2);
+  EXPECT_EQ (masks.size (), r.side_confidence < est.getParameters ().min_partial_side_confidence ? 2u : 1u);
+  const std::vector<int> all = est.getSideHypotheses (std::numeric_limits<double>::max ());
+  ASSERT_EQ (all.size (), 2u);
+  EXPECT_EQ (all[0], 0);
+  EXPECT_EQ (all[1], 2);
   const int head = r.index[0], left = r.index[3], right = r.index[4];
   pcl::Correspondences swapped;
   est.determineSideVariantCorrespondences (2, swapped);
