@@ -308,9 +308,10 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
   * left/right variants separately, and the criteria are printed beside the vertex error. */
 bool diagnose_side_variants = false;
 
-/** Development switch (-two_missing): accept the head and both feet with both hands missing
-  * (ExtremaParameters::allow_two_missing), so that its posing can be measured on every case. */
-bool allow_two_missing = false;
+/** -no_two_missing: refuse the head and both feet with both hands missing
+  * (ExtremaParameters::allow_two_missing off), to measure the posing without it; -two_missing, the
+  * default since doc/correspondence.md step 17, is kept for the commands quoted in doc/. */
+bool allow_two_missing = true;
 
 bool
 extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
@@ -319,10 +320,9 @@ extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& sc
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
   source = autopose::pointsToCloud (samples.points);
   Estimation est;
-  if (allow_two_missing)
   {
     autopose::registration::ExtremaParameters par = est.getParameters ();
-    par.allow_two_missing = true;
+    par.allow_two_missing = allow_two_missing;
     est.setParameters (par);
   }
   est.setSourceLocations (samples.locations);
@@ -529,10 +529,18 @@ run (const Case& c)
       {
         if (fits[static_cast<std::size_t> (chosen)].mirror_label_dropped)
           row.note += "kept the pose without the other hand's label; ";
-        if (fits[static_cast<std::size_t> (chosen)].limb_pairs_dropped)
+        if (fits[static_cast<std::size_t> (chosen)].extension_pairs_dropped)
+          row.note += "kept the pose with only the three labels' pairs; ";
+        else if (fits[static_cast<std::size_t> (chosen)].limb_pairs_dropped)
           row.note += "kept the pose without the missing limbs' pairs; ";
       }
     }
+    // autopose_pose refuses a pose whose missing limb the scan shows but no search placed
+    // (doc/posing.md): such a case counts as a refusal here too, its figures shown for diagnosis.
+    const bool unplaced = reg.getUnplacedLimbTips ().rows () > 0;
+    if (unplaced)
+      row.note += "refused by autopose_pose: " + std::to_string (reg.getUnplacedLimbTips ().rows ()) +
+                  " missing limb(s) with data not placed (figures of the pose it would have written); ";
     const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
     // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
     // units tall); there, lengths are millimetres at the template's size (the posed height in the
@@ -579,7 +587,7 @@ run (const Case& c)
     // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
     // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
     const double fit = added_noise ? row.clean_mean : row.s_mean;
-    row.failure = (row.v_mean > 30.0) || (fit > 10.0);
+    row.failure = (row.v_mean > 30.0) || (fit > 10.0) || (unplaced && !c.must_refuse);
     if (c.must_refuse)
     {
       row.failure = true;
@@ -945,12 +953,12 @@ main (int argc, char** argv)
                 "                (run under xvfb-run -a), linked from the tables\n"
                 "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
                 "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
-                "  -two_missing = accept the head and both feet with both hands missing\n"
-                "                (ExtremaParameters::allow_two_missing, off by default; development)\n"
+                "  -no_two_missing = refuse the head and both feet with both hands missing\n"
+                "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -985,7 +993,7 @@ main (int argc, char** argv)
   else if (!autopose::tools::hasDisplay ())
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
-  allow_two_missing = find_switch (argc, argv, "-two_missing");
+  allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   if (find_switch (argc, argv, "-stiffness_only"))
   {

@@ -66,8 +66,10 @@ printHelp (const char* name)
   print_value ("20000");
   print_info (")\n");
   print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
-  print_info ("     -two_missing     = also accept the head and both feet with both hands missing (off by default:\n"
-              "                        ExtremaParameters::allow_two_missing, doc/correspondence.md step 16)\n");
+  print_info ("     -no_two_missing  = refuse a labelling of the head and both feet with both hands missing (accepted by\n"
+              "                        default: ExtremaParameters::allow_two_missing, doc/correspondence.md steps 16-17)\n");
+  print_info ("     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
+              "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n");
   print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
   print_info ("     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
               "                        geodesics' ratio, pose-invariant)\n");
@@ -108,7 +110,7 @@ main (int argc, char** argv)
   static const autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
        "-corr", "-control", "-screenshot"},
-      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing"}};
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -237,8 +239,10 @@ main (int argc, char** argv)
     Estimation::Ptr est (new Estimation);
     autopose::registration::ExtremaParameters par = est->getParameters ();
     par.num_correspondences = n;
-    if (find_switch (argc, argv, "-two_missing"))
+    if (find_switch (argc, argv, "-two_missing"))  // the default; kept for scripts
       par.allow_two_missing = true;
+    if (find_switch (argc, argv, "-no_two_missing"))
+      par.allow_two_missing = false;
     est->setParameters (par);
     est->setSourceLocations (sampled.locations);
     if (gps)
@@ -281,7 +285,8 @@ main (int argc, char** argv)
     if ((!est->getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
     {
       print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());
-      print_error ("Nothing written. A scan must show the head, both hands and both feet.\n");
+      print_error ("Nothing written. A scan must show the head and both feet, and the hands unless they rest\n"
+                   "against the body or are hidden.\n");
       return 1;
     }
     print_info ("  %zu correspondences (confidence %.2f)\n", corr->size (), est->getConfidence ());
@@ -423,9 +428,39 @@ main (int argc, char** argv)
         const auto& kept = fits[static_cast<std::size_t> (chosen)];
         if (kept.mirror_label_dropped)
           print_info ("  kept the pose without the other hand's label (both arms searched): it fits better\n");
-        if (kept.limb_pairs_dropped)
+        if (kept.extension_pairs_dropped)
+          print_info ("  kept the pose with only the three labelled extremities' correspondences: it fits better\n");
+        else if (kept.limb_pairs_dropped)
           print_info ("  kept the pose without the missing limbs' correspondences: it fits better\n");
       }
+    }
+
+    if (const Eigen::MatrixX3d& unplaced = reg.getUnplacedLimbTips (); unplaced.rows () > 0)
+    {
+      // Two limbs missing, and the scan has data for one that no search could place: the flow
+      // put that limb somewhere (often on the other arm's points), so the pose is a guess there
+      // even where it lies on the scan (doc/posing.md). Name the limb by the template's nearest tip.
+      std::string names;
+      const auto& tips = est->getSourceExtremities ();
+      for (Eigen::Index r = 0; r < unplaced.rows (); ++r)
+      {
+        int best = 0;
+        for (int e = 1; e < autopose::registration::kNumExtremities; ++e)
+          if ((tips.position[static_cast<std::size_t> (e)] - unplaced.row (r).transpose ()).norm () <
+              (tips.position[static_cast<std::size_t> (best)] - unplaced.row (r).transpose ()).norm ())
+            best = e;
+        names += std::string (names.empty () ? "" : ", ") + autopose::registration::extremityName (best);
+      }
+      if (!find_switch (argc, argv, "-keep_unplaced"))
+      {
+        print_error ("\nRefused: the scan %s shows points of the missing limb(s) %s, but no search could place them; "
+                     "their pose would be a guess. Nothing written. Less noise or a view with the hands apart from "
+                     "the body would help; -keep_unplaced writes the pose anyway.\n",
+                     scan_path.c_str (), names.c_str ());
+        return 1;
+      }
+      print_warn ("  the missing limb(s) %s could not be placed although the scan shows them: their pose is a guess "
+                  "(-keep_unplaced)\n", names.c_str ());
     }
 
     const autopose::TriangleMesh& posed_mesh = reg.getPosedTemplate ();
