@@ -52,7 +52,8 @@ printHelp (const char* name)
               "             give the confidence and any missing extremity. When exactly one extremity is missing and\n"
               "             the other four are labelled with strict evidence (a partial labelling, e.g. a hand\n"
               "             against the body), the four are written with a '# missing: <name>' line and the exit\n"
-              "             code is 0. Exit 1 when refused.\n");
+              "             code is 0. Likewise the head and both feet when both hands rest against the body\n"
+              "             ('# missing: left_hand right_hand'). Exit 1 when refused.\n");
   print_info ("  where options are:\n");
   print_info ("     -n count        = correspondences including the 5 extremities (default: ");
   print_value ("60");
