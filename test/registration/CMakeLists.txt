@@ -125,7 +125,12 @@ if(TARGET autopose_pose AND TARGET autopose_simulate)
     -DTOOL=$<TARGET_FILE:autopose_pose> -DSIMULATE=$<TARGET_FILE:autopose_simulate>
     -DSCAN=${CMAKE_BINARY_DIR}/pose_two_missing_unplaced.pcd -DOUT=${CMAKE_BINARY_DIR}/pose_two_missing_unplaced.ply
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_two_missing.cmake)
-  set_tests_properties(test_pose_two_missing_posed test_pose_two_missing_unplaced PROPERTIES TIMEOUT 180)
+  # 180 s, x 5 under the sanitizers as autopose_add_test does (the unplaced test poses twice).
+  set(_two_missing_timeout 180)
+  if(AUTOPOSE_SANITIZE)
+    math(EXPR _two_missing_timeout "${_two_missing_timeout} * 5")
+  endif()
+  set_tests_properties(test_pose_two_missing_posed test_pose_two_missing_unplaced PROPERTIES TIMEOUT ${_two_missing_timeout})
 endif()
 # -- posing: the optional denoised data of the two-limb search (scan_denoise.h) --
 autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
