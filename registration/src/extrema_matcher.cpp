@@ -226,27 +226,12 @@ ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
   std::vector<int> extended (template_nodes_.begin () + std::min<std::size_t> (kNumExtremities, template_nodes_.size ()),
                              template_nodes_.end ());
   if (scan_result_.missing.size () >= 2) {
-    // Two missing (both hands): a template node on a missing arm has no labelled extremity near it,
-    // and its distances to the head and feet run through the shoulder on the template but through
-    // the contact on the scan, so its match would be wrong; no pair there rather than a wrong one.
-    // The arm: nearer its hand than 0.6 x the hand-head distance (the torso set of the partial side
-    // evidence; the shoulder lies at about half of it).
-    const auto on_missing_arm = [this] (int v) {
-      for (Extremity e : scan_result_.missing) {
-        const int h = static_cast<int> (e);
-        if (e != Extremity::kLeftHand && e != Extremity::kRightHand)
-          continue;
-        if (template_body_.distance[static_cast<std::size_t> (h)][static_cast<std::size_t> (v)] <
-            0.6 * template_body_.geodesic (static_cast<int> (Extremity::kHead), h))
-          return true;
-      }
-      return false;
-    };
-    extended.erase (std::remove_if (extended.begin (), extended.end (), on_missing_arm), extended.end ());
-    // And only on the lower legs (nearer a labelled foot than kLowerLegReach x the head-foot distance):
-    // with both hands against the body the torso's descriptor (three distances and the chest front,
-    // which the crossed forearms cover) is ambiguous front to back and the thighs' meet the contact,
-    // so those pairs were wrong (doc/correspondence.md step 17: 19 held-out crossed-arms scans at
+    // Two missing (both hands): extended pairs only on the lower legs (nearer a labelled foot than
+    // kLowerLegReach x the head-foot distance), which also keeps them off the missing arms (no arm
+    // node lies that near a foot), whose distances run through the shoulder on the template but
+    // through the contact on the scan. With both hands against the body the torso's descriptor
+    // (three distances and the chest front, which the crossed forearms cover) is ambiguous front
+    // to back and the thighs' meet the contact, so those pairs were wrong (doc/correspondence.md step 17: 19 held-out crossed-arms scans at
     // sigma 5-20 mm, pairs 100 mm or more off: 26-34 % of all, 6-13 % of the lower legs'); a few right
     // pairs rather than many wrong ones.
     const double head_foot = 0.5 * (template_body_.geodesic (static_cast<int> (Extremity::kHead), static_cast<int> (Extremity::kLeftFoot)) +
