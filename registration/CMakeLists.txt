@@ -10,7 +10,8 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_matcher.cpp
   src/extrema_correspondence_estimation.cpp
   src/extrema_noise.cpp
-  src/extrema_embedding_fit.cpp)
+  src/extrema_embedding_fit.cpp
+  src/template_check.cpp)
 
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES

@@ -7,6 +7,9 @@ autopose_add_library(surface
     src/tetrahedral_mesh.cpp
     src/mean_value_coordinates.cpp
     src/quadric_decimation.cpp
+    src/vtk_simplification.cpp
+    src/mesh_refinement.cpp
     src/control_mesh.cpp
     src/template_bundle.cpp
-  PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX)
+  PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX
+  PRIVATE_DEPS VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

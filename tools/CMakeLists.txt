@@ -1,5 +1,5 @@
 # Thin command-line shells over the libraries (binaries autopose_*).
-autopose_add_tool(template SOURCES autopose_template.cpp DEPS autopose_common pcl_common)
+autopose_add_tool(template SOURCES autopose_template.cpp DEPS autopose_registration autopose_surface autopose_common pcl_common)
 # -- correspondences --
 autopose_add_tool(correspond SOURCES autopose_correspond.cpp
   DEPS autopose_registration autopose_features autopose_surface autopose_common pcl_visualization)
@@ -12,10 +12,11 @@ autopose_add_tool(simulate SOURCES autopose_simulate.cpp DEPS autopose_simulatio
 autopose_add_tool(make_dataset SOURCES autopose_make_dataset.cpp DEPS autopose_simulation autopose_common)
 # -- surface --
 autopose_add_tool(control_mesh SOURCES autopose_control_mesh.cpp
-  DEPS autopose_surface autopose_common pcl_visualization VTK::IOLegacy VTK::CommonDataModel)
+  DEPS autopose_registration autopose_surface autopose_common pcl_visualization VTK::IOLegacy VTK::CommonDataModel)
 # -- features (GPS) --
 autopose_add_tool(gps SOURCES autopose_gps.cpp DEPS autopose_features autopose_surface autopose_common pcl_io pcl_visualization)
-autopose_add_tool(benchmark_surface SOURCES autopose_benchmark_surface.cpp DEPS autopose_surface autopose_common pcl_common)
+autopose_add_tool(benchmark_surface SOURCES autopose_benchmark_surface.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_common)
 target_compile_definitions(autopose_benchmark_surface PRIVATE
   AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 autopose_add_tool(benchmark_gps SOURCES autopose_benchmark_gps.cpp DEPS autopose_features autopose_surface autopose_common)

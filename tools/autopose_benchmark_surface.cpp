@@ -1,26 +1,37 @@
-// autopose_benchmark_surface: figures of the surface stage (paper §3.1) for the default template
-// and ama_bouncing/source.obj: control mesh / tet counts, template <-> control distances, tet
-// quality, the time of each step, cache save/load and MVC apply. Prints a table and writes it as
-// Markdown (default doc/benchmark_surface.md).
+// autopose_benchmark_surface: figures of the surface stage (paper §3.1, issue 21) on every test
+// template (tools/benchmark_surface_templates.h: the default template, refined unevenly and
+// evenly up to 1M triangles, reposed to a T-pose and to an A-pose with the hands near the thighs,
+// HUMAN.blend, the closed meshes of ../shared/data): control mesh triangles / tets,
+// self-intersections, inverted tets, MVC reconstruction error, bundle build time and peak memory
+// (each bundle is built in a child process), the up axis found by -up auto, and whether a
+// simulated scan of the template then poses (autopose_simulate + autopose_pose). Prints a table
+// and writes it as Markdown (default doc/benchmark_surface.md).
 
 #include <autopose/common/command_line.h>
-#include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/common/units.h>
+#include <autopose/registration/template_check.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "benchmark_surface_templates.h"
+
 #include <omp.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,101 +40,212 @@ using namespace pcl::console;
 
 namespace {
 
-struct Row
+// Figures of one template (plain values: sent from the child process through a pipe).
+struct Figures
 {
-  std::string name;
-  long tv = 0, tf = 0, cv = 0, cf = 0, tets = 0, steiner = 0;
-  int genus_t = -1, genus_c = -1;
-  double max_tc = 0, mean_tc = 0, max_ct = 0, outside = 0;
-  double min_dihedral = 0, max_radius_edge = 0;
-  double t_control = 0, t_volume = 0, t_weights = 0, t_save = 0, t_load = 0, t_apply = 0;
-  double linear_precision = 0;
-  double cpu_build = 0, cpu_apply = 0;  // process CPU seconds (all threads)
+  long tv = 0, tf = 0, cv = 0, cf = 0, tets = 0, inverted = 0, self_intersections = -1;
+  long presimplified = 0, clustered = 0;
+  int attempts = 0, extremities = 0, up_axis = -1, up_sign = 0;
+  double height = 0, mvc_max = 0, mvc_mean = 0;  // MVC error in the template's unit
+  double t_check = 0, t_control = 0, t_volume = 0, t_weights = 0;
+  double peak_mb = 0;
+  bool ok = false;
+  char error[512] = {0};
+};
+
+struct Pose
+{
+  bool run = false, posed = false;
+  double vertex_mean = -1, scan_mean = -1;
+  std::string note;
 };
 
 double
-seconds (std::chrono::steady_clock::time_point t)
+since (std::chrono::steady_clock::time_point t)
 {
   return std::chrono::duration<double> (std::chrono::steady_clock::now () - t).count ();
 }
 
-Row
-measure (const std::string& name, const autopose::TriangleMesh& mesh, const autopose::TemplateBundleOptions& options,
-         const std::string& cache, int apply_runs)
+// In the child: load the template as autopose_pose does, check it, build its bundle, measure,
+// and leave the bundle in autopose_pose's cache.
+Figures
+buildAndMeasure (const std::string& path, const autopose::TemplateBundleOptions& options)
 {
-  Row r;
-  r.name = name;
-  print_highlight ("%s: ", name.c_str ());
-  print_info ("building ...\n");
-  autopose::TemplateBundleTimings timings;
-  std::clock_t cpu = std::clock ();
-  const autopose::TemplateBundle b = autopose::buildTemplateBundle (mesh, options, &timings);
-  r.cpu_build = static_cast<double> (std::clock () - cpu) / CLOCKS_PER_SEC;
-  r.t_control = timings.control_mesh;
-  r.t_volume = timings.volume;
-  r.t_weights = timings.weights;
-  print_info ("  measuring distances ...\n");
-  autopose::ControlMeshReport report;
-  autopose::measureControlMesh (mesh, b.control_mesh, report);
-  const autopose::TetrahedralQuality q = autopose::computeTetrahedralQuality (b.volume);
-  r.tv = mesh.numVertices ();
-  r.tf = mesh.numFaces ();
-  r.cv = b.control_mesh.numVertices ();
-  r.cf = b.control_mesh.numFaces ();
-  r.tets = b.volume.numTetrahedra ();
-  r.steiner = b.volume.numVertices () - b.volume.num_surface_vertices;
-  r.genus_t = report.template_genus;
-  r.genus_c = report.control_genus;
-  r.max_tc = report.max_template_to_control * 1000.0;  // inputs are in metres
-  r.mean_tc = report.mean_template_to_control * 1000.0;
-  r.max_ct = report.max_control_to_template * 1000.0;
-  r.outside = 100.0 * report.fraction_outside;
-  r.min_dihedral = q.min_dihedral_angle;
-  r.max_radius_edge = q.max_radius_edge_ratio;
-
-  print_info ("  cache save/load ...\n");
-  const std::uint64_t key = autopose::templateBundleKey (mesh, options);
+  Figures f;
+  autopose::TriangleMesh mesh = autopose::loadMesh (path);
+  autopose::requireTemplateMesh (mesh, path);
+  f.tv = mesh.numVertices ();
+  f.tf = mesh.numFaces ();
+  f.height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
   auto start = std::chrono::steady_clock::now ();
-  autopose::saveTemplateBundle (cache, b, key);
-  r.t_save = seconds (start);
-  autopose::TemplateBundle loaded;
-  std::string why;
-  start = std::chrono::steady_clock::now ();
-  if (!autopose::loadTemplateBundle (cache, key, loaded, &why))
-    throw autopose::FileError (why);
-  r.t_load = seconds (start);
-  std::remove (cache.c_str ());
-
-  print_info ("  apply x %d ...\n", apply_runs);
+  const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
+  f.t_check = since (start);
+  f.extremities = shape.extremities;
+  f.up_axis = shape.up_axis;
+  f.up_sign = shape.up_sign;
+  autopose::TemplateBundleTimings timings;
+  const autopose::TemplateBundle b = autopose::buildTemplateBundle (mesh, options, &timings);
+  f.t_control = timings.control_mesh;
+  f.t_volume = timings.volume;
+  f.t_weights = timings.weights;
+  f.cv = b.control_mesh.numVertices ();
+  f.cf = b.control_mesh.numFaces ();
+  f.tets = b.volume.numTetrahedra ();
+  f.inverted = autopose::computeTetrahedralQuality (b.volume).non_positive;
+  f.self_intersections = autopose::countSelfIntersections (b.control_mesh);
   Eigen::MatrixX3d out;
-  b.weights.apply (b.volume.vertices, out);  // warm-up, sizes out
-  r.linear_precision = (out - mesh.vertices).rowwise ().norm ().maxCoeff () * 1000.0;
-  start = std::chrono::steady_clock::now ();
-  cpu = std::clock ();
-  for (int i = 0; i < apply_runs; ++i)
-    b.weights.apply (b.volume.vertices, out);
-  r.t_apply = seconds (start) / apply_runs;
-  r.cpu_apply = static_cast<double> (std::clock () - cpu) / CLOCKS_PER_SEC / apply_runs;
-  return r;
+  b.weights.apply (b.volume.vertices, out);
+  const Eigen::VectorXd e = (out - mesh.vertices).rowwise ().norm ();
+  f.mvc_max = e.maxCoeff ();
+  f.mvc_mean = e.mean ();
+  autopose::saveTemplateBundle (autopose::defaultTemplateBundleCachePath (mesh, options), b,
+                                autopose::templateBundleKey (mesh, options));
+  f.ok = true;
+  return f;
+}
+
+Figures
+inChild (const std::string& path, const autopose::TemplateBundleOptions& options)
+{
+  int fd[2];
+  Figures f;
+  if (::pipe (fd) != 0)
+    throw autopose::FileError ("pipe failed");
+  const pid_t pid = ::fork ();
+  if (pid == 0) {
+    ::close (fd[0]);
+    Figures c;
+    try {
+      c = buildAndMeasure (path, options);
+    }
+    catch (const std::exception& e) {
+      std::snprintf (c.error, sizeof (c.error), "%s", e.what ());
+    }
+    if (::write (fd[1], &c, sizeof (c)) != static_cast<ssize_t> (sizeof (c)))
+      ::_exit (2);
+    ::_exit (0);
+  }
+  ::close (fd[1]);
+  const ssize_t got = ::read (fd[0], &f, sizeof (f));
+  ::close (fd[0]);
+  int status = 0;
+  struct rusage usage;
+  ::wait4 (pid, &status, 0, &usage);
+  if (got != static_cast<ssize_t> (sizeof (f))) {
+    f = Figures ();
+    std::snprintf (f.error, sizeof (f.error), "the build crashed (status %d)", status);
+  }
+  f.peak_mb = usage.ru_maxrss / 1024.0;
+  return f;
 }
 
 std::string
-table (const std::vector<Row>& rows)
+run (const std::string& command)
+{
+  std::string out;
+  if (std::FILE* p = ::popen ((command + " 2>&1").c_str (), "r")) {
+    char buf[4096];
+    while (std::fgets (buf, sizeof (buf), p))
+      out += buf;
+    ::pclose (p);
+  }
+  static const std::regex ansi ("\x1b\\[[0-9;]*m");
+  return std::regex_replace (out, ansi, "");
+}
+
+double
+figureAfter (const std::string& text, const std::string& marker)
+{
+  const std::size_t at = text.find (marker);
+  if (at == std::string::npos)
+    return -1.0;
+  std::smatch m;
+  const std::string rest = text.substr (at);
+  static const std::regex mean ("mean ([0-9.]+) mm");
+  return std::regex_search (rest, m, mean) ? std::stod (m[1]) : -1.0;
+}
+
+// A scan of the template's truth (posed or rest, randomly moved, three cameras, sigma 5 mm) and
+// autopose_pose's result against that truth.
+Pose
+poseCheck (const autopose::tools::SurfaceTestTemplate& t, const Figures& f, const std::string& bin, const std::string& dir)
+{
+  Pose p;
+  p.run = true;
+  const std::string stem = dir + "/" + std::regex_replace (t.name, std::regex ("[^A-Za-z0-9_.]"), "_");
+  std::string scan_input = t.scan_mesh;
+  bool same_scale = f.height >= 1.0 && f.height <= 2.5;
+  if (!t.scan_mesh.empty () && !same_scale) {
+    // Scanned at a person's size in metres; the template keeps its unit (autopose_pose's
+    // similarity finds the scale).
+    autopose::TriangleMesh m = autopose::loadMesh (t.scan_mesh);
+    autopose::requireTemplateMesh (m, t.scan_mesh);
+    m.vertices *= 1.7 / autopose::boundingBoxExtent (m.vertices).maxCoeff ();
+    scan_input = stem + "_scan_source.ply";
+    autopose::saveMeshPLY (scan_input, m);
+  }
+  const std::string sim = bin + "/autopose_simulate " + stem + "_scan.pcd " +
+                          (scan_input.empty () ? "-pose " + t.scan_pose : "-i " + scan_input) +
+                          " -cameras three -sigma 5 -motion random -motion_seed 7 -points 20000 -seed 7";
+  run (sim);
+  const std::string pose = bin + "/autopose_pose " + t.path + " " + stem + "_scan.pcd " + stem + "_posed.ply" +
+                           (same_scale ? " -rigid" : "") + " -truth " + stem + "_scan_truth.ply";
+  const std::string out = run (pose);
+  p.scan_mean = figureAfter (out, "Fit (");
+  p.vertex_mean = figureAfter (out, "Vertex error");
+  p.posed = p.vertex_mean >= 0.0 && p.vertex_mean <= 30.0 && p.scan_mean >= 0.0 && p.scan_mean <= 10.0;
+  if (p.vertex_mean < 0.0) {
+    const std::size_t at = out.find ("Refused");
+    const std::size_t err = out.find ("The template");
+    p.note = at != std::string::npos ? "refused" : err != std::string::npos ? "template refused" : "no result";
+  }
+  return p;
+}
+
+std::string
+cell (double v, const char* format)
+{
+  if (v < 0.0)
+    return "—";
+  char buf[64];
+  std::snprintf (buf, sizeof (buf), format, v);
+  return buf;
+}
+
+std::string
+table (const std::vector<autopose::tools::SurfaceTestTemplate>& list, const std::vector<Figures>& rows,
+       const std::vector<Pose>& poses, bool held_out)
 {
   std::ostringstream s;
-  char buf[512];
-  s << "| template | template V / F | control V / F | genus | tets (interior V) | max template→control | "
-       "mean | max control→template | template V outside | min dihedral | worst radius-edge | "
-       "control mesh | TetGen | weights | total build (CPU) | cache save | cache load | apply (CPU) | linear precision |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const Row& r : rows) {
+  s << "| template | V / F | control V / F (VTK pass) | tets | self-intersections | inverted tets | MVC error max / mean | "
+       "extremities, up auto | control mesh | TetGen | MVC | bundle total | peak memory | posed: vertex / scan→mesh mean |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < rows.size (); ++i) {
+    if (list[i].held_out != held_out)
+      continue;
+    const Figures& f = rows[i];
+    const Pose& p = poses[i];
+    if (!f.ok) {
+      s << "| " << list[i].name << " | | **build failed**: " << f.error << " | | | | | | | | | | | |\n";
+      continue;
+    }
+    const autopose::LengthUnit unit = autopose::guessLengthUnit (f.height);
+    const bool up_right = f.up_axis >= 0 && std::string (1, static_cast<char> ('x' + f.up_axis)) == list[i].up &&
+                          f.up_sign > 0;
+    char buf[1024];
     std::snprintf (buf, sizeof (buf),
-                   "| %s | %ld / %ld | %ld / %ld | %d → %d | %ld (%ld) | %.1f mm | %.2f mm | %.1f mm | %.1f %% | "
-                   "%.2f° | %.1f | %.3f s | %.3f s | %.3f s | %.3f s (%.3f s) | %.3f s | %.3f s | %.2f ms (%.2f ms) | %.4f mm |\n",
-                   r.name.c_str (), r.tv, r.tf, r.cv, r.cf, r.genus_t, r.genus_c, r.tets, r.steiner, r.max_tc,
-                   r.mean_tc, r.max_ct, r.outside, r.min_dihedral, r.max_radius_edge, r.t_control, r.t_volume,
-                   r.t_weights, r.t_control + r.t_volume + r.t_weights, r.cpu_build, r.t_save, r.t_load,
-                   1000.0 * r.t_apply, 1000.0 * r.cpu_apply, r.linear_precision);
+                   "| %s | %ld / %ld | %ld / %ld (%ld) | %ld | %ld | %ld | %s / %s | %d, %s%c%s | %.2f s | %.2f s | %.2f s | "
+                   "**%.2f s** | %.0f MB | %s |\n",
+                   list[i].name.c_str (), f.tv, f.tf, f.cv, f.cf, f.presimplified, f.tets, f.self_intersections, f.inverted,
+                   autopose::formatLength (f.mvc_max, unit, 4).c_str (), autopose::formatLength (f.mvc_mean, unit, 4).c_str (),
+                   f.extremities, f.up_sign < 0 ? "-" : "+", f.up_axis >= 0 ? static_cast<char> ('x' + f.up_axis) : '?',
+                   up_right ? " (right)" : " (**wrong**)", f.t_control, f.t_volume, f.t_weights,
+                   f.t_control + f.t_volume + f.t_weights, f.peak_mb,
+                   !p.run ? "not run"
+                          : (p.note.empty () ? (cell (p.vertex_mean, "%.1f mm") + " / " + cell (p.scan_mean, "%.1f mm") +
+                                                (p.posed ? "" : " **failed**"))
+                                             : "**" + p.note + "**")
+                                .c_str ());
     s << buf;
   }
   return s.str ();
@@ -133,20 +255,22 @@ void
 printHelp (const char* name)
 {
   print_error ("Syntax is: %s <options>\n", name);
-  print_info ("  Benchmarks the surface stage on the default template and ama_bouncing/source.obj.\n");
+  print_info ("  Benchmarks the surface stage on every test template (generated in -work, never committed).\n");
   print_info ("  where options are:\n");
   print_info ("     -data dir    = the shared data folder (default: ");
   print_value ("%s", AUTOPOSE_DATA_DIR);
   print_info (")\n");
+  print_info ("     -work dir    = folder for the generated templates and scans (default: ");
+  print_value ("benchmark_surface");
+  print_info (" in the current folder)\n");
   print_info ("     -out file.md = Markdown output (default: ");
   print_value ("%s/doc/benchmark_surface.md", AUTOPOSE_SOURCE_DIR);
   print_info (")\n");
   print_info ("     -faces n     = control mesh triangles (default: ");
   print_value ("1000");
   print_info (")\n");
-  print_info ("     -runs n      = apply repetitions (default: ");
-  print_value ("50");
-  print_info (")\n");
+  print_info ("     -only names  = comma-separated template names to run (default: all)\n");
+  print_info ("     -no_pose     = skip the posing check\n");
   print_info ("     -h           = this help\n");
 }
 
@@ -159,39 +283,59 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-faces", "-out", "-runs"}, {}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-faces", "-out", "-work", "-only"}, {"-no_pose"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  std::string data = AUTOPOSE_DATA_DIR;
+  std::string data = AUTOPOSE_DATA_DIR, work = "benchmark_surface", only;
   std::string out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_surface.md";
-  int runs = 50;
   autopose::TemplateBundleOptions options;
   parse_argument (argc, argv, "-data", data);
   parse_argument (argc, argv, "-out", out);
+  parse_argument (argc, argv, "-work", work);
+  parse_argument (argc, argv, "-only", only);
   parse_argument (argc, argv, "-faces", options.control_faces);
-  parse_argument (argc, argv, "-runs", runs);
-  if (runs < 1 || options.control_faces < 8) {
-    print_error ("-runs must be >= 1 and -faces >= 8 (got %d, %d).\n", runs, options.control_faces);
+  const bool pose = !find_switch (argc, argv, "-no_pose");
+  if (options.control_faces < 8) {
+    print_error ("-faces must be >= 8 (got %d).\n", options.control_faces);
     return 1;
   }
-  const std::string ama = data + "/ama_bouncing/source.obj";
-  if (!std::ifstream (ama).good ()) {
-    print_error ("Data file '%s' not found: pass the shared data folder with -data (it holds "
-                 "ama_bouncing/source.obj).\n", ama.c_str ());
-    return 1;
-  }
+  ::mkdir (work.c_str (), 0755);
+  std::string bin = argv[0];
+  bin = bin.find ('/') == std::string::npos ? "." : bin.substr (0, bin.rfind ('/'));
   try {
-    const std::string cache = "/tmp/autopose_benchmark_surface_" + std::to_string (::getpid ()) + ".bin";
-    std::vector<Row> rows;
-    rows.push_back (measure ("default (MakeHuman)", autopose::loadDefaultTemplate (), options, cache, runs));
-    autopose::TriangleMesh m = autopose::loadMesh (ama);
-    autopose::requireTemplateMesh (m, ama);
-    rows.push_back (measure ("ama_bouncing/source.obj", m, options, cache, runs));
-    const std::string t = table (rows);
-    std::printf ("\n%s\n", t.c_str ());
-
+    print_highlight ("Generating the test templates in %s ...\n", work.c_str ());
+    std::vector<autopose::tools::SurfaceTestTemplate> all = autopose::tools::makeSurfaceTestTemplates (
+        work, data, [] (const std::string& line) { print_info ("  %s\n", line.c_str ()); });
+    std::vector<autopose::tools::SurfaceTestTemplate> list;
+    for (const auto& t : all)
+      if (only.empty () || ("," + only + ",").find ("," + t.name + ",") != std::string::npos)
+        list.push_back (t);
+    std::vector<Figures> rows;
+    std::vector<Pose> poses;
+    for (const auto& t : list) {
+      print_highlight ("%s: ", t.name.c_str ());
+      print_info ("building the bundle ...\n");
+      rows.push_back (inChild (t.path, options));
+      poses.emplace_back ();
+      if (rows.back ().ok && pose) {
+        print_info ("  posing a simulated scan of it ...\n");
+        poses.back () = poseCheck (t, rows.back (), bin, work);
+      }
+      else if (!rows.back ().ok)
+        print_warn ("  %s\n", rows.back ().error);
+    }
+    const std::string development = table (list, rows, poses, false), held_out = table (list, rows, poses, true);
+    std::printf ("\nDevelopment templates\n%s\nHeld-out templates\n%s\n", development.c_str (), held_out.c_str ());
+    std::string notes;
+    for (const auto& t : list)
+      notes += "- **" + t.name + "**" + (t.held_out ? " (held out)" : "") + ": " + t.note + "; scan: " +
+               (t.scan_mesh.empty () ? "the default template posed '" + t.scan_pose + "'"
+                                     : t.scan_pose == "walking" ? "the template posed 'walking' (midpoints replayed)"
+                                                                : t.scan_pose == "other frame" ? "another frame of the same mesh"
+                                                                                                : "the template itself (rest, rigidly moved)") +
+               ".\n";
     double load[3] = {0, 0, 0};
     if (std::FILE* f = std::fopen ("/proc/loadavg", "r")) {
       if (std::fscanf (f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3)
@@ -203,19 +347,25 @@ main (int argc, char** argv)
       print_error ("Cannot write '%s'.\n", out.c_str ());
       return 1;
     }
-    md << "# Surface stage benchmark (paper §3.1)\n\n"
+    md << "# Surface stage benchmark (paper §3.1, issue 21)\n\n"
        << "Written by `autopose_benchmark_surface` (Release build; " << omp_get_max_threads ()
        << " OpenMP threads; load average " << load[0]
        << " at the end of the run on a machine shared by several builds, so wall times are pessimistic). "
        << "Control mesh target " << options.control_faces << " triangles; TetGen -"
-       << autopose::tetgen::switchesFor (options.volume) << ". Distances are vertex-to-surface in mm "
-       << "(inputs in metres). \"linear precision\" is the largest |W · control − template| in the rest pose "
-       << "(float weights). Apply: mean of " << runs << " runs of `MeanValueWeights::apply`. Times are wall "
-       << "clock; (CPU) is the process CPU time summed over threads, the better measure on a loaded machine "
-       << "(the build's TetGen child process is not counted).\n\n"
-       << "The paper reports about 1K control triangles and 3.5K tets for its SCAPE template; "
-       << "goals of issue 6: whole surface stage ≤ 2 s once for a 13K-vertex template, apply ≤ 10 ms.\n\n"
-       << t << "\nCommand: `autopose_benchmark_surface` (defaults: -faces 1000 -runs 50).\n";
+       << autopose::tetgen::switchesFor (options.volume) << ". Each bundle is built in its own child process: "
+       << "peak memory is that process's maximum resident set (template, bundle and MVC weights included). "
+       << "\"control V / F (VTK pass)\": the control mesh and, in brackets, the triangles after VTK's quadric "
+       << "decimation that the checked collapse started from (0: none). MVC error: |W · control − template| in "
+       << "the rest pose (float weights). \"extremities, up auto\": the posing's extremity detection on 20000 "
+       << "samples (a person has 5) and the up axis `-up auto` gives. Posed: a three-camera σ = 5 mm scan "
+       << "(autopose_simulate, random rigid motion seed 7) posed by autopose_pose (-rigid when the template is "
+       << "in metres) and compared with the scan's truth; failed = vertex error > 30 mm or scan→mesh > 10 mm.\n\n"
+       << "Targets (issue 21): self-intersections 0, bundle ≤ 10 s for 100K vertices and ≤ 40 s for 500K on 2 "
+       << "cores, every template builds and poses.\n\n"
+       << "## Development templates (looked at while choosing the method)\n\n" << development
+       << "\n## Held-out templates (run once, after the method was fixed)\n\n" << held_out << "\n## Templates\n\n" << notes
+       << "\nCommand: `autopose_benchmark_surface` (from the build folder's `tools/`; templates and scans go to "
+       << "`-work`, default `./benchmark_surface`).\n";
     print_highlight ("Wrote ");
     print_value ("%s\n", out.c_str ());
   }

@@ -1,7 +1,8 @@
 // autopose_control_mesh: builds the control mesh, its TetGen volume and the mean value
 // coordinates of a template (paper §3.1) and writes them: <prefix>_control.ply,
 // <prefix>_tets.vtk (VTK unstructured grid), <prefix>_bundle.bin (the cacheable bundle).
-// -vis / -screenshot show the template, the control mesh as wire-frame and a cut-away of the tets.
+// The template must look like a person to the posing's extremity detection (five extremities),
+// else nothing is built. -vis / -screenshot show the template, the control mesh as wire-frame and a cut-away of the tets.
 
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
@@ -9,6 +10,7 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/common/units.h>
+#include <autopose/registration/template_check.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/template_bundle.h>
 
@@ -52,6 +54,10 @@ printHelp (const char* name)
   print_value ("1.5");
   print_info (")\n");
   print_info ("     -unit m/cm/mm     = length unit of the template for the report (default: guessed)\n");
+  print_info ("     -up x|y|z|auto    = the template's up axis, reported (auto: head minus feet from the extremities;\n"
+              "                         default: ");
+  print_value ("auto");
+  print_info (")\n");
   print_info ("     -vis              = show template, control wire-frame and a cut-away of the tets\n");
   print_info ("     -screenshot f.png = render that view into f.png (needs a display, e.g. xvfb-run)\n");
   print_info ("     -h                = this help\n");
@@ -124,7 +130,7 @@ main (int argc, char** argv)
                ? 1
                : 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-faces", "-radius_edge", "-screenshot", "-unit"}, {"-vis"}};
+  static const autopose::CommandLineOptions command_line{{"-faces", "-radius_edge", "-screenshot", "-unit", "-up"}, {"-vis"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -144,8 +150,9 @@ main (int argc, char** argv)
     print_error ("-faces must be at least 8 (got %d); the paper uses 1000.\n", options.control_faces);
     return 1;
   }
-  std::string unit_name, screenshot;
+  std::string unit_name, screenshot, up_name = "auto";
   parse_argument (argc, argv, "-unit", unit_name);
+  parse_argument (argc, argv, "-up", up_name);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool vis = find_switch (argc, argv, "-vis");
   if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
@@ -167,6 +174,22 @@ main (int argc, char** argv)
     const autopose::LengthUnit unit =
         unit_name.empty () ? autopose::guessLengthUnit (height) : autopose::parseLengthUnit (unit_name, "-unit");
 
+    print_highlight ("Checking that it looks like a person ");
+    print_info ("(the posing's extremity detection) ...\n");
+    TicToc check_time;
+    check_time.tic ();
+    const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
+    if (!shape.looks_human) {
+      print_error ("The template %s is refused: %s. Nothing written.\n", input.c_str (), shape.message.c_str ());
+      return 1;
+    }
+    const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (up_name, shape);
+    print_info ("  5 extremities, up axis ");
+    print_value ("%s", autopose::registration::axisName (up).c_str ());
+    print_info (" (%s; head-to-feet direction %s): ", up_name == "auto" ? "detected" : "given",
+                autopose::registration::axisName (shape.up).c_str ());
+    print_value ("%.2f", check_time.toc () / 1000.0);
+    print_info (" s\n");
     print_highlight ("Building the control mesh (%d triangles), TetGen volume and weights ...\n",
                      options.control_faces);
     autopose::TemplateBundleTimings timings;

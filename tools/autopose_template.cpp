@@ -1,7 +1,9 @@
 // autopose_template: writes the default template (the MakeHuman base mesh of Debian's
 // assimp-testmodels, welded and validated) as PLY, and prints its validation report.
 // With -i, does the same for any mesh: loads, welds, validates it as a template (exit 1 with
-// every failed check when it is not one).
+// every failed check when it is not one), and runs the posing's extremity detection on it: a mesh
+// without the five extremities of a person (a cube, a torus) is refused, and the up axis is
+// detected (-up auto) or checked against the one given.
 
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
@@ -9,6 +11,7 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/common/units.h>
+#include <autopose/registration/template_check.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -42,6 +45,10 @@ printHelp (const char* name)
   print_info ("     -unit m/cm/mm = length unit of the template for the report (default: guessed from its height, ");
   print_value ("m");
   print_info (")\n");
+  print_info ("     -up a      = the template's up axis: x, y, z, or auto = from the extremities:\n"
+              "                  the head minus the feet, snapped to the nearest axis (default: ");
+  print_value ("auto");
+  print_info (")\n");
   print_info ("     -h         = this help\n");
 }
 
@@ -54,7 +61,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
-  static const autopose::CommandLineOptions command_line{{"-ascii", "-i", "-mesh", "-unit", "-weld"}, {}};
+  static const autopose::CommandLineOptions command_line{{"-ascii", "-i", "-mesh", "-unit", "-up", "-weld"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -77,8 +84,9 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-ascii", ascii);
   std::string unit_name;
   parse_argument (argc, argv, "-unit", unit_name);
-  std::string input;
+  std::string input, up_name = "auto";
   parse_argument (argc, argv, "-i", input);
+  parse_argument (argc, argv, "-up", up_name);
   autopose::MeshLoadOptions options;
   parse_argument (argc, argv, "-mesh", options.mesh_name);
   parse_argument (argc, argv, "-weld", options.weld_tolerance);
@@ -119,8 +127,27 @@ main (int argc, char** argv)
     print_value ("%s", autopose::formatLength (height, unit).c_str ());
     print_info (" (largest bounding-box extent; unit assumed: %s%s)\n", unit.name.c_str (),
                 unit_name.empty () ? ", guessed from the height; -unit to say otherwise" : "");
-    print_info ("  valid:       ");
+    print_info ("  closed manifold: ");
     print_value ("%s\n", report.isValidTemplate () ? "yes" : "no");
+    print_info ("  extremities: ");
+    const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
+    print_value ("%d", shape.extremities);
+    print_info (" (the posing's detection on 20000 samples; a person has 5)\n");
+    if (!shape.looks_human) {
+      print_error ("The template %s is refused: %s.\n", input.empty () ? "(default)" : input.c_str (), shape.message.c_str ());
+      return 1;
+    }
+    const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (up_name, shape);
+    print_info ("  up axis:     ");
+    print_value ("%s", autopose::registration::axisName (up).c_str ());
+    print_info (" (%s; head-to-feet direction %s, cos %.2f to %s)\n", up_name == "auto" ? "detected, -up auto" : "given",
+                autopose::registration::axisName (shape.up).c_str (), shape.up_alignment,
+                autopose::registration::axisName (shape.up_sign * Eigen::Vector3d::Unit (shape.up_axis)).c_str ());
+    if (up_name != "auto" && up.dot (shape.up) < 0.8)
+      print_warn ("  -up %s disagrees with the detected head-to-feet direction %s: check the axis\n", up_name.c_str (),
+                  autopose::registration::axisName (shape.up).c_str ());
+    print_info ("  valid:       ");
+    print_value ("yes\n");
 
     autopose::saveMeshPLY (output, mesh, ascii == 0);
     print_highlight ("Wrote ");

@@ -34,14 +34,14 @@ namespace {
 const std::set<std::string>&
 assimpExtensions ()
 {
-  static const std::set<std::string> ext = {"obj", "ply", "off", "stl", "dae", "zae", "gltf", "glb"};
+  static const std::set<std::string> ext = {"obj", "ply", "off", "stl", "dae", "zae", "gltf", "glb", "blend"};
   return ext;
 }
 
 std::string
 supportedMeshFormats ()
 {
-  return ".ply, .obj, .off, .stl, .vtk, .dae, .zae, .gltf, .glb";
+  return ".ply, .obj, .off, .stl, .vtk, .dae, .zae, .gltf, .glb, .blend";
 }
 
 /** Appends the triangles of every mesh instance under node (with its accumulated transform). */

@@ -1,12 +1,14 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/surface/control_mesh.h>
+#include <autopose/surface/vtk_simplification.h>
 
 #include <pcl/console/print.h>
 
 #include "mesh_geometry.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -106,9 +108,84 @@ measureControlMesh (const TriangleMesh& template_mesh, const TriangleMesh& contr
   report.self_intersections = countSelfIntersections (control);
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double
+since (Clock::time_point t)
+{
+  return std::chrono::duration<double> (Clock::now () - t).count ();
+}
+
+double
+meanEdgeLength (const TriangleMesh& mesh)
+{
+  double sum = 0.0;
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+    for (int k = 0; k < 3; ++k)
+      sum += (mesh.vertices.row (mesh.faces (f, k)) - mesh.vertices.row (mesh.faces (f, (k + 1) % 3))).norm ();
+  return mesh.numFaces () ? sum / (3.0 * mesh.numFaces ()) : 0.0;
+}
+
+// A pass's result is kept only when it is still one closed, oriented manifold piece of the
+// template's genus (VTK's passes guarantee neither). Zero-area triangles are allowed: the checked
+// collapse removes them (collapsing one of their edges turns no remaining normal) and the final
+// check refuses any left.
+bool
+keepsTopology (const TriangleMesh& mesh, int genus, std::string& why)
+{
+  const MeshValidationReport r = validateMesh (mesh);
+  std::vector<std::string> other;
+  for (const std::string& p : r.problems)
+    if (p.find ("degenerate") == std::string::npos)
+      other.push_back (p);
+  // Euler: V - E + F = 2 - 2g with E = 3F/2 on a closed triangle mesh.
+  const Eigen::Index euler = mesh.numVertices () - mesh.numFaces () / 2;
+  if (!other.empty ()) {
+    MeshValidationReport o;
+    o.problems = other;
+    why = problems (o);
+  }
+  else if (r.components != 1 || euler != 2 - 2 * genus)
+    why = "genus " + std::to_string ((2 - euler) / 2) + " instead of " + std::to_string (genus);
+  else if (signedVolume (mesh) <= 0.0)
+    why = "it faces inwards";
+  else
+    return true;
+  return false;
+}
+
+// Why a control mesh is unusable, or empty.
+std::string
+controlMeshProblem (const TriangleMesh& control, int genus, ControlMeshReport& r)
+{
+  const MeshValidationReport out = validateMesh (control);
+  std::ostringstream why;
+  if (!out.isValidTemplate ())
+    why << "it is not a closed manifold (" << problems (out) << ")";
+  else if (out.genus != genus)
+    why << "its genus is " << out.genus << ", the template's " << genus;
+  r.control_genus = out.genus;
+  r.self_intersections = countSelfIntersections (control);
+  if (why.str ().empty () && r.self_intersections > 0)
+    why << "it has " << r.self_intersections << " self-intersecting triangle pairs";
+  return why.str ();
+}
+
+void
+step (const ControlMeshOptions& options, const std::string& text, double seconds)
+{
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildControlMesh] %s: %.2f s\n", text.c_str (), seconds);
+}
+
+} // namespace
+
 TriangleMesh
 buildControlMesh (const TriangleMesh& template_mesh, const ControlMeshOptions& options, ControlMeshReport* report)
 {
+  Clock::time_point start = Clock::now ();
   const MeshValidationReport in = validateMesh (template_mesh);
   if (!in.isValidTemplate ())
     throw InputError ("[autopose::buildControlMesh] the template cannot be simplified into a control "
@@ -119,27 +196,73 @@ buildControlMesh (const TriangleMesh& template_mesh, const ControlMeshOptions& o
                       "enclosed volume); flip them (requireTemplateMesh does)");
   ControlMeshReport local;
   ControlMeshReport& r = report ? *report : local;
-  TriangleMesh control = template_mesh.numFaces () > options.target_faces
-                             ? decimateQuadric (template_mesh, options, &r)
-                             : template_mesh;
-  const MeshValidationReport out = validateMesh (control);
-  std::ostringstream why;
-  if (!out.isValidTemplate ())
-    why << "it is not a closed manifold (" << problems (out) << ")";
-  else if (out.genus != in.genus)
-    why << "its genus is " << out.genus << ", the template's " << in.genus;
+  r = ControlMeshReport ();
   r.template_vertices = template_mesh.numVertices ();
   r.template_faces = template_mesh.numFaces ();
+  r.template_genus = in.genus;
+  r.seconds_check += since (start);
+  step (options, "template checked (" + std::to_string (template_mesh.numFaces ()) + " triangles, genus " +
+                     std::to_string (in.genus) + ")", since (start));
+
+  // Clustering first for huge templates, kept only when it keeps the topology.
+  TriangleMesh source = template_mesh;
+  std::string why;
+  if (options.cluster_above_faces > 0 && template_mesh.numFaces () > options.cluster_above_faces) {
+    start = Clock::now ();
+    TriangleMesh clustered = clusterWithVtk (template_mesh, options.cluster_cell_edges * meanEdgeLength (template_mesh));
+    const bool kept = clustered.numFaces () > 8 * options.target_faces && keepsTopology (clustered, in.genus, why);
+    r.seconds_cluster = since (start);
+    step (options, "voxel clustering " + std::to_string (template_mesh.numFaces ()) + " -> " +
+                       std::to_string (clustered.numFaces ()) + " triangles" + (kept ? "" : " (not kept: " + why + ")"),
+          r.seconds_cluster);
+    if (kept) {
+      r.clustered_faces = clustered.numFaces ();
+      source = std::move (clustered);
+    }
+  }
+
+  TriangleMesh control;
+  std::string problem;
+  for (double factor = options.presimplify_factor;; factor *= 2.0) {
+    ++r.attempts;
+    const Eigen::Index middle = static_cast<Eigen::Index> (factor * options.target_faces);
+    const bool presimplify = factor > 0.0 && middle < source.numFaces () / 2;
+    TriangleMesh coarse;
+    if (presimplify) {
+      start = Clock::now ();
+      coarse = decimateWithVtk (source, static_cast<int> (middle));
+      const bool kept = keepsTopology (coarse, in.genus, why);
+      r.seconds_presimplify += since (start);
+      step (options, "VTK quadric decimation " + std::to_string (source.numFaces ()) + " -> " +
+                         std::to_string (coarse.numFaces ()) + " triangles" + (kept ? "" : " (retried: " + why + ")"),
+            since (start));
+      if (!kept)
+        continue;
+      r.presimplified_faces = coarse.numFaces ();
+    }
+    else
+      r.presimplified_faces = 0;
+    const TriangleMesh& input = presimplify ? coarse : source;
+    start = Clock::now ();
+    ControlMeshReport pass;
+    control = input.numFaces () > options.target_faces ? decimateQuadric (input, options, &pass) : input;
+    r.collapses += pass.collapses;
+    r.refused_collapses += pass.refused_collapses;
+    r.seconds_decimate += since (start);
+    step (options, "checked quadric collapse " + std::to_string (input.numFaces ()) + " -> " +
+                       std::to_string (control.numFaces ()) + " triangles", since (start));
+    start = Clock::now ();
+    problem = controlMeshProblem (control, in.genus, r);
+    r.seconds_check += since (start);
+    step (options, "control mesh checked" + (problem.empty () ? std::string () : ": " + problem), since (start));
+    if (problem.empty () || !presimplify)
+      break;  // done, or nothing left to change
+  }
   r.control_vertices = control.numVertices ();
   r.control_faces = control.numFaces ();
-  r.template_genus = in.genus;
-  r.control_genus = out.genus;
-  r.self_intersections = countSelfIntersections (control);
-  if (why.str ().empty () && r.self_intersections > 0)
-    why << "it has " << r.self_intersections << " self-intersecting triangle pairs";
-  if (!why.str ().empty ())
+  if (!problem.empty ())
     throw InputError ("[autopose::buildControlMesh] the control mesh of " + std::to_string (control.numFaces ()) +
-                      " triangles is unusable: " + why.str () +
+                      " triangles is unusable: " + problem +
                       ". Try a larger -faces, or a template whose parts do not touch");
   if (control.numFaces () > 2 * options.target_faces)
     PCL_WARN ("[autopose::buildControlMesh] stopped at %ld triangles (target %d): no further collapse "

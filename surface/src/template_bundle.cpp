@@ -22,7 +22,7 @@ namespace autopose {
 namespace {
 
 // Bump when the layout or the meaning of any field changes: old files then fail the key check.
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
 constexpr char kMagic[8] = {'A', 'P', 'B', 'U', 'N', 'D', 'L', 'E'};
 
 using Clock = std::chrono::steady_clock;
@@ -216,6 +216,7 @@ templateBundleKey (const TriangleMesh& template_mesh, const TemplateBundleOption
   h.addValue (options.control_faces);
   h.addValue (options.max_normal_change);
   h.addValue (options.min_triangle_quality);
+  h.addValue (options.presimplify_factor);
   h.addValue (options.volume.max_radius_edge_ratio);
   h.addValue (options.volume.min_dihedral_angle);
   h.add (options.volume.extra_switches.data (), options.volume.extra_switches.size ());
@@ -234,15 +235,29 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
   control_options.target_faces = options.control_faces;
   control_options.max_normal_change = options.max_normal_change;
   control_options.min_triangle_quality = options.min_triangle_quality;
+  control_options.presimplify_factor = options.presimplify_factor;
+  control_options.verbose = options.verbose;
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildTemplateBundle] building the template bundle of %ld vertices (3 steps) ...\n",
+              static_cast<long> (template_mesh.numVertices ()));
   Clock::time_point start = Clock::now ();
   b.control_mesh = buildControlMesh (template_mesh, control_options);
   t.control_mesh = since (start);
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildTemplateBundle] 1/3 control mesh, %ld triangles: %.2f s\n",
+              static_cast<long> (b.control_mesh.numFaces ()), t.control_mesh);
   start = Clock::now ();
   tetgen::tetrahedralize (b.control_mesh, options.volume, b.volume);
   t.volume = since (start);
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildTemplateBundle] 2/3 TetGen volume, %ld tets: %.2f s\n",
+              static_cast<long> (b.volume.numTetrahedra ()), t.volume);
   start = Clock::now ();
   computeMeanValueWeights (b.control_mesh, template_mesh.vertices, b.weights);
   t.weights = since (start);
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildTemplateBundle] 3/3 mean value coordinates, %ld x %ld: %.2f s\n",
+              static_cast<long> (b.weights.weights.rows ()), static_cast<long> (b.weights.weights.cols ()), t.weights);
   t.from_cache = false;
   return b;
 }

@@ -1,6 +1,8 @@
 # Tests of autopose_registration.
 # -- posing --
 autopose_add_test(test_invertible_fem SOURCES test_invertible_fem.cpp DEPS autopose_registration TIMEOUT 60)
+# -- template check (issue 21) --
+autopose_add_test(test_template_check SOURCES test_template_check.cpp DEPS autopose_registration autopose_common TIMEOUT 120)
 # -- correspondences --
 autopose_add_test(test_extrema_correspondence SOURCES test_extrema_correspondence.cpp
   DEPS autopose_registration autopose_common TIMEOUT 120)

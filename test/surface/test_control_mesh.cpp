@@ -5,6 +5,8 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/surface/control_mesh.h>
+#include <autopose/surface/mesh_refinement.h>
+#include <autopose/surface/vtk_simplification.h>
 
 #include "surface_test_data.h"
 #include "../common/synthetic_meshes.h"
@@ -152,4 +154,49 @@ TEST (ControlMesh, SelfIntersectionCount)
   s.faces << a.faces, (a.faces.array () + static_cast<int> (a.numVertices ())).matrix ();
   EXPECT_GT (autopose::countSelfIntersections (s), 0);
   EXPECT_EQ (autopose::countSelfIntersections (a), 0);
+}
+
+// Issue 21: a template whose head is 4x denser than the rest (a scan-derived mesh). The VTK pass
+// brings it to presimplify_factor x the target, the checked collapse makes the rest, and the
+// control mesh meets every guarantee of the default template's.
+TEST (ControlMesh, UnevenTemplateHeadFourTimesDenser)
+{
+  const TriangleMesh base = autopose::loadDefaultTemplate ();
+  const double top = base.vertices.col (1).maxCoeff ();
+  const double height = top - base.vertices.col (1).minCoeff ();
+  const TriangleMesh uneven =
+      autopose::refineRegion (base, [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; }).mesh;
+  ASSERT_GT (uneven.numFaces (), base.numFaces () + 20000);  // the head's triangles split 1-to-4
+  expectGoodControlMesh (uneven, 1000);
+  ControlMeshOptions options;
+  ControlMeshReport report;
+  autopose::buildControlMesh (uneven, options, &report);
+  EXPECT_GT (report.presimplified_faces, 0);  // the VTK pass was kept
+  EXPECT_LE (report.presimplified_faces, static_cast<Eigen::Index> (options.presimplify_factor * 1000) + 2);
+}
+
+// Without the VTK pass (presimplify_factor 0) the same checked collapse runs on the whole mesh.
+TEST (ControlMesh, NoVtkPassIsOurCollapseAlone)
+{
+  ControlMeshOptions options;
+  options.target_faces = 200;
+  options.presimplify_factor = 0.0;
+  ControlMeshReport report;
+  const TriangleMesh control = autopose::buildControlMesh (autopose::test::icosphere (4), options, &report);
+  EXPECT_EQ (report.presimplified_faces, 0);
+  EXPECT_EQ (report.attempts, 1);
+  EXPECT_LE (control.numFaces (), 200);
+  EXPECT_EQ (autopose::validateMesh (control).genus, 0);
+}
+
+// VTK's quadric decimation reaches its target on a sphere and stays on it.
+TEST (ControlMesh, VtkDecimationReachesItsTarget)
+{
+  const TriangleMesh sphere = autopose::test::icosphere (5);  // 20480 triangles, radius 1
+  const TriangleMesh coarse = autopose::decimateWithVtk (sphere, 2000);
+  EXPECT_LE (coarse.numFaces (), 2000);
+  EXPECT_GE (coarse.numFaces (), 1900);
+  // A 2000-triangle sphere's chord error is about e^2 / 8 with e ~ 0.1: far below 0.02.
+  EXPECT_LT ((coarse.vertices.rowwise ().norm ().array () - 1.0).abs ().maxCoeff (), 0.02);
+  EXPECT_THROW (autopose::decimateWithVtk (sphere, 4), autopose::InputError);
 }

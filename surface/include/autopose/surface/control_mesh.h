@@ -21,6 +21,21 @@ struct ControlMeshOptions
   /** Refuse a collapse whose new triangles would cross another triangle (exact test against the
     * triangles in the neighbourhood, through a spatial grid): no self-intersection. */
   bool prevent_self_intersections = true;
+  /** VTK's quadric decimation (vtkQuadricDecimation) first brings a larger template to this many
+    * times target_faces; our checked collapse (decimateQuadric) makes the last step. VTK alone
+    * leaves holes at 1000 triangles (doc/surface.md); at 8x the target its result was a closed
+    * manifold on every benchmark template. A pass whose result is not a closed manifold of the
+    * template's genus, or a final mesh that fails a check, is retried with twice the factor,
+    * and without the VTK pass at last. 0 = no VTK pass. */
+  double presimplify_factor = 8.0;
+  /** Templates above this many triangles are first clustered (vtkQuadricClustering, linear time)
+    * on a grid of cluster_cell_edges x their mean edge length, checked like the VTK pass and
+    * skipped when it fails the check. 0 = never, the default: on the 428K-triangle test template
+    * clustering at 1.5 edges left hundreds of non-manifold and boundary edges (doc/surface.md). */
+  Eigen::Index cluster_above_faces = 0;
+  double cluster_cell_edges = 1.5;  ///< clustering cell / mean edge length (1.5: about a 3-to-1 reduction)
+  /** Print one line per step with its time (PCL_INFO). */
+  bool verbose = false;
 };
 
 /** \brief How well a control mesh represents its template. Distances in mesh units. */
@@ -41,6 +56,11 @@ struct ControlMeshReport
   Eigen::Index self_intersections = 0;  ///< intersecting pairs of non-adjacent control triangles
   int collapses = 0;                    ///< edge collapses made
   int refused_collapses = 0;            ///< collapses refused by a topology or geometry check
+  Eigen::Index clustered_faces = 0;     ///< triangles after the clustering pass (0: not run or not kept)
+  Eigen::Index presimplified_faces = 0; ///< triangles after the VTK pass that was kept (0: none)
+  int attempts = 0;                     ///< simplification attempts (1 + retries)
+  double seconds_cluster = 0.0, seconds_presimplify = 0.0; ///< time of the VTK passes (all attempts)
+  double seconds_decimate = 0.0, seconds_check = 0.0;      ///< time of decimateQuadric and the checks
 };
 
 /** \brief Quadric edge-collapse simplification (Garland and Heckbert 1997) of a closed manifold
@@ -57,7 +77,9 @@ TriangleMesh
 decimateQuadric (const TriangleMesh& mesh, const ControlMeshOptions& options, ControlMeshReport* report = nullptr);
 
 /** \brief Builds the control mesh of a template: validates the template (closed, manifold,
-  * one piece), decimates it, and checks the result (closed, manifold, same genus, no
+  * one piece), simplifies it (clustering for huge templates, VTK's quadric decimation to
+  * presimplify_factor x the target, decimateQuadric for the last step, each pass checked and
+  * retried as ControlMeshOptions says), and checks the result (closed, manifold, same genus, no
   * self-intersection). Fills report's counts, genera and self-intersections (the distances are
   * measureControlMesh's, which costs more than the build).
   * \throws InputError naming the failed check (e.g. "the template has 12 holes") and what would

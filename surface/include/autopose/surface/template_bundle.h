@@ -45,6 +45,9 @@ struct TemplateBundleOptions
   double max_normal_change = 60.0;            ///< ControlMeshOptions::max_normal_change
   double min_triangle_quality = 0.1;          ///< ControlMeshOptions::min_triangle_quality
   tetgen::TetrahedralizeOptions volume;       ///< TetGen quality bounds
+  double presimplify_factor = 8.0;            ///< ControlMeshOptions::presimplify_factor
+  /** Print one line per step of a build with its time (PCL_INFO; not part of the key). */
+  bool verbose = true;
 };
 
 /** \brief Seconds spent in each step (zero for steps not run). */

@@ -1,0 +1,251 @@
+// Test templates of the surface benchmark, generated in a work folder (never committed): the
+// default template refined unevenly and evenly, reposed by the simulator, Debian's HUMAN.blend
+// and the closed meshes of ../shared/data. Each comes with a simulated scan to pose it to.
+#pragma once
+
+#include <autopose/common/default_template.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/mesh_validation.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/surface/control_mesh.h>
+#include <autopose/surface/mesh_refinement.h>
+
+#include <Eigen/Geometry>
+
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace tools {
+
+/** One benchmark template and how to check that it poses. */
+struct SurfaceTestTemplate
+{
+  std::string name;          ///< table row
+  std::string path;          ///< the template file (generated PLY, or a data file)
+  bool held_out = false;     ///< never looked at while choosing the method and its parameters
+  std::string up = "y";      ///< its true up axis (for the -up auto check)
+  /** Mesh scanned by autopose_simulate -i (vertex i = template vertex i, posed); empty: the
+    * default template posed by the simulator to scan_pose (its vertices are the template's). */
+  std::string scan_mesh;
+  std::string scan_pose = "walking";  ///< pose of the scan (a preset name, or "rest")
+  std::string unit = "m";             ///< the template's unit for autopose_simulate -unit
+  std::string note;                   ///< what the template is
+};
+
+namespace detail {
+
+inline double
+topOf (const TriangleMesh& m)
+{
+  return m.vertices.col (1).maxCoeff ();
+}
+
+inline double
+heightOf (const TriangleMesh& m)
+{
+  return m.vertices.col (1).maxCoeff () - m.vertices.col (1).minCoeff ();
+}
+
+// Smallest distance from the vertices of the from-joints to the triangles of the to-joints.
+inline double
+partDistance (const TriangleMesh& mesh, const std::vector<int>& dominant, const std::vector<int>& from,
+              const std::vector<int>& to)
+{
+  auto in = [] (const std::vector<int>& set, int j) { return std::find (set.begin (), set.end (), j) != set.end (); };
+  std::vector<Eigen::Index> faces;
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+    if (in (to, dominant[static_cast<std::size_t> (mesh.faces (f, 0))]))
+      faces.push_back (f);
+  double best = std::numeric_limits<double>::infinity ();
+#pragma omp parallel for reduction(min : best)
+  for (Eigen::Index v = 0; v < mesh.numVertices (); ++v) {
+    if (!in (from, dominant[static_cast<std::size_t> (v)]))
+      continue;
+    const Eigen::Vector3d p = mesh.vertices.row (v).transpose ();
+    for (Eigen::Index f : faces)
+      best = std::min (best, pointTriangleDistance (p, mesh.vertices.row (mesh.faces (f, 0)).transpose (),
+                                                   mesh.vertices.row (mesh.faces (f, 1)).transpose (),
+                                                   mesh.vertices.row (mesh.faces (f, 2)).transpose ()));
+  }
+  return best;
+}
+
+// The rest A-pose with both arms turned towards the body (about the forward axis at the
+// shoulders) until the hands are gap (metres) from the thighs; bisection on the angle.
+inline Pose
+handsNearThighs (const PoseableTemplate& poseable, double gap, double& achieved)
+{
+  const std::vector<int> dominant = poseable.dominantJoint ();
+  const std::vector<int> hands{left_wrist, right_wrist}, legs{left_hip, right_hip, left_knee, right_knee, pelvis};
+  auto poseAt = [&] (double degrees) {
+    Pose p;
+    const double a = degrees * 3.14159265358979323846 / 180.0;
+    p.rotations[left_shoulder] = Eigen::AngleAxisd (-a, Eigen::Vector3d::UnitZ ());
+    p.rotations[right_shoulder] = Eigen::AngleAxisd (a, Eigen::Vector3d::UnitZ ());
+    return p;
+  };
+  double lo = 0.0, hi = 60.0;  // lo: hands farther than gap, hi: closer
+  for (int i = 0; i < 24; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double d = partDistance (poseable.posed (poseAt (mid)), dominant, hands, legs);
+    (d > gap ? lo : hi) = mid;
+  }
+  const Pose p = poseAt (lo);
+  achieved = partDistance (poseable.posed (p), dominant, hands, legs);
+  return p;
+}
+
+inline void
+save (const std::string& path, const TriangleMesh& mesh)
+{
+  saveMeshPLY (path, mesh);
+}
+
+} // namespace detail
+
+/** \brief Generates (or finds) every benchmark template in dir and returns the list; log gets
+  * one line per template made. Data files missing from data_dir are left out with a line. */
+inline std::vector<SurfaceTestTemplate>
+makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
+                          const std::function<void (const std::string&)>& log)
+{
+  std::vector<SurfaceTestTemplate> out;
+  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+  const TriangleMesh& base = poseable.restMesh ();
+  const TriangleMesh walking = poseable.posed (poseable.presetPose ("walking"));
+  const double top = detail::topOf (base), height = detail::heightOf (base);
+
+  auto refined = [&] (const std::string& name, const RefinedMesh& r, bool held_out, const std::string& note) {
+    SurfaceTestTemplate t;
+    t.name = name;
+    t.path = dir + "/" + name + ".ply";
+    t.scan_mesh = dir + "/" + name + "_walking.ply";
+    t.held_out = held_out;
+    t.note = note;
+    detail::save (t.path, r.mesh);
+    TriangleMesh posed = r.mesh;
+    posed.vertices = replayRefinement (r, walking.vertices);
+    detail::save (t.scan_mesh, posed);
+    log (name + ": " + std::to_string (r.mesh.numVertices ()) + " vertices, " + std::to_string (r.mesh.numFaces ()) +
+         " triangles");
+    out.push_back (t);
+  };
+
+  SurfaceTestTemplate d;
+  d.name = "default";
+  d.path = dir + "/default.ply";
+  d.note = "MakeHuman base mesh (Debian assimp-testmodels), A-pose";
+  detail::save (d.path, base);
+  out.push_back (d);
+
+  // Head (top 15 % of the height, chin to crown) one 1-to-4 step denser: 4x the vertex density.
+  const RefinedMesh head = refineRegion (base, [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; });
+  refined ("head_4x", head, false, "default, head 4x denser (1-to-4 split above the chin)");
+  const RefinedMesh head16 = refineRegion (head.mesh, [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; });
+  {
+    TriangleMesh posed_head = head.mesh;
+    posed_head.vertices = replayRefinement (head, walking.vertices);
+    SurfaceTestTemplate t;
+    t.name = "head_16x";
+    t.path = dir + "/head_16x.ply";
+    t.scan_mesh = dir + "/head_16x_walking.ply";
+    t.held_out = true;
+    t.note = "default, head 16x denser (two 1-to-4 splits): 41 % of the vertices on the head, as in issue 21";
+    detail::save (t.path, head16.mesh);
+    TriangleMesh posed = head16.mesh;
+    posed.vertices = replayRefinement (head16, posed_head.vertices);
+    detail::save (t.scan_mesh, posed);
+    log ("head_16x: " + std::to_string (head16.mesh.numVertices ()) + " vertices");
+    out.push_back (t);
+  }
+  const RefinedMesh even1 = splitLongestEdges (base, 4 * base.numFaces ());
+  refined ("even_107k", even1, false, "default, every edge split once (1-to-4)");
+  TriangleMesh posed1 = even1.mesh;
+  posed1.vertices = replayRefinement (even1, walking.vertices);
+  {
+    const RefinedMesh even200 = splitLongestEdges (even1.mesh, 200000);
+    SurfaceTestTemplate t;
+    t.name = "even_200k";
+    t.path = dir + "/even_200k.ply";
+    t.scan_mesh = dir + "/even_200k_walking.ply";
+    t.held_out = true;
+    t.note = "even_107k with its longest edges split to 200K triangles";
+    detail::save (t.path, even200.mesh);
+    TriangleMesh posed = even200.mesh;
+    posed.vertices = replayRefinement (even200, posed1.vertices);
+    detail::save (t.scan_mesh, posed);
+    log ("even_200k: " + std::to_string (even200.mesh.numVertices ()) + " vertices");
+    out.push_back (t);
+    const RefinedMesh even428 = splitLongestEdges (even1.mesh, 4 * even1.mesh.numFaces ());
+    TriangleMesh posed428 = even428.mesh;
+    posed428.vertices = replayRefinement (even428, posed1.vertices);
+    for (const auto& [name, faces] : {std::pair<std::string, Eigen::Index>{"even_500k", 500000},
+                                      std::pair<std::string, Eigen::Index>{"even_1m", 1000000}}) {
+      const RefinedMesh r = splitLongestEdges (even428.mesh, faces);
+      SurfaceTestTemplate e;
+      e.name = name;
+      e.path = dir + "/" + name + ".ply";
+      e.scan_mesh = dir + "/" + name + "_walking.ply";
+      e.held_out = true;
+      e.note = "even_107k split 1-to-4 again, then its longest edges to " + std::to_string (faces / 1000) + "K triangles";
+      detail::save (e.path, r.mesh);
+      TriangleMesh posed = r.mesh;
+      posed.vertices = replayRefinement (r, posed428.vertices);
+      detail::save (e.scan_mesh, posed);
+      log (name + ": " + std::to_string (r.mesh.numVertices ()) + " vertices");
+      out.push_back (e);
+    }
+  }
+  {
+    SurfaceTestTemplate t;
+    t.name = "t_pose";
+    t.path = dir + "/t_pose.ply";
+    t.held_out = true;
+    t.note = "default reposed by the simulator to its t_pose preset";
+    detail::save (t.path, poseable.posed (poseable.presetPose ("t_pose")));
+    out.push_back (t);
+    double gap = 0.0;
+    const Pose a = detail::handsNearThighs (poseable, 0.015, gap);
+    SurfaceTestTemplate s;
+    s.name = "a_pose_hands_1.5cm";
+    s.path = dir + "/a_pose_hands.ply";
+    s.note = "default, arms turned in until the hands are " + std::to_string (static_cast<int> (std::round (gap * 1000.0))) +
+             " mm from the thighs";
+    detail::save (s.path, poseable.posed (a));
+    log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm");
+    out.push_back (s);
+  }
+  auto data = [&] (const std::string& name, const std::string& file, bool held_out, const std::string& up,
+                   const std::string& scan, const std::string& note) {
+    if (!std::ifstream (file).good ()) {
+      log (name + ": " + file + " not found, left out");
+      return;
+    }
+    SurfaceTestTemplate t;
+    t.name = name;
+    t.path = file;
+    t.held_out = held_out;
+    t.up = up;
+    t.scan_mesh = scan.empty () ? file : scan;
+    t.scan_pose = scan.empty () ? "rest" : "other frame";
+    t.note = note;
+    out.push_back (t);
+  };
+  data ("HUMAN.blend", "/usr/share/assimp/models/BLEND/HUMAN.blend", false, "z", "",
+        "Debian assimp-testmodels, Z up, ~10.7 units tall");
+  data ("ama_bouncing", data_dir + "/ama_bouncing/source.obj", false, "y", data_dir + "/ama_bouncing/whole_target.obj",
+        "../shared/data, clothed man");
+  data ("ama_jumping", data_dir + "/ama_jumping_noise/mesh_0000_source.obj", true, "y", "", "../shared/data");
+  data ("bodies_apose/01", data_dir + "/bodies_apose/01.obj", true, "y", "", "../shared/data, another person");
+  data ("bodies_apose/09", data_dir + "/bodies_apose/09.obj", true, "y", "", "../shared/data, genus 1");
+  data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", true, "y", "", "../shared/data, 0.17 units tall");
+  return out;
+}
+
+} // namespace tools
+} // namespace autopose
