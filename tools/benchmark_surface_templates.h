@@ -90,7 +90,7 @@ handsNearThighs (const PoseableTemplate& poseable, double gap, double& achieved)
     return p;
   };
   double lo = 0.0, hi = 60.0;  // lo: hands farther than gap, hi: closer
-  for (int i = 0; i < 24; ++i) {
+  for (int i = 0; i < 14; ++i) {  // 60 / 2^14 degrees
     const double mid = 0.5 * (lo + hi);
     const double d = partDistance (poseable.posed (poseAt (mid)), dominant, hands, legs);
     (d > gap ? lo : hi) = mid;
@@ -184,8 +184,7 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
     const RefinedMesh even428 = splitLongestEdges (even1.mesh, 4 * even1.mesh.numFaces ());
     TriangleMesh posed428 = even428.mesh;
     posed428.vertices = replayRefinement (even428, posed1.vertices);
-    for (const auto& [name, faces] : {std::pair<std::string, Eigen::Index>{"even_500k", 500000},
-                                      std::pair<std::string, Eigen::Index>{"even_1m", 1000000}}) {
+    for (const auto& [name, faces] : {std::pair<std::string, Eigen::Index>{"even_500k", 500000}}) {
       const RefinedMesh r = splitLongestEdges (even428.mesh, faces);
       SurfaceTestTemplate e;
       e.name = name;
