@@ -9,6 +9,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/units.h>
+#include <autopose/simulation/motion_retargeting.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
 
@@ -21,6 +22,7 @@
 #include "visualizer_teardown.h"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,7 +42,14 @@ printHelp (const char* name)
   print_info ("  where options are:\n");
   print_info ("     -i mesh         = scan this mesh instead of the default template (no posing then)\n");
   print_info ("     -pose name      = pose preset: rest t_pose arms_raised walking knee_raised arms_crossed crouch,\n"
-              "                       random (with -pose_seed), or all (with -vis/-screenshot: every preset side by side)\n");
+              "                       issue 19's classes: arms_up hands_joined_overhead tree_pose heel_to_buttock\n"
+              "                       kneeling_arms_raised deep_squat lunge_arm_overhead hands_on_hips fighting_stance,\n"
+              "                       random (with -pose_seed), or all / hard (with -vis/-screenshot: the first seven /\n"
+              "                       the nine of issue 19 side by side)\n");
+  print_info ("     -bvh file.bvh   = pose from a motion-capture clip instead (retargeted onto the template's rig,\n"
+              "                       doc/simulation.md), e.g. /usr/share/assimp/models/BVH/01_01.bvh\n");
+  print_info ("     -frame n        = frame of -bvh, 0-based (default: "); print_value ("0"); print_info (")\n");
+  print_info ("     -frames \"a b c\" = with -bvh and -vis/-screenshot: those frames side by side\n");
   print_info ("     -pose_seed n    = seed of -pose random (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_amount a  = fraction of the joint ranges for -pose random, 0..1 (default: "); print_value ("0.7"); print_info (")\n");
   print_info ("     -shape s        = body shape: template, another (another person), random (default: "); print_value ("template"); print_info (")\n");
@@ -108,18 +117,22 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
-  static const autopose::CommandLineOptions command_line{{"-cameras", "-depth_noise", "-distance", "-i", "-motion", "-motion_seed", "-outlier_distance", "-outliers", "-points", "-pose", "-pose_amount", "-pose_seed", "-screenshot", "-seed", "-shape", "-shape_seed", "-sigma", "-unit"}, {"-vis"}};
+  static const autopose::CommandLineOptions command_line{{"-bvh", "-cameras", "-depth_noise", "-frame", "-frames", "-distance", "-i", "-motion", "-motion_seed", "-outlier_distance", "-outliers", "-points", "-pose", "-pose_amount", "-pose_seed", "-screenshot", "-seed", "-shape", "-shape_seed", "-sigma", "-unit"}, {"-vis"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
   const std::vector<int> pcd = parse_file_extension_argument (argc, argv, ".pcd");
   std::string input, pose_name, shape_name = "template", cameras_name = "front", motion_arg = "none", unit_name = "m";
-  std::string screenshot;
+  std::string screenshot, bvh, frames_arg;
+  int frame = 0;
   int pose_seed = 1, shape_seed = 1, motion_seed = 1, seed = 1, points = 20000, depth_noise = 0;
   double pose_amount = 0.7, distance = 2.5, sigma_mm = 0.0, outliers = 0.0, outlier_mm = 150.0;
   parse_argument (argc, argv, "-i", input);
   parse_argument (argc, argv, "-pose", pose_name);
+  parse_argument (argc, argv, "-bvh", bvh);
+  parse_argument (argc, argv, "-frame", frame);
+  parse_argument (argc, argv, "-frames", frames_arg);
   parse_argument (argc, argv, "-pose_seed", pose_seed);
   parse_argument (argc, argv, "-pose_amount", pose_amount);
   parse_argument (argc, argv, "-shape", shape_name);
@@ -139,14 +152,33 @@ main (int argc, char** argv)
   const bool vis = find_switch (argc, argv, "-vis") || !screenshot.empty ();
   if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
     return 1;
-  const bool all_poses = pose_name == "all";
+  if (!bvh.empty () && !pose_name.empty ()) {
+    print_error ("-bvh and -pose both choose the pose; give one.\n");
+    return 1;
+  }
+  if (!frames_arg.empty () && bvh.empty ()) {
+    print_error ("-frames needs -bvh file.bvh.\n");
+    return 1;
+  }
+  std::vector<int> gallery_frames;
+  {
+    std::istringstream in (frames_arg);
+    int f;
+    while (in >> f)
+      gallery_frames.push_back (f);
+    if (!frames_arg.empty () && (gallery_frames.empty () || !in.eof ())) {
+      print_error ("-frames needs frame numbers separated by spaces, e.g. \"0 500 1000\" (got '%s').\n", frames_arg.c_str ());
+      return 1;
+    }
+  }
+  const bool all_poses = pose_name == "all" || pose_name == "hard" || !gallery_frames.empty ();
   if (pcd.size () != 1 && !all_poses) {
     print_error ("Need exactly one output file ending in .pcd (got %zu).\n", pcd.size ());
     printHelp (argv[0]);
     return 1;
   }
   if (all_poses && !vis) {
-    print_error ("-pose all only makes a picture: add -vis or -screenshot f.png.\n");
+    print_error ("-pose all / hard and -frames only make a picture: add -vis or -screenshot f.png.\n");
     return 1;
   }
   if (points < 0 || pose_seed < 0 || shape_seed < 0 || motion_seed < 0 || seed < 0) {
@@ -169,15 +201,16 @@ main (int argc, char** argv)
     tt.tic ();
     autopose::TriangleMesh mesh;
     bool posed = false;
-    std::vector<autopose::TriangleMesh> gallery;  // -pose all
+    std::vector<autopose::TriangleMesh> gallery;  // -pose all, -frames
+    std::vector<std::string> gallery_names;
     if (!input.empty ()) {
-      if (!pose_name.empty () || shape_name != "template") {
-        print_error ("-pose and -shape need the default template (it has the skeleton); drop -i %s.\n", input.c_str ());
+      if (!pose_name.empty () || !bvh.empty () || shape_name != "template") {
+        print_error ("-pose, -bvh and -shape need the default template (it has the skeleton); drop -i %s.\n", input.c_str ());
         return 1;
       }
       mesh = autopose::loadMesh (input);
     }
-    else if (pose_name.empty () && shape_name == "template")
+    else if (pose_name.empty () && bvh.empty () && shape_name == "template")
       mesh = autopose::loadDefaultTemplate ();
     else {
       const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
@@ -190,13 +223,36 @@ main (int argc, char** argv)
         print_error ("Unknown -shape '%s'; use template, another or random.\n", shape_name.c_str ());
         return 1;
       }
-      if (all_poses) {
-        for (const auto& name : autopose::PoseableTemplate::presetNames ())
+      std::unique_ptr<autopose::MotionClip> clip;
+      std::unique_ptr<autopose::MotionRetargeter> motion;
+      if (!bvh.empty ()) {
+        clip = std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (bvh));
+        motion = std::make_unique<autopose::MotionRetargeter> (poseable, *clip);
+        print_info ("Motion "); print_value ("%s", bvh.c_str ()); print_info (": "); print_value ("%d", clip->numFrames ());
+        print_info (" frames, "); print_value ("%s", motion->mapping ().convention.c_str ());
+        print_info (", scale %.4f\n", motion->scale ());
+        for (int f : gallery_frames.empty () ? std::vector<int>{frame} : gallery_frames)
+          if (f < 0 || f >= clip->numFrames ()) {
+            print_error ("-frame %d is outside the clip's frames 0 .. %d (%s).\n", f, clip->numFrames () - 1, bvh.c_str ());
+            return 1;
+          }
+      }
+      if (all_poses && motion) {
+        for (int f : gallery_frames) {
+          gallery.push_back (poseable.posed (motion->pose (f), shape));
+          gallery_names.push_back ("frame " + std::to_string (f));
+        }
+      }
+      else if (all_poses) {
+        gallery_names = pose_name == "hard" ? autopose::PoseableTemplate::hardPresetNames () : autopose::PoseableTemplate::presetNames ();
+        for (const auto& name : gallery_names)
           gallery.push_back (poseable.posed (poseable.presetPose (name), shape));
       }
       else {
         autopose::Pose pose;
-        if (pose_name == "random")
+        if (motion)
+          pose = motion->pose (frame);
+        else if (pose_name == "random")
           pose = poseable.randomPose (static_cast<std::uint64_t> (pose_seed), pose_amount);
         else if (!pose_name.empty ())
           pose = poseable.presetPose (pose_name);
@@ -210,10 +266,13 @@ main (int argc, char** argv)
       pcl::visualization::PCLVisualizer viewer ("autopose_simulate: pose presets");
       const autopose::tools::VisualizerTeardown teardown (viewer);
       viewer.setBackgroundColor (1, 1, 1);
-      const auto names = autopose::PoseableTemplate::presetNames ();
+      const auto& names = gallery_names;
       for (std::size_t k = 0; k < gallery.size (); ++k) {
         autopose::TriangleMesh m = gallery[k];
-        m.vertices.col (0).array () += 1.3 * static_cast<double> (k);
+        // Side by side: each body's box centred on its slot (a clip's frames wander about).
+        const Eigen::RowVector3d centre = 0.5 * (m.vertices.colwise ().minCoeff () + m.vertices.colwise ().maxCoeff ());
+        m.vertices.col (0).array () += 1.3 * static_cast<double> (k) - centre.x ();
+        m.vertices.col (2).array () -= centre.z ();
         addMesh (viewer, m, "pose_" + names[k], 1.0);
         const Eigen::Vector3d lo = m.vertices.colwise ().minCoeff ().transpose ();
         viewer.addText3D (names[k], pcl::PointXYZ (static_cast<float> (1.3 * k - 0.35), -0.15f, 0.0f), 0.08, 0.1, 0.1, 0.1,

@@ -198,12 +198,140 @@ eulerXYZ (double x, double y, double z)
   return rotZ (z) * rot (Eigen::Vector3d::UnitY (), y) * rotX (x);
 }
 
+// Both arms straight up beside the head (issue 19 class 2).
+void
+armsUp (PoseBuilder& b)
+{
+  b.localBoth (left_clavicle, rotZ (25));
+  b.aimBoth (left_shoulder, Eigen::Vector3d (0.12, 1, 0.02));
+  b.aimBoth (left_elbow, Eigen::Vector3d (0.08, 1, 0.04));
+  b.aimBoth (left_wrist, Eigen::Vector3d (0.05, 1, 0.06));
+}
+
+// Upper arms almost vertical, forearms and hands inward: the finger tips meet above the head.
+void
+handsJoinedOverhead (PoseBuilder& b)
+{
+  b.localBoth (left_clavicle, rotZ (20));
+  b.aimBoth (left_shoulder, Eigen::Vector3d (0.1, 1, 0.05));
+  b.aimBoth (left_elbow, Eigen::Vector3d (-0.6, 0.8, 0.05));
+  b.aimBoth (left_wrist, Eigen::Vector3d (-0.45, 1, 0.05));
+}
+
+// The nine presets of the failure classes of issue 19 (contact, raised limbs, kneeling, one-camera
+// occlusion); false when name is none of them.
+bool
+hardPreset (PoseBuilder& b, const std::string& name)
+{
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitY ();
+  if (name == "arms_up")
+    armsUp (b);
+  else if (name == "hands_joined_overhead")
+    handsJoinedOverhead (b);
+  else if (name == "tree_pose") {
+    // Standing on the right leg, the left thigh out to the side, the left sole against the
+    // inside of the right knee (toes down); hands joined overhead (class 3).
+    handsJoinedOverhead (b);
+    b.aim (left_hip, Eigen::Vector3d (0.75, -0.6, 0.25));
+    b.aim (left_knee, Eigen::Vector3d (-0.95, -0.29, -0.13));
+    Eigen::Matrix3d sole_inward;  // rest X -> -Z, rest Y (the sole's normal is -Y) -> +X, rest Z (toes) -> -Y
+    sole_inward << 0, 1, 0, 0, 0, -1, -1, 0, 0;
+    b.keepGlobal (left_ankle, Eigen::Quaterniond (sole_inward));
+  }
+  else if (name == "heel_to_buttock") {
+    // The left lower leg folded back, the heel near the buttock (class 4).
+    b.local (left_hip, rotX (5));
+    b.local (left_knee, rotX (140));
+    b.local (left_ankle, rotX (30));
+  }
+  else if (name == "kneeling_arms_raised") {
+    // Both knees and shins on the floor, upright torso, both arms raised (class 5).
+    b.localBoth (left_knee, rotX (90));
+    b.localBoth (left_ankle, rotX (70));
+    b.localBoth (left_clavicle, rotZ (20));
+    b.aimBoth (left_shoulder, Eigen::Vector3d (0.5, 1, 0.05));
+    b.aimBoth (left_elbow, Eigen::Vector3d (0.3, 1, 0.1));
+    b.aimBoth (left_wrist, Eigen::Vector3d (0.25, 1, 0.1));
+  }
+  else if (name == "deep_squat") {
+    // Hips far below the knees' height is not reached by skinning: thighs just below horizontal,
+    // knees folded, heels down, torso leaning forward, arms forward for balance.
+    b.local (spine, rotX (25));
+    b.local (chest, rotX (10));
+    b.local (neck, rotX (-25));
+    b.localBoth (left_hip, rotX (-100) * rotZ (15));
+    b.localBoth (left_knee, rotX (125));
+    b.keepGlobal (left_ankle);
+    b.keepGlobal (right_ankle);
+    b.aimBoth (left_shoulder, Eigen::Vector3d (0.15, -0.1, 1));
+    b.aimBoth (left_elbow, Eigen::Vector3d (0.05, 0, 1));
+    b.aimBoth (left_wrist, Eigen::Vector3d (0.0, -0.1, 1));
+  }
+  else if (name == "lunge_arm_overhead") {
+    // Wide lunge, left leg forward (shin vertical), right leg far back on its toes; the right arm
+    // over the head, the left one forward (class 7).
+    b.local (left_hip, rotX (-80));
+    b.local (left_knee, rotX (80));
+    b.keepGlobal (left_ankle);
+    b.local (right_hip, rotX (50));
+    b.local (right_knee, rotX (15));
+    b.keepGlobal (right_ankle, rotX (40));
+    b.aim (right_shoulder, Eigen::Vector3d (-0.15, 1, 0));
+    b.aim (right_elbow, Eigen::Vector3d (0.25, 1, 0));
+    b.aim (right_wrist, Eigen::Vector3d (0.45, 1, 0));
+    b.aim (left_shoulder, Eigen::Vector3d (0.2, -0.3, 1));
+    b.aim (left_elbow, Eigen::Vector3d (0.1, -0.1, 1));
+  }
+  else if (name == "hands_on_hips") {
+    // Elbows out to the sides and slightly back, hands on the waist, fingers forward (class 6).
+    b.aimBoth (left_shoulder, Eigen::Vector3d (0.155, -0.215, -0.06));
+    b.aimBoth (left_elbow, Eigen::Vector3d (-0.1, -0.12, 0.05));
+    b.aimBoth (left_wrist, Eigen::Vector3d (-0.15, -0.35, 1));
+  }
+  else if (name == "fighting_stance") {
+    // Boxing guard: left foot forward, knees slightly bent, the fists at the chin, both forearms
+    // in front of the chest (class 6).
+    b.local (spine, rot (up, -10));
+    b.local (left_hip, rotX (-20));
+    b.local (left_knee, rotX (20));
+    b.keepGlobal (left_ankle);
+    b.local (right_hip, rotX (15) * rotZ (-5));
+    b.local (right_knee, rotX (15));
+    b.keepGlobal (right_ankle);
+    b.aim (left_shoulder, Eigen::Vector3d (0.05, -0.45, 0.9));
+    b.aim (left_elbow, Eigen::Vector3d (-0.3, 0.95, 0.1));
+    b.aim (left_wrist, Eigen::Vector3d (-0.3, 0.6, 0.5));
+    b.aim (right_shoulder, Eigen::Vector3d (-0.12, -0.6, 0.75));
+    b.aim (right_elbow, Eigen::Vector3d (0.35, 0.9, 0.2));
+    b.aim (right_wrist, Eigen::Vector3d (0.3, 0.7, 0.4));
+  }
+  else
+    return false;
+  return true;
+}
+
 } // namespace
 
 std::vector<std::string>
 PoseableTemplate::presetNames ()
 {
   return {"rest", "t_pose", "arms_raised", "walking", "knee_raised", "arms_crossed", "crouch"};
+}
+
+std::vector<std::string>
+PoseableTemplate::hardPresetNames ()
+{
+  return {"arms_up", "hands_joined_overhead", "tree_pose", "heel_to_buttock", "kneeling_arms_raised",
+          "deep_squat", "lunge_arm_overhead", "hands_on_hips", "fighting_stance"};
+}
+
+std::vector<std::string>
+PoseableTemplate::allPresetNames ()
+{
+  std::vector<std::string> names = presetNames ();
+  for (const auto& n : hardPresetNames ())
+    names.push_back (n);
+  return names;
 }
 
 Pose
@@ -260,9 +388,9 @@ PoseableTemplate::presetPose (const std::string& name) const
     b.keepGlobal (right_ankle);
     b.localBoth (left_shoulder, rotX (-50));
   }
-  else {
+  else if (!hardPreset (b, name)) {
     std::string names;
-    for (const auto& n : presetNames ())
+    for (const auto& n : allPresetNames ())
       names += (names.empty () ? "" : ", ") + n;
     throw InputError ("unknown pose preset '" + name + "'; use one of: " + names);
   }

@@ -1,6 +1,8 @@
 # Tests of autopose_simulation.
 autopose_add_test(test_scan_simulation SOURCES test_scan_simulation.cpp DEPS autopose_simulation TIMEOUT 60)
 autopose_add_test(test_poseable_template SOURCES test_poseable_template.cpp DEPS autopose_simulation TIMEOUT 60)
+autopose_add_test(test_motion_retargeting SOURCES test_motion_retargeting.cpp DEPS autopose_simulation TIMEOUT 60)
+autopose_add_test(test_hard_presets SOURCES test_hard_presets.cpp DEPS autopose_simulation TIMEOUT 120)
 # Smoke runs of the simulation tools (exit codes; the library behaviour is tested above).
 if(TARGET autopose_simulate)
   add_test(NAME autopose_simulate_help COMMAND autopose_simulate -h)

@@ -146,6 +146,17 @@ public:
   static std::vector<std::string>
   presetNames ();
 
+  /** \brief Names of the presets of issue 19's failure classes (contact, raised limbs, kneeling,
+    * occlusion): arms_up, hands_joined_overhead, tree_pose, heel_to_buttock, kneeling_arms_raised,
+    * deep_squat, lunge_arm_overhead, hands_on_hips, fighting_stance. Kept apart from presetNames ()
+    * so that the existing benchmark sets stay as they are. */
+  static std::vector<std::string>
+  hardPresetNames ();
+
+  /** \brief presetNames () followed by hardPresetNames (). */
+  static std::vector<std::string>
+  allPresetNames ();
+
   /** \brief A named pose preset for this skeleton (bone directions are aimed at fixed world
     * directions, so presets adapt to the joint layout). The feet stay on the rest floor.
     * \throws InputError naming the preset and listing the valid names when unknown */
