@@ -11,5 +11,6 @@ autopose_add_library(common
     src/cloud_downsampling.cpp
     src/text_io.cpp
     src/command_line.cpp
+    src/progress.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_filters assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

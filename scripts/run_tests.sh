@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # README command (b): install every dependency, build, and run the whole test suite.
-# Usage: bash scripts/run_tests.sh [build-dir]      (env: AUTOPOSE_SANITIZE=ON for ASan+UBSan)
+# Usage: bash scripts/run_tests.sh [build-dir]
+# Environment: AUTOPOSE_SANITIZE=ON builds with ASan+UBSan; AUTOPOSE_REQUIRE_DATA=1 makes a missing
+# shared data folder (../shared/data, research-only) a failure instead of a skip; AUTOPOSE_DATA_DIR
+# points the tests at another data folder at run time; AUTOPOSE_EXPECT_SKIPS=1 (CI's second run)
+# fails the run unless some tests were skipped.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
@@ -12,4 +16,19 @@ cmake --build "$build" --parallel "$(nproc)"
 runner=()
 if [ -z "${DISPLAY:-}" ]; then runner=(xvfb-run -a -s "-screen 0 1280x1024x24"); fi
 cd "$build"
-"${runner[@]}" ctest --output-on-failure --parallel "$(nproc)" --timeout 900
+log="$build/Testing/run_tests.log"
+mkdir -p "$(dirname "$log")"
+set +e
+"${runner[@]}" ctest --output-on-failure --parallel "$(nproc)" --timeout 900 2>&1 | tee "$log"
+rc=${PIPESTATUS[0]}
+set -e
+skipped=$(grep -c '(Skipped)$' "$log" || true)
+if [ "$skipped" -gt 0 ]; then
+  echo "[run_tests] $skipped tests skipped: without the shared data folder (AUTOPOSE_DATA_DIR) they cannot run;"
+  echo "            set AUTOPOSE_REQUIRE_DATA=1 to make that a failure"
+fi
+if [ "${AUTOPOSE_EXPECT_SKIPS:-0}" = "1" ] && [ "$skipped" -eq 0 ]; then
+  echo "[run_tests] AUTOPOSE_EXPECT_SKIPS=1 but no test was skipped: a test read the hidden data folder?" >&2
+  exit 1
+fi
+exit "$rc"

@@ -1,5 +1,10 @@
 # ctest helper: runs COMMAND (a ;-list), checks its exit code against EXPECT_EXIT (0 or non-zero:
-# "fail") and its output against EXPECT_REGEX.
+# "fail") and its output against EXPECT_REGEX. With DATA_DIR / DATA_FILES: skipped when the shared
+# data folder is missing (shared_data_check.cmake).
+include(${CMAKE_CURRENT_LIST_DIR}/shared_data_check.cmake)
+if(AUTOPOSE_DATA_SKIP)
+  return()
+endif()
 execute_process(COMMAND ${COMMAND} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
 if(EXPECT_EXIT STREQUAL "fail")

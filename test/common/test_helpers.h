@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the autopose_common tests: crafted meshes and a scratch folder in the build tree.
 
+#include "shared_data.h"      // AUTOPOSE_SKIP_WITHOUT_DATA, sharedDataPath
 #include "synthetic_meshes.h"  // icosphere, torus, box, merge
 
 #include <autopose/common/triangle_mesh.h>
@@ -70,15 +71,15 @@ cube ()
   return m;
 }
 
-/** Path to a file of the shared data folder; fails the test (never skips) when the folder is missing. */
+/** Path to a file of the shared data folder. The test starts with AUTOPOSE_SKIP_WITHOUT_DATA
+  * (shared_data.h); a test that forgot it fails here instead of reading a missing folder. */
 inline std::string
 dataFile (const std::string& relative)
 {
-  const std::filesystem::path dir (AUTOPOSE_DATA_DIR);
-  EXPECT_TRUE (std::filesystem::is_directory (dir))
-      << "The shared data folder '" << dir.string () << "' is missing: these tests read the real scans from it "
-      << "(configure with -DAUTOPOSE_DATA_DIR=<folder> if it lives elsewhere).";
-  return (dir / relative).string ();
+  EXPECT_TRUE (std::filesystem::is_directory (sharedDataDir ()))
+      << "The shared data folder '" << sharedDataDir ().string () << "' is missing and the test does not "
+      << "start with AUTOPOSE_SKIP_WITHOUT_DATA (test/common/shared_data.h).";
+  return sharedDataPath (relative);
 }
 
 } // namespace test

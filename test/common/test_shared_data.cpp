@@ -1,6 +1,7 @@
 // Every file of the shared data folder loads with the counts its README gives; the template
 // checks give the README's verdicts; the default template is what the issue promises.
-// The folder comes from AUTOPOSE_DATA_DIR; a missing folder fails these tests (never skips).
+// The folder comes from AUTOPOSE_DATA_DIR; a missing folder skips these tests (shared_data.h; a
+// failure under AUTOPOSE_REQUIRE_DATA=1).
 
 #include "test_helpers.h"
 
@@ -19,6 +20,7 @@ namespace at = autopose::test;
 
 TEST (SharedData, MeshCountsFromTheReadme)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
   struct Expected
   {
     const char* file;
@@ -59,6 +61,7 @@ TEST (SharedData, MeshCountsFromTheReadme)
 
 TEST (SharedData, PiecesAndGenusFromTheReadme)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "single_view_capture/source.obj", "ama_bouncing_partial");
   // README: watertight, genus 0.
   for (const char* f : {"ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "bodies_apose/01.obj"}) {
     const auto r = validateMesh (loadMesh (at::dataFile (f)));
@@ -89,6 +92,7 @@ TEST (SharedData, PiecesAndGenusFromTheReadme)
 
 TEST (SharedData, FourPieceBodyIsRejectedAsTemplateButIsACloud)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("bodies_apose/20.obj");
   const std::string path = at::dataFile ("bodies_apose/20.obj");
   auto mesh = loadMesh (path);
   try {
@@ -106,6 +110,7 @@ TEST (SharedData, FourPieceBodyIsRejectedAsTemplateButIsACloud)
 
 TEST (SharedData, GenusOneBodyIsAcceptedWithAWarning)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("bodies_apose/09.obj");
   const std::string path = at::dataFile ("bodies_apose/09.obj");
   auto mesh = loadMesh (path);
   testing::internal::CaptureStderr ();
@@ -118,6 +123,7 @@ TEST (SharedData, GenusOneBodyIsAcceptedWithAWarning)
 
 TEST (SharedData, KinectFrameDropsItsNaNs)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("kinect_person/person.pcd");
   const auto cloud = loadCloud (at::dataFile ("kinect_person/person.pcd"));
   EXPECT_EQ (cloud->size (), 242749u);  // README: 242,749 valid points of 640 x 480
   EXPECT_TRUE (cloud->is_dense);
@@ -125,6 +131,7 @@ TEST (SharedData, KinectFrameDropsItsNaNs)
 
 TEST (SharedData, OddScaleBodyLoadsAsIs)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("bodies_apose/13.obj");
   // README: 0.17 units tall; the library works in the input's units and does not rescale.
   const auto mesh = loadMesh (at::dataFile ("bodies_apose/13.obj"));
   const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();

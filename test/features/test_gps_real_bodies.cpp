@@ -1,6 +1,8 @@
 // GPS embeddings of one person in two poses (AMA "bouncing", vertex i <-> vertex i) agree.
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include "embedding_test_utils.h"
 
 #include <autopose/common/mesh_io.h>
@@ -18,12 +20,6 @@ std::string
 dataFile (const std::string& name)
 {
   return std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/" + name;
-}
-
-bool
-haveData ()
-{
-  return std::ifstream (dataFile ("source.obj")).good () && std::ifstream (dataFile ("whole_target.obj")).good ();
 }
 
 // RMS of the relative change of edge lengths between two meshes of the same connectivity: how
@@ -46,9 +42,7 @@ metricDistortion (const autopose::TriangleMesh& a, const autopose::TriangleMesh&
 
 TEST (GPSRealBodies, TwoPosesOfOnePersonAgreeAfterAlignment)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data not found: expected " << dataFile ("source.obj") << " and "
-                  << dataFile ("whole_target.obj") << " (AUTOPOSE_DATA_DIR)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
   const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
   ASSERT_EQ (source.numVertices (), target.numVertices ());
@@ -86,8 +80,7 @@ TEST (GPSRealBodies, ResampledLikeTheTemplateAgreeToo)
   // The template path: 25,000 area-uniform samples of the source; the same barycentric locations
   // on the target pose are the ground-truth counterparts. The samples are i.i.d. (noisier than
   // mesh vertices, doc/gps.md) but 2.5x denser; same bound and reasoning as above.
-  if (!haveData ())
-    GTEST_FAIL () << "real data not found: expected " << dataFile ("source.obj") << " (AUTOPOSE_DATA_DIR)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const autopose::TriangleMesh source = autopose::loadMesh (dataFile ("source.obj"));
   const autopose::TriangleMesh target = autopose::loadMesh (dataFile ("whole_target.obj"));
   const autopose::MeshSamples samples = autopose::sampleMeshUniform (source, 25000, 42);

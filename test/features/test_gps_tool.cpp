@@ -3,6 +3,8 @@
 // unset, see test/features/CMakeLists.txt).
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <autopose/features/gps_signature.h>
 
 #include <pcl/io/pcd_io.h>
@@ -49,8 +51,7 @@ TEST (GPSTool, HelpAndBadInput)
 
 TEST (GPSTool, WritesSignaturesAndANonBlankScreenshot)
 {
-  if (!std::ifstream (source ()).good ())
-    GTEST_FAIL () << "real data not found: " << source ();
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
   const std::string dir = AUTOPOSE_BINARY_DIR;
   const std::string pcd = dir + "/test_gps_tool.pcd", png = dir + "/test_gps_tool.png";
   std::remove (pcd.c_str ());
@@ -99,5 +100,5 @@ main (int argc, char** argv)
     }
     tool = argv[1];
   }
-  return RUN_ALL_TESTS ();
+  return autopose::test::suiteExitCode (RUN_ALL_TESTS ());
 }

@@ -17,19 +17,20 @@ endif()
 # rejector -> gradient flow), built and run on ama_bouncing's partial cloud.
 add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
 target_link_libraries(pose_example PRIVATE autopose_registration autopose_features autopose_surface autopose_common pcl_filters autopose_build_flags)
-add_test(NAME test_pose_example COMMAND pose_example ${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
+autopose_add_data_test(test_pose_example FILES ama_bouncing/source.obj ama_bouncing/target_pc.obj TIMEOUT 120
+  COMMAND $<TARGET_FILE:pose_example> ${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
   ${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj ${CMAKE_BINARY_DIR}/pose_example_posed.ply)
-set_tests_properties(test_pose_example PROPERTIES TIMEOUT 120)
 # Smoke runs of autopose_pose (the screenshot one needs a display: scripts/run_tests.sh wraps ctest in xvfb-run).
 if(TARGET autopose_pose)
-  add_test(NAME test_pose_tool_refuses_kinect COMMAND ${CMAKE_COMMAND} -DMODE=refuse -DTOOL=$<TARGET_FILE:autopose_pose>
+  autopose_add_data_test(test_pose_tool_refuses_kinect FILES ama_bouncing/source.obj kinect_person/person.pcd TIMEOUT 180
+    COMMAND ${CMAKE_COMMAND} -DMODE=refuse -DTOOL=$<TARGET_FILE:autopose_pose>
     -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/kinect_person/person.pcd
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_kinect.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
-  add_test(NAME test_pose_tool_screenshot COMMAND ${CMAKE_COMMAND} -DMODE=screenshot -DTOOL=$<TARGET_FILE:autopose_pose>
+  autopose_add_data_test(test_pose_tool_screenshot FILES ama_bouncing/source.obj ama_bouncing/target_pc.obj TIMEOUT 180
+    COMMAND ${CMAKE_COMMAND} -DMODE=screenshot -DTOOL=$<TARGET_FILE:autopose_pose>
     -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_out.ply -DPNG=${CMAKE_BINARY_DIR}/pose_tool_out.png
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
-  set_tests_properties(test_pose_tool_refuses_kinect test_pose_tool_screenshot PROPERTIES TIMEOUT 180)
 endif()
 autopose_add_test(test_extrema_default_template SOURCES test_extrema_default_template.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
@@ -45,8 +46,10 @@ endif()
 autopose_add_test(test_extrema_embedding_fit SOURCES test_extrema_embedding_fit.cpp DEPS autopose_registration TIMEOUT 60)
 # -- posing: a bad -rounds value is refused with a message (check_pose_tool.cmake) --
 if(TARGET autopose_pose)
+  # The inputs are never read (refused before any work): the default template and a scan path that need not exist.
+  set(_unread_scan ${CMAKE_BINARY_DIR}/pose_tool_unread_scan.pcd)
   add_test(NAME test_pose_tool_bad_rounds COMMAND ${CMAKE_COMMAND} -DMODE=bad_rounds -DTOOL=$<TARGET_FILE:autopose_pose>
-    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
+    -DTEMPLATE=default -DSCAN=${_unread_scan}
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_rounds.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
   set_tests_properties(test_pose_tool_bad_rounds PROPERTIES TIMEOUT 60)
 endif()
@@ -69,15 +72,15 @@ if(TARGET autopose_pose)
     list(GET bad 1 value)
     string(REGEX REPLACE "^-" "" name "${option}")
     add_test(NAME test_pose_tool_bad_${name} COMMAND ${CMAKE_COMMAND} -DMODE=bad_option -DOPTION=${option} -DVALUE=${value}
-      -DTOOL=$<TARGET_FILE:autopose_pose> -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
-      -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_${name}.ply
+      -DTOOL=$<TARGET_FILE:autopose_pose> -DTEMPLATE=default -DSCAN=${_unread_scan}
+      -DOUT=${CMAKE_BINARY_DIR}/pose_tool_bad_${name}.ply
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
     set_tests_properties(test_pose_tool_bad_${name} PROPERTIES TIMEOUT 60)
   endforeach()
   # -screenshot without a display: refused before any work (VTK would abort the process at the end)
   add_test(NAME test_pose_tool_no_display COMMAND ${CMAKE_COMMAND} -DMODE=bad_option -DOPTION=-screenshot
     -DVALUE=${CMAKE_BINARY_DIR}/pose_tool_no_display.png -DTOOL=$<TARGET_FILE:autopose_pose>
-    -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
+    -DTEMPLATE=default -DSCAN=${_unread_scan}
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_no_display.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
   set_tests_properties(test_pose_tool_no_display PROPERTIES TIMEOUT 60 ENVIRONMENT "DISPLAY=")
 endif()

@@ -1,6 +1,8 @@
 // Smoke and format tests of the autopose_correspond tool (run as a child process).
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include "../common/tool_runner.h"
 
 #include <cstdio>
@@ -47,8 +49,7 @@ TEST (CorrespondTool, HelpAndBadInput)
 
 TEST (CorrespondTool, WritesLabelledLines)
 {
-  if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const std::string out = tmp ("bouncing.txt");
   std::remove (out.c_str ());
   ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + out + " -samples 5000"), 0);
@@ -87,8 +88,7 @@ TEST (CorrespondTool, WritesLabelledLines)
 
 TEST (CorrespondTool, KinectRefusedWithMissingList)
 {
-  if (!exists (kData + "/kinect_person/person.pcd"))
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "kinect_person/person.pcd");
   const std::string out = tmp ("kinect.txt");
   EXPECT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/kinect_person/person.pcd " + out + " -samples 5000"), 1);
   std::ifstream f (out);
@@ -109,8 +109,7 @@ TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
 {
   if (!std::getenv ("DISPLAY"))
     GTEST_FAIL () << "no DISPLAY (the test runner wraps ctest in xvfb-run -a)";
-  if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const std::string png = tmp ("shot.png");
   std::remove (png.c_str ());
   ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + tmp ("shot.txt") +
@@ -195,8 +194,7 @@ labelledTemplateVertices (const std::string& path)
 // that is not one is refused, and the output is not written.
 TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
 {
-  if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
   const std::string derived = tmp ("derived.txt"), given = tmp ("given.txt");
   std::remove (derived.c_str ());
@@ -224,8 +222,7 @@ TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
 // (VTK would abort the process when the window opens, after the matching).
 TEST (CorrespondTool, OutputAndDisplayCheckedFirst)
 {
-  if (!exists (kData + "/ama_bouncing/source.obj"))
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
   EXPECT_EQ (run (bodies + tmp ("no_such_folder/x.txt")), 1);
   const std::string out = tmp ("no_display.txt");

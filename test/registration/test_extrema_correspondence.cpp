@@ -3,6 +3,8 @@
 // shows only head to chest (must be refused).
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/registration/correspondence_rejection_extrema.h>
@@ -62,12 +64,6 @@ transformed (const Cloud& in, const Eigen::Matrix3f& linear, const Eigen::Vector
   return out;
 }
 
-bool
-haveData ()
-{
-  return std::ifstream (kData + "/ama_bouncing/source.obj").good ();
-}
-
 // Distance (fraction of height) between the scan point labelled e and where the template's
 // extremity truth_of_e lands (vertex i -> i).
 double
@@ -84,8 +80,7 @@ labelError (Estimation& est, const Cloud& target_truth, Extremity e, Extremity t
 
 TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   Estimation est;
   est.setInputSource (b.source);
@@ -118,8 +113,7 @@ TEST (ExtremaCorrespondence, BouncingAllFiveLabelledWithinFivePercent)
 
 TEST (ExtremaCorrespondence, PaperEmbeddingFitAgreesOnBouncing)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   auto embed = [] (const Cloud& c) {
     const Eigen::MatrixX3d p = autopose::cloudToPoints (c);
@@ -146,8 +140,7 @@ TEST (ExtremaCorrespondence, PaperEmbeddingFitAgreesOnBouncing)
 
 TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   Eigen::Matrix3f mirror = Eigen::Matrix3f::Identity ();
   mirror (0, 0) = -1.0f;
@@ -168,8 +161,7 @@ TEST (ExtremaCorrespondence, MirroredTargetLabelledByItsOwnLeft)
 
 TEST (ExtremaCorrespondence, RigidMotionOfTargetChangesNothing)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   const Eigen::Matrix3f r =
       (Eigen::AngleAxisf (2.1f, Eigen::Vector3f (0.3f, 1.0f, -0.2f).normalized ())).toRotationMatrix ();
@@ -197,8 +189,7 @@ TEST (ExtremaCorrespondence, RigidMotionOfTargetChangesNothing)
 
 TEST (ExtremaCorrespondence, Deterministic)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   pcl::Correspondences c1, c2;
   for (pcl::Correspondences* c : {&c1, &c2}) {
@@ -218,8 +209,7 @@ TEST (ExtremaCorrespondence, Deterministic)
 TEST (ExtremaCorrespondence, KinectHeadToChestIsRefused)
 {
   const std::string path = kData + "/kinect_person/person.pcd";
-  if (!haveData () || !std::ifstream (path).good ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "kinect_person/person.pcd");
   Estimation est;
   est.setInputSource (bouncing ().source);
   est.setInputTarget (autopose::loadCloud (path));
@@ -236,8 +226,7 @@ TEST (ExtremaCorrespondence, KinectHeadToChestIsRefused)
 
 TEST (ExtremaCorrespondence, EmptyAndTinyInputsGiveNothing)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   Estimation est;
   est.setInputSource (bouncing ().source);
   Cloud::Ptr tiny (new Cloud);
@@ -279,8 +268,7 @@ TEST (ExtremaCorrespondence, RejectorKeepsExtremitiesDropsOutliers)
 
 TEST (ExtremaCorrespondence, ReciprocalIsASubsetKeepingTheFive)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Bodies& b = bouncing ();
   Estimation est;
   est.setInputSource (b.source);
@@ -371,8 +359,7 @@ TEST (ExtremaCorrespondence, NeighbourhoodRejectorDropsAPairOnTheWrongSide)
 
 TEST (ExtremaCorrespondence, TargetInAnotherUnitIsLabelledAtItsScale)
 {
-  if (!haveData ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << kData;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   // The target shrunk 10x (like bodies_apose/13.obj, 0.17 units tall): more than 5x off the
   // template's size, so it is taken to be in another unit. The scale is exactly 0.1 and the labels
   // must be the same body places as on the unscaled target (ground truth, first test).
@@ -408,8 +395,7 @@ TEST (ExtremaCorrespondence, TargetInAnotherUnitIsLabelledAtItsScale)
 TEST (ExtremaCorrespondence, SideViewWithAHandOnTheHipIsTheHeadAndFeet)
 {
   const std::string path = kData + "/ama_bouncing_partial/color_mesh_0040.ply";
-  if (!std::ifstream (path).good ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing_partial/color_mesh_0040.ply");
   const Bodies& b = bouncing ();
   Cloud::Ptr scan = autopose::loadCloud (path);
   float lo = 1e9f, hi = -1e9f;

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/triangle_mesh.h>
@@ -478,9 +480,8 @@ TEST (ExtremaPartial, HiddenExtremityIsNamedMissing)
 
 TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("kinect_person/person.pcd");
   const std::string path = kData + "/kinect_person/person.pcd";
-  if (!std::ifstream (path).good ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
@@ -513,9 +514,8 @@ TEST (ExtremaPartial, KinectHeadToChestStaysRefused)
 // 15) the refusal must name what was found and exactly the two hands as missing (not all five).
 TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_jumping_noise/mesh_0000_source.obj");
   const std::string path = kData + "/ama_jumping_noise/mesh_0000_source.obj";
-  if (!std::ifstream (path).good ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   autopose::registration::ExtremaParameters parameters;
@@ -542,9 +542,8 @@ TEST (ExtremaPartial, TooFewCandidatesNamesWhatWasFound)
 // at the elbow or the hip falls short by 0.3 m or more), and the head must be the top of the body.
 TEST (ExtremaPartial, ContactRetryLabelsTheForearmsAgainstTheTorso)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_jumping_noise/mesh_0000_source.obj");
   const std::string path = kData + "/ama_jumping_noise/mesh_0000_source.obj";
-  if (!std::ifstream (path).good ())
-    GTEST_FAIL () << "real data missing (tests read AUTOPOSE_DATA_DIR, default ../shared/data): " << path;
   const TemplateSetup& s = setup ();
   ExtremaMatcher m;
   ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();

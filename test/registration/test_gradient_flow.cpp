@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <Eigen/Geometry>
 
 #include <pcl/point_types.h>
@@ -66,17 +68,11 @@ vertexRms (const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
   return std::sqrt ((a - b).rowwise ().squaredNorm ().mean ());
 }
 
-bool
-haveData ()
-{
-  return std::ifstream (kData + "source.obj").good ();
-}
-
 } // namespace
 
 TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespondences)
 {
-  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   Registration reg;
   reg.setTemplateBundle (f.bundle);
@@ -121,7 +117,7 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
 
 TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   pcl::PointCloud<pcl::PointXYZ> out1, out2;
   for (auto* out : {&out1, &out2})
@@ -140,7 +136,7 @@ TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
 
 TEST (NonRigidGradientFlowRegistration, RecoversPureRigidMotion)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   const Eigen::Matrix3d R = Eigen::AngleAxisd (0.7, Eigen::Vector3d (0.3, 1.0, -0.2).normalized ()).toRotationMatrix ();
@@ -169,7 +165,7 @@ TEST (NonRigidGradientFlowRegistration, RecoversPureRigidMotion)
 
 TEST (NonRigidGradientFlowRegistration, RefusesMissingInputs)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   Registration reg;
   pcl::PointCloud<pcl::PointXYZ> out;
@@ -206,7 +202,7 @@ meanEdgeLength (const TriangleMesh& m)
 
 TEST (NonRigidGradientFlowRegistration, RecoversTheScaleOfAScaledCopy)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   const double s = 1.25;
@@ -231,7 +227,7 @@ TEST (NonRigidGradientFlowRegistration, RecoversTheScaleOfAScaledCopy)
 
 TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   // A person 8 % larger, posed with a RIGID pre-alignment: only the deformation can take up the
@@ -271,7 +267,7 @@ TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
 
 TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   // 60 exact pairs of a rigidly moved template, 6 of them re-pointed at the vertex farthest from
@@ -414,7 +410,7 @@ TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
 
 TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   // The full ama_bouncing target with Gaussian noise of 20 mm per coordinate (seeded), exact
   // pairs. With cloud_neighbours = 8 each mesh->cloud anchor is the mean of 8 nearest scan
@@ -450,7 +446,7 @@ TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
 
 TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   // ama_bouncing source -> whole_target with 60 exact pairs, 12 of them made loose like the
@@ -509,7 +505,7 @@ TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
 
 TEST (NonRigidGradientFlowRegistration, NormalLineRuleKeepsTheUnseenSideOfASingleView)
 {
-  ASSERT_TRUE (haveData ());
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   const TriangleMesh& tpl = f.bundle->template_mesh;
   const TriangleMesh& target = f.target;

@@ -18,6 +18,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <Eigen/Geometry>
 
 #include <pcl/point_types.h>
@@ -162,7 +164,7 @@ TEST (NonRigidGradientFlowRegistration, ExtremityScaleOfTheTemplatesOwnWalkingBo
 TEST (NonRigidGradientFlowRegistration, UsesTheExtremityScaleOfItsEstimation)
 {
   const std::string data = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
-  ASSERT_TRUE (std::ifstream (data + "source.obj").good ()) << "missing " << data << " (../shared/data)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
   // The same person in another pose (ama_bouncing, vertex i <-> i), 15 % larger and moved:
   // the true scale is 1.15 exactly.
   const TriangleMesh source = loadMesh (data + "source.obj");

@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <pcl/point_types.h>
 
 #include <algorithm>
@@ -29,13 +31,6 @@ using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXY
 namespace {
 
 const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
-
-bool
-haveData ()
-{
-  return std::ifstream (kData + "source.obj").good () && std::ifstream (kData + "target_pc.obj").good () &&
-         std::ifstream (kData + "whole_target.obj").good ();
-}
 
 /** Labelled-extremity error of the estimator's current labelling against the truth: the largest
   * distance of a labelled scan point from the truth position of its template extremity. */
@@ -60,7 +55,7 @@ labellingError (const Estimation& est, const TriangleMesh& source, const Eigen::
 
 TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
 {
-  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
   const TriangleMesh source = loadMesh (kData + "source.obj");
   const TriangleMesh truth = loadMesh (kData + "whole_target.obj");  // vertex i = where source vertex i lands
   const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");
@@ -133,7 +128,7 @@ TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
   EXPECT_TRUE (c.empty ());
   // Hypotheses that cannot be posed (empty sets) make align fail with a message, not a crash.
   Registration reg;
-  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
   const TriangleMesh source = loadMesh (kData + "source.obj");
   reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
       loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
@@ -154,7 +149,7 @@ TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelli
   // confidence is at most 1). Through the estimator path
   // (setCorrespondenceEstimation) align must test the variants and keep the right one: the
   // labelling itself, which the first test checks against the truth on this scan.
-  ASSERT_TRUE (haveData ()) << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
   const TriangleMesh source = loadMesh (kData + "source.obj");
   const TriangleMesh truth = loadMesh (kData + "whole_target.obj");
   const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "shared_data.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,8 +64,7 @@ figure (const std::string& output, const std::string& pattern)
 
 TEST (PoseToolChecks, MillimetreScanReportsMillimetres)
 {
-  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good () && std::ifstream (kData + "whole_target.obj").good ())
-      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
   const std::string dir = scratch ();
   // The partial cloud and its truth, both in millimetres; the template stays in metres.
   auto cloud = autopose::loadCloud (kData + "target_pc.obj");
@@ -91,8 +92,7 @@ TEST (PoseToolChecks, MillimetreScanReportsMillimetres)
 
 TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblem)
 {
-  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good ())
-      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/target_pc.obj");
   // A watertight sphere passes the mesh checks but has no head, hands or feet: the refusal must
   // blame the template (not "the scan does not show a whole body") and write nothing.
   const std::string dir = scratch ();
@@ -107,8 +107,7 @@ TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblem)
 
 TEST (PoseToolChecks, FitOffTheScanIsNotWritten)
 {
-  ASSERT_TRUE (std::ifstream (kData + "target_pc.obj").good ())
-      << "missing " << kData << " (the shared data folder, see ../shared/data/README.md)";
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/target_pc.obj");
   // Three copies of the person 2 m apart: whichever one the template is posed to, two thirds of
   // the scan lie metres from it, so the median scan point is far off (the gate: 2 % of the height)
   // and nothing may be written.

@@ -111,11 +111,13 @@ TEST (ControlMesh, DefaultTemplate)
 
 TEST (ControlMesh, AmaBouncingSource)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
   expectGoodControlMesh (autopose::loadMesh (autopose::test::dataFile ("ama_bouncing/source.obj")), 1000);
 }
 
 TEST (ControlMesh, GenusOneBodyKeepsGenusOneOrIsRefused)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("bodies_apose/09.obj");
   const TriangleMesh body = autopose::loadMesh (autopose::test::dataFile ("bodies_apose/09.obj"));
   const autopose::MeshValidationReport v = autopose::validateMesh (body);
   ASSERT_EQ (v.genus, 1) << "the data README says 09.obj is of genus 1";

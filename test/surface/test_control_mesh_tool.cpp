@@ -5,6 +5,7 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/surface/template_bundle.h>
 
+#include "../common/shared_data.h"  // suiteExitCode
 #include "../common/synthetic_meshes.h"
 #include "../common/tool_runner.h"
 
@@ -116,5 +117,5 @@ main (int argc, char** argv)
     return 1;
   }
   tool_path = argv[1];
-  return RUN_ALL_TESTS ();
+  return autopose::test::suiteExitCode (RUN_ALL_TESTS ());
 }

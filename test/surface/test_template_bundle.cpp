@@ -216,6 +216,7 @@ TEST (TemplateBundle, DefaultTemplate)
 
 TEST (TemplateBundle, AmaBouncingSource)
 {
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
   expectValidBundle (
       autopose::buildTemplateBundle (autopose::loadMesh (autopose::test::dataFile ("ama_bouncing/source.obj"))));
 }

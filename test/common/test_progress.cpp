@@ -1,0 +1,98 @@
+// autopose::Progress: plain lines in a log (a stage start, the end; updates rate-limited), one
+// rewritten line on a terminal, nothing when quiet.
+
+#include <autopose/common/progress.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+namespace {
+
+/** Everything written to a temporary stream by f (Progress&). */
+template <typename F>
+std::string
+capture (autopose::Progress::Mode mode, F f)
+{
+  std::FILE* file = std::tmpfile ();
+  {
+    autopose::Progress progress ("task", file, mode);
+    f (progress);
+  }
+  std::rewind (file);
+  std::string text;
+  for (int c = std::fgetc (file); c != EOF; c = std::fgetc (file))
+    text += static_cast<char> (c);
+  std::fclose (file);
+  return text;
+}
+
+} // namespace
+
+TEST (Progress, PlainLinesForAStageAndTheEndOnly)
+{
+  const std::string text = capture (autopose::Progress::Mode::plain, [] (autopose::Progress& p) {
+    p.stage ("volume", 2, 3);
+    for (int i = 1; i <= 1000; ++i)
+      p.iteration (i, 1000, "energy change", 1.0 / i);  // well under 10 s: no line of its own
+    p.finish ("converged");
+  });
+  EXPECT_EQ (std::count (text.begin (), text.end (), '\n'), 2) << text;
+  EXPECT_EQ (text.find ('\r'), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] volume (2/3)"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] converged"), std::string::npos) << text;
+  EXPECT_NE (text.find (" s\n"), std::string::npos) << text;  // the elapsed time ends each line
+}
+
+TEST (Progress, TerminalRewritesOneLine)
+{
+  const std::string text = capture (autopose::Progress::Mode::terminal, [] (autopose::Progress& p) {
+    p.stage ("a much longer first stage name");
+    p.stage ("short");
+    p.fraction (0.5);
+  });  // finished by the destructor
+  EXPECT_EQ (std::count (text.begin (), text.end (), '\n'), 1) << text;  // only the final newline
+  EXPECT_EQ (text.back (), '\n');
+  EXPECT_GE (std::count (text.begin (), text.end (), '\r'), 3) << text;
+  // The shorter line blanks the tail of the longer one before it.
+  const std::size_t short_line = text.find ("\r[task] short");
+  ASSERT_NE (short_line, std::string::npos) << text;
+  const std::size_t next = text.find ('\r', short_line + 1);
+  const std::string line = text.substr (short_line + 1, next - short_line - 1);
+  EXPECT_GE (line.size (), std::string ("[task] a much longer first stage name  0.0 s").size ()) << line;
+}
+
+TEST (Progress, FractionAndIterationTexts)
+{
+  // Terminal updates are shown at most every 0.1 s: each one waits that long.
+  const auto wait = [] { std::this_thread::sleep_for (std::chrono::milliseconds (150)); };
+  const std::string text = capture (autopose::Progress::Mode::terminal, [&] (autopose::Progress& p) {
+    p.stage ("flow");
+    wait ();
+    p.fraction (1.7);  // clamped
+    wait ();
+    p.iteration (3, 0, "step", 0.5);
+    wait ();
+    p.iteration (4, 200, "energy change", 0.00123);
+    p.finish ();
+    p.finish ("twice");  // idempotent: no second end line
+  });
+  EXPECT_NE (text.find ("[task] flow: 100 %"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] flow: iteration 3, step 0.5"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] flow: iteration 4/200, energy change 0.00123"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] done"), std::string::npos) << text;
+  EXPECT_EQ (text.find ("twice"), std::string::npos) << text;
+}
+
+TEST (Progress, QuietWritesNothing)
+{
+  EXPECT_TRUE (capture (autopose::Progress::Mode::quiet, [] (autopose::Progress& p) {
+                 p.stage ("x", 1, 2);
+                 p.iteration (3, 0, "step", 0.5);
+                 p.finish ("end");
+               }).empty ());
+}
