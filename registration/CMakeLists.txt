@@ -6,6 +6,9 @@ set(AUTOPOSE_REGISTRATION_SOURCES)
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_body_graph.cpp
   src/extrema_detection.cpp
+  src/extrema_scan_labelling.cpp
+  src/extrema_subset_fit.cpp
+  src/extrema_labelling_messages.cpp
   src/extrema_extension.cpp
   src/extrema_matcher.cpp
   src/extrema_correspondence_estimation.cpp

@@ -168,122 +168,154 @@ toCloud (const Eigen::MatrixX3d& nodes, const std::vector<int>& subset)
   return cloud;
 }
 
-} // namespace
-
-void
-buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& parameters, BodyGraph& graph)
+/** The valid points in their own principal frame (centred on their centroid, PCA axes), with its
+  * bounding box. The voxel grid lives in this frame, with cell boundaries at multiples of the voxel
+  * size from the centroid, so that the same body moved rigidly gives the same nodes and graph (axis
+  * sign flips of the frame map this grid onto itself). */
+struct PrincipalFrame
 {
-  graph = BodyGraph ();
-  graph.node_of_point.assign (static_cast<std::size_t> (points.rows ()), -1);
-  std::vector<int> valid;
-  valid.reserve (static_cast<std::size_t> (points.rows ()));
-  for (Eigen::Index i = 0; i < points.rows (); ++i)
-    if (points.row (i).allFinite ())
-      valid.push_back (static_cast<int> (i));
-  const int k = std::max (2, parameters.k_neighbours);
-  if (static_cast<int> (valid.size ()) <= k)
-    return;
-
-  // The voxel grid lives in the points' own principal frame, with cell boundaries at multiples of
-  // the voxel size from their centroid: the same body moved rigidly then gives the same nodes and
-  // graph (an axis-aligned grid gave other nodes, other extended correspondences and a different
-  // pose: simulated arms_crossed, 10 mm vertex error unmoved, 40 mm under a random motion). Axis
-  // sign flips of the principal frame map this grid onto itself.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero ();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity ();
+  Eigen::MatrixX3d frame;  ///< per input point, NaN rows for invalid ones
+  Eigen::Vector3d lo, hi;  ///< bounding box in the frame
+  double diagonal = 0.0;   ///< of that box
+
+  /** The cell corner at or below lo on the centroid-anchored lattice of this cell size. */
+  Eigen::Vector3d
+  gridOrigin (double cell) const
+  {
+    return (cell * (lo / cell).array ().floor ()).matrix ();
+  }
+};
+
+PrincipalFrame
+principalFrame (const Eigen::MatrixX3d& points, const std::vector<int>& valid)
+{
+  PrincipalFrame f;
   for (int i : valid)
-    mean += points.row (i).transpose ();
-  mean /= static_cast<double> (valid.size ());
+    f.mean += points.row (i).transpose ();
+  f.mean /= static_cast<double> (valid.size ());
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero ();
   for (int i : valid) {
-    const Eigen::Vector3d d = points.row (i).transpose () - mean;
+    const Eigen::Vector3d d = points.row (i).transpose () - f.mean;
     covariance += d * d.transpose ();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca (covariance);
-  const Eigen::Matrix3d axes = pca.eigenvectors ();
-  Eigen::MatrixX3d frame = Eigen::MatrixX3d::Constant (points.rows (), 3, std::numeric_limits<double>::quiet_NaN ());
+  f.axes = pca.eigenvectors ();
+  f.frame = Eigen::MatrixX3d::Constant (points.rows (), 3, std::numeric_limits<double>::quiet_NaN ());
   for (int i : valid)
-    frame.row (i) = (points.row (i) - mean.transpose ()) * axes;
-  Eigen::Vector3d frame_lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
-  Eigen::Vector3d frame_hi = -frame_lo;
+    f.frame.row (i) = (points.row (i) - f.mean.transpose ()) * f.axes;
+  f.lo = Eigen::Vector3d::Constant (std::numeric_limits<double>::max ());
+  f.hi = -f.lo;
   for (int i : valid) {
-    frame_lo = frame_lo.cwiseMin (frame.row (i).transpose ());
-    frame_hi = frame_hi.cwiseMax (frame.row (i).transpose ());
+    f.lo = f.lo.cwiseMin (f.frame.row (i).transpose ());
+    f.hi = f.hi.cwiseMax (f.frame.row (i).transpose ());
   }
-  const double diagonal = (frame_hi - frame_lo).norm ();
-  if (!(diagonal > 0.0))
-    return;
-  // Grid origin: the cell corner at or below frame_lo on the centroid-anchored lattice.
-  auto grid_origin = [&] (double cell) { return (cell * (frame_lo / cell).array ().floor ()).matrix ().eval (); };
+  f.diagonal = (f.hi - f.lo).norm ();
+  return f;
+}
 
-  // A body's surface area is about diagonal^2 / 2; refine the voxel size on the actual count.
-  // At least two points per node on average: finer voxels than the sampling leave holes in the
-  // voxel adjacency (3,000 random template samples lost an arm that way).
-  const int target = std::max (50, std::min (parameters.target_nodes, static_cast<int> (valid.size ()) / 2));
-  double size = std::sqrt (0.5 * diagonal * diagonal / target);
+/** The voxel nodes: centroid and representative (the input point nearest it) per voxel. */
+struct VoxelNodes
+{
   VoxelResult vox;
+  double size = 0.0;           ///< the final voxel size
+  Eigen::Vector3d lo;          ///< the final grid's origin
+  Eigen::MatrixX3d centroid;
+  std::vector<int> representative;
+};
+
+/** Voxel size for about target nodes: a body's surface area is about diagonal^2 / 2, refined on the
+  * actual count (at most four tries, within 15 %). */
+void
+voxelNodes (const Eigen::MatrixX3d& points, const std::vector<int>& valid, const PrincipalFrame& f, int target,
+            VoxelNodes& out)
+{
+  double size = std::sqrt (0.5 * f.diagonal * f.diagonal / target);
   std::vector<std::array<std::int64_t, 3>> cells;
   for (int iteration = 0; iteration < 4; ++iteration) {
-    voxelize (frame, valid, grid_origin (size), size, cells, vox);
-    const double ratio = static_cast<double> (vox.count) / target;
+    voxelize (f.frame, valid, f.gridOrigin (size), size, cells, out.vox);
+    const double ratio = static_cast<double> (out.vox.count) / target;
     if (ratio > 0.85 && ratio < 1.15)
       break;
     size *= std::sqrt (ratio);
   }
-  graph.voxel_size = size;
-  const Eigen::Vector3d lo = grid_origin (size);
-
-  const int n = vox.count;
-  Eigen::MatrixX3d centroid = Eigen::MatrixX3d::Zero (n, 3);
+  out.size = size;
+  out.lo = f.gridOrigin (size);
+  const int n = out.vox.count;
+  out.centroid = Eigen::MatrixX3d::Zero (n, 3);
   std::vector<int> count (static_cast<std::size_t> (n), 0);
   for (int i : valid) {
-    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
-    centroid.row (v) += points.row (i);
+    const int v = out.vox.voxel_of_point[static_cast<std::size_t> (i)];
+    out.centroid.row (v) += points.row (i);
     ++count[static_cast<std::size_t> (v)];
   }
   for (int v = 0; v < n; ++v)
-    centroid.row (v) /= static_cast<double> (count[static_cast<std::size_t> (v)]);
-  std::vector<int> representative (static_cast<std::size_t> (n), -1);
+    out.centroid.row (v) /= static_cast<double> (count[static_cast<std::size_t> (v)]);
+  out.representative.assign (static_cast<std::size_t> (n), -1);
   std::vector<double> best (static_cast<std::size_t> (n), std::numeric_limits<double>::max ());
   for (int i : valid) {
-    const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
-    const double d = (points.row (i) - centroid.row (v)).squaredNorm ();
+    const int v = out.vox.voxel_of_point[static_cast<std::size_t> (i)];
+    const double d = (points.row (i) - out.centroid.row (v)).squaredNorm ();
     if (d < best[static_cast<std::size_t> (v)]) {
       best[static_cast<std::size_t> (v)] = d;
-      representative[static_cast<std::size_t> (v)] = i;
+      out.representative[static_cast<std::size_t> (v)] = i;
     }
   }
-  if (n <= k)
-    return;
+}
 
-  // Neighbours: nodes in the 26 adjacent voxels (a radius graph of about 1.7 voxels, found by
-  // cell lookup instead of kd-tree queries, which cost 10x more here). When the size search above
-  // stopped without converging, the last voxels were made with the size before the last update:
-  // their cells on the final grid are then those of each voxel's first point (a collision keeps
-  // the first voxel, the others keep cell 0), as the hashed version always did.
-  std::vector<std::array<std::int64_t, 3>> cell;
-  CellLookup stale;
-  const bool current = vox.size == size;
-  if (current)
-    cell = vox.cell;
-  else {
-    cell.assign (static_cast<std::size_t> (n), std::array<std::int64_t, 3>{{0, 0, 0}});
-    stale.reset ({{kKeyMask, kKeyMask, kKeyMask}});  // hashed
-    int inserted = 0;
-    for (int i : valid) {
-      if (inserted == n)
-        break;
-      const int v = vox.voxel_of_point[static_cast<std::size_t> (i)];
-      const auto c = cellOf (frame, i, lo, size);
-      if (stale.emplace (c, v).second) {
-        cell[static_cast<std::size_t> (v)] = c;
-        ++inserted;
-      }
+/** Each node's cell on the final grid and the cell lookup. When the size search stopped without
+  * converging, the voxels were made with the size before its last update: their cells on the final
+  * grid are then those of each voxel's first point (a collision keeps the first voxel, the others
+  * keep cell 0), in a hashed lookup (stale). */
+const CellLookup&
+finalCells (const PrincipalFrame& f, const std::vector<int>& valid, const VoxelNodes& nodes,
+            std::vector<std::array<std::int64_t, 3>>& cell, CellLookup& stale)
+{
+  const int n = nodes.vox.count;
+  if (nodes.vox.size == nodes.size) {
+    cell = nodes.vox.cell;
+    return nodes.vox.lookup;
+  }
+  cell.assign (static_cast<std::size_t> (n), std::array<std::int64_t, 3>{{0, 0, 0}});
+  stale.reset ({{kKeyMask, kKeyMask, kKeyMask}});  // hashed
+  int inserted = 0;
+  for (int i : valid) {
+    if (inserted == n)
+      break;
+    const int v = nodes.vox.voxel_of_point[static_cast<std::size_t> (i)];
+    const auto c = cellOf (f.frame, i, nodes.lo, nodes.size);
+    if (stale.emplace (c, v).second) {
+      cell[static_cast<std::size_t> (v)] = c;
+      ++inserted;
     }
   }
-  const CellLookup& node_of_cell = current ? vox.lookup : stale;
-  // Each node's larger neighbours, found once per edge and sorted by index, in its own slots (at
-  // most 26). Serial: the whole graph takes about 4 ms on 4,000 nodes, and parallel regions this
-  // small cost more than they save on a busy machine (doc/correspondence.md step 14).
+  return stale;
+}
+
+/** Node adjacency in CSR, each node's list sorted by neighbour index, as (neighbour, length). */
+struct Adjacency
+{
+  std::vector<int> offsets;
+  std::vector<std::pair<int, double>> edges;
+
+  std::pair<std::vector<std::pair<int, double>>::const_iterator, std::vector<std::pair<int, double>>::const_iterator>
+  of (int v) const
+  {
+    return std::make_pair (edges.begin () + offsets[static_cast<std::size_t> (v)],
+                           edges.begin () + offsets[static_cast<std::size_t> (v) + 1]);
+  }
+};
+
+/** Edges to the nodes of the 26 adjacent voxels (a radius graph of about 1.7 voxels, found by cell
+  * lookup: a kd-tree query costs 10x more here), without those longer than max_edge_factor x the
+  * median edge (outliers). \return false when there is no edge at all. */
+bool
+voxelAdjacency (const Eigen::MatrixX3d& centroid, const std::vector<std::array<std::int64_t, 3>>& cell,
+                const CellLookup& node_of_cell, double max_edge_factor, Adjacency& adjacency)
+{
+  const int n = static_cast<int> (centroid.rows ());
+  // Each node's larger neighbours, found once per edge and sorted by index, in its own slots.
   constexpr int kSlots = 26;
   std::vector<std::pair<int, double>> larger (static_cast<std::size_t> (n) * kSlots);
   std::vector<int> larger_count (static_cast<std::size_t> (n), 0);
@@ -304,93 +336,108 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     std::sort (first, first + found);
     larger_count[static_cast<std::size_t> (v)] = found;
   }
+  auto edge = [&] (int v, int j) -> const std::pair<int, double>& {
+    return larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)];
+  };
   std::vector<double> edge_lengths;
   edge_lengths.reserve (static_cast<std::size_t> (n) * 13);
   for (int v = 0; v < n; ++v)
     for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j)
-      edge_lengths.push_back (larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)].second);
+      edge_lengths.push_back (edge (v, j).second);
   if (edge_lengths.empty ())
-    return;
+    return false;
   std::nth_element (edge_lengths.begin (), edge_lengths.begin () + static_cast<long> (edge_lengths.size () / 2),
                     edge_lengths.end ());
-  const double max_edge = parameters.max_edge_factor * edge_lengths[edge_lengths.size () / 2];
-  // Adjacency in CSR, each node's list sorted by neighbour index: its smaller neighbours (appended
-  // in increasing order while they are visited) before its larger ones. Overlong edges are cut.
+  const double max_edge = max_edge_factor * edge_lengths[edge_lengths.size () / 2];
+  // A node's smaller neighbours (appended in increasing order while they are visited) come before
+  // its larger ones.
   std::vector<int> degree (static_cast<std::size_t> (n), 0);
   for (int v = 0; v < n; ++v)
-    for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j) {
-      const auto& edge = larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)];
-      if (!(edge.second > max_edge)) {
+    for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j)
+      if (!(edge (v, j).second > max_edge)) {
         ++degree[static_cast<std::size_t> (v)];
-        ++degree[static_cast<std::size_t> (edge.first)];
+        ++degree[static_cast<std::size_t> (edge (v, j).first)];
       }
-    }
-  std::vector<int> adjacency_offsets (static_cast<std::size_t> (n) + 1, 0);
+  adjacency.offsets.assign (static_cast<std::size_t> (n) + 1, 0);
   for (int v = 0; v < n; ++v)
-    adjacency_offsets[static_cast<std::size_t> (v) + 1] = adjacency_offsets[static_cast<std::size_t> (v)] + degree[static_cast<std::size_t> (v)];
-  std::vector<std::pair<int, double>> adjacency_edges (static_cast<std::size_t> (adjacency_offsets.back ()));
-  std::vector<int> fill (adjacency_offsets.begin (), adjacency_offsets.end () - 1);
+    adjacency.offsets[static_cast<std::size_t> (v) + 1] =
+        adjacency.offsets[static_cast<std::size_t> (v)] + degree[static_cast<std::size_t> (v)];
+  adjacency.edges.assign (static_cast<std::size_t> (adjacency.offsets.back ()), std::pair<int, double> ());
+  std::vector<int> fill (adjacency.offsets.begin (), adjacency.offsets.end () - 1);
   for (int v = 0; v < n; ++v)
     for (int j = 0; j < larger_count[static_cast<std::size_t> (v)]; ++j) {
-      const auto& edge = larger[static_cast<std::size_t> (v) * kSlots + static_cast<std::size_t> (j)];
-      if (edge.second > max_edge)
+      const auto& e = edge (v, j);
+      if (e.second > max_edge)
         continue;
-      adjacency_edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (v)]++)] = edge;
-      adjacency_edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (edge.first)]++)] = {v, edge.second};
+      adjacency.edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (v)]++)] = e;
+      adjacency.edges[static_cast<std::size_t> (fill[static_cast<std::size_t> (e.first)]++)] = {v, e.second};
     }
-  auto edges_of = [&] (int v) {
-    return std::make_pair (adjacency_edges.begin () + adjacency_offsets[static_cast<std::size_t> (v)],
-                           adjacency_edges.begin () + adjacency_offsets[static_cast<std::size_t> (v) + 1]);
-  };
+  return true;
+}
 
-  // Pieces.
-  std::vector<int> component (static_cast<std::size_t> (n), -1);
-  std::vector<int> component_size;
+/** Connected pieces of the adjacency; kept: the largest and those of at least min_size nodes. */
+struct Pieces
+{
+  std::vector<int> component;   ///< per node
+  std::vector<int> size;        ///< per piece
+  std::vector<char> kept;       ///< per piece
+  int largest = -1;
+  int kept_count = 0;
+};
+
+Pieces
+findPieces (const Adjacency& adjacency, int n, double min_component_fraction)
+{
+  Pieces p;
+  p.component.assign (static_cast<std::size_t> (n), -1);
   for (int s = 0; s < n; ++s) {
-    if (component[static_cast<std::size_t> (s)] >= 0)
+    if (p.component[static_cast<std::size_t> (s)] >= 0)
       continue;
-    const int c = static_cast<int> (component_size.size ());
-    component_size.push_back (0);
+    const int c = static_cast<int> (p.size.size ());
+    p.size.push_back (0);
     std::vector<int> stack{s};
-    component[static_cast<std::size_t> (s)] = c;
+    p.component[static_cast<std::size_t> (s)] = c;
     while (!stack.empty ()) {
       const int v = stack.back ();
       stack.pop_back ();
-      ++component_size[static_cast<std::size_t> (c)];
-      const auto range = edges_of (v);
+      ++p.size[static_cast<std::size_t> (c)];
+      const auto range = adjacency.of (v);
       for (auto e = range.first; e != range.second; ++e)
-        if (component[static_cast<std::size_t> (e->first)] < 0) {
-          component[static_cast<std::size_t> (e->first)] = c;
+        if (p.component[static_cast<std::size_t> (e->first)] < 0) {
+          p.component[static_cast<std::size_t> (e->first)] = c;
           stack.push_back (e->first);
         }
     }
   }
-  const int largest = static_cast<int> (std::max_element (component_size.begin (), component_size.end ()) -
-                                        component_size.begin ());
-  const int min_size = std::max (1, static_cast<int> (parameters.min_component_fraction * n));
-  std::vector<char> kept_component (component_size.size (), 0);
-  int pieces = 0;
-  for (std::size_t c = 0; c < component_size.size (); ++c)
-    if (component_size[c] >= min_size || static_cast<int> (c) == largest) {
-      kept_component[c] = 1;
-      ++pieces;
+  p.largest = static_cast<int> (std::max_element (p.size.begin (), p.size.end ()) - p.size.begin ());
+  const int min_size = std::max (1, static_cast<int> (min_component_fraction * n));
+  p.kept.assign (p.size.size (), 0);
+  for (std::size_t c = 0; c < p.size.size (); ++c)
+    if (p.size[c] >= min_size || static_cast<int> (c) == p.largest) {
+      p.kept[c] = 1;
+      ++p.kept_count;
     }
-  graph.pieces = pieces;
+  return p;
+}
 
-  // Bridge the kept pieces to the main one, closest gap first (occlusion splits limbs off).
-  std::vector<char> in_main (static_cast<std::size_t> (n), 0);
+struct Bridge
+{
+  int a, b;
+  double length;
+};
+
+/** Bridges the kept pieces to the main one, closest gap first, while the gap is at most max_gap
+  * (occlusion splits limbs off). in_main: per node, in the main piece after bridging. */
+void
+bridgePieces (const Eigen::MatrixX3d& centroid, const Pieces& pieces, double max_gap, std::vector<char>& in_main,
+              std::vector<Bridge>& bridges, std::vector<char>& has_bridge)
+{
+  const int n = static_cast<int> (centroid.rows ());
+  in_main.assign (static_cast<std::size_t> (n), 0);
   for (int v = 0; v < n; ++v)
-    in_main[static_cast<std::size_t> (v)] = component[static_cast<std::size_t> (v)] == largest;
-  const double max_gap = parameters.max_bridge_fraction * diagonal;
-  // Bridges follow a node's own edges, in the order they were made.
-  struct Bridge
-  {
-    int a, b;
-    double length;
-  };
-  std::vector<Bridge> bridges;
-  std::vector<char> has_bridge (static_cast<std::size_t> (n), 0);
-  for (int merge = 1; merge < pieces; ++merge) {
+    in_main[static_cast<std::size_t> (v)] = pieces.component[static_cast<std::size_t> (v)] == pieces.largest;
+  has_bridge.assign (static_cast<std::size_t> (n), 0);
+  for (int merge = 1; merge < pieces.kept_count; ++merge) {
     std::vector<int> main_nodes;
     for (int v = 0; v < n; ++v)
       if (in_main[static_cast<std::size_t> (v)])
@@ -403,7 +450,8 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     std::vector<float> d2 (1);
     pcl::PointXYZ q;
     for (int v = 0; v < n; ++v) {
-      if (in_main[static_cast<std::size_t> (v)] || !kept_component[static_cast<std::size_t> (component[static_cast<std::size_t> (v)])])
+      if (in_main[static_cast<std::size_t> (v)] ||
+          !pieces.kept[static_cast<std::size_t> (pieces.component[static_cast<std::size_t> (v)])])
         continue;
       q.getVector3fMap () = centroid.row (v).transpose ().cast<float> ();
       if (main_tree.nearestKSearch (q, 1, nn, d2) == 1 && d2[0] < best_gap) {
@@ -417,13 +465,21 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     const double len = (centroid.row (best_from) - centroid.row (best_to)).norm ();
     bridges.push_back ({best_from, best_to, len});
     has_bridge[static_cast<std::size_t> (best_from)] = has_bridge[static_cast<std::size_t> (best_to)] = 1;
-    const int c = component[static_cast<std::size_t> (best_from)];
+    const int c = pieces.component[static_cast<std::size_t> (best_from)];
     for (int v = 0; v < n; ++v)
-      if (component[static_cast<std::size_t> (v)] == c)
+      if (pieces.component[static_cast<std::size_t> (v)] == c)
         in_main[static_cast<std::size_t> (v)] = 1;
   }
+}
 
-  // Compact to the main piece.
+/** The graph of the main piece: its nodes, edges (a node's own first, then its bridges) and the
+  * node of every valid point (-1 when dropped). */
+void
+compactToMain (const VoxelNodes& nodes, const std::vector<int>& valid, const Adjacency& adjacency,
+               const std::vector<char>& in_main, const std::vector<Bridge>& bridges, const std::vector<char>& has_bridge,
+               BodyGraph& graph)
+{
+  const int n = nodes.vox.count;
   std::vector<int> new_index (static_cast<std::size_t> (n), -1);
   int m = 0;
   for (int v = 0; v < n; ++v)
@@ -432,15 +488,15 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
   graph.nodes.resize (m, 3);
   graph.representative.resize (static_cast<std::size_t> (m));
   graph.offsets.assign (static_cast<std::size_t> (m) + 1, 0);
-  graph.targets.reserve (adjacency_edges.size () + 2 * bridges.size ());
-  graph.lengths.reserve (adjacency_edges.size () + 2 * bridges.size ());
+  graph.targets.reserve (adjacency.edges.size () + 2 * bridges.size ());
+  graph.lengths.reserve (adjacency.edges.size () + 2 * bridges.size ());
   for (int v = 0; v < n; ++v) {
     const int w = new_index[static_cast<std::size_t> (v)];
     if (w < 0)
       continue;
-    graph.nodes.row (w) = centroid.row (v);
-    graph.representative[static_cast<std::size_t> (w)] = representative[static_cast<std::size_t> (v)];
-    const auto range = edges_of (v);
+    graph.nodes.row (w) = nodes.centroid.row (v);
+    graph.representative[static_cast<std::size_t> (w)] = nodes.representative[static_cast<std::size_t> (v)];
+    const auto range = adjacency.of (v);
     for (auto e = range.first; e != range.second; ++e)
       if (new_index[static_cast<std::size_t> (e->first)] >= 0) {
         graph.targets.push_back (new_index[static_cast<std::size_t> (e->first)]);
@@ -458,13 +514,54 @@ buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& param
     graph.offsets[static_cast<std::size_t> (w) + 1] = static_cast<int> (graph.targets.size ());
   }
   for (int i : valid) {
-    const int w = new_index[static_cast<std::size_t> (vox.voxel_of_point[static_cast<std::size_t> (i)])];
+    const int w = new_index[static_cast<std::size_t> (nodes.vox.voxel_of_point[static_cast<std::size_t> (i)])];
     graph.node_of_point[static_cast<std::size_t> (i)] = w;
     if (w < 0)
       ++graph.dropped_points;
   }
+}
+
+} // namespace
+
+void
+buildBodyGraph (const Eigen::MatrixX3d& points, const BodyGraphParameters& parameters, BodyGraph& graph)
+{
+  graph = BodyGraph ();
+  graph.node_of_point.assign (static_cast<std::size_t> (points.rows ()), -1);
+  std::vector<int> valid;
+  valid.reserve (static_cast<std::size_t> (points.rows ()));
+  for (Eigen::Index i = 0; i < points.rows (); ++i)
+    if (points.row (i).allFinite ())
+      valid.push_back (static_cast<int> (i));
+  const int k = std::max (2, parameters.k_neighbours);
+  if (static_cast<int> (valid.size ()) <= k)
+    return;
+  const PrincipalFrame frame = principalFrame (points, valid);
+  if (!(frame.diagonal > 0.0))
+    return;
+  // At least two points per node on average: finer voxels than the sampling leave holes in the
+  // voxel adjacency (a sparse template sampling loses an arm that way).
+  const int target = std::max (50, std::min (parameters.target_nodes, static_cast<int> (valid.size ()) / 2));
+  VoxelNodes nodes;
+  voxelNodes (points, valid, frame, target, nodes);
+  graph.voxel_size = nodes.size;
+  const int n = nodes.vox.count;
+  if (n <= k)
+    return;
+  std::vector<std::array<std::int64_t, 3>> cell;
+  CellLookup stale;
+  const CellLookup& node_of_cell = finalCells (frame, valid, nodes, cell, stale);
+  Adjacency adjacency;
+  if (!voxelAdjacency (nodes.centroid, cell, node_of_cell, parameters.max_edge_factor, adjacency))
+    return;
+  const Pieces pieces = findPieces (adjacency, n, parameters.min_component_fraction);
+  graph.pieces = pieces.kept_count;
+  std::vector<char> in_main, has_bridge;
+  std::vector<Bridge> bridges;
+  bridgePieces (nodes.centroid, pieces, parameters.max_bridge_fraction * frame.diagonal, in_main, bridges, has_bridge);
+  compactToMain (nodes, valid, adjacency, in_main, bridges, has_bridge, graph);
   // In the principal frame too (invariant to a rigid motion).
-  const Eigen::MatrixX3d node_frame = (graph.nodes.rowwise () - mean.transpose ()) * axes;
+  const Eigen::MatrixX3d node_frame = (graph.nodes.rowwise () - frame.mean.transpose ()) * frame.axes;
   graph.diagonal = (node_frame.colwise ().maxCoeff () - node_frame.colwise ().minCoeff ()).norm ();
 }
 

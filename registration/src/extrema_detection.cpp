@@ -1,5 +1,5 @@
 #include <autopose/registration/extrema_detection.h>
-#include <autopose/registration/extrema_embedding_fit.h>
+#include "extrema_labelling_detail.h"
 
 #include <Eigen/Geometry>
 
@@ -13,13 +13,9 @@
 namespace autopose {
 namespace registration {
 
-namespace {
+using namespace detail;
 
-constexpr int kH = static_cast<int> (Extremity::kHead);
-constexpr int kLH = static_cast<int> (Extremity::kLeftHand);
-constexpr int kRH = static_cast<int> (Extremity::kRightHand);
-constexpr int kLF = static_cast<int> (Extremity::kLeftFoot);
-constexpr int kRF = static_cast<int> (Extremity::kRightFoot);
+namespace {
 
 int
 argMax (const std::vector<double>& v)
@@ -52,8 +48,8 @@ ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, doubl
   * points forward). Its direction is taken from the centroid of the toe cap (nodes within
   * kToeCapFraction x head-foot of the tip) rather than from the tip node alone, its length from the
   * tip (the reliability of the side vote scales with it): the single tip node of a noisy or
-  * one-sided foot wanders sideways, the cap's centroid much less (measured, doc/correspondence.md
-  * step 4). False when a ring of the foot is not found (e.g. a foot cut by the view). */
+  * one-sided foot wanders sideways, the cap's centroid much less. False when a ring of the foot is
+  * not found (e.g. a foot cut by the view). */
 bool
 toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector<double>& distance, double length,
            double band, Eigen::Vector3d& toe)
@@ -83,6 +79,10 @@ toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector
   return true;
 }
 
+} // namespace
+
+namespace detail {
+
 double
 geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b)
 {
@@ -96,26 +96,10 @@ headFootLength (const LabelledBody& body)
   return 0.5 * (body.geodesic (kH, kLF) + body.geodesic (kH, kRF));
 }
 
-/** Relative mismatch of two 5 x 5 (or k x k) geodesic matrices, with the best scale in range. */
-double
-matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, double min_scale, double max_scale,
-                double& scale)
-{
-  double tt = 0.0, ts = 0.0, sum_t = 0.0;
-  for (Eigen::Index i = 0; i < templ.rows (); ++i)
-    for (Eigen::Index j = i + 1; j < templ.cols (); ++j) {
-      tt += templ (i, j) * templ (i, j);
-      ts += templ (i, j) * scan (i, j);
-      sum_t += templ (i, j);
-    }
-  scale = tt > 0.0 ? ts / tt : 1.0;
-  scale = std::min (max_scale, std::max (min_scale, scale));
-  double err = 0.0;
-  for (Eigen::Index i = 0; i < templ.rows (); ++i)
-    for (Eigen::Index j = i + 1; j < templ.cols (); ++j)
-      err += std::abs (scale * templ (i, j) - scan (i, j));
-  return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();
-}
+} // namespace detail
+
+namespace {
+
 
 void
 analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, const ExtremaParameters& parameters,
@@ -147,13 +131,11 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
   if (stop.min_strong_peaks > 0 && body.candidates.empty ())
     return;  // stopped (or no body): nothing to refine
   // Fewer than four strong candidates (so not even a partial labelling is possible): an extremity
-  // may touch the body (crossed arms) closer than the voxel, so hand and body share nodes and the
-  // hand's peak merges. The voxel grows with noise (the node count is fixed and a noisy shell fills
-  // more voxels: crossed arms at sigma 0 / 5 / 10 / 20 mm gave voxels of 2.0 / 2.4 / 2.8 / 3.3 cm),
-  // which is what lost both hands at sigma 10 mm. One finer graph resolves such a contact; it is
-  // kept only when it has more strong candidates, and the labelling's gates judge it as any other.
-  // Not with four: those can be labelled partially on this graph, and the finer one was measured to
-  // change such results (doc/correspondence.md step 13).
+  // may touch the body closer than the voxel, so hand and body share nodes and the hand's peak
+  // merges; the voxel grows with noise (the node count is fixed and a noisy shell fills more
+  // voxels). One finer graph resolves such a contact; it is kept only when it has more strong
+  // candidates, and the labelling's gates judge it as any other. Not with four: those can be
+  // labelled partially on this graph.
   if (!(parameters.refine_factor > 1.0) || body.graph.size () < 10)
     return;
   const int strong = strongCandidates (body, parameters.min_labelled_strength);
@@ -167,7 +149,7 @@ analyseBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding, c
     body.refined = true;
   }
   else
-    body.unused_finer = finer;  // the matcher's retry would build the same (doc/correspondence.md step 14)
+    body.unused_finer = finer;  // the matcher's retry would build the same
 }
 
 ExtremaParameters
@@ -293,8 +275,7 @@ analyseBodyOnce (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embeddin
         max_norm = std::max (max_norm, norm[static_cast<std::size_t> (v)]);
     }
     // Embedding-norm peaks (paper §2.2) only fill in when fewer than five strong geodesic peaks
-    // exist: with embeddings given, extra norm peaks (an elbow or knee of a crouch) were labelled
-    // as a hand 7-9 % of height off in 2 of 14 preset scans, and no case needed them otherwise.
+    // exist: an extra norm peak (an elbow or knee of a crouch) can be labelled as a hand.
     int strong = 0;
     for (double st : body.strength)
       strong += st >= parameters.min_labelled_strength;
@@ -373,7 +354,7 @@ sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& no
   foot_side = reliability * triple (hip_a, hip_b);
 }
 
-namespace {
+namespace detail {
 
 void
 fillLabelled (const BodyAnalysis& body, const std::array<int, kNumExtremities>& candidate_of_label, LabelledBody& out)
@@ -394,6 +375,10 @@ fillLabelled (const BodyAnalysis& body, const std::array<int, kNumExtremities>& 
                                 : geodesicBetween (out.distance[static_cast<std::size_t> (i)], out.distance[static_cast<std::size_t> (j)],
                                                    out.node[static_cast<std::size_t> (i)], out.node[static_cast<std::size_t> (j)]);
 }
+
+} // namespace detail
+
+namespace {
 
 /** Side evidence of a partial labelling (one extremity missing: node -1). A pair with both limbs
   * is voted as in sideEvidence; a single limb is voted against the body's midline: its upper arm
@@ -508,10 +493,14 @@ partialSideEvidence (const BodyGraph& graph, const LabelledBody& b, const Labell
   foot_side *= reliability;
 }
 
+} // namespace
+
+namespace detail {
+
 /** Side evidence and tip areas. With an extremity missing (node -1) the partial evidence is used;
   * template_body and scale then supply the lengths the missing head would give. */
 void
-computeSides (const BodyGraph& graph, LabelledBody& out, const LabelledBody* template_body = nullptr, double scale = 1.0)
+computeSides (const BodyGraph& graph, LabelledBody& out, const LabelledBody* template_body, double scale)
 {
   const bool partial = std::find (out.node.begin (), out.node.end (), -1) != out.node.end ();
   double length = 0.0;
@@ -552,6 +541,10 @@ fillEmbedding (const BodyAnalysis& body, LabelledBody& out)
     if (out.node[static_cast<std::size_t> (e)] >= 0)
       out.embedding.row (e) = body.node_embedding.row (out.node[static_cast<std::size_t> (e)]).leftCols (3);
 }
+
+} // namespace detail
+
+namespace {
 
 /** Head's own up axis: from the neck (the cross-section kNeckFraction x head-foot geodesic distance
   * below the crown) to the centroid of the head cap (nodes within kHeadCentreFraction). It turns
@@ -621,6 +614,10 @@ crownAlong (const BodyGraph& graph, const std::vector<double>& from_peak, double
   return best;
 }
 
+} // namespace
+
+namespace detail {
+
 /** Moves the head from the geodesic peak, which wanders over the round dome with the pose (5-7 %
   * of height), to the crown of the head cap (within kHeadCapFraction x head-foot distance of the
   * peak): the centroid of the top slab along a direction (crownAlong).
@@ -630,7 +627,7 @@ crownAlong (const BodyGraph& graph, const std::vector<double>& from_peak, double
   *   with the body frame known: along its own head axis turned by the template's head_tilt, twice
   *   (the second time from the first crown). The crown then turns with a tilted head.
   * - Otherwise (one-sided views: the head centre of a half-seen cap is biased towards the camera):
-  *   the highest node along the body's up axis, as before.
+  *   the highest node along the body's up axis.
   * Recomputes the head's distance field and geodesic row. */
 void
 refineHead (const BodyGraph& graph, LabelledBody& out, const LabelledBody* template_body)
@@ -638,12 +635,11 @@ refineHead (const BodyGraph& graph, LabelledBody& out, const LabelledBody* templ
   constexpr double kHeadCapFraction = 0.05;
   // A slab of 1.2 % of the head-foot length (2 cm, under a voxel): the flat top of the dome.
   constexpr double kSlabFraction = 0.012;
-  // Heads seen all round measure a tip area of 0.83-1.6 x the template's on the complete simulated
-  // scans, one- and three-camera views 0.37-0.82 (doc/correspondence.md step 2).
+  // A head seen all round has about the template's tip area, one seen from one side about half.
   constexpr double kOwnAxisCoverage = 0.85;
   // A head's own axis more than 60 degrees from the body's up is not a tilt but a failed estimate
   // (self-occlusion): neck and head together tilt at most about 55 degrees in the simulator's
-  // joint limits (neck 30 + head 20 forward, 15 + 15 sideways) and about 50 in people.
+  // joint limits and about 50 in people.
   const double kMaxTiltCosine = std::cos (60.0 * EIGEN_PI / 180.0);
   if (out.node[kH] < 0)
     return;
@@ -730,7 +726,7 @@ refineHead (const BodyGraph& graph, LabelledBody& out, const LabelledBody* templ
           geodesicBetween (out.distance[kH], out.distance[static_cast<std::size_t> (j)], out.node[kH], out.node[static_cast<std::size_t> (j)]);
 }
 
-} // namespace
+} // namespace detail
 
 void
 labelTemplateFromNodes (const BodyAnalysis& body, const std::array<int, kNumExtremities>& nodes, LabelledBody& out)
@@ -796,782 +792,6 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
     return false;
   }
   return true;
-}
-
-namespace {
-
-/** The left/right decision of a labelling: its margin and the margins of the other variants. */
-struct SideDecision
-{
-  double confidence = 0.0;  ///< 0..1: half the score lead of the winner over the runner-up, clamped
-  std::array<double, 4> gap{{0.0, 0.0, 0.0, 0.0}};  ///< per swap mask relative to the winner
-};
-
-/** Scores the four left/right variants of label (swap mask bit 0: hands, bit 1: feet) with
-  * score_of (variant labelling, mask), swaps label to the winner and returns its margins. */
-template <typename ScoreOf>
-SideDecision
-decideSides (std::array<int, kNumExtremities>& label, const ScoreOf& score_of)
-{
-  double score[4];
-  for (int variant = 0; variant < 4; ++variant) {
-    std::array<int, kNumExtremities> p = label;
-    if (variant & 1)
-      std::swap (p[kLH], p[kRH]);
-    if (variant & 2)
-      std::swap (p[kLF], p[kRF]);
-    score[variant] = score_of (p, variant);
-  }
-  const int winner = static_cast<int> (std::max_element (score, score + 4) - score);
-  double runner_up = -std::numeric_limits<double>::infinity ();
-  for (int v = 0; v < 4; ++v)
-    if (v != winner)
-      runner_up = std::max (runner_up, score[v]);
-  if (winner & 1)
-    std::swap (label[kLH], label[kRH]);
-  if (winner & 2)
-    std::swap (label[kLF], label[kRF]);
-  SideDecision d;
-  d.confidence = std::min (1.0, 0.5 * (score[winner] - runner_up));
-  for (int v = 0; v < 4; ++v)
-    d.gap[static_cast<std::size_t> (v ^ winner)] = 0.5 * (score[winner] - score[v]);
-  return d;
-}
-
-/** Best labelling of k of the five extremities (the others missing) among the usable candidates. */
-struct SubsetFit
-{
-  double best = std::numeric_limits<double>::infinity ();
-  double second = std::numeric_limits<double>::infinity ();  ///< best of another structure
-  std::array<int, kNumExtremities> pick{{-1, -1, -1, -1, -1}}; ///< usable index per label, -1 = missing
-  double scale = 1.0;
-};
-
-/** Relative geodesic mismatch of a labelling of some extremities (usable index per label, -1 =
-  * missing) over its present pairs, with the best scale in range; no allocation. */
-double
-subsetMismatch (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                double min_scale, double max_scale, double& scale)
-{
-  double tt = 0.0, ts = 0.0, sum_t = 0.0;
-  for (int i = 0; i < kNumExtremities; ++i)
-    for (int j = i + 1; j < kNumExtremities; ++j) {
-      const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
-      if (a < 0 || b < 0)
-        continue;
-      tt += gt (i, j) * gt (i, j);
-      ts += gt (i, j) * gs (a, b);
-      sum_t += gt (i, j);
-    }
-  scale = tt > 0.0 ? ts / tt : 1.0;
-  scale = std::min (max_scale, std::max (min_scale, scale));
-  double err = 0.0;
-  for (int i = 0; i < kNumExtremities; ++i)
-    for (int j = i + 1; j < kNumExtremities; ++j) {
-      const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
-      if (a >= 0 && b >= 0)
-        err += std::abs (scale * gt (i, j) - gs (a, b));
-    }
-  return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();
-}
-
-/** Structure of a labelling: the head's candidate and the unordered candidates of the hands and
-  * of the feet (left/right swaps, which the geodesic fit cannot tell apart, are one structure). */
-long
-structureKey (const std::array<int, kNumExtremities>& pick)
-{
-  auto code = [&pick] (int e) { return static_cast<long> (pick[static_cast<std::size_t> (e)] + 1); };
-  const long h0 = std::min (code (kLH), code (kRH)), h1 = std::max (code (kLH), code (kRH));
-  const long f0 = std::min (code (kLF), code (kRF)), f1 = std::max (code (kLF), code (kRF));
-  return code (kH) | h0 << 8 | h1 << 16 | f0 << 24 | f1 << 32;
-}
-
-/** Surface around each candidate tip (nodes within kTipRadiusFraction x the template's head-foot
-  * length times the size ratio, as LabelledBody::tip_area), per usable candidate. */
-std::vector<double>
-candidateTipAreas (const BodyAnalysis& scan, const std::vector<int>& usable, double length)
-{
-  std::vector<double> area (usable.size (), 0.0);
-  const double radius = kTipRadiusFraction * length;
-  if (!(radius > 0.0))
-    return area;
-  for (std::size_t i = 0; i < usable.size (); ++i) {
-    int count = 0;
-    for (double d : scan.distance[static_cast<std::size_t> (usable[i])])
-      count += d < radius;
-    area[i] = count * scan.graph.voxel_size * scan.graph.voxel_size / (radius * radius);
-  }
-  return area;
-}
-
-/** Head against hand by the surface around the tip (the geodesic fit of four or three cannot tell
-  * them apart when a hand touches the body): the template's head has r = 1.7 times a hand's. With
-  * both labelled, the head's area must exceed the hand's (right: ratio about r, swapped about
-  * 1/r; the geometric mean is 1). A lone head or hand (three labelled, for the refusal message)
-  * must be on its side of the geometric mean of the template's head and hand areas; so must a
-  * foot of three labelled without the head (the head has more than twice a foot's area: 3.52 against
-  * 1.51 / 1.72 on the default template; without this, the head and feet of crossed arms at sigma
-  * 10 mm were reported as "two hands and a foot": a head at 3.85 labelled as a foot). */
-bool
-tipAreasPlausible (const std::array<int, kNumExtremities>& pick, const std::vector<double>& area, double head_like)
-{
-  if (area.empty ())
-    return true;
-  const int h = pick[kH];
-  if (h < 0 && head_like > 0.0)
-    for (int foot : {kLF, kRF}) {
-      const int c = pick[static_cast<std::size_t> (foot)];
-      if (c >= 0 && area[static_cast<std::size_t> (c)] >= head_like)
-        return false;
-    }
-  for (int hand : {kLH, kRH}) {
-    const int c = pick[static_cast<std::size_t> (hand)];
-    if (c < 0)
-      continue;
-    if (h >= 0 && area[static_cast<std::size_t> (h)] < area[static_cast<std::size_t> (c)])
-      return false;
-    if (h < 0 && head_like > 0.0 && area[static_cast<std::size_t> (c)] >= head_like)
-      return false;
-  }
-  if (h >= 0 && head_like > 0.0 && pick[kLH] < 0 && pick[kRH] < 0 && area[static_cast<std::size_t> (h)] < head_like)
-    return false;
-  return true;
-}
-
-/** Every labelling of k of the five extremities by distinct usable candidates (all subsets of k
-  * labels, all injective maps) that tipAreasPlausible accepts (area empty: all): the best and the
-  * best of another structure. head_like > 0 also checks a lone head or hand (see there). */
-SubsetFit
-fitSubsets (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, int k, double min_scale, double max_scale,
-            const std::vector<double>& area = std::vector<double> (), double head_like = 0.0, int excluded = -1)
-{
-  SubsetFit fit;
-  const int m = static_cast<int> (gs.rows ());
-  if (m < k || k < 2)
-    return fit;
-  std::unordered_map<long, double> by_structure;
-  long best_key = -1;
-  std::array<int, kNumExtremities> pick;
-  std::array<int, kNumExtremities> labels;
-  std::function<void (int)> recurse = [&] (int depth) {
-    if (depth == k) {
-      if (!tipAreasPlausible (pick, area, head_like))
-        return;
-      double scale;
-      const double e = subsetMismatch (gt, gs, pick, min_scale, max_scale, scale);
-      const long key = structureKey (pick);
-      auto it = by_structure.find (key);
-      if (it == by_structure.end ())
-        by_structure.emplace (key, e);
-      else if (e < it->second)
-        it->second = e;
-      if (e < fit.best) {
-        fit.best = e;
-        fit.pick = pick;
-        fit.scale = scale;
-        best_key = key;
-      }
-      return;
-    }
-    const int label = labels[static_cast<std::size_t> (depth)];
-    for (int c = 0; c < m; ++c) {
-      if (c == excluded || std::find (pick.begin (), pick.end (), c) != pick.end ())
-        continue;
-      pick[static_cast<std::size_t> (label)] = c;
-      recurse (depth + 1);
-      pick[static_cast<std::size_t> (label)] = -1;
-    }
-  };
-  for (int mask = 0; mask < (1 << kNumExtremities); ++mask) {
-    if (__builtin_popcount (static_cast<unsigned> (mask)) != k)
-      continue;
-    int n = 0;
-    for (int e = 0; e < kNumExtremities; ++e)
-      if (mask & (1 << e))
-        labels[static_cast<std::size_t> (n++)] = e;
-    pick.fill (-1);
-    recurse (0);
-  }
-  for (const auto& kv : by_structure)
-    if (kv.first != best_key)
-      fit.second = std::min (fit.second, kv.second);
-  return fit;
-}
-
-/** The head and both feet among the usable candidates (both hands missing; doc/correspondence.md
-  * step 16). The two head-foot distances are the triangle's reliable sides: the scale is fitted on
-  * them, and their relative mismatch counts in full. The foot-foot distance runs through the crotch,
-  * where the thighs touch and the graph joins them lower down the more noise widens the voxel
-  * (measured on 20 crossed-arms scans at sigma 20 mm: 0.80-0.90 x the template's), so it counts only
-  * when it is longer than the template's (contact never lengthens a geodesic) or shorter than
-  * kFeetFloor x the template's. Relative to the template's three distances. best / second: the best
-  * labelling and the best with another head or another pair of feet. */
-constexpr double kFeetFloor = 0.75;
-
-/** A head-and-feet labelling leaves the other strong candidates unlabelled: they must be the missing
-  * hands (or their stumps), and a hand's geodesic distances to the head and feet are at most the
-  * template's farthest hand's times the scale, since contact only shortens a geodesic. A candidate
-  * farther than kUnlabelledReach x that from the labelled head or a labelled foot is another tip of a
-  * larger body, so the labelling's scale is wrong (ama_bouncing_partial color_mesh_0040: the hand on
-  * the hip as the "head" of a 0.6 x body fitted at 0.009, the true head 1.44 x the farthest hand's
-  * reach from the feet; doc/correspondence.md step 17). 1.15: geodesics on a noisy graph run longer
-  * than on the template by up to the fit's own tolerance (0.06) and more along zigzags. */
-constexpr double kUnlabelledReach = 1.15;
-
-/** The head of a head-and-feet labelling by its tip area: a head's (at least head_like, the geometric
-  * mean of the template's head and hand areas) or, for a head seen from one side only, more than
-  * either labelled foot. */
-bool
-headAreaPlausible (const std::array<int, kNumExtremities>& pick, const std::vector<double>& area, double head_like)
-{
-  if (area.empty () || pick[kH] < 0)
-    return false;
-  const double h = area[static_cast<std::size_t> (pick[kH])];
-  return h >= head_like ||
-         (h > area[static_cast<std::size_t> (pick[kLF])] && h > area[static_cast<std::size_t> (pick[kRF])]);
-}
-
-SubsetFit
-fitHeadAndFeet (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, double min_scale, double max_scale)
-{
-  SubsetFit fit;
-  const int m = static_cast<int> (gs.rows ());
-  const double t_sum = gt (kH, kLF) + gt (kH, kRF) + gt (kLF, kRF);
-  const double hand_to_head = std::max (gt (kH, kLH), gt (kH, kRH));
-  const double hand_to_foot = std::max ({gt (kLH, kLF), gt (kLH, kRF), gt (kRH, kLF), gt (kRH, kRF)});
-  for (int h = 0; h < m; ++h)
-    for (int a = 0; a < m; ++a)
-      for (int b = 0; b < m; ++b) {
-        if (a == h || b == h || a == b)
-          continue;
-        const double scale =
-            std::min (max_scale, std::max (min_scale, (gs (h, a) + gs (h, b)) / (gt (kH, kLF) + gt (kH, kRF))));
-        const double ff = scale * gt (kLF, kRF);
-        const double err = (std::abs (scale * gt (kH, kLF) - gs (h, a)) + std::abs (scale * gt (kH, kRF) - gs (h, b)) +
-                            std::max (0.0, gs (a, b) - ff) + std::max (0.0, kFeetFloor * ff - gs (a, b))) /
-                           (scale * t_sum);
-        std::array<int, kNumExtremities> pick{{h, -1, -1, a, b}};
-        // Every other strong candidate within a hand's reach of the head and feet at this scale.
-        double reach = 0.0;
-        for (int c = 0; c < m; ++c)
-          if (c != h && c != a && c != b)
-            reach = std::max ({reach, gs (c, h) / (scale * hand_to_head), gs (c, a) / (scale * hand_to_foot),
-                               gs (c, b) / (scale * hand_to_foot)});
-        if (reach > kUnlabelledReach)
-          continue;
-        if (err < fit.best) {
-          // Another structure: a different head or pair of feet (a left/right swap is the same one).
-          if (fit.pick[kH] != h || std::min (fit.pick[kLF], fit.pick[kRF]) != std::min (a, b) ||
-              std::max (fit.pick[kLF], fit.pick[kRF]) != std::max (a, b))
-            fit.second = fit.best;
-          fit.best = err;
-          fit.pick = pick;
-          fit.scale = scale;
-        }
-        else if (err < fit.second &&
-                 (fit.pick[kH] != h || std::min (fit.pick[kLF], fit.pick[kRF]) != std::min (a, b) ||
-                  std::max (fit.pick[kLF], fit.pick[kRF]) != std::max (a, b)))
-          fit.second = err;
-      }
-  return fit;
-}
-
-/** A truncated limb (a hand or foot cut off by the view, a head without its top) leaves a stump
-  * that is still a geodesic peak and fits the five almost as well, so it would be labelled 7-20 %
-  * of height off. Its distances to the other labelled extremities all fall short of the
-  * template's by the cut length: with the scale fitted on the pairs without it, the mean shortfall
-  * of its own pairs, as a fraction of the head-foot length (positive = short; NaN = not labelled). */
-std::array<double, kNumExtremities>
-extremityShortfalls (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                     double min_scale, double max_scale)
-{
-  std::array<double, kNumExtremities> out;
-  out.fill (std::numeric_limits<double>::quiet_NaN ());
-  const double length = 0.5 * (gt (kH, kLF) + gt (kH, kRF));
-  if (!(length > 0.0))
-    return out;
-  for (int e = 0; e < kNumExtremities; ++e) {
-    if (pick[static_cast<std::size_t> (e)] < 0)
-      continue;
-    std::array<int, kNumExtremities> others = pick;
-    others[static_cast<std::size_t> (e)] = -1;
-    double scale;
-    subsetMismatch (gt, gs, others, min_scale, max_scale, scale);
-    double sum = 0.0;
-    int count = 0;
-    for (int j = 0; j < kNumExtremities; ++j)
-      if (j != e && pick[static_cast<std::size_t> (j)] >= 0) {
-        sum += gs (pick[static_cast<std::size_t> (e)], pick[static_cast<std::size_t> (j)]) - scale * gt (e, j);
-        ++count;
-      }
-    out[static_cast<std::size_t> (e)] = count > 0 ? -sum / count / (scale * length) : 0.0;
-  }
-  return out;
-}
-
-/** The label whose extremityShortfalls value exceeds max_truncation the most, or -1. */
-int
-truncatedExtremity (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                    double max_truncation, double min_scale, double max_scale, double& shortfall)
-{
-  int worst = -1;
-  shortfall = 0.0;
-  if (!(max_truncation > 0.0))
-    return -1;
-  const std::array<double, kNumExtremities> f = extremityShortfalls (gt, gs, pick, min_scale, max_scale);
-  for (int e = 0; e < kNumExtremities; ++e)
-    if (f[static_cast<std::size_t> (e)] > max_truncation && f[static_cast<std::size_t> (e)] > shortfall) {
-      shortfall = f[static_cast<std::size_t> (e)];
-      worst = e;
-    }
-  return worst;
-}
-
-/** A partial labelling (four.pick has one -1): left and right from the side evidence of the four
-  * (partialSideEvidence) and the same-side geodesic test, as for five; accepted (result.accepted)
-  * when the side confidence reaches min_partial_side_confidence, else result.message says why. */
-void
-labelPartial (const LabelledBody& template_body, const BodyAnalysis& scan, const std::vector<int>& usable,
-              const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const SubsetFit& four, const std::string& five_reason,
-              double min_scale, double max_scale, const ExtremaParameters& parameters, LabelledBody& scan_body,
-              LabelledExtremities& result, double max_error)
-{
-  auto to_candidates = [&usable] (std::array<int, kNumExtremities> p) {
-    for (auto& c : p)
-      if (c >= 0)
-        c = usable[static_cast<std::size_t> (c)];
-    return p;
-  };
-  std::array<int, kNumExtremities> label = four.pick;
-  fillLabelled (scan, to_candidates (label), scan_body);
-  computeSides (scan.graph, scan_body, &template_body, four.scale);
-  const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
-  const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
-  // Both hands missing (three labelled): swapping them changes nothing, so those variants are no
-  // competitors; only the feet's two variants are decided.
-  const bool no_hands = label[kLH] < 0 && label[kRH] < 0;
-  const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& p, int variant) {
-    if (no_hands && (variant & 1))
-      return -std::numeric_limits<double>::infinity ();
-    double scale;
-    const double geo = subsetMismatch (gt, gs, p, min_scale, max_scale, scale);
-    return ((variant & 1) ? -th : th) * scan_body.hand_side + ((variant & 2) ? -tf : tf) * scan_body.foot_side -
-           (geo - four.best) / 0.05;
-  });
-
-  result = LabelledExtremities ();
-  double scale;
-  result.geodesic_error = subsetMismatch (gt, gs, label, min_scale, max_scale, scale);
-  result.shortfall = extremityShortfalls (gt, gs, label, min_scale, max_scale);
-  result.scale = scale;
-  fillLabelled (scan, to_candidates (label), scan_body);
-  refineHead (scan.graph, scan_body, &template_body);
-  fillEmbedding (scan, scan_body);
-  computeSides (scan.graph, scan_body, &template_body, scale);
-  scan_body.eccentricity = scan.eccentricity;
-  int missing = -1;
-  std::string missing_names;
-  for (int e = 0; e < kNumExtremities; ++e)
-    if (label[static_cast<std::size_t> (e)] < 0) {
-      missing = e;
-      result.missing.push_back (static_cast<Extremity> (e));
-      missing_names += std::string (missing_names.empty () ? "" : " ") + extremityName (e);
-    }
-  const bool three = result.missing.size () == 2;
-  result.side_confidence = sides.confidence;
-  result.side_gap = sides.gap;
-  const double structure_confidence =
-      std::max (0.0, 1.0 - result.geodesic_error / max_error) *
-      std::min (1.0, std::isfinite (four.second) ? (four.second - four.best) / std::max (four.best, 0.02) : 1.0);
-  result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
-  for (int e = 0; e < kNumExtremities; ++e) {
-    const int v = scan_body.node[static_cast<std::size_t> (e)];
-    if (v < 0) {
-      result.position[static_cast<std::size_t> (e)].setConstant (std::numeric_limits<double>::quiet_NaN ());
-      continue;
-    }
-    result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];
-    result.position[static_cast<std::size_t> (e)] = scan.graph.nodes.row (v).transpose ();
-    double diff = 0.0, sum = 0.0;
-    for (int j = 0; j < kNumExtremities; ++j)
-      if (j != e && scan_body.node[static_cast<std::size_t> (j)] >= 0) {
-        diff += scan_body.geodesic (e, j) - scale * template_body.geodesic (e, j);
-        sum += scale * template_body.geodesic (e, j);
-      }
-    result.extremity_error[static_cast<std::size_t> (e)] = sum > 0.0 ? diff / sum : 0.0;
-    const double t = template_body.tip_area[static_cast<std::size_t> (e)];
-    result.extremity_coverage[static_cast<std::size_t> (e)] = t > 0.0 ? scan_body.tip_area[static_cast<std::size_t> (e)] / t : 0.0;
-  }
-  std::ostringstream s;
-  // A head and a hand swapped fit the six geodesic distances as well when the hand touches the
-  // body (the contact shortens its distances to the feet below the head's). The head has more
-  // surface around its tip than a hand (ratio r = 2.97 / 1.73 = 1.7 on the default template):
-  // right labellings give a scan ratio about r, swapped ones about 1/r; the geometric mean of the
-  // two, 1, is the threshold. (The search already skips such labellings: tipAreasPlausible.)
-  if (scan_body.node[kH] >= 0)
-    for (int h : {kLH, kRH})
-      if (scan_body.node[static_cast<std::size_t> (h)] >= 0 &&
-          scan_body.tip_area[kH] < scan_body.tip_area[static_cast<std::size_t> (h)]) {
-        s << "four extremities found (" << extremityName (missing) << " missing) but the labelled head has less surface "
-          << "around its tip than the " << extremityName (h) << " (" << scan_body.tip_area[kH] << " < "
-          << scan_body.tip_area[static_cast<std::size_t> (h)] << "; a head and a hand swapped?)";
-        result.message = s.str ();
-        result.missing.clear ();
-        return;
-      }
-  if (result.side_confidence < parameters.min_partial_side_confidence) {
-    s << (three ? "three" : "four") << " extremities found (" << missing_names << " missing) but left and right are not clear enough "
-      << "(side confidence " << result.side_confidence << " < " << parameters.min_partial_side_confidence << ")";
-    result.message = s.str ();
-    // The four and the missing one (or the head and feet and both hands) stay: only the side is
-    // undecided (side_undecided), which a caller may test by posing (ExtremaMatcher::matchSideVariant;
-    // three labelled: the feet's two variants, doc/left_right_hypotheses.md).
-    result.side_undecided = true;
-    return;
-  }
-  s << "partial labelling: " << missing_names << " missing (" << five_reason << "; the " << (three ? "three" : "four")
-    << " others fit at " << result.geodesic_error << ", the next choice of " << (three ? "three" : "four") << " at "
-    << four.second << ")";
-  result.message = s.str ();
-  result.accepted = true;
-}
-
-} // namespace
-
-void
-labelScanExtremities (const LabelledBody& template_body, const BodyAnalysis& scan, const ExtremaParameters& parameters,
-                      LabelledBody& scan_body, LabelledExtremities& result)
-{
-  result = LabelledExtremities ();
-  scan_body = LabelledBody ();
-  // Only candidates strong enough to be an extremity take part.
-  std::vector<int> usable;
-  for (std::size_t c = 0; c < scan.candidates.size (); ++c)
-    if (scan.strength[c] >= parameters.min_labelled_strength)
-      usable.push_back (static_cast<int> (c));
-  const int m = static_cast<int> (usable.size ());
-  Eigen::MatrixXd gs = Eigen::MatrixXd::Zero (m, m);
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      if (i != j)
-        gs (i, j) = geodesicBetween (scan.distance[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
-                                     scan.distance[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])],
-                                     scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (i)])],
-                                     scan.candidates[static_cast<std::size_t> (usable[static_cast<std::size_t> (j)])]);
-  const Eigen::MatrixXd gt = template_body.geodesic;
-
-  // Inputs are expected in the same length unit; a scan more than 5x larger or smaller than the
-  // template (by graph eccentricity) is in another unit (mm vs m, or a model 0.17 units tall), so
-  // the scale range is centred on that size ratio instead of refusing every labelling (5x: a room
-  // scene around a person, the Kinect frame, measured 4.4x and must keep the normal range).
-  double min_scale = parameters.min_scale, max_scale = parameters.max_scale;
-  const double size_ratio = template_body.eccentricity > 0.0 ? scan.eccentricity / template_body.eccentricity : 1.0;
-  if (size_ratio > 5.0 || size_ratio < 0.2) {
-    min_scale *= size_ratio;
-    max_scale *= size_ratio;
-  }
-
-  double best = std::numeric_limits<double>::infinity ();
-  double second = std::numeric_limits<double>::infinity ();  // best of a different structure
-  std::array<int, kNumExtremities> best_label{{-1, -1, -1, -1, -1}};
-  Eigen::MatrixXd sub (kNumExtremities, kNumExtremities);
-  auto evaluate = [&] (const std::array<int, kNumExtremities>& p, double& scale) {
-    for (int i = 0; i < kNumExtremities; ++i)
-      for (int j = 0; j < kNumExtremities; ++j)
-        sub (i, j) = gs (p[static_cast<std::size_t> (i)], p[static_cast<std::size_t> (j)]);
-    return matrixMismatch (gt, sub, min_scale, max_scale, scale);
-  };
-  if (m >= kNumExtremities) {
-    for (int h = 0; h < m; ++h)
-      for (int a = 0; a < m; ++a)
-        for (int b = a + 1; b < m; ++b)
-          for (int c = 0; c < m; ++c)
-            for (int d = c + 1; d < m; ++d) {
-              if (a == h || b == h || c == h || d == h || c == a || c == b || d == a || d == b)
-                continue;
-              double structure = std::numeric_limits<double>::infinity ();
-              std::array<int, kNumExtremities> structure_label{};
-              for (int variant = 0; variant < 4; ++variant) {
-                const std::array<int, kNumExtremities> p{
-                    {h, (variant & 1) ? b : a, (variant & 1) ? a : b, (variant & 2) ? d : c, (variant & 2) ? c : d}};
-                double scale;
-                const double e = evaluate (p, scale);
-                if (e < structure) {
-                  structure = e;
-                  structure_label = p;
-                }
-              }
-              if (structure < best) {
-                second = best;
-                best = structure;
-                best_label = structure_label;
-              }
-              else if (structure < second)
-                second = structure;
-            }
-  }
-
-  // A stump labelled as an extremity fits the five too well to be refused by the mismatch: it is
-  // taken out (the partial search below may then label the other four).
-  double stump_shortfall = 0.0;
-  const int stump = best <= parameters.max_geodesic_error
-                        ? truncatedExtremity (gt, gs, best_label, parameters.max_truncation, min_scale, max_scale, stump_shortfall)
-                        : -1;
-  const int excluded = stump >= 0 ? best_label[static_cast<std::size_t> (stump)] : -1;
-  if (!(best <= parameters.max_geodesic_error) || stump >= 0) {
-    result.geodesic_error = best;
-    // What is there: the best consistent labelling of four (three fit clutter too easily: a room
-    // scene gave a "head, hand and foot"; they are only reported when there are no more).
-    // Tip areas at the size-ratio scale (the fit's own scale is not known before the fit).
-    const double length_estimate = std::min (max_scale, std::max (min_scale, size_ratio)) * headFootLength (template_body);
-    const std::vector<double> area = candidateTipAreas (scan, usable, length_estimate);
-    const double head_like = std::sqrt (template_body.tip_area[kH] * 0.5 * (template_body.tip_area[kLH] + template_body.tip_area[kRH]));
-    const SubsetFit four = fitSubsets (gt, gs, 4, min_scale, max_scale, area, 0.0, excluded);
-    const bool four_fits = four.best <= parameters.max_geodesic_error;
-    std::string partial_reason;
-    LabelledExtremities undecided_partial;
-    LabelledBody undecided_body;
-    if (four_fits && parameters.allow_one_missing) {
-      std::ostringstream r;
-      double four_shortfall = 0.0;
-      const int four_stump =
-          truncatedExtremity (gt, gs, four.pick, parameters.max_truncation, min_scale, max_scale, four_shortfall);
-      if (four.best > parameters.max_partial_geodesic_error)
-        r << "the best four fit at " << four.best << " > " << parameters.max_partial_geodesic_error
-          << " (max_partial_geodesic_error)";
-      else if (four_stump >= 0)
-        r << "its " << extremityName (four_stump) << " falls short of the template's distances by " << four_shortfall
-          << " of the body length (a truncated limb?)";
-      else if (four.second - four.best < parameters.min_partial_margin)
-        r << "another choice of four fits almost as well (" << four.second << " against " << four.best << ")";
-      else {
-        std::ostringstream five_reason;
-        if (stump >= 0)
-          five_reason << "the five fit at " << best << " but their " << extremityName (stump) << " falls short by "
-                      << stump_shortfall << " of the body length: a truncated limb";
-        else
-          five_reason << "no five candidates fit: best mismatch " << best << " > " << parameters.max_geodesic_error;
-        labelPartial (template_body, scan, usable, gt, gs, four, five_reason.str (), min_scale, max_scale, parameters,
-                      scan_body, result, parameters.max_partial_geodesic_error);
-        if (result.accepted)
-          return;
-        if (result.side_undecided) {
-          undecided_partial = result;
-          undecided_body = scan_body;
-        }
-        r << result.message;
-      }
-      partial_reason = r.str ();
-    }
-    const SubsetFit three =
-        !four_fits && (m == 3 || m == 4) ? fitSubsets (gt, gs, 3, min_scale, max_scale, area, head_like, excluded) : SubsetFit ();
-    const bool three_fits = three.best <= parameters.max_geodesic_error;
-    // Two missing (doc/correspondence.md step 16): the head and both feet, when no four fit and at
-    // most four candidates are strong (with more, three fit clutter); the two head-foot distances
-    // fit (fitHeadAndFeet), the head is clearly the apex (margin over another head or pair), and the
-    // feet's sides are clear.
-    std::string three_reason;
-    // The head and feet, when their fit and margin pass (reported as what was found even if another
-    // gate refuses them: the best three of any structure may take a foot for the head).
-    bool feet_found = false;
-    SubsetFit feet;
-    if (!four_fits && (m == 3 || m == 4)) {
-      feet = fitHeadAndFeet (gt, gs, min_scale, max_scale);
-      feet_found = feet.best <= parameters.max_two_missing_geodesic_error &&
-                   feet.second - feet.best >= parameters.min_two_missing_margin &&
-                   headAreaPlausible (feet.pick, area, head_like);
-    }
-    if (!four_fits && (m == 3 || m == 4) && !parameters.allow_two_missing && feet_found)
-      three_reason = "allow_two_missing is off";
-    if (!four_fits && (m == 3 || m == 4) && parameters.allow_two_missing) {
-      std::ostringstream r;
-      if (!(feet.best <= parameters.max_two_missing_geodesic_error))
-        r << "the head and feet fit at " << feet.best << " > " << parameters.max_two_missing_geodesic_error
-          << " (max_two_missing_geodesic_error)";
-      else if (!headAreaPlausible (feet.pick, area, head_like))
-        // A hand or a neck stump has two near-equal distances to the feet as well (crossed arms with
-        // the head hidden: a hand 30 % of height off was taken for the head, with less surface than
-        // a head and than either foot); the head must have a head's surface (as in step 7's
-        // three-candidate report) or, seen from one side only, more than either foot.
-        r << "the labelled head has less surface around its tip than a head ("
-          << (area.empty () ? 0.0 : area[static_cast<std::size_t> (feet.pick[kH])]) << " < " << head_like
-          << ") and than a foot";
-      else if (feet.second - feet.best < parameters.min_two_missing_margin)
-        r << "another head or pair of feet fits almost as well (" << feet.second << " against " << feet.best << ")";
-      else {
-        SubsetFit as_subset = feet;
-        as_subset.best = subsetMismatch (gt, gs, feet.pick, min_scale, max_scale, as_subset.scale);
-        as_subset.second = as_subset.best + (feet.second - feet.best);  // the margin, on the subset measure
-        LabelledExtremities three_result;
-        LabelledBody three_body;
-        labelPartial (template_body, scan, usable, gt, gs, as_subset, "only three extremities fit", min_scale, max_scale,
-                      parameters, three_body, three_result, parameters.max_two_missing_geodesic_error);
-        if (three_result.accepted || three_result.side_undecided) {
-          // The gate's measure and margin, not the three pairs' plain mismatch (the feet's distance
-          // is contact-shortened, see fitHeadAndFeet).
-          three_result.geodesic_error = feet.best;
-          three_result.scale = feet.scale;  // from the head-foot distances (the descriptors use it)
-          three_result.confidence =
-              std::sqrt (std::max (0.0, 1.0 - feet.best / parameters.max_two_missing_geodesic_error) *
-                         std::min (1.0, (feet.second - feet.best) / std::max (feet.best, 0.02)) * three_result.side_confidence);
-          std::ostringstream t;
-          t << "partial labelling: left_hand right_hand missing (only " << m
-            << " strong candidates and no four fit; the head and feet fit at " << feet.best << " (head-foot distances; the "
-            << "feet's own distance " << gs (feet.pick[kLF], feet.pick[kRF]) / (feet.scale * gt (kLF, kRF))
-            << " x the template's), another head or pair of feet at " << feet.second << ")";
-          if (three_result.accepted) {
-            three_result.message = t.str ();
-            result = three_result;
-            scan_body = three_body;
-            return;
-          }
-          // Only the feet's side is undecided (a side view: toes across the view, thighs overlapping):
-          // refused like an undecided four, the labelling kept for a caller that poses both feet
-          // variants (getSideHypotheses; doc/left_right_hypotheses.md, "Three labelled").
-          undecided_partial = three_result;
-          undecided_body = three_body;
-        }
-        r << three_result.message;
-      }
-      three_reason = r.str ();
-    }
-    const std::array<int, kNumExtremities>& found = four_fits ? four.pick : feet_found ? feet.pick : three.pick;
-    result = LabelledExtremities ();
-    result.geodesic_error = best;
-    std::vector<Extremity> present;
-    for (int e = 0; e < kNumExtremities; ++e) {
-      if ((four_fits || three_fits || feet_found) && found[static_cast<std::size_t> (e)] >= 0)
-        present.push_back (static_cast<Extremity> (e));
-      else
-        result.missing.push_back (static_cast<Extremity> (e));
-    }
-    std::ostringstream s;
-    if (stump >= 0)
-      s << "five candidates fit (mismatch " << best << "), but the " << extremityName (stump)
-        << " falls short of the template's distances by " << stump_shortfall
-        << " of the body length (max_truncation " << parameters.max_truncation << "): a truncated limb, not an extremity";
-    else if (m < kNumExtremities)
-      s << "only " << m << " extremity candidate(s) strong enough on the scan (5 needed, or 4 with one missing)";
-    else
-      s << "no five candidates match the template's extremity distances (best relative mismatch " << best
-        << " > max " << parameters.max_geodesic_error << ")";
-    if (!present.empty ()) {
-      s << "; found:";
-      for (Extremity e : present)
-        s << " " << extremityName (e);
-      s << " (geodesic mismatch " << (four_fits ? four.best : feet_found ? feet.best : three.best);
-      const std::array<int, kNumExtremities>& f = found;
-      if ((f[kLH] >= 0) != (f[kRH] >= 0) || (f[kLF] >= 0) != (f[kRF] >= 0))
-        s << "; left/right of a single hand or foot not decided, so a missing one may be its other side";
-      s << ")";
-    }
-    else if (m > 0)
-      s << "; none of them fit as four extremities";
-    if (!partial_reason.empty ())
-      s << "; not accepted as a partial labelling: " << partial_reason;
-    if (!three_reason.empty ())
-      s << "; not accepted with both hands missing: " << three_reason;
-    s << "; missing:";
-    for (Extremity e : result.missing)
-      s << " " << extremityName (e);
-    if (undecided_partial.side_undecided) {
-      // Refused, but the partial labelling whose side alone is unclear is what is returned.
-      result = undecided_partial;
-      scan_body = undecided_body;
-    }
-    result.message = s.str ();
-    return;
-  }
-
-  // Back from usable to candidate indices.
-  for (auto& c : best_label)
-    c = usable[static_cast<std::size_t> (c)];
-  auto evaluate_candidates = [&] (std::array<int, kNumExtremities> p, double& scale) {
-    for (auto& c : p)
-      c = static_cast<int> (std::find (usable.begin (), usable.end (), c) - usable.begin ());
-    return evaluate (p, scale);
-  };
-  // Left and right: extrinsic side evidence on the chosen structure, compared with the template's.
-  fillLabelled (scan, best_label, scan_body);
-  computeSides (scan.graph, scan_body);
-  const double th = template_body.hand_side >= 0.0 ? 1.0 : -1.0;
-  const double tf = template_body.foot_side >= 0.0 ? 1.0 : -1.0;
-  const SideDecision sides = decideSides (best_label, [&] (const std::array<int, kNumExtremities>& p, int variant) {
-    const double sh = (variant & 1) ? -1.0 : 1.0;
-    const double sf = (variant & 2) ? -1.0 : 1.0;
-    double scale;
-    const double geo = evaluate_candidates (p, scale);
-    // Same-side geodesic test: the intrinsic pairing evidence, weighted so that a 5 % worse
-    // geodesic fit costs as much as a fully reliable extrinsic vote.
-    return sh * th * scan_body.hand_side + sf * tf * scan_body.foot_side - (geo - best) / 0.05;
-  });
-  fillLabelled (scan, best_label, scan_body);
-  refineHead (scan.graph, scan_body, &template_body);
-  fillEmbedding (scan, scan_body);
-  computeSides (scan.graph, scan_body);
-
-  double scale;
-  result.geodesic_error = evaluate_candidates (best_label, scale);
-  result.scale = scale;
-  {
-    std::array<int, kNumExtremities> u = best_label;
-    for (auto& c : u)
-      c = static_cast<int> (std::find (usable.begin (), usable.end (), c) - usable.begin ());
-    result.shortfall = extremityShortfalls (gt, gs, u, min_scale, max_scale);
-  }
-  result.side_confidence = sides.confidence;
-  result.side_gap = sides.gap;  // margin of every other left/right variant, by swap mask relative to the chosen one
-  const double structure_confidence =
-      std::max (0.0, 1.0 - result.geodesic_error / parameters.max_geodesic_error) *
-      std::min (1.0, std::isfinite (second) ? (second - best) / std::max (best, 0.02) : 1.0);
-  result.confidence = std::sqrt (std::max (0.0, structure_confidence) * result.side_confidence);
-  for (int e = 0; e < kNumExtremities; ++e) {
-    double diff = 0.0, sum = 0.0;
-    for (int j = 0; j < kNumExtremities; ++j)
-      if (j != e) {
-        diff += scan_body.geodesic (e, j) - scale * template_body.geodesic (e, j);
-        sum += scale * template_body.geodesic (e, j);
-      }
-    result.extremity_error[static_cast<std::size_t> (e)] = sum > 0.0 ? diff / sum : 0.0;
-    const double t = template_body.tip_area[static_cast<std::size_t> (e)];
-    result.extremity_coverage[static_cast<std::size_t> (e)] = t > 0.0 ? scan_body.tip_area[static_cast<std::size_t> (e)] / t : 0.0;
-  }
-
-  for (int e = 0; e < kNumExtremities; ++e) {
-    const int v = scan_body.node[static_cast<std::size_t> (e)];
-    result.index[static_cast<std::size_t> (e)] = scan.graph.representative[static_cast<std::size_t> (v)];
-    result.position[static_cast<std::size_t> (e)] = scan.graph.nodes.row (v).transpose ();
-  }
-  // The paper's rule (4! limb assignments, each with its best orthogonal map) as a check: it cannot
-  // tell left from right (reflections tie), but it can tell a hand from a foot.
-  const EmbeddingFit fit = fitExtremityEmbeddings (template_body.embedding, scan_body.embedding);
-  if (fit.valid) {
-    result.embedding_error = fit.grouping_error;
-    result.embedding_other_error = fit.other_error;
-    if (parameters.embedding_check_ratio > 0.0 && fit.other_error < parameters.embedding_check_ratio * fit.grouping_error) {
-      std::ostringstream s;
-      s << "the squeezed-embedding fit (paper: 4! limb assignments with the best rotation) takes a hand for a foot: "
-           "residual "
-        << fit.other_error << " against " << fit.grouping_error << " for the geodesic labelling";
-      result.message = s.str ();
-      return;
-    }
-  }
-  if (result.side_confidence < parameters.min_side_confidence) {
-    std::ostringstream s;
-    // Name the weaker pair: its chirality vote (|triple product|, 1 = clear) is what is missing.
-    const bool hands_weaker = std::abs (scan_body.hand_side) < std::abs (scan_body.foot_side);
-    s << "five extremities found but left and right are undecidable (side confidence " << result.side_confidence
-      << " < " << parameters.min_side_confidence << "); weakest: "
-      << (hands_weaker ? "left_hand / right_hand" : "left_foot / right_foot") << " (chirality "
-      << std::abs (hands_weaker ? scan_body.hand_side : scan_body.foot_side) << "; hands "
-      << std::abs (scan_body.hand_side) << ", feet " << std::abs (scan_body.foot_side) << "; toes not visible?)";
-    result.message = s.str ();
-    result.side_undecided = true;
-    return;
-  }
-  result.complete = true;
-  result.accepted = true;
 }
 
 } // namespace registration

@@ -75,8 +75,7 @@ addFrontLandmark (const BodyGraph& graph, LabelledBody& body)
 
 namespace {
 /** Weight of the front-landmark distance in the Manhattan descriptor distance: the same as each
-  * extremity distance (measured: weight 1 lowered the clean-scan 90th percentile from 10.2 % to
-  * 8.8 % of height, weight 2 to 8.7 % with a higher median). */
+  * extremity distance (a larger weight did not lower the pairs' errors further). */
 constexpr double kFrontWeight = 1.0;
 
 double

@@ -103,12 +103,10 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
   if (!scan_result_.complete && parameters_.contact_retry_gap > 0.0 && !parameters_.graph.cut_contacts && !scan_.refined)
   {
     // Fewer than five: a forearm or hand against the body links the two surfaces in the graph, and
-    // the geodesic distances through the contact are too short for the five to fit
-    // (doc/correspondence.md step 15). Cut the edges that span air (on a copy of this graph) and
-    // label again; taken only when all five are labelled and pass every gate. Before the finer
-    // graph (half the cost), and not on a body analysed on the finer graph already (fewer than
-    // four strong: no scan of the benchmark was labelled that way, and it kept the stage within
-    // 50 ms).
+    // the geodesic distances through the contact are too short for the five to fit. Cut the edges
+    // that span air (on a copy of this graph) and label again; taken only when all five are
+    // labelled and pass every gate. Before the finer graph (half the cost), and not on a body
+    // analysed on the finer graph already.
     ExtremaParameters contact = parameters_;
     contact.graph.cut_contacts = true;
     contact.graph.contact_gap = parameters_.contact_retry_gap;
@@ -124,12 +122,12 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
   if (!scan_result_.complete && parameters_.finer_retry && parameters_.refine_factor > 1.0 && !scan_.refined)
   {
     // Fewer than five labelled: a hand tucked against the body (crossed arms) may only separate
-    // from it on a finer graph (doc/correspondence.md step 13b). The finer labelling is taken
+    // from it on a finer graph. The finer labelling is taken
     // only when it labels all five and passes every gate of a five-labelling. (A body analysed
     // on the finer graph already was labelled there: the same analysis would be repeated.)
     // The finer analysis is built once: analyseBody may have made it already (and not kept it);
     // otherwise it stops before the candidates' fields when fewer than five peaks are strong
-    // enough, since then no five can be labelled there (doc/correspondence.md step 14).
+    // enough, since then no five can be labelled there.
     const ExtremaParameters fine = finerGraphParameters (parameters_);
     BodyAnalysis finer;
     if (scan_.unused_finer)
@@ -231,9 +229,7 @@ ExtremaMatcher::extend (std::vector<ExtremaPair>& pairs)
     // node lies that near a foot), whose distances run through the shoulder on the template but
     // through the contact on the scan. With both hands against the body the torso's descriptor
     // (three distances and the chest front, which the crossed forearms cover) is ambiguous front
-    // to back and the thighs' meet the contact, so those pairs were wrong (doc/correspondence.md step 17: 19 held-out crossed-arms scans at
-    // sigma 5-20 mm, pairs 100 mm or more off: 26-34 % of all, 6-13 % of the lower legs'); a few right
-    // pairs rather than many wrong ones.
+    // to back and the thighs' meet the contact: a few right pairs rather than many wrong ones.
     const double head_foot = 0.5 * (template_body_.geodesic (static_cast<int> (Extremity::kHead), static_cast<int> (Extremity::kLeftFoot)) +
                                     template_body_.geodesic (static_cast<int> (Extremity::kHead), static_cast<int> (Extremity::kRightFoot)));
     const auto off_lower_legs = [this, head_foot] (int v) {

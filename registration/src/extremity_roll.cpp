@@ -32,36 +32,16 @@ geodesicRollRegions (const TriangleMesh& mesh, const std::vector<int>& sample_ve
 
   const double reach = radius + std::max (0.0, ring_width);
   std::vector<double> dist (nv);
-  using Item = std::pair<double, int>;
   for (Eigen::Index t = 0; t < tips.rows (); ++t)
   {
     Eigen::Index source;
     (mesh.vertices.rowwise () - tips.row (t)).rowwise ().squaredNorm ().minCoeff (&source);
-    std::fill (dist.begin (), dist.end (), std::numeric_limits<double>::infinity ());
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    dist[source] = 0.0;
-    queue.emplace (0.0, static_cast<int> (source));
     RollRegion& region = regions[static_cast<std::size_t> (t)];
-    while (!queue.empty ())
-    {
-      const Item top = queue.top ();
-      queue.pop ();
-      const int v = top.second;
-      if (top.first > dist[v])
-        continue;
-      for (int s : samples_of[v])
-        (top.first <= radius ? region.samples : region.ring).push_back (s);
-      for (int k = start[v]; k < start[v + 1]; ++k)
-      {
-        const int w = adj[k];
-        const double nd = top.first + (mesh.vertices.row (v) - mesh.vertices.row (w)).norm ();
-        if (nd < dist[w] && nd <= reach)
-        {
-          dist[w] = nd;
-          queue.emplace (nd, w);
-        }
-      }
-    }
+    detail::meshGeodesicFrom (mesh, start, adj, std::vector<int> (1, static_cast<int> (source)), reach, dist,
+                              [&] (int v, double d) {
+                                for (int s : samples_of[v])
+                                  (d <= radius ? region.samples : region.ring).push_back (s);
+                              });
   }
 }
 

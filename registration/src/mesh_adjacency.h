@@ -1,8 +1,13 @@
 #pragma once
-// Private header of autopose_registration (posing): vertex adjacency of a triangle mesh.
+// Private header of autopose_registration: vertex adjacency of a triangle mesh and the one
+// Dijkstra along its edges.
 
 #include <autopose/common/triangle_mesh.h>
 
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
 #include <vector>
 
 namespace autopose {
@@ -30,6 +35,51 @@ meshVertexAdjacency (const TriangleMesh& mesh, std::vector<int>& start, std::vec
       adj[fill[a]++] = b;
       adj[fill[b]++] = a;
     }
+}
+
+/** Geodesic (edge-path) distance along the mesh from the nearest of the sources to every vertex
+  * within reach (the others stay +inf), over the adjacency of meshVertexAdjacency. visit (v, d) is
+  * called once for every vertex reached, in order of increasing distance d. */
+template <typename Visit>
+void
+meshGeodesicFrom (const TriangleMesh& mesh, const std::vector<int>& start, const std::vector<int>& adj,
+                  const std::vector<int>& sources, double reach, std::vector<double>& dist, Visit&& visit)
+{
+  using Item = std::pair<double, int>;
+  dist.assign (static_cast<std::size_t> (mesh.numVertices ()), std::numeric_limits<double>::infinity ());
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int s : sources)
+  {
+    dist[s] = 0.0;
+    queue.emplace (0.0, s);
+  }
+  while (!queue.empty ())
+  {
+    const Item top = queue.top ();
+    queue.pop ();
+    const int v = top.second;
+    if (top.first > dist[v])
+      continue;
+    visit (v, top.first);
+    for (int k = start[v]; k < start[v + 1]; ++k)
+    {
+      const int w = adj[k];
+      const double nd = top.first + (mesh.vertices.row (v) - mesh.vertices.row (w)).norm ();
+      if (nd < dist[w] && nd <= reach)
+      {
+        dist[w] = nd;
+        queue.emplace (nd, w);
+      }
+    }
+  }
+}
+
+/** meshGeodesicFrom over the whole mesh, without a visitor. */
+inline void
+meshGeodesicFrom (const TriangleMesh& mesh, const std::vector<int>& start, const std::vector<int>& adj,
+                  const std::vector<int>& sources, std::vector<double>& dist)
+{
+  meshGeodesicFrom (mesh, start, adj, sources, std::numeric_limits<double>::infinity (), dist, [] (int, double) {});
 }
 
 } // namespace detail

@@ -18,39 +18,6 @@ namespace registration {
 
 namespace {
 
-/** Geodesic (edge-path) distance from the nearest of the sources to every vertex. */
-void
-geodesicFrom (const TriangleMesh& mesh, const std::vector<int>& start, const std::vector<int>& adj,
-              const std::vector<int>& sources, std::vector<double>& dist)
-{
-  using Item = std::pair<double, int>;
-  dist.assign (static_cast<std::size_t> (mesh.numVertices ()), std::numeric_limits<double>::infinity ());
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int s : sources)
-  {
-    dist[s] = 0.0;
-    queue.emplace (0.0, s);
-  }
-  while (!queue.empty ())
-  {
-    const Item top = queue.top ();
-    queue.pop ();
-    const int v = top.second;
-    if (top.first > dist[v])
-      continue;
-    for (int k = start[v]; k < start[v + 1]; ++k)
-    {
-      const int w = adj[k];
-      const double nd = top.first + (mesh.vertices.row (v) - mesh.vertices.row (w)).norm ();
-      if (nd < dist[w])
-      {
-        dist[w] = nd;
-        queue.emplace (nd, w);
-      }
-    }
-  }
-}
-
 /** Rotation about a fixed pivot taking the centred from-points onto the centred to-points in the
   * least-squares sense (Kabsch without translation; a proper rotation). */
 Eigen::Matrix3d
@@ -91,7 +58,7 @@ geodesicLimbRegions (const TriangleMesh& mesh, const std::vector<int>& sample_ve
   std::vector<double> from_tips, nearest_tip;
   for (int m = 0; m < missing_count; ++m)
   {
-    geodesicFrom (mesh, start, adj, tips, from_tips);
+    detail::meshGeodesicFrom (mesh, start, adj, tips, from_tips);
     int far = -1;
     for (Eigen::Index v = 0; v < nv; ++v)
       if (std::isfinite (from_tips[v]) && (far < 0 || from_tips[v] > from_tips[far]))
@@ -109,7 +76,7 @@ geodesicLimbRegions (const TriangleMesh& mesh, const std::vector<int>& sample_ve
   std::vector<double> root (nm);
   for (std::size_t m = 0; m < nm; ++m)
   {
-    geodesicFrom (mesh, start, adj, std::vector<int> (1, missing[m]), dist[m]);
+    detail::meshGeodesicFrom (mesh, start, adj, std::vector<int> (1, missing[m]), dist[m]);
     double nearest = nearest_tip[m];
     for (std::size_t o = m + 1; o < nm; ++o)  // the missing ones found after it
       nearest = std::min (nearest, dist[m][missing[o]]);
@@ -179,10 +146,10 @@ mirrorTip (const TriangleMesh& mesh, const Eigen::MatrixX3d& labelled_tips, cons
   for (Eigen::Index t = 0; t < nt; ++t)
     tips.push_back (nearestVertex (labelled_tips.row (t)));
   std::vector<double> from_missing;
-  geodesicFrom (mesh, start, adj, std::vector<int> (1, nearestVertex (missing_tip)), from_missing);
+  detail::meshGeodesicFrom (mesh, start, adj, std::vector<int> (1, nearestVertex (missing_tip)), from_missing);
   std::vector<std::vector<double>> from (static_cast<std::size_t> (nt));
   for (Eigen::Index t = 0; t < nt; ++t)
-    geodesicFrom (mesh, start, adj, std::vector<int> (1, tips[static_cast<std::size_t> (t)]), from[static_cast<std::size_t> (t)]);
+    detail::meshGeodesicFrom (mesh, start, adj, std::vector<int> (1, tips[static_cast<std::size_t> (t)]), from[static_cast<std::size_t> (t)]);
   int best = -1;
   double best_mismatch = std::numeric_limits<double>::infinity ();
   for (Eigen::Index p = 0; p < nt; ++p)

@@ -52,7 +52,9 @@ struct BodyGraphParameters
   double contact_gap = 0.4;
 };
 
-/** \brief Parameters of ExtremaCorrespondenceEstimation. \ingroup registration */
+/** \brief Parameters of ExtremaCorrespondenceEstimation (doc/correspondence.md). Mismatches are
+  * relative: sum |s G_T - G_S| / (s sum G_T) over the labelled pairs' geodesic distances.
+  * \ingroup registration */
 struct ExtremaParameters
 {
   BodyGraphParameters graph;  ///< the neighbour graph of each body
@@ -67,11 +69,11 @@ struct ExtremaParameters
   /** An embedding peak within this fraction of the centre's eccentricity (geodesic) of an
     * existing candidate is the same extremity. */
   double merge_radius = 0.12;
-  /** Labellings whose relative geodesic mismatch (sum |G_T - s G_S| / sum G_T over the ten
-    * extremity pairs) exceeds this are refused. */
+  /** Labellings of five with a larger relative mismatch are refused: bodies fit at 0.01-0.06, a
+    * room scene at 0.17. */
   double max_geodesic_error = 0.09;
-  /** Candidates weaker than this (persistence / eccentricity) may not be labelled: real
-    * extremities measured >= 0.25 on AMA scans, clutter tips of a room scene < 0.1. */
+  /** Candidates weaker than this (persistence / eccentricity) may not be labelled: extremities of
+    * people measure 0.25 and more, clutter tips of a room scene below 0.1. */
   double min_labelled_strength = 0.12;
   /** Scan-to-template scale s is searched in [min_scale, max_scale] (both inputs in the same
     * length unit: s = 1 for a person of the template's size). */
@@ -82,84 +84,63 @@ struct ExtremaParameters
     * for a foot fits with a residual below this fraction of the best assignment that keeps the
     * labelling's hands and feet. 0 disables the check. */
   double embedding_check_ratio = 0.5;
-  /** Left/right decisions with a confidence below this are refused (never guess a side): over
-    * the 243 simulated benchmark cases no right labelling had a margin below 0.4, while the three
-    * wrongly accepted ones at 0.1 had 0.20-0.37 (doc/correspondence.md). */
+  /** Left/right decisions of five with a confidence below this are refused, never guessed: on the
+    * simulated benchmark right labellings have margins of 0.4 and more, wrong ones less. */
   double min_side_confidence = 0.4;
-  /** A labelled extremity whose distances to the others fall short of the template's (scale
-    * fitted on the other pairs) by more than this fraction of the head-foot length is a truncated
-    * limb's stump (a hand or foot cut off by the view), not the extremity: the five are then not
-    * accepted, and four without it may be (allow_one_missing). Right extremities of the benchmark
-    * measured shortfalls up to 0.092 with five labelled and 0.097 with four (two at sigma 20 mm over
-    * it: 0.112, 0.148); stumps labelled in the hidden-extremity sets -0.013-0.158, median 0.096
-    * (doc/correspondence.md). 0 disables. */
+  /** A labelled extremity whose distances to the others fall short of the template's (scale fitted
+    * on the other pairs) by more than this fraction of the head-foot length is a truncated limb's
+    * stump, not the extremity; four without it may then be labelled. Right extremities fall short
+    * by up to about 0.09. 0 disables. */
   double max_truncation = 0.10;
-  /** When no five-labelling fits, accept a labelling of four with exactly one extremity missing
-    * (a hand hidden against the body, a foot or the head out of view): the four are labelled and
-    * extended, the missing one is named in LabelledExtremities::missing and never invented.
-    * Stricter evidence than for five is required (max_partial_geodesic_error,
-    * min_partial_side_confidence, min_partial_margin). false = refuse as before. */
+  /** When no five fit, accept four with exactly one extremity missing (a hand against the body, a
+    * foot or the head out of view): the missing one is named in LabelledExtremities::missing and
+    * never invented; stricter gates than for five (the three below). false = refuse. */
   bool allow_one_missing = true;
-  /** A four-labelling is accepted only below this relative geodesic mismatch over its 6 pairs.
-    * Measured on the 243 simulated benchmark cases with the gates open (doc/correspondence.md):
-    * right partial labellings 0.020-0.056, wrong ones 0.020-0.070. */
+  /** Relative mismatch over the 6 pairs of four up to which they are accepted (stricter than five's
+    * 0.09: wrong partial labellings of the benchmark reach 0.07). */
   double max_partial_geodesic_error = 0.06;
-  /** Left/right confidence a partial labelling needs (one pair is decided from a single limb
-    * against the body's midline): right ones measured 0.44-1.0, wrong ones 0.07-0.75 (the 0.75 one
-    * is caught by min_partial_margin); 0.5 keeps a margin above the wrong left/right 0.34. */
+  /** Left/right confidence four need (one pair is decided from a single limb against the body's
+    * midline, a weaker vote than a pair's). */
   double min_partial_side_confidence = 0.5;
-  /** The best four-labelling must fit at least this much better (relative mismatch difference)
-    * than the best one of another structure (another extremity missing or other candidates):
-    * right ones measured 0.027-0.148, wrong ones 0.0066-0.011 (and one at sigma 20 mm, 0.068, whose
-    * error is the noise's). */
+  /** The best four must fit at least this much better (relative mismatch difference) than the best
+    * of another structure (another extremity missing or other candidates): otherwise the scan does
+    * not say which one is missing. */
   double min_partial_margin = 0.02;
-  /** When no four can be labelled and the scan has three or four strong candidates, accept the head
-    * and both feet with both hands missing (hands against the body, e.g. crossed arms under noise):
-    * the three are labelled and extended (no extended pair on the template's arms), both hands are
-    * named in LabelledExtremities::missing. Gates (doc/correspondence.md step 16): the two head-foot
-    * distances fit at most max_two_missing_geodesic_error (the feet's own distance only bounded: it
-    * is contact-shortened at the crotch), min_two_missing_margin better than another head or pair of
-    * feet, the head with a head's tip area, every other strong candidate within a hand's reach (step
-    * 17); a feet's side confidence below min_partial_side_confidence leaves it side_undecided, and both
-    * feet variants are offered for posing (getSideHypotheses). Measured (-hidden -two_missing, 9a12398):
-    * six right labellings, no new wrong one, the Kinect frame refused; posed (pose benchmark): the crossed
-    * arms at sigma 20 mm 18.6 mm vertex mean and color_mesh_0040 2.7 mm scan->mesh, both refused when off.
-    * On by default since step 17 (doc/correspondence.md); false = refuse three as before. */
+  /** When no four fit and the scan has three or four strong candidates, accept the head and both
+    * feet with both hands missing (hands against the body, e.g. crossed arms under noise); no
+    * extended pair on the template's arms. Gates: max_two_missing_geodesic_error,
+    * min_two_missing_margin, the head's tip area, every other strong candidate within a hand's
+    * reach; a feet's side below min_partial_side_confidence leaves both feet variants to the
+    * posing (getSideHypotheses). false = refuse. */
   bool allow_two_missing = true;
-  /** Relative mismatch of a head-and-feet labelling (allow_two_missing) up to which it is accepted:
-    * the two head-foot distances in full, the feet's distance only when longer than the template's
-    * or shorter than 0.75 x it, over the template's three (as the four-labelling's gate; right ones
-    * measured 0.0001-0.013, doc/correspondence.md step 16). */
+  /** Relative mismatch of a head-and-feet labelling up to which it is accepted: the two head-foot
+    * distances in full, the feet's own distance only when longer than the template's or shorter
+    * than 0.75 x it (contact at the crotch shortens it); as strict as four's. */
   double max_two_missing_geodesic_error = 0.06;
   /** The head-and-feet labelling must fit at least this much better than the best one with another
-    * head or another pair of feet (as min_partial_margin; right ones measured 0.021-0.17). */
+    * head or another pair of feet (as min_partial_margin). */
   double min_two_missing_margin = 0.02;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
-  /** A body with fewer than four candidates of min_labelled_strength (nothing can be labelled) is
-    * analysed once more on a graph of this many times graph.target_nodes, kept when it has more
-    * strong candidates (a hand touching the body, closer than the voxel, separates on the finer
-    * graph: crossed arms at sigma 10 mm). 1 = off. Measured (doc/correspondence.md step 13): 2 turns
-    * the refused sigma 10 mm crossed arms into a right partial labelling and changes nothing else
-    * in the benchmark. */
+  /** A body with fewer than four strong candidates is analysed once more on a graph of this many
+    * times graph.target_nodes, kept when it has more strong candidates: a hand touching the body
+    * closer than the voxel separates on the finer graph. 1 = off. */
   double refine_factor = 2.0;
   /** Threads for the candidates' distance fields and the descriptor matching (OpenMP). 1 = serial,
-    * the default: on the shared 2-core machine two threads made the stage 4x slower whenever other
-    * processes ran (every parallel region waits for a descheduled thread), while serial stays
-    * within 50 ms (doc/correspondence.md step 14). The results do not depend on it. */
+    * the default: on a shared 2-core machine threads made the stage slower whenever other
+    * processes ran (every parallel region waits for a descheduled thread). The results do not
+    * depend on it. */
   int threads = 1;
-  /** When the labelling on the normal graph is not complete, the scan's graph is copied and
-    * analysed once more with its contact edges cut (BodyGraphParameters::cut_contacts, midpoint gap
-    * this x the voxel size: a forearm or hand beside the body, bridged by the voxel adjacency,
-    * shortens the geodesic distances through the contact), and that labelling is taken only when it
-    * labels all five and passes every gate of a five-labelling. Not for a body already analysed on
-    * the finer graph (refine_factor). 0 = off. Cutting every graph (the template's too) made one-camera scans wrong
-    * (doc/correspondence.md step 15). */
+  /** When the labelling is not complete, the scan's graph is analysed once more with its contact
+    * edges cut (BodyGraphParameters::cut_contacts, midpoint gap this x the voxel size: a forearm
+    * beside the body, bridged by the voxel adjacency, shortens the geodesics through the contact);
+    * taken only when it labels all five and passes every gate of five. Not for a body analysed on
+    * the finer graph already. 0 = off. Only the scan's graph: cutting the template's too makes
+    * one-camera scans wrong. */
   double contact_retry_gap = 0.4;
   /** After the contact retry, a labelling still not complete is retried on a graph of refine_factor
-    * x the nodes (doc/correspondence.md step 13b; the analysis's own refinement of step 13 is
-    * refine_factor alone). Off by default: since the contact retry (step 15) the benchmark's every
-    * labelled point and pair is the same without it, and the scans that took it paid 2 x the time. */
+    * x the nodes. Off by default: it costs 2 x the time and labels nothing the contact retry does
+    * not. */
   bool finer_retry = false;
 };
 

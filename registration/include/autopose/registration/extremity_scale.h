@@ -16,8 +16,7 @@ class ExtremaMatcher;
   * Geodesic lengths along the body do not change with the pose, unlike the spread of the
   * correspondences that Umeyama's scale measures (and wrong pairs bias low). The median, not the
   * ratio of the sums, because one limb touching another (a hand on a thigh in the template's
-  * A-pose, a bent knee) shortcuts the graph geodesics of every pair through that limb: measured
-  * in doc/posing.md ("Scale of the pre-alignment").
+  * A-pose, a bent knee) shortcuts the graph geodesics of every pair through that limb.
   * \param[in] template_geodesic extremity x extremity geodesic distances on the template
   *            (e.g. LabelledBody::geodesic of ExtremaMatcher::getTemplateBody)
   * \param[in] scan_geodesic the same on the scan (ExtremaMatcher::getScanBody)
