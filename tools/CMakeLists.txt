@@ -23,6 +23,9 @@ target_compile_definitions(autopose_benchmark_gps PRIVATE AUTOPOSE_SOURCE_DIR="$
 # -- posing --
 autopose_add_tool(pose SOURCES autopose_pose.cpp
   DEPS autopose_registration autopose_features autopose_surface autopose_common pcl_filters pcl_visualization)
+autopose_add_tool(benchmark_motion SOURCES autopose_benchmark_motion.cpp
+  DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
+target_compile_definitions(autopose_benchmark_motion PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 autopose_add_tool(benchmark_pose SOURCES autopose_benchmark_pose.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common pcl_filters pcl_visualization VTK::IOImage VTK::CommonDataModel VTK::RenderingFreeType)
 target_compile_definitions(autopose_benchmark_pose PRIVATE

@@ -34,6 +34,8 @@ printHelp (const char* name)
   print_info ("  where options are:\n");
   print_info ("     -points n   = points per scan (default: "); print_value ("20000"); print_info (")\n");
   print_info ("     -random n   = number of seeded random poses (default: "); print_value ("20"); print_info (")\n");
+  print_info ("     -hard 0/1   = add issue 19's nine presets (PoseableTemplate::hardPresetNames) x {template,\n"
+              "                   another person} x {front, three} x {clean, 5 mm} (default: "); print_value ("0"); print_info (": the set as before)\n");
   print_info ("     -h          = this help\n");
 }
 
@@ -66,7 +68,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
-  static const autopose::CommandLineOptions command_line{{"-points", "-random"}, {}};
+  static const autopose::CommandLineOptions command_line{{"-hard", "-points", "-random"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -76,7 +78,8 @@ main (int argc, char** argv)
     print_error ("The first argument must be the output folder (got '%s').\n", out.c_str ());
     return 1;
   }
-  int points = 20000, random_poses = 20;
+  int points = 20000, random_poses = 20, hard = 0;
+  parse_argument (argc, argv, "-hard", hard);
   parse_argument (argc, argv, "-points", points);
   parse_argument (argc, argv, "-random", random_poses);
   if (points <= 0 || random_poses < 0) {
@@ -120,6 +123,10 @@ main (int argc, char** argv)
     for (int k = 0; k < random_poses; ++k)
       groups.push_back ({"random" + std::to_string (k), "template", poseable.randomPose (1000u + static_cast<std::uint64_t> (k), 0.7),
                          {"front", "three"}, {0.0, 0.005}, {0.0}});
+    if (hard != 0)
+      for (const char* shape : {"template", "another_person"})
+        for (const auto& name : autopose::PoseableTemplate::hardPresetNames ())
+          groups.push_back ({name, shape, poseable.presetPose (name), {"front", "three"}, {0.0, 0.005}, {0.0, 0.005}});
 
     std::vector<autopose::DatasetCase> cases;
     const autopose::ShapeVariation another = autopose::ShapeVariation::anotherPerson ();

@@ -9,10 +9,22 @@ if(TARGET autopose_simulate)
   add_test(NAME autopose_simulate_run COMMAND autopose_simulate ${CMAKE_CURRENT_BINARY_DIR}/smoke_scan.pcd
            -pose walking -shape another -cameras three -sigma 5 -outliers 0.01 -motion random)
   add_test(NAME autopose_simulate_bad_pose COMMAND autopose_simulate ${CMAKE_CURRENT_BINARY_DIR}/bad.pcd -pose moonwalk)
-  set_tests_properties(autopose_simulate_bad_pose PROPERTIES WILL_FAIL TRUE)
-  set_tests_properties(autopose_simulate_help autopose_simulate_run autopose_simulate_bad_pose PROPERTIES TIMEOUT 60)
+  add_test(NAME autopose_simulate_bvh COMMAND autopose_simulate ${CMAKE_CURRENT_BINARY_DIR}/smoke_bvh.pcd
+           -bvh /usr/share/assimp/models/BVH/01_01.bvh -frame 1000 -cameras complete -points 2000)
+  add_test(NAME autopose_simulate_bvh_bad_frame COMMAND autopose_simulate ${CMAKE_CURRENT_BINARY_DIR}/bad.pcd
+           -bvh /usr/share/assimp/models/BVH/01_01.bvh -frame 2752)
+  set_tests_properties(autopose_simulate_bad_pose autopose_simulate_bvh_bad_frame PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(autopose_simulate_help autopose_simulate_run autopose_simulate_bad_pose autopose_simulate_bvh
+                       autopose_simulate_bvh_bad_frame PROPERTIES TIMEOUT 60)
 endif()
 if(TARGET autopose_make_dataset)
   add_test(NAME autopose_make_dataset_small COMMAND autopose_make_dataset ${CMAKE_CURRENT_BINARY_DIR}/dataset_smoke -points 500 -random 1)
   set_tests_properties(autopose_make_dataset_small PROPERTIES TIMEOUT 60)
+endif()
+if(TARGET autopose_benchmark_motion)
+  add_test(NAME autopose_benchmark_motion_help COMMAND autopose_benchmark_motion -h)
+  add_test(NAME autopose_benchmark_motion_bad_condition COMMAND autopose_benchmark_motion -conditions complete,sideways
+           -o ${CMAKE_CURRENT_BINARY_DIR}/motion.md)
+  set_tests_properties(autopose_benchmark_motion_bad_condition PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(autopose_benchmark_motion_help autopose_benchmark_motion_bad_condition PROPERTIES TIMEOUT 60)
 endif()

@@ -1,0 +1,552 @@
+// autopose_benchmark_motion: the labelling and the posing on real human motion (the CMU clips of
+// Debian's assimp-testmodels, retargeted onto the default template, doc/simulation.md) and on
+// issue 19's presets, body shape cycled over three people, under four scan conditions. Counts
+// right / refused / accepted wrong per class and condition; Boxing_Toes.bvh is held out (its own
+// rows, decided nothing on). Prints the tables and writes them to doc/benchmark_motion.md.
+#include <autopose/common/command_line.h>
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/default_template.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extremity_scale.h>
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/simulation/motion_retargeting.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+#include <autopose/surface/mesh_sampling.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
+
+namespace {
+
+const char* const kClips[] = {"01_01.bvh", "01_03.bvh", "Boxing_Toes.bvh"};
+const char* const kHeldOut = "Boxing_Toes.bvh";
+
+/** A scan condition of the issue. */
+struct Condition
+{
+  std::string name, cameras;
+  double sigma_mm;
+};
+const Condition kConditions[] = {
+    {"complete", "complete", 0.0}, {"sigma8", "complete", 8.0}, {"three", "three", 0.0}, {"front", "front", 0.0}};
+
+/** One scan to run. */
+struct Case
+{
+  std::string group;  ///< clip file name, or the preset's name
+  int frame = -1;     ///< clip frame (-1 for a preset)
+  int shape = 0;      ///< 0 template, 1 another person, 2 ShapeVariation::random (3)
+  const Condition* condition = nullptr;
+  std::uint64_t seed = 1;
+};
+
+enum class Outcome
+{
+  right,
+  refused,
+  wrong
+};
+
+struct Result
+{
+  Case c;
+  Outcome outcome = Outcome::refused;
+  std::string why;  ///< refusal message or the kind of wrong
+  double vertex_mm = NAN;
+  double ms = 0.0;
+};
+
+autopose::ShapeVariation
+shapeOf (int k)
+{
+  if (k == 1)
+    return autopose::ShapeVariation::anotherPerson ();
+  if (k == 2)
+    return autopose::ShapeVariation::random (3);
+  return autopose::ShapeVariation ();
+}
+
+/** The scanned person, its scan and the truth (template vertex i in the scan frame). */
+struct Scan
+{
+  Cloud::Ptr cloud;
+  Eigen::MatrixX3d clean;       ///< noise-free scan points
+  autopose::TriangleMesh truth;
+  double height = 1.0;
+};
+
+Scan
+simulate (const autopose::PoseableTemplate& poseable, const autopose::Pose& pose, const Case& c)
+{
+  const autopose::TriangleMesh person = poseable.posed (pose, shapeOf (c.shape));
+  autopose::ScanOptions opt;  // 20,000 points, as the other benchmarks
+  opt.noise.sigma = c.condition->sigma_mm / 1000.0;
+  opt.seed = c.seed;
+  opt.motion = autopose::randomRigidMotion (c.seed);
+  const autopose::SimulatedScan sim = autopose::simulateScan (person, autopose::cameraPreset (c.condition->cameras, person), opt);
+  Scan s;
+  s.cloud = autopose::scanToCloud (sim);
+  s.clean = sim.clean_points;
+  s.truth = person;
+  s.truth.vertices = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  s.height = person.vertices.col (1).maxCoeff () - person.vertices.col (1).minCoeff ();
+  return s;
+}
+
+/** The labelling as autopose_pose makes it (20,000 template samples, library defaults). */
+struct Labelling
+{
+  bool accepted = false;
+  std::string message;
+  pcl::CorrespondencesPtr corr{new pcl::Correspondences};
+  std::vector<pcl::CorrespondencesConstPtr> variants;
+  std::vector<int> masks;
+  double scale = 0.0;
+  autopose::registration::LabelledExtremities scan_tips, template_tips;
+};
+
+Labelling
+label (const autopose::MeshSamples& samples, const Cloud::Ptr& source, const Cloud::Ptr& scan)
+{
+  Labelling l;
+  Estimation est;
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (source);
+  est.setInputTarget (scan);
+  est.determineCorrespondences (*l.corr);
+  l.message = est.getMessage ();
+  l.scale = autopose::registration::extremityScale (est.getMatcher ());
+  l.scan_tips = est.getTargetExtremities ();
+  l.template_tips = est.getSourceExtremities ();
+  est.determineSideHypotheses (l.variants, l.masks, 0.0);
+  if (!l.variants.empty () && l.corr->empty ())
+    *l.corr = *l.variants.front ();
+  l.accepted = !l.variants.empty () || (l.scan_tips.accepted && l.corr->size () >= 4);
+  return l;
+}
+
+/** Right when every labelled extremity is within 5 % of the height of its truth and each hand
+  * and foot is nearer its own side's truth (autopose_benchmark_correspondence's rule). */
+std::string
+labellingError (const Labelling& l, const autopose::MeshSamples& samples, const Scan& s)
+{
+  const std::vector<autopose::SurfaceLocation> tips = [&] {
+    std::vector<autopose::SurfaceLocation> t;
+    for (int e = 0; e < 5; ++e)
+      t.push_back (samples.locations[static_cast<std::size_t> (l.template_tips.index[static_cast<std::size_t> (e)])]);
+    return t;
+  }();
+  const Eigen::MatrixX3d truth = autopose::locationsToPoints (s.truth, tips);
+  auto err = [&] (int label, int truth_label) {
+    return (s.clean.row (l.scan_tips.index[static_cast<std::size_t> (label)]) - truth.row (truth_label)).norm ();
+  };
+  for (int e = 0; e < 5; ++e) {
+    if (l.scan_tips.index[static_cast<std::size_t> (e)] < 0)
+      continue;  // missing (a partial labelling): not an error
+    // On the other side: nearer the twin's truth, and off its own (joined hands are a few
+    // centimetres apart: either label is right there).
+    const int twin = e == 0 ? 0 : (e % 2 == 1 ? e + 1 : e - 1);
+    if (e > 0 && err (e, twin) < err (e, e) && err (e, e) > 0.05 * s.height)
+      return std::string (autopose::registration::extremityName (e)) + " on the other side";
+    if (err (e, e) > 0.05 * s.height)
+      return std::string (autopose::registration::extremityName (e)) + " off by " + std::to_string (static_cast<int> (1000 * err (e, e))) + " mm";
+  }
+  return "";
+}
+
+/** Rotation angle (degrees) between the truth's and the pose's trunk (best rigid fit of the
+  * trunk vertices): above 90, the body is turned round. */
+double
+trunkTurn (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& truth, const std::vector<int>& dom)
+{
+  std::vector<Eigen::Index> trunk;
+  for (Eigen::Index v = 0; v < posed.numVertices (); ++v)
+    if (dom[static_cast<std::size_t> (v)] == autopose::spine || dom[static_cast<std::size_t> (v)] == autopose::chest)
+      trunk.push_back (v);
+  Eigen::Matrix3Xd a (3, static_cast<Eigen::Index> (trunk.size ())), b (3, static_cast<Eigen::Index> (trunk.size ()));
+  for (std::size_t k = 0; k < trunk.size (); ++k) {
+    a.col (static_cast<Eigen::Index> (k)) = truth.vertices.row (trunk[k]).transpose ();
+    b.col (static_cast<Eigen::Index> (k)) = posed.vertices.row (trunk[k]).transpose ();
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama (a, b, false);
+  return Eigen::AngleAxisd (Eigen::Matrix3d (t.topLeftCorner<3, 3> ())).angle () * 180.0 / M_PI;
+}
+
+/** The posing as autopose_pose runs it; the outcome against the truth. */
+void
+pose (const std::shared_ptr<const autopose::TemplateBundle>& shared, const Cloud::Ptr& source, const Scan& s,
+      const Labelling& l, const std::vector<int>& dom, const autopose::TemplateExtremities& tips, Result& r)
+{
+  Registration reg;
+  reg.setTemplateBundle (shared);
+  reg.setInputSource (source);
+  reg.setInputTarget (s.cloud);
+  reg.setCorrespondences (l.corr);
+  autopose::registration::GradientFlowParameters gp = reg.getParameters ();
+  gp.estimate_scale = true;
+  gp.pre_alignment_scale = l.scale;
+  reg.setParameters (gp);
+  if (l.variants.size () > 1)
+    reg.setCorrespondenceHypotheses (l.variants, l.masks);
+  Cloud out;
+  reg.align (out);
+  if (out.empty ()) {
+    r.outcome = Outcome::refused;
+    r.why = "align failed: " + reg.getErrorMessage ();
+    return;
+  }
+  if (reg.getUnplacedLimbTips ().rows () > 0) {  // autopose_pose refuses these (doc/posing.md)
+    r.outcome = Outcome::refused;
+    r.why = "a missing limb with data not placed";
+    return;
+  }
+  const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
+  r.vertex_mm = 1000.0 * (posed.vertices - s.truth.vertices).rowwise ().norm ().mean ();
+  const double turn = trunkTurn (posed, s.truth, dom);
+  // Mirrored: both tips of a pair nearer the other side's truth than their own, and off their
+  // own by more than 5 % of the height (joined hands are right either way).
+  auto d = [&] (int a, int b) { return (posed.vertices.row (a) - s.truth.vertices.row (b)).norm (); };
+  auto swapped = [&] (int left, int right) {
+    return d (left, right) < d (left, left) && d (right, left) < d (right, right) &&
+           std::max (d (left, left), d (right, right)) > 0.05 * s.height;
+  };
+  const bool hands_swapped = swapped (tips.left_hand, tips.right_hand);
+  const bool feet_swapped = swapped (tips.left_foot, tips.right_foot);
+  r.outcome = Outcome::wrong;
+  if (turn > 90.0)
+    r.why = "turned round (" + std::to_string (static_cast<int> (turn)) + " deg)";
+  else if (hands_swapped || feet_swapped)
+    r.why = std::string ("mirrored: ") + (hands_swapped ? "hands " : "") + (feet_swapped ? "feet" : "");
+  else if (r.vertex_mm > 30.0)
+    r.why = "vertex mean > 30 mm";
+  else
+    r.outcome = Outcome::right;
+}
+
+}  // namespace
+
+namespace {
+
+void
+printHelp (const char* name)
+{
+  print_info ("Syntax is: %s [options]\n", name);
+  print_info ("  The labelling and the posing on real motion (the three CMU clips, retargeted) and on issue 19's\n"
+              "  nine presets, body shape cycled over 3 people; per class and condition: right / refused / accepted\n"
+              "  wrong, median vertex error, time. Boxing_Toes.bvh is held out (its own rows). Writes the tables to\n"
+              "  doc/benchmark_motion.md. The full run (every 5th frame labelled, every 50th posed, all conditions)\n"
+              "  simulates ~8,500 scans and poses ~930: many hours on 2 cores; choose a subset with the options.\n");
+  print_info ("     -clips dir          = folder of 01_01.bvh, 01_03.bvh, Boxing_Toes.bvh (default: "); print_value ("/usr/share/assimp/models/BVH"); print_info (")\n");
+  print_info ("     -label_stride n     = label every n-th frame of each clip (default: "); print_value ("5"); print_info (")\n");
+  print_info ("     -pose_stride n      = pose every n-th frame, a multiple of -label_stride; 0 = no posing (default: "); print_value ("50"); print_info (")\n");
+  print_info ("     -conditions list    = comma-separated: complete, sigma8, three, front (default: all four)\n");
+  print_info ("     -pose_conditions list = conditions of the posing part (default: as -conditions)\n");
+  print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
+  print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
+  print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
+  print_info ("     -h                  = this help\n");
+}
+
+std::vector<const Condition*>
+parseConditions (const std::string& list, std::string& bad)
+{
+  std::vector<const Condition*> out;
+  std::stringstream in (list);
+  std::string name;
+  while (std::getline (in, name, ',')) {
+    const Condition* found = nullptr;
+    for (const Condition& c : kConditions)
+      if (c.name == name)
+        found = &c;
+    if (!found)
+      bad = name;
+    else
+      out.push_back (found);
+  }
+  return out;
+}
+
+bool
+contains (const std::vector<const Condition*>& v, const Condition* c)
+{
+  return std::find (v.begin (), v.end (), c) != v.end ();
+}
+
+double
+median (std::vector<double> v)
+{
+  v.erase (std::remove_if (v.begin (), v.end (), [] (double x) { return !std::isfinite (x); }), v.end ());
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
+}
+
+std::string
+fmt (double v, int precision = 1)
+{
+  if (!std::isfinite (v))
+    return "-";
+  char b[32];
+  std::snprintf (b, sizeof (b), "%.*f", precision, v);
+  return b;
+}
+
+/** Row groups of the tables: each clip, the CMU pair, the held-out clip, the presets. */
+std::vector<std::pair<std::string, std::function<bool (const Case&)>>>
+rowGroups (bool per_preset)
+{
+  std::vector<std::pair<std::string, std::function<bool (const Case&)>>> g;
+  g.emplace_back ("01_01.bvh", [] (const Case& c) { return c.group == "01_01.bvh"; });
+  g.emplace_back ("01_03.bvh", [] (const Case& c) { return c.group == "01_03.bvh"; });
+  g.emplace_back ("**CMU 01_01 + 01_03**", [] (const Case& c) { return c.group == "01_01.bvh" || c.group == "01_03.bvh"; });
+  g.emplace_back ("**Boxing_Toes.bvh (held out)**", [] (const Case& c) { return c.group == kHeldOut; });
+  g.emplace_back ("**presets (9 x 3 shapes)**", [] (const Case& c) { return c.frame < 0; });
+  if (per_preset)
+    for (const auto& name : autopose::PoseableTemplate::hardPresetNames ())
+      g.emplace_back (name, [name] (const Case& c) { return c.group == name; });
+  return g;
+}
+
+std::string
+table (const std::vector<Result>& results, const std::vector<const Condition*>& conditions, bool posing)
+{
+  std::ostringstream md;
+  md << "| class | condition | cases | right | refused | accepted wrong | " << (posing ? "median vertex mm | " : "")
+     << "median ms |\n|---|---|---|---|---|---|" << (posing ? "---|" : "") << "---|\n";
+  for (const auto& group : rowGroups (posing))
+    for (const Condition* cond : conditions) {
+      int n = 0, right = 0, refused = 0, wrong = 0;
+      std::vector<double> vertex, ms;
+      for (const Result& r : results)
+        if (r.c.condition == cond && group.second (r.c)) {
+          ++n;
+          right += r.outcome == Outcome::right;
+          refused += r.outcome == Outcome::refused;
+          wrong += r.outcome == Outcome::wrong;
+          vertex.push_back (r.vertex_mm);
+          ms.push_back (r.ms);
+        }
+      if (n == 0)
+        continue;
+      auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / n, 0) + " %)"; };
+      md << "| " << group.first << " | " << cond->name << " | " << n << " | " << pc (right) << " | " << pc (refused) << " | "
+         << pc (wrong) << " | " << (posing ? fmt (median (vertex)) + " | " : "") << fmt (median (ms), posing ? 0 : 1) << " |\n";
+    }
+  return md.str ();
+}
+
+std::string
+caseName (const Case& c)
+{
+  return c.group + (c.frame >= 0 ? " frame " + std::to_string (c.frame) : "") + " shape " + std::to_string (c.shape) + " " +
+         c.condition->name;
+}
+
+std::string
+wrongList (const std::vector<Result>& results)
+{
+  std::ostringstream md;
+  int shown = 0;
+  for (const Result& r : results)
+    if (r.outcome == Outcome::wrong && shown++ < 40)
+      md << "- " << caseName (r.c) << ": " << r.why << (std::isfinite (r.vertex_mm) ? ", vertex mean " + fmt (r.vertex_mm) + " mm" : "") << "\n";
+  if (shown == 0)
+    md << "- none\n";
+  else if (shown > 40)
+    md << "- ... and " << shown - 40 << " more\n";
+  return md.str ();
+}
+
+}  // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{
+      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_presets", "-pose_stride", "-presets"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string clips_dir = "/usr/share/assimp/models/BVH", conditions_arg = "complete,sigma8,three,front", pose_conditions_arg;
+  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_motion.md";
+  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1;
+  parse_argument (argc, argv, "-clips", clips_dir);
+  parse_argument (argc, argv, "-conditions", conditions_arg);
+  parse_argument (argc, argv, "-pose_conditions", pose_conditions_arg);
+  parse_argument (argc, argv, "-label_stride", label_stride);
+  parse_argument (argc, argv, "-pose_stride", pose_stride);
+  parse_argument (argc, argv, "-presets", presets);
+  parse_argument (argc, argv, "-pose_presets", pose_presets);
+  parse_argument (argc, argv, "-o", out_path);
+  if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {
+    print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", label_stride, pose_stride);
+    return 1;
+  }
+  std::string bad;
+  const std::vector<const Condition*> conditions = parseConditions (conditions_arg, bad);
+  const std::vector<const Condition*> pose_conditions =
+      pose_conditions_arg.empty () ? conditions : parseConditions (pose_conditions_arg, bad);
+  if (!bad.empty () || conditions.empty ()) {
+    print_error ("Unknown condition '%s'; use complete, sigma8, three, front (comma-separated).\n", bad.c_str ());
+    return 1;
+  }
+  std::ofstream probe (out_path, std::ios::app);
+  if (!probe) {
+    print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
+    return 1;
+  }
+  probe.close ();
+
+  try {
+    using clock = std::chrono::steady_clock;
+    const auto started = clock::now ();
+    const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+    const std::vector<int> dom = poseable.dominantJoint ();
+    const autopose::TriangleMesh& mesh = poseable.restMesh ();
+    autopose::TemplateBundleOptions bundle_options;
+    const auto bundle = std::make_shared<const autopose::TemplateBundle> (
+        autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
+    const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
+    const Cloud::Ptr source = autopose::pointsToCloud (samples.points);
+
+    // The cases: clip frames (shape cycled along the labelled frames), then the presets.
+    std::vector<std::unique_ptr<autopose::MotionClip>> clips;
+    std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
+    struct Planned { Case c; autopose::Pose pose; bool do_pose; };
+    std::vector<Planned> plan;
+    for (int k = 0; k < 3; ++k) {
+      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + kClips[k])));
+      motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
+      for (int f = 0; f < clips.back ()->numFrames (); f += label_stride)
+        for (std::size_t ci = 0; ci < 4; ++ci) {
+          const Condition* cond = &kConditions[ci];
+          if (!contains (conditions, cond))
+            continue;
+          Case c{kClips[k], f, (f / label_stride) % 3, cond, 1 + 100000ull * static_cast<unsigned> (k) + 4ull * static_cast<unsigned> (f) + ci};
+          plan.push_back ({c, motions.back ()->pose (f), pose_stride > 0 && f % pose_stride == 0 && contains (pose_conditions, cond)});
+        }
+    }
+    if (presets != 0) {
+      const auto names = autopose::PoseableTemplate::hardPresetNames ();
+      for (std::size_t p = 0; p < names.size (); ++p)
+        for (int shape = 0; shape < 3; ++shape)
+          for (std::size_t ci = 0; ci < 4; ++ci) {
+            const Condition* cond = &kConditions[ci];
+            if (!contains (conditions, cond))
+              continue;
+            Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
+            plan.push_back ({c, poseable.presetPose (names[p]), pose_presets != 0 && contains (pose_conditions, cond)});
+          }
+    }
+    const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
+    print_info ("%zu scans to label, %ld to pose\n", plan.size (), to_pose);
+
+    std::vector<Result> labelled, posed;
+    auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
+    long done_pose = 0;
+    for (std::size_t i = 0; i < plan.size (); ++i) {
+      const Planned& p = plan[i];
+      const Scan s = simulate (poseable, p.pose, p.c);
+      Result lr;
+      lr.c = p.c;
+      auto t0 = clock::now ();
+      const Labelling l = label (samples, source, s.cloud);
+      lr.ms = ms (t0);
+      if (!l.accepted) {
+        lr.outcome = Outcome::refused;
+        lr.why = l.message;
+      }
+      else {
+        lr.why = labellingError (l, samples, s);
+        // A side left undecided is posed both ways (the posing decides): only the rest counts here.
+        if (l.variants.size () > 1 && lr.why.find ("other side") != std::string::npos)
+          lr.why.clear ();
+        lr.outcome = lr.why.empty () ? Outcome::right : Outcome::wrong;
+      }
+      labelled.push_back (lr);
+      if (p.do_pose) {
+        Result pr;
+        pr.c = p.c;
+        t0 = clock::now ();
+        if (!l.accepted) {
+          pr.outcome = Outcome::refused;
+          pr.why = l.message;
+        }
+        else
+          pose (bundle, source, s, l, dom, poseable.extremities (), pr);
+        pr.ms = lr.ms + ms (t0);
+        posed.push_back (pr);
+        ++done_pose;
+        print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
+                    ms (started) / 1000.0, caseName (p.c).c_str (),
+                    pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused" : "WRONG",
+                    std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
+      }
+      else if ((i + 1) % 50 == 0)
+        print_info ("[%zu/%zu labelled, %.0f s]\n", i + 1, plan.size (), ms (started) / 1000.0);
+    }
+
+    std::ostringstream md;
+    md << "# Real-motion benchmark\n\n"
+       << "Written by `autopose_benchmark_motion` (tools/autopose_benchmark_motion.cpp). The three CMU clips of Debian's\n"
+       << "`assimp-testmodels` (" << clips_dir << ": 01_01, 01_03, Boxing_Toes; \"free for use in research and commercial\n"
+       << "projects\") retargeted onto the default template (doc/simulation.md), and issue 19's nine presets; body shape\n"
+       << "cycled over 3 people (the template, `ShapeVariation::anotherPerson`, `ShapeVariation::random (3)`); every scan\n"
+       << "20,000 points, seeded, moved by a seeded random rigid motion. Conditions: `complete` (the whole surface, clean),\n"
+       << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
+       << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
+       << "Run: `autopose_benchmark_motion -label_stride " << label_stride << " -pose_stride " << pose_stride << " -conditions "
+       << conditions_arg << (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg)
+       << " -presets " << presets << " -pose_presets " << pose_presets << "` (" << plan.size () << " scans labelled, " << to_pose
+       << " posed, " << fmt (ms (started) / 60000.0) << " min on a shared 2-core machine).\n\n"
+       << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
+       << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
+       << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
+       << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n" << wrongList (labelled)
+       << "\n## Posing (the library's `NonRigidGradientFlowRegistration`, as `autopose_pose` and `autopose_benchmark_pose` run it)\n\n"
+       << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
+       << "mirrored (both hands or both feet nearer the other side's truth). Refused: the labelling refused, the flow failed, or\n"
+       << "a missing limb with scan data left unplaced (autopose_pose refuses it). Median vertex error over the posed cases;\n"
+       << "time per case, labelling included.\n\n"
+       << (posed.empty () ? std::string ("(not run)\n") : table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" + wrongList (posed));
+    std::ofstream out (out_path);
+    out << md.str ();
+    if (!out) {
+      print_error ("Could not write '%s'.\n", out_path.c_str ());
+      return 1;
+    }
+    std::printf ("%s", md.str ().c_str ());
+    print_info ("Wrote "); print_value ("%s\n", out_path.c_str ());
+  }
+  catch (const std::exception& e) {
+    print_error ("%s\n", e.what ());
+    return 1;
+  }
+  return 0;
+}
