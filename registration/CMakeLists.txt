@@ -24,6 +24,13 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/scan_denoise.cpp
   src/non_rigid_gradient_flow_registration.cpp)
 
+# -- the posing pipeline (hypotheses, their posing and choice, acceptance) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/pose_hypothesis.cpp
+  src/hypothesis_posing.cpp
+  src/posing_pipeline.cpp
+  src/pose_report.cpp)
+
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration
     SOURCES ${AUTOPOSE_REGISTRATION_SOURCES}

@@ -15,6 +15,7 @@
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -223,18 +224,6 @@ bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
   return bundle;
 }
 
-/** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
-  * Returns false (and the estimator's message) when the scan is refused; scale = the extremity
-  * geodesics' scan-per-template length ratio (extremityScale), autopose_pose's similarity scale. */
-/** Left/right variants of the labelling (swap masks) and their correspondences, as autopose_pose
-  * poses them when the side is undecided (several), or nothing (the labelling alone). */
-struct Hypotheses
-{
-  std::vector<pcl::CorrespondencesConstPtr> sets;
-  std::vector<int> masks;
-  autopose::registration::LabelledExtremities tips;  ///< the scan's labelled extremities (pictures)
-};
-
 /** -pictures dir: a picture of every failed posed case (pose_result_view.h) goes there. */
 std::string picture_dir;
 
@@ -313,41 +302,23 @@ bool diagnose_side_variants = false;
   * default since doc/correspondence.md step 17, is kept for the commands quoted in doc/. */
 bool allow_two_missing = true;
 
-bool
-extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
-                        pcl::Correspondences& corr, std::string& message, double& scale, Hypotheses& hypotheses)
+/** -write_posed dir: the posed template of every posed case is written there (<slug>.ply), so that
+  * a test can compare it with autopose_pose's output for the same input. */
+std::string posed_dir;
+
+/** The library's posing options for a case: its defaults, which are autopose_pose's; rigid for the
+  * template's own body. */
+autopose::registration::PoseOptions
+poseOptions (bool rigid)
 {
-  const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
-  source = autopose::pointsToCloud (samples.points);
-  Estimation est;
-  {
-    autopose::registration::ExtremaParameters par = est.getParameters ();
-    par.allow_two_missing = allow_two_missing;
-    est.setParameters (par);
-  }
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (source);
-  est.setInputTarget (scan);
-  est.determineCorrespondences (corr);
-  message = est.getMessage ();
-  scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
-  hypotheses = Hypotheses ();
-  hypotheses.tips = est.getTargetExtremities ();
-  // The diagnostic admits every variant (any finite margin).
-  est.determineSideHypotheses (hypotheses.sets, hypotheses.masks,
-                               diagnose_side_variants ? std::numeric_limits<double>::max () : 0.0);
-  if (!hypotheses.sets.empty ())
-  {
-    if (corr.empty ())
-      corr = *hypotheses.sets.front ();
-    return true;
-  }
-  return est.getTargetExtremities ().accepted && corr.size () >= 4;
+  autopose::registration::PoseOptions options;
+  options.extrema.allow_two_missing = allow_two_missing;
+  options.flow.estimate_scale = !rigid;
+  return options;
 }
 
-/** The registration as autopose_pose sets it up: library defaults, the similarity pre-alignment
-  * with the given scale (0 = Umeyama's, for the ground-truth pairs) unless rigid (doc/posing.md
-  * "Scale of the pre-alignment"). */
+/** The registration for the ground-truth pairs and the side diagnostic (posing alone, no
+  * correspondence stage): library defaults, the similarity with the given scale (0 = Umeyama's). */
 void
 setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Cloud::Ptr& source,
                    const Cloud::Ptr& scan, const pcl::CorrespondencesPtr& corr, bool rigid, double scale)
@@ -372,6 +343,276 @@ trimNote (std::string note)
   return note;
 }
 
+/** The scan of a case, its noise-free points and its truth (empty mesh when none). */
+struct CaseScan
+{
+  Cloud::Ptr scan;
+  Eigen::MatrixX3d clean;  ///< before noise: ground-truth lookup and the clean fit
+  autopose::TriangleMesh truth;
+  bool added_noise = false;
+};
+
+CaseScan
+loadCaseScan (const Case& c)
+{
+  CaseScan s;
+  s.added_noise = c.noise_mm > 0.0;
+  if (c.sim.on)
+  {
+    simulate (c.sim, s.scan, s.clean, s.truth);
+    s.added_noise = c.sim.sigma_mm > 0.0;
+  }
+  else
+  {
+    s.scan = autopose::loadCloud (c.scan_path);
+    s.clean = autopose::cloudToPoints (*s.scan);
+    if (!c.truth_path.empty ())
+      s.truth = autopose::loadMesh (c.truth_path);
+  }
+  if (c.noise_mm > 0.0)
+  {
+    std::mt19937 rng (11);
+    std::normal_distribution<float> g (0.0f, static_cast<float> (c.noise_mm / 1000.0 / std::sqrt (3.0)));
+    for (auto& p : *s.scan)
+      p.getVector3fMap () += Eigen::Vector3f (g (rng), g (rng), g (rng));
+  }
+  return s;
+}
+
+/** Diagnostic (-side_variants): each left/right variant posed alone, its criteria beside its vertex error. */
+void
+diagnoseSideVariants (const Case& c, const autopose::registration::PoseResult& r,
+                      const std::shared_ptr<const autopose::TemplateBundle>& bundle, const CaseScan& s)
+{
+  const Cloud::Ptr source = autopose::pointsToCloud (r.samples->points);
+  for (const auto& h : r.choice.hypotheses)
+  {
+    if (h.parent >= 0)
+      continue;
+    Registration reg;
+    pcl::CorrespondencesPtr one (new pcl::Correspondences (h.correspondences.pairs));
+    setUpRegistration (reg, bundle, source, s.scan, one, c.rigid, r.pre_alignment_scale);
+    pcl::PointCloud<pcl::PointXYZ> o;
+    reg.align (o);
+    if (o.empty ())
+      continue;
+    const auto& f = reg.getResult ();
+    autopose::TriangleMesh cage = reg.getPosedTemplate ();
+    bundle->weights.apply (f.positions, cage.vertices);
+    const double s2m = 1000 * autopose::registration::pointToMeshDistances (cage, autopose::cloudToPoints (*s.scan)).mean ();
+    const double vm = s.truth.numVertices () == cage.numVertices ()
+                          ? 1000 * (cage.vertices - s.truth.vertices).rowwise ().norm ().mean () : NAN;
+    print_info ("SIDE\t%s\tmask %d\tenergy %.6g\telastic %.6g\tscan->cage %.2f mm\tinverted %d\tvertex mean %.1f mm\n",
+                c.name.c_str (), h.swap_mask, f.energy_history.empty () ? NAN : f.energy_history.back (), f.elastic_energy, s2m,
+                f.inverted_tetrahedra, vm);
+  }
+}
+
+/** The 60 ground-truth pairs of a diagnostic case (posing measured alone), template vertex i to the
+  * scan point at truth vertex i (looked up: the scan's point order need not be the truth's). */
+pcl::CorrespondencesPtr
+groundTruthPairs (const autopose::TriangleMesh& mesh, const CaseScan& s)
+{
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  std::mt19937 rng (3);
+  std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
+  for (int j = 0; j < 60; ++j)
+  {
+    const int i = u (rng);
+    Eigen::Index best;
+    const double d2 = (s.clean.rowwise () - s.truth.vertices.row (i)).rowwise ().squaredNorm ().minCoeff (&best);
+    if (d2 < 1e-12)
+      corr->emplace_back (i, static_cast<int> (best), 0.0f);
+  }
+  return corr;
+}
+
+/** What the flow did, as a row's note: rejections, the re-check, the searches. */
+std::string
+flowNote (const autopose::registration::GradientFlowResult& f, bool converged, std::size_t pairs)
+{
+  std::string note;
+  if (!converged)
+    note += "not converged; ";
+  if (f.rejected_correspondences > 0)
+    note += std::to_string (f.rejected_correspondences) + " of " + std::to_string (pairs) + " correspondences rejected; ";
+  if (f.rechecked_correspondences > 0)
+    note += std::to_string (f.rechecked_correspondences) + " dropped by the re-check" +
+            (f.recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
+  if (f.turned_regions > 0)
+    note += "roll search turned " + std::to_string (f.turned_regions) + " region(s); ";
+  const long placed = f.limb_searches.empty () ? (f.limb_search.placed ? 1 : 0)
+                                               : std::count_if (f.limb_searches.begin (), f.limb_searches.end (),
+                                                                [] (const auto& l) { return l.placed; });
+  if (placed == 1)
+    note += "missing limb placed by the search; ";
+  else if (placed > 1)
+    note += std::to_string (placed) + " missing limbs placed by the search; ";
+  return note;
+}
+
+/** What the pipeline did, as the row's note: variants, the flow, the kept reading, a refusal. */
+std::string
+pipelineNote (const autopose::registration::PoseResult& r)
+{
+  std::string note;
+  if (r.choice.fits.size () > 1)
+    note += "left/right undecided: " + std::to_string (r.choice.fits.size ()) + " variants posed, kept " +
+            std::to_string (r.chosenFit ()->swap_mask) + "; ";
+  const std::string flow = flowNote (r.flow, r.converged, r.correspondences.size ());
+  // "not converged" first, as the registration's own note
+  if (flow.rfind ("not converged; ", 0) == 0)
+    note = "not converged; " + note + flow.substr (15);
+  else
+    note += flow;
+  if (r.chosenFit ()->mirror_label_dropped)
+    note += "kept the pose without the other hand's label; ";
+  if (r.chosenFit ()->extension_pairs_dropped)
+    note += "kept the pose with only the three labels' pairs; ";
+  else if (r.chosenFit ()->limb_pairs_dropped)
+    note += "kept the pose without the missing limbs' pairs; ";
+  if (r.refusal == autopose::registration::PoseRefusal::unplaced_limbs)
+    note += "refused by autopose_pose: " + std::to_string (r.unplaced_limbs.size ()) +
+            " missing limb(s) with data not placed (figures of the pose it would have written); ";
+  else if (r.refusal == autopose::registration::PoseRefusal::off_the_scan)
+    note += "refused by autopose_pose: " + r.reason + " (figures of the pose it would have written); ";
+  return note;
+}
+
+/** The posed case's figures (mm) against the scan, the clean points and the truth, and its verdict. */
+void
+measure (const Case& c, const autopose::TriangleMesh& mesh, const autopose::TriangleMesh& posed,
+         const Eigen::MatrixX3d& control_image, const Eigen::MatrixX3d& scan_points, const CaseScan& s, Row& row)
+{
+  // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
+  // units tall); there, lengths are millimetres at the template's size (the posed height in the
+  // scan's frame against the template's own), so that the 10 mm limits mean the same.
+  const double posed_height = autopose::boundingBoxExtent (posed.vertices).maxCoeff ();
+  const autopose::LengthUnit scan_unit = autopose::guessLengthUnit (posed_height);
+  const double mm = scan_unit.name != "units" ? scan_unit.to_millimetres
+                                              : 1000.0 * autopose::boundingBoxExtent (mesh.vertices).maxCoeff () / posed_height;
+  if (scan_unit.name == "units")
+  {
+    char scale_text[32];
+    std::snprintf (scale_text, sizeof (scale_text), "%.2f", mm / 1000.0);
+    row.note += std::string ("unknown unit: lengths in mm at the template's size (scan lengths x ") + scale_text + " m); ";
+  }
+  namespace reg = autopose::registration;
+  const Eigen::MatrixX3d& fit_points = s.added_noise ? s.clean : scan_points;
+  {
+    // The paper's output, the control mesh's MVC image, before the final surface-detail offset:
+    // shows what the detail step adds to the fit.
+    autopose::TriangleMesh cage = posed;
+    cage.vertices = control_image;
+    row.cage_s_mean = mm * reg::summarizeDistances (reg::pointToMeshDistances (cage, fit_points), 10.0 / mm).mean;
+    if (s.truth.numVertices () > 0 && s.truth.numVertices () == cage.numVertices ())
+      row.cage_v_mean = mm * (cage.vertices - s.truth.vertices).rowwise ().norm ().mean ();
+  }
+  const auto fit = reg::summarizeDistances (reg::pointToMeshDistances (posed, scan_points), 10.0 / mm);
+  row.s_mean = mm * fit.mean;
+  row.s_p95 = mm * fit.p95;
+  row.s_within = 100 * fit.fraction_within;
+  if (s.added_noise)
+    row.clean_mean = mm * reg::summarizeDistances (reg::pointToMeshDistances (posed, s.clean), 10.0 / mm).mean;
+  if (s.truth.numVertices () > 0 && s.truth.numVertices () == posed.numVertices ())
+  {
+    const auto v = reg::summarizeDistances ((posed.vertices - s.truth.vertices).rowwise ().norm (), 10.0 / mm);
+    row.v_mean = mm * v.mean;
+    row.v_rms = mm * v.rms;
+    row.v_p95 = mm * v.p95;
+  }
+  // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
+  // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
+  // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
+  row.failure = (row.v_mean > 30.0) || ((s.added_noise ? row.clean_mean : row.s_mean) > 10.0);
+  if (c.must_refuse)
+  {
+    row.failure = true;
+    row.note += " posed a scan that must be refused";
+  }
+}
+
+/** A ground-truth-pairs case: the registration alone, no correspondence stage nor acceptance rules. */
+void
+runGroundTruthPairs (const Case& c, const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle,
+                     const CaseScan& s, Row& row)
+{
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now ();
+  const std::clock_t cpu0 = std::clock ();
+  Registration reg;
+  const pcl::CorrespondencesPtr corr = groundTruthPairs (mesh, s);
+  setUpRegistration (reg, bundle, autopose::pointsToCloud (mesh.vertices), s.scan, corr, c.rigid, 0.0);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  reg.align (out);
+  row.t_flow = std::chrono::duration<double, std::milli> (clock::now () - t0).count ();
+  row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
+  if (out.empty ())
+  {
+    row.note += "align failed: " + reg.getErrorMessage ();
+    row.failure = true;
+    return;
+  }
+  row.ok = true;
+  row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
+  row.inverted = reg.getNumberOfInvertedTetrahedra ();
+  row.note += flowNote (reg.getResult (), reg.hasConverged (), corr->size ());
+  Eigen::MatrixX3d cage;
+  bundle->weights.apply (reg.getResult ().positions, cage);
+  measure (c, mesh, reg.getPosedTemplate (), cage, autopose::cloudToPoints (*s.scan), s, row);
+}
+
+/** A pipeline case: poseTemplate, as autopose_pose runs it. */
+void
+runPipeline (const Case& c, const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle,
+             CaseScan& s, Row& row)
+{
+  namespace reg = autopose::registration;
+  reg::PoseOptions options = poseOptions (c.rigid);
+  if (diagnose_side_variants)
+    options.side_max_gap = std::numeric_limits<double>::max ();  // the diagnostic admits every variant
+  const std::clock_t cpu0 = std::clock ();
+  const reg::PoseResult r = reg::poseTemplate (*bundle, *s.scan, options);
+  row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
+  for (const reg::StageTime& t : r.stage_times)
+    if (t.name == "correspondences")
+      row.t_corr = t.ms;
+    else if (t.name == "gradient flow + MVC")
+      row.t_flow = t.ms;
+  if (r.scan_points_given != static_cast<std::size_t> (r.scan.rows ()) && r.scan.rows () > 0)
+  {
+    row.note += "voxel-down-sampled from " + std::to_string (r.scan_points_given) + "; ";
+    s.clean = r.scan;
+  }
+  row.points = static_cast<std::size_t> (r.scan.rows () > 0 ? r.scan.rows () : static_cast<Eigen::Index> (s.scan->size ()));
+  if (r.choice.chosen < 0)
+  {
+    // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
+    row.failure = !c.must_refuse;
+    row.note += (c.must_refuse ? "refused as required: " : "refused: ") + r.reason;
+    return;
+  }
+  if (diagnose_side_variants && r.choice.fits.size () > 1)
+    diagnoseSideVariants (c, r, bundle, s);
+  row.ok = true;
+  row.iterations = r.flow.iterations[0] + r.flow.iterations[1];
+  row.inverted = r.flow.inverted_tetrahedra;
+  row.note += pipelineNote (r);
+  measure (c, mesh, r.posed, r.choice.outcomes[static_cast<std::size_t> (r.choice.chosen)].posed_template.vertices, r.scan, s,
+           row);
+  // autopose_pose refuses what the acceptance rules refuse: counted as a refusal, figures shown.
+  if (r.status != reg::PoseStatus::posed)
+    row.failure = !c.must_refuse;
+  if (r.status == reg::PoseStatus::posed && !posed_dir.empty ())
+    autopose::saveMeshPLY (posed_dir + "/" + slug (c.name) + ".ply", r.posed);
+  if (row.failure && !picture_dir.empty ())
+  {
+    row.picture = "benchmark_pose_" + slug (c.name) + ".png";
+    pending_pictures.push_back ({picture_dir + "/" + row.picture, c.name, r.posed, s.truth,
+                                 s.added_noise ? s.clean : r.scan, r.scan_extremities, r.chosenSwapMask ()});
+  }
+}
+
 Row
 run (const Case& c)
 {
@@ -381,227 +622,19 @@ run (const Case& c)
   row.diagnostic = c.ground_truth_correspondences;
   row.set = c.set;
   using clock = std::chrono::steady_clock;
-  auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
   try
   {
     const autopose::TriangleMesh mesh =
         c.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (c.template_path);
-    Cloud::Ptr scan;
-    Eigen::MatrixX3d clean_scan;  // before noise: ground-truth lookup and the clean fit
-    autopose::TriangleMesh truth;
-    bool added_noise = c.noise_mm > 0.0;
-    if (c.sim.on)
-    {
-      simulate (c.sim, scan, clean_scan, truth);
-      added_noise = c.sim.sigma_mm > 0.0;
-    }
-    else
-    {
-      scan = autopose::loadCloud (c.scan_path);
-      if (scan->size () > 30000)  // as autopose_pose: more than 1.5 x its -max_points 20000
-      {
-        const std::size_t before = scan->size ();
-        scan = autopose::voxelDownSample (*scan, 20000);
-        row.note = "voxel-down-sampled from " + std::to_string (before) + "; ";
-      }
-      clean_scan = autopose::cloudToPoints (*scan);
-      if (!c.truth_path.empty ())
-        truth = autopose::loadMesh (c.truth_path);
-    }
-    row.points = scan->size ();
-    if (c.noise_mm > 0.0)
-    {
-      std::mt19937 rng (11);
-      std::normal_distribution<float> g (0.0f, static_cast<float> (c.noise_mm / 1000.0 / std::sqrt (3.0)));
-      for (auto& p : *scan)
-        p.getVector3fMap () += Eigen::Vector3f (g (rng), g (rng), g (rng));
-    }
-    auto t0 = clock::now ();
+    CaseScan s = loadCaseScan (c);
+    row.points = s.scan->size ();
+    const auto t0 = clock::now ();
     const auto bundle = bundleFor (c.template_path, mesh);
-    row.t_bundle = ms (t0);
-
-    t0 = clock::now ();
-    pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-    Cloud::Ptr source;
-    double scale = 0.0;  // the similarity scale: Umeyama's for the ground-truth pairs, else the extremities'
-    Hypotheses hypotheses;
+    row.t_bundle = std::chrono::duration<double, std::milli> (clock::now () - t0).count ();
     if (c.ground_truth_correspondences)
-    {
-      source = autopose::pointsToCloud (mesh.vertices);
-      std::mt19937 rng (3);
-      std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
-      // The scan point at truth vertex i (partial scans keep whole_target's points, reordered;
-      // loadCloud's point order need not be loadMesh's vertex order: look the points up).
-      const Eigen::MatrixX3d& sp = clean_scan;
-      for (int j = 0; j < 60; ++j)
-      {
-        const int i = u (rng);
-        Eigen::Index best;
-        const double d2 = (sp.rowwise () - truth.vertices.row (i)).rowwise ().squaredNorm ().minCoeff (&best);
-        if (d2 < 1e-12)
-          corr->emplace_back (i, static_cast<int> (best), 0.0f);
-      }
-    }
+      runGroundTruthPairs (c, mesh, bundle, s, row);
     else
-    {
-      std::string message;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-      {
-        row.t_corr = ms (t0);
-        // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
-        row.failure = !c.must_refuse;
-        row.note += (c.must_refuse ? "refused as required: " : "refused: ") + message;
-        row.peak_mb = peakMegabytes ();
-        return row;
-      }
-    }
-    row.t_corr = ms (t0);
-
-    t0 = clock::now ();
-    const std::clock_t cpu0 = std::clock ();
-    Registration reg;
-    if (diagnose_side_variants && hypotheses.sets.size () > 1)
-    {
-      // Each variant alone: its final energies and fit beside its vertex error.
-      for (std::size_t h = 0; h < hypotheses.sets.size (); ++h)
-      {
-        pcl::CorrespondencesPtr one (new pcl::Correspondences (*hypotheses.sets[h]));
-        setUpRegistration (reg, bundle, source, scan, one, c.rigid, scale);
-        pcl::PointCloud<pcl::PointXYZ> o;
-        reg.align (o);
-        if (o.empty ())
-          continue;
-        const auto& r = reg.getResult ();
-        autopose::TriangleMesh cage = reg.getPosedTemplate ();
-        bundle->weights.apply (r.positions, cage.vertices);
-        const double s2m = 1000 * autopose::registration::pointToMeshDistances (cage, autopose::cloudToPoints (*scan)).mean ();
-        const double vm =
-            truth.numVertices () == cage.numVertices () ? 1000 * (cage.vertices - truth.vertices).rowwise ().norm ().mean () : NAN;
-        print_info ("SIDE\t%s\tmask %d\tenergy %.6g\telastic %.6g\tscan->cage %.2f mm\tinverted %d\tvertex mean %.1f mm\n",
-                    c.name.c_str (), hypotheses.masks[h], r.energy_history.empty () ? NAN : r.energy_history.back (),
-                    r.elastic_energy, s2m, r.inverted_tetrahedra, vm);
-      }
-    }
-    setUpRegistration (reg, bundle, source, scan, corr, c.rigid, scale);
-    if (hypotheses.sets.size () > 1)
-      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-    pcl::PointCloud<pcl::PointXYZ> out;
-    reg.align (out);
-    row.t_flow = ms (t0);
-    row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
-    row.peak_mb = peakMegabytes ();
-    if (out.empty ())
-    {
-      row.note += "align failed: " + reg.getErrorMessage ();
-      row.failure = !c.must_refuse;
-      return row;
-    }
-    row.ok = true;
-    row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
-    row.inverted = reg.getNumberOfInvertedTetrahedra ();
-    if (!reg.hasConverged ())
-      row.note += "not converged; ";
-    if (reg.getHypothesisFits ().size () > 1)
-    {
-      const auto& fits = reg.getHypothesisFits ();
-      row.note += "left/right undecided: " + std::to_string (fits.size ()) + " variants posed, kept " +
-                  std::to_string (fits[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask) + "; ";
-    }
-    if (reg.getResult ().rejected_correspondences > 0)
-      row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
-                  " correspondences rejected; ";
-    if (reg.getResult ().rechecked_correspondences > 0)
-      row.note += std::to_string (reg.getResult ().rechecked_correspondences) + " dropped by the re-check" +
-                  (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
-    if (reg.getResult ().turned_regions > 0)
-      row.note += "roll search turned " + std::to_string (reg.getResult ().turned_regions) + " region(s); ";
-    {
-      const auto& limbs = reg.getResult ().limb_searches;
-      const long placed = limbs.empty () ? (reg.getResult ().limb_search.placed ? 1 : 0)
-                                         : std::count_if (limbs.begin (), limbs.end (), [] (const auto& l) { return l.placed; });
-      if (placed == 1)
-        row.note += "missing limb placed by the search; ";
-      else if (placed > 1)
-        row.note += std::to_string (placed) + " missing limbs placed by the search; ";
-      const auto& fits = reg.getHypothesisFits ();
-      const int chosen = reg.getChosenHypothesis ();
-      if (chosen >= 0 && static_cast<std::size_t> (chosen) < fits.size ())
-      {
-        if (fits[static_cast<std::size_t> (chosen)].mirror_label_dropped)
-          row.note += "kept the pose without the other hand's label; ";
-        if (fits[static_cast<std::size_t> (chosen)].extension_pairs_dropped)
-          row.note += "kept the pose with only the three labels' pairs; ";
-        else if (fits[static_cast<std::size_t> (chosen)].limb_pairs_dropped)
-          row.note += "kept the pose without the missing limbs' pairs; ";
-      }
-    }
-    // autopose_pose refuses a pose whose missing limb the scan shows but no search placed
-    // (doc/posing.md): such a case counts as a refusal here too, its figures shown for diagnosis.
-    const bool unplaced = reg.getUnplacedLimbTips ().rows () > 0;
-    if (unplaced)
-      row.note += "refused by autopose_pose: " + std::to_string (reg.getUnplacedLimbTips ().rows ()) +
-                  " missing limb(s) with data not placed (figures of the pose it would have written); ";
-    const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
-    // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
-    // units tall); there, lengths are millimetres at the template's size (the posed height in the
-    // scan's frame against the template's own), so that the 10 mm limits mean the same.
-    const double posed_height = autopose::boundingBoxExtent (posed.vertices).maxCoeff ();
-    const autopose::LengthUnit scan_unit = autopose::guessLengthUnit (posed_height);
-    const double mm = scan_unit.name != "units"
-                          ? scan_unit.to_millimetres
-                          : 1000.0 * autopose::boundingBoxExtent (mesh.vertices).maxCoeff () / posed_height;
-    if (scan_unit.name == "units")
-    {
-      char scale_text[32];
-      std::snprintf (scale_text, sizeof (scale_text), "%.2f", mm / 1000.0);
-      row.note += std::string ("unknown unit: lengths in mm at the template's size (scan lengths x ") + scale_text + " m); ";
-    }
-    {
-      // The paper's output, the control mesh's MVC image, before the final surface-detail offset
-      // (doc/posing.md): shows what the detail step adds to the fit.
-      autopose::TriangleMesh cage = posed;
-      bundle->weights.apply (reg.getResult ().positions, cage.vertices);
-      row.cage_s_mean = mm * autopose::registration::summarizeDistances (
-                                   autopose::registration::pointToMeshDistances (cage, added_noise ? clean_scan : autopose::cloudToPoints (*scan)), 10.0 / mm)
-                                   .mean;
-      if (truth.numVertices () > 0 && truth.numVertices () == cage.numVertices ())
-        row.cage_v_mean = mm * (cage.vertices - truth.vertices).rowwise ().norm ().mean ();
-    }
-    const auto s = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 10.0 / mm);
-    row.s_mean = mm * s.mean;
-    row.s_p95 = mm * s.p95;
-    row.s_within = 100 * s.fraction_within;
-    if (added_noise)
-      row.clean_mean =
-          mm * autopose::registration::summarizeDistances (autopose::registration::pointToMeshDistances (posed, clean_scan), 10.0 / mm)
-                     .mean;
-    if (truth.numVertices () > 0 && truth.numVertices () == posed.numVertices ())
-    {
-      const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 10.0 / mm);
-      row.v_mean = mm * v.mean;
-      row.v_rms = mm * v.rms;
-      row.v_p95 = mm * v.p95;
-    }
-    // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
-    // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
-    // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
-    const double fit = added_noise ? row.clean_mean : row.s_mean;
-    row.failure = (row.v_mean > 30.0) || (fit > 10.0) || (unplaced && !c.must_refuse);
-    if (c.must_refuse)
-    {
-      row.failure = true;
-      row.note += " posed a scan that must be refused";
-    }
-    if (row.failure && !picture_dir.empty ())
-    {
-      const int swap = reg.getHypothesisFits ().size () > 1
-                           ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
-                           : 0;
-      row.picture = "benchmark_pose_" + slug (c.name) + ".png";
-      pending_pictures.push_back ({picture_dir + "/" + row.picture, c.name, posed, truth,
-                                   added_noise ? clean_scan : autopose::cloudToPoints (*scan), hypotheses.tips, swap});
-    }
+      runPipeline (c, mesh, bundle, s, row);
   }
   catch (const std::exception& e)
   {
@@ -668,29 +701,18 @@ endToEndChild (const std::string& which, const std::string& data)
     {
       const auto t0 = clock::now ();
       const std::clock_t cpu0 = std::clock ();
-      Cloud::Ptr source;
-      pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-      std::string message;
-      double scale = 0.0;
-      Hypotheses hypotheses;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-      {
-        std::printf ("E2E refused %s\n", message.c_str ());
-        return 0;
-      }
-      const auto t1 = clock::now ();
-      Registration reg;
-      setUpRegistration (reg, bundle, source, scan, corr, rigid, scale);
-      if (hypotheses.sets.size () > 1)
-        reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-      pcl::PolygonMesh posed;
-      reg.align (posed);
+      const autopose::registration::PoseResult r = autopose::registration::poseTemplate (*bundle, *scan, poseOptions (rigid));
       const auto t2 = clock::now ();
-      if (posed.polygons.empty ())
+      if (r.status != autopose::registration::PoseStatus::posed)
       {
-        std::printf ("E2E failed %s\n", reg.getErrorMessage ().c_str ());
+        std::printf ("E2E refused %s\n", r.reason.c_str ());
         return 0;
       }
+      double corr_ms = 0.0;
+      for (const auto& t : r.stage_times)
+        if (t.name == "correspondences")
+          corr_ms = t.ms;
+      const auto t1 = t0 + std::chrono::duration_cast<clock::duration> (std::chrono::duration<double, std::milli> (corr_ms));
       runs.push_back ({std::chrono::duration<double, std::milli> (t2 - t0).count (),
                        std::chrono::duration<double, std::milli> (t1 - t0).count (),
                        std::chrono::duration<double, std::milli> (t2 - t1).count (),
@@ -849,41 +871,27 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
   const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
   const Cloud::Ptr scan = autopose::loadCloud (data + "/ama_bouncing/whole_target.obj");
   const auto bundle = bundleFor ("default", mesh);
-  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  Cloud::Ptr source;
-  std::string message;
-  double scale = 0.0;
-  Hypotheses hypotheses;
-  if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-  {
-    print_error ("Figure 5: the correspondences were refused: %s\n", message.c_str ());
-    return rows;
-  }
   const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
   for (const double k : {0.1, 1.0, 10.0})
   {
     print_info ("  Figure 5: k = %g ...\n", k);
     StiffnessRow row;
     row.k = k;
-    Registration reg;
-    setUpRegistration (reg, bundle, source, scan, corr, false, scale);
-    if (hypotheses.sets.size () > 1)
-      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-    autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-    gp.alignment_stiffness = k;
-    reg.setParameters (gp);
-    pcl::PointCloud<pcl::PointXYZ> out;
-    reg.align (out);
-    if (!out.empty ())
+    autopose::registration::PoseOptions options = poseOptions (false);
+    options.flow.alignment_stiffness = k;
+    const autopose::registration::PoseResult r = autopose::registration::poseTemplate (*bundle, *scan, options);
+    if (r.status == autopose::registration::PoseStatus::posed)
     {
       row.ok = true;
-      row.posed = reg.getPosedTemplate ();
+      row.posed = r.posed;
       const auto fit = autopose::registration::summarizeDistances (
           autopose::registration::pointToMeshDistances (row.posed, scan_points), 0.010);
       row.s_mean = 1000 * fit.mean;
       row.s_p95 = 1000 * fit.p95;
-      row.elastic = reg.getResult ().elastic_energy;
+      row.elastic = r.flow.elastic_energy;
     }
+    else
+      print_error ("Figure 5, k = %g: %s\n", k, r.reason.c_str ());
     rows.push_back (row);
   }
   if (!autopose::tools::hasDisplay ())
@@ -955,10 +963,11 @@ main (int argc, char** argv)
                 "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
                 "  -no_two_missing = refuse the head and both feet with both hands missing\n"
                 "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
+                "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
                 "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -993,6 +1002,11 @@ main (int argc, char** argv)
   else if (!autopose::tools::hasDisplay ())
     print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
+  if (parse_argument (argc, argv, "-write_posed", posed_dir) >= 0 && !std::filesystem::is_directory (posed_dir))
+  {
+    print_error ("-write_posed: '%s' is not a folder.\n", posed_dir.c_str ());
+    return 1;
+  }
   allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
   const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   if (find_switch (argc, argv, "-stiffness_only"))

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <autopose/registration/gradient_flow_solver.h>
+#include <autopose/registration/hypothesis_posing.h>
 #include <autopose/registration/surface_detail.h>
 #include <autopose/surface/template_bundle.h>
 
@@ -19,35 +20,9 @@
 namespace autopose {
 namespace registration {
 
-/** \brief How one correspondence hypothesis posed (NonRigidGradientFlowRegistration tries
-  * several when left and right are undecided). Energies are in the flow's normalised frame. */
-struct CorrespondenceHypothesisFit
-{
-  int swap_mask = 0;              ///< left/right variant (bit 0: hands, bit 1: feet swapped), -1 = given set
-  bool posed = false;             ///< the flow ran
-  double energy = 0.0;            ///< total energy at the end (elastic + springs)
-  double elastic_energy = 0.0;    ///< elastic part at the end
-  double scan_to_mesh = 0.0;      ///< mean scan -> posed template (MVC image) distance, input units
-  int inverted_tetrahedra = 0;    ///< inverted control tetrahedra at the end
-  std::size_t correspondences = 0;///< used (after rejectors)
-  std::string error;              ///< why it was not posed (empty when posed)
-  /** Three labelled (two limbs missing): the kept pose is the one with the two limbs'
-    * correspondences dropped (GradientFlowParameters::limb_drop_pairs_two_missing: such a set is
-    * posed both ways and the better fit kept; the figures above are the kept pose's). */
-  bool limb_pairs_dropped = false;
-  /** Three labelled: the kept pose is the one with only the three labelled pairs, every extension
-    * pair dropped (GradientFlowParameters::limb_labels_only_two_missing; limb_pairs_dropped is
-    * then true as well). */
-  bool extension_pairs_dropped = false;
-  /** Four labelled (one missing): the kept pose is the one without the label of the missing
-    * tip's mirror (GradientFlowParameters::limb_mirror_hypothesis). */
-  bool mirror_label_dropped = false;
-  /** What the choice minimises: scan_to_mesh x elastic_energy (both are about twice as large or
-    * more for a wrong left/right variant, doc/posing.md). */
-  double score = 0.0;
-};
-
-/** \brief @b NonRigidGradientFlowRegistration poses a template mesh to a scan (paper §3.2-3.4):
+/** \brief @b NonRigidGradientFlowRegistration poses a template mesh to a scan (paper §3.2-3.4), in
+  * PCL's registration vocabulary, over the library's hypothesis posing (poseHypotheses; the whole
+  * method with acceptance rules is poseTemplate, posing_pipeline.h):
   * the template's tetrahedral control volume evolves by explicit gradient flow of
   * E_elastic (invertible FEM) + E_align, and the template follows through mean value coordinates.
   *
@@ -282,11 +257,15 @@ protected:
   bool
   computePose ();
 
-  /** Rejectors, pre-alignment and flow for one correspondence set; fills result_,
-    * posed_template_ (the MVC image), used_correspondences_ and fit. */
+  /** The primary hypotheses from the given sets, the given correspondences or the estimator;
+    * false (with error_) when there is none. */
   bool
-  poseWith (const pcl::Correspondences& correspondences, const PointCloudSource& source, const Eigen::MatrixX3d& scan,
-            const GradientFlowParameters& parameters, CorrespondenceHypothesisFit& fit);
+  primaryHypotheses (const PointCloudSourceConstPtr& source, GradientFlowParameters& parameters,
+                     std::vector<PoseHypothesis>& primaries);
+
+  /** The rejectors applied in order (PCL's distance-0 convention labels their output). */
+  LabelledCorrespondences
+  rejected (const LabelledCorrespondences& input) const;
 
   std::string reg_name_ = "NonRigidGradientFlowRegistration"; ///< getClassName
   PointCloudSourceConstPtr source_; ///< template points indexed by the correspondences (optional)

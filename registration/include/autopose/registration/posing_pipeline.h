@@ -1,0 +1,145 @@
+#pragma once
+
+#include <autopose/registration/extrema_types.h>
+#include <autopose/registration/hypothesis_posing.h>
+#include <autopose/registration/surface_detail.h>
+#include <autopose/surface/mesh_sampling.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief Where the similarity pre-alignment takes its scale from. */
+enum class PreAlignmentScale
+{
+  extremities,  ///< the extremity geodesics' ratio scan / template (pose-invariant)
+  umeyama,      ///< Umeyama's least-squares fit to the correspondences (biased low by wrong pairs)
+  fixed         ///< PoseOptions::fixed_scale
+};
+
+/** \brief The rules a posed template must pass to be returned as posed. */
+struct AcceptanceRules
+{
+  /** The median scan point's distance to the posed template, as a fraction of the posed height.
+    * 2 %: Gaussian noise of 25 mm RMS alone puts it at ~10 mm (0.6 % of 1.7 m); a scan of several
+    * people or a diverged flow is far above. */
+  double max_median_fraction = 0.02;
+  /** Refuse a pose whose missing limb the scan shows but no search placed: that limb's pose is a
+    * guess even where it lies on the scan. */
+  bool refuse_unplaced_limbs = true;
+};
+
+/** \brief Everything one posing needs besides the template bundle and the scan. */
+struct PoseOptions
+{
+  int template_samples = 20000;       ///< template surface samples the correspondences live on
+  std::uint64_t sample_seed = 42;     ///< their seed
+  /** Scans larger than 1.5 x this are voxel-down-sampled to about this many points first: the
+    * correspondence and flow stages are sized for about 20K points (the paper's scans). */
+  std::size_t max_scan_points = 20000;
+  ExtremaParameters extrema;          ///< the correspondence stage (paper §2.2-2.3)
+  bool use_embeddings = false;        ///< also the squeezed GPS embeddings for the extremities
+  bool side_hypotheses = true;        ///< pose every left/right variant the evidence cannot exclude
+  double side_max_gap = 0.0;          ///< margin below which a variant is posed (<= 0: the estimator's gate)
+  GradientFlowParameters flow;        ///< the deformation (paper §3.2-3.4); pre_alignment_scale is set from scale
+  PreAlignmentScale scale = PreAlignmentScale::extremities; ///< the similarity's scale (flow.estimate_scale false: rigid)
+  double fixed_scale = 1.0;           ///< scan length per template length, for PreAlignmentScale::fixed
+  HypothesisPolicy policy;            ///< alternative readings of partial labellings
+  HypothesisScorer scorer = elasticFitScore; ///< the choice between readings
+  SurfaceDetailParameters detail;     ///< the final normal offset onto the scan
+  AcceptanceRules acceptance;         ///< when a pose is refused
+  PoseIterationObserver on_iteration; ///< per flow iteration (progress, pictures); may be empty
+  std::string template_name;          ///< named in refusals (e.g. its file); may be empty
+  std::string scan_name;              ///< named in refusals; may be empty
+};
+
+/** \brief posed: the template lies on the scan; refused: see PoseResult::refusal and reason. */
+enum class PoseStatus
+{
+  posed,
+  refused
+};
+
+/** \brief Why a posing was refused. */
+enum class PoseRefusal
+{
+  none,              ///< posed
+  template_unusable, ///< the template shows no five extremities in its rest pose
+  not_a_body,        ///< the scan shows no whole body (too few extremities)
+  flow_failed,       ///< no hypothesis could be posed
+  unplaced_limbs,    ///< a missing limb the scan shows was placed by no search
+  off_the_scan       ///< the posed template does not lie on the scan (median gate)
+};
+
+/** \brief One timed stage of the posing. */
+struct StageTime
+{
+  std::string name;  ///< e.g. "correspondences"
+  double ms = 0.0;   ///< wall time
+};
+
+/** \brief The outcome of poseTemplate: the posed mesh and everything a report needs. */
+struct PoseResult
+{
+  PoseStatus status = PoseStatus::refused;
+  PoseRefusal refusal = PoseRefusal::none;
+  std::string reason;            ///< a sentence for a person (empty when posed without remark)
+  std::vector<std::string> warnings; ///< what a posed result should be read with (e.g. kept unplaced limbs)
+  double confidence = 0.0;       ///< the labelling's confidence (0..1)
+  double side_confidence = 0.0;  ///< its left/right confidence (0..1)
+  bool side_undecided = false;   ///< left/right variants were posed
+
+  TriangleMesh posed;            ///< the posed template (template vertex order and faces), after the detail step
+  TriangleMesh posed_control;    ///< the posed control surface
+  GradientFlowResult flow;       ///< the kept hypothesis's flow
+  bool converged = false;        ///< the kept flow met its tolerances
+
+  HypothesisChoice choice;       ///< every hypothesis posed, the fits and the chosen one
+  pcl::Correspondences correspondences; ///< the chosen primary's pairs (template sample -> scan point)
+  std::shared_ptr<const MeshSamples> samples;  ///< the template samples the pairs index
+  LabelledExtremities template_extremities;    ///< on the samples
+  LabelledExtremities scan_extremities;        ///< on the scan, as labelled (swap_mask 0)
+  double pre_alignment_scale = 0.0;            ///< the scale given to the flow (0: Umeyama's)
+  std::vector<std::string> unplaced_limbs;     ///< names of the missing limbs no search placed
+
+  Eigen::MatrixX3d scan;         ///< the scan posed against (after down-sampling)
+  std::size_t scan_points_given = 0; ///< points of the scan as given
+  Eigen::VectorXd scan_to_mesh;  ///< every scan point's distance to the posed template
+  double median_scan_to_mesh = 0.0; ///< its median
+  double posed_height = 0.0;     ///< the posed template's largest bounding-box extent
+  std::vector<StageTime> stage_times; ///< correspondences, gradient flow + MVC, acceptance
+
+  /** The kept fit (null when none posed). */
+  const CorrespondenceHypothesisFit*
+  chosenFit () const;
+  /** The chosen primary's left/right swap mask (0 when there was no choice). */
+  int
+  chosenSwapMask () const;
+};
+
+/** \brief The whole posing method (paper §2-3) on one scan: template samples, extremity
+  * correspondences and their scale, hypotheses (left/right variants and the readings of partial
+  * labellings), the gradient flow of each, the choice, the surface detail, the acceptance rules.
+  * Never throws for a scan that cannot be posed: the result is refused, with a reason. */
+PoseResult
+poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options = PoseOptions ());
+
+/** \brief The fit figures of a posed result as lines of text (Ceres' BriefReport in spirit): the
+  * variants and their scores, iterations, rejections, searches, the kept reading.
+  * \param[in] length formats a length in the scan's unit for people (e.g. "4.1 mm") */
+std::string
+poseReport (const PoseResult& result, const std::function<std::string (double)>& length);
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,330 @@
+// Posing hypotheses: each one through the gradient flow, then the choice between them.
+#include <autopose/registration/hypothesis_posing.h>
+#include <autopose/registration/extremity_roll.h>
+#include <autopose/registration/missing_limb.h>
+#include <autopose/common/exceptions.h>
+
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+/** The pairs a flow starts from, as rows: template points a, scan points b, labelled flags. */
+struct PairRows
+{
+  Eigen::MatrixX3d a, b;
+  std::vector<bool> labelled;
+  pcl::Correspondences used;
+};
+
+/** The usable pairs (indices in range) of a filtered hypothesis. */
+PairRows
+usablePairs (const LabelledCorrespondences& set, const Eigen::MatrixX3d& source, const Eigen::MatrixX3d& scan)
+{
+  PairRows rows;
+  std::vector<std::size_t> keep;
+  for (std::size_t j = 0; j < set.pairs.size (); ++j)
+  {
+    const pcl::Correspondence& c = set.pairs[j];
+    if (c.index_query >= 0 && c.index_query < source.rows () && c.index_match >= 0 && c.index_match < scan.rows ())
+      keep.push_back (j);
+  }
+  const Eigen::Index n = static_cast<Eigen::Index> (keep.size ());
+  rows.a.resize (n, 3);
+  rows.b.resize (n, 3);
+  for (Eigen::Index r = 0; r < n; ++r)
+  {
+    const std::size_t j = keep[static_cast<std::size_t> (r)];
+    rows.a.row (r) = source.row (set.pairs[j].index_query);
+    rows.b.row (r) = scan.row (set.pairs[j].index_match);
+    rows.labelled.push_back (set.isLabelled (j));
+    rows.used.push_back (set.pairs[j]);
+  }
+  return rows;
+}
+
+/** Three labelled, a dropped reading: removes the extended pairs on the missing limbs (and, for
+  * labels only, every extended pair). False when there was none to drop: the reading would repeat
+  * the primary. */
+bool
+dropPairs (const std::vector<LimbRegion>& limbs, bool every_extended, PairRows& rows)
+{
+  const Eigen::Index nc = rows.a.rows ();
+  std::vector<char> drop (static_cast<std::size_t> (nc), 0);
+  bool any = false;
+  for (const LimbRegion& limb : limbs)
+    for (int j : limb.pairs)
+      any = (drop[static_cast<std::size_t> (j)] = !rows.labelled[static_cast<std::size_t> (j)]) || any;
+  if (every_extended)
+    for (Eigen::Index j = 0; j < nc; ++j)
+      any = (drop[static_cast<std::size_t> (j)] = !rows.labelled[static_cast<std::size_t> (j)]) || any;
+  if (!any)
+    return false;
+  Eigen::Index kept = 0;
+  pcl::Correspondences used;
+  for (Eigen::Index j = 0; j < nc; ++j)
+    if (!drop[static_cast<std::size_t> (j)])
+    {
+      rows.a.row (kept) = rows.a.row (j);
+      rows.b.row (kept) = rows.b.row (j);
+      rows.labelled[static_cast<std::size_t> (kept++)] = rows.labelled[static_cast<std::size_t> (j)];
+      used.push_back (rows.used[static_cast<std::size_t> (j)]);
+    }
+  rows.a.conservativeResize (kept, 3);
+  rows.b.conservativeResize (kept, 3);
+  rows.labelled.resize (static_cast<std::size_t> (kept));
+  rows.used = used;
+  return true;
+}
+
+/** The cloud springs act on about 3,000 template vertices (every k-th), through their mean value
+  * weights, with their rest normals for the normal-line rule: enough to cover the surface. */
+void
+setSurfaceSamples (const TemplateBundle& bundle, GradientFlowSolver& solver, std::vector<int>& sample_vertex)
+{
+  const Eigen::Index nt = bundle.weights.weights.rows ();
+  const Eigen::Index stride = std::max<Eigen::Index> (1, nt / 3000);
+  Eigen::MatrixXf rows ((nt + stride - 1) / stride, bundle.weights.weights.cols ());
+  for (Eigen::Index i = 0, r = 0; i < nt; i += stride, ++r)
+    rows.row (r) = bundle.weights.weights.row (i);
+  solver.setSurfaceSamples (rows);
+  const TriangleMesh& tm = bundle.template_mesh;
+  sample_vertex.clear ();
+  if (tm.numVertices () != nt)
+    return;
+  Eigen::MatrixX3d vn;
+  areaWeightedVertexNormals (tm, vn);
+  Eigen::MatrixX3d sample_normals (rows.rows (), 3);
+  for (Eigen::Index i = 0, r = 0; i < nt; i += stride, ++r)
+  {
+    sample_normals.row (r) = vn.row (i);
+    sample_vertex.push_back (static_cast<int> (i));
+  }
+  solver.setSurfaceSampleNormals (sample_normals);
+}
+
+/** The searches between the flow's stages: missing limbs (three or four labelled) and rolls of the
+  * labelled regions. Drops the missing limbs' pairs for a dropped reading; false when it has none. */
+bool
+setSearches (const TemplateBundle& bundle, const std::vector<int>& sample_vertex, const PoseHypothesis& hypothesis,
+             const GradientFlowParameters& parameters, GradientFlowSolver& solver, PairRows& rows)
+{
+  const auto labelled = std::count (rows.labelled.begin (), rows.labelled.end (), true);
+  if (sample_vertex.empty () || labelled <= 0 || labelled > 5)
+    return true;  // no extremity tips: no search
+  const TriangleMesh& tm = bundle.template_mesh;
+  const auto tipRows = [&rows, labelled] (Eigen::MatrixX3d& tips, std::vector<int>& pair) {
+    tips.resize (labelled, 3);
+    pair.clear ();
+    for (Eigen::Index j = 0, t = 0; j < rows.a.rows (); ++j)
+      if (rows.labelled[static_cast<std::size_t> (j)])
+      {
+        tips.row (t++) = rows.a.row (j);
+        pair.push_back (static_cast<int> (j));
+      }
+  };
+  Eigen::MatrixX3d tips;
+  std::vector<int> pair;
+  tipRows (tips, pair);
+  if (parameters.limb_directions > 0 && (labelled == 4 || labelled == 3))
+  {
+    // Each missing limb is the region around the template point farthest from the labelled ones.
+    std::vector<LimbRegion> limbs;
+    geodesicLimbRegions (tm, sample_vertex, tips, rows.a, static_cast<int> (5 - labelled), parameters.limb_root_fraction,
+                         parameters.limb_joint_fraction, limbs);
+    const bool dropped = hypothesis.kind == HypothesisKind::limb_pairs_dropped || hypothesis.kind == HypothesisKind::labels_only;
+    if (limbs.size () >= 2 && dropped)
+    {
+      if (!dropPairs (limbs, hypothesis.kind == HypothesisKind::labels_only, rows))
+        return false;
+      for (LimbRegion& limb : limbs)
+        limb.pairs.clear ();
+      tipRows (tips, pair);  // the labelled pairs' rows, renumbered (never dropped)
+    }
+    solver.setMissingLimbs (limbs);
+  }
+  if (parameters.roll_angles > 0)
+  {
+    // The samples geodesically near each labelled extremity on the template at rest.
+    const double size = (tm.vertices.colwise ().maxCoeff () - tm.vertices.colwise ().minCoeff ()).norm ();
+    const double radius = parameters.roll_region_radius * size;
+    std::vector<RollRegion> regions;
+    geodesicRollRegions (tm, sample_vertex, tips, radius, 0.3 * radius, regions);
+    for (std::size_t g = 0; g < regions.size (); ++g)
+      regions[g].correspondence = pair[g];
+    solver.setRollRegions (regions);
+  }
+  return true;
+}
+
+/** Watchdog: a flow that runs away (a wrong left/right variant on a partial scan twists limbs and
+  * inverts many tets) ends with an error instead of feeding far-away points to the neighbour search. */
+void
+setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver)
+{
+  const Eigen::MatrixX3d& scan = *context.scan;
+  const Eigen::RowVector3d scan_centre = scan.colwise ().mean ();
+  const Eigen::MatrixX3d& rest = context.bundle->volume.vertices;
+  const double reach = 4.0 * (scan.colwise ().maxCoeff () - scan.colwise ().minCoeff ()).norm () +
+                       2.0 * (rest.colwise ().maxCoeff () - rest.colwise ().minCoeff ()).norm ();
+  const PoseIterationObserver on_iteration = context.on_iteration;
+  solver.setObserver ([on_iteration, scan_centre, reach] (const GradientFlowIterationInfo& info, const Eigen::MatrixX3d& x) {
+    if (!x.allFinite () || (x.rowwise () - scan_centre).rowwise ().norm ().maxCoeff () > reach)
+      throw InputError ("the gradient flow diverged (stage " + std::to_string (info.stage) + ", iteration " +
+                        std::to_string (info.iteration) + "): control vertices left the scan's neighbourhood");
+    if (on_iteration)
+      on_iteration (info, x);
+  });
+}
+
+} // namespace
+
+HypothesisOutcome
+poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis)
+{
+  HypothesisOutcome outcome;
+  const TemplateBundle& bundle = *context.bundle;
+  const LabelledCorrespondences filtered =
+      context.filter ? context.filter (hypothesis.correspondences) : hypothesis.correspondences;
+  PairRows rows = usablePairs (filtered, *context.source, *context.scan);
+  outcome.used = rows.used;
+  if (rows.used.size () < 3)
+  {
+    outcome.error = "only " + std::to_string (rows.used.size ()) +
+                    " usable correspondences (need at least 3; are the source and target the ones the "
+                    "correspondences index?)";
+    return outcome;
+  }
+  const GradientFlowParameters parameters = hypothesisFlowParameters (context.flow, hypothesis);
+  GradientFlowSolver solver;
+  solver.setParameters (parameters);
+  solver.setControlVolume (bundle.volume);
+  solver.setTarget (*context.scan);
+  std::vector<int> sample_vertex;
+  setSurfaceSamples (bundle, solver, sample_vertex);
+  if (!setSearches (bundle, sample_vertex, hypothesis, parameters, solver, rows))
+  {
+    outcome.error = "no correspondence on the missing limbs to drop";
+    return outcome;
+  }
+  outcome.used = rows.used;
+  solver.setCorrespondences (rows.a, rows.b, rows.labelled);
+  setObserver (context, solver);
+  try
+  {
+    solver.solve (outcome.flow);
+  }
+  catch (const pcl::PCLException& e)
+  {
+    outcome.error = e.what ();
+    return outcome;
+  }
+  outcome.posed_template.faces = bundle.template_mesh.faces;
+  bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
+  outcome.posed = true;
+  return outcome;
+}
+
+namespace {
+
+/** A primary's fit figures from the outcome of the reading kept for it. */
+void
+fillFit (const PoseHypothesis& hypothesis, const HypothesisOutcome& outcome, CorrespondenceHypothesisFit& fit)
+{
+  fit.posed = outcome.posed;
+  fit.correspondences = outcome.used.size ();
+  fit.error = outcome.error;
+  if (!outcome.posed)
+    return;
+  fit.energy = outcome.flow.energy_history.empty () ? 0.0 : outcome.flow.energy_history.back ();
+  fit.elastic_energy = outcome.flow.elastic_energy;
+  fit.inverted_tetrahedra = outcome.flow.inverted_tetrahedra;
+  fit.scan_to_mesh = std::isnan (outcome.scan_to_mesh) ? 0.0 : outcome.scan_to_mesh;
+  fit.score = outcome.score;
+  fit.limb_pairs_dropped =
+      hypothesis.kind == HypothesisKind::limb_pairs_dropped || hypothesis.kind == HypothesisKind::labels_only;
+  fit.extension_pairs_dropped = hypothesis.kind == HypothesisKind::labels_only;
+  fit.mirror_label_dropped = hypothesis.kind == HypothesisKind::mirror_label_dropped;
+}
+
+/** Poses one primary and its alternative readings; returns the index (into choice) of the kept one,
+  * or -1 when the primary was not posed. */
+int
+posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& primary, int index, bool several,
+             HypothesisChoice& choice)
+{
+  const int first = static_cast<int> (choice.hypotheses.size ());
+  choice.hypotheses.push_back (primary);
+  choice.outcomes.push_back (poseHypothesis (context, primary));
+  if (!choice.outcomes.back ().posed)
+    return -1;
+  const std::vector<PoseHypothesis> alternatives = partialLabellingAlternatives (
+      primary, index, *context.source, context.bundle->template_mesh, context.flow, context.policy);
+  const auto score = [&context] (const PoseHypothesis& h, HypothesisOutcome& o) { o.score = context.scorer (h, o, *context.scan); };
+  if (several || !alternatives.empty ())
+    score (choice.hypotheses[static_cast<std::size_t> (first)], choice.outcomes.back ());
+  int kept = first;
+  for (const PoseHypothesis& alt : alternatives)
+  {
+    choice.hypotheses.push_back (alt);
+    choice.outcomes.push_back (poseHypothesis (context, alt));
+    HypothesisOutcome& o = choice.outcomes.back ();
+    const double current = choice.outcomes[static_cast<std::size_t> (kept)].score;
+    if (!o.posed)
+      continue;
+    score (alt, o);
+    PCL_INFO ("[autopose::poseHypotheses] %s: fit score %g before, %g with this reading\n", hypothesisKindName (alt.kind),
+              current, o.score);
+    if (o.score < current && (!alt.require_converged || o.flow.converged))
+      kept = static_cast<int> (choice.hypotheses.size ()) - 1;
+  }
+  return kept;
+}
+
+} // namespace
+
+HypothesisChoice
+poseHypotheses (const HypothesisPosingContext& context, const std::vector<PoseHypothesis>& primaries)
+{
+  HypothesisChoice choice;
+  const bool several = primaries.size () > 1;
+  for (std::size_t h = 0; h < primaries.size (); ++h)
+  {
+    if (several)
+      PCL_INFO ("[autopose::poseHypotheses] correspondence hypothesis %zu of %zu (left/right variant %d)\n", h + 1,
+                primaries.size (), primaries[h].swap_mask);
+    const std::size_t first = choice.hypotheses.size ();
+    const int kept = posePrimary (context, primaries[h], static_cast<int> (h), several, choice);
+    CorrespondenceHypothesisFit fit;
+    fit.swap_mask = primaries[h].swap_mask;
+    const std::size_t shown = kept >= 0 ? static_cast<std::size_t> (kept) : first;
+    fillFit (choice.hypotheses[shown], choice.outcomes[shown], fit);
+    if (!fit.posed)
+    {
+      if (choice.error.empty ())
+        choice.error = fit.error;
+      if (several)
+        PCL_WARN ("[autopose::poseHypotheses] hypothesis %zu not posed: %s\n", h + 1, fit.error.c_str ());
+    }
+    choice.fits.push_back (fit);
+    if (fit.posed && (choice.chosen < 0 || fit.score < choice.fits[static_cast<std::size_t> (choice.chosen_primary)].score))
+    {
+      choice.chosen_primary = static_cast<int> (h);
+      choice.chosen = kept;
+    }
+  }
+  if (choice.chosen < 0 && choice.error.empty ())
+    choice.error = "no correspondence set could be posed";
+  if (choice.chosen >= 0)
+    choice.error.clear ();
+  return choice;
+}
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,298 @@
+// The posing method's control flow: correspondences, hypotheses, their flows, the choice, acceptance.
+#include <autopose/registration/posing_pipeline.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_noise.h>
+#include <autopose/registration/extremity_scale.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/common/cloud_downsampling.h>
+#include <autopose/common/units.h>
+#include <autopose/features/spectral_embedding.h>
+
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <chrono>
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Estimation = ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Clock = std::chrono::steady_clock;
+
+double
+msSince (Clock::time_point start)
+{
+  return std::chrono::duration<double, std::milli> (Clock::now () - start).count ();
+}
+
+/** "the template" or "the template sphere.ply". */
+std::string
+named (const char* what, const std::string& name)
+{
+  return std::string (what) + (name.empty () ? "" : " " + name);
+}
+
+void
+refuse (PoseResult& result, PoseRefusal why, const std::string& reason)
+{
+  result.status = PoseStatus::refused;
+  result.refusal = why;
+  result.reason = reason;
+}
+
+/** The correspondence stage's output: the primary hypotheses (left/right variants or the labelling). */
+struct Correspondences
+{
+  std::vector<PoseHypothesis> primaries;
+  double extremity_scale = 0.0;
+  bool accepted = false;
+  std::string message;
+};
+
+/** Labelled correspondences of the estimator's last call. */
+PoseHypothesis
+labelledHypothesis (const pcl::Correspondences& pairs, const std::vector<int>& labels, int swap_mask)
+{
+  PoseHypothesis h;
+  h.kind = HypothesisKind::side_variant;
+  h.swap_mask = swap_mask;
+  h.correspondences.pairs = pairs;
+  h.correspondences.labels = labels;
+  return h;
+}
+
+/** Extremity correspondences on the template samples (paper §2.2-2.3) and the left/right variants
+  * the evidence cannot exclude, each a primary hypothesis. */
+Correspondences
+estimateCorrespondences (const MeshSamples& samples, const Cloud::ConstPtr& scan, const PoseOptions& options,
+                         PoseResult& result)
+{
+  Correspondences out;
+  Estimation est;
+  est.setParameters (options.extrema);
+  est.setSourceLocations (samples.locations);
+  const Cloud::Ptr source = pointsToCloud (samples.points);
+  if (options.use_embeddings)
+  {
+    const Eigen::MatrixX3d scan_points = cloudToPoints (*scan);
+    est.setSourceEmbedding (
+        computeSpectralEmbedding (samples.points, noiseAdaptedEmbeddingParameters (samples.points)).gps.leftCols (3));
+    est.setTargetEmbedding (computeSpectralEmbedding (scan_points, noiseAdaptedEmbeddingParameters (scan_points)).gps.leftCols (3));
+  }
+  est.setInputSource (source);
+  est.setInputTarget (scan);
+  pcl::Correspondences pairs;
+  est.determineCorrespondences (pairs);
+  const std::vector<int> labels = est.getCorrespondenceLabels ();
+  result.template_extremities = est.getSourceExtremities ();
+  result.scan_extremities = est.getTargetExtremities ();
+  result.confidence = est.getConfidence ();
+  result.side_confidence = result.scan_extremities.side_confidence;
+  out.extremity_scale = extremityScale (est.getMatcher ());
+  out.accepted = result.scan_extremities.accepted;
+  out.message = est.getMessage ();
+  const std::vector<int> masks = options.side_hypotheses ? est.getSideHypotheses (options.side_max_gap) : std::vector<int> ();
+  if (masks.size () >= 2)
+  {
+    for (const int m : masks)
+    {
+      pcl::Correspondences variant;
+      est.determineSideVariantCorrespondences (m, variant);
+      out.primaries.push_back (labelledHypothesis (variant, est.getCorrespondenceLabels (), m));
+    }
+    result.side_undecided = true;
+  }
+  else if (!pairs.empty ())
+    out.primaries.push_back (labelledHypothesis (pairs, labels, 0));
+  return out;
+}
+
+/** The template sample tips named by the extremity nearest to each (template at rest). */
+std::vector<std::string>
+nearestExtremityNames (const Eigen::MatrixX3d& tips, const LabelledExtremities& template_extremities)
+{
+  std::vector<std::string> names;
+  for (Eigen::Index r = 0; r < tips.rows (); ++r)
+  {
+    int best = 0;
+    for (int e = 1; e < kNumExtremities; ++e)
+      if ((template_extremities.position[static_cast<std::size_t> (e)] - tips.row (r).transpose ()).norm () <
+          (template_extremities.position[static_cast<std::size_t> (best)] - tips.row (r).transpose ()).norm ())
+        best = e;
+    names.push_back (extremityName (best));
+  }
+  return names;
+}
+
+std::string
+joined (const std::vector<std::string>& names)
+{
+  std::string s;
+  for (const std::string& n : names)
+    s += (s.empty () ? "" : ", ") + n;
+  return s;
+}
+
+/** The acceptance rules, in order: unplaced limbs, then the posed template on the scan. */
+void
+accept (const PoseOptions& options, PoseResult& result)
+{
+  if (result.flow.unplaced_limb_tips.rows () > 0)
+  {
+    result.unplaced_limbs = nearestExtremityNames (result.flow.unplaced_limb_tips, result.template_extremities);
+    if (options.acceptance.refuse_unplaced_limbs)
+    {
+      refuse (result, PoseRefusal::unplaced_limbs,
+              "Refused: " + named ("the scan", options.scan_name) + " shows points of the missing limb(s) " +
+                  joined (result.unplaced_limbs) +
+                  ", but no search could place them; their pose would be a guess. Less noise or a view with the "
+                  "hands apart from the body would help.");
+      return;
+    }
+    result.warnings.push_back ("the scan shows the missing limb(s) " + joined (result.unplaced_limbs) +
+                               " but no search could place them: their pose is a guess");
+  }
+  result.scan_to_mesh = pointToMeshDistances (result.posed, result.scan);
+  Eigen::VectorXd sorted = result.scan_to_mesh;
+  std::nth_element (sorted.data (), sorted.data () + sorted.size () / 2, sorted.data () + sorted.size ());
+  result.median_scan_to_mesh = sorted[sorted.size () / 2];
+  const double limit = options.acceptance.max_median_fraction * result.posed_height;
+  if (!(result.median_scan_to_mesh <= limit))
+  {
+    const LengthUnit unit = guessLengthUnit (result.posed_height);
+    char percent[32];
+    std::snprintf (percent, sizeof (percent), "%g %%", 100.0 * options.acceptance.max_median_fraction);
+    refuse (result, PoseRefusal::off_the_scan,
+            "The fit failed: the median scan point is " + formatLength (result.median_scan_to_mesh, unit) +
+                " from the posed template, more than " + percent + " of its height (" + formatLength (limit, unit) +
+                "). Is the scan one person, cropped from the room?");
+    return;
+  }
+  result.status = PoseStatus::posed;
+  result.refusal = PoseRefusal::none;
+}
+
+/** The flow's parameters with the pre-alignment scale the options ask for. */
+GradientFlowParameters
+flowParameters (const PoseOptions& options, double extremity_scale)
+{
+  GradientFlowParameters flow = options.flow;
+  flow.pre_alignment_scale = options.scale == PreAlignmentScale::fixed ? options.fixed_scale
+                             : options.scale == PreAlignmentScale::umeyama ? 0.0
+                                                                           : extremity_scale;
+  return flow;
+}
+
+/** Poses the primaries and keeps the chosen one's pose, with the surface detail, in result. */
+void
+poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const std::vector<PoseHypothesis>& primaries,
+            const PoseOptions& options, double extremity_scale, PoseResult& result)
+{
+  HypothesisPosingContext context;
+  context.bundle = &bundle;
+  context.source = &source;
+  context.scan = &result.scan;
+  context.flow = flowParameters (options, extremity_scale);
+  context.policy = options.policy;
+  context.scorer = options.scorer ? options.scorer : HypothesisScorer (elasticFitScore);
+  context.on_iteration = options.on_iteration;
+  result.pre_alignment_scale = context.flow.pre_alignment_scale;
+  result.choice = poseHypotheses (context, primaries);
+  if (result.choice.chosen < 0)
+    return;
+  const HypothesisOutcome& kept = result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)];
+  result.flow = kept.flow;
+  result.converged = kept.flow.converged;
+  result.posed = kept.posed_template;
+  result.correspondences = primaries[static_cast<std::size_t> (result.choice.chosen_primary)].correspondences.pairs;
+  result.posed_control.faces = bundle.control_mesh.faces;
+  result.posed_control.vertices = kept.flow.positions.topRows (bundle.volume.num_surface_vertices);
+  if (options.detail.rounds > 0)
+    fitSurfaceDetail (result.posed, result.scan, options.detail);
+  result.posed_height = boundingBoxExtent (result.posed.vertices).maxCoeff ();
+  if (result.flow.inverted_tetrahedra > 0)
+    PCL_WARN ("[autopose::poseTemplate] %d inverted control tetrahedra at the end (of %ld)\n", result.flow.inverted_tetrahedra,
+              static_cast<long> (bundle.volume.numTetrahedra ()));
+  if (!result.converged)
+    PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.max_iterations_per_stage);
+}
+
+} // namespace
+
+const CorrespondenceHypothesisFit*
+PoseResult::chosenFit () const
+{
+  return choice.chosen_primary >= 0 ? &choice.fits[static_cast<std::size_t> (choice.chosen_primary)] : nullptr;
+}
+
+int
+PoseResult::chosenSwapMask () const
+{
+  const CorrespondenceHypothesisFit* fit = chosenFit ();
+  return fit && choice.fits.size () > 1 ? fit->swap_mask : 0;
+}
+
+PoseResult
+poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options)
+{
+  PoseResult result;
+  result.scan_points_given = scan.size ();
+  if (bundle.volume.numTetrahedra () == 0 || bundle.template_mesh.empty ())
+    throw InputError ("poseTemplate: the template bundle has no control volume (loadOrBuildTemplateBundle)");
+  if (scan.size () < 1000)
+  {
+    refuse (result, PoseRefusal::not_a_body,
+            "Refused: " + named ("the scan", options.scan_name) + " has " + std::to_string (scan.size ()) +
+                " points; a whole body needs at least 1000.");
+    return result;
+  }
+  auto start = Clock::now ();
+  Cloud::ConstPtr target = scan.size () > 1.5 * static_cast<double> (options.max_scan_points)
+                               ? Cloud::ConstPtr (voxelDownSample (scan, options.max_scan_points))
+                               : Cloud::ConstPtr (new Cloud (scan));
+  result.scan = cloudToPoints (*target);
+  if (!result.scan.allFinite ())
+    throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
+  auto samples = std::make_shared<MeshSamples> (
+      sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
+  result.samples = samples;
+  const Correspondences corr = estimateCorrespondences (*samples, target, options, result);
+  result.stage_times.push_back ({"correspondences", msSince (start)});
+  const auto& template_tips = result.template_extremities.index;
+  if (std::find (template_tips.begin (), template_tips.end (), -1) != template_tips.end ())
+  {
+    refuse (result, PoseRefusal::template_unusable,
+            "The " + named ("template", options.template_name) + " is not usable: " + corr.message +
+                ". A template must be a whole body in a rest pose (limbs apart, Y up).");
+    return result;
+  }
+  if ((!corr.accepted && !result.side_undecided) || corr.primaries.empty () ||
+      corr.primaries.front ().correspondences.pairs.size () < 4)
+  {
+    refuse (result, PoseRefusal::not_a_body,
+            "Refused: " + named ("the scan", options.scan_name) + " does not show a whole body: " + corr.message +
+                ". A scan must show the head and both feet, and the hands unless they rest against the body or are hidden.");
+    return result;
+  }
+
+  start = Clock::now ();
+  // The samples as the flow sees them: the cloud's float coordinates.
+  const Eigen::MatrixX3d source = cloudToPoints (*pointsToCloud (samples->points));
+  poseChosen (bundle, source, corr.primaries, options, corr.extremity_scale, result);
+  result.stage_times.push_back ({"gradient flow + MVC", msSince (start)});
+  if (result.choice.chosen < 0)
+  {
+    refuse (result, PoseRefusal::flow_failed, "Posing failed: " + result.choice.error + ".");
+    return result;
+  }
+  start = Clock::now ();
+  accept (options, result);
+  result.stage_times.push_back ({"acceptance", msSince (start)});
+  return result;
+}
+
+} // namespace registration
+} // namespace autopose
