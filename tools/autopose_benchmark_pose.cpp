@@ -298,8 +298,8 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
 bool diagnose_side_variants = false;
 
 /** -no_two_missing: refuse the head and both feet with both hands missing
-  * (ExtremaParameters::allow_two_missing off), to measure the posing without it; -two_missing, the
-  * default since doc/correspondence.md step 17, is kept for the commands quoted in doc/. */
+  * (ExtremaParameters::allow_two_missing off), to measure the posing without it; -two_missing (the
+  * default) is accepted for the commands quoted in doc/. */
 bool allow_two_missing = true;
 
 /** -write_posed dir: the posed template of every posed case is written there (<slug>.ply), so that
@@ -939,126 +939,15 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
   return rows;
 }
 
-} // namespace
-
-int
-main (int argc, char** argv)
+/** Every case of the benchmark: the data sets with and without ground truth, and the simulator's sets. */
+void
+benchmarkCases (const std::string& data, bool quick, bool noise_only, std::vector<Case>& gt, std::vector<Case>& nogt,
+                std::vector<Case>& sim)
 {
-  if (find_switch (argc, argv, "-h"))
-  {
-    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", argv[0]);
-    print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
-    print_value ("%s", AUTOPOSE_DATA_DIR);
-    print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
-                "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
-                "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
-                "  -noise_only = only the Figure 10 sweep\n"
-                "  -stiffness_only = only the Figure 5 picture (<out>_stiffness.png: the -k knob on another person)\n"
-                "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
-                "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
-                "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
-                "                the labelled extremities); default on a full run with a display: <out folder>/images\n"
-                "                (run under xvfb-run -a), linked from the tables\n"
-                "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
-                "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
-                "  -no_two_missing = refuse the head and both feet with both hands missing\n"
-                "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
-                "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
-                "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
-    return 0;
-  }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
-  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
-    pcl::console::print_error ("%s\n", bad.c_str ());
-    return 1;
-  }
-  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
-  parse_argument (argc, argv, "-data", data);
-  parse_argument (argc, argv, "-out", out);
-  std::string e2e;
-  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
-    return endToEndChild (e2e, data);
-  const bool quick = find_switch (argc, argv, "-quick");
-  // Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run
-  // with a display.
-  if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
-    picture_link_prefix = picture_dir + "/";
-  else if (autopose::tools::hasDisplay () && find_argument (argc, argv, "-only") < 0)
-  {
-    const std::size_t slash = out.find_last_of ('/');
-    picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
-    picture_link_prefix = "images/";
-  }
-  if (!picture_dir.empty ())
-  {
-    std::error_code ec;
-    std::filesystem::create_directories (picture_dir, ec);
-    if (!std::filesystem::is_directory (picture_dir))
-    {
-      print_error ("-pictures: cannot create the folder '%s'.\n", picture_dir.c_str ());
-      return 1;
-    }
-  }
-  else if (!autopose::tools::hasDisplay ())
-    print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
-  diagnose_side_variants = find_switch (argc, argv, "-side_variants");
-  if (parse_argument (argc, argv, "-write_posed", posed_dir) >= 0 && !std::filesystem::is_directory (posed_dir))
-  {
-    print_error ("-write_posed: '%s' is not a folder.\n", posed_dir.c_str ());
-    return 1;
-  }
-  allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
-  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
-  if (find_switch (argc, argv, "-stiffness_only"))
-  {
-    // Only the Figure 5 picture (beside the tables), its rows printed.
-    bool ok = false;
-    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
-      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
-                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
-    if (ok)
-      print_info ("Wrote %s\n", stiffness_png.c_str ());
-    else
-      print_warn ("No picture (no display: run under xvfb-run -a).\n");
-    return 0;
-  }
-  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
-  {
-    std::string list;
-    if (parse_argument (argc, argv, "-only", list) >= 0)
-    {
-      std::stringstream ss (list);
-      for (std::string item; std::getline (ss, item, ',');)
-        if (!item.empty ())
-          only.push_back (item);
-      if (only.empty ())
-      {
-        print_error ("-only needs comma-separated parts of case names (got '%s'), e.g. -only arms_crossed,09.obj\n", list.c_str ());
-        return 1;
-      }
-    }
-  }
   const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
-  if (!std::ifstream (ab + "source.obj").good ())
-  {
-    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
-    return 1;
-  }
-  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
-  {
-    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
-    return 1;
-  }
-  const std::string load_before = loadAverage ();
-  const std::string source = sourceState ();
-  std::time_t now = std::time (nullptr);
-  char started[64];
-  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
-
   const Target full = Target::clean_full, partial = Target::noisy_partial;
   const Target none = Target::none;
-  std::vector<Case> gt = {
+  gt = {
       dataCase ("ama_bouncing full (GT corr.)", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true),
       dataCase ("ama_bouncing partial cloud (GT corr.)", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj", none, true),
       dataCase ("ama_bouncing full", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", full),
@@ -1069,7 +958,6 @@ main (int argc, char** argv)
       dataCase ("ama_jumping sparse noise", aj + "mesh_0000_source.obj", aj + "mesh_0018_target_sparsenoise005.obj",
                 aj + "mesh_0018_target_sparsenoise005.obj", partial),
   };
-  std::vector<Case> nogt;
   if (!quick)
   {
     for (const char* f : {"color_mesh_0020.ply", "color_mesh_0030.ply", "color_mesh_0040.ply", "color_mesh_0050.ply",
@@ -1088,7 +976,6 @@ main (int argc, char** argv)
   // The simulator's sets: the default template posed to its own simulated scans (rigid
   // pre-alignment), "another person" with the similarity; every scan 20,000 points and moved by
   // its own seeded random rigid motion (seed = scan seed).
-  std::vector<Case> sim;
   std::uint64_t seed = 100;
   std::string set;
   auto add = [&] (const std::string& name, const std::string& pose, std::uint64_t pose_seed, bool another, const std::string& cameras,
@@ -1149,109 +1036,45 @@ main (int argc, char** argv)
     sim.clear ();
   }
 
-  if (!only.empty ())
-  {
-    const auto unwanted = [&] (const Case& c) {
-      return std::none_of (only.begin (), only.end (), [&] (const std::string& o) { return c.name.find (o) != std::string::npos; });
-    };
-    for (auto* cases : {&gt, &nogt, &sim})
-      cases->erase (std::remove_if (cases->begin (), cases->end (), unwanted), cases->end ());
-    if (gt.empty () && nogt.empty () && sim.empty ())
-    {
-      print_error ("-only: no case name contains any of the given strings (see the case names in doc/benchmark_pose.md).\n");
-      return 1;
-    }
-  }
+}
 
-  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
-  const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
-  std::size_t done = 0;
-  for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
-    for (const Case& c : *cases)
-    {
-      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
-      std::fflush (stdout);  // progress visible when stdout is a file
-      rows->push_back (run (c));
-      print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
-      std::fflush (stdout);
-    }
+/** What one benchmark run measured, for its Markdown report. */
+struct BenchmarkRun
+{
+  bool quick, noise_only;
+  std::string started, source, load_before;
+  const std::vector<Row>&rows_gt, &rows_nogt, &rows_sim, &rows_noise;
+  const std::vector<EndToEnd>& e2e_rows;
+  const std::vector<double>& levels;
+  std::string png;
+  bool png_ok;
+  const std::vector<StiffnessRow>& stiffness_rows;
+  std::string stiffness_png;
+  bool stiffness_png_ok;
+};
 
-  // The failed cases' pictures, once every case is measured (see PendingPicture).
-  const auto render_pictures = [&] {
-    for (const PendingPicture& p : pending_pictures)
-    {
-      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
-      if (ok)
-        print_info ("  picture: %s\n", p.path.c_str ());
-      else
-        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
-      if (!ok)
-        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-          for (Row& r : *rows)
-            if (r.name == p.title)
-              r.picture.clear ();
-    }
-    pending_pictures.clear ();
-  };
+/** One line of the targets table. */
+struct Verdict
+{
+  std::string target, measured, verdict;
+};
 
-  if (!only.empty ())
-  {
-    render_pictures ();
-    // A development subset: the rows were printed above; the doc tables need the whole run.
-    int failures = 0, total = 0;
-    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-      for (const Row& r : *rows)
-        if (!r.diagnostic)
-        {
-          ++total;
-          failures += r.failure ? 1 : 0;
-        }
-    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
-    return 0;
-  }
-
-  // End-to-end time, each in its own process (its own peak memory).
-  std::vector<EndToEnd> e2e_rows;
-  if (!noise_only)
-  {
-    print_info ("  end-to-end: ama_bouncing ...\n");
-    e2e_rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → whole_target", "ama_bouncing", data));
-    print_info ("  end-to-end: simulated ...\n");
-    e2e_rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
-  }
-
-  // Figure 10: Gaussian noise of magnitude (RMS length of the displacement) 0-25 mm on the full
-  // ama_bouncing target, ground-truth correspondences so that only the deformation is measured.
-  std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
-  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
-  for (double mm : levels)
-  {
-    Case c = dataCase ("noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true);
-    c.noise_mm = mm;
-    print_info ("  %s ...\n", c.name.c_str ());
-    rows_noise.push_back (run (c));
-    const Row& r = rows_noise.back ();
-    fit_mean.push_back (r.s_mean);
-    clean_mean.push_back (mm == 0.0 ? r.s_mean : r.clean_mean);  // no noise: the scan is the clean scan
-    vertex_mean.push_back (r.v_mean);
-    vertex_rms.push_back (r.v_rms);
-  }
-  render_pictures ();
-  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
-  std::vector<StiffnessRow> stiffness_rows;
-  bool stiffness_png_ok = false;
-  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-  if (!noise_only && !quick)
-    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
-  const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
-  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
-  if (!png_ok)
-    print_error ("Could not write the plot %s.\n", png.c_str ());
-
+/** The targets against what was measured; failures counted over the pipeline runs. */
+std::vector<Verdict>
+targetVerdicts (const BenchmarkRun& b, int& failures, int& total, std::vector<std::string>& failed)
+{
+  const auto& rows_gt = b.rows_gt;
+  const auto& rows_nogt = b.rows_nogt;
+  const auto& rows_sim = b.rows_sim;
+  const auto& e2e_rows = b.e2e_rows;
+  const auto& png = b.png;
+  const bool png_ok = b.png_ok;
+  const auto& levels = b.levels;
   // Failure accounting over the pipeline runs (not the GT-corr. diagnostics): a refusal of a case
   // that must be refused is a success, any other refusal or error a failure.
-  int failures = 0, total = 0;
-  std::vector<std::string> failed;
+  failures = 0;
+  total = 0;
+  failed.clear ();
   for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
     for (const Row& r : *rows)
       if (!r.diagnostic)
@@ -1266,10 +1089,6 @@ main (int argc, char** argv)
   const double failure_pct = total > 0 ? 100.0 * failures / total : 0.0;
 
   // The targets table.
-  struct Verdict
-  {
-    std::string target, measured, verdict;
-  };
   std::vector<Verdict> verdicts;
   auto groupVerdict = [&] (Target t, double limit, const std::string& label) {
     int n = 0, within = 0;
@@ -1333,6 +1152,29 @@ main (int argc, char** argv)
                               : "plot not written",
                        png_ok && levels.size () >= 6 ? "met" : "**missed**"});
 
+  return verdicts;
+}
+
+/** The benchmark's Markdown report (doc/benchmark_pose.md). */
+std::string
+benchmarkMarkdown (const BenchmarkRun& b)
+{
+  const auto& rows_gt = b.rows_gt;
+  const auto& rows_nogt = b.rows_nogt;
+  const auto& rows_sim = b.rows_sim;
+  const auto& rows_noise = b.rows_noise;
+  const auto& e2e_rows = b.e2e_rows;
+  const auto& png = b.png;
+  const auto& stiffness_rows = b.stiffness_rows;
+  const auto& stiffness_png = b.stiffness_png;
+  const bool stiffness_png_ok = b.stiffness_png_ok, quick = b.quick, noise_only = b.noise_only;
+  const std::string& started = b.started;
+  const std::string& source = b.source;
+  const std::string& load_before = b.load_before;
+  int failures = 0, total = 0;
+  std::vector<std::string> failed;
+  const std::vector<Verdict> verdicts = targetVerdicts (b, failures, total, failed);
+  const double failure_pct = total > 0 ? 100.0 * failures / total : 0.0;
   const std::string load_after = loadAverage ();
   std::ostringstream md;
   md << "# Posing benchmark (autopose_benchmark_pose)\n\n"
@@ -1424,6 +1266,274 @@ main (int argc, char** argv)
                          : std::string ("–"))
          << " |\n";
   }
+  return md.str ();
+}
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", name);
+  print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
+  print_value ("%s", AUTOPOSE_DATA_DIR);
+  print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
+              "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
+              "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
+              "  -noise_only = only the Figure 10 sweep\n"
+              "  -stiffness_only = only the Figure 5 picture (<out>_stiffness.png: the -k knob on another person)\n"
+              "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
+              "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
+              "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
+              "                the labelled extremities); default on a full run with a display: <out folder>/images\n"
+              "                (run under xvfb-run -a), linked from the tables\n"
+              "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
+              "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
+              "  -no_two_missing = refuse the head and both feet with both hands missing\n"
+              "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
+              "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
+              "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
+}
+
+/** Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run with a
+  * display; false (message printed) when the folder cannot be made. */
+bool
+setUpPictures (int argc, char** argv, const std::string& out)
+{
+  // Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run
+  // with a display.
+  if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
+    picture_link_prefix = picture_dir + "/";
+  else if (autopose::tools::hasDisplay () && find_argument (argc, argv, "-only") < 0)
+  {
+    const std::size_t slash = out.find_last_of ('/');
+    picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
+    picture_link_prefix = "images/";
+  }
+  if (!picture_dir.empty ())
+  {
+    std::error_code ec;
+    std::filesystem::create_directories (picture_dir, ec);
+    if (!std::filesystem::is_directory (picture_dir))
+    {
+      print_error ("-pictures: cannot create the folder '%s'.\n", picture_dir.c_str ());
+      return false;
+    }
+  }
+  else if (!autopose::tools::hasDisplay ())
+    print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
+  return true;
+}
+
+/** -only a,b: the case-name parts; false (message printed) when the list is empty. */
+bool
+parseOnly (int argc, char** argv, std::vector<std::string>& only)
+{
+  std::string list;
+  if (parse_argument (argc, argv, "-only", list) >= 0)
+  {
+    std::stringstream ss (list);
+    for (std::string item; std::getline (ss, item, ',');)
+      if (!item.empty ())
+        only.push_back (item);
+    if (only.empty ())
+    {
+      print_error ("-only needs comma-separated parts of case names (got '%s'), e.g. -only arms_crossed,09.obj\n", list.c_str ());
+      return false;
+    }
+  }
+  return true;
+}
+
+/** Figure 10: Gaussian noise of magnitude (RMS length of the displacement) on the full ama_bouncing
+  * target, ground-truth correspondences so that only the deformation is measured. */
+void
+noiseSweep (const std::string& ab, const std::vector<double>& levels, std::vector<Row>& rows_noise, std::vector<double>& fit_mean,
+            std::vector<double>& clean_mean, std::vector<double>& vertex_mean, std::vector<double>& vertex_rms)
+{
+  for (double mm : levels)
+  {
+    Case c = dataCase ("noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", Target::none, true);
+    c.noise_mm = mm;
+    print_info ("  %s ...\n", c.name.c_str ());
+    rows_noise.push_back (run (c));
+    const Row& r = rows_noise.back ();
+    fit_mean.push_back (r.s_mean);
+    clean_mean.push_back (mm == 0.0 ? r.s_mean : r.clean_mean);  // no noise: the scan is the clean scan
+    vertex_mean.push_back (r.v_mean);
+    vertex_rms.push_back (r.v_rms);
+  }
+}
+
+/** -only: keeps the cases whose name contains one of the parts; false (message printed) when none does. */
+bool
+keepOnly (const std::vector<std::string>& only, std::vector<Case>& gt, std::vector<Case>& nogt, std::vector<Case>& sim)
+{
+  const auto unwanted = [&] (const Case& c) {
+    return std::none_of (only.begin (), only.end (), [&] (const std::string& o) { return c.name.find (o) != std::string::npos; });
+  };
+  for (auto* cases : {&gt, &nogt, &sim})
+    cases->erase (std::remove_if (cases->begin (), cases->end (), unwanted), cases->end ());
+  if (gt.empty () && nogt.empty () && sim.empty ())
+  {
+    print_error ("-only: no case name contains any of the given strings (see the case names in doc/benchmark_pose.md).\n");
+    return false;
+  }
+  return true;
+}
+
+/** The end-to-end rows, each measured in its own process (its own peak memory). */
+std::vector<EndToEnd>
+endToEndRows (const std::string& data)
+{
+  std::vector<EndToEnd> rows;
+  print_info ("  end-to-end: ama_bouncing ...\n");
+  rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → whole_target", "ama_bouncing", data));
+  print_info ("  end-to-end: simulated ...\n");
+  rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
+  return rows;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h"))
+  {
+    printHelp (argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
+  parse_argument (argc, argv, "-data", data);
+  parse_argument (argc, argv, "-out", out);
+  std::string e2e;
+  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
+    return endToEndChild (e2e, data);
+  const bool quick = find_switch (argc, argv, "-quick");
+  if (!setUpPictures (argc, argv, out))
+    return 1;
+  diagnose_side_variants = find_switch (argc, argv, "-side_variants");
+  if (parse_argument (argc, argv, "-write_posed", posed_dir) >= 0 && !std::filesystem::is_directory (posed_dir))
+  {
+    print_error ("-write_posed: '%s' is not a folder.\n", posed_dir.c_str ());
+    return 1;
+  }
+  allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
+  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
+  if (find_switch (argc, argv, "-stiffness_only"))
+  {
+    // Only the Figure 5 picture (beside the tables), its rows printed.
+    bool ok = false;
+    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
+      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
+                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
+    if (ok)
+      print_info ("Wrote %s\n", stiffness_png.c_str ());
+    else
+      print_warn ("No picture (no display: run under xvfb-run -a).\n");
+    return 0;
+  }
+  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
+  if (!parseOnly (argc, argv, only))
+    return 1;
+  const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
+  if (!std::ifstream (ab + "source.obj").good ())
+  {
+    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
+    return 1;
+  }
+  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
+  {
+    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
+    return 1;
+  }
+  const std::string load_before = loadAverage ();
+  const std::string source = sourceState ();
+  std::time_t now = std::time (nullptr);
+  char started[64];
+  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
+
+  std::vector<Case> gt, nogt, sim;
+  benchmarkCases (data, quick, noise_only, gt, nogt, sim);
+
+  if (!only.empty () && !keepOnly (only, gt, nogt, sim))
+    return 1;
+
+  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
+  const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
+  std::size_t done = 0;
+  for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
+    for (const Case& c : *cases)
+    {
+      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
+      std::fflush (stdout);  // progress visible when stdout is a file
+      rows->push_back (run (c));
+      print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
+      std::fflush (stdout);
+    }
+
+  // The failed cases' pictures, once every case is measured (see PendingPicture).
+  const auto render_pictures = [&] {
+    for (const PendingPicture& p : pending_pictures)
+    {
+      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
+      if (ok)
+        print_info ("  picture: %s\n", p.path.c_str ());
+      else
+        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
+      if (!ok)
+        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+          for (Row& r : *rows)
+            if (r.name == p.title)
+              r.picture.clear ();
+    }
+    pending_pictures.clear ();
+  };
+
+  if (!only.empty ())
+  {
+    render_pictures ();
+    // A development subset: the rows were printed above; the doc tables need the whole run.
+    int failures = 0, total = 0;
+    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+      for (const Row& r : *rows)
+        if (!r.diagnostic)
+        {
+          ++total;
+          failures += r.failure ? 1 : 0;
+        }
+    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
+    return 0;
+  }
+
+  // End-to-end time, each in its own process (its own peak memory).
+  const std::vector<EndToEnd> e2e_rows = noise_only ? std::vector<EndToEnd> () : endToEndRows (data);
+
+  // Figure 10, 0-25 mm.
+  std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
+  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
+  noiseSweep (ab, levels, rows_noise, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  render_pictures ();
+  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
+  std::vector<StiffnessRow> stiffness_rows;
+  bool stiffness_png_ok = false;
+  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+  if (!noise_only && !quick)
+    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
+  const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
+  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  if (!png_ok)
+    print_error ("Could not write the plot %s.\n", png.c_str ());
+
+  BenchmarkRun run_info{quick, noise_only, started, source, load_before, rows_gt, rows_nogt, rows_sim, rows_noise,
+                        e2e_rows, levels, png, png_ok, stiffness_rows, stiffness_png, stiffness_png_ok};
+  std::ostringstream md;
+  md << benchmarkMarkdown (run_info);
   try
   {
     autopose::saveTextFile (out, md.str ());  // whole or not at all

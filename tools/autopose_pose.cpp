@@ -19,8 +19,7 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "display_check.h"
-#include "pose_result_view.h"
-#include "visualizer_teardown.h"
+#include "pose_tool_view.h"
 
 #include <cmath>
 #include <cstdio>
@@ -37,55 +36,45 @@ namespace {
 void
 printHelp (const char* name)
 {
+  const reg::PoseOptions d;
   print_error ("Syntax is: %s [template] scan out.ply <options>\n", name);
-  print_info ("  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
-              "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
-              "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
-              "  the five extremities (head, hands, feet), or four of them with the fifth clearly missing. When\n"
-              "  the five are found but left and right cannot be told apart (e.g. the toes are not seen), every\n"
-              "  left/right variant the evidence cannot exclude is posed and the best fit kept (least elastic\n"
-              "  energy x scan->mesh distance).\n");
-  print_info ("  where options are:\n");
-  print_info ("     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: ");
-  print_value ("1");
-  print_info (")\n");
-  print_info ("     -n count         = correspondences including the 5 extremities (default: ");
-  print_value ("60");
-  print_info (")\n");
-  print_info ("     -samples count   = template surface samples for the correspondences (default: ");
-  print_value ("20000");
-  print_info (")\n");
-  print_info ("     -max_points n    = larger scans are voxel-down-sampled to about n points (default: ");
-  print_value ("20000");
-  print_info (")\n");
-  print_info ("     -gps             = also use the squeezed GPS embeddings for the extremities\n");
-  print_info ("     -no_two_missing  = refuse a labelling of the head and both feet with both hands missing (accepted by\n"
-              "                        default: ExtremaParameters::allow_two_missing, doc/correspondence.md steps 16-17)\n");
-  print_info ("     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
-              "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n");
-  print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
-  print_info ("     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
-              "                        geodesics' ratio, pose-invariant)\n");
-  print_info ("     -umeyama         = similarity with Umeyama's least-squares scale (biased low by wrong pairs)\n");
-  print_info ("     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: ");
-  print_value ("3");
-  print_info (")\n");
-  print_info ("     -anchor_points k = each mesh->cloud spring pulls to the mean of the k nearest scan points; 8 helps on\n"
-              "                        scans with 10 mm of noise or more, hurts on clean ones (default: ");
-  print_value ("1");
-  print_info (")\n");
-  print_info ("     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: ");
-  print_value ("3");
-  print_info (")\n");
-  print_info ("     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n");
-  print_info ("     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n");
-  print_info ("     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n");
-  print_info ("     -control out.ply = write the posed control mesh\n");
-  print_info ("     -no_cache        = build the template bundle without reading or writing the cache\n");
-  print_info ("     -vis             = show the control mesh evolving over the scan, then the result by distance\n");
-  print_info ("     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
-              "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n");
-  print_info ("     -h               = this help\n");
+  print_info (
+      "  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
+      "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
+      "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
+      "  the five extremities (head, hands, feet), or four of them with the fifth clearly missing. When\n"
+      "  the five are found but left and right cannot be told apart (e.g. the toes are not seen), every\n"
+      "  left/right variant the evidence cannot exclude is posed and the best fit kept (least elastic\n"
+      "  energy x scan->mesh distance).\n"
+      "  where options are:\n"
+      "     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: %g)\n"
+      "     -n count         = correspondences including the 5 extremities (default: %d)\n"
+      "     -samples count   = template surface samples for the correspondences (default: %d)\n"
+      "     -max_points n    = larger scans are voxel-down-sampled to about n points (default: %zu)\n"
+      "     -gps             = also use the squeezed GPS embeddings for the extremities\n"
+      "     -no_two_missing  = refuse a labelling of the head and both feet with both hands missing (accepted by\n"
+      "                        default: ExtremaParameters::allow_two_missing, doc/correspondence.md)\n"
+      "     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
+      "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n"
+      "     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n"
+      "     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
+      "                        geodesics' ratio, pose-invariant)\n"
+      "     -umeyama         = similarity with Umeyama's least-squares scale (biased low by wrong pairs)\n"
+      "     -rounds n        = plastic rounds after the cloud stage, 0 = the paper's single stage (default: %d)\n"
+      "     -anchor_points k = each mesh->cloud spring pulls to the mean of the k nearest scan points; 8 helps on\n"
+      "                        scans with 10 mm of noise or more, hurts on clean ones (default: %d)\n"
+      "     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: %d)\n"
+      "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
+      "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"
+      "     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n"
+      "     -control out.ply = write the posed control mesh\n"
+      "     -no_cache        = build the template bundle without reading or writing the cache\n"
+      "     -vis             = show the control mesh evolving over the scan, then the result by distance\n"
+      "     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
+      "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n"
+      "     -h               = this help\n",
+      d.flow.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
+      d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
 }
 
 /** The command line: file paths, switches of the tool itself, and the library's options. */
@@ -256,78 +245,6 @@ vertexError (const std::string& truth_path, const autopose::TriangleMesh& posed)
   return Eigen::VectorXd ();
 }
 
-/** The result view (-vis, -screenshot): coloured by distance to the scan, labelled extremities. */
-void
-showResult (const ToolArguments& a, const reg::PoseResult& r, const Lengths& length, const Eigen::VectorXd& truth_error,
-            const std::string& truth_text, const std::string& fit_text, pcl::visualization::PCLVisualizer::Ptr& viewer)
-{
-  autopose::tools::PoseResultView view;
-  view.posed = &r.posed;
-  view.to_scan = autopose::tools::vertexToScanDistance (r.posed.vertices, r.scan);
-  view.truth_error = truth_error;
-  view.truth_text = truth_text;
-  view.mm = length.known ? length.unit.to_millimetres : 1700.0 / r.posed_height;  // unknown unit: mm of a 1.7 m body
-  view.fit_text = fit_text;
-  autopose::tools::setLabelledExtremities (view, r.scan_extremities, r.chosenSwapMask ());
-  // Seen from the posed body's front: the template's up (Y) and front (Z) turned by the pre-alignment.
-  const Eigen::Matrix3d turn = r.flow.pre_alignment.topLeftCorner<3, 3> ();
-  if (turn.allFinite () && turn.col (1).norm () > 0.0 && turn.col (2).norm () > 0.0)
-  {
-    view.up = turn.col (1).normalized ();
-    view.front = turn.col (2).normalized ();
-  }
-  if (!viewer)
-  {
-    autopose::tools::quietVtkWarnings ();
-    viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
-  }
-  viewer->removeAllPointClouds ();
-  viewer->removeAllShapes ();
-  viewer->removePolygonMesh ("control");
-  autopose::tools::showPoseResult (*viewer, view);
-  if (!a.screenshot.empty ())
-  {
-    viewer->spinOnce (1);
-    viewer->saveScreenshot (a.screenshot);
-    print_highlight ("Wrote ");
-    print_value ("%s\n", a.screenshot.c_str ());
-  }
-  if (a.vis)
-    viewer->spin ();
-  autopose::tools::releaseVisualizer (*viewer);
-}
-
-/** -vis: the control mesh evolving over the scan; progress on the terminal either way. */
-reg::PoseIterationObserver
-progress (pcl::visualization::PCLVisualizer::Ptr& viewer, const Cloud::Ptr& scan, const autopose::TemplateBundle& bundle)
-{
-  if (viewer)
-  {
-    viewer->setBackgroundColor (1, 1, 1);
-    pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> grey (scan, 90, 90, 90);
-    viewer->addPointCloud<pcl::PointXYZ> (scan, grey, "scan");
-    viewer->resetCamera ();
-  }
-  auto calls = std::make_shared<int> (0);
-  return [&viewer, &bundle, calls] (const autopose::registration::GradientFlowIterationInfo&, const Eigen::MatrixX3d& x) {
-    if (++*calls % 100 == 0)
-    {
-      print_info ("  iteration %d\r", *calls);
-      std::fflush (stdout);
-    }
-    if (!viewer || *calls % 10 != 0)
-      return;
-    autopose::TriangleMesh c;
-    c.vertices = x.topRows (bundle.volume.num_surface_vertices);
-    c.faces = bundle.control_mesh.faces;
-    pcl::PolygonMesh pm;
-    autopose::toPolygonMesh (c, pm);
-    if (!viewer->updatePolygonMesh (pm, "control"))
-      viewer->addPolygonMesh (pm, "control");
-    viewer->spinOnce (1);
-  };
-}
-
 void
 printStage (const char* name, double ms)
 {
@@ -379,7 +296,7 @@ main (int argc, char** argv)
       autopose::tools::quietVtkWarnings ();
       viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
     }
-    a.options.on_iteration = progress (viewer, scan, bundle);
+    a.options.on_iteration = autopose::tools::flowProgress (viewer, scan, bundle);
     const reg::PoseResult r = reg::poseTemplate (bundle, *scan, a.options);
     if (static_cast<Eigen::Index> (r.scan_points_given) != r.scan.rows () && r.scan.rows () > 0)
       print_info ("  the scan has %zu points: voxel-down-sampled to %ld (-max_points %zu)\n", r.scan_points_given,
@@ -425,10 +342,12 @@ main (int argc, char** argv)
     print_highlight ("Wrote ");
     print_value ("%s\n", a.out_path.c_str ());
     if (a.vis || !a.screenshot.empty ())
-      showResult (a, r, length, truth_error, truth_text,
-                  "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text +
-                      " " + length.within_label,
-                  viewer);
+      autopose::tools::showPosingResult (
+          r, length.known ? length.unit.to_millimetres : 1700.0 / r.posed_height,  // unknown unit: mm of a 1.7 m body
+          truth_error, truth_text,
+          "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text + " " +
+              length.within_label,
+          a.screenshot, a.vis, viewer);
   }
   catch (const pcl::PCLException& e)
   {

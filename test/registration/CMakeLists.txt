@@ -134,3 +134,13 @@ if(TARGET autopose_pose AND TARGET autopose_simulate)
 endif()
 # -- posing: the optional denoised data of the two-limb search (scan_denoise.h) --
 autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
+# -- posing: autopose_pose and autopose_benchmark_pose write the same posed template for the same case --
+if(TARGET autopose_pose AND TARGET autopose_benchmark_pose)
+  add_test(NAME test_pose_tool_benchmark_identical COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DBENCHMARK=$<TARGET_FILE:autopose_benchmark_pose> -DDATA=${AUTOPOSE_DATA_DIR}
+    -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
+  set_tests_properties(test_pose_tool_benchmark_identical PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endif()
+# -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules) --
+autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)

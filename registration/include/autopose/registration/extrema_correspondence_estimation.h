@@ -42,7 +42,9 @@ namespace registration {
   *
   * Output: correspondences (template sample index -> scan point index); the first five (four for
   * a partial labelling) are the labelled extremities in Extremity order (getCorrespondenceLabels ()). Correspondence::distance holds
-  * the squared relative descriptor mismatch (0 for the extremities); max_distance in
+  * the squared relative descriptor mismatch (0 for the extremities: PCL's in-band label, which
+  * CorrespondenceRejectorExtrema and NonRigidGradientFlowRegistration read; poseTemplate reads the
+  * explicit getCorrespondenceLabels () instead); max_distance in
   * determineCorrespondences applies to its square root. The source is the template's samples in
   * its rest pose; with setSourceLocations each sample keeps its triangle and barycentric
   * position, so getSourceVertex () maps a correspondence to a template vertex.
