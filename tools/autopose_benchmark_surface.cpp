@@ -30,6 +30,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -44,11 +45,10 @@ namespace {
 struct Figures
 {
   long tv = 0, tf = 0, cv = 0, cf = 0, tets = 0, inverted = 0, self_intersections = -1;
-  long presimplified = 0, clustered = 0;
   int attempts = 0, extremities = 0, up_axis = -1, up_sign = 0;
   double height = 0, mvc_max = 0, mvc_mean = 0;  // MVC error in the template's unit
   double t_check = 0, t_control = 0, t_volume = 0, t_weights = 0;
-  double peak_mb = 0;
+  double peak_mb = 0, cpu_s = 0;  // of the child process (all threads)
   bool ok = false;
   char error[512] = {0};
 };
@@ -104,39 +104,47 @@ buildAndMeasure (const std::string& path, const autopose::TemplateBundleOptions&
   return f;
 }
 
+// Builds in a fresh process (this tool again with -child: a fork alone would inherit the
+// OpenMP thread pool, which libgomp does not support) and reads its figures and peak memory.
 Figures
-inChild (const std::string& path, const autopose::TemplateBundleOptions& options)
+inChild (const std::string& self, const std::string& path, const std::string& figures_file, int faces)
 {
-  int fd[2];
   Figures f;
-  if (::pipe (fd) != 0)
-    throw autopose::FileError ("pipe failed");
+  std::remove (figures_file.c_str ());
   const pid_t pid = ::fork ();
   if (pid == 0) {
-    ::close (fd[0]);
-    Figures c;
-    try {
-      c = buildAndMeasure (path, options);
-    }
-    catch (const std::exception& e) {
-      std::snprintf (c.error, sizeof (c.error), "%s", e.what ());
-    }
-    if (::write (fd[1], &c, sizeof (c)) != static_cast<ssize_t> (sizeof (c)))
-      ::_exit (2);
-    ::_exit (0);
+    const std::string f = std::to_string (faces);
+    ::execl (self.c_str (), self.c_str (), "-child", path.c_str (), figures_file.c_str (), f.c_str (),
+             static_cast<char*> (nullptr));
+    ::_exit (127);
   }
-  ::close (fd[1]);
-  const ssize_t got = ::read (fd[0], &f, sizeof (f));
-  ::close (fd[0]);
   int status = 0;
   struct rusage usage;
   ::wait4 (pid, &status, 0, &usage);
-  if (got != static_cast<ssize_t> (sizeof (f))) {
+  std::ifstream in (figures_file, std::ios::binary);
+  if (!in.read (reinterpret_cast<char*> (&f), sizeof (f))) {
     f = Figures ();
     std::snprintf (f.error, sizeof (f.error), "the build crashed (status %d)", status);
   }
   f.peak_mb = usage.ru_maxrss / 1024.0;
+  f.cpu_s = usage.ru_utime.tv_sec + 1e-6 * usage.ru_utime.tv_usec + usage.ru_stime.tv_sec + 1e-6 * usage.ru_stime.tv_usec;
   return f;
+}
+
+// The -child side: figures of one template written to a file.
+int
+childMain (const std::string& path, const std::string& figures_file, const autopose::TemplateBundleOptions& options)
+{
+  Figures c;
+  try {
+    c = buildAndMeasure (path, options);
+  }
+  catch (const std::exception& e) {
+    std::snprintf (c.error, sizeof (c.error), "%s", e.what ());
+  }
+  std::ofstream out (figures_file, std::ios::binary);
+  out.write (reinterpret_cast<const char*> (&c), sizeof (c));
+  return out ? 0 : 1;
 }
 
 std::string
@@ -189,7 +197,7 @@ poseCheck (const autopose::tools::SurfaceTestTemplate& t, const Figures& f, cons
                           " -cameras three -sigma 5 -motion random -motion_seed 7 -points 20000 -seed 7";
   run (sim);
   const std::string pose = bin + "/autopose_pose " + t.path + " " + stem + "_scan.pcd " + stem + "_posed.ply" +
-                           (same_scale ? " -rigid" : "") + " -truth " + stem + "_scan_truth.ply";
+                           (same_scale ? " -rigid" : "") + " -up auto -truth " + stem + "_scan_truth.ply";
   const std::string out = run (pose);
   p.scan_mean = figureAfter (out, "Fit (");
   p.vertex_mean = figureAfter (out, "Vertex error");
@@ -217,8 +225,8 @@ table (const std::vector<autopose::tools::SurfaceTestTemplate>& list, const std:
        const std::vector<Pose>& poses, bool held_out)
 {
   std::ostringstream s;
-  s << "| template | V / F | control V / F (VTK pass) | tets | self-intersections | inverted tets | MVC error max / mean | "
-       "extremities, up auto | control mesh | TetGen | MVC | bundle total | peak memory | posed: vertex / scan→mesh mean |\n"
+  s << "| template | V / F | control V / F | tets | self-intersections | inverted tets | MVC error max / mean | "
+       "extremities, up auto | control mesh | TetGen | MVC | bundle total (child CPU) | peak memory | posed: vertex / scan→mesh mean |\n"
     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < rows.size (); ++i) {
     if (list[i].held_out != held_out)
@@ -234,13 +242,13 @@ table (const std::vector<autopose::tools::SurfaceTestTemplate>& list, const std:
                           f.up_sign > 0;
     char buf[1024];
     std::snprintf (buf, sizeof (buf),
-                   "| %s | %ld / %ld | %ld / %ld (%ld) | %ld | %ld | %ld | %s / %s | %d, %s%c%s | %.2f s | %.2f s | %.2f s | "
-                   "**%.2f s** | %.0f MB | %s |\n",
-                   list[i].name.c_str (), f.tv, f.tf, f.cv, f.cf, f.presimplified, f.tets, f.self_intersections, f.inverted,
+                   "| %s | %ld / %ld | %ld / %ld | %ld | %ld | %ld | %s / %s | %d, %s%c%s | %.2f s | %.2f s | %.2f s | "
+                   "**%.2f s** (%.1f s) | %.0f MB | %s |\n",
+                   list[i].name.c_str (), f.tv, f.tf, f.cv, f.cf, f.tets, f.self_intersections, f.inverted,
                    autopose::formatLength (f.mvc_max, unit, 4).c_str (), autopose::formatLength (f.mvc_mean, unit, 4).c_str (),
                    f.extremities, f.up_sign < 0 ? "-" : "+", f.up_axis >= 0 ? static_cast<char> ('x' + f.up_axis) : '?',
                    up_right ? " (right)" : " (**wrong**)", f.t_control, f.t_volume, f.t_weights,
-                   f.t_control + f.t_volume + f.t_weights, f.peak_mb,
+                   f.t_control + f.t_volume + f.t_weights, f.cpu_s, f.peak_mb,
                    !p.run ? "not run"
                           : (p.note.empty () ? (cell (p.vertex_mean, "%.1f mm") + " / " + cell (p.scan_mean, "%.1f mm") +
                                                 (p.posed ? "" : " **failed**"))
@@ -283,6 +291,11 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
+  if (argc == 5 && std::string (argv[1]) == "-child") {
+    autopose::TemplateBundleOptions child;
+    child.control_faces = std::atoi (argv[4]);
+    return childMain (argv[2], argv[3], child);
+  }
   static const autopose::CommandLineOptions command_line{{"-data", "-faces", "-out", "-work", "-only"}, {"-no_pose"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
@@ -317,7 +330,7 @@ main (int argc, char** argv)
     for (const auto& t : list) {
       print_highlight ("%s: ", t.name.c_str ());
       print_info ("building the bundle ...\n");
-      rows.push_back (inChild (t.path, options));
+      rows.push_back (inChild (argv[0], t.path, work + "/figures.bin", options.control_faces));
       poses.emplace_back ();
       if (rows.back ().ok && pose) {
         print_info ("  posing a simulated scan of it ...\n");
@@ -354,11 +367,11 @@ main (int argc, char** argv)
        << "Control mesh target " << options.control_faces << " triangles; TetGen -"
        << autopose::tetgen::switchesFor (options.volume) << ". Each bundle is built in its own child process: "
        << "peak memory is that process's maximum resident set (template, bundle and MVC weights included). "
-       << "\"control V / F (VTK pass)\": the control mesh and, in brackets, the triangles after VTK's quadric "
-       << "decimation that the checked collapse started from (0: none). MVC error: |W · control − template| in "
+       << "Child CPU: user + system time of that process over all threads (the extremity check and the "
+       << "measurements included), the better measure on a loaded machine. MVC error: |W · control − template| in "
        << "the rest pose (float weights). \"extremities, up auto\": the posing's extremity detection on 20000 "
        << "samples (a person has 5) and the up axis `-up auto` gives. Posed: a three-camera σ = 5 mm scan "
-       << "(autopose_simulate, random rigid motion seed 7) posed by autopose_pose (-rigid when the template is "
+       << "(autopose_simulate, random rigid motion seed 7) posed by autopose_pose -up auto (-rigid when the template is "
        << "in metres) and compared with the scan's truth; failed = vertex error > 30 mm or scan→mesh > 10 mm.\n\n"
        << "Targets (issue 21): self-intersections 0, bundle ≤ 10 s for 100K vertices and ≤ 40 s for 500K on 2 "
        << "cores, every template builds and poses.\n\n"

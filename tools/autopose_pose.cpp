@@ -11,6 +11,7 @@
 #include <autopose/common/units.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
+#include <autopose/registration/template_check.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <pcl/console/parse.h>
@@ -65,6 +66,7 @@ printHelp (const char* name)
       "                        scans with 10 mm of noise or more, hurts on clean ones (default: %d)\n"
       "     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: %d)\n"
       "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
+      "     -up x|y|z|auto   = the template's up axis; auto = head minus feet from its extremities (default: y)\n"
       "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"
       "     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n"
       "     -control out.ply = write the posed control mesh\n"
@@ -81,7 +83,7 @@ printHelp (const char* name)
 struct ToolArguments
 {
   std::string template_path, scan_path, out_path;
-  std::string unit_name, truth_path, corr_path, control_path, screenshot;
+  std::string unit_name, truth_path, corr_path, control_path, screenshot, up = "y";
   bool no_cache = false, vis = false;
   reg::PoseOptions options;
 };
@@ -91,7 +93,7 @@ bool
 parseArguments (int argc, char** argv, ToolArguments& a)
 {
   static const autopose::CommandLineOptions command_line{
-      {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
+      {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-up", "-truth",
        "-corr", "-control", "-screenshot"},
       {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
@@ -129,6 +131,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   parse_argument (argc, argv, "-samples", samples);
   parse_argument (argc, argv, "-max_points", max_points);
   parse_argument (argc, argv, "-unit", a.unit_name);
+  parse_argument (argc, argv, "-up", a.up);
   parse_argument (argc, argv, "-truth", a.truth_path);
   parse_argument (argc, argv, "-corr", a.corr_path);
   parse_argument (argc, argv, "-control", a.control_path);
@@ -276,6 +279,11 @@ main (int argc, char** argv)
     autopose::TriangleMesh mesh =
         a.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (a.template_path);
     autopose::requireTemplateMesh (mesh, a.template_path);
+    // The rest-pose labelling's up axis (issue 21: Z-up templates); auto runs the extremity check.
+    a.options.extrema.template_up = autopose::registration::resolveTemplateUp (
+        a.up, a.up == "auto" ? autopose::registration::checkTemplateShape (mesh) : autopose::registration::TemplateShapeCheck ());
+    if (a.up == "auto")
+      print_info ("  -up auto: %s\n", autopose::registration::axisName (a.options.extrema.template_up).c_str ());
     const Cloud::Ptr scan = autopose::loadCloud (a.scan_path);
     const double load_ms = tt.toc ();
     tt.tic ();

@@ -89,11 +89,18 @@ handsNearThighs (const PoseableTemplate& poseable, double gap, double& achieved)
     p.rotations[right_shoulder] = Eigen::AngleAxisd (a, Eigen::Vector3d::UnitZ ());
     return p;
   };
-  double lo = 0.0, hi = 60.0;  // lo: hands farther than gap, hi: closer
-  for (int i = 0; i < 14; ++i) {  // 60 / 2^14 degrees
+  // The distance falls as the arms turn in, then rises again once a hand sinks into a thigh: step
+  // until it is first below twice the gap, then bisect in that step.
+  double lo = 0.0, hi = 0.0;
+  for (double a = 0.0; a <= 90.0; a += 1.0) {
+    hi = a;
+    if (partDistance (poseable.posed (poseAt (a)), dominant, hands, legs) <= 2.0 * gap)
+      break;
+    lo = a;
+  }
+  for (int i = 0; i < 12; ++i) {
     const double mid = 0.5 * (lo + hi);
-    const double d = partDistance (poseable.posed (poseAt (mid)), dominant, hands, legs);
-    (d > gap ? lo : hi) = mid;
+    (partDistance (poseable.posed (poseAt (mid)), dominant, hands, legs) > gap ? lo : hi) = mid;
   }
   const Pose p = poseAt (lo);
   achieved = partDistance (poseable.posed (p), dominant, hands, legs);

@@ -226,7 +226,8 @@ buildControlMesh (const TriangleMesh& template_mesh, const ControlMeshOptions& o
   for (double factor = options.presimplify_factor;; factor *= 2.0) {
     ++r.attempts;
     const Eigen::Index middle = static_cast<Eigen::Index> (factor * options.target_faces);
-    const bool presimplify = factor > 0.0 && middle < source.numFaces () / 2;
+    const bool presimplify = factor > 0.0 && source.numFaces () > options.presimplify_above_faces &&
+                             middle < source.numFaces () / 2;
     TriangleMesh coarse;
     if (presimplify) {
       start = Clock::now ();

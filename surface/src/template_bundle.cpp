@@ -1,4 +1,5 @@
 #include <autopose/common/exceptions.h>
+#include <autopose/common/progress.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/mean_value_coordinates.h>
 #include <autopose/surface/template_bundle.h>
@@ -237,27 +238,27 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
   control_options.min_triangle_quality = options.min_triangle_quality;
   control_options.presimplify_factor = options.presimplify_factor;
   control_options.verbose = options.verbose;
-  if (options.verbose)
-    PCL_INFO ("[autopose::buildTemplateBundle] building the template bundle of %ld vertices (3 steps) ...\n",
-              static_cast<long> (template_mesh.numVertices ()));
+  // Progress on stderr (a line per stage in a log), and each step's time on one line at the end.
+  Progress progress ("template bundle of " + std::to_string (template_mesh.numVertices ()) + " vertices", stderr,
+                     options.verbose ? Progress::Mode::automatic : Progress::Mode::quiet);
+  progress.stage ("control mesh", 1, 3);
   Clock::time_point start = Clock::now ();
   b.control_mesh = buildControlMesh (template_mesh, control_options);
   t.control_mesh = since (start);
-  if (options.verbose)
-    PCL_INFO ("[autopose::buildTemplateBundle] 1/3 control mesh, %ld triangles: %.2f s\n",
-              static_cast<long> (b.control_mesh.numFaces ()), t.control_mesh);
+  progress.stage ("TetGen volume", 2, 3);
   start = Clock::now ();
   tetgen::tetrahedralize (b.control_mesh, options.volume, b.volume);
   t.volume = since (start);
-  if (options.verbose)
-    PCL_INFO ("[autopose::buildTemplateBundle] 2/3 TetGen volume, %ld tets: %.2f s\n",
-              static_cast<long> (b.volume.numTetrahedra ()), t.volume);
+  progress.stage ("mean value coordinates", 3, 3);
   start = Clock::now ();
   computeMeanValueWeights (b.control_mesh, template_mesh.vertices, b.weights);
   t.weights = since (start);
-  if (options.verbose)
-    PCL_INFO ("[autopose::buildTemplateBundle] 3/3 mean value coordinates, %ld x %ld: %.2f s\n",
-              static_cast<long> (b.weights.weights.rows ()), static_cast<long> (b.weights.weights.cols ()), t.weights);
+  char summary[256];
+  std::snprintf (summary, sizeof (summary),
+                 "control mesh %ld triangles %.2f s, TetGen %ld tets %.2f s, mean value coordinates %.2f s",
+                 static_cast<long> (b.control_mesh.numFaces ()), t.control_mesh,
+                 static_cast<long> (b.volume.numTetrahedra ()), t.volume, t.weights);
+  progress.finish (summary);
   t.from_cache = false;
   return b;
 }

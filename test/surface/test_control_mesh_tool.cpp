@@ -2,6 +2,7 @@
 // xvfb; skipped without a display, as PCL's visualization tests), bad input gives exit 1.
 #include <gtest/gtest.h>
 
+#include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/surface/template_bundle.h>
 
@@ -49,9 +50,9 @@ TEST (ControlMeshTool, HelpAndBadInput)
 
 TEST (ControlMeshTool, WritesControlTetsAndBundle)
 {
-  const autopose::TriangleMesh sphere = autopose::test::icosphere (4);
-  const std::string in = temp ("sphere.ply"), prefix = temp ("out");
-  autopose::saveMeshPLY (in, sphere);
+  // A person: the tool refuses shapes without five extremities (NotAPersonIsRefused).
+  const std::string in = temp ("default.ply"), prefix = temp ("out");
+  autopose::saveMeshPLY (in, autopose::loadDefaultTemplate ());
   ASSERT_EQ (run (in + " " + prefix + " -faces 300"), 0);
   const autopose::TriangleMesh control = autopose::loadMesh (prefix + "_control.ply");
   EXPECT_LE (control.numFaces (), 300);
@@ -76,12 +77,23 @@ TEST (ControlMeshTool, WritesControlTetsAndBundle)
   std::remove (in.c_str ());
 }
 
+// Issue 21: a torus is closed and manifold but not a person: refused before any build, nothing written.
+TEST (ControlMeshTool, NotAPersonIsRefused)
+{
+  const std::string in = temp ("torus.ply"), prefix = temp ("torus");
+  autopose::saveMeshPLY (in, autopose::test::torus (64, 24));
+  EXPECT_EQ (run (in + " " + prefix), 1);
+  EXPECT_FALSE (std::ifstream (prefix + "_control.ply").good ());
+  EXPECT_FALSE (std::ifstream (prefix + "_bundle.bin").good ());
+  std::remove (in.c_str ());
+}
+
 TEST (ControlMeshTool, ScreenshotIsNotBlank)
 {
   if (!std::getenv ("DISPLAY"))
     GTEST_FAIL () << "no DISPLAY: run under xvfb-run -a (scripts/run_tests.sh does)";
-  const std::string in = temp ("torus.ply"), prefix = temp ("shot"), png = temp ("shot.png");
-  autopose::saveMeshPLY (in, autopose::test::torus (64, 24));
+  const std::string in = temp ("default_shot.ply"), prefix = temp ("shot"), png = temp ("shot.png");
+  autopose::saveMeshPLY (in, autopose::loadDefaultTemplate ());
   ASSERT_EQ (run (in + " " + prefix + " -faces 400 -screenshot " + png), 0);
   ASSERT_TRUE (std::ifstream (png).good ());
   vtkNew<vtkPNGReader> reader;
@@ -91,8 +103,8 @@ TEST (ControlMeshTool, ScreenshotIsNotBlank)
   int dims[3];
   image->GetDimensions (dims);
   ASSERT_GT (dims[0] * dims[1], 0);
-  // Background is white: a rendered mesh covers a good part of the view (the torus fills it
-  // after resetCamera); blank or black frames fail.
+  // Background is white: a rendered mesh covers a good part of the view (the body spans its
+  // height after resetCamera); blank or black frames fail.
   long non_background = 0, total = 0;
   for (int y = 0; y < dims[1]; ++y)
     for (int x = 0; x < dims[0]; ++x, ++total) {
