@@ -196,8 +196,29 @@ poseCheck (const autopose::tools::SurfaceTestTemplate& t, const Figures& f, cons
                           (scan_input.empty () ? "-pose " + t.scan_pose : "-i " + scan_input) +
                           " -cameras three -sigma 5 -motion random -motion_seed 7 -points 20000 -seed 7";
   run (sim);
+  const std::string truth = stem + "_scan_truth.ply";
+  if (!scan_input.empty () && !std::ifstream (truth).good ()) {
+    // autopose_simulate -i writes the motion (3 x 4, row-major) in its ground truth, not a truth mesh.
+    std::ifstream gt (stem + "_scan_gt.txt");
+    std::string line;
+    Eigen::Matrix<double, 3, 4> motion;
+    bool found = false;
+    while (!found && std::getline (gt, line))
+      if (line.rfind ("motion ", 0) == 0) {
+        std::istringstream in (line.substr (7));
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 4; ++c)
+            in >> motion (r, c);
+        found = static_cast<bool> (in);
+      }
+    if (found) {
+      autopose::TriangleMesh m = autopose::loadMesh (scan_input);
+      m.vertices = ((m.vertices * motion.leftCols<3> ().transpose ()).rowwise () + motion.col (3).transpose ()).eval ();
+      autopose::saveMeshPLY (truth, m);
+    }
+  }
   const std::string pose = bin + "/autopose_pose " + t.path + " " + stem + "_scan.pcd " + stem + "_posed.ply" +
-                           (same_scale ? " -rigid" : "") + " -up auto -truth " + stem + "_scan_truth.ply";
+                           (same_scale ? " -rigid" : "") + " -up auto -truth " + truth;
   const std::string out = run (pose);
   p.scan_mean = figureAfter (out, "Fit (");
   p.vertex_mean = figureAfter (out, "Vertex error");

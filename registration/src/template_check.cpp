@@ -62,12 +62,21 @@ checkTemplateShape (const TriangleMesh& mesh, const ExtremaParameters& parameter
   const MeshSamples sampled = sampleMeshUniform (mesh, static_cast<std::size_t> (std::max (samples, 1000)), 42);
   BodyAnalysis body;
   analyseBody (sampled.points, nullptr, parameters, body);
-  std::vector<int> strong;
+  // Geodesic candidates (strongest first), and those of labelling strength.
+  std::vector<int> geodesic, strong;
   for (std::size_t c = 0; c < body.candidates.size (); ++c)
-    if (!body.from_embedding[c] && body.strength[c] >= parameters.min_labelled_strength)
-      strong.push_back (static_cast<int> (c));
-  out.extremities = static_cast<int> (strong.size ());
+    if (!body.from_embedding[c]) {
+      geodesic.push_back (static_cast<int> (c));
+      if (body.strength[c] >= parameters.min_labelled_strength)
+        strong.push_back (static_cast<int> (c));
+    }
+  // The rest-pose labelling takes the five strongest geodesic candidates: a person shows exactly
+  // five, or more of which exactly five are strong (a weak bump besides the limbs). A cube has
+  // eight equal corners, a tetrahedron four, a torus none.
+  out.extremities = geodesic.size () > 5 ? static_cast<int> (strong.size ()) : static_cast<int> (geodesic.size ());
   out.looks_human = out.extremities == kNumExtremities;
+  if (out.looks_human)
+    strong.assign (geodesic.begin (), geodesic.begin () + kNumExtremities);
   if (out.looks_human)
     upFromExtremities (body, strong, out);
   else {

@@ -14,8 +14,8 @@ namespace registration {
   * the up axis they give. \ingroup registration */
 struct TemplateShapeCheck
 {
-  /** Geodesic extremity candidates of labelling strength (ExtremaParameters::min_labelled_strength)
-    * on the template's samples: 5 for a person (head, hands, feet). */
+  /** Geodesic extremity candidates on the template's samples, or, when there are more than five,
+    * those of labelling strength (ExtremaParameters::min_labelled_strength): 5 for a person. */
   int extremities = 0;
   bool looks_human = false;  ///< exactly five extremities
   /** With five: the unit vector from the feet's midpoint to the head. The head is the extremity
