@@ -11,5 +11,9 @@ autopose_add_library(common
     src/cloud_downsampling.cpp
     src/text_io.cpp
     src/command_line.cpp
+    src/tool_main.cpp
+    src/output_files.cpp
+    src/coordinate_checks.cpp
+    src/body_components.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
-  PRIVATE_DEPS pcl_io pcl_filters assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
+  PRIVATE_DEPS pcl_io pcl_filters pcl_search pcl_kdtree assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

@@ -2,6 +2,7 @@
 // (ExtremaMatcher, the core of ExtremaCorrespondenceEstimation) on real scans with ground truth
 // and on simulated scans of the poseable default template. Prints a table and writes Markdown.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
@@ -316,8 +317,9 @@ dumpCase (std::ofstream* dump, const std::string& condition, const std::string& 
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -335,9 +337,9 @@ main (int argc, char** argv)
   int random = 20;
   parse_argument (argc, argv, "-data", data);
   const bool out_given = parse_argument (argc, argv, "-out", out) >= 0;
-  parse_argument (argc, argv, "-random", random);
+  autopose::parseOption (argc, argv, "-random", random, 0, 10000);
   int repeat = 1;
-  parse_argument (argc, argv, "-repeat", repeat);
+  autopose::parseOption (argc, argv, "-repeat", repeat, 1, 100);
   if (repeat < 1) {
     print_error ("-repeat %d: the number of timed runs per scan must be at least 1.\n", repeat);
     return 1;
@@ -358,29 +360,29 @@ main (int argc, char** argv)
   const bool verbose = find_switch (argc, argv, "-v") || find_switch (argc, argv, "-vv");
   const bool verbose_all = find_switch (argc, argv, "-vv");
   autopose::registration::ExtremaParameters parameters;
-  parse_argument (argc, argv, "-nodes", parameters.graph.target_nodes);
+  autopose::parseOption (argc, argv, "-nodes", parameters.graph.target_nodes, 100, 100000);
   // Development: the partial-labelling thresholds (to measure right and wrong distributions).
-  parse_argument (argc, argv, "-partial_error", parameters.max_partial_geodesic_error);
-  parse_argument (argc, argv, "-partial_side", parameters.min_partial_side_confidence);
-  parse_argument (argc, argv, "-partial_margin", parameters.min_partial_margin);
-  parse_argument (argc, argv, "-two_missing_error", parameters.max_two_missing_geodesic_error);
-  parse_argument (argc, argv, "-two_missing_margin", parameters.min_two_missing_margin);
+  autopose::parseOption (argc, argv, "-partial_error", parameters.max_partial_geodesic_error, 0.0, 10.0);
+  autopose::parseOption (argc, argv, "-partial_side", parameters.min_partial_side_confidence, 0.0, 1.0);
+  autopose::parseOption (argc, argv, "-partial_margin", parameters.min_partial_margin, 0.0, 10.0);
+  autopose::parseOption (argc, argv, "-two_missing_error", parameters.max_two_missing_geodesic_error, 0.0, 10.0);
+  autopose::parseOption (argc, argv, "-two_missing_margin", parameters.min_two_missing_margin, 0.0, 10.0);
   if (find_switch (argc, argv, "-two_missing"))
     parameters.allow_two_missing = true;
   if (find_switch (argc, argv, "-no_two_missing"))
     parameters.allow_two_missing = false;
-  parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
-  parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
-  parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
-  parse_argument (argc, argv, "-refine", parameters.refine_factor);
-  parse_argument (argc, argv, "-contact", parameters.contact_retry_gap);
-  parse_argument (argc, argv, "-side", parameters.min_side_confidence);
-  parse_argument (argc, argv, "-threads", parameters.threads);
+  autopose::parseOption (argc, argv, "-max_truncation", parameters.max_truncation, 0.0, 10.0);
+  autopose::parseOption (argc, argv, "-min_strength", parameters.min_labelled_strength, 0.0, 10.0);
+  autopose::parseOption (argc, argv, "-max_edge", parameters.graph.max_edge_factor, 0.0, 100.0);
+  autopose::parseOption (argc, argv, "-refine", parameters.refine_factor, 0.0, 100.0);
+  autopose::parseOption (argc, argv, "-contact", parameters.contact_retry_gap, 0.0, 100.0);
+  autopose::parseOption (argc, argv, "-side", parameters.min_side_confidence, 0.0, 1.0);
+  autopose::parseOption (argc, argv, "-threads", parameters.threads, 1, 256);
   if (parameters.threads < 1) {
     print_error ("-threads %d: the stage's thread count must be at least 1.\n", parameters.threads);
     return 1;
   }
-  parse_argument (argc, argv, "-min_persistence", parameters.min_persistence);
+  autopose::parseOption (argc, argv, "-min_persistence", parameters.min_persistence, 0.0, 100.0);
   if (find_switch (argc, argv, "-finer_retry"))
     parameters.finer_retry = true;
   if (find_switch (argc, argv, "-no_partial"))
@@ -737,4 +739,10 @@ main (int argc, char** argv)
   print_highlight ("Wrote ");
   print_value ("%s\n", out.c_str ());
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

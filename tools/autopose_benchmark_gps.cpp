@@ -3,6 +3,7 @@
 // in a child process (this binary with -child N) so that its peak memory is its own.
 // Prints a table and writes it as Markdown.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -104,8 +105,9 @@ struct Row
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h")) {
     printHelp (argv[0]);
@@ -117,9 +119,9 @@ main (int argc, char** argv)
     return 1;
   }
   int repeat = 3;
-  parse_argument (argc, argv, "-repeat", repeat);
+  autopose::parseOption (argc, argv, "-repeat", repeat, 1, 100);
   int child_n = 0;
-  if (parse_argument (argc, argv, "-child", child_n) > 0) {
+  if (autopose::parseOption (argc, argv, "-child", child_n, 1, 1000000)) {
     try {
       return child (child_n, std::max (1, repeat));
     }
@@ -234,4 +236,10 @@ main (int argc, char** argv)
   print_info ("Wrote ");
   print_value ("%s\n", out.c_str ());
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

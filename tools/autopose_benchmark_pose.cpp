@@ -3,6 +3,7 @@
 // another person, noise, one and three cameras; exact per-vertex truth), the end-to-end time,
 // and the paper's Figure 10 (fit against noise).
 // Prints the tables and writes them to doc/benchmark_pose.md (+ doc/benchmark_pose_noise.png).
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_downsampling.h>
@@ -933,8 +934,9 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h"))
   {
@@ -1425,4 +1427,10 @@ main (int argc, char** argv)
   print_info (" and ");
   print_value ("%s\n", png.c_str ());
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -3,6 +3,7 @@
 // quality, the time of each step, cache save/load and MVC apply. Prints a table and writes it as
 // Markdown (default doc/benchmark_surface.md).
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -152,8 +153,9 @@ printHelp (const char* name)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -170,8 +172,8 @@ main (int argc, char** argv)
   autopose::TemplateBundleOptions options;
   parse_argument (argc, argv, "-data", data);
   parse_argument (argc, argv, "-out", out);
-  parse_argument (argc, argv, "-faces", options.control_faces);
-  parse_argument (argc, argv, "-runs", runs);
+  autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
+  autopose::parseOption (argc, argv, "-runs", runs, 1, 10000);
   if (runs < 1 || options.control_faces < 8) {
     print_error ("-runs must be >= 1 and -faces >= 8 (got %d, %d).\n", runs, options.control_faces);
     return 1;
@@ -224,4 +226,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

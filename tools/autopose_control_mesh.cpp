@@ -3,6 +3,8 @@
 // <prefix>_tets.vtk (VTK unstructured grid), <prefix>_bundle.bin (the cacheable bundle).
 // -vis / -screenshot show the template, the control mesh as wire-frame and a cut-away of the tets.
 
+#include <autopose/common/text_io.h>
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -115,8 +117,9 @@ cutAway (const autopose::TetrahedralMesh& tets)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 3 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -138,8 +141,8 @@ main (int argc, char** argv)
     return 1;
   }
   autopose::TemplateBundleOptions options;
-  parse_argument (argc, argv, "-faces", options.control_faces);
-  parse_argument (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio);
+  autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
+  autopose::parseOption (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio, 1.1, 10.0);
   if (options.control_faces < 8) {
     print_error ("-faces must be at least 8 (got %d); the paper uses 1000.\n", options.control_faces);
     return 1;
@@ -150,6 +153,17 @@ main (int argc, char** argv)
   const bool vis = find_switch (argc, argv, "-vis");
   if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
     return 1;
+  // Every output before the build (its folder there, none an input), then written as a set.
+  const std::vector<std::string> outputs = {prefix + "_control.ply", prefix + "_tets.vtk", prefix + "_bundle.bin"};
+  if (input != "default")
+    if (const std::string why = autopose::checkInputFile (input, "The template"); !why.empty ()) {
+      print_error ("%s\n", why.c_str ());
+      return 1;
+    }
+  if (const std::string why = autopose::checkOutputPaths ({outputs[0], outputs[1], outputs[2], screenshot}, {input}); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
 
   try {
     TicToc tt;
@@ -213,9 +227,13 @@ main (int argc, char** argv)
     print_value ("%.3f", timings.weights);
     print_info (" s\n");
 
-    autopose::saveMeshPLY (prefix + "_control.ply", bundle.control_mesh);
-    writeTets (prefix + "_tets.vtk", bundle.volume);
-    autopose::saveTemplateBundle (prefix + "_bundle.bin", bundle, autopose::templateBundleKey (mesh, options));
+    autopose::writeFilesAtomically (  // all three, or none
+        {{outputs[0], [&] (const std::string& temp) { autopose::saveMeshPLY (temp, bundle.control_mesh); return true; }},
+         {outputs[1], [&] (const std::string& temp) { writeTets (temp, bundle.volume); return true; }},
+         {outputs[2], [&] (const std::string& temp) {
+            autopose::saveTemplateBundle (temp, bundle, autopose::templateBundleKey (mesh, options));
+            return true;
+          }}});
     print_highlight ("Wrote ");
     print_value ("%s_control.ply %s_tets.vtk %s_bundle.bin", prefix.c_str (), prefix.c_str (), prefix.c_str ());
     print_info (" in ");
@@ -260,4 +278,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -2,6 +2,7 @@
 // mesh and a scan (paper §2.2-2.3), written as "<template vertex> <scan point> <label>" lines.
 
 #include <autopose/common/command_line.h>
+#include <autopose/common/tool_main.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
@@ -55,10 +56,10 @@ printHelp (const char* name)
               "             code is 0. Likewise the head and both feet when both hands rest against the body\n"
               "             ('# missing: left_hand right_hand'). Exit 1 when refused.\n");
   print_info ("  where options are:\n");
-  print_info ("     -n count        = correspondences including the 5 extremities (default: ");
+  print_info ("     -n count        = correspondences including the 5 extremities, 5..1000 (default: ");
   print_value ("60");
   print_info (")\n");
-  print_info ("     -samples count  = template surface samples (default: ");
+  print_info ("     -samples count  = template surface samples, 1000..200000 (default: ");
   print_value ("20000");
   print_info (")\n");
   print_info ("     -extremities h,lh,rh,lf,rf = the template's head, left/right hand, left/right foot vertices\n"
@@ -201,14 +202,13 @@ addWrappedText (pcl::visualization::PCLVisualizer& v, const std::string& text, c
                viewport);
 }
 
-} // namespace
-
+/** The tool; main wraps it in autopose::runToolMain (every exception becomes a sentence, exit 1). */
 int
-main (int argc, char** argv)
+runTool (int argc, char** argv)
 {
-  if (argc < 4 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
-    return (argc < 4 && !(find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) ? 1 : 0);
+    return 0;
   }
   static const autopose::CommandLineOptions command_line{{"-n", "-samples", "-screenshot", "-extremities", "-up"},
                                                                  {"-gps", "-v", "-vis"}};
@@ -216,14 +216,21 @@ main (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  const std::string template_path = argv[1], scan_path = argv[2], out_path = argv[3];
-  int n = 60, samples = 20000;
-  parse_argument (argc, argv, "-n", n);
-  parse_argument (argc, argv, "-samples", samples);
-  if (n < 5 || samples < 1000) {
-    print_error ("-n must be >= 5 (got %d) and -samples >= 1000 (got %d).\n", n, samples);
+  // Options may come before, between or after the three files.
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (const std::string missing = autopose::missingArgumentsMessage (files, {"template", "scan", "out.txt"});
+      !missing.empty ()) {
+    print_error ("%s\n", missing.c_str ());
     return 1;
   }
+  if (files.size () > 3) {
+    print_error ("Too many file arguments ('%s' after out.txt); see -h.\n", files[3].c_str ());
+    return 1;
+  }
+  const std::string template_path = files[0], scan_path = files[1], out_path = files[2];
+  int n = 60, samples = 20000;
+  autopose::parseOption (argc, argv, "-n", n, 5, 1000);
+  autopose::parseOption (argc, argv, "-samples", samples, 1000, 200000);
   std::vector<int> labels;
   const bool given_labels = parse_x_arguments (argc, argv, "-extremities", labels) > 0;
   if (given_labels && labels.size () != 5) {
@@ -243,11 +250,19 @@ main (int argc, char** argv)
   // Before the long work: a missing display or an unwritable output would only show after it.
   if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
     return 1;
-  for (const std::string& path : {out_path, screenshot})
-    if (const std::string why = path.empty () ? std::string () : autopose::checkOutputPath (path); !why.empty ()) {
+  if (template_path != "default")
+    if (const std::string why = autopose::checkInputFile (template_path, "The template"); !why.empty ()) {
       print_error ("%s\n", why.c_str ());
       return 1;
     }
+  if (const std::string why = autopose::checkInputFile (scan_path, "The scan"); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
+  if (const std::string why = autopose::checkOutputPaths ({out_path, screenshot}, {template_path, scan_path}); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
 
   try {
     TicToc tt;
@@ -459,4 +474,12 @@ main (int argc, char** argv)
     print_error ("%s\n", e.what ());
     return 1;
   }
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -1,7 +1,9 @@
 // autopose_gps: the (squeezed) GPS embedding of a body (paper §2.1) as a PCD of signatures;
 // -vis / -screenshot show the body coloured by phi_1 beside the embedding (paper Figure 3).
 
+#include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/command_line.h>
+#include <autopose/common/tool_main.h>
 #include <autopose/common/text_io.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
@@ -20,6 +22,7 @@
 #include "visualizer_teardown.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <string>
 
@@ -37,19 +40,19 @@ printHelp (const char* name)
   print_info ("     -n k            = eigenpairs, 1..16 (default: ");
   print_value ("3");
   print_info ("; <= 3 writes GPSSignature3, else GPSSignature16)\n");
-  print_info ("     -samples N      = area-uniform samples of a mesh, 0 = its vertices (default: ");
+  print_info ("     -samples N      = area-uniform samples of a mesh, 0..200000, 0 = its vertices (default: ");
   print_value ("25000");
   print_info (")\n");
-  print_info ("     -k K            = neighbour rank that sets the graph radius r (default: ");
+  print_info ("     -k K            = neighbour rank that sets the graph radius r, 1..200 (default: ");
   print_value ("20");
   print_info (")\n");
-  print_info ("     -radius_scale s = multiplies r (default: ");
+  print_info ("     -radius_scale s = multiplies r, 0.1..5 (default: ");
   print_value ("1");
   print_info (")\n");
-  print_info ("     -kernel_scale s = multiplies h = r^2/36 (default: ");
+  print_info ("     -kernel_scale s = multiplies h = r^2/36, 0.01..100 (default: ");
   print_value ("1");
   print_info (")\n");
-  print_info ("     -cutoff c       = drop edges lighter than c x peak weight, 0 = paper's graph (default: ");
+  print_info ("     -cutoff c       = drop edges lighter than c x peak weight, 0..0.5, 0 = paper's graph (default: ");
   print_value ("0.01");
   print_info (")\n");
   print_info ("     -refuse 0/1     = refuse a neighbour graph in pieces instead of embedding the largest (default: ");
@@ -57,6 +60,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -seed s         = seed of the sampler and the radius probes (default: ");
   print_value ("42");
+  print_info (")\n");
+  print_info ("     -max_points n   = a cloud of more than 1.5 n points is voxel-down-sampled to about n, 1000..200000 (default: ");
+  print_value ("25000");
   print_info (")\n");
   print_info ("     -points f.pcd   = also write the embedded points (the samples of a mesh)\n");
   print_info ("     -vis            = show the body coloured by phi_1 beside the embedding\n");
@@ -67,8 +73,10 @@ printHelp (const char* name)
 pcl::PointCloud<pcl::PointXYZ>::Ptr
 loadBody (const std::string& path, int samples, std::uint64_t seed)
 {
-  const std::string ext = path.substr (path.find_last_of ('.') + 1);
-  if (samples > 0 && ext != "pcd" && ext != "xyz") {
+  std::string ext = path.substr (path.find_last_of ('.') + 1);
+  std::transform (ext.begin (), ext.end (), ext.begin (), [] (unsigned char c) { return static_cast<char> (std::tolower (c)); });
+  const bool cloud_only = ext == "pcd" || ext == "xyz" || ext == "txt" || ext == "asc";  // as loadCloud
+  if (samples > 0 && !cloud_only) {
     autopose::TriangleMesh mesh;
     bool is_mesh = true;
     try {
@@ -158,7 +166,7 @@ showEmbedding (const pcl::PointCloud<pcl::PointXYZ>& body, const autopose::Spect
 template <typename Signature>
 bool
 run (const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const autopose::SpectralEmbeddingParameters& par,
-     int k_search, const std::string& out_path, autopose::SpectralEmbedding& embedding)
+     int k_search, const std::string& out_path, const std::string& points_path, autopose::SpectralEmbedding& embedding)
 {
   autopose::GPSEstimation<pcl::PointXYZ, Signature> gps;
   gps.setInputCloud (cloud);
@@ -189,19 +197,103 @@ run (const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const autopose::SpectralE
   print_info ("\n");
   for (const int i : embedding.near_degenerate)
     print_warn ("Eigenvalues %d and %d are nearly equal: their eigenvectors may swap or mix.\n", i + 1, i + 2);
-  try {  // whole or not at all
-    autopose::writeFileAtomically (out_path, [&] (const std::string& temp) {
-      return pcl::io::savePCDFileBinary (temp, out) == 0;
-    });
-  }
-  catch (const autopose::FileError& e) {
-    print_error ("%s\n", e.what ());
-    return false;
-  }
+  // The signatures and the embedded points as a set: both whole, or neither.
+  std::vector<autopose::OutputWriter> outputs = {
+      {out_path, [&] (const std::string& temp) { return pcl::io::savePCDFileBinary (temp, out) == 0; }}};
+  if (!points_path.empty ())
+    outputs.emplace_back (points_path, [&] (const std::string& temp) { return pcl::io::savePCDFileBinary (temp, *cloud) == 0; });
+  autopose::writeFilesAtomically (outputs);  // FileError names the file
   print_info ("Wrote ");
   print_value ("%s", out_path.c_str ());
   print_info (" (%zu signatures of %d values)\n", out.size (), Signature::descriptorSize ());
+  if (!points_path.empty ()) {
+    print_info ("Wrote ");
+    print_value ("%s\n", points_path.c_str ());
+  }
   return true;
+}
+
+/** The tool; main wraps it in autopose::runToolMain (every exception becomes a sentence, exit 1). */
+int
+runTool (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-cutoff", "-k", "-kernel_scale", "-max_points", "-n", "-points", "-radius_scale", "-refuse", "-samples", "-screenshot", "-seed"}, {"-vis"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (const std::string missing = autopose::missingArgumentsMessage (files, {"in (a body file)", "out.pcd"}); !missing.empty ()) {
+    print_error ("%s\n", missing.c_str ());
+    return 1;
+  }
+  if (files.size () > 2) {
+    print_error ("Too many file arguments ('%s' after the output); see -h.\n", files[2].c_str ());
+    return 1;
+  }
+  const std::string in_path = files[0];
+  const std::string out_path = files[1];
+  if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".pcd") {
+    print_error ("The output '%s' must be a .pcd file.\n", out_path.c_str ());
+    return 1;
+  }
+  // Ranges: -radius_scale 5 already gives ~25 x k neighbours per point (r grows the graph
+  // quadratically on a surface); -samples and -max_points 200,000 keep the eigen-solve in memory.
+  int n = 3, samples = 25000, k = 20, refuse = 0, seed = 42, max_points = 25000;
+  autopose::SpectralEmbeddingParameters par;
+  autopose::parseOption (argc, argv, "-n", n, 1, 16);
+  autopose::parseOption (argc, argv, "-samples", samples, 0, 200000);
+  autopose::parseOption (argc, argv, "-max_points", max_points, 1000, 200000);
+  autopose::parseOption (argc, argv, "-k", k, 1, 200);
+  autopose::parseOption (argc, argv, "-radius_scale", par.radius_scale, 0.1, 5.0);
+  autopose::parseOption (argc, argv, "-kernel_scale", par.kernel_scale, 0.01, 100.0);
+  autopose::parseOption (argc, argv, "-cutoff", par.edge_weight_cutoff, 0.0, 0.5);
+  autopose::parseOption (argc, argv, "-refuse", refuse, 0, 1);
+  autopose::parseOption (argc, argv, "-seed", seed, 0, 2147483647);
+  std::string points_path, screenshot;
+  parse_argument (argc, argv, "-points", points_path);
+  parse_argument (argc, argv, "-screenshot", screenshot);
+  const bool vis = find_switch (argc, argv, "-vis");
+  if (const std::string why = autopose::checkInputFile (in_path, "The input body"); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
+  // Before the eigen-solve, not after it; none may be the input.
+  if (const std::string why = autopose::checkOutputPaths ({out_path, points_path, screenshot}, {in_path}); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
+  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+    return 1;
+  par.num_eigenpairs = n;
+  par.neighbour_rank = k;
+  par.seed = static_cast<std::uint64_t> (seed);
+  par.component_policy = refuse ? autopose::ComponentPolicy::kRefuse : autopose::ComponentPolicy::kLargest;
+
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = loadBody (in_path, samples, par.seed);
+  print_info ("Loaded ");
+  print_value ("%zu", cloud->size ());
+  print_info (" points from %s\n", in_path.c_str ());
+  if (cloud->size () > static_cast<std::size_t> (1.5 * max_points)) {
+    // As autopose_pose: the embedding of a 2M-point cloud needs minutes and gigabytes, and its
+    // eigenvectors are as well resolved by ~25,000 points.
+    cloud = autopose::voxelDownSample (*cloud, static_cast<std::size_t> (max_points));
+    print_info ("Voxel-down-sampled to ");
+    print_value ("%zu", cloud->size ());
+    print_info (" points (-max_points %d)\n", max_points);
+  }
+  autopose::SpectralEmbedding e;
+  const bool ok = n <= 3 ? run<autopose::GPSSignature3> (cloud, par, k, out_path, points_path, e)
+                         : run<autopose::GPSSignature16> (cloud, par, k, out_path, points_path, e);
+  if (!ok)
+    return 1;
+  if (vis || !screenshot.empty ())
+    showEmbedding (*cloud, e, screenshot);
+  return 0;
 }
 
 } // namespace
@@ -209,96 +301,5 @@ run (const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, const autopose::SpectralE
 int
 main (int argc, char** argv)
 {
-  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
-    printHelp (argv[0]);
-    return 0;
-  }
-  static const autopose::CommandLineOptions command_line{{"-cutoff", "-k", "-kernel_scale", "-n", "-points", "-radius_scale", "-refuse", "-samples", "-screenshot", "-seed"}, {"-vis"}};
-  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
-    pcl::console::print_error ("%s\n", bad.c_str ());
-    return 1;
-  }
-  // Positional arguments: everything that is neither an option nor an option's value.
-  std::vector<int> all_args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-vis")
-      continue;
-    if (a.size () > 1 && a[0] == '-') {
-      ++i;  // every other option takes a value
-      continue;
-    }
-    all_args.push_back (i);
-  }
-  if (all_args.size () < 2) {
-    printHelp (argv[0]);
-    print_error ("Need an input file and an output .pcd file.\n");
-    return 1;
-  }
-  const std::string in_path = argv[all_args[0]];
-  const std::string out_path = argv[all_args[1]];
-  if (out_path.size () < 4 || out_path.substr (out_path.size () - 4) != ".pcd") {
-    print_error ("The output '%s' must be a .pcd file.\n", out_path.c_str ());
-    return 1;
-  }
-  if (const std::string why = autopose::checkOutputPath (out_path); !why.empty ()) {
-    print_error ("%s\n", why.c_str ());  // before the eigen-solve, not after it
-    return 1;
-  }
-  int n = 3, samples = 25000, k = 20, refuse = 0, seed = 42;
-  autopose::SpectralEmbeddingParameters par;
-  parse_argument (argc, argv, "-n", n);
-  parse_argument (argc, argv, "-samples", samples);
-  parse_argument (argc, argv, "-k", k);
-  parse_argument (argc, argv, "-radius_scale", par.radius_scale);
-  parse_argument (argc, argv, "-kernel_scale", par.kernel_scale);
-  parse_argument (argc, argv, "-cutoff", par.edge_weight_cutoff);
-  parse_argument (argc, argv, "-refuse", refuse);
-  parse_argument (argc, argv, "-seed", seed);
-  std::string points_path, screenshot;
-  parse_argument (argc, argv, "-points", points_path);
-  parse_argument (argc, argv, "-screenshot", screenshot);
-  const bool vis = find_switch (argc, argv, "-vis");
-  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
-    return 1;
-  if (n < 1 || n > 16) {
-    print_error ("-n is %d; it must be in 1..16 (3 = the squeezed embedding).\n", n);
-    return 1;
-  }
-  if (samples < 0) {
-    print_error ("-samples is %d; it must be >= 0 (0 = use the vertices of a mesh).\n", samples);
-    return 1;
-  }
-  if (k < 1) {
-    print_error ("-k is %d; it must be >= 1 (paper: 20).\n", k);
-    return 1;
-  }
-  par.num_eigenpairs = n;
-  par.neighbour_rank = k;
-  par.seed = static_cast<std::uint64_t> (seed);
-  par.component_policy = refuse ? autopose::ComponentPolicy::kRefuse : autopose::ComponentPolicy::kLargest;
-
-  try {
-    const pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = loadBody (in_path, samples, par.seed);
-    print_info ("Loaded ");
-    print_value ("%zu", cloud->size ());
-    print_info (" points from %s\n", in_path.c_str ());
-    autopose::SpectralEmbedding e;
-    const bool ok = n <= 3 ? run<autopose::GPSSignature3> (cloud, par, k, out_path, e)
-                           : run<autopose::GPSSignature16> (cloud, par, k, out_path, e);
-    if (!ok)
-      return 1;
-    if (!points_path.empty ()) {
-      autopose::saveCloudPCD (points_path, *cloud);
-      print_info ("Wrote ");
-      print_value ("%s\n", points_path.c_str ());
-    }
-    if (vis || !screenshot.empty ())
-      showEmbedding (*cloud, e, screenshot);
-  }
-  catch (const pcl::PCLException& ex) {
-    print_error ("%s\n", ex.what ());
-    return 1;
-  }
-  return 0;
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -3,6 +3,7 @@
 // poses, "another person" by shape variation, one and three cameras, clean and Gaussian noise,
 // a rigid motion on every case. Deterministic: the same build writes the same bytes.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
@@ -59,8 +60,9 @@ sigmaName (double sigma)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -77,8 +79,8 @@ main (int argc, char** argv)
     return 1;
   }
   int points = 20000, random_poses = 20;
-  parse_argument (argc, argv, "-points", points);
-  parse_argument (argc, argv, "-random", random_poses);
+  autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
+  autopose::parseOption (argc, argv, "-random", random_poses, 0, 10000);
   if (points <= 0 || random_poses < 0) {
     print_error ("-points must be > 0 and -random >= 0 (got %d, %d).\n", points, random_poses);
     return 1;
@@ -187,4 +189,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -1,5 +1,6 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole pipeline of the paper:
 // extremity correspondences -> gradient-flow deformation of the control volume -> MVC).
+#include <autopose/common/tool_main.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/cloud_io.h>
@@ -99,8 +100,9 @@ printHelp (const char* name)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
   {
@@ -129,13 +131,14 @@ main (int argc, char** argv)
   double k = 1.0;
   int n = 60, samples = 20000, max_points = 20000, rounds = 3;
   std::string unit_name, truth_path, corr_path, control_path, screenshot;
-  parse_argument (argc, argv, "-k", k);
-  parse_argument (argc, argv, "-n", n);
-  parse_argument (argc, argv, "-rounds", rounds);
+  autopose::parseOption (argc, argv, "-k", k, 1e-3, 1e3);
+  autopose::parseOption (argc, argv, "-n", n, 5, 1000);
+  autopose::parseOption (argc, argv, "-rounds", rounds, 0, 20);
   int detail_rounds = 3, anchor_points = 1;
-  parse_argument (argc, argv, "-detail", detail_rounds);
-  parse_argument (argc, argv, "-anchor_points", anchor_points);
+  autopose::parseOption (argc, argv, "-detail", detail_rounds, 0, 20);
+  autopose::parseOption (argc, argv, "-anchor_points", anchor_points, 1, 64);
   double fixed_scale = 0.0;
+  autopose::parseOption (argc, argv, "-scale", fixed_scale, 1e-3, 1e3);
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
     const int at = find_argument (argc, argv, "-scale") + 1;
@@ -143,8 +146,8 @@ main (int argc, char** argv)
                  at < argc ? argv[at] : "");
     return 1;
   }
-  parse_argument (argc, argv, "-samples", samples);
-  parse_argument (argc, argv, "-max_points", max_points);
+  autopose::parseOption (argc, argv, "-samples", samples, 1000, 200000);
+  autopose::parseOption (argc, argv, "-max_points", max_points, 1000, 200000);
   parse_argument (argc, argv, "-unit", unit_name);
   parse_argument (argc, argv, "-truth", truth_path);
   parse_argument (argc, argv, "-corr", corr_path);
@@ -177,6 +180,21 @@ main (int argc, char** argv)
       print_error ("%s: %s\n", name, why.c_str ());
       return 1;
     }
+  }
+  // Every input before the work (a missing -truth fails before out.ply is written); no output is an input.
+  for (const auto& [what, path] : {std::make_pair ("The template", template_path == "default" ? std::string () : template_path),
+                                   std::make_pair ("The scan", scan_path), std::make_pair ("The -truth mesh", truth_path)})
+    if (const std::string why = path.empty () ? std::string () : autopose::checkInputFile (path, what); !why.empty ())
+    {
+      print_error ("%s\n", why.c_str ());
+      return 1;
+    }
+  if (const std::string why = autopose::checkOutputPaths ({out_path, corr_path, control_path, screenshot},
+                                                          {template_path, scan_path, truth_path});
+      !why.empty ())
+  {
+    print_error ("%s\n", why.c_str ());
+    return 1;
   }
 
   try
@@ -606,4 +624,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -3,6 +3,7 @@
 // motion, down-sampling) and writes the cloud (binary PCD), the posed mesh (PLY) and the
 // per-point ground truth (text, doc/simulation.md). -vis / -screenshot show mesh, frusta, points.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
@@ -101,8 +102,9 @@ addMesh (pcl::visualization::PCLVisualizer& v, const autopose::TriangleMesh& mes
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -120,20 +122,20 @@ main (int argc, char** argv)
   double pose_amount = 0.7, distance = 2.5, sigma_mm = 0.0, outliers = 0.0, outlier_mm = 150.0;
   parse_argument (argc, argv, "-i", input);
   parse_argument (argc, argv, "-pose", pose_name);
-  parse_argument (argc, argv, "-pose_seed", pose_seed);
-  parse_argument (argc, argv, "-pose_amount", pose_amount);
+  autopose::parseOption (argc, argv, "-pose_seed", pose_seed, 0, 2147483647);
+  autopose::parseOption (argc, argv, "-pose_amount", pose_amount, 0.0, 1.0);
   parse_argument (argc, argv, "-shape", shape_name);
-  parse_argument (argc, argv, "-shape_seed", shape_seed);
+  autopose::parseOption (argc, argv, "-shape_seed", shape_seed, 0, 2147483647);
   parse_argument (argc, argv, "-cameras", cameras_name);
-  parse_argument (argc, argv, "-distance", distance);
-  parse_argument (argc, argv, "-points", points);
-  parse_argument (argc, argv, "-sigma", sigma_mm);
-  parse_argument (argc, argv, "-depth_noise", depth_noise);
-  parse_argument (argc, argv, "-outliers", outliers);
-  parse_argument (argc, argv, "-outlier_distance", outlier_mm);
+  autopose::parseOption (argc, argv, "-distance", distance, 0.1, 100.0);
+  autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
+  autopose::parseOption (argc, argv, "-sigma", sigma_mm, 0.0, 500.0);
+  autopose::parseOption (argc, argv, "-depth_noise", depth_noise, 0, 1);
+  autopose::parseOption (argc, argv, "-outliers", outliers, 0.0, 1.0);
+  autopose::parseOption (argc, argv, "-outlier_distance", outlier_mm, 0.0, 10000.0);
   parse_argument (argc, argv, "-motion", motion_arg);
-  parse_argument (argc, argv, "-motion_seed", motion_seed);
-  parse_argument (argc, argv, "-seed", seed);
+  autopose::parseOption (argc, argv, "-motion_seed", motion_seed, 0, 2147483647);
+  autopose::parseOption (argc, argv, "-seed", seed, 0, 2147483647);
   parse_argument (argc, argv, "-unit", unit_name);
   parse_argument (argc, argv, "-screenshot", screenshot);
   const bool vis = find_switch (argc, argv, "-vis") || !screenshot.empty ();
@@ -332,4 +334,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -3,6 +3,7 @@
 // With -i, does the same for any mesh: loads, welds, validates it as a template (exit 1 with
 // every failed check when it is not one).
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
@@ -47,8 +48,9 @@ printHelp (const char* name)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -74,14 +76,14 @@ main (int argc, char** argv)
     return 1;
   }
   int ascii = 0;
-  parse_argument (argc, argv, "-ascii", ascii);
+  autopose::parseOption (argc, argv, "-ascii", ascii, 0, 1);
   std::string unit_name;
   parse_argument (argc, argv, "-unit", unit_name);
   std::string input;
   parse_argument (argc, argv, "-i", input);
   autopose::MeshLoadOptions options;
   parse_argument (argc, argv, "-mesh", options.mesh_name);
-  parse_argument (argc, argv, "-weld", options.weld_tolerance);
+  autopose::parseOption (argc, argv, "-weld", options.weld_tolerance, 0.0, 1000.0);
   if (options.weld_tolerance < 0.0) {
     print_error ("-weld must be >= 0 (got %g).\n", options.weld_tolerance);
     return 1;
@@ -134,4 +136,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

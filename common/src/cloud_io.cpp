@@ -1,4 +1,5 @@
 #include <autopose/common/cloud_io.h>
+#include <autopose/common/coordinate_checks.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 
@@ -14,7 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <limits>
 
 namespace autopose {
 
@@ -46,14 +49,22 @@ requireComplete (const pcl::PCLPointCloud2& blob, const std::string& path)
                      std::to_string (expected) + " expected)");
 }
 
+/** The points without NaN (a sensor's "no return"); an infinite coordinate is no sensor's
+  * convention and is refused, naming the point. */
 pcl::PointCloud<pcl::PointXYZ>::Ptr
-finitePoints (const pcl::PointCloud<pcl::PointXYZ>& in)
+finitePoints (const pcl::PointCloud<pcl::PointXYZ>& in, const std::string& path)
 {
   pcl::PointCloud<pcl::PointXYZ>::Ptr out (new pcl::PointCloud<pcl::PointXYZ>);
   out->reserve (in.size ());
-  for (const auto& p : in)
+  for (std::size_t i = 0; i < in.size (); ++i) {
+    const auto& p = in[i];
+    if (std::isinf (p.x) || std::isinf (p.y) || std::isinf (p.z))
+      throw FileError ("'" + path + "': point " + std::to_string (i) + " has an infinite coordinate (" +
+                       std::to_string (p.x) + ", " + std::to_string (p.y) + ", " + std::to_string (p.z) +
+                       "); only NaN marks a missing point");
     if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       out->push_back (p);
+  }
   out->width = static_cast<std::uint32_t> (out->size ());
   out->height = 1;
   out->is_dense = true;
@@ -96,11 +107,92 @@ readXYZText (const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud)
     throw FileError ("'" + path + "': read error at line " + std::to_string (number));
 }
 
+bool
+endsWithLineEnd (const std::string& path)
+{
+  std::ifstream in (path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg () <= 0)
+    return false;
+  in.seekg (-1, std::ios::end);
+  return in.get () == '\n';
+}
+
+bool
+xyzAreFloats (const pcl::PCLPointCloud2& blob)
+{
+  for (const auto& f : blob.fields)
+    if ((f.name == "x" || f.name == "y" || f.name == "z") && (f.datatype != pcl::PCLPointField::FLOAT32 || f.count != 1))
+      return false;
+  return true;
+}
+
+/** One value of a field of any numeric type, as a double. */
+double
+fieldValue (const std::uint8_t* at, std::uint8_t datatype)
+{
+  switch (datatype) {
+  case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy (&v, at, 1); return v; }
+  case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy (&v, at, 1); return v; }
+  case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy (&v, at, 2); return v; }
+  case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy (&v, at, 2); return v; }
+  case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy (&v, at, 4); return v; }
+  case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy (&v, at, 4); return v; }
+  case pcl::PCLPointField::FLOAT32: { float v; std::memcpy (&v, at, 4); return v; }
+  case pcl::PCLPointField::FLOAT64: { double v; std::memcpy (&v, at, 8); return v; }
+  default: return std::numeric_limits<double>::quiet_NaN ();
+  }
+}
+
+std::size_t
+fieldBytes (std::uint8_t datatype)
+{
+  switch (datatype) {
+  case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
+  case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
+  case pcl::PCLPointField::INT32: case pcl::PCLPointField::UINT32: case pcl::PCLPointField::FLOAT32: return 4;
+  case pcl::PCLPointField::FLOAT64: return 8;
+  default: return 0;
+  }
+}
+
+/** x, y, z of any numeric type (double, uint16...): pcl::fromPCLPointCloud2 matches PointXYZ's
+  * float fields by type and leaves other types at zero without a word. A double beyond float's
+  * range becomes infinite and is refused by finitePoints. */
+void
+xyzFromAnyNumericType (const pcl::PCLPointCloud2& blob, const std::string& path, pcl::PointCloud<pcl::PointXYZ>& cloud)
+{
+  const pcl::PCLPointField* xyz[3] = {nullptr, nullptr, nullptr};
+  for (const auto& f : blob.fields)
+    for (int k = 0; k < 3; ++k)
+      if (f.name == std::string (1, static_cast<char> ('x' + k)))
+        xyz[k] = &f;
+  for (const pcl::PCLPointField* f : xyz) {
+    const std::size_t bytes = fieldBytes (f->datatype);
+    if (bytes == 0 || f->count != 1 || f->offset + bytes > blob.point_step)
+      throw FileError ("'" + path + "': field '" + f->name + "' has type code " + std::to_string (f->datatype) + " and count " +
+                       std::to_string (f->count) + "; x, y and z must be single numbers (int, uint or float of any size)");
+  }
+  const std::size_t n = static_cast<std::size_t> (blob.width) * blob.height;
+  cloud.resize (n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* point = blob.data.data () + i * blob.point_step;
+    for (int k = 0; k < 3; ++k)
+    {
+      const double v = fieldValue (point + xyz[k]->offset, xyz[k]->datatype);
+      cloud[i].data[k] = std::abs (v) <= std::numeric_limits<float>::max () || std::isnan (v)
+                             ? static_cast<float> (v) : std::copysign (std::numeric_limits<float>::infinity (), v);
+    }
+  }
+  cloud.width = static_cast<std::uint32_t> (n);
+  cloud.height = 1;
+}
+
 void
 readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& blob)
 {
   int rc = -1;
   if (ext == "pcd") {
+    detail::requireSanePCDHeader (path);  // PCL's reader trusts every count it reads
     pcl::PCDReader reader;
     pcl::PCLPointCloud2 header;
     Eigen::Vector4f origin;
@@ -193,14 +285,21 @@ loadCloud (const std::string& path)
     requireComplete (blob, path);
     if (static_cast<std::uintmax_t> (blob.width) * blob.height == 0)  // PCL's conversion indexes data[0]
       throw FileError ("'" + path + "': holds no points");
-    pcl::fromPCLPointCloud2 (blob, raw);
+    if (xyzAreFloats (blob))
+      pcl::fromPCLPointCloud2 (blob, raw);
+    else
+      xyzFromAnyNumericType (blob, path, raw);
   }
   if (raw.empty ())
     throw FileError ("'" + path + "': holds no points");
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = finitePoints (raw);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = finitePoints (raw, path);
   if (cloud->empty ())
     throw FileError ("'" + path + "': all " + std::to_string (raw.size ()) +
-                     " points have a NaN or infinite coordinate (no usable point)");
+                     " points have a NaN coordinate (no usable point)");
+  requirePlausibleCoordinates (*cloud, path);
+  if ((ext == "obj" || ext == "xyz" || ext == "txt" || ext == "asc") && !endsWithLineEnd (path))
+    PCL_WARN ("[autopose] '%s': its last line has no line end, so the file may be cut; read %zu points.\n", path.c_str (),
+              cloud->size ());
   return cloud;
 }
 

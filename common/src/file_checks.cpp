@@ -1,6 +1,7 @@
 #include "file_checks.h"
 
 #include <autopose/common/exceptions.h>
+#include <autopose/common/text_io.h>
 
 #include <algorithm>
 #include <cctype>
@@ -67,18 +68,47 @@ plyTypeSize (const std::string& type)
 }
 } // namespace
 
+namespace {
+
+/** A count in a header: digits only (no sign), at most max; throws FileError otherwise. */
 std::uintmax_t
-minimumBinaryPLYSize (const std::string& path)
+headerCount (const std::string& path, const std::string& key, const std::string& text, std::uintmax_t max)
+{
+  if (text.empty () || text.size () > 19 || text.find_first_not_of ("0123456789") != std::string::npos)
+    throw FileError ("'" + path + "': its header's " + key + " is '" + text + "', not a count (a whole number >= 0)");
+  const std::uintmax_t v = std::stoull (text);
+  if (v > max)
+    throw FileError ("'" + path + "': its header's " + key + " is " + text + ", more than the " + std::to_string (max) +
+                     " a reader can hold");
+  return v;
+}
+
+std::vector<std::string>
+splitWords (const std::string& line)
+{
+  std::istringstream in (line);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;)
+    words.push_back (w);
+  return words;
+}
+
+} // namespace
+
+std::uintmax_t
+minimumPLYSize (const std::string& path)
 {
   // Only the header is read here (element counts and property types); the data is left to the
   // PLY readers of PCL and Assimp.
+  constexpr std::uintmax_t max_count = 0x7fffffff;  // the readers index elements with int
   std::ifstream in (path, std::ios::binary);
   std::string line;
   if (!std::getline (in, line) || line.compare (0, 3, "ply") != 0)
     return 0;
   bool binary = false;
-  std::uintmax_t total = 0, count = 0;
-  while (std::getline (in, line)) {
+  std::uintmax_t total = 0, count = 0, elements = 0;
+  std::size_t header_bytes = 0;
+  while (std::getline (in, line) && (header_bytes += line.size () + 1) < (1u << 20)) {
     if (!line.empty () && line.back () == '\r')
       line.pop_back ();
     std::istringstream words (line);
@@ -90,48 +120,126 @@ minimumBinaryPLYSize (const std::string& path)
       binary = format.compare (0, 6, "binary") == 0;
     }
     else if (key == "element") {
-      std::string name;
-      words >> name >> count;
+      std::string name, text;
+      words >> name >> text;
+      count = headerCount (path, "element " + name, text, max_count);
+      elements += count;
     }
     else if (key == "property") {
       std::string type;
       words >> type;
+      // Binary: each scalar's size (a list counts only its length field); ASCII: at least a
+      // digit and a separator per value.
       if (type == "list") {
         std::string count_type;
         words >> count_type;
-        total += count * plyTypeSize (count_type);
+        total += count * (binary ? plyTypeSize (count_type) : 2);
       }
       else
-        total += count * plyTypeSize (type);
+        total += count * (binary ? plyTypeSize (type) : 2);
     }
-    else if (key == "end_header") {
-      if (!binary)
-        return 0;
+    else if (key == "end_header")
       return static_cast<std::uintmax_t> (in.tellg ()) + total;
+  }
+  throw FileError ("'" + path + "': not a PLY file, or its header is cut: no end_header line");
+}
+
+void
+requireSanePCDHeader (const std::string& path)
+{
+  constexpr std::uintmax_t max_points = 0x7fffffff;  // PCL indexes points with int
+  std::ifstream in (path, std::ios::binary);
+  std::string line, data;
+  std::vector<std::string> fields, sizes, types, counts;
+  std::uintmax_t width = 1, height = 1, points = 0;
+  bool has_width = false, has_points = false;
+  std::size_t header_bytes = 0;
+  while (data.empty () && std::getline (in, line)) {
+    header_bytes += line.size () + 1;
+    if (header_bytes > (1u << 20))
+      break;
+    if (!line.empty () && line.back () == '\r')
+      line.pop_back ();
+    const std::vector<std::string> w = splitWords (line);
+    if (w.empty () || w[0][0] == '#')
+      continue;
+    const std::vector<std::string> rest (w.begin () + 1, w.end ());
+    if (w[0] == "FIELDS") fields = rest;
+    else if (w[0] == "SIZE") sizes = rest;
+    else if (w[0] == "TYPE") types = rest;
+    else if (w[0] == "COUNT") counts = rest;
+    else if (w[0] == "WIDTH" || w[0] == "HEIGHT" || w[0] == "POINTS") {
+      const std::uintmax_t v = headerCount (path, w[0], rest.empty () ? "" : rest[0], max_points);
+      if (w[0] == "WIDTH")
+        width = v, has_width = true;
+      else if (w[0] == "HEIGHT")
+        height = v;
+      else
+        points = v, has_points = true;
+    }
+    else if (w[0] == "DATA")
+    {
+      if (rest.empty ())
+        throw FileError ("'" + path + "': its header is cut: the DATA line has no value (ascii, binary or binary_compressed)");
+      data = rest[0];
     }
   }
-  return 0;
+  if (data.empty () || !in)
+    throw FileError ("'" + path + "': not a PCD file, or its header is cut: no complete DATA line");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    throw FileError ("'" + path + "': its header's DATA is '" + data + "' (expected ascii, binary or binary_compressed)");
+  if (fields.empty () || sizes.size () != fields.size () || types.size () != fields.size () ||
+      (!counts.empty () && counts.size () != fields.size ()))
+    throw FileError ("'" + path + "': malformed PCD header: FIELDS, SIZE, TYPE and COUNT must list as many entries (" +
+                     std::to_string (fields.size ()) + ", " + std::to_string (sizes.size ()) + ", " +
+                     std::to_string (types.size ()) + ", " + std::to_string (counts.size ()) + ")");
+  std::uintmax_t point_step = 0, values = 0;
+  for (std::size_t f = 0; f < fields.size (); ++f) {
+    const std::uintmax_t size = headerCount (path, "SIZE of " + fields[f], sizes[f], 8);
+    const std::uintmax_t count = counts.empty () ? 1 : headerCount (path, "COUNT of " + fields[f], counts[f], 1u << 20);
+    if ((size != 1 && size != 2 && size != 4 && size != 8) || (types[f] != "I" && types[f] != "U" && types[f] != "F") ||
+        (types[f] == "F" && size != 4 && size != 8))
+      throw FileError ("'" + path + "': field '" + fields[f] + "' has SIZE " + sizes[f] + " and TYPE " + types[f] +
+                       " (expected I or U of 1, 2, 4 or 8 bytes, or F of 4 or 8)");
+    point_step += size * count;
+    values += count;
+  }
+  if (!has_width && has_points)
+    width = points;
+  if (width * height > max_points)
+    throw FileError ("'" + path + "': its header announces WIDTH x HEIGHT = " + std::to_string (width * height) +
+                     " points, more than a reader can hold");
+  if (has_points && has_width && points != width * height)
+    throw FileError ("'" + path + "': its header announces POINTS " + std::to_string (points) + " but WIDTH x HEIGHT = " +
+                     std::to_string (width * height));
+  const std::uintmax_t n = width * height;
+  const std::uintmax_t data_bytes = fileSize (path) - std::min<std::uintmax_t> (fileSize (path), static_cast<std::uintmax_t> (in.tellg ()));
+  const std::string announced = std::to_string (n) + " points of " + std::to_string (point_step) + " bytes";
+  if (data == "binary" && data_bytes < n * point_step)
+    throw FileError ("'" + path + "': truncated binary PCD (" + std::to_string (data_bytes) + " bytes of data, its header announces " +
+                     announced + " = " + std::to_string (n * point_step) + ")");
+  if (data == "ascii" && data_bytes < n * values * 2)
+    throw FileError ("'" + path + "': truncated or malformed ASCII PCD (" + std::to_string (data_bytes) +
+                     " bytes of data cannot hold the " + std::to_string (n) + " points of " + std::to_string (values) +
+                     " values its header announces)");
+  if (data == "binary_compressed") {
+    std::uint32_t sizes_of[2] = {0, 0};  // compressed, uncompressed
+    if (!in.read (reinterpret_cast<char*> (sizes_of), sizeof (sizes_of)))
+      throw FileError ("'" + path + "': truncated compressed PCD (no compressed-size record after DATA)");
+    // LZF encodes at most 264 repeated bytes in 3 bytes (88:1); 100:1 leaves a margin.
+    if (sizes_of[1] != n * point_step || sizes_of[0] > data_bytes - 8 ||
+        static_cast<std::uintmax_t> (sizes_of[1]) > 100 * static_cast<std::uintmax_t> (sizes_of[0]) + 1024)
+      throw FileError ("'" + path + "': malformed compressed PCD (its header announces " + announced + " = " +
+                       std::to_string (n * point_step) + " bytes; the data claims " + std::to_string (sizes_of[1]) +
+                       " bytes from " + std::to_string (sizes_of[0]) + " compressed, in a file of " +
+                       std::to_string (fileSize (path)) + " bytes)");
+  }
 }
 
 void
 writeAtomically (const std::string& path, const std::function<bool (const std::string&)>& write_temp)
 {
-  const std::string temp = path + ".tmp." + std::to_string (static_cast<long> (::getpid ()));
-  bool ok = false;
-  try {
-    ok = write_temp (temp);
-  }
-  catch (...) {
-    ok = false;
-  }
-  if (!ok) {
-    std::remove (temp.c_str ());
-    throw FileError ("'" + path + "': could not be written (is the folder there and writable?)");
-  }
-  if (std::rename (temp.c_str (), path.c_str ()) != 0) {
-    std::remove (temp.c_str ());
-    throw FileError ("'" + path + "': could not be written (rename of the temporary file failed)");
-  }
+  writeFilesAtomically ({{path, write_temp}});
 }
 
 } // namespace detail

@@ -23,12 +23,23 @@ requireReadableFile (const std::string& path);
 std::uintmax_t
 fileSize (const std::string& path);
 
-/** For a binary PLY file: the least number of bytes its header promises (header + element data;
-  * a list property counts only its length field, as its size depends on the data), or 0 when the
-  * file is ASCII or its header cannot be read. Readers do not all notice a truncated binary PLY
-  * (some fill the missing part with zeros), so loaders compare this with the file size. */
+/** For a PLY file: the least number of bytes its header promises (header + element data; binary:
+  * each scalar's size, a list only its length field, as its size depends on the data; ASCII: two
+  * bytes per value), or 0 when the file does not start with "ply". Readers do not all notice a
+  * truncated PLY (some fill the missing part with zeros) and allocate whatever a count says, so
+  * loaders compare this with the file size.
+  * \throws FileError naming path when a count is negative, not a number or over 2^31 - 1, or the
+  *         header has no end_header */
 std::uintmax_t
-minimumBinaryPLYSize (const std::string& path);
+minimumPLYSize (const std::string& path);
+
+/** Throws FileError naming path when a PCD header is cut (no DATA line), malformed (FIELDS, SIZE,
+  * TYPE and COUNT disagree; a count that is not a non-negative integer) or promises more points
+  * than the file can hold (binary: point_step x points bytes; ASCII: at least two bytes per value;
+  * compressed: its uncompressed size must match and be reachable from its compressed size), so that
+  * PCL's reader never allocates for a count the file cannot back. */
+void
+requireSanePCDHeader (const std::string& path);
 
 /** Throws FileError naming path when a PLY file is truncated or malformed (a size check against
   * its header, then a full parse by PCL's PLY reader). */

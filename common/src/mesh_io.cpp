@@ -1,3 +1,4 @@
+#include <autopose/common/coordinate_checks.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 
@@ -312,9 +313,9 @@ loadVerticesWithVTK (const std::string& path)
 void
 requireCompletePLY (const std::string& path)
 {
-  const std::uintmax_t expected = minimumBinaryPLYSize (path);
+  const std::uintmax_t expected = minimumPLYSize (path);
   if (expected > 0 && fileSize (path) < expected)
-    throw FileError ("'" + path + "': truncated binary PLY (" + std::to_string (fileSize (path)) +
+    throw FileError ("'" + path + "': truncated PLY (" + std::to_string (fileSize (path)) +
                      " bytes, its header promises at least " + std::to_string (expected) + ")");
   // Assimp 5.2 crashes on a binary PLY cut inside its face list and silently keeps a partial
   // ASCII one; PCL's PLY parser reads the whole file and fails on both, so it checks first.
@@ -435,6 +436,7 @@ loadMesh (const std::string& path, const MeshLoadOptions& options)
   for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
     if (!mesh.vertices.row (i).allFinite ())
       throw FileError ("'" + path + "': vertex " + std::to_string (i) + " has a NaN or infinite coordinate");
+  requirePlausibleCoordinates (mesh.vertices, path);
   weldVertices (mesh, options.weld_tolerance);
   if (mesh.numFaces () == 0)
     throw FileError ("'" + path + "': every triangle is degenerate (collapsed by welding)");

@@ -2,6 +2,8 @@
 
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace autopose {
 
@@ -19,5 +21,18 @@ saveTextFile (const std::string& path, const std::string& text);
   */
 void
 writeFileAtomically (const std::string& path, const std::function<bool (const std::string&)>& write_temp);
+
+/** \brief One output of a set: its path and the writer of its temporary file (returns false on
+  * failure). */
+using OutputWriter = std::pair<std::string, std::function<bool (const std::string&)>>;
+
+/** \brief Writes a set of files all or none: every temporary file is written first, and only when
+  * all are whole are they renamed over their paths. Before writing, each path is checked
+  * (checkOutputPath: a symlink, device or folder is refused, never replaced) and stale temporary
+  * files of this library beside it ("<path>.tmp.<pid>" of a process that no longer runs) are
+  * removed.
+  * \throws FileError naming the first path that cannot be written; no temporary file is left */
+void
+writeFilesAtomically (const std::vector<OutputWriter>& outputs);
 
 } // namespace autopose
