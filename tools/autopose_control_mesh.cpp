@@ -132,14 +132,13 @@ runTool (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  const std::string input = argv[1];
-  const std::string prefix = argv[2];
-  if (input.empty () || input[0] == '-' || prefix.empty () || prefix[0] == '-') {
-    print_error ("The first two arguments must be the template and the output prefix (got '%s', '%s').\n",
-                 input.c_str (), prefix.c_str ());
-    printHelp (argv[0]);
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (const std::string missing = autopose::missingArgumentsMessage (files, {"template", "prefix"}); !missing.empty ()) {
+    print_error ("%s\n", missing.c_str ());
     return 1;
   }
+  const std::string input = files[0];
+  const std::string prefix = files[1];
   autopose::TemplateBundleOptions options;
   autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
   autopose::parseOption (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio, 1.1, 10.0);

@@ -73,11 +73,12 @@ runTool (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  const std::string out = argv[1];
-  if (out.empty () || out[0] == '-') {
-    print_error ("The first argument must be the output folder (got '%s').\n", out.c_str ());
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (files.size () != 1) {
+    print_error ("Expected one output folder (got %zu file arguments); see -h.\n", files.size ());
     return 1;
   }
+  const std::string out = files[0];
   int points = 20000, random_poses = 20;
   autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
   autopose::parseOption (argc, argv, "-random", random_poses, 0, 10000);

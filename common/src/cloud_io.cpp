@@ -225,6 +225,7 @@ readBlob (const std::string& path, const std::string& ext, pcl::PCLPointCloud2& 
   else if (ext == "obj") {
     // PCL's OBJ reader wants space-separated "v x y z" lines; Assimp reads the rest
     // (tab-separated files, e.g. bodies_apose), welded by exact position.
+    detail::requireWholeOBJVertexLines (path);
     pcl::OBJReader reader;
     const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel ();
     pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);  // its failure is handled below
@@ -270,6 +271,8 @@ loadCloud (const std::string& path)
 
   pcl::PointCloud<pcl::PointXYZ> raw;
   if (mesh_format) {
+    if (ext == "off")
+      detail::requireCompleteOFF (path);
     // All vertices, faces or not (a point-only file is a cloud too).
     const std::vector<Eigen::Vector3d> points =
         ext == "vtk" ? detail::loadVerticesWithVTK (path) : detail::loadVerticesWithAssimp (path);

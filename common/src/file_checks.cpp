@@ -237,6 +237,97 @@ requireSanePCDHeader (const std::string& path)
 }
 
 void
+requireWholeOBJVertexLines (const std::string& path)
+{
+  std::ifstream in (path, std::ios::binary);
+  std::string line;
+  for (std::size_t number = 1; std::getline (in, line); ++number) {
+    const std::vector<std::string> words = splitWords (line);
+    if (!words.empty () && (words[0] == "v" || words[0] == "vn") && words.size () < 4)
+      throw FileError ("'" + path + "': line " + std::to_string (number) + " ('" + line.substr (0, 60) +
+                       "') has fewer than three coordinates (is the file cut?)");
+  }
+}
+
+void
+requireSaneVTKCounts (const std::string& path)
+{
+  std::ifstream in (path, std::ios::binary);
+  std::string line;
+  bool binary = false;
+  const std::uintmax_t size = fileSize (path);
+  for (int number = 1; std::getline (in, line) && number < 100000; ++number) {
+    const std::vector<std::string> w = splitWords (line);
+    if (w.empty ())
+      continue;
+    if (w[0] == "BINARY")
+      binary = true;
+    const bool points = w[0] == "POINTS";
+    const bool cells = w[0] == "POLYGONS" || w[0] == "TRIANGLE_STRIPS" || w[0] == "LINES" || w[0] == "VERTICES";
+    if (!points && !cells)
+      continue;
+    const std::uintmax_t count = headerCount (path, w[0], w.size () > 1 ? w[1] : "", 0x7fffffff);
+    // Values that follow: 3 per point, or the cell list's total size; binary: 4 bytes at least.
+    const std::uintmax_t values = points ? 3 * count : w.size () > 2 ? headerCount (path, w[0] + " size", w[2], 0xffffffff) : count;
+    const std::uintmax_t rest = size - std::min<std::uintmax_t> (size, static_cast<std::uintmax_t> (in.tellg ()));
+    if (values * (binary ? 4 : 2) > rest + 1)
+      throw FileError ("'" + path + "': truncated VTK file: " + w[0] + " " + w[1] + " needs " + std::to_string (values) +
+                       " values, more than the " + std::to_string (rest) + " bytes left can hold");
+    if (!points)
+      continue;
+    // The points are what a cut file loses silently (cells are checked by VTK): in an ASCII file
+    // their values run up to the next keyword line.
+    std::uintmax_t found = 0;
+    while (!binary && found < values && std::getline (in, line)) {
+      const std::vector<std::string> v = splitWords (line);
+      if (!v.empty () && std::isalpha (static_cast<unsigned char> (v[0][0])) && v[0] != "nan" && v[0] != "inf")
+        break;
+      found += v.size ();
+    }
+    if (!binary && found < values)
+      throw FileError ("'" + path + "': truncated VTK file: POINTS " + w[1] + " needs " + std::to_string (values) +
+                       " values, the file has " + std::to_string (found));
+    return;
+  }
+}
+
+void
+requireCompleteOFF (const std::string& path)
+{
+  std::ifstream in (path, std::ios::binary);
+  std::string line;
+  std::vector<std::string> counts;
+  bool keyword = false;
+  std::uintmax_t lines = 0;
+  while (std::getline (in, line)) {
+    const std::size_t hash = line.find ('#');
+    const std::vector<std::string> w = splitWords (hash == std::string::npos ? line : line.substr (0, hash));
+    if (w.empty ())
+      continue;
+    if (!keyword) {
+      keyword = true;
+      const std::string& k = w[0];
+      if (k.size () < 3 || k.compare (k.size () - 3, 3, "OFF") != 0 || k.find_first_of ("n4") != std::string::npos)
+        return;  // not a plain OFF header (Assimp's own checks apply)
+      counts.assign (w.begin () + 1, w.end ());
+      continue;
+    }
+    if (counts.empty ()) {
+      counts = w;
+      continue;
+    }
+    ++lines;
+  }
+  if (counts.size () < 2)
+    throw FileError ("'" + path + "': its OFF header is cut or malformed (no vertex and face counts)");
+  const std::uintmax_t vertices = headerCount (path, "vertex count", counts[0], 0x7fffffff);
+  const std::uintmax_t faces = headerCount (path, "face count", counts[1], 0x7fffffff);
+  if (lines < vertices + faces)
+    throw FileError ("'" + path + "': truncated OFF file: " + std::to_string (lines) + " data lines, its header announces " +
+                     std::to_string (vertices) + " vertices and " + std::to_string (faces) + " faces");
+}
+
+void
 writeAtomically (const std::string& path, const std::function<bool (const std::string&)>& write_temp)
 {
   writeFilesAtomically ({{path, write_temp}});

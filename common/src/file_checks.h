@@ -41,6 +41,24 @@ minimumPLYSize (const std::string& path);
 void
 requireSanePCDHeader (const std::string& path);
 
+/** Throws FileError naming path and the line when a "v" or "vn" line of an OBJ file has fewer
+  * than three values: PCL 1.13's OBJ reader then reads past its token list and corrupts the heap
+  * (a file cut inside its last vertex line). */
+void
+requireWholeOBJVertexLines (const std::string& path);
+
+/** Throws FileError naming path when a legacy VTK file's POINTS or POLYGONS count is not a count
+  * or promises more values than the rest of the file can hold: VTK 9.1 returns zeros for the
+  * missing points of a cut file. */
+void
+requireSaneVTKCounts (const std::string& path);
+
+/** Throws FileError naming path when an OFF file's vertex or face count is not a count, or the
+  * file has fewer data lines than the counts need (one per vertex and per face): Assimp keeps
+  * the part of a cut OFF file it could read without a word. */
+void
+requireCompleteOFF (const std::string& path);
+
 /** Throws FileError naming path when a PLY file is truncated or malformed (a size check against
   * its header, then a full parse by PCL's PLY reader). */
 void

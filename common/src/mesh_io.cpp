@@ -152,6 +152,7 @@ public:
 TriangleMesh
 loadWithVTK (const std::string& path)
 {
+  detail::requireSaneVTKCounts (path);
   // vtkPolyDataReader directly, not pcl::io::loadPolygonFileVTK: PCL's conversion crashes on the
   // partial poly data VTK returns for a truncated file, and VTK's errors come only as events.
   // ReadMeshSimple is called directly, outside VTK's pipeline, so that the exception leaves no
@@ -159,6 +160,8 @@ loadWithVTK (const std::string& path)
   vtkNew<VTKErrorObserver> errors;
   vtkNew<vtkPolyDataReader> reader;
   reader->AddObserver (vtkCommand::ErrorEvent, errors);
+  // VTK only warns on a points section cut short ("Possible mismatch of datasize") and fills it with zeros.
+  reader->AddObserver (vtkCommand::WarningEvent, errors);
   vtkNew<vtkPolyData> output;
   std::string why;
   bool failed = false;
@@ -169,8 +172,8 @@ loadWithVTK (const std::string& path)
     failed = true;
     why = abort.message;
     // VTK holds an extra reference on an observer while it executes; the exception skipped its
-    // release. Held now: ours (vtkNew) and the reader's; anything above that is the stale one.
-    if (errors->GetReferenceCount () > 2)
+    // release. Held now: ours (vtkNew) and the reader's two (error and warning); anything above is the stale one.
+    if (errors->GetReferenceCount () > 3)
       errors->UnRegister (nullptr);
   }
   vtkPolyData* poly = failed ? nullptr : output.GetPointer ();
@@ -428,6 +431,8 @@ loadMesh (const std::string& path, const MeshLoadOptions& options)
   detail::requireReadableFile (path);
   if (ext == "ply")
     detail::requireCompletePLY (path);
+  if (ext == "off")
+    detail::requireCompleteOFF (path);
 
   TriangleMesh mesh = ext == "vtk" ? loadWithVTK (path) : loadWithAssimp (path, options.mesh_name);
   if (mesh.numFaces () == 0)

@@ -1,0 +1,16 @@
+# Robustness suite (issue 23): hostile inputs, options and output paths; generated inputs only.
+autopose_add_test(test_robustness_readers SOURCES test_robustness_readers.cpp DEPS autopose_common pcl_io TIMEOUT 120)
+if(TARGET autopose_gps AND TARGET autopose_pose)
+  set(_robustness_tools autopose_gps autopose_correspond autopose_pose autopose_template autopose_control_mesh
+      autopose_simulate autopose_make_dataset)
+  autopose_add_test(test_robustness_tools SOURCES test_robustness_tools.cpp DEPS autopose_common pcl_io CUSTOM_MAIN
+    ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 300)
+  add_dependencies(test_robustness_tools ${_robustness_tools})
+endif()
+# The fuzzer and tool-memory benchmark (run by hand, doc/benchmark_robustness.md), and a short
+# bounded run of it in ctest: no crash, hang, foreign exception or silent garbage in 1 s per reader.
+add_executable(autopose_benchmark_robustness benchmark_robustness.cpp ${AUTOPOSE_SANITIZER_SOURCES})
+target_link_libraries(autopose_benchmark_robustness PRIVATE autopose_common pcl_io autopose_build_flags)
+add_test(NAME fuzz_readers_bounded COMMAND autopose_benchmark_robustness -seconds 1
+  -corpus ${CMAKE_BINARY_DIR}/test_scratch/fuzz_readers_bounded)
+set_tests_properties(fuzz_readers_bounded PROPERTIES TIMEOUT 300)

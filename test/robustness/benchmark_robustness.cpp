@@ -1,0 +1,286 @@
+// autopose_benchmark_robustness: a fork-per-trial mutation fuzzer of every reader (an AFL-style
+// driver: a generated seed corpus, mutated by truncation, bit flips, hostile numbers in headers,
+// byte insertion and deletion), then the peak memory of every tool on a 2M-point cloud. Each
+// trial runs in a child process with a time and memory limit, so that a crash (a signal), a hang
+// (the time limit) and an exception other than autopose's own are counted, not fatal; an accepted
+// input is checked against the loader's guarantees (silent garbage: a non-finite or implausible
+// point, a face index out of range). Writes the tables to -out (doc/benchmark_robustness.md).
+
+#include "robustness_inputs.h"
+
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/command_line.h>
+#include <autopose/common/coordinate_checks.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/tool_main.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+using namespace autopose;
+using namespace autopose::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+enum Outcome { kAccepted = 0, kRefused = 1, kForeignException = 2, kGarbage = 3, kCrash = 4, kHang = 5 };
+
+struct Tally
+{
+  long trials = 0, accepted = 0, refused = 0, foreign = 0, garbage = 0, crashes = 0, hangs = 0;
+  long peak_kb = 0;
+  double seconds = 0.0;
+};
+
+/** Child: load the file (FileError or InputError: refused), then check what came back against
+  * the loaders' guarantees (finite, plausible coordinates; face indices in range). */
+int
+loadAndCheck (const std::string& path, bool as_mesh)
+{
+  TriangleMesh mesh;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+  try {
+    if (as_mesh)
+      mesh = loadMesh (path);
+    else
+      cloud = loadCloud (path);
+  }
+  catch (const FileError&) {
+    return kRefused;
+  }
+  catch (const InputError&) {
+    return kRefused;
+  }
+  catch (...) {
+    return kForeignException;
+  }
+  try {
+    if (as_mesh) {
+      if (mesh.numFaces () == 0 || !mesh.vertices.allFinite () || mesh.faces.minCoeff () < 0 ||
+          mesh.faces.maxCoeff () >= mesh.numVertices ())
+        return kGarbage;
+      requirePlausibleCoordinates (mesh.vertices, path);
+    }
+    else {
+      if (!cloud || cloud->empty ())
+        return kGarbage;
+      requirePlausibleCoordinates (*cloud, path);
+    }
+  }
+  catch (...) {
+    return kGarbage;
+  }
+  return kAccepted;
+}
+
+/** Runs f in a child with limits; returns its outcome and adds its peak memory. */
+Outcome
+inChild (const std::function<int ()>& f, int seconds, long memory_mb, long& peak_kb)
+{
+  const pid_t pid = ::fork ();
+  if (pid == 0) {
+    struct rlimit as = {static_cast<rlim_t> (memory_mb) << 20, static_cast<rlim_t> (memory_mb) << 20};
+    ::setrlimit (RLIMIT_AS, &as);
+    ::alarm (static_cast<unsigned> (seconds));
+    std::_Exit (f ());
+  }
+  int status = 0;
+  struct rusage usage;
+  ::wait4 (pid, &status, 0, &usage);
+  peak_kb = std::max (peak_kb, usage.ru_maxrss);
+  if (WIFSIGNALED (status))
+    return WTERMSIG (status) == SIGALRM ? kHang : kCrash;
+  const int code = WEXITSTATUS (status);
+  return code <= kGarbage ? static_cast<Outcome> (code) : kCrash;
+}
+
+std::string
+mutate (const std::string& seed, std::mt19937& rng)
+{
+  std::string s = seed;
+  const auto at = [&] (std::size_t n) { return std::uniform_int_distribution<std::size_t> (0, n ? n - 1 : 0) (rng); };
+  static const char* hostile[] = {"-5", "4000000000", "0", "2147483648", "nan", "1e30", "-1", "99999999999999999999",
+                                  "4294967296", "1e-40", "inf", "3.4e38", "", "x"};
+  const int kind = static_cast<int> (at (6));
+  const std::size_t header = std::min<std::size_t> (s.size (), 400);
+  switch (kind) {
+  case 0:  // truncation
+    s.resize (at (s.size ()));
+    break;
+  case 1:  // bit flips
+    for (int k = 0, n = 1 + static_cast<int> (at (8)); k < n && !s.empty (); ++k)
+      s[at (s.size ())] ^= static_cast<char> (1 << at (8));
+    break;
+  case 2:  // a number of the header (or of a text line) replaced by a hostile one
+  case 3: {
+    const std::size_t limit = kind == 2 ? header : s.size ();
+    for (int tries = 0; tries < 20; ++tries) {
+      const std::size_t i = at (limit);
+      if (i < s.size () && std::isdigit (static_cast<unsigned char> (s[i]))) {
+        std::size_t b = i, e = i;
+        while (b > 0 && (std::isdigit (static_cast<unsigned char> (s[b - 1])) || s[b - 1] == '.' || s[b - 1] == '-'))
+          --b;
+        while (e < s.size () && (std::isdigit (static_cast<unsigned char> (s[e])) || s[e] == '.' || s[e] == 'e'))
+          ++e;
+        s.replace (b, e - b, hostile[at (sizeof (hostile) / sizeof (hostile[0]))]);
+        break;
+      }
+    }
+    break;
+  }
+  case 4:  // random bytes inserted
+    s.insert (at (s.size () + 1), std::string (1 + at (16), static_cast<char> (at (256))));
+    break;
+  default:  // a chunk deleted or duplicated
+    if (s.size () > 2) {
+      const std::size_t b = at (s.size ()), n = 1 + at (std::min<std::size_t> (s.size () - b, 512));
+      if (at (2))
+        s.erase (b, n);
+      else
+        s.insert (b, s.substr (b, n));
+    }
+  }
+  return s;
+}
+
+/** 2M points of two stacked body clouds, written as binary PCD. */
+std::string
+largeCloud (const std::string& dir)
+{
+  const std::string path = dir + "/body_2M.pcd";
+  if (!fs::exists (path)) {
+    pcl::PointCloud<pcl::PointXYZ> cloud = bodyCloud (2000000, 7);
+    pcl::io::savePCDFileBinary (path, cloud);
+  }
+  return path;
+}
+
+int
+runBenchmark (int argc, char** argv)
+{
+  double seconds = 20.0;
+  int seed = 1, tool_seconds = 300;
+  std::string out, dir = "robustness_corpus", tools;
+  autopose::parseOption (argc, argv, "-seconds", seconds, 0.1, 3600.0);
+  autopose::parseOption (argc, argv, "-seed", seed, 0, 2147483647);
+  autopose::parseOption (argc, argv, "-tool_seconds", tool_seconds, 10, 3600);
+  pcl::console::parse_argument (argc, argv, "-out", out);
+  pcl::console::parse_argument (argc, argv, "-corpus", dir);
+  pcl::console::parse_argument (argc, argv, "-tools", tools);
+  pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
+  fs::create_directories (dir + "/crashes");
+  const std::vector<std::string> seeds = writeEveryFormat (dir);
+  std::mt19937 rng (static_cast<unsigned> (seed));
+  std::map<std::string, Tally> tallies;
+  std::vector<std::string> order;
+  for (const std::string& seed_path : seeds)
+    for (const bool as_mesh : {false, true}) {
+      const std::string ext = fs::path (seed_path).extension ().string ();
+      if (as_mesh && (ext == ".pcd" || ext == ".xyz"))
+        continue;
+      const std::string name = fs::path (seed_path).filename ().string () + (as_mesh ? " (loadMesh)" : " (loadCloud)");
+      order.push_back (name);
+      Tally& t = tallies[name];
+      const std::string original = readAll (seed_path);
+      const std::string trial = dir + "/trial" + ext;
+      const auto start = std::chrono::steady_clock::now ();
+      while (std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count () < seconds) {
+        const std::string input = mutate (original, rng);
+        writeAll (trial, input);
+        const Outcome o = inChild ([&] { return loadAndCheck (trial, as_mesh); }, 10, 4096, t.peak_kb);
+        ++t.trials;
+        (o == kAccepted ? t.accepted : o == kRefused ? t.refused : o == kForeignException ? t.foreign
+         : o == kGarbage ? t.garbage : o == kCrash ? t.crashes : t.hangs)++;
+        if (o >= kForeignException) {
+          const std::string keep = dir + "/crashes/" + std::to_string (o) + "_" + std::to_string (t.trials) + "_" +
+                                   fs::path (seed_path).filename ().string ();
+          writeAll (keep, input);
+          std::fprintf (stderr, "%s: outcome %d, kept as %s\n", name.c_str (), o, keep.c_str ());
+        }
+      }
+      t.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
+      std::printf ("%-32s %7ld trials  accepted %6ld  refused %6ld  foreign exceptions %ld  garbage %ld  crashes %ld  hangs %ld  peak %ld MB\n",
+                   name.c_str (), t.trials, t.accepted, t.refused, t.foreign, t.garbage, t.crashes, t.hangs, t.peak_kb / 1024);
+      std::fflush (stdout);
+    }
+
+  // Peak memory (and time, exit code) of every tool on a 2M-point cloud.
+  std::vector<std::string> tool_rows;
+  if (!tools.empty ()) {
+    const std::string cloud = largeCloud (dir);
+    const std::vector<std::pair<std::string, std::string>> runs = {
+        {"autopose_gps", cloud + " " + dir + "/gps_out.pcd"},
+        {"autopose_correspond", "default " + cloud + " " + dir + "/corr_out.txt"},
+        {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply"}};
+    for (const auto& [tool, args] : runs) {
+      const std::string command = tools + "/" + tool + " " + args + " > " + dir + "/tool.log 2>&1";
+      long peak = 0;
+      const auto start = std::chrono::steady_clock::now ();
+      int code = -1;
+      const Outcome o = inChild ([&] {
+        const int status = std::system (command.c_str ());
+        return WIFEXITED (status) ? WEXITSTATUS (status) : 9;
+      }, tool_seconds, 1 << 20, peak);
+      code = o;
+      struct rusage children;
+      ::getrusage (RUSAGE_CHILDREN, &children);
+      const double s = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
+      char row[256];
+      std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld |", tool.c_str (), code, s, std::max (peak, children.ru_maxrss) / 1024);
+      tool_rows.push_back (row);
+      std::printf ("%s\n", row);
+      std::fflush (stdout);
+    }
+  }
+
+  Tally total;
+  for (const auto& [name, t] : tallies) {
+    total.trials += t.trials, total.accepted += t.accepted, total.refused += t.refused, total.foreign += t.foreign;
+    total.garbage += t.garbage, total.crashes += t.crashes, total.hangs += t.hangs;
+    total.peak_kb = std::max (total.peak_kb, t.peak_kb);
+  }
+  std::printf ("TOTAL %ld trials: crashes %ld, hangs %ld, foreign exceptions %ld, silent garbage %ld\n", total.trials, total.crashes,
+               total.hangs, total.foreign, total.garbage);
+  if (!out.empty ()) {
+    std::string md;
+    char line[512];
+    md += "| reader (seed file) | trials | accepted | refused | other exception | silent garbage | crashes | hangs | peak MB |\n";
+    md += "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const std::string& name : order) {
+      const Tally& t = tallies[name];
+      std::snprintf (line, sizeof (line), "| %s | %ld | %ld | %ld | %ld | %ld | %ld | %ld | %ld |\n", name.c_str (), t.trials, t.accepted,
+                     t.refused, t.foreign, t.garbage, t.crashes, t.hangs, t.peak_kb / 1024);
+      md += line;
+    }
+    std::snprintf (line, sizeof (line), "| **all** | **%ld** | %ld | %ld | **%ld** | **%ld** | **%ld** | **%ld** | %ld |\n", total.trials,
+                   total.accepted, total.refused, total.foreign, total.garbage, total.crashes, total.hangs, total.peak_kb / 1024);
+    md += line;
+    if (!tool_rows.empty ()) {
+      md += "\n| tool | points | exit code | wall s | peak MB |\n|---|---:|---:|---:|---:|\n";
+      for (const std::string& r : tool_rows)
+        md += r + "\n";
+    }
+    writeAll (out, md);
+    std::printf ("Wrote %s\n", out.c_str ());
+  }
+  return total.crashes + total.hangs + total.foreign + total.garbage == 0 ? 0 : 1;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runBenchmark);
+}

@@ -1,0 +1,236 @@
+// Robustness of the command-line tools (issue 23), as a hostile user tries them: bad values for
+// every numeric option of every tool, hostile input files, output paths that would destroy
+// something. Each case asserts exit code 1, a message naming the problem, no output file and no
+// stray temporary file. Usage: test_robustness_tools <folder of the autopose_* binaries>.
+
+#include "robustness_inputs.h"
+#include "../common/test_helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
+using namespace autopose::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tool_dir;
+
+struct ToolRun
+{
+  int exit_code = -1;  ///< -1: killed by a signal (a crash)
+  std::string output;  ///< stdout and stderr
+};
+
+ToolRun
+runTool (const std::string& tool, const std::string& args, const std::string& dir)
+{
+  const std::string log = dir + "/run.log";
+  const std::string command = "cd '" + dir + "' && '" + tool_dir + "/autopose_" + tool + "' " + args + " > '" + log + "' 2>&1";
+  const int status = std::system (command.c_str ());
+  ToolRun run;
+  run.exit_code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
+  run.output = readAll (log);
+  fs::remove (log);
+  return run;
+}
+
+/** Files in dir whose name holds ".tmp." (a temporary left behind). */
+std::vector<std::string>
+strayTemporaries (const std::string& dir)
+{
+  std::vector<std::string> stray;
+  for (const auto& entry : fs::directory_iterator (dir))
+    if (entry.path ().filename ().string ().find (".tmp.") != std::string::npos)
+      stray.push_back (entry.path ().string ());
+  return stray;
+}
+
+/** Expects tool args to be refused: exit 1, output matching every expected piece, none of the
+  * outputs created, no temporary left. Returns the output for further checks. */
+std::string
+expectRefused (const std::string& tool, const std::string& args, const std::vector<std::string>& expected,
+               const std::string& dir, const std::vector<std::string>& outputs)
+{
+  SCOPED_TRACE ("autopose_" + tool + " " + args);
+  for (const std::string& out : outputs)
+    fs::remove (dir + "/" + out);
+  const ToolRun run = runTool (tool, args, dir);
+  EXPECT_EQ (run.exit_code, 1) << run.output;
+  for (const std::string& piece : expected)
+    EXPECT_NE (run.output.find (piece), std::string::npos) << "expected '" << piece << "' in:\n" << run.output;
+  EXPECT_EQ (run.output.find ("terminate called"), std::string::npos) << run.output;
+  EXPECT_EQ (run.output.find ("std::"), std::string::npos) << run.output;
+  for (const std::string& out : outputs)
+    EXPECT_FALSE (fs::exists (dir + "/" + out)) << out << " was written";
+  EXPECT_TRUE (strayTemporaries (dir).empty ()) << strayTemporaries (dir).front ();
+  return run.output;
+}
+
+/** A scratch folder with a body cloud (body.pcd, body.xyz, body.txt) and mesh (body.ply). */
+std::string
+preparedDir (const std::string& name)
+{
+  const std::string dir = scratchDir (name);
+  const pcl::PointCloud<pcl::PointXYZ> cloud = bodyCloud (3000);
+  pcl::io::savePCDFileBinary (dir + "/body.pcd", cloud);
+  writeAll (dir + "/body.xyz", xyzText (cloud));
+  writeAll (dir + "/body.txt", xyzText (cloud));
+  autopose::saveMeshPLY (dir + "/body.ply", bodyMesh ());
+  return dir;
+}
+
+struct BadValue
+{
+  std::string value;
+  std::string expected;  ///< in the message, beside the option's name
+};
+
+/** The bad values a numeric option must refuse: not a number, out of any range, NaN, for an
+  * integer a real ("1e3"), for a real -1e300; plus one of a trailing letter, an empty string or a
+  * negative huge value, rotated over the options (rotation keeps the suite quick). */
+std::vector<BadValue>
+badValues (bool integer, std::size_t rotation)
+{
+  std::vector<BadValue> v = {{"abc", "not a number"}, {"99999999999", "out of range"}, {"nan", integer ? "not a number" : "not a finite"},
+                             integer ? BadValue {"1e3", "not a whole number"} : BadValue {"-1e300", "out of range"}};
+  const BadValue rotated[] = {{"12x", "not a number"}, {"''", "not a number"}, {"-99999999999", "out of range"}};
+  v.push_back (rotated[rotation % 3]);
+  return v;
+}
+
+struct ToolOptions
+{
+  std::string tool;
+  std::string files;                 ///< the positional arguments of a run that would work
+  std::vector<std::string> outputs;  ///< files such a run writes
+  std::vector<std::pair<std::string, bool>> options;  ///< numeric option, integer?
+};
+
+std::vector<ToolOptions>
+everyNumericOption ()
+{
+  return {
+      {"gps", "body.pcd out.pcd", {"out.pcd"},
+       {{"-n", true}, {"-samples", true}, {"-max_points", true}, {"-k", true}, {"-radius_scale", false},
+        {"-kernel_scale", false}, {"-cutoff", false}, {"-refuse", true}, {"-seed", true}}},
+      {"correspond", "default body.pcd out.txt", {"out.txt"}, {{"-n", true}, {"-samples", true}}},
+      {"pose", "default body.pcd out.ply", {"out.ply"},
+       {{"-k", false}, {"-n", true}, {"-rounds", true}, {"-detail", true}, {"-anchor_points", true}, {"-scale", false},
+        {"-samples", true}, {"-max_points", true}}},
+      {"template", "out.ply", {"out.ply"}, {{"-ascii", true}, {"-weld", false}}},
+      {"control_mesh", "default prefix", {"prefix_control.ply", "prefix_tets.vtk", "prefix_bundle.bin"},
+       {{"-faces", true}, {"-radius_edge", false}}},
+      {"simulate", "out.pcd", {"out.pcd"},
+       {{"-pose_seed", true}, {"-pose_amount", false}, {"-shape_seed", true}, {"-distance", false}, {"-points", true},
+        {"-sigma", false}, {"-depth_noise", true}, {"-outliers", false}, {"-outlier_distance", false},
+        {"-motion_seed", true}, {"-seed", true}}},
+      {"make_dataset", "dataset", {"dataset"}, {{"-points", true}, {"-random", true}}},
+  };
+}
+
+} // namespace
+
+// Every numeric option of every tool, with every bad value: refused naming the option.
+TEST (RobustnessTools, EveryNumericOptionRefusesBadValuesNamingIt)
+{
+  const std::string dir = preparedDir ("robustness_tool_options");
+  int trials = 0;
+  std::size_t rotation = 0;
+  for (const ToolOptions& t : everyNumericOption ())
+    for (const auto& [option, integer] : t.options)
+      for (const BadValue& bad : badValues (integer, rotation++)) {
+        expectRefused (t.tool, option + " " + bad.value + " " + t.files, {"The option " + option, bad.expected}, dir, t.outputs);
+        ++trials;
+      }
+  EXPECT_GE (trials, 150);
+}
+
+// Hostile inputs through every tool that reads a cloud or a mesh.
+TEST (RobustnessTools, HostileInputFilesAreRefusedNamingTheFile)
+{
+  const std::string dir = preparedDir ("robustness_tool_inputs");
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {"huge_width.pcd", "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4000000000\nHEIGHT 1\nPOINTS 4000000000\nDATA binary\n"},
+      {"negative.pcd", "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS -5\nDATA ascii\n1 2 3\n"},
+      {"cut_header.pcd", "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA "},
+      {"huge.ply", "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\n"
+                   "element face -5\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n"},
+      {"far.xyz", xyzText (bodyCloud (3000)) + "1e30 0 0\n"},
+      {"tiny.xyz", "1e-40 2e-40 0\n3e-40 1e-40 1e-40\n0 0 1e-40\n"},
+  };
+  for (const auto& [name, text] : inputs)
+    writeAll (dir + "/" + name, text);
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"huge_width.pcd", "WIDTH is 4000000000"}, {"negative.pcd", "POINTS is '-5'"}, {"cut_header.pcd", "DATA line has no value"},
+      {"huge.ply", "element vertex is 4000000000"}, {"far.xyz", "point 3000 at (1e+30"}, {"tiny.xyz", "units across"}};
+  for (const auto& [name, why] : expected) {
+    expectRefused ("gps", name + " out.pcd", {name, why}, dir, {"out.pcd"});
+    expectRefused ("correspond", "default " + name + " out.txt", {name, why}, dir, {"out.txt"});
+    expectRefused ("pose", "default " + name + " out.ply", {name, why}, dir, {"out.ply"});
+  }
+  // Meshes: the template readers.
+  expectRefused ("template", "-i huge.ply out.ply", {"huge.ply", "element vertex is 4000000000"}, dir, {"out.ply"});
+  expectRefused ("control_mesh", "huge.ply prefix", {"huge.ply", "element vertex is 4000000000"}, dir,
+                 {"prefix_control.ply", "prefix_tets.vtk", "prefix_bundle.bin"});
+  expectRefused ("pose", "huge.ply body.pcd out.ply", {"huge.ply"}, dir, {"out.ply"});
+}
+
+// Outputs that would destroy something, and sets of outputs that would be half written.
+TEST (RobustnessTools, OutputPathHazardsAreRefusedBeforeAnyWork)
+{
+  const std::string dir = preparedDir ("robustness_tool_outputs");
+  const std::string scan_before = readAll (dir + "/body.pcd");
+  // The output is the input (by identity: a hard link counts).
+  fs::create_hard_link (dir + "/body.pcd", dir + "/same.pcd");
+  expectRefused ("gps", "body.pcd same.pcd", {"is the input"}, dir, {});
+  expectRefused ("gps", "body.pcd out.pcd -points ./body.pcd", {"is the input"}, dir, {"out.pcd"});
+  expectRefused ("correspond", "default body.pcd body.pcd", {"is the input"}, dir, {});
+  expectRefused ("pose", "body.ply body.pcd body.ply", {"is the input"}, dir, {});
+  expectRefused ("pose", "default body.pcd out.ply -corr body.pcd", {"is the input"}, dir, {"out.ply"});
+  EXPECT_EQ (readAll (dir + "/body.pcd"), scan_before) << "the input was modified";
+  // Symbolic links and device nodes are not replaced.
+  fs::create_symlink ("body.pcd", dir + "/link.pcd");
+  expectRefused ("gps", "body.xyz link.pcd", {"symbolic link"}, dir, {});
+  EXPECT_TRUE (fs::is_symlink (dir + "/link.pcd"));
+  ASSERT_EQ (::mkfifo ((dir + "/fifo.pcd").c_str (), 0600), 0);
+  expectRefused ("gps", "body.xyz fifo.pcd", {"not a regular file"}, dir, {});
+  EXPECT_TRUE (fs::is_fifo (dir + "/fifo.pcd"));
+  // Missing inputs and folders: refused before anything is written.
+  expectRefused ("pose", "default body.pcd out.ply -truth missing.ply", {"missing.ply", "no such file"}, dir, {"out.ply"});
+  expectRefused ("gps", "body.pcd out.pcd -points nofolder/p.pcd", {"nofolder", "does not exist"}, dir, {"out.pcd"});
+  expectRefused ("control_mesh", "default nofolder/prefix", {"nofolder", "does not exist"}, dir, {});
+  expectRefused ("gps", "body.pcd out.pcd -points out.pcd", {"same file"}, dir, {"out.pcd"});
+  // Too few arguments: what is missing is named; options may come before the files.
+  expectRefused ("correspond", "-n 30 default body.pcd", {"Missing out.txt"}, dir, {});
+  expectRefused ("gps", "body.pcd", {"Missing out.pcd"}, dir, {});
+  // A stale temporary of a dead process is removed by the next write of that output.
+  writeAll (dir + "/out.pcd.tmp.999999999", "stale");
+  writeAll (dir + "/out.pcd.tmp.1", "pid 1 runs: kept");
+  const ToolRun ok = runTool ("gps", "-samples 0 -n 2 body.xyz out.pcd", dir);
+  EXPECT_EQ (ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE (fs::exists (dir + "/out.pcd"));
+  EXPECT_FALSE (fs::exists (dir + "/out.pcd.tmp.999999999"));
+  EXPECT_TRUE (fs::exists (dir + "/out.pcd.tmp.1"));
+  fs::remove (dir + "/out.pcd.tmp.1");
+  // .txt clouds are read by autopose_gps as by loadCloud.
+  const ToolRun txt = runTool ("gps", "-n 2 body.txt out.pcd", dir);
+  EXPECT_EQ (txt.exit_code, 0) << txt.output;
+}
+
+int
+main (int argc, char** argv)
+{
+  ::testing::InitGoogleTest (&argc, argv);
+  if (argc < 2) {
+    std::fprintf (stderr, "usage: %s <folder of the autopose_* tools>\n", argv[0]);
+    return 2;
+  }
+  tool_dir = fs::absolute (argv[1]).string ();
+  return RUN_ALL_TESTS ();
+}
