@@ -1,6 +1,7 @@
 // autopose_correspond: the five labelled extremities and ~60 correspondences between a template
 // mesh and a scan (paper §2.2-2.3), written as "<template vertex> <scan point> <label>" lines.
 
+#include <autopose/common/body_components.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/tool_main.h>
 #include <autopose/common/triangle_mesh.h>
@@ -274,6 +275,11 @@ runTool (int argc, char** argv)
     const autopose::TriangleMesh mesh =
         template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (template_path);
     Cloud::Ptr scan = autopose::loadCloud (scan_path);
+    // One template cannot label two people: its extremities would be spread over both.
+    if (const autopose::SeparateBodies bodies = autopose::findSeparateBodies (*scan); bodies.num_bodies > 1) {
+      print_error ("%s: %s; nothing written.\n", scan_path.c_str (), bodies.message.c_str ());
+      return 1;
+    }
     const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, static_cast<std::size_t> (samples), 42);
     Cloud::Ptr source = autopose::pointsToCloud (sampled.points);
 

@@ -5,11 +5,14 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/common/text_io.h>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 
 using autopose::FileError;
@@ -262,4 +265,46 @@ TEST (MeshIO, TruncatedFilesOfEveryFormatNeverCrash)
       }
     }
   }
+}
+
+// A set of outputs is written all or none; a symlink is not replaced; stale temporaries of dead
+// processes beside an output are removed, a running process's are kept.
+TEST (MeshIO, OutputSetsAreWrittenAllOrNone)
+{
+  namespace fs = std::filesystem;
+  const std::string dir = autopose::test::scratchDir ("mesh_io_output_sets");
+  const auto writes = [] (const std::string& text) {
+    return [text] (const std::string& temp) {
+      std::ofstream out (temp);
+      out << text;
+      return static_cast<bool> (out);
+    };
+  };
+  const auto fails = [] (const std::string&) { return false; };
+  const auto readText = [] (const std::string& path) {
+    std::ifstream in (path);
+    return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+  };
+  autopose::test::writeText (dir + "/a.txt", "old a");
+  EXPECT_THROW (autopose::writeFilesAtomically ({{dir + "/a.txt", writes ("new a")}, {dir + "/b.txt", fails}}),
+                autopose::FileError);
+  EXPECT_EQ (readText (dir + "/a.txt"), "old a");
+  EXPECT_FALSE (fs::exists (dir + "/b.txt"));
+  autopose::writeFilesAtomically ({{dir + "/a.txt", writes ("new a")}, {dir + "/b.txt", writes ("b")}});
+  EXPECT_EQ (readText (dir + "/a.txt"), "new a");
+  EXPECT_EQ (readText (dir + "/b.txt"), "b");
+
+  fs::create_symlink ("a.txt", dir + "/link.txt");
+  EXPECT_THROW (autopose::saveTextFile (dir + "/link.txt", "x"), autopose::FileError);
+  EXPECT_TRUE (fs::is_symlink (dir + "/link.txt"));
+  EXPECT_EQ (readText (dir + "/a.txt"), "new a");
+
+  autopose::test::writeText (dir + "/a.txt.tmp.999999999", "stale");
+  autopose::test::writeText (dir + "/a.txt.tmp.1", "pid 1 runs");
+  autopose::saveTextFile (dir + "/a.txt", "newer a");
+  EXPECT_FALSE (fs::exists (dir + "/a.txt.tmp.999999999"));
+  EXPECT_TRUE (fs::exists (dir + "/a.txt.tmp.1"));
+  for (const auto& entry : fs::directory_iterator (dir))
+    EXPECT_TRUE (entry.path ().filename () == "a.txt.tmp.1" || entry.path ().filename ().string ().find (".tmp.") == std::string::npos)
+        << entry.path ();
 }
