@@ -3,12 +3,9 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
-#include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/common/text_io.h>
-#include <autopose/common/triangle_mesh.h>
-#include <autopose/common/units.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/surface/template_bundle.h>
@@ -25,7 +22,6 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
-#include <vector>
 
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -133,16 +129,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   parse_argument (argc, argv, "-corr", a.corr_path);
   parse_argument (argc, argv, "-control", a.control_path);
   parse_argument (argc, argv, "-screenshot", a.screenshot);
-  try
-  {
-    if (!a.unit_name.empty ())
-      autopose::parseLengthUnit (a.unit_name);
-  }
-  catch (const std::exception& e)
-  {
-    print_error ("-unit: %s\n", e.what ());
+  if (!autopose::tools::knownUnitName (a.unit_name))
     return false;
-  }
   a.vis = find_switch (argc, argv, "-vis");
   a.no_cache = find_switch (argc, argv, "-no_cache");
   if (!autopose::tools::displayAvailable (a.vis || !a.screenshot.empty ()))
@@ -165,12 +153,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
       {"out.ply", &a.out_path}, {"-corr", &a.corr_path}, {"-control", &a.control_path}, {"-screenshot", &a.screenshot}};
   for (const auto& [name, output] : outputs)
   {
-    const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output);
-    if (!why.empty ())
-    {
-      print_error ("%s: %s\n", name, why.c_str ());
-      return false;
-    }
+    if (const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output); !why.empty ())
+      return print_error ("%s: %s\n", name, why.c_str ()), false;
   }
   o.flow.alignment_stiffness = k;
   o.extrema.num_correspondences = n;
@@ -192,28 +176,6 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   return true;
 }
 
-/** Lengths for people: millimetres, or the scan's own units when they are unknown. */
-struct Lengths
-{
-  autopose::LengthUnit unit;
-  bool known = false;
-  double within = 0.0;       ///< the "within 10 mm" threshold in scan units
-  std::string within_label;
-
-  Lengths (const std::string& unit_name, double posed_height)
-  {
-    // The figures are distances in the scan's frame: -unit, or guessed from the posed template's
-    // height in that frame (a template in metres posed to a scan in millimetres reports millimetres).
-    unit = unit_name.empty () ? autopose::guessLengthUnit (posed_height) : autopose::parseLengthUnit (unit_name);
-    known = unit.name != "units";
-    // In unknown units 10 mm of a 1.7 m body: 0.6 % of the height.
-    within = known ? 10.0 / unit.to_millimetres : 0.0059 * posed_height;
-    within_label = known ? "within 10 mm" : "within 0.6 % of the height";
-  }
-  std::string
-  operator() (double x) const { return autopose::formatLength (x, unit); }
-};
-
 /** The posed template, and what -control and -corr ask for, each whole or not at all. */
 void
 writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
@@ -229,20 +191,6 @@ writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::
       out << r.samples->nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
     autopose::saveTextFile (a.corr_path, out.str ());
   }
-}
-
-/** The vertex error against -truth (empty when not given or of another vertex count). */
-Eigen::VectorXd
-vertexError (const std::string& truth_path, const autopose::TriangleMesh& posed)
-{
-  if (truth_path.empty ())
-    return Eigen::VectorXd ();
-  const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
-  if (truth.numVertices () == posed.numVertices ())
-    return (posed.vertices - truth.vertices).rowwise ().norm ();
-  print_warn ("  -truth %s has %ld vertices, the template %ld: no vertex error\n", truth_path.c_str (),
-              static_cast<long> (truth.numVertices ()), static_cast<long> (posed.numVertices ()));
-  return Eigen::VectorXd ();
 }
 
 void
@@ -290,18 +238,13 @@ main (int argc, char** argv)
 
     print_highlight ("Posing ");
     print_info ("(%d template samples, %zu scan points) ...\n", a.options.template_samples, scan->size ());
-    pcl::visualization::PCLVisualizer::Ptr viewer;
-    if (a.vis)
-    {
-      autopose::tools::quietVtkWarnings ();
-      viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
-    }
+    pcl::visualization::PCLVisualizer::Ptr viewer = a.vis ? autopose::tools::newViewer () : nullptr;
     a.options.on_iteration = autopose::tools::flowProgress (viewer, scan, bundle);
     const reg::PoseResult r = reg::poseTemplate (bundle, *scan, a.options);
     if (static_cast<Eigen::Index> (r.scan_points_given) != r.scan.rows () && r.scan.rows () > 0)
       print_info ("  the scan has %zu points: voxel-down-sampled to %ld (-max_points %zu)\n", r.scan_points_given,
                   static_cast<long> (r.scan.rows ()), a.options.max_scan_points);
-    const Lengths length (a.unit_name, r.posed_height);
+    const autopose::tools::ReportLengths length (a.unit_name, r.posed_height);
     print_info ("%s", reg::poseReport (r, length).c_str ());
     if (r.status != reg::PoseStatus::posed)
     {
@@ -329,7 +272,7 @@ main (int argc, char** argv)
     print_info ("(scan -> posed template, %ld points)\n  mean %s, 95th percentile %s, %s %s, inverted tets %d\n",
                 static_cast<long> (r.scan.rows ()), length (fit.mean).c_str (), length (fit.p95).c_str (),
                 length.within_label.c_str (), within_text, r.flow.inverted_tetrahedra);
-    const Eigen::VectorXd truth_error = vertexError (a.truth_path, r.posed);
+    const Eigen::VectorXd truth_error = autopose::tools::vertexError (a.truth_path, r.posed);
     std::string truth_text;
     if (truth_error.size () > 0)
     {

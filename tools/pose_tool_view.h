@@ -1,7 +1,9 @@
 #pragma once
-// autopose_pose's windows (tools only): the control mesh evolving over the scan during the flow,
-// and the posing result (pose_result_view.h) shown and/or saved as a screenshot.
+// autopose_pose's report helpers and windows (tools only): lengths for people, the vertex error
+// against a truth, the control mesh evolving over the scan, and the posing result (pose_result_view.h).
 
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/units.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/surface/template_bundle.h>
 
@@ -17,6 +19,67 @@
 
 namespace autopose {
 namespace tools {
+
+/** Lengths for people: millimetres, or the scan's own units when they are unknown. */
+struct ReportLengths
+{
+  LengthUnit unit;
+  bool known = false;
+  double within = 0.0;       ///< the "within 10 mm" threshold in scan units
+  std::string within_label;
+
+  ReportLengths (const std::string& unit_name, double posed_height)
+  {
+    // The figures are distances in the scan's frame: -unit, or guessed from the posed template's
+    // height in that frame (a template in metres posed to a scan in millimetres reports millimetres).
+    unit = unit_name.empty () ? guessLengthUnit (posed_height) : parseLengthUnit (unit_name);
+    known = unit.name != "units";
+    // In unknown units 10 mm of a 1.7 m body: 0.6 % of the height.
+    within = known ? 10.0 / unit.to_millimetres : 0.0059 * posed_height;
+    within_label = known ? "within 10 mm" : "within 0.6 % of the height";
+  }
+  std::string
+  operator() (double x) const { return formatLength (x, unit); }
+};
+
+/** -unit names a unit (m, cm, mm); false (message printed) when it does not. Empty: guessed later. */
+inline bool
+knownUnitName (const std::string& unit_name)
+{
+  try
+  {
+    if (!unit_name.empty ())
+      parseLengthUnit (unit_name);
+    return true;
+  }
+  catch (const std::exception& e)
+  {
+    pcl::console::print_error ("-unit: %s\n", e.what ());
+    return false;
+  }
+}
+
+/** The vertex error against -truth (empty when not given or of another vertex count). */
+inline Eigen::VectorXd
+vertexError (const std::string& truth_path, const TriangleMesh& posed)
+{
+  if (truth_path.empty ())
+    return Eigen::VectorXd ();
+  const TriangleMesh truth = loadMesh (truth_path);
+  if (truth.numVertices () == posed.numVertices ())
+    return (posed.vertices - truth.vertices).rowwise ().norm ();
+  pcl::console::print_warn ("  -truth %s has %ld vertices, the template %ld: no vertex error\n", truth_path.c_str (),
+              static_cast<long> (truth.numVertices ()), static_cast<long> (posed.numVertices ()));
+  return Eigen::VectorXd ();
+}
+
+/** A fresh visualizer with VTK's deprecation warnings kept off the terminal. */
+inline pcl::visualization::PCLVisualizer::Ptr
+newViewer ()
+{
+  quietVtkWarnings ();
+  return pcl::visualization::PCLVisualizer::Ptr (new pcl::visualization::PCLVisualizer ("autopose_pose"));
+}
 
 /** The result view: coloured by distance to the scan, with the labelled extremities (in the kept
   * left/right variant) and the vertex error beside it when known; saved to screenshot when not

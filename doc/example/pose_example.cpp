@@ -1,15 +1,12 @@
-// How autopose slots into a PCL pipeline: clean the scan with standard PCL filters, embed both
-// bodies (GPSEstimation), find extremity correspondences, reject the inconsistent ones, and pose
-// the template by gradient flow. Built and run by ctest (test_pose_example).
+// How autopose slots into a PCL pipeline: clean the scan with standard PCL filters, then pose the
+// template with the library's pipeline (poseTemplate: extremity correspondences, hypotheses,
+// gradient flow, acceptance rules), the same call autopose_pose and the benchmark make. Built and
+// run by ctest (test_pose_example).
 //
 //   pose_example template.obj scan.pcd posed.ply
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
-#include <autopose/features/gps_estimation.h>
-#include <autopose/registration/correspondence_rejection_extrema.h>
-#include <autopose/registration/extrema_correspondence_estimation.h>
-#include <autopose/registration/non_rigid_gradient_flow_registration.h>
-#include <autopose/surface/mesh_sampling.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <pcl/filters/statistical_outlier_removal.h>
@@ -18,21 +15,6 @@
 #include <iostream>
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-// The first three GPS coordinates of every point as a matrix (the estimator's embedding input).
-static Eigen::MatrixXd
-embed (const Cloud::Ptr& cloud)
-{
-  autopose::GPSEstimation<pcl::PointXYZ, autopose::GPSSignature3> gps;
-  gps.setInputCloud (cloud);
-  pcl::PointCloud<autopose::GPSSignature3> out;
-  gps.compute (out);
-  Eigen::MatrixXd m (cloud->size (), 3);
-  for (std::size_t i = 0; i < out.size (); ++i)
-    for (int k = 0; k < 3; ++k)
-      m (i, k) = out[i].gps[k];
-  return m;
-}
 
 int
 main (int argc, char** argv)
@@ -46,8 +28,8 @@ main (int argc, char** argv)
   {
     // 1. Template (rest pose) and its bundle: control volume + mean value weights, cached.
     const autopose::TriangleMesh mesh = autopose::loadMesh (argv[1]);
-    auto bundle = std::make_shared<const autopose::TemplateBundle> (autopose::loadOrBuildTemplateBundle (
-        mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ())));
+    const autopose::TemplateBundle bundle = autopose::loadOrBuildTemplateBundle (
+        mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ()));
 
     // 2. The scan, cleaned with standard PCL filters.
     Cloud::Ptr raw = autopose::loadCloud (argv[2]), voxel (new Cloud), scan (new Cloud);
@@ -61,38 +43,22 @@ main (int argc, char** argv)
     sor.setStddevMulThresh (3.0);
     sor.filter (*scan);
 
-    // 3. Template samples (where the correspondences live) and both GPS embeddings.
-    const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 8000, 42);
-    Cloud::Ptr source (new Cloud);
-    for (Eigen::Index i = 0; i < samples.points.rows (); ++i)
-      source->push_back (pcl::PointXYZ (samples.points (i, 0), samples.points (i, 1), samples.points (i, 2)));
-
-    // 4. Extremity correspondences + rejection.
-    auto estimation = pcl::make_shared<autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>> ();
-    estimation->setSourceLocations (samples.locations);
-    estimation->setSourceEmbedding (embed (source));
-    estimation->setTargetEmbedding (embed (scan));
-    auto rejector = pcl::make_shared<autopose::registration::CorrespondenceRejectorExtremaResidual> ();
-
-    // 5. Gradient-flow posing; the estimator and rejector run inside align ().
-    autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-    reg.setTemplateBundle (bundle);
-    reg.setInputSource (source);
-    reg.setInputTarget (scan);
-    reg.setCorrespondenceEstimation (estimation);
-    reg.addCorrespondenceRejector (rejector);
-    pcl::PolygonMesh posed;
-    reg.align (posed);
-    if (posed.polygons.empty ())
+    // 3. The posing, with the squeezed GPS embeddings (paper §2.1) as extra extremity candidates.
+    autopose::registration::PoseOptions options;
+    options.use_embeddings = true;
+    options.scan_name = argv[2];
+    const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *scan, options);
+    std::cout << autopose::registration::poseReport (result, [] (double m) { return std::to_string (1000.0 * m) + " mm"; });
+    if (result.status != autopose::registration::PoseStatus::posed)
     {
-      std::cerr << "posing failed: " << reg.getErrorMessage () << "\n";
+      std::cerr << result.reason << "\n";
       return 1;
     }
-    autopose::saveMeshPLY (argv[3], reg.getPosedTemplate ());
-    std::cout << "scan " << raw->size () << " -> " << scan->size () << " points, " << reg.getCorrespondences ().size ()
-              << " correspondences, fitness " << reg.getFitnessScore () << ", inverted tets "
-              << reg.getNumberOfInvertedTetrahedra () << (reg.hasConverged () ? ", converged" : ", NOT converged") << "\n";
-    return reg.hasConverged () ? 0 : 1;
+    autopose::saveMeshPLY (argv[3], result.posed);
+    std::cout << "scan " << raw->size () << " -> " << scan->size () << " points, " << result.correspondences.size ()
+              << " correspondences, median scan -> mesh " << 1000.0 * result.median_scan_to_mesh << " mm, inverted tets "
+              << result.flow.inverted_tetrahedra << (result.converged ? ", converged" : ", NOT converged") << "\n";
+    return result.converged ? 0 : 1;
   }
   catch (const std::exception& e)
   {
