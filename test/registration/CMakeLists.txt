@@ -13,8 +13,8 @@ endif()
 if(TARGET autopose_simulate)
   add_dependencies(test_correspondence_tool autopose_simulate)  # the partial-labelling scan
 endif()
-# The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> GPS -> extrema correspondences ->
-# rejector -> gradient flow), built and run on ama_bouncing's partial cloud.
+# The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> poseTemplate), built and run on
+# ama_bouncing's partial cloud.
 add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
 target_link_libraries(pose_example PRIVATE autopose_registration autopose_features autopose_surface autopose_common pcl_filters autopose_build_flags)
 autopose_add_data_test(test_pose_example FILES ama_bouncing/source.obj ama_bouncing/target_pc.obj TIMEOUT 120
@@ -139,10 +139,10 @@ endif()
 autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
 # -- posing: autopose_pose and autopose_benchmark_pose write the same posed template for the same case --
 if(TARGET autopose_pose AND TARGET autopose_benchmark_pose)
-  add_test(NAME test_pose_tool_benchmark_identical COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose>
-    -DBENCHMARK=$<TARGET_FILE:autopose_benchmark_pose> -DDATA=${AUTOPOSE_DATA_DIR}
-    -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
-  set_tests_properties(test_pose_tool_benchmark_identical PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  autopose_add_data_test(test_pose_tool_benchmark_identical FILES ama_bouncing/source.obj ama_bouncing/target_mesh.obj
+    TIMEOUT 300 COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose> -DBENCHMARK=$<TARGET_FILE:autopose_benchmark_pose>
+    -DDATA=${AUTOPOSE_DATA_DIR} -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
 endif()
 # -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules) --
 autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp

@@ -3,12 +3,9 @@
 # the posed template the tool writes and the one the benchmark posed (-write_posed) must be the same
 # bytes.
 #   TOOL, BENCHMARK: the two executables; DATA: the shared data folder; DIR: a scratch folder.
-if(NOT EXISTS "${DATA}/ama_bouncing/source.obj" OR NOT EXISTS "${DATA}/ama_bouncing/target_mesh.obj")
-  if("$ENV{AUTOPOSE_REQUIRE_DATA}" STREQUAL "1")
-    message(FATAL_ERROR "missing ${DATA}/ama_bouncing (the shared data folder, ../shared/data/README.md)")
-  endif()
-  message("SKIPPED: no shared data folder ${DATA}/ama_bouncing")
-  return()
+# Run through autopose_add_data_test (test/CMakeLists.txt), which skips it without the data folder.
+if(NOT "$ENV{AUTOPOSE_DATA_DIR}" STREQUAL "")
+  set(DATA "$ENV{AUTOPOSE_DATA_DIR}")  # the run-time override of the data folder, as the wrapper reads it
 endif()
 file(REMOVE_RECURSE "${DIR}")
 file(MAKE_DIRECTORY "${DIR}")
