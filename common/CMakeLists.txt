@@ -15,5 +15,6 @@ autopose_add_library(common
     src/output_files.cpp
     src/coordinate_checks.cpp
     src/body_components.cpp
+    src/progress.cpp
   PUBLIC_DEPS pcl_common Eigen3::Eigen
   PRIVATE_DEPS pcl_io pcl_filters pcl_search pcl_kdtree assimp::assimp VTK::IOLegacy VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

@@ -6,6 +6,9 @@ set(AUTOPOSE_REGISTRATION_SOURCES)
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_body_graph.cpp
   src/extrema_detection.cpp
+  src/extrema_scan_labelling.cpp
+  src/extrema_subset_fit.cpp
+  src/extrema_labelling_messages.cpp
   src/extrema_extension.cpp
   src/extrema_matcher.cpp
   src/extrema_correspondence_estimation.cpp
@@ -23,6 +26,13 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/missing_limb.cpp
   src/scan_denoise.cpp
   src/non_rigid_gradient_flow_registration.cpp)
+
+# -- the posing pipeline (hypotheses, their posing and choice, acceptance) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/pose_hypothesis.cpp
+  src/hypothesis_posing.cpp
+  src/posing_pipeline.cpp
+  src/pose_report.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration

@@ -16,6 +16,7 @@
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -224,18 +225,6 @@ bundleFor (const std::string& key, const autopose::TriangleMesh& mesh)
   return bundle;
 }
 
-/** Extrema correspondences as autopose_pose makes them (20,000 template samples, defaults).
-  * Returns false (and the estimator's message) when the scan is refused; scale = the extremity
-  * geodesics' scan-per-template length ratio (extremityScale), autopose_pose's similarity scale. */
-/** Left/right variants of the labelling (swap masks) and their correspondences, as autopose_pose
-  * poses them when the side is undecided (several), or nothing (the labelling alone). */
-struct Hypotheses
-{
-  std::vector<pcl::CorrespondencesConstPtr> sets;
-  std::vector<int> masks;
-  autopose::registration::LabelledExtremities tips;  ///< the scan's labelled extremities (pictures)
-};
-
 /** -pictures dir: a picture of every failed posed case (pose_result_view.h) goes there. */
 std::string picture_dir;
 
@@ -310,45 +299,27 @@ savePicture (const std::string& path, const autopose::TriangleMesh& posed, const
 bool diagnose_side_variants = false;
 
 /** -no_two_missing: refuse the head and both feet with both hands missing
-  * (ExtremaParameters::allow_two_missing off), to measure the posing without it; -two_missing, the
-  * default since doc/correspondence.md step 17, is kept for the commands quoted in doc/. */
+  * (ExtremaParameters::allow_two_missing off), to measure the posing without it; -two_missing (the
+  * default) is accepted for the commands quoted in doc/. */
 bool allow_two_missing = true;
 
-bool
-extremaCorrespondences (const autopose::TriangleMesh& mesh, const Cloud::Ptr& scan, Cloud::Ptr& source,
-                        pcl::Correspondences& corr, std::string& message, double& scale, Hypotheses& hypotheses)
+/** -write_posed dir: the posed template of every posed case is written there (<slug>.ply), so that
+  * a test can compare it with autopose_pose's output for the same input. */
+std::string posed_dir;
+
+/** The library's posing options for a case: its defaults, which are autopose_pose's; rigid for the
+  * template's own body. */
+autopose::registration::PoseOptions
+poseOptions (bool rigid)
 {
-  const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
-  source = autopose::pointsToCloud (samples.points);
-  Estimation est;
-  {
-    autopose::registration::ExtremaParameters par = est.getParameters ();
-    par.allow_two_missing = allow_two_missing;
-    est.setParameters (par);
-  }
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (source);
-  est.setInputTarget (scan);
-  est.determineCorrespondences (corr);
-  message = est.getMessage ();
-  scale = autopose::registration::extremityScale (est.getMatcher ());  // as autopose_pose
-  hypotheses = Hypotheses ();
-  hypotheses.tips = est.getTargetExtremities ();
-  // The diagnostic admits every variant (any finite margin).
-  est.determineSideHypotheses (hypotheses.sets, hypotheses.masks,
-                               diagnose_side_variants ? std::numeric_limits<double>::max () : 0.0);
-  if (!hypotheses.sets.empty ())
-  {
-    if (corr.empty ())
-      corr = *hypotheses.sets.front ();
-    return true;
-  }
-  return est.getTargetExtremities ().accepted && corr.size () >= 4;
+  autopose::registration::PoseOptions options;
+  options.extrema.allow_two_missing = allow_two_missing;
+  options.flow.estimate_scale = !rigid;
+  return options;
 }
 
-/** The registration as autopose_pose sets it up: library defaults, the similarity pre-alignment
-  * with the given scale (0 = Umeyama's, for the ground-truth pairs) unless rigid (doc/posing.md
-  * "Scale of the pre-alignment"). */
+/** The registration for the ground-truth pairs and the side diagnostic (posing alone, no
+  * correspondence stage): library defaults, the similarity with the given scale (0 = Umeyama's). */
 void
 setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Cloud::Ptr& source,
                    const Cloud::Ptr& scan, const pcl::CorrespondencesPtr& corr, bool rigid, double scale)
@@ -373,6 +344,276 @@ trimNote (std::string note)
   return note;
 }
 
+/** The scan of a case, its noise-free points and its truth (empty mesh when none). */
+struct CaseScan
+{
+  Cloud::Ptr scan;
+  Eigen::MatrixX3d clean;  ///< before noise: ground-truth lookup and the clean fit
+  autopose::TriangleMesh truth;
+  bool added_noise = false;
+};
+
+CaseScan
+loadCaseScan (const Case& c)
+{
+  CaseScan s;
+  s.added_noise = c.noise_mm > 0.0;
+  if (c.sim.on)
+  {
+    simulate (c.sim, s.scan, s.clean, s.truth);
+    s.added_noise = c.sim.sigma_mm > 0.0;
+  }
+  else
+  {
+    s.scan = autopose::loadCloud (c.scan_path);
+    s.clean = autopose::cloudToPoints (*s.scan);
+    if (!c.truth_path.empty ())
+      s.truth = autopose::loadMesh (c.truth_path);
+  }
+  if (c.noise_mm > 0.0)
+  {
+    std::mt19937 rng (11);
+    std::normal_distribution<float> g (0.0f, static_cast<float> (c.noise_mm / 1000.0 / std::sqrt (3.0)));
+    for (auto& p : *s.scan)
+      p.getVector3fMap () += Eigen::Vector3f (g (rng), g (rng), g (rng));
+  }
+  return s;
+}
+
+/** Diagnostic (-side_variants): each left/right variant posed alone, its criteria beside its vertex error. */
+void
+diagnoseSideVariants (const Case& c, const autopose::registration::PoseResult& r,
+                      const std::shared_ptr<const autopose::TemplateBundle>& bundle, const CaseScan& s)
+{
+  const Cloud::Ptr source = autopose::pointsToCloud (r.samples->points);
+  for (const auto& h : r.choice.hypotheses)
+  {
+    if (h.parent >= 0)
+      continue;
+    Registration reg;
+    pcl::CorrespondencesPtr one (new pcl::Correspondences (h.correspondences.pairs));
+    setUpRegistration (reg, bundle, source, s.scan, one, c.rigid, r.pre_alignment_scale);
+    pcl::PointCloud<pcl::PointXYZ> o;
+    reg.align (o);
+    if (o.empty ())
+      continue;
+    const auto& f = reg.getResult ();
+    autopose::TriangleMesh cage = reg.getPosedTemplate ();
+    bundle->weights.apply (f.positions, cage.vertices);
+    const double s2m = 1000 * autopose::registration::pointToMeshDistances (cage, autopose::cloudToPoints (*s.scan)).mean ();
+    const double vm = s.truth.numVertices () == cage.numVertices ()
+                          ? 1000 * (cage.vertices - s.truth.vertices).rowwise ().norm ().mean () : NAN;
+    print_info ("SIDE\t%s\tmask %d\tenergy %.6g\telastic %.6g\tscan->cage %.2f mm\tinverted %d\tvertex mean %.1f mm\n",
+                c.name.c_str (), h.swap_mask, f.energy_history.empty () ? NAN : f.energy_history.back (), f.elastic_energy, s2m,
+                f.inverted_tetrahedra, vm);
+  }
+}
+
+/** The 60 ground-truth pairs of a diagnostic case (posing measured alone), template vertex i to the
+  * scan point at truth vertex i (looked up: the scan's point order need not be the truth's). */
+pcl::CorrespondencesPtr
+groundTruthPairs (const autopose::TriangleMesh& mesh, const CaseScan& s)
+{
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  std::mt19937 rng (3);
+  std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
+  for (int j = 0; j < 60; ++j)
+  {
+    const int i = u (rng);
+    Eigen::Index best;
+    const double d2 = (s.clean.rowwise () - s.truth.vertices.row (i)).rowwise ().squaredNorm ().minCoeff (&best);
+    if (d2 < 1e-12)
+      corr->emplace_back (i, static_cast<int> (best), 0.0f);
+  }
+  return corr;
+}
+
+/** What the flow did, as a row's note: rejections, the re-check, the searches. */
+std::string
+flowNote (const autopose::registration::GradientFlowResult& f, bool converged, std::size_t pairs)
+{
+  std::string note;
+  if (!converged)
+    note += "not converged; ";
+  if (f.rejected_correspondences > 0)
+    note += std::to_string (f.rejected_correspondences) + " of " + std::to_string (pairs) + " correspondences rejected; ";
+  if (f.rechecked_correspondences > 0)
+    note += std::to_string (f.rechecked_correspondences) + " dropped by the re-check" +
+            (f.recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
+  if (f.turned_regions > 0)
+    note += "roll search turned " + std::to_string (f.turned_regions) + " region(s); ";
+  const long placed = f.limb_searches.empty () ? (f.limb_search.placed ? 1 : 0)
+                                               : std::count_if (f.limb_searches.begin (), f.limb_searches.end (),
+                                                                [] (const auto& l) { return l.placed; });
+  if (placed == 1)
+    note += "missing limb placed by the search; ";
+  else if (placed > 1)
+    note += std::to_string (placed) + " missing limbs placed by the search; ";
+  return note;
+}
+
+/** What the pipeline did, as the row's note: variants, the flow, the kept reading, a refusal. */
+std::string
+pipelineNote (const autopose::registration::PoseResult& r)
+{
+  std::string note;
+  if (r.choice.fits.size () > 1)
+    note += "left/right undecided: " + std::to_string (r.choice.fits.size ()) + " variants posed, kept " +
+            std::to_string (r.chosenFit ()->swap_mask) + "; ";
+  const std::string flow = flowNote (r.flow, r.converged, r.correspondences.size ());
+  // "not converged" first, as the registration's own note
+  if (flow.rfind ("not converged; ", 0) == 0)
+    note = "not converged; " + note + flow.substr (15);
+  else
+    note += flow;
+  if (r.chosenFit ()->mirror_label_dropped)
+    note += "kept the pose without the other hand's label; ";
+  if (r.chosenFit ()->extension_pairs_dropped)
+    note += "kept the pose with only the three labels' pairs; ";
+  else if (r.chosenFit ()->limb_pairs_dropped)
+    note += "kept the pose without the missing limbs' pairs; ";
+  if (r.refusal == autopose::registration::PoseRefusal::unplaced_limbs)
+    note += "refused by autopose_pose: " + std::to_string (r.unplaced_limbs.size ()) +
+            " missing limb(s) with data not placed (figures of the pose it would have written); ";
+  else if (r.refusal == autopose::registration::PoseRefusal::off_the_scan)
+    note += "refused by autopose_pose: " + r.reason + " (figures of the pose it would have written); ";
+  return note;
+}
+
+/** The posed case's figures (mm) against the scan, the clean points and the truth, and its verdict. */
+void
+measure (const Case& c, const autopose::TriangleMesh& mesh, const autopose::TriangleMesh& posed,
+         const Eigen::MatrixX3d& control_image, const Eigen::MatrixX3d& scan_points, const CaseScan& s, Row& row)
+{
+  // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
+  // units tall); there, lengths are millimetres at the template's size (the posed height in the
+  // scan's frame against the template's own), so that the 10 mm limits mean the same.
+  const double posed_height = autopose::boundingBoxExtent (posed.vertices).maxCoeff ();
+  const autopose::LengthUnit scan_unit = autopose::guessLengthUnit (posed_height);
+  const double mm = scan_unit.name != "units" ? scan_unit.to_millimetres
+                                              : 1000.0 * autopose::boundingBoxExtent (mesh.vertices).maxCoeff () / posed_height;
+  if (scan_unit.name == "units")
+  {
+    char scale_text[32];
+    std::snprintf (scale_text, sizeof (scale_text), "%.2f", mm / 1000.0);
+    row.note += std::string ("unknown unit: lengths in mm at the template's size (scan lengths x ") + scale_text + " m); ";
+  }
+  namespace reg = autopose::registration;
+  const Eigen::MatrixX3d& fit_points = s.added_noise ? s.clean : scan_points;
+  {
+    // The paper's output, the control mesh's MVC image, before the final surface-detail offset:
+    // shows what the detail step adds to the fit.
+    autopose::TriangleMesh cage = posed;
+    cage.vertices = control_image;
+    row.cage_s_mean = mm * reg::summarizeDistances (reg::pointToMeshDistances (cage, fit_points), 10.0 / mm).mean;
+    if (s.truth.numVertices () > 0 && s.truth.numVertices () == cage.numVertices ())
+      row.cage_v_mean = mm * (cage.vertices - s.truth.vertices).rowwise ().norm ().mean ();
+  }
+  const auto fit = reg::summarizeDistances (reg::pointToMeshDistances (posed, scan_points), 10.0 / mm);
+  row.s_mean = mm * fit.mean;
+  row.s_p95 = mm * fit.p95;
+  row.s_within = 100 * fit.fraction_within;
+  if (s.added_noise)
+    row.clean_mean = mm * reg::summarizeDistances (reg::pointToMeshDistances (posed, s.clean), 10.0 / mm).mean;
+  if (s.truth.numVertices () > 0 && s.truth.numVertices () == posed.numVertices ())
+  {
+    const auto v = reg::summarizeDistances ((posed.vertices - s.truth.vertices).rowwise ().norm (), 10.0 / mm);
+    row.v_mean = mm * v.mean;
+    row.v_rms = mm * v.rms;
+    row.v_p95 = mm * v.p95;
+  }
+  // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
+  // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
+  // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
+  row.failure = (row.v_mean > 30.0) || ((s.added_noise ? row.clean_mean : row.s_mean) > 10.0);
+  if (c.must_refuse)
+  {
+    row.failure = true;
+    row.note += " posed a scan that must be refused";
+  }
+}
+
+/** A ground-truth-pairs case: the registration alone, no correspondence stage nor acceptance rules. */
+void
+runGroundTruthPairs (const Case& c, const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle,
+                     const CaseScan& s, Row& row)
+{
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now ();
+  const std::clock_t cpu0 = std::clock ();
+  Registration reg;
+  const pcl::CorrespondencesPtr corr = groundTruthPairs (mesh, s);
+  setUpRegistration (reg, bundle, autopose::pointsToCloud (mesh.vertices), s.scan, corr, c.rigid, 0.0);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  reg.align (out);
+  row.t_flow = std::chrono::duration<double, std::milli> (clock::now () - t0).count ();
+  row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
+  if (out.empty ())
+  {
+    row.note += "align failed: " + reg.getErrorMessage ();
+    row.failure = true;
+    return;
+  }
+  row.ok = true;
+  row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
+  row.inverted = reg.getNumberOfInvertedTetrahedra ();
+  row.note += flowNote (reg.getResult (), reg.hasConverged (), corr->size ());
+  Eigen::MatrixX3d cage;
+  bundle->weights.apply (reg.getResult ().positions, cage);
+  measure (c, mesh, reg.getPosedTemplate (), cage, autopose::cloudToPoints (*s.scan), s, row);
+}
+
+/** A pipeline case: poseTemplate, as autopose_pose runs it. */
+void
+runPipeline (const Case& c, const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle,
+             CaseScan& s, Row& row)
+{
+  namespace reg = autopose::registration;
+  reg::PoseOptions options = poseOptions (c.rigid);
+  if (diagnose_side_variants)
+    options.side_max_gap = std::numeric_limits<double>::max ();  // the diagnostic admits every variant
+  const std::clock_t cpu0 = std::clock ();
+  const reg::PoseResult r = reg::poseTemplate (*bundle, *s.scan, options);
+  row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
+  for (const reg::StageTime& t : r.stage_times)
+    if (t.name == "correspondences")
+      row.t_corr = t.ms;
+    else if (t.name == "gradient flow + MVC")
+      row.t_flow = t.ms;
+  if (r.scan_points_given != static_cast<std::size_t> (r.scan.rows ()) && r.scan.rows () > 0)
+  {
+    row.note += "voxel-down-sampled from " + std::to_string (r.scan_points_given) + "; ";
+    s.clean = r.scan;
+  }
+  row.points = static_cast<std::size_t> (r.scan.rows () > 0 ? r.scan.rows () : static_cast<Eigen::Index> (s.scan->size ()));
+  if (r.choice.chosen < 0)
+  {
+    // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
+    row.failure = !c.must_refuse;
+    row.note += (c.must_refuse ? "refused as required: " : "refused: ") + r.reason;
+    return;
+  }
+  if (diagnose_side_variants && r.choice.fits.size () > 1)
+    diagnoseSideVariants (c, r, bundle, s);
+  row.ok = true;
+  row.iterations = r.flow.iterations[0] + r.flow.iterations[1];
+  row.inverted = r.flow.inverted_tetrahedra;
+  row.note += pipelineNote (r);
+  measure (c, mesh, r.posed, r.choice.outcomes[static_cast<std::size_t> (r.choice.chosen)].posed_template.vertices, r.scan, s,
+           row);
+  // autopose_pose refuses what the acceptance rules refuse: counted as a refusal, figures shown.
+  if (r.status != reg::PoseStatus::posed)
+    row.failure = !c.must_refuse;
+  if (r.status == reg::PoseStatus::posed && !posed_dir.empty ())
+    autopose::saveMeshPLY (posed_dir + "/" + slug (c.name) + ".ply", r.posed);
+  if (row.failure && !picture_dir.empty ())
+  {
+    row.picture = "benchmark_pose_" + slug (c.name) + ".png";
+    pending_pictures.push_back ({picture_dir + "/" + row.picture, c.name, r.posed, s.truth,
+                                 s.added_noise ? s.clean : r.scan, r.scan_extremities, r.chosenSwapMask ()});
+  }
+}
+
 Row
 run (const Case& c)
 {
@@ -382,227 +623,19 @@ run (const Case& c)
   row.diagnostic = c.ground_truth_correspondences;
   row.set = c.set;
   using clock = std::chrono::steady_clock;
-  auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
   try
   {
     const autopose::TriangleMesh mesh =
         c.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (c.template_path);
-    Cloud::Ptr scan;
-    Eigen::MatrixX3d clean_scan;  // before noise: ground-truth lookup and the clean fit
-    autopose::TriangleMesh truth;
-    bool added_noise = c.noise_mm > 0.0;
-    if (c.sim.on)
-    {
-      simulate (c.sim, scan, clean_scan, truth);
-      added_noise = c.sim.sigma_mm > 0.0;
-    }
-    else
-    {
-      scan = autopose::loadCloud (c.scan_path);
-      if (scan->size () > 30000)  // as autopose_pose: more than 1.5 x its -max_points 20000
-      {
-        const std::size_t before = scan->size ();
-        scan = autopose::voxelDownSample (*scan, 20000);
-        row.note = "voxel-down-sampled from " + std::to_string (before) + "; ";
-      }
-      clean_scan = autopose::cloudToPoints (*scan);
-      if (!c.truth_path.empty ())
-        truth = autopose::loadMesh (c.truth_path);
-    }
-    row.points = scan->size ();
-    if (c.noise_mm > 0.0)
-    {
-      std::mt19937 rng (11);
-      std::normal_distribution<float> g (0.0f, static_cast<float> (c.noise_mm / 1000.0 / std::sqrt (3.0)));
-      for (auto& p : *scan)
-        p.getVector3fMap () += Eigen::Vector3f (g (rng), g (rng), g (rng));
-    }
-    auto t0 = clock::now ();
+    CaseScan s = loadCaseScan (c);
+    row.points = s.scan->size ();
+    const auto t0 = clock::now ();
     const auto bundle = bundleFor (c.template_path, mesh);
-    row.t_bundle = ms (t0);
-
-    t0 = clock::now ();
-    pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-    Cloud::Ptr source;
-    double scale = 0.0;  // the similarity scale: Umeyama's for the ground-truth pairs, else the extremities'
-    Hypotheses hypotheses;
+    row.t_bundle = std::chrono::duration<double, std::milli> (clock::now () - t0).count ();
     if (c.ground_truth_correspondences)
-    {
-      source = autopose::pointsToCloud (mesh.vertices);
-      std::mt19937 rng (3);
-      std::uniform_int_distribution<int> u (0, static_cast<int> (mesh.numVertices ()) - 1);
-      // The scan point at truth vertex i (partial scans keep whole_target's points, reordered;
-      // loadCloud's point order need not be loadMesh's vertex order: look the points up).
-      const Eigen::MatrixX3d& sp = clean_scan;
-      for (int j = 0; j < 60; ++j)
-      {
-        const int i = u (rng);
-        Eigen::Index best;
-        const double d2 = (sp.rowwise () - truth.vertices.row (i)).rowwise ().squaredNorm ().minCoeff (&best);
-        if (d2 < 1e-12)
-          corr->emplace_back (i, static_cast<int> (best), 0.0f);
-      }
-    }
+      runGroundTruthPairs (c, mesh, bundle, s, row);
     else
-    {
-      std::string message;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-      {
-        row.t_corr = ms (t0);
-        // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
-        row.failure = !c.must_refuse;
-        row.note += (c.must_refuse ? "refused as required: " : "refused: ") + message;
-        row.peak_mb = peakMegabytes ();
-        return row;
-      }
-    }
-    row.t_corr = ms (t0);
-
-    t0 = clock::now ();
-    const std::clock_t cpu0 = std::clock ();
-    Registration reg;
-    if (diagnose_side_variants && hypotheses.sets.size () > 1)
-    {
-      // Each variant alone: its final energies and fit beside its vertex error.
-      for (std::size_t h = 0; h < hypotheses.sets.size (); ++h)
-      {
-        pcl::CorrespondencesPtr one (new pcl::Correspondences (*hypotheses.sets[h]));
-        setUpRegistration (reg, bundle, source, scan, one, c.rigid, scale);
-        pcl::PointCloud<pcl::PointXYZ> o;
-        reg.align (o);
-        if (o.empty ())
-          continue;
-        const auto& r = reg.getResult ();
-        autopose::TriangleMesh cage = reg.getPosedTemplate ();
-        bundle->weights.apply (r.positions, cage.vertices);
-        const double s2m = 1000 * autopose::registration::pointToMeshDistances (cage, autopose::cloudToPoints (*scan)).mean ();
-        const double vm =
-            truth.numVertices () == cage.numVertices () ? 1000 * (cage.vertices - truth.vertices).rowwise ().norm ().mean () : NAN;
-        print_info ("SIDE\t%s\tmask %d\tenergy %.6g\telastic %.6g\tscan->cage %.2f mm\tinverted %d\tvertex mean %.1f mm\n",
-                    c.name.c_str (), hypotheses.masks[h], r.energy_history.empty () ? NAN : r.energy_history.back (),
-                    r.elastic_energy, s2m, r.inverted_tetrahedra, vm);
-      }
-    }
-    setUpRegistration (reg, bundle, source, scan, corr, c.rigid, scale);
-    if (hypotheses.sets.size () > 1)
-      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-    pcl::PointCloud<pcl::PointXYZ> out;
-    reg.align (out);
-    row.t_flow = ms (t0);
-    row.cpu_flow = 1000.0 * static_cast<double> (std::clock () - cpu0) / CLOCKS_PER_SEC;
-    row.peak_mb = peakMegabytes ();
-    if (out.empty ())
-    {
-      row.note += "align failed: " + reg.getErrorMessage ();
-      row.failure = !c.must_refuse;
-      return row;
-    }
-    row.ok = true;
-    row.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
-    row.inverted = reg.getNumberOfInvertedTetrahedra ();
-    if (!reg.hasConverged ())
-      row.note += "not converged; ";
-    if (reg.getHypothesisFits ().size () > 1)
-    {
-      const auto& fits = reg.getHypothesisFits ();
-      row.note += "left/right undecided: " + std::to_string (fits.size ()) + " variants posed, kept " +
-                  std::to_string (fits[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask) + "; ";
-    }
-    if (reg.getResult ().rejected_correspondences > 0)
-      row.note += std::to_string (reg.getResult ().rejected_correspondences) + " of " + std::to_string (corr->size ()) +
-                  " correspondences rejected; ";
-    if (reg.getResult ().rechecked_correspondences > 0)
-      row.note += std::to_string (reg.getResult ().rechecked_correspondences) + " dropped by the re-check" +
-                  (reg.getResult ().recheck_reverted ? " (reverted: fitted worse)" : "") + "; ";
-    if (reg.getResult ().turned_regions > 0)
-      row.note += "roll search turned " + std::to_string (reg.getResult ().turned_regions) + " region(s); ";
-    {
-      const auto& limbs = reg.getResult ().limb_searches;
-      const long placed = limbs.empty () ? (reg.getResult ().limb_search.placed ? 1 : 0)
-                                         : std::count_if (limbs.begin (), limbs.end (), [] (const auto& l) { return l.placed; });
-      if (placed == 1)
-        row.note += "missing limb placed by the search; ";
-      else if (placed > 1)
-        row.note += std::to_string (placed) + " missing limbs placed by the search; ";
-      const auto& fits = reg.getHypothesisFits ();
-      const int chosen = reg.getChosenHypothesis ();
-      if (chosen >= 0 && static_cast<std::size_t> (chosen) < fits.size ())
-      {
-        if (fits[static_cast<std::size_t> (chosen)].mirror_label_dropped)
-          row.note += "kept the pose without the other hand's label; ";
-        if (fits[static_cast<std::size_t> (chosen)].extension_pairs_dropped)
-          row.note += "kept the pose with only the three labels' pairs; ";
-        else if (fits[static_cast<std::size_t> (chosen)].limb_pairs_dropped)
-          row.note += "kept the pose without the missing limbs' pairs; ";
-      }
-    }
-    // autopose_pose refuses a pose whose missing limb the scan shows but no search placed
-    // (doc/posing.md): such a case counts as a refusal here too, its figures shown for diagnosis.
-    const bool unplaced = reg.getUnplacedLimbTips ().rows () > 0;
-    if (unplaced)
-      row.note += "refused by autopose_pose: " + std::to_string (reg.getUnplacedLimbTips ().rows ()) +
-                  " missing limb(s) with data not placed (figures of the pose it would have written); ";
-    const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
-    // Millimetres per scan unit: the data sets are in metres but one (bodies_apose/13.obj, 0.17
-    // units tall); there, lengths are millimetres at the template's size (the posed height in the
-    // scan's frame against the template's own), so that the 10 mm limits mean the same.
-    const double posed_height = autopose::boundingBoxExtent (posed.vertices).maxCoeff ();
-    const autopose::LengthUnit scan_unit = autopose::guessLengthUnit (posed_height);
-    const double mm = scan_unit.name != "units"
-                          ? scan_unit.to_millimetres
-                          : 1000.0 * autopose::boundingBoxExtent (mesh.vertices).maxCoeff () / posed_height;
-    if (scan_unit.name == "units")
-    {
-      char scale_text[32];
-      std::snprintf (scale_text, sizeof (scale_text), "%.2f", mm / 1000.0);
-      row.note += std::string ("unknown unit: lengths in mm at the template's size (scan lengths x ") + scale_text + " m); ";
-    }
-    {
-      // The paper's output, the control mesh's MVC image, before the final surface-detail offset
-      // (doc/posing.md): shows what the detail step adds to the fit.
-      autopose::TriangleMesh cage = posed;
-      bundle->weights.apply (reg.getResult ().positions, cage.vertices);
-      row.cage_s_mean = mm * autopose::registration::summarizeDistances (
-                                   autopose::registration::pointToMeshDistances (cage, added_noise ? clean_scan : autopose::cloudToPoints (*scan)), 10.0 / mm)
-                                   .mean;
-      if (truth.numVertices () > 0 && truth.numVertices () == cage.numVertices ())
-        row.cage_v_mean = mm * (cage.vertices - truth.vertices).rowwise ().norm ().mean ();
-    }
-    const auto s = autopose::registration::summarizeDistances (
-        autopose::registration::pointToMeshDistances (posed, autopose::cloudToPoints (*scan)), 10.0 / mm);
-    row.s_mean = mm * s.mean;
-    row.s_p95 = mm * s.p95;
-    row.s_within = 100 * s.fraction_within;
-    if (added_noise)
-      row.clean_mean =
-          mm * autopose::registration::summarizeDistances (autopose::registration::pointToMeshDistances (posed, clean_scan), 10.0 / mm)
-                     .mean;
-    if (truth.numVertices () > 0 && truth.numVertices () == posed.numVertices ())
-    {
-      const auto v = autopose::registration::summarizeDistances ((posed.vertices - truth.vertices).rowwise ().norm (), 10.0 / mm);
-      row.v_mean = mm * v.mean;
-      row.v_rms = mm * v.rms;
-      row.v_p95 = mm * v.p95;
-    }
-    // Failure as defined in the issue: mean vertex error > 30 mm or mean scan->mesh > 10 mm.
-    // Where this benchmark added the noise itself, the scan->mesh criterion is taken on the clean
-    // points: the noisy distance contains the noise (0.8 sigma along the normal for Gaussian noise).
-    const double fit = added_noise ? row.clean_mean : row.s_mean;
-    row.failure = (row.v_mean > 30.0) || (fit > 10.0) || (unplaced && !c.must_refuse);
-    if (c.must_refuse)
-    {
-      row.failure = true;
-      row.note += " posed a scan that must be refused";
-    }
-    if (row.failure && !picture_dir.empty ())
-    {
-      const int swap = reg.getHypothesisFits ().size () > 1
-                           ? reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask
-                           : 0;
-      row.picture = "benchmark_pose_" + slug (c.name) + ".png";
-      pending_pictures.push_back ({picture_dir + "/" + row.picture, c.name, posed, truth,
-                                   added_noise ? clean_scan : autopose::cloudToPoints (*scan), hypotheses.tips, swap});
-    }
+      runPipeline (c, mesh, bundle, s, row);
   }
   catch (const std::exception& e)
   {
@@ -624,8 +657,8 @@ struct EndToEnd
 };
 
 /** The child side of the end-to-end measurement ("-e2e name"): loads (not timed), makes sure the
-  * template bundle is cached, then times correspondences + gradient flow + MVC output (the posed
-  * pcl::PolygonMesh) three times and prints the median run as one "E2E ..." line. */
+  * template bundle is cached, then times poseTemplate (correspondences, then flow, MVC, detail and
+  * acceptance) three times and prints the median run as one "E2E ..." line. */
 int
 endToEndChild (const std::string& which, const std::string& data)
 {
@@ -669,29 +702,18 @@ endToEndChild (const std::string& which, const std::string& data)
     {
       const auto t0 = clock::now ();
       const std::clock_t cpu0 = std::clock ();
-      Cloud::Ptr source;
-      pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-      std::string message;
-      double scale = 0.0;
-      Hypotheses hypotheses;
-      if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-      {
-        std::printf ("E2E refused %s\n", message.c_str ());
-        return 0;
-      }
-      const auto t1 = clock::now ();
-      Registration reg;
-      setUpRegistration (reg, bundle, source, scan, corr, rigid, scale);
-      if (hypotheses.sets.size () > 1)
-        reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-      pcl::PolygonMesh posed;
-      reg.align (posed);
+      const autopose::registration::PoseResult r = autopose::registration::poseTemplate (*bundle, *scan, poseOptions (rigid));
       const auto t2 = clock::now ();
-      if (posed.polygons.empty ())
+      if (r.status != autopose::registration::PoseStatus::posed)
       {
-        std::printf ("E2E failed %s\n", reg.getErrorMessage ().c_str ());
+        std::printf ("E2E refused %s\n", r.reason.c_str ());
         return 0;
       }
+      double corr_ms = 0.0;
+      for (const auto& t : r.stage_times)
+        if (t.name == "correspondences")
+          corr_ms = t.ms;
+      const auto t1 = t0 + std::chrono::duration_cast<clock::duration> (std::chrono::duration<double, std::milli> (corr_ms));
       runs.push_back ({std::chrono::duration<double, std::milli> (t2 - t0).count (),
                        std::chrono::duration<double, std::milli> (t1 - t0).count (),
                        std::chrono::duration<double, std::milli> (t2 - t1).count (),
@@ -850,41 +872,27 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
   const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
   const Cloud::Ptr scan = autopose::loadCloud (data + "/ama_bouncing/whole_target.obj");
   const auto bundle = bundleFor ("default", mesh);
-  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  Cloud::Ptr source;
-  std::string message;
-  double scale = 0.0;
-  Hypotheses hypotheses;
-  if (!extremaCorrespondences (mesh, scan, source, *corr, message, scale, hypotheses))
-  {
-    print_error ("Figure 5: the correspondences were refused: %s\n", message.c_str ());
-    return rows;
-  }
   const Eigen::MatrixX3d scan_points = autopose::cloudToPoints (*scan);
   for (const double k : {0.1, 1.0, 10.0})
   {
     print_info ("  Figure 5: k = %g ...\n", k);
     StiffnessRow row;
     row.k = k;
-    Registration reg;
-    setUpRegistration (reg, bundle, source, scan, corr, false, scale);
-    if (hypotheses.sets.size () > 1)
-      reg.setCorrespondenceHypotheses (hypotheses.sets, hypotheses.masks);
-    autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-    gp.alignment_stiffness = k;
-    reg.setParameters (gp);
-    pcl::PointCloud<pcl::PointXYZ> out;
-    reg.align (out);
-    if (!out.empty ())
+    autopose::registration::PoseOptions options = poseOptions (false);
+    options.flow.alignment_stiffness = k;
+    const autopose::registration::PoseResult r = autopose::registration::poseTemplate (*bundle, *scan, options);
+    if (r.status == autopose::registration::PoseStatus::posed)
     {
       row.ok = true;
-      row.posed = reg.getPosedTemplate ();
+      row.posed = r.posed;
       const auto fit = autopose::registration::summarizeDistances (
           autopose::registration::pointToMeshDistances (row.posed, scan_points), 0.010);
       row.s_mean = 1000 * fit.mean;
       row.s_p95 = 1000 * fit.p95;
-      row.elastic = reg.getResult ().elastic_energy;
+      row.elastic = r.flow.elastic_energy;
     }
+    else
+      print_error ("Figure 5, k = %g: %s\n", k, r.reason.c_str ());
     rows.push_back (row);
   }
   if (!autopose::tools::hasDisplay ())
@@ -932,121 +940,15 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
   return rows;
 }
 
-} // namespace
-
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** Every case of the benchmark: the data sets with and without ground truth, and the simulator's sets. */
+void
+benchmarkCases (const std::string& data, bool quick, bool noise_only, std::vector<Case>& gt, std::vector<Case>& nogt,
+                std::vector<Case>& sim)
 {
-  if (find_switch (argc, argv, "-h"))
-  {
-    print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", argv[0]);
-    print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
-    print_value ("%s", AUTOPOSE_DATA_DIR);
-    print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
-                "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
-                "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
-                "  -noise_only = only the Figure 10 sweep\n"
-                "  -stiffness_only = only the Figure 5 picture (<out>_stiffness.png: the -k knob on another person)\n"
-                "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
-                "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
-                "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
-                "                the labelled extremities); default on a full run with a display: <out folder>/images\n"
-                "                (run under xvfb-run -a), linked from the tables\n"
-                "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
-                "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
-                "  -no_two_missing = refuse the head and both feet with both hands missing\n"
-                "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
-                "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
-    return 0;
-  }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
-  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
-    pcl::console::print_error ("%s\n", bad.c_str ());
-    return 1;
-  }
-  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
-  parse_argument (argc, argv, "-data", data);
-  parse_argument (argc, argv, "-out", out);
-  std::string e2e;
-  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
-    return endToEndChild (e2e, data);
-  const bool quick = find_switch (argc, argv, "-quick");
-  // Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run
-  // with a display.
-  if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
-    picture_link_prefix = picture_dir + "/";
-  else if (autopose::tools::hasDisplay () && find_argument (argc, argv, "-only") < 0)
-  {
-    const std::size_t slash = out.find_last_of ('/');
-    picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
-    picture_link_prefix = "images/";
-  }
-  if (!picture_dir.empty ())
-  {
-    std::error_code ec;
-    std::filesystem::create_directories (picture_dir, ec);
-    if (!std::filesystem::is_directory (picture_dir))
-    {
-      print_error ("-pictures: cannot create the folder '%s'.\n", picture_dir.c_str ());
-      return 1;
-    }
-  }
-  else if (!autopose::tools::hasDisplay ())
-    print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
-  diagnose_side_variants = find_switch (argc, argv, "-side_variants");
-  allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
-  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
-  if (find_switch (argc, argv, "-stiffness_only"))
-  {
-    // Only the Figure 5 picture (beside the tables), its rows printed.
-    bool ok = false;
-    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
-      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
-                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
-    if (ok)
-      print_info ("Wrote %s\n", stiffness_png.c_str ());
-    else
-      print_warn ("No picture (no display: run under xvfb-run -a).\n");
-    return 0;
-  }
-  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
-  {
-    std::string list;
-    if (parse_argument (argc, argv, "-only", list) >= 0)
-    {
-      std::stringstream ss (list);
-      for (std::string item; std::getline (ss, item, ',');)
-        if (!item.empty ())
-          only.push_back (item);
-      if (only.empty ())
-      {
-        print_error ("-only needs comma-separated parts of case names (got '%s'), e.g. -only arms_crossed,09.obj\n", list.c_str ());
-        return 1;
-      }
-    }
-  }
   const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
-  if (!std::ifstream (ab + "source.obj").good ())
-  {
-    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
-    return 1;
-  }
-  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
-  {
-    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
-    return 1;
-  }
-  const std::string load_before = loadAverage ();
-  const std::string source = sourceState ();
-  std::time_t now = std::time (nullptr);
-  char started[64];
-  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
-
   const Target full = Target::clean_full, partial = Target::noisy_partial;
   const Target none = Target::none;
-  std::vector<Case> gt = {
+  gt = {
       dataCase ("ama_bouncing full (GT corr.)", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true),
       dataCase ("ama_bouncing partial cloud (GT corr.)", ab + "source.obj", ab + "target_pc.obj", ab + "whole_target.obj", none, true),
       dataCase ("ama_bouncing full", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", full),
@@ -1057,7 +959,6 @@ runTool (int argc, char** argv)
       dataCase ("ama_jumping sparse noise", aj + "mesh_0000_source.obj", aj + "mesh_0018_target_sparsenoise005.obj",
                 aj + "mesh_0018_target_sparsenoise005.obj", partial),
   };
-  std::vector<Case> nogt;
   if (!quick)
   {
     for (const char* f : {"color_mesh_0020.ply", "color_mesh_0030.ply", "color_mesh_0040.ply", "color_mesh_0050.ply",
@@ -1076,7 +977,6 @@ runTool (int argc, char** argv)
   // The simulator's sets: the default template posed to its own simulated scans (rigid
   // pre-alignment), "another person" with the similarity; every scan 20,000 points and moved by
   // its own seeded random rigid motion (seed = scan seed).
-  std::vector<Case> sim;
   std::uint64_t seed = 100;
   std::string set;
   auto add = [&] (const std::string& name, const std::string& pose, std::uint64_t pose_seed, bool another, const std::string& cameras,
@@ -1137,109 +1037,45 @@ runTool (int argc, char** argv)
     sim.clear ();
   }
 
-  if (!only.empty ())
-  {
-    const auto unwanted = [&] (const Case& c) {
-      return std::none_of (only.begin (), only.end (), [&] (const std::string& o) { return c.name.find (o) != std::string::npos; });
-    };
-    for (auto* cases : {&gt, &nogt, &sim})
-      cases->erase (std::remove_if (cases->begin (), cases->end (), unwanted), cases->end ());
-    if (gt.empty () && nogt.empty () && sim.empty ())
-    {
-      print_error ("-only: no case name contains any of the given strings (see the case names in doc/benchmark_pose.md).\n");
-      return 1;
-    }
-  }
+}
 
-  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
-  const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
-  std::size_t done = 0;
-  for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
-    for (const Case& c : *cases)
-    {
-      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
-      std::fflush (stdout);  // progress visible when stdout is a file
-      rows->push_back (run (c));
-      print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
-      std::fflush (stdout);
-    }
+/** What one benchmark run measured, for its Markdown report. */
+struct BenchmarkRun
+{
+  bool quick, noise_only;
+  std::string started, source, load_before;
+  const std::vector<Row>&rows_gt, &rows_nogt, &rows_sim, &rows_noise;
+  const std::vector<EndToEnd>& e2e_rows;
+  const std::vector<double>& levels;
+  std::string png;
+  bool png_ok;
+  const std::vector<StiffnessRow>& stiffness_rows;
+  std::string stiffness_png;
+  bool stiffness_png_ok;
+};
 
-  // The failed cases' pictures, once every case is measured (see PendingPicture).
-  const auto render_pictures = [&] {
-    for (const PendingPicture& p : pending_pictures)
-    {
-      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
-      if (ok)
-        print_info ("  picture: %s\n", p.path.c_str ());
-      else
-        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
-      if (!ok)
-        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-          for (Row& r : *rows)
-            if (r.name == p.title)
-              r.picture.clear ();
-    }
-    pending_pictures.clear ();
-  };
+/** One line of the targets table. */
+struct Verdict
+{
+  std::string target, measured, verdict;
+};
 
-  if (!only.empty ())
-  {
-    render_pictures ();
-    // A development subset: the rows were printed above; the doc tables need the whole run.
-    int failures = 0, total = 0;
-    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-      for (const Row& r : *rows)
-        if (!r.diagnostic)
-        {
-          ++total;
-          failures += r.failure ? 1 : 0;
-        }
-    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
-    return 0;
-  }
-
-  // End-to-end time, each in its own process (its own peak memory).
-  std::vector<EndToEnd> e2e_rows;
-  if (!noise_only)
-  {
-    print_info ("  end-to-end: ama_bouncing ...\n");
-    e2e_rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → whole_target", "ama_bouncing", data));
-    print_info ("  end-to-end: simulated ...\n");
-    e2e_rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
-  }
-
-  // Figure 10: Gaussian noise of magnitude (RMS length of the displacement) 0-25 mm on the full
-  // ama_bouncing target, ground-truth correspondences so that only the deformation is measured.
-  std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
-  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
-  for (double mm : levels)
-  {
-    Case c = dataCase ("noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", none, true);
-    c.noise_mm = mm;
-    print_info ("  %s ...\n", c.name.c_str ());
-    rows_noise.push_back (run (c));
-    const Row& r = rows_noise.back ();
-    fit_mean.push_back (r.s_mean);
-    clean_mean.push_back (mm == 0.0 ? r.s_mean : r.clean_mean);  // no noise: the scan is the clean scan
-    vertex_mean.push_back (r.v_mean);
-    vertex_rms.push_back (r.v_rms);
-  }
-  render_pictures ();
-  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
-  std::vector<StiffnessRow> stiffness_rows;
-  bool stiffness_png_ok = false;
-  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-  if (!noise_only && !quick)
-    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
-  const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
-  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
-  if (!png_ok)
-    print_error ("Could not write the plot %s.\n", png.c_str ());
-
+/** The issue's targets against what was measured; failures counted over the pipeline runs. */
+std::vector<Verdict>
+targetVerdicts (const BenchmarkRun& b, int& failures, int& total, std::vector<std::string>& failed)
+{
+  const auto& rows_gt = b.rows_gt;
+  const auto& rows_nogt = b.rows_nogt;
+  const auto& rows_sim = b.rows_sim;
+  const auto& e2e_rows = b.e2e_rows;
+  const auto& png = b.png;
+  const bool png_ok = b.png_ok;
+  const auto& levels = b.levels;
   // Failure accounting over the pipeline runs (not the GT-corr. diagnostics): a refusal of a case
   // that must be refused is a success, any other refusal or error a failure.
-  int failures = 0, total = 0;
-  std::vector<std::string> failed;
+  failures = 0;
+  total = 0;
+  failed.clear ();
   for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
     for (const Row& r : *rows)
       if (!r.diagnostic)
@@ -1254,10 +1090,6 @@ runTool (int argc, char** argv)
   const double failure_pct = total > 0 ? 100.0 * failures / total : 0.0;
 
   // The targets table.
-  struct Verdict
-  {
-    std::string target, measured, verdict;
-  };
   std::vector<Verdict> verdicts;
   auto groupVerdict = [&] (Target t, double limit, const std::string& label) {
     int n = 0, within = 0;
@@ -1321,20 +1153,43 @@ runTool (int argc, char** argv)
                               : "plot not written",
                        png_ok && levels.size () >= 6 ? "met" : "**missed**"});
 
+  return verdicts;
+}
+
+/** The benchmark's Markdown report (doc/benchmark_pose.md). */
+std::string
+benchmarkMarkdown (const BenchmarkRun& b)
+{
+  const auto& rows_gt = b.rows_gt;
+  const auto& rows_nogt = b.rows_nogt;
+  const auto& rows_sim = b.rows_sim;
+  const auto& rows_noise = b.rows_noise;
+  const auto& e2e_rows = b.e2e_rows;
+  const auto& png = b.png;
+  const auto& stiffness_rows = b.stiffness_rows;
+  const auto& stiffness_png = b.stiffness_png;
+  const bool stiffness_png_ok = b.stiffness_png_ok, quick = b.quick, noise_only = b.noise_only;
+  const std::string& started = b.started;
+  const std::string& source = b.source;
+  const std::string& load_before = b.load_before;
+  int failures = 0, total = 0;
+  std::vector<std::string> failed;
+  const std::vector<Verdict> verdicts = targetVerdicts (b, failures, total, failed);
+  const double failure_pct = total > 0 ? 100.0 * failures / total : 0.0;
   const std::string load_after = loadAverage ();
   std::ostringstream md;
   md << "# Posing benchmark (autopose_benchmark_pose)\n\n"
      << "Generated by `autopose_benchmark_pose" << (quick ? " -quick" : "") << (noise_only ? " -noise_only" : "") << "` on " << started << ", source " << source
      << ". **The machine is shared** (2 cores, several engineers building at the same time): load average "
      << "(/proc/loadavg, 1/5/15 min) " << load_before << " at the start, " << load_after << " at the end. Wall times grow with "
-     << "the load; the flow CPU column is the process CPU time of the gradient flow (all threads). Template bundles come from "
+     << "the load; the flow CPU column is the process CPU time of the posing call (poseTemplate: correspondences, flow, acceptance; the registration alone for the GT-corr. rows; all threads). Template bundles come from "
      << "the cache when present (bundle column ≈ 0 then). Peak MB: the benchmark process's peak resident memory so far.\n\n"
      << "Vertex error: posed template vertex i against truth vertex i (the jumping targets carry their noise; simulated "
      << "scans: the simulator's posed mesh moved by the scan's rigid motion). scan→mesh: every scan point to the posed "
      << "template's surface; clean→mesh: the same for the noise-free points where this benchmark added the noise. "
      << "Failure (issue 7): mean vertex error > 30 mm or mean scan→mesh > 10 mm (on the clean points where the benchmark "
      << "added noise, since the noisy distance contains the noise); a refusal is a failure unless the case must be "
-     << "refused. Parameters: the library defaults, which are `autopose_pose`'s (no tuning per case). 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
+     << "refused, including a refusal by the acceptance rules (an unplaced limb, the median gate). Every case but the GT-corr. rows runs `poseTemplate`, the call `autopose_pose` makes, with its defaults (no tuning per case). 'GT corr.' = 60 ground-truth vertex pairs instead of the extrema correspondences (posing measured "
      << "alone; diagnostic rows, not counted). 'MVC image alone': the control mesh's mean value coordinate image, the "
      << "paper's output, before the final surface-detail offset onto the scan (doc/posing.md); its scan→mesh is on the "
      << "clean points where the benchmark added noise.\n\n";
@@ -1343,7 +1198,7 @@ runTool (int argc, char** argv)
      << "not judged against the 10 mm target, as the noise alone puts the points 0.8σ = 16 mm off the surface on "
      << "average (it still counts for failures, on the clean points). (2) The failure count covers every pipeline run "
      << "(data sets and simulated sets), not the GT-corr. diagnostics nor the Figure 10 sweep. (3) Scans over 30,000 "
-     << "points are voxel-down-sampled to ~20,000 first, as `autopose_pose` does (kinect_person). (4) The end-to-end "
+     << "points are voxel-down-sampled to ~20,000 first by `poseTemplate` (kinect_person). (4) The end-to-end "
      << "target is judged on ama_bouncing (the target's 10K template and a 10K scan); the default template is "
      << "larger (13,380 v) and shown beside it.\n\n";
   md << "## Against the issue's targets\n\n| target | measured | verdict |\n|---|---|---|\n";
@@ -1361,8 +1216,8 @@ runTool (int argc, char** argv)
   if (!e2e_rows.empty ())
   {
     md << "## End-to-end time\n\n"
-       << "Correspondences (20,000 template samples, extrema + extended) + gradient flow + MVC output (the posed "
-       << "`pcl::PolygonMesh`), template bundle cached, file loading excluded; each case in its own process (peak memory "
+       << "One `poseTemplate` call: correspondences (20,000 template samples, extrema + extended), gradient flow, MVC, "
+       << "surface detail and the acceptance rules (in the flow column), template bundle cached, file loading excluded; each case in its own process (peak memory "
        << "is that process's, loading included), median of 3 runs.\n\n"
        << "| case | template v | scan points | end-to-end wall (ms) | corr. / flow + MVC (ms) | process CPU (ms) | peak MB | note |\n"
        << "|---|---|---|---|---|---|---|---|\n";
@@ -1412,6 +1267,275 @@ runTool (int argc, char** argv)
                          : std::string ("–"))
          << " |\n";
   }
+  return md.str ();
+}
+
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", name);
+  print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
+  print_value ("%s", AUTOPOSE_DATA_DIR);
+  print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
+              "  the tables (and <out>_noise.png, the paper's Figure 10 with the vertex error beside it).\n"
+              "  -quick      = the ground-truth cases, 6 simulated cases, the end-to-end rows, three noise levels\n"
+              "  -noise_only = only the Figure 10 sweep\n"
+              "  -stiffness_only = only the Figure 5 picture (<out>_stiffness.png: the -k knob on another person)\n"
+              "  -only a,b   = only the cases whose name contains one of these comma-separated strings\n"
+              "                (e.g. -only arms_crossed,bodies_apose); prints their rows, writes nothing to doc/\n"
+              "  -pictures dir = a picture of every failed posed case there (fit and vertex-error heat maps,\n"
+              "                the labelled extremities); default on a full run with a display: <out folder>/images\n"
+              "                (run under xvfb-run -a), linked from the tables\n"
+              "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
+              "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
+              "  -no_two_missing = refuse the head and both feet with both hands missing\n"
+              "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
+              "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
+              "  -e2e ama_bouncing|simulated = (internal) one end-to-end measurement, printed as an E2E line\n");
+}
+
+/** Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run with a
+  * display; false (message printed) when the folder cannot be made. */
+bool
+setUpPictures (int argc, char** argv, const std::string& out)
+{
+  // Pictures of the failed cases: -pictures dir, or beside the tables (images/) on a full run
+  // with a display.
+  if (parse_argument (argc, argv, "-pictures", picture_dir) >= 0)
+    picture_link_prefix = picture_dir + "/";
+  else if (autopose::tools::hasDisplay () && find_argument (argc, argv, "-only") < 0)
+  {
+    const std::size_t slash = out.find_last_of ('/');
+    picture_dir = (slash == std::string::npos ? std::string (".") : out.substr (0, slash)) + "/images";
+    picture_link_prefix = "images/";
+  }
+  if (!picture_dir.empty ())
+  {
+    std::error_code ec;
+    std::filesystem::create_directories (picture_dir, ec);
+    if (!std::filesystem::is_directory (picture_dir))
+    {
+      print_error ("-pictures: cannot create the folder '%s'.\n", picture_dir.c_str ());
+      return false;
+    }
+  }
+  else if (!autopose::tools::hasDisplay ())
+    print_warn ("No display: no pictures of the failed cases (run under xvfb-run -a, or give -pictures dir with one).\n");
+  return true;
+}
+
+/** -only a,b: the case-name parts; false (message printed) when the list is empty. */
+bool
+parseOnly (int argc, char** argv, std::vector<std::string>& only)
+{
+  std::string list;
+  if (parse_argument (argc, argv, "-only", list) >= 0)
+  {
+    std::stringstream ss (list);
+    for (std::string item; std::getline (ss, item, ',');)
+      if (!item.empty ())
+        only.push_back (item);
+    if (only.empty ())
+    {
+      print_error ("-only needs comma-separated parts of case names (got '%s'), e.g. -only arms_crossed,09.obj\n", list.c_str ());
+      return false;
+    }
+  }
+  return true;
+}
+
+/** Figure 10: Gaussian noise of magnitude (RMS length of the displacement) on the full ama_bouncing
+  * target, ground-truth correspondences so that only the deformation is measured. */
+void
+noiseSweep (const std::string& ab, const std::vector<double>& levels, std::vector<Row>& rows_noise, std::vector<double>& fit_mean,
+            std::vector<double>& clean_mean, std::vector<double>& vertex_mean, std::vector<double>& vertex_rms)
+{
+  for (double mm : levels)
+  {
+    Case c = dataCase ("noise " + fmt (mm, 0) + " mm", ab + "source.obj", ab + "whole_target.obj", ab + "whole_target.obj", Target::none, true);
+    c.noise_mm = mm;
+    print_info ("  %s ...\n", c.name.c_str ());
+    rows_noise.push_back (run (c));
+    const Row& r = rows_noise.back ();
+    fit_mean.push_back (r.s_mean);
+    clean_mean.push_back (mm == 0.0 ? r.s_mean : r.clean_mean);  // no noise: the scan is the clean scan
+    vertex_mean.push_back (r.v_mean);
+    vertex_rms.push_back (r.v_rms);
+  }
+}
+
+/** -only: keeps the cases whose name contains one of the parts; false (message printed) when none does. */
+bool
+keepOnly (const std::vector<std::string>& only, std::vector<Case>& gt, std::vector<Case>& nogt, std::vector<Case>& sim)
+{
+  const auto unwanted = [&] (const Case& c) {
+    return std::none_of (only.begin (), only.end (), [&] (const std::string& o) { return c.name.find (o) != std::string::npos; });
+  };
+  for (auto* cases : {&gt, &nogt, &sim})
+    cases->erase (std::remove_if (cases->begin (), cases->end (), unwanted), cases->end ());
+  if (gt.empty () && nogt.empty () && sim.empty ())
+  {
+    print_error ("-only: no case name contains any of the given strings (see the case names in doc/benchmark_pose.md).\n");
+    return false;
+  }
+  return true;
+}
+
+/** The end-to-end rows, each measured in its own process (its own peak memory). */
+std::vector<EndToEnd>
+endToEndRows (const std::string& data)
+{
+  std::vector<EndToEnd> rows;
+  print_info ("  end-to-end: ama_bouncing ...\n");
+  rows.push_back (endToEnd ("ama_bouncing source (10,002 v) → whole_target", "ama_bouncing", data));
+  print_info ("  end-to-end: simulated ...\n");
+  rows.push_back (endToEnd ("default template (13,380 v) → walking, three cameras, σ 5 mm", "simulated", data));
+  return rows;
+}
+
+} // namespace
+
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h"))
+  {
+    printHelp (argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
+  parse_argument (argc, argv, "-data", data);
+  parse_argument (argc, argv, "-out", out);
+  std::string e2e;
+  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
+    return endToEndChild (e2e, data);
+  const bool quick = find_switch (argc, argv, "-quick");
+  if (!setUpPictures (argc, argv, out))
+    return 1;
+  diagnose_side_variants = find_switch (argc, argv, "-side_variants");
+  if (parse_argument (argc, argv, "-write_posed", posed_dir) >= 0 && !std::filesystem::is_directory (posed_dir))
+  {
+    print_error ("-write_posed: '%s' is not a folder.\n", posed_dir.c_str ());
+    return 1;
+  }
+  allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
+  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
+  if (find_switch (argc, argv, "-stiffness_only"))
+  {
+    // Only the Figure 5 picture (beside the tables), its rows printed.
+    bool ok = false;
+    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
+      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
+                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
+    if (ok)
+      print_info ("Wrote %s\n", stiffness_png.c_str ());
+    else
+      print_warn ("No picture (no display: run under xvfb-run -a).\n");
+    return 0;
+  }
+  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
+  if (!parseOnly (argc, argv, only))
+    return 1;
+  const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
+  if (!std::ifstream (ab + "source.obj").good ())
+  {
+    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
+    return 1;
+  }
+  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
+  {
+    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
+    return 1;
+  }
+  const std::string load_before = loadAverage ();
+  const std::string source = sourceState ();
+  std::time_t now = std::time (nullptr);
+  char started[64];
+  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
+
+  std::vector<Case> gt, nogt, sim;
+  benchmarkCases (data, quick, noise_only, gt, nogt, sim);
+
+  if (!only.empty () && !keepOnly (only, gt, nogt, sim))
+    return 1;
+
+  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
+  const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
+  std::size_t done = 0;
+  for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
+    for (const Case& c : *cases)
+    {
+      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
+      std::fflush (stdout);  // progress visible when stdout is a file
+      rows->push_back (run (c));
+      print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
+      std::fflush (stdout);
+    }
+
+  // The failed cases' pictures, once every case is measured (see PendingPicture).
+  const auto render_pictures = [&] {
+    for (const PendingPicture& p : pending_pictures)
+    {
+      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
+      if (ok)
+        print_info ("  picture: %s\n", p.path.c_str ());
+      else
+        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
+      if (!ok)
+        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+          for (Row& r : *rows)
+            if (r.name == p.title)
+              r.picture.clear ();
+    }
+    pending_pictures.clear ();
+  };
+
+  if (!only.empty ())
+  {
+    render_pictures ();
+    // A development subset: the rows were printed above; the doc tables need the whole run.
+    int failures = 0, total = 0;
+    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+      for (const Row& r : *rows)
+        if (!r.diagnostic)
+        {
+          ++total;
+          failures += r.failure ? 1 : 0;
+        }
+    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
+    return 0;
+  }
+
+  // End-to-end time, each in its own process (its own peak memory).
+  const std::vector<EndToEnd> e2e_rows = noise_only ? std::vector<EndToEnd> () : endToEndRows (data);
+
+  // Figure 10, 0-25 mm.
+  std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
+  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
+  noiseSweep (ab, levels, rows_noise, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  render_pictures ();
+  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
+  std::vector<StiffnessRow> stiffness_rows;
+  bool stiffness_png_ok = false;
+  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
+  if (!noise_only && !quick)
+    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
+  const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
+  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  if (!png_ok)
+    print_error ("Could not write the plot %s.\n", png.c_str ());
+
+  BenchmarkRun run_info{quick, noise_only, started, source, load_before, rows_gt, rows_nogt, rows_sim, rows_noise,
+                        e2e_rows, levels, png, png_ok, stiffness_rows, stiffness_png, stiffness_png_ok};
+  std::ostringstream md;
+  md << benchmarkMarkdown (run_info);
   try
   {
     autopose::saveTextFile (out, md.str ());  // whole or not at all

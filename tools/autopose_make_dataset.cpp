@@ -35,6 +35,8 @@ printHelp (const char* name)
   print_info ("  where options are:\n");
   print_info ("     -points n   = points per scan (default: "); print_value ("20000"); print_info (")\n");
   print_info ("     -random n   = number of seeded random poses (default: "); print_value ("20"); print_info (")\n");
+  print_info ("     -hard 0/1   = add issue 19's nine presets (PoseableTemplate::hardPresetNames) x {template,\n"
+              "                   another person} x {front, three} x {clean, 5 mm} (default: "); print_value ("0"); print_info (": the set as before)\n");
   print_info ("     -h          = this help\n");
 }
 
@@ -68,7 +70,7 @@ runTool (int argc, char** argv)
     printHelp (argv[0]);
     return (argc < 2 ? 1 : 0);
   }
-  static const autopose::CommandLineOptions command_line{{"-points", "-random"}, {}};
+  static const autopose::CommandLineOptions command_line{{"-hard", "-points", "-random"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -79,7 +81,8 @@ runTool (int argc, char** argv)
     return 1;
   }
   const std::string out = files[0];
-  int points = 20000, random_poses = 20;
+  int points = 20000, random_poses = 20, hard = 0;
+  autopose::parseOption (argc, argv, "-hard", hard, 0, 1);
   autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
   autopose::parseOption (argc, argv, "-random", random_poses, 0, 10000);
   if (points <= 0 || random_poses < 0) {
@@ -123,6 +126,10 @@ runTool (int argc, char** argv)
     for (int k = 0; k < random_poses; ++k)
       groups.push_back ({"random" + std::to_string (k), "template", poseable.randomPose (1000u + static_cast<std::uint64_t> (k), 0.7),
                          {"front", "three"}, {0.0, 0.005}, {0.0}});
+    if (hard != 0)
+      for (const char* shape : {"template", "another_person"})
+        for (const auto& name : autopose::PoseableTemplate::hardPresetNames ())
+          groups.push_back ({name, shape, poseable.presetPose (name), {"front", "three"}, {0.0, 0.005}, {0.0, 0.005}});
 
     std::vector<autopose::DatasetCase> cases;
     const autopose::ShapeVariation another = autopose::ShapeVariation::anotherPerson ();
