@@ -3,6 +3,7 @@
 // issue 19's presets, body shape cycled over three people, under four scan conditions. Counts
 // right / refused / accepted wrong per class and condition; Boxing_Toes.bvh is held out (its own
 // rows, decided nothing on). Prints the tables and writes them to doc/benchmark_motion.md.
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
@@ -380,8 +381,9 @@ wrongList (const std::vector<Result>& results)
 
 }  // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -549,4 +551,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

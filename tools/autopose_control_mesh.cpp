@@ -272,10 +272,7 @@ runTool (int argc, char** argv)
     print_error ("%s\n", e.what ());
     return 1;
   }
-  catch (const std::exception& e) {
-    print_error ("%s\n", e.what ());
-    return 1;
-  }
+  // Anything else (std::bad_alloc...): autopose::runToolMain says it in a sentence.
   return 0;
 }
 

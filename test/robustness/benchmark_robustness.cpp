@@ -233,11 +233,9 @@ runBenchmark (int argc, char** argv)
         return WIFEXITED (status) ? WEXITSTATUS (status) : 9;
       }, tool_seconds, 1 << 20, peak);
       code = o;
-      struct rusage children;
-      ::getrusage (RUSAGE_CHILDREN, &children);
       const double s = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
       char row[256];
-      std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld |", tool.c_str (), code, s, std::max (peak, children.ru_maxrss) / 1024);
+      std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld |", tool.c_str (), code, s, peak / 1024);
       tool_rows.push_back (row);
       std::printf ("%s\n", row);
       std::fflush (stdout);
@@ -253,7 +251,24 @@ runBenchmark (int argc, char** argv)
   std::printf ("TOTAL %ld trials: crashes %ld, hangs %ld, foreign exceptions %ld, silent garbage %ld\n", total.trials, total.crashes,
                total.hangs, total.foreign, total.garbage);
   if (!out.empty ()) {
-    std::string md;
+    std::string md = "# Robustness benchmark (issue 23)\n\n"
+        "Written by `autopose_benchmark_robustness` (test/robustness/benchmark_robustness.cpp); rerun with\n\n"
+        "    nice build/test/robustness/autopose_benchmark_robustness -seconds " + std::to_string (static_cast<int> (seconds)) +
+        " -seed " + std::to_string (seed) + " -tools build/tools \\\n        -corpus build/robustness_corpus -out doc/benchmark_robustness.md\n\n"
+        "## Readers: a mutation fuzzer\n\n"
+        "An AFL-style driver built with g++ (no libFuzzer needed): the seed corpus is generated (a 642-vertex,\n"
+        "1,280-triangle ellipsoid body of 0.5 x 1.7 x 0.3 m in every format the readers take), never committed;\n"
+        "each trial mutates one seed (truncation at a random offset, 1-8 bit flips, a number of the header or\n"
+        "of a text line replaced by a hostile one: -5, 4000000000, 2^31, 2^32, nan, inf, 1e30, 3.4e38, 1e-40, an\n"
+        "empty string..., random bytes inserted, a chunk deleted or duplicated) and loads it with `loadCloud`\n"
+        "or `loadMesh` in a forked child limited to 10 s and 4 GB of address space. Counted: a **crash** is a\n"
+        "signal, a **hang** the time limit, an **other exception** anything but autopose's FileError/InputError\n"
+        "(e.g. `std::bad_alloc`, which a tool would print as a bare type name), **silent garbage** an accepted\n"
+        "input that breaks the loaders' guarantees (a non-finite or implausible coordinate, a face index out of\n"
+        "range, no triangle). A mutation that stays a well-formed file of other numbers (a flipped bit in a\n"
+        "binary coordinate) is accepted: no format without a checksum can tell, so it is not counted as garbage.\n"
+        "A refused trial leaves no output (the loaders write nothing). Peak MB is the largest resident size of\n"
+        "one trial. " + std::to_string (static_cast<int> (seconds)) + " s per reader, seed " + std::to_string (seed) + ".\n\n";
     char line[512];
     md += "| reader (seed file) | trials | accepted | refused | other exception | silent garbage | crashes | hangs | peak MB |\n";
     md += "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -267,6 +282,11 @@ runBenchmark (int argc, char** argv)
                    total.accepted, total.refused, total.foreign, total.garbage, total.crashes, total.hangs, total.peak_kb / 1024);
     md += line;
     if (!tool_rows.empty ()) {
+      md += "\n## Peak memory of the tools on a 2M-point cloud\n\n"
+            "2,000,000 points on the same ellipsoid body (binary PCD, 24 MB), each tool with its defaults; peak MB\n"
+            "is the largest resident size of the tool's process (wait4). autopose_gps and autopose_pose\n"
+            "voxel-down-sample such a cloud to about -max_points (25,000 and 20,000); exit code 1 is a refusal\n"
+            "with a message (an ellipsoid has no limbs to label), which is the right answer for it.\n";
       md += "\n| tool | points | exit code | wall s | peak MB |\n|---|---:|---:|---:|---:|\n";
       for (const std::string& r : tool_rows)
         md += r + "\n";

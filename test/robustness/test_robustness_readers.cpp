@@ -3,6 +3,7 @@
 // coordinates, far outliers, several bodies. Every input is generated in the build folder.
 
 #include "robustness_inputs.h"
+#include "../common/shared_data.h"
 #include "../common/test_helpers.h"
 
 #include <autopose/common/body_components.h>
@@ -320,4 +321,23 @@ TEST_F (Quiet, SeparateBodiesOfSimilarSizeAreCounted)
   for (int i = 0; i < 8000; ++i)
     blob.push_back (pcl::PointXYZ (normal (rng), normal (rng), normal (rng)));
   EXPECT_EQ (findSeparateBodies (blob).num_bodies, 1);
+}
+
+// The real scans pass the shared coordinate check and are one body each: the checks refuse
+// hostile input, not the data the method is for.
+TEST_F (Quiet, RealScansArePlausibleAndOneBody)
+{
+  const std::vector<const char*> scans = {
+      "ama_bouncing/target_pc.obj", "ama_bouncing_partial/color_mesh_0020.ply", "ama_bouncing_partial/color_mesh_0050.ply",
+      "ama_bouncing_partial/color_mesh_0080.ply", "ama_jumping_noise/mesh_0011_target_densenoise03.obj",
+      "ama_jumping_noise/mesh_0018_target_sparsenoise005.obj", "kinect_person/person.pcd", "single_view_capture/target.obj",
+      "bodies_apose/13.obj", "bodies_apose/20.obj"};
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/target_pc.obj", "kinect_person/person.pcd", "single_view_capture/target.obj");
+  for (const char* scan : scans) {
+    const std::string path = sharedDataPath (scan);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+    ASSERT_NO_THROW (cloud = loadCloud (path)) << scan;
+    const SeparateBodies bodies = findSeparateBodies (*cloud);
+    EXPECT_EQ (bodies.num_bodies, 1) << scan << ": " << bodies.message;
+  }
 }
