@@ -27,6 +27,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <tuple>
 
 using namespace autopose;
 using namespace autopose::test;
@@ -90,8 +91,10 @@ inChild (const std::function<int ()>& f, int seconds, long memory_mb, long& peak
 {
   const pid_t pid = ::fork ();
   if (pid == 0) {
+#ifndef __SANITIZE_ADDRESS__  // ASan's shadow memory alone exceeds any address-space limit
     struct rlimit as = {static_cast<rlim_t> (memory_mb) << 20, static_cast<rlim_t> (memory_mb) << 20};
     ::setrlimit (RLIMIT_AS, &as);
+#endif
     ::alarm (static_cast<unsigned> (seconds));
     std::_Exit (f ());
   }
@@ -219,11 +222,12 @@ runBenchmark (int argc, char** argv)
   std::vector<std::string> tool_rows;
   if (!tools.empty ()) {
     const std::string cloud = largeCloud (dir);
-    const std::vector<std::pair<std::string, std::string>> runs = {
-        {"autopose_gps", cloud + " " + dir + "/gps_out.pcd"},
-        {"autopose_correspond", "default " + cloud + " " + dir + "/corr_out.txt"},
-        {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply"}};
-    for (const auto& [tool, args] : runs) {
+    const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+        {"autopose_gps", cloud + " " + dir + "/gps_out.pcd", dir + "/gps_out.pcd"},
+        {"autopose_correspond", "default " + cloud + " " + dir + "/corr_out.txt", dir + "/corr_out.txt"},
+        {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply", dir + "/pose_out.ply"}};
+    for (const auto& [tool, args, output] : runs) {
+      fs::remove (output);
       const std::string command = tools + "/" + tool + " " + args + " > " + dir + "/tool.log 2>&1";
       long peak = 0;
       const auto start = std::chrono::steady_clock::now ();
@@ -235,7 +239,10 @@ runBenchmark (int argc, char** argv)
       code = o;
       const double s = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
       char row[256];
-      std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld |", tool.c_str (), code, s, peak / 1024);
+      // A refusal must leave nothing (autopose_correspond writes its "# refused" report by design).
+      const bool left = code != 0 && fs::exists (output) && tool != "autopose_correspond";
+      std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld | %s |", tool.c_str (), code, s, peak / 1024,
+                     code == 0 ? "-" : left ? "**yes**" : "no");
       tool_rows.push_back (row);
       std::printf ("%s\n", row);
       std::fflush (stdout);
@@ -287,10 +294,19 @@ runBenchmark (int argc, char** argv)
             "is the largest resident size of the tool's process (wait4). autopose_gps and autopose_pose\n"
             "voxel-down-sample such a cloud to about -max_points (25,000 and 20,000); exit code 1 is a refusal\n"
             "with a message (an ellipsoid has no limbs to label), which is the right answer for it.\n";
-      md += "\n| tool | points | exit code | wall s | peak MB |\n|---|---:|---:|---:|---:|\n";
+      md += "\n| tool | points | exit code | wall s | peak MB | output left on failure |\n|---|---:|---:|---:|---:|---|\n";
       for (const std::string& r : tool_rows)
         md += r + "\n";
     }
+    md += "\n## The robustness suite (ctest)\n\n"
+          "`test_robustness_readers` (every reader cut at ~57 offsets, malformed headers and counts, field types,\n"
+          "NaN/inf/huge/tiny coordinates, far outliers, several bodies, the real scans) and `test_robustness_tools`\n"
+          "(every numeric option of gps, correspond, pose, template, control_mesh, simulate and make_dataset with\n"
+          "five bad values each; hostile inputs through five tools; output = input, hard link, symlink, fifo,\n"
+          "missing folders, -truth missing, stale temporaries) assert exit code 1, a message naming the problem,\n"
+          "no output file and no stray temporary for every refused run; `fuzz_readers_bounded` runs this fuzzer\n"
+          "for 1 s per reader. They are registered like every test, so the sanitizer build (AUTOPOSE_SANITIZE=ON)\n"
+          "builds and runs them too.\n";
     writeAll (out, md);
     std::printf ("Wrote %s\n", out.c_str ());
   }
