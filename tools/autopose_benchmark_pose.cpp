@@ -589,7 +589,7 @@ runPipeline (const Case& c, const autopose::TriangleMesh& mesh, const std::share
   {
     // A scan that must be refused and is refused is a success (doc/benchmark_pose.md).
     row.failure = !c.must_refuse;
-    row.note += (c.must_refuse ? "refused as required: " : "refused: ") + r.reason;
+    row.note += r.reason + (c.must_refuse ? " (refused as required)" : "");
     return;
   }
   if (diagnose_side_variants && r.choice.fits.size () > 1)

@@ -144,6 +144,6 @@ if(TARGET autopose_pose AND TARGET autopose_benchmark_pose)
     -DDATA=${AUTOPOSE_DATA_DIR} -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
 endif()
-# -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules) --
+# -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules; poses five times) --
 autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
-  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 240)

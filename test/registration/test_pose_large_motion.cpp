@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include "simulated_preset_scan.h"
+
 #include <pcl/point_types.h>
 
 #include <cmath>
@@ -47,14 +49,9 @@ armsRaised ()
 {
   static const ArmsRaised c = [] {
     ArmsRaised a;
-    const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-    const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_raised"));
-    ScanOptions opt;
-    opt.seed = 103;
-    opt.motion = randomRigidMotion (103);
-    const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-    a.scan = scanToCloud (sim);
-    a.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+    const test::PresetScan s = test::simulatedPresetScan ("arms_raised", "complete", 103);
+    a.scan = s.scan;
+    a.truth = s.truth;
     a.tpl = loadDefaultTemplate ();
     a.bundle = std::make_shared<const TemplateBundle> (
         loadOrBuildTemplateBundle (a.tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_large_motion_bundle.bin"));
@@ -109,15 +106,9 @@ crossedArms ()
 {
   static const CrossedArms c = [] {
     CrossedArms x;
-    const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-    const TriangleMesh person = poseable.posed (poseable.presetPose ("arms_crossed"));
-    ScanOptions opt;
-    opt.seed = 121;
-    opt.motion = randomRigidMotion (121);
-    opt.noise.sigma = 0.005;
-    const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-    x.scan = scanToCloud (sim);
-    x.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+    const test::PresetScan s = test::simulatedPresetScan ("arms_crossed", "complete", 121, 0.005);
+    x.scan = s.scan;
+    x.truth = s.truth;
     const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
     x.est = std::make_shared<registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>> ();
     const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);

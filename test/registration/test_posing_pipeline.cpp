@@ -1,13 +1,15 @@
 // poseTemplate, the library's posing pipeline: a posed result with its stage times and report,
-// the scorer consulted only when there is a choice, and the acceptance rules' refusals.
+// the scorer consulted only when there is a choice and deciding it, and the acceptance rules' refusals.
+#include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/registration/posing_pipeline.h>
-#include <autopose/simulation/depth_camera.h>
-#include <autopose/simulation/poseable_template.h>
-#include <autopose/simulation/scan_simulation.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <gtest/gtest.h>
+
+#include "shared_data.h"
+#include "simulated_preset_scan.h"
 
 #include <memory>
 #include <string>
@@ -31,14 +33,9 @@ walking ()
 {
   static const Walking w = [] {
     Walking a;
-    const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-    const TriangleMesh person = poseable.posed (poseable.presetPose ("walking"));
-    ScanOptions opt;
-    opt.seed = 101;
-    opt.motion = randomRigidMotion (101);
-    const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), opt);
-    a.scan = scanToCloud (sim);
-    a.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+    const test::PresetScan s = test::simulatedPresetScan ("walking", "complete", 101);
+    a.scan = s.scan;
+    a.truth = s.truth;
     a.tpl = loadDefaultTemplate ();
     a.bundle = std::make_shared<const TemplateBundle> (
         loadOrBuildTemplateBundle (a.tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_posing_pipeline_bundle.bin"));
@@ -117,4 +114,30 @@ TEST (PosingPipeline, RefusesATooSmallScanNamingIt)
   EXPECT_EQ (r.refusal, reg::PoseRefusal::not_a_body);
   EXPECT_NE (r.reason.find ("few.pcd"), std::string::npos) << r.reason;
   EXPECT_EQ (r.posed.numVertices (), 0);
+}
+
+TEST (PosingPipeline, TheScorerDecidesBetweenLeftRightVariants)
+{
+  // A single view whose toes are not seen: left and right undecided, two variants posed.
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "single_view_capture/target.obj");
+  const TriangleMesh tpl = loadMesh (test::sharedDataPath ("ama_bouncing/source.obj"));
+  const TemplateBundle bundle =
+      loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_posing_pipeline_ama_bundle.bin");
+  const auto scan = loadCloud (test::sharedDataPath ("single_view_capture/target.obj"));
+  reg::PoseOptions options;
+  const reg::PoseResult least = reg::poseTemplate (bundle, *scan, options);
+  ASSERT_TRUE (least.side_undecided) << least.reason;
+  ASSERT_EQ (least.choice.fits.size (), 2u);
+  ASSERT_TRUE (least.choice.fits[0].posed && least.choice.fits[1].posed);
+  const int best = least.choice.fits[0].score <= least.choice.fits[1].score ? 0 : 1;
+  EXPECT_EQ (least.choice.chosen_primary, best);
+  // A scorer that prefers what the default rejects keeps the other variant, and its pose.
+  options.scorer = [] (const reg::PoseHypothesis& h, reg::HypothesisOutcome& o, const Eigen::MatrixX3d& points) {
+    return -reg::elasticFitScore (h, o, points);
+  };
+  const reg::PoseResult most = reg::poseTemplate (bundle, *scan, options);
+  ASSERT_EQ (most.choice.fits.size (), 2u);
+  EXPECT_EQ (most.choice.chosen_primary, 1 - best);
+  EXPECT_NE (most.chosenSwapMask (), least.chosenSwapMask ());
+  EXPECT_GT ((most.posed.vertices - least.posed.vertices).rowwise ().norm ().maxCoeff (), 0.0);
 }

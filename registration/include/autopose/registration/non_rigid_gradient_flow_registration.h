@@ -32,6 +32,11 @@ namespace registration {
   * It is a pcl::PCLBase, not a pcl::Registration (whose users assume output = T * input); names
   * follow pcl::Registration. The source is any cloud of template points in the rest pose that the
   * correspondences index (e.g. the bundle's GPS samples, or the template vertices, the default).
+  * Correspondences are labelled by PCL's in-band convention: distance 0 = a labelled pair, never
+  * rejected (one to five of them are the extremity tips the roll and missing-limb searches start
+  * from). The alternative readings of a partial labelling follow GradientFlowParameters'
+  * limb_drop_pairs_two_missing, limb_labels_only_two_missing and limb_mirror_hypothesis. No
+  * acceptance rule is applied: poseTemplate (posing_pipeline.h) refuses what should not be written.
   * \code
   * NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
   * reg.setTemplateBundle (bundle);

@@ -1,0 +1,44 @@
+#pragma once
+// A simulated scan of the default template in a preset pose, with its truth: template vertex i in
+// the scan's frame (the simulator's posed mesh moved by the scan's seeded rigid motion).
+
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+
+namespace autopose {
+namespace test {
+
+struct PresetScan
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  Eigen::MatrixX3d truth;
+};
+
+/** The preset pose scanned by the camera preset, seed = scan sampling and rigid motion, sigma in metres. */
+inline PresetScan
+simulatedPresetScan (const std::string& pose, const std::string& cameras, std::uint64_t seed, double sigma = 0.0)
+{
+  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+  const TriangleMesh person = poseable.posed (poseable.presetPose (pose));
+  ScanOptions opt;
+  opt.seed = seed;
+  opt.motion = randomRigidMotion (seed);
+  opt.noise.sigma = sigma;
+  const SimulatedScan sim = simulateScan (person, cameraPreset (cameras, person), opt);
+  PresetScan s;
+  s.scan = scanToCloud (sim);
+  s.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  return s;
+}
+
+} // namespace test
+} // namespace autopose
