@@ -131,7 +131,8 @@ struct PoseResult
 /** \brief The whole posing method (paper §2-3) on one scan: template samples, extremity
   * correspondences and their scale, hypotheses (left/right variants and the readings of partial
   * labellings), the gradient flow of each, the choice, the surface detail, the acceptance rules.
-  * Never throws for a scan that cannot be posed: the result is refused, with a reason. */
+  * A scan that cannot be posed gives a refused result with a reason, never an exception; a bundle
+  * without a control volume or a scan with NaN points (bad input) throws InputError. */
 PoseResult
 poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options = PoseOptions ());
 
