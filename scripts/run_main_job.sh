@@ -5,13 +5,15 @@
 # Leaves the scan, the posed mesh and a screenshot in <build>/main_job/.
 # Usage: bash scripts/run_main_job.sh [build-dir] [pose preset] [noise sigma in mm]
 set -euo pipefail
+start_seconds=$SECONDS
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
 pose="${2:-walking}"
 sigma="${3:-5}"
 bash "$here/scripts/install_deps.sh"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" --parallel "$(nproc)"
+# Only the three tools the job runs (the test command, scripts/run_tests.sh, builds the rest).
+cmake --build "$build" --parallel "$(nproc)" --target autopose_template autopose_simulate autopose_pose
 
 out="$build/main_job"
 mkdir -p "$out"
@@ -32,4 +34,4 @@ echo "== 3/3 pose the default template to the scan"
 "${runner[@]}" "$tools/autopose_pose" "$out/scan.pcd" "$out/posed.ply" -rigid \
   -truth "$out/scan_truth.ply" -screenshot "$out/posed.png"
 
-echo "[main job] scan, posed mesh and screenshot in $out"
+echo "[main job] scan, posed mesh and screenshot in $out ($((SECONDS - start_seconds)) s in all)"

@@ -177,6 +177,34 @@ saveScreenshotWhole (pcl::visualization::PCLVisualizer& viewer, const std::strin
   return std::rename (temp.c_str (), path.c_str ()) == 0;
 }
 
+/** Where a label of `characters` letters starts (its baseline's left end) so that it stands beside
+  * its sphere (centre x, radius), on the side away from the body's middle as the camera sees it:
+  * right of a sphere right of the middle, left of one left of it (vtkVectorText letters are about
+  * 0.8 x their height wide), vertically centred on the sphere. far_end: the other end of the text. */
+inline Eigen::Vector3d
+labelOrigin (const PoseResultView& r, const Eigen::Vector3d& x, double radius, double text_height,
+             std::size_t characters, Eigen::Vector3d& far_end)
+{
+  const Eigen::Vector3d up = r.up.normalized ();
+  Eigen::Vector3d toward = r.front - r.front.dot (up) * up;  // as frameViewport: screen right = up x toward
+  if (toward.norm () < 1e-9)
+    toward = up.unitOrthogonal ();
+  const Eigen::Vector3d right = up.cross (toward.normalized ());
+  const Eigen::Vector3d middle = r.posed->vertices.colwise ().mean ().transpose ();
+  const double width = 0.8 * text_height * static_cast<double> (characters);
+  const double gap = 1.4 * radius;
+  const Eigen::Vector3d centre_line = x - 0.5 * text_height * up;
+  const bool right_side = (x - middle).dot (right) >= 0.0;
+  if (right_side)
+  {
+    const Eigen::Vector3d origin = centre_line + gap * right;
+    far_end = origin + width * right;
+    return origin;
+  }
+  far_end = centre_line - (gap + width) * right;  // the left end is the far one
+  return far_end;
+}
+
 /** Fills the (fresh) visualizer with the result: one viewport, or two when the truth is known. */
 inline void
 showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
@@ -197,6 +225,8 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
   const Eigen::Vector3d hi = r.posed->vertices.colwise ().maxCoeff ().transpose ();
   const double radius = 0.015 * (hi - lo).norm ();
   static const double colour[5][3] = {{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.6, 0.1}, {0.8, 0.2, 0.8}, {0.1, 0.5, 0.9}};
+  const double text_height = radius * 1.6;
+  std::array<Eigen::Vector3d, 5> label_end{};  // the far end of each label, to keep it in the frame
   for (int e = 0; e < 5; ++e)
   {
     if (!r.labelled[static_cast<std::size_t> (e)])
@@ -205,7 +235,9 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
     const pcl::PointXYZ p (static_cast<float> (x[0]), static_cast<float> (x[1]), static_cast<float> (x[2]));
     const std::string name = registration::extremityName (e);
     v.addSphere (p, radius, colour[e][0], colour[e][1], colour[e][2], "x_" + name, fit_port);
-    v.addText3D (name, p, radius * 1.6, colour[e][0], colour[e][1], colour[e][2], "xt_" + name, fit_port);
+    const Eigen::Vector3d origin = labelOrigin (r, x, radius, text_height, name.size (), label_end[static_cast<std::size_t> (e)]);
+    const pcl::PointXYZ o (static_cast<float> (origin[0]), static_cast<float> (origin[1]), static_cast<float> (origin[2]));
+    v.addText3D (name, o, text_height, colour[e][0], colour[e][1], colour[e][2], "xt_" + name, fit_port);
   }
   v.addText ("fit: distance to the scan; spheres = the scan's labelled extremities", 10, 50, 14, 0, 0, 0, "fit_legend",
              fit_port);
@@ -221,7 +253,7 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
   // Framed on the body, seen from its front (VTK's reset fits a bounding sphere: a small body).
   // Both halves share one camera, so they turn together.
   // One more point below the feet keeps the body clear of the legend at the bottom.
-  Eigen::MatrixX3d framed (r.posed->vertices.rows () + 6, 3);
+  Eigen::MatrixX3d framed (r.posed->vertices.rows () + 11, 3);
   framed.topRows (r.posed->vertices.rows ()) = r.posed->vertices;
   const Eigen::VectorXd height_along_up = r.posed->vertices * r.up;
   Eigen::Index lowest = 0;
@@ -229,9 +261,13 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
   framed.row (framed.rows () - 1) = r.posed->vertices.row (lowest) -
                                     0.12 * (height_along_up.maxCoeff () - height_along_up.minCoeff ()) * r.up.transpose ();
   for (int e = 0; e < 5; ++e)
-    framed.row (r.posed->vertices.rows () + e) = r.labelled[static_cast<std::size_t> (e)]
-                                                     ? Eigen::RowVector3d (r.extremity[static_cast<std::size_t> (e)].transpose ())
-                                                     : Eigen::RowVector3d (r.posed->vertices.row (0));
+  {
+    const bool shown = r.labelled[static_cast<std::size_t> (e)];
+    framed.row (r.posed->vertices.rows () + e) =
+        shown ? Eigen::RowVector3d (r.extremity[static_cast<std::size_t> (e)].transpose ()) : r.posed->vertices.row (0);
+    framed.row (r.posed->vertices.rows () + 5 + e) =
+        shown ? Eigen::RowVector3d (label_end[static_cast<std::size_t> (e)].transpose ()) : r.posed->vertices.row (0);
+  }
   frameViewport (v, 0, framed, r.up, r.front, truth ? 700.0 / 800.0 : 1.0, 1.25);
   v.setSize (truth ? 1400 : 800, 800);
 }
