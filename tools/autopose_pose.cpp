@@ -279,14 +279,14 @@ main (int argc, char** argv)
     {
       // The template, not the scan, is the problem: say so.
       print_error ("The template %s is not usable: %s\n", template_path.c_str (), est->getMessage ().c_str ());
-      print_error ("Nothing written. A template must be a whole body in a rest pose (limbs apart, Y up).\n");
+      print_error ("Nothing written. A template must be a whole body in a rest pose (limbs apart, Y up): doc/troubleshooting.md#the-template-is-refused\n");
       return 1;
     }
     if ((!est->getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
     {
       print_error ("Refused: the scan %s does not show a whole body: %s\n", scan_path.c_str (), est->getMessage ().c_str ());
       print_error ("Nothing written. A scan must show the head and both feet, and the hands unless they rest\n"
-                   "against the body or are hidden.\n");
+                   "against the body or are hidden: doc/troubleshooting.md#the-scan-is-refused\n");
       return 1;
     }
     print_info ("  %zu correspondences (confidence %.2f)\n", corr->size (), est->getConfidence ());
@@ -455,7 +455,7 @@ main (int argc, char** argv)
       {
         print_error ("\nRefused: the scan %s shows points of the missing limb(s) %s, but no search could place them; "
                      "their pose would be a guess. Nothing written. Less noise or a view with the hands apart from "
-                     "the body would help; -keep_unplaced writes the pose anyway.\n",
+                     "the body would help; -keep_unplaced writes the pose anyway (doc/troubleshooting.md#both-hands-missing-and-an-arm-that-could-not-be-placed).\n",
                      scan_path.c_str (), names.c_str ());
         return 1;
       }
@@ -477,7 +477,7 @@ main (int argc, char** argv)
       if (!(median <= 0.02 * posed_height))
       {
         print_error ("\nThe fit failed: the median scan point is %s from the posed template, more than 2 %% of its "
-                     "height (%s). Nothing written. Is the scan one person, cropped from the room?\n",
+                     "height (%s). Nothing written. Is the scan one person, cropped from the room? (doc/troubleshooting.md#the-fit-failed-nothing-written)\n",
                      length (median).c_str (), length (0.02 * posed_height).c_str ());
         return 1;
       }

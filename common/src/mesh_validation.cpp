@@ -261,7 +261,7 @@ requireTemplateMesh (TriangleMesh& mesh, const std::string& source)
     for (const auto& p : report.problems)
       message += "\n  - " + p;
     message += "\nA template must be one closed, manifold, consistently oriented surface (e.g. the default "
-               "template, autopose_template).";
+               "template, autopose_template; doc/troubleshooting.md#the-template-is-refused).";
     throw InputError (message);
   }
   if (signedVolume (mesh) < 0.0) {
