@@ -24,8 +24,9 @@ rc=${PIPESTATUS[0]}
 set -e
 skipped=$(grep -c '(Skipped)$' "$log" || true)
 if [ "$skipped" -gt 0 ]; then
-  echo "[run_tests] $skipped tests skipped: without the shared data folder (AUTOPOSE_DATA_DIR) they cannot run;"
-  echo "            set AUTOPOSE_REQUIRE_DATA=1 to make that a failure"
+  data_dir="${AUTOPOSE_DATA_DIR:-$(sed -n 's/^AUTOPOSE_DATA_DIR:PATH=//p' "$build/CMakeCache.txt")}"
+  echo "[run_tests] $skipped tests skipped (listed above): the tests that read the shared data folder"
+  echo "            $data_dir skip when it is missing (research-only scans; AUTOPOSE_REQUIRE_DATA=1 fails them instead)"
 fi
 if [ "${AUTOPOSE_EXPECT_SKIPS:-0}" = "1" ] && [ "$skipped" -eq 0 ]; then
   echo "[run_tests] AUTOPOSE_EXPECT_SKIPS=1 but no test was skipped: a test read the hidden data folder?" >&2

@@ -32,6 +32,14 @@ if(TARGET autopose_pose)
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_out.ply -DPNG=${CMAKE_BINARY_DIR}/pose_tool_out.png
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
 endif()
+# Their public stand-in: the main job through the tools and doc/example on the default template and
+# a simulated scan (check_pose_simulated.cmake; needs a display, as test_pose_tool_screenshot).
+if(TARGET autopose_pose AND TARGET autopose_simulate AND TARGET autopose_template)
+  add_test(NAME test_pose_tool_simulated COMMAND ${CMAKE_COMMAND} -DTEMPLATE_TOOL=$<TARGET_FILE:autopose_template>
+    -DSIMULATE=$<TARGET_FILE:autopose_simulate> -DTOOL=$<TARGET_FILE:autopose_pose> -DEXAMPLE=$<TARGET_FILE:pose_example>
+    -DDIR=${CMAKE_BINARY_DIR}/test_scratch/pose_tool_simulated -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_simulated.cmake)
+  set_tests_properties(test_pose_tool_simulated PROPERTIES TIMEOUT 300)
+endif()
 autopose_add_test(test_extrema_default_template SOURCES test_extrema_default_template.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 # Smoke runs of autopose_benchmark_pose (the benchmark itself is run by hand: doc/benchmark_pose.md):
