@@ -9,4 +9,5 @@ autopose_add_library(surface
     src/quadric_decimation.cpp
     src/control_mesh.cpp
     src/template_bundle.cpp
+    src/template_bundle_observer.cpp
   PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX)

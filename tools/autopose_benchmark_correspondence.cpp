@@ -6,6 +6,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/features/spectral_embedding.h>
 #include <autopose/registration/correspondence_rejection_extrema.h>
 #include <autopose/registration/extrema_matcher.h>
@@ -410,6 +411,7 @@ main (int argc, char** argv)
     return 1;
   }
   std::vector<Condition> conditions;
+  autopose::Progress progress ("autopose_benchmark_correspondence");
 
   try {
     // ---- real data: vertex i of the source lands on vertex i of the target ----
@@ -417,7 +419,7 @@ main (int argc, char** argv)
                      const std::string& truth_path) {
       if (!selected (name))
         return;
-      print_info ("  %s ...\n", name.c_str ());
+      progress.stage (name);
       const autopose::TriangleMesh source = autopose::loadMesh (source_path);
       const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
       auto cloud = autopose::loadCloud (target_path);
@@ -463,7 +465,7 @@ main (int argc, char** argv)
           j + "mesh_0018_target_sparsenoise005.obj");
 
     // ---- simulated scans of the poseable default template ----
-    print_info ("  building the poseable default template ...\n");
+    progress.stage ("building the poseable default template");
     const autopose::PoseableTemplate pt = autopose::PoseableTemplate::fromDefaultTemplate ();
     const autopose::TriangleMesh& rest = pt.restMesh ();
     const autopose::MeshSamples samples = autopose::sampleMeshUniform (rest, 20000, 42);
@@ -515,10 +517,11 @@ main (int argc, char** argv)
         continue;
       Condition c;
       c.name = sc.name;
-      print_info ("  %s (%zu poses) ...\n", sc.name.c_str (), poses.size ());
+      progress.stage (sc.name + " (" + std::to_string (poses.size ()) + " poses)");
       const autopose::ShapeVariation shape =
           sc.another ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
       for (std::size_t k = 0; k < poses.size (); ++k) {
+        progress.fraction (static_cast<double> (k) / static_cast<double> (poses.size ()), poses[k].first);
         const autopose::TriangleMesh posed = pt.posed (poses[k].second, shape);
         autopose::ScanOptions options;
         options.noise.sigma = sc.sigma;
@@ -599,9 +602,10 @@ main (int argc, char** argv)
       c.name = name;
       if (!selected (c.name))
         continue;
-      print_info ("  %s ...\n", name);
+      progress.stage (name);
       const auto presets = autopose::PoseableTemplate::presetNames ();
       for (std::size_t k = 0; k < presets.size (); ++k) {
+        progress.fraction (static_cast<double> (k) / static_cast<double> (presets.size ()), presets[k]);
         const autopose::TriangleMesh posed = pt.posed (pt.presetPose (presets[k]));
         autopose::ScanOptions options;
         options.point_count = 20000;
@@ -648,9 +652,11 @@ main (int argc, char** argv)
     }
   }
   catch (const pcl::PCLException& e) {
+    progress.finish ("failed");
     print_error ("%s\n", e.what ());
     return 1;
   }
+  progress.finish ("all conditions measured");
 
   // ---- table ----
   std::ostringstream md;

@@ -6,6 +6,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
+#include <autopose/common/progress.h>
 #include <autopose/features/spectral_embedding.h>
 #include <autopose/surface/mesh_sampling.h>
 
@@ -160,10 +161,10 @@ main (int argc, char** argv)
   getloadavg (load, 3);
 
   std::vector<Row> rows;
-  for (const int n : sizes) {
-    print_info ("Size ");
-    print_value ("%d", n);
-    print_info (" ...\n");
+  autopose::Progress progress ("autopose_benchmark_gps");
+  for (std::size_t k = 0; k < sizes.size (); ++k) {
+    const int n = sizes[k];
+    progress.stage (std::to_string (n) + " samples", static_cast<int> (k) + 1, static_cast<int> (sizes.size ()));
     const std::string cmd = std::string (exe) + " -child " + std::to_string (n) + " -repeat " + std::to_string (repeat);
     FILE* pipe = popen (cmd.c_str (), "r");
     Row r;
@@ -171,12 +172,14 @@ main (int argc, char** argv)
     if (!pipe || std::fscanf (pipe, "%lf %lf %lf %lf %lf %lf", &r.build, &r.solve, &r.cpu, &r.rss_before, &r.hwm, &r.lambda1) != 6) {
       if (pipe)
         pclose (pipe);
+      progress.finish ("failed");
       print_error ("The run with %d samples failed (see its message above).\n", n);
       return 1;
     }
     pclose (pipe);
     rows.push_back (r);
   }
+  progress.finish ("every size measured");
 
   std::ostringstream md;
   md << "# GPS embedding: time and memory\n\n"

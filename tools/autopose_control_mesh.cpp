@@ -8,9 +8,11 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/units.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/template_bundle.h>
+#include <autopose/surface/template_bundle_observer.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -170,7 +172,11 @@ main (int argc, char** argv)
     print_highlight ("Building the control mesh (%d triangles), TetGen volume and weights ...\n",
                      options.control_faces);
     autopose::TemplateBundleTimings timings;
+    autopose::Progress progress ("bundle build");
+    const autopose::ScopedTemplateBundleObserver observe (
+        [&progress] (const std::string& step, int i, int n) { progress.stage (step, i, n); });
     const autopose::TemplateBundle bundle = autopose::buildTemplateBundle (mesh, options, &timings);
+    progress.finish ("bundle built");
     autopose::ControlMeshReport report;
     autopose::measureControlMesh (mesh, bundle.control_mesh, report);
     const autopose::TetrahedralQuality q = autopose::computeTetrahedralQuality (bundle.volume);

@@ -339,7 +339,7 @@ main (int argc, char** argv)
     }
     autopose::saveTextFile (out_path, out.str ());  // whole or not at all; FileError names the file
     if (!result.accepted) {
-      print_error ("No correspondences: %s\n", est.getMessage ().c_str ());
+      print_error ("No correspondences: %s (doc/troubleshooting.md#the-scan-is-refused)\n", est.getMessage ().c_str ());
     }
     else {
       if (!result.complete) {

@@ -7,6 +7,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/simulation/dataset_manifest.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -124,8 +125,11 @@ main (int argc, char** argv)
     std::vector<autopose::DatasetCase> cases;
     const autopose::ShapeVariation another = autopose::ShapeVariation::anotherPerson ();
     std::uint64_t group_seed = 0;
+    autopose::Progress progress ("autopose_make_dataset");
+    progress.stage ("posing and scanning " + std::to_string (groups.size ()) + " bodies");
     for (std::size_t g = 0; g < groups.size (); ++g) {
       const Group& grp = groups[g];
+      progress.fraction (static_cast<double> (g) / static_cast<double> (groups.size ()), grp.pose + " " + grp.shape);
       const autopose::TriangleMesh mesh =
           poseable.posed (grp.value, grp.shape == "another_person" ? another : autopose::ShapeVariation ());
       const std::string mesh_name = "meshes/" + grp.pose + "_" + grp.shape + ".ply";
@@ -174,11 +178,10 @@ main (int argc, char** argv)
           cases.push_back (c);
         }
       }
-      print_info ("\r  [%zu/%zu] %s %s        ", g + 1, groups.size (), grp.pose.c_str (), grp.shape.c_str ());
-      std::fflush (stdout);
     }
+    progress.finish ("all " + std::to_string (groups.size ()) + " bodies scanned");
     autopose::saveDatasetManifest ((fs::path (out) / "manifest.tsv").string (), cases);
-    print_info ("\nWrote "); print_value ("%zu", cases.size ()); print_info (" cases ("); print_value ("%zu", groups.size ());
+    print_info ("Wrote "); print_value ("%zu", cases.size ()); print_info (" cases ("); print_value ("%zu", groups.size ());
     print_info (" posed meshes) to "); print_value ("%s/manifest.tsv", out.c_str ());
     print_info (" in "); print_value ("%.1f s\n", tt.toc () / 1000.0);
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <exception>
 #include <unistd.h>
 
 namespace autopose {
@@ -35,11 +36,12 @@ Progress::Progress (std::string task, std::FILE* out, Mode mode)
   , mode_ (resolveMode (mode, out))
   , start_ (std::chrono::steady_clock::now ())
   , last_shown_ (start_)
+  , exceptions_at_start_ (std::uncaught_exceptions ())
 {}
 
 Progress::~Progress ()
 {
-  finish ();
+  finish (std::uncaught_exceptions () > exceptions_at_start_ ? "stopped" : "done");
 }
 
 double
@@ -59,11 +61,13 @@ Progress::stage (const std::string& name, int index, int count)
 }
 
 void
-Progress::fraction (double done)
+Progress::fraction (double done, const std::string& what)
 {
   char text[32];
   std::snprintf (text, sizeof (text), "%.0f %%", 100.0 * std::clamp (done, 0.0, 1.0));
   detail_ = text;
+  if (!what.empty ())
+    detail_ += " (" + what + ")";
   show (false);
 }
 

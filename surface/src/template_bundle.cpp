@@ -2,6 +2,7 @@
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/mean_value_coordinates.h>
 #include <autopose/surface/template_bundle.h>
+#include <autopose/surface/template_bundle_observer.h>
 
 #include <pcl/console/print.h>
 
@@ -234,12 +235,15 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
   control_options.target_faces = options.control_faces;
   control_options.max_normal_change = options.max_normal_change;
   control_options.min_triangle_quality = options.min_triangle_quality;
+  notifyTemplateBundleStep ("control mesh", 1, 3);
   Clock::time_point start = Clock::now ();
   b.control_mesh = buildControlMesh (template_mesh, control_options);
   t.control_mesh = since (start);
+  notifyTemplateBundleStep ("volume", 2, 3);
   start = Clock::now ();
   tetgen::tetrahedralize (b.control_mesh, options.volume, b.volume);
   t.volume = since (start);
+  notifyTemplateBundleStep ("mean value weights", 3, 3);
   start = Clock::now ();
   computeMeanValueWeights (b.control_mesh, template_mesh.vertices, b.weights);
   t.weights = since (start);

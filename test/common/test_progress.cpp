@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -19,9 +20,11 @@ std::string
 capture (autopose::Progress::Mode mode, F f)
 {
   std::FILE* file = std::tmpfile ();
-  {
+  try {
     autopose::Progress progress ("task", file, mode);
     f (progress);
+  }
+  catch (const std::runtime_error&) {
   }
   std::rewind (file);
   std::string text;
@@ -73,7 +76,7 @@ TEST (Progress, FractionAndIterationTexts)
   const std::string text = capture (autopose::Progress::Mode::terminal, [&] (autopose::Progress& p) {
     p.stage ("flow");
     wait ();
-    p.fraction (1.7);  // clamped
+    p.fraction (1.7, "walking");  // clamped
     wait ();
     p.iteration (3, 0, "step", 0.5);
     wait ();
@@ -81,11 +84,22 @@ TEST (Progress, FractionAndIterationTexts)
     p.finish ();
     p.finish ("twice");  // idempotent: no second end line
   });
-  EXPECT_NE (text.find ("[task] flow: 100 %"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[task] flow: 100 % (walking)"), std::string::npos) << text;
   EXPECT_NE (text.find ("[task] flow: iteration 3, step 0.5"), std::string::npos) << text;
   EXPECT_NE (text.find ("[task] flow: iteration 4/200, energy change 0.00123"), std::string::npos) << text;
   EXPECT_NE (text.find ("[task] done"), std::string::npos) << text;
   EXPECT_EQ (text.find ("twice"), std::string::npos) << text;
+}
+
+TEST (Progress, TheEndSaysStoppedWhenAnExceptionLeavesTheWork)
+{
+  const std::string stopped = capture (autopose::Progress::Mode::plain, [] (autopose::Progress& p) {
+    p.stage ("volume");
+    throw std::runtime_error ("TetGen failed");
+  });
+  EXPECT_NE (stopped.find ("[task] stopped"), std::string::npos) << stopped;
+  const std::string done = capture (autopose::Progress::Mode::plain, [] (autopose::Progress& p) { p.stage ("volume"); });
+  EXPECT_NE (done.find ("[task] done"), std::string::npos) << done;
 }
 
 TEST (Progress, QuietWritesNothing)

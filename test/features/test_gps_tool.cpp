@@ -5,6 +5,8 @@
 
 #include "shared_data.h"
 
+#include <autopose/common/default_template.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/features/gps_signature.h>
 
 #include <pcl/io/pcd_io.h>
@@ -37,26 +39,27 @@ source ()
   return std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/source.obj";
 }
 
-} // namespace
-
-TEST (GPSTool, HelpAndBadInput)
+/** The default template written once into the build tree: an input every clone has. */
+std::string
+defaultTemplateFile ()
 {
-  EXPECT_EQ (run ("-h"), 0);
-  EXPECT_EQ (run (""), 1);
-  EXPECT_EQ (run ("/no/such/file.obj out.pcd"), 1);
-  EXPECT_EQ (run (source () + " out.txt"), 1);           // output must be .pcd
-  EXPECT_EQ (run (source () + " out.pcd -n 17"), 1);     // 1..16
-  EXPECT_EQ (run (source () + " out.pcd -samples 10"), 1);  // too few points: clear error, exit 1
+  static const std::string path = [] {
+    const std::string p = std::string (AUTOPOSE_BINARY_DIR) + "/test_gps_tool_template.ply";
+    autopose::saveMeshPLY (p, autopose::loadDefaultTemplate ());
+    return p;
+  }();
+  return path;
 }
 
-TEST (GPSTool, WritesSignaturesAndANonBlankScreenshot)
+/** autopose_gps on input writes 3000 finite signatures and a screenshot that is not blank. */
+void
+expectSignaturesAndScreenshot (const std::string& input)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
   const std::string dir = AUTOPOSE_BINARY_DIR;
   const std::string pcd = dir + "/test_gps_tool.pcd", png = dir + "/test_gps_tool.png";
   std::remove (pcd.c_str ());
   std::remove (png.c_str ());
-  ASSERT_EQ (run (source () + " " + pcd + " -samples 3000 -screenshot " + png), 0);
+  ASSERT_EQ (run (input + " " + pcd + " -samples 3000 -screenshot " + png), 0);
 
   pcl::PointCloud<autopose::GPSSignature3> sig;
   ASSERT_EQ (pcl::io::loadPCDFile (pcd, sig), 0);
@@ -87,6 +90,29 @@ TEST (GPSTool, WritesSignaturesAndANonBlankScreenshot)
   EXPECT_GT (distinct, 20);
   std::remove (pcd.c_str ());
   std::remove (png.c_str ());
+}
+
+} // namespace
+
+TEST (GPSTool, HelpAndBadInput)
+{
+  EXPECT_EQ (run ("-h"), 0);
+  EXPECT_EQ (run (""), 1);
+  EXPECT_EQ (run ("/no/such/file.obj out.pcd"), 1);
+  EXPECT_EQ (run (defaultTemplateFile () + " out.txt"), 1);           // output must be .pcd
+  EXPECT_EQ (run (defaultTemplateFile () + " out.pcd -n 17"), 1);     // 1..16
+  EXPECT_EQ (run (defaultTemplateFile () + " out.pcd -samples 10"), 1);  // too few points: clear error, exit 1
+}
+
+TEST (GPSTool, WritesSignaturesAndANonBlankScreenshot)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj");
+  expectSignaturesAndScreenshot (source ());
+}
+
+TEST (GPSTool, WritesSignaturesOfTheDefaultTemplate)
+{
+  expectSignaturesAndScreenshot (defaultTemplateFile ());
 }
 
 int

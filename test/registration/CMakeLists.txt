@@ -6,6 +6,9 @@ autopose_add_test(test_extrema_correspondence SOURCES test_extrema_correspondenc
   DEPS autopose_registration autopose_common TIMEOUT 120)
 # -- posing --
 autopose_add_test(test_gradient_flow SOURCES test_gradient_flow.cpp DEPS autopose_registration autopose_common TIMEOUT 120)
+# Its public counterpart: the default template posed by the simulator, ground-truth pairs.
+autopose_add_test(test_gradient_flow_simulated SOURCES test_gradient_flow_simulated.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 autopose_add_test(test_correspondence_tool SOURCES test_correspondence_tool.cpp TIMEOUT 300)
 if(TARGET autopose_correspond)
   add_dependencies(test_correspondence_tool autopose_correspond)

@@ -4,6 +4,7 @@ autopose_add_test(test_tetrahedralize SOURCES test_tetrahedralize.cpp DEPS autop
 autopose_add_test(test_mean_value_coordinates SOURCES test_mean_value_coordinates.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_control_mesh SOURCES test_control_mesh.cpp DEPS autopose_surface TIMEOUT 120)
 autopose_add_test(test_template_bundle SOURCES test_template_bundle.cpp DEPS autopose_surface TIMEOUT 120)
+autopose_add_test(test_template_bundle_observer SOURCES test_template_bundle_observer.cpp DEPS autopose_surface TIMEOUT 60)
 if(TARGET autopose_control_mesh)
   autopose_add_test(test_control_mesh_tool SOURCES test_control_mesh_tool.cpp
     DEPS autopose_surface VTK::IOImage VTK::IOLegacy VTK::CommonDataModel CUSTOM_MAIN

@@ -9,7 +9,8 @@
 //   progress.stage ("flow", 2, 3);                    // stage 2 of 3
 //   for (int i = 0; i < n; ++i)
 //     progress.iteration (i + 1, n, "energy change", delta);   // or progress.fraction (done / total)
-//   progress.finish ("converged");                    // also done by the destructor
+//   progress.finish ("converged");                    // else the destructor says "done" (or
+//                                                     // "stopped" when an exception unwinds it)
 //
 // Figures are formatted by the caller's measure name and value (%.3g); the elapsed time counts from
 // construction. Not thread-safe: report from one thread.
@@ -47,9 +48,9 @@ public:
   void
   stage (const std::string& name, int index = 0, int count = 0);
 
-  /** Share of the current stage done, 0..1. */
+  /** Share of the current stage done, 0..1; what: the item at hand (e.g. "walking"), shown after it. */
   void
-  fraction (double done);
+  fraction (double done, const std::string& what = std::string ());
 
   /** Iteration i of at most max_iterations (0: no limit) with its convergence measure. */
   void
@@ -82,6 +83,7 @@ private:
   std::chrono::steady_clock::time_point start_, last_shown_;
   std::size_t last_width_ = 0;  ///< characters of the last terminal line (to blank its tail)
   bool finished_ = false;
+  int exceptions_at_start_ = 0;  ///< std::uncaught_exceptions () at construction
 };
 
 } // namespace autopose
