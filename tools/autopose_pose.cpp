@@ -17,6 +17,7 @@
 
 #include "display_check.h"
 #include "pose_tool_view.h"
+#include "troubleshooting.h"
 
 #include <cmath>
 #include <cstdio>
@@ -248,8 +249,9 @@ main (int argc, char** argv)
     print_info ("%s", reg::poseReport (r, length).c_str ());
     if (r.status != reg::PoseStatus::posed)
     {
-      print_error ("\n%s Nothing written.%s\n", r.reason.c_str (),
-                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway." : "");
+      print_error ("\n%s Nothing written.%s See %s\n", r.reason.c_str (),
+                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway." : "",
+                   autopose::tools::troubleshootingSection (r.refusal));
       return 1;
     }
     if (!length.known)
