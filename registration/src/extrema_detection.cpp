@@ -27,22 +27,6 @@ argMax (const std::vector<double>& v)
   return best;
 }
 
-/** Centroid of the nodes whose distance from a tip lies within band of a: the cross-section of
-  * a limb at that geodesic distance, i.e. a point on the limb's axis. */
-Eigen::Vector3d
-ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, double a, double band)
-{
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
-  int count = 0;
-  for (int v = 0; v < graph.size (); ++v)
-    if (std::abs (distance[static_cast<std::size_t> (v)] - a) < band) {
-      sum += graph.nodes.row (v).transpose ();
-      ++count;
-    }
-  if (count == 0)
-    return Eigen::Vector3d::Constant (std::numeric_limits<double>::quiet_NaN ());
-  return sum / count;
-}
 
 /** Toe vector of one foot: tip minus mid-foot, with its component along the shin removed (so it
   * points forward). Its direction is taken from the centroid of the toe cap (nodes within
@@ -82,6 +66,23 @@ toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector
 } // namespace
 
 namespace detail {
+
+/** Centroid of the nodes whose distance from a tip lies within band of a: the cross-section of
+  * a limb at that geodesic distance, i.e. a point on the limb's axis. */
+Eigen::Vector3d
+ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, double a, double band)
+{
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v)
+    if (std::abs (distance[static_cast<std::size_t> (v)] - a) < band) {
+      sum += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  if (count == 0)
+    return Eigen::Vector3d::Constant (std::numeric_limits<double>::quiet_NaN ());
+  return sum / count;
+}
 
 double
 geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b)

@@ -17,6 +17,11 @@ constexpr int kRH = static_cast<int> (Extremity::kRightHand);
 constexpr int kLF = static_cast<int> (Extremity::kLeftFoot);
 constexpr int kRF = static_cast<int> (Extremity::kRightFoot);
 
+/** Centroid of the nodes whose distance from a tip lies within band of a: the cross-section of
+  * a limb at that geodesic distance (NaN when there is none). */
+Eigen::Vector3d
+ringCentroid (const BodyGraph& graph, const std::vector<double>& distance, double a, double band);
+
 /** Geodesic distance between nodes a and b from their two distance fields (the mean of both ways). */
 double
 geodesicBetween (const std::vector<double>& from_a, const std::vector<double>& from_b, int a, int b);

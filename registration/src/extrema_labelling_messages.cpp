@@ -93,6 +93,16 @@ headAndFeetAcceptedMessage (int strong_candidates, double fit, double feet_ratio
 }
 
 std::string
+handsJoinedMessage (double fit, double separation, double side_confidence)
+{
+  std::ostringstream s;
+  s << "hands joined: left_hand and right_hand labelled at one point (one hand candidate where two forearms "
+    << "meet, " << separation << " of the body length apart across the body; the five fit at " << fit
+    << " without the hands' own distance, feet side confidence " << side_confidence << ")";
+  return s.str ();
+}
+
+std::string
 embeddingCheckMessage (double other_error, double grouping_error)
 {
   std::ostringstream s;

@@ -50,6 +50,10 @@ partialAcceptedMessage (bool three, const std::string& missing_names, const std:
 std::string
 headAndFeetAcceptedMessage (int strong_candidates, double fit, double feet_ratio, double next);
 
+/** Both hands labelled at one point (two forearms meet at the lone hand of four). */
+std::string
+handsJoinedMessage (double fit, double separation, double side_confidence);
+
 /** Five labelled, but the paper's embedding fit takes a hand for a foot. */
 std::string
 embeddingCheckMessage (double other_error, double grouping_error);

@@ -385,6 +385,151 @@ labelFour (const LabellingProblem& p, const FiveFit& five, const SubsetFit& four
   return false;
 }
 
+/** Geodesic distances from a hand's tip, as fractions of the head-foot length, between which the
+  * forearms of joined hands are looked for (about 14 to 31 cm on a 1.7 m body: past the wrists,
+  * short of the elbows), in steps of kForearmStep. */
+constexpr double kForearmFrom = 0.08, kForearmTo = 0.18, kForearmStep = 0.02;
+
+/** Two forearms, side by side, are at least this fraction of the head-foot length apart (about
+  * 5 cm: a forearm's width). */
+constexpr double kForearmSeparation = 0.03;
+
+/** Whether two forearms leave the tip of `field` at the geodesic distance a: the nodes at that
+  * distance form exactly two pieces that each hold at least a quarter of them (one hand has one
+  * forearm there), on either side of the body (across, the lateral axis from the two hips) and at
+  * least a forearm's width apart across it. separation: that distance as a fraction of length. */
+bool
+twoForearmsAt (const BodyGraph& graph, const std::vector<double>& field, const Eigen::Vector3d& hip_a,
+               const Eigen::Vector3d& hip_b, const Eigen::Vector3d& head, double length, double a, double& separation)
+{
+  separation = 0.0;
+  const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
+  const int n = graph.size ();
+  std::vector<int> piece (static_cast<std::size_t> (n), -2);  // -2: off the band, -1: not yet reached
+  int in_band = 0;
+  for (int v = 0; v < n; ++v)
+    if (std::abs (field[static_cast<std::size_t> (v)] - a) < band) {
+      piece[static_cast<std::size_t> (v)] = -1;
+      ++in_band;
+    }
+  std::vector<Eigen::Vector3d> centroid;
+  std::vector<int> size;
+  std::vector<int> stack;
+  for (int s = 0; s < n; ++s) {
+    if (piece[static_cast<std::size_t> (s)] != -1)
+      continue;
+    const int id = static_cast<int> (size.size ());
+    size.push_back (0);
+    centroid.push_back (Eigen::Vector3d::Zero ());
+    piece[static_cast<std::size_t> (s)] = id;
+    stack.assign (1, s);
+    while (!stack.empty ()) {
+      const int v = stack.back ();
+      stack.pop_back ();
+      ++size.back ();
+      centroid.back () += graph.nodes.row (v).transpose ();
+      for (int e = graph.offsets[static_cast<std::size_t> (v)]; e < graph.offsets[static_cast<std::size_t> (v) + 1]; ++e) {
+        const int u = graph.targets[static_cast<std::size_t> (e)];
+        if (piece[static_cast<std::size_t> (u)] == -1) {
+          piece[static_cast<std::size_t> (u)] = id;
+          stack.push_back (u);
+        }
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> forearm;
+  for (std::size_t i = 0; i < size.size (); ++i)
+    if (4 * size[i] >= in_band)
+      forearm.push_back (centroid[i] / size[i]);
+  if (forearm.size () != 2 || !hip_a.allFinite () || !hip_b.allFinite ())
+    return false;
+  const Eigen::Vector3d mid_hips = 0.5 * (hip_a + hip_b);
+  const Eigen::Vector3d up = (head - mid_hips).normalized ();
+  Eigen::Vector3d across = hip_a - hip_b;
+  across -= across.dot (up) * up;
+  if (!(across.norm () > 0.0))
+    return false;
+  across.normalize ();
+  const double side_0 = (forearm[0] - mid_hips).dot (across), side_1 = (forearm[1] - mid_hips).dot (across);
+  separation = std::abs (side_0 - side_1) / length;
+  return side_0 * side_1 < 0.0 && separation >= kForearmSeparation;
+}
+
+/** Whether two forearms meet at the tip of `field` (twoForearmsAt at some distance between the
+  * wrists and the elbows: clasped hands may touch along the wrists). */
+bool
+twoForearmsMeet (const BodyGraph& graph, const std::vector<double>& field, const Eigen::Vector3d& hip_a,
+                 const Eigen::Vector3d& hip_b, const Eigen::Vector3d& head, double length, double& separation)
+{
+  for (double f = kForearmFrom; f <= kForearmTo + 1e-9; f += kForearmStep)
+    if (twoForearmsAt (graph, field, hip_a, hip_b, head, length, f * length, separation))
+      return true;
+  return false;
+}
+
+/** Both hands at the lone hand of four whose side alone is undecided, when two forearms meet at it
+  * (hands joined, e.g. clasped above the head: the two hand peaks are one). The hands' own distance
+  * is left out of the fit (contact only shortens it); the feet's side decides left and right, the
+  * hands' two variants being the same. \return true when accepted (in scan_body and result). */
+bool
+labelJoinedHands (const LabellingProblem& p, const SubsetFit& four, LabelledBody& scan_body, LabelledExtremities& result)
+{
+  const ExtremaParameters& parameters = p.parameters;
+  const BodyAnalysis& scan = p.scan;
+  std::array<int, kNumExtremities> label = four.pick;
+  if ((label[kLH] < 0) == (label[kRH] < 0) || label[kH] < 0 || label[kLF] < 0 || label[kRF] < 0)
+    return false;
+  const int hand = label[kLH] >= 0 ? label[kLH] : label[kRH];
+  label[kLH] = label[kRH] = hand;
+  LabelledBody body;
+  fillLabelled (scan, p.toCandidates (label), body);
+  const double length = headToFeetLength (body);
+  const double band = std::max (1.5 * scan.graph.voxel_size, 0.02 * length);
+  const Eigen::Vector3d hip_a = ringCentroid (scan.graph, body.distance[kLF], 0.42 * length, band);
+  const Eigen::Vector3d hip_b = ringCentroid (scan.graph, body.distance[kRF], 0.42 * length, band);
+  double separation = 0.0;
+  if (!(length > 0.0) || !twoForearmsMeet (scan.graph, body.distance[kLH], hip_a, hip_b,
+                                           scan.graph.nodes.row (body.node[kH]).transpose (), length, separation))
+    return false;
+  double scale;
+  const double fit = subsetMismatch (p.gt, p.gs, label, p.min_scale, p.max_scale, scale, true);
+  if (!(fit <= parameters.max_partial_geodesic_error))
+    return false;
+  computeSides (scan.graph, body);
+  const double tf = p.template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& variant_label, int variant) {
+    if (variant & 1)
+      return -std::numeric_limits<double>::infinity ();  // the hands swapped are the same labelling
+    double s;
+    const double geo = subsetMismatch (p.gt, p.gs, variant_label, p.min_scale, p.max_scale, s, true);
+    return ((variant & 2) ? -tf : tf) * body.foot_side - (geo - fit) / kSideGeodesicWeight;
+  });
+  if (sides.confidence < parameters.min_partial_side_confidence)
+    return false;
+  result = LabelledExtremities ();
+  scan_body = LabelledBody ();
+  fillLabelled (scan, p.toCandidates (label), scan_body);
+  refineHead (scan.graph, scan_body, &p.template_body);
+  fillEmbedding (scan, scan_body);
+  computeSides (scan.graph, scan_body);
+  scan_body.eccentricity = scan.eccentricity;
+  result.geodesic_error = subsetMismatch (p.gt, p.gs, label, p.min_scale, p.max_scale, scale, true);
+  result.scale = scale;
+  result.shortfall = extremityShortfalls (p.gt, p.gs, four.pick, p.min_scale, p.max_scale);
+  const double hand_shortfall = std::isnan (result.shortfall[kLH]) ? result.shortfall[kRH] : result.shortfall[kLH];
+  result.shortfall[kLH] = result.shortfall[kRH] = hand_shortfall;
+  result.side_confidence = sides.confidence;
+  result.side_gap = sides.gap;
+  result.confidence =
+      labellingConfidence (result.geodesic_error, four.best, four.second, parameters.max_partial_geodesic_error, sides.confidence);
+  fillExtremityResults (p, scan_body, scale, result);
+  result.message = handsJoinedMessage (result.geodesic_error, separation, sides.confidence);
+  result.hands_joined = true;
+  result.complete = true;
+  result.accepted = true;
+  return true;
+}
+
 /** The head and both feet (both hands missing), under their gates (fit of the head-foot distances,
   * a head's tip area, margin over another head or pair of feet). \return true when accepted. */
 bool
@@ -457,6 +602,10 @@ labelWithMissing (const LabellingProblem& p, const FiveFit& five, LabelledBody& 
   UndecidedPartial undecided;
   if (four_fits && parameters.allow_one_missing &&
       labelFour (p, five, four, scan_body, result, report.partial_reason, undecided))
+    return;
+  // A lone hand whose side alone is undecided may be both hands, joined.
+  if (undecided.set && undecided.result.missing.size () == 1 && parameters.allow_joined_hands &&
+      labelJoinedHands (p, four, scan_body, result))
     return;
   // Three fit clutter too easily: only with three or four strong candidates and no four fitting.
   const bool few = !four_fits && (p.m == 3 || p.m == 4);

@@ -97,13 +97,13 @@ matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, doubl
   * missing) over its present pairs, with the best scale in range; no allocation. */
 double
 subsetMismatch (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                double min_scale, double max_scale, double& scale)
+                double min_scale, double max_scale, double& scale, bool hands_joined)
 {
   double tt = 0.0, ts = 0.0, sum_t = 0.0;
   for (int i = 0; i < kNumExtremities; ++i)
     for (int j = i + 1; j < kNumExtremities; ++j) {
       const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
-      if (a < 0 || b < 0)
+      if (a < 0 || b < 0 || (hands_joined && i == kLH && j == kRH))
         continue;
       tt += gt (i, j) * gt (i, j);
       ts += gt (i, j) * gs (a, b);
@@ -115,7 +115,7 @@ subsetMismatch (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std:
   for (int i = 0; i < kNumExtremities; ++i)
     for (int j = i + 1; j < kNumExtremities; ++j) {
       const int a = pick[static_cast<std::size_t> (i)], b = pick[static_cast<std::size_t> (j)];
-      if (a >= 0 && b >= 0)
+      if (a >= 0 && b >= 0 && !(hands_joined && i == kLH && j == kRH))
         err += std::abs (scale * gt (i, j) - gs (a, b));
     }
   return sum_t > 0.0 ? err / (scale * sum_t) : std::numeric_limits<double>::infinity ();

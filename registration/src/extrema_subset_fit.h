@@ -33,10 +33,11 @@ matrixMismatch (const Eigen::MatrixXd& templ, const Eigen::MatrixXd& scan, doubl
                 double& scale);
 
 /** As matrixMismatch over the present pairs of a labelling of some extremities (pick: usable index
-  * per label, -1 = missing); no allocation. */
+  * per label, -1 = missing); no allocation. hands_joined: both hands at one candidate, their own
+  * pair left out (contact only shortens a geodesic). */
 double
 subsetMismatch (const Eigen::MatrixXd& gt, const Eigen::MatrixXd& gs, const std::array<int, kNumExtremities>& pick,
-                double min_scale, double max_scale, double& scale);
+                double min_scale, double max_scale, double& scale, bool hands_joined = false);
 
 /** Surface around each usable candidate's tip, as LabelledBody::tip_area, for a body of head-foot
   * length `length`. */

@@ -120,6 +120,10 @@ struct ExtremaParameters
   /** The head-and-feet labelling must fit at least this much better than the best one with another
     * head or another pair of feet (as min_partial_margin). */
   double min_two_missing_margin = 0.02;
+  /** When four with one hand missing are refused for the lone hand's side alone, label both hands
+    * at it if two forearms meet there (hands joined; LabelledExtremities::hands_joined), under the
+    * partial gates (fit without the hands' own distance, the feet's side). false = refuse. */
+  bool allow_joined_hands = true;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
   /** A body with fewer than four strong candidates is analysed once more on a graph of this many
@@ -181,6 +185,9 @@ struct LabelledExtremities
   double embedding_error = std::numeric_limits<double>::quiet_NaN ();
   double embedding_other_error = std::numeric_limits<double>::quiet_NaN ();  ///< see embedding_error
   bool complete = false;             ///< all five found and accepted
+  /** Both hands labelled at one scan point: the hands are joined (two forearms meet at one tip,
+    * e.g. hands clasped above the head); left_hand and right_hand have the same index. */
+  bool hands_joined = false;
   /** Correspondences are returned: complete, or a partial labelling with exactly one extremity
     * missing (ExtremaParameters::allow_one_missing; its index is -1 and it is in missing), or the
     * head and feet with both hands missing (ExtremaParameters::allow_two_missing). */
