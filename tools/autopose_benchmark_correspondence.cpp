@@ -97,6 +97,9 @@ printHelp (const char* name)
   print_info (")\n");
   print_info ("     -hidden     = also the hidden-extremity sets: each preset with one extremity cut out (the points\n"
               "                   within 12, 18, 25 %% of height of its tip), 35 scans each\n");
+  print_info ("     -hard       = also every simulated condition on issue 19's presets (PoseableTemplate::hardPresetNames:\n"
+              "                   raised limbs, joined hands, folded legs, kneeling, one-camera occlusion), in rows of their own\n");
+  print_info ("     -no_joined_hands = refuse joined hands (ExtremaParameters::allow_joined_hands off)\n");
   print_info ("     -max_truncation t = the truncated-limb threshold (default: ");
   print_value ("0.10");
   print_info ("; 0 = off)\n");
@@ -216,10 +219,11 @@ evaluate (const ExtremaMatcher& m, bool ok, const std::vector<ExtremaPair>& pair
     r.right = r.right && err (e, e) <= 0.05 * height;
   }
   // Each labelled hand and foot nearer its own truth than the other side's (a partial labelling's
-  // single hand or foot included).
+  // single hand or foot included). Joined hands share one point, which cannot be nearer both
+  // truths: they are right when each lies within 5 % of its own truth (above).
   r.sides_right = true;
   for (const auto& pair : {std::make_pair (1, 2), std::make_pair (2, 1), std::make_pair (3, 4), std::make_pair (4, 3)})
-    if (labelled (pair.first))
+    if (labelled (pair.first) && !(se.hands_joined && pair.first <= 2))
       r.sides_right = r.sides_right && err (pair.first, pair.first) < err (pair.first, pair.second);
   r.right = r.right && r.sides_right;
   r.all_five = r.right && !r.partial;
@@ -325,7 +329,7 @@ main (int argc, char** argv)
   }
   static const autopose::CommandLineOptions command_line{
       {"-contact", "-data", "-dump", "-max_edge", "-max_truncation", "-min_persistence", "-min_strength", "-nodes", "-only", "-out", "-partial_error", "-partial_margin", "-partial_side", "-random", "-two_missing_error", "-two_missing_margin", "-refine", "-repeat", "-side", "-threads"},
-      {"-gps", "-hidden", "-finer_retry", "-no_partial", "-no_two_missing", "-quick", "-two_missing", "-v", "-vv"}};
+      {"-gps", "-hard", "-hidden", "-finer_retry", "-no_joined_hands", "-no_partial", "-no_two_missing", "-quick", "-two_missing", "-v", "-vv"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -355,6 +359,7 @@ main (int argc, char** argv)
   const bool quick = find_switch (argc, argv, "-quick");
   const bool gps = find_switch (argc, argv, "-gps");
   const bool hidden = find_switch (argc, argv, "-hidden");
+  const bool hard = find_switch (argc, argv, "-hard");
   const bool verbose = find_switch (argc, argv, "-v") || find_switch (argc, argv, "-vv");
   const bool verbose_all = find_switch (argc, argv, "-vv");
   autopose::registration::ExtremaParameters parameters;
@@ -369,6 +374,8 @@ main (int argc, char** argv)
     parameters.allow_two_missing = true;
   if (find_switch (argc, argv, "-no_two_missing"))
     parameters.allow_two_missing = false;
+  if (find_switch (argc, argv, "-no_joined_hands"))
+    parameters.allow_joined_hands = false;
   parse_argument (argc, argv, "-max_truncation", parameters.max_truncation);
   parse_argument (argc, argv, "-min_strength", parameters.min_labelled_strength);
   parse_argument (argc, argv, "-max_edge", parameters.graph.max_edge_factor);
@@ -510,16 +517,25 @@ main (int argc, char** argv)
         {"simulated three cameras, clean", "three", 0.0, false},
         {"simulated one camera, clean", "front", 0.0, false},
     };
-    for (const SimCondition& sc : sims) {
+    std::vector<std::pair<std::string, autopose::Pose>> hard_poses;
+    for (const auto& n : autopose::PoseableTemplate::hardPresetNames ())
+      hard_poses.emplace_back (n, pt.presetPose (n));
+    std::vector<SimCondition> runs = sims;
+    if (hard)
+      for (const SimCondition& sc : sims)
+        runs.push_back ({sc.name + ", issue 19 presets", sc.cameras, sc.sigma, sc.another});
+    for (std::size_t run = 0; run < runs.size (); ++run) {
+      const SimCondition& sc = runs[run];
+      const std::vector<std::pair<std::string, autopose::Pose>>& poses_of_run = run < sims.size () ? poses : hard_poses;
       if (!selected (sc.name))
         continue;
       Condition c;
       c.name = sc.name;
-      print_info ("  %s (%zu poses) ...\n", sc.name.c_str (), poses.size ());
+      print_info ("  %s (%zu poses) ...\n", sc.name.c_str (), poses_of_run.size ());
       const autopose::ShapeVariation shape =
           sc.another ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
-      for (std::size_t k = 0; k < poses.size (); ++k) {
-        const autopose::TriangleMesh posed = pt.posed (poses[k].second, shape);
+      for (std::size_t k = 0; k < poses_of_run.size (); ++k) {
+        const autopose::TriangleMesh posed = pt.posed (poses_of_run[k].second, shape);
         autopose::ScanOptions options;
         options.noise.sigma = sc.sigma;
         options.point_count = 20000;
@@ -531,7 +547,7 @@ main (int argc, char** argv)
           scan = autopose::simulateScan (posed, cameras, options);
         }
         catch (const autopose::InputError& e) {
-          print_warn ("    %s: %s\n", poses[k].first.c_str (), e.what ());
+          print_warn ("    %s: %s\n", poses_of_run[k].first.c_str (), e.what ());
           continue;
         }
         // Truth of each template sample on this scan: its location on the posed mesh, moved.
@@ -543,7 +559,7 @@ main (int argc, char** argv)
         std::vector<ExtremaPair> pairs;
         double ms, cpu;
         const bool ok = timedStage (repeat, [&] { return m.match (scan.points, gps ? &scan_embedding : nullptr, pairs); }, ms, cpu);
-        dumpCase (dump, sc.name, poses[k].first, ok, m, pairs);
+        dumpCase (dump, sc.name, poses_of_run[k].first, ok, m, pairs);
         c.cases.push_back (evaluate (m, ok, pairs, truth, scan.clean_points, rest_height * shape.height_scale, ms, samples.points, scan.points));
         c.cases.back ().cpu = cpu;
         if (verbose_all && ok) {
@@ -551,27 +567,27 @@ main (int argc, char** argv)
           const Eigen::Vector3d up = sb.up, fw = sb.forward, left = up.cross (fw);
           const Eigen::Vector3d off = (scan.clean_points.row (m.getScanExtremities ().index[0]) -
                                        truth.row (m.getTemplateExtremities ().index[0])).transpose ();
-          print_info ("    %s embedding fit %.3f other %.3f confidence %.3f\n", poses[k].first.c_str (),
+          print_info ("    %s embedding fit %.3f other %.3f confidence %.3f\n", poses_of_run[k].first.c_str (),
                       m.getScanExtremities ().embedding_error, m.getScanExtremities ().embedding_other_error,
                       m.getScanExtremities ().confidence);
           const double nearest_to_truth =
               (scan.clean_points.rowwise () - truth.row (m.getTemplateExtremities ().index[0])).rowwise ().norm ().minCoeff () /
               (rest_height * shape.height_scale);
           print_info ("    %s head error %.3f (nearest scan point to its truth %.3f), offset / height: up %+.3f forward %+.3f left %+.3f\n",
-                      poses[k].first.c_str (), c.cases.back ().label_error[0], nearest_to_truth,
+                      poses_of_run[k].first.c_str (), c.cases.back ().label_error[0], nearest_to_truth,
                       off.dot (up) / (rest_height * shape.height_scale), off.dot (fw) / (rest_height * shape.height_scale),
                       off.dot (left) / (rest_height * shape.height_scale));
         }
         if (verbose_all && ok) {
           const auto& sf = m.getScanExtremities ().shortfall;
           const auto hollow = tipHollowness (m);
-          print_info ("    %s hollow %.2f %.2f %.2f %.2f %.2f\n", poses[k].first.c_str (), hollow[0], hollow[1], hollow[2], hollow[3], hollow[4]);
-          print_info ("    %s shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n", poses[k].first.c_str (),
+          print_info ("    %s hollow %.2f %.2f %.2f %.2f %.2f\n", poses_of_run[k].first.c_str (), hollow[0], hollow[1], hollow[2], hollow[3], hollow[4]);
+          print_info ("    %s shortfall %.3f %.3f %.3f %.3f %.3f (label errors %.3f %.3f %.3f %.3f %.3f)\n", poses_of_run[k].first.c_str (),
                       sf[0], sf[1], sf[2], sf[3], sf[4], c.cases.back ().label_error[0], c.cases.back ().label_error[1],
                       c.cases.back ().label_error[2], c.cases.back ().label_error[3], c.cases.back ().label_error[4]);
         }
         if (verbose && (!c.cases.back ().all_five || verbose_all))
-          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms wall %.0f ms CPU %s\n", poses[k].first.c_str (), ok,
+          print_info ("    %s: accepted %d%s%s visible %d sides %d errors %.3f %.3f %.3f %.3f %.3f fit %+.3f %+.3f %+.3f %+.3f %+.3f cov %.2f %.2f %.2f %.2f %.2f geo %.3f side %.2f nodes %d stage %.0f ms wall %.0f ms CPU %s\n", poses_of_run[k].first.c_str (), ok,
                       c.cases.back ().partial ? " partial, missing " : "",
                       c.cases.back ().partial ? c.cases.back ().missing_names.c_str () : "",
                       c.cases.back ().visible, c.cases.back ().sides_right, c.cases.back ().label_error[0],
@@ -719,7 +735,8 @@ main (int argc, char** argv)
   f << "# Benchmark: extremity correspondences\n\n"
     << "Written by `autopose_benchmark_correspondence" << (quick ? " -quick" : "") << (gps ? " -gps" : "") << (hidden ? " -hidden" : "")
     << (repeat > 1 ? " -repeat " + std::to_string (repeat) : std::string ())
-    << (parameters.allow_two_missing ? "" : " -no_two_missing")
+    << (parameters.allow_two_missing ? "" : " -no_two_missing") << (hard ? " -hard" : "")
+    << (parameters.allow_joined_hands ? "" : " -no_joined_hands")
     << (parameters.threads > 1 ? " -threads " + std::to_string (parameters.threads) : std::string ())
     << "` (Release, this machine). Every scan gets a seeded rigid motion. \"all five within 5 %\": every labelled\n"
     << "extremity lies within 5 % of body height of its true position (left/right included). \"left/right right\": of all\n"

@@ -665,3 +665,57 @@ TEST (ExtremaPartial, HandIsNotTakenForAHiddenHead)
     EXPECT_NE (std::find (r.missing.begin (), r.missing.end (), Extremity::kHead), r.missing.end ()) << r.message;
   }
 }
+
+namespace {
+
+/** A complete scan of a pose of the poseable template (any preset name, including the hard ones). */
+Scan
+simulatePose (const std::string& preset, bool another_person, double sigma, const std::string& cameras, int seed)
+{
+  const TemplateSetup& s = setup ();
+  const autopose::ShapeVariation shape =
+      another_person ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
+  const autopose::TriangleMesh posed = s.pt.posed (s.pt.presetPose (preset), shape);
+  autopose::ScanOptions options;
+  options.point_count = 20000;
+  options.noise.sigma = sigma;
+  options.seed = static_cast<std::uint64_t> (seed);
+  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (seed + 100));
+  const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset (cameras, posed), options);
+  Scan out;
+  out.points = scan.points;
+  out.clean_points = scan.clean_points;
+  out.truth_of_sample = autopose::locationsToPoints (posed, s.samples.locations);
+  out.truth_of_sample = (out.truth_of_sample * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
+  out.height = s.height * shape.height_scale;
+  return out;
+}
+
+} // namespace
+
+// Hands joined above the head: the two hand peaks are one candidate between the shoulders, so four
+// are strong and the four with one hand "missing" cannot decide that hand's side. Two forearms meet
+// at that candidate: both hands are labelled there (hands_joined), each within 5 % of height of its
+// own truth, and the feet on their own sides.
+TEST (ExtremaPartial, JoinedHandsAreBothLabelledAtOnePoint)
+{
+  const TemplateSetup& s = setup ();
+  ExtremaMatcher m;
+  m.setParameters ({});
+  ASSERT_TRUE (m.setTemplate (s.samples.points, nullptr)) << m.getMessage ();
+  for (bool another : {false, true}) {
+    SCOPED_TRACE (another ? "another person" : "default template");
+    const Scan scan = simulatePose ("hands_joined_overhead", another, 0.0, "complete", 3);
+    std::vector<ExtremaPair> pairs;
+    const bool ok = m.match (scan.points, nullptr, pairs);
+    const auto& r = m.getScanExtremities ();
+    ASSERT_TRUE (ok) << r.message;
+    EXPECT_TRUE (r.hands_joined) << r.message;
+    EXPECT_TRUE (r.missing.empty ()) << r.message;
+    EXPECT_EQ (r.index[1], r.index[2]);
+    for (int e = 0; e < 5; ++e)
+      EXPECT_LT (error (m, scan, e, e), 0.05) << extremityName (e);
+    EXPECT_LT (error (m, scan, 3, 3), error (m, scan, 3, 4)) << "left_foot on the wrong side";
+    EXPECT_LT (error (m, scan, 4, 4), error (m, scan, 4, 3)) << "right_foot on the wrong side";
+  }
+}
