@@ -15,16 +15,6 @@ namespace autopose {
 
 namespace {
 
-double
-segmentDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
-{
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm ();
-  const double t = len2 > 0.0 ? std::min (1.0, std::max (0.0, (p - a).dot (ab) / len2)) : 0.0;
-  return (a + t * ab - p).norm ();
-}
-
-
 struct DualQuaternion
 {
   Eigen::Quaterniond real, dual;

@@ -25,7 +25,8 @@ const char* const kNames[kNumJoints] = {
     "right_hip", "right_knee", "right_ankle",
     "head_top", "left_hand_tip", "right_hand_tip", "left_toe", "right_toe"};
 
-// Distance from p to segment [a, b].
+} // namespace
+
 double
 segmentDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 {
@@ -34,7 +35,6 @@ segmentDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen
   const double t = len2 > 0.0 ? std::min (1.0, std::max (0.0, (p - a).dot (ab) / len2)) : 0.0;
   return (a + t * ab - p).norm ();
 }
-} // namespace
 
 int
 jointParent (int joint)

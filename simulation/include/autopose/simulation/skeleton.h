@@ -42,6 +42,10 @@ jointParent (int joint);
 int
 jointBoneChild (int joint);
 
+/** \brief Distance from p to the segment [a, b] (to a when a = b). */
+double
+segmentDistance (const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 /** \brief snake_case name of a joint ("left_elbow"). */
 const char*
 jointName (int joint);
