@@ -240,9 +240,10 @@ runBenchmark (int argc, char** argv)
       const double s = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
       char row[256];
       // A refusal must leave nothing (autopose_correspond writes its "# refused" report by design).
-      const bool left = code != 0 && fs::exists (output) && tool != "autopose_correspond";
+      const bool left = code != 0 && fs::exists (output);
+      const bool report = tool == "autopose_correspond";
       std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld | %s |", tool.c_str (), code, s, peak / 1024,
-                     code == 0 ? "-" : left ? "**yes**" : "no");
+                     code == 0 ? "-" : !left ? "no" : report ? "its '# refused' report, by design" : "**yes**");
       tool_rows.push_back (row);
       std::printf ("%s\n", row);
       std::fflush (stdout);
@@ -306,7 +307,21 @@ runBenchmark (int argc, char** argv)
           "missing folders, -truth missing, stale temporaries) assert exit code 1, a message naming the problem,\n"
           "no output file and no stray temporary for every refused run; `fuzz_readers_bounded` runs this fuzzer\n"
           "for 1 s per reader. They are registered like every test, so the sanitizer build (AUTOPOSE_SANITIZE=ON)\n"
-          "builds and runs them too.\n";
+          "builds and runs them too (the fuzzer then sets no address-space limit).\n"
+          "\n"
+          "## What this shows, and what it does not\n"
+          "\n"
+          "- Against issue 23's campaign: 27 crashes, 4 causes, are now refusals with a sentence (huge and\n"
+          "  negative counts, a header cut after `DATA `, huge options, huge coordinates); the 2M-point cloud\n"
+          "  costs autopose_gps 20 s and 187 MB instead of 48 s and 2.3 GB (it is voxel-down-sampled).\n"
+          "- The fuzzer found and the suite now covers: PCL 1.13's OBJ reader corrupting the heap on a cut `v`\n"
+          "  line, VTK 9.1 filling a cut legacy file's points with zeros, Assimp keeping a cut OFF file's\n"
+          "  first vertices.\n"
+          "- Silent garbage is counted against the loaders' guarantees only; a mutated number inside a\n"
+          "  well-formed file is read as that number.\n"
+          "- Multi-body scans: `findSeparateBodies` refuses two people standing apart (autopose_correspond\n"
+          "  uses it); two people touching, and a blob that is not a body, are for the pipeline's coverage\n"
+          "  rule, not measured here.\n";
     writeAll (out, md);
     std::printf ("Wrote %s\n", out.c_str ());
   }
