@@ -11,5 +11,6 @@ autopose_add_library(surface
     src/mesh_refinement.cpp
     src/control_mesh.cpp
     src/template_bundle.cpp
+    src/template_bundle_observer.cpp
   PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX
   PRIVATE_DEPS VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

@@ -3,9 +3,11 @@
 // in a child process (this binary with -child N) so that its peak memory is its own.
 // Prints a table and writes it as Markdown.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
+#include <autopose/common/progress.h>
 #include <autopose/features/spectral_embedding.h>
 #include <autopose/surface/mesh_sampling.h>
 
@@ -104,8 +106,9 @@ struct Row
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h")) {
     printHelp (argv[0]);
@@ -117,9 +120,9 @@ main (int argc, char** argv)
     return 1;
   }
   int repeat = 3;
-  parse_argument (argc, argv, "-repeat", repeat);
+  autopose::parseOption (argc, argv, "-repeat", repeat, 1, 100);
   int child_n = 0;
-  if (parse_argument (argc, argv, "-child", child_n) > 0) {
+  if (autopose::parseOption (argc, argv, "-child", child_n, 1, 1000000)) {
     try {
       return child (child_n, std::max (1, repeat));
     }
@@ -160,10 +163,10 @@ main (int argc, char** argv)
   getloadavg (load, 3);
 
   std::vector<Row> rows;
-  for (const int n : sizes) {
-    print_info ("Size ");
-    print_value ("%d", n);
-    print_info (" ...\n");
+  autopose::Progress progress ("autopose_benchmark_gps");
+  for (std::size_t k = 0; k < sizes.size (); ++k) {
+    const int n = sizes[k];
+    progress.stage (std::to_string (n) + " samples", static_cast<int> (k) + 1, static_cast<int> (sizes.size ()));
     const std::string cmd = std::string (exe) + " -child " + std::to_string (n) + " -repeat " + std::to_string (repeat);
     FILE* pipe = popen (cmd.c_str (), "r");
     Row r;
@@ -171,12 +174,14 @@ main (int argc, char** argv)
     if (!pipe || std::fscanf (pipe, "%lf %lf %lf %lf %lf %lf", &r.build, &r.solve, &r.cpu, &r.rss_before, &r.hwm, &r.lambda1) != 6) {
       if (pipe)
         pclose (pipe);
+      progress.finish ("failed");
       print_error ("The run with %d samples failed (see its message above).\n", n);
       return 1;
     }
     pclose (pipe);
     rows.push_back (r);
   }
+  progress.finish ("every size measured");
 
   std::ostringstream md;
   md << "# GPS embedding: time and memory\n\n"
@@ -234,4 +239,10 @@ main (int argc, char** argv)
   print_info ("Wrote ");
   print_value ("%s\n", out.c_str ());
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -7,6 +7,7 @@
 // simulated scan of the template then poses (autopose_simulate + autopose_pose). Prints a table
 // and writes it as Markdown (default doc/benchmark_surface.md).
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
@@ -305,8 +306,9 @@ printHelp (const char* name)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -329,7 +331,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-out", out);
   parse_argument (argc, argv, "-work", work);
   parse_argument (argc, argv, "-only", only);
-  parse_argument (argc, argv, "-faces", options.control_faces);
+  autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
   const bool pose = !find_switch (argc, argv, "-no_pose");
   if (options.control_faces < 8) {
     print_error ("-faces must be >= 8 (got %d).\n", options.control_faces);
@@ -408,4 +410,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

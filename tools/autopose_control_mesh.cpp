@@ -4,15 +4,19 @@
 // The template must look like a person to the posing's extremity detection (five extremities),
 // else nothing is built. -vis / -screenshot show the template, the control mesh as wire-frame and a cut-away of the tets.
 
+#include <autopose/common/text_io.h>
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/units.h>
 #include <autopose/registration/template_check.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/template_bundle.h>
+#include <autopose/surface/template_bundle_observer.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -121,8 +125,9 @@ cutAway (const autopose::TetrahedralMesh& tets)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 3 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -135,17 +140,16 @@ main (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  const std::string input = argv[1];
-  const std::string prefix = argv[2];
-  if (input.empty () || input[0] == '-' || prefix.empty () || prefix[0] == '-') {
-    print_error ("The first two arguments must be the template and the output prefix (got '%s', '%s').\n",
-                 input.c_str (), prefix.c_str ());
-    printHelp (argv[0]);
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (const std::string missing = autopose::missingArgumentsMessage (files, {"template", "prefix"}); !missing.empty ()) {
+    print_error ("%s\n", missing.c_str ());
     return 1;
   }
+  const std::string input = files[0];
+  const std::string prefix = files[1];
   autopose::TemplateBundleOptions options;
-  parse_argument (argc, argv, "-faces", options.control_faces);
-  parse_argument (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio);
+  autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
+  autopose::parseOption (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio, 1.1, 10.0);
   if (options.control_faces < 8) {
     print_error ("-faces must be at least 8 (got %d); the paper uses 1000.\n", options.control_faces);
     return 1;
@@ -157,6 +161,17 @@ main (int argc, char** argv)
   const bool vis = find_switch (argc, argv, "-vis");
   if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
     return 1;
+  // Every output before the build (its folder there, none an input), then written as a set.
+  const std::vector<std::string> outputs = {prefix + "_control.ply", prefix + "_tets.vtk", prefix + "_bundle.bin"};
+  if (input != "default")
+    if (const std::string why = autopose::checkInputFile (input, "The template"); !why.empty ()) {
+      print_error ("%s\n", why.c_str ());
+      return 1;
+    }
+  if (const std::string why = autopose::checkOutputPaths ({outputs[0], outputs[1], outputs[2], screenshot}, {input}); !why.empty ()) {
+    print_error ("%s\n", why.c_str ());
+    return 1;
+  }
 
   try {
     TicToc tt;
@@ -193,7 +208,11 @@ main (int argc, char** argv)
     print_highlight ("Building the control mesh (%d triangles), TetGen volume and weights ...\n",
                      options.control_faces);
     autopose::TemplateBundleTimings timings;
+    autopose::Progress progress ("bundle build");
+    const autopose::ScopedTemplateBundleObserver observe (
+        [&progress] (const std::string& step, int i, int n) { progress.stage (step, i, n); });
     const autopose::TemplateBundle bundle = autopose::buildTemplateBundle (mesh, options, &timings);
+    progress.finish ("bundle built");
     autopose::ControlMeshReport report;
     autopose::measureControlMesh (mesh, bundle.control_mesh, report);
     const autopose::TetrahedralQuality q = autopose::computeTetrahedralQuality (bundle.volume);
@@ -236,9 +255,13 @@ main (int argc, char** argv)
     print_value ("%.3f", timings.weights);
     print_info (" s\n");
 
-    autopose::saveMeshPLY (prefix + "_control.ply", bundle.control_mesh);
-    writeTets (prefix + "_tets.vtk", bundle.volume);
-    autopose::saveTemplateBundle (prefix + "_bundle.bin", bundle, autopose::templateBundleKey (mesh, options));
+    autopose::writeFilesAtomically (  // all three, or none
+        {{outputs[0], [&] (const std::string& temp) { autopose::saveMeshPLY (temp, bundle.control_mesh); return true; }},
+         {outputs[1], [&] (const std::string& temp) { writeTets (temp, bundle.volume); return true; }},
+         {outputs[2], [&] (const std::string& temp) {
+            autopose::saveTemplateBundle (temp, bundle, autopose::templateBundleKey (mesh, options));
+            return true;
+          }}});
     print_highlight ("Wrote ");
     print_value ("%s_control.ply %s_tets.vtk %s_bundle.bin", prefix.c_str (), prefix.c_str (), prefix.c_str ());
     print_info (" in ");
@@ -278,9 +301,12 @@ main (int argc, char** argv)
     print_error ("%s\n", e.what ());
     return 1;
   }
-  catch (const std::exception& e) {
-    print_error ("%s\n", e.what ());
-    return 1;
-  }
+  // Anything else (std::bad_alloc...): autopose::runToolMain says it in a sentence.
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

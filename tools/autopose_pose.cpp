@@ -1,14 +1,12 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole method of the paper, the
 // library's poseTemplate): parses, calls, reports.
+#include <autopose/common/tool_main.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
-#include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
 #include <autopose/common/text_io.h>
-#include <autopose/common/triangle_mesh.h>
-#include <autopose/common/units.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/registration/template_check.h>
@@ -21,12 +19,12 @@
 
 #include "display_check.h"
 #include "pose_tool_view.h"
+#include "troubleshooting.h"
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
-#include <vector>
 
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
@@ -116,11 +114,12 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   double k = o.flow.alignment_stiffness, fixed_scale = 0.0;
   int n = o.extrema.num_correspondences, samples = o.template_samples, max_points = static_cast<int> (o.max_scan_points);
   int rounds = o.flow.plastic_rounds, detail_rounds = o.detail.rounds, anchor_points = o.flow.cloud_neighbours;
-  parse_argument (argc, argv, "-k", k);
-  parse_argument (argc, argv, "-n", n);
-  parse_argument (argc, argv, "-rounds", rounds);
-  parse_argument (argc, argv, "-detail", detail_rounds);
-  parse_argument (argc, argv, "-anchor_points", anchor_points);
+  autopose::parseOption (argc, argv, "-k", k, 1e-3, 1e3);
+  autopose::parseOption (argc, argv, "-n", n, 5, 1000);
+  autopose::parseOption (argc, argv, "-rounds", rounds, 0, 20);
+  autopose::parseOption (argc, argv, "-detail", detail_rounds, 0, 20);
+  autopose::parseOption (argc, argv, "-anchor_points", anchor_points, 1, 64);
+  autopose::parseOption (argc, argv, "-scale", fixed_scale, 1e-3, 1e3);
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
     const int at = find_argument (argc, argv, "-scale") + 1;
@@ -128,24 +127,16 @@ parseArguments (int argc, char** argv, ToolArguments& a)
                  at < argc ? argv[at] : "");
     return false;
   }
-  parse_argument (argc, argv, "-samples", samples);
-  parse_argument (argc, argv, "-max_points", max_points);
+  autopose::parseOption (argc, argv, "-samples", samples, 1000, 200000);
+  autopose::parseOption (argc, argv, "-max_points", max_points, 1000, 200000);
   parse_argument (argc, argv, "-unit", a.unit_name);
   parse_argument (argc, argv, "-up", a.up);
   parse_argument (argc, argv, "-truth", a.truth_path);
   parse_argument (argc, argv, "-corr", a.corr_path);
   parse_argument (argc, argv, "-control", a.control_path);
   parse_argument (argc, argv, "-screenshot", a.screenshot);
-  try
-  {
-    if (!a.unit_name.empty ())
-      autopose::parseLengthUnit (a.unit_name);
-  }
-  catch (const std::exception& e)
-  {
-    print_error ("-unit: %s\n", e.what ());
+  if (!autopose::tools::knownUnitName (a.unit_name))
     return false;
-  }
   a.vis = find_switch (argc, argv, "-vis");
   a.no_cache = find_switch (argc, argv, "-no_cache");
   if (!autopose::tools::displayAvailable (a.vis || !a.screenshot.empty ()))
@@ -168,13 +159,18 @@ parseArguments (int argc, char** argv, ToolArguments& a)
       {"out.ply", &a.out_path}, {"-corr", &a.corr_path}, {"-control", &a.control_path}, {"-screenshot", &a.screenshot}};
   for (const auto& [name, output] : outputs)
   {
-    const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output);
-    if (!why.empty ())
-    {
-      print_error ("%s: %s\n", name, why.c_str ());
-      return false;
-    }
+    if (const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output); !why.empty ())
+      return print_error ("%s: %s\n", name, why.c_str ()), false;
   }
+  // Every input before the work (a missing -truth fails before out.ply is written); no output is an input.
+  for (const auto& [what, path] : {std::make_pair ("The template", a.template_path == "default" ? std::string () : a.template_path),
+                                   std::make_pair ("The scan", a.scan_path), std::make_pair ("The -truth mesh", a.truth_path)})
+    if (const std::string why = path.empty () ? std::string () : autopose::checkInputFile (path, what); !why.empty ())
+      return print_error ("%s\n", why.c_str ()), false;
+  if (const std::string why = autopose::checkOutputPaths ({a.out_path, a.corr_path, a.control_path, a.screenshot},
+                                                          {a.template_path, a.scan_path, a.truth_path});
+      !why.empty ())
+    return print_error ("%s\n", why.c_str ()), false;
   o.flow.alignment_stiffness = k;
   o.extrema.num_correspondences = n;
   o.template_samples = samples;
@@ -195,57 +191,24 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   return true;
 }
 
-/** Lengths for people: millimetres, or the scan's own units when they are unknown. */
-struct Lengths
-{
-  autopose::LengthUnit unit;
-  bool known = false;
-  double within = 0.0;       ///< the "within 10 mm" threshold in scan units
-  std::string within_label;
-
-  Lengths (const std::string& unit_name, double posed_height)
-  {
-    // The figures are distances in the scan's frame: -unit, or guessed from the posed template's
-    // height in that frame (a template in metres posed to a scan in millimetres reports millimetres).
-    unit = unit_name.empty () ? autopose::guessLengthUnit (posed_height) : autopose::parseLengthUnit (unit_name);
-    known = unit.name != "units";
-    // In unknown units 10 mm of a 1.7 m body: 0.6 % of the height.
-    within = known ? 10.0 / unit.to_millimetres : 0.0059 * posed_height;
-    within_label = known ? "within 10 mm" : "within 0.6 % of the height";
-  }
-  std::string
-  operator() (double x) const { return autopose::formatLength (x, unit); }
-};
-
 /** The posed template, and what -control and -corr ask for, each whole or not at all. */
 void
 writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
 {
-  autopose::saveMeshPLY (a.out_path, r.posed);
+  // As a set: all whole, or none (writeFilesAtomically).
+  std::vector<autopose::OutputWriter> outputs = {
+      {a.out_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed), true; }}};
   if (!a.control_path.empty ())
-    autopose::saveMeshPLY (a.control_path, r.posed_control);
+    outputs.emplace_back (a.control_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed_control), true; });
+  std::ostringstream out;
   if (!a.corr_path.empty ())
   {
-    std::ostringstream out;
     out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
     for (const auto& c : r.correspondences)
       out << r.samples->nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
-    autopose::saveTextFile (a.corr_path, out.str ());
+    outputs.emplace_back (a.corr_path, [&] (const std::string& temp) { return autopose::saveTextFile (temp, out.str ()), true; });
   }
-}
-
-/** The vertex error against -truth (empty when not given or of another vertex count). */
-Eigen::VectorXd
-vertexError (const std::string& truth_path, const autopose::TriangleMesh& posed)
-{
-  if (truth_path.empty ())
-    return Eigen::VectorXd ();
-  const autopose::TriangleMesh truth = autopose::loadMesh (truth_path);
-  if (truth.numVertices () == posed.numVertices ())
-    return (posed.vertices - truth.vertices).rowwise ().norm ();
-  print_warn ("  -truth %s has %ld vertices, the template %ld: no vertex error\n", truth_path.c_str (),
-              static_cast<long> (truth.numVertices ()), static_cast<long> (posed.numVertices ()));
-  return Eigen::VectorXd ();
+  autopose::writeFilesAtomically (outputs);
 }
 
 void
@@ -258,8 +221,9 @@ printStage (const char* name, double ms)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
   {
@@ -298,23 +262,19 @@ main (int argc, char** argv)
 
     print_highlight ("Posing ");
     print_info ("(%d template samples, %zu scan points) ...\n", a.options.template_samples, scan->size ());
-    pcl::visualization::PCLVisualizer::Ptr viewer;
-    if (a.vis)
-    {
-      autopose::tools::quietVtkWarnings ();
-      viewer.reset (new pcl::visualization::PCLVisualizer ("autopose_pose"));
-    }
+    pcl::visualization::PCLVisualizer::Ptr viewer = a.vis ? autopose::tools::newViewer () : nullptr;
     a.options.on_iteration = autopose::tools::flowProgress (viewer, scan, bundle);
     const reg::PoseResult r = reg::poseTemplate (bundle, *scan, a.options);
     if (static_cast<Eigen::Index> (r.scan_points_given) != r.scan.rows () && r.scan.rows () > 0)
       print_info ("  the scan has %zu points: voxel-down-sampled to %ld (-max_points %zu)\n", r.scan_points_given,
                   static_cast<long> (r.scan.rows ()), a.options.max_scan_points);
-    const Lengths length (a.unit_name, r.posed_height);
+    const autopose::tools::ReportLengths length (a.unit_name, r.posed_height);
     print_info ("%s", reg::poseReport (r, length).c_str ());
     if (r.status != reg::PoseStatus::posed)
     {
-      print_error ("\n%s Nothing written.%s\n", r.reason.c_str (),
-                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway." : "");
+      print_error ("\n%s Nothing written.%s See %s\n", r.reason.c_str (),
+                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway." : "",
+                   autopose::tools::troubleshootingSection (r.refusal));
       return 1;
     }
     if (!length.known)
@@ -337,7 +297,7 @@ main (int argc, char** argv)
     print_info ("(scan -> posed template, %ld points)\n  mean %s, 95th percentile %s, %s %s, inverted tets %d\n",
                 static_cast<long> (r.scan.rows ()), length (fit.mean).c_str (), length (fit.p95).c_str (),
                 length.within_label.c_str (), within_text, r.flow.inverted_tetrahedra);
-    const Eigen::VectorXd truth_error = vertexError (a.truth_path, r.posed);
+    const Eigen::VectorXd truth_error = autopose::tools::vertexError (a.truth_path, r.posed);
     std::string truth_text;
     if (truth_error.size () > 0)
     {
@@ -362,10 +322,12 @@ main (int argc, char** argv)
     print_error ("%s\n", e.what ());
     return 1;
   }
-  catch (const std::exception& e)
-  {
-    print_error ("Error: %s\n", e.what ());
-    return 1;
-  }
+  // Anything else (std::bad_alloc...): autopose::runToolMain says it in a sentence.
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }

@@ -1,3 +1,4 @@
+#include <autopose/common/coordinate_checks.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 
@@ -151,6 +152,7 @@ public:
 TriangleMesh
 loadWithVTK (const std::string& path)
 {
+  detail::requireSaneVTKCounts (path);
   // vtkPolyDataReader directly, not pcl::io::loadPolygonFileVTK: PCL's conversion crashes on the
   // partial poly data VTK returns for a truncated file, and VTK's errors come only as events.
   // ReadMeshSimple is called directly, outside VTK's pipeline, so that the exception leaves no
@@ -158,6 +160,8 @@ loadWithVTK (const std::string& path)
   vtkNew<VTKErrorObserver> errors;
   vtkNew<vtkPolyDataReader> reader;
   reader->AddObserver (vtkCommand::ErrorEvent, errors);
+  // VTK only warns on a points section cut short ("Possible mismatch of datasize") and fills it with zeros.
+  reader->AddObserver (vtkCommand::WarningEvent, errors);
   vtkNew<vtkPolyData> output;
   std::string why;
   bool failed = false;
@@ -168,8 +172,8 @@ loadWithVTK (const std::string& path)
     failed = true;
     why = abort.message;
     // VTK holds an extra reference on an observer while it executes; the exception skipped its
-    // release. Held now: ours (vtkNew) and the reader's; anything above that is the stale one.
-    if (errors->GetReferenceCount () > 2)
+    // release. Held now: ours (vtkNew) and the reader's two (error and warning); anything above is the stale one.
+    if (errors->GetReferenceCount () > 3)
       errors->UnRegister (nullptr);
   }
   vtkPolyData* poly = failed ? nullptr : output.GetPointer ();
@@ -312,9 +316,9 @@ loadVerticesWithVTK (const std::string& path)
 void
 requireCompletePLY (const std::string& path)
 {
-  const std::uintmax_t expected = minimumBinaryPLYSize (path);
+  const std::uintmax_t expected = minimumPLYSize (path);
   if (expected > 0 && fileSize (path) < expected)
-    throw FileError ("'" + path + "': truncated binary PLY (" + std::to_string (fileSize (path)) +
+    throw FileError ("'" + path + "': truncated PLY (" + std::to_string (fileSize (path)) +
                      " bytes, its header promises at least " + std::to_string (expected) + ")");
   // Assimp 5.2 crashes on a binary PLY cut inside its face list and silently keeps a partial
   // ASCII one; PCL's PLY parser reads the whole file and fails on both, so it checks first.
@@ -427,6 +431,8 @@ loadMesh (const std::string& path, const MeshLoadOptions& options)
   detail::requireReadableFile (path);
   if (ext == "ply")
     detail::requireCompletePLY (path);
+  if (ext == "off")
+    detail::requireCompleteOFF (path);
 
   TriangleMesh mesh = ext == "vtk" ? loadWithVTK (path) : loadWithAssimp (path, options.mesh_name);
   if (mesh.numFaces () == 0)
@@ -435,6 +441,7 @@ loadMesh (const std::string& path, const MeshLoadOptions& options)
   for (Eigen::Index i = 0; i < mesh.numVertices (); ++i)
     if (!mesh.vertices.row (i).allFinite ())
       throw FileError ("'" + path + "': vertex " + std::to_string (i) + " has a NaN or infinite coordinate");
+  requirePlausibleCoordinates (mesh.vertices, path);
   weldVertices (mesh, options.weld_tolerance);
   if (mesh.numFaces () == 0)
     throw FileError ("'" + path + "': every triangle is degenerate (collapsed by welding)");

@@ -1,8 +1,8 @@
 #include <autopose/common/exceptions.h>
-#include <autopose/common/progress.h>
 #include <autopose/surface/control_mesh.h>
 #include <autopose/surface/mean_value_coordinates.h>
 #include <autopose/surface/template_bundle.h>
+#include <autopose/surface/template_bundle_observer.h>
 
 #include <pcl/console/print.h>
 
@@ -238,18 +238,15 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
   control_options.min_triangle_quality = options.min_triangle_quality;
   control_options.presimplify_factor = options.presimplify_factor;
   control_options.verbose = options.verbose;
-  // Progress on stderr (a line per stage in a log), and each step's time on one line at the end.
-  Progress progress ("template bundle of " + std::to_string (template_mesh.numVertices ()) + " vertices", stderr,
-                     options.verbose ? Progress::Mode::automatic : Progress::Mode::quiet);
-  progress.stage ("control mesh", 1, 3);
+  notifyTemplateBundleStep ("control mesh", 1, 3);
   Clock::time_point start = Clock::now ();
   b.control_mesh = buildControlMesh (template_mesh, control_options);
   t.control_mesh = since (start);
-  progress.stage ("TetGen volume", 2, 3);
+  notifyTemplateBundleStep ("volume", 2, 3);
   start = Clock::now ();
   tetgen::tetrahedralize (b.control_mesh, options.volume, b.volume);
   t.volume = since (start);
-  progress.stage ("mean value coordinates", 3, 3);
+  notifyTemplateBundleStep ("mean value weights", 3, 3);
   start = Clock::now ();
   computeMeanValueWeights (b.control_mesh, template_mesh.vertices, b.weights);
   t.weights = since (start);
@@ -258,7 +255,8 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
                  "control mesh %ld triangles %.2f s, TetGen %ld tets %.2f s, mean value coordinates %.2f s",
                  static_cast<long> (b.control_mesh.numFaces ()), t.control_mesh,
                  static_cast<long> (b.volume.numTetrahedra ()), t.volume, t.weights);
-  progress.finish (summary);
+  if (options.verbose)
+    PCL_INFO ("[autopose::buildTemplateBundle] %s\n", summary);
   t.from_cache = false;
   return b;
 }

@@ -8,6 +8,9 @@ autopose_add_test(test_extrema_correspondence SOURCES test_extrema_correspondenc
   DEPS autopose_registration autopose_common TIMEOUT 120)
 # -- posing --
 autopose_add_test(test_gradient_flow SOURCES test_gradient_flow.cpp DEPS autopose_registration autopose_common TIMEOUT 120)
+# Its public counterpart: the default template posed by the simulator, ground-truth pairs.
+autopose_add_test(test_gradient_flow_simulated SOURCES test_gradient_flow_simulated.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 autopose_add_test(test_correspondence_tool SOURCES test_correspondence_tool.cpp TIMEOUT 300)
 if(TARGET autopose_correspond)
   add_dependencies(test_correspondence_tool autopose_correspond)
@@ -15,8 +18,8 @@ endif()
 if(TARGET autopose_simulate)
   add_dependencies(test_correspondence_tool autopose_simulate)  # the partial-labelling scan
 endif()
-# The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> GPS -> extrema correspondences ->
-# rejector -> gradient flow), built and run on ama_bouncing's partial cloud.
+# The doc/example program (VoxelGrid, StatisticalOutlierRemoval -> poseTemplate), built and run on
+# ama_bouncing's partial cloud.
 add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
 target_link_libraries(pose_example PRIVATE autopose_registration autopose_features autopose_surface autopose_common pcl_filters autopose_build_flags)
 autopose_add_data_test(test_pose_example FILES ama_bouncing/source.obj ama_bouncing/target_pc.obj TIMEOUT 120
@@ -33,6 +36,14 @@ if(TARGET autopose_pose)
     -DTEMPLATE=${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj -DSCAN=${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_out.ply -DPNG=${CMAKE_BINARY_DIR}/pose_tool_out.png
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
+endif()
+# Their public stand-in: the main job through the tools and doc/example on the default template and
+# a simulated scan (check_pose_simulated.cmake; needs a display, as test_pose_tool_screenshot).
+if(TARGET autopose_pose AND TARGET autopose_simulate AND TARGET autopose_template)
+  add_test(NAME test_pose_tool_simulated COMMAND ${CMAKE_COMMAND} -DTEMPLATE_TOOL=$<TARGET_FILE:autopose_template>
+    -DSIMULATE=$<TARGET_FILE:autopose_simulate> -DTOOL=$<TARGET_FILE:autopose_pose> -DEXAMPLE=$<TARGET_FILE:pose_example>
+    -DDIR=${CMAKE_BINARY_DIR}/test_scratch/pose_tool_simulated -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_simulated.cmake)
+  set_tests_properties(test_pose_tool_simulated PROPERTIES TIMEOUT 300)
 endif()
 autopose_add_test(test_extrema_default_template SOURCES test_extrema_default_template.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
@@ -141,11 +152,11 @@ endif()
 autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
 # -- posing: autopose_pose and autopose_benchmark_pose write the same posed template for the same case --
 if(TARGET autopose_pose AND TARGET autopose_benchmark_pose)
-  add_test(NAME test_pose_tool_benchmark_identical COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose>
-    -DBENCHMARK=$<TARGET_FILE:autopose_benchmark_pose> -DDATA=${AUTOPOSE_DATA_DIR}
-    -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
-  set_tests_properties(test_pose_tool_benchmark_identical PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  autopose_add_data_test(test_pose_tool_benchmark_identical FILES ama_bouncing/source.obj ama_bouncing/target_mesh.obj
+    TIMEOUT 300 COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose> -DBENCHMARK=$<TARGET_FILE:autopose_benchmark_pose>
+    -DDATA=${AUTOPOSE_DATA_DIR} -DDIR=${CMAKE_BINARY_DIR}/pose_tool_benchmark_identical
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_benchmark_identity.cmake)
 endif()
-# -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules) --
+# -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules; poses five times) --
 autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
-  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 240)
