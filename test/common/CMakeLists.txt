@@ -75,7 +75,8 @@ if(TARGET autopose_template)
   file(WRITE ${_out}/genus_one_ring.obj "${_ring}")
   autopose_tool_test(tool_template_rejects_generated_pieces fail "two_pieces.obj.*2 connected components"
     $<TARGET_FILE:autopose_template> -i ${_out}/two_pieces.obj ${_out}/rejected_generated.ply)
-  autopose_tool_test(tool_template_generated_genus_warning 0 "genus 1"
+  # A closed genus-1 ring passes the mesh checks (genus reported) but is no person (issue 21).
+  autopose_tool_test(tool_template_generated_genus_warning fail "genus 1.*does not look like a person"
     $<TARGET_FILE:autopose_template> -i ${_out}/genus_one_ring.obj ${_out}/genus1_generated.ply)
   autopose_tool_test(tool_template_missing_input fail "no such file"
     $<TARGET_FILE:autopose_template> -i ${_out}/does_not_exist.obj ${_out}/x.ply)
