@@ -7,8 +7,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
-#include <autopose/registration/extremity_scale.h>
-#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/motion_retargeting.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -34,7 +33,6 @@
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
-using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
 
 namespace {
 
@@ -121,21 +119,17 @@ struct Labelling
   pcl::CorrespondencesPtr corr{new pcl::Correspondences};
   std::vector<pcl::CorrespondencesConstPtr> variants;
   std::vector<int> masks;
-  double scale = 0.0;
   autopose::registration::LabelledExtremities scan_tips, template_tips;
 };
 
+/** est: one estimator for every scan, its source set once, so that the template is analysed once. */
 Labelling
-label (const autopose::MeshSamples& samples, const Cloud::Ptr& source, const Cloud::Ptr& scan)
+label (Estimation& est, const Cloud::Ptr& scan)
 {
   Labelling l;
-  Estimation est;
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (source);
   est.setInputTarget (scan);
   est.determineCorrespondences (*l.corr);
   l.message = est.getMessage ();
-  l.scale = autopose::registration::extremityScale (est.getMatcher ());
   l.scan_tips = est.getTargetExtremities ();
   l.template_tips = est.getSourceExtremities ();
   est.determineSideHypotheses (l.variants, l.masks, 0.0);
@@ -192,35 +186,19 @@ trunkTurn (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& tr
   return Eigen::AngleAxisd (Eigen::Matrix3d (t.topLeftCorner<3, 3> ())).angle () * 180.0 / M_PI;
 }
 
-/** The posing as autopose_pose runs it; the outcome against the truth. */
+/** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
+  * outcome against the truth. */
 void
-pose (const std::shared_ptr<const autopose::TemplateBundle>& shared, const Cloud::Ptr& source, const Scan& s,
-      const Labelling& l, const std::vector<int>& dom, const autopose::TemplateExtremities& tips, Result& r)
+pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<int>& dom,
+      const autopose::TemplateExtremities& tips, Result& r)
 {
-  Registration reg;
-  reg.setTemplateBundle (shared);
-  reg.setInputSource (source);
-  reg.setInputTarget (s.cloud);
-  reg.setCorrespondences (l.corr);
-  autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-  gp.estimate_scale = true;
-  gp.pre_alignment_scale = l.scale;
-  reg.setParameters (gp);
-  if (l.variants.size () > 1)
-    reg.setCorrespondenceHypotheses (l.variants, l.masks);
-  Cloud out;
-  reg.align (out);
-  if (out.empty ()) {
+  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud);
+  if (result.status != autopose::registration::PoseStatus::posed) {
     r.outcome = Outcome::refused;
-    r.why = "align failed: " + reg.getErrorMessage ();
+    r.why = result.reason;
     return;
   }
-  if (reg.getUnplacedLimbTips ().rows () > 0) {  // autopose_pose refuses these (doc/posing.md)
-    r.outcome = Outcome::refused;
-    r.why = "a missing limb with data not placed";
-    return;
-  }
-  const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
+  const autopose::TriangleMesh& posed = result.posed;
   r.vertex_mm = 1000.0 * (posed.vertices - s.truth.vertices).rowwise ().norm ().mean ();
   const double turn = trunkTurn (posed, s.truth, dom);
   // Mirrored: both tips of a pair nearer the other side's truth than their own, and off their
@@ -434,6 +412,9 @@ main (int argc, char** argv)
         autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
     const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
     const Cloud::Ptr source = autopose::pointsToCloud (samples.points);
+    Estimation estimation;  // library defaults, as poseTemplate's; the template analysed once
+    estimation.setSourceLocations (samples.locations);
+    estimation.setInputSource (source);
 
     // The cases: clip frames (shape cycled along the labelled frames), then the presets.
     std::vector<std::unique_ptr<autopose::MotionClip>> clips;
@@ -476,7 +457,7 @@ main (int argc, char** argv)
       Result lr;
       lr.c = p.c;
       auto t0 = clock::now ();
-      const Labelling l = label (samples, source, s.cloud);
+      const Labelling l = label (estimation, s.cloud);
       lr.ms = ms (t0);
       if (!l.accepted) {
         lr.outcome = Outcome::refused;
@@ -494,13 +475,8 @@ main (int argc, char** argv)
         Result pr;
         pr.c = p.c;
         t0 = clock::now ();
-        if (!l.accepted) {
-          pr.outcome = Outcome::refused;
-          pr.why = l.message;
-        }
-        else
-          pose (bundle, source, s, l, dom, poseable.extremities (), pr);
-        pr.ms = lr.ms + ms (t0);
+        pose (*bundle, s, dom, poseable.extremities (), pr);
+        pr.ms = ms (t0);
         posed.push_back (pr);
         ++done_pose;
         print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
@@ -529,11 +505,11 @@ main (int argc, char** argv)
        << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
        << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
        << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n" << wrongList (labelled)
-       << "\n## Posing (the library's `NonRigidGradientFlowRegistration`, as `autopose_pose` and `autopose_benchmark_pose` run it)\n\n"
+       << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
        << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
-       << "mirrored (both hands or both feet nearer the other side's truth). Refused: the labelling refused, the flow failed, or\n"
-       << "a missing limb with scan data left unplaced (autopose_pose refuses it). Median vertex error over the posed cases;\n"
-       << "time per case, labelling included.\n\n"
+       << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
+       << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
+       << "poseTemplate call (labelling included).\n\n"
        << (posed.empty () ? std::string ("(not run)\n") : table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" + wrongList (posed));
     std::ofstream out (out_path);
     out << md.str ();

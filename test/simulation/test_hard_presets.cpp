@@ -44,15 +44,36 @@ penetrationDepth (const TriangleMesh& m, const std::vector<int>& dom, const std:
   auto in = [&] (Eigen::Index v, const std::vector<int>& set) {
     return std::find (set.begin (), set.end (), dom[static_cast<std::size_t> (v)]) != set.end ();
   };
+  // Only b's triangles near a's bounding box and a's vertices near b's can meet: 6 cm margin = the 3 cm
+  // centroid distance plus a triangle's size.
+  Eigen::Vector3d lo_a = Eigen::Vector3d::Constant (1e9), hi_a = -lo_a, lo_b = lo_a, hi_b = -lo_a;
+  for (Eigen::Index v = 0; v < m.numVertices (); ++v) {
+    const Eigen::Vector3d p = m.vertices.row (v);
+    if (in (v, a)) {
+      lo_a = lo_a.cwiseMin (p);
+      hi_a = hi_a.cwiseMax (p);
+    }
+    if (in (v, b)) {
+      lo_b = lo_b.cwiseMin (p);
+      hi_b = hi_b.cwiseMax (p);
+    }
+  }
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant (0.06);
+  auto inside = [] (const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    return (p.array () >= lo.array ()).all () && (p.array () <= hi.array ()).all ();
+  };
   std::vector<Eigen::Index> faces;
   for (Eigen::Index f = 0; f < m.numFaces (); ++f)
-    if (in (m.faces (f, 0), b) && in (m.faces (f, 1), b) && in (m.faces (f, 2), b))
+    if (in (m.faces (f, 0), b) && in (m.faces (f, 1), b) && in (m.faces (f, 2), b) &&
+        inside (m.vertices.row (m.faces (f, 0)).transpose (), lo_a - margin, hi_a + margin))
       faces.push_back (f);
   double deepest = 0.0;
-  for (Eigen::Index v = 0; v < m.numVertices (); ++v) {
+  for (Eigen::Index v = 0; v < m.numVertices () && !faces.empty (); ++v) {
     if (!in (v, a))
       continue;
     const Eigen::Vector3d p = m.vertices.row (v);
+    if (!inside (p, lo_b - margin, hi_b + margin))
+      continue;
     double best = 1e9;
     Eigen::Index nearest = -1;
     for (Eigen::Index f : faces) {
