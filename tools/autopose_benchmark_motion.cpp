@@ -241,6 +241,7 @@ printHelp (const char* name)
   print_info ("     -pose_conditions list = conditions of the posing part (default: as -conditions)\n");
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
+  print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
   print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
   print_info ("     -h                  = this help\n");
 }
@@ -334,6 +335,47 @@ table (const std::vector<Result>& results, const std::vector<const Condition*>& 
   return md.str ();
 }
 
+/** The targets against the CMU clips and the held-out clip (and the presets). */
+std::string
+summary (const std::vector<Result>& results, bool posing)
+{
+  struct Share { int n = 0, wrong = 0, refused = 0; std::vector<double> vertex; };
+  auto collect = [&] (const std::function<bool (const Case&)>& in_class, const std::vector<std::string>& conds) {
+    Share s;
+    for (const Result& r : results)
+      if (in_class (r.c) && std::find (conds.begin (), conds.end (), r.c.condition->name) != conds.end ()) {
+        ++s.n;
+        s.wrong += r.outcome == Outcome::wrong;
+        s.refused += r.outcome == Outcome::refused;
+        if (r.outcome != Outcome::refused)
+          s.vertex.push_back (r.vertex_mm);
+      }
+    return s;
+  };
+  auto pc = [] (int k, int n) { return n > 0 ? fmt (100.0 * k / n, 1) + " % (" + std::to_string (k) + "/" + std::to_string (n) + ")" : std::string ("-"); };
+  const std::vector<std::pair<std::string, std::function<bool (const Case&)>>> classes = {
+      {"CMU 01_01 + 01_03", [] (const Case& c) { return c.group == "01_01.bvh" || c.group == "01_03.bvh"; }},
+      {"Boxing_Toes (held out)", [] (const Case& c) { return c.group == kHeldOut; }},
+      {"presets", [] (const Case& c) { return c.frame < 0; }}};
+  std::ostringstream md;
+  md << "| target | CMU 01_01 + 01_03 | Boxing_Toes (held out) | presets |\n|---|---|---|---|\n";
+  auto line = [&] (const std::string& name, const std::function<std::string (const Share&)>& cell, const std::vector<std::string>& conds) {
+    md << "| " << name;
+    for (const auto& c : classes)
+      md << " | " << cell (collect (c.second, conds));
+    md << " |\n";
+  };
+  const std::vector<std::string> all = {"complete", "sigma8", "three", "front"};
+  line ("accepted wrong <= 1 % overall", [&] (const Share& s) { return pc (s.wrong, s.n); }, all);
+  line ("refused <= 5 %, complete (clean, sigma 8) and three cameras", [&] (const Share& s) { return pc (s.refused, s.n); }, {"complete", "sigma8", "three"});
+  line ("refused <= 20 %, one camera", [&] (const Share& s) { return pc (s.refused, s.n); }, {"front"});
+  if (posing) {
+    line ("median vertex <= 15 mm, complete (clean and sigma 8)", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"complete", "sigma8"});
+    line ("median vertex <= 20 mm, three cameras", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"three"});
+  }
+  return md.str ();
+}
+
 std::string
 caseName (const Case& c)
 {
@@ -366,14 +408,14 @@ main (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_presets", "-pose_stride", "-presets"}, {}};
+      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
   }
   std::string clips_dir = "/usr/share/assimp/models/BVH", conditions_arg = "complete,sigma8,three,front", pose_conditions_arg;
   std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_motion.md";
-  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1;
+  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1, pose_preset_shapes = 3;
   parse_argument (argc, argv, "-clips", clips_dir);
   parse_argument (argc, argv, "-conditions", conditions_arg);
   parse_argument (argc, argv, "-pose_conditions", pose_conditions_arg);
@@ -381,6 +423,11 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-pose_stride", pose_stride);
   parse_argument (argc, argv, "-presets", presets);
   parse_argument (argc, argv, "-pose_presets", pose_presets);
+  parse_argument (argc, argv, "-pose_preset_shapes", pose_preset_shapes);
+  if (pose_preset_shapes < 1 || pose_preset_shapes > 3) {
+    print_error ("-pose_preset_shapes must be 1, 2 or 3 (got %d).\n", pose_preset_shapes);
+    return 1;
+  }
   parse_argument (argc, argv, "-o", out_path);
   if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {
     print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", label_stride, pose_stride);
@@ -442,7 +489,8 @@ main (int argc, char** argv)
             if (!contains (conditions, cond))
               continue;
             Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
-            plan.push_back ({c, poseable.presetPose (names[p]), pose_presets != 0 && contains (pose_conditions, cond)});
+            plan.push_back ({c, poseable.presetPose (names[p]),
+                             pose_presets != 0 && shape < pose_preset_shapes && contains (pose_conditions, cond)});
           }
     }
     const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
@@ -499,18 +547,21 @@ main (int argc, char** argv)
        << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
        << "Run: `autopose_benchmark_motion -label_stride " << label_stride << " -pose_stride " << pose_stride << " -conditions "
        << conditions_arg << (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg)
-       << " -presets " << presets << " -pose_presets " << pose_presets << "` (" << plan.size () << " scans labelled, " << to_pose
+       << " -presets " << presets << " -pose_presets " << pose_presets << " -pose_preset_shapes " << pose_preset_shapes << "` (" << plan.size () << " scans labelled, " << to_pose
        << " posed, " << fmt (ms (started) / 60000.0) << " min on a shared 2-core machine).\n\n"
        << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
        << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
        << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
-       << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n" << wrongList (labelled)
+       << summary (labelled, false) << "\n" << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n"
+       << wrongList (labelled)
        << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
        << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
        << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
        << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
        << "poseTemplate call (labelling included).\n\n"
-       << (posed.empty () ? std::string ("(not run)\n") : table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" + wrongList (posed));
+       << (posed.empty () ? std::string ("(not run)\n")
+                          : summary (posed, true) + "\n" + table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" +
+                                wrongList (posed));
     std::ofstream out (out_path);
     out << md.str ();
     if (!out) {
