@@ -398,6 +398,79 @@ wrongList (const std::vector<Result>& results)
   return md.str ();
 }
 
+/** A case with its pose and whether the posing part runs it. */
+struct Planned
+{
+  Case c;
+  autopose::Pose pose;
+  bool do_pose;
+};
+
+/** The cases: every label_stride-th frame of each clip (shape cycled along the labelled frames),
+  * then the presets x 3 shapes, each under every condition; seeds fixed by case. */
+std::vector<Planned>
+planCases (const autopose::PoseableTemplate& poseable, const std::vector<std::unique_ptr<autopose::MotionRetargeter>>& motions,
+           int label_stride, int pose_stride, const std::vector<const Condition*>& conditions,
+           const std::vector<const Condition*>& pose_conditions, bool presets, bool pose_presets, int pose_preset_shapes)
+{
+  std::vector<Planned> plan;
+  for (std::size_t k = 0; k < motions.size (); ++k)
+    for (int f = 0; f < motions[k]->clip ().numFrames (); f += label_stride)
+      for (std::size_t ci = 0; ci < 4; ++ci) {
+        const Condition* cond = &kConditions[ci];
+        if (!contains (conditions, cond))
+          continue;
+        Case c{kClips[k], f, (f / label_stride) % 3, cond, 1 + 100000ull * k + 4ull * static_cast<unsigned> (f) + ci};
+        plan.push_back ({c, motions[k]->pose (f), pose_stride > 0 && f % pose_stride == 0 && contains (pose_conditions, cond)});
+      }
+  if (!presets)
+    return plan;
+  const auto names = autopose::PoseableTemplate::hardPresetNames ();
+  for (std::size_t p = 0; p < names.size (); ++p)
+    for (int shape = 0; shape < 3; ++shape)
+      for (std::size_t ci = 0; ci < 4; ++ci) {
+        const Condition* cond = &kConditions[ci];
+        if (!contains (conditions, cond))
+          continue;
+        Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
+        plan.push_back ({c, poseable.presetPose (names[p]), pose_presets && shape < pose_preset_shapes && contains (pose_conditions, cond)});
+      }
+  return plan;
+}
+
+/** The Markdown of doc/benchmark_motion.md. */
+std::string
+report (const std::string& clips_dir, const std::string& run_line, std::size_t scans, long to_pose, double minutes,
+        const std::vector<Result>& labelled, const std::vector<const Condition*>& conditions, const std::vector<Result>& posed,
+        const std::vector<const Condition*>& pose_conditions)
+{
+  std::ostringstream md;
+  md << "# Real-motion benchmark\n\n"
+     << "Written by `autopose_benchmark_motion` (tools/autopose_benchmark_motion.cpp). The three CMU clips of Debian's\n"
+     << "`assimp-testmodels` (" << clips_dir << ": 01_01, 01_03, Boxing_Toes; \"free for use in research and commercial\n"
+     << "projects\") retargeted onto the default template (doc/simulation.md), and issue 19's nine presets; body shape\n"
+     << "cycled over 3 people (the template, `ShapeVariation::anotherPerson`, `ShapeVariation::random (3)`); every scan\n"
+     << "20,000 points, seeded, moved by a seeded random rigid motion. Conditions: `complete` (the whole surface, clean),\n"
+     << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
+     << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
+     << "Run: `autopose_benchmark_motion " << run_line << "` (" << scans << " scans labelled, " << to_pose << " posed, "
+     << fmt (minutes) << " min on a shared 2-core machine).\n\n"
+     << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
+     << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
+     << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
+     << summary (labelled, false) << "\n" << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n"
+     << wrongList (labelled)
+     << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
+     << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
+     << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
+     << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
+     << "poseTemplate call (labelling included).\n\n"
+     << (posed.empty () ? std::string ("(not run)\n")
+                        : summary (posed, true) + "\n" + table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" +
+                              wrongList (posed));
+  return md.str ();
+}
+
 }  // namespace
 
 int
@@ -441,12 +514,18 @@ main (int argc, char** argv)
     print_error ("Unknown condition '%s'; use complete, sigma8, three, front (comma-separated).\n", bad.c_str ());
     return 1;
   }
-  std::ofstream probe (out_path, std::ios::app);
-  if (!probe) {
-    print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
-    return 1;
+  {
+    // Checked before the long work, without leaving a file behind.
+    const bool existed = std::ifstream (out_path).good ();
+    std::ofstream probe (out_path, std::ios::app);
+    if (!probe) {
+      print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
+      return 1;
+    }
+    probe.close ();
+    if (!existed)
+      std::remove (out_path.c_str ());
   }
-  probe.close ();
 
   try {
     using clock = std::chrono::steady_clock;
@@ -463,36 +542,14 @@ main (int argc, char** argv)
     estimation.setSourceLocations (samples.locations);
     estimation.setInputSource (source);
 
-    // The cases: clip frames (shape cycled along the labelled frames), then the presets.
     std::vector<std::unique_ptr<autopose::MotionClip>> clips;
     std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
-    struct Planned { Case c; autopose::Pose pose; bool do_pose; };
-    std::vector<Planned> plan;
-    for (int k = 0; k < 3; ++k) {
-      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + kClips[k])));
+    for (const char* name : kClips) {
+      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + name)));
       motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
-      for (int f = 0; f < clips.back ()->numFrames (); f += label_stride)
-        for (std::size_t ci = 0; ci < 4; ++ci) {
-          const Condition* cond = &kConditions[ci];
-          if (!contains (conditions, cond))
-            continue;
-          Case c{kClips[k], f, (f / label_stride) % 3, cond, 1 + 100000ull * static_cast<unsigned> (k) + 4ull * static_cast<unsigned> (f) + ci};
-          plan.push_back ({c, motions.back ()->pose (f), pose_stride > 0 && f % pose_stride == 0 && contains (pose_conditions, cond)});
-        }
     }
-    if (presets != 0) {
-      const auto names = autopose::PoseableTemplate::hardPresetNames ();
-      for (std::size_t p = 0; p < names.size (); ++p)
-        for (int shape = 0; shape < 3; ++shape)
-          for (std::size_t ci = 0; ci < 4; ++ci) {
-            const Condition* cond = &kConditions[ci];
-            if (!contains (conditions, cond))
-              continue;
-            Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
-            plan.push_back ({c, poseable.presetPose (names[p]),
-                             pose_presets != 0 && shape < pose_preset_shapes && contains (pose_conditions, cond)});
-          }
-    }
+    const std::vector<Planned> plan =
+        planCases (poseable, motions, label_stride, pose_stride, conditions, pose_conditions, presets != 0, pose_presets != 0, pose_preset_shapes);
     const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
     print_info ("%zu scans to label, %ld to pose\n", plan.size (), to_pose);
 
@@ -536,39 +593,28 @@ main (int argc, char** argv)
         print_info ("[%zu/%zu labelled, %.0f s]\n", i + 1, plan.size (), ms (started) / 1000.0);
     }
 
-    std::ostringstream md;
-    md << "# Real-motion benchmark\n\n"
-       << "Written by `autopose_benchmark_motion` (tools/autopose_benchmark_motion.cpp). The three CMU clips of Debian's\n"
-       << "`assimp-testmodels` (" << clips_dir << ": 01_01, 01_03, Boxing_Toes; \"free for use in research and commercial\n"
-       << "projects\") retargeted onto the default template (doc/simulation.md), and issue 19's nine presets; body shape\n"
-       << "cycled over 3 people (the template, `ShapeVariation::anotherPerson`, `ShapeVariation::random (3)`); every scan\n"
-       << "20,000 points, seeded, moved by a seeded random rigid motion. Conditions: `complete` (the whole surface, clean),\n"
-       << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
-       << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
-       << "Run: `autopose_benchmark_motion -label_stride " << label_stride << " -pose_stride " << pose_stride << " -conditions "
-       << conditions_arg << (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg)
-       << " -presets " << presets << " -pose_presets " << pose_presets << " -pose_preset_shapes " << pose_preset_shapes << "` (" << plan.size () << " scans labelled, " << to_pose
-       << " posed, " << fmt (ms (started) / 60000.0) << " min on a shared 2-core machine).\n\n"
-       << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
-       << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
-       << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
-       << summary (labelled, false) << "\n" << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n"
-       << wrongList (labelled)
-       << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
-       << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
-       << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
-       << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
-       << "poseTemplate call (labelling included).\n\n"
-       << (posed.empty () ? std::string ("(not run)\n")
-                          : summary (posed, true) + "\n" + table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" +
-                                wrongList (posed));
-    std::ofstream out (out_path);
-    out << md.str ();
-    if (!out) {
-      print_error ("Could not write '%s'.\n", out_path.c_str ());
+    const std::string run_line = "-label_stride " + std::to_string (label_stride) + " -pose_stride " + std::to_string (pose_stride) +
+                                 " -conditions " + conditions_arg +
+                                 (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg) + " -presets " +
+                                 std::to_string (presets) + " -pose_presets " + std::to_string (pose_presets) +
+                                 " -pose_preset_shapes " + std::to_string (pose_preset_shapes);
+    const std::string md = report (clips_dir, run_line, plan.size (), to_pose, ms (started) / 60000.0, labelled, conditions, posed,
+                                   pose_conditions);
+    // Whole or not at all: written beside the target, then renamed over it.
+    const std::string partial = out_path + ".partial";
+    {
+      std::ofstream out (partial);
+      out << md;
+      if (!out) {
+        print_error ("Could not write '%s'.\n", partial.c_str ());
+        return 1;
+      }
+    }
+    if (std::rename (partial.c_str (), out_path.c_str ()) != 0) {
+      print_error ("Could not rename '%s' to '%s'.\n", partial.c_str (), out_path.c_str ());
       return 1;
     }
-    std::printf ("%s", md.str ().c_str ());
+    std::printf ("%s", md.c_str ());
     print_info ("Wrote "); print_value ("%s\n", out_path.c_str ());
   }
   catch (const std::exception& e) {
