@@ -1,5 +1,6 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole method of the paper, the
 // library's poseTemplate): parses, calls, reports.
+#include <autopose/common/tool_main.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
@@ -111,11 +112,12 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   double k = o.flow.alignment_stiffness, fixed_scale = 0.0;
   int n = o.extrema.num_correspondences, samples = o.template_samples, max_points = static_cast<int> (o.max_scan_points);
   int rounds = o.flow.plastic_rounds, detail_rounds = o.detail.rounds, anchor_points = o.flow.cloud_neighbours;
-  parse_argument (argc, argv, "-k", k);
-  parse_argument (argc, argv, "-n", n);
-  parse_argument (argc, argv, "-rounds", rounds);
-  parse_argument (argc, argv, "-detail", detail_rounds);
-  parse_argument (argc, argv, "-anchor_points", anchor_points);
+  autopose::parseOption (argc, argv, "-k", k, 1e-3, 1e3);
+  autopose::parseOption (argc, argv, "-n", n, 5, 1000);
+  autopose::parseOption (argc, argv, "-rounds", rounds, 0, 20);
+  autopose::parseOption (argc, argv, "-detail", detail_rounds, 0, 20);
+  autopose::parseOption (argc, argv, "-anchor_points", anchor_points, 1, 64);
+  autopose::parseOption (argc, argv, "-scale", fixed_scale, 1e-3, 1e3);
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
     const int at = find_argument (argc, argv, "-scale") + 1;
@@ -123,8 +125,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
                  at < argc ? argv[at] : "");
     return false;
   }
-  parse_argument (argc, argv, "-samples", samples);
-  parse_argument (argc, argv, "-max_points", max_points);
+  autopose::parseOption (argc, argv, "-samples", samples, 1000, 200000);
+  autopose::parseOption (argc, argv, "-max_points", max_points, 1000, 200000);
   parse_argument (argc, argv, "-unit", a.unit_name);
   parse_argument (argc, argv, "-truth", a.truth_path);
   parse_argument (argc, argv, "-corr", a.corr_path);
@@ -157,6 +159,15 @@ parseArguments (int argc, char** argv, ToolArguments& a)
     if (const std::string why = output->empty () ? std::string () : autopose::checkOutputPath (*output); !why.empty ())
       return print_error ("%s: %s\n", name, why.c_str ()), false;
   }
+  // Every input before the work (a missing -truth fails before out.ply is written); no output is an input.
+  for (const auto& [what, path] : {std::make_pair ("The template", a.template_path == "default" ? std::string () : a.template_path),
+                                   std::make_pair ("The scan", a.scan_path), std::make_pair ("The -truth mesh", a.truth_path)})
+    if (const std::string why = path.empty () ? std::string () : autopose::checkInputFile (path, what); !why.empty ())
+      return print_error ("%s\n", why.c_str ()), false;
+  if (const std::string why = autopose::checkOutputPaths ({a.out_path, a.corr_path, a.control_path, a.screenshot},
+                                                          {a.template_path, a.scan_path, a.truth_path});
+      !why.empty ())
+    return print_error ("%s\n", why.c_str ()), false;
   o.flow.alignment_stiffness = k;
   o.extrema.num_correspondences = n;
   o.template_samples = samples;
@@ -181,17 +192,20 @@ parseArguments (int argc, char** argv, ToolArguments& a)
 void
 writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
 {
-  autopose::saveMeshPLY (a.out_path, r.posed);
+  // As a set: all whole, or none (writeFilesAtomically).
+  std::vector<autopose::OutputWriter> outputs = {
+      {a.out_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed), true; }}};
   if (!a.control_path.empty ())
-    autopose::saveMeshPLY (a.control_path, r.posed_control);
+    outputs.emplace_back (a.control_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed_control), true; });
+  std::ostringstream out;
   if (!a.corr_path.empty ())
   {
-    std::ostringstream out;
     out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
     for (const auto& c : r.correspondences)
       out << r.samples->nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
-    autopose::saveTextFile (a.corr_path, out.str ());
+    outputs.emplace_back (a.corr_path, [&] (const std::string& temp) { return autopose::saveTextFile (temp, out.str ()), true; });
   }
+  autopose::writeFilesAtomically (outputs);
 }
 
 void
@@ -204,8 +218,9 @@ printStage (const char* name, double ms)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
   {
@@ -299,10 +314,12 @@ main (int argc, char** argv)
     print_error ("%s\n", e.what ());
     return 1;
   }
-  catch (const std::exception& e)
-  {
-    print_error ("Error: %s\n", e.what ());
-    return 1;
-  }
+  // Anything else (std::bad_alloc...): autopose::runToolMain says it in a sentence.
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }
