@@ -16,6 +16,8 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/invertible_fem.cpp
   src/gradient_flow_solver.cpp
+  src/pose_energy.cpp
+  src/newton_solver.cpp
   src/mesh_distance.cpp
   src/extremity_scale.cpp
   src/surface_detail.cpp

@@ -5,12 +5,15 @@
 #include "nearest_neighbour.h"
 
 #include <autopose/registration/extrema_noise.h>
+#include <autopose/registration/pose_energy.h>
 #include <autopose/registration/scan_denoise.h>
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -57,6 +60,8 @@ struct GradientFlowSolver::Impl
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
   std::vector<LimbRegion> limbs;  // the missing extremities' limbs (empty: no missing-limb search)
   bool has_volume = false;
+  NewtonSolver newton;        // its Hessian pattern depends on the volume and samples only
+  bool newton_ready = false;  // cleared when either changes
 };
 
 GradientFlowSolver::GradientFlowSolver () : impl_ (new Impl) {}
@@ -67,12 +72,14 @@ GradientFlowSolver::setControlVolume (const TetrahedralMesh& volume)
 {
   impl_->volume = volume;
   impl_->has_volume = true;
+  impl_->newton_ready = false;
 }
 
 void
 GradientFlowSolver::setSurfaceSamples (const Eigen::MatrixXf& weights)
 {
   impl_->sample_weights = weights;
+  impl_->newton_ready = false;
 }
 
 void
@@ -237,7 +244,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     // that eigenvalue negative: the stability bound is the spectral radius, so |lambda|.
     return par.cfl_number / (1.5 * std::abs (lambda_max) * elastic_scale);
   };
-  double dt = stableStep (rest);
+  const bool newton_mode = par.solver == PoseSolver::Newton;
+  const bool explicit_initial = !newton_mode || !par.newton_initial_alignment;  // stage 1 by the explicit flow
+  double dt = explicit_initial ? stableStep (rest) : 0.0;
   const double dt0 = dt;
 
   // Scan points averaged per mesh->cloud anchor (at most all of them).
@@ -284,8 +293,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // surface vertices (CSR), so that the cloud springs act on the template's own surface and a
   // template that already fits feels no pull. Without samples: the control vertices themselves
   // (the paper's formulation).
-  std::vector<int> s_start, s_col;
-  std::vector<double> s_w;
+  SampleWeights sample_rows;
+  std::vector<int>& s_start = sample_rows.start;
+  std::vector<int>& s_col = sample_rows.col;
+  std::vector<double>& s_w = sample_rows.w;
   Eigen::Index n_samples = 0;
   if (d.sample_weights.rows () > 0)
   {
@@ -695,6 +706,95 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   result.recheck_reverted = false;
   result.roll_searches.clear ();
   result.turned_regions = 0;
+  // Newton's method on the same energy (pose_energy.h): the springs of one outer iteration are
+  // frozen after their nearest neighbours are re-queried at the current positions, and one
+  // Newton step with line search is taken on elastic + springs; a stage ends when the step and
+  // the relative energy change are both below their tolerances twice in a row.
+  if (newton_mode && !d.newton_ready)
+  {
+    d.newton.setStructure (fem, sample_rows);
+    d.newton_ready = true;
+  }
+  FrozenSprings frozen;
+  auto freezeSprings = [&] (int stage) {
+    frozen.reset (nv, n_samples);
+    const double corr_rate =
+        par.correspondence_stiffness * (stage == 1 ? 1.0 : par.correspondence_weight_in_cloud_stage);
+    for (Eigen::Index j = 0; j < nc && corr_rate > 0.0; ++j)
+      if (corr_active[j])
+      {
+        const int v = corr_vertex[j];
+        const double k = mass[v] * corr_rate;
+        frozen.vertex_k[v] += k;
+        frozen.vertex_b.row (v) += k * corr_dst.row (j);
+        frozen.vertex_c[v] += k * corr_dst.row (j).squaredNorm ();
+      }
+    if (stage == 1)
+      return;
+    const double kc = par.alignment_stiffness * sample_mass;
+    const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio * sample_mass / mean_count;
+    frozen.falloff_sigma2 = sigma2;
+    for (Eigen::Index r = 0; r < n_samples; ++r)
+    {
+      frozen.falloff_w[r] = mc_valid[r] * kc;
+      frozen.falloff_anchor.row (r) = mc_anchor.row (r);
+      frozen.sample_k[r] = kp * point_count[r];
+      frozen.sample_b.row (r) = kp * point_sum.row (r);
+      frozen.sample_c[r] = kp * point_sq[r];
+    }
+    const double kroll = par.roll_stiffness * kc;
+    for (std::size_t i = 0; roll_active && i < roll_sample.size (); ++i)
+    {
+      const int r = roll_sample[i];
+      const Eigen::RowVector3d a = roll_anchor.row (static_cast<Eigen::Index> (i));
+      frozen.sample_k[r] += kroll;
+      frozen.sample_b.row (r) += kroll * a;
+      frozen.sample_c[r] += kroll * a.squaredNorm ();
+    }
+  };
+  auto newtonStage = [&] (int stage, double tolerance_factor, int& it) {
+    const PoseEnergy energy (fem, sample_rows, elastic_scale);
+    d.newton.max_step = par.newton_max_step;
+    int calm = 0;
+    for (it = 0; it < par.newton_max_iterations;)
+    {
+      if (stage >= 2)
+      {
+        if (it > 0)
+          assignCloudToMesh ();
+        last_cloud_energy = buildCloudSprings (x, true);
+      }
+      freezeSprings (stage);
+      const NewtonStepResult step = d.newton.step (energy, frozen, x);
+      ++it;
+      if (std::getenv ("AUTOPOSE_NEWTON_DEBUG"))
+        std::fprintf (stderr, "newton stage %d it %d: E %.9g -> %.9g alpha %g rms %.3g inv %d\n", stage, it, step.energy_before,
+                      step.energy_after, step.step_length, step.step_rms, step.inverted_after);
+      result.energy_history.push_back (step.energy_after);
+      if (observer_)
+      {
+        observed = (x * LRt).rowwise () + centre;
+        GradientFlowIterationInfo info;
+        info.stage = stage;
+        info.iteration = it - 1;
+        info.energy = step.energy_after;
+        info.rms_speed = step.step_rms;
+        observer_ (info, observed);
+      }
+      if (step.step_length == 0.0)
+        return true;  // no descent left along the Newton direction: a minimum of these springs
+      const double change = (step.energy_before - step.energy_after) / std::max (std::abs (step.energy_after), 1e-300);
+      if (change < tolerance_factor * par.energy_tolerance && step.step_rms < tolerance_factor * par.newton_step_tolerance)
+        ++calm;
+      else
+        calm = 0;
+      // Stage 1's springs are fixed: one calm step is a minimum; the cloud stages re-query, so twice.
+      if (calm >= (stage == 1 ? 1 : 2))
+        return true;
+    }
+    return false;
+  };
+
   for (int stage = 1; stage <= last_stage; ++stage)
   {
     roll_active = false;
@@ -766,7 +866,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         m.youngs_modulus = material.youngs_modulus / (1.0 + material.poisson_ratio) * (1.0 + m.poisson_ratio);
         fem.setMaterial (m);
       }
-      const double step = stableStep (x);
+      const double step = newton_mode ? 0.0 : stableStep (x);
       if (std::isfinite (step) && step > 0.0)  // else keep the last stable step
         dt = std::min (step, par.max_step_growth * dt0);
       ++result.plastic_rounds;
@@ -788,7 +888,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       loose_pairs = corr_active[j] && (corr_kept.empty () || !corr_kept[static_cast<std::size_t> (j)]);
     int it = 0;
     bool stage_converged = false;
-    for (; it < par.max_iterations_per_stage; ++it)
+    const bool newton_stage = newton_mode && (stage >= 2 || par.newton_initial_alignment);
+    if (newton_stage)
+      stage_converged = newtonStage (stage, tolerance_factor, it);
+    for (; !newton_stage && it < par.max_iterations_per_stage; ++it)
     {
       spring_rate.setZero ();
       spring_target.setZero ();
@@ -868,6 +971,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
     }
     result.iterations[std::min (stage, 2) - 1] += it;
+    if (std::getenv ("AUTOPOSE_NEWTON_DEBUG"))
+      std::fprintf (stderr, "stage %d done: %d iterations, converged %d, rejected %d, rechecked %d, active pairs %d, elastic %.4g\n", stage, it,
+                    stage_converged ? 1 : 0, result.rejected_correspondences, result.rechecked_correspondences,
+                    static_cast<int> (std::count (corr_active.begin (), corr_active.end (), 1)), fem.computeEnergy (x));
     // Three labelled, posed with its labels only (limb_labels_only_two_missing): nothing to
     // reject, so no second pass, which would only creep about the near-collinear head-feet line to
     // the iteration limit (measured: 3,000 iterations, "not converged"). Other sets as before.
@@ -975,6 +1082,13 @@ GradientFlowSolver::solve (GradientFlowResult& result)
         result.unplaced_limb_tips.conservativeResize (result.unplaced_limb_tips.rows () + 1, 3);
         result.unplaced_limb_tips.bottomRows (1) = d.limbs[l].tip;
       }
+  // The cloud stage's energy at the end, its springs re-queried there: the same function for
+  // both solvers (with plastic rounds it also depends on the rest state each path reached).
+  assignCloudToMesh ();
+  buildCloudSprings (x, true);
+  roll_active = false;
+  freezeSprings (2);
+  result.final_energy = PoseEnergy (fem, sample_rows, elastic_scale).energy (x, frozen);
   result.elastic_energy = fem.computeEnergy (x);
   result.inverted_tetrahedra = fem.countInverted (x);
   result.positions = (x * LRt).rowwise () + centre;

@@ -272,6 +272,83 @@ InvertibleFEM::computeEnergy (const Eigen::MatrixX3d& x) const
   return energy;
 }
 
+void
+InvertibleFEM::computeProjectedHessians (
+    const Eigen::MatrixX3d& x,
+    std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& hessians) const
+{
+  const Eigen::Index nt = tets_.rows ();
+  if (x.rows () != masses_.size ())
+    throw InputError ("InvertibleFEM::computeProjectedHessians: positions have " + std::to_string (x.rows ()) +
+                      " rows, the rest shape has " + std::to_string (masses_.size ()));
+  hessians.resize (static_cast<std::size_t> (nt));
+  const double c = parameters_.min_singular_value;
+#pragma omp parallel for schedule(static) if (nt > 20000)
+  for (Eigen::Index i = 0; i < nt; ++i)
+  {
+    const Eigen::Matrix3d& Dinv = dm_inverse_[i];
+    const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * Dinv;
+    Eigen::Matrix3d U, V;
+    Eigen::Vector3d sigma;
+    svdRotations (F, U, sigma, V);
+    const Eigen::Vector3d clamped = sigma.cwiseMax (c);
+    const Eigen::Vector3d active = (sigma.array () > c).cast<double> ();
+    const double trace = (clamped.array () - 1.0).sum ();
+    const Eigen::Vector3d p_hat = 2.0 * mu_ * (clamped.array () - 1.0).matrix () + Eigen::Vector3d::Constant (lambda_ * trace);
+    // Modes of the Hessian in the diagonal space: dF = U D V^T with D of unit norm, and its
+    // eigenvalue (curvature of psi along D).
+    Eigen::Matrix<double, 9, 9> modes;  // columns: vec (D) (row-major 3 x 3)
+    Eigen::Matrix<double, 9, 1> curvature;
+    modes.setZero ();
+    // Stretch block: d2 psi / d sigma2 = 2 mu diag (active) + lambda a a^T.
+    const Eigen::Matrix3d stretch =
+        2.0 * mu_ * Eigen::Matrix3d (active.asDiagonal ()) + lambda_ * active * active.transpose ();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig (stretch);
+    for (int m = 0; m < 3; ++m)
+    {
+      for (int k = 0; k < 3; ++k)
+        modes (4 * k, m) = eig.eigenvectors () (k, m);
+      curvature[m] = eig.eigenvalues ()[m];
+    }
+    // Twist (antisymmetric) and flip (symmetric) pairs: (psi_i + psi_j) / (sigma_i + sigma_j) and
+    // (psi_i - psi_j) / (sigma_i - sigma_j), with their limits where the denominators vanish.
+    const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+    for (int q = 0; q < 3; ++q)
+    {
+      const int a = pairs[q][0], b = pairs[q][1];
+      const double sum = sigma[a] + sigma[b], diff = sigma[a] - sigma[b];
+      const double twist = std::abs (sum) > 1e-8 ? (p_hat[a] + p_hat[b]) / sum : 2.0 * mu_;
+      const double flip = std::abs (diff) > 1e-8 ? (p_hat[a] - p_hat[b]) / diff : mu_ * (active[a] + active[b]);
+      const double r = std::sqrt (0.5);
+      modes (3 * a + b, 3 + 2 * q) = r;
+      modes (3 * b + a, 3 + 2 * q) = -r;
+      curvature[3 + 2 * q] = twist;
+      modes (3 * a + b, 4 + 2 * q) = r;
+      modes (3 * b + a, 4 + 2 * q) = r;
+      curvature[4 + 2 * q] = flip;
+    }
+    Eigen::Matrix<double, 12, 12>& H = hessians[static_cast<std::size_t> (i)];
+    H.setZero ();
+    for (int m = 0; m < 9; ++m)
+    {
+      const double k = std::abs (curvature[m]);
+      if (!(k > 0.0))
+        continue;
+      Eigen::Matrix3d D;
+      for (int k = 0; k < 9; ++k)
+        D (k / 3, k % 3) = modes (k, m);
+      // Node gradients of <P, Q> with Q = U D V^T: columns of Q Dm^-T for nodes 1..3.
+      const Eigen::Matrix3d G = U * D * V.transpose () * Dinv.transpose ();
+      Eigen::Matrix<double, 12, 1> g;
+      g.segment<3> (3) = G.col (0);
+      g.segment<3> (6) = G.col (1);
+      g.segment<3> (9) = G.col (2);
+      g.segment<3> (0) = -(G.col (0) + G.col (1) + G.col (2));
+      H.noalias () += (volumes_[i] * k) * g * g.transpose ();
+    }
+  }
+}
+
 int
 InvertibleFEM::countInverted (const Eigen::MatrixX3d& x) const
 {

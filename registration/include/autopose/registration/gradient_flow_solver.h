@@ -15,6 +15,16 @@
 namespace autopose {
 namespace registration {
 
+/** \brief How GradientFlowSolver minimises the posing energy (doc/posing.md "Solvers"). */
+enum class PoseSolver
+{
+  /** Newton's method with projected per-tet Hessians, a sparse LDL^T and a line search that
+    * never inverts more tets; nearest neighbours re-queried every step (pose_energy.h). */
+  Newton,
+  /** The paper's explicit gradient flow dx/dt = -(1/m) dE/dx (accelerated, springs implicit). */
+  Explicit
+};
+
 /** \brief Parameters of the gradient-flow posing (paper §3.2-3.4). Every length is relative to
   * the body size L (bounding-box diagonal of the pre-aligned control volume) and every stiffness
   * is a rate (per unit of flow time), so the defaults work in any unit. See doc/posing.md.
@@ -111,6 +121,22 @@ struct GradientFlowParameters
     * at most this fraction above the first flow's (else the first is restored: the scan-placed
     * body was wrong somewhere, e.g. crossed arms). */
   double recheck_fit_tolerance = 0.05;
+  /** The minimiser of the energy: Newton (tens of steps per stage) or the paper's explicit flow
+    * (thousands of iterations). */
+  PoseSolver solver = PoseSolver::Explicit;
+  /** Newton: a stage ends when the RMS step of the control vertices is below this (fraction of
+    * L; 1e-4 L is 0.2 mm on a 2 m body diagonal) and the relative energy change below
+    * energy_tolerance, both times initial_alignment_tolerance_factor in the rough first pass. */
+  double newton_step_tolerance = 1e-4;
+  /** Newton: the largest displacement of any control vertex in one step (fraction of L; <= 0:
+    * unlimited). The nearest neighbours are re-queried every step and are only right near where
+    * they were found, so a step should not carry a part much beyond the falloff width. */
+  double newton_max_step = 0.0;
+  /** Newton: the initial alignment (stage 1, correspondences only) by Newton too; false: by the
+    * explicit flow, whose rough first pass stops short of the pairs' equilibrium. */
+  bool newton_initial_alignment = true;
+  /** Newton: safety limit of steps per stage; reaching it is reported as not converged. */
+  int newton_max_iterations = 100;
   /** Safety limit per stage; reaching it is reported as not converged. */
   int max_iterations_per_stage = 3000;
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
@@ -230,6 +256,10 @@ struct GradientFlowResult
   int inverted_tetrahedra = 0;         ///< tets with det F <= 0 at the end
   std::vector<double> energy_history;  ///< total energy at each iteration, both stages (normalised frame)
   double elastic_energy = 0.0;         ///< at the end (normalised frame)
+  /** Energy of the cloud stage (PoseEnergy: elastic + springs, roll springs excluded) at the end,
+    * its nearest neighbours re-queried there (normalised frame): the same function whichever
+    * solver ran, so that they can be compared. */
+  double final_energy = 0.0;
   double body_size = 0.0;              ///< L in input units
   std::vector<RollSearchResult> roll_searches; ///< one per roll region (empty: no search ran)
   int turned_regions = 0;              ///< regions turned by the roll search

@@ -89,6 +89,22 @@ public:
   void
   setMaterial (const InvertibleFEMParameters& parameters);
 
+  /** \brief Per-tet Hessians of the elastic energy at x (12 x 12, node-major: row 3a + c is
+    * node a's coordinate c), each projected to be positive semi-definite (Teran et al. 2005:
+    * in the SVD's diagonal space the Hessian splits into a 3 x 3 stretch block and three 2 x 2
+    * twist/flip blocks, whose eigenvalues are clamped at 0). Clamped singular values count as
+    * linear (no curvature), as in the energy. Used by the Newton solver; the gradient stays
+    * computeForces'.
+    * \param[in] x current positions (V x 3)
+    * \param[out] hessians one per tet (resized when needed) */
+  void
+  computeProjectedHessians (const Eigen::MatrixX3d& x, std::vector<Eigen::Matrix<double, 12, 12>,
+                            Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& hessians) const;
+
+  /** \brief The tetrahedra as used (positively oriented at rest: two nodes of a negative one swapped). */
+  const Eigen::MatrixX4i&
+  getTetrahedra () const { return tets_; }
+
   /** \brief Number of tets with det F <= 0 at x. */
   int
   countInverted (const Eigen::MatrixX3d& x) const;

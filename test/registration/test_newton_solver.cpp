@@ -1,0 +1,284 @@
+// Tests of the Newton solver of the posing energy (pose_energy.h): projected FEM Hessians, the
+// energy's gradient, the step's line search, and the solver against the explicit flow. Synthetic
+// bars only (no data folder).
+#include <autopose/registration/gradient_flow_solver.h>
+#include <autopose/registration/invertible_fem.h>
+#include <autopose/registration/pose_energy.h>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace autopose;
+using namespace autopose::registration;
+
+namespace {
+
+/** A 1 x 1 x n bar of unit cubes, 6 tets each (Kuhn): every vertex is on its surface. */
+TetrahedralMesh
+makeBar (int n)
+{
+  TetrahedralMesh m;
+  m.vertices.resize (4 * (n + 1), 3);
+  for (int k = 0; k <= n; ++k)
+    for (int j = 0; j < 4; ++j)
+      m.vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
+  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
+  m.tetrahedra.resize (6 * n, 4);
+  for (int k = 0; k < n; ++k)
+  {
+    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
+    for (int p = 0; p < 6; ++p)
+      m.tetrahedra.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
+  }
+  m.num_surface_vertices = m.vertices.rows ();
+  return m;
+}
+
+/** The bar bent by a quarter turn about an axis parallel to y at x = R (arc length kept). */
+Eigen::RowVector3d
+bend (const Eigen::RowVector3d& p, double R)
+{
+  const double a = p.z () / R;
+  return Eigen::RowVector3d (R - (R - p.x ()) * std::cos (a), p.y (), (R - p.x ()) * std::sin (a));
+}
+
+Eigen::MatrixX3d
+jitter (const Eigen::MatrixX3d& x, double amplitude, unsigned seed)
+{
+  std::mt19937 rng (seed);
+  std::uniform_real_distribution<double> u (-amplitude, amplitude);
+  Eigen::MatrixX3d y = x;
+  for (Eigen::Index i = 0; i < y.rows (); ++i)
+    for (int k = 0; k < 3; ++k)
+      y (i, k) += u (rng);
+  return y;
+}
+
+/** Samples of the bar: each a random convex combination of 3 vertices of one tet (seeded). */
+SampleWeights
+randomSamples (const TetrahedralMesh& bar, int count, unsigned seed)
+{
+  std::mt19937 rng (seed);
+  std::uniform_int_distribution<int> tet (0, static_cast<int> (bar.numTetrahedra ()) - 1);
+  std::uniform_real_distribution<double> u (0.05, 1.0);
+  SampleWeights W;
+  W.start.push_back (0);
+  for (int r = 0; r < count; ++r)
+  {
+    const int t = tet (rng);
+    double w[3] = {u (rng), u (rng), u (rng)};
+    const double sum = w[0] + w[1] + w[2];
+    for (int k = 0; k < 3; ++k)
+    {
+      W.col.push_back (bar.tetrahedra (t, k));
+      W.w.push_back (w[k] / sum);
+    }
+    W.start.push_back (static_cast<int> (W.w.size ()));
+  }
+  return W;
+}
+
+/** Springs of every kind, anchored near a bent copy of the bar. */
+FrozenSprings
+someSprings (const TetrahedralMesh& bar, const SampleWeights& W, double R)
+{
+  FrozenSprings s;
+  s.reset (bar.numVertices (), W.rows ());
+  Eigen::MatrixX3d bent (bar.numVertices (), 3);
+  for (Eigen::Index v = 0; v < bar.numVertices (); ++v)
+    bent.row (v) = bend (bar.vertices.row (v), R);
+  for (Eigen::Index v = 0; v < bar.numVertices (); v += 4)
+  {
+    s.vertex_k[v] = 0.5;
+    s.vertex_b.row (v) = 0.5 * bent.row (v);
+    s.vertex_c[v] = 0.5 * bent.row (v).squaredNorm ();
+  }
+  Eigen::MatrixX3d anchors;
+  W.apply (bent, anchors);
+  s.falloff_sigma2 = 0.25;
+  for (Eigen::Index r = 0; r < W.rows (); ++r)
+  {
+    s.falloff_w[r] = 0.2;
+    s.falloff_anchor.row (r) = anchors.row (r);
+    if (r % 2 == 0)
+    {
+      s.sample_k[r] = 0.1;
+      s.sample_b.row (r) = 0.1 * anchors.row (r);
+      s.sample_c[r] = 0.1 * anchors.row (r).squaredNorm ();
+    }
+  }
+  return s;
+}
+
+} // namespace
+
+TEST (InvertibleFEMHessian, MatchesFiniteDifferencesOfTheForcesWhereNothingIsProjected)
+{
+  // Uniformly stretched by 1.2 and turned: every twist, flip and stretch curvature is positive
+  // (stress 2 mu 0.2 + lambda 0.6 > 0 in every direction), so the projection leaves the exact
+  // Hessian, which must be the derivative of the forces.
+  const TetrahedralMesh bar = makeBar (3);
+  InvertibleFEM fem;
+  fem.setRestShape (bar);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd (0.7, Eigen::Vector3d (1.0, 2.0, -0.5).normalized ()).toRotationMatrix ();
+  const Eigen::MatrixX3d x = jitter (1.2 * bar.vertices * R.transpose (), 0.01, 5);
+  std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>> H;
+  fem.computeProjectedHessians (x, H);
+  ASSERT_EQ (H.size (), static_cast<std::size_t> (bar.numTetrahedra ()));
+  // Assemble K dx for a random dx and compare with -(f (x + h dx) - f (x - h dx)) / 2h.
+  const Eigen::MatrixX3d dx = jitter (Eigen::MatrixX3d::Zero (x.rows (), 3), 1.0, 9);
+  Eigen::MatrixX3d kdx = Eigen::MatrixX3d::Zero (x.rows (), 3);
+  const Eigen::MatrixX4i& tets = fem.getTetrahedra ();
+  for (Eigen::Index t = 0; t < tets.rows (); ++t)
+  {
+    Eigen::Matrix<double, 12, 1> local;
+    for (int a = 0; a < 4; ++a)
+      local.segment<3> (3 * a) = dx.row (tets (t, a)).transpose ();
+    const Eigen::Matrix<double, 12, 1> out = H[static_cast<std::size_t> (t)] * local;
+    for (int a = 0; a < 4; ++a)
+      kdx.row (tets (t, a)) += out.segment<3> (3 * a).transpose ();
+  }
+  const double h = 1e-6;
+  Eigen::MatrixX3d fp, fm;
+  fem.computeForces (x + h * dx, fp);
+  fem.computeForces (x - h * dx, fm);
+  const Eigen::MatrixX3d fd = -(fp - fm) / (2.0 * h);
+  // Central differences are O(h^2) ~ 1e-12 relative; a wrong mode or factor is O(1).
+  EXPECT_LT ((fd - kdx).cwiseAbs ().maxCoeff (), 1e-6 * (1.0 + fd.cwiseAbs ().maxCoeff ()));
+}
+
+TEST (InvertibleFEMHessian, IsPositiveSemiDefiniteWhenCompressedOrInverted)
+{
+  const TetrahedralMesh bar = makeBar (3);
+  InvertibleFEM fem;
+  fem.setRestShape (bar);
+  Eigen::MatrixX3d x = jitter (0.6 * bar.vertices, 0.4, 11);  // compressed, several tets inverted
+  x.row (0) = x.row (7);                                       // and one flattened
+  ASSERT_GT (fem.countInverted (x), 0);
+  std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>> H;
+  fem.computeProjectedHessians (x, H);
+  for (const auto& h : H)
+  {
+    EXPECT_LT ((h - h.transpose ()).cwiseAbs ().maxCoeff (), 1e-12 * (1.0 + h.cwiseAbs ().maxCoeff ()));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> eig (h);
+    EXPECT_GE (eig.eigenvalues ().minCoeff (), -1e-10 * (1.0 + eig.eigenvalues ().cwiseAbs ().maxCoeff ()));
+  }
+}
+
+TEST (PoseEnergy, GradientMatchesFiniteDifferencesOfTheEnergy)
+{
+  const TetrahedralMesh bar = makeBar (4);
+  InvertibleFEM fem;
+  fem.setRestShape (bar);
+  const SampleWeights W = randomSamples (bar, 40, 3);
+  const FrozenSprings springs = someSprings (bar, W, 4.0);
+  const PoseEnergy energy (fem, W, 0.7);
+  const Eigen::MatrixX3d x = jitter (bar.vertices, 0.1, 21);
+  Eigen::MatrixX3d g;
+  const double e = energy.gradient (x, springs, g);
+  EXPECT_NEAR (e, energy.energy (x, springs), 1e-12 * std::abs (e));
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < x.rows (); ++i)
+    for (int k = 0; k < 3; ++k)
+    {
+      Eigen::MatrixX3d xp = x, xm = x;
+      xp (i, k) += h;
+      xm (i, k) -= h;
+      const double fd = (energy.energy (xp, springs) - energy.energy (xm, springs)) / (2.0 * h);
+      worst = std::max (worst, std::abs (fd - g (i, k)));
+    }
+  EXPECT_LT (worst, 1e-6 * (1.0 + g.cwiseAbs ().maxCoeff ()));
+}
+
+TEST (NewtonSolver, StepsDescendWithoutInvertingAndReachTheMinimum)
+{
+  const TetrahedralMesh bar = makeBar (6);
+  InvertibleFEM fem;
+  fem.setRestShape (bar);
+  const SampleWeights W = randomSamples (bar, 120, 4);
+  const FrozenSprings springs = someSprings (bar, W, 6.0 / (0.5 * M_PI));
+  const PoseEnergy energy (fem, W, 1.0);
+  NewtonSolver newton;
+  newton.setStructure (fem, W);
+  Eigen::MatrixX3d x = bar.vertices;
+  Eigen::MatrixX3d g;
+  const double g0 = [&] { energy.gradient (x, springs, g); return g.norm (); } ();
+  double previous = energy.energy (x, springs);
+  int steps = 0;
+  for (; steps < 50; ++steps)
+  {
+    const NewtonStepResult r = newton.step (energy, springs, x);
+    EXPECT_LE (r.energy_after, previous);  // Armijo: never up
+    EXPECT_LE (r.inverted_after, r.inverted_before);
+    previous = r.energy_after;
+    energy.gradient (x, springs, g);
+    if (r.step_length == 0.0 || g.norm () < 1e-8 * g0)
+      break;
+  }
+  // Newton on a fixed smooth energy: the gradient falls by 1e-8 in tens of steps, not thousands.
+  EXPECT_LT (g.norm (), 1e-6 * g0) << steps << " steps";
+  EXPECT_LT (steps, 50);
+  EXPECT_EQ (fem.countInverted (x), 0);
+}
+
+TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
+{
+  // The bar bent by 45 degrees (PlasticRoundsBendABarWithoutInverting bends it by 90, where the
+  // cloud stage has several minima and the two paths may end in different ones): both solvers on the same inputs, one cloud stage (no plastic rounds, no re-check), so that the final energy is
+  // one function of the final positions. Newton must reach at most the explicit flow's energy
+  // (the flow stops at its tolerances short of the minimum), with no inverted tet.
+  const int n = 8;
+  const TetrahedralMesh bar = makeBar (n);
+  const double R = n / (0.25 * M_PI);  // bent by 45 degrees
+  std::vector<Eigen::RowVector3d> pts;
+  for (double z = 0.0; z <= n + 1e-9; z += 0.25)
+    for (double u = 0.0; u <= 1.0 + 1e-9; u += 0.25)
+    {
+      pts.push_back (bend (Eigen::RowVector3d (u, 0.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (u, 1.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (0.0, u, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (1.0, u, z), R));
+    }
+  Eigen::MatrixX3d scan (pts.size (), 3);
+  for (std::size_t i = 0; i < pts.size (); ++i)
+    scan.row (i) = pts[i];
+  Eigen::MatrixX3d src (n + 1, 3), dst (n + 1, 3);
+  for (int k = 0; k <= n; ++k)
+  {
+    src.row (k) = bar.vertices.row (4 * k);
+    dst.row (k) = bend (bar.vertices.row (4 * k), R);
+  }
+  GradientFlowResult results[2];
+  const PoseSolver solvers[2] = {PoseSolver::Explicit, PoseSolver::Newton};
+  for (int s = 0; s < 2; ++s)
+  {
+    GradientFlowSolver solver;
+    GradientFlowParameters p;
+    p.estimate_scale = false;
+    p.plastic_rounds = 0;
+    p.recheck_distance = 0.0;
+    p.solver = solvers[s];
+    solver.setParameters (p);
+    solver.setControlVolume (bar);
+    solver.setTarget (scan);
+    solver.setCorrespondences (src, dst);
+    solver.solve (results[s]);
+    EXPECT_EQ (results[s].inverted_tetrahedra, 0) << "solver " << s;
+    EXPECT_TRUE (results[s].converged) << "solver " << s;
+  }
+  const GradientFlowResult& expl = results[0];
+  const GradientFlowResult& newton = results[1];
+  EXPECT_GT (expl.final_energy, 0.0);
+  EXPECT_LE (newton.final_energy, expl.final_energy * (1.0 + 1e-6))
+      << "explicit " << expl.final_energy << ", newton " << newton.final_energy;
+  // Tens of steps per stage against the flow's hundreds or thousands.
+  EXPECT_LT (newton.iterations[0] + newton.iterations[1], 200);
+  EXPECT_LT (newton.iterations[0] + newton.iterations[1], expl.iterations[0] + expl.iterations[1]);
+}

@@ -1,0 +1,409 @@
+// autopose_benchmark_solver: the posing energy's two minimisers (GradientFlowParameters::solver,
+// Newton and the paper's explicit flow) on the same scans in one run: whole-pose time, time per
+// hypothesis, iterations, final energy, accuracy against the simulator's truth, inverted tets,
+// time against scan size, peak memory. Prints the tables and writes them to doc/benchmark_solver.md.
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/command_line.h>
+#include <autopose/common/default_template.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
+#include <autopose/common/triangle_mesh.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extremity_scale.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/simulation/depth_camera.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/scan_simulation.h>
+#include <autopose/surface/mesh_sampling.h>
+#include <autopose/surface/template_bundle.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
+using autopose::registration::PoseSolver;
+
+namespace {
+
+/** Parameter overrides of the Newton runs (experiments; < 0: the library's default). */
+struct NewtonOverrides
+{
+  double youngs = -1.0, cloud_pairs = -1.0, max_step = -1.0;
+  int initial = -1;
+} newton_overrides;
+
+/** A simulated scan of the default template (doc/simulation.md). */
+struct Case
+{
+  std::string name;
+  std::string pose;          ///< preset, or "random"
+  std::uint64_t pose_seed = 0;
+  bool another_person = false;
+  std::string cameras = "complete";
+  double sigma_mm = 5.0;
+  std::size_t points = 20000;
+  std::uint64_t seed = 1;
+  bool held_out = false;     ///< not looked at while choosing the solver's defaults
+};
+
+/** One solver's outcome on one case. */
+struct Run
+{
+  bool ok = false;
+  std::string error;
+  double whole_ms = 0.0, pose_ms = 0.0;  ///< sampling + correspondences + posing; posing (flow + MVC + detail)
+  int hypotheses = 0, iterations = 0, inverted = 0;
+  double vertex_mean_mm = NAN, scan_mesh_mm = NAN, final_energy = NAN;
+};
+
+struct Scan
+{
+  Cloud::Ptr cloud;
+  autopose::TriangleMesh truth;  ///< template vertex i where it is in the scan frame
+};
+
+Scan
+simulate (const Case& c)
+{
+  static const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  const autopose::Pose pose = c.pose == "random" ? poseable.randomPose (c.pose_seed, 0.7) : poseable.presetPose (c.pose);
+  const autopose::TriangleMesh person =
+      poseable.posed (pose, c.another_person ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ());
+  autopose::ScanOptions opt;
+  opt.point_count = c.points;
+  opt.noise.sigma = c.sigma_mm / 1000.0;
+  opt.seed = c.seed;
+  opt.motion = autopose::randomRigidMotion (c.seed);
+  const autopose::SimulatedScan sim = autopose::simulateScan (person, autopose::cameraPreset (c.cameras, person), opt);
+  Scan s;
+  s.cloud = autopose::scanToCloud (sim);
+  s.truth = person;
+  s.truth.vertices = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  return s;
+}
+
+using Clock = std::chrono::steady_clock;
+double
+msSince (Clock::time_point t)
+{
+  return std::chrono::duration<double, std::milli> (Clock::now () - t).count ();
+}
+
+/** The whole pose as autopose_pose runs it (template samples, extrema correspondences, side
+  * hypotheses, similarity with the extremity scale, the registration), with the given solver. */
+Run
+pose (const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan& scan,
+      PoseSolver solver, int rounds)
+{
+  Run run;
+  const Clock::time_point t0 = Clock::now ();
+  const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, 20000, 42);
+  Cloud::Ptr source = autopose::pointsToCloud (sampled.points);
+  Estimation est;
+  est.setSourceLocations (sampled.locations);
+  est.setInputSource (source);
+  est.setInputTarget (scan.cloud);
+  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
+  est.determineCorrespondences (*corr);
+  const double scale = autopose::registration::extremityScale (est.getMatcher ());
+  std::vector<pcl::CorrespondencesConstPtr> hypotheses;
+  std::vector<int> variants;
+  est.determineSideHypotheses (hypotheses, variants);
+  if (!hypotheses.empty ())
+    *corr = *hypotheses.front ();
+  if ((!est.getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
+  {
+    run.error = "refused: " + est.getMessage ();
+    return run;
+  }
+  const Clock::time_point t1 = Clock::now ();
+  Registration reg;
+  reg.setTemplateBundle (bundle);
+  reg.setInputSource (source);
+  reg.setInputTarget (scan.cloud);
+  reg.setCorrespondences (corr);
+  if (!hypotheses.empty ())
+    reg.setCorrespondenceHypotheses (hypotheses, variants);
+  autopose::registration::GradientFlowParameters gp;
+  gp.pre_alignment_scale = scale;
+  gp.solver = solver;
+  if (rounds >= 0)
+    gp.plastic_rounds = rounds;
+  if (solver == PoseSolver::Newton)
+  {
+    if (newton_overrides.youngs > 0.0)
+      gp.youngs_modulus = newton_overrides.youngs;
+    if (newton_overrides.cloud_pairs >= 0.0)
+      gp.correspondence_weight_in_cloud_stage = newton_overrides.cloud_pairs;
+    if (newton_overrides.max_step > 0.0)
+      gp.newton_max_step = newton_overrides.max_step;
+    if (newton_overrides.initial >= 0)
+      gp.newton_initial_alignment = newton_overrides.initial != 0;
+  }
+  reg.setParameters (gp);
+  pcl::PolygonMesh posed;
+  reg.align (posed);
+  run.pose_ms = msSince (t1);
+  run.whole_ms = msSince (t0);
+  if (posed.polygons.empty ())
+  {
+    run.error = "posing failed: " + reg.getErrorMessage ();
+    return run;
+  }
+  run.ok = true;
+  run.hypotheses = std::max<int> (1, static_cast<int> (reg.getHypothesisFits ().size ()));
+  run.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
+  run.inverted = reg.getNumberOfInvertedTetrahedra ();
+  run.final_energy = reg.getResult ().final_energy;
+  const autopose::TriangleMesh& m = reg.getPosedTemplate ();
+  if (scan.truth.numVertices () == m.numVertices ())
+    run.vertex_mean_mm = 1000.0 * (m.vertices - scan.truth.vertices).rowwise ().norm ().mean ();
+  run.scan_mesh_mm = 1000.0 * autopose::registration::pointToMeshDistances (m, autopose::cloudToPoints (*scan.cloud)).mean ();
+  return run;
+}
+
+double
+percentile (std::vector<double> v, double q)
+{
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  const std::size_t i = std::min (v.size () - 1, static_cast<std::size_t> (std::ceil (q * v.size ())) - (q > 0.0 ? 1 : 0));
+  return v[i];
+}
+
+std::vector<Case>
+cases ()
+{
+  std::vector<Case> out;
+  for (const std::string& p : autopose::PoseableTemplate::presetNames ())
+  {
+    Case c;
+    c.name = p + ", complete, σ 5 mm";
+    c.pose = p;
+    out.push_back (c);
+  }
+  for (const char* cams : {"three", "front"})
+  {
+    Case c;
+    c.name = std::string ("walking, ") + cams + ", σ 5 mm";
+    c.pose = "walking";
+    c.cameras = cams;
+    out.push_back (c);
+  }
+  {
+    Case c;
+    c.name = "another person, walking, complete, σ 5 mm";
+    c.pose = "walking";
+    c.another_person = true;
+    out.push_back (c);
+  }
+  for (std::uint64_t seed : {201, 202, 203, 204})
+  {
+    Case c;
+    c.name = "random pose " + std::to_string (seed) + ", three, σ 5 mm (held out)";
+    c.pose = "random";
+    c.pose_seed = seed;
+    c.cameras = "three";
+    c.seed = seed;
+    c.held_out = true;
+    out.push_back (c);
+  }
+  return out;
+}
+
+std::string
+fmt (double v, int digits = 1)
+{
+  if (std::isnan (v))
+    return "–";
+  char b[64];
+  std::snprintf (b, sizeof (b), "%.*f", digits, v);
+  return b;
+}
+
+void
+printHelp (const char* name)
+{
+  print_info ("Usage: %s [-out doc/benchmark_solver.md] [-sizes 5000,20000,80000,320000] [-quick] [-rounds n] [-only text]\n"
+              "Poses simulated 20,000-point scans of the default template (13,380 vertices) with both solvers\n"
+              "(Newton, explicit) and writes the comparison as Markdown. -quick: three cases, no size sweep; -rounds: plastic\n"
+              "rounds (default: the library's); -only: the cases whose name contains the text.\n",
+              name);
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return 0;
+  }
+  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial"}, {"-quick", "-h", "--help"}};
+  const std::string bad = autopose::checkCommandLine (argc, argv, options);
+  if (!bad.empty ())
+  {
+    print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_solver.md";
+  parse_argument (argc, argv, "-out", out_path);
+  std::string sizes_text = "5000,20000,80000,320000";
+  parse_argument (argc, argv, "-sizes", sizes_text);
+  const bool quick = find_switch (argc, argv, "-quick");
+  int rounds = -1;
+  parse_argument (argc, argv, "-rounds", rounds);
+  std::string only;
+  parse_argument (argc, argv, "-only", only);
+  parse_argument (argc, argv, "-newton_youngs", newton_overrides.youngs);
+  parse_argument (argc, argv, "-newton_cloud_pairs", newton_overrides.cloud_pairs);
+  parse_argument (argc, argv, "-newton_max_step", newton_overrides.max_step);
+  parse_argument (argc, argv, "-newton_initial", newton_overrides.initial);
+  const bool sweep = !quick && only.empty ();
+  std::vector<std::size_t> sizes;
+  {
+    std::stringstream ss (sizes_text);
+    std::string item;
+    while (std::getline (ss, item, ','))
+    {
+      const long v = std::atol (item.c_str ());
+      if (v < 1000)
+      {
+        print_error ("-sizes: '%s' is not a point count of at least 1000 (e.g. -sizes 5000,20000)\n", item.c_str ());
+        return 1;
+      }
+      sizes.push_back (static_cast<std::size_t> (v));
+    }
+  }
+  if (const std::string e = autopose::checkOutputPath (out_path); !e.empty ())
+  {
+    print_error ("%s\n", e.c_str ());
+    return 1;
+  }
+  try
+  {
+    const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+    autopose::TemplateBundleOptions bundle_options;
+    const auto bundle = std::make_shared<const autopose::TemplateBundle> (autopose::loadOrBuildTemplateBundle (
+        mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
+    const PoseSolver solvers[2] = {PoseSolver::Newton, PoseSolver::Explicit};
+    const char* solver_names[2] = {"Newton", "explicit"};
+    std::vector<Case> list = cases ();
+    if (quick)
+      list.resize (3);
+    if (!only.empty ())
+      list.erase (std::remove_if (list.begin (), list.end (), [&] (const Case& c) { return c.name.find (only) == std::string::npos; }),
+                  list.end ());
+    std::ostringstream md;
+    md << "# Benchmark: the posing energy's minimisers (Newton against the explicit flow)\n\n"
+       << "Generated by `autopose_benchmark_solver` (tools/autopose_benchmark_solver.cpp): the default template ("
+       << mesh.numVertices () << " vertices; control volume " << bundle->volume.numVertices () << " vertices, "
+       << bundle->volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
+       << "`autopose_pose` runs it (20,000 template samples, correspondences, side hypotheses, posing, MVC, surface "
+       << "detail); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
+       << "machine (times vary with its load).\n\n";
+    md << "| case | solver | whole pose ms | posing ms | hypotheses | ms per hypothesis | iterations | final energy | "
+          "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> whole[2], per_hyp[2];
+    std::vector<std::string> diffs;
+    double worst_vertex = -1e9, worst_scan = -1e9;
+    std::string worst_vertex_case, worst_scan_case;
+    for (const Case& c : list)
+    {
+      print_highlight ("%s\n", c.name.c_str ());
+      const Scan scan = simulate (c);
+      Run runs[2];
+      for (int s = 0; s < 2; ++s)
+      {
+        runs[s] = pose (mesh, bundle, scan, solvers[s], rounds);
+        const Run& r = runs[s];
+        print_info ("  %-8s %s whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
+                    "%d inverted\n",
+                    solver_names[s], r.ok ? "" : r.error.c_str (), r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
+                    r.vertex_mean_mm, r.scan_mesh_mm, r.inverted);
+        md << "| " << c.name << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.whole_ms, 0) : r.error) << " | "
+           << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | " << fmt (r.pose_ms / std::max (1, r.hypotheses), 0) << " | "
+           << r.iterations << " | " << fmt (r.final_energy * 1e6, 3) << "e-6 | " << fmt (r.vertex_mean_mm) << " | "
+           << fmt (r.scan_mesh_mm, 2) << " | " << r.inverted << " |\n";
+        if (r.ok)
+        {
+          whole[s].push_back (r.whole_ms);
+          per_hyp[s].push_back (r.pose_ms / std::max (1, r.hypotheses));
+        }
+      }
+      if (runs[0].ok && runs[1].ok)
+      {
+        const double dv = runs[0].vertex_mean_mm - runs[1].vertex_mean_mm;
+        const double ds = runs[0].scan_mesh_mm - runs[1].scan_mesh_mm;
+        if (dv > worst_vertex)
+        {
+          worst_vertex = dv;
+          worst_vertex_case = c.name;
+        }
+        if (ds > worst_scan)
+        {
+          worst_scan = ds;
+          worst_scan_case = c.name;
+        }
+      }
+    }
+    md << "\n| solver | median whole pose ms | 95th percentile ms | median ms per hypothesis |\n|---|---|---|---|\n";
+    for (int s = 0; s < 2; ++s)
+      md << "| " << solver_names[s] << " | " << fmt (percentile (whole[s], 0.5), 0) << " | " << fmt (percentile (whole[s], 0.95), 0)
+         << " | " << fmt (percentile (per_hyp[s], 0.5), 0) << " |\n";
+    md << "\nLargest accuracy differences, Newton minus explicit: vertex mean " << fmt (worst_vertex) << " mm ("
+       << worst_vertex_case << "), scan→mesh " << fmt (worst_scan, 2) << " mm (" << worst_scan_case << ").\n";
+    if (sweep)
+    {
+      md << "\n## Time against scan size (walking, complete, σ 5 mm; the scan posed as given, no down-sampling)\n\n"
+         << "| points | solver | whole pose ms | posing ms | iterations | scan→mesh mm |\n|---|---|---|---|---|---|\n";
+      for (std::size_t n : sizes)
+      {
+        Case c;
+        c.pose = "walking";
+        c.points = n;
+        print_highlight ("walking, %zu points\n", n);
+        const Scan scan = simulate (c);
+        for (int s = 0; s < 2; ++s)
+        {
+          const Run r = pose (mesh, bundle, scan, solvers[s], rounds);
+          print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
+          md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.whole_ms, 0) : r.error) << " | "
+             << fmt (r.pose_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
+        }
+      }
+    }
+    struct rusage usage;
+    getrusage (RUSAGE_SELF, &usage);
+    md << "\nPeak memory of the whole run (both solvers, every case): " << usage.ru_maxrss / 1024 << " MB.\n";
+    const std::string text = md.str ();
+    std::printf ("\n%s", text.c_str ());
+    autopose::saveTextFile (out_path, text);
+    print_info ("Written %s\n", out_path.c_str ());
+  }
+  catch (const std::exception& e)
+  {
+    print_error ("autopose_benchmark_solver: %s\n", e.what ());
+    return 1;
+  }
+  return 0;
+}
