@@ -244,7 +244,10 @@ printHelp (const char* name)
   print_info ("Usage: %s [-out doc/benchmark_solver.md] [-sizes 5000,20000,80000,320000] [-quick] [-rounds n] [-only text]\n"
               "Poses simulated 20,000-point scans of the default template (13,380 vertices) with both solvers\n"
               "(Newton, explicit) and writes the comparison as Markdown. -quick: three cases, no size sweep; -rounds: plastic\n"
-              "rounds (default: the library's); -only: the cases whose name contains the text.\n",
+              "rounds (default: the library's); -only: the cases whose name contains the text (no size sweep then).\n"
+              "Newton's parameters for experiments: -newton_youngs E, -newton_cloud_pairs w, -newton_max_step s,\n"
+              "-newton_initial 0|1 (GradientFlowParameters youngs_modulus, correspondence_weight_in_cloud_stage,\n"
+              "newton_max_step, newton_initial_alignment).\n",
               name);
 }
 

@@ -12,8 +12,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -767,9 +765,6 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       freezeSprings (stage);
       const NewtonStepResult step = d.newton.step (energy, frozen, x);
       ++it;
-      if (std::getenv ("AUTOPOSE_NEWTON_DEBUG"))
-        std::fprintf (stderr, "newton stage %d it %d: E %.9g -> %.9g alpha %g rms %.3g inv %d\n", stage, it, step.energy_before,
-                      step.energy_after, step.step_length, step.step_rms, step.inverted_after);
       result.energy_history.push_back (step.energy_after);
       if (observer_)
       {
@@ -971,10 +966,6 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
     }
     result.iterations[std::min (stage, 2) - 1] += it;
-    if (std::getenv ("AUTOPOSE_NEWTON_DEBUG"))
-      std::fprintf (stderr, "stage %d done: %d iterations, converged %d, rejected %d, rechecked %d, active pairs %d, elastic %.4g\n", stage, it,
-                    stage_converged ? 1 : 0, result.rejected_correspondences, result.rechecked_correspondences,
-                    static_cast<int> (std::count (corr_active.begin (), corr_active.end (), 1)), fem.computeEnergy (x));
     // Three labelled, posed with its labels only (limb_labels_only_two_missing): nothing to
     // reject, so no second pass, which would only creep about the near-collinear head-feet line to
     // the iteration limit (measured: 3,000 iterations, "not converged"). Other sets as before.

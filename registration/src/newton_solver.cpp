@@ -253,24 +253,38 @@ NewtonSolver::step (const PoseEnergy& energy, const FrozenSprings& springs, Eige
       slope *= max_step / longest;
     }
   }
-  // Backtracking (Armijo) line search that never inverts more tets.
+  // Backtracking (Armijo) line search; a step that inverts more tets is shortened further, at
+  // most inversion_halvings times (the invertible elements' energy pushes inverted ones back).
   double alpha = 1.0;
-  for (int h = 0; h <= max_halvings; ++h, alpha *= 0.5)
+  double e = 0.0;
+  int h = 0;
+  for (; h <= max_halvings; ++h, alpha *= 0.5)
   {
     trial_ = x + alpha * direction_;
-    const double e = energy.energy (trial_, springs);
-    if (!(e <= out.energy_before + 1e-4 * alpha * slope))
-      continue;
-    const int inverted = energy.fem ().countInverted (trial_);
-    if (inverted > out.inverted_before)
-      continue;
-    out.energy_after = e;
-    out.inverted_after = inverted;
-    out.step_length = alpha;
-    out.step_rms = alpha * std::sqrt (direction_.squaredNorm () / static_cast<double> (x.rows ()));
-    x = trial_;
-    return out;
+    e = energy.energy (trial_, springs);
+    if (e <= out.energy_before + 1e-4 * alpha * slope)
+      break;
   }
+  if (h > max_halvings)
+    return out;
+  int inverted = energy.fem ().countInverted (trial_);
+  for (int k = 0; k < inversion_halvings && inverted > out.inverted_before; ++k)
+  {
+    const Eigen::MatrixX3d shorter = x + 0.5 * alpha * direction_;
+    const int inv = energy.fem ().countInverted (shorter);
+    const double es = energy.energy (shorter, springs);
+    if (!(es <= out.energy_before + 0.5e-4 * alpha * slope))
+      break;
+    alpha *= 0.5;
+    trial_ = shorter;
+    e = es;
+    inverted = inv;
+  }
+  out.energy_after = e;
+  out.inverted_after = inverted;
+  out.step_length = alpha;
+  out.step_rms = alpha * std::sqrt (direction_.squaredNorm () / static_cast<double> (x.rows ()));
+  x = trial_;
   return out;
 }
 

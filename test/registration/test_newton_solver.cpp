@@ -265,6 +265,7 @@ TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
     p.plastic_rounds = 0;
     p.recheck_distance = 0.0;
     p.solver = solvers[s];
+    p.newton_step_tolerance = 1e-5;  // near its minimum: the flow's own stop is not tight either
     solver.setParameters (p);
     solver.setControlVolume (bar);
     solver.setTarget (scan);

@@ -129,9 +129,10 @@ struct GradientFlowParameters
     * energy_tolerance, both times initial_alignment_tolerance_factor in the rough first pass. */
   double newton_step_tolerance = 1e-4;
   /** Newton: the largest displacement of any control vertex in one step (fraction of L; <= 0:
-    * unlimited). The nearest neighbours are re-queried every step and are only right near where
-    * they were found, so a step should not carry a part much beyond the falloff width. */
-  double newton_max_step = 0.0;
+    * unlimited). The nearest neighbours are re-queried every step and hold only near where they
+    * were found: unlimited steps jumped to a minimum of stale pairs (simulated rest pose, 20 mm
+    * vertex mean against 7.9 mm with 0.01 L, a third of falloff_width; doc/posing.md "Solvers"). */
+  double newton_max_step = 0.01;
   /** Newton: the initial alignment (stage 1, correspondences only) by Newton too; false: by the
     * explicit flow, whose rough first pass stops short of the pairs' equilibrium. */
   bool newton_initial_alignment = true;

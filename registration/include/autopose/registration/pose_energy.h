@@ -110,7 +110,7 @@ struct NewtonStepResult
   * (InvertibleFEM::computeProjectedHessians), the springs' Gauss-Newton Hessian (the Gaussian
   * falloff by its weight at x, a majoriser of it), a sparse LDL^T factorisation (Eigen's
   * SimplicialLDLT, pattern analysed once per control mesh) and a backtracking line search that
-  * decreases the energy and never inverts more tets. The sample springs' Hessian W^T K W keeps only
+  * decreases the energy and shortens steps that invert more tets (inversion_halvings). The sample springs' Hessian W^T K W keeps only
   * each row's larger weights (hessian_weight_cutoff) so that it stays sparse; a few conjugate
   * gradient iterations on the full Hessian, preconditioned by that factorisation, correct it.
   * \ingroup registration
@@ -128,6 +128,10 @@ public:
   /** \brief Largest displacement of any vertex in one step (energy's length unit; <= 0: unlimited):
     * the direction is shortened to it before the line search. */
   double max_step = 0.0;
+  /** \brief A step that inverts more tets than there are is halved up to this many more times
+    * (while it still decreases the energy); beyond that the energy decides, whose inverted
+    * elements are pushed back (a stricter rule stalls where the minimum folds a sliver). */
+  int inversion_halvings = 3;
   /** \brief Largest line search halvings before the step is given up. */
   int max_halvings = 30;
 
