@@ -8,14 +8,10 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/text_io.h>
 #include <autopose/common/triangle_mesh.h>
-#include <autopose/registration/extrema_correspondence_estimation.h>
-#include <autopose/registration/extremity_scale.h>
-#include <autopose/registration/mesh_distance.h>
-#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
-#include <autopose/surface/mesh_sampling.h>
 #include <autopose/surface/template_bundle.h>
 
 #include <pcl/console/parse.h>
@@ -35,8 +31,6 @@
 
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
-using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
 using autopose::registration::PoseSolver;
 
 namespace {
@@ -105,43 +99,14 @@ msSince (Clock::time_point t)
   return std::chrono::duration<double, std::milli> (Clock::now () - t).count ();
 }
 
-/** The whole pose as autopose_pose runs it (template samples, extrema correspondences, side
-  * hypotheses, similarity with the extremity scale, the registration), with the given solver. */
+/** The whole pose as autopose_pose runs it (poseTemplate: samples, correspondences, hypotheses,
+  * flows, choice, surface detail, acceptance), with the given solver. */
 Run
-pose (const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan& scan,
-      PoseSolver solver, int rounds)
+pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan& scan, PoseSolver solver, int rounds)
 {
   Run run;
-  const Clock::time_point t0 = Clock::now ();
-  const autopose::MeshSamples sampled = autopose::sampleMeshUniform (mesh, 20000, 42);
-  Cloud::Ptr source = autopose::pointsToCloud (sampled.points);
-  Estimation est;
-  est.setSourceLocations (sampled.locations);
-  est.setInputSource (source);
-  est.setInputTarget (scan.cloud);
-  pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  est.determineCorrespondences (*corr);
-  const double scale = autopose::registration::extremityScale (est.getMatcher ());
-  std::vector<pcl::CorrespondencesConstPtr> hypotheses;
-  std::vector<int> variants;
-  est.determineSideHypotheses (hypotheses, variants);
-  if (!hypotheses.empty ())
-    *corr = *hypotheses.front ();
-  if ((!est.getTargetExtremities ().accepted && hypotheses.empty ()) || corr->size () < 4)
-  {
-    run.error = "refused: " + est.getMessage ();
-    return run;
-  }
-  const Clock::time_point t1 = Clock::now ();
-  Registration reg;
-  reg.setTemplateBundle (bundle);
-  reg.setInputSource (source);
-  reg.setInputTarget (scan.cloud);
-  reg.setCorrespondences (corr);
-  if (!hypotheses.empty ())
-    reg.setCorrespondenceHypotheses (hypotheses, variants);
-  autopose::registration::GradientFlowParameters gp;
-  gp.pre_alignment_scale = scale;
+  autopose::registration::PoseOptions options;
+  autopose::registration::GradientFlowParameters& gp = options.flow;
   gp.solver = solver;
   if (rounds >= 0)
     gp.plastic_rounds = rounds;
@@ -156,25 +121,26 @@ pose (const autopose::TriangleMesh& mesh, const std::shared_ptr<const autopose::
     if (newton_overrides.initial >= 0)
       gp.newton_initial_alignment = newton_overrides.initial != 0;
   }
-  reg.setParameters (gp);
-  pcl::PolygonMesh posed;
-  reg.align (posed);
-  run.pose_ms = msSince (t1);
+  options.max_scan_points = std::max<std::size_t> (options.max_scan_points, scan.cloud->size ());  // posed as given
+  const Clock::time_point t0 = Clock::now ();
+  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (*bundle, *scan.cloud, options);
   run.whole_ms = msSince (t0);
-  if (posed.polygons.empty ())
+  for (const auto& stage : result.stage_times)
+    if (stage.name == "gradient flow + MVC")
+      run.pose_ms = stage.ms;
+  if (result.status != autopose::registration::PoseStatus::posed)
   {
-    run.error = "posing failed: " + reg.getErrorMessage ();
+    run.error = "refused: " + result.reason;
     return run;
   }
   run.ok = true;
-  run.hypotheses = std::max<int> (1, static_cast<int> (reg.getHypothesisFits ().size ()));
-  run.iterations = reg.getResult ().iterations[0] + reg.getResult ().iterations[1];
-  run.inverted = reg.getNumberOfInvertedTetrahedra ();
-  run.final_energy = reg.getResult ().final_energy;
-  const autopose::TriangleMesh& m = reg.getPosedTemplate ();
-  if (scan.truth.numVertices () == m.numVertices ())
-    run.vertex_mean_mm = 1000.0 * (m.vertices - scan.truth.vertices).rowwise ().norm ().mean ();
-  run.scan_mesh_mm = 1000.0 * autopose::registration::pointToMeshDistances (m, autopose::cloudToPoints (*scan.cloud)).mean ();
+  run.hypotheses = std::max<int> (1, static_cast<int> (result.choice.hypotheses.size ()));
+  run.iterations = result.flow.iterations[0] + result.flow.iterations[1];
+  run.inverted = result.flow.inverted_tetrahedra;
+  run.final_energy = result.flow.final_energy;
+  if (scan.truth.numVertices () == result.posed.numVertices ())
+    run.vertex_mean_mm = 1000.0 * (result.posed.vertices - scan.truth.vertices).rowwise ().norm ().mean ();
+  run.scan_mesh_mm = 1000.0 * result.scan_to_mesh.mean ();
   return run;
 }
 
@@ -321,8 +287,8 @@ main (int argc, char** argv)
        << "Generated by `autopose_benchmark_solver` (tools/autopose_benchmark_solver.cpp): the default template ("
        << mesh.numVertices () << " vertices; control volume " << bundle->volume.numVertices () << " vertices, "
        << bundle->volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
-       << "`autopose_pose` runs it (20,000 template samples, correspondences, side hypotheses, posing, MVC, surface "
-       << "detail); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
+       << "`autopose_pose` runs it (`poseTemplate`: 20,000 template samples, correspondences, hypotheses, posing, MVC, "
+       << "surface detail, acceptance); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
        << "machine (times vary with its load).\n\n";
     md << "| case | solver | whole pose ms | posing ms | hypotheses | ms per hypothesis | iterations | final energy | "
           "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -337,7 +303,7 @@ main (int argc, char** argv)
       Run runs[2];
       for (int s = 0; s < 2; ++s)
       {
-        runs[s] = pose (mesh, bundle, scan, solvers[s], rounds);
+        runs[s] = pose (bundle, scan, solvers[s], rounds);
         const Run& r = runs[s];
         print_info ("  %-8s %s whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
                     "%d inverted\n",
@@ -388,7 +354,7 @@ main (int argc, char** argv)
         const Scan scan = simulate (c);
         for (int s = 0; s < 2; ++s)
         {
-          const Run r = pose (mesh, bundle, scan, solvers[s], rounds);
+          const Run r = pose (bundle, scan, solvers[s], rounds);
           print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
           md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.whole_ms, 0) : r.error) << " | "
              << fmt (r.pose_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";

@@ -60,6 +60,7 @@ printHelp (const char* name)
       "     -anchor_points k = each mesh->cloud spring pulls to the mean of the k nearest scan points; 8 helps on\n"
       "                        scans with 10 mm of noise or more, hurts on clean ones (default: %d)\n"
       "     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: %d)\n"
+      "     -solver s        = explicit (the paper's gradient flow, default) or newton (doc/posing.md \"Solvers\")\n"
       "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
       "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"
       "     -corr out.txt    = write the correspondences ('<template vertex> <scan point>')\n"
@@ -88,7 +89,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
 {
   static const autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
-       "-corr", "-control", "-screenshot"},
+       "-corr", "-control", "-screenshot", "-solver"},
       {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
@@ -115,6 +116,14 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   parse_argument (argc, argv, "-rounds", rounds);
   parse_argument (argc, argv, "-detail", detail_rounds);
   parse_argument (argc, argv, "-anchor_points", anchor_points);
+  std::string solver = o.flow.solver == reg::PoseSolver::Newton ? "newton" : "explicit";
+  parse_argument (argc, argv, "-solver", solver);
+  if (solver != "explicit" && solver != "newton")
+  {
+    print_error ("-solver must be explicit or newton, got '%s'.\n", solver.c_str ());
+    return false;
+  }
+  o.flow.solver = solver == "newton" ? reg::PoseSolver::Newton : reg::PoseSolver::Explicit;
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
     const int at = find_argument (argc, argv, "-scale") + 1;
