@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -61,7 +62,8 @@ struct Run
 {
   bool ok = false;
   std::string error;
-  double whole_ms = 0.0, pose_ms = 0.0;  ///< sampling + correspondences + posing; posing (flow + MVC + detail)
+  double whole_ms = 0.0, pose_ms = 0.0;
+  double cpu_ms = 0.0;  ///< process CPU time of the whole pose (the wall times count other processes' load)  ///< sampling + correspondences + posing; posing (flow + MVC + detail)
   int hypotheses = 0, iterations = 0, inverted = 0;
   double vertex_mean_mm = NAN, scan_mesh_mm = NAN, final_energy = NAN;
 };
@@ -123,8 +125,10 @@ pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan&
   }
   options.max_scan_points = std::max<std::size_t> (options.max_scan_points, scan.cloud->size ());  // posed as given
   const Clock::time_point t0 = Clock::now ();
+  const std::clock_t c0 = std::clock ();
   const autopose::registration::PoseResult result = autopose::registration::poseTemplate (*bundle, *scan.cloud, options);
   run.whole_ms = msSince (t0);
+  run.cpu_ms = 1000.0 * static_cast<double> (std::clock () - c0) / CLOCKS_PER_SEC;
   for (const auto& stage : result.stage_times)
     if (stage.name == "gradient flow + MVC")
       run.pose_ms = stage.ms;
@@ -289,10 +293,10 @@ main (int argc, char** argv)
        << bundle->volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
        << "`autopose_pose` runs it (`poseTemplate`: 20,000 template samples, correspondences, hypotheses, posing, MVC, "
        << "surface detail, acceptance); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
-       << "machine (times vary with its load).\n\n";
-    md << "| case | solver | whole pose ms | posing ms | hypotheses | ms per hypothesis | iterations | final energy | "
+       << "machine: the wall times include other processes' load, the CPU times (std::clock of this process) do not.\n\n";
+    md << "| case | solver | whole pose CPU ms | whole pose wall ms | posing wall ms | hypotheses | iterations | final energy | "
           "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-    std::vector<double> whole[2], per_hyp[2];
+    std::vector<double> whole[2], wall_ms[2];
     std::vector<std::string> diffs;
     double worst_vertex = -1e9, worst_scan = -1e9;
     std::string worst_vertex_case, worst_scan_case;
@@ -305,18 +309,18 @@ main (int argc, char** argv)
       {
         runs[s] = pose (bundle, scan, solvers[s], rounds);
         const Run& r = runs[s];
-        print_info ("  %-8s %s whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
+        print_info ("  %-8s %s CPU %.0f ms, whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
                     "%d inverted\n",
-                    solver_names[s], r.ok ? "" : r.error.c_str (), r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
+                    solver_names[s], r.ok ? "" : r.error.c_str (), r.cpu_ms, r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
                     r.vertex_mean_mm, r.scan_mesh_mm, r.inverted);
-        md << "| " << c.name << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.whole_ms, 0) : r.error) << " | "
-           << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | " << fmt (r.pose_ms / std::max (1, r.hypotheses), 0) << " | "
+        md << "| " << c.name << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error.substr (0, 60) + " …") << " | "
+           << fmt (r.whole_ms, 0) << " | " << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | "
            << r.iterations << " | " << fmt (r.final_energy * 1e6, 3) << "e-6 | " << fmt (r.vertex_mean_mm) << " | "
            << fmt (r.scan_mesh_mm, 2) << " | " << r.inverted << " |\n";
         if (r.ok)
         {
-          whole[s].push_back (r.whole_ms);
-          per_hyp[s].push_back (r.pose_ms / std::max (1, r.hypotheses));
+          whole[s].push_back (r.cpu_ms);
+          wall_ms[s].push_back (r.whole_ms);
         }
       }
       if (runs[0].ok && runs[1].ok)
@@ -335,16 +339,16 @@ main (int argc, char** argv)
         }
       }
     }
-    md << "\n| solver | median whole pose ms | 95th percentile ms | median ms per hypothesis |\n|---|---|---|---|\n";
+    md << "\n| solver | median whole pose CPU ms | 95th percentile CPU ms | median whole pose wall ms |\n|---|---|---|---|\n";
     for (int s = 0; s < 2; ++s)
       md << "| " << solver_names[s] << " | " << fmt (percentile (whole[s], 0.5), 0) << " | " << fmt (percentile (whole[s], 0.95), 0)
-         << " | " << fmt (percentile (per_hyp[s], 0.5), 0) << " |\n";
+         << " | " << fmt (percentile (wall_ms[s], 0.5), 0) << " |\n";
     md << "\nLargest accuracy differences, Newton minus explicit: vertex mean " << fmt (worst_vertex) << " mm ("
        << worst_vertex_case << "), scan→mesh " << fmt (worst_scan, 2) << " mm (" << worst_scan_case << ").\n";
     if (sweep)
     {
       md << "\n## Time against scan size (walking, complete, σ 5 mm; the scan posed as given, no down-sampling)\n\n"
-         << "| points | solver | whole pose ms | posing ms | iterations | scan→mesh mm |\n|---|---|---|---|---|---|\n";
+         << "| points | solver | whole pose CPU ms | whole pose wall ms | iterations | scan→mesh mm |\n|---|---|---|---|---|---|\n";
       for (std::size_t n : sizes)
       {
         Case c;
@@ -356,8 +360,8 @@ main (int argc, char** argv)
         {
           const Run r = pose (bundle, scan, solvers[s], rounds);
           print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
-          md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.whole_ms, 0) : r.error) << " | "
-             << fmt (r.pose_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
+          md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error) << " | "
+             << fmt (r.whole_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
         }
       }
     }

@@ -179,8 +179,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // bounding-box diagonal of the pre-aligned volume in the scan's axes, so it still varies by a
   // few % with the scan's orientation (a yawed body has another axis-aligned box). The box in the
   // template's own axes would be invariant, but it is up to 10 % smaller for a bent pose and the
-  // length defaults were measured with this one (test PlasticRoundsBendABarWithoutInverting:
-  // 0.085 -> 0.29 mean distance): not changed without re-measuring them (doc/posing.md).
+  // length defaults were chosen with this one (PlasticRoundsBendABarWithoutInverting depends on
+  // it): not changed without choosing them again (doc/posing.md).
   const double L = (rest.colwise ().maxCoeff () - rest.colwise ().minCoeff ()).norm ();
   // The frame is also turned back to the template's own orientation (row vectors times the
   // pre-alignment's rotation R undo it): the explicit step's Gershgorin bounds depend on the axes,
@@ -817,9 +817,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
             valid.ring.push_back (sidx);
         // The region's scan points: within the region radius of its labelled scan point (the
         // tip, e.g. a finger tip: the ball holds the hand and not the forearm beyond the wrist).
-        // Measured better than the points whose nearest sample is in the region (arms_raised's
-        // turned hand 0.82 -> 0.77 of the current score, the highest unturned minimum
-        // 0.89 -> 0.88): a turned hand's samples do not lie on its own scan points.
+        // Better than the points whose nearest sample is in the region: a turned hand's samples
+        // do not lie on its own scan points.
         points.resize (0, 3);
         if (region.correspondence >= 0 && region.correspondence < nc)
         {
@@ -870,8 +869,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       assignCloudToMesh ();
     // The initial alignment only prepares the cloud stage: looser tolerances (see the parameter).
     // The re-checked pass of stage 1 starts next to its goal and only has to shift the body off
-    // the dropped pairs before the cloud takes over: the rough tolerances too (measured the same
-    // accuracy for 20-35 % fewer iterations than flowing it to the real ones, doc/posing.md).
+    // the dropped pairs before the cloud takes over: the rough tolerances too (the same accuracy
+    // in fewer iterations than flowing it to the real ones, doc/posing.md).
     const double tolerance_factor =
         stage == 1 && (!rejected || rerun) ? par.initial_alignment_tolerance_factor : 1.0;
     double previous_energy = std::numeric_limits<double>::infinity ();
@@ -968,7 +967,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     result.iterations[std::min (stage, 2) - 1] += it;
     // Three labelled, posed with its labels only (limb_labels_only_two_missing): nothing to
     // reject, so no second pass, which would only creep about the near-collinear head-feet line to
-    // the iteration limit (measured: 3,000 iterations, "not converged"). Other sets as before.
+    // the iteration limit. Other sets as before.
     if (stage == 1 && !rejected && !loose_pairs && d.limbs.size () >= 2)
       rejected = true;
     if (stage == 1 && !rejected)
@@ -1004,8 +1003,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     {
       // The flow after the re-check must fit the scan about as well as the first one: if its
       // cloud energy is clearly higher, the scan-placed body the re-check trusted was wrong
-      // somewhere (measured: crossed arms, whose first cloud stage put a forearm on the other
-      // arm, +22 % against +0.3...1.3 % where the re-check helped): back to the first result.
+      // somewhere (e.g. crossed arms, whose first cloud stage put a forearm on the other arm):
+      // back to the first result.
       rerun = false;
       if (last_cloud_energy > (1.0 + par.recheck_fit_tolerance) * first_cloud_energy)
       {
@@ -1034,8 +1033,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     {
       // Re-check after the first cloud stage: the correspondence springs are off there, so the
       // scan alone has placed the body, and the elastic energy has relaxed the local bumps that
-      // wrong pairs pulled in stage 1; each pair's residual is now about its own error (measured
-      // on the main job's scan against the truth). A pair farther than recheck_distance from its
+      // wrong pairs pulled in stage 1; each pair's residual is now about its own error. A pair farther than recheck_distance from its
       // scan point (the cloud springs' own reach, falloff_width) is dropped, and stage 1 and the
       // first cloud stage flow again from here with the rest. Labelled extremities are kept.
       rechecked = true;

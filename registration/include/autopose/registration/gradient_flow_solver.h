@@ -44,21 +44,17 @@ struct GradientFlowParameters
     * not dragged (occlusion). */
   double falloff_width = 0.03;
   /** Each mesh->cloud spring pulls towards the mean of this many nearest scan points (1: the
-    * nearest point, the paper). On noisy scans the nearest point carries the full noise into the
-    * anchor: 8 measured better from about 10 mm of noise (walking, complete, sigma 10 / 20 mm:
-    * vertex mean 18.9 -> 13.3 / 26.0 -> 22.4 mm) but worse on clean and 5 mm scans (the mean of 8
-    * sits inside convex parts and drifts to denser sampling); no noise estimate told them apart
-    * reliably, so it is a user's choice (autopose_pose -anchor_points), doc/posing.md. */
+    * nearest point, the paper). 8 averages the noise of scans with 10 mm or more but pulls clean
+    * ones inside convex parts, and no noise estimate told the two apart reliably: a user's choice
+    * (autopose_pose -anchor_points; doc/posing.md "Noisy scans"). */
   int cloud_neighbours = 1;
   /** Normal-line rule (degrees; >= 90: off, the paper): a mesh->cloud spring acts only when the
     * sample's nearest scan point lies within this angle of the sample's normal line (either
     * side; the template's normal carried by its control tet, setSurfaceSampleNormals). A nearest
     * point far off to the side is a rim or another part, not the sample's own surface: on single
     * views the silhouette seen from the unseen side thinned the body in every plastic round, and
-    * a limb lying on another part held on to it. 70 measured best of 60-90 (benchmark subset,
-    * doc/posing.md "Normal-line rule"): arms_crossed sigma 2 mm 35.1 -> 26.6 mm, walking three
-    * cameras 15.4 -> 10.0, one camera 20.9 / 25.7 / 21.2 -> 18.3 / 19.7 / 19.6; ama_bouncing
-    * full 3.4 -> 4.8 (60: 5.4, and another person arms_crossed 17.5 -> 43.9). */
+    * a limb lying on another part held on to it. 70: the best of 60-90 on the benchmark subset
+    * (doc/posing.md "Normal-line rule"). */
   double cloud_normal_angle = 70.0;
   /** The cloud->mesh springs are dropped for scan points farther than this (fraction of L) from
     * every control vertex (outliers, clutter). */
@@ -102,7 +98,7 @@ struct GradientFlowParameters
   double energy_tolerance = 1e-4;  ///< relative energy change per iteration (see speed_tolerance)
   /** Both tolerances are multiplied by this for the first pass of the initial alignment (stage 1):
     * it only has to bring the pose near enough to tell wrong correspondences by their residual;
-    * flowing it to equilibrium pulls the body onto them (measured in doc/posing.md). The second
+    * flowing it to equilibrium pulls the body onto them (doc/posing.md). The second
     * pass (after the rejection) and later stages use the tolerances themselves. */
   double initial_alignment_tolerance_factor = 20.0;
   /** After that rough initial alignment, correspondences whose residual exceeds
@@ -114,8 +110,8 @@ struct GradientFlowParameters
     * pairs farther than this from their scan point are dropped (labelled extremities kept) and
     * stage 1 (to the rough tolerances) and the first cloud stage flow again with the rest, in
     * place of one of the plastic_rounds. 0.03 = falloff_width, the reach
-    * of the cloud springs: a pair off by more pulls a part where the scan cannot pull it back.
-    * Main job's scan (walking, three cameras, sigma 5 mm) vertex mean 24.2 -> 14.0 mm, doc/posing.md. */
+    * of the cloud springs: a pair off by more pulls a part where the scan cannot pull it back
+    * (doc/posing.md "Re-check"). */
   double recheck_distance = 0.03;
   /** The re-checked flow is kept only if its cloud energy at the end of the first cloud stage is
     * at most this fraction above the first flow's (else the first is restored: the scan-placed
@@ -190,18 +186,16 @@ struct GradientFlowParameters
     * (arms_crossed sigma 5 / 10 mm: 0.60 / 0.70). */
   double limb_margin = 0.2;
   /** ... and only when its score is at most this (fraction of L): a placement that still fits its
-    * points that loosely is a wrong one (measured: right placements 0.027-0.031, a wrong one at
-    * sigma 7 mm 0.039, which made that pose worse, 69.0 -> 73.7 mm). */
+    * points that loosely is a wrong one (right placements score 0.027-0.031, doc/posing.md). */
   double limb_max_score = 0.035;
   /** Correspondences given to the placed limb (evenly spread over its samples). */
   int limb_pairs = 12;
   /** Two limbs missing (three labelled, setMissingLimbs with two regions): when > 0, the
     * unexplained points and the limb scores are taken on a denoised copy of the scan, each point
     * the mean of its neighbours within this many times the scan's estimated noise (estimateNoise,
-    * scale-free); 0: the scan itself. Measured and not adopted (off): on 14 crossed-arms scans at
-    * sigma 15-25 mm (the extension of before 9a12398), 2 sigmas fixed some poses and broke as many,
-    * 3 sigmas was worse (doc/posing.md "Two missing limbs at high noise"). Never used with one
-    * limb missing. */
+    * scale-free); 0: the scan itself, the default, since on crossed-arms scans at sigma 15-25 mm
+    * denoising fixed as many poses as it broke (doc/posing.md "Two missing limbs at high noise").
+    * Never used with one limb missing. */
   double limb_denoise_sigmas = 0.0;
   /** Two limbs missing: fill GradientFlowResult::unplaced_limbs (a limb with data that the flow
     * misplaced and no search placed). NonRigidGradientFlowRegistration turns it off for the mirror
@@ -212,22 +206,19 @@ struct GradientFlowParameters
     * there are none there: ExtremaMatcher puts none on the arms of a head-and-feet labelling), and keeps
     * the better fit (least elastic energy x mean scan -> mesh distance, as for left/right
     * variants). The descriptor of three distances confuses the two arms when both hands lie
-    * against the body (crossed arms, both hands withheld, sigma 5 / 10 mm: 64.0 / 55.8 mm vertex
-    * mean with the pairs, 10.6 / 12.0 mm without) and tells them apart when the arms are free
-    * (walking sigma 10 mm: 13.3 with, 27.8 without); the fit picked the better of the two on 11 of
-    * 11 held-out scans (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
+    * against the body and tells them apart when the arms are free, and the fit picked the better
+    * reading on every held-out scan (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
   bool limb_drop_pairs_two_missing = true;
   /** Two limbs missing (three labelled), with limb_drop_pairs_two_missing: the set is also posed
     * with only its three labelled pairs (every extension pair dropped) and the better fit kept
-    * (a converged pose only). Held-out crossed arms at sigma 15-25 mm, head and feet labelled:
-    * failures (vertex mean > 30 mm) 6 -> 3 of 13, the benchmark's sigma 20 mm scan 57.5 -> 19.1 mm;
-    * doc/posing.md "Two missing limbs at high noise". The solver itself ignores it. */
+    * (a converged pose only): at high noise the extension pairs of a head-and-feet labelling are
+    * often wrong (doc/posing.md "Two missing limbs at high noise"). The solver itself ignores it. */
   bool limb_labels_only_two_missing = true;
   /** One arm missing (four labelled, the missing tip above a quarter of the template's height):
     * NonRigidGradientFlowRegistration also poses the set without the label of the missing tip's
-    * mirror (mirrorTip: the other hand), as three
-    * labelled, and keeps the better fit (elastic x scan -> mesh). Held-out crossed arms: sigma 7 mm
-    * seed 144 69.0 -> 11.6 mm vertex mean (doc/posing.md "Two missing limbs"). */
+    * mirror (mirrorTip: the other hand), as three labelled, and keeps the better fit (elastic x
+    * scan -> mesh): a hand against the body often takes the other hand's label (doc/posing.md
+    * "One arm missing: the mirror hypothesis"). */
   bool limb_mirror_hypothesis = true;
 };
 

@@ -119,8 +119,8 @@ class NewtonSolver
 {
 public:
   /** \brief A row's weights below this fraction of its largest are left out of the factorised
-    * Hessian (they enter through the CG correction). 0.05: the pattern stays a few entries per
-    * sample, which keeps the factorisation a few ms on a 500-vertex cage. */
+    * Hessian (they enter through the CG correction). 0.05 keeps a few entries per sample, so the
+    * factorised matrix stays near the tet mesh's own sparsity (the MVC rows themselves reach far). */
   double hessian_weight_cutoff = 0.05;
   /** \brief Conjugate gradient iterations on the full Hessian after the factorised solve (0: the
     * factorised approximation's step alone). */
