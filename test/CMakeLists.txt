@@ -34,6 +34,7 @@ add_subdirectory(surface)
 add_subdirectory(simulation)
 add_subdirectory(features)
 add_subdirectory(registration)
+add_subdirectory(robustness)
 add_subdirectory(install)
 
 # Every script test that names the shared data folder can report a skip (check_data_tests_skip.cmake).

@@ -3,6 +3,7 @@
 // poses, "another person" by shape variation, one and three cameras, clean and Gaussian noise,
 // a rigid motion on every case. Deterministic: the same build writes the same bytes.
 
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/exceptions.h>
@@ -62,8 +63,9 @@ sigmaName (double sigma)
 
 } // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -74,15 +76,16 @@ main (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  const std::string out = argv[1];
-  if (out.empty () || out[0] == '-') {
-    print_error ("The first argument must be the output folder (got '%s').\n", out.c_str ());
+  const std::vector<std::string> files = autopose::positionalArguments (argc, argv, command_line);
+  if (files.size () != 1) {
+    print_error ("Expected one output folder (got %zu file arguments); see -h.\n", files.size ());
     return 1;
   }
+  const std::string out = files[0];
   int points = 20000, random_poses = 20, hard = 0;
-  parse_argument (argc, argv, "-hard", hard);
-  parse_argument (argc, argv, "-points", points);
-  parse_argument (argc, argv, "-random", random_poses);
+  autopose::parseOption (argc, argv, "-hard", hard, 0, 1);
+  autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
+  autopose::parseOption (argc, argv, "-random", random_poses, 0, 10000);
   if (points <= 0 || random_poses < 0) {
     print_error ("-points must be > 0 and -random >= 0 (got %d, %d).\n", points, random_poses);
     return 1;
@@ -197,4 +200,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }
