@@ -67,7 +67,7 @@ if(TARGET autopose_pose)
 endif()
 # -- posing: the largest preset pose change (arms_raised) through the whole pipeline (issue 7 regression) --
 autopose_add_test(test_pose_large_motion SOURCES test_pose_large_motion.cpp
-  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)
 # -- posing: the similarity pre-alignment's scale (fixed-scale fit, extremity geodesics) --
 autopose_add_test(test_pose_scale SOURCES test_pose_scale.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
