@@ -24,6 +24,10 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/scan_denoise.cpp
   src/non_rigid_gradient_flow_registration.cpp)
 
+# -- verification (pose_verification.h) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/pose_verification.cpp)
+
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration
     SOURCES ${AUTOPOSE_REGISTRATION_SOURCES}

@@ -27,3 +27,5 @@ autopose_add_tool(benchmark_pose SOURCES autopose_benchmark_pose.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common pcl_filters pcl_visualization VTK::IOImage VTK::CommonDataModel VTK::RenderingFreeType)
 target_compile_definitions(autopose_benchmark_pose PRIVATE
   AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}" AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+autopose_add_tool(benchmark_verification SOURCES autopose_benchmark_verification.cpp
+  DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)

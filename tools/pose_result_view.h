@@ -88,9 +88,11 @@ vertexToScanDistance (const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& 
   return out;
 }
 
-/** The mesh with its vertices coloured by value (0 blue -> max_value red). */
+/** The mesh with its vertices coloured by value (0 blue -> max_value red); where grey is given
+  * and 0 (a vertex no scan point supports: the template's guess), light grey instead. */
 inline pcl::PolygonMesh
-heatMesh (const TriangleMesh& mesh, const Eigen::VectorXd& value, double max_value)
+heatMesh (const TriangleMesh& mesh, const Eigen::VectorXd& value, double max_value,
+          const std::vector<std::uint8_t>* grey = nullptr)
 {
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   cloud.reserve (static_cast<std::size_t> (mesh.numVertices ()));
@@ -98,7 +100,9 @@ heatMesh (const TriangleMesh& mesh, const Eigen::VectorXd& value, double max_val
   {
     pcl::PointXYZRGB p;
     p.getVector3fMap () = mesh.vertices.row (i).transpose ().cast<float> ();
-    const Eigen::Vector3d c = 255.0 * heatColour (value[i] / max_value);
+    const bool guessed = grey && grey->size () == static_cast<std::size_t> (mesh.numVertices ()) &&
+                         !(*grey)[static_cast<std::size_t> (i)];
+    const Eigen::Vector3d c = guessed ? Eigen::Vector3d (190.0, 190.0, 190.0) : Eigen::Vector3d (255.0 * heatColour (value[i] / max_value));
     p.r = static_cast<std::uint8_t> (c[0]);
     p.g = static_cast<std::uint8_t> (c[1]);
     p.b = static_cast<std::uint8_t> (c[2]);
@@ -147,6 +151,10 @@ struct PoseResultView
   double mm = 1000.0;
   Eigen::Vector3d up = Eigen::Vector3d::UnitY ();     ///< the posed body's up (screen up)
   Eigen::Vector3d front = Eigen::Vector3d::UnitZ ();  ///< the side of the body the camera looks at
+  /** Per posed vertex: 1 when a scan point supports it (registration::vertexSupport); empty = not
+    * shown. Unsupported vertices are drawn grey in the fit view: the template's guess, not measured. */
+  std::vector<std::uint8_t> supported;
+  std::string support_text;            ///< e.g. "supported by the scan: 62 % of the surface"
 };
 
 /** The scan's labelled extremities as the view shows them, in the left/right variant the
@@ -192,7 +200,11 @@ showPoseResult (pcl::visualization::PCLVisualizer& v, const PoseResultView& r)
   v.setBackgroundColor (1, 1, 1, fit_port);
   const double fit_max = 20.0 / r.mm;   // 20 mm: twice the 10 mm "within" figure
   const double truth_max = 30.0 / r.mm; // 30 mm: the failure limit for the vertex error
-  v.addPolygonMesh (heatMesh (*r.posed, r.to_scan, fit_max), "posed", fit_port);
+  v.addPolygonMesh (heatMesh (*r.posed, r.to_scan, fit_max, r.supported.empty () ? nullptr : &r.supported), "posed",
+                    fit_port);
+  if (!r.supported.empty ())
+    v.addText ("grey: no scan point near (the template's guess)" + (r.support_text.empty () ? "" : "; " + r.support_text),
+               10, 70, 14, 0, 0, 0, "support_legend", fit_port);
   const Eigen::Vector3d lo = r.posed->vertices.colwise ().minCoeff ().transpose ();
   const Eigen::Vector3d hi = r.posed->vertices.colwise ().maxCoeff ().transpose ();
   const double radius = 0.015 * (hi - lo).norm ();

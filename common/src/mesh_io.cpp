@@ -19,6 +19,9 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -449,6 +452,74 @@ saveMeshPLY (const std::string& path, const TriangleMesh& mesh, bool binary)
   detail::writeAtomically (path, [&] (const std::string& temp) {
     const int rc = binary ? pcl::io::savePLYFileBinary (temp, pmesh) : pcl::io::savePLYFile (temp, pmesh, 8);
     return rc == 0;
+  });
+}
+
+void
+saveMeshPLYWithVertexProperties (const std::string& path, const TriangleMesh& mesh,
+                                 const std::vector<PlyVertexProperty>& properties)
+{
+  for (const PlyVertexProperty& p : properties)
+  {
+    const bool name_ok = !p.name.empty () && std::all_of (p.name.begin (), p.name.end (), [] (char c) {
+      return std::isalnum (static_cast<unsigned char> (c)) || c == '_';
+    });
+    if (!name_ok || p.values.size () != mesh.numVertices ())
+      throw InputError ("saveMeshPLYWithVertexProperties: property '" + p.name + "' needs a name of letters, digits and '_' "
+                        "and one value per vertex (" + std::to_string (mesh.numVertices ()) + ", got " +
+                        std::to_string (p.values.size ()) + ")");
+  }
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment autopose\nelement vertex " +
+                       std::to_string (mesh.numVertices ()) + "\nproperty float x\nproperty float y\nproperty float z\n";
+  for (const PlyVertexProperty& p : properties)
+    header += std::string ("property ") + (p.as_uchar ? "uchar " : "float ") + p.name + "\n";
+  header += "element face " + std::to_string (mesh.numFaces ()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  // Binary little endian: the bytes of x86 and ARM hosts as they are; a big-endian host swaps.
+  const std::uint16_t probe = 1;
+  const bool swap = *reinterpret_cast<const unsigned char*> (&probe) == 0;
+  std::string body;
+  const auto put = [&] (const void* data, std::size_t n) {
+    const char* c = static_cast<const char*> (data);
+    for (std::size_t i = 0; i < n; ++i)
+      body.push_back (swap ? c[n - 1 - i] : c[i]);
+  };
+  for (Eigen::Index v = 0; v < mesh.numVertices (); ++v)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const float x = static_cast<float> (mesh.vertices (v, k));
+      put (&x, sizeof (x));
+    }
+    for (const PlyVertexProperty& p : properties)
+    {
+      if (p.as_uchar)
+      {
+        const unsigned char u = static_cast<unsigned char> (std::min (255.0, std::max (0.0, std::round (p.values[v]))));
+        body.push_back (static_cast<char> (u));
+      }
+      else
+      {
+        const float x = static_cast<float> (p.values[v]);
+        put (&x, sizeof (x));
+      }
+    }
+  }
+  for (Eigen::Index f = 0; f < mesh.numFaces (); ++f)
+  {
+    body.push_back (3);
+    for (int k = 0; k < 3; ++k)
+    {
+      const std::int32_t i = mesh.faces (f, k);
+      put (&i, sizeof (i));
+    }
+  }
+  detail::writeAtomically (path, [&] (const std::string& temp) {
+    std::FILE* file = std::fopen (temp.c_str (), "wb");
+    if (!file)
+      return false;
+    const bool ok = std::fwrite (header.data (), 1, header.size (), file) == header.size () &&
+                    std::fwrite (body.data (), 1, body.size (), file) == body.size ();
+    return std::fclose (file) == 0 && ok;
   });
 }
 

@@ -134,3 +134,6 @@ if(TARGET autopose_pose AND TARGET autopose_simulate)
 endif()
 # -- posing: the optional denoised data of the two-limb search (scan_denoise.h) --
 autopose_add_test(test_scan_denoise SOURCES test_scan_denoise.cpp DEPS autopose_registration TIMEOUT 60)
+# -- verification (pose_verification.h) --
+autopose_add_test(test_pose_verification SOURCES test_pose_verification.cpp
+  DEPS autopose_registration autopose_simulation autopose_common pcl_io TIMEOUT 120)

@@ -3,6 +3,7 @@
 #include <autopose/common/triangle_mesh.h>
 
 #include <string>
+#include <vector>
 
 namespace autopose {
 
@@ -35,6 +36,23 @@ loadMesh (const std::string& path, const MeshLoadOptions& options = MeshLoadOpti
   */
 void
 saveMeshPLY (const std::string& path, const TriangleMesh& mesh, bool binary = true);
+
+/** \brief One per-vertex value written as a PLY vertex property beside x y z (e.g. autopose_pose's
+  * "supported": 1 where a scan point supports the posed vertex). */
+struct PlyVertexProperty
+{
+  std::string name;        ///< property name (letters, digits, '_')
+  Eigen::VectorXd values;  ///< one per vertex
+  bool as_uchar = false;   ///< written as uchar (values rounded, clamped to 0..255), else as float
+};
+
+/** \brief As saveMeshPLY (binary, whole or not at all), with extra vertex properties. PCL's own PLY
+  * writer drops fields it does not know; its reader (pcl_viewer, pcl::io::loadPLYFile) and Assimp
+  * read the file, the former with the properties as cloud fields.
+  * \throws InputError when a property has the wrong length or name; FileError naming the file */
+void
+saveMeshPLYWithVertexProperties (const std::string& path, const TriangleMesh& mesh,
+                                 const std::vector<PlyVertexProperty>& properties);
 
 /** \brief Welds vertices whose positions are equal (or closer than tolerance); drops faces that
   * become degenerate by welding (two equal indices) and unreferenced vertices.

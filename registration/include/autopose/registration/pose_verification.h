@@ -1,0 +1,88 @@
+#pragma once
+
+#include <autopose/common/triangle_mesh.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace autopose {
+namespace registration {
+
+/** \brief Parameters of verifyPose. Lengths are fractions of the posed body's height H, so the
+  * defaults hold for any unit and body size. \ingroup registration */
+struct PoseVerificationParameters
+{
+  /** A template vertex is supported when a scan point lies within this x H of it (0.012: 20 mm on
+    * a 1.7 m body, above three sigmas of 5 mm noise plus the ~10 mm spacing of a 20K-point scan). */
+  double support_fraction = 0.012;
+  /** Scan points whose normal is estimated from their k nearest (12: a plane fit that 5 mm noise
+    * on a 10 mm spacing does not tilt by more than ~20 degrees). */
+  int normal_neighbours = 12;
+};
+
+/** \brief The evidence about one posed hypothesis that scan -> mesh alone does not give, and the
+  * per-vertex support (doc/verification.md). Distances are in the scan's units. */
+struct PoseVerification
+{
+  double scan_to_mesh = 0.0;       ///< mean scan point -> posed surface distance
+  double scan_covered = 0.0;       ///< fraction of scan points within the support distance of the posed surface
+  double supported_fraction = 0.0; ///< share of the posed surface's area supported (a scan point within the support distance)
+  /** Mean |n_scan . n_posed| over the scan points within the support distance (1: the posed
+    * surface is parallel to the scan everywhere; a limb laid across the data, or a face on the back
+    * of a head, tilts it). Unsigned: a depth scan's normals have no known outside. */
+  double normal_agreement = 0.0;
+  /** Share of the posed surface's area that hovers near the data without lying on it: nearest scan
+    * point between 1 and 4 support distances (a wrong part beside its data; a part hidden from
+    * every camera lies farther, a right one nearer). */
+  double near_miss_fraction = 0.0;
+  /** (1 - scan_covered) + near_miss_fraction: how much of the scan and of the posed surface
+    * disagree, from both sides. */
+  double unexplained = 0.0;
+  double elastic_energy = 0.0;     ///< the pose's elastic energy (as given to verifyPose; normalised frame)
+  double support_distance = 0.0;   ///< the support distance used (scan units)
+  /** elastic_energy x scan_to_mesh x (unexplained + 0.01); smaller is better; comparable between
+    * hypotheses posed to the same scan (doc/verification.md). */
+  double score = 0.0;
+  Eigen::VectorXd vertex_scan_distance;     ///< per template vertex: distance to the nearest scan point
+  std::vector<std::uint8_t> vertex_supported; ///< per template vertex: 1 when a scan point is within the support distance
+};
+
+/** \brief Verifies a posed template against the scan it was posed to.
+  * \param[in] posed the posed template (the control cage's MVC image, before any normal offset
+  *            onto the scan: that offset hides a wrong part's misfit)
+  * \param[in] scan N x 3 scan points (N >= normal_neighbours)
+  * \param[in] elastic_energy the pose's elastic energy (CorrespondenceHypothesisFit::elastic_energy)
+  * \param[in] parameters see PoseVerificationParameters
+  * \throws InputError when the mesh or the scan is empty or not finite
+  * \ingroup registration */
+PoseVerification
+verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elastic_energy,
+            const PoseVerificationParameters& parameters = PoseVerificationParameters ());
+
+/** \brief Per-vertex support of a final posed template (e.g. after the normal offset): distance of
+  * every vertex to its nearest scan point, and 1 where it is within support_distance.
+  * \param[in] vertices V x 3 posed template vertices
+  * \param[in] scan N x 3 scan points
+  * \param[in] support_distance scan units (PoseVerification::support_distance)
+  * \param[out] distance V distances
+  * \param[out] supported V flags */
+void
+vertexSupport (const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan, double support_distance,
+               Eigen::VectorXd& distance, std::vector<std::uint8_t>& supported);
+
+/** \brief The confidence (hypothesisConfidence) below which a pose is not trusted: its best
+  * competitor explains the scan within 20 % as well. On the development cases of
+  * doc/benchmark_verification.md every right reading won by more (doc/verification.md). */
+constexpr double kMinPoseConfidence = 0.2;
+
+/** \brief Confidence in the kept hypothesis from its score and the best competitor's: 1 - kept /
+  * competitor, in [0, 1] (0: the two explain the scan equally well, the choice is a coin toss).
+  * competitor_score <= 0 or not finite (nothing competed) gives 1. */
+double
+hypothesisConfidence (double kept_score, double competitor_score);
+
+} // namespace registration
+} // namespace autopose

@@ -1,0 +1,159 @@
+#include <autopose/registration/pose_verification.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/common/exceptions.h>
+
+#include "nearest_neighbour.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace autopose {
+namespace registration {
+
+namespace {
+
+/** Shares of disagreement below this are outliers and sampling gaps, not a wrong part. */
+constexpr double kUnexplainedFloor = 0.01;
+
+/** Unit normal of every scan point: the least-variance direction of its k nearest points. */
+Eigen::MatrixX3d
+scanNormals (const Eigen::MatrixX3d& scan, int k)
+{
+  detail::NearestNeighbour nn;
+  nn.build (scan, scan.rows ());
+  std::vector<int> index;
+  std::vector<float> d2;
+  nn.queryK (scan, scan.rows (), k, index, d2);
+  Eigen::MatrixX3d normals (scan.rows (), 3);
+  for (Eigen::Index i = 0; i < scan.rows (); ++i)
+  {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero ();
+    for (int j = 0; j < k; ++j)
+      mean += scan.row (index[static_cast<std::size_t> (i * k + j)]).transpose ();
+    mean /= k;
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero ();
+    for (int j = 0; j < k; ++j)
+    {
+      const Eigen::Vector3d d = scan.row (index[static_cast<std::size_t> (i * k + j)]).transpose () - mean;
+      covariance += d * d.transpose ();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver (covariance);
+    normals.row (i) = solver.eigenvectors ().col (0).transpose ();
+  }
+  return normals;
+}
+
+void
+requireFinite (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, int k)
+{
+  if (posed.numVertices () == 0 || posed.numFaces () == 0 || !posed.vertices.allFinite ())
+    throw InputError ("verifyPose: the posed template is empty or has non-finite vertices");
+  if (scan.rows () < std::max (k, 1) || !scan.allFinite ())
+    throw InputError ("verifyPose: the scan needs at least " + std::to_string (std::max (k, 1)) +
+                      " finite points (got " + std::to_string (scan.rows ()) + ")");
+}
+
+} // namespace
+
+void
+vertexSupport (const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan, double support_distance,
+               Eigen::VectorXd& distance, std::vector<std::uint8_t>& supported)
+{
+  distance.setConstant (vertices.rows (), std::numeric_limits<double>::infinity ());
+  supported.assign (static_cast<std::size_t> (vertices.rows ()), 0);
+  if (scan.rows () == 0 || vertices.rows () == 0)
+    return;
+  detail::NearestNeighbour nn;
+  nn.build (scan, scan.rows ());
+  std::vector<int> index;
+  std::vector<float> d2;
+  nn.query (vertices, vertices.rows (), index, d2);
+  for (Eigen::Index v = 0; v < vertices.rows (); ++v)
+  {
+    distance[v] = (vertices.row (v) - scan.row (index[static_cast<std::size_t> (v)])).norm ();
+    supported[static_cast<std::size_t> (v)] = distance[v] <= support_distance ? 1 : 0;
+  }
+}
+
+PoseVerification
+verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elastic_energy,
+            const PoseVerificationParameters& parameters)
+{
+  requireFinite (posed, scan, parameters.normal_neighbours);
+  PoseVerification out;
+  out.elastic_energy = elastic_energy;
+  const double height = (posed.vertices.colwise ().maxCoeff () - posed.vertices.colwise ().minCoeff ()).maxCoeff ();
+  out.support_distance = parameters.support_fraction * height;
+  const double r = out.support_distance;
+
+  vertexSupport (posed.vertices, scan, r, out.vertex_scan_distance, out.vertex_supported);
+  const Eigen::Index nv = posed.numVertices ();
+  // Shares of the surface (vertex areas: a third of each incident triangle's), not of the vertex
+  // count: a template's vertices crowd on the face and hands.
+  Eigen::VectorXd area = Eigen::VectorXd::Zero (nv);
+  for (Eigen::Index f = 0; f < posed.numFaces (); ++f)
+  {
+    const Eigen::Vector3d a = posed.vertices.row (posed.faces (f, 0)).transpose ();
+    const double third = ((posed.vertices.row (posed.faces (f, 1)).transpose () - a)
+                              .cross (posed.vertices.row (posed.faces (f, 2)).transpose () - a))
+                             .norm () / 6.0;
+    for (int j = 0; j < 3; ++j)
+      area[posed.faces (f, j)] += third;
+  }
+  double supported = 0.0, near_miss = 0.0;
+  for (Eigen::Index v = 0; v < nv; ++v)
+  {
+    const double d = out.vertex_scan_distance[v];
+    supported += out.vertex_supported[static_cast<std::size_t> (v)] ? area[v] : 0.0;
+    near_miss += (d > r && d <= 4.0 * r) ? area[v] : 0.0;
+  }
+  const double total_area = std::max (area.sum (), std::numeric_limits<double>::min ());
+  out.supported_fraction = supported / total_area;
+  out.near_miss_fraction = near_miss / total_area;
+
+  const Eigen::VectorXd to_mesh = pointToMeshDistances (posed, scan);
+  out.scan_to_mesh = to_mesh.mean ();
+  // Normal agreement: each covered scan point against the normal of its nearest posed vertex.
+  const Eigen::MatrixX3d normals = scanNormals (scan, parameters.normal_neighbours);
+  Eigen::MatrixX3d vertex_normals;
+  areaWeightedVertexNormals (posed, vertex_normals);
+  detail::NearestNeighbour mesh_nn;
+  mesh_nn.build (posed.vertices, nv);
+  std::vector<int> nearest;
+  std::vector<float> d2;
+  mesh_nn.query (scan, scan.rows (), nearest, d2);
+  double agreement = 0.0;
+  Eigen::Index covered = 0;
+  for (Eigen::Index i = 0; i < scan.rows (); ++i)
+  {
+    if (!(to_mesh[i] <= r))
+      continue;
+    ++covered;
+    const Eigen::Vector3d n = vertex_normals.row (nearest[static_cast<std::size_t> (i)]).transpose ();
+    agreement += std::abs (n.normalized ().dot (normals.row (i).transpose ()));
+  }
+  out.scan_covered = static_cast<double> (covered) / static_cast<double> (scan.rows ());
+  out.normal_agreement = covered > 0 ? agreement / static_cast<double> (covered) : 0.0;
+  // Each factor rises for a wrong reading: bending against the template's shape (elastic), misfit
+  // (mean scan -> mesh), and disagreement both ways (scan points no surface explains, surface
+  // hovering beside the data). The floor: below 1 % those shares are outliers and sampling gaps.
+  out.unexplained = (1.0 - out.scan_covered) + out.near_miss_fraction;
+  out.score = std::max (elastic_energy, 1e-300) * out.scan_to_mesh * (out.unexplained + kUnexplainedFloor);
+  return out;
+}
+
+double
+hypothesisConfidence (double kept_score, double competitor_score)
+{
+  if (!(competitor_score > 0.0) || !std::isfinite (competitor_score))
+    return 1.0;
+  if (!(kept_score >= 0.0) || !std::isfinite (kept_score))
+    return 0.0;
+  return std::min (1.0, std::max (0.0, 1.0 - kept_score / competitor_score));
+}
+
+} // namespace registration
+} // namespace autopose
