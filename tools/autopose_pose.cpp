@@ -63,6 +63,9 @@ printHelp (const char* name)
               "                        default: ExtremaParameters::allow_two_missing, doc/correspondence.md steps 16-17)\n");
   print_info ("     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
               "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n");
+  print_info ("     -keep_uncertain  = write the pose even when a competing left/right reading explains the scan almost as\n"
+              "                        well (pose confidence below %.2f: refused by default); exit code 3 then (doc/verification.md)\n",
+              reg::kMinPoseConfidence);
   print_info ("     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n");
   print_info ("     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
               "                        geodesics' ratio, pose-invariant)\n");
@@ -104,7 +107,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   static const autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
        "-corr", "-control", "-screenshot"},
-      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced"}};
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-keep_uncertain"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -193,6 +196,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   o.use_embeddings = find_switch (argc, argv, "-gps");
   o.extrema.allow_two_missing = !find_switch (argc, argv, "-no_two_missing");  // -two_missing: the default, kept for scripts
   o.acceptance.refuse_unplaced_limbs = !find_switch (argc, argv, "-keep_unplaced");
+  if (find_switch (argc, argv, "-keep_uncertain"))
+    o.acceptance.min_pose_confidence = 0.0;
   o.flow.estimate_scale = !find_switch (argc, argv, "-rigid");
   o.scale = fixed_scale > 0.0 ? reg::PreAlignmentScale::fixed
             : find_switch (argc, argv, "-umeyama") ? reg::PreAlignmentScale::umeyama
@@ -229,7 +234,17 @@ struct Lengths
 void
 writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
 {
-  autopose::saveMeshPLY (a.out_path, r.posed);
+  // With the per-vertex support (doc/verification.md): "supported" 0/1, "scan_distance" in scan units.
+  if (r.vertex_supported.size () == static_cast<std::size_t> (r.posed.numVertices ()))
+  {
+    Eigen::VectorXd flags (r.posed.numVertices ());
+    for (Eigen::Index i = 0; i < flags.size (); ++i)
+      flags[i] = r.vertex_supported[static_cast<std::size_t> (i)];
+    autopose::saveMeshPLYWithVertexProperties (a.out_path, r.posed,
+                                               {{"supported", flags, true}, {"scan_distance", r.vertex_scan_distance, false}});
+  }
+  else
+    autopose::saveMeshPLY (a.out_path, r.posed);
   if (!a.control_path.empty ())
     autopose::saveMeshPLY (a.control_path, r.posed_control);
   if (!a.corr_path.empty ())
@@ -268,6 +283,11 @@ showResult (const ToolArguments& a, const reg::PoseResult& r, const Lengths& len
   view.truth_text = truth_text;
   view.mm = length.known ? length.unit.to_millimetres : 1700.0 / r.posed_height;  // unknown unit: mm of a 1.7 m body
   view.fit_text = fit_text;
+  view.supported = r.vertex_supported;
+  char support_text[96];
+  std::snprintf (support_text, sizeof (support_text), "supported: %.0f %% of the surface, pose confidence %.2f",
+                 100.0 * r.supported_fraction, r.pose_confidence);
+  view.support_text = support_text;
   autopose::tools::setLabelledExtremities (view, r.scan_extremities, r.chosenSwapMask ());
   // Seen from the posed body's front: the template's up (Y) and front (Z) turned by the pre-alignment.
   const Eigen::Matrix3d turn = r.flow.pre_alignment.topLeftCorner<3, 3> ();
@@ -389,7 +409,9 @@ main (int argc, char** argv)
     if (r.status != reg::PoseStatus::posed)
     {
       print_error ("\n%s Nothing written.%s\n", r.reason.c_str (),
-                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway." : "");
+                   r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway."
+                   : r.refusal == reg::PoseRefusal::uncertain    ? " -keep_uncertain writes the pose anyway (exit code 3)."
+                                                                 : "");
       return 1;
     }
     if (!length.known)
@@ -429,6 +451,15 @@ main (int argc, char** argv)
                   "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text +
                       " " + length.within_label,
                   viewer);
+    if (r.competitor_swap_mask >= 0 && r.pose_confidence < reg::kMinPoseConfidence)
+    {
+      // -keep_uncertain: written, and said loudly, with its own exit code for scripts.
+      print_warn ("\nWARNING: this pose is UNCERTAIN (confidence %.2f < %.2f): a competing left/right reading explains the "
+                  "scan almost as well, so the body may be posed mirrored or turned 180 degrees. Written because of "
+                  "-keep_uncertain; exit code 3.\n",
+                  r.pose_confidence, reg::kMinPoseConfidence);
+      return 3;
+    }
   }
   catch (const pcl::PCLException& e)
   {

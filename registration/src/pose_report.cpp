@@ -40,7 +40,7 @@ variantLines (const PoseResult& r, const std::function<std::string (double)>& le
     if (!f.posed)
       line (out, "  variant %d (%s): not posed: %s", f.swap_mask, variantName (f.swap_mask), f.error.c_str ());
     else
-      line (out, "  variant %d (%s): elastic energy %.4g x scan -> mesh %s = score %.4g%s", f.swap_mask,
+      line (out, "  variant %d (%s): elastic energy %.4g, scan -> mesh %s, score %.4g%s", f.swap_mask,
             variantName (f.swap_mask), f.elastic_energy, length (f.scan_to_mesh).c_str (), f.score,
             static_cast<int> (h) == r.choice.chosen_primary ? "  <- kept" : "");
   }
@@ -76,6 +76,33 @@ searchLines (const GradientFlowResult& flow, std::string& out)
   }
 }
 
+/** The pose's confidence and what the scan supports of it (doc/verification.md). */
+void
+supportLines (const PoseResult& r, const std::function<std::string (double)>& length, std::string& out)
+{
+  if (r.competitor_swap_mask >= 0)
+    line (out, "  pose confidence %.2f: the best competing reading (variant %d, %s) scores %.2f x the kept one's", r.pose_confidence,
+          r.competitor_swap_mask, variantName (r.competitor_swap_mask),
+          r.pose_confidence < 1.0 ? 1.0 / (1.0 - r.pose_confidence) : 0.0);
+  else if (r.chosenFit ())
+    line (out, "  pose confidence %.2f (the labelling's: no competing reading was posed)", r.pose_confidence);
+  if (r.vertex_supported.empty ())
+    return;
+  std::string parts;
+  for (int e = 0; e < kNumExtremities; ++e)
+  {
+    const double share = r.extremity_support[static_cast<std::size_t> (e)];
+    if (!(share == share))
+      continue;
+    char text[64];
+    std::snprintf (text, sizeof (text), "%s%s %.0f %%", parts.empty () ? "" : ", ", extremityName (e), 100.0 * share);
+    parts += text;
+  }
+  line (out, "  supported by the scan (a scan point within %s): %.0f %% of the surface; near the extremities: %s%s",
+        length (r.support_distance).c_str (), 100.0 * r.supported_fraction, parts.c_str (),
+        r.supported_fraction < 0.9 ? " (the rest is the template's guess)" : "");
+}
+
 } // namespace
 
 std::string
@@ -108,6 +135,7 @@ poseReport (const PoseResult& r, const std::function<std::string (double)>& leng
     line (out, "  kept the pose without the missing limbs' correspondences: it fits better");
   for (const std::string& w : r.warnings)
     line (out, "  warning: %s", w.c_str ());
+  supportLines (r, length, out);
   return out;
 }
 

@@ -117,9 +117,12 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
   const Eigen::VectorXd to_mesh = pointToMeshDistances (posed, scan);
   out.scan_to_mesh = to_mesh.mean ();
   // Normal agreement: each covered scan point against the normal of its nearest posed vertex.
-  const Eigen::MatrixX3d normals = scanNormals (scan, parameters.normal_neighbours);
-  Eigen::MatrixX3d vertex_normals;
-  areaWeightedVertexNormals (posed, vertex_normals);
+  Eigen::MatrixX3d normals, vertex_normals;
+  if (parameters.normal_neighbours > 0)
+  {
+    normals = scanNormals (scan, parameters.normal_neighbours);
+    areaWeightedVertexNormals (posed, vertex_normals);
+  }
   detail::NearestNeighbour mesh_nn;
   mesh_nn.build (posed.vertices, nv);
   std::vector<int> nearest;
@@ -132,8 +135,10 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
     if (!(to_mesh[i] <= r))
       continue;
     ++covered;
+    if (parameters.normal_neighbours <= 0)
+      continue;
     const Eigen::Vector3d n = vertex_normals.row (nearest[static_cast<std::size_t> (i)]).transpose ();
-    agreement += std::abs (n.normalized ().dot (normals.row (i).transpose ()));
+    agreement += n.norm () > 0.0 ? std::abs (n.normalized ().dot (normals.row (i).transpose ())) : 0.0;
   }
   out.scan_covered = static_cast<double> (covered) / static_cast<double> (scan.rows ());
   out.normal_agreement = covered > 0 ? agreement / static_cast<double> (covered) : 0.0;
@@ -143,6 +148,41 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
   out.unexplained = (1.0 - out.scan_covered) + out.near_miss_fraction;
   out.score = std::max (elastic_energy, 1e-300) * out.scan_to_mesh * (out.unexplained + kUnexplainedFloor);
   return out;
+}
+
+double
+verificationScore (const PoseHypothesis&, HypothesisOutcome& outcome, const Eigen::MatrixX3d& scan)
+{
+  const PoseVerification v = verifyPose (outcome.posed_template, scan, outcome.flow.elastic_energy);
+  outcome.scan_to_mesh = v.scan_to_mesh;
+  return v.score;
+}
+
+std::array<double, 5>
+extremitySupport (const TriangleMesh& rest_template, const std::vector<std::uint8_t>& supported,
+                  const std::array<Eigen::Vector3d, 5>& tips, double radius_fraction)
+{
+  std::array<double, 5> share;
+  share.fill (std::numeric_limits<double>::quiet_NaN ());
+  if (rest_template.numVertices () == 0 || supported.size () != static_cast<std::size_t> (rest_template.numVertices ()))
+    return share;
+  const double height = (rest_template.vertices.colwise ().maxCoeff () - rest_template.vertices.colwise ().minCoeff ()).maxCoeff ();
+  const double radius = radius_fraction * height;
+  for (std::size_t e = 0; e < tips.size (); ++e)
+  {
+    if (!tips[e].allFinite ())
+      continue;
+    int near = 0, seen = 0;
+    for (Eigen::Index v = 0; v < rest_template.numVertices (); ++v)
+      if ((rest_template.vertices.row (v).transpose () - tips[e]).norm () <= radius)
+      {
+        ++near;
+        seen += supported[static_cast<std::size_t> (v)];
+      }
+    if (near > 0)
+      share[e] = static_cast<double> (seen) / near;
+  }
+  return share;
 }
 
 double

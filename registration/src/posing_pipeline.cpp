@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 namespace autopose {
 namespace registration {
@@ -94,7 +95,19 @@ estimateCorrespondences (const MeshSamples& samples, const Cloud::ConstPtr& scan
   out.extremity_scale = extremityScale (est.getMatcher ());
   out.accepted = result.scan_extremities.accepted;
   out.message = est.getMessage ();
-  const std::vector<int> masks = options.side_hypotheses ? est.getSideHypotheses (options.side_max_gap) : std::vector<int> ();
+  std::vector<int> masks = options.side_hypotheses ? est.getSideHypotheses (options.side_max_gap) : std::vector<int> ();
+  if (options.side_hypotheses && options.turned_reading && std::find (masks.begin (), masks.end (), 3) == masks.end ())
+  {
+    // The 180-degree turn beside the labelled reading, whatever the side margin: that margin is
+    // the chirality of the tips, which a body read backwards inverts (doc/verification.md).
+    const std::vector<int> all = est.getSideHypotheses (std::numeric_limits<double>::max ());
+    if (std::find (all.begin (), all.end (), 3) != all.end ())
+    {
+      if (masks.empty ())
+        masks.push_back (0);
+      masks.push_back (3);
+    }
+  }
   if (masks.size () >= 2)
   {
     for (const int m : masks)
@@ -136,9 +149,17 @@ joined (const std::vector<std::string>& names)
   return s;
 }
 
-/** The acceptance rules, in order: unplaced limbs, then the posed template on the scan. */
+/** A left/right reading for people. */
+std::string
+swapName (int swap_mask)
+{
+  return swap_mask == 1 ? "the hands swapped" : swap_mask == 2 ? "the feet swapped" : swap_mask == 3 ? "the body turned 180 degrees"
+                                                                                                     : "the labels as found";
+}
+
+/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its confidence. */
 void
-accept (const PoseOptions& options, PoseResult& result)
+accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* template_mesh)
 {
   if (result.flow.unplaced_limb_tips.rows () > 0)
   {
@@ -169,6 +190,31 @@ accept (const PoseOptions& options, PoseResult& result)
             "The fit failed: the median scan point is " + formatLength (result.median_scan_to_mesh, unit) +
                 " from the posed template, more than " + percent + " of its height (" + formatLength (limit, unit) +
                 "). Is the scan one person, cropped from the room?");
+    return;
+  }
+  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
+  PoseVerificationParameters support;
+  support.normal_neighbours = 0;
+  const PoseVerification v = verifyPose (result.posed, result.scan, result.flow.elastic_energy, support);
+  result.vertex_scan_distance = v.vertex_scan_distance;
+  result.vertex_supported = v.vertex_supported;
+  result.support_distance = v.support_distance;
+  result.supported_fraction = v.supported_fraction;
+  if (template_mesh)
+    result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
+  // Only a measured margin is gated: a single reading's confidence is the labelling's, which its
+  // own acceptance gate has judged.
+  if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
+  {
+    char text[160];
+    std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
+                   options.acceptance.min_pose_confidence);
+    refuse (result, PoseRefusal::uncertain,
+            std::string ("Refused: the pose is uncertain: ") +
+                (result.competitor_swap_mask >= 0 ? "the reading with " + swapName (result.competitor_swap_mask) +
+                                                        " explains the scan almost as well as the kept one "
+                                                  : std::string ("the labelling itself is weak ")) +
+                text + ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
     return;
   }
   result.status = PoseStatus::posed;
@@ -204,6 +250,19 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   if (result.choice.chosen < 0)
     return;
   const HypothesisOutcome& kept = result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)];
+  // The confidence: the margin of the choice over the best competing reading (doc/verification.md).
+  result.pose_confidence = result.confidence;
+  const auto& fits = result.choice.fits;
+  double competitor = std::numeric_limits<double>::infinity ();
+  for (std::size_t h = 0; h < fits.size (); ++h)
+    if (fits[h].posed && static_cast<int> (h) != result.choice.chosen_primary && fits[h].score < competitor)
+    {
+      competitor = fits[h].score;
+      result.competitor_swap_mask = fits[h].swap_mask;
+    }
+  if (result.competitor_swap_mask >= 0)
+    result.pose_confidence =
+        hypothesisConfidence (fits[static_cast<std::size_t> (result.choice.chosen_primary)].score, competitor);
   result.flow = kept.flow;
   result.converged = kept.flow.converged;
   result.posed = kept.posed_template;
@@ -289,7 +348,7 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
     return result;
   }
   start = Clock::now ();
-  accept (options, result);
+  accept (options, result, &bundle.template_mesh);
   result.stage_times.push_back ({"acceptance", msSince (start)});
   return result;
 }

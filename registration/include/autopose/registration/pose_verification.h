@@ -1,9 +1,11 @@
 #pragma once
 
 #include <autopose/common/triangle_mesh.h>
+#include <autopose/registration/pose_hypothesis.h>
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,7 +21,7 @@ struct PoseVerificationParameters
     * a 1.7 m body, above three sigmas of 5 mm noise plus the ~10 mm spacing of a 20K-point scan). */
   double support_fraction = 0.012;
   /** Scan points whose normal is estimated from their k nearest (12: a plane fit that 5 mm noise
-    * on a 10 mm spacing does not tilt by more than ~20 degrees). */
+    * on a 10 mm spacing does not tilt by more than ~20 degrees); 0: no normals, normal_agreement 0. */
   int normal_neighbours = 12;
 };
 
@@ -72,6 +74,22 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
 void
 vertexSupport (const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3d& scan, double support_distance,
                Eigen::VectorXd& distance, std::vector<std::uint8_t>& supported);
+
+/** \brief A HypothesisScorer (PoseOptions::scorer's default): verifyPose's score of the outcome's
+  * MVC image against the scan, with the flow's elastic energy; fills outcome.scan_to_mesh. */
+double
+verificationScore (const PoseHypothesis& hypothesis, HypothesisOutcome& outcome, const Eigen::MatrixX3d& scan);
+
+/** \brief The supported share of the surface near each extremity: template vertices within
+  * radius_fraction x the template's height of the extremity's tip at rest, weighted alike.
+  * \param[in] rest_template the template at rest (template vertex order)
+  * \param[in] supported per template vertex, as vertexSupport gives for the posed template
+  * \param[in] tips the template's extremity tips at rest, LabelledExtremities order
+  * \param[in] radius_fraction 0.12: a hand and forearm, a foot and lower leg, the head
+  * \return per extremity the supported share in [0, 1] (NaN when no vertex is that near) */
+std::array<double, 5>
+extremitySupport (const TriangleMesh& rest_template, const std::vector<std::uint8_t>& supported,
+                  const std::array<Eigen::Vector3d, 5>& tips, double radius_fraction = 0.12);
 
 /** \brief The confidence (hypothesisConfidence) below which a pose is not trusted: its best
   * competitor explains the scan within 20 % as well. On the development cases of

@@ -2,6 +2,7 @@
 
 #include <autopose/registration/extrema_types.h>
 #include <autopose/registration/hypothesis_posing.h>
+#include <autopose/registration/pose_verification.h>
 #include <autopose/registration/surface_detail.h>
 #include <autopose/surface/mesh_sampling.h>
 #include <autopose/surface/template_bundle.h>
@@ -11,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -38,6 +40,9 @@ struct AcceptanceRules
   /** Refuse a pose whose missing limb the scan shows but no search placed: that limb's pose is a
     * guess even where it lies on the scan. */
   bool refuse_unplaced_limbs = true;
+  /** Refuse a pose whose confidence (PoseResult::pose_confidence) is below this when a competing
+    * reading was posed: it explains the scan almost as well (doc/verification.md). 0: never. */
+  double min_pose_confidence = kMinPoseConfidence;
 };
 
 /** \brief Everything one posing needs besides the template bundle and the scan. */
@@ -52,11 +57,15 @@ struct PoseOptions
   bool use_embeddings = false;        ///< also the squeezed GPS embeddings for the extremities
   bool side_hypotheses = true;        ///< pose every left/right variant the evidence cannot exclude
   double side_max_gap = 0.0;          ///< margin below which a variant is posed (<= 0: the estimator's gate)
+  /** Also pose the 180-degree turned reading (hands and feet swapped) when the labelling has it and
+    * the gate admitted it not: the side evidence inverts when the body is read backwards
+    * (doc/verification.md "Competing readings"). */
+  bool turned_reading = true;
   GradientFlowParameters flow;        ///< the deformation (paper §3.2-3.4); pre_alignment_scale is set from scale
   PreAlignmentScale scale = PreAlignmentScale::extremities; ///< the similarity's scale (flow.estimate_scale false: rigid)
   double fixed_scale = 1.0;           ///< scan length per template length, for PreAlignmentScale::fixed
   HypothesisPolicy policy;            ///< alternative readings of partial labellings
-  HypothesisScorer scorer = elasticFitScore; ///< the choice between readings
+  HypothesisScorer scorer = verificationScore; ///< the choice between readings (doc/verification.md)
   SurfaceDetailParameters detail;     ///< the final normal offset onto the scan
   AcceptanceRules acceptance;         ///< when a pose is refused
   PoseIterationObserver on_iteration; ///< per flow iteration (progress, pictures); may be empty
@@ -79,7 +88,8 @@ enum class PoseRefusal
   not_a_body,        ///< the scan shows no whole body (too few extremities)
   flow_failed,       ///< no hypothesis could be posed
   unplaced_limbs,    ///< a missing limb the scan shows was placed by no search
-  off_the_scan       ///< the posed template does not lie on the scan (median gate)
+  off_the_scan,      ///< the posed template does not lie on the scan (median gate)
+  uncertain          ///< a competing reading explains the scan almost as well (min_pose_confidence)
 };
 
 /** \brief One timed stage of the posing. */
@@ -119,6 +129,16 @@ struct PoseResult
   double median_scan_to_mesh = 0.0; ///< its median
   double posed_height = 0.0;     ///< the posed template's largest bounding-box extent
   std::vector<StageTime> stage_times; ///< correspondences, gradient flow + MVC, acceptance
+  /** The pose's confidence (doc/verification.md): 1 - kept score / best competing reading's score
+    * when several left/right readings were posed, else the labelling's confidence. */
+  double pose_confidence = 0.0;
+  int competitor_swap_mask = -1;       ///< the best competing reading (-1: none posed)
+  /** Per posed vertex (after the detail step): distance to the nearest scan point, scan units. */
+  Eigen::VectorXd vertex_scan_distance;
+  std::vector<std::uint8_t> vertex_supported; ///< per posed vertex: 1 when a scan point is within support_distance
+  double support_distance = 0.0;       ///< PoseVerificationParameters::support_fraction x the posed height
+  double supported_fraction = 0.0;     ///< supported share of the template's vertices
+  std::array<double, 5> extremity_support{}; ///< supported share near each extremity (extremitySupport; NaN: none)
 
   /** The kept fit (null when none posed). */
   const CorrespondenceHypothesisFit*
