@@ -149,4 +149,4 @@ autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 # -- verification (pose_verification.h) --
 autopose_add_test(test_pose_verification SOURCES test_pose_verification.cpp
-  DEPS autopose_registration autopose_simulation autopose_common pcl_io TIMEOUT 120)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_io TIMEOUT 300)

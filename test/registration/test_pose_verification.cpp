@@ -5,6 +5,9 @@
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/pose_verification.h>
+#include <autopose/registration/posing_pipeline.h>
+#include <autopose/common/default_template.h>
+#include <autopose/surface/template_bundle.h>
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -19,6 +22,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 using namespace autopose;
 using registration::PoseVerification;
@@ -220,4 +224,91 @@ TEST (PoseVerification, SupportIsWrittenAsPLYVertexPropertiesThatPCLAndLoadMeshR
   EXPECT_THROW (saveMeshPLYWithVertexProperties (path, s.person, {{"supported", Eigen::VectorXd (3), true}}), InputError);
   EXPECT_THROW (saveMeshPLYWithVertexProperties (path, s.person, {{"bad name", flags, true}}), InputError);
   std::remove (path.c_str ());
+}
+
+namespace {
+
+/** A simulated scan of the default template's rig, its truth in the scan frame, and the bundle. */
+struct Posing
+{
+  std::shared_ptr<const TemplateBundle> bundle;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  Eigen::MatrixX3d truth;
+};
+
+Posing
+posing (const std::string& pose, const ShapeVariation& shape, std::uint64_t seed)
+{
+  Posing p;
+  const TriangleMesh person = poseable ().posed (poseable ().presetPose (pose), shape);
+  ScanOptions options;
+  options.seed = seed;
+  options.point_count = 10000;  // half the default: the same evidence, half the flow's time
+  options.motion = randomRigidMotion (seed);
+  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), options);
+  p.scan = scanToCloud (sim);
+  p.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
+  const TriangleMesh tpl = loadDefaultTemplate ();
+  p.bundle = std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_verification_bundle.bin"));
+  return p;
+}
+
+double
+vertexErrorMean (const TriangleMesh& posed, const Eigen::MatrixX3d& truth)
+{
+  return (posed.vertices - truth).rowwise ().norm ().mean ();
+}
+
+} // namespace
+
+// Issue 19 class 5: kneeling with both arms raised, the toes point backwards and the labelling reads
+// the body the wrong way round. The pipeline poses the readings, and the verification score keeps
+// the right one by a clear margin.
+TEST (PoseVerification, AKneelingBodyReadBackwardsIsPosedTheRightWayRoundAndConfident)
+{
+  const Posing p = posing ("kneeling_arms_raised", ShapeVariation::anotherPerson (), 5);
+  const registration::PoseResult r = registration::poseTemplate (*p.bundle, *p.scan);
+  ASSERT_EQ (r.status, registration::PoseStatus::posed) << r.reason;
+  ASSERT_GE (r.choice.fits.size (), 2u);
+  // Every posed reading against the truth: the kept one is the best, a wrong one was among them.
+  double kept_error = 0.0, worst_error = 0.0;
+  for (std::size_t h = 0; h < r.choice.outcomes.size (); ++h)
+  {
+    if (!r.choice.outcomes[h].posed)
+      continue;
+    const double e = vertexErrorMean (r.choice.outcomes[h].posed_template, p.truth);
+    worst_error = std::max (worst_error, e);
+    if (static_cast<int> (h) == r.choice.chosen)
+      kept_error = e;
+  }
+  EXPECT_LT (kept_error, 0.030);   // the issue's failure line
+  EXPECT_GT (worst_error, 0.100);  // a reading with the labels the wrong way round was posed
+  EXPECT_LT (vertexErrorMean (r.posed, p.truth), 0.030);
+  EXPECT_GE (r.competitor_swap_mask, 0);
+  EXPECT_GE (r.pose_confidence, registration::kMinPoseConfidence);
+  // A complete scan supports the whole posed surface.
+  ASSERT_EQ (r.vertex_supported.size (), static_cast<std::size_t> (r.posed.numVertices ()));
+  EXPECT_GT (r.supported_fraction, 0.95);
+  const std::string report = registration::poseReport (r, [] (double x) { return std::to_string (x); });
+  EXPECT_NE (report.find ("pose confidence"), std::string::npos) << report;
+  EXPECT_NE (report.find ("supported by the scan"), std::string::npos) << report;
+}
+
+// A decided labelling still gets the 180-degree reading as a competitor; when the competitor scores
+// as well as the kept one (a scorer that cannot tell them apart), the pose is refused as uncertain.
+TEST (PoseVerification, TheTurnedReadingCompetesAndATieIsRefusedAsUncertain)
+{
+  const Posing p = posing ("walking", ShapeVariation (), 101);
+  registration::PoseOptions options;
+  options.scorer = [] (const registration::PoseHypothesis&, registration::HypothesisOutcome&, const Eigen::MatrixX3d&) {
+    return 1.0;
+  };
+  const registration::PoseResult r = registration::poseTemplate (*p.bundle, *p.scan, options);
+  ASSERT_EQ (r.choice.fits.size (), 2u);
+  EXPECT_EQ (r.choice.fits[1].swap_mask, 3);
+  EXPECT_EQ (r.status, registration::PoseStatus::refused);
+  EXPECT_EQ (r.refusal, registration::PoseRefusal::uncertain);
+  EXPECT_DOUBLE_EQ (r.pose_confidence, 0.0);
+  EXPECT_NE (r.reason.find ("uncertain"), std::string::npos) << r.reason;
 }
