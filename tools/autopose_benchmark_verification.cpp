@@ -57,7 +57,7 @@ poseByName (const autopose::PoseableTemplate& poseable, const std::string& name)
 {
   if (name.rfind ("random", 0) == 0)
     return poseable.randomPose (std::stoull (name.substr (6)), 0.7);
-  if (name.rfind ("kneel", 0) != 0)
+  if (name.rfind ("kneel_", 0) != 0)
     return poseable.presetPose (name);
   autopose::Pose pose = name == "kneel_arms_up" ? poseable.presetPose ("arms_raised") : autopose::Pose ();
   if (name == "kneel_arms_forward")
@@ -80,6 +80,7 @@ struct Case
   int shape = 0;            ///< 0 the template's, 1 another person, else a seeded random person
   std::uint64_t seed = 1;   ///< rigid motion and noise
   bool held_out = false;    ///< decided nothing on it
+  bool preset19 = false;    ///< held out: one of issue 19's presets made by the simulation module (-set issue19)
 };
 
 /** One posed hypothesis. */
@@ -214,6 +215,25 @@ cases (const std::string& set)
       {"kneel_arms_forward", {"complete", "three"}}, {"crouch", {"three"}}, {"t_pose", {"front"}},
       {"random7", {"complete"}}, {"random8", {"three"}}};
   std::vector<Case> out;
+  if (set == "issue19")
+  {
+    // Issue 19's classes as the simulation module poses them (PoseableTemplate::hardPresetNames),
+    // built apart from this tool's kneeling; complete and three-camera scans in turn.
+    std::uint64_t seed = 201;
+    int shape = 0;
+    for (const std::string& pose : autopose::PoseableTemplate::hardPresetNames ())
+    {
+      Case c;
+      c.pose = pose;
+      c.cameras = seed % 2 == 1 ? "complete" : "three";
+      c.shape = shape == 2 ? 1000 + static_cast<int> (seed) : shape;
+      shape = (shape + 1) % 3;
+      c.seed = seed++;
+      c.held_out = c.preset19 = true;
+      out.push_back (c);
+    }
+    return out;
+  }
   std::uint64_t seed = 101;
   int shape = 0;
   for (int h = 0; h < 2; ++h)
@@ -227,7 +247,7 @@ cases (const std::string& set)
         shape = (shape + 1) % 3;
         c.seed = seed++;
         c.held_out = h == 1;
-        if (set.empty () || (set == "dev") != c.held_out)
+        if (set.empty () || (set == "dev") == !c.held_out)
           out.push_back (c);
       }
   return out;
@@ -349,7 +369,7 @@ caseTable (const std::vector<Result>& results)
       if (t.posed)
         least = std::min (least, t.v.score);
     char head[256];
-    std::snprintf (head, sizeof (head), "| %s | %s | %s | %s | %s (%.2f) |", r.c.held_out ? "held out" : "dev", r.c.pose.c_str (),
+    std::snprintf (head, sizeof (head), "| %s | %s | %s | %s | %s (%.2f) |", r.c.preset19 ? "issue 19 preset" : r.c.held_out ? "held out" : "dev", r.c.pose.c_str (),
                    r.c.cameras.c_str (), r.c.shape == 0 ? "template" : r.c.shape == 1 ? "another person" : "random",
                    r.accepted ? "accepted" : r.side_undecided ? "side undecided" : "refused", r.side_confidence);
     out << head;
@@ -381,7 +401,7 @@ main (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h"))
   {
-    print_info ("Syntax: %s [-set dev|held_out] [-only pose] [-out doc/benchmark_verification.md]\n"
+    print_info ("Syntax: %s [-set dev|held_out|issue19] [-only pose] [-out doc/benchmark_verification.md]\n"
                 "  Poses simulated scans of the default template with each left/right variant of their labelling\n"
                 "  and prints the verification score beside the vertex error (doc/verification.md).\n", argv[0]);
     return 0;
