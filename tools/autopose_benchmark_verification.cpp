@@ -320,12 +320,13 @@ separationTable (const std::vector<Result>& results)
   for (const Scorer& scorer : scorers ())
     for (const bool held : {false, true})
     {
-      int with_right = 0, first = 0, right = 0, refused = 0, wrong = 0, coarse = 0;
+      int with_right = 0, first = 0, right = 0, refused = 0, wrong = 0, coarse = 0, scans = 0;
       std::vector<double> confidences;
       for (const Result& r : results)
       {
         if (r.c.held_out != held || r.trials.empty ())
           continue;
+        ++scans;
         const bool has_right = std::any_of (r.trials.begin (), r.trials.end (), [] (const Trial& t) { return t.posed && t.labels_right; });
         const Choice c = choose (r, scorer.score);
         with_right += has_right;
@@ -343,6 +344,8 @@ separationTable (const std::vector<Result>& results)
         else
           ++wrong;
       }
+      if (scans == 0)
+        continue;
       std::sort (confidences.begin (), confidences.end ());
       char line[512];
       std::snprintf (line, sizeof (line), "| %s | %s | %d | %d | %d (%d) | %d | %d | %s |\n", scorer.name,
@@ -363,6 +366,13 @@ caseTable (const std::vector<Result>& results)
          "turned 180 | kept | confidence | time |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Result& r : results)
   {
+    if (r.trials.empty ())
+    {
+      out << "| " << (r.c.preset19 ? "issue 19 preset" : r.c.held_out ? "held out" : "dev") << " | " << r.c.pose << " | "
+          << r.c.cameras << " | " << (r.c.shape == 0 ? "template" : r.c.shape == 1 ? "another person" : "random")
+          << " | refused by the labelling | - | - | - | - | - | - | - |\n";
+      continue;
+    }
     const Choice c = choose (r, [] (const Trial& t) { return t.v.score; });
     double least = std::numeric_limits<double>::infinity ();
     for (const Trial& t : r.trials)
