@@ -604,7 +604,7 @@ runPipeline (const Case& c, const autopose::TriangleMesh& mesh, const std::share
   if (r.status != reg::PoseStatus::posed)
     row.failure = !c.must_refuse;
   if (r.status == reg::PoseStatus::posed && !posed_dir.empty ())
-    autopose::saveMeshPLY (posed_dir + "/" + slug (c.name) + ".ply", r.posed);
+    autopose::registration::savePosedTemplatePLY (posed_dir + "/" + slug (c.name) + ".ply", r);
   if (row.failure && !picture_dir.empty ())
   {
     row.picture = "benchmark_pose_" + slug (c.name) + ".png";

@@ -220,17 +220,7 @@ struct Lengths
 void
 writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
 {
-  // With the per-vertex support (doc/verification.md): "supported" 0/1, "scan_distance" in scan units.
-  if (r.vertex_supported.size () == static_cast<std::size_t> (r.posed.numVertices ()))
-  {
-    Eigen::VectorXd flags (r.posed.numVertices ());
-    for (Eigen::Index i = 0; i < flags.size (); ++i)
-      flags[i] = r.vertex_supported[static_cast<std::size_t> (i)];
-    autopose::saveMeshPLYWithVertexProperties (a.out_path, r.posed,
-                                               {{"supported", flags, true}, {"scan_distance", r.vertex_scan_distance, false}});
-  }
-  else
-    autopose::saveMeshPLY (a.out_path, r.posed);
+  reg::savePosedTemplatePLY (a.out_path, r);  // with the per-vertex support (doc/verification.md)
   if (!a.control_path.empty ())
     autopose::saveMeshPLY (a.control_path, r.posed_control);
   if (!a.corr_path.empty ())

@@ -5,6 +5,7 @@
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/common/cloud_downsampling.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/common/units.h>
 #include <autopose/features/spectral_embedding.h>
 
@@ -292,6 +293,22 @@ PoseResult::chosenSwapMask () const
 {
   const CorrespondenceHypothesisFit* fit = chosenFit ();
   return fit && choice.fits.size () > 1 ? fit->swap_mask : 0;
+}
+
+void
+savePosedTemplatePLY (const std::string& path, const PoseResult& result)
+{
+  if (result.vertex_supported.size () != static_cast<std::size_t> (result.posed.numVertices ()) ||
+      result.vertex_scan_distance.size () != result.posed.numVertices ())
+  {
+    saveMeshPLY (path, result.posed);
+    return;
+  }
+  Eigen::VectorXd flags (result.posed.numVertices ());
+  for (Eigen::Index i = 0; i < flags.size (); ++i)
+    flags[i] = result.vertex_supported[static_cast<std::size_t> (i)];
+  saveMeshPLYWithVertexProperties (path, result.posed,
+                                   {{"supported", flags, true}, {"scan_distance", result.vertex_scan_distance, false}});
 }
 
 PoseResult

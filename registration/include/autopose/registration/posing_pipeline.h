@@ -155,6 +155,13 @@ struct PoseResult
 PoseResult
 poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options = PoseOptions ());
 
+/** \brief Writes the posed template as binary PLY, whole or not at all, with the per-vertex support
+  * as vertex properties when the result has it: "supported" (uchar 0/1) and "scan_distance"
+  * (float, scan units). autopose_pose and autopose_benchmark_pose write the same file with it.
+  * \throws FileError naming the file */
+void
+savePosedTemplatePLY (const std::string& path, const PoseResult& result);
+
 /** \brief The fit figures of a posed result as lines of text (Ceres' BriefReport in spirit): the
   * variants and their scores, iterations, rejections, searches, the kept reading.
   * \param[in] length formats a length in the scan's unit for people (e.g. "4.1 mm") */
