@@ -41,8 +41,9 @@ printHelp (const char* name)
       "  (the template's vertex order and faces). Exit 1, nothing written, when the scan does not show\n"
       "  the five extremities (head, hands, feet), or four of them with the fifth clearly missing. When\n"
       "  the five are found but left and right cannot be told apart (e.g. the toes are not seen), every\n"
-      "  left/right variant the evidence cannot exclude is posed and the best fit kept (least elastic\n"
-      "  energy x scan->mesh distance).\n"
+      "  left/right variant the evidence cannot exclude, and the body turned 180 degrees, is posed and the\n"
+      "  best kept (least verification score, doc/verification.md); the per-vertex support is written as the\n"
+      "  PLY vertex properties 'supported' and 'scan_distance'. Exit 3: written, but uncertain (see below).\n"
       "  where options are:\n"
       "     -k stiffness     = alignment stiffness, the shape-vs-fit knob (default: %g)\n"
       "     -n count         = correspondences including the 5 extremities (default: %d)\n"
@@ -53,6 +54,8 @@ printHelp (const char* name)
       "                        default: ExtremaParameters::allow_two_missing, doc/correspondence.md)\n"
       "     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
       "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n"
+      "     -refuse_uncertain = refuse a pose that a competing left/right reading explains almost as well (pose\n"
+      "                        confidence below %.2f; by default it is written with a warning and exit code 3; doc/verification.md)\n"
       "     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n"
       "     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
       "                        geodesics' ratio, pose-invariant)\n"
@@ -71,7 +74,7 @@ printHelp (const char* name)
       "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n"
       "     -h               = this help\n",
       d.flow.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
-      d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
+      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
 }
 
 /** The command line: file paths, switches of the tool itself, and the library's options. */
@@ -90,7 +93,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   static const autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-truth",
        "-corr", "-control", "-screenshot"},
-      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-keep_uncertain"}};
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain"}};
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -167,8 +170,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   o.use_embeddings = find_switch (argc, argv, "-gps");
   o.extrema.allow_two_missing = !find_switch (argc, argv, "-no_two_missing");  // -two_missing: the default, kept for scripts
   o.acceptance.refuse_unplaced_limbs = !find_switch (argc, argv, "-keep_unplaced");
-  if (find_switch (argc, argv, "-keep_uncertain"))
-    o.acceptance.min_pose_confidence = 0.0;
+  o.acceptance.refuse_uncertain = find_switch (argc, argv, "-refuse_uncertain");
   o.flow.estimate_scale = !find_switch (argc, argv, "-rigid");
   o.scale = fixed_scale > 0.0 ? reg::PreAlignmentScale::fixed
             : find_switch (argc, argv, "-umeyama") ? reg::PreAlignmentScale::umeyama
@@ -253,7 +255,7 @@ main (int argc, char** argv)
     {
       print_error ("\n%s Nothing written.%s See %s\n", r.reason.c_str (),
                    r.refusal == reg::PoseRefusal::unplaced_limbs ? " -keep_unplaced writes the pose anyway."
-                   : r.refusal == reg::PoseRefusal::uncertain    ? " -keep_uncertain writes the pose anyway (exit code 3)."
+                   : r.refusal == reg::PoseRefusal::uncertain    ? " Without -refuse_uncertain it is written with a warning (exit code 3)."
                                                                  : "",
                    autopose::tools::troubleshootingSection (r.refusal));
       return 1;
@@ -297,13 +299,13 @@ main (int argc, char** argv)
           "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text + " " +
               length.within_label,
           a.screenshot, a.vis, viewer);
-    if (r.competitor_swap_mask >= 0 && r.pose_confidence < reg::kMinPoseConfidence)
+    if (r.uncertain)
     {
-      // -keep_uncertain: written, and said loudly, with its own exit code for scripts.
+      // Written, and said loudly, with its own exit code for scripts (-refuse_uncertain refuses instead).
       print_warn ("\nWARNING: this pose is UNCERTAIN (confidence %.2f < %.2f): a competing left/right reading explains the "
-                  "scan almost as well, so the body may be posed mirrored or turned 180 degrees. Written because of "
-                  "-keep_uncertain; exit code 3.\n",
-                  r.pose_confidence, reg::kMinPoseConfidence);
+                  "scan almost as well, so the body may be posed mirrored or turned 180 degrees. Exit code 3 "
+                  "(-refuse_uncertain: refuse such a pose).\n",
+                  r.pose_confidence, a.options.acceptance.min_pose_confidence);
       return 3;
     }
   }

@@ -19,7 +19,7 @@ troubleshootingSection (registration::PoseRefusal refusal)
     case registration::PoseRefusal::unplaced_limbs:
       return "doc/troubleshooting.md#both-hands-missing-and-an-arm-that-could-not-be-placed";
     case registration::PoseRefusal::uncertain:
-      return "doc/troubleshooting.md#the-pose-is-uncertain-nothing-written-or-exit-code-3";
+      return "doc/troubleshooting.md#the-pose-is-uncertain-exit-code-3-or-nothing-written";
     case registration::PoseRefusal::flow_failed:
     case registration::PoseRefusal::off_the_scan:
       return "doc/troubleshooting.md#the-fit-failed-nothing-written";

@@ -210,13 +210,17 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
     char text[160];
     std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
                    options.acceptance.min_pose_confidence);
-    refuse (result, PoseRefusal::uncertain,
-            std::string ("Refused: the pose is uncertain: ") +
-                (result.competitor_swap_mask >= 0 ? "the reading with " + swapName (result.competitor_swap_mask) +
-                                                        " explains the scan almost as well as the kept one "
-                                                  : std::string ("the labelling itself is weak ")) +
-                text + ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
-    return;
+    const std::string why = "the reading with " + swapName (result.competitor_swap_mask) +
+                            " explains the scan almost as well as the kept one " + text;
+    result.uncertain = true;
+    if (options.acceptance.refuse_uncertain)
+    {
+      refuse (result, PoseRefusal::uncertain,
+              "Refused: the pose is uncertain: " + why +
+                  ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
+      return;
+    }
+    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored or turned 180 degrees");
   }
   result.status = PoseStatus::posed;
   result.refusal = PoseRefusal::none;

@@ -296,17 +296,24 @@ TEST (PoseVerification, AKneelingBodyReadBackwardsIsPosedTheRightWayRoundAndConf
 }
 
 // A decided labelling still gets the 180-degree reading as a competitor; when the competitor scores
-// as well as the kept one (a scorer that cannot tell them apart), the pose is refused as uncertain.
-TEST (PoseVerification, TheTurnedReadingCompetesAndATieIsRefusedAsUncertain)
+// as well as the kept one (a scorer that cannot tell them apart), the pose is uncertain: returned
+// with a warning, or refused with refuse_uncertain.
+TEST (PoseVerification, TheTurnedReadingCompetesAndATieIsUncertain)
 {
   const Posing p = posing ("walking", ShapeVariation (), 101);
   registration::PoseOptions options;
   options.scorer = [] (const registration::PoseHypothesis&, registration::HypothesisOutcome&, const Eigen::MatrixX3d&) {
     return 1.0;
   };
+  const registration::PoseResult warned = registration::poseTemplate (*p.bundle, *p.scan, options);
+  ASSERT_EQ (warned.choice.fits.size (), 2u);
+  EXPECT_EQ (warned.choice.fits[1].swap_mask, 3);
+  EXPECT_EQ (warned.status, registration::PoseStatus::posed);
+  EXPECT_TRUE (warned.uncertain);
+  ASSERT_FALSE (warned.warnings.empty ());
+  EXPECT_NE (warned.warnings.back ().find ("UNCERTAIN"), std::string::npos) << warned.warnings.back ();
+  options.acceptance.refuse_uncertain = true;
   const registration::PoseResult r = registration::poseTemplate (*p.bundle, *p.scan, options);
-  ASSERT_EQ (r.choice.fits.size (), 2u);
-  EXPECT_EQ (r.choice.fits[1].swap_mask, 3);
   EXPECT_EQ (r.status, registration::PoseStatus::refused);
   EXPECT_EQ (r.refusal, registration::PoseRefusal::uncertain);
   EXPECT_DOUBLE_EQ (r.pose_confidence, 0.0);

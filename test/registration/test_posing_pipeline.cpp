@@ -126,6 +126,7 @@ TEST (PosingPipeline, TheScorerDecidesBetweenLeftRightVariants)
       loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_posing_pipeline_ama_bundle.bin");
   const auto scan = loadCloud (test::sharedDataPath ("single_view_capture/target.obj"));
   reg::PoseOptions options;
+  options.turned_reading = false;  // the gate's two variants alone (the turned reading: test_pose_verification)
   const reg::PoseResult least = reg::poseTemplate (bundle, *scan, options);
   ASSERT_TRUE (least.side_undecided) << least.reason;
   ASSERT_EQ (least.choice.fits.size (), 2u);

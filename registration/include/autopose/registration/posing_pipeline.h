@@ -40,9 +40,11 @@ struct AcceptanceRules
   /** Refuse a pose whose missing limb the scan shows but no search placed: that limb's pose is a
     * guess even where it lies on the scan. */
   bool refuse_unplaced_limbs = true;
-  /** Refuse a pose whose confidence (PoseResult::pose_confidence) is below this when a competing
-    * reading was posed: it explains the scan almost as well (doc/verification.md). 0: never. */
+  /** A pose whose confidence (PoseResult::pose_confidence) is below this when a competing reading
+    * was posed is uncertain: that reading explains the scan almost as well (doc/verification.md).
+    * It is returned posed with PoseResult::uncertain and a warning, or refused with refuse_uncertain. */
   double min_pose_confidence = kMinPoseConfidence;
+  bool refuse_uncertain = false; ///< refuse an uncertain pose instead of returning it with a warning
 };
 
 /** \brief Everything one posing needs besides the template bundle and the scan. */
@@ -89,7 +91,7 @@ enum class PoseRefusal
   flow_failed,       ///< no hypothesis could be posed
   unplaced_limbs,    ///< a missing limb the scan shows was placed by no search
   off_the_scan,      ///< the posed template does not lie on the scan (median gate)
-  uncertain          ///< a competing reading explains the scan almost as well (min_pose_confidence)
+  uncertain          ///< a competing reading explains the scan almost as well (with AcceptanceRules::refuse_uncertain)
 };
 
 /** \brief One timed stage of the posing. */
@@ -133,6 +135,7 @@ struct PoseResult
     * when several left/right readings were posed, else the labelling's confidence. */
   double pose_confidence = 0.0;
   int competitor_swap_mask = -1;       ///< the best competing reading (-1: none posed)
+  bool uncertain = false;              ///< pose_confidence below AcceptanceRules::min_pose_confidence (a warning says so)
   /** Per posed vertex (after the detail step): distance to the nearest scan point, scan units. */
   Eigen::VectorXd vertex_scan_distance;
   std::vector<std::uint8_t> vertex_supported; ///< per posed vertex: 1 when a scan point is within support_distance
