@@ -3,12 +3,12 @@
 // issue 19's presets, body shape cycled over three people, under four scan conditions. Counts
 // right / refused / accepted wrong per class and condition; Boxing_Toes.bvh is held out (its own
 // rows, decided nothing on). Prints the tables and writes them to doc/benchmark_motion.md.
+#include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
-#include <autopose/registration/extremity_scale.h>
-#include <autopose/registration/non_rigid_gradient_flow_registration.h>
+#include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/motion_retargeting.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
@@ -34,7 +34,6 @@
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
-using Registration = autopose::registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
 
 namespace {
 
@@ -121,21 +120,17 @@ struct Labelling
   pcl::CorrespondencesPtr corr{new pcl::Correspondences};
   std::vector<pcl::CorrespondencesConstPtr> variants;
   std::vector<int> masks;
-  double scale = 0.0;
   autopose::registration::LabelledExtremities scan_tips, template_tips;
 };
 
+/** est: one estimator for every scan, its source set once, so that the template is analysed once. */
 Labelling
-label (const autopose::MeshSamples& samples, const Cloud::Ptr& source, const Cloud::Ptr& scan)
+label (Estimation& est, const Cloud::Ptr& scan)
 {
   Labelling l;
-  Estimation est;
-  est.setSourceLocations (samples.locations);
-  est.setInputSource (source);
   est.setInputTarget (scan);
   est.determineCorrespondences (*l.corr);
   l.message = est.getMessage ();
-  l.scale = autopose::registration::extremityScale (est.getMatcher ());
   l.scan_tips = est.getTargetExtremities ();
   l.template_tips = est.getSourceExtremities ();
   est.determineSideHypotheses (l.variants, l.masks, 0.0);
@@ -192,35 +187,19 @@ trunkTurn (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& tr
   return Eigen::AngleAxisd (Eigen::Matrix3d (t.topLeftCorner<3, 3> ())).angle () * 180.0 / M_PI;
 }
 
-/** The posing as autopose_pose runs it; the outcome against the truth. */
+/** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
+  * outcome against the truth. */
 void
-pose (const std::shared_ptr<const autopose::TemplateBundle>& shared, const Cloud::Ptr& source, const Scan& s,
-      const Labelling& l, const std::vector<int>& dom, const autopose::TemplateExtremities& tips, Result& r)
+pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<int>& dom,
+      const autopose::TemplateExtremities& tips, Result& r)
 {
-  Registration reg;
-  reg.setTemplateBundle (shared);
-  reg.setInputSource (source);
-  reg.setInputTarget (s.cloud);
-  reg.setCorrespondences (l.corr);
-  autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-  gp.estimate_scale = true;
-  gp.pre_alignment_scale = l.scale;
-  reg.setParameters (gp);
-  if (l.variants.size () > 1)
-    reg.setCorrespondenceHypotheses (l.variants, l.masks);
-  Cloud out;
-  reg.align (out);
-  if (out.empty ()) {
+  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud);
+  if (result.status != autopose::registration::PoseStatus::posed) {
     r.outcome = Outcome::refused;
-    r.why = "align failed: " + reg.getErrorMessage ();
+    r.why = result.reason;
     return;
   }
-  if (reg.getUnplacedLimbTips ().rows () > 0) {  // autopose_pose refuses these (doc/posing.md)
-    r.outcome = Outcome::refused;
-    r.why = "a missing limb with data not placed";
-    return;
-  }
-  const autopose::TriangleMesh& posed = reg.getPosedTemplate ();
+  const autopose::TriangleMesh& posed = result.posed;
   r.vertex_mm = 1000.0 * (posed.vertices - s.truth.vertices).rowwise ().norm ().mean ();
   const double turn = trunkTurn (posed, s.truth, dom);
   // Mirrored: both tips of a pair nearer the other side's truth than their own, and off their
@@ -263,6 +242,7 @@ printHelp (const char* name)
   print_info ("     -pose_conditions list = conditions of the posing part (default: as -conditions)\n");
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
+  print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
   print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
   print_info ("     -h                  = this help\n");
 }
@@ -356,6 +336,47 @@ table (const std::vector<Result>& results, const std::vector<const Condition*>& 
   return md.str ();
 }
 
+/** The issue's targets against the CMU clips and the held-out clip (and the presets). */
+std::string
+summary (const std::vector<Result>& results, bool posing)
+{
+  struct Share { int n = 0, wrong = 0, refused = 0; std::vector<double> vertex; };
+  auto collect = [&] (const std::function<bool (const Case&)>& in_class, const std::vector<std::string>& conds) {
+    Share s;
+    for (const Result& r : results)
+      if (in_class (r.c) && std::find (conds.begin (), conds.end (), r.c.condition->name) != conds.end ()) {
+        ++s.n;
+        s.wrong += r.outcome == Outcome::wrong;
+        s.refused += r.outcome == Outcome::refused;
+        if (r.outcome != Outcome::refused)
+          s.vertex.push_back (r.vertex_mm);
+      }
+    return s;
+  };
+  auto pc = [] (int k, int n) { return n > 0 ? fmt (100.0 * k / n, 1) + " % (" + std::to_string (k) + "/" + std::to_string (n) + ")" : std::string ("-"); };
+  const std::vector<std::pair<std::string, std::function<bool (const Case&)>>> classes = {
+      {"CMU 01_01 + 01_03", [] (const Case& c) { return c.group == "01_01.bvh" || c.group == "01_03.bvh"; }},
+      {"Boxing_Toes (held out)", [] (const Case& c) { return c.group == kHeldOut; }},
+      {"presets", [] (const Case& c) { return c.frame < 0; }}};
+  std::ostringstream md;
+  md << "| target | CMU 01_01 + 01_03 | Boxing_Toes (held out) | presets |\n|---|---|---|---|\n";
+  auto line = [&] (const std::string& name, const std::function<std::string (const Share&)>& cell, const std::vector<std::string>& conds) {
+    md << "| " << name;
+    for (const auto& c : classes)
+      md << " | " << cell (collect (c.second, conds));
+    md << " |\n";
+  };
+  const std::vector<std::string> all = {"complete", "sigma8", "three", "front"};
+  line ("accepted wrong <= 1 % overall", [&] (const Share& s) { return pc (s.wrong, s.n); }, all);
+  line ("refused <= 5 %, complete (clean, sigma 8) and three cameras", [&] (const Share& s) { return pc (s.refused, s.n); }, {"complete", "sigma8", "three"});
+  line ("refused <= 20 %, one camera", [&] (const Share& s) { return pc (s.refused, s.n); }, {"front"});
+  if (posing) {
+    line ("median vertex <= 15 mm, complete (clean and sigma 8)", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"complete", "sigma8"});
+    line ("median vertex <= 20 mm, three cameras", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"three"});
+  }
+  return md.str ();
+}
+
 std::string
 caseName (const Case& c)
 {
@@ -378,24 +399,98 @@ wrongList (const std::vector<Result>& results)
   return md.str ();
 }
 
+/** A case with its pose and whether the posing part runs it. */
+struct Planned
+{
+  Case c;
+  autopose::Pose pose;
+  bool do_pose;
+};
+
+/** The cases: every label_stride-th frame of each clip (shape cycled along the labelled frames),
+  * then the presets x 3 shapes, each under every condition; seeds fixed by case. */
+std::vector<Planned>
+planCases (const autopose::PoseableTemplate& poseable, const std::vector<std::unique_ptr<autopose::MotionRetargeter>>& motions,
+           int label_stride, int pose_stride, const std::vector<const Condition*>& conditions,
+           const std::vector<const Condition*>& pose_conditions, bool presets, bool pose_presets, int pose_preset_shapes)
+{
+  std::vector<Planned> plan;
+  for (std::size_t k = 0; k < motions.size (); ++k)
+    for (int f = 0; f < motions[k]->clip ().numFrames (); f += label_stride)
+      for (std::size_t ci = 0; ci < 4; ++ci) {
+        const Condition* cond = &kConditions[ci];
+        if (!contains (conditions, cond))
+          continue;
+        Case c{kClips[k], f, (f / label_stride) % 3, cond, 1 + 100000ull * k + 4ull * static_cast<unsigned> (f) + ci};
+        plan.push_back ({c, motions[k]->pose (f), pose_stride > 0 && f % pose_stride == 0 && contains (pose_conditions, cond)});
+      }
+  if (!presets)
+    return plan;
+  const auto names = autopose::PoseableTemplate::hardPresetNames ();
+  for (std::size_t p = 0; p < names.size (); ++p)
+    for (int shape = 0; shape < 3; ++shape)
+      for (std::size_t ci = 0; ci < 4; ++ci) {
+        const Condition* cond = &kConditions[ci];
+        if (!contains (conditions, cond))
+          continue;
+        Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
+        plan.push_back ({c, poseable.presetPose (names[p]), pose_presets && shape < pose_preset_shapes && contains (pose_conditions, cond)});
+      }
+  return plan;
+}
+
+/** The Markdown of doc/benchmark_motion.md. */
+std::string
+report (const std::string& clips_dir, const std::string& run_line, std::size_t scans, long to_pose, double minutes,
+        const std::vector<Result>& labelled, const std::vector<const Condition*>& conditions, const std::vector<Result>& posed,
+        const std::vector<const Condition*>& pose_conditions)
+{
+  std::ostringstream md;
+  md << "# Real-motion benchmark\n\n"
+     << "Written by `autopose_benchmark_motion` (tools/autopose_benchmark_motion.cpp). The three CMU clips of Debian's\n"
+     << "`assimp-testmodels` (" << clips_dir << ": 01_01, 01_03, Boxing_Toes; \"free for use in research and commercial\n"
+     << "projects\") retargeted onto the default template (doc/simulation.md), and issue 19's nine presets; body shape\n"
+     << "cycled over 3 people (the template, `ShapeVariation::anotherPerson`, `ShapeVariation::random (3)`); every scan\n"
+     << "20,000 points, seeded, moved by a seeded random rigid motion. Conditions: `complete` (the whole surface, clean),\n"
+     << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
+     << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
+     << "Run: `autopose_benchmark_motion " << run_line << "` (" << scans << " scans labelled, " << to_pose << " posed, "
+     << fmt (minutes) << " min on a shared 2-core machine).\n\n"
+     << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
+     << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
+     << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
+     << summary (labelled, false) << "\n" << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n"
+     << wrongList (labelled)
+     << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
+     << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
+     << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
+     << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
+     << "poseTemplate call (labelling included).\n\n"
+     << (posed.empty () ? std::string ("(not run)\n")
+                        : summary (posed, true) + "\n" + table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" +
+                              wrongList (posed));
+  return md.str ();
+}
+
 }  // namespace
 
-int
-main (int argc, char** argv)
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_presets", "-pose_stride", "-presets"}, {}};
+      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
   }
   std::string clips_dir = "/usr/share/assimp/models/BVH", conditions_arg = "complete,sigma8,three,front", pose_conditions_arg;
   std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_motion.md";
-  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1;
+  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1, pose_preset_shapes = 3;
   parse_argument (argc, argv, "-clips", clips_dir);
   parse_argument (argc, argv, "-conditions", conditions_arg);
   parse_argument (argc, argv, "-pose_conditions", pose_conditions_arg);
@@ -403,6 +498,11 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-pose_stride", pose_stride);
   parse_argument (argc, argv, "-presets", presets);
   parse_argument (argc, argv, "-pose_presets", pose_presets);
+  parse_argument (argc, argv, "-pose_preset_shapes", pose_preset_shapes);
+  if (pose_preset_shapes < 1 || pose_preset_shapes > 3) {
+    print_error ("-pose_preset_shapes must be 1, 2 or 3 (got %d).\n", pose_preset_shapes);
+    return 1;
+  }
   parse_argument (argc, argv, "-o", out_path);
   if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {
     print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", label_stride, pose_stride);
@@ -416,12 +516,18 @@ main (int argc, char** argv)
     print_error ("Unknown condition '%s'; use complete, sigma8, three, front (comma-separated).\n", bad.c_str ());
     return 1;
   }
-  std::ofstream probe (out_path, std::ios::app);
-  if (!probe) {
-    print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
-    return 1;
+  {
+    // Checked before the long work, without leaving a file behind.
+    const bool existed = std::ifstream (out_path).good ();
+    std::ofstream probe (out_path, std::ios::app);
+    if (!probe) {
+      print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
+      return 1;
+    }
+    probe.close ();
+    if (!existed)
+      std::remove (out_path.c_str ());
   }
-  probe.close ();
 
   try {
     using clock = std::chrono::steady_clock;
@@ -434,36 +540,18 @@ main (int argc, char** argv)
         autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
     const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
     const Cloud::Ptr source = autopose::pointsToCloud (samples.points);
+    Estimation estimation;  // library defaults, as poseTemplate's; the template analysed once
+    estimation.setSourceLocations (samples.locations);
+    estimation.setInputSource (source);
 
-    // The cases: clip frames (shape cycled along the labelled frames), then the presets.
     std::vector<std::unique_ptr<autopose::MotionClip>> clips;
     std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
-    struct Planned { Case c; autopose::Pose pose; bool do_pose; };
-    std::vector<Planned> plan;
-    for (int k = 0; k < 3; ++k) {
-      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + kClips[k])));
+    for (const char* name : kClips) {
+      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + name)));
       motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
-      for (int f = 0; f < clips.back ()->numFrames (); f += label_stride)
-        for (std::size_t ci = 0; ci < 4; ++ci) {
-          const Condition* cond = &kConditions[ci];
-          if (!contains (conditions, cond))
-            continue;
-          Case c{kClips[k], f, (f / label_stride) % 3, cond, 1 + 100000ull * static_cast<unsigned> (k) + 4ull * static_cast<unsigned> (f) + ci};
-          plan.push_back ({c, motions.back ()->pose (f), pose_stride > 0 && f % pose_stride == 0 && contains (pose_conditions, cond)});
-        }
     }
-    if (presets != 0) {
-      const auto names = autopose::PoseableTemplate::hardPresetNames ();
-      for (std::size_t p = 0; p < names.size (); ++p)
-        for (int shape = 0; shape < 3; ++shape)
-          for (std::size_t ci = 0; ci < 4; ++ci) {
-            const Condition* cond = &kConditions[ci];
-            if (!contains (conditions, cond))
-              continue;
-            Case c{names[p], -1, shape, cond, 900001ull + 16ull * p + 4ull * static_cast<unsigned> (shape) + ci};
-            plan.push_back ({c, poseable.presetPose (names[p]), pose_presets != 0 && contains (pose_conditions, cond)});
-          }
-    }
+    const std::vector<Planned> plan =
+        planCases (poseable, motions, label_stride, pose_stride, conditions, pose_conditions, presets != 0, pose_presets != 0, pose_preset_shapes);
     const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
     print_info ("%zu scans to label, %ld to pose\n", plan.size (), to_pose);
 
@@ -476,7 +564,7 @@ main (int argc, char** argv)
       Result lr;
       lr.c = p.c;
       auto t0 = clock::now ();
-      const Labelling l = label (samples, source, s.cloud);
+      const Labelling l = label (estimation, s.cloud);
       lr.ms = ms (t0);
       if (!l.accepted) {
         lr.outcome = Outcome::refused;
@@ -494,13 +582,8 @@ main (int argc, char** argv)
         Result pr;
         pr.c = p.c;
         t0 = clock::now ();
-        if (!l.accepted) {
-          pr.outcome = Outcome::refused;
-          pr.why = l.message;
-        }
-        else
-          pose (bundle, source, s, l, dom, poseable.extremities (), pr);
-        pr.ms = lr.ms + ms (t0);
+        pose (*bundle, s, dom, poseable.extremities (), pr);
+        pr.ms = ms (t0);
         posed.push_back (pr);
         ++done_pose;
         print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
@@ -512,36 +595,28 @@ main (int argc, char** argv)
         print_info ("[%zu/%zu labelled, %.0f s]\n", i + 1, plan.size (), ms (started) / 1000.0);
     }
 
-    std::ostringstream md;
-    md << "# Real-motion benchmark\n\n"
-       << "Written by `autopose_benchmark_motion` (tools/autopose_benchmark_motion.cpp). The three CMU clips of Debian's\n"
-       << "`assimp-testmodels` (" << clips_dir << ": 01_01, 01_03, Boxing_Toes; \"free for use in research and commercial\n"
-       << "projects\") retargeted onto the default template (doc/simulation.md), and issue 19's nine presets; body shape\n"
-       << "cycled over 3 people (the template, `ShapeVariation::anotherPerson`, `ShapeVariation::random (3)`); every scan\n"
-       << "20,000 points, seeded, moved by a seeded random rigid motion. Conditions: `complete` (the whole surface, clean),\n"
-       << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
-       << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
-       << "Run: `autopose_benchmark_motion -label_stride " << label_stride << " -pose_stride " << pose_stride << " -conditions "
-       << conditions_arg << (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg)
-       << " -presets " << presets << " -pose_presets " << pose_presets << "` (" << plan.size () << " scans labelled, " << to_pose
-       << " posed, " << fmt (ms (started) / 60000.0) << " min on a shared 2-core machine).\n\n"
-       << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
-       << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
-       << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
-       << table (labelled, conditions, false) << "\nAccepted wrong labellings (first 40):\n\n" << wrongList (labelled)
-       << "\n## Posing (the library's `NonRigidGradientFlowRegistration`, as `autopose_pose` and `autopose_benchmark_pose` run it)\n\n"
-       << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
-       << "mirrored (both hands or both feet nearer the other side's truth). Refused: the labelling refused, the flow failed, or\n"
-       << "a missing limb with scan data left unplaced (autopose_pose refuses it). Median vertex error over the posed cases;\n"
-       << "time per case, labelling included.\n\n"
-       << (posed.empty () ? std::string ("(not run)\n") : table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" + wrongList (posed));
-    std::ofstream out (out_path);
-    out << md.str ();
-    if (!out) {
-      print_error ("Could not write '%s'.\n", out_path.c_str ());
+    const std::string run_line = "-label_stride " + std::to_string (label_stride) + " -pose_stride " + std::to_string (pose_stride) +
+                                 " -conditions " + conditions_arg +
+                                 (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg) + " -presets " +
+                                 std::to_string (presets) + " -pose_presets " + std::to_string (pose_presets) +
+                                 " -pose_preset_shapes " + std::to_string (pose_preset_shapes);
+    const std::string md = report (clips_dir, run_line, plan.size (), to_pose, ms (started) / 60000.0, labelled, conditions, posed,
+                                   pose_conditions);
+    // Whole or not at all: written beside the target, then renamed over it.
+    const std::string partial = out_path + ".partial";
+    {
+      std::ofstream out (partial);
+      out << md;
+      if (!out) {
+        print_error ("Could not write '%s'.\n", partial.c_str ());
+        return 1;
+      }
+    }
+    if (std::rename (partial.c_str (), out_path.c_str ()) != 0) {
+      print_error ("Could not rename '%s' to '%s'.\n", partial.c_str (), out_path.c_str ());
       return 1;
     }
-    std::printf ("%s", md.str ().c_str ());
+    std::printf ("%s", md.c_str ());
     print_info ("Wrote "); print_value ("%s\n", out_path.c_str ());
   }
   catch (const std::exception& e) {
@@ -549,4 +624,10 @@ main (int argc, char** argv)
     return 1;
   }
   return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
 }
