@@ -37,6 +37,10 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/posing_pipeline.cpp
   src/pose_report.cpp)
 
+# -- verification (pose_verification.h) --
+list(APPEND AUTOPOSE_REGISTRATION_SOURCES
+  src/pose_verification.cpp)
+
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration
     SOURCES ${AUTOPOSE_REGISTRATION_SOURCES}

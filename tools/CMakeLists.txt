@@ -34,3 +34,5 @@ target_compile_definitions(autopose_benchmark_pose PRIVATE
 autopose_add_tool(benchmark_solver SOURCES autopose_benchmark_solver.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
 target_compile_definitions(autopose_benchmark_solver PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+autopose_add_tool(benchmark_verification SOURCES autopose_benchmark_verification.cpp
+  DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)

@@ -96,6 +96,12 @@ showPosingResult (const registration::PoseResult& r, double mm, const Eigen::Vec
   view.truth_text = truth_text;
   view.mm = mm;
   view.fit_text = fit_text;
+  // What the scan supports (doc/verification.md): unsupported vertices drawn grey.
+  view.supported = r.vertex_supported;
+  char support_text[96];
+  std::snprintf (support_text, sizeof (support_text), "supported: %.0f %% of the surface, pose confidence %.2f",
+                 100.0 * r.supported_fraction, r.pose_confidence);
+  view.support_text = support_text;
   setLabelledExtremities (view, r.scan_extremities, r.chosenSwapMask ());
   // Seen from the posed body's front: the template's up (Y) and front (Z) turned by the pre-alignment.
   const Eigen::Matrix3d turn = r.flow.pre_alignment.topLeftCorner<3, 3> ();

@@ -18,6 +18,8 @@ troubleshootingSection (registration::PoseRefusal refusal)
       return "doc/troubleshooting.md#the-scan-is-refused";
     case registration::PoseRefusal::unplaced_limbs:
       return "doc/troubleshooting.md#both-hands-missing-and-an-arm-that-could-not-be-placed";
+    case registration::PoseRefusal::uncertain:
+      return "doc/troubleshooting.md#the-pose-is-uncertain-exit-code-3-or-nothing-written";
     case registration::PoseRefusal::flow_failed:
     case registration::PoseRefusal::off_the_scan:
       return "doc/troubleshooting.md#the-fit-failed-nothing-written";

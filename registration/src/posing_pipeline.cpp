@@ -5,6 +5,7 @@
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/common/cloud_downsampling.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/common/units.h>
 #include <autopose/features/spectral_embedding.h>
 
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 namespace autopose {
 namespace registration {
@@ -94,7 +96,19 @@ estimateCorrespondences (const MeshSamples& samples, const Cloud::ConstPtr& scan
   out.extremity_scale = extremityScale (est.getMatcher ());
   out.accepted = result.scan_extremities.accepted;
   out.message = est.getMessage ();
-  const std::vector<int> masks = options.side_hypotheses ? est.getSideHypotheses (options.side_max_gap) : std::vector<int> ();
+  std::vector<int> masks = options.side_hypotheses ? est.getSideHypotheses (options.side_max_gap) : std::vector<int> ();
+  if (options.side_hypotheses && options.turned_reading && std::find (masks.begin (), masks.end (), 3) == masks.end ())
+  {
+    // The 180-degree turn beside the labelled reading, whatever the side margin: that margin is
+    // the chirality of the tips, which a body read backwards inverts (doc/verification.md).
+    const std::vector<int> all = est.getSideHypotheses (std::numeric_limits<double>::max ());
+    if (std::find (all.begin (), all.end (), 3) != all.end ())
+    {
+      if (masks.empty ())
+        masks.push_back (0);
+      masks.push_back (3);
+    }
+  }
   if (masks.size () >= 2)
   {
     for (const int m : masks)
@@ -136,9 +150,17 @@ joined (const std::vector<std::string>& names)
   return s;
 }
 
-/** The acceptance rules, in order: unplaced limbs, then the posed template on the scan. */
+/** A left/right reading for people. */
+std::string
+swapName (int swap_mask)
+{
+  return swap_mask == 1 ? "the hands swapped" : swap_mask == 2 ? "the feet swapped" : swap_mask == 3 ? "the body turned 180 degrees"
+                                                                                                     : "the labels as found";
+}
+
+/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its confidence. */
 void
-accept (const PoseOptions& options, PoseResult& result)
+accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* template_mesh)
 {
   if (result.flow.unplaced_limb_tips.rows () > 0)
   {
@@ -170,6 +192,35 @@ accept (const PoseOptions& options, PoseResult& result)
                 " from the posed template, more than " + percent + " of its height (" + formatLength (limit, unit) +
                 "). Is the scan one person, cropped from the room?");
     return;
+  }
+  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
+  PoseVerificationParameters support;
+  support.normal_neighbours = 0;
+  const PoseVerification v = verifyPose (result.posed, result.scan, result.flow.elastic_energy, support);
+  result.vertex_scan_distance = v.vertex_scan_distance;
+  result.vertex_supported = v.vertex_supported;
+  result.support_distance = v.support_distance;
+  result.supported_fraction = v.supported_fraction;
+  if (template_mesh)
+    result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
+  // Only a measured margin is gated: a single reading's confidence is the labelling's, which its
+  // own acceptance gate has judged.
+  if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
+  {
+    char text[160];
+    std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
+                   options.acceptance.min_pose_confidence);
+    const std::string why = "the reading with " + swapName (result.competitor_swap_mask) +
+                            " explains the scan almost as well as the kept one " + text;
+    result.uncertain = true;
+    if (options.acceptance.refuse_uncertain)
+    {
+      refuse (result, PoseRefusal::uncertain,
+              "Refused: the pose is uncertain: " + why +
+                  ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
+      return;
+    }
+    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored or turned 180 degrees");
   }
   result.status = PoseStatus::posed;
   result.refusal = PoseRefusal::none;
@@ -204,6 +255,19 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   if (result.choice.chosen < 0)
     return;
   const HypothesisOutcome& kept = result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)];
+  // The confidence: the margin of the choice over the best competing reading (doc/verification.md).
+  result.pose_confidence = result.confidence;
+  const auto& fits = result.choice.fits;
+  double competitor = std::numeric_limits<double>::infinity ();
+  for (std::size_t h = 0; h < fits.size (); ++h)
+    if (fits[h].posed && static_cast<int> (h) != result.choice.chosen_primary && fits[h].score < competitor)
+    {
+      competitor = fits[h].score;
+      result.competitor_swap_mask = fits[h].swap_mask;
+    }
+  if (result.competitor_swap_mask >= 0)
+    result.pose_confidence =
+        hypothesisConfidence (fits[static_cast<std::size_t> (result.choice.chosen_primary)].score, competitor);
   result.flow = kept.flow;
   result.converged = kept.flow.converged;
   result.posed = kept.posed_template;
@@ -233,6 +297,22 @@ PoseResult::chosenSwapMask () const
 {
   const CorrespondenceHypothesisFit* fit = chosenFit ();
   return fit && choice.fits.size () > 1 ? fit->swap_mask : 0;
+}
+
+void
+savePosedTemplatePLY (const std::string& path, const PoseResult& result)
+{
+  if (result.vertex_supported.size () != static_cast<std::size_t> (result.posed.numVertices ()) ||
+      result.vertex_scan_distance.size () != result.posed.numVertices ())
+  {
+    saveMeshPLY (path, result.posed);
+    return;
+  }
+  Eigen::VectorXd flags (result.posed.numVertices ());
+  for (Eigen::Index i = 0; i < flags.size (); ++i)
+    flags[i] = result.vertex_supported[static_cast<std::size_t> (i)];
+  saveMeshPLYWithVertexProperties (path, result.posed,
+                                   {{"supported", flags, true}, {"scan_distance", result.vertex_scan_distance, false}});
 }
 
 PoseResult
@@ -289,7 +369,7 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
     return result;
   }
   start = Clock::now ();
-  accept (options, result);
+  accept (options, result, &bundle.template_mesh);
   result.stage_times.push_back ({"acceptance", msSince (start)});
   return result;
 }

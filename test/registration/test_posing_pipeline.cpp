@@ -65,6 +65,7 @@ TEST (PosingPipeline, PosesAWalkingScanAndConsultsTheScorerOnlyForAChoice)
   const Walking& w = walking ();
   reg::PoseOptions options;
   options.flow.estimate_scale = false;  // the template's own body: rigid, as the benchmark's simulated sets
+  options.turned_reading = false;       // no 180-degree competitor (test_pose_verification poses it)
   int scored = 0;
   options.scorer = [&scored] (const reg::PoseHypothesis& h, reg::HypothesisOutcome& o, const Eigen::MatrixX3d& scan) {
     ++scored;
@@ -125,6 +126,7 @@ TEST (PosingPipeline, TheScorerDecidesBetweenLeftRightVariants)
       loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_posing_pipeline_ama_bundle.bin");
   const auto scan = loadCloud (test::sharedDataPath ("single_view_capture/target.obj"));
   reg::PoseOptions options;
+  options.turned_reading = false;  // the gate's two variants alone (the turned reading: test_pose_verification)
   const reg::PoseResult least = reg::poseTemplate (bundle, *scan, options);
   ASSERT_TRUE (least.side_undecided) << least.reason;
   ASSERT_EQ (least.choice.fits.size (), 2u);
