@@ -3,6 +3,7 @@
 // against a truth, the control mesh evolving over the scan, and the posing result (pose_result_view.h).
 
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/units.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/surface/template_bundle.h>
@@ -131,7 +132,8 @@ showPosingResult (const registration::PoseResult& r, double mm, const Eigen::Vec
   releaseVisualizer (*viewer);
 }
 
-/** Progress of the flow on the terminal (every 100 iterations) and, with a viewer, the control
+/** Progress of the flow (one updating line on a terminal, plain lines in a log: stage, iteration,
+  * convergence measure) and, with a viewer, the control
   * mesh over the scan (every 10). The viewer and bundle must outlive the posing. */
 inline registration::PoseIterationObserver
 flowProgress (pcl::visualization::PCLVisualizer::Ptr& viewer, const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan,
@@ -145,12 +147,18 @@ flowProgress (pcl::visualization::PCLVisualizer::Ptr& viewer, const pcl::PointCl
     viewer->resetCamera ();
   }
   auto calls = std::make_shared<int> (0);
-  return [&viewer, &bundle, calls] (const registration::GradientFlowIterationInfo&, const Eigen::MatrixX3d& x) {
-    if (++*calls % 100 == 0)
+  auto progress = std::make_shared<Progress> ("flow");
+  auto stage = std::make_shared<int> (0);
+  return [&viewer, &bundle, calls, progress, stage] (const registration::GradientFlowIterationInfo& info,
+                                                     const Eigen::MatrixX3d& x) {
+    ++*calls;
+    if (info.stage != *stage)
     {
-      pcl::console::print_info ("  iteration %d\r", *calls);
-      std::fflush (stdout);
+      *stage = info.stage;
+      progress->stage (info.stage == 1 ? "correspondence stage"
+                                       : info.stage == 2 ? "cloud stage" : "plastic round " + std::to_string (info.stage - 2));
     }
+    progress->iteration (info.iteration, 0, "rms speed", info.rms_speed);
     if (!viewer || *calls % 10 != 0)
       return;
     TriangleMesh c;
