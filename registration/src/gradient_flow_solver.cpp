@@ -967,7 +967,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     result.iterations[std::min (stage, 2) - 1] += it;
     // Three labelled, posed with its labels only (limb_labels_only_two_missing): nothing to
     // reject, so no second pass, which would only creep about the near-collinear head-feet line to
-    // the iteration limit. Other sets as before.
+    // the iteration limit.
     if (stage == 1 && !rejected && !loose_pairs && d.limbs.size () >= 2)
       rejected = true;
     if (stage == 1 && !rejected)

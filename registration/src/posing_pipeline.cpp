@@ -203,8 +203,8 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   result.supported_fraction = v.supported_fraction;
   if (template_mesh)
     result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
-  // Only a measured margin is gated: a single reading's confidence is the labelling's, which its
-  // own acceptance gate has judged.
+  // Only a margin against a posed competitor is gated: with a single reading the confidence is the
+  // labelling's, which its own acceptance gate has judged.
   if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
   {
     char text[160];

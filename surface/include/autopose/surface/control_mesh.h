@@ -28,9 +28,8 @@ struct ControlMeshOptions
     * template's genus, or a final mesh that fails a check, is retried with twice the factor,
     * and without the VTK pass at last. 0 = no VTK pass. */
   double presimplify_factor = 8.0;
-  /** The VTK pass runs only on templates of more triangles than this: below it our collapse alone
-    * takes a few seconds (26.7K triangles: about 1 s on two free cores) and its control mesh is the
-    * one every posing figure of the default template was measured with. */
+  /** The VTK pass runs only on templates of more triangles than this: below it the checked
+    * collapse alone takes seconds, and templates of that size keep the control mesh it gives. */
   Eigen::Index presimplify_above_faces = 40000;
   /** Templates above this many triangles are first clustered (vtkQuadricClustering, linear time)
     * on a grid of cluster_cell_edges x their mean edge length, checked like the VTK pass and
