@@ -12,7 +12,7 @@ autopose_add_test(test_gradient_flow SOURCES test_gradient_flow.cpp DEPS autopos
 # Its public counterpart: the default template posed by the simulator, ground-truth pairs.
 autopose_add_test(test_gradient_flow_simulated SOURCES test_gradient_flow_simulated.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
-autopose_add_test(test_correspondence_tool SOURCES test_correspondence_tool.cpp TIMEOUT 300)
+autopose_add_test(test_correspondence_tool SOURCES test_correspondence_tool.cpp DEPS autopose_common TIMEOUT 300)
 if(TARGET autopose_correspond)
   add_dependencies(test_correspondence_tool autopose_correspond)
 endif()
@@ -98,15 +98,18 @@ if(TARGET autopose_pose)
     -DOUT=${CMAKE_BINARY_DIR}/pose_tool_no_display.ply -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_tool.cmake)
   set_tests_properties(test_pose_tool_no_display PROPERTIES TIMEOUT 60 ENVIRONMENT "DISPLAY=")
 endif()
-# -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing) --
+# -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing; a
+#    simulated BVH frame of the default template without ../shared) --
 autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cpp
-  DEPS autopose_registration autopose_surface autopose_common TIMEOUT 120)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 240)
 # -- correspondences: where the labelled tips land (the head's crown on tilted simulated heads) --
 autopose_add_test(test_extrema_tips SOURCES test_extrema_tips.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
-# -- posing tool: figures in the scan's unit, a bad template named, a failed fit not written --
+# -- posing tool: figures in the scan's unit, a bad template named, a failed fit not written (ama_bouncing;
+#    the default template's simulated walking scan without ../shared) --
 if(TARGET autopose_pose)
-  autopose_add_test(test_pose_tool_checks SOURCES test_pose_tool_checks.cpp DEPS autopose_common pcl_io TIMEOUT 120)
+  autopose_add_test(test_pose_tool_checks SOURCES test_pose_tool_checks.cpp DEPS autopose_simulation autopose_common pcl_io
+    TIMEOUT 240)
   target_compile_definitions(test_pose_tool_checks PRIVATE AUTOPOSE_POSE_TOOL="$<TARGET_FILE:autopose_pose>")
   add_dependencies(test_pose_tool_checks autopose_pose)
 endif()

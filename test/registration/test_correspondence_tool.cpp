@@ -2,11 +2,17 @@
 #include <gtest/gtest.h>
 
 #include "shared_data.h"
+#include "generated_humans.h"
 
 #include "../common/tool_runner.h"
 
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/mesh_io.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -38,6 +44,36 @@ tmp (const std::string& name)
   return std::string (AUTOPOSE_BINARY_DIR) + "/test_correspondence_tool_" + name;
 }
 
+const std::string kSimulate = std::string (AUTOPOSE_BINARY_DIR) + "/tools/autopose_simulate";
+
+/** The public stand-in for ama_bouncing's pair: the default template and a complete clean scan of
+  * it in frame 900 of CMU 01_01 (assimp-testmodels), simulated once per run; the truth mesh
+  * (vertex i: where template vertex i lands) beside it. Empty when autopose_simulate failed. */
+const std::string&
+simulatedBvhScan ()
+{
+  static const std::string scan = [] {
+    const std::string path = tmp ("bvh_frame.pcd");
+    const int rc = autopose::test::runTool (kSimulate, path + " -bvh " + autopose::test::kBvhClipPath +
+                                                           " -frame 900 -cameras complete -points 10000 -seed 5");
+    return rc == 0 ? path : std::string ();
+  }();
+  return scan;
+}
+
+/** The bodies' arguments of the tool: "<template> <scan> ". */
+std::string
+amaBouncingBodies ()
+{
+  return kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
+}
+
+std::string
+simulatedBodies ()
+{
+  return "default " + simulatedBvhScan () + " ";
+}
+
 } // namespace
 
 TEST (CorrespondTool, HelpAndBadInput)
@@ -47,16 +83,17 @@ TEST (CorrespondTool, HelpAndBadInput)
   EXPECT_EQ (run ("/nonexistent.obj /nonexistent.pcd " + tmp ("x.txt")), 1);
 }
 
-TEST (CorrespondTool, WritesLabelledLines)
+namespace {
+
+/** The output of one labelling: 60 lines "vertex point label", the five labels first, then "ext";
+  * indices within the bodies' sizes. Returns the labelled lines. */
+std::vector<std::string>
+expectLabelledLines (const std::string& out, long template_vertices, long scan_points)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
-  const std::string out = tmp ("bouncing.txt");
-  std::remove (out.c_str ());
-  ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + out + " -samples 5000"), 0);
   std::ifstream f (out);
-  ASSERT_TRUE (f.good ());
+  EXPECT_TRUE (f.good ()) << out;
   std::string line;
-  std::vector<std::string> labels;
+  std::vector<std::string> labels, lines;
   bool confidence_comment = false;
   while (std::getline (f, line)) {
     if (line.empty ())
@@ -68,29 +105,71 @@ TEST (CorrespondTool, WritesLabelledLines)
     std::istringstream s (line);
     long vertex = -1, point = -1;
     std::string label, extra;
-    ASSERT_TRUE (static_cast<bool> (s >> vertex >> point >> label)) << line;
+    EXPECT_TRUE (static_cast<bool> (s >> vertex >> point >> label)) << line;
     EXPECT_FALSE (static_cast<bool> (s >> extra)) << line;
-    // Both bodies have 10,002 vertices.
     EXPECT_GE (vertex, 0);
-    EXPECT_LT (vertex, 10002);
+    EXPECT_LT (vertex, template_vertices);
     EXPECT_GE (point, 0);
-    EXPECT_LT (point, 10002);
+    EXPECT_LT (point, scan_points);
     labels.push_back (label);
+    lines.push_back (line);
   }
   EXPECT_TRUE (confidence_comment);
-  ASSERT_EQ (labels.size (), 60u);
+  EXPECT_EQ (labels.size (), 60u);
   const std::vector<std::string> five = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
-  for (std::size_t i = 0; i < 5; ++i)
+  for (std::size_t i = 0; i < 5 && i < labels.size (); ++i)
     EXPECT_EQ (labels[i], five[i]);
   for (std::size_t i = 5; i < labels.size (); ++i)
     EXPECT_EQ (labels[i], "ext");
+  return lines;
 }
 
-TEST (CorrespondTool, KinectRefusedWithMissingList)
+} // namespace
+
+TEST (CorrespondTool, WritesLabelledLines)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "kinect_person/person.pcd");
-  const std::string out = tmp ("kinect.txt");
-  EXPECT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/kinect_person/person.pcd " + out + " -samples 5000"), 1);
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
+  const std::string out = tmp ("bouncing.txt");
+  std::remove (out.c_str ());
+  ASSERT_EQ (run (amaBouncingBodies () + out + " -samples 5000"), 0);
+  expectLabelledLines (out, 10002, 10002);  // both bodies have 10,002 vertices
+}
+
+// The same on the simulated BVH frame, and each of the five labelled pairs checked against the
+// simulator's truth: the scan point lies within 5 % of the height of where the template vertex
+// landed (the criterion for a right extremity; a swapped hand or foot is >= 15 % away).
+TEST (CorrespondTool, WritesRightLabelledLinesOnASimulatedBvhFrame)
+{
+  ASSERT_FALSE (simulatedBvhScan ().empty ()) << "autopose_simulate failed: " << kSimulate;
+  const std::string out = tmp ("bvh_frame.txt");
+  std::remove (out.c_str ());
+  ASSERT_EQ (run (simulatedBodies () + out), 0);
+  const auto scan = autopose::loadCloud (simulatedBvhScan ());
+  const autopose::TriangleMesh truth = autopose::loadMesh (tmp ("bvh_frame_truth.ply"));
+  const std::vector<std::string> lines =
+      expectLabelledLines (out, truth.numVertices (), static_cast<long> (scan->size ()));
+  ASSERT_GE (lines.size (), 5u);
+  const double height = truth.vertices.col (1).maxCoeff () - truth.vertices.col (1).minCoeff ();
+  for (std::size_t i = 0; i < 5; ++i) {
+    std::istringstream s (lines[i]);
+    long vertex = -1, point = -1;
+    std::string label;
+    s >> vertex >> point >> label;
+    const Eigen::Vector3d p = (*scan)[static_cast<std::size_t> (point)].getVector3fMap ().cast<double> ();
+    const Eigen::Vector3d t = truth.vertices.row (vertex).transpose ();
+    EXPECT_LT ((p - t).norm (), 0.05 * height) << label << ": scan point " << point << " is " << (p - t).norm ()
+                                                << " from where template vertex " << vertex << " landed";
+  }
+}
+
+namespace {
+
+/** A refused labelling: exit 1, no data line, and a '# missing:' line naming both feet. */
+void
+expectRefusedWithoutFeet (const std::string& bodies, const std::string& out)
+{
+  std::remove (out.c_str ());
+  EXPECT_EQ (run (bodies + out + " -samples 5000"), 1);
   std::ifstream f (out);
   std::string line, missing;
   int data_lines = 0;
@@ -101,24 +180,65 @@ TEST (CorrespondTool, KinectRefusedWithMissingList)
       ++data_lines;
   }
   EXPECT_EQ (data_lines, 0);
-  EXPECT_NE (missing.find ("left_foot"), std::string::npos);
-  EXPECT_NE (missing.find ("right_foot"), std::string::npos);
+  EXPECT_NE (missing.find ("left_foot"), std::string::npos) << "'" << missing << "'";
+  EXPECT_NE (missing.find ("right_foot"), std::string::npos) << "'" << missing << "'";
 }
 
-TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
+/** A labelling screenshot is written and shows something. */
+void
+expectScreenshot (const std::string& bodies, const std::string& name)
 {
   if (!std::getenv ("DISPLAY"))
     GTEST_FAIL () << "no DISPLAY (the test runner wraps ctest in xvfb-run -a)";
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
-  const std::string png = tmp ("shot.png");
+  const std::string png = tmp (name + ".png");
   std::remove (png.c_str ());
-  ASSERT_EQ (run (kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj " + tmp ("shot.txt") +
-                  " -samples 3000 -screenshot " + png),
-             0);
+  ASSERT_EQ (run (bodies + tmp (name + ".txt") + " -samples 3000 -screenshot " + png), 0);
   struct stat st;
   ASSERT_EQ (stat (png.c_str (), &st), 0);
   // A uniform 1600 x 900 PNG deflates to a few kB; two bodies, lines and labels measured ~90 kB.
   EXPECT_GT (st.st_size, 20000);
+}
+
+} // namespace
+
+// The Kinect frame shows the person from the head to the chest.
+TEST (CorrespondTool, KinectRefusedWithMissingList)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "kinect_person/person.pcd");
+  expectRefusedWithoutFeet (kData + "/ama_bouncing/source.obj " + kData + "/kinect_person/person.pcd ", tmp ("kinect.txt"));
+}
+
+// Its public stand-in: the simulated BVH frame cut at 60 % of its height (the head, the shoulders
+// and the chest kept, as the Kinect frame), the scan's frame being the template's (Y up, no -motion).
+TEST (CorrespondTool, ChestUpScanRefusedWithMissingList)
+{
+  ASSERT_FALSE (simulatedBvhScan ().empty ()) << "autopose_simulate failed: " << kSimulate;
+  const auto scan = autopose::loadCloud (simulatedBvhScan ());
+  float lo = 1e9f, hi = -1e9f;
+  for (const auto& p : *scan) {
+    lo = std::min (lo, p.y);
+    hi = std::max (hi, p.y);
+  }
+  pcl::PointCloud<pcl::PointXYZ> upper;
+  for (const auto& p : *scan)
+    if (p.y > lo + 0.6f * (hi - lo))
+      upper.push_back (p);
+  ASSERT_GT (upper.size (), 1000u);
+  const std::string cut = tmp ("bvh_frame_chest_up.pcd");
+  autopose::saveCloudPCD (cut, upper);
+  expectRefusedWithoutFeet ("default " + cut + " ", tmp ("chest_up.txt"));
+}
+
+TEST (CorrespondTool, ScreenshotWrittenAndNotBlank)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
+  expectScreenshot (amaBouncingBodies (), "shot");
+}
+
+TEST (CorrespondTool, ScreenshotOfASimulatedBvhFrame)
+{
+  ASSERT_FALSE (simulatedBvhScan ().empty ()) << "autopose_simulate failed: " << kSimulate;
+  expectScreenshot (simulatedBodies (), "bvh_shot");
 }
 
 // A partial labelling (arms crossed: a hand against the chest, four of five labelled): exit 0, the
@@ -190,13 +310,14 @@ labelledTemplateVertices (const std::string& path)
 
 } // namespace
 
+namespace {
+
 // -extremities and -up are options of the tool (its help lists them); a wrong count or a vertex
 // that is not one is refused, and the output is not written.
-TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
+void
+expectGivenExtremitiesAndUpAxis (const std::string& bodies, const std::string& name)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
-  const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
-  const std::string derived = tmp ("derived.txt"), given = tmp ("given.txt");
+  const std::string derived = tmp (name + "_derived.txt"), given = tmp (name + "_given.txt");
   std::remove (derived.c_str ());
   std::remove (given.c_str ());
   ASSERT_EQ (run (bodies + derived + " -samples 5000"), 0);
@@ -220,13 +341,38 @@ TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
 
 // Checked before any work: an output in a missing folder, and -screenshot without a display
 // (VTK would abort the process when the window opens, after the matching).
-TEST (CorrespondTool, OutputAndDisplayCheckedFirst)
+void
+expectOutputAndDisplayCheckedFirst (const std::string& bodies, const std::string& name)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
-  const std::string bodies = kData + "/ama_bouncing/source.obj " + kData + "/ama_bouncing/whole_target.obj ";
   EXPECT_EQ (run (bodies + tmp ("no_such_folder/x.txt")), 1);
-  const std::string out = tmp ("no_display.txt");
+  const std::string out = tmp (name + "_no_display.txt");
   std::remove (out.c_str ());
   EXPECT_EQ (autopose::test::runTool ("DISPLAY= " + kTool, bodies + out + " -screenshot " + tmp ("no_display.png")), 1);
   EXPECT_FALSE (exists (out));
+}
+
+} // namespace
+
+TEST (CorrespondTool, GivenExtremitiesAndUpAxis)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
+  expectGivenExtremitiesAndUpAxis (amaBouncingBodies (), "bouncing");
+}
+
+TEST (CorrespondTool, GivenExtremitiesAndUpAxisOnASimulatedBvhFrame)
+{
+  ASSERT_FALSE (simulatedBvhScan ().empty ()) << "autopose_simulate failed: " << kSimulate;
+  expectGivenExtremitiesAndUpAxis (simulatedBodies (), "bvh");
+}
+
+TEST (CorrespondTool, OutputAndDisplayCheckedFirst)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
+  expectOutputAndDisplayCheckedFirst (amaBouncingBodies (), "bouncing");
+}
+
+TEST (CorrespondTool, OutputAndDisplayCheckedFirstOnASimulatedBvhFrame)
+{
+  ASSERT_FALSE (simulatedBvhScan ().empty ()) << "autopose_simulate failed: " << kSimulate;
+  expectOutputAndDisplayCheckedFirst (simulatedBodies (), "bvh");
 }

@@ -3,6 +3,7 @@
 // poses every left/right variant of the labelling and keeps the best fit (least elastic energy x
 // mean scan -> mesh distance). A wrong variant makes the flow twist a limb half a turn (or pull the
 // hands and feet across the body): more elastic energy, and scan parts left unexplained.
+#include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/triangle_mesh.h>
@@ -14,6 +15,8 @@
 #include <gtest/gtest.h>
 
 #include "shared_data.h"
+#include "generated_humans.h"
+#include "simulated_preset_scan.h"
 
 #include <pcl/point_types.h>
 
@@ -36,7 +39,7 @@ const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
   * distance of a labelled scan point from the truth position of its template extremity. */
 double
 labellingError (const Estimation& est, const TriangleMesh& source, const Eigen::MatrixX3d& scan,
-                const TriangleMesh& truth)
+                const Eigen::MatrixX3d& truth)
 {
   double worst = 0.0;
   for (int e = 0; e < registration::kNumExtremities; ++e)
@@ -46,19 +49,54 @@ labellingError (const Estimation& est, const TriangleMesh& source, const Eigen::
     const int v = est.getSourceVertex (source, s);
     if (v < 0 || t < 0)
       return std::numeric_limits<double>::infinity ();
-    worst = std::max (worst, (scan.row (t) - truth.vertices.row (v)).norm ());
+    worst = std::max (worst, (scan.row (t) - truth.row (v)).norm ());
   }
   return worst;
 }
 
-} // namespace
-
-TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
+/** A template, a scan of it in another pose and the truth (row i: where template vertex i lands). */
+struct Case
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
-  const TriangleMesh source = loadMesh (kData + "source.obj");
-  const TriangleMesh truth = loadMesh (kData + "whole_target.obj");  // vertex i = where source vertex i lands
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");
+  TriangleMesh source;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  Eigen::MatrixX3d truth;
+  std::string bundle_cache;  ///< the template bundle's cache file
+};
+
+/** ama_bouncing's template, partial cloud and truth (../shared). */
+Case
+amaBouncing ()
+{
+  Case c;
+  c.source = loadMesh (kData + "source.obj");
+  c.truth = loadMesh (kData + "whole_target.obj").vertices;
+  c.scan = loadCloud (kData + "target_pc.obj");
+  c.bundle_cache = std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin";
+  return c;
+}
+
+/** The public stand-in: the default template and a clean three-camera scan (seeded) of frame 900
+  * of CMU 01_01 (assimp-testmodels) retargeted onto it, randomly moved. */
+Case
+simulatedBvhFrame ()
+{
+  Case c;
+  c.source = loadDefaultTemplate ();
+  const test::PresetScan s = test::simulatedScanOf (test::bvhFramePerson (test::kBvhClipPath, 900), "three", 11);
+  c.scan = s.scan;
+  c.truth = s.truth;
+  c.bundle_cache = std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_default_bundle.bin";
+  return c;
+}
+
+/** Every left/right variant posed as a hypothesis: the one the truth calls right must be kept, and
+  * its pose must not fail by the issue's definition (vertex mean <= 30 mm). */
+void
+expectTheRightVariantKept (const Case& c)
+{
+  const TriangleMesh& source = c.source;
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = c.scan;
+  const Eigen::MatrixX3d& truth = c.truth;
   const Eigen::MatrixX3d scan_points = cloudToPoints (*scan);
   const double height = source.vertices.col (1).maxCoeff () - source.vertices.col (1).minCoeff ();
 
@@ -95,8 +133,7 @@ TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
   ASSERT_GE (right, 0) << "no variant of the labelling is right: the correspondence stage failed on this scan";
 
   Registration reg;
-  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
+  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (loadOrBuildTemplateBundle (source, c.bundle_cache)));
   reg.setInputSource (samples_cloud);
   reg.setInputTarget (scan);
   reg.setCorrespondenceHypotheses (sets, masks);
@@ -112,10 +149,23 @@ TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
   EXPECT_EQ (reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, right);
 
   // The kept fit is the right one's: no failure by the definition (vertex mean <= 30 mm).
-  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - truth.vertices).rowwise ().norm ();
+  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - truth).rowwise ().norm ();
   std::printf ("kept variant %d: vertex mean %.1f mm\n",
                reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, 1000.0 * err.mean ());
   EXPECT_LT (err.mean (), 0.030);
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariant)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
+  expectTheRightVariantKept (amaBouncing ());
+}
+
+TEST (NonRigidGradientFlowRegistration, KeepsTheRightLeftRightVariantOfASimulatedBvhFrame)
+{
+  expectTheRightVariantKept (simulatedBvhFrame ());
 }
 
 TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
@@ -127,12 +177,11 @@ TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
   est.determineSideVariantCorrespondences (1, c);
   EXPECT_TRUE (c.empty ());
   // Hypotheses that cannot be posed (empty sets) make align fail with a message, not a crash.
+  const Case simulated = simulatedBvhFrame ();
   Registration reg;
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
-  const TriangleMesh source = loadMesh (kData + "source.obj");
-  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
-  reg.setInputTarget (loadCloud (kData + "target_pc.obj"));
+  reg.setTemplateBundle (
+      std::make_shared<const TemplateBundle> (loadOrBuildTemplateBundle (simulated.source, simulated.bundle_cache)));
+  reg.setInputTarget (simulated.scan);
   reg.setCorrespondenceHypotheses ({pcl::CorrespondencesConstPtr (new pcl::Correspondences),
                                     pcl::CorrespondencesConstPtr (new pcl::Correspondences)});
   pcl::PolygonMesh out;
@@ -143,17 +192,16 @@ TEST (NonRigidGradientFlowRegistration, SideVariantsNeedFiveLabelledExtremities)
   EXPECT_EQ (reg.getChosenHypothesis (), -1);
 }
 
-TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelling)
+namespace {
+
+/** A labelling refused only for its side: forced here by a side gate no evidence can reach (the
+  * confidence is at most 1). Through the estimator path (setCorrespondenceEstimation) align must
+  * test the variants and keep the right one: the labelling itself, which expectTheRightVariantKept
+  * checks against the truth on the same scan. */
+void
+expectAnUndecidedLabellingsVariantsTested (const Case& c)
 {
-  // A labelling refused only for its side: forced here by a side gate no evidence can reach (the
-  // confidence is at most 1). Through the estimator path
-  // (setCorrespondenceEstimation) align must test the variants and keep the right one: the
-  // labelling itself, which the first test checks against the truth on this scan.
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
-  const TriangleMesh source = loadMesh (kData + "source.obj");
-  const TriangleMesh truth = loadMesh (kData + "whole_target.obj");
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = loadCloud (kData + "target_pc.obj");
-  const MeshSamples samples = sampleMeshUniform (source, 20000, 42);
+  const MeshSamples samples = sampleMeshUniform (c.source, 20000, 42);
   Estimation::Ptr est (new Estimation);
   registration::ExtremaParameters par = est->getParameters ();
   par.min_side_confidence = 1.01;
@@ -161,10 +209,9 @@ TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelli
   est->setSourceLocations (samples.locations);
 
   Registration reg;
-  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (source, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_side_hypotheses_bundle.bin")));
+  reg.setTemplateBundle (std::make_shared<const TemplateBundle> (loadOrBuildTemplateBundle (c.source, c.bundle_cache)));
   reg.setInputSource (pointsToCloud (samples.points));
-  reg.setInputTarget (scan);
+  reg.setInputTarget (c.scan);
   reg.setCorrespondenceEstimation (est);
   // Every variant whose margin is below 100 (all of them: margins are sums of two votes <= 1 and a
   // geodesic term of a few units at most) is tested.
@@ -176,18 +223,31 @@ TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelli
   EXPECT_EQ (reg.getHypothesisFits ().front ().swap_mask, 0);
   ASSERT_GE (reg.getChosenHypothesis (), 0);
   EXPECT_EQ (reg.getHypothesisFits ()[static_cast<std::size_t> (reg.getChosenHypothesis ())].swap_mask, 0);
-  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - truth.vertices).rowwise ().norm ();
+  const Eigen::VectorXd err = (reg.getPosedTemplate ().vertices - c.truth).rowwise ().norm ();
   EXPECT_LT (err.mean (), 0.030);  // the failure limit
 
   // Switched off, the same refusal gives no pose and says why.
   Registration off;
   off.setTemplateBundle (reg.getTemplateBundle ());
   off.setInputSource (pointsToCloud (samples.points));
-  off.setInputTarget (scan);
+  off.setInputTarget (c.scan);
   off.setCorrespondenceEstimation (est);
   off.setSideHypothesisTesting (false);
   pcl::PolygonMesh none;
   off.align (none);
   EXPECT_TRUE (none.polygons.empty ());
   EXPECT_FALSE (off.getErrorMessage ().empty ());
+}
+
+} // namespace
+
+TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabelling)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
+  expectAnUndecidedLabellingsVariantsTested (amaBouncing ());
+}
+
+TEST (NonRigidGradientFlowRegistration, TestsTheSideVariantsOfAnUndecidedLabellingOfASimulatedBvhFrame)
+{
+  expectAnUndecidedLabellingsVariantsTested (simulatedBvhFrame ());
 }

@@ -12,6 +12,9 @@
 #include <gtest/gtest.h>
 
 #include "shared_data.h"
+#include "simulated_preset_scan.h"
+
+#include <autopose/common/default_template.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -60,68 +63,138 @@ figure (const std::string& output, const std::string& pattern)
   return std::stod (m[1].str ());
 }
 
-} // namespace
-
-TEST (PoseToolChecks, MillimetreScanReportsMillimetres)
+/** A template, a scan of it in another pose (metres) and the truth mesh (vertex i: where template
+  * vertex i lands). */
+struct Case
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
+  std::string template_arg;  ///< the tool's template argument (a path, or "default")
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  autopose::TriangleMesh truth;
+};
+
+/** ama_bouncing's template, partial cloud and truth (../shared). */
+Case
+amaBouncing ()
+{
+  Case c;
+  c.template_arg = kData + "source.obj";
+  c.scan = autopose::loadCloud (kData + "target_pc.obj");
+  c.truth = autopose::loadMesh (kData + "whole_target.obj");
+  return c;
+}
+
+/** The public stand-in: the default template and a clean three-camera scan of it in the walking
+  * preset, randomly moved (seeded as the main job); 6,000 points keep the three-people scan
+  * (18,000) quick to pose. */
+Case
+simulatedWalking ()
+{
+  Case c;
+  c.template_arg = "default";
+  const autopose::test::PresetScan s = autopose::test::simulatedPresetScan ("walking", "three", 7, 0.0, 6000);
+  c.scan = s.scan;
+  c.truth = autopose::loadDefaultTemplate ();
+  c.truth.vertices = s.truth;
+  return c;
+}
+
+// Reports in the scan's unit: the scan and its truth in millimetres, the template in metres.
+void
+expectMillimetreFigures (const Case& c, const std::string& name, double max_vertex_rms_mm)
+{
   const std::string dir = scratch ();
-  // The partial cloud and its truth, both in millimetres; the template stays in metres.
-  auto cloud = autopose::loadCloud (kData + "target_pc.obj");
-  for (auto& p : *cloud)
+  pcl::PointCloud<pcl::PointXYZ> cloud = *c.scan;
+  for (auto& p : cloud)
     p.getVector3fMap () *= 1000.0f;
-  autopose::saveCloudPCD (dir + "/scan_mm.pcd", *cloud);
-  autopose::TriangleMesh truth = autopose::loadMesh (kData + "whole_target.obj");
+  autopose::saveCloudPCD (dir + "/" + name + "_scan_mm.pcd", cloud);
+  autopose::TriangleMesh truth = c.truth;
   truth.vertices *= 1000.0;
-  autopose::saveMeshPLY (dir + "/truth_mm.ply", truth);
+  autopose::saveMeshPLY (dir + "/" + name + "_truth_mm.ply", truth);
 
   int rc = 0;
-  const std::string out = run (kData + "source.obj " + dir + "/scan_mm.pcd " + dir + "/posed_mm.ply -truth " + dir +
-                                   "/truth_mm.ply",
+  const std::string out = run (c.template_arg + " " + dir + "/" + name + "_scan_mm.pcd " + dir + "/" + name +
+                                   "_posed_mm.ply -truth " + dir + "/" + name + "_truth_mm.ply",
                                rc);
   ASSERT_EQ (rc, 0) << out;
   const double rms = figure (out, "Vertex error against [^\\n]*RMS ([0-9.]+) mm");
   const double fit = figure (out, "Fit [^\\n]*\\n +mean ([0-9.]+) mm");
-  // Issue 7's target for this very pair is a vertex RMS <= 12 mm (met in metres, doc/benchmark_pose.md);
-  // in millimetres the same posing must report the same, not 1000x it.
-  EXPECT_LE (rms, 12.0) << out;
+  EXPECT_LE (rms, max_vertex_rms_mm) << out;
   EXPECT_GT (rms, 0.1) << out;  // a figure in metres would read 0.00x
-  // Full-body clean scans fit within 5 mm (issue 7); the partial cloud is noise-free too.
+  // Full-body clean scans fit within 5 mm (issue 7); both scans here are noise-free.
   EXPECT_LE (fit, 5.0) << out;
 }
 
-TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblem)
+// A watertight sphere passes the mesh checks but has no head, hands or feet: the refusal must
+// blame the template (not "the scan does not show a whole body") and write nothing.
+void
+expectNonHumanTemplateNamed (const Case& c, const std::string& name)
 {
-  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/target_pc.obj");
-  // A watertight sphere passes the mesh checks but has no head, hands or feet: the refusal must
-  // blame the template (not "the scan does not show a whole body") and write nothing.
   const std::string dir = scratch ();
   autopose::saveMeshPLY (dir + "/sphere.ply", autopose::test::icosphere (4, 0.8));
+  autopose::saveCloudPCD (dir + "/" + name + "_scan.pcd", *c.scan);
   std::filesystem::remove (dir + "/sphere_posed.ply");
   int rc = 0;
-  const std::string out = run (dir + "/sphere.ply " + kData + "target_pc.obj " + dir + "/sphere_posed.ply", rc);
+  const std::string out = run (dir + "/sphere.ply " + dir + "/" + name + "_scan.pcd " + dir + "/sphere_posed.ply", rc);
   EXPECT_EQ (rc, 1) << out;
   EXPECT_NE (out.find ("The template " + dir + "/sphere.ply is not usable"), std::string::npos) << out;
   EXPECT_FALSE (std::filesystem::exists (dir + "/sphere_posed.ply"));
 }
 
+// Three copies of the person 2 m apart: whichever one the template is posed to, two thirds of
+// the scan lie metres from it, so the median scan point is far off (the gate: 2 % of the height)
+// and nothing may be written.
+void
+expectFitOffTheScanNotWritten (const Case& c, const std::string& name)
+{
+  const std::string dir = scratch ();
+  pcl::PointCloud<pcl::PointXYZ> three;
+  for (int copy = 0; copy < 3; ++copy)
+    for (const auto& p : *c.scan)
+      three.push_back (pcl::PointXYZ (p.x + 2.0f * copy, p.y, p.z));
+  autopose::saveCloudPCD (dir + "/" + name + "_three_people.pcd", three);
+  const std::string posed = dir + "/" + name + "_three_posed.ply";
+  std::filesystem::remove (posed);
+  int rc = 0;
+  const std::string out = run (c.template_arg + " " + dir + "/" + name + "_three_people.pcd " + posed, rc);
+  EXPECT_EQ (rc, 1) << out;
+  EXPECT_NE (out.find ("The fit failed"), std::string::npos) << out;
+  EXPECT_FALSE (std::filesystem::exists (posed));
+}
+
+} // namespace
+
+TEST (PoseToolChecks, MillimetreScanReportsMillimetres)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj", "ama_bouncing/target_pc.obj");
+  // Issue 7's target for this very pair is a vertex RMS <= 12 mm (met in metres, doc/benchmark_pose.md);
+  // in millimetres the same posing must report the same, not 1000x it.
+  expectMillimetreFigures (amaBouncing (), "bouncing", 12.0);
+}
+
+TEST (PoseToolChecks, MillimetreSimulatedScanReportsMillimetres)
+{
+  // The issue's failure limit for a vertex error (30 mm), in millimetres, not 1000x it.
+  expectMillimetreFigures (simulatedWalking (), "walking", 30.0);
+}
+
+TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblem)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/target_pc.obj");
+  expectNonHumanTemplateNamed (amaBouncing (), "bouncing");
+}
+
+TEST (PoseToolChecks, NonHumanTemplateIsNamedAsTheProblemOnASimulatedScan)
+{
+  expectNonHumanTemplateNamed (simulatedWalking (), "walking");
+}
+
 TEST (PoseToolChecks, FitOffTheScanIsNotWritten)
 {
   AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/target_pc.obj");
-  // Three copies of the person 2 m apart: whichever one the template is posed to, two thirds of
-  // the scan lie metres from it, so the median scan point is far off (the gate: 2 % of the height)
-  // and nothing may be written.
-  const std::string dir = scratch ();
-  const auto one = autopose::loadCloud (kData + "target_pc.obj");
-  pcl::PointCloud<pcl::PointXYZ> three;
-  for (int copy = 0; copy < 3; ++copy)
-    for (const auto& p : *one)
-      three.push_back (pcl::PointXYZ (p.x + 2.0f * copy, p.y, p.z));
-  autopose::saveCloudPCD (dir + "/three_people.pcd", three);
-  std::filesystem::remove (dir + "/three_posed.ply");
-  int rc = 0;
-  const std::string out = run (kData + "source.obj " + dir + "/three_people.pcd " + dir + "/three_posed.ply", rc);
-  EXPECT_EQ (rc, 1) << out;
-  EXPECT_NE (out.find ("The fit failed"), std::string::npos) << out;
-  EXPECT_FALSE (std::filesystem::exists (dir + "/three_posed.ply"));
+  expectFitOffTheScanNotWritten (amaBouncing (), "bouncing");
+}
+
+TEST (PoseToolChecks, FitOffThreeSimulatedPeopleIsNotWritten)
+{
+  expectFitOffTheScanNotWritten (simulatedWalking (), "walking");
 }

@@ -9,6 +9,7 @@
 #include <autopose/surface/vtk_simplification.h>
 
 #include "surface_test_data.h"
+#include "generated_humans.h"
 #include "../common/synthetic_meshes.h"
 
 #include <cmath>
@@ -109,6 +110,12 @@ TEST (ControlMesh, BadTargetIsRefused)
 TEST (ControlMesh, DefaultTemplate)
 {
   expectGoodControlMesh (autopose::loadDefaultTemplate (), 1000);
+}
+
+// A second person without ../shared: HUMAN.blend (Z up, ~10.7 units tall, 8,560 triangles).
+TEST (ControlMesh, HumanBlend)
+{
+  expectGoodControlMesh (autopose::test::loadHumanBlend (), 1000);
 }
 
 TEST (ControlMesh, AmaBouncingSource)

@@ -5,6 +5,7 @@
 #include <autopose/surface/template_bundle.h>
 
 #include "surface_test_data.h"
+#include "generated_humans.h"
 #include "../common/synthetic_meshes.h"
 
 #include <cstdio>
@@ -212,6 +213,12 @@ TEST (TemplateBundle, EmptyFieldsRoundTrip)
 TEST (TemplateBundle, DefaultTemplate)
 {
   expectValidBundle (autopose::buildTemplateBundle (autopose::loadDefaultTemplate ()));
+}
+
+// A second person without ../shared: HUMAN.blend (Z up; every guarantee is relative to its size).
+TEST (TemplateBundle, HumanBlend)
+{
+  expectValidBundle (autopose::buildTemplateBundle (autopose::test::loadHumanBlend ()));
 }
 
 TEST (TemplateBundle, AmaBouncingSource)
