@@ -7,6 +7,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
+#include <autopose/common/progress.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/motion_retargeting.h>
@@ -558,8 +559,11 @@ runTool (int argc, char** argv)
     std::vector<Result> labelled, posed;
     auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
     long done_pose = 0;
+    autopose::Progress progress ("autopose_benchmark_motion");
+    progress.stage ("labelling " + std::to_string (plan.size ()) + " scans, posing " + std::to_string (to_pose));
     for (std::size_t i = 0; i < plan.size (); ++i) {
       const Planned& p = plan[i];
+      progress.fraction (static_cast<double> (i) / static_cast<double> (plan.size ()), caseName (p.c));
       const Scan s = simulate (poseable, p.pose, p.c);
       Result lr;
       lr.c = p.c;
@@ -586,14 +590,14 @@ runTool (int argc, char** argv)
         pr.ms = ms (t0);
         posed.push_back (pr);
         ++done_pose;
+        progress.clear ();
         print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
                     ms (started) / 1000.0, caseName (p.c).c_str (),
                     pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused" : "WRONG",
                     std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
       }
-      else if ((i + 1) % 50 == 0)
-        print_info ("[%zu/%zu labelled, %.0f s]\n", i + 1, plan.size (), ms (started) / 1000.0);
     }
+    progress.finish ("every scan labelled");
 
     const std::string run_line = "-label_stride " + std::to_string (label_stride) + " -pose_stride " + std::to_string (pose_stride) +
                                  " -conditions " + conditions_arg +

@@ -10,6 +10,7 @@
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/text_io.h>
 #include <autopose/common/units.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
@@ -1468,16 +1469,18 @@ runTool (int argc, char** argv)
 
   std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
   const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
-  std::size_t done = 0;
+  int done = 0;
+  autopose::Progress progress ("autopose_benchmark_pose");
   for (auto [cases, rows] : {std::make_pair (&gt, &rows_gt), std::make_pair (&nogt, &rows_nogt), std::make_pair (&sim, &rows_sim)})
     for (const Case& c : *cases)
     {
-      print_info ("  [%zu/%zu] %s ...\n", ++done, n_cases, c.name.c_str ());
-      std::fflush (stdout);  // progress visible when stdout is a file
+      progress.stage (c.name, ++done, static_cast<int> (n_cases));
       rows->push_back (run (c));
+      progress.clear ();
       print_info ("%s", table ({rows->back ()}).c_str () + table ({}).size ());
       std::fflush (stdout);
     }
+  progress.finish ("every case posed");
 
   // The failed cases' pictures, once every case is measured (see PendingPicture).
   const auto render_pictures = [&] {

@@ -6,6 +6,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/text_io.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/posing_pipeline.h>
@@ -300,15 +301,20 @@ main (int argc, char** argv)
     std::vector<std::string> diffs;
     double worst_vertex = -1e9, worst_scan = -1e9;
     std::string worst_vertex_case, worst_scan_case;
+    autopose::Progress progress ("autopose_benchmark_solver");
+    int case_number = 0;
     for (const Case& c : list)
     {
-      print_highlight ("%s\n", c.name.c_str ());
+      progress.stage (c.name, ++case_number, static_cast<int> (list.size ()));
       const Scan scan = simulate (c);
       Run runs[2];
       for (int s = 0; s < 2; ++s)
       {
         runs[s] = pose (bundle, scan, solvers[s], rounds);
         const Run& r = runs[s];
+        progress.clear ();
+        if (s == 0)
+          print_highlight ("%s\n", c.name.c_str ());
         print_info ("  %-8s %s CPU %.0f ms, whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
                     "%d inverted\n",
                     solver_names[s], r.ok ? "" : r.error.c_str (), r.cpu_ms, r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
@@ -354,17 +360,21 @@ main (int argc, char** argv)
         Case c;
         c.pose = "walking";
         c.points = n;
-        print_highlight ("walking, %zu points\n", n);
+        progress.stage ("walking, " + std::to_string (n) + " points");
         const Scan scan = simulate (c);
         for (int s = 0; s < 2; ++s)
         {
           const Run r = pose (bundle, scan, solvers[s], rounds);
+          progress.clear ();
+          if (s == 0)
+            print_highlight ("walking, %zu points\n", n);
           print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
           md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error) << " | "
              << fmt (r.whole_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
         }
       }
     }
+    progress.finish ("every case posed by both solvers");
     struct rusage usage;
     getrusage (RUSAGE_SELF, &usage);
     md << "\nPeak memory of the whole run (both solvers, every case): " << usage.ru_maxrss / 1024 << " MB.\n";

@@ -12,6 +12,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/units.h>
 #include <autopose/registration/template_check.h>
 #include <autopose/surface/control_mesh.h>
@@ -350,18 +351,23 @@ runTool (int argc, char** argv)
         list.push_back (t);
     std::vector<Figures> rows;
     std::vector<Pose> poses;
-    for (const auto& t : list) {
-      print_highlight ("%s: ", t.name.c_str ());
-      print_info ("building the bundle ...\n");
+    autopose::Progress progress ("autopose_benchmark_surface");
+    for (std::size_t k = 0; k < list.size (); ++k) {
+      const auto& t = list[k];
+      const int number = static_cast<int> (k) + 1, count = static_cast<int> (list.size ());
+      progress.stage (t.name + ": building the bundle", number, count);
       rows.push_back (inChild (argv[0], t.path, work + "/figures.bin", options.control_faces));
       poses.emplace_back ();
       if (rows.back ().ok && pose) {
-        print_info ("  posing a simulated scan of it ...\n");
+        progress.stage (t.name + ": posing a simulated scan of it", number, count);
         poses.back () = poseCheck (t, rows.back (), bin, work);
       }
-      else if (!rows.back ().ok)
-        print_warn ("  %s\n", rows.back ().error);
+      else if (!rows.back ().ok) {
+        progress.clear ();
+        print_warn ("  %s: %s\n", t.name.c_str (), rows.back ().error);
+      }
     }
+    progress.finish ("every template measured");
     const std::string development = table (list, rows, poses, false), held_out = table (list, rows, poses, true);
     std::printf ("\nDevelopment templates\n%s\nHeld-out templates\n%s\n", development.c_str (), held_out.c_str ());
     std::string notes;

@@ -7,6 +7,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/default_template.h>
 #include <autopose/common/text_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/extremity_scale.h>
@@ -448,11 +449,16 @@ main (int argc, char** argv)
   est.setInputSource (source);
 
   std::vector<Result> results;
-  for (const Case& c : cases (set))
+  const std::vector<Case> all = cases (set);
+  autopose::Progress progress ("autopose_benchmark_verification");
+  for (std::size_t k = 0; k < all.size (); ++k)
   {
+    const Case& c = all[k];
     if (!only.empty () && c.pose != only)
       continue;
+    progress.stage (c.pose + ", " + c.cameras, static_cast<int> (k) + 1, static_cast<int> (all.size ()));
     results.push_back (runCase (c, poseable, bundle, est, source));
+    progress.clear ();
     const Result& r = results.back ();
     print_info ("%s %s %s shape %d seed %llu side conf %.2f %s, gaps %.2f %.2f %.2f (%.0f ms)%s\n",
                 r.c.held_out ? "[held out]" : "[dev]", r.c.pose.c_str (), r.c.cameras.c_str (), r.c.shape,
@@ -466,6 +472,7 @@ main (int argc, char** argv)
                   t.v.scan_covered, t.v.supported_fraction, t.v.normal_agreement, t.v.near_miss_fraction, t.v.score);
     std::fflush (stdout);
   }
+  progress.finish ("every case posed");
   const std::string separation = separationTable (results), per_case = caseTable (results);
   print_info ("\n%s\n%s", separation.c_str (), per_case.c_str ());
   if (!out_path.empty ())

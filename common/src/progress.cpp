@@ -99,6 +99,16 @@ Progress::finish (const std::string& summary)
 }
 
 void
+Progress::clear ()
+{
+  if (mode_ != Mode::terminal || out_ == nullptr || last_width_ == 0)
+    return;
+  std::fprintf (out_, "\r%s\r", std::string (last_width_, ' ').c_str ());
+  last_width_ = 0;
+  std::fflush (out_);
+}
+
+void
 Progress::show (bool force)
 {
   if (mode_ == Mode::quiet || out_ == nullptr)

@@ -110,3 +110,26 @@ TEST (Progress, QuietWritesNothing)
                  p.finish ("end");
                }).empty ());
 }
+
+TEST (Progress, ClearBlanksTheTerminalLineForOtherOutput)
+{
+  const std::string text = capture (autopose::Progress::Mode::terminal, [] (autopose::Progress& p) {
+    p.stage ("case one", 1, 2);
+    p.clear ();
+  });
+  // The stage line, then a carriage return, as many blanks as the line had and another carriage
+  // return, so that the caller's next output starts on a clean line.
+  const std::size_t start = text.find ("\r[task] case one (1/2)");
+  ASSERT_NE (start, std::string::npos) << text;
+  const std::size_t end = text.find ('\r', start + 1);
+  ASSERT_NE (end, std::string::npos) << text;
+  const std::size_t width = end - start - 1;
+  const std::string blanked = "\r" + std::string (width, ' ') + "\r";
+  EXPECT_EQ (text.compare (end, blanked.size (), blanked), 0) << text;
+  // In a log, nothing.
+  const std::string plain = capture (autopose::Progress::Mode::plain, [] (autopose::Progress& p) {
+    p.stage ("case one", 1, 2);
+    p.clear ();
+  });
+  EXPECT_EQ (plain.find ('\r'), std::string::npos) << plain;
+}

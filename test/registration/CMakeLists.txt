@@ -100,8 +100,9 @@ if(TARGET autopose_pose)
 endif()
 # -- posing: left/right undecided -> every variant posed, the least-energy fit kept (ama_bouncing; a
 #    simulated BVH frame of the default template without ../shared) --
+# (16 posings in all: 230 s wall on the loaded 2-core machine, so a 600 s hang guard.)
 autopose_add_test(test_pose_side_hypotheses SOURCES test_pose_side_hypotheses.cpp
-  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 240)
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 600)
 # -- correspondences: where the labelled tips land (the head's crown on tilted simulated heads) --
 autopose_add_test(test_extrema_tips SOURCES test_extrema_tips.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
@@ -109,7 +110,7 @@ autopose_add_test(test_extrema_tips SOURCES test_extrema_tips.cpp
 #    the default template's simulated walking scan without ../shared) --
 if(TARGET autopose_pose)
   autopose_add_test(test_pose_tool_checks SOURCES test_pose_tool_checks.cpp DEPS autopose_simulation autopose_common pcl_io
-    TIMEOUT 240)
+    TIMEOUT 480)
   target_compile_definitions(test_pose_tool_checks PRIVATE AUTOPOSE_POSE_TOOL="$<TARGET_FILE:autopose_pose>")
   add_dependencies(test_pose_tool_checks autopose_pose)
 endif()

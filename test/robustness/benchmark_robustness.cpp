@@ -13,6 +13,7 @@
 #include <autopose/common/coordinate_checks.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/progress.h>
 #include <autopose/common/tool_main.h>
 
 #include <pcl/console/parse.h>
@@ -187,6 +188,7 @@ runBenchmark (int argc, char** argv)
   std::mt19937 rng (static_cast<unsigned> (seed));
   std::map<std::string, Tally> tallies;
   std::vector<std::string> order;
+  autopose::Progress progress ("autopose_benchmark_robustness");
   for (const std::string& seed_path : seeds)
     for (const bool as_mesh : {false, true}) {
       const std::string ext = fs::path (seed_path).extension ().string ();
@@ -197,8 +199,11 @@ runBenchmark (int argc, char** argv)
       Tally& t = tallies[name];
       const std::string original = readAll (seed_path);
       const std::string trial = dir + "/trial" + ext;
+      progress.stage (name);
       const auto start = std::chrono::steady_clock::now ();
       while (std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count () < seconds) {
+        progress.fraction (std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count () / seconds,
+                           std::to_string (t.trials) + " trials");
         const std::string input = mutate (original, rng);
         writeAll (trial, input);
         const Outcome o = inChild ([&] { return loadAndCheck (trial, as_mesh); }, 10, 4096, t.peak_kb);
@@ -209,10 +214,12 @@ runBenchmark (int argc, char** argv)
           const std::string keep = dir + "/crashes/" + std::to_string (o) + "_" + std::to_string (t.trials) + "_" +
                                    fs::path (seed_path).filename ().string ();
           writeAll (keep, input);
+          progress.clear ();
           std::fprintf (stderr, "%s: outcome %d, kept as %s\n", name.c_str (), o, keep.c_str ());
         }
       }
       t.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count ();
+      progress.clear ();
       std::printf ("%-32s %7ld trials  accepted %6ld  refused %6ld  foreign exceptions %ld  garbage %ld  crashes %ld  hangs %ld  peak %ld MB\n",
                    name.c_str (), t.trials, t.accepted, t.refused, t.foreign, t.garbage, t.crashes, t.hangs, t.peak_kb / 1024);
       std::fflush (stdout);
@@ -227,6 +234,7 @@ runBenchmark (int argc, char** argv)
         {"autopose_correspond", "default " + cloud + " " + dir + "/corr_out.txt", dir + "/corr_out.txt"},
         {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply", dir + "/pose_out.ply"}};
     for (const auto& [tool, args, output] : runs) {
+      progress.stage (tool + " on a 2,000,000-point cloud");
       fs::remove (output);
       const std::string command = tools + "/" + tool + " " + args + " > " + dir + "/tool.log 2>&1";
       long peak = 0;
@@ -245,10 +253,12 @@ runBenchmark (int argc, char** argv)
       std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld | %s |", tool.c_str (), code, s, peak / 1024,
                      code == 0 ? "-" : !left ? "no" : report ? "its '# refused' report, by design" : "**yes**");
       tool_rows.push_back (row);
+      progress.clear ();
       std::printf ("%s\n", row);
       std::fflush (stdout);
     }
   }
+  progress.finish ("every reader and tool tried");
 
   Tally total;
   for (const auto& [name, t] : tallies) {

@@ -56,6 +56,11 @@ public:
   void
   iteration (int i, int max_iterations, const std::string& measure, double value);
 
+  /** Before other output on the same terminal (a result row on stdout): blanks the terminal line
+    * and puts the cursor at its start; the next report draws it again. Nothing in plain mode. */
+  void
+  clear ();
+
   /** The task ends; the summary (e.g. "converged after 41 iterations") is shown. Idempotent. */
   void
   finish (const std::string& summary = std::string ());
