@@ -36,6 +36,9 @@ add_subdirectory(features)
 add_subdirectory(registration)
 add_subdirectory(robustness)
 add_subdirectory(install)
+if(TARGET autopose_tool_batch)
+  add_subdirectory(tools)
+endif()
 
 # Every script test that names the shared data folder can report a skip (check_data_tests_skip.cmake).
 add_test(NAME test_data_tests_can_skip COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND}

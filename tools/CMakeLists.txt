@@ -1,4 +1,10 @@
 # Thin command-line shells over the libraries (binaries autopose_*).
+# What the batch and sequence tools share (tools/batch/: frame lists, -shard/-frames, skip-done,
+# the JSON-lines report, the batch progress line); not installed.
+add_library(autopose_tool_batch STATIC batch/frame_list.cpp batch/item_selection.cpp batch/batch_outputs.cpp
+  batch/jsonl_report.cpp batch/batch_progress.cpp)
+target_include_directories(autopose_tool_batch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(autopose_tool_batch PUBLIC autopose_common PRIVATE autopose_build_flags)
 autopose_add_tool(template SOURCES autopose_template.cpp DEPS autopose_registration autopose_surface autopose_common pcl_common)
 # -- correspondences --
 autopose_add_tool(correspond SOURCES autopose_correspond.cpp
