@@ -58,6 +58,8 @@ struct GradientFlowSolver::Impl
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
   std::vector<LimbRegion> limbs;  // the missing extremities' limbs (empty: no missing-limb search)
   bool has_volume = false;
+  Eigen::MatrixX3d initial_positions;  // warm start (empty: none), input units
+  Eigen::Matrix4d initial_pre_alignment = Eigen::Matrix4d::Identity ();
   NewtonSolver newton;        // its Hessian pattern depends on the volume and samples only
   bool newton_ready = false;  // cleared when either changes
 };
@@ -105,6 +107,13 @@ GradientFlowSolver::setMissingLimbs (const std::vector<LimbRegion>& regions)
 }
 
 void
+GradientFlowSolver::setInitialState (const Eigen::MatrixX3d& positions, const Eigen::Matrix4d& pre_alignment)
+{
+  impl_->initial_positions = positions;
+  impl_->initial_pre_alignment = pre_alignment;
+}
+
+void
 GradientFlowSolver::setTarget (const Eigen::MatrixX3d& points)
 {
   impl_->target = points;
@@ -135,10 +144,16 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   if (d.target.rows () < 10)
     throw InputError ("GradientFlowSolver: the target has " + std::to_string (d.target.rows ()) +
                       " points (need at least 10)");
-  if (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ())
+  // Warm start: the previous frame's cage and similarity replace the correspondences' start.
+  const bool warm = d.initial_positions.rows () > 0;
+  if (warm && (d.initial_positions.rows () != nv || !d.initial_positions.allFinite () || !d.initial_pre_alignment.allFinite ()))
+    throw InputError ("GradientFlowSolver: the warm start has " + std::to_string (d.initial_positions.rows ()) +
+                      " positions for a control volume of " + std::to_string (nv) + " vertices, or non-finite values "
+                      "(give the previous result's positions and pre_alignment for the same control volume)");
+  if (!warm && (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ()))
     throw InputError ("GradientFlowSolver: need at least 3 correspondences, got " +
                       std::to_string (d.corr_template.rows ()));
-  if (!d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
+  if (!warm && !d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
     throw InputError ("GradientFlowSolver: " + std::to_string (d.corr_kept.size ()) + " never-rejected flags for " +
                       std::to_string (d.corr_template.rows ()) + " correspondences (need one per pair, or none)");
   if (!(par.alignment_stiffness >= 0.0) || !(par.correspondence_stiffness >= 0.0) ||
@@ -155,8 +170,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
 
   // --- Pre-alignment (similarity, paper §3.3 decided in doc/posing.md) ----------------------
   // Each correspondence acts on the control surface vertex nearest its template point.
-  Eigen::Index nc = d.corr_template.rows ();  // grows by the placed limb's pairs
-  std::vector<bool> corr_kept = d.corr_kept;  // never rejected (the placed limb's pairs join them)
+  Eigen::Index nc = warm ? 0 : d.corr_template.rows ();  // grows by the placed limb's pairs
+  std::vector<bool> corr_kept = warm ? std::vector<bool> () : d.corr_kept;  // never rejected (the placed limb's pairs join them)
   std::vector<int> corr_vertex (nc);
   Eigen::MatrixX3d corr_src (nc, 3);
   for (Eigen::Index j = 0; j < nc; ++j)
@@ -166,7 +181,8 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     corr_vertex[j] = static_cast<int> (best);
     corr_src.row (j) = d.corr_template.row (j);
   }
-  const Eigen::Matrix4d T = par.estimate_scale && par.pre_alignment_scale > 0.0
+  const Eigen::Matrix4d T = warm ? d.initial_pre_alignment
+                            : par.estimate_scale && par.pre_alignment_scale > 0.0
                                 ? estimateSimilarityWithScale (corr_src, d.corr_target, par.pre_alignment_scale)
                                 : estimateSimilarity (corr_src, d.corr_target, par.estimate_scale);
   const double scale = T.block<3, 3> (0, 0).col (0).norm ();
@@ -191,7 +207,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const double inv_L = 1.0 / L;
   rest = ((rest.rowwise () - centre) * inv_L) * R;
   const Eigen::MatrixX3d scan = ((d.target.rowwise () - centre) * inv_L) * R;
-  Eigen::MatrixX3d corr_dst = ((d.corr_target.rowwise () - centre) * inv_L) * R;
+  Eigen::MatrixX3d corr_dst = warm ? Eigen::MatrixX3d (0, 3) : Eigen::MatrixX3d (((d.corr_target.rowwise () - centre) * inv_L) * R);
   const Eigen::Matrix3d LRt = L * R.transpose ();  // normalised frame -> world: x * L R^T + centre
 
   InvertibleFEMParameters material;
@@ -257,7 +273,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   std::vector<float> nn_d2;
 
   // State and spring buffers (allocated once).
-  Eigen::MatrixX3d x = rest;
+  Eigen::MatrixX3d x = warm ? Eigen::MatrixX3d (((d.initial_positions.rowwise () - centre) * inv_L) * R) : rest;
   Eigen::MatrixX3d forces (nv, 3);
   Eigen::VectorXd spring_rate (nv);      // sum of spring rates per vertex
   Eigen::MatrixX3d spring_target (nv, 3);// sum of rate * anchor per vertex
@@ -539,7 +555,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   // unexplained points first; a placed limb's samples move to its placement, so that the points it
   // now explains are no longer the next one's data (doc/posing.md "Two missing limbs").
   auto searchLimb = [&] () {
-    if (par.limb_directions <= 0 || par.limb_twists <= 0 || d.limbs.empty () || d.sample_weights.rows () == 0)
+    if (warm || par.limb_directions <= 0 || par.limb_twists <= 0 || d.limbs.empty () || d.sample_weights.rows () == 0)
       return false;
     for (const LimbRegion& limb : d.limbs)
     {
@@ -790,10 +806,10 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     return false;
   };
 
-  for (int stage = 1; stage <= last_stage; ++stage)
+  for (int stage = warm ? 2 : 1; stage <= last_stage; ++stage)
   {
     roll_active = false;
-    if (stage == 3 && !roll_searched && par.roll_angles > 0 && !d.roll_regions.empty () && d.sample_weights.rows () > 0)
+    if (stage == 3 && !warm && !roll_searched && par.roll_angles > 0 && !d.roll_regions.empty () && d.sample_weights.rows () > 0)
     {
       // Roll search after the (final) first cloud stage, before the first plastic update: each
       // labelled extremity's region (the template's rest shape of it) turned about its limb's
@@ -845,7 +861,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       }
       roll_active = !roll_sample.empty ();
     }
-    if (stage >= 3)
+    // A warm start begins as a plastic round from the previous frame's pose: the elastic energy
+    // then resists the change since that frame, its stretch still bounded against the template.
+    if (stage >= 3 || (warm && stage == 2))
     {
       // Plastic continuation: accept the converged shape as the new rest state (bounded stretch),
       // so the next cloud stage is resisted only by the change from here.

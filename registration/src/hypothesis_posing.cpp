@@ -231,6 +231,35 @@ poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hy
   return outcome;
 }
 
+HypothesisOutcome
+poseFromInitialState (const HypothesisPosingContext& context, const Eigen::MatrixX3d& positions,
+                      const Eigen::Matrix4d& pre_alignment)
+{
+  HypothesisOutcome outcome;
+  const TemplateBundle& bundle = *context.bundle;
+  GradientFlowSolver solver;
+  solver.setParameters (context.flow);
+  solver.setControlVolume (bundle.volume);
+  solver.setTarget (*context.scan);
+  std::vector<int> sample_vertex;
+  setSurfaceSamples (bundle, solver, sample_vertex);
+  solver.setInitialState (positions, pre_alignment);
+  setObserver (context, solver);
+  try
+  {
+    solver.solve (outcome.flow);
+  }
+  catch (const pcl::PCLException& e)
+  {
+    outcome.error = e.what ();
+    return outcome;
+  }
+  outcome.posed_template.faces = bundle.template_mesh.faces;
+  bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
+  outcome.posed = true;
+  return outcome;
+}
+
 namespace {
 
 /** A primary's fit figures from the outcome of the reading kept for it. */

@@ -284,7 +284,63 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
     PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.max_iterations_per_stage);
 }
 
+/** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step. */
+void
+poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResult& result)
+{
+  const WarmStart& warm = options.warm_start;
+  if (warm.control_volume.rows () != bundle.volume.numVertices () || warm.control_volume.cols () != 3)
+    throw InputError ("poseTemplate: the warm start has " + std::to_string (warm.control_volume.rows ()) +
+                      " control volume vertices, the template bundle " + std::to_string (bundle.volume.numVertices ()) +
+                      " (seed it with PoseResult::warmStart of a posing with the same bundle)");
+  result.tracked = true;
+  auto start = Clock::now ();
+  HypothesisPosingContext context;
+  context.bundle = &bundle;
+  context.scan = &result.scan;
+  context.flow = options.flow;
+  context.on_iteration = options.on_iteration;
+  const HypothesisOutcome outcome = poseFromInitialState (context, warm.control_volume, warm.pre_alignment);
+  if (!outcome.posed)
+  {
+    result.stage_times.push_back ({"gradient flow + MVC", msSince (start)});
+    refuse (result, PoseRefusal::flow_failed, "Tracking failed: " + outcome.error + ".");
+    return;
+  }
+  result.flow = outcome.flow;
+  result.converged = outcome.flow.converged;
+  result.posed = outcome.posed_template;
+  result.pre_alignment_scale = outcome.flow.scale;
+  result.posed_control.faces = bundle.control_mesh.faces;
+  result.posed_control.vertices = outcome.flow.positions.topRows (bundle.volume.num_surface_vertices);
+  if (options.detail.rounds > 0)
+    fitSurfaceDetail (result.posed, result.scan, options.detail);
+  result.posed_height = boundingBoxExtent (result.posed.vertices).maxCoeff ();
+  result.stage_times.push_back ({"gradient flow + MVC", msSince (start)});
+  start = Clock::now ();
+  accept (options, result, &bundle.template_mesh);
+  result.stage_times.push_back ({"acceptance", msSince (start)});
+}
+
 } // namespace
+
+WarmStart
+PoseResult::warmStart () const
+{
+  WarmStart w;
+  w.control_volume = flow.positions;
+  w.pre_alignment = flow.pre_alignment;
+  return w;
+}
+
+PoseOptions
+trackingOptions (const PoseOptions& base, const PoseResult& previous)
+{
+  PoseOptions options = base;
+  options.warm_start = previous.warmStart ();
+  options.flow.plastic_rounds = 0;
+  return options;
+}
 
 const CorrespondenceHypothesisFit*
 PoseResult::chosenFit () const
@@ -336,6 +392,11 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   result.scan = cloudToPoints (*target);
   if (!result.scan.allFinite ())
     throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
+  if (!options.warm_start.empty ())
+  {
+    poseTracked (bundle, options, result);
+    return result;
+  }
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;

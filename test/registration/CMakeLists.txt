@@ -23,6 +23,9 @@ endif()
 # ama_bouncing's partial cloud.
 add_executable(pose_example ${CMAKE_SOURCE_DIR}/doc/example/pose_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
 target_link_libraries(pose_example PRIVATE autopose_registration autopose_features autopose_surface autopose_common pcl_filters autopose_build_flags)
+# doc/example/track_example.cpp: the warm-start tracking loop of doc/sequence.md (built, so that it compiles).
+add_executable(track_example ${CMAKE_SOURCE_DIR}/doc/example/track_example.cpp ${AUTOPOSE_SANITIZER_SOURCES})
+target_link_libraries(track_example PRIVATE autopose_registration autopose_surface autopose_common autopose_build_flags)
 autopose_add_data_test(test_pose_example FILES ama_bouncing/source.obj ama_bouncing/target_pc.obj TIMEOUT 120
   COMMAND $<TARGET_FILE:pose_example> ${AUTOPOSE_DATA_DIR}/ama_bouncing/source.obj
   ${AUTOPOSE_DATA_DIR}/ama_bouncing/target_pc.obj ${CMAKE_BINARY_DIR}/pose_example_posed.ply)
@@ -164,3 +167,6 @@ autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
 # -- verification (pose_verification.h) --
 autopose_add_test(test_pose_verification SOURCES test_pose_verification.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_io TIMEOUT 300)
+# -- tracking: poseTemplate warm-started from the previous frame (PoseOptions::warm_start) --
+autopose_add_test(test_warm_start_sequence SOURCES test_warm_start_sequence.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)

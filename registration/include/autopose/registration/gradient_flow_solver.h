@@ -341,6 +341,17 @@ public:
   void
   setMissingLimbs (const std::vector<LimbRegion>& regions);
 
+  /** \brief Warm start (tracking a sequence): the next solve starts from these control volume
+    * positions (input units; e.g. the previous frame's GradientFlowResult::positions) with this
+    * similarity as the pre-alignment (the previous GradientFlowResult::pre_alignment: the elastic
+    * rest state stays the template's image under it, so frames do not drift from the template's
+    * shape). It skips the pre-alignment from correspondences and the initial alignment (stage 1),
+    * ignores the correspondences and the missing-limb and roll searches (there are no labelled
+    * extremities), and runs the cloud stage and its plastic rounds from there. An empty matrix
+    * clears it. \throws InputError in solve when the rows differ from the control volume's. */
+  void
+  setInitialState (const Eigen::MatrixX3d& positions, const Eigen::Matrix4d& pre_alignment);
+
   /** \brief Called after every iteration with the current control volume positions. */
   void
   setObserver (const Observer& observer) { observer_ = observer; }

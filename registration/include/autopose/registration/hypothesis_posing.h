@@ -62,6 +62,13 @@ struct HypothesisChoice
 HypothesisOutcome
 poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis);
 
+/** \brief Poses the template from an initial cage (tracking): the cloud stage and plastic rounds
+  * from positions with pre_alignment (GradientFlowSolver::setInitialState), and the MVC image; the
+  * context's source is not used. A flow that diverges ends as not posed. */
+HypothesisOutcome
+poseFromInitialState (const HypothesisPosingContext& context, const Eigen::MatrixX3d& positions,
+                      const Eigen::Matrix4d& pre_alignment);
+
 /** \brief Poses every primary hypothesis and, for each posed one of a partial labelling, its
   * alternative readings; keeps the least score among each primary's readings, then among the
   * primaries. Scores are computed only when there is more than one reading to choose from. */

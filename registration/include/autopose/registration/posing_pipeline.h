@@ -47,6 +47,19 @@ struct AcceptanceRules
   bool refuse_uncertain = false; ///< refuse an uncertain pose instead of returning it with a warning
 };
 
+/** \brief What seeds the posing of the next frame of a sequence (tracking; PoseResult::warmStart). */
+struct WarmStart
+{
+  /** The posed control volume (every vertex of TemplateBundle::volume, interior ones too), scan units. */
+  Eigen::MatrixX3d control_volume;
+  /** The similarity template -> scan that posing started from (its scale is the person's size);
+    * the elastic rest state of the next flow is the template's image under it. */
+  Eigen::Matrix4d pre_alignment = Eigen::Matrix4d::Identity ();
+
+  bool
+  empty () const { return control_volume.rows () == 0; }
+};
+
 /** \brief Everything one posing needs besides the template bundle and the scan. */
 struct PoseOptions
 {
@@ -71,6 +84,12 @@ struct PoseOptions
   SurfaceDetailParameters detail;     ///< the final normal offset onto the scan
   AcceptanceRules acceptance;         ///< when a pose is refused
   PoseIterationObserver on_iteration; ///< per flow iteration (progress, pictures); may be empty
+  /** Non-empty: track from it (e.g. the previous frame's PoseResult::warmStart): no samples,
+    * extremities, hypotheses or pre-alignment; the cloud stage with its plastic rounds starts from
+    * the given cage (GradientFlowSolver::setInitialState), then the detail step and the acceptance
+    * rules. The frames of one motion must differ by a motion the cloud springs reach (a few cm per
+    * frame: falloff_width of the body size); doc/sequence.md. */
+  WarmStart warm_start;
   std::string template_name;          ///< named in refusals (e.g. its file); may be empty
   std::string scan_name;              ///< named in refusals; may be empty
 };
@@ -111,6 +130,9 @@ struct PoseResult
   double confidence = 0.0;       ///< the labelling's confidence (0..1)
   double side_confidence = 0.0;  ///< its left/right confidence (0..1)
   bool side_undecided = false;   ///< left/right variants were posed
+  /** Posed from PoseOptions::warm_start: no labelling ran (confidence, side_confidence and the
+    * extremities stay empty; pose_confidence is 0). */
+  bool tracked = false;
 
   TriangleMesh posed;            ///< the posed template (template vertex order and faces), after the detail step
   TriangleMesh posed_control;    ///< the posed control surface
@@ -143,6 +165,10 @@ struct PoseResult
   double supported_fraction = 0.0;     ///< supported share of the template's vertices
   std::array<double, 5> extremity_support{}; ///< supported share near each extremity (extremitySupport; NaN: none)
 
+  /** What seeds the next frame (PoseOptions::warm_start): the posed cage and its pre-alignment;
+    * empty when no flow ran. A refused result's seed is given too: the caller decides. */
+  WarmStart
+  warmStart () const;
   /** The kept fit (null when none posed). */
   const CorrespondenceHypothesisFit*
   chosenFit () const;
@@ -158,6 +184,14 @@ struct PoseResult
   * without a control volume or a scan with NaN points (bad input) throws InputError. */
 PoseResult
 poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options = PoseOptions ());
+
+/** \brief The options that track the next frame from previous (a posed or refused result with a
+  * flow): base with warm_start = previous.warmStart () and no plastic rounds besides the warm
+  * start's own. That start is a plastic round from the previous pose (the elastic energy resists
+  * only the change since that frame, its stretch bounded against the template), so further rounds
+  * only repeat it for a change of one frame (doc/sequence.md). */
+PoseOptions
+trackingOptions (const PoseOptions& base, const PoseResult& previous);
 
 /** \brief Writes the posed template as binary PLY, whole or not at all, with the per-vertex support
   * as vertex properties when the result has it: "supported" (uchar 0/1) and "scan_distance"
