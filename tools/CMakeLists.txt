@@ -28,8 +28,8 @@ target_compile_definitions(autopose_benchmark_surface PRIVATE
 autopose_add_tool(benchmark_gps SOURCES autopose_benchmark_gps.cpp DEPS autopose_features autopose_surface autopose_common)
 target_compile_definitions(autopose_benchmark_gps PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # -- posing --
-autopose_add_tool(pose SOURCES autopose_pose.cpp
-  DEPS autopose_registration autopose_features autopose_surface autopose_common pcl_filters pcl_visualization)
+autopose_add_tool(pose SOURCES autopose_pose.cpp pose_batch.cpp
+  DEPS autopose_tool_batch autopose_registration autopose_features autopose_surface autopose_common pcl_filters pcl_visualization)
 autopose_add_tool(benchmark_motion SOURCES autopose_benchmark_motion.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
 target_compile_definitions(autopose_benchmark_motion PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -3,14 +3,10 @@
 #include <autopose/common/tool_main.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
-#include <autopose/common/default_template.h>
 #include <autopose/common/mesh_io.h>
-#include <autopose/common/mesh_validation.h>
 #include <autopose/common/text_io.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
-#include <autopose/registration/template_check.h>
-#include <autopose/surface/template_bundle.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -18,6 +14,9 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "display_check.h"
+#include "pose_batch.h"
+#include "pose_tool_arguments.h"
+#include "pose_tool_template.h"
 #include "pose_tool_view.h"
 #include "troubleshooting.h"
 
@@ -29,6 +28,7 @@
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 namespace reg = autopose::registration;
+using autopose::tools::ToolArguments;
 
 namespace {
 
@@ -36,7 +36,8 @@ void
 printHelp (const char* name)
 {
   const reg::PoseOptions d;
-  print_error ("Syntax is: %s [template] scan out.ply <options>\n", name);
+  print_error ("Syntax is: %s [template] scan out.ply <options>\n       %s [template|default] scans... -o outdir <options>\n",
+               name, name);
   print_info (
       "  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
       "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
@@ -76,28 +77,24 @@ printHelp (const char* name)
       "     -vis             = show the control mesh evolving over the scan, then the result by distance\n"
       "     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
       "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n"
-      "     -h               = this help\n",
+      "     -h               = this help\n%s",
       d.flow.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
-      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
+      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds,
+      autopose::tools::batchHelpText ());
 }
-
-/** The command line: file paths, switches of the tool itself, and the library's options. */
-struct ToolArguments
-{
-  std::string template_path, scan_path, out_path;
-  std::string unit_name, truth_path, corr_path, control_path, screenshot, up = "y";
-  bool no_cache = false, vis = false;
-  reg::PoseOptions options;
-};
 
 /** Parses and checks the command line; false (message printed) when it is wrong. */
 bool
 parseArguments (int argc, char** argv, ToolArguments& a)
 {
-  static const autopose::CommandLineOptions command_line{
+  static autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-up", "-truth",
        "-corr", "-control", "-screenshot", "-solver"},
       {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain"}};
+  for (const std::string& option : autopose::tools::batchOptionsWithValue ())  // batch mode (pose_batch.h)
+    command_line.with_value.push_back (option);
+  for (const std::string& option : autopose::tools::batchSwitches ())
+    command_line.switches.push_back (option);
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -105,15 +102,21 @@ parseArguments (int argc, char** argv, ToolArguments& a)
     return false;
   }
   const std::vector<std::string> positional = autopose::positionalArguments (argc, argv, command_line);
-  if (positional.size () < 2 || positional.size () > 3)
+  const bool batch = find_argument (argc, argv, "-o") >= 0;
+  if (batch && !autopose::tools::parseBatchArguments (argc, argv, positional, a))
+    return false;
+  if (!batch && (positional.size () < 2 || positional.size () > 3))
   {
     printHelp (argv[0]);
     print_error ("Expected [template] scan out.ply, got %zu file arguments.\n", positional.size ());
     return false;
   }
-  a.template_path = positional.size () == 3 ? positional[0] : "default";
-  a.scan_path = positional[positional.size () - 2];
-  a.out_path = positional.back ();
+  if (!batch)
+  {
+    a.template_path = positional.size () == 3 ? positional[0] : "default";
+    a.scan_path = positional[positional.size () - 2];
+    a.out_path = positional.back ();
+  }
   reg::PoseOptions& o = a.options;
   double k = o.flow.alignment_stiffness, fixed_scale = 0.0;
   int n = o.extrema.num_correspondences, samples = o.template_samples, max_points = static_cast<int> (o.max_scan_points);
@@ -161,7 +164,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
                  k, n, samples, max_points, rounds, detail_rounds, anchor_points);
     return false;
   }
-  if (a.out_path.size () < 4 || a.out_path.substr (a.out_path.size () - 4) != ".ply")
+  if (!batch && (a.out_path.size () < 4 || a.out_path.substr (a.out_path.size () - 4) != ".ply"))
   {
     print_error ("The output %s must be a .ply file.\n", a.out_path.c_str ());
     return false;
@@ -251,28 +254,16 @@ runTool (int argc, char** argv)
   {
     TicToc total, tt;
     total.tic ();
-    tt.tic ();
     print_highlight ("Loading ");
-    print_info ("%s and %s\n", a.template_path.c_str (), a.scan_path.c_str ());
-    autopose::TriangleMesh mesh =
-        a.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (a.template_path);
-    autopose::requireTemplateMesh (mesh, a.template_path);
-    // The rest-pose labelling's up axis (issue 21: Z-up templates); auto runs the extremity check.
-    a.options.extrema.template_up = autopose::registration::resolveTemplateUp (
-        a.up, a.up == "auto" ? autopose::registration::checkTemplateShape (mesh) : autopose::registration::TemplateShapeCheck ());
-    if (a.up == "auto")
-      print_info ("  -up auto: %s\n", autopose::registration::axisName (a.options.extrema.template_up).c_str ());
-    const Cloud::Ptr scan = autopose::loadCloud (a.scan_path);
-    const double load_ms = tt.toc ();
+    print_info ("%s and %s\n", a.template_path.c_str (), a.outdir.empty () ? a.scan_path.c_str () : "the batch's scans");
+    if (!a.outdir.empty ())
+      return autopose::tools::runPoseBatch (a, autopose::tools::loadPosingTemplate (a).bundle);  // pose_batch.h
     tt.tic ();
-    print_highlight ("Template bundle ");
-    autopose::TemplateBundleOptions bundle_options;
-    std::string status;
-    const std::string cache = a.no_cache ? std::string () : autopose::defaultTemplateBundleCachePath (mesh, bundle_options);
-    const autopose::TemplateBundle bundle = autopose::loadOrBuildTemplateBundle (mesh, cache, bundle_options, nullptr, &status);
-    print_info ("%s: %ld control vertices, %ld tets\n", status.c_str (), static_cast<long> (bundle.control_mesh.numVertices ()),
-                static_cast<long> (bundle.volume.numTetrahedra ()));
-    const double bundle_ms = tt.toc ();
+    const Cloud::Ptr scan = autopose::loadCloud (a.scan_path);
+    const double scan_ms = tt.toc ();
+    const autopose::tools::PosingTemplate t = autopose::tools::loadPosingTemplate (a);
+    const autopose::TemplateBundle& bundle = t.bundle;
+    const double load_ms = scan_ms + t.load_ms, bundle_ms = t.bundle_ms;
 
     print_highlight ("Posing ");
     print_info ("(%d template samples, %zu scan points) ...\n", a.options.template_samples, scan->size ());
@@ -297,7 +288,7 @@ runTool (int argc, char** argv)
       print_info ("  the scan's unit is unknown (posed height %g): lengths in its units (-unit m/cm/mm to say)\n",
                   r.posed_height);
     tt.tic ();
-    writeOutputs (a, r, mesh);
+    writeOutputs (a, r, t.mesh);
     const double write_ms = tt.toc ();
     print_highlight ("Stage times\n");
     printStage ("load", load_ms);

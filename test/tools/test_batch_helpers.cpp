@@ -288,7 +288,7 @@ TEST (BatchProgress, RateEtaAndText)
   for (int c = std::fgetc (file); c != EOF; c = std::fgetc (file))
     text += static_cast<char> (c);
   std::fclose (file);
-  EXPECT_NE (text.find ("[batch] a.pcd (1/2)"), std::string::npos) << text;
-  EXPECT_NE (text.find ("[batch] b.pcd (2/2)"), std::string::npos) << text;
-  EXPECT_NE (text.find ("2/2 done (1 skipped) in"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[batch] a.pcd (1/2): 0/2 done, ETA ?"), std::string::npos) << text;
+  EXPECT_NE (text.find ("[batch] b.pcd (2/2): 1/2 done (1 skipped), ETA ?"), std::string::npos) << text;  // skips cost nothing
+  EXPECT_NE (text.find ("[batch] 2/2 done (1 skipped)"), std::string::npos) << text;
 }

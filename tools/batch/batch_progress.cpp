@@ -43,10 +43,11 @@ void
 BatchProgress::start (const std::string& item)
 {
   item_start_ = progress_.elapsed ();
-  progress_.stage (std::filesystem::path (item).filename ().string (), static_cast<int> (done_ + 1), static_cast<int> (total_));
+  // One forced line per item (Progress::stage): its name, position, and the run's figures so far.
   const std::size_t worked = done_ - skipped_;
-  progress_.fraction (total_ ? static_cast<double> (done_) / static_cast<double> (total_) : 1.0,
-                      batchStatusText (done_, skipped_, total_, batchRate (worked, work_seconds_, total_ - done_)));
+  progress_.stage (std::filesystem::path (item).filename ().string () + " (" + std::to_string (done_ + 1) + "/" +
+                   std::to_string (total_) + "): " +
+                   batchStatusText (done_, skipped_, total_, batchRate (worked, work_seconds_, total_ - done_)));
 }
 
 void
@@ -65,9 +66,7 @@ BatchProgress::finish ()
   std::string summary = std::to_string (done_) + "/" + std::to_string (total_) + " done";
   if (skipped_ > 0)
     summary += " (" + std::to_string (skipped_) + " skipped)";
-  char time[48];
-  std::snprintf (time, sizeof (time), " in %.1f s", progress_.elapsed ());
-  progress_.finish (summary + time);
+  progress_.finish (summary);  // Progress adds the elapsed time
 }
 
 } // namespace tools

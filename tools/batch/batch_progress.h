@@ -49,7 +49,7 @@ public:
   void
   done (bool skipped);
 
-  /** The run ends: a summary line (items done, skipped, time). */
+  /** The run ends: a summary line (items done, skipped; Progress adds the time). */
   void
   finish ();
 
