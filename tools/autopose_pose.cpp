@@ -1,11 +1,8 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole method of the paper, the
-// library's poseTemplate): parses, calls, reports.
+// library's poseTemplate): parses, calls, reports; with -o, a batch of scans (pose_batch.h).
 #include <autopose/common/tool_main.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
-#include <autopose/common/mesh_io.h>
-#include <autopose/common/text_io.h>
-#include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
 
 #include <pcl/console/parse.h>
@@ -16,13 +13,14 @@
 #include "display_check.h"
 #include "pose_batch.h"
 #include "pose_tool_arguments.h"
+#include "pose_tool_figures.h"
+#include "pose_tool_outputs.h"
 #include "pose_tool_template.h"
 #include "pose_tool_view.h"
 #include "troubleshooting.h"
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <string>
 
 using namespace pcl::console;
@@ -207,35 +205,6 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   return true;
 }
 
-/** The posed template, and what -control and -corr ask for, each whole or not at all. */
-void
-writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
-{
-  // As a set: all whole, or none (writeFilesAtomically); the posed template with its per-vertex
-  // support (doc/verification.md).
-  std::vector<autopose::OutputWriter> outputs = {
-      {a.out_path, [&] (const std::string& temp) { return reg::savePosedTemplatePLY (temp, r), true; }}};
-  if (!a.control_path.empty ())
-    outputs.emplace_back (a.control_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed_control), true; });
-  std::ostringstream out;
-  if (!a.corr_path.empty ())
-  {
-    out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
-    for (const auto& c : r.correspondences)
-      out << r.samples->nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
-    outputs.emplace_back (a.corr_path, [&] (const std::string& temp) { return autopose::saveTextFile (temp, out.str ()), true; });
-  }
-  autopose::writeFilesAtomically (outputs);
-}
-
-void
-printStage (const char* name, double ms)
-{
-  print_info ("  %-22s ", name);
-  print_value ("%8.0f", ms);
-  print_info (" ms\n");
-}
-
 } // namespace
 
 /** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
@@ -288,41 +257,16 @@ runTool (int argc, char** argv)
       print_info ("  the scan's unit is unknown (posed height %g): lengths in its units (-unit m/cm/mm to say)\n",
                   r.posed_height);
     tt.tic ();
-    writeOutputs (a, r, t.mesh);
+    autopose::tools::writePoseOutputs (a, r, t.mesh);  // pose_tool_outputs.h
     const double write_ms = tt.toc ();
-    print_highlight ("Stage times\n");
-    printStage ("load", load_ms);
-    printStage ("template bundle", bundle_ms);
-    for (const reg::StageTime& s : r.stage_times)
-      printStage (s.name.c_str (), s.ms);
-    printStage ("write", write_ms);
-    printStage ("total", total.toc ());
-    const auto fit = reg::summarizeDistances (r.scan_to_mesh, length.within);
-    char within_text[48];
-    std::snprintf (within_text, sizeof (within_text), "%.1f %%", 100.0 * fit.fraction_within);
-    print_highlight ("Fit ");
-    print_info ("(scan -> posed template, %ld points)\n  mean %s, 95th percentile %s, %s %s, inverted tets %d\n",
-                static_cast<long> (r.scan.rows ()), length (fit.mean).c_str (), length (fit.p95).c_str (),
-                length.within_label.c_str (), within_text, r.flow.inverted_tetrahedra);
-    const Eigen::VectorXd truth_error = autopose::tools::vertexError (a.truth_path, r.posed);
-    std::string truth_text;
-    if (truth_error.size () > 0)
-    {
-      const auto v = reg::summarizeDistances (truth_error, length.within);
-      truth_text = "vertex error mean " + length (v.mean) + ", RMS " + length (v.rms) + ", 95th percentile " + length (v.p95);
-      print_highlight ("Vertex error ");
-      print_info ("against %s: mean %s, RMS %s, 95th percentile %s\n", a.truth_path.c_str (), length (v.mean).c_str (),
-                  length (v.rms).c_str (), length (v.p95).c_str ());
-    }
+    const autopose::tools::PoseFigureTexts texts =
+        autopose::tools::printPoseFigures (r, length, {load_ms, bundle_ms, write_ms, total.toc ()}, a.truth_path);
     print_highlight ("Wrote ");
     print_value ("%s\n", a.out_path.c_str ());
     if (a.vis || !a.screenshot.empty ())
       autopose::tools::showPosingResult (
           r, length.known ? length.unit.to_millimetres : 1700.0 / r.posed_height,  // unknown unit: mm of a 1.7 m body
-          truth_error, truth_text,
-          "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text + " " +
-              length.within_label,
-          a.screenshot, a.vis, viewer);
+          texts.truth_error, texts.truth_text, texts.fit_text, a.screenshot, a.vis, viewer);
     if (r.uncertain)
     {
       // Written, and said loudly, with its own exit code for scripts (-refuse_uncertain refuses instead).
