@@ -11,6 +11,7 @@ autopose_add_library(surface
     src/mesh_refinement.cpp
     src/control_mesh.cpp
     src/template_bundle.cpp
+    src/bundle_cache_file.cpp
     src/template_bundle_observer.cpp
   PUBLIC_DEPS autopose_common autopose_tetgen OpenMP::OpenMP_CXX
   PRIVATE_DEPS VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)

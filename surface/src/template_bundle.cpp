@@ -4,6 +4,8 @@
 #include <autopose/surface/template_bundle.h>
 #include <autopose/surface/template_bundle_observer.h>
 
+#include "bundle_cache_file.h"
+
 #include <pcl/console/print.h>
 
 #include <unistd.h>
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <sys/stat.h>
 #include <type_traits>
@@ -276,25 +279,8 @@ saveTemplateBundle (const std::string& path, const TemplateBundle& bundle, std::
   header.value (static_cast<std::uint64_t> (payload.buffer_.size ()));
   header.value (checksum.value ());
 
-  const std::string tmp = path + ".tmp." + std::to_string (::getpid ());
-  {
-    std::ofstream out (tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw FileError ("[autopose::saveTemplateBundle] cannot write '" + tmp +
-                       "' (does the folder exist and is it writable?)");
-    out.write (header.buffer_.data (), static_cast<std::streamsize> (header.buffer_.size ()));
-    out.write (payload.buffer_.data (), static_cast<std::streamsize> (payload.buffer_.size ()));
-    out.flush ();
-    if (!out) {
-      out.close ();
-      std::remove (tmp.c_str ());
-      throw FileError ("[autopose::saveTemplateBundle] writing '" + tmp + "' failed (disk full?)");
-    }
-  }
-  if (std::rename (tmp.c_str (), path.c_str ()) != 0) {
-    std::remove (tmp.c_str ());
-    throw FileError ("[autopose::saveTemplateBundle] cannot rename '" + tmp + "' to '" + path + "'");
-  }
+  bundle_cache::writeWhole (path, {{header.buffer_.data (), header.buffer_.size ()},
+                                   {payload.buffer_.data (), payload.buffer_.size ()}});
 }
 
 bool
@@ -355,22 +341,36 @@ loadOrBuildTemplateBundle (const TriangleMesh& template_mesh, const std::string&
   TemplateBundleTimings local;
   TemplateBundleTimings& t = timings ? *timings : local;
   const std::uint64_t key = templateBundleKey (template_mesh, options);
+  TemplateBundle bundle;
   std::string why = "no cache file given";
-  if (!cache_path.empty ()) {
+  // The cache's bundle when it is this template's (the key covers the template's content; comparing
+  // the stored template as well costs little and rules out a hash collision).
+  const auto load = [&] (const char* remark) {
     TemplateBundle b;
     const Clock::time_point start = Clock::now ();
     const bool ok = loadTemplateBundle (cache_path, key, b, &why);
-    t.cache_load = since (start);
-    // The key covers the template's content; comparing the stored template as well costs
-    // little and rules out a hash collision.
-    if (ok && b.template_mesh.vertices == template_mesh.vertices && b.template_mesh.faces == template_mesh.faces) {
+    t.cache_load += since (start);
+    if (ok && !(b.template_mesh.vertices == template_mesh.vertices && b.template_mesh.faces == template_mesh.faces)) {
+      why = "cache '" + cache_path + "' not used: its template differs (hash collision)";
+      return false;
+    }
+    if (ok) {
       t.from_cache = true;
       if (status)
-        *status = "loaded from '" + cache_path + "'";
-      return b;
+        *status = "loaded from '" + cache_path + "'" + remark;
+      bundle = std::move (b);
     }
-    if (ok)
-      why = "cache '" + cache_path + "' not used: its template differs (hash collision)";
+    return ok;
+  };
+  if (!cache_path.empty () && load (""))
+    return bundle;
+  // One process builds, the others wait and then load its bundle (GNU Parallel jobs or a Slurm array
+  // starting at once); a build takes seconds to minutes, so an hour's wait means a stuck holder.
+  std::unique_ptr<bundle_cache::BuildLock> lock;
+  if (!cache_path.empty ()) {
+    lock = std::make_unique<bundle_cache::BuildLock> (cache_path, 3600.0);
+    if (lock->held () && load (lock->waited () ? " (built by another process meanwhile)" : ""))
+      return bundle;
   }
   TemplateBundle b = buildTemplateBundle (template_mesh, options, &t);
   std::string saved;

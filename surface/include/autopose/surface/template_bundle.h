@@ -75,7 +75,8 @@ std::uint64_t
 templateBundleKey (const TriangleMesh& template_mesh, const TemplateBundleOptions& options);
 
 /** \brief Writes the bundle (binary, with its key and a checksum of the content), whole or not
-  * at all (temporary file + rename).
+  * at all: a uniquely named temporary beside path (mkstemp), fsync, rename, so that a process
+  * reading the cache meanwhile sees the old file or the new one, never a mix.
   * \throws FileError naming the file when it cannot be written */
 void
 saveTemplateBundle (const std::string& path, const TemplateBundle& bundle, std::uint64_t key);
@@ -93,6 +94,10 @@ loadTemplateBundle (const std::string& path, std::uint64_t key, TemplateBundle& 
 
 /** \brief Loads the bundle from cache_path when it is the bundle of this template and these
   * options, else builds it and (re)writes the cache. An empty cache_path builds without caching.
+  * Safe for processes starting at once (GNU Parallel, a Slurm array): the builder holds a lock on
+  * "<cache_path>.lock" (flock), and another process wanting the bundle waits for it and then loads
+  * what it wrote; where the file system has no locks each builds, and the writes stay whole. A
+  * corrupt or truncated cache is rebuilt, its defect named in status.
   * \param[out] status what happened ("loaded ...", or "built: <why the cache was not used>") */
 TemplateBundle
 loadOrBuildTemplateBundle (const TriangleMesh& template_mesh, const std::string& cache_path,
