@@ -1,7 +1,8 @@
 # Tests of autopose_features.
 autopose_add_test(test_spectral_embedding SOURCES test_spectral_embedding.cpp DEPS autopose_features TIMEOUT 120)
 autopose_add_test(test_gps_estimation SOURCES test_gps_estimation.cpp DEPS autopose_features pcl_io TIMEOUT 120)
-autopose_add_test(test_gps_real_bodies SOURCES test_gps_real_bodies.cpp DEPS autopose_features autopose_surface TIMEOUT 120)
+autopose_add_test(test_gps_real_bodies SOURCES test_gps_real_bodies.cpp DEPS autopose_features autopose_simulation autopose_surface
+  TIMEOUT 120)
 if(TARGET autopose_gps)
   # Not autopose_add_test: the command is wrapped in xvfb-run -a when there is no display.
   add_executable(test_gps_tool test_gps_tool.cpp ${AUTOPOSE_SANITIZER_SOURCES})

@@ -16,6 +16,7 @@
 
 #include <autopose/common/default_template.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -197,4 +198,36 @@ TEST (PoseToolChecks, FitOffTheScanIsNotWritten)
 TEST (PoseToolChecks, FitOffThreeSimulatedPeopleIsNotWritten)
 {
   expectFitOffTheScanNotWritten (simulatedWalking (), "walking");
+}
+
+// The public stand-in of test_pose_tool_refuses_kinect (the Kinect frame shows the head to the
+// chest): the simulated walking scan cut at 60 % of its height is refused, exit 1, nothing written,
+// and the message names the troubleshooting section to read.
+TEST (PoseToolChecks, ChestUpSimulatedScanIsRefused)
+{
+  const std::string dir = scratch ();
+  const autopose::test::PresetScan s = autopose::test::simulatedPresetScan ("walking", "three", 7, 0.0, 6000);
+  // Height along the truth's own up axis: the posed template's rest up (+Y) moved by the scan's motion.
+  const autopose::TriangleMesh rest = autopose::loadDefaultTemplate ();
+  const Eigen::Index top = [&] { Eigen::Index i; rest.vertices.col (1).maxCoeff (&i); return i; }();
+  const Eigen::Index bottom = [&] { Eigen::Index i; rest.vertices.col (1).minCoeff (&i); return i; }();
+  const Eigen::Vector3d up = (s.truth.row (top) - s.truth.row (bottom)).transpose ().normalized ();
+  double lo = 1e30, hi = -1e30;
+  for (const auto& p : *s.scan) {
+    lo = std::min (lo, up.dot (p.getVector3fMap ().cast<double> ()));
+    hi = std::max (hi, up.dot (p.getVector3fMap ().cast<double> ()));
+  }
+  pcl::PointCloud<pcl::PointXYZ> upper;
+  for (const auto& p : *s.scan)
+    if (up.dot (p.getVector3fMap ().cast<double> ()) > lo + 0.6 * (hi - lo))
+      upper.push_back (p);
+  ASSERT_GT (upper.size (), 500u);
+  autopose::saveCloudPCD (dir + "/chest_up.pcd", upper);
+  const std::string posed = dir + "/chest_up_posed.ply";
+  std::filesystem::remove (posed);
+  int rc = 0;
+  const std::string out = run ("default " + dir + "/chest_up.pcd " + posed, rc);
+  EXPECT_EQ (rc, 1) << out;
+  EXPECT_NE (out.find ("doc/troubleshooting.md#"), std::string::npos) << out;
+  EXPECT_FALSE (std::filesystem::exists (posed));
 }
