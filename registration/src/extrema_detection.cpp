@@ -784,13 +784,20 @@ labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& para
   refineHead (body.graph, out, nullptr);
   fillEmbedding (body, out);
   computeSides (body.graph, out);
-  if (out.up.dot (up_axis) < 0.5 || std::abs (out.hand_side) < 0.2 || std::abs (out.foot_side) < 0.2) {
+  if (out.up.dot (up_axis) < 0.5) {
     std::ostringstream s;
-    s << "the template's rest pose does not fix left and right (up . axis = " << out.up.dot (up_axis)
-      << ", hand side " << out.hand_side << ", foot side " << out.foot_side
-      << "; an upright template with the toes pointing forward is needed, or give the five extremity vertices)";
+    s << "the template's rest pose is not upright along the up axis (up . axis = " << out.up.dot (up_axis)
+      << "; give the template's up axis, or the five extremity vertices)";
     message = s.str ();
     return false;
+  }
+  if (std::abs (out.hand_side) < kMinTemplateSideEvidence || std::abs (out.foot_side) < kMinTemplateSideEvidence) {
+    // No toes pointing forward (feet cut at the ankles, a symmetric foot): the template's left and
+    // right are a guess. Its side evidence and forward are dropped, so that every scan labelled
+    // against it is side-undecided and its left/right variants are decided by the fit.
+    out.hand_side = out.foot_side = 0.0;
+    out.forward.setZero ();
+    out.head_tilt.setZero ();
   }
   return true;
 }

@@ -59,6 +59,14 @@ decideSides (std::array<int, kNumExtremities>& label, const ScoreOf& score_of)
   return d;
 }
 
+/** The template's chirality as a sign, 0 when its sides are undecided (labelTemplateByRestPose
+  * zeroes side evidence it cannot trust): the scan's extrinsic side votes then count for nothing. */
+double
+templateSideSign (double side)
+{
+  return side > 0.0 ? 1.0 : side < 0.0 ? -1.0 : 0.0;
+}
+
 /** A 5 % worse geodesic fit of a left/right variant costs as much as a fully reliable extrinsic
   * side vote (the same-side geodesic test, the intrinsic pairing evidence). */
 constexpr double kSideGeodesicWeight = 0.05;
@@ -232,8 +240,8 @@ labelFive (const LabellingProblem& p, const FiveFit& five, LabelledBody& scan_bo
   Eigen::MatrixXd sub (kNumExtremities, kNumExtremities);
   fillLabelled (scan, p.toCandidates (label), scan_body);
   computeSides (scan.graph, scan_body);
-  const double th = p.template_body.hand_side >= 0.0 ? 1.0 : -1.0;
-  const double tf = p.template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  const double th = templateSideSign (p.template_body.hand_side);
+  const double tf = templateSideSign (p.template_body.foot_side);
   const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& variant_label, int variant) {
     const double sh = (variant & 1) ? -1.0 : 1.0;
     const double sf = (variant & 2) ? -1.0 : 1.0;
@@ -289,8 +297,8 @@ labelPartial (const LabellingProblem& p, const SubsetFit& fit, const std::string
   std::array<int, kNumExtremities> label = fit.pick;
   fillLabelled (scan, p.toCandidates (label), scan_body);
   computeSides (scan.graph, scan_body, &p.template_body, fit.scale);
-  const double th = p.template_body.hand_side >= 0.0 ? 1.0 : -1.0;
-  const double tf = p.template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  const double th = templateSideSign (p.template_body.hand_side);
+  const double tf = templateSideSign (p.template_body.foot_side);
   // Both hands missing: swapping them changes nothing, so only the feet's two variants compete.
   const bool no_hands = label[kLH] < 0 && label[kRH] < 0;
   const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& variant_label, int variant) {
@@ -496,7 +504,7 @@ labelJoinedHands (const LabellingProblem& p, const SubsetFit& four, LabelledBody
   if (!(fit <= parameters.max_partial_geodesic_error))
     return false;
   computeSides (scan.graph, body);
-  const double tf = p.template_body.foot_side >= 0.0 ? 1.0 : -1.0;
+  const double tf = templateSideSign (p.template_body.foot_side);
   const SideDecision sides = decideSides (label, [&] (const std::array<int, kNumExtremities>& variant_label, int variant) {
     if (variant & 1)
       return -std::numeric_limits<double>::infinity ();  // the hands swapped are the same labelling

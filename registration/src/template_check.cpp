@@ -17,8 +17,12 @@ namespace registration {
 
 namespace {
 
-// Up from five extremities: head = smallest summed geodesic distance, feet = the two farthest
-// from the head.
+// Up from five extremities. Feet: the two of largest summed geodesic distance to the others
+// (a foot is a leg plus the trunk from a hand, a leg from the other foot). Head: of the other three,
+// the one whose geodesic distances to the two feet agree, and to the two remaining ones: a person
+// is bilaterally symmetric and the head is the one extremity on the symmetry plane, whereas a hand
+// is nearer its own foot and much nearer the head than the other hand. (The least summed distance
+// is not a rule: with long hanging arms, as in HUMAN.blend of assimp-testmodels, a hand has it.)
 void
 upFromExtremities (const BodyAnalysis& body, const std::vector<int>& five, TemplateShapeCheck& out)
 {
@@ -27,24 +31,26 @@ upFromExtremities (const BodyAnalysis& body, const std::vector<int>& five, Templ
     for (int j = 0; j < 5; ++j)
       g[i][j] = body.distance[static_cast<std::size_t> (five[j])]
                              [static_cast<std::size_t> (body.candidates[static_cast<std::size_t> (five[i])])];
-  int head = 0;
+  std::array<int, 5> order{{0, 1, 2, 3, 4}};
+  std::array<double, 5> sum{};
+  for (int i = 0; i < 5; ++i)
+    sum[i] = std::accumulate (g[i].begin (), g[i].end (), 0.0);
+  std::sort (order.begin (), order.end (), [&] (int a, int b) { return sum[a] > sum[b]; });
+  const std::array<int, 2> feet{{order[0], order[1]}};
+  int head = order[2];
   double best = std::numeric_limits<double>::infinity ();
-  for (int i = 0; i < 5; ++i) {
-    const double sum = std::accumulate (g[i].begin (), g[i].end (), 0.0);
-    if (sum < best) {
-      best = sum;
-      head = i;
+  for (int k = 2; k < 5; ++k) {
+    const int c = order[k], a = order[k == 2 ? 3 : 2], b = order[k == 4 ? 3 : 4];
+    const double asymmetry = (std::abs (g[c][feet[0]] - g[c][feet[1]]) + std::abs (g[c][a] - g[c][b])) / sum[c];
+    if (asymmetry < best) {
+      best = asymmetry;
+      head = c;
     }
   }
-  std::vector<int> others;
-  for (int i = 0; i < 5; ++i)
-    if (i != head)
-      others.push_back (i);
-  std::sort (others.begin (), others.end (), [&] (int a, int b) { return g[head][a] > g[head][b]; });
   auto position = [&] (int i) {
     return body.graph.nodes.row (body.candidates[static_cast<std::size_t> (five[i])]).transpose ().eval ();
   };
-  const Eigen::Vector3d up = position (head) - 0.5 * (position (others[0]) + position (others[1]));
+  const Eigen::Vector3d up = position (head) - 0.5 * (position (feet[0]) + position (feet[1]));
   if (!(up.norm () > 0.0))
     return;
   out.up = up.normalized ();

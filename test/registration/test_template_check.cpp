@@ -6,7 +6,12 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/mesh_validation.h>
+#include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/template_check.h>
+#include <autopose/surface/mesh_sampling.h>
+
+#include <Eigen/Geometry>
+#include <pcl/point_types.h>
 
 #include "../common/test_helpers.h"
 
@@ -66,6 +71,51 @@ TEST (TemplateCheck, HumanBlendIsZUp)
   const reg::TemplateShapeCheck c = reg::checkTemplateShape (mesh);
   ASSERT_TRUE (c.looks_human) << c.message;
   EXPECT_TRUE (reg::resolveTemplateUp ("auto", c).isApprox (Eigen::Vector3d::UnitZ ()));
+  // It stands upright along z (its bounding box: 4.7 x 1.6 x 10.7): the head-to-feet direction
+  // lies within 18 degrees of z. (Its hands hang at mid-height: a hand, not the head, has the least
+  // summed geodesic distance to the other extremities.)
+  EXPECT_GT (c.up_alignment, 0.95) << reg::axisName (c.up);
+}
+
+// HUMAN.blend's legs end at the ankles: no toes give forward, so its left and right are a guess.
+// The template is labelled all the same (head highest along z) with its side evidence dropped, and
+// a scan of it is side-undecided: every left/right variant is offered to the posing's fit.
+TEST (TemplateCheck, HumanBlendWithoutToesLeavesTheSidesToTheFit)
+{
+  const std::string path = "/usr/share/assimp/models/BLEND/HUMAN.blend";
+  ASSERT_TRUE (std::ifstream (path).good ()) << path << " missing: install assimp-testmodels";
+  TriangleMesh mesh = autopose::loadMesh (path);
+  autopose::requireTemplateMesh (mesh, path);
+  const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
+  // The scan: other samples of the same surface, turned about z and moved.
+  const autopose::MeshSamples other = autopose::sampleMeshUniform (mesh, 20000, 7);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd (2.0, Eigen::Vector3d::UnitZ ()).toRotationMatrix ();
+  const Eigen::MatrixX3d scan = ((other.points * turn.transpose ()).rowwise () + Eigen::RowVector3d (3.0, -1.0, 0.5)).eval ();
+  auto cloud = [] (const Eigen::MatrixX3d& points) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr c (new pcl::PointCloud<pcl::PointXYZ>);
+    for (Eigen::Index i = 0; i < points.rows (); ++i)
+      c->push_back (pcl::PointXYZ (static_cast<float> (points (i, 0)), static_cast<float> (points (i, 1)),
+                                   static_cast<float> (points (i, 2))));
+    return c;
+  };
+  reg::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ> est;
+  reg::ExtremaParameters parameters;
+  parameters.template_up = Eigen::Vector3d::UnitZ ();
+  est.setParameters (parameters);
+  est.setSourceLocations (samples.locations);
+  est.setInputSource (cloud (samples.points));
+  est.setInputTarget (cloud (scan));
+  pcl::Correspondences pairs;
+  est.determineCorrespondences (pairs);
+  const reg::LabelledExtremities& t = est.getSourceExtremities ();
+  ASSERT_TRUE (t.accepted) << est.getMessage ();
+  const int head = t.index[static_cast<std::size_t> (reg::Extremity::kHead)];
+  ASSERT_GE (head, 0);
+  EXPECT_GT (samples.points (head, 2), mesh.vertices.col (2).maxCoeff () - 0.05 * 10.7);  // the crown
+  const reg::LabelledExtremities& s = est.getTargetExtremities ();
+  EXPECT_TRUE (s.side_undecided) << est.getMessage ();
+  EXPECT_FALSE (s.accepted);
+  EXPECT_EQ (est.getSideHypotheses ().size (), 4u);
 }
 
 } // namespace

@@ -121,10 +121,18 @@ sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& no
               const std::array<const std::vector<double>*, kNumExtremities>& distance, double& hand_side,
               double& foot_side, Eigen::Vector3d& up, Eigen::Vector3d& forward);
 
+/** Side evidence (hand_side, foot_side) below which the template's left and right are undecided:
+  * the chirality votes are scaled by the toe vector's reliability, which vanishes without feet
+  * pointing forward. */
+constexpr double kMinTemplateSideEvidence = 0.2;
+
 /** \brief Labels the template's extremities by the rest-pose rule: the five strongest candidates;
   * head = highest along up, feet = the two lowest, hands = the other two; left/right from
   * sideEvidence (left = up x forward, forward from the toes), which holds for any upright rest
-  * pose whatever the facing direction. \return false with a message when the rule fails. */
+  * pose whatever the facing direction. Without that evidence (no toes pointing forward, side
+  * evidence below kMinTemplateSideEvidence) the labelling's sides are a guess: hand_side,
+  * foot_side, forward and head_tilt are then zero, and scans labelled against it are
+  * side-undecided. \return false with a message when the rule fails (fewer than five, not upright). */
 bool
 labelTemplateByRestPose (const BodyAnalysis& body, const ExtremaParameters& parameters, LabelledBody& out,
                          std::string& message);
