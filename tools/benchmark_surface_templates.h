@@ -226,6 +226,20 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
     log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm");
     out.push_back (s);
   }
+  {
+    // The unit of bodies_apose/13 (0.17 units tall) on a development template: the default at a
+    // tenth of its size, posed to a metre-sized scan of itself (the similarity finds the scale).
+    SurfaceTestTemplate t;
+    t.name = "default_0.1x";
+    t.path = dir + "/default_0.1x.ply";
+    t.scan_mesh = t.path;
+    t.scan_pose = "rest";
+    t.note = "default scaled by 0.1 (0.17 units tall)";
+    TriangleMesh small = base;
+    small.vertices *= 0.1;
+    detail::save (t.path, small);
+    out.push_back (t);
+  }
   auto data = [&] (const std::string& name, const std::string& file, bool held_out, const std::string& up,
                    const std::string& scan, const std::string& note) {
     if (!std::ifstream (file).good ()) {

@@ -63,6 +63,25 @@ toeVector (const BodyGraph& graph, const Eigen::Vector3d& tip, const std::vector
   return true;
 }
 
+/** As ringCentroid, over the nodes nearer this tip than the other one (other: the distance field
+  * of the paired limb's tip): the cross-section of this limb alone where the pair touch. */
+Eigen::Vector3d
+ownRingCentroid (const BodyGraph& graph, const std::vector<double>& distance, const std::vector<double>& other,
+                 double a, double band)
+{
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero ();
+  int count = 0;
+  for (int v = 0; v < graph.size (); ++v) {
+    const std::size_t i = static_cast<std::size_t> (v);
+    if (std::abs (distance[i] - a) < band && !(other[i] < distance[i])) {
+      sum += graph.nodes.row (v).transpose ();
+      ++count;
+    }
+  }
+  return count > 0 ? Eigen::Vector3d (sum / count)
+                   : Eigen::Vector3d::Constant (std::numeric_limits<double>::quiet_NaN ());
+}
+
 } // namespace
 
 namespace detail {
@@ -317,13 +336,15 @@ sideEvidence (const BodyGraph& graph, const std::array<int, kNumExtremities>& no
   const double band = std::max (1.5 * graph.voxel_size, 0.02 * length);
   auto position = [&graph] (int v) -> Eigen::Vector3d { return graph.nodes.row (v).transpose (); };
 
-  // Upper thighs and upper arms: the limbs' axes near the trunk.
-  const Eigen::Vector3d hip_a = ringCentroid (graph, *distance[kLF], 0.42 * length, band);
-  const Eigen::Vector3d hip_b = ringCentroid (graph, *distance[kRF], 0.42 * length, band);
+  // Upper thighs and upper arms: the limbs' axes near the trunk, each ring kept to its own limb
+  // (nodes nearer its tip than the other tip's): thighs that touch join the two legs in the graph,
+  // and a ring taken across both lies on the midline, its side a matter of noise.
+  const Eigen::Vector3d hip_a = ownRingCentroid (graph, *distance[kLF], *distance[kRF], 0.42 * length, band);
+  const Eigen::Vector3d hip_b = ownRingCentroid (graph, *distance[kRF], *distance[kLF], 0.42 * length, band);
   const double arm_a = head[static_cast<std::size_t> (node[kLH])];
   const double arm_b = head[static_cast<std::size_t> (node[kRH])];
-  const Eigen::Vector3d shoulder_a = ringCentroid (graph, *distance[kLH], 0.5 * arm_a, band);
-  const Eigen::Vector3d shoulder_b = ringCentroid (graph, *distance[kRH], 0.5 * arm_b, band);
+  const Eigen::Vector3d shoulder_a = ownRingCentroid (graph, *distance[kLH], *distance[kRH], 0.5 * arm_a, band);
+  const Eigen::Vector3d shoulder_b = ownRingCentroid (graph, *distance[kRH], *distance[kLH], 0.5 * arm_b, band);
   up = position (node[kH]) - 0.5 * (hip_a + hip_b);
   if (!up.allFinite () || up.norm () == 0.0) {
     up.setZero ();
