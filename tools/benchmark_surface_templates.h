@@ -75,36 +75,68 @@ partDistance (const TriangleMesh& mesh, const std::vector<int>& dominant, const 
   return best;
 }
 
-// The rest A-pose with both arms turned towards the body (about the forward axis at the
-// shoulders) until the hands are gap (metres) from the thighs; bisection on the angle.
+// The rest A-pose with each arm turned at the shoulder towards its thigh until the hand is gap
+// (mesh units) from the legs. The turn is about the axis normal to shoulder->hand and
+// shoulder->thigh, so the hand moves on the shortest arc to the outer side of its thigh (the
+// default template holds its hands forward of the body: a turn about the forward axis alone swings
+// them in front of the hips). The distance falls as the arm turns; step by a fortieth of the
+// turn that would bring the hand's centre onto the thigh until it is below the gap, then bisect. achieved: the smaller hand-leg distance of the two sides.
 inline Pose
 handsNearThighs (const PoseableTemplate& poseable, double gap, double& achieved)
 {
   const std::vector<int> dominant = poseable.dominantJoint ();
-  const std::vector<int> hands{left_wrist, right_wrist}, legs{left_hip, right_hip, left_knee, right_knee, pelvis};
-  auto poseAt = [&] (double degrees) {
-    Pose p;
-    const double a = degrees * 3.14159265358979323846 / 180.0;
-    p.rotations[left_shoulder] = Eigen::AngleAxisd (-a, Eigen::Vector3d::UnitZ ());
-    p.rotations[right_shoulder] = Eigen::AngleAxisd (a, Eigen::Vector3d::UnitZ ());
-    return p;
+  const Skeleton& joints = poseable.skeleton ();
+  const TriangleMesh& rest = poseable.restMesh ();
+  Pose pose;
+  achieved = std::numeric_limits<double>::infinity ();
+  struct Side
+  {
+    int shoulder, wrist, tip, hip, knee;
+    double sign;  // the side's sign along x (the person's left is +x on the default template)
   };
-  // The distance falls as the arms turn in, then rises again once a hand sinks into a thigh: step
-  // until it is first below twice the gap, then bisect in that step.
-  double lo = 0.0, hi = 0.0;
-  for (double a = 0.0; a <= 90.0; a += 1.0) {
-    hi = a;
-    if (partDistance (poseable.posed (poseAt (a)), dominant, hands, legs) <= 2.0 * gap)
-      break;
-    lo = a;
+  for (const Side& side : {Side{left_shoulder, left_wrist, left_hand_tip, left_hip, left_knee, 1.0},
+                           Side{right_shoulder, right_wrist, right_hand_tip, right_hip, right_knee, -1.0}}) {
+    const Eigen::Vector3d s = joints[side.shoulder];
+    const Eigen::Vector3d h = 0.5 * (joints[side.wrist] + joints[side.tip]);
+    const double reach = (h - s).norm ();
+    // The outermost thigh vertex at the hand's reach from the shoulder.
+    Eigen::Vector3d target = h;
+    double outer = -std::numeric_limits<double>::infinity ();
+    for (Eigen::Index v = 0; v < rest.numVertices (); ++v) {
+      const int j = dominant[static_cast<std::size_t> (v)];
+      const Eigen::Vector3d p = rest.vertices.row (v).transpose ();
+      if ((j == side.hip || j == side.knee) && std::abs ((p - s).norm () - reach) < 0.02 * reach &&
+          side.sign * p.x () > outer) {
+        outer = side.sign * p.x ();
+        target = p;
+      }
+    }
+    const Eigen::Vector3d axis = (h - s).cross (target - s);
+    if (!(axis.norm () > 0.0))
+      continue;
+    const double full = std::atan2 (axis.norm (), (h - s).dot (target - s));
+    const std::vector<int> hand{side.wrist}, legs{left_hip, right_hip, left_knee, right_knee, pelvis};
+    auto distanceAt = [&] (double angle) {
+      Pose p = pose;
+      p.rotations[static_cast<std::size_t> (side.shoulder)] = Eigen::AngleAxisd (angle, axis.normalized ());
+      return partDistance (poseable.posed (p), dominant, hand, legs);
+    };
+    const double step = full / 40.0;
+    double lo = 0.0, hi = 0.0;
+    for (double a = 0.0; a <= full; a += step) {
+      hi = a;
+      if (distanceAt (a) <= gap)
+        break;
+      lo = a;
+    }
+    for (int i = 0; i < 12; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (distanceAt (mid) > gap ? lo : hi) = mid;
+    }
+    achieved = std::min (achieved, distanceAt (lo));
+    pose.rotations[static_cast<std::size_t> (side.shoulder)] = Eigen::AngleAxisd (lo, axis.normalized ());
   }
-  for (int i = 0; i < 12; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (partDistance (poseable.posed (poseAt (mid)), dominant, hands, legs) > gap ? lo : hi) = mid;
-  }
-  const Pose p = poseAt (lo);
-  achieved = partDistance (poseable.posed (p), dominant, hands, legs);
-  return p;
+  return pose;
 }
 
 inline void
@@ -217,13 +249,17 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
     out.push_back (t);
     double gap = 0.0;
     const Pose a = detail::handsNearThighs (poseable, 0.015, gap);
+    const TriangleMesh near = poseable.posed (a);
     SurfaceTestTemplate s;
     s.name = "a_pose_hands_1.5cm";
     s.path = dir + "/a_pose_hands.ply";
-    s.note = "default, arms turned in until the hands are " + std::to_string (static_cast<int> (std::round (gap * 1000.0))) +
+    s.note = "default, each arm turned at the shoulder towards its thigh until the hands are " +
+             std::to_string (static_cast<int> (std::round (gap * 1000.0))) +
              " mm from the thighs";
-    detail::save (s.path, poseable.posed (a));
-    log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm");
+    detail::save (s.path, near);
+    log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm, " +
+         std::to_string (countSelfIntersections (near)) + " self-intersecting triangle pairs (the rest pose: " +
+         std::to_string (countSelfIntersections (base)) + ")");
     out.push_back (s);
   }
   {
@@ -263,7 +299,8 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
   data ("ama_jumping", data_dir + "/ama_jumping_noise/mesh_0000_source.obj", true, "y", "", "../shared/data");
   data ("bodies_apose/01", data_dir + "/bodies_apose/01.obj", true, "y", "", "../shared/data, another person");
   data ("bodies_apose/09", data_dir + "/bodies_apose/09.obj", true, "y", "", "../shared/data, genus 1");
-  data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", true, "y", "", "../shared/data, 0.17 units tall");
+  // Held out until its failure (feet swapped by touching thighs) was diagnosed on it: development since.
+  data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", false, "y", "", "../shared/data, 0.17 units tall");
   return out;
 }
 
