@@ -3,6 +3,8 @@ autopose_add_test(test_mesh_sampling SOURCES test_mesh_sampling.cpp DEPS autopos
 autopose_add_test(test_tetrahedralize SOURCES test_tetrahedralize.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_mean_value_coordinates SOURCES test_mean_value_coordinates.cpp DEPS autopose_surface TIMEOUT 60)
 autopose_add_test(test_control_mesh SOURCES test_control_mesh.cpp DEPS autopose_surface TIMEOUT 120)
+autopose_add_test(test_control_mesh_near_contact SOURCES test_control_mesh_near_contact.cpp
+  DEPS autopose_surface autopose_simulation TIMEOUT 120)
 autopose_add_test(test_mesh_refinement SOURCES test_mesh_refinement.cpp DEPS autopose_surface)
 autopose_add_test(test_template_bundle SOURCES test_template_bundle.cpp DEPS autopose_surface TIMEOUT 120)
 # the cache under concurrent processes (two builders at once, a reader beside a writer)
