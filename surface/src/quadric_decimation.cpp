@@ -349,8 +349,10 @@ private:
       }
       const Eigen::Vector3d n_old = (old_p[1] - old_p[0]).cross (old_p[2] - old_p[0]);
       const Eigen::Vector3d n_new = (new_p[1] - new_p[0]).cross (new_p[2] - new_p[0]);
+      // A kept triangle of zero area (VTK's pass leaves some) has no normal to keep: the quality
+      // bound below alone decides, so that collapses around it can repair it.
       const double denom = n_old.norm () * n_new.norm ();
-      if (!(denom > 0.0) || n_old.dot (n_new) < cos_max * denom)
+      if (!(n_new.norm () > 0.0) || (n_old.norm () > 0.0 && n_old.dot (n_new) < cos_max * denom))
         return false;
       if (quality (new_p[0], new_p[1], new_p[2]) < options_.min_triangle_quality)
         return false;

@@ -26,7 +26,7 @@ namespace autopose {
 namespace {
 
 // Bump when the layout or the meaning of any field changes: old files then fail the key check.
-constexpr std::uint32_t kFormatVersion = 2;
+constexpr std::uint32_t kFormatVersion = 3;
 constexpr char kMagic[8] = {'A', 'P', 'B', 'U', 'N', 'D', 'L', 'E'};
 
 using Clock = std::chrono::steady_clock;
