@@ -300,7 +300,7 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
   data ("bodies_apose/01", data_dir + "/bodies_apose/01.obj", true, "y", "", "../shared/data, another person");
   data ("bodies_apose/09", data_dir + "/bodies_apose/09.obj", true, "y", "", "../shared/data, genus 1");
   // Held out until its failure (feet swapped by touching thighs) was diagnosed on it: development since.
-  data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", false, "y", "", "../shared/data, 0.17 units tall");
+  data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", false, "y", "", "../shared/data, 0.17 units tall; held out until its failure was diagnosed on it");
   return out;
 }
 
