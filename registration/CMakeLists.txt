@@ -20,6 +20,13 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/invertible_fem.cpp
   src/gradient_flow_solver.cpp
+  src/solver_setup.cpp
+  src/solver_springs.cpp
+  src/solver_minimise.cpp
+  src/solver_stage_correspondence.cpp
+  src/solver_stage_cloud.cpp
+  src/solver_step_roll.cpp
+  src/solver_step_limb.cpp
   src/pose_energy.cpp
   src/newton_solver.cpp
   src/mesh_distance.cpp
