@@ -314,7 +314,7 @@ poseOptions (bool rigid)
 {
   autopose::registration::PoseOptions options;
   options.extrema.allow_two_missing = allow_two_missing;
-  options.flow.estimate_scale = !rigid;
+  options.flow.pre_alignment.estimate_scale = !rigid;
   return options;
 }
 
@@ -330,8 +330,8 @@ setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::Temp
   reg.setCorrespondences (corr);
   reg.setCorrespondenceHypotheses (std::vector<pcl::CorrespondencesConstPtr> ());
   autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-  gp.estimate_scale = !rigid;
-  gp.pre_alignment_scale = scale;
+  gp.pre_alignment.estimate_scale = !rigid;
+  gp.pre_alignment.scale = scale;
   reg.setParameters (gp);
 }
 
@@ -879,7 +879,7 @@ stiffnessFigure (const std::string& data, const std::string& png, bool& png_ok)
     StiffnessRow row;
     row.k = k;
     autopose::registration::PoseOptions options = poseOptions (false);
-    options.flow.alignment_stiffness = k;
+    options.flow.springs.alignment_stiffness = k;
     const autopose::registration::PoseResult r = autopose::registration::poseTemplate (*bundle, *scan, options);
     if (r.status == autopose::registration::PoseStatus::posed)
     {
@@ -1251,7 +1251,7 @@ benchmarkMarkdown (const BenchmarkRun& b)
   {
     md << "\n## Figure 5 of the paper: the stiffness knob\n\n"
        << "The default template posed to another person (ama_bouncing's full target, similarity pre-alignment) with "
-       << "the alignment stiffness `-k` (GradientFlowParameters::alignment_stiffness) small, default and large: "
+       << "the alignment stiffness `-k` (GradientFlowParameters::springs.alignment_stiffness) small, default and large: "
        << "larger fits the scan closer, smaller keeps more of the template's own shape (elastic energy at the end, in "
        << "the flow's normalised units).\n\n";
     if (stiffness_png_ok)

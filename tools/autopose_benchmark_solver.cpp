@@ -111,17 +111,17 @@ pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan&
   autopose::registration::GradientFlowParameters& gp = options.flow;
   gp.solver = solver;
   if (rounds >= 0)
-    gp.plastic_rounds = rounds;
+    gp.plastic.rounds = rounds;
   if (solver == PoseSolver::Newton)
   {
     if (newton_overrides.youngs > 0.0)
-      gp.youngs_modulus = newton_overrides.youngs;
+      gp.material.youngs_modulus = newton_overrides.youngs;
     if (newton_overrides.cloud_pairs >= 0.0)
-      gp.correspondence_weight_in_cloud_stage = newton_overrides.cloud_pairs;
+      gp.springs.correspondence_weight_in_cloud_stage = newton_overrides.cloud_pairs;
     if (newton_overrides.max_step > 0.0)
-      gp.newton_max_step = newton_overrides.max_step;
+      gp.newton.max_step = newton_overrides.max_step;
     if (newton_overrides.initial >= 0)
-      gp.newton_initial_alignment = newton_overrides.initial != 0;
+      gp.newton.initial_alignment = newton_overrides.initial != 0;
   }
   options.max_scan_points = std::max<std::size_t> (options.max_scan_points, scan.cloud->size ());  // posed as given
   const Clock::time_point t0 = Clock::now ();
@@ -216,8 +216,8 @@ printHelp (const char* name)
               "(Newton, explicit) and writes the comparison as Markdown. -quick: three cases, no size sweep; -rounds: plastic\n"
               "rounds (default: the library's); -only: the cases whose name contains the text (no size sweep then).\n"
               "Newton's parameters for experiments: -newton_youngs E, -newton_cloud_pairs w, -newton_max_step s,\n"
-              "-newton_initial 0|1 (GradientFlowParameters youngs_modulus, correspondence_weight_in_cloud_stage,\n"
-              "newton_max_step, newton_initial_alignment).\n",
+              "-newton_initial 0|1 (GradientFlowParameters material.youngs_modulus, springs.correspondence_weight_in_cloud_stage,\n"
+              "newton.max_step, newton.initial_alignment).\n",
               name);
 }
 

@@ -155,7 +155,7 @@ runCase (const Case& c, const autopose::PoseableTemplate& poseable, const std::s
     reg.setInputTarget (scan);
     reg.setCorrespondences (set);
     autopose::registration::GradientFlowParameters gp = reg.getParameters ();
-    gp.pre_alignment_scale = scale;
+    gp.pre_alignment.scale = scale;
     reg.setParameters (gp);
     autopose::registration::SurfaceDetailParameters detail = reg.getSurfaceDetail ();
     const int detail_rounds = detail.rounds;

@@ -77,8 +77,8 @@ printHelp (const char* name)
       "     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
       "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n"
       "     -h               = this help\n",
-      d.flow.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
-      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
+      d.flow.springs.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
+      d.acceptance.min_pose_confidence, d.flow.plastic.rounds, d.flow.springs.cloud_neighbours, d.detail.rounds);
 }
 
 /** The command line: file paths, switches of the tool itself, and the library's options. */
@@ -115,9 +115,9 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   a.scan_path = positional[positional.size () - 2];
   a.out_path = positional.back ();
   reg::PoseOptions& o = a.options;
-  double k = o.flow.alignment_stiffness, fixed_scale = 0.0;
+  double k = o.flow.springs.alignment_stiffness, fixed_scale = 0.0;
   int n = o.extrema.num_correspondences, samples = o.template_samples, max_points = static_cast<int> (o.max_scan_points);
-  int rounds = o.flow.plastic_rounds, detail_rounds = o.detail.rounds, anchor_points = o.flow.cloud_neighbours;
+  int rounds = o.flow.plastic.rounds, detail_rounds = o.detail.rounds, anchor_points = o.flow.springs.cloud_neighbours;
   autopose::parseOption (argc, argv, "-k", k, 1e-3, 1e3);
   autopose::parseOption (argc, argv, "-n", n, 5, 1000);
   autopose::parseOption (argc, argv, "-rounds", rounds, 0, 20);
@@ -183,18 +183,18 @@ parseArguments (int argc, char** argv, ToolArguments& a)
                                                           {a.template_path, a.scan_path, a.truth_path});
       !why.empty ())
     return print_error ("%s\n", why.c_str ()), false;
-  o.flow.alignment_stiffness = k;
+  o.flow.springs.alignment_stiffness = k;
   o.extrema.num_correspondences = n;
   o.template_samples = samples;
   o.max_scan_points = static_cast<std::size_t> (max_points);
-  o.flow.plastic_rounds = rounds;
+  o.flow.plastic.rounds = rounds;
   o.detail.rounds = detail_rounds;
-  o.flow.cloud_neighbours = anchor_points;
+  o.flow.springs.cloud_neighbours = anchor_points;
   o.use_embeddings = find_switch (argc, argv, "-gps");
   o.extrema.allow_two_missing = !find_switch (argc, argv, "-no_two_missing");  // -two_missing: the default, kept for scripts
   o.acceptance.refuse_unplaced_limbs = !find_switch (argc, argv, "-keep_unplaced");
   o.acceptance.refuse_uncertain = find_switch (argc, argv, "-refuse_uncertain");
-  o.flow.estimate_scale = !find_switch (argc, argv, "-rigid");
+  o.flow.pre_alignment.estimate_scale = !find_switch (argc, argv, "-rigid");
   o.scale = fixed_scale > 0.0 ? reg::PreAlignmentScale::fixed
             : find_switch (argc, argv, "-umeyama") ? reg::PreAlignmentScale::umeyama
                                                    : reg::PreAlignmentScale::extremities;

@@ -115,7 +115,7 @@ resetResult (const detail::SolverState& s, GradientFlowResult& result)
   result.body_size = s.frame.body_size;
   result.pre_alignment = s.frame.pre_alignment;
   result.scale = s.frame.scale;
-  result.energy_history.reserve (2 * s.par.max_iterations_per_stage);
+  result.energy_history.reserve (2 * s.par.explicit_flow.max_iterations_per_stage);
 }
 
 /** The figures at the end: the cloud stage's energy with its springs re-queried there, the same
@@ -147,7 +147,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   detail::SolverState s (par, *impl_, observer_, result);
   s.num_surface = impl_->volume.num_surface_vertices;
   s.num_vertices = impl_->volume.numVertices ();
-  s.rejection_done = !(par.correspondence_rejection > 0.0);
+  s.rejection_done = !(par.rejection.residual_sigmas > 0.0);
   detail::preAlign (s);
   detail::setUpMaterial (s);
   detail::setUpSamples (s);
@@ -158,7 +158,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     impl_->newton.setStructure (s.material.fem, s.samples.rows);
     impl_->newton_ready = true;
   }
-  int plastic_rounds = std::max (0, par.plastic_rounds);  // a re-checked flow takes the place of one
+  int plastic_rounds = std::max (0, par.plastic.rounds);  // a re-checked flow takes the place of one
   detail::initialAlignmentStage (s);
   detail::cloudStage (s);
   detail::recheckStage (s, plastic_rounds);

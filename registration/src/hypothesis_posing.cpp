@@ -132,12 +132,12 @@ setSearches (const TemplateBundle& bundle, const std::vector<int>& sample_vertex
   Eigen::MatrixX3d tips;
   std::vector<int> pair;
   tipRows (tips, pair);
-  if (parameters.limb_directions > 0 && (labelled == 4 || labelled == 3))
+  if (parameters.limb.directions > 0 && (labelled == 4 || labelled == 3))
   {
     // Each missing limb is the region around the template point farthest from the labelled ones.
     std::vector<LimbRegion> limbs;
-    geodesicLimbRegions (tm, sample_vertex, tips, rows.a, static_cast<int> (5 - labelled), parameters.limb_root_fraction,
-                         parameters.limb_joint_fraction, limbs);
+    geodesicLimbRegions (tm, sample_vertex, tips, rows.a, static_cast<int> (5 - labelled), parameters.limb.root_fraction,
+                         parameters.limb.joint_fraction, limbs);
     const bool dropped = hypothesis.kind == HypothesisKind::limb_pairs_dropped || hypothesis.kind == HypothesisKind::labels_only;
     if (limbs.size () >= 2 && dropped)
     {
@@ -149,11 +149,11 @@ setSearches (const TemplateBundle& bundle, const std::vector<int>& sample_vertex
     }
     solver.setMissingLimbs (limbs);
   }
-  if (parameters.roll_angles > 0)
+  if (parameters.roll.angles > 0)
   {
     // The samples geodesically near each labelled extremity on the template at rest.
     const double size = (tm.vertices.colwise ().maxCoeff () - tm.vertices.colwise ().minCoeff ()).norm ();
-    const double radius = parameters.roll_region_radius * size;
+    const double radius = parameters.roll.region_radius * size;
     std::vector<RollRegion> regions;
     geodesicRollRegions (tm, sample_vertex, tips, radius, 0.3 * radius, regions);
     for (std::size_t g = 0; g < regions.size (); ++g)

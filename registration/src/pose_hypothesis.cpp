@@ -55,8 +55,8 @@ hypothesisFlowParameters (const GradientFlowParameters& flow, const PoseHypothes
   {
     // Four labelled read as three: its two-limb search as for four (no denoised data), and no
     // unplaced-limb report, which belongs to a scan labelled with three.
-    p.limb_denoise_sigmas = 0.0;
-    p.limb_report_unplaced = false;
+    p.limb.denoise_sigmas = 0.0;
+    p.limb.report_unplaced = false;
   }
   return p;
 }
@@ -84,8 +84,8 @@ mirrorReading (const PoseHypothesis& primary, const Eigen::MatrixX3d& source, co
   if (label_rows.size () != 4)
     return false;
   LimbRegion missing;
-  geodesicLimbRegion (tm, std::vector<int> (), tips, Eigen::MatrixX3d (0, 3), flow.limb_root_fraction,
-                      flow.limb_joint_fraction, missing);
+  geodesicLimbRegion (tm, std::vector<int> (), tips, Eigen::MatrixX3d (0, 3), flow.limb.root_fraction,
+                      flow.limb.joint_fraction, missing);
   // The template stands Y up: a foot's tip lies at the bottom.
   const double floor = tm.vertices.col (1).minCoeff (), height = tm.vertices.col (1).maxCoeff () - floor;
   const bool arm = missing.tip.allFinite () && missing.tip (1) - floor > 0.25 * height;
@@ -111,7 +111,7 @@ partialLabellingAlternatives (const PoseHypothesis& primary, int index, const Ei
                               const HypothesisPolicy& policy)
 {
   std::vector<PoseHypothesis> out;
-  if (flow.limb_directions <= 0)
+  if (flow.limb.directions <= 0)
     return out;  // no limb search: no reading differs
   const std::size_t labelled = primary.correspondences.numLabelled ();
   PoseHypothesis alt;

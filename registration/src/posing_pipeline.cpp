@@ -231,7 +231,7 @@ GradientFlowParameters
 flowParameters (const PoseOptions& options, double extremity_scale)
 {
   GradientFlowParameters flow = options.flow;
-  flow.pre_alignment_scale = options.scale == PreAlignmentScale::fixed ? options.fixed_scale
+  flow.pre_alignment.scale = options.scale == PreAlignmentScale::fixed ? options.fixed_scale
                              : options.scale == PreAlignmentScale::umeyama ? 0.0
                                                                            : extremity_scale;
   return flow;
@@ -250,7 +250,7 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   context.policy = options.policy;
   context.scorer = options.scorer ? options.scorer : HypothesisScorer (elasticFitScore);
   context.on_iteration = options.on_iteration;
-  result.pre_alignment_scale = context.flow.pre_alignment_scale;
+  result.pre_alignment_scale = context.flow.pre_alignment.scale;
   result.choice = poseHypotheses (context, primaries);
   if (result.choice.chosen < 0)
     return;
@@ -281,7 +281,7 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
     PCL_WARN ("[autopose::poseTemplate] %d inverted control tetrahedra at the end (of %ld)\n", result.flow.inverted_tetrahedra,
               static_cast<long> (bundle.volume.numTetrahedra ()));
   if (!result.converged)
-    PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.max_iterations_per_stage);
+    PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.explicit_flow.max_iterations_per_stage);
 }
 
 } // namespace

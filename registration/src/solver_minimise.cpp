@@ -35,9 +35,9 @@ newtonStage (SolverState& s, int stage, double tolerance_factor, int& it)
 {
   const GradientFlowParameters& par = s.par;
   const PoseEnergy energy (s.material.fem, s.samples.rows, s.material.elastic_scale);
-  s.in.newton.max_step = par.newton_max_step;
+  s.in.newton.max_step = par.newton.max_step;
   int calm = 0;
-  for (it = 0; it < par.newton_max_iterations;)
+  for (it = 0; it < par.newton.max_iterations;)
   {
     if (stage >= 2)
     {
@@ -53,7 +53,7 @@ newtonStage (SolverState& s, int stage, double tolerance_factor, int& it)
     if (step.step_length == 0.0)
       return true;  // no descent left along the Newton direction: a minimum of these springs
     const double change = (step.energy_before - step.energy_after) / std::max (std::abs (step.energy_after), 1e-300);
-    if (change < tolerance_factor * par.energy_tolerance && step.step_rms < tolerance_factor * par.newton_step_tolerance)
+    if (change < tolerance_factor * par.tolerances.energy && step.step_rms < tolerance_factor * par.newton.step_tolerance)
       ++calm;
     else
       calm = 0;
@@ -84,18 +84,18 @@ explicitIteration (SolverState& s, int stage, int it, double& t, double& rms_spe
   double cloud_energy = 0.0;
   if (stage == 1)
   {
-    addCorrespondenceSprings (s, par.correspondence_stiffness);
+    addCorrespondenceSprings (s, par.springs.correspondence_stiffness);
     c.jac_rate.setZero ();
     c.jac_target.setZero ();
   }
   else
   {
-    const bool requery = it % std::max (1, par.requery_interval) == 0;
+    const bool requery = it % std::max (1, par.explicit_flow.requery_interval) == 0;
     if (it > 0 && requery)
       assignCloudToMesh (s);
     cloud_energy = buildCloudSprings (s, f.y, requery);
     s.last_cloud_energy = cloud_energy;
-    addCorrespondenceSprings (s, par.correspondence_stiffness * par.correspondence_weight_in_cloud_stage);
+    addCorrespondenceSprings (s, par.springs.correspondence_stiffness * par.springs.correspondence_weight_in_cloud_stage);
   }
   const double elastic = m.elastic_scale * m.fem.computeForces (f.y, f.forces);
   const double energy = elastic + springEnergy (s, f.y) + cloud_energy;
@@ -141,7 +141,7 @@ explicitStage (SolverState& s, int stage, double tolerance_factor, int& it)
   double previous_energy = std::numeric_limits<double>::infinity ();
   double t = 1.0;
   int calm = 0;
-  for (it = 0; it < par.max_iterations_per_stage; ++it)
+  for (it = 0; it < par.explicit_flow.max_iterations_per_stage; ++it)
   {
     double rms_speed = 0.0;
     const double energy = explicitIteration (s, stage, it, t, rms_speed);
@@ -150,7 +150,7 @@ explicitStage (SolverState& s, int stage, double tolerance_factor, int& it)
     const double change = std::abs (previous_energy - energy) / std::max (energy, 1e-300);
     previous_energy = energy;
     // Calm for a few iterations in a row, so that a re-query does not end a stage early.
-    if (rms_speed < tolerance_factor * par.speed_tolerance && change < tolerance_factor * par.energy_tolerance)
+    if (rms_speed < tolerance_factor * par.explicit_flow.speed_tolerance && change < tolerance_factor * par.tolerances.energy)
       ++calm;
     else
       calm = 0;
@@ -162,8 +162,8 @@ explicitStage (SolverState& s, int stage, double tolerance_factor, int& it)
     const std::size_t h = s.result.energy_history.size ();
     const bool arriving = stage == 1 && s.rejection_done && !s.corr.kept.empty () && it >= 200 && extremityArriving (s);
     const bool creeping = !arriving && it >= 200 && std::abs (s.result.energy_history[h - 101] - energy) <
-                                                        10.0 * tolerance_factor * par.energy_tolerance * std::max (energy, 1e-300);
-    if (calm >= std::max (3, par.requery_interval + 1) || creeping)
+                                                        10.0 * tolerance_factor * par.tolerances.energy * std::max (energy, 1e-300);
+    if (calm >= std::max (3, par.explicit_flow.requery_interval + 1) || creeping)
     {
       ++it;
       return true;
@@ -179,7 +179,7 @@ minimiseStage (SolverState& s, int stage, double tolerance_factor)
 {
   s.flow.x_prev = s.flow.x;
   int it = 0;
-  const bool newton_stage = s.newton_mode && (stage >= 2 || s.par.newton_initial_alignment);
+  const bool newton_stage = s.newton_mode && (stage >= 2 || s.par.newton.initial_alignment);
   const bool converged =
       newton_stage ? newtonStage (s, stage, tolerance_factor, it) : explicitStage (s, stage, tolerance_factor, it);
   s.result.iterations[std::min (stage, 2) - 1] += it;

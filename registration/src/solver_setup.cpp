@@ -31,17 +31,17 @@ validateSolverInputs (const GradientFlowParameters& par, const SolverInputs& d)
   if (!d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
     throw InputError ("GradientFlowSolver: " + std::to_string (d.corr_kept.size ()) + " never-rejected flags for " +
                       std::to_string (d.corr_template.rows ()) + " correspondences (need one per pair, or none)");
-  if (!(par.alignment_stiffness >= 0.0) || !(par.correspondence_stiffness >= 0.0) ||
-      !(par.falloff_width > 0.0) || !(par.youngs_modulus > 0.0) || !(par.cfl_number > 0.0 && par.cfl_number < 1.0))
-    throw InputError ("GradientFlowSolver: alignment_stiffness, correspondence_stiffness >= 0, "
-                      "falloff_width, youngs_modulus > 0 and cfl_number in (0, 1) are required");
-  if (par.plastic_rounds < 0 || !(par.plastic_min_stretch > 0.0 && par.plastic_min_stretch <= 1.0) ||
-      !(par.plastic_max_stretch >= 1.0) || !(par.plastic_stiffness_factor > 0.0) || !(par.max_step_growth >= 1.0) ||
-      !(par.plastic_poisson_ratio < 0.5) || !(par.initial_alignment_tolerance_factor >= 1.0) ||
-      !(par.pre_alignment_scale >= 0.0) || !std::isfinite (par.pre_alignment_scale))
-    throw InputError ("GradientFlowSolver: plastic_rounds >= 0, plastic_min_stretch in (0, 1], plastic_max_stretch >= 1, "
-                      "plastic_stiffness_factor > 0, max_step_growth >= 1, plastic_poisson_ratio < 0.5, "
-                      "initial_alignment_tolerance_factor >= 1 and a finite pre_alignment_scale >= 0 are required");
+  if (!(par.springs.alignment_stiffness >= 0.0) || !(par.springs.correspondence_stiffness >= 0.0) ||
+      !(par.springs.falloff_width > 0.0) || !(par.material.youngs_modulus > 0.0) || !(par.explicit_flow.cfl_number > 0.0 && par.explicit_flow.cfl_number < 1.0))
+    throw InputError ("GradientFlowSolver: springs.alignment_stiffness, springs.correspondence_stiffness >= 0, "
+                      "springs.falloff_width, material.youngs_modulus > 0 and explicit_flow.cfl_number in (0, 1) are required");
+  if (par.plastic.rounds < 0 || !(par.plastic.min_stretch > 0.0 && par.plastic.min_stretch <= 1.0) ||
+      !(par.plastic.max_stretch >= 1.0) || !(par.plastic.stiffness_factor > 0.0) || !(par.explicit_flow.max_step_growth >= 1.0) ||
+      !(par.plastic.poisson_ratio < 0.5) || !(par.tolerances.initial_alignment_factor >= 1.0) ||
+      !(par.pre_alignment.scale >= 0.0) || !std::isfinite (par.pre_alignment.scale))
+    throw InputError ("GradientFlowSolver: plastic.rounds >= 0, plastic.min_stretch in (0, 1], plastic.max_stretch >= 1, "
+                      "plastic.stiffness_factor > 0, explicit_flow.max_step_growth >= 1, plastic.poisson_ratio < 0.5, "
+                      "tolerances.initial_alignment_factor >= 1 and a finite pre_alignment.scale >= 0 are required");
   if (d.sample_weights.rows () > 0 && d.sample_weights.cols () != ns)
     throw InputError ("GradientFlowSolver: surface sample weights have " + std::to_string (d.sample_weights.cols ()) +
                       " columns, the control surface has " + std::to_string (ns) + " vertices");
@@ -65,9 +65,9 @@ preAlign (SolverState& s)
     corr.vertex[j] = static_cast<int> (best);
   }
   corr.active.assign (corr.count, 1);
-  const Eigen::Matrix4d T = par.estimate_scale && par.pre_alignment_scale > 0.0
-                                ? estimateSimilarityWithScale (d.corr_template, d.corr_target, par.pre_alignment_scale)
-                                : estimateSimilarity (d.corr_template, d.corr_target, par.estimate_scale);
+  const Eigen::Matrix4d T = par.pre_alignment.estimate_scale && par.pre_alignment.scale > 0.0
+                                ? estimateSimilarityWithScale (d.corr_template, d.corr_target, par.pre_alignment.scale)
+                                : estimateSimilarity (d.corr_template, d.corr_target, par.pre_alignment.estimate_scale);
   const double scale = T.block<3, 3> (0, 0).col (0).norm ();
   if (!(scale > 0.0) || !std::isfinite (scale))
     throw InputError ("GradientFlowSolver: the correspondences give no usable alignment (collinear or repeated points)");
@@ -102,8 +102,8 @@ setUpMaterial (SolverState& s)
   const GradientFlowParameters& par = s.par;
   const Eigen::Index nv = s.num_vertices;
   SolverMaterial& m = s.material;
-  m.parameters.youngs_modulus = par.youngs_modulus;
-  m.parameters.poisson_ratio = par.poisson_ratio;
+  m.parameters.youngs_modulus = par.material.youngs_modulus;
+  m.parameters.poisson_ratio = par.material.poisson_ratio;
   m.fem.setRestShape (s.rest, s.in.volume.tetrahedra, m.parameters);
   if (m.fem.getMasses ().minCoeff () <= 0.0)
     throw InputError ("GradientFlowSolver: a control volume vertex belongs to no tetrahedron");
@@ -126,7 +126,7 @@ setUpMaterial (SolverState& s)
   m.power_f0.resize (nv, 3);
   m.power_kv.resize (nv, 3);
   s.newton_mode = par.solver == PoseSolver::Newton;
-  const bool explicit_initial = !s.newton_mode || !par.newton_initial_alignment;  // stage 1 by the explicit flow
+  const bool explicit_initial = !s.newton_mode || !par.newton.initial_alignment;  // stage 1 by the explicit flow
   s.flow.dt = explicit_initial ? stableStep (s, s.rest) : 0.0;
   s.flow.dt0 = s.flow.dt;
 }
@@ -157,7 +157,7 @@ stableStep (SolverState& s, const Eigen::MatrixX3d& base)
   // Power iteration finds the eigenvalue of largest magnitude; linearised at a deformed state
   // (after a plastic update, inverted or compressed tets) the stiffness may be indefinite and
   // that eigenvalue negative: the stability bound is the spectral radius, so |lambda|.
-  return s.par.cfl_number / (1.5 * std::abs (lambda_max) * m.elastic_scale);
+  return s.par.explicit_flow.cfl_number / (1.5 * std::abs (lambda_max) * m.elastic_scale);
 }
 
 namespace {
@@ -254,8 +254,8 @@ setUpSamples (SolverState& s)
   // Each sample stands for an equal share of the control surface's mass (rate-based springs).
   smp.mass = s.material.mass.head (s.num_surface).sum () / static_cast<double> (smp.count);
   // Normal-line rule of the mesh->cloud springs (>= 90 degrees or no sample normals: off).
-  smp.normal_rule = s.par.cloud_normal_angle < 90.0 && s.in.sample_normals.rows () == smp.count && smp.count > 0;
-  smp.normal_cos = std::cos (std::max (0.0, s.par.cloud_normal_angle) * M_PI / 180.0);
+  smp.normal_rule = s.par.springs.cloud_normal_angle < 90.0 && s.in.sample_normals.rows () == smp.count && smp.count > 0;
+  smp.normal_cos = std::cos (std::max (0.0, s.par.springs.cloud_normal_angle) * M_PI / 180.0);
   if (smp.normal_rule)
     setUpNormalRule (s);
 }
@@ -265,10 +265,10 @@ setUpBuffers (SolverState& s)
 {
   const Eigen::Index nv = s.num_vertices, n = s.samples.count;
   CloudSprings& c = s.cloud;
-  c.neighbours = static_cast<int> (std::max<Eigen::Index> (1, std::min<Eigen::Index> (s.par.cloud_neighbours, s.in.target.rows ())));
+  c.neighbours = static_cast<int> (std::max<Eigen::Index> (1, std::min<Eigen::Index> (s.par.springs.cloud_neighbours, s.in.target.rows ())));
   c.scan_tree.build (s.scan, s.scan.rows ());  // built once
-  c.sigma2 = s.par.falloff_width * s.par.falloff_width;
-  c.outlier2 = s.par.outlier_distance * s.par.outlier_distance;
+  c.sigma2 = s.par.springs.falloff_width * s.par.springs.falloff_width;
+  c.outlier2 = s.par.springs.outlier_distance * s.par.springs.outlier_distance;
   c.sample_pos.resize (n, 3);
   c.sample_res.resize (n, 3);
   c.point_sum.resize (n, 3);

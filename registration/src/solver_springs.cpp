@@ -117,8 +117,8 @@ buildCloudSprings (SolverState& s, const Eigen::MatrixX3d& p, bool requery)
 {
   const GradientFlowParameters& par = s.par;
   CloudSprings& c = s.cloud;
-  const double kc = par.alignment_stiffness * s.samples.mass;
-  const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio * s.samples.mass / c.mean_count;
+  const double kc = par.springs.alignment_stiffness * s.samples.mass;
+  const double kp = par.springs.alignment_stiffness * par.springs.cloud_to_mesh_ratio * s.samples.mass / c.mean_count;
   s.samples.rows.apply (p, c.sample_pos);
   // The mesh->cloud anchors are re-queried with the cloud->mesh pairs and frozen in between
   // (paper §3.4: a search every iteration was a third of the flow's time).
@@ -142,7 +142,7 @@ buildCloudSprings (SolverState& s, const Eigen::MatrixX3d& p, bool requery)
               0.5 * kp * (c.point_sq[r] - 2.0 * c.sample_pos.row (r).dot (c.point_sum.row (r)) + c.point_count[r] * c.sample_pos.row (r).squaredNorm ());
   }
   // Roll springs (roll search): the turned region's samples towards their turned positions.
-  const double kroll = par.roll_stiffness * kc;
+  const double kroll = par.roll.stiffness * kc;
   for (std::size_t i = 0; s.roll.active && i < s.roll.sample.size (); ++i)
   {
     const int r = s.roll.sample[i];
@@ -195,7 +195,7 @@ freezeSprings (SolverState& s, int stage)
   FrozenSprings& frozen = s.frozen;
   const Eigen::VectorXd& mass = s.material.mass;
   frozen.reset (s.num_vertices, s.samples.count);
-  const double corr_rate = par.correspondence_stiffness * (stage == 1 ? 1.0 : par.correspondence_weight_in_cloud_stage);
+  const double corr_rate = par.springs.correspondence_stiffness * (stage == 1 ? 1.0 : par.springs.correspondence_weight_in_cloud_stage);
   for (Eigen::Index j = 0; j < corr.count && corr_rate > 0.0; ++j)
     if (corr.active[j])
     {
@@ -207,8 +207,8 @@ freezeSprings (SolverState& s, int stage)
     }
   if (stage == 1)
     return;
-  const double kc = par.alignment_stiffness * s.samples.mass;
-  const double kp = par.alignment_stiffness * par.cloud_to_mesh_ratio * s.samples.mass / c.mean_count;
+  const double kc = par.springs.alignment_stiffness * s.samples.mass;
+  const double kp = par.springs.alignment_stiffness * par.springs.cloud_to_mesh_ratio * s.samples.mass / c.mean_count;
   frozen.falloff_sigma2 = c.sigma2;
   for (Eigen::Index r = 0; r < s.samples.count; ++r)
   {
@@ -218,7 +218,7 @@ freezeSprings (SolverState& s, int stage)
     frozen.sample_b.row (r) = kp * c.point_sum.row (r);
     frozen.sample_c[r] = kp * c.point_sq[r];
   }
-  const double kroll = par.roll_stiffness * kc;
+  const double kroll = par.roll.stiffness * kc;
   for (std::size_t i = 0; s.roll.active && i < s.roll.sample.size (); ++i)
   {
     const int r = s.roll.sample[i];

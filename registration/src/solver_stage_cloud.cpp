@@ -18,20 +18,20 @@ plasticUpdate (SolverState& s)
 {
   const GradientFlowParameters& par = s.par;
   SolverMaterial& m = s.material;
-  m.fem.updateRestShape (s.flow.x, par.plastic_min_stretch, par.plastic_max_stretch);
-  m.elastic_scale *= par.plastic_stiffness_factor;
-  if (par.plastic_poisson_ratio >= 0.0 && par.plastic_poisson_ratio != par.poisson_ratio)
+  m.fem.updateRestShape (s.flow.x, par.plastic.min_stretch, par.plastic.max_stretch);
+  m.elastic_scale *= par.plastic.stiffness_factor;
+  if (par.plastic.poisson_ratio >= 0.0 && par.plastic.poisson_ratio != par.material.poisson_ratio)
   {
     // Same shear modulus (keeps the surface from sliding), lower bulk modulus (lets the body take
     // the scan's volume): E' = 2 mu (1 + nu').
     InvertibleFEMParameters plastic = m.parameters;
-    plastic.poisson_ratio = par.plastic_poisson_ratio;
+    plastic.poisson_ratio = par.plastic.poisson_ratio;
     plastic.youngs_modulus = m.parameters.youngs_modulus / (1.0 + m.parameters.poisson_ratio) * (1.0 + plastic.poisson_ratio);
     m.fem.setMaterial (plastic);
   }
   const double step = s.newton_mode ? 0.0 : stableStep (s, s.flow.x);
   if (std::isfinite (step) && step > 0.0)  // else keep the last stable step
-    s.flow.dt = std::min (step, par.max_step_growth * s.flow.dt0);
+    s.flow.dt = std::min (step, par.explicit_flow.max_step_growth * s.flow.dt0);
   ++s.result.plastic_rounds;
 }
 
@@ -54,7 +54,7 @@ plasticRounds (SolverState& s, int plastic_rounds)
     s.roll.active = false;
     // The roll search before the first plastic update: a turn it finds gets springs in this
     // round, whose rest update afterwards keeps it.
-    if (round == 0 && par.roll_angles > 0 && !s.in.roll_regions.empty () && s.in.sample_weights.rows () > 0)
+    if (round == 0 && par.roll.angles > 0 && !s.in.roll_regions.empty () && s.in.sample_weights.rows () > 0)
       searchRolls (s);
     plasticUpdate (s);
     assignCloudToMesh (s);

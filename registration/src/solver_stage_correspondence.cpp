@@ -32,7 +32,7 @@ rejectByResidual (SolverState& s)
   std::nth_element (dev.begin (), dev.begin () + nc / 2, dev.end ());
   // Floor of 0.5 % of L (~1 cm on a body): residuals that small are never a wrong pair, and a
   // near-zero MAD (exact pairs) must not turn noise into rejections.
-  const double threshold = std::max (median + s.par.correspondence_rejection * 1.4826 * dev[nc / 2], 0.005);
+  const double threshold = std::max (median + s.par.rejection.residual_sigmas * 1.4826 * dev[nc / 2], 0.005);
   s.rejection_threshold = threshold;
   for (Eigen::Index j = 0; j < nc; ++j)
     if (r[j] > threshold && corr.rejectable (j))
@@ -61,7 +61,7 @@ dropFarPairs (SolverState& s)
   int dropped = 0;
   for (Eigen::Index j = 0; j < corr.count; ++j)
     if (corr.active[j] && corr.rejectable (j) &&
-        (s.flow.x.row (corr.vertex[j]) - corr.target.row (j)).norm () > s.par.recheck_distance)
+        (s.flow.x.row (corr.vertex[j]) - corr.target.row (j)).norm () > s.par.rejection.recheck_distance)
     {
       corr.active[j] = 0;
       ++dropped;
@@ -82,10 +82,10 @@ flowAgain (SolverState& s, int& plastic_rounds)
   const double cloud_energy_before = s.last_cloud_energy;
   if (plastic_rounds > 0)
     --plastic_rounds;
-  const bool converged = minimiseStage (s, 1, s.par.initial_alignment_tolerance_factor);
+  const bool converged = minimiseStage (s, 1, s.par.tolerances.initial_alignment_factor);
   s.result.converged = s.result.converged && converged;
   cloudStage (s);
-  if (s.last_cloud_energy > (1.0 + s.par.recheck_fit_tolerance) * cloud_energy_before)
+  if (s.last_cloud_energy > (1.0 + s.par.rejection.recheck_fit_tolerance) * cloud_energy_before)
   {
     s.flow.x = x_before;
     s.result.recheck_reverted = true;
@@ -99,7 +99,7 @@ initialAlignmentStage (SolverState& s)
 {
   // The rough first pass only prepares the cloud stage: looser tolerances (see the parameter).
   const bool loose_pairs = hasLoosePairs (s.corr);
-  bool converged = minimiseStage (s, 1, s.rejection_done ? 1.0 : s.par.initial_alignment_tolerance_factor);
+  bool converged = minimiseStage (s, 1, s.rejection_done ? 1.0 : s.par.tolerances.initial_alignment_factor);
   // Three labelled, posed with its labels only: nothing to reject, so no second pass, which
   // would only creep about the near-collinear head-feet line to the iteration limit.
   if (!s.rejection_done && !loose_pairs && s.in.limbs.size () >= 2)
@@ -120,7 +120,7 @@ recheckStage (SolverState& s, int& plastic_rounds)
   // the body, and the elastic energy has relaxed the local bumps that wrong pairs pulled in stage
   // 1: each pair's residual is now about its own error. A pair farther than recheck_distance
   // (the cloud springs' reach) is dropped; labelled extremities are kept.
-  if (!(s.par.recheck_distance > 0.0))
+  if (!(s.par.rejection.recheck_distance > 0.0))
     return;
   const bool limb_placed = searchMissingLimbs (s);
   const bool limb_retry = limb_placed && std::find (s.limb.done.begin (), s.limb.done.end (), 0) != s.limb.done.end ();

@@ -69,7 +69,7 @@ struct SolverMaterial
   InvertibleFEM fem;
   Eigen::VectorXd mass;                // lumped, slivers raised (a metric of the flow, not physics)
   Eigen::VectorXd inv_mass;
-  double elastic_scale = 1.0;          // lowered by plastic_stiffness_factor each plastic round
+  double elastic_scale = 1.0;          // lowered by plastic.stiffness_factor each plastic round
   Eigen::MatrixX3d power_v, power_f, power_f0, power_kv;  // power iteration of the step bound
 };
 

@@ -36,7 +36,7 @@ bool
 limbSearchPossible (const SolverState& s)
 {
   const GradientFlowParameters& par = s.par;
-  if (par.limb_directions <= 0 || par.limb_twists <= 0 || s.in.limbs.empty () || s.in.sample_weights.rows () == 0)
+  if (par.limb.directions <= 0 || par.limb.twists <= 0 || s.in.limbs.empty () || s.in.sample_weights.rows () == 0)
     return false;
   for (const LimbRegion& limb : s.in.limbs)
   {
@@ -89,7 +89,7 @@ unexplainedPoints (SolverState& s, LimbSearchData& data, const LimbRegion& limb,
   std::vector<float>& nn_d2 = s.cloud.nn_d2;
   const Eigen::MatrixX3d& scan = *data.scan;
   others_tree.query (scan, np, nn_index, nn_d2);
-  const double tau2 = s.par.limb_unexplained_distance * s.par.limb_unexplained_distance;
+  const double tau2 = s.par.limb.unexplained_distance * s.par.limb.unexplained_distance;
   Eigen::Index nu = 0;
   for (Eigen::Index p = 0; p < np; ++p)
     nu += nn_d2[p] > tau2 && (scan.row (p) - pivot).norm () <= reach;
@@ -120,7 +120,7 @@ searchOrder (SolverState& s, LimbSearchData& data)
   return order;
 }
 
-/** The placed limb's own correspondences (wrong: they put it where it is) give way to limb_pairs
+/** The placed limb's own correspondences (wrong: they put it where it is) give way to limb.pairs
   * pairs from evenly spread limb samples (their control vertex of largest weight) to their
   * placements; the limb's samples move there for the next limb's search. */
 void
@@ -138,7 +138,7 @@ replaceLimbPairs (SolverState& s, LimbSearchData& data, const LimbRegion& limb, 
   };
   for (Eigen::Index i = 0; i < n_limb; ++i)
     data.current.row (sampleOf (i)) = placed.row (i);
-  const int pairs = std::max (1, s.par.limb_pairs);
+  const int pairs = std::max (1, s.par.limb.pairs);
   const Eigen::Index old = corr.count;
   corr.count += pairs;
   corr.target.conservativeResize (corr.count, 3);
@@ -165,7 +165,7 @@ replaceLimbPairs (SolverState& s, LimbSearchData& data, const LimbRegion& limb, 
 
 /** Records the first search of limb l: 1 when it found data for the limb (unexplained points, at
   * least a quarter of the limb's share of the scan) that the flow's placement does not fit
-  * (score above limb_max_score). Such a limb that no search placed is "unplaced". */
+  * (score above limb.max_score). Such a limb that no search placed is "unplaced". */
 void
 recordFirstSearch (SolverState& s, std::size_t l, const LimbSearchResult& ls)
 {
@@ -174,7 +174,7 @@ recordFirstSearch (SolverState& s, std::size_t l, const LimbSearchResult& ls)
   const LimbRegion& limb = s.in.limbs[l];
   s.limb.searched[l] = 1;
   const double share = static_cast<double> (limb.distal.size () + limb.proximal.size ()) / static_cast<double> (s.samples.count);
-  s.limb.misfit[l] = ls.starts > 0 && ls.score_current > s.par.limb_max_score &&
+  s.limb.misfit[l] = ls.starts > 0 && ls.score_current > s.par.limb.max_score &&
                      static_cast<double> (ls.unexplained_points) >= 0.25 * share * static_cast<double> (s.num_points);
 }
 
@@ -195,10 +195,10 @@ searchMissingLimbs (SolverState& s)
   data.in_limb.resize (static_cast<std::size_t> (s.samples.count));
   // Two limbs missing: the search's data from a denoised copy of the scan (computed once), so that
   // heavy noise neither counts as unexplained nor lifts the right placement's score.
-  if (s.in.limbs.size () >= 2 && par.limb_denoise_sigmas > 0.0 && s.limb.denoised_scan.rows () == 0)
+  if (s.in.limbs.size () >= 2 && par.limb.denoise_sigmas > 0.0 && s.limb.denoised_scan.rows () == 0)
   {
     const NoiseEstimate noise = estimateNoise (s.scan);
-    denoiseByNeighbourMean (s.scan, par.limb_denoise_sigmas * noise.sigma, 64, s.limb.denoised_scan);
+    denoiseByNeighbourMean (s.scan, par.limb.denoise_sigmas * noise.sigma, 64, s.limb.denoised_scan);
     result.limb_noise_sigma = noise.sigma * s.frame.body_size;
   }
   data.scan = s.limb.denoised_scan.rows () == s.num_points ? &s.limb.denoised_scan : &s.scan;
@@ -209,10 +209,10 @@ searchMissingLimbs (SolverState& s)
     const LimbRegion& limb = s.in.limbs[l];
     if (!unexplainedPoints (s, data, limb, unexplained))
       return any;
-    LimbSearchResult ls = searchMissingLimb (data.current, data.rest_samples, limb, unexplained, par.limb_directions,
-                                             par.limb_twists, par.limb_truncation, placed);
-    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb_margin) * ls.score_current &&
-                ls.score_best <= par.limb_max_score;
+    LimbSearchResult ls = searchMissingLimb (data.current, data.rest_samples, limb, unexplained, par.limb.directions,
+                                             par.limb.twists, par.limb.truncation, placed);
+    ls.placed = placed.rows () > 0 && ls.score_best < (1.0 - par.limb.margin) * ls.score_current &&
+                ls.score_best <= par.limb.max_score;
     result.limb_searches.push_back (ls);
     recordFirstSearch (s, l, ls);
     if (result.limb_searches.size () == 1 || (ls.placed && !result.limb_search.placed))
@@ -233,7 +233,7 @@ reportUnplacedLimbs (SolverState& s)
   // wrong though it may lie on the scan (an arm on the other arm's data), so it is reported, not
   // hidden. A limb without data (hidden in a view) is not.
   GradientFlowResult& result = s.result;
-  if (s.in.limbs.size () < 2 || !s.par.limb_report_unplaced)
+  if (s.in.limbs.size () < 2 || !s.par.limb.report_unplaced)
     return;
   for (std::size_t l = 0; l < s.in.limbs.size (); ++l)
     if (s.limb.misfit[l] && !s.limb.done[l])

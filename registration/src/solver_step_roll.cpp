@@ -33,7 +33,7 @@ regionScanPoints (const SolverState& s, const RollRegion& region, Eigen::MatrixX
   points.resize (0, 3);
   if (region.correspondence < 0 || region.correspondence >= s.corr.count)
     return;
-  const double radius2 = s.par.roll_region_radius * s.par.roll_region_radius;
+  const double radius2 = s.par.roll.region_radius * s.par.roll.region_radius;
   const Eigen::RowVector3d tip = s.corr.target.row (region.correspondence);
   Eigen::Index count = 0;
   for (Eigen::Index q = 0; q < s.num_points; ++q)
@@ -60,9 +60,9 @@ searchRolls (SolverState& s)
   {
     const RollRegion valid = validRegion (region, s.samples.count);
     regionScanPoints (s, region, points);
-    RollSearchResult rs = searchRoll (c.sample_pos, rest_sample_pos, valid, points, par.roll_angles, par.roll_truncation, turned);
+    RollSearchResult rs = searchRoll (c.sample_pos, rest_sample_pos, valid, points, par.roll.angles, par.roll.truncation, turned);
     // A clear winner gets springs to its turned positions.
-    rs.turned = !rs.scores.empty () && rs.angle != 0.0 && rs.score_best < (1.0 - par.roll_margin) * rs.score_current;
+    rs.turned = !rs.scores.empty () && rs.angle != 0.0 && rs.score_best < (1.0 - par.roll.margin) * rs.score_current;
     if (rs.turned)
     {
       const Eigen::Index old = roll.anchor.rows ();

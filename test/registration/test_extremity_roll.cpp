@@ -20,7 +20,7 @@ namespace {
 
 /** The template, every 4th vertex as a surface sample (as the registration samples ~3,000 of
   * its 13,380 vertices) and the left hand's roll region (geodesic radius 0.1 of the bounding-box
-  * diagonal, the default roll_region_radius). */
+  * diagonal, the default roll.region_radius). */
 struct HandCase
 {
   TriangleMesh tpl;
@@ -108,7 +108,7 @@ TEST (ExtremityRoll, FindsAHandTurnedAboutTheForearm)
 {
   // The scan's hand turned by +90 and -90 degrees: the search (24 angles, 15 degrees apart)
   // must find that turn within one step, and it must beat the current placement by more than
-  // the default margin (roll_margin = 0.15), since the turned hand fits its scan exactly.
+  // the default margin (roll.margin = 0.15), since the turned hand fits its scan exactly.
   const HandCase& h = handCase ();
   const double truncation = 0.02 * (h.tpl.vertices.colwise ().maxCoeff () - h.tpl.vertices.colwise ().minCoeff ()).norm ();
   for (double turn : {90.0, -90.0, 150.0})

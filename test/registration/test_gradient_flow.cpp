@@ -241,8 +241,8 @@ TEST (NonRigidGradientFlowRegistration, PlasticRoundsAbsorbASizeChange)
   {
     Registration reg;
     registration::GradientFlowParameters p = reg.getParameters ();
-    p.estimate_scale = false;
-    p.plastic_rounds = rounds[k];
+    p.pre_alignment.estimate_scale = false;
+    p.plastic.rounds = rounds[k];
     reg.setParameters (p);
     registration::SurfaceDetailParameters no_detail;
     no_detail.rounds = 0;  // the flow's own fit: the detail step would close the gap either way
@@ -287,8 +287,8 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   }
   Registration reg;
   registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;  // the similarity of 54 exact pairs + 6 wild ones is still near rigid,
-  p.plastic_rounds = 0;      // but this test is about the rejection alone
+  p.pre_alignment.estimate_scale = false;  // the similarity of 54 exact pairs + 6 wild ones is still near rigid,
+  p.plastic.rounds = 0;      // but this test is about the rejection alone
   reg.setParameters (p);
   reg.setTemplateBundle (f.bundle);
   reg.setInputTarget (autopose::pointsToCloud (tpl.vertices));
@@ -305,7 +305,7 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   // decided after the first pass, so a short flow is enough to see it.
   for (auto& pair : *c)
     pair.distance = 0.0f;
-  p.max_iterations_per_stage = 200;
+  p.explicit_flow.max_iterations_per_stage = 200;
   reg.setParameters (p);
   reg.setCorrespondences (c);
   reg.align (out);
@@ -380,9 +380,9 @@ TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
   {
     registration::GradientFlowSolver solver;
     registration::GradientFlowParameters p;
-    p.estimate_scale = false;  // the bend changes the pairs' spread, not the size
-    p.plastic_rounds = rounds[r];
-    p.recheck_distance = 0.0;  // the rounds alone (a re-check's second flow takes a round's place)
+    p.pre_alignment.estimate_scale = false;  // the bend changes the pairs' spread, not the size
+    p.plastic.rounds = rounds[r];
+    p.rejection.recheck_distance = 0.0;  // the rounds alone (a re-check's second flow takes a round's place)
     solver.setParameters (p);
     solver.setControlVolume (bar);
     solver.setTarget (scan);
@@ -428,7 +428,7 @@ TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)
   {
     Registration reg;
     registration::GradientFlowParameters p = reg.getParameters ();
-    p.cloud_neighbours = k[r];
+    p.springs.cloud_neighbours = k[r];
     reg.setParameters (p);
     registration::SurfaceDetailParameters detail;
     detail.rounds = 0;  // the cloud stage alone
@@ -479,7 +479,7 @@ TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
     Registration reg;
     registration::GradientFlowParameters p = reg.getParameters ();
     if (!on)
-      p.recheck_distance = 0.0;
+      p.rejection.recheck_distance = 0.0;
     reg.setParameters (p);
     reg.setTemplateBundle (f.bundle);
     reg.setInputTarget (scan);
@@ -538,7 +538,7 @@ TEST (NonRigidGradientFlowRegistration, NormalLineRuleKeepsTheUnseenSideOfASingl
     Registration reg;
     registration::GradientFlowParameters p = reg.getParameters ();
     if (!on)
-      p.cloud_normal_angle = 90.0;  // off: the paper's nearest point, wherever it lies
+      p.springs.cloud_normal_angle = 90.0;  // off: the paper's nearest point, wherever it lies
     reg.setParameters (p);
     registration::SurfaceDetailParameters no_detail;
     no_detail.rounds = 0;  // the flow's own result (the cage's MVC image)

@@ -74,7 +74,7 @@ TEST (NonRigidGradientFlowRegistration, PosesCrossedArmsWithoutTheMirrorLabel)
 
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
   registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
+  p.pre_alignment.estimate_scale = false;  // the template's own body, as the benchmark's simulated sets
   reg.setParameters (p);
   reg.setTemplateBundle (bundle);
   reg.setInputSource (source);

@@ -261,11 +261,11 @@ TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
   {
     GradientFlowSolver solver;
     GradientFlowParameters p;
-    p.estimate_scale = false;
-    p.plastic_rounds = 0;
-    p.recheck_distance = 0.0;
+    p.pre_alignment.estimate_scale = false;
+    p.plastic.rounds = 0;
+    p.rejection.recheck_distance = 0.0;
     p.solver = solvers[s];
-    p.newton_step_tolerance = 1e-5;  // near its minimum: the flow's own stop is not tight either
+    p.newton.step_tolerance = 1e-5;  // near its minimum: the flow's own stop is not tight either
     solver.setParameters (p);
     solver.setControlVolume (bar);
     solver.setTarget (scan);

@@ -80,7 +80,7 @@ poseTemplate (const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan, const pcl::Corres
 {
   const ArmsRaised& a = armsRaised ();
   registration::GradientFlowParameters p = reg.getParameters ();
-  p.estimate_scale = false;
+  p.pre_alignment.estimate_scale = false;
   reg.setParameters (p);
   reg.setTemplateBundle (a.bundle);
   reg.setInputSource (a.source);
@@ -294,7 +294,7 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
   poseTemplate (scan, corr, reg);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
-  // Posed with the arms' pairs kept and dropped (GradientFlowParameters::limb_drop_pairs_two_missing);
+  // Posed with the arms' pairs kept and dropped (HypothesisPolicy::limb_pairs_dropped);
   // this extension puts pairs on the arms (three distances: left and right confused), so the
   // better fit must be the pose without them (with them the arms end 166-391 mm off, 64.0 mm).
   const auto& fits = reg.getHypothesisFits ();

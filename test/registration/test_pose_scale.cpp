@@ -194,9 +194,9 @@ TEST (NonRigidGradientFlowRegistration, UsesTheExtremityScaleOfItsEstimation)
 
   // A scale set in the parameters wins over the estimation's.
   registration::GradientFlowParameters p = reg.getParameters ();
-  p.pre_alignment_scale = 1.3;
-  p.max_iterations_per_stage = 20;  // only the pre-alignment is checked
-  p.plastic_rounds = 0;
+  p.pre_alignment.scale = 1.3;
+  p.explicit_flow.max_iterations_per_stage = 20;  // only the pre-alignment is checked
+  p.plastic.rounds = 0;
   reg.setParameters (p);
   reg.align (out);
   EXPECT_NEAR (reg.getResult ().scale, 1.3, 1e-12);

@@ -64,7 +64,7 @@ TEST (PosingPipeline, PosesAWalkingScanAndConsultsTheScorerOnlyForAChoice)
 {
   const Walking& w = walking ();
   reg::PoseOptions options;
-  options.flow.estimate_scale = false;  // the template's own body: rigid, as the benchmark's simulated sets
+  options.flow.pre_alignment.estimate_scale = false;  // the template's own body: rigid, as the benchmark's simulated sets
   options.turned_reading = false;       // no 180-degree competitor (test_pose_verification poses it)
   int scored = 0;
   options.scorer = [&scored] (const reg::PoseHypothesis& h, reg::HypothesisOutcome& o, const Eigen::MatrixX3d& scan) {

@@ -25,12 +25,21 @@ enum class PoseSolver
   Explicit
 };
 
-/** \brief Parameters of the gradient-flow posing (paper §3.2-3.4). Every length is relative to
-  * the body size L (bounding-box diagonal of the pre-aligned control volume) and every stiffness
-  * is a rate (per unit of flow time), so the defaults work in any unit. See doc/posing.md.
-  * \ingroup registration
-  */
-struct GradientFlowParameters
+/** \brief The similarity (or rigid) pre-alignment from the correspondences (doc/posing.md). */
+struct PreAlignmentParameters
+{
+  /** Similarity (true: the person's size may differ from the template's) or rigid. */
+  bool estimate_scale = true;
+  /** With estimate_scale: > 0 = the similarity's scale (scan length per template length), rotation
+    * and translation the least-squares fit for it; 0 = Umeyama's own scale, which wrong pairs bias
+    * low (0.915 on the template's own body). A pose-invariant value is extremityScale
+    * (extremity_scale.h: the extremity geodesics). Ignored by the rigid fit. */
+  double scale = 0.0;
+};
+
+/** \brief The alignment springs (paper §3.3-3.4). Lengths are fractions of the body size L,
+  * stiffnesses rates per unit of flow time. */
+struct SpringParameters
 {
   /** The one knob (paper Figure 5): multiplies the cloud-alignment stiffnesses K_c and K_p
     * against the elastic energy. Larger = closer fit to the scan, smaller = template shape kept. */
@@ -39,187 +48,185 @@ struct GradientFlowParameters
   double correspondence_stiffness = 1.0;
   /** K_p relative to K_c: weight of the cloud->mesh springs. */
   double cloud_to_mesh_ratio = 1.0;
-  /** Width of the K_c falloff as a fraction of L: K_c = exp (-d / (w L)^2), d squared distance
+  /** Width w of the K_c falloff (fraction of L): K_c = exp (-d / (w L)^2), d squared distance
     * (paper: lambda = 1 / (w L)^2). Mesh parts farther than a few w L from any scan point are
     * not dragged (occlusion). */
   double falloff_width = 0.03;
   /** Each mesh->cloud spring pulls towards the mean of this many nearest scan points (1: the
     * nearest point, the paper). 8 averages the noise of scans with 10 mm or more but pulls clean
     * ones inside convex parts, and no noise estimate told the two apart reliably: a user's choice
-    * (autopose_pose -anchor_points; doc/posing.md "Noisy scans"). */
+    * (autopose_pose -anchor_points). */
   int cloud_neighbours = 1;
   /** Normal-line rule (degrees; >= 90: off, the paper): a mesh->cloud spring acts only when the
     * sample's nearest scan point lies within this angle of the sample's normal line (either
-    * side; the template's normal carried by its control tet, setSurfaceSampleNormals). A nearest
-    * point far off to the side is a rim or another part, not the sample's own surface: on single
-    * views the silhouette seen from the unseen side thinned the body in every plastic round, and
-    * a limb lying on another part held on to it. 70: the best of 60-90 on the benchmark subset
-    * (doc/posing.md "Normal-line rule"). */
+    * side; the template's normal carried by its control tet, setSurfaceSampleNormals). A point
+    * far off to the side is a rim or another part, not the sample's own surface. 70: the best of
+    * 60-90 on the benchmark subset (doc/posing.md "Normal-line rule"). */
   double cloud_normal_angle = 70.0;
-  /** The cloud->mesh springs are dropped for scan points farther than this (fraction of L) from
-    * every control vertex (outliers, clutter). */
+  /** Scan points farther than this (fraction of L) from every sample get no cloud->mesh spring
+    * (outliers, clutter). */
   double outlier_distance = 0.08;
-  /** Keep the correspondence springs during cloud alignment with this fraction of K_i
-    * (0: the cloud alone decides, as in the paper). */
+  /** The correspondence springs' rate during the cloud stages, as a fraction of K_i (0: the
+    * cloud alone decides, as in the paper). */
   double correspondence_weight_in_cloud_stage = 0.0;
-  /** Young's modulus of the control volume in units of K_i L^2 per unit volume (small: paper §3.2). */
+};
+
+/** \brief The elastic energy of the control volume (paper §3.2). */
+struct MaterialParameters
+{
+  /** Young's modulus in units of K_i L^2 per unit volume (small: paper §3.2). */
   double youngs_modulus = 5e-4;
   /** Poisson ratio (large: volume kept while joints bend). */
   double poisson_ratio = 0.45;
-  /** Plastic continuation: after the cloud stage converges, the FEM rest state is set to the
-    * current shape (InvertibleFEM::updateRestShape) and the cloud stage runs again, this many
-    * times. The elastic energy then resists only the change of the last round, so the pose and
-    * body shape follow the scan (another person, clothing) while each round still keeps the
-    * elements regular. 0 = the paper's single cloud stage. */
-  int plastic_rounds = 3;
-  /** Bounds of the accumulated plastic stretch (singular values against the template's rest). */
-  double plastic_min_stretch = 0.6;
-  double plastic_max_stretch = 1.6;  ///< upper bound (plastic_min_stretch: the lower)
-  /** The elastic stiffness is multiplied by this at each plastic round (1 = kept). */
-  double plastic_stiffness_factor = 1.0;
-  /** Poisson ratio during the plastic rounds, same shear modulus (< 0: poisson_ratio). */
-  double plastic_poisson_ratio = 0.0;
-  /** The step after a plastic round may grow to this multiple of the first stage's step. */
-  double max_step_growth = 4.0;
-  /** Similarity (true: the person's size may differ from the template's) or rigid pre-alignment. */
-  bool estimate_scale = true;
-  /** With estimate_scale: > 0 = the similarity's scale (scan length per template length) is this,
-    * rotation and translation are the least-squares fit for it; 0 = Umeyama's own scale, which
-    * correspondence errors bias low (0.915 on the template's own body, doc/posing.md). A
-    * pose-invariant value is extremityScale (extremity_scale.h: extremity geodesics) of an
-    * ExtremaCorrespondenceEstimation; NonRigidGradientFlowRegistration takes it from its
-    * correspondence estimation when it is one. Ignored by the rigid fit. */
-  double pre_alignment_scale = 0.0;
-  /** Fraction of the explicit stability bound used as the step (CFL number, < 1). */
-  double cfl_number = 0.9;
-  /** Converged when the RMS speed of the control vertices falls below this (fraction of L per
-    * unit flow time) and the energy changes by less than energy_tolerance relatively. */
+};
+
+/** \brief Plastic continuation: after the cloud stage converges, the FEM rest state is set to the
+  * current shape (InvertibleFEM::updateRestShape) and the cloud stage runs again. The elastic
+  * energy then resists only the change of the last round, so pose and body shape follow the
+  * scan (another person, clothing) while each round keeps the elements regular. */
+struct PlasticParameters
+{
+  int rounds = 3;                 ///< plastic rounds (0: the paper's single cloud stage)
+  double min_stretch = 0.6;       ///< lower bound of the accumulated stretch (singular values against the template's rest)
+  double max_stretch = 1.6;       ///< its upper bound
+  double stiffness_factor = 1.0;  ///< the elastic stiffness is multiplied by this each round (1: kept)
+  double poisson_ratio = 0.0;     ///< Poisson ratio of the rounds, same shear modulus (< 0: MaterialParameters')
+};
+
+/** \brief When a stage ends, for both minimisers. */
+struct ToleranceParameters
+{
+  /** Relative energy change per iteration below which a stage may end. */
+  double energy = 1e-4;
+  /** The tolerances are multiplied by this in the first pass of stage 1 (and its pass after a
+    * re-check): it only has to bring the pose near enough to tell wrong correspondences by their
+    * residual; flowing it to equilibrium pulls the body onto them. */
+  double initial_alignment_factor = 20.0;
+};
+
+/** \brief The explicit gradient flow (the paper's minimiser). */
+struct ExplicitFlowParameters
+{
+  double cfl_number = 0.9;  ///< fraction of the explicit stability bound used as the step (< 1)
+  /** A stage is calm when the RMS speed of the control vertices is below this (fraction of L per
+    * unit flow time) and the energy change below ToleranceParameters::energy. */
   double speed_tolerance = 1e-3;
-  double energy_tolerance = 1e-4;  ///< relative energy change per iteration (see speed_tolerance)
-  /** Both tolerances are multiplied by this for the first pass of the initial alignment (stage 1):
-    * it only has to bring the pose near enough to tell wrong correspondences by their residual;
-    * flowing it to equilibrium pulls the body onto them (doc/posing.md). The second
-    * pass (after the rejection) and later stages use the tolerances themselves. */
-  double initial_alignment_tolerance_factor = 20.0;
-  /** After that rough initial alignment, correspondences whose residual exceeds
-    * median + k * 1.4826 MAD are dropped and stage 1 flows on to the real tolerances with the
-    * rest; this is k (<= 0: no rejection, stage 1 ends at the loose tolerances). */
-  double correspondence_rejection = 3.0;
-  /** Re-check of the correspondences after the first cloud stage (fraction of L; <= 0: off).
-    * The scan alone has placed the body there, so a pair's residual is about its own error;
-    * pairs farther than this from their scan point are dropped (labelled extremities kept) and
-    * stage 1 (to the rough tolerances) and the first cloud stage flow again with the rest, in
-    * place of one of the plastic_rounds. 0.03 = falloff_width, the reach
-    * of the cloud springs: a pair off by more pulls a part where the scan cannot pull it back
-    * (doc/posing.md "Re-check"). */
-  double recheck_distance = 0.03;
-  /** The re-checked flow is kept only if its cloud energy at the end of the first cloud stage is
-    * at most this fraction above the first flow's (else the first is restored: the scan-placed
-    * body was wrong somewhere, e.g. crossed arms). */
-  double recheck_fit_tolerance = 0.05;
-  /** The minimiser of the energy: Newton (tens of steps per stage) or the paper's explicit flow
-    * (thousands of iterations). */
-  PoseSolver solver = PoseSolver::Explicit;
-  /** Newton: a stage ends when the RMS step of the control vertices is below this (fraction of
-    * L; 1e-4 L is 0.2 mm on a 2 m body diagonal) and the relative energy change below
-    * energy_tolerance, both times initial_alignment_tolerance_factor in the rough first pass. */
-  double newton_step_tolerance = 1e-4;
-  /** Newton: the largest displacement of any control vertex in one step (fraction of L; <= 0:
-    * unlimited). The nearest neighbours are re-queried every step and hold only near where they
-    * were found: unlimited steps jumped to a minimum of stale pairs (simulated rest pose, 20 mm
-    * vertex mean against 7.9 mm with 0.01 L, a third of falloff_width; doc/posing.md "Solvers"). */
-  double newton_max_step = 0.01;
-  /** Newton: the initial alignment (stage 1, correspondences only) by Newton too; false: by the
-    * explicit flow, whose rough first pass stops short of the pairs' equilibrium. */
-  bool newton_initial_alignment = true;
-  /** Newton: safety limit of steps per stage; reaching it is reported as not converged. */
-  int newton_max_iterations = 100;
-  /** Safety limit per stage; reaching it is reported as not converged. */
-  int max_iterations_per_stage = 3000;
+  int max_iterations_per_stage = 3000;  ///< safety limit; reaching it is reported as not converged
   /** The nearest-neighbour pairs of both spring kinds are re-queried every this many iterations
     * and frozen in between (paper §3.4; the scan's kd-tree is built once). */
   int requery_interval = 5;
-  /** Roll search of the labelled extremities (doc/posing.md "Roll search"): after the first
-    * cloud stage, each region given by setRollRegions (a hand, a foot, the head) is turned about
-    * its limb's axis by 360 k / roll_angles degrees and scored by its Chamfer fit to its scan
-    * points; a turn that beats the current placement by roll_margin gets springs from the
-    * region's samples to their turned positions during the first plastic round. Swinging an arm
-    * far by its tip leaves its roll to the path (arms_raised: hands turned 50-120 degrees) and the
-    * cloud stage alone corrects only ~40 degrees. 0: off. */
-  int roll_angles = 24;
-  /** A turn is taken when its score is below (1 - roll_margin) times the current one's. 0.18:
-    * midway between arms_raised's turned hand (0.77 of the current score) and the lowest
-    * minimum of every unturned region on the benchmark subset (0.88: arms_crossed sigma 5 mm's
-    * hand against the torso; doc/posing.md "Roll search"). */
-  double roll_margin = 0.18;
-  /** Rate of the roll springs relative to the mesh->cloud springs' K_c. */
-  double roll_stiffness = 4.0;
+  double max_step_growth = 4.0;  ///< the step after a plastic update may grow to this multiple of the first stage's
+};
+
+/** \brief Newton's method on the same energy (PoseSolver::Newton, pose_energy.h). */
+struct NewtonStageParameters
+{
+  /** A stage ends when the RMS step of the control vertices is below this (fraction of L; 1e-4 L
+    * is 0.2 mm on a 2 m body diagonal) and the energy change below ToleranceParameters::energy. */
+  double step_tolerance = 1e-4;
+  /** Largest displacement of any control vertex in one step (fraction of L; <= 0: unlimited). The
+    * nearest neighbours are re-queried every step and hold only near where they were found: a
+    * third of falloff_width (doc/posing.md "Solvers"). */
+  double max_step = 0.01;
+  /** Stage 1 by Newton too; false: by the explicit flow, whose rough first pass stops short of the
+    * pairs' equilibrium. */
+  bool initial_alignment = true;
+  int max_iterations = 100;  ///< steps per stage; reaching it is reported as not converged
+};
+
+/** \brief The correspondences' rejection after the rough stage 1 and their re-check after the
+  * first cloud stage (doc/posing.md "Re-check"). */
+struct CorrespondenceRejectionParameters
+{
+  /** After the rough stage 1, pairs whose residual exceeds median + k * 1.4826 MAD are dropped
+    * and stage 1 flows on with the rest; this is k (<= 0: no rejection). Labelled extremities are
+    * kept. */
+  double residual_sigmas = 3.0;
+  /** After the first cloud stage (the scan alone placed the body, so a pair's residual is about
+    * its own error) pairs farther than this (fraction of L) from their scan point are dropped and
+    * stages 1 and 2 flow again with the rest, in place of a plastic round (<= 0: off). 0.03 =
+    * falloff_width: a pair off by more pulls a part where the scan cannot pull it back. */
+  double recheck_distance = 0.03;
+  /** The re-checked flow is kept only if its cloud energy is at most this fraction above the
+    * first flow's (else the first is restored: the scan-placed body was wrong, e.g. crossed arms). */
+  double recheck_fit_tolerance = 0.05;
+};
+
+/** \brief Roll search of the labelled extremities (doc/posing.md "Roll search"): after the first
+  * cloud stage each region given by setRollRegions (a hand, a foot, the head) is turned about its
+  * limb's axis and scored by its Chamfer fit to its scan points; a clear winner gets springs to its
+  * turned positions during the first plastic round. Swinging an arm far by its tip leaves its roll
+  * to the path, and the cloud stage alone corrects only ~40 degrees. */
+struct RollSearchParameters
+{
+  int angles = 24;  ///< turns tried, 360 k / angles degrees (0: off)
+  /** A turn is taken when its score is below (1 - margin) times the current one's. 0.18: midway
+    * between a turned hand (0.77 of the current score) and the lowest minimum of every unturned
+    * region on the benchmark subset (0.88). */
+  double margin = 0.18;
+  double stiffness = 4.0;  ///< rate of the roll springs relative to the mesh->cloud springs' K_c
   /** Geodesic radius of a region around its labelled tip, as a fraction of the template's
-    * bounding-box diagonal at rest (NonRigidGradientFlowRegistration builds the regions; ~19 cm on
-    * the default template: a hand up to the wrist); the ring that gives the axis reaches 30 % of
-    * it further. The region's scan points are those within this radius (fraction of L) of the
-    * labelled scan point. */
-  double roll_region_radius = 0.1;
-  /** Truncation of the Chamfer distances of the roll score (fraction of L). */
-  double roll_truncation = 0.02;
-  /** Missing-limb search (doc/posing.md "Missing limb search"): with a limb region set
-    * (setMissingLimb: the extremity a partial labelling lacks), after the first cloud stage the
-    * scan points within the limb's reach that the rest of the body does not explain are its data;
-    * the template's rest shape of the limb is swung about its root and joint from
-    * limb_directions x limb_twists starts (articulated ICP) onto them, and a placement that beats
-    * the current one by limb_margin replaces the limb's correspondences by limb_pairs pairs to its
-    * placed samples for the re-checked flow. 0: off. */
-  int limb_directions = 32;
-  int limb_twists = 4;  ///< turns of the joint's hinge about the upper part, per swing direction (see limb_directions)
-  /** Root radius of the limb region: this fraction of the missing tip's geodesic distance to the
-    * nearest labelled tip on the template (a hand: up to the shoulder). */
-  double limb_root_fraction = 0.6;
-  /** Joint (elbow) radius as a fraction of the root radius (geodesicLimbRegion). */
-  double limb_joint_fraction = 0.75;
+    * bounding-box diagonal at rest (the caller builds the regions; ~19 cm on the default template:
+    * a hand up to the wrist); the region's scan points are those within this radius (fraction of
+    * L) of the labelled scan point. */
+  double region_radius = 0.1;
+  double truncation = 0.02;  ///< truncation of the Chamfer distances of the score (fraction of L)
+};
+
+/** \brief Missing-limb search (doc/posing.md "Missing limb search"): with limb regions set
+  * (setMissingLimbs: the extremities a partial labelling lacks), after the first cloud stage the
+  * scan points within a limb's reach that the rest of the body does not explain are its data; the
+  * limb's rest shape is swung about its root and joint onto them (articulated ICP), and a
+  * placement that clearly beats the current one replaces the limb's correspondences. */
+struct LimbSearchParameters
+{
+  int directions = 32;  ///< swing directions tried (0: off)
+  int twists = 4;       ///< turns of the joint's hinge about the upper part, per direction
+  /** Root radius of the limb region (built by the caller, geodesicLimbRegions): this fraction of
+    * the missing tip's geodesic distance to the nearest labelled tip (a hand: up to the shoulder). */
+  double root_fraction = 0.6;
+  double joint_fraction = 0.75;  ///< joint (elbow) radius as a fraction of the root radius
   /** A scan point is unexplained when farther than this (fraction of L) from every posed sample
-    * outside the limb: falloff_width, the cloud springs' reach (0.01 and 0.02 L took the gaps
-    * between the ~3,000 samples and the noise for data: 7,076 / 1,609 points at sigma 5 mm). */
-  double limb_unexplained_distance = 0.03;
-  /** Truncation of the Chamfer distances of the limb score (fraction of L). */
-  double limb_truncation = 0.03;
-  /** A placement is taken when its score is below (1 - limb_margin) times the current one's
-    * (arms_crossed sigma 5 / 10 mm: 0.60 / 0.70). */
-  double limb_margin = 0.2;
-  /** ... and only when its score is at most this (fraction of L): a placement that still fits its
-    * points that loosely is a wrong one (right placements score 0.027-0.031, doc/posing.md). */
-  double limb_max_score = 0.035;
-  /** Correspondences given to the placed limb (evenly spread over its samples). */
-  int limb_pairs = 12;
-  /** Two limbs missing (three labelled, setMissingLimbs with two regions): when > 0, the
-    * unexplained points and the limb scores are taken on a denoised copy of the scan, each point
-    * the mean of its neighbours within this many times the scan's estimated noise (estimateNoise,
-    * scale-free); 0: the scan itself, the default, since on crossed-arms scans at sigma 15-25 mm
-    * denoising fixed as many poses as it broke (doc/posing.md "Two missing limbs at high noise").
-    * Never used with one limb missing. */
-  double limb_denoise_sigmas = 0.0;
+    * outside the limb: falloff_width, the cloud springs' reach (smaller takes the gaps between
+    * samples and the noise for data). */
+  double unexplained_distance = 0.03;
+  double truncation = 0.03;  ///< truncation of the Chamfer distances of the score (fraction of L)
+  /** A placement is taken when its score is below (1 - margin) times the current one's ... */
+  double margin = 0.2;
+  /** ... and at most this (fraction of L): a placement that fits its points more loosely is a
+    * wrong one (right placements score 0.027-0.031). */
+  double max_score = 0.035;
+  int pairs = 12;  ///< correspondences given to a placed limb (evenly spread over its samples)
+  /** Two limbs missing: > 0 takes the unexplained points and scores on a denoised copy of the scan
+    * (each point the mean of its neighbours within this many times the estimated noise); 0: the
+    * scan itself, since on crossed arms at sigma 15-25 mm denoising fixed as many poses as it broke. */
+  double denoise_sigmas = 0.0;
   /** Two limbs missing: fill GradientFlowResult::unplaced_limbs (a limb with data that the flow
-    * misplaced and no search placed). NonRigidGradientFlowRegistration turns it off for the mirror
-    * hypothesis of a four-labelled set, whose figures stay those of a four-labelled pose. */
-  bool limb_report_unplaced = true;
-  /** Two limbs missing (three labelled): NonRigidGradientFlowRegistration also poses the set with
-    * the correspondences within either limb's region dropped before the pre-alignment (not when
-    * there are none there: ExtremaMatcher puts none on the arms of a head-and-feet labelling), and keeps
-    * the better fit (least elastic energy x mean scan -> mesh distance, as for left/right
-    * variants). The descriptor of three distances confuses the two arms when both hands lie
-    * against the body and tells them apart when the arms are free, and the fit picked the better
-    * reading on every held-out scan (doc/posing.md "Two missing limbs"). The solver itself ignores it. */
-  bool limb_drop_pairs_two_missing = true;
-  /** Two limbs missing (three labelled), with limb_drop_pairs_two_missing: the set is also posed
-    * with only its three labelled pairs (every extension pair dropped) and the better fit kept
-    * (a converged pose only): at high noise the extension pairs of a head-and-feet labelling are
-    * often wrong (doc/posing.md "Two missing limbs at high noise"). The solver itself ignores it. */
-  bool limb_labels_only_two_missing = true;
-  /** One arm missing (four labelled, the missing tip above a quarter of the template's height):
-    * NonRigidGradientFlowRegistration also poses the set without the label of the missing tip's
-    * mirror (mirrorTip: the other hand), as three labelled, and keeps the better fit (elastic x
-    * scan -> mesh): a hand against the body often takes the other hand's label (doc/posing.md
-    * "One arm missing: the mirror hypothesis"). */
-  bool limb_mirror_hypothesis = true;
+    * misplaced and no search placed). */
+  bool report_unplaced = true;
+};
+
+/** \brief Parameters of the posing's deformation (paper §3.2-3.4). Every length is relative to
+  * the body size L (bounding-box diagonal of the pre-aligned control volume) and every stiffness
+  * is a rate (per unit of flow time), so the defaults work in any unit. Which alternative readings
+  * are posed is HypothesisPolicy's (pose_hypothesis.h), not the solver's. See doc/posing.md.
+  * \ingroup registration
+  */
+struct GradientFlowParameters
+{
+  /** The minimiser: the paper's explicit flow (thousands of iterations) or Newton (tens of steps
+    * per stage). */
+  PoseSolver solver = PoseSolver::Explicit;
+  PreAlignmentParameters pre_alignment;
+  SpringParameters springs;
+  MaterialParameters material;
+  PlasticParameters plastic;
+  ToleranceParameters tolerances;
+  ExplicitFlowParameters explicit_flow;
+  NewtonStageParameters newton;
+  CorrespondenceRejectionParameters rejection;
+  RollSearchParameters roll;
+  LimbSearchParameters limb;
 };
 
 /** \brief Per-iteration state handed to the observer (e.g. a live viewer). */
@@ -261,7 +268,7 @@ struct GradientFlowResult
   double limb_noise_sigma = 0.0;       ///< two-limb search: the scan noise estimated for its denoising (scan units; 0: none)
   /** Two limbs missing (three labelled): the limbs (indices of setMissingLimbs' regions) that had
     * data (unexplained scan points, at least a quarter of the limb's share of the scan) which the
-    * flow's placement did not fit (score above limb_max_score at the limb's first search), and that
+    * flow's placement did not fit (score above limb.max_score at the limb's first search), and that
     * no search placed. Such a pose is likely wrong on that limb even where it lies on the scan;
     * empty with four or five labelled, and for a limb without data (hidden in a view). */
   std::vector<int> unplaced_limbs;
@@ -318,19 +325,19 @@ public:
 
   /** \brief The template's surface normals at those samples, rest pose (one row per row of the
     * sample weights; any length, either sign). Optional: they enable the normal-line rule of the
-    * mesh->cloud springs (GradientFlowParameters::cloud_normal_angle); without them it is off. */
+    * mesh->cloud springs (SpringParameters::cloud_normal_angle); without them it is off. */
   void
   setSurfaceSampleNormals (const Eigen::MatrixX3d& normals);
 
-  /** \brief Regions of the roll search (GradientFlowParameters::roll_angles), e.g. from
+  /** \brief Regions of the roll search (RollSearchParameters), e.g. from
     * geodesicRollRegions around the labelled extremities; sample indices refer to
     * setSurfaceSamples' rows. Optional: none = no roll search. */
   void
   setRollRegions (const std::vector<RollRegion>& regions);
 
   /** \brief The limb of the extremity a partial labelling lacks (geodesicLimbRegion; its pairs
-    * index setCorrespondences' rows), for the missing-limb search (GradientFlowParameters::
-    * limb_directions). Optional: none = no search. */
+    * index setCorrespondences' rows), for the missing-limb search (LimbSearchParameters).
+    * Optional: none = no search. */
   void
   setMissingLimb (const LimbRegion& region);
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <autopose/registration/extrema_correspondence_estimation.h>
 #include <autopose/registration/gradient_flow_solver.h>
 #include <autopose/registration/hypothesis_posing.h>
 #include <autopose/registration/surface_detail.h>
@@ -34,8 +35,7 @@ namespace registration {
   * correspondences index (e.g. the bundle's GPS samples, or the template vertices, the default).
   * Correspondences are labelled by PCL's in-band convention: distance 0 = a labelled pair, never
   * rejected (one to five of them are the extremity tips the roll and missing-limb searches start
-  * from). The alternative readings of a partial labelling follow GradientFlowParameters'
-  * limb_drop_pairs_two_missing, limb_labels_only_two_missing and limb_mirror_hypothesis. No
+  * from). The alternative readings of a partial labelling follow setHypothesisPolicy. No
   * acceptance rule is applied: poseTemplate (posing_pipeline.h) refuses what should not be written.
   * \code
   * NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
@@ -65,6 +65,8 @@ public:
   using CorrespondenceEstimation = pcl::registration::CorrespondenceEstimationBase<PointSource, PointTarget, Scalar>;
   using CorrespondenceEstimationPtr = typename CorrespondenceEstimation::Ptr; ///< shared pointer to the estimator
   using CorrespondenceRejectorPtr = pcl::registration::CorrespondenceRejector::Ptr; ///< shared pointer to a PCL rejector
+  /** The estimator that labels the extremities (no initial alignment needed). */
+  using ExtremaEstimationPtr = typename ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::Ptr;
   /** As pcl::Registration: the current control surface vertices and their correspondence
     * indices, the target and its indices. Called once per iteration. */
   using UpdateVisualizerCallbackSignature = void (const pcl::PointCloud<PointSource>&, const pcl::Indices&,
@@ -104,11 +106,23 @@ public:
   setCorrespondences (const pcl::CorrespondencesConstPtr& correspondences) { correspondences_ = correspondences; }
 
   /** \brief Used by align when no correspondences were set: determineCorrespondences is called
-    * on it with this object's source and target, then every rejector in order. When it is an
-    * ExtremaCorrespondenceEstimation and GradientFlowParameters::pre_alignment_scale is 0, the
-    * similarity pre-alignment uses its pose-invariant scale (extremityScale: extremity geodesics). */
+    * on it with this object's source and target, then every rejector in order. */
   void
-  setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation) { estimation_ = estimation; }
+  setCorrespondenceEstimation (const CorrespondenceEstimationPtr& estimation)
+  {
+    estimation_ = estimation;
+    extrema_.reset ();
+  }
+  /** \brief The same with the extrema estimator, whose labelling gives more: with
+    * PreAlignmentParameters::scale 0 the similarity pre-alignment takes its pose-invariant scale
+    * (extremityScale: extremity geodesics), and its left/right variants are posed
+    * (setSideHypothesisTesting). */
+  void
+  setCorrespondenceEstimation (const ExtremaEstimationPtr& estimation)
+  {
+    estimation_ = estimation;
+    extrema_ = estimation;
+  }
   /** \brief Several candidate correspondence sets (e.g. the left/right variants of a labelling
     * whose side is undecided, ExtremaCorrespondenceEstimation::getSideHypotheses): align poses
     * the template with each and keeps the best fit (least CorrespondenceHypothesisFit::score,
@@ -160,12 +174,19 @@ public:
   const GradientFlowParameters&
   getParameters () const { return (parameters_); }
 
+  /** \brief Which alternative readings of a partial labelling are also posed (all by default). */
+  void
+  setHypothesisPolicy (const HypothesisPolicy& policy) { policy_ = policy; }
+  /** \brief The alternative readings posed by the next align. */
+  const HypothesisPolicy&
+  getHypothesisPolicy () const { return (policy_); }
+
   /** \brief The shape-versus-fit knob (paper Figure 5): multiplies K_c and K_p. */
   void
-  setAlignmentStiffness (double k) { parameters_.alignment_stiffness = k; }
+  setAlignmentStiffness (double k) { parameters_.springs.alignment_stiffness = k; }
   /** \brief The shape-versus-fit knob (1 by default). */
   double
-  getAlignmentStiffness () const { return (parameters_.alignment_stiffness); }
+  getAlignmentStiffness () const { return (parameters_.springs.alignment_stiffness); }
 
   /** \brief The final normal-offset step of the posed template onto the scan (fitSurfaceDetail;
     * rounds = 0: the posed template is the cage's MVC image alone, as in the paper). */
@@ -177,10 +198,10 @@ public:
 
   /** \brief Safety limit of iterations per stage (convergence normally stops earlier). */
   void
-  setMaximumIterations (int n) { parameters_.max_iterations_per_stage = n; }
+  setMaximumIterations (int n) { parameters_.explicit_flow.max_iterations_per_stage = n; }
   /** \brief The iteration safety limit per stage. */
   int
-  getMaximumIterations () const { return (parameters_.max_iterations_per_stage); }
+  getMaximumIterations () const { return (parameters_.explicit_flow.max_iterations_per_stage); }
 
   /** \brief Poses the template; output = posed template vertices (template vertex order).
     * On failure: PCL_ERROR, empty output, hasConverged () == false. */
@@ -284,9 +305,11 @@ protected:
   std::vector<CorrespondenceHypothesisFit> hypothesis_fits_; ///< one per set posed by the last align
   int chosen_hypothesis_ = -1; ///< the kept one
   CorrespondenceEstimationPtr estimation_; ///< used when no correspondences are given
+  ExtremaEstimationPtr extrema_; ///< estimation_ when it is the extrema estimator (null otherwise)
   std::vector<CorrespondenceRejectorPtr> rejectors_; ///< applied in order
   pcl::Correspondences used_correspondences_; ///< after rejection, of the kept hypothesis
   GradientFlowParameters parameters_; ///< flow parameters
+  HypothesisPolicy policy_; ///< alternative readings of partial labellings
   SurfaceDetailParameters detail_; ///< final normal-offset step
   std::function<UpdateVisualizerCallbackSignature> update_visualizer_; ///< per-iteration callback (may be empty)
 

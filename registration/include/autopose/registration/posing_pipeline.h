@@ -63,8 +63,8 @@ struct PoseOptions
     * the gate admitted it not: the side evidence inverts when the body is read backwards
     * (doc/verification.md "Competing readings"). */
   bool turned_reading = true;
-  GradientFlowParameters flow;        ///< the deformation (paper §3.2-3.4); pre_alignment_scale is set from scale
-  PreAlignmentScale scale = PreAlignmentScale::extremities; ///< the similarity's scale (flow.estimate_scale false: rigid)
+  GradientFlowParameters flow;        ///< the deformation (paper §3.2-3.4); pre_alignment.scale is set from scale
+  PreAlignmentScale scale = PreAlignmentScale::extremities; ///< the similarity's scale (flow.pre_alignment.estimate_scale false: rigid)
   double fixed_scale = 1.0;           ///< scan length per template length, for PreAlignmentScale::fixed
   HypothesisPolicy policy;            ///< alternative readings of partial labellings
   HypothesisScorer scorer = verificationScore; ///< the choice between readings (doc/verification.md)

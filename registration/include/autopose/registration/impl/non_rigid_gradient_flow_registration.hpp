@@ -45,11 +45,11 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::primaryHypot
   estimation_->setInputTarget (target_);
   pcl::Correspondences corrs;
   estimation_->determineCorrespondences (corrs);
-  auto* extrema = dynamic_cast<ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>*> (estimation_.get ());
+  const auto& extrema = extrema_;
   // The similarity's scale from the extremity geodesics when the estimation measured it: it does
   // not change with the pose, unlike Umeyama's, which wrong pairs bias low.
-  if (extrema && parameters.estimate_scale && !(parameters.pre_alignment_scale > 0.0))
-    parameters.pre_alignment_scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
+  if (extrema && parameters.pre_alignment.estimate_scale && !(parameters.pre_alignment.scale > 0.0))
+    parameters.pre_alignment.scale = extremityScale (extrema->getMatcher ());  // 0 = Umeyama's
   std::vector<pcl::CorrespondencesConstPtr> variant_sets;
   std::vector<int> masks;
   if (extrema && test_side_hypotheses_)
@@ -131,9 +131,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
   context.bundle = &bundle;
   context.source = &source_points;
   context.scan = &scan;
-  context.policy.limb_pairs_dropped = parameters_.limb_drop_pairs_two_missing;
-  context.policy.labels_only = parameters_.limb_labels_only_two_missing;
-  context.policy.mirror_label_dropped = parameters_.limb_mirror_hypothesis;
+  context.policy = policy_;
   if (!rejectors_.empty ())
     context.filter = [this] (const LabelledCorrespondences& input) { return rejected (input); };
   if (update_visualizer_)
@@ -171,7 +169,7 @@ NonRigidGradientFlowRegistration<PointSource, PointTarget, Scalar>::computePose 
               result_.inverted_tetrahedra, static_cast<long> (bundle.volume.numTetrahedra ()));
   if (!converged_)
     PCL_WARN ("[autopose::%s::align] not converged within %d iterations per stage\n", getClassName ().c_str (),
-              parameters_.max_iterations_per_stage);
+              parameters_.explicit_flow.max_iterations_per_stage);
   if (!result_.unplaced_limbs.empty ())
     PCL_WARN ("[autopose::%s::align] %zu missing limb(s) with data on the scan that no search could place: the pose "
               "is likely wrong there (getResult ().unplaced_limbs)\n", getClassName ().c_str (), result_.unplaced_limbs.size ());
