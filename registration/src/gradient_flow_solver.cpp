@@ -89,6 +89,13 @@ GradientFlowSolver::setMissingLimbs (const std::vector<LimbRegion>& regions)
 }
 
 void
+GradientFlowSolver::setInitialState (const Eigen::MatrixX3d& positions, const Eigen::Matrix4d& pre_alignment)
+{
+  impl_->initial_positions = positions;
+  impl_->initial_pre_alignment = pre_alignment;
+}
+
+void
 GradientFlowSolver::setTarget (const Eigen::MatrixX3d& points)
 {
   impl_->target = points;
@@ -148,6 +155,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   s.num_surface = impl_->volume.num_surface_vertices;
   s.num_vertices = impl_->volume.numVertices ();
   s.rejection_done = !(par.rejection.residual_sigmas > 0.0);
+  s.warm = impl_->initial_positions.rows () > 0;
   detail::preAlign (s);
   detail::setUpMaterial (s);
   detail::setUpSamples (s);
@@ -159,7 +167,12 @@ GradientFlowSolver::solve (GradientFlowResult& result)
     impl_->newton_ready = true;
   }
   int plastic_rounds = std::max (0, par.plastic.rounds);  // a re-checked flow takes the place of one
-  detail::initialAlignmentStage (s);
+  // A warm start begins as a plastic round from the previous frame's pose: the elastic energy then
+  // resists the change since that frame, its stretch still bounded against the template.
+  if (s.warm)
+    detail::plasticUpdate (s);
+  else
+    detail::initialAlignmentStage (s);
   detail::cloudStage (s);
   detail::recheckStage (s, plastic_rounds);
   detail::plasticRounds (s, plastic_rounds);

@@ -25,10 +25,16 @@ validateSolverInputs (const GradientFlowParameters& par, const SolverInputs& d)
   if (d.target.rows () < 10)
     throw InputError ("GradientFlowSolver: the target has " + std::to_string (d.target.rows ()) +
                       " points (need at least 10)");
-  if (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ())
+  // Warm start: the previous frame's cage and similarity replace the correspondences' start.
+  const bool warm = d.initial_positions.rows () > 0;
+  if (warm && (d.initial_positions.rows () != nv || !d.initial_positions.allFinite () || !d.initial_pre_alignment.allFinite ()))
+    throw InputError ("GradientFlowSolver: the warm start has " + std::to_string (d.initial_positions.rows ()) +
+                      " positions for a control volume of " + std::to_string (nv) + " vertices, or non-finite values "
+                      "(give the previous result's positions and pre_alignment for the same control volume)");
+  if (!warm && (d.corr_template.rows () < 3 || d.corr_template.rows () != d.corr_target.rows ()))
     throw InputError ("GradientFlowSolver: need at least 3 correspondences, got " +
                       std::to_string (d.corr_template.rows ()));
-  if (!d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
+  if (!warm && !d.corr_kept.empty () && static_cast<Eigen::Index> (d.corr_kept.size ()) != d.corr_template.rows ())
     throw InputError ("GradientFlowSolver: " + std::to_string (d.corr_kept.size ()) + " never-rejected flags for " +
                       std::to_string (d.corr_template.rows ()) + " correspondences (need one per pair, or none)");
   if (!(par.springs.alignment_stiffness >= 0.0) || !(par.springs.correspondence_stiffness >= 0.0) ||
@@ -55,8 +61,9 @@ preAlign (SolverState& s)
   const Eigen::Index ns = s.num_surface;
   // Each correspondence acts on the control surface vertex nearest its template point.
   CorrespondenceSprings& corr = s.corr;
-  corr.count = d.corr_template.rows ();
-  corr.kept = d.corr_kept;
+  corr.count = s.warm ? 0 : d.corr_template.rows ();
+  if (!s.warm)
+    corr.kept = d.corr_kept;
   corr.vertex.resize (corr.count);
   for (Eigen::Index j = 0; j < corr.count; ++j)
   {
@@ -65,7 +72,8 @@ preAlign (SolverState& s)
     corr.vertex[j] = static_cast<int> (best);
   }
   corr.active.assign (corr.count, 1);
-  const Eigen::Matrix4d T = par.pre_alignment.estimate_scale && par.pre_alignment.scale > 0.0
+  const Eigen::Matrix4d T = s.warm ? d.initial_pre_alignment
+                            : par.pre_alignment.estimate_scale && par.pre_alignment.scale > 0.0
                                 ? estimateSimilarityWithScale (d.corr_template, d.corr_target, par.pre_alignment.scale)
                                 : estimateSimilarity (d.corr_template, d.corr_target, par.pre_alignment.estimate_scale);
   const double scale = T.block<3, 3> (0, 0).col (0).norm ();
@@ -87,7 +95,9 @@ preAlign (SolverState& s)
   const double inv_L = 1.0 / L;
   s.rest = ((rest.rowwise () - centre) * inv_L) * R;
   s.scan = ((d.target.rowwise () - centre) * inv_L) * R;
-  corr.target = ((d.corr_target.rowwise () - centre) * inv_L) * R;
+  corr.target = s.warm ? Eigen::MatrixX3d (0, 3) : Eigen::MatrixX3d (((d.corr_target.rowwise () - centre) * inv_L) * R);
+  // The flow starts from the pre-aligned template, or from the warm start's positions.
+  s.flow.x = s.warm ? Eigen::MatrixX3d (((d.initial_positions.rowwise () - centre) * inv_L) * R) : s.rest;
   s.frame.pre_alignment = T;
   s.frame.scale = scale;
   s.frame.body_size = L;
@@ -280,7 +290,6 @@ setUpBuffers (SolverState& s)
   c.jac_target.resize (nv, 3);
   c.jac_rate.resize (nv);
   FlowState& f = s.flow;
-  f.x = s.rest;
   f.forces.resize (nv, 3);
   f.spring_rate.resize (nv);
   f.spring_target.resize (nv, 3);

@@ -9,8 +9,6 @@ namespace autopose {
 namespace registration {
 namespace detail {
 
-namespace {
-
 /** Plastic continuation: the converged shape becomes the new rest state (bounded stretch), so
   * the next cloud stage is resisted only by the change from here. */
 void
@@ -35,8 +33,6 @@ plasticUpdate (SolverState& s)
   ++s.result.plastic_rounds;
 }
 
-} // namespace
-
 void
 cloudStage (SolverState& s)
 {
@@ -54,7 +50,7 @@ plasticRounds (SolverState& s, int plastic_rounds)
     s.roll.active = false;
     // The roll search before the first plastic update: a turn it finds gets springs in this
     // round, whose rest update afterwards keeps it.
-    if (round == 0 && par.roll.angles > 0 && !s.in.roll_regions.empty () && s.in.sample_weights.rows () > 0)
+    if (round == 0 && !s.warm && par.roll.angles > 0 && !s.in.roll_regions.empty () && s.in.sample_weights.rows () > 0)
       searchRolls (s);
     plasticUpdate (s);
     assignCloudToMesh (s);

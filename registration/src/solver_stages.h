@@ -82,6 +82,11 @@ cloudStage (SolverState& s);
 void
 recheckStage (SolverState& s, int& plastic_rounds);
 
+/** Plastic continuation: the current shape becomes the FEM's rest state (bounded stretch), and
+  * the explicit step is measured again. */
+void
+plasticUpdate (SolverState& s);
+
 /** The plastic rounds: the rest state set to the current shape, then the cloud stage again; the
   * roll search before the first. */
 void

@@ -31,6 +31,8 @@ struct SolverInputs
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
   std::vector<LimbRegion> limbs;         // the missing extremities' limbs (empty: no missing-limb search)
   bool has_volume = false;
+  Eigen::MatrixX3d initial_positions;  // warm start (empty: none), input units
+  Eigen::Matrix4d initial_pre_alignment = Eigen::Matrix4d::Identity ();
   NewtonSolver newton;        // its Hessian pattern depends on the volume and samples only
   bool newton_ready = false;  // cleared when either changes
 };
@@ -144,6 +146,7 @@ struct SolverState
 
   Eigen::Index num_surface = 0, num_vertices = 0, num_points = 0;
   bool newton_mode = false;
+  bool warm = false;  // a warm start: no correspondences, stage 1 and searches skipped
   SolverFrame frame;
   Eigen::MatrixX3d rest;  // pre-aligned control volume (normalised frame)
   Eigen::MatrixX3d scan;  // the target (normalised frame)

@@ -36,7 +36,7 @@ bool
 limbSearchPossible (const SolverState& s)
 {
   const GradientFlowParameters& par = s.par;
-  if (par.limb.directions <= 0 || par.limb.twists <= 0 || s.in.limbs.empty () || s.in.sample_weights.rows () == 0)
+  if (s.warm || par.limb.directions <= 0 || par.limb.twists <= 0 || s.in.limbs.empty () || s.in.sample_weights.rows () == 0)
     return false;
   for (const LimbRegion& limb : s.in.limbs)
   {
