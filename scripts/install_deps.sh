@@ -9,6 +9,7 @@ PACKAGES=(
   libtet1.5-dev libspectra-dev libassimp-dev assimp-testmodels
   libgtest-dev googletest
   xvfb xauth libgl1-mesa-dri
+  parallel  # GNU Parallel: the scale-out recipe and its test (doc/scale_out.md)
 )
 
 missing=()

@@ -1,2 +1,19 @@
 # Tests of the tools' shared batch helpers (tools/batch/) and the batch / scale-out recipes.
 autopose_add_test(test_batch_helpers SOURCES test_batch_helpers.cpp DEPS autopose_tool_batch autopose_common TIMEOUT 60)
+# The scale-out recipes (doc/scale_out.md) on a small simulated batch: GNU Parallel with 2 jobs
+# (a cold bundle cache, then a rerun that skips all), and the Slurm array script's two tasks by hand.
+if(TARGET autopose_pose AND TARGET autopose_simulate)
+  find_program(AUTOPOSE_GNU_PARALLEL parallel)
+  if(AUTOPOSE_GNU_PARALLEL)
+    add_test(NAME test_scale_out_parallel COMMAND ${CMAKE_COMMAND} -DMODE=parallel -DTOOL=$<TARGET_FILE:autopose_pose>
+      -DSIMULATE=$<TARGET_FILE:autopose_simulate> -DPARALLEL=${AUTOPOSE_GNU_PARALLEL}
+      -DDIR=${CMAKE_BINARY_DIR}/test_scratch/scale_out_parallel -P ${CMAKE_CURRENT_SOURCE_DIR}/check_scale_out.cmake)
+    set_tests_properties(test_scale_out_parallel PROPERTIES TIMEOUT 600)
+  else()
+    message(WARNING "GNU Parallel not found (Debian package 'parallel', scripts/install_deps.sh): test_scale_out_parallel not built")
+  endif()
+  add_test(NAME test_scale_out_slurm COMMAND ${CMAKE_COMMAND} -DMODE=slurm -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DSIMULATE=$<TARGET_FILE:autopose_simulate> -DSCRIPT=${CMAKE_SOURCE_DIR}/scripts/autopose_slurm_array.sh
+    -DDIR=${CMAKE_BINARY_DIR}/test_scratch/scale_out_slurm -P ${CMAKE_CURRENT_SOURCE_DIR}/check_scale_out.cmake)
+  set_tests_properties(test_scale_out_slurm PROPERTIES TIMEOUT 600)
+endif()
