@@ -17,3 +17,9 @@ if(TARGET autopose_pose AND TARGET autopose_simulate)
     -DDIR=${CMAKE_BINARY_DIR}/test_scratch/scale_out_slurm -P ${CMAKE_CURRENT_SOURCE_DIR}/check_scale_out.cmake)
   set_tests_properties(test_scale_out_slurm PROPERTIES TIMEOUT 600)
 endif()
+# autopose_pose's batch mode on bad input (refused before any work; an unreadable scan reported as failed).
+if(TARGET autopose_pose)
+  add_test(NAME test_pose_batch_bad_input COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:autopose_pose>
+    -DDIR=${CMAKE_BINARY_DIR}/test_scratch/pose_batch_bad_input -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_batch_input.cmake)
+  set_tests_properties(test_pose_batch_bad_input PROPERTIES TIMEOUT 120)
+endif()

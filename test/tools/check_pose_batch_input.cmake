@@ -1,0 +1,48 @@
+# autopose_pose's batch mode on bad input: refused before any work with a message naming the problem
+# (exit 1, no output), and a scan that cannot be read is reported as failed without stopping the batch.
+#   -DTOOL=autopose_pose -DDIR=<scratch folder>
+cmake_minimum_required(VERSION 3.19)  # string(JSON)
+file(REMOVE_RECURSE "${DIR}")
+file(MAKE_DIRECTORY "${DIR}/scans")
+file(WRITE "${DIR}/scans/a.pcd" "not a cloud\n")
+file(WRITE "${DIR}/scans/b.ply" "not a mesh either\n")
+# refused: <name> <regex of the message> <arguments...>
+function(refused name regex)
+  execute_process(COMMAND "${TOOL}" ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 1 OR NOT "${out}${err}" MATCHES "${regex}")
+    message(FATAL_ERROR "${name}: exit ${rc} (1 expected) and no message matching '${regex}':\n${out}\n${err}")
+  endif()
+  if(EXISTS "${DIR}/out")
+    message(FATAL_ERROR "${name}: the output folder was made before the refusal")
+  endif()
+endfunction()
+refused("a cloud first" "first file.*is the template" "${DIR}/scans/a.pcd" "${DIR}/scans/b.ply" -o "${DIR}/out")
+refused("template only" "expected \\[template\\|default\\] scans" default -o "${DIR}/out")
+refused("glob matching nothing" "q\\*\\.pcd.*no file matches" default "${DIR}/scans/q*.pcd" -o "${DIR}/out")
+refused("pattern matching nothing" "s_%04d\\.pcd.*no file" default "${DIR}/scans/s_%04d.pcd" -o "${DIR}/out")
+refused("missing scan" "gone\\.pcd.*no such file" default "${DIR}/scans/gone.pcd" -o "${DIR}/out")
+refused("a scan twice" "given twice" default "${DIR}/scans/*.pcd" "${DIR}/scans/a.pcd" -o "${DIR}/out")
+refused("bad shard" "-shard '3/2'" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -shard 3/2)
+refused("bad frames" "-frames '5:9'.*no frame" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -frames 5:9)
+refused("one-scan option" "-corr is for one scan" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -corr "${DIR}/c.txt")
+# -o beside the scans: b.ply's output would be b.ply itself
+execute_process(COMMAND "${TOOL}" default "${DIR}/scans/b.ply" -o "${DIR}/scans" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+file(READ "${DIR}/scans/b.ply" kept)
+if(NOT rc EQUAL 1 OR NOT kept STREQUAL "not a mesh either\n")
+  message(FATAL_ERROR "an output over its input: exit ${rc}, input now '${kept}':\n${out}\n${err}")
+endif()
+# An unreadable scan: a 'failed' line with the reader's message, exit 1, no output for it.
+execute_process(COMMAND "${TOOL}" default "${DIR}/scans/a.pcd" -o "${DIR}/out" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+file(STRINGS "${DIR}/out/report.jsonl" lines)
+list(LENGTH lines n)
+if(NOT rc EQUAL 1 OR NOT n EQUAL 1 OR EXISTS "${DIR}/out/a.ply")
+  message(FATAL_ERROR "unreadable scan: exit ${rc} (1 expected), ${n} report lines (1 expected):\n${out}\n${err}")
+endif()
+string(JSON status GET "${lines}" status)
+string(JSON warning GET "${lines}" warnings 0)
+if(NOT status STREQUAL "failed" OR NOT warning MATCHES "a\\.pcd")
+  message(FATAL_ERROR "unreadable scan reported as '${status}' with '${warning}' (failed, naming a.pcd, expected)")
+endif()
+message("batch input checks passed; the unreadable scan: ${warning}")
