@@ -101,6 +101,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   }
   const std::vector<std::string> positional = autopose::positionalArguments (argc, argv, command_line);
   const bool batch = find_argument (argc, argv, "-o") >= 0;
+  if (const std::string lone = autopose::tools::batchOptionWithoutOutdir (argc, argv); !lone.empty ())
+    return print_error ("%s is for a batch: give the output folder with -o (see -h).\n", lone.c_str ()), false;
   if (batch && !autopose::tools::parseBatchArguments (argc, argv, positional, a))
     return false;
   if (!batch && (positional.size () < 2 || positional.size () > 3))

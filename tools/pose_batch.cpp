@@ -119,6 +119,17 @@ batchSwitches ()
   return {"-redo"};
 }
 
+std::string
+batchOptionWithoutOutdir (int argc, char** argv)
+{
+  if (find_argument (argc, argv, "-o") >= 0)
+    return std::string ();
+  for (const std::string& option : {"-report", "-frames", "-shard", "-redo"})
+    if (find_argument (argc, argv, option.c_str ()) >= 0)
+      return option;
+  return std::string ();
+}
+
 bool
 parseBatchArguments (int argc, char** argv, const std::vector<std::string>& positional, ToolArguments& a)
 {

@@ -22,6 +22,10 @@ batchOptionsWithValue ();
 std::vector<std::string>
 batchSwitches ();
 
+/** The first batch-only option given without -o ("" when none), e.g. "-shard". */
+std::string
+batchOptionWithoutOutdir (int argc, char** argv);
+
 /** Reads the batch mode's command line into a (positional: the template, then the scans): expands
   * the scans, selects -frames and -shard, names the outputs, makes the output folder and checks
   * every output before any work. false (message printed) when it is wrong.

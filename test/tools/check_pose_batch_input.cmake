@@ -25,6 +25,7 @@ refused("a scan twice" "given twice" default "${DIR}/scans/*.pcd" "${DIR}/scans/
 refused("bad shard" "-shard '3/2'" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -shard 3/2)
 refused("bad frames" "-frames '5:9'.*no frame" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -frames 5:9)
 refused("one-scan option" "-corr is for one scan" default "${DIR}/scans/a.pcd" -o "${DIR}/out" -corr "${DIR}/c.txt")
+refused("-shard without -o" "-shard is for a batch" default "${DIR}/scans/a.pcd" "${DIR}/out.ply" -shard 1/2)
 # -o beside the scans: b.ply's output would be b.ply itself
 execute_process(COMMAND "${TOOL}" default "${DIR}/scans/b.ply" -o "${DIR}/scans" RESULT_VARIABLE rc OUTPUT_VARIABLE out
                 ERROR_VARIABLE err)
