@@ -40,8 +40,7 @@ poseBatchScan (const ToolArguments& a, const TemplateBundle& bundle, const std::
   options.on_iteration = nullptr;  // the batch's progress line is the one shown
   const reg::PoseResult r = reg::poseTemplate (bundle, *scan, options);
   const ReportLengths length (a.unit_name, r.posed_height);
-  item.confidence = r.pose_confidence;
-  item.warnings = r.warnings;
+  item.warnings = r.warnings;  // the pipeline's, e.g. an uncertain pose or an unplaced limb kept
   item.number_fields = {{"scan_points", static_cast<double> (r.scan_points_given)},
                         {"supported_fraction", r.supported_fraction}};
   if (r.status != reg::PoseStatus::posed) {
@@ -58,8 +57,7 @@ poseBatchScan (const ToolArguments& a, const TemplateBundle& bundle, const std::
   }
   if (!length.known)
     item.warnings.push_back ("the scan's unit is unknown: fit_mm is null, fit_scan_units in its own units (-unit to say)");
-  if (r.uncertain)
-    item.warnings.push_back ("uncertain pose: a competing left/right reading explains the scan almost as well");
+  item.confidence = r.pose_confidence;  // of a posed scan only: a refused one may never have been verified
   writeFilesAtomically ({{out, [&] (const std::string& temp) { return reg::savePosedTemplatePLY (temp, r), true; }}});
   item.output = out;
   item.status = r.uncertain ? "uncertain" : "posed";
