@@ -122,8 +122,8 @@ batchOptionWithoutOutdir (int argc, char** argv)
 {
   if (find_argument (argc, argv, "-o") >= 0)
     return std::string ();
-  for (const std::string& option : {"-report", "-frames", "-shard", "-redo"})
-    if (find_argument (argc, argv, option.c_str ()) >= 0)
+  for (const char* option : {"-report", "-frames", "-shard", "-redo"})
+    if (find_argument (argc, argv, option) >= 0)
       return option;
   return std::string ();
 }
