@@ -42,3 +42,6 @@ autopose_add_tool(benchmark_solver SOURCES autopose_benchmark_solver.cpp
 target_compile_definitions(autopose_benchmark_solver PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 autopose_add_tool(benchmark_verification SOURCES autopose_benchmark_verification.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
+# -- sequences (issue 24): tracking a captured motion --
+autopose_add_tool(pose_sequence SOURCES autopose_pose_sequence.cpp autopose_pose_sequence_tracking.cpp
+  DEPS autopose_tool_batch autopose_registration autopose_surface autopose_common)

@@ -1,0 +1,23 @@
+# autopose_pose_sequence's bad input: each a message naming what is wrong, exit 1, nothing posed.
+# -DTOOL -DDIR=<scratch folder>
+file(REMOVE_RECURSE "${DIR}")
+file(MAKE_DIRECTORY "${DIR}")
+file(WRITE "${DIR}/a.pcd" "not a cloud\n")
+file(WRITE "${DIR}/b.pcd" "not a cloud\n")
+function(expect_refusal regex)
+  execute_process(COMMAND "${TOOL}" ${ARGN} WORKING_DIRECTORY "${DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 1 OR NOT "${out}${err}" MATCHES "${regex}")
+    message(FATAL_ERROR "${ARGN}: expected exit 1 and '${regex}', got ${rc}:\n${out}\n${err}")
+  endif()
+endfunction()
+expect_refusal("-o outdir is required" "a.pcd")
+expect_refusal("nothing_%d.pcd" "nothing_%d.pcd" -o out)
+expect_refusal("-shard" "a.pcd" -o out -shard 3/2)
+expect_refusal("-reinit_every" "a.pcd" -o out -reinit_every -1)
+expect_refusal("-reinit_evry.*-reinit_every" "a.pcd" -o out -reinit_evry 3)
+# Two file arguments: the first is the template, and a.pcd is no template mesh.
+expect_refusal("a.pcd" "a.pcd" "b.pcd" -o out)
+if(EXISTS "${DIR}/out/report.jsonl")
+  message(FATAL_ERROR "a refused command line wrote a report")
+endif()
+message("6 bad command lines refused with their message")

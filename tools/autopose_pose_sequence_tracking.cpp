@@ -1,0 +1,142 @@
+// The lost-tracking test and the per-frame tracking state of autopose_pose_sequence.
+#include "autopose_pose_sequence_tracking.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace autopose {
+namespace tools {
+
+namespace {
+
+std::string
+percent (double share)
+{
+  char text[32];
+  std::snprintf (text, sizeof (text), "%.1f %%", 100.0 * share);
+  return text;
+}
+
+double
+median (std::vector<double> values)
+{
+  std::nth_element (values.begin (), values.begin () + values.size () / 2, values.end ());
+  return values[values.size () / 2];
+}
+
+} // namespace
+
+double
+uncoveredShare (const registration::PoseResult& result)
+{
+  if (result.status != registration::PoseStatus::posed || result.scan_to_mesh.size () == 0)
+    return std::numeric_limits<double>::quiet_NaN ();
+  return (result.scan_to_mesh.array () > result.support_distance).cast<double> ().mean ();
+}
+
+std::string
+lostTrackingReason (const registration::PoseResult& tracked, const TrackingReference& reference, const LostTrackingRules& rules)
+{
+  if (tracked.status != registration::PoseStatus::posed)
+    return "the tracked pose was refused (" + tracked.reason + ")";
+  const double uncovered = uncoveredShare (tracked);
+  if (std::isfinite (reference.uncovered) && uncovered > reference.uncovered + rules.max_uncovered_rise)
+    return percent (uncovered) + " of the scan unexplained by the tracked pose (" + percent (reference.uncovered) +
+           " when the pipeline last posed a frame)";
+  if (reference.elastic.size () >= 3)
+  {
+    const double typical = median (reference.elastic);
+    if (typical > 0.0 && tracked.flow.elastic_energy > rules.max_elastic_jump * typical)
+    {
+      char text[160];
+      std::snprintf (text, sizeof (text), "the elastic energy jumped to %.1f x that of the last tracked frames",
+                     tracked.flow.elastic_energy / typical);
+      return text;
+    }
+  }
+  return std::string ();
+}
+
+void
+updateReference (const registration::PoseResult& kept, bool by_pipeline, const LostTrackingRules& rules,
+                 TrackingReference& reference)
+{
+  if (by_pipeline)
+  {
+    reference.uncovered = uncoveredShare (kept);
+    reference.elastic.clear ();
+    reference.frames_since_pipeline = 0;
+    return;
+  }
+  reference.elastic.push_back (kept.flow.elastic_energy);
+  if (static_cast<int> (reference.elastic.size ()) > std::max (1, rules.elastic_frames))
+    reference.elastic.erase (reference.elastic.begin ());
+  ++reference.frames_since_pipeline;
+}
+
+std::string
+trackingStateText (const TrackingState& state)
+{
+  std::ostringstream out;
+  out.precision (17);
+  out << "autopose_pose_sequence tracking state 1\n";
+  out << "uncovered " << state.reference.uncovered << "\n";
+  out << "frames_since_pipeline " << state.reference.frames_since_pipeline << "\n";
+  out << "elastic " << state.reference.elastic.size ();
+  for (const double e : state.reference.elastic)
+    out << " " << e;
+  out << "\npre_alignment";
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      out << " " << state.warm.pre_alignment (r, c);
+  out << "\nvertices " << state.warm.control_volume.rows () << "\n";
+  for (Eigen::Index v = 0; v < state.warm.control_volume.rows (); ++v)
+    out << state.warm.control_volume (v, 0) << " " << state.warm.control_volume (v, 1) << " " << state.warm.control_volume (v, 2)
+        << "\n";
+  return out.str ();
+}
+
+bool
+parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingState& state, std::string& why)
+{
+  std::istringstream in (text);
+  std::string line, word;
+  std::getline (in, line);
+  if (line != "autopose_pose_sequence tracking state 1")
+    return why = "not a tracking state (first line '" + line + "')", false;
+  std::string uncovered;  // "nan" is not read by operator>>
+  std::size_t elastic = 0;
+  in >> word >> uncovered;
+  state.reference.uncovered = word == "uncovered" ? std::strtod (uncovered.c_str (), nullptr) : 0.0;
+  if (word != "uncovered" || !(in >> word >> state.reference.frames_since_pipeline) || word != "frames_since_pipeline" ||
+      !(in >> word >> elastic) || word != "elastic" || elastic > 1000)
+    return why = "its header is damaged", false;
+  state.reference.elastic.assign (elastic, 0.0);
+  for (double& e : state.reference.elastic)
+    if (!(in >> e))
+      return why = "its elastic energies are damaged", false;
+  if (!(in >> word) || word != "pre_alignment")
+    return why = "its pre_alignment is missing", false;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (!(in >> state.warm.pre_alignment (r, c)))
+        return why = "its pre_alignment is damaged", false;
+  Eigen::Index n = 0;
+  if (!(in >> word >> n) || word != "vertices" || n != vertices)
+    return why = "it holds " + std::to_string (n) + " control vertices, the template's control volume has " +
+                 std::to_string (vertices) + " (another template?)",
+           false;
+  state.warm.control_volume.resize (n, 3);
+  for (Eigen::Index v = 0; v < n; ++v)
+    for (int c = 0; c < 3; ++c)
+      if (!(in >> state.warm.control_volume (v, c)))
+        return why = "its control vertices are cut short", false;
+  if (!state.warm.control_volume.allFinite () || !state.warm.pre_alignment.allFinite ())
+    return why = "it holds non-finite values", false;
+  return true;
+}
+
+} // namespace tools
+} // namespace autopose
