@@ -139,84 +139,6 @@ parseArguments (int argc, char** argv, Arguments& a)
   return true;
 }
 
-/** One frame's outcome: the kept result and how it was reached. */
-struct FrameOutcome
-{
-  reg::PoseResult result;
-  bool by_pipeline = false;         ///< the whole pipeline's pose was kept
-  std::string why;                  ///< why the pipeline ran / what happened, for the report
-  std::vector<std::string> notes;   ///< warnings of the tracking itself
-};
-
-/** Two poses of one frame agree when their mean vertex distance is within this fraction of the
-  * height: 1.75 %, the issue's 30 mm failure line on a 1.7 m body. */
-constexpr double kAgreementFraction = 0.0175;
-
-/** Mean distance between two poses of the template (vertex i to vertex i). */
-double
-meanVertexDistance (const autopose::TriangleMesh& a, const autopose::TriangleMesh& b)
-{
-  return (a.vertices - b.vertices).rowwise ().norm ().mean ();
-}
-
-/** Tracking from state when there is one, the lost test, the pipeline where needed (doc/sequence.md). */
-FrameOutcome
-poseFrame (const autopose::TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const reg::PoseOptions& options,
-           int reinit_every, const std::optional<tools::TrackingState>& state, const std::string& no_state_why)
-{
-  const tools::LostTrackingRules rules;
-  FrameOutcome out;
-  if (!state)
-  {
-    out.result = reg::poseTemplate (bundle, scan, options);
-    out.by_pipeline = true;
-    out.why = no_state_why;
-    return out;
-  }
-  reg::PoseOptions tracking = options;
-  tracking.warm_start = state->warm;
-  tracking.flow.plastic_rounds = 0;  // as reg::trackingOptions: the warm start is itself a plastic round
-  reg::PoseResult tracked = reg::poseTemplate (bundle, scan, tracking);
-  const std::string lost = tools::lostTrackingReason (tracked, state->reference, rules);
-  const bool check = reinit_every > 0 && state->reference.frames_since_pipeline + 1 >= reinit_every;
-  if (lost.empty () && !check)
-  {
-    out.result = std::move (tracked);
-    return out;
-  }
-  reg::PoseResult full = reg::poseTemplate (bundle, scan, options);
-  if (lost.empty () && full.status != reg::PoseStatus::posed)
-  {
-    out.notes.push_back ("the pipeline refused this frame (" + full.reason + "); posed by tracking");
-    out.result = std::move (tracked);
-    return out;
-  }
-  if (lost.empty ())
-  {
-    // The check: the two poses agree (within the failure line, 30 mm of a 1.7 m body) and the
-    // pipeline's refreshes the reference; when they disagree, the pipeline's is kept only when it
-    // explains clearly more of the scan (the lost test's margin), else the continuity of the
-    // tracking (which limb is which) is the better evidence.
-    const double distance = meanVertexDistance (full.posed, tracked.posed);
-    const double u_full = tools::uncoveredShare (full), u_tracked = tools::uncoveredShare (tracked);
-    if (distance > kAgreementFraction * tracked.posed_height && !(u_full < u_tracked - rules.max_uncovered_rise))
-    {
-      char text[240];
-      std::snprintf (text, sizeof (text),
-                     "check: the pipeline's pose is %.1f %% of the height from the tracked one and leaves %.1f %% of the scan "
-                     "unexplained (tracked: %.1f %%): tracking kept",
-                     100.0 * distance / tracked.posed_height, 100.0 * u_full, 100.0 * u_tracked);
-      out.notes.push_back (text);
-      out.result = std::move (tracked);
-      return out;
-    }
-  }
-  out.result = std::move (full);
-  out.by_pipeline = true;
-  out.why = lost.empty () ? "check every " + std::to_string (reinit_every) + " frames" : "tracking lost: " + lost;
-  return out;
-}
-
 std::string
 readFile (const std::string& path)
 {
@@ -273,13 +195,13 @@ runSequence (const Arguments& a, const autopose::TemplateBundle& bundle)
     }
     done_state.clear ();
     const auto start = std::chrono::steady_clock::now ();
-    FrameOutcome out;
+    tools::FrameOutcome out;
     try
     {
       const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = autopose::loadCloud (a.frames[i]);
       reg::PoseOptions options = a.options;
       options.scan_name = a.frames[i];  // named in refusals
-      out = poseFrame (bundle, *scan, options, a.reinit_every, a.independent ? std::nullopt : state,
+      out = tools::poseFrame (bundle, *scan, options, a.reinit_every, a.independent ? std::nullopt : state,
                        a.independent ? "-independent" : no_state_why);
     }
     catch (const pcl::PCLException& e)
@@ -311,10 +233,7 @@ runSequence (const Arguments& a, const autopose::TemplateBundle& bundle)
       item.number_fields.emplace_back ("iterations", r.flow.iterations[0] + r.flow.iterations[1]);
       if (out.by_pipeline)
         item.confidence = r.pose_confidence;
-      tools::TrackingState next;
-      next.warm = r.warmStart ();
-      next.reference = state ? state->reference : tools::TrackingReference ();
-      tools::updateReference (r, out.by_pipeline, tools::LostTrackingRules (), next.reference);
+      tools::TrackingState next = tools::nextTrackingState (out, state);
       if (kept)
       {
         const std::string text = tools::trackingStateText (next);

@@ -138,5 +138,88 @@ parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingStat
   return true;
 }
 
+namespace {
+
+/** Mean distance between two poses of the template (vertex i to vertex i). */
+double
+meanVertexDistance (const TriangleMesh& a, const TriangleMesh& b)
+{
+  return (a.vertices - b.vertices).rowwise ().norm ().mean ();
+}
+
+} // namespace
+
+FrameOutcome
+poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const registration::PoseOptions& options,
+           int reinit_every, const std::optional<TrackingState>& state, const std::string& no_state_why,
+           const PipelinePosing& pipeline)
+{
+  const LostTrackingRules rules;
+  FrameOutcome out;
+  const auto posePipeline = [&] () {
+    out.pipeline_ran = true;
+    return pipeline ? pipeline (options) : registration::poseTemplate (bundle, scan, options);
+  };
+  if (!state)
+  {
+    out.result = posePipeline ();
+    out.by_pipeline = true;
+    out.why = no_state_why;
+    return out;
+  }
+  registration::PoseOptions tracking = options;
+  tracking.warm_start = state->warm;
+  tracking.flow.plastic_rounds = 0;  // as registration::trackingOptions: the warm start is itself a plastic round
+  registration::PoseResult tracked = registration::poseTemplate (bundle, scan, tracking);
+  const std::string lost = lostTrackingReason (tracked, state->reference, rules);
+  const bool check = reinit_every > 0 && state->reference.frames_since_pipeline + 1 >= reinit_every;
+  if (lost.empty () && !check)
+  {
+    out.result = std::move (tracked);
+    return out;
+  }
+  registration::PoseResult full = posePipeline ();
+  if (lost.empty () && full.status != registration::PoseStatus::posed)
+  {
+    out.notes.push_back ("the pipeline refused this frame (" + full.reason + "); posed by tracking");
+    out.result = std::move (tracked);
+    return out;
+  }
+  if (lost.empty ())
+  {
+    // The check: the two poses agree (within the failure line, 30 mm of a 1.7 m body) and the
+    // pipeline's refreshes the reference; when they disagree, the pipeline's is kept only when it
+    // explains clearly more of the scan (the lost test's margin), else the continuity of the
+    // tracking (which limb is which) is the better evidence.
+    const double distance = meanVertexDistance (full.posed, tracked.posed);
+    const double u_full = uncoveredShare (full), u_tracked = uncoveredShare (tracked);
+    if (distance > kAgreementFraction * tracked.posed_height && !(u_full < u_tracked - rules.max_uncovered_rise))
+    {
+      char text[240];
+      std::snprintf (text, sizeof (text),
+                     "check: the pipeline's pose is %.1f %% of the height from the tracked one and leaves %.1f %% of the scan "
+                     "unexplained (tracked: %.1f %%): tracking kept",
+                     100.0 * distance / tracked.posed_height, 100.0 * u_full, 100.0 * u_tracked);
+      out.notes.push_back (text);
+      out.result = std::move (tracked);
+      return out;
+    }
+  }
+  out.result = std::move (full);
+  out.by_pipeline = true;
+  out.why = lost.empty () ? "check every " + std::to_string (reinit_every) + " frames" : "tracking lost: " + lost;
+  return out;
+}
+
+TrackingState
+nextTrackingState (const FrameOutcome& outcome, const std::optional<TrackingState>& previous)
+{
+  TrackingState next;
+  next.warm = outcome.result.warmStart ();
+  next.reference = previous ? previous->reference : TrackingReference ();
+  updateReference (outcome.result, outcome.by_pipeline, LostTrackingRules (), next.reference);
+  return next;
+}
+
 } // namespace tools
 } // namespace autopose

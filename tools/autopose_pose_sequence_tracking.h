@@ -4,7 +4,9 @@
 // continues the tracking where an interrupted run stopped). doc/sequence.md explains the test.
 #include <autopose/registration/posing_pipeline.h>
 
+#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,37 @@ trackingStateText (const TrackingState& state);
   * \return false (why says what is wrong) when the text is not such a state */
 bool
 parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingState& state, std::string& why);
+
+/** \brief One frame's outcome: the kept result and how it was reached. */
+struct FrameOutcome
+{
+  registration::PoseResult result;
+  bool by_pipeline = false;         ///< the whole pipeline's pose was kept
+  bool pipeline_ran = false;        ///< the whole pipeline was called on this frame
+  std::string why;                  ///< why the pipeline's pose was kept, for the report
+  std::vector<std::string> notes;   ///< warnings of the tracking itself
+};
+
+/** \brief The whole pipeline on a frame (poseTemplate with the options; a benchmark may pass a cached result). */
+using PipelinePosing = std::function<registration::PoseResult (const registration::PoseOptions&)>;
+
+/** \brief Two poses of one frame agree when their mean vertex distance is within this fraction
+  * of the height: 1.75 %, the issue's 30 mm failure line on a 1.7 m body. */
+constexpr double kAgreementFraction = 0.0175;
+
+/** \brief Poses one frame (doc/sequence.md): without a state by the pipeline (the reason is
+  * no_state_why); with one by tracking from it, the pipeline too when tracking is judged lost or
+  * when reinit_every frames (> 0) have passed since the pipeline last posed one. A check's pipeline
+  * pose is kept unless it disagrees with the tracked one (kAgreementFraction) without explaining
+  * clearly more of the scan; a frame the pipeline refuses while tracking holds is tracked, with a note. */
+FrameOutcome
+poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const registration::PoseOptions& options,
+           int reinit_every, const std::optional<TrackingState>& state, const std::string& no_state_why,
+           const PipelinePosing& pipeline = PipelinePosing ());
+
+/** \brief The state a kept frame leaves for the next one (its warm start, the reference updated). */
+TrackingState
+nextTrackingState (const FrameOutcome& outcome, const std::optional<TrackingState>& previous);
 
 } // namespace tools
 } // namespace autopose
