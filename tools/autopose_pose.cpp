@@ -1,16 +1,9 @@
 // autopose_pose: poses a template mesh to a scan of a person (the whole method of the paper, the
-// library's poseTemplate): parses, calls, reports.
+// library's poseTemplate): parses, calls, reports; with -o, a batch of scans (pose_batch.h).
 #include <autopose/common/tool_main.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/command_line.h>
-#include <autopose/common/default_template.h>
-#include <autopose/common/mesh_io.h>
-#include <autopose/common/mesh_validation.h>
-#include <autopose/common/text_io.h>
-#include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
-#include <autopose/registration/template_check.h>
-#include <autopose/surface/template_bundle.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -18,17 +11,22 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "display_check.h"
+#include "pose_batch.h"
+#include "pose_tool_arguments.h"
+#include "pose_tool_figures.h"
+#include "pose_tool_outputs.h"
+#include "pose_tool_template.h"
 #include "pose_tool_view.h"
 #include "troubleshooting.h"
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <string>
 
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 namespace reg = autopose::registration;
+using autopose::tools::ToolArguments;
 
 namespace {
 
@@ -36,7 +34,8 @@ void
 printHelp (const char* name)
 {
   const reg::PoseOptions d;
-  print_error ("Syntax is: %s [template] scan out.ply <options>\n", name);
+  print_error ("Syntax is: %s [template] scan out.ply <options>\n       %s [template|default] scans... -o outdir <options>\n",
+               name, name);
   print_info (
       "  Poses the template (a watertight mesh in its rest pose, Y up; default: the default template)\n"
       "  to the scan (.pcd .ply .obj .xyz, a cloud or a mesh) and writes the posed template to out.ply\n"
@@ -76,28 +75,24 @@ printHelp (const char* name)
       "     -vis             = show the control mesh evolving over the scan, then the result by distance\n"
       "     -screenshot f.png = render the result to f.png: coloured by distance to the scan, with the labelled\n"
       "                        extremities, and by vertex error beside it with -truth (needs a display: xvfb-run -a)\n"
-      "     -h               = this help\n",
+      "     -h               = this help\n%s",
       d.flow.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
-      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds);
+      d.acceptance.min_pose_confidence, d.flow.plastic_rounds, d.flow.cloud_neighbours, d.detail.rounds,
+      autopose::tools::batchHelpText ());
 }
-
-/** The command line: file paths, switches of the tool itself, and the library's options. */
-struct ToolArguments
-{
-  std::string template_path, scan_path, out_path;
-  std::string unit_name, truth_path, corr_path, control_path, screenshot, up = "y";
-  bool no_cache = false, vis = false;
-  reg::PoseOptions options;
-};
 
 /** Parses and checks the command line; false (message printed) when it is wrong. */
 bool
 parseArguments (int argc, char** argv, ToolArguments& a)
 {
-  static const autopose::CommandLineOptions command_line{
+  static autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-up", "-truth",
        "-corr", "-control", "-screenshot", "-solver"},
       {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain"}};
+  for (const std::string& option : autopose::tools::batchOptionsWithValue ())  // batch mode (pose_batch.h)
+    command_line.with_value.push_back (option);
+  for (const std::string& option : autopose::tools::batchSwitches ())
+    command_line.switches.push_back (option);
   const std::string bad_option = autopose::checkCommandLine (argc, argv, command_line);
   if (!bad_option.empty ())
   {
@@ -105,15 +100,21 @@ parseArguments (int argc, char** argv, ToolArguments& a)
     return false;
   }
   const std::vector<std::string> positional = autopose::positionalArguments (argc, argv, command_line);
-  if (positional.size () < 2 || positional.size () > 3)
+  const bool batch = find_argument (argc, argv, "-o") >= 0;
+  if (batch && !autopose::tools::parseBatchArguments (argc, argv, positional, a))
+    return false;
+  if (!batch && (positional.size () < 2 || positional.size () > 3))
   {
     printHelp (argv[0]);
     print_error ("Expected [template] scan out.ply, got %zu file arguments.\n", positional.size ());
     return false;
   }
-  a.template_path = positional.size () == 3 ? positional[0] : "default";
-  a.scan_path = positional[positional.size () - 2];
-  a.out_path = positional.back ();
+  if (!batch)
+  {
+    a.template_path = positional.size () == 3 ? positional[0] : "default";
+    a.scan_path = positional[positional.size () - 2];
+    a.out_path = positional.back ();
+  }
   reg::PoseOptions& o = a.options;
   double k = o.flow.alignment_stiffness, fixed_scale = 0.0;
   int n = o.extrema.num_correspondences, samples = o.template_samples, max_points = static_cast<int> (o.max_scan_points);
@@ -161,7 +162,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
                  k, n, samples, max_points, rounds, detail_rounds, anchor_points);
     return false;
   }
-  if (a.out_path.size () < 4 || a.out_path.substr (a.out_path.size () - 4) != ".ply")
+  if (!batch && (a.out_path.size () < 4 || a.out_path.substr (a.out_path.size () - 4) != ".ply"))
   {
     print_error ("The output %s must be a .ply file.\n", a.out_path.c_str ());
     return false;
@@ -204,35 +205,6 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   return true;
 }
 
-/** The posed template, and what -control and -corr ask for, each whole or not at all. */
-void
-writeOutputs (const ToolArguments& a, const reg::PoseResult& r, const autopose::TriangleMesh& mesh)
-{
-  // As a set: all whole, or none (writeFilesAtomically); the posed template with its per-vertex
-  // support (doc/verification.md).
-  std::vector<autopose::OutputWriter> outputs = {
-      {a.out_path, [&] (const std::string& temp) { return reg::savePosedTemplatePLY (temp, r), true; }}};
-  if (!a.control_path.empty ())
-    outputs.emplace_back (a.control_path, [&] (const std::string& temp) { return autopose::saveMeshPLY (temp, r.posed_control), true; });
-  std::ostringstream out;
-  if (!a.corr_path.empty ())
-  {
-    out << "# autopose_pose correspondences: <template vertex> <scan point>\n";
-    for (const auto& c : r.correspondences)
-      out << r.samples->nearestVertex (mesh, static_cast<std::size_t> (c.index_query)) << " " << c.index_match << "\n";
-    outputs.emplace_back (a.corr_path, [&] (const std::string& temp) { return autopose::saveTextFile (temp, out.str ()), true; });
-  }
-  autopose::writeFilesAtomically (outputs);
-}
-
-void
-printStage (const char* name, double ms)
-{
-  print_info ("  %-22s ", name);
-  print_value ("%8.0f", ms);
-  print_info (" ms\n");
-}
-
 } // namespace
 
 /** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
@@ -251,28 +223,16 @@ runTool (int argc, char** argv)
   {
     TicToc total, tt;
     total.tic ();
-    tt.tic ();
     print_highlight ("Loading ");
-    print_info ("%s and %s\n", a.template_path.c_str (), a.scan_path.c_str ());
-    autopose::TriangleMesh mesh =
-        a.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (a.template_path);
-    autopose::requireTemplateMesh (mesh, a.template_path);
-    // The rest-pose labelling's up axis (issue 21: Z-up templates); auto runs the extremity check.
-    a.options.extrema.template_up = autopose::registration::resolveTemplateUp (
-        a.up, a.up == "auto" ? autopose::registration::checkTemplateShape (mesh) : autopose::registration::TemplateShapeCheck ());
-    if (a.up == "auto")
-      print_info ("  -up auto: %s\n", autopose::registration::axisName (a.options.extrema.template_up).c_str ());
-    const Cloud::Ptr scan = autopose::loadCloud (a.scan_path);
-    const double load_ms = tt.toc ();
+    print_info ("%s and %s\n", a.template_path.c_str (), a.outdir.empty () ? a.scan_path.c_str () : "the batch's scans");
+    if (!a.outdir.empty ())
+      return autopose::tools::runPoseBatch (a, autopose::tools::loadPosingTemplate (a).bundle);  // pose_batch.h
     tt.tic ();
-    print_highlight ("Template bundle ");
-    autopose::TemplateBundleOptions bundle_options;
-    std::string status;
-    const std::string cache = a.no_cache ? std::string () : autopose::defaultTemplateBundleCachePath (mesh, bundle_options);
-    const autopose::TemplateBundle bundle = autopose::loadOrBuildTemplateBundle (mesh, cache, bundle_options, nullptr, &status);
-    print_info ("%s: %ld control vertices, %ld tets\n", status.c_str (), static_cast<long> (bundle.control_mesh.numVertices ()),
-                static_cast<long> (bundle.volume.numTetrahedra ()));
-    const double bundle_ms = tt.toc ();
+    const Cloud::Ptr scan = autopose::loadCloud (a.scan_path);
+    const double scan_ms = tt.toc ();
+    const autopose::tools::PosingTemplate t = autopose::tools::loadPosingTemplate (a);
+    const autopose::TemplateBundle& bundle = t.bundle;
+    const double load_ms = scan_ms + t.load_ms, bundle_ms = t.bundle_ms;
 
     print_highlight ("Posing ");
     print_info ("(%d template samples, %zu scan points) ...\n", a.options.template_samples, scan->size ());
@@ -297,41 +257,16 @@ runTool (int argc, char** argv)
       print_info ("  the scan's unit is unknown (posed height %g): lengths in its units (-unit m/cm/mm to say)\n",
                   r.posed_height);
     tt.tic ();
-    writeOutputs (a, r, mesh);
+    autopose::tools::writePoseOutputs (a, r, t.mesh);  // pose_tool_outputs.h
     const double write_ms = tt.toc ();
-    print_highlight ("Stage times\n");
-    printStage ("load", load_ms);
-    printStage ("template bundle", bundle_ms);
-    for (const reg::StageTime& s : r.stage_times)
-      printStage (s.name.c_str (), s.ms);
-    printStage ("write", write_ms);
-    printStage ("total", total.toc ());
-    const auto fit = reg::summarizeDistances (r.scan_to_mesh, length.within);
-    char within_text[48];
-    std::snprintf (within_text, sizeof (within_text), "%.1f %%", 100.0 * fit.fraction_within);
-    print_highlight ("Fit ");
-    print_info ("(scan -> posed template, %ld points)\n  mean %s, 95th percentile %s, %s %s, inverted tets %d\n",
-                static_cast<long> (r.scan.rows ()), length (fit.mean).c_str (), length (fit.p95).c_str (),
-                length.within_label.c_str (), within_text, r.flow.inverted_tetrahedra);
-    const Eigen::VectorXd truth_error = autopose::tools::vertexError (a.truth_path, r.posed);
-    std::string truth_text;
-    if (truth_error.size () > 0)
-    {
-      const auto v = reg::summarizeDistances (truth_error, length.within);
-      truth_text = "vertex error mean " + length (v.mean) + ", RMS " + length (v.rms) + ", 95th percentile " + length (v.p95);
-      print_highlight ("Vertex error ");
-      print_info ("against %s: mean %s, RMS %s, 95th percentile %s\n", a.truth_path.c_str (), length (v.mean).c_str (),
-                  length (v.rms).c_str (), length (v.p95).c_str ());
-    }
+    const autopose::tools::PoseFigureTexts texts =
+        autopose::tools::printPoseFigures (r, length, {load_ms, bundle_ms, write_ms, total.toc ()}, a.truth_path);
     print_highlight ("Wrote ");
     print_value ("%s\n", a.out_path.c_str ());
     if (a.vis || !a.screenshot.empty ())
       autopose::tools::showPosingResult (
           r, length.known ? length.unit.to_millimetres : 1700.0 / r.posed_height,  // unknown unit: mm of a 1.7 m body
-          truth_error, truth_text,
-          "scan -> mesh mean " + length (fit.mean) + ", 95th percentile " + length (fit.p95) + ", " + within_text + " " +
-              length.within_label,
-          a.screenshot, a.vis, viewer);
+          texts.truth_error, texts.truth_text, texts.fit_text, a.screenshot, a.vis, viewer);
     if (r.uncertain)
     {
       // Written, and said loudly, with its own exit code for scripts (-refuse_uncertain refuses instead).
