@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <cstdlib>
 #include <ctime>
 #include <sstream>
@@ -146,6 +147,7 @@ runSequence (const autopose::TemplateBundle& bundle, const reg::PoseOptions& opt
                 s.condition.c_str (), f.name.c_str (), ind.posed ? "posed" : "REFUSED", 1000 * ind.vertex_mean, ind.cpu_s,
                 trk.posed ? "" : "REFUSED ", out.by_pipeline ? "pipeline" : "tracked", 1000 * trk.vertex_mean, trk.cpu_s,
                 out.why.empty () ? "" : (" (" + out.why + ")").c_str ());
+    std::fflush (stdout);
     s.independent.push_back (std::move (ind));
     s.tracked.push_back (std::move (trk));
   }
@@ -295,30 +297,89 @@ runTool (int argc, char** argv)
     return print_error ("-o: %s\n", why.c_str ()), 1;
   const auto started = std::chrono::steady_clock::now ();
   const reg::PoseOptions options;  // autopose_pose's defaults
+  // The report is rewritten after every sequence, so that a run stopped early still leaves its tables.
   std::vector<Sequence> seqs;
+  const auto writeReport = [&] (bool complete) {
+    const double minutes = std::chrono::duration<double> (std::chrono::steady_clock::now () - started).count () / 60.0;
+    double load[3] = {0, 0, 0};
+    getloadavg (load, 3);
+
+    std::ostringstream md;
+    md << "# Sequence benchmark: tracking against independent posing\n\n"
+       << "Written by `autopose_benchmark_sequence` (tools/autopose_benchmark_sequence.cpp). Each sequence is posed twice in\n"
+       << "one run: **independent** (`poseTemplate` on every frame, autopose_pose's defaults) and **tracked**\n"
+       << "(autopose_pose_sequence's `poseFrame`: the first frame by the pipeline, then each frame from the previous one's\n"
+       << "cage, the pipeline again where tracking is judged lost or every " << reinit_every << " frames; doc/sequence.md).\n"
+       << "Simulated: the default template retargeted to the CMU clips of `assimp-testmodels`, frames " << start << ", "
+       << start + stride << ", ... (every " << stride << "th of 120 fps: 30 fps), " << frames
+       << " frames per clip and condition, 20,000 points per scan, a camera rig fixed for the sequence. **01_03.bvh and\n"
+       << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
+       << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
+       << "truth (scan->mesh only).\n\n"
+       << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 7 engineers. The full run:\n"
+       << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << frames << " -start " << start
+       << " -sequences " << sequences << " -conditions " << [&] { std::string c; for (const auto& x : condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
+       << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end"
+       << (complete ? "" : " (**stopped early: the sequences below only**)") << ".\n\n"
+       << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
+       << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
+       << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
+       << "frames of the mean (mm); refused / wrong (mean vertex error > 30 mm); jitter: mean vertex acceleration\n"
+       << "|x(t+1) - 2x(t) + x(t-1)| over three posed frames in a row (mm per frame^2), the truth's, and the mean of\n"
+       << "|acceleration - truth's| (the jitter the posing adds).\n\n"
+       << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / wrong | acceleration | truth's | |a - a_truth| |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
+      if (group.empty ())
+        return;
+      md << tableRow (label, summarize (group, false), false, truth) << tableRow (label, summarize (group, true), true, truth);
+    };
+    std::vector<const Sequence*> decided, held;
+    for (const Sequence& s : seqs)
+    {
+      rows (s.name + ", " + s.condition, {&s}, !s.frames.empty () && s.frames.front ().truth.rows () > 0);
+      if (s.name == "01_01.bvh")
+        decided.push_back (&s);
+      else if (s.name == "01_03.bvh")
+        held.push_back (&s);
+    }
+    rows ("**01_01 (decisions made here)**", decided, true);
+    rows ("**01_03 (held out)**", held, true);
+    md << "\nTargets (issue 24): tracked <= 0.3 s per frame; vertex error tracked <= independent; refused or wrong tracked\n"
+       << "<= 1/4 of independent; jitter lower. What is met is said in doc/sequence.md.\n";
+    autopose::saveTextFile (out_path, md.str ());
+    if (complete)
+      print_info ("%s", md.str ().c_str ());
+    print_info ("Wrote %s (%.1f min)%s\n", out_path.c_str (), minutes, complete ? "" : ", partial");
+  };
   {
     const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
     const autopose::TemplateBundle bundle =
         autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ()));
     const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
-    for (const std::string clip_name : {"01_01.bvh", "01_03.bvh"})
+    std::vector<std::unique_ptr<autopose::MotionClip>> clips;
+    std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
+    for (const std::string& clip_name : {std::string ("01_01.bvh"), std::string ("01_03.bvh")})
     {
-      if (!wanted (clip_name.substr (0, 5)))
-        continue;
-      const autopose::MotionClip clip = autopose::loadMotionClip (clips_dir + "/" + clip_name);
-      const autopose::MotionRetargeter motion (poseable, clip);
-      const int count = std::min (frames, (clip.numFrames () - start + stride - 1) / stride);
-      for (const std::string& c : condition_list)
+      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + clip_name)));
+      motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
+    }
+    for (const std::string& c : condition_list)  // every clip in the first condition first
+      for (std::size_t k = 0; k < clips.size (); ++k)
       {
+        const std::string clip_name = k == 0 ? "01_01.bvh" : "01_03.bvh";
+        if (!wanted (clip_name.substr (0, 5)))
+          continue;
+        const int count = std::min (frames, (clips[k]->numFrames () - start + stride - 1) / stride);
         Sequence s;
         s.name = clip_name;
         s.condition = c == "three" ? "three cameras, sigma 5 mm" : "one camera, sigma 5 mm";
-        s.held_out = clip_name == std::string ("01_03.bvh");
-        s.frames = simulateClip (poseable, motion, start, stride, count, c, 5.0);
+        s.held_out = k == 1;
+        s.frames = simulateClip (poseable, *motions[k], start, stride, count, c, 5.0);
         runSequence (bundle, options, reinit_every, s);
         seqs.push_back (std::move (s));
+        writeReport (false);
       }
-    }
   }
   const std::string ama = data_dir + "/ama_bouncing_partial";
   const bool have_ama = autopose::checkInputFile (data_dir + "/ama_bouncing/source.obj", "").empty ();
@@ -339,55 +400,7 @@ runTool (int argc, char** argv)
   }
   else if (wanted ("ama"))
     print_warn ("%s not found: ama_bouncing_partial skipped\n", ama.c_str ());
-  const double minutes = std::chrono::duration<double> (std::chrono::steady_clock::now () - started).count () / 60.0;
-  double load[3] = {0, 0, 0};
-  getloadavg (load, 3);
-
-  std::ostringstream md;
-  md << "# Sequence benchmark: tracking against independent posing\n\n"
-     << "Written by `autopose_benchmark_sequence` (tools/autopose_benchmark_sequence.cpp). Each sequence is posed twice in\n"
-     << "one run: **independent** (`poseTemplate` on every frame, autopose_pose's defaults) and **tracked**\n"
-     << "(autopose_pose_sequence's `poseFrame`: the first frame by the pipeline, then each frame from the previous one's\n"
-     << "cage, the pipeline again where tracking is judged lost or every " << reinit_every << " frames; doc/sequence.md).\n"
-     << "Simulated: the default template retargeted to the CMU clips of `assimp-testmodels`, frames " << start << ", "
-     << start + stride << ", ... (every " << stride << "th of 120 fps: 30 fps), " << frames
-     << " frames per clip and condition, 20,000 points per scan, a camera rig fixed for the sequence. **01_03.bvh and\n"
-     << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
-     << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
-     << "truth (scan->mesh only).\n\n"
-     << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 7 engineers. The full run:\n"
-     << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << frames << " -start " << start
-     << " -sequences " << sequences << " -conditions " << [&] { std::string c; for (const auto& x : condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
-     << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end.\n\n"
-     << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
-     << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
-     << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
-     << "frames of the mean (mm); refused / wrong (mean vertex error > 30 mm); jitter: mean vertex acceleration\n"
-     << "|x(t+1) - 2x(t) + x(t-1)| over three posed frames in a row (mm per frame^2), the truth's, and the mean of\n"
-     << "|acceleration - truth's| (the jitter the posing adds).\n\n"
-     << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / wrong | acceleration | truth's | |a - a_truth| |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
-    if (group.empty ())
-      return;
-    md << tableRow (label, summarize (group, false), false, truth) << tableRow (label, summarize (group, true), true, truth);
-  };
-  std::vector<const Sequence*> decided, held;
-  for (const Sequence& s : seqs)
-  {
-    rows (s.name + ", " + s.condition, {&s}, !s.frames.empty () && s.frames.front ().truth.rows () > 0);
-    if (s.name == "01_01.bvh")
-      decided.push_back (&s);
-    else if (s.name == "01_03.bvh")
-      held.push_back (&s);
-  }
-  rows ("**01_01 (decisions made here)**", decided, true);
-  rows ("**01_03 (held out)**", held, true);
-  md << "\nTargets (issue 24): tracked <= 0.3 s per frame; vertex error tracked <= independent; refused or wrong tracked\n"
-     << "<= 1/4 of independent; jitter lower. What is met is said in doc/sequence.md.\n";
-  autopose::saveTextFile (out_path, md.str ());
-  print_info ("%s", md.str ().c_str ());
-  print_info ("Wrote %s (%.1f min)\n", out_path.c_str (), minutes);
+  writeReport (true);
   return 0;
 }
 
