@@ -75,7 +75,7 @@ printHelp (const char* name)
       "     -unit m/cm/mm     = unit of the frames for the mm figures (default: guessed from the height)\n"
       "     -no_cache         = build the template bundle without reading or writing the cache\n"
       "     -h                = this help\n",
-      100.0 * rules.max_uncovered_rise, rules.max_elastic_jump, reg::PoseOptions ().flow.alignment_stiffness,
+      100.0 * rules.max_uncovered_rise, rules.max_elastic_jump, reg::PoseOptions ().flow.springs.alignment_stiffness,
       reg::PoseOptions ().max_scan_points);
 }
 
@@ -120,13 +120,13 @@ parseArguments (int argc, char** argv, Arguments& a)
     autopose::parseLengthUnit (a.unit_name);  // throws InputError naming -unit
   autopose::parseOption (argc, argv, "-reinit_every", a.reinit_every, 0, 1000000);
   autopose::parseOption (argc, argv, "-overlap", a.overlap, 0, 1000);
-  double k = a.options.flow.alignment_stiffness;
+  double k = a.options.flow.springs.alignment_stiffness;
   int max_points = static_cast<int> (a.options.max_scan_points);
   autopose::parseOption (argc, argv, "-k", k, 1e-3, 1e3);
   autopose::parseOption (argc, argv, "-max_points", max_points, 1000, 200000);
-  a.options.flow.alignment_stiffness = k;
+  a.options.flow.springs.alignment_stiffness = k;
   a.options.max_scan_points = static_cast<std::size_t> (max_points);
-  a.options.flow.estimate_scale = !find_switch (argc, argv, "-rigid");
+  a.options.flow.pre_alignment.estimate_scale = !find_switch (argc, argv, "-rigid");
   a.redo = find_switch (argc, argv, "-redo");
   a.no_cache = find_switch (argc, argv, "-no_cache");
   a.independent = find_switch (argc, argv, "-independent");
