@@ -2,6 +2,7 @@
 
 #include <autopose/common/exceptions.h>
 
+#include "moving_nearest_neighbour.h"
 #include "nearest_neighbour.h"
 
 #include <autopose/registration/extrema_noise.h>
@@ -251,7 +252,9 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   const int cloud_k =
       static_cast<int> (std::max<Eigen::Index> (1, std::min<Eigen::Index> (par.cloud_neighbours, d.target.rows ())));
   // kd-tree over the scan, built once.
-  detail::NearestNeighbour scan_tree, surface_tree;
+  // Both spring kinds' searches repeat only where the moved samples may have changed the answer.
+  detail::MovingQueriesNearest scan_tree;
+  detail::MovingSitesNearest surface_tree;
   scan_tree.build (scan, scan.rows ());
   std::vector<int> nn_index, mc_index;
   std::vector<float> nn_d2;
@@ -398,8 +401,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   bool roll_active = false, roll_searched = false;
   auto assignCloudToMesh = [&] () {
     samplePositions (x);
-    surface_tree.build (sample_pos, n_samples);
-    surface_tree.query (scan, np, nn_index, nn_d2);
+    surface_tree.query (scan, np, sample_pos, n_samples, nn_index, nn_d2);
     point_sum.setZero ();
     point_count.setZero ();
     point_sq.setZero ();
@@ -430,7 +432,7 @@ GradientFlowSolver::solve (GradientFlowResult& result)
       // The mean of the k nearest scan points: on a noisy scan the nearest one alone carries the
       // full noise into the spring's anchor; k points average it down by ~sqrt (k).
       const int k = cloud_k;
-      scan_tree.queryK (sample_pos, n_samples, k, mc_index, nn_d2);
+      scan_tree.queryK (scan, sample_pos, n_samples, k, mc_index);
       for (Eigen::Index r = 0; r < n_samples; ++r)
       {
         Eigen::RowVector3d q = Eigen::RowVector3d::Zero ();
