@@ -217,7 +217,8 @@ printHelp (const char* name)
               "rounds (default: the library's); -only: the cases whose name contains the text (no size sweep then).\n"
               "Newton's parameters for experiments: -newton_youngs E, -newton_cloud_pairs w, -newton_max_step s,\n"
               "-newton_initial 0|1 (GradientFlowParameters youngs_modulus, correspondence_weight_in_cloud_stage,\n"
-              "newton_max_step, newton_initial_alignment).\n",
+              "newton_max_step, newton_initial_alignment);\n"
+              "-solvers newton|explicit|both (default both: the table compares them).\n",
               name);
 }
 
@@ -231,7 +232,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial"}, {"-quick", "-h", "--help"}};
+  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial", "-solvers"}, {"-quick", "-h", "--help"}};
   const std::string bad = autopose::checkCommandLine (argc, argv, options);
   if (!bad.empty ())
   {
@@ -251,6 +252,14 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-newton_cloud_pairs", newton_overrides.cloud_pairs);
   parse_argument (argc, argv, "-newton_max_step", newton_overrides.max_step);
   parse_argument (argc, argv, "-newton_initial", newton_overrides.initial);
+  std::string solvers_text = "both";
+  parse_argument (argc, argv, "-solvers", solvers_text);
+  if (solvers_text != "both" && solvers_text != "newton" && solvers_text != "explicit")
+  {
+    print_error ("-solvers: '%s' is not newton, explicit or both\n", solvers_text.c_str ());
+    return 1;
+  }
+  const bool run_solver[2] = {solvers_text != "explicit", solvers_text != "newton"};
   const bool sweep = !quick && only.empty ();
   std::vector<std::size_t> sizes;
   {
@@ -307,6 +316,8 @@ main (int argc, char** argv)
       Run runs[2];
       for (int s = 0; s < 2; ++s)
       {
+        if (!run_solver[s])
+          continue;
         runs[s] = pose (bundle, scan, solvers[s], rounds);
         const Run& r = runs[s];
         print_info ("  %-8s %s CPU %.0f ms, whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
@@ -358,6 +369,8 @@ main (int argc, char** argv)
         const Scan scan = simulate (c);
         for (int s = 0; s < 2; ++s)
         {
+          if (!run_solver[s])
+            continue;
           const Run r = pose (bundle, scan, solvers[s], rounds);
           print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
           md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error) << " | "

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace autopose {
@@ -32,24 +33,28 @@ floatDistance2 (const Eigen::MatrixX3d& a, Eigen::Index i, const Eigen::MatrixX3
   * distances cannot keep a wrong answer (caller's unit; the posing's normalised frame: 1 = body size). */
 constexpr double kKeepSlack = 1e-6;
 
+/** Candidates kept per answer for the keep tests: with the 8 nearest sites, an answer stays valid
+  * until something moves by about the sites' spacing, not by the gap to the second nearest. */
+constexpr int kKeptCandidates = 8;
+
 /** Nearest moving site (e.g. a posed template sample) of every fixed point (e.g. a scan point).
-  * A full search stores each point's nearest site r and its second-nearest distance d2; while no
-  * site has moved by more than delta since, a point whose distance to r is at most d2 - delta still
-  * has r as its nearest (every other site is at least d2 - delta away), so only the other points
-  * are searched again. The answers are those of a full search. */
+  * A full search keeps each point's kKeptCandidates nearest sites and the distance D of the next
+  * one. While no site has moved by more than delta since, every other site is at least D - delta
+  * from the point; so when the nearest of the kept candidates, at the sites' current positions,
+  * lies within D - delta it is the nearest of all, and only the other points are searched again.
+  * The answers are those of a full search. */
 class MovingSitesNearest
 {
 public:
-  /** \brief Nearest site index and squared distance (float) for each of the first n_points rows of
-    * points (fixed between calls) among the first n_sites rows of sites. */
+  /** \brief Nearest site index and squared distance (float, as FLANN's) for each of the first
+    * n_points rows of points (fixed between calls) among the first n_sites rows of sites. */
   void
   query (const Eigen::MatrixX3d& points, Eigen::Index n_points, const Eigen::MatrixX3d& sites, Eigen::Index n_sites,
          std::vector<int>& index, std::vector<float>& d2)
   {
     index.resize (static_cast<std::size_t> (n_points));
     d2.resize (static_cast<std::size_t> (n_points));
-    const bool fresh = ref_sites_.rows () != n_sites || static_cast<Eigen::Index> (ref_index_.size ()) != n_points;
-    if (fresh || n_sites < 2)
+    if (ref_sites_.rows () != n_sites || static_cast<Eigen::Index> (bound_d2_.size ()) != n_points || n_sites <= kKeptCandidates)
     {
       fullSearch (points, n_points, sites, n_sites, index, d2);
       return;
@@ -61,18 +66,28 @@ public:
     redo_.clear ();
     for (Eigen::Index p = 0; p < n_points; ++p)
     {
-      const int r = ref_index_[static_cast<std::size_t> (p)];
-      const float dn2 = floatDistance2 (points, p, sites, r);
-      const double bound = std::sqrt (static_cast<double> (ref_second_d2_[static_cast<std::size_t> (p)])) - delta;
-      if (bound > 0.0 && std::sqrt (static_cast<double> (dn2)) <= bound)
+      const int* cand = &candidates_[static_cast<std::size_t> (kKeptCandidates * p)];
+      int best = cand[0];
+      float best_d2 = floatDistance2 (points, p, sites, cand[0]);
+      for (int j = 1; j < kKeptCandidates; ++j)
       {
-        index[static_cast<std::size_t> (p)] = r;
-        d2[static_cast<std::size_t> (p)] = dn2;
+        const float e = floatDistance2 (points, p, sites, cand[j]);
+        if (e < best_d2)
+        {
+          best_d2 = e;
+          best = cand[j];
+        }
+      }
+      const double bound = std::sqrt (static_cast<double> (bound_d2_[static_cast<std::size_t> (p)])) - delta;
+      if (bound > 0.0 && std::sqrt (static_cast<double> (best_d2)) <= bound)
+      {
+        index[static_cast<std::size_t> (p)] = best;
+        d2[static_cast<std::size_t> (p)] = best_d2;
       }
       else
         redo_.push_back (static_cast<int> (p));
     }
-    // Past a quarter of the points a full search (which also renews the reference) costs no more.
+    // Past a quarter of the points a full search (which also renews the candidates) costs no more.
     if (4 * static_cast<Eigen::Index> (redo_.size ()) > n_points)
     {
       fullSearch (points, n_points, sites, n_sites, index, d2);
@@ -92,43 +107,48 @@ public:
     }
   }
 
-  /** \brief Forget the reference: the next query searches in full. */
-  void
-  reset () { ref_sites_.resize (0, 3); ref_index_.clear (); }
-
 private:
   void
   fullSearch (const Eigen::MatrixX3d& points, Eigen::Index n_points, const Eigen::MatrixX3d& sites, Eigen::Index n_sites,
               std::vector<int>& index, std::vector<float>& d2)
   {
     tree_.build (sites, n_sites);
-    const int k = n_sites >= 2 ? 2 : 1;
-    tree_.queryK (points, n_points, k, two_index_, two_d2_);
-    ref_index_.resize (static_cast<std::size_t> (n_points));
-    ref_second_d2_.resize (static_cast<std::size_t> (n_points));
+    const int K = kKeptCandidates;
+    if (n_sites <= K)
+    {
+      tree_.query (points, n_points, index, d2);
+      ref_sites_.resize (0, 3);
+      return;
+    }
+    tree_.queryK (points, n_points, K + 1, all_index_, all_d2_);
+    candidates_.resize (static_cast<std::size_t> (K * n_points));
+    bound_d2_.resize (static_cast<std::size_t> (n_points));
     for (Eigen::Index p = 0; p < n_points; ++p)
     {
       const std::size_t i = static_cast<std::size_t> (p);
-      index[i] = ref_index_[i] = two_index_[k * i];
-      d2[i] = two_d2_[k * i];
-      ref_second_d2_[i] = k == 2 ? two_d2_[k * i + 1] : 0.0f;  // 0: never kept
+      for (int j = 0; j < K; ++j)
+        candidates_[K * i + j] = all_index_[(K + 1) * i + j];
+      bound_d2_[i] = all_d2_[(K + 1) * i + K];
+      index[i] = all_index_[(K + 1) * i];
+      d2[i] = all_d2_[(K + 1) * i];
     }
     ref_sites_ = sites.topRows (n_sites);
   }
 
   NearestNeighbour tree_;
   Eigen::MatrixX3d ref_sites_ = Eigen::MatrixX3d (0, 3);
-  std::vector<int> ref_index_, two_index_, redo_, redo_index_;
-  std::vector<float> ref_second_d2_, two_d2_, redo_d2_;
+  std::vector<int> candidates_, all_index_, redo_, redo_index_;
+  std::vector<float> bound_d2_, all_d2_, redo_d2_;
   Eigen::MatrixX3d redo_points_;
 };
 
 /** The k nearest fixed points (a kd-tree built once, e.g. over the scan) of every query point that
-  * moves a little between calls (e.g. the posed samples). A full search stores each query's k
-  * nearest and its (k+1)-th distance D at its reference position; a query that has moved by delta
-  * since, whose k stored points all lie within D - delta, has the same k nearest (every other point
-  * is at least D - delta away), so only the other queries are searched again. The sets are those of
-  * a full search; within a kept set the order is the reference's. */
+  * moves a little between calls (e.g. the posed samples). A full search keeps each query's
+  * k + kKeptCandidates nearest points and the distance D of the next one, at the query's position
+  * then. A query that has moved by delta since has every other point at least D - delta away; so
+  * when the k nearest of its kept candidates lie within D - delta they are its k nearest of all,
+  * and only the other queries are searched again. The answers (nearest first) are those of a full
+  * search. */
 class MovingQueriesNearest
 {
 public:
@@ -141,34 +161,39 @@ public:
     ref_queries_.resize (0, 3);
   }
 
-  /** \brief k nearest of points (row-major rows x k) for the first rows of queries; points must be
-    * the matrix given to build. */
+  /** \brief k nearest of points (row-major rows x k, nearest first) for the first rows of queries;
+    * points must be the matrix given to build. */
   void
   queryK (const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& queries, Eigen::Index rows, int k, std::vector<int>& index)
   {
-    const int kk = static_cast<int> (std::min<Eigen::Index> (k + 1, n_points_));
-    if (ref_queries_.rows () != rows || k_ != k || kk <= k)
+    const int K = static_cast<int> (std::min<Eigen::Index> (k + kKeptCandidates, n_points_ - 1));
+    if (ref_queries_.rows () != rows || k_ != k || K < k)
     {
-      fullSearch (queries, rows, k, kk, index);
+      fullSearch (queries, rows, k, index);
       return;
     }
+    index.resize (static_cast<std::size_t> (rows * k));
     redo_.clear ();
+    order_.resize (static_cast<std::size_t> (K_));
     for (Eigen::Index q = 0; q < rows; ++q)
     {
+      const int* cand = &candidates_[static_cast<std::size_t> (K_ * q)];
+      for (int j = 0; j < K_; ++j)
+        order_[static_cast<std::size_t> (j)] = {floatDistance2 (queries, q, points, cand[j]), cand[j]};
+      std::partial_sort (order_.begin (), order_.begin () + k, order_.end ());
       const double delta = (queries.row (q) - ref_queries_.row (q)).norm () + kKeepSlack;
-      const double bound = std::sqrt (static_cast<double> (ref_next_d2_[static_cast<std::size_t> (q)])) - delta;
-      bool keep = bound > 0.0;
-      for (int j = 0; j < k && keep; ++j)
-        keep = std::sqrt (static_cast<double> (floatDistance2 (queries, q, points, ref_index_[k * q + j]))) <= bound;
-      if (!keep)
+      const double bound = std::sqrt (static_cast<double> (bound_d2_[static_cast<std::size_t> (q)])) - delta;
+      if (bound > 0.0 && std::sqrt (static_cast<double> (order_[static_cast<std::size_t> (k - 1)].first)) <= bound)
+        for (int j = 0; j < k; ++j)
+          index[static_cast<std::size_t> (k * q + j)] = order_[static_cast<std::size_t> (j)].second;
+      else
         redo_.push_back (static_cast<int> (q));
     }
     if (4 * static_cast<Eigen::Index> (redo_.size ()) > rows)
     {
-      fullSearch (queries, rows, k, kk, index);
+      fullSearch (queries, rows, k, index);
       return;
     }
-    index = ref_index_;
     if (redo_.empty ())
       return;
     redo_queries_.resize (static_cast<Eigen::Index> (redo_.size ()), 3);
@@ -182,28 +207,40 @@ public:
 
 private:
   void
-  fullSearch (const Eigen::MatrixX3d& queries, Eigen::Index rows, int k, int kk, std::vector<int>& index)
+  fullSearch (const Eigen::MatrixX3d& queries, Eigen::Index rows, int k, std::vector<int>& index)
   {
-    tree_.queryK (queries, rows, kk, all_index_, all_d2_);
+    const int K = static_cast<int> (std::min<Eigen::Index> (k + kKeptCandidates, n_points_ - 1));
+    if (K < k)
+    {
+      tree_.queryK (queries, rows, k, index, all_d2_);
+      ref_queries_.resize (0, 3);
+      return;
+    }
+    tree_.queryK (queries, rows, K + 1, all_index_, all_d2_);
     index.resize (static_cast<std::size_t> (rows * k));
-    ref_index_.resize (static_cast<std::size_t> (rows * k));
-    ref_next_d2_.resize (static_cast<std::size_t> (rows));
+    candidates_.resize (static_cast<std::size_t> (rows * K));
+    bound_d2_.resize (static_cast<std::size_t> (rows));
     for (Eigen::Index q = 0; q < rows; ++q)
     {
+      const std::size_t i = static_cast<std::size_t> (q);
+      for (int j = 0; j < K; ++j)
+        candidates_[K * i + j] = all_index_[(K + 1) * i + j];
       for (int j = 0; j < k; ++j)
-        index[k * q + j] = ref_index_[k * q + j] = all_index_[kk * q + j];
-      ref_next_d2_[static_cast<std::size_t> (q)] = kk > k ? all_d2_[kk * q + k] : 0.0f;  // 0: never kept
+        index[k * i + j] = all_index_[(K + 1) * i + j];
+      bound_d2_[i] = all_d2_[(K + 1) * i + K];
     }
     ref_queries_ = queries.topRows (rows);
     k_ = k;
+    K_ = K;
   }
 
   NearestNeighbour tree_;
   Eigen::Index n_points_ = 0;
-  int k_ = 0;
+  int k_ = 0, K_ = 0;
   Eigen::MatrixX3d ref_queries_ = Eigen::MatrixX3d (0, 3);
-  std::vector<int> ref_index_, all_index_, redo_, redo_index_;
-  std::vector<float> ref_next_d2_, all_d2_, redo_d2_;
+  std::vector<int> candidates_, all_index_, redo_, redo_index_;
+  std::vector<float> bound_d2_, all_d2_, redo_d2_;
+  std::vector<std::pair<float, int>> order_;
   Eigen::MatrixX3d redo_queries_;
 };
 
