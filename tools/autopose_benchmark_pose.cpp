@@ -307,6 +307,21 @@ bool allow_two_missing = true;
   * a test can compare it with autopose_pose's output for the same input. */
 std::string posed_dir;
 
+/** -solver explicit|newton: the posing energy's minimiser of every posed case (default: the
+  * library's, GradientFlowParameters::solver, which is autopose_pose's). */
+std::string solver_name;
+
+/** The solver -solver names, or the library's default. */
+autopose::registration::PoseSolver
+poseSolver ()
+{
+  if (solver_name == "newton")
+    return autopose::registration::PoseSolver::Newton;
+  if (solver_name == "explicit")
+    return autopose::registration::PoseSolver::Explicit;
+  return autopose::registration::GradientFlowParameters ().solver;
+}
+
 /** The library's posing options for a case: its defaults, which are autopose_pose's; rigid for the
   * template's own body. */
 autopose::registration::PoseOptions
@@ -315,6 +330,7 @@ poseOptions (bool rigid)
   autopose::registration::PoseOptions options;
   options.extrema.allow_two_missing = allow_two_missing;
   options.flow.estimate_scale = !rigid;
+  options.flow.solver = poseSolver ();
   return options;
 }
 
@@ -332,6 +348,7 @@ setUpRegistration (Registration& reg, const std::shared_ptr<const autopose::Temp
   autopose::registration::GradientFlowParameters gp = reg.getParameters ();
   gp.estimate_scale = !rigid;
   gp.pre_alignment_scale = scale;
+  gp.solver = poseSolver ();
   reg.setParameters (gp);
 }
 
@@ -744,7 +761,8 @@ endToEnd (const std::string& name, const std::string& which, const std::string& 
     r.note = "cannot find this executable (/proc/self/exe)";
     return r;
   }
-  const std::string cmd = "'" + std::string (exe, n) + "' -e2e " + which + " -data '" + data + "' 2>/dev/null";
+  const std::string cmd = "'" + std::string (exe, n) + "' -e2e " + which + " -data '" + data + "'" +
+                          (solver_name.empty () ? std::string () : " -solver " + solver_name) + " 2>/dev/null";
   FILE* pipe = popen (cmd.c_str (), "r");
   if (!pipe)
   {
@@ -1273,7 +1291,7 @@ benchmarkMarkdown (const BenchmarkRun& b)
 void
 printHelp (const char* name)
 {
-  print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir]\n", name);
+  print_error ("Syntax is: %s [-data dir] [-out doc/benchmark_pose.md] [-quick] [-noise_only] [-only a,b] [-pictures dir] [-solver s]\n", name);
   print_info ("  Runs the posing pipeline on every case of the data folder (default: ");
   print_value ("%s", AUTOPOSE_DATA_DIR);
   print_info (")\n  and on the simulator's sets (generated in memory), measures the end-to-end time, and writes\n"
@@ -1288,6 +1306,7 @@ printHelp (const char* name)
               "                (run under xvfb-run -a), linked from the tables\n"
               "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
               "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
+              "  -solver explicit|newton = the posing energy's minimiser (default: the library's, as autopose_pose)\n"
               "  -no_two_missing = refuse the head and both feet with both hands missing\n"
               "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
               "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
@@ -1404,7 +1423,7 @@ runTool (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed", "-solver"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -1412,6 +1431,11 @@ runTool (int argc, char** argv)
   std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
   parse_argument (argc, argv, "-data", data);
   parse_argument (argc, argv, "-out", out);
+  if (parse_argument (argc, argv, "-solver", solver_name) >= 0 && solver_name != "explicit" && solver_name != "newton")
+  {
+    print_error ("-solver: '%s' is not a solver (explicit or newton).\n", solver_name.c_str ());
+    return 1;
+  }
   std::string e2e;
   if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
     return endToEndChild (e2e, data);
