@@ -2,6 +2,8 @@
 # -- posing --
 autopose_add_test(test_invertible_fem SOURCES test_invertible_fem.cpp DEPS autopose_registration TIMEOUT 60)
 autopose_add_test(test_newton_solver SOURCES test_newton_solver.cpp DEPS autopose_registration TIMEOUT 60)
+autopose_add_test(test_moving_nearest_neighbour SOURCES test_moving_nearest_neighbour.cpp DEPS autopose_registration TIMEOUT 60)
+target_include_directories(test_moving_nearest_neighbour PRIVATE ${CMAKE_SOURCE_DIR}/registration/src)  # a private header
 # -- template check (issue 21) --
 autopose_add_test(test_template_check SOURCES test_template_check.cpp DEPS autopose_registration autopose_common TIMEOUT 120)
 # -- correspondences --
