@@ -16,8 +16,7 @@ assignCloudToMesh (SolverState& s)
   CloudSprings& c = s.cloud;
   const Eigen::Index np = s.num_points, n = s.samples.count;
   s.samples.rows.apply (s.flow.x, c.sample_pos);
-  c.surface_tree.build (c.sample_pos, n);
-  c.surface_tree.query (s.scan, np, c.nn_index, c.nn_d2);
+  c.surface_tree.query (s.scan, np, c.sample_pos, n, c.nn_index, c.nn_d2);
   c.point_sum.setZero ();
   c.point_count.setZero ();
   c.point_sq.setZero ();
@@ -43,7 +42,7 @@ requeryAnchors (SolverState& s)
   CloudSprings& c = s.cloud;
   const int k = c.neighbours;
   const Eigen::Index n = s.samples.count;
-  c.scan_tree.queryK (c.sample_pos, n, k, c.mc_index, c.nn_d2);
+  c.scan_tree.queryK (s.scan, c.sample_pos, n, k, c.mc_index);
   for (Eigen::Index r = 0; r < n; ++r)
   {
     Eigen::RowVector3d q = Eigen::RowVector3d::Zero ();
