@@ -7,7 +7,9 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/default_template.h>
+#include <autopose/common/mesh_io.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/pose_verification.h>
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/simulation/motion_retargeting.h>
 #include <autopose/simulation/poseable_template.h>
@@ -19,6 +21,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -59,12 +62,22 @@ struct Case
   std::uint64_t seed = 1;
 };
 
+/** A posing's outcome. Uncertain: posed with poseTemplate's uncertainty warning (autopose_pose's
+  * exit 3), so not silent; split by whether the pose is right. Wrong: accepted wrong with confidence. */
 enum class Outcome
 {
   right,
+  uncertain_right,
+  uncertain_wrong,
   refused,
   wrong
 };
+
+bool
+isUncertain (Outcome o)
+{
+  return o == Outcome::uncertain_right || o == Outcome::uncertain_wrong;
+}
 
 struct Result
 {
@@ -73,6 +86,7 @@ struct Result
   std::string why;  ///< refusal message or the kind of wrong
   double vertex_mm = NAN;
   double ms = 0.0;
+  double confidence = NAN;  ///< the pose's confidence (PoseResult::pose_confidence)
 };
 
 autopose::ShapeVariation
@@ -187,23 +201,22 @@ trunkTurn (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& tr
   return Eigen::AngleAxisd (Eigen::Matrix3d (t.topLeftCorner<3, 3> ())).angle () * 180.0 / M_PI;
 }
 
-/** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
-  * outcome against the truth. */
-void
-pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<int>& dom,
-      const autopose::TemplateExtremities& tips, Result& r)
+std::string
+caseName (const Case& c)
 {
-  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud);
-  if (result.status != autopose::registration::PoseStatus::posed) {
-    r.outcome = Outcome::refused;
-    r.why = result.reason;
-    return;
-  }
-  const autopose::TriangleMesh& posed = result.posed;
-  r.vertex_mm = 1000.0 * (posed.vertices - s.truth.vertices).rowwise ().norm ().mean ();
+  return c.group + (c.frame >= 0 ? " frame " + std::to_string (c.frame) : "") + " shape " + std::to_string (c.shape) + " " +
+         c.condition->name;
+}
+
+/** A posed mesh against the truth: empty when right, else the kind of wrong. Right: vertex mean
+  * <= 30 mm, not turned round (trunk > 90 deg off), not mirrored (both tips of a pair nearer the
+  * other side's truth and off their own by > 5 % of the height: joined hands are right either way). */
+std::string
+judge (const autopose::TriangleMesh& posed, const Scan& s, const std::vector<int>& dom, const autopose::TemplateExtremities& tips,
+       double& vertex_mm)
+{
+  vertex_mm = 1000.0 * (posed.vertices - s.truth.vertices).rowwise ().norm ().mean ();
   const double turn = trunkTurn (posed, s.truth, dom);
-  // Mirrored: both tips of a pair nearer the other side's truth than their own, and off their
-  // own by more than 5 % of the height (joined hands are right either way).
   auto d = [&] (int a, int b) { return (posed.vertices.row (a) - s.truth.vertices.row (b)).norm (); };
   auto swapped = [&] (int left, int right) {
     return d (left, right) < d (left, left) && d (right, left) < d (right, right) &&
@@ -211,15 +224,74 @@ pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<i
   };
   const bool hands_swapped = swapped (tips.left_hand, tips.right_hand);
   const bool feet_swapped = swapped (tips.left_foot, tips.right_foot);
-  r.outcome = Outcome::wrong;
   if (turn > 90.0)
-    r.why = "turned round (" + std::to_string (static_cast<int> (turn)) + " deg)";
-  else if (hands_swapped || feet_swapped)
-    r.why = std::string ("mirrored: ") + (hands_swapped ? "hands " : "") + (feet_swapped ? "feet" : "");
-  else if (r.vertex_mm > 30.0)
-    r.why = "vertex mean > 30 mm";
+    return "turned round (" + std::to_string (static_cast<int> (turn)) + " deg)";
+  if (hands_swapped || feet_swapped)
+    return std::string ("mirrored: ") + (hands_swapped ? "hands " : "") + (feet_swapped ? "feet" : "");
+  if (vertex_mm > 30.0)
+    return "vertex mean > 30 mm";
+  return "";
+}
+
+/** File-name form of a case name. */
+std::string
+fileName (std::string name)
+{
+  for (char& ch : name)
+    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
+      ch = '_';
+  return name;
+}
+
+/** -dump: the scan, the truth and every posed reading's MVC image of one case, and a CSV row per
+  * reading with its verification evidence and its error against the truth (for the analysis of
+  * doc/benchmark_motion.md's wrong poses; files in the build folder, never in git). */
+void
+dumpReadings (const std::string& dir, const std::string& name, const Scan& s, const autopose::registration::PoseResult& result,
+              const std::vector<int>& dom, const autopose::TemplateExtremities& tips)
+{
+  namespace reg = autopose::registration;
+  const std::string base = dir + "/" + fileName (name);
+  autopose::saveCloudPCD (base + "_scan.pcd", *s.cloud);
+  autopose::saveMeshPLY (base + "_truth.ply", s.truth);
+  std::ofstream csv (dir + "/readings.csv", std::ios::app);
+  const Eigen::MatrixX3d scan = autopose::cloudToPoints (*s.cloud);
+  for (std::size_t h = 0; h < result.choice.outcomes.size (); ++h) {
+    const reg::HypothesisOutcome& o = result.choice.outcomes[h];
+    if (!o.posed)
+      continue;
+    autopose::saveMeshPLY (base + "_reading" + std::to_string (h) + ".ply", o.posed_template);
+    double vertex_mm = NAN;
+    const std::string why = judge (o.posed_template, s, dom, tips, vertex_mm);
+    const reg::PoseVerification v = reg::verifyPose (o.posed_template, scan, o.flow.elastic_energy);
+    csv << name << "," << h << "," << reg::hypothesisKindName (result.choice.hypotheses[h].kind) << ","
+        << result.choice.hypotheses[h].swap_mask << "," << (static_cast<int> (h) == result.choice.chosen) << "," << o.score << ","
+        << v.score << "," << v.elastic_energy << "," << v.scan_to_mesh << "," << v.scan_covered << "," << v.near_miss_fraction << ","
+        << v.supported_fraction << "," << v.normal_agreement << "," << vertex_mm << "," << (why.empty () ? "right" : why) << ","
+        << result.pose_confidence << "," << result.uncertain << "\n";
+  }
+}
+
+/** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
+  * outcome against the truth. */
+void
+pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<int>& dom,
+      const autopose::TemplateExtremities& tips, const std::string& dump_dir, Result& r)
+{
+  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud);
+  if (!dump_dir.empty ())
+    dumpReadings (dump_dir, caseName (r.c), s, result, dom, tips);
+  if (result.status != autopose::registration::PoseStatus::posed) {
+    r.outcome = Outcome::refused;
+    r.why = result.reason;
+    return;
+  }
+  r.confidence = result.pose_confidence;
+  r.why = judge (result.posed, s, dom, tips, r.vertex_mm);
+  if (result.uncertain)
+    r.outcome = r.why.empty () ? Outcome::uncertain_right : Outcome::uncertain_wrong;
   else
-    r.outcome = Outcome::right;
+    r.outcome = r.why.empty () ? Outcome::right : Outcome::wrong;
 }
 
 }  // namespace
@@ -243,6 +315,7 @@ printHelp (const char* name)
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
+  print_info ("     -dump dir           = also write every posed case's scan, truth and readings there, with readings.csv\n");
   print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
   print_info ("     -h                  = this help\n");
 }
@@ -312,16 +385,18 @@ std::string
 table (const std::vector<Result>& results, const std::vector<const Condition*>& conditions, bool posing)
 {
   std::ostringstream md;
-  md << "| class | condition | cases | right | refused | accepted wrong | " << (posing ? "median vertex mm | " : "")
-     << "median ms |\n|---|---|---|---|---|---|" << (posing ? "---|" : "") << "---|\n";
+  md << "| class | condition | cases | right | " << (posing ? "uncertain (of them wrong) | " : "") << "refused | accepted wrong | "
+     << (posing ? "median vertex mm | " : "") << "median ms |\n|---|---|---|---|---|---|" << (posing ? "---|---|" : "") << "---|\n";
   for (const auto& group : rowGroups (posing))
     for (const Condition* cond : conditions) {
-      int n = 0, right = 0, refused = 0, wrong = 0;
+      int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0;
       std::vector<double> vertex, ms;
       for (const Result& r : results)
         if (r.c.condition == cond && group.second (r.c)) {
           ++n;
           right += r.outcome == Outcome::right;
+          uncertain += isUncertain (r.outcome);
+          uncertain_wrong += r.outcome == Outcome::uncertain_wrong;
           refused += r.outcome == Outcome::refused;
           wrong += r.outcome == Outcome::wrong;
           vertex.push_back (r.vertex_mm);
@@ -330,7 +405,8 @@ table (const std::vector<Result>& results, const std::vector<const Condition*>& 
       if (n == 0)
         continue;
       auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / n, 0) + " %)"; };
-      md << "| " << group.first << " | " << cond->name << " | " << n << " | " << pc (right) << " | " << pc (refused) << " | "
+      md << "| " << group.first << " | " << cond->name << " | " << n << " | " << pc (right) << " | "
+         << (posing ? pc (uncertain) + " (" + std::to_string (uncertain_wrong) + ") | " : "") << pc (refused) << " | "
          << pc (wrong) << " | " << (posing ? fmt (median (vertex)) + " | " : "") << fmt (median (ms), posing ? 0 : 1) << " |\n";
     }
   return md.str ();
@@ -340,7 +416,7 @@ table (const std::vector<Result>& results, const std::vector<const Condition*>& 
 std::string
 summary (const std::vector<Result>& results, bool posing)
 {
-  struct Share { int n = 0, wrong = 0, refused = 0; std::vector<double> vertex; };
+  struct Share { int n = 0, wrong = 0, refused = 0, uncertain = 0, uncertain_wrong = 0; std::vector<double> vertex; };
   auto collect = [&] (const std::function<bool (const Case&)>& in_class, const std::vector<std::string>& conds) {
     Share s;
     for (const Result& r : results)
@@ -348,6 +424,8 @@ summary (const std::vector<Result>& results, bool posing)
         ++s.n;
         s.wrong += r.outcome == Outcome::wrong;
         s.refused += r.outcome == Outcome::refused;
+        s.uncertain += isUncertain (r.outcome);
+        s.uncertain_wrong += r.outcome == Outcome::uncertain_wrong;
         if (r.outcome != Outcome::refused)
           s.vertex.push_back (r.vertex_mm);
       }
@@ -367,7 +445,12 @@ summary (const std::vector<Result>& results, bool posing)
     md << " |\n";
   };
   const std::vector<std::string> all = {"complete", "sigma8", "three", "front"};
-  line ("accepted wrong <= 1 % overall", [&] (const Share& s) { return pc (s.wrong, s.n); }, all);
+  line (posing ? "accepted wrong (confident) <= 1 % overall" : "accepted wrong <= 1 % overall",
+        [&] (const Share& s) { return pc (s.wrong, s.n); }, all);
+  if (posing) {
+    line ("uncertain (posed with the warning, exit 3), all conditions", [&] (const Share& s) { return pc (s.uncertain, s.n); }, all);
+    line ("of them wrong (the warning was due)", [&] (const Share& s) { return pc (s.uncertain_wrong, s.uncertain); }, all);
+  }
   line ("refused <= 5 %, complete (clean, sigma 8) and three cameras", [&] (const Share& s) { return pc (s.refused, s.n); }, {"complete", "sigma8", "three"});
   line ("refused <= 20 %, one camera", [&] (const Share& s) { return pc (s.refused, s.n); }, {"front"});
   if (posing) {
@@ -377,21 +460,17 @@ summary (const std::vector<Result>& results, bool posing)
   return md.str ();
 }
 
-std::string
-caseName (const Case& c)
-{
-  return c.group + (c.frame >= 0 ? " frame " + std::to_string (c.frame) : "") + " shape " + std::to_string (c.shape) + " " +
-         c.condition->name;
-}
 
 std::string
-wrongList (const std::vector<Result>& results)
+wrongList (const std::vector<Result>& results, Outcome which = Outcome::wrong)
 {
   std::ostringstream md;
   int shown = 0;
   for (const Result& r : results)
-    if (r.outcome == Outcome::wrong && shown++ < 40)
-      md << "- " << caseName (r.c) << ": " << r.why << (std::isfinite (r.vertex_mm) ? ", vertex mean " + fmt (r.vertex_mm) + " mm" : "") << "\n";
+    if ((r.outcome == which || (which == Outcome::uncertain_right && isUncertain (r.outcome))) && shown++ < 40)
+      md << "- " << caseName (r.c) << ": " << (r.why.empty () ? "right" : r.why)
+         << (std::isfinite (r.vertex_mm) ? ", vertex mean " + fmt (r.vertex_mm) + " mm" : "")
+         << (std::isfinite (r.confidence) ? ", confidence " + fmt (r.confidence, 2) : "") << "\n";
   if (shown == 0)
     md << "- none\n";
   else if (shown > 40)
@@ -464,11 +543,15 @@ report (const std::string& clips_dir, const std::string& run_line, std::size_t s
      << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
      << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
      << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
-     << "Refused: poseTemplate refused (its reason). Median vertex error over the posed cases; time: the whole\n"
-     << "poseTemplate call (labelling included).\n\n"
+     << "Uncertain: posed with poseTemplate's uncertainty warning (confidence below kMinPoseConfidence against a posed\n"
+     << "competing reading; autopose_pose writes it and exits 3), right or wrong (in brackets: how many wrong); not silent,\n"
+     << "so not counted as accepted wrong. Accepted wrong: posed with confidence and wrong. Refused: poseTemplate refused\n"
+     << "(its reason). Median vertex error over the posed cases (uncertain included); time: the whole poseTemplate call\n"
+     << "(labelling included).\n\n"
      << (posed.empty () ? std::string ("(not run)\n")
-                        : summary (posed, true) + "\n" + table (posed, pose_conditions, true) + "\nAccepted wrong poses (first 40):\n\n" +
-                              wrongList (posed));
+                        : summary (posed, true) + "\n" + table (posed, pose_conditions, true) +
+                              "\nAccepted wrong poses, confident (first 40):\n\n" + wrongList (posed) +
+                              "\nUncertain poses (first 40):\n\n" + wrongList (posed, Outcome::uncertain_right));
   return md.str ();
 }
 
@@ -483,7 +566,7 @@ runTool (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-clips", "-conditions", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
+      {"-clips", "-conditions", "-dump", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
@@ -504,6 +587,8 @@ runTool (int argc, char** argv)
     return 1;
   }
   parse_argument (argc, argv, "-o", out_path);
+  std::string dump_dir;
+  parse_argument (argc, argv, "-dump", dump_dir);
   if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {
     print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", label_stride, pose_stride);
     return 1;
@@ -582,13 +667,14 @@ runTool (int argc, char** argv)
         Result pr;
         pr.c = p.c;
         t0 = clock::now ();
-        pose (*bundle, s, dom, poseable.extremities (), pr);
+        pose (*bundle, s, dom, poseable.extremities (), dump_dir, pr);
         pr.ms = ms (t0);
         posed.push_back (pr);
         ++done_pose;
         print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
                     ms (started) / 1000.0, caseName (p.c).c_str (),
-                    pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused" : "WRONG",
+                    pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused"
+                                                          : isUncertain (pr.outcome) ? "uncertain" : "WRONG",
                     std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
       }
       else if ((i + 1) % 50 == 0)
