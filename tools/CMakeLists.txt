@@ -36,3 +36,5 @@ autopose_add_tool(benchmark_solver SOURCES autopose_benchmark_solver.cpp
 target_compile_definitions(autopose_benchmark_solver PRIVATE AUTOPOSE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 autopose_add_tool(benchmark_verification SOURCES autopose_benchmark_verification.cpp
   DEPS autopose_registration autopose_simulation autopose_features autopose_surface autopose_common)
+autopose_add_tool(benchmark_motion_readings SOURCES autopose_benchmark_motion_readings.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_kdtree)

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <cstring>
 #include <string>
 
 using namespace pcl::console;
@@ -57,7 +58,8 @@ printHelp (const char* name)
       "     -keep_unplaced   = write the pose even when a missing limb the scan shows could not be placed\n"
       "                        (refused by default: that limb's pose is a guess; doc/troubleshooting.md)\n"
       "     -refuse_uncertain = refuse a pose that a competing left/right reading explains almost as well (pose\n"
-      "                        confidence below %.2f; by default it is written with a warning and exit code 3; doc/verification.md)\n"
+      "                        confidence below %.2f) or that leaves a region of the scan larger than a hand unexplained;\n"
+      "                        by default it is written with a warning and exit code 3; doc/verification.md)\n"
       "     -rigid           = rigid instead of similarity pre-alignment (same-size person)\n"
       "     -scale s         = similarity with this scale (scan per template length; default: the extremity\n"
       "                        geodesics' ratio, pose-invariant)\n"
@@ -335,10 +337,13 @@ runTool (int argc, char** argv)
     if (r.uncertain)
     {
       // Written, and said loudly, with its own exit code for scripts (-refuse_uncertain refuses instead).
-      print_warn ("\nWARNING: this pose is UNCERTAIN (confidence %.2f < %.2f): a competing left/right reading explains the "
-                  "scan almost as well, so the body may be posed mirrored or turned 180 degrees. Exit code 3 "
-                  "(-refuse_uncertain: refuse such a pose).\n",
-                  r.pose_confidence, a.options.acceptance.min_pose_confidence);
+      std::string why = "a competing reading explains the scan almost as well";
+      for (const std::string& w : r.warnings)
+        if (w.rfind ("the pose is UNCERTAIN: ", 0) == 0)
+          why = w.substr (std::strlen ("the pose is UNCERTAIN: "));
+      print_warn ("\nWARNING: this pose is UNCERTAIN (confidence %.2f): %s. Exit code 3 (-refuse_uncertain: refuse such "
+                  "a pose).\n",
+                  r.pose_confidence, why.c_str ());
       return 3;
     }
   }

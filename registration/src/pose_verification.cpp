@@ -18,6 +18,11 @@ namespace {
 /** Shares of disagreement below this are outliers and sampling gaps, not a wrong part. */
 constexpr double kUnexplainedFloor = 0.01;
 
+/** Neighbours that decide whether an off-surface scan point belongs to an unexplained region: 12,
+  * a patch ~20 mm across on a 20K-point scan, so that noise (each point off the surface alone, with
+  * a few percent chance) almost never fills half of it. */
+constexpr int kRegionNeighbours = 12;
+
 /** Unit normal of every scan point: the least-variance direction of its k nearest points. */
 Eigen::MatrixX3d
 scanNormals (const Eigen::MatrixX3d& scan, int k)
@@ -44,6 +49,39 @@ scanNormals (const Eigen::MatrixX3d& scan, int k)
     normals.row (i) = solver.eigenvectors ().col (0).transpose ();
   }
   return normals;
+}
+
+/** Share of the scan points off the posed surface (to_mesh > r) with at least half of their
+  * neighbours off it too (unexplained_region_fraction). */
+double
+unexplainedRegionFraction (const Eigen::MatrixX3d& scan, const Eigen::VectorXd& to_mesh, double r, int k)
+{
+  std::vector<Eigen::Index> off;
+  for (Eigen::Index i = 0; i < scan.rows (); ++i)
+    if (!(to_mesh[i] <= r))
+      off.push_back (i);
+  if (off.empty () || scan.rows () <= k)
+    return 0.0;
+  Eigen::MatrixX3d queries (static_cast<Eigen::Index> (off.size ()), 3);
+  for (std::size_t j = 0; j < off.size (); ++j)
+    queries.row (static_cast<Eigen::Index> (j)) = scan.row (off[j]);
+  detail::NearestNeighbour nn;
+  nn.build (scan, scan.rows ());
+  std::vector<int> index;
+  std::vector<float> d2;
+  nn.queryK (queries, queries.rows (), k + 1, index, d2);  // the point itself and its k nearest
+  Eigen::Index region = 0;
+  for (std::size_t j = 0; j < off.size (); ++j)
+  {
+    int neighbours_off = 0;
+    for (int m = 0; m <= k; ++m)
+    {
+      const int n = index[j * static_cast<std::size_t> (k + 1) + static_cast<std::size_t> (m)];
+      neighbours_off += n != off[j] && !(to_mesh[n] <= r);
+    }
+    region += 2 * neighbours_off >= k;
+  }
+  return static_cast<double> (region) / static_cast<double> (scan.rows ());
 }
 
 void
@@ -141,6 +179,7 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
     agreement += n.norm () > 0.0 ? std::abs (n.normalized ().dot (normals.row (i).transpose ())) : 0.0;
   }
   out.scan_covered = static_cast<double> (covered) / static_cast<double> (scan.rows ());
+  out.unexplained_region_fraction = unexplainedRegionFraction (scan, to_mesh, r, kRegionNeighbours);
   out.normal_agreement = covered > 0 ? agreement / static_cast<double> (covered) : 0.0;
   // Each factor rises for a wrong reading: bending against the template's shape (elastic), misfit
   // (mean scan -> mesh), and disagreement both ways (scan points no surface explains, surface

@@ -204,14 +204,25 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   if (template_mesh)
     result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
   // Only a margin against a posed competitor is gated: with a single reading the confidence is the
-  // labelling's, which its own acceptance gate has judged.
+  // labelling's, which its own acceptance gate has judged. A region of the scan that the kept reading
+  // leaves unexplained is gated with or without competitors.
+  std::string why;
+  char text[200];
   if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
   {
-    char text[160];
     std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
                    options.acceptance.min_pose_confidence);
-    const std::string why = "the reading with " + swapName (result.competitor_swap_mask) +
-                            " explains the scan almost as well as the kept one " + text;
+    why = "the reading with " + swapName (result.competitor_swap_mask) + " explains the scan almost as well as the kept one " + text;
+  }
+  else if (result.unexplained_region > options.acceptance.max_unexplained_region)
+  {
+    std::snprintf (text, sizeof (text),
+                   "%.1f %% of the scan lies in regions off the posed surface (more than a hand's %.1f %%)",
+                   100.0 * result.unexplained_region, 100.0 * options.acceptance.max_unexplained_region);
+    why = std::string (text) + ": a part is posed off its data";
+  }
+  if (!why.empty ())
+  {
     result.uncertain = true;
     if (options.acceptance.refuse_uncertain)
     {
@@ -220,7 +231,7 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
                   ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
       return;
     }
-    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored or turned 180 degrees");
+    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored, turned 180 degrees or have a part off its data");
   }
   result.status = PoseStatus::posed;
   result.refusal = PoseRefusal::none;
@@ -268,6 +279,11 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   if (result.competitor_swap_mask >= 0)
     result.pose_confidence =
         hypothesisConfidence (fits[static_cast<std::size_t> (result.choice.chosen_primary)].score, competitor);
+  // What the kept reading leaves unexplained, on its MVC image: the detail step would hide it.
+  PoseVerificationParameters evidence;
+  evidence.normal_neighbours = 0;
+  result.unexplained_region =
+      verifyPose (kept.posed_template, result.scan, kept.flow.elastic_energy, evidence).unexplained_region_fraction;
   result.flow = kept.flow;
   result.converged = kept.flow.converged;
   result.posed = kept.posed_template;

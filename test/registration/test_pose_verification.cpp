@@ -161,6 +161,35 @@ TEST (PoseVerification, AWronglyPlacedArmLowersSupportAndCoverage)
   EXPECT_GT (v.scan_to_mesh, right.scan_to_mesh + 0.001);
 }
 
+TEST (PoseVerification, AnArmOffItsDataLeavesAnUnexplainedRegionThatNoiseDoesNot)
+{
+  const Scene s = scene ("complete");
+  // The true pose on the clean scan: every scan point lies on the surface, no region is unexplained.
+  const PoseVerification right = verifyPose (s.person, s.scan.points, 1.0);
+  EXPECT_LT (right.unexplained_region_fraction, 1e-4);
+  // The true pose on the same body scanned with sigma 8 mm noise: |N(0, 8 mm)| > 20 mm for ~1.2 % of
+  // the points, each alone among its neighbours, so the raw uncovered share rises but no region does.
+  ScanOptions noisy;
+  noisy.seed = 3;
+  noisy.noise.sigma = 0.008;
+  const SimulatedScan scan8 = simulateScan (s.person, cameraPreset ("complete", s.person), noisy);
+  const PoseVerification right8 = verifyPose (s.person, scan8.points, 1.0);
+  EXPECT_GT (1.0 - right8.scan_covered, 0.005);
+  EXPECT_LT (right8.unexplained_region_fraction, 0.1 * registration::kMaxUnexplainedRegion);
+  // The right arm 60 mm forward (three support distances): its scan points, several percent of
+  // the scan, form a region no posed part explains, above a hand's share.
+  TriangleMesh wrong = s.person;
+  const std::vector<int> part = poseable ().dominantJoint ();
+  for (Eigen::Index i = 0; i < wrong.numVertices (); ++i)
+  {
+    const int j = part[static_cast<std::size_t> (i)];
+    if (j == right_shoulder || j == right_elbow || j == right_wrist)
+      wrong.vertices (i, 2) += 0.06;
+  }
+  EXPECT_GT (verifyPose (wrong, s.scan.points, 1.0).unexplained_region_fraction, registration::kMaxUnexplainedRegion);
+  EXPECT_GT (verifyPose (wrong, scan8.points, 1.0).unexplained_region_fraction, registration::kMaxUnexplainedRegion);
+}
+
 TEST (PoseVerification, ConfidenceFromTheCompetitorsScore)
 {
   EXPECT_DOUBLE_EQ (registration::hypothesisConfidence (1.0, 4.0), 0.75);

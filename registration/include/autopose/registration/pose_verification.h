@@ -40,6 +40,11 @@ struct PoseVerification
     * point between 1 and 4 support distances (a wrong part beside its data; a part hidden from
     * every camera lies farther, a right one nearer). */
   double near_miss_fraction = 0.0;
+  /** Share of the scan points that lie off the posed surface (beyond the support distance) together
+    * with at least half of their 12 nearest scan points: a region of the scan that no posed part
+    * explains (a limb posed on other data, or not at all). Noise scatters its off-surface points
+    * alone and adds almost nothing here, unlike to 1 - scan_covered. */
+  double unexplained_region_fraction = 0.0;
   /** (1 - scan_covered) + near_miss_fraction: how much of the scan and of the posed surface
     * disagree, from both sides. */
   double unexplained = 0.0;
@@ -90,6 +95,12 @@ verificationScore (const PoseHypothesis& hypothesis, HypothesisOutcome& outcome,
 std::array<double, 5>
 extremitySupport (const TriangleMesh& rest_template, const std::vector<std::uint8_t>& supported,
                   const std::array<Eigen::Vector3d, 5>& tips, double radius_fraction = 0.12);
+
+/** \brief The largest unexplained region (PoseVerification::unexplained_region_fraction of the kept
+  * reading's MVC image) of a trusted pose: a hand's share of a body's surface (the default template's
+  * surface within 0.06 x its height of a hand tip is 1.0 % of it). A larger region of the scan that
+  * no posed part explains means a part as large as a hand is posed off its data. */
+constexpr double kMaxUnexplainedRegion = 0.01;
 
 /** \brief The confidence (hypothesisConfidence) below which a pose is not trusted: its best
   * competitor explains the scan within 20 % as well. On the development cases of

@@ -44,6 +44,10 @@ struct AcceptanceRules
     * was posed is uncertain: that reading explains the scan almost as well (doc/verification.md).
     * It is returned posed with PoseResult::uncertain and a warning, or refused with refuse_uncertain. */
   double min_pose_confidence = kMinPoseConfidence;
+  /** A pose whose kept reading leaves a larger share of the scan in unexplained regions
+    * (PoseVerification::unexplained_region_fraction of its MVC image) is uncertain too: a part as
+    * large as a hand is posed off its data, whatever the competitors scored (doc/verification.md). */
+  double max_unexplained_region = kMaxUnexplainedRegion;
   bool refuse_uncertain = false; ///< refuse an uncertain pose instead of returning it with a warning
 };
 
@@ -135,7 +139,10 @@ struct PoseResult
     * when several left/right readings were posed, else the labelling's confidence. */
   double pose_confidence = 0.0;
   int competitor_swap_mask = -1;       ///< the best competing reading (-1: none posed)
-  bool uncertain = false;              ///< pose_confidence below AcceptanceRules::min_pose_confidence (a warning says so)
+  /** pose_confidence below AcceptanceRules::min_pose_confidence, or unexplained_region above
+    * AcceptanceRules::max_unexplained_region (a warning says which) */
+  bool uncertain = false;
+  double unexplained_region = 0.0;     ///< the kept reading's PoseVerification::unexplained_region_fraction (MVC image)
   /** Per posed vertex (after the detail step): distance to the nearest scan point, scan units. */
   Eigen::VectorXd vertex_scan_distance;
   std::vector<std::uint8_t> vertex_supported; ///< per posed vertex: 1 when a scan point is within support_distance
