@@ -294,6 +294,16 @@ pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<i
     r.outcome = r.why.empty () ? Outcome::right : Outcome::wrong;
 }
 
+/** -dump: one row per posed case in cases.csv: its name and outcome (right, uncertain, refused, WRONG). */
+void
+dumpOutcome (const std::string& dir, const Result& r)
+{
+  std::ofstream csv (dir + "/cases.csv", std::ios::app);
+  csv << caseName (r.c) << ","
+      << (r.outcome == Outcome::right ? "right" : r.outcome == Outcome::refused ? "refused" : isUncertain (r.outcome) ? "uncertain" : "WRONG")
+      << "\n";
+}
+
 }  // namespace
 
 namespace {
@@ -315,7 +325,8 @@ printHelp (const char* name)
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
-  print_info ("     -dump dir           = also write every posed case's scan, truth and readings there, with readings.csv\n");
+  print_info ("     -dump dir           = also write every posed case's scan, truth and readings there, with readings.csv and\n"
+              "                           cases.csv (for autopose_benchmark_motion_readings)\n");
   print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
   print_info ("     -h                  = this help\n");
 }
@@ -668,6 +679,8 @@ runTool (int argc, char** argv)
         pr.c = p.c;
         t0 = clock::now ();
         pose (*bundle, s, dom, poseable.extremities (), dump_dir, pr);
+        if (!dump_dir.empty ())
+          dumpOutcome (dump_dir, pr);
         pr.ms = ms (t0);
         posed.push_back (pr);
         ++done_pose;

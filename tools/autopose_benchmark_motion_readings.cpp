@@ -81,18 +81,11 @@ fileName (std::string name)
   return name;
 }
 
-/** Candidate evidence of one reading. */
+/** The evidence of one reading, and where its error against the truth sits. */
 struct Evidence
 {
   autopose::registration::PoseVerification v;
-  double far_scan = 0.0;          ///< share of scan points > 4 support distances from the posed surface
-  double uncovered2 = 0.0;        ///< share of scan points > 2 support distances from the posed surface
-  double sigma = 0.0;             ///< the scan's noise estimate (median plane-fit residual of 12 neighbours)
-  double uncovered_noise = 0.0;   ///< share of scan points > max (support distance, 4 sigma) from the posed surface
-  double unexplained_region = 0.0;///< share of scan points uncovered with at least half their 12 nearest scan points uncovered too
-  double worst_region_far = 0.0;  ///< largest share, over the five extremity regions, of vertices > 4 support distances from the scan
-  double worst_region_near_miss = 0.0; ///< largest share of an extremity region hovering 1-4 support distances
-  std::string worst_part;         ///< the skeleton part with the largest mean vertex error against the truth
+  std::string worst_part;  ///< the skeleton part with the largest mean vertex error against the truth
   double worst_part_mm = 0.0;
 };
 
@@ -113,92 +106,101 @@ worstPart (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& tr
     }
 }
 
-/** Median over the scan points of the rms distance of their 12 nearest neighbours to the plane
-  * fitted through them: the noise along the normal (a clean scan: its curvature, ~1 mm). */
-double
-noiseSigma (const Eigen::MatrixX3d& scan)
-{
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
-  for (Eigen::Index i = 0; i < scan.rows (); ++i)
-    cloud->push_back (pcl::PointXYZ (static_cast<float> (scan (i, 0)), static_cast<float> (scan (i, 1)), static_cast<float> (scan (i, 2))));
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud (cloud);
-  std::vector<int> index;
-  std::vector<float> d2;
-  std::vector<double> residual;
-  for (Eigen::Index i = 0; i < scan.rows (); i += 4) {
-    tree.nearestKSearch (cloud->points[static_cast<std::size_t> (i)], 12, index, d2);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero ();
-    for (int j : index)
-      mean += scan.row (j).transpose ();
-    mean /= static_cast<double> (index.size ());
-    Eigen::Matrix3d c = Eigen::Matrix3d::Zero ();
-    for (int j : index)
-      c += (scan.row (j).transpose () - mean) * (scan.row (j).transpose () - mean).transpose ();
-    residual.push_back (std::sqrt (std::max (0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> (c / static_cast<double> (index.size ())).eigenvalues ()[0])));
-  }
-  std::nth_element (residual.begin (), residual.begin () + static_cast<long> (residual.size () / 2), residual.end ());
-  return residual[residual.size () / 2];
-}
-
-Evidence
-measure (const autopose::TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elastic, const autopose::TriangleMesh& rest,
-         const std::array<int, 5>& tips)
-{
-  Evidence e;
-  e.v = autopose::registration::verifyPose (posed, scan, elastic);
-  const double r = e.v.support_distance;
-  const Eigen::VectorXd to_mesh = autopose::registration::pointToMeshDistances (posed, scan);
-  e.far_scan = static_cast<double> ((to_mesh.array () > 4.0 * r).count ()) / static_cast<double> (scan.rows ());
-  e.uncovered2 = static_cast<double> ((to_mesh.array () > 2.0 * r).count ()) / static_cast<double> (scan.rows ());
-  e.sigma = noiseSigma (scan);
-  {
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
-    for (Eigen::Index i = 0; i < scan.rows (); ++i)
-      cloud->push_back (pcl::PointXYZ (static_cast<float> (scan (i, 0)), static_cast<float> (scan (i, 1)), static_cast<float> (scan (i, 2))));
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud (cloud);
-    std::vector<int> index;
-    std::vector<float> d2;
-    int region = 0;
-    for (Eigen::Index i = 0; i < scan.rows (); ++i) {
-      if (!(to_mesh[i] > r))
-        continue;
-      tree.nearestKSearch (cloud->points[static_cast<std::size_t> (i)], 13, index, d2);
-      int off = 0;
-      for (int j : index)
-        off += j != i && to_mesh[j] > r;
-      region += off >= 6;
-    }
-    e.unexplained_region = static_cast<double> (region) / static_cast<double> (scan.rows ());
-  }
-  e.uncovered_noise = static_cast<double> ((to_mesh.array () > std::max (r, 4.0 * e.sigma)).count ()) / static_cast<double> (scan.rows ());
-  const double height = (rest.vertices.colwise ().maxCoeff () - rest.vertices.colwise ().minCoeff ()).maxCoeff ();
-  for (int tip : tips) {
-    int n = 0, far = 0, near_miss = 0;
-    for (Eigen::Index i = 0; i < rest.numVertices (); ++i)
-      if ((rest.vertices.row (i) - rest.vertices.row (tip)).norm () <= 0.12 * height) {
-        ++n;
-        const double d = e.v.vertex_scan_distance[i];
-        far += d > 4.0 * r;
-        near_miss += d > r && d <= 4.0 * r;
-      }
-    if (n > 0) {
-      e.worst_region_far = std::max (e.worst_region_far, static_cast<double> (far) / n);
-      e.worst_region_near_miss = std::max (e.worst_region_near_miss, static_cast<double> (near_miss) / n);
-    }
-  }
-  return e;
-}
-
+/** Development (decisions made on them): the CMU pair and the presets; held out: Boxing_Toes. */
 std::string
 setOf (const std::string& name)
 {
-  if (name.rfind ("Boxing_Toes", 0) == 0)
-    return "held out";
-  if (name.rfind ("01_0", 0) == 0)
-    return "CMU";
-  return "presets";
+  return name.rfind ("Boxing_Toes", 0) == 0 ? "held out (Boxing_Toes)" : name.rfind ("01_0", 0) == 0 ? "CMU 01_01 + 01_03" : "presets";
+}
+
+std::string
+fmt (double v, int precision)
+{
+  if (!std::isfinite (v))
+    return "-";
+  char b[32];
+  std::snprintf (b, sizeof (b), "%.*f", precision, v);
+  return b;
+}
+
+double
+median (std::vector<double> v)
+{
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
+}
+
+/** readings.csv's rows with their evidence. */
+struct Measured
+{
+  Reading row;
+  Evidence e;
+};
+
+const char* const kSets[] = {"CMU 01_01 + 01_03", "presets", "held out (Boxing_Toes)"};
+
+/** Right against wrong readings: how each piece of evidence separates them, per set. */
+std::string
+separationTable (const std::vector<Measured>& all)
+{
+  std::ostringstream md;
+  md << "| set | readings | n | unexplained region median / max | above " << fmt (100.0 * autopose::registration::kMaxUnexplainedRegion, 1)
+     << " % | uncovered (1 - scan_covered) median | confidence median (kept) |\n|---|---|---|---|---|---|---|\n";
+  for (const char* set : kSets)
+    for (int kind = 0; kind < 4; ++kind) {
+      const bool kept = kind < 2, right = kind % 2 == 0;
+      std::vector<double> region, uncovered, confidence;
+      int above = 0;
+      for (const Measured& m : all)
+        if (setOf (m.row.name) == set && m.row.chosen == kept && (m.row.why == "right") == right) {
+          region.push_back (m.e.v.unexplained_region_fraction);
+          uncovered.push_back (1.0 - m.e.v.scan_covered);
+          confidence.push_back (m.row.confidence);
+          above += m.e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion;
+        }
+      if (region.empty ())
+        continue;
+      md << "| " << set << " | " << (kept ? "kept, " : "not kept, ") << (right ? "right" : "wrong") << " | " << region.size () << " | "
+         << fmt (100.0 * median (region), 2) << " % / " << fmt (100.0 * *std::max_element (region.begin (), region.end ()), 2) << " % | "
+         << above << " | " << fmt (100.0 * median (uncovered), 2) << " % | " << (kept ? fmt (median (confidence), 2) : "") << " |\n";
+    }
+  return md.str ();
+}
+
+/** Before (the run) and after (the kept readings over kMaxUnexplainedRegion made uncertain). */
+std::string
+beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std::map<std::string, const Measured*>& kept)
+{
+  std::ostringstream md;
+  md << "| set | when | cases | right (confident) | uncertain (of them wrong) | refused | accepted wrong (confident) |\n|---|---|---|---|---|---|---|\n";
+  for (const char* set : kSets)
+    for (int after = 0; after < 2; ++after) {
+      int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0;
+      for (const auto& [name, outcome] : outcomes) {
+        if (setOf (name) != set)
+          continue;
+        ++n;
+        const auto k = kept.find (name);
+        const bool is_right = k != kept.end () && k->second->row.why == "right";
+        const bool gated = after && k != kept.end () && k->second->e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion;
+        if (outcome == "refused")
+          ++refused;
+        else if (outcome == "uncertain" || gated) {
+          ++uncertain;
+          uncertain_wrong += !is_right;
+        }
+        else if (outcome == "right")
+          ++right;
+        else
+          ++wrong;
+      }
+      auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / std::max (n, 1), 1) + " %)"; };
+      md << "| " << set << " | " << (after ? "with the unexplained-region gate" : "main (confidence gate only)") << " | " << n << " | "
+         << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " |\n";
+    }
+  return md.str ();
 }
 
 } // namespace
@@ -207,55 +209,68 @@ static int
 runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help") || argc < 2) {
-    print_info ("Syntax is: %s -dump dir\n  Per reading of every case autopose_benchmark_motion -dump wrote: the verification\n"
-                "  evidence against the reading's error; then right against wrong kept readings.\n", argv[0]);
+    print_info ("Syntax is: %s -dump dir [-o file.md]\n  Per reading of every case autopose_benchmark_motion -dump wrote: the verification\n"
+                "  evidence (verifyPose on the reading's MVC image) against the reading's error; right against wrong\n"
+                "  readings per set; the outcomes with the unexplained-region gate applied to the kept readings.\n", argv[0]);
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-dump"}, {}};
+  static const autopose::CommandLineOptions command_line{{"-dump", "-o"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  std::string dir;
+  std::string dir, out_path;
   parse_argument (argc, argv, "-dump", dir);
+  parse_argument (argc, argv, "-o", out_path);
   const std::vector<Reading> rows = readCsv (dir + "/readings.csv");
-  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
-  const std::array<int, 5> tips = poseable.extremities ().asArray ();
+  std::map<std::string, std::string> outcomes;
   {
-    const autopose::TriangleMesh& rest = poseable.restMesh ();
-    const double height = (rest.vertices.colwise ().maxCoeff () - rest.vertices.colwise ().minCoeff ()).maxCoeff ();
-    for (double f : {0.06, 0.12}) {
-      double part = 0.0, total = 0.0;
-      for (Eigen::Index t = 0; t < rest.numFaces (); ++t) {
-        const Eigen::Vector3d a = rest.vertices.row (rest.faces (t, 0)).transpose ();
-        const double area = 0.5 * ((rest.vertices.row (rest.faces (t, 1)).transpose () - a).cross (rest.vertices.row (rest.faces (t, 2)).transpose () - a)).norm ();
-        total += area;
-        if ((a - rest.vertices.row (tips[1]).transpose ()).norm () <= f * height)
-          part += area;
-      }
-      std::printf ("left hand region within %.2f H: %.4f of the surface\n", f, part / total);
-    }
+    std::ifstream in (dir + "/cases.csv");
+    if (!in)
+      throw std::runtime_error ("Cannot read '" + dir + "/cases.csv' (autopose_benchmark_motion -dump writes it).");
+    std::string line;
+    while (std::getline (in, line))
+      if (line.find (',') != std::string::npos)
+        outcomes[line.substr (0, line.rfind (','))] = line.substr (line.rfind (',') + 1);
   }
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  const std::vector<int> dom = poseable.dominantJoint ();
   std::map<std::string, Eigen::MatrixX3d> scans;
   std::map<std::string, autopose::TriangleMesh> truths;
-  const std::vector<int> dom = poseable.dominantJoint ();
-  std::printf ("| set | case | reading | kept | judged | vertex mm | conf | score | s2m mm | uncovered | near miss | far scan | region far | region near miss | normals | worst part | uncovered 2r | sigma mm | uncovered noise | unexplained region |\n");
-  std::printf ("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<Measured> all;
   for (const Reading& row : rows) {
     const std::string base = dir + "/" + fileName (row.name);
-    if (!scans.count (row.name))
+    if (!scans.count (row.name)) {
       scans[row.name] = autopose::cloudToPoints (*autopose::loadCloud (base + "_scan.pcd"));
-    const autopose::TriangleMesh posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
-    Evidence e = measure (posed, scans[row.name], row.elastic, poseable.restMesh (), tips);
-    if (!truths.count (row.name))
       truths[row.name] = autopose::loadMesh (base + "_truth.ply");
-    worstPart (posed, truths[row.name], dom, e);
-    std::printf ("| %s | %s | %d %s | %s | %s | %.1f | %.2f | %.3g | %.2f | %.4f | %.4f | %.4f | %.3f | %.3f | %.3f | %s %.0f mm | %.4f | %.1f | %.4f | %.4f |\n",
-                 setOf (row.name).c_str (), row.name.c_str (), row.swap_mask, row.kind.c_str (), row.chosen ? (row.uncertain ? "kept, uncertain" : "kept") : "",
-                 row.why.c_str (), row.vertex_mm, row.confidence, e.v.score, 1000.0 * e.v.scan_to_mesh, 1.0 - e.v.scan_covered,
-                 e.v.near_miss_fraction, e.far_scan, e.worst_region_far, e.worst_region_near_miss, e.v.normal_agreement,
-                 e.worst_part.c_str (), e.worst_part_mm, e.uncovered2, 1000.0 * e.sigma, e.uncovered_noise, e.unexplained_region);
-    std::fflush (stdout);
+    }
+    const autopose::TriangleMesh posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
+    Measured m{row, {}};
+    m.e.v = autopose::registration::verifyPose (posed, scans[row.name], row.elastic);
+    worstPart (posed, truths[row.name], dom, m.e);
+    all.push_back (m);
+    if (all.size () % 20 == 0)
+      print_info ("[%zu/%zu readings]\n", all.size (), rows.size ());
+  }
+  std::map<std::string, const Measured*> kept;
+  for (const Measured& m : all)
+    if (m.row.chosen)
+      kept[m.row.name] = &m;
+  std::ostringstream md;
+  md << "## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
+     << "\n## Every kept reading\n\n| set | case | outcome | judged | vertex mm | confidence | unexplained region | uncovered | near miss | worst part |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, m] : kept)
+    md << "| " << setOf (name) << " | " << name << " | " << (outcomes.count (name) ? outcomes.at (name) : "?") << " | " << m->row.why << " | "
+       << fmt (m->row.vertex_mm, 1) << " | " << fmt (m->row.confidence, 2) << " | " << fmt (100.0 * m->e.v.unexplained_region_fraction, 2)
+       << " % | " << fmt (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fmt (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
+       << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
+  std::printf ("%s", md.str ().c_str ());
+  if (!out_path.empty ()) {
+    std::ofstream out (out_path);
+    out << md.str ();
+    if (!out)
+      throw std::runtime_error ("Could not write '" + out_path + "' (-o).");
   }
   return 0;
 }
