@@ -323,6 +323,10 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResul
     refuse (result, PoseRefusal::flow_failed, "Tracking failed: " + outcome.error + ".");
     return;
   }
+  PoseVerificationParameters evidence;
+  evidence.normal_neighbours = 0;
+  result.unexplained_region =
+      verifyPose (outcome.posed_template, result.scan, outcome.flow.elastic_energy, evidence).unexplained_region_fraction;
   result.flow = outcome.flow;
   result.converged = outcome.flow.converged;
   result.posed = outcome.posed_template;
