@@ -257,7 +257,17 @@ runTool (int argc, char** argv)
     if (m.row.chosen)
       kept[m.row.name] = &m;
   std::ostringstream md;
-  md << "## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
+  md << "# Benchmark: the verification evidence on real motion\n\n"
+     << "Written by `autopose_benchmark_motion_readings -dump DIR -o doc/benchmark_verification_motion.md` from what\n"
+     << "`autopose_benchmark_motion ... -dump DIR` wrote (doc/benchmark_motion.md gives its command): every posed case's scan,\n"
+     << "truth and the MVC image of each reading poseTemplate posed (the labelled one, the 180-degree turn, the single\n"
+     << "swaps and partial-labelling alternatives where posed). Each reading is measured again with verifyPose\n"
+     << "(doc/verification.md) and judged against the truth as the benchmark judges a pose (right: vertex mean <= 30 mm,\n"
+     << "not turned round, not mirrored). Development: the CMU pair and the presets; Boxing_Toes is held out (decided\n"
+     << "nothing). Unexplained region: PoseVerification::unexplained_region_fraction; uncovered: 1 - scan_covered.\n"
+     << "The outcomes table applies the gate (kept reading's unexplained region > kMaxUnexplainedRegion: uncertain) to\n"
+     << "the kept readings of the same run; the gate changes no choice, so this is what poseTemplate returns with it.\n\n"
+     << "## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
      << "\n## Every kept reading\n\n| set | case | outcome | judged | vertex mm | confidence | unexplained region | uncovered | near miss | worst part |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, m] : kept)
