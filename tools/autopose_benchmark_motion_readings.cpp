@@ -238,13 +238,22 @@ runTool (int argc, char** argv)
   std::map<std::string, Eigen::MatrixX3d> scans;
   std::map<std::string, autopose::TriangleMesh> truths;
   std::vector<Measured> all;
+  std::vector<std::string> unreadable;
   for (const Reading& row : rows) {
     const std::string base = dir + "/" + fileName (row.name);
-    if (!scans.count (row.name)) {
-      scans[row.name] = autopose::cloudToPoints (*autopose::loadCloud (base + "_scan.pcd"));
-      truths[row.name] = autopose::loadMesh (base + "_truth.ply");
+    autopose::TriangleMesh posed;
+    try {
+      if (!truths.count (row.name)) {
+        scans[row.name] = autopose::cloudToPoints (*autopose::loadCloud (base + "_scan.pcd"));
+        truths[row.name] = autopose::loadMesh (base + "_truth.ply");
+      }
+      posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
     }
-    const autopose::TriangleMesh posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
+    catch (const std::exception& e) {
+      // A file the mesh loader refuses (e.g. a posed triangle collapsed to a segment): named, not measured.
+      unreadable.push_back (row.name + " reading " + std::to_string (row.index) + ": " + e.what ());
+      continue;
+    }
     Measured m{row, {}};
     m.e.v = autopose::registration::verifyPose (posed, scans[row.name], row.elastic);
     worstPart (posed, truths[row.name], dom, m.e);
@@ -275,6 +284,8 @@ runTool (int argc, char** argv)
        << fmt (m->row.vertex_mm, 1) << " | " << fmt (m->row.confidence, 2) << " | " << fmt (100.0 * m->e.v.unexplained_region_fraction, 2)
        << " % | " << fmt (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fmt (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
        << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
+  for (const std::string& u : unreadable)
+    md << "\nNot measured (its files could not be read): " << u << "\n";
   std::printf ("%s", md.str ().c_str ());
   if (!out_path.empty ()) {
     std::ofstream out (out_path);
