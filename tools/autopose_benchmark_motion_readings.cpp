@@ -6,6 +6,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/exceptions.h>
 #include <autopose/common/default_template.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/pose_verification.h>
@@ -45,7 +46,7 @@ readCsv (const std::string& path)
 {
   std::ifstream in (path);
   if (!in)
-    throw std::runtime_error ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
+    throw autopose::InputError ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
   std::vector<Reading> rows;
   std::string line;
   while (std::getline (in, line)) {
@@ -227,7 +228,7 @@ runTool (int argc, char** argv)
   {
     std::ifstream in (dir + "/cases.csv");
     if (!in)
-      throw std::runtime_error ("Cannot read '" + dir + "/cases.csv' (autopose_benchmark_motion -dump writes it).");
+      throw autopose::InputError ("Cannot read '" + dir + "/cases.csv' (autopose_benchmark_motion -dump writes it).");
     std::string line;
     while (std::getline (in, line))
       if (line.find (',') != std::string::npos)
@@ -291,7 +292,7 @@ runTool (int argc, char** argv)
     std::ofstream out (out_path);
     out << md.str ();
     if (!out)
-      throw std::runtime_error ("Could not write '" + out_path + "' (-o).");
+      throw autopose::InputError ("Could not write '" + out_path + "' (-o).");
   }
   return 0;
 }
