@@ -167,88 +167,166 @@ mirrorTip (const TriangleMesh& mesh, const Eigen::MatrixX3d& labelled_tips, cons
   return best;
 }
 
-LimbSearchResult
-searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos, const LimbRegion& region,
-                   const Eigen::MatrixX3d& points, int directions, int twists, double truncation, Eigen::MatrixX3d& placed)
+namespace {
+
+/** The articulated fit of one limb's rest shape to its scan points: the upper part turns about
+  * the root pivot, the lower part about the joint. Limb pose: upper part q = Rp a + pivot; joint
+  * E = Rp e0 + pivot; lower part q = Rd Rp (a - e0) + E. */
+class LimbFit
 {
-  LimbSearchResult result;
-  placed.resize (0, 3);
-  result.unexplained_points = static_cast<int> (points.rows ());
-  const Eigen::Index nd = static_cast<Eigen::Index> (region.distal.size ());
-  const Eigen::Index n = nd + static_cast<Eigen::Index> (region.proximal.size ());
-  // Too little to place a limb: a tiny region, no pivots, or too few unexplained points (the limb
-  // is where the scan has it, or the scan does not show it).
-  if (nd < 10 || n - nd < 10 || region.root.size () < 3 || region.joint.size () < 3 || points.rows () < 30 ||
-      directions < 1 || twists < 1 || rest_pos.rows () != sample_pos.rows () || !(truncation > 0.0))
-    return result;
-  auto sampleAt = [&] (Eigen::Index i) { return i < nd ? region.distal[i] : region.proximal[i - nd]; };
-  Eigen::Vector3d pivot = Eigen::Vector3d::Zero (), rest_pivot = Eigen::Vector3d::Zero (), rest_joint = Eigen::Vector3d::Zero ();
-  for (int s : region.root)
-  {
-    pivot += sample_pos.row (s).transpose ();
-    rest_pivot += rest_pos.row (s).transpose ();
-  }
-  pivot /= static_cast<double> (region.root.size ());
-  rest_pivot /= static_cast<double> (region.root.size ());
-  for (int s : region.joint)
-    rest_joint += rest_pos.row (s).transpose ();
-  rest_joint /= static_cast<double> (region.joint.size ());
-  const Eigen::Vector3d e0 = rest_joint - rest_pivot;
-  if (!(e0.norm () > 0.0))
-    return result;
+public:
+  LimbFit (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos, const LimbRegion& region,
+           const Eigen::MatrixX3d& points, double truncation)
+    : sample_pos_ (sample_pos), rest_pos_ (rest_pos), region_ (region), points_ (points), truncation_ (truncation),
+      nd_ (static_cast<Eigen::Index> (region.distal.size ())), n_ (nd_ + static_cast<Eigen::Index> (region.proximal.size ()))
+  {}
 
-  // Every s-th limb sample and point: the score is a mean (at most ~250 samples and ~500 points).
-  const Eigen::Index step = (n + 249) / 250, point_step = (points.rows () + 499) / 500;
-  const Eigen::Index m = (n + step - 1) / step, mp = (points.rows () + point_step - 1) / point_step;
-  Eigen::Matrix3Xd a (3, m), current (3, m);  // rest shape relative to the rest pivot; posed
-  std::vector<char> is_distal (static_cast<std::size_t> (m));
-  for (Eigen::Index i = 0; i < m; ++i)
-  {
-    const int s = sampleAt (i * step);
-    a.col (i) = rest_pos.row (s).transpose () - rest_pivot;
-    current.col (i) = sample_pos.row (s).transpose ();
-    is_distal[static_cast<std::size_t> (i)] = i * step < nd;
-  }
-  Eigen::MatrixX3d few_points (mp, 3);
-  for (Eigen::Index i = 0; i < mp; ++i)
-    few_points.row (i) = points.row (i * point_step);
-  detail::NearestNeighbour point_tree, limb_tree;
-  point_tree.build (few_points, mp);
-  std::vector<int> index, back_index;
-  std::vector<float> d2, back_d2;
-  Eigen::MatrixX3d q (m, 3);
-  auto score = [&] (const Eigen::MatrixX3d& limb) {
-    const double to_points = detail::truncatedMeanDistance (point_tree, limb, m, truncation, index, d2);
-    limb_tree.build (limb, m);
-    return to_points + detail::truncatedMeanDistance (limb_tree, few_points, mp, truncation, back_index, back_d2);
-  };
-  q = current.transpose ();
-  result.score_current = score (q);
+  /** A limb sample by its index, distal then proximal. */
+  int
+  sampleAt (Eigen::Index i) const { return i < nd_ ? region_.distal[i] : region_.proximal[i - nd_]; }
 
-  // Limb pose: upper part q = Rp a + pivot; joint E = Rp e0 + pivot; lower part q = Rd Rp (a - e0) + E.
-  auto place = [&] (const Eigen::Matrix3d& Rp, const Eigen::Matrix3d& Rd, const Eigen::Matrix3Xd& rest, Eigen::Matrix3Xd& out,
-                    const std::vector<char>& lower) {
-    const Eigen::Vector3d joint = Rp * e0 + pivot;
-    for (Eigen::Index i = 0; i < rest.cols (); ++i)
-      out.col (i) = lower[static_cast<std::size_t> (i)] ? Eigen::Vector3d (Rd * Rp * (rest.col (i) - e0) + joint)
-                                                        : Eigen::Vector3d (Rp * rest.col (i) + pivot);
-  };
-  Eigen::Matrix3Xd pos (3, m), from (3, m + mp), to (3, m + mp);
-  // Starts: the upper part's direction on a Fibonacci sphere (evenly spread, no random choice),
-  // its twist, and the lower part bent at the joint about an axis across the upper part (the
-  // twists turn that hinge round the upper part). Each is scored as placed; the best few are
-  // settled by articulated ICP (the score of a start tells the basin, the ICP the fit).
-  const Eigen::Vector3d u0 = e0.normalized ();
-  const Eigen::Vector3d hinge0 = u0.unitOrthogonal ();
-  const double golden = M_PI * (3.0 - std::sqrt (5.0));
-  const int bends = 4;  // 0, 45, 90, 135 degrees: a straight to a folded elbow
+  /** The pivots and the subsampled limb and points; false when the joint lies on the pivot. */
+  bool
+  prepare ();
+
+  /** The current placement's score (the flow's). */
+  double
+  currentScore ();
+
+  /** The seeded starts: the upper part's direction on a Fibonacci sphere (evenly spread, no
+    * random choice), its twist, and the lower part bent at the joint about an axis across the
+    * upper part (the twists turn that hinge round the upper part), each scored as placed. */
+  void
+  scoreStarts (int directions, int twists);
+
+  /** The best few starts settled by articulated ICP (the score of a start tells the basin, the
+    * ICP the fit); returns the best score and sets the best placement. */
+  double
+  refineBest (std::size_t kept);
+
+  /** Every limb sample (distal then proximal) at the best placement. */
+  void
+  placeAll (Eigen::MatrixX3d& placed) const;
+
+  int
+  numStarts () const { return static_cast<int> (starts_.size ()); }
+
+private:
   struct Start
   {
     double score;
     Eigen::Matrix3d Rp, Rd;
   };
-  std::vector<Start> starts;
-  starts.reserve (static_cast<std::size_t> (directions * twists * bends));
+
+  /** Symmetric truncated Chamfer score of a limb placement (m x 3). */
+  double
+  score (const Eigen::MatrixX3d& limb);
+
+  void
+  place (const Eigen::Matrix3d& Rp, const Eigen::Matrix3d& Rd, const Eigen::Matrix3Xd& rest, Eigen::Matrix3Xd& out,
+         const std::vector<char>& lower) const;
+
+  /** The ICP's pairs of the placed limb (pos_) both ways within reach (squared), into from_ /
+    * to_: every limb sample, or only the lower part's. Returns their count. */
+  Eigen::Index
+  gatherPairs (double reach2, bool lower_only);
+
+  const Eigen::MatrixX3d& sample_pos_;
+  const Eigen::MatrixX3d& rest_pos_;
+  const LimbRegion& region_;
+  const Eigen::MatrixX3d& points_;
+  const double truncation_;
+  const Eigen::Index nd_, n_;
+  Eigen::Vector3d pivot_, rest_pivot_, e0_;
+  Eigen::Index m_ = 0, mp_ = 0;  // subsampled limb samples and points
+  Eigen::Matrix3Xd a_, current_;  // rest shape relative to the rest pivot; posed
+  std::vector<char> is_distal_;
+  Eigen::MatrixX3d few_points_, q_;
+  detail::NearestNeighbour point_tree_, limb_tree_;
+  std::vector<int> index_, back_index_;
+  std::vector<float> d2_, back_d2_;
+  Eigen::Matrix3Xd pos_, from_, to_;
+  std::vector<Start> starts_;
+  Eigen::Matrix3d best_p_ = Eigen::Matrix3d::Identity (), best_d_ = Eigen::Matrix3d::Identity ();
+};
+
+bool
+LimbFit::prepare ()
+{
+  pivot_.setZero ();
+  rest_pivot_.setZero ();
+  Eigen::Vector3d rest_joint = Eigen::Vector3d::Zero ();
+  for (int s : region_.root)
+  {
+    pivot_ += sample_pos_.row (s).transpose ();
+    rest_pivot_ += rest_pos_.row (s).transpose ();
+  }
+  pivot_ /= static_cast<double> (region_.root.size ());
+  rest_pivot_ /= static_cast<double> (region_.root.size ());
+  for (int s : region_.joint)
+    rest_joint += rest_pos_.row (s).transpose ();
+  rest_joint /= static_cast<double> (region_.joint.size ());
+  e0_ = rest_joint - rest_pivot_;
+  if (!(e0_.norm () > 0.0))
+    return false;
+  // Every s-th limb sample and point: the score is a mean (at most ~250 samples and ~500 points).
+  const Eigen::Index step = (n_ + 249) / 250, point_step = (points_.rows () + 499) / 500;
+  m_ = (n_ + step - 1) / step;
+  mp_ = (points_.rows () + point_step - 1) / point_step;
+  a_.resize (3, m_);
+  current_.resize (3, m_);
+  is_distal_.resize (static_cast<std::size_t> (m_));
+  for (Eigen::Index i = 0; i < m_; ++i)
+  {
+    const int s = sampleAt (i * step);
+    a_.col (i) = rest_pos_.row (s).transpose () - rest_pivot_;
+    current_.col (i) = sample_pos_.row (s).transpose ();
+    is_distal_[static_cast<std::size_t> (i)] = i * step < nd_;
+  }
+  few_points_.resize (mp_, 3);
+  for (Eigen::Index i = 0; i < mp_; ++i)
+    few_points_.row (i) = points_.row (i * point_step);
+  point_tree_.build (few_points_, mp_);
+  q_.resize (m_, 3);
+  pos_.resize (3, m_);
+  from_.resize (3, m_ + mp_);
+  to_.resize (3, m_ + mp_);
+  return true;
+}
+
+double
+LimbFit::score (const Eigen::MatrixX3d& limb)
+{
+  const double to_points = detail::truncatedMeanDistance (point_tree_, limb, m_, truncation_, index_, d2_);
+  limb_tree_.build (limb, m_);
+  return to_points + detail::truncatedMeanDistance (limb_tree_, few_points_, mp_, truncation_, back_index_, back_d2_);
+}
+
+double
+LimbFit::currentScore ()
+{
+  q_ = current_.transpose ();
+  return score (q_);
+}
+
+void
+LimbFit::place (const Eigen::Matrix3d& Rp, const Eigen::Matrix3d& Rd, const Eigen::Matrix3Xd& rest, Eigen::Matrix3Xd& out,
+                const std::vector<char>& lower) const
+{
+  const Eigen::Vector3d joint = Rp * e0_ + pivot_;
+  for (Eigen::Index i = 0; i < rest.cols (); ++i)
+    out.col (i) = lower[static_cast<std::size_t> (i)] ? Eigen::Vector3d (Rd * Rp * (rest.col (i) - e0_) + joint)
+                                                      : Eigen::Vector3d (Rp * rest.col (i) + pivot_);
+}
+
+void
+LimbFit::scoreStarts (int directions, int twists)
+{
+  const Eigen::Vector3d u0 = e0_.normalized ();
+  const Eigen::Vector3d hinge0 = u0.unitOrthogonal ();
+  const double golden = M_PI * (3.0 - std::sqrt (5.0));
+  const int bends = 4;  // 0, 45, 90, 135 degrees: a straight to a folded elbow
+  starts_.reserve (static_cast<std::size_t> (directions * twists * bends));
   for (int k = 0; k < directions; ++k)
   {
     const double z = 1.0 - (2.0 * k + 1.0) / directions, r = std::sqrt (std::max (0.0, 1.0 - z * z));
@@ -264,85 +342,119 @@ searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& r
         Start st;
         st.Rp = Rp;
         st.Rd = Rp * B * Rp.transpose ();
-        place (st.Rp, st.Rd, a, pos, is_distal);
-        q = pos.transpose ();
-        st.score = score (q);
-        starts.push_back (st);
+        place (st.Rp, st.Rd, a_, pos_, is_distal_);
+        q_ = pos_.transpose ();
+        st.score = score (q_);
+        starts_.push_back (st);
       }
     }
   }
-  // The ICP's pairs of the placed limb (pos) both ways within reach (squared), into from / to:
-  // every limb sample, or only the lower part's.
-  auto gather_pairs = [&] (double reach2, bool lower_only) {
-    q = pos.transpose ();
-    point_tree.query (q, m, index, d2);
-    limb_tree.build (q, m);
-    limb_tree.query (few_points, mp, back_index, back_d2);
-    Eigen::Index n_pairs = 0;
-    for (Eigen::Index i = 0; i < m; ++i)
-      if ((!lower_only || is_distal[static_cast<std::size_t> (i)]) && d2[i] <= reach2)
-      {
-        from.col (n_pairs) = pos.col (i);
-        to.col (n_pairs++) = few_points.row (index[i]).transpose ();
-      }
-    for (Eigen::Index i = 0; i < mp; ++i)
-      if ((!lower_only || is_distal[static_cast<std::size_t> (back_index[i])]) && back_d2[i] <= reach2)
-      {
-        from.col (n_pairs) = pos.col (back_index[i]);
-        to.col (n_pairs++) = few_points.row (i).transpose ();
-      }
-    return n_pairs;
-  };
-  const std::size_t kept = std::min<std::size_t> (starts.size (), 24);
-  std::partial_sort (starts.begin (), starts.begin () + static_cast<std::ptrdiff_t> (kept), starts.end (),
+}
+
+Eigen::Index
+LimbFit::gatherPairs (double reach2, bool lower_only)
+{
+  q_ = pos_.transpose ();
+  point_tree_.query (q_, m_, index_, d2_);
+  limb_tree_.build (q_, m_);
+  limb_tree_.query (few_points_, mp_, back_index_, back_d2_);
+  Eigen::Index n_pairs = 0;
+  for (Eigen::Index i = 0; i < m_; ++i)
+    if ((!lower_only || is_distal_[static_cast<std::size_t> (i)]) && d2_[i] <= reach2)
+    {
+      from_.col (n_pairs) = pos_.col (i);
+      to_.col (n_pairs++) = few_points_.row (index_[i]).transpose ();
+    }
+  for (Eigen::Index i = 0; i < mp_; ++i)
+    if ((!lower_only || is_distal_[static_cast<std::size_t> (back_index_[i])]) && back_d2_[i] <= reach2)
+    {
+      from_.col (n_pairs) = pos_.col (back_index_[i]);
+      to_.col (n_pairs++) = few_points_.row (i).transpose ();
+    }
+  return n_pairs;
+}
+
+double
+LimbFit::refineBest (std::size_t max_kept)
+{
+  const std::size_t kept = std::min<std::size_t> (starts_.size (), max_kept);
+  std::partial_sort (starts_.begin (), starts_.begin () + static_cast<std::ptrdiff_t> (kept), starts_.end (),
                      [] (const Start& x, const Start& y) { return x.score < y.score; });
-  result.starts = static_cast<int> (starts.size ());
   double best = std::numeric_limits<double>::infinity ();
-  Eigen::Matrix3d best_p = Eigen::Matrix3d::Identity (), best_d = Eigen::Matrix3d::Identity ();
   for (std::size_t c = 0; c < kept; ++c)
   {
-    Eigen::Matrix3d Rp = starts[c].Rp, Rd = starts[c].Rd;
+    Eigen::Matrix3d Rp = starts_[c].Rp, Rd = starts_[c].Rd;
     // Articulated ICP: the whole limb about the root pivot, then the lower part about the joint;
     // pairs both ways (limb -> points, points -> limb) within a truncation that starts wide.
     for (int it = 0; it < 10; ++it)
     {
-      const double reach = (it < 4 ? 2.0 : 1.0) * truncation;
+      const double reach = (it < 4 ? 2.0 : 1.0) * truncation_;
       const double reach2 = reach * reach;
-      place (Rp, Rd, a, pos, is_distal);
-      const Eigen::Index np = gather_pairs (reach2, false);
+      place (Rp, Rd, a_, pos_, is_distal_);
+      const Eigen::Index np = gatherPairs (reach2, false);
       if (np < 10)
         break;
-      const Eigen::Matrix3d dR = pivotRotation (from.leftCols (np), to.leftCols (np), pivot);
+      const Eigen::Matrix3d dR = pivotRotation (from_.leftCols (np), to_.leftCols (np), pivot_);
       Rp = dR * Rp;
       Rd = dR * Rd * dR.transpose ();  // the lower part turns with the whole limb
       // The lower part about the joint, on its own pairs (both ways).
-      place (Rp, Rd, a, pos, is_distal);
-      const Eigen::Vector3d joint = Rp * e0 + pivot;
-      const Eigen::Index nl = gather_pairs (reach2, true);
+      place (Rp, Rd, a_, pos_, is_distal_);
+      const Eigen::Vector3d joint = Rp * e0_ + pivot_;
+      const Eigen::Index nl = gatherPairs (reach2, true);
       if (nl >= 10)
-        Rd = pivotRotation (from.leftCols (nl), to.leftCols (nl), joint) * Rd;
+        Rd = pivotRotation (from_.leftCols (nl), to_.leftCols (nl), joint) * Rd;
     }
-    place (Rp, Rd, a, pos, is_distal);
-    q = pos.transpose ();
-    const double s = score (q);
+    place (Rp, Rd, a_, pos_, is_distal_);
+    q_ = pos_.transpose ();
+    const double s = score (q_);
     if (s < best)
     {
       best = s;
-      best_p = Rp;
-      best_d = Rd;
+      best_p_ = Rp;
+      best_d_ = Rd;
     }
   }
-  result.score_best = best;
-  // Every limb sample (distal then proximal) at the best placement.
-  Eigen::Matrix3Xd all (3, n), out (3, n);
-  std::vector<char> lower (static_cast<std::size_t> (n));
-  for (Eigen::Index i = 0; i < n; ++i)
+  return best;
+}
+
+void
+LimbFit::placeAll (Eigen::MatrixX3d& placed) const
+{
+  Eigen::Matrix3Xd all (3, n_), out (3, n_);
+  std::vector<char> lower (static_cast<std::size_t> (n_));
+  for (Eigen::Index i = 0; i < n_; ++i)
   {
-    all.col (i) = rest_pos.row (sampleAt (i)).transpose () - rest_pivot;
-    lower[static_cast<std::size_t> (i)] = i < nd;
+    all.col (i) = rest_pos_.row (sampleAt (i)).transpose () - rest_pivot_;
+    lower[static_cast<std::size_t> (i)] = i < nd_;
   }
-  place (best_p, best_d, all, out, lower);
+  place (best_p_, best_d_, all, out, lower);
   placed = out.transpose ();
+}
+
+} // namespace
+
+LimbSearchResult
+searchMissingLimb (const Eigen::MatrixX3d& sample_pos, const Eigen::MatrixX3d& rest_pos, const LimbRegion& region,
+                   const Eigen::MatrixX3d& points, int directions, int twists, double truncation, Eigen::MatrixX3d& placed)
+{
+  LimbSearchResult result;
+  placed.resize (0, 3);
+  result.unexplained_points = static_cast<int> (points.rows ());
+  const Eigen::Index nd = static_cast<Eigen::Index> (region.distal.size ());
+  const Eigen::Index n = nd + static_cast<Eigen::Index> (region.proximal.size ());
+  // Too little to place a limb: a tiny region, no pivots, or too few unexplained points (the limb
+  // is where the scan has it, or the scan does not show it).
+  if (nd < 10 || n - nd < 10 || region.root.size () < 3 || region.joint.size () < 3 || points.rows () < 30 ||
+      directions < 1 || twists < 1 || rest_pos.rows () != sample_pos.rows () || !(truncation > 0.0))
+    return result;
+  LimbFit fit (sample_pos, rest_pos, region, points, truncation);
+  if (!fit.prepare ())
+    return result;
+  result.score_current = fit.currentScore ();
+  fit.scoreStarts (directions, twists);
+  result.starts = fit.numStarts ();
+  result.score_best = fit.refineBest (24);
+  fit.placeAll (placed);
   return result;
 }
 
