@@ -252,20 +252,18 @@ SpectralEmbedding::eigengaps () const
   return gaps;
 }
 
-SpectralEmbedding
-computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddingParameters& parameters)
+namespace {
+
+/** Throws InputError when the cloud is too small or has a non-finite point. */
+void
+checkPoints (const Eigen::MatrixX3d& points, const SpectralEmbeddingParameters& parameters, int min_points)
 {
-  const auto t_start = Clock::now ();
-  checkParameters (parameters);
-  const int k_nb = parameters.neighbour_rank;
-  const int k_eig = parameters.num_eigenpairs;
   const Eigen::Index n_in = points.rows ();
-  const int min_points = std::max (k_nb + 1, k_eig + 2);
   if (n_in < min_points) {
     std::ostringstream s;
     s << "computeSpectralEmbedding: the cloud has " << n_in << " point" << (n_in == 1 ? "" : "s")
       << "; it needs at least " << min_points << " distinct points (neighbour_rank + 1 = "
-      << k_nb + 1 << ", num_eigenpairs + 2 = " << k_eig + 2 << ")";
+      << parameters.neighbour_rank + 1 << ", num_eigenpairs + 2 = " << parameters.num_eigenpairs + 2 << ")";
     throw InputError (s.str ());
   }
   if (!points.allFinite ())
@@ -273,65 +271,65 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
       if (!points.row (i).allFinite ())
         throw InputError ("computeSpectralEmbedding: point " + std::to_string (i) +
                           " has a NaN or infinite coordinate; remove non-finite points first");
+}
 
-  // 1. Canonical order, duplicates collapsed (a duplicate would be a zero-length edge of maximal
-  //    weight and double the density estimate at that spot).
-  std::vector<int> unique_of_input, first_input;
-  const int m = uniquePoints (points, unique_of_input, first_input);
-  if (m < min_points) {
-    std::ostringstream s;
-    s << "computeSpectralEmbedding: the cloud has " << n_in << " points but only " << m
-      << " distinct positions (the rest are duplicates); at least " << min_points
-      << " distinct points are needed";
-    throw InputError (s.str ());
+/** The distinct points, centred (float loses little near the origin for the kd-tree; weights
+  * use doubles), and their kd-tree. */
+struct CentredCloud
+{
+  Eigen::MatrixX3d pts;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree{false};  // unsorted radius results: sorted by index below
+
+  CentredCloud (const Eigen::MatrixX3d& points, const std::vector<int>& first_input, int m) : pts (m, 3)
+  {
+    for (int j = 0; j < m; ++j)
+      pts.row (j) = points.row (first_input[j]);
+    const Eigen::RowVector3d centre = pts.colwise ().mean ();
+    pts.rowwise () -= centre;
+    cloud->resize (m);
+    for (int j = 0; j < m; ++j)
+      (*cloud)[j].getVector3fMap () = pts.row (j).transpose ().cast<float> ();
+    tree.setInputCloud (cloud);
   }
-  if (m < n_in)
-    PCL_WARN ("[autopose::computeSpectralEmbedding] %ld duplicate points collapsed onto %d distinct "
-              "positions; duplicates receive the embedding of their position.\n",
-              static_cast<long> (n_in - m), m);
+};
 
-  // Centred float copy for the kd-tree (float loses little near the origin); weights use doubles.
-  Eigen::MatrixX3d pts (m, 3);
-  for (int j = 0; j < m; ++j)
-    pts.row (j) = points.row (first_input[j]);
-  const Eigen::RowVector3d centre = pts.colwise ().mean ();
-  pts.rowwise () -= centre;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->resize (m);
-  for (int j = 0; j < m; ++j)
-    (*cloud)[j].getVector3fMap () = pts.row (j).transpose ().cast<float> ();
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree (false);  // unsorted radius results: sorted by index below
-  tree.setInputCloud (cloud);
-
-  // 2. r = mean distance to the neighbour_rank-th neighbour of seeded probe points.
-  SpectralEmbedding result;
-  result.num_unique_points = m;
+/** Step 2: r = mean distance to the neighbour_rank-th neighbour of seeded probe points (or the
+  * fixed radius). */
+double
+neighbourRadius (const CentredCloud& c, int m, const SpectralEmbeddingParameters& parameters)
+{
   if (parameters.fixed_radius > 0.0)
-    result.radius = parameters.fixed_radius;
-  else {
-    std::mt19937_64 rng (parameters.seed);
-    std::vector<int> idx (k_nb + 1);
-    std::vector<float> d2 (k_nb + 1);
-    double sum = 0.0;
-    for (int s = 0; s < parameters.radius_probe_points; ++s) {
-      const int j = static_cast<int> (rng () % static_cast<std::uint64_t> (m));
-      tree.nearestKSearch ((*cloud)[j], k_nb + 1, idx, d2);  // includes the point itself
-      sum += (pts.row (idx.back ()) - pts.row (j)).norm ();
-    }
-    result.radius = parameters.radius_scale * sum / parameters.radius_probe_points;
+    return parameters.fixed_radius;
+  const int k_nb = parameters.neighbour_rank;
+  std::mt19937_64 rng (parameters.seed);
+  std::vector<int> idx (k_nb + 1);
+  std::vector<float> d2 (k_nb + 1);
+  double sum = 0.0;
+  for (int s = 0; s < parameters.radius_probe_points; ++s) {
+    const int j = static_cast<int> (rng () % static_cast<std::uint64_t> (m));
+    c.tree.nearestKSearch ((*c.cloud)[j], k_nb + 1, idx, d2);  // includes the point itself
+    sum += (c.pts.row (idx.back ()) - c.pts.row (j)).norm ();
   }
-  const double r = result.radius;
-  const double r2 = r * r;
-  const double h = parameters.kernel_scale * r2 / 36.0;
-  result.kernel_width = h;
-  if (!(r > 0.0) || !std::isfinite (r))
-    throw InputError ("computeSpectralEmbedding: the neighbour radius r is " + std::to_string (r) +
-                      ": the probe points coincide with their neighbours; give distinct points");
+  return parameters.radius_scale * sum / parameters.radius_probe_points;
+}
 
-  // 3. Radius graph, upper triangle (q > p in canonical order) so that it is exactly symmetric.
-  //    Weights are the paper's Gaussian without its constant 1 / (4 pi h^2): the constant cancels
-  //    in the density-normalised operator and is restored analytically in the area below.
-  std::vector<int> upper_count (m, 0);
+/** The radius graph's upper triangle (q > p in canonical order), rows in CSR. */
+struct RadiusGraph
+{
+  std::vector<int> upper_count;
+  std::vector<long> row_start;
+  std::vector<int> edge_q;
+  std::vector<double> edge_w;
+};
+
+/** Step 3: the radius graph, upper triangle so that it is exactly symmetric. Weights are the
+  * paper's Gaussian without its constant 1 / (4 pi h^2): the constant cancels in the
+  * density-normalised operator and is restored analytically in the area. */
+void
+buildRadiusGraph (const CentredCloud& c, int m, int k_nb, double support2, double inv_4h, RadiusGraph& g)
+{
+  g.upper_count.assign (m, 0);
 #ifdef _OPENMP
   const int max_threads = omp_get_max_threads ();
 #else
@@ -340,12 +338,8 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   std::vector<std::vector<int>> thread_nb (max_threads);
   std::vector<std::vector<double>> thread_w (max_threads);
   std::vector<int> thread_begin (max_threads + 1, m);
-  // Support: the paper's r, or where the weight falls below edge_weight_cutoff of its peak.
-  double support2 = r2;
-  if (parameters.edge_weight_cutoff > 0.0)
-    support2 = std::min (r2, -4.0 * h * std::log (parameters.edge_weight_cutoff));
   const float search_radius = static_cast<float> (std::sqrt (support2) * (1.0 + 1e-6));
-  const double inv_4h = 1.0 / (4.0 * h);
+  std::vector<int>& upper_count = g.upper_count;
 #pragma omp parallel num_threads(max_threads)
   {
 #ifdef _OPENMP
@@ -368,12 +362,12 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     nb.reserve (static_cast<std::size_t> (end - begin) * (k_nb / 2 + 4));
     w.reserve (nb.capacity ());
     for (int p = begin; p < end; ++p) {
-      tree.radiusSearch ((*cloud)[p], search_radius, k_idx, k_d2);
+      c.tree.radiusSearch ((*c.cloud)[p], search_radius, k_idx, k_d2);
       row.clear ();
       for (const int q : k_idx) {
         if (q <= p)
           continue;
-        const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
+        const double d2 = (c.pts.row (q) - c.pts.row (p)).squaredNorm ();
         if (d2 < support2)
           row.emplace_back (q, std::exp (-d2 * inv_4h));
       }
@@ -386,33 +380,38 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     }
   }
   // Concatenate per-thread rows (threads own ascending, contiguous ranges of p).
-  std::vector<long> row_start (m + 1, 0);
+  g.row_start.assign (m + 1, 0);
   for (int p = 0; p < m; ++p)
-    row_start[p + 1] = row_start[p] + upper_count[p];
-  const long num_edges = row_start[m];
-  std::vector<int> edge_q (num_edges);
-  std::vector<double> edge_w (num_edges);
+    g.row_start[p + 1] = g.row_start[p] + upper_count[p];
+  const long num_edges = g.row_start[m];
+  g.edge_q.resize (num_edges);
+  g.edge_w.resize (num_edges);
   for (int t = 0; t < max_threads; ++t)
     if (thread_begin[t] < m) {
-      std::copy (thread_nb[t].begin (), thread_nb[t].end (), edge_q.begin () + row_start[thread_begin[t]]);
-      std::copy (thread_w[t].begin (), thread_w[t].end (), edge_w.begin () + row_start[thread_begin[t]]);
+      std::copy (thread_nb[t].begin (), thread_nb[t].end (), g.edge_q.begin () + g.row_start[thread_begin[t]]);
+      std::copy (thread_w[t].begin (), thread_w[t].end (), g.edge_w.begin () + g.row_start[thread_begin[t]]);
       std::vector<int> ().swap (thread_nb[t]);
       std::vector<double> ().swap (thread_w[t]);
     }
+}
 
-  // 4. Connected components of the paper's graph (radius r, union-find). Truncation must not split
-  //    it: the shortest dropped edges that join pieces of the truncated graph are put back
-  //    (Kruskal), usually a handful, so both graphs have the same components.
-  std::vector<int> parent (m);
+/** Step 4, first half: the union-find of the truncated graph, and the shortest dropped edges of
+  * the radius-r graph that join its pieces put back (Kruskal), so that both graphs have the same
+  * components. Any such edge has an end outside the largest piece: only those (usually few)
+  * points are searched again with radius r. */
+void
+joinTruncatedPieces (const CentredCloud& c, int m, double r, double support2, double inv_4h, RadiusGraph& g,
+                     std::vector<int>& parent)
+{
+  const double r2 = r * r;
+  parent.resize (m);
   std::iota (parent.begin (), parent.end (), 0);
   for (int p = 0; p < m; ++p)
-    for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
-      const int a = findRoot (parent, p), b = findRoot (parent, edge_q[e]);
+    for (long e = g.row_start[p]; e < g.row_start[p + 1]; ++e) {
+      const int a = findRoot (parent, p), b = findRoot (parent, g.edge_q[e]);
       if (a != b)
         parent[std::max (a, b)] = std::min (a, b);
     }
-  // Any edge of the radius-r graph that joins two truncated pieces has an end outside the largest
-  // piece: only those (usually few) points are searched again with radius r.
   std::vector<ForcedEdge> bridges;
   if (support2 < r2) {
     std::vector<int> piece_size (m, 0);
@@ -425,9 +424,9 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     for (int p = 0; p < m; ++p) {
       if (findRoot (parent, p) == largest_piece)
         continue;
-      tree.radiusSearch ((*cloud)[p], r_search, k_idx, k_d2);
+      c.tree.radiusSearch ((*c.cloud)[p], r_search, k_idx, k_d2);
       for (const int q : k_idx) {
-        const double d2 = (pts.row (q) - pts.row (p)).squaredNorm ();
+        const double d2 = (c.pts.row (q) - c.pts.row (p)).squaredNorm ();
         if (q != p && d2 >= support2 && d2 < r2 && findRoot (parent, p) != findRoot (parent, q))
           bridges.push_back ({std::min (p, q), std::max (p, q), d2});
       }
@@ -445,7 +444,15 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     }
   }
   if (!restored.empty ())
-    insertEdges (restored, upper_count, row_start, edge_q, edge_w);
+    insertEdges (restored, g.upper_count, g.row_start, g.edge_q, g.edge_w);
+}
+
+/** Step 4, second half: the component embedded (the largest; the others refused or warned about
+  * by the policy) as a local index per point (-1: off it). Returns its size. */
+int
+largestComponent (std::vector<int>& parent, int m, int min_points, double r, const SpectralEmbeddingParameters& parameters,
+                  SpectralEmbedding& result, std::vector<int>& local)
+{
   std::vector<int> comp_size (m, 0);
   for (int p = 0; p < m; ++p)
     ++comp_size[findRoot (parent, p)];
@@ -474,18 +481,27 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     throw InputError ("computeSpectralEmbedding: the largest piece of the neighbour graph has " +
                       std::to_string (nc) + " points; at least " + std::to_string (min_points) +
                       " are needed (the graph falls into " + describeComponents (sizes, m) + ")");
-  std::vector<int> local (m, -1);
-  {
-    int c = 0;
-    for (int p = 0; p < m; ++p)
-      if (findRoot (parent, p) == largest_root)
-        local[p] = c++;
-  }
+  local.assign (m, -1);
+  int c = 0;
+  for (int p = 0; p < m; ++p)
+    if (findRoot (parent, p) == largest_root)
+      local[p] = c++;
+  return nc;
+}
 
-  // 5. Density-normalised kernel (Coifman-Lafon alpha = 1): w~ = w / (d_p d_q) removes the
-  //    sampling density, its degree m_p is the mass (area per point up to 4 pi h), and
-  //    N = I - M^-1/2 W~ M^-1/2 is the symmetric form of L~ phi = mu M phi.
-  std::vector<double> degree (nc, 0.0), mass (nc, 0.0);
+/** Step 5: the density-normalised kernel (Coifman-Lafon alpha = 1): w~ = w / (d_p d_q) removes the
+  * sampling density, its degree m_p is the mass (area per point up to 4 pi h), and
+  * N = I - M^-1/2 W~ M^-1/2 is the symmetric form of L~ phi = mu M phi. Fills the lower triangle of
+  * N and the masses; returns their sum. */
+double
+normalisedOperator (RadiusGraph& g, const std::vector<int>& local, int m, int nc, SparseMatrix& lower,
+                    std::vector<double>& mass)
+{
+  const std::vector<long>& row_start = g.row_start;
+  const std::vector<int>& edge_q = g.edge_q;
+  std::vector<double>& edge_w = g.edge_w;
+  std::vector<double> degree (nc, 0.0);
+  mass.assign (nc, 0.0);
   for (int p = 0; p < m; ++p)
     if (local[p] >= 0)
       for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
@@ -503,49 +519,42 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   long nnz = nc;
   for (int p = 0; p < m; ++p)
     if (local[p] >= 0)
-      nnz += upper_count[p];
-  SparseMatrix lower (nc, nc);
+      nnz += g.upper_count[p];
+  lower.resize (nc, nc);
   lower.resizeNonZeros (nnz);
-  {
-    int* outer = lower.outerIndexPtr ();
-    int* inner = lower.innerIndexPtr ();
-    double* value = lower.valuePtr ();
-    long k = 0;
-    for (int p = 0; p < m; ++p) {
-      const int a = local[p];
-      if (a < 0)
-        continue;
-      outer[a] = static_cast<int> (k);
-      inner[k] = a;
-      value[k++] = 1.0;
-      const double sa = 1.0 / std::sqrt (mass[a]);
-      for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
-        const int b = local[edge_q[e]];
-        inner[k] = b;
-        value[k++] = -edge_w[e] * sa / std::sqrt (mass[b]);
-      }
+  int* outer = lower.outerIndexPtr ();
+  int* inner = lower.innerIndexPtr ();
+  double* value = lower.valuePtr ();
+  long k = 0;
+  for (int p = 0; p < m; ++p) {
+    const int a = local[p];
+    if (a < 0)
+      continue;
+    outer[a] = static_cast<int> (k);
+    inner[k] = a;
+    value[k++] = 1.0;
+    const double sa = 1.0 / std::sqrt (mass[a]);
+    for (long e = row_start[p]; e < row_start[p + 1]; ++e) {
+      const int b = local[edge_q[e]];
+      inner[k] = b;
+      value[k++] = -edge_w[e] * sa / std::sqrt (mass[b]);
     }
-    outer[nc] = static_cast<int> (k);
   }
+  outer[nc] = static_cast<int> (k);
   double mass_sum = 0.0;
   for (const double v : mass)
     mass_sum += v;
-  // Area: a_p = 4 pi h (1 - e^-u) m_p, the Gaussian's integral over the disc of the support
-  // (u = support^2 / 4h). The generator of the random walk is h f Laplace-Beltrami, f the
-  // truncated kernel's second moment relative to the full one (doc/gps.md).
-  const double u = support2 / (4.0 * h);
-  const double kernel_mass = 1.0 - std::exp (-u);
-  const double moment_factor = (1.0 - (1.0 + u) * std::exp (-u)) / kernel_mass;
-  result.surface_area = 4.0 * M_PI * h * kernel_mass * mass_sum;
-  result.build_seconds = secondsSince (t_start);
+  return mass_sum;
+}
 
-  // 6. Shift-invert Lanczos around sigma < 0: N - sigma I is positive definite, and the wanted
-  //    eigenvalues (the smallest) become the largest and best separated of the inverse.
-  const auto t_solve = Clock::now ();
-  // mu_1 ~ h lambda_1 = lambda~_1 h / A with lambda~_1 (unit-area body) ~ 1 for a thin rod and
-  // ~25 for a sphere; sigma a twentieth of h / A stays far below mu_1 (doc/gps.md).
-  const double sigma = -0.05 * h * moment_factor / result.surface_area;
-  const int nev = k_eig + 1;  // + the constant eigenvector (mu_0 = 0)
+/** Step 6: shift-invert Lanczos around sigma < 0: N - sigma I is positive definite, and the wanted
+  * eigenvalues (the smallest) become the largest and best separated of the inverse. mu_1 ~ h
+  * lambda_1 = lambda~_1 h / A with lambda~_1 (unit-area body) ~ 1 for a thin rod and ~25 for a
+  * sphere; sigma a twentieth of h / A stays far below mu_1 (doc/gps.md). The order sorts mu. */
+void
+smallestEigenpairs (const SparseMatrix& lower, int nc, int nev, double sigma, Eigen::VectorXd& mu, Eigen::MatrixXd& psi,
+                    std::vector<int>& order)
+{
   const int ncv = std::min (nc, std::max (2 * nev + 1, 20));
   LDLTShiftInvert op (lower);
   Spectra::SymEigsShiftSolver<LDLTShiftInvert> eigs (op, nev, ncv, sigma);
@@ -554,19 +563,27 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
   if (eigs.info () != Spectra::CompInfo::Successful)
     throw pcl::PCLException ("computeSpectralEmbedding: the eigen-solver did not converge on " +
                              std::to_string (nc) + " points (try a larger radius_scale)");
-  Eigen::VectorXd mu = eigs.eigenvalues ();
-  Eigen::MatrixXd psi = eigs.eigenvectors ();
-  std::vector<int> order (nev);
+  mu = eigs.eigenvalues ();
+  psi = eigs.eigenvectors ();
+  order.resize (nev);
   std::iota (order.begin (), order.end (), 0);
   std::sort (order.begin (), order.end (), [&mu] (int a, int b) { return mu[a] < mu[b]; });
+}
 
-  // 7. Normalisation: phi = M^-1/2 psi has sum_p m_p phi_p^2 = 1; scaled by sqrt(sum m) it has unit
-  //    area-weighted RMS (a continuous eigenfunction of the body scaled to unit area), and
-  //    lambda~ = mu / (h f) * A is the eigenvalue of that unit-area body. GPS = phi~ / sqrt(lambda~)
-  //    is then independent of size, unit, point count and density.
+/** Step 7: normalisation. phi = M^-1/2 psi has sum_p m_p phi_p^2 = 1; scaled by sqrt(sum m) it has
+  * unit area-weighted RMS (a continuous eigenfunction of the body scaled to unit area), and
+  * lambda~ = mu / (h f) * A is the eigenvalue of that unit-area body. GPS = phi~ / sqrt(lambda~)
+  * is then independent of size, unit, point count and density. Fills the eigenvalues, skewness,
+  * degeneracies and phi (nc x k). */
+void
+normaliseEigenpairs (const Eigen::VectorXd& mu, const Eigen::MatrixXd& psi, const std::vector<int>& order,
+                     const std::vector<double>& mass, double mass_sum, double h, double moment_factor, int k_eig,
+                     const SpectralEmbeddingParameters& parameters, SpectralEmbedding& result, Eigen::MatrixXd& phi)
+{
+  const int nc = static_cast<int> (mass.size ());
   result.eigenvalues.resize (k_eig);
   result.skewness.resize (k_eig);
-  Eigen::MatrixXd phi (nc, k_eig);
+  phi.resize (nc, k_eig);
   const double rms_scale = std::sqrt (mass_sum);
   for (int i = 0; i < k_eig; ++i) {
     const int c = order[i + 1];
@@ -592,7 +609,88 @@ computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddin
     if (result.eigenvalues[i + 1] - result.eigenvalues[i] <
         parameters.degeneracy_threshold * result.eigenvalues[i])
       result.near_degenerate.push_back (i);
+}
 
+} // namespace
+
+SpectralEmbedding
+computeSpectralEmbedding (const Eigen::MatrixX3d& points, const SpectralEmbeddingParameters& parameters)
+{
+  const auto t_start = Clock::now ();
+  checkParameters (parameters);
+  const int k_nb = parameters.neighbour_rank;
+  const int k_eig = parameters.num_eigenpairs;
+  const Eigen::Index n_in = points.rows ();
+  const int min_points = std::max (k_nb + 1, k_eig + 2);
+  checkPoints (points, parameters, min_points);
+
+  // 1. Canonical order, duplicates collapsed (a duplicate would be a zero-length edge of maximal
+  //    weight and double the density estimate at that spot).
+  std::vector<int> unique_of_input, first_input;
+  const int m = uniquePoints (points, unique_of_input, first_input);
+  if (m < min_points) {
+    std::ostringstream s;
+    s << "computeSpectralEmbedding: the cloud has " << n_in << " points but only " << m
+      << " distinct positions (the rest are duplicates); at least " << min_points
+      << " distinct points are needed";
+    throw InputError (s.str ());
+  }
+  if (m < n_in)
+    PCL_WARN ("[autopose::computeSpectralEmbedding] %ld duplicate points collapsed onto %d distinct "
+              "positions; duplicates receive the embedding of their position.\n",
+              static_cast<long> (n_in - m), m);
+  const CentredCloud cloud (points, first_input, m);
+
+  // 2. The neighbour radius and the kernel width.
+  SpectralEmbedding result;
+  result.num_unique_points = m;
+  result.radius = neighbourRadius (cloud, m, parameters);
+  const double r = result.radius;
+  const double r2 = r * r;
+  const double h = parameters.kernel_scale * r2 / 36.0;
+  result.kernel_width = h;
+  if (!(r > 0.0) || !std::isfinite (r))
+    throw InputError ("computeSpectralEmbedding: the neighbour radius r is " + std::to_string (r) +
+                      ": the probe points coincide with their neighbours; give distinct points");
+
+  // 3. Radius graph. Support: the paper's r, or where the weight falls below edge_weight_cutoff of
+  //    its peak.
+  double support2 = r2;
+  if (parameters.edge_weight_cutoff > 0.0)
+    support2 = std::min (r2, -4.0 * h * std::log (parameters.edge_weight_cutoff));
+  const double inv_4h = 1.0 / (4.0 * h);
+  RadiusGraph graph;
+  buildRadiusGraph (cloud, m, k_nb, support2, inv_4h, graph);
+
+  // 4. Connected components of the paper's graph (radius r, union-find); truncation must not split it.
+  std::vector<int> parent, local;
+  joinTruncatedPieces (cloud, m, r, support2, inv_4h, graph, parent);
+  const int nc = largestComponent (parent, m, min_points, r, parameters, result, local);
+
+  // 5. Density-normalised operator and masses.
+  SparseMatrix lower;
+  std::vector<double> mass;
+  const double mass_sum = normalisedOperator (graph, local, m, nc, lower, mass);
+  // Area: a_p = 4 pi h (1 - e^-u) m_p, the Gaussian's integral over the disc of the support
+  // (u = support^2 / 4h). The generator of the random walk is h f Laplace-Beltrami, f the
+  // truncated kernel's second moment relative to the full one (doc/gps.md).
+  const double u = support2 / (4.0 * h);
+  const double kernel_mass = 1.0 - std::exp (-u);
+  const double moment_factor = (1.0 - (1.0 + u) * std::exp (-u)) / kernel_mass;
+  result.surface_area = 4.0 * M_PI * h * kernel_mass * mass_sum;
+  result.build_seconds = secondsSince (t_start);
+
+  // 6. The smallest eigenpairs, + the constant eigenvector (mu_0 = 0).
+  const auto t_solve = Clock::now ();
+  const double sigma = -0.05 * h * moment_factor / result.surface_area;
+  Eigen::VectorXd mu;
+  Eigen::MatrixXd psi;
+  std::vector<int> order;
+  smallestEigenpairs (lower, nc, k_eig + 1, sigma, mu, psi, order);
+
+  // 7. Normalisation, then the embedding of every input point (NaN off the embedded component).
+  Eigen::MatrixXd phi;
+  normaliseEigenpairs (mu, psi, order, mass, mass_sum, h, moment_factor, k_eig, parameters, result, phi);
   const double nan = std::numeric_limits<double>::quiet_NaN ();
   result.eigenvectors.setConstant (n_in, k_eig, nan);
   result.gps.setConstant (n_in, k_eig, nan);
