@@ -6,6 +6,7 @@
 #include <autopose/registration/gradient_flow_solver.h>
 #include <autopose/registration/pose_energy.h>
 
+#include "moving_nearest_neighbour.h"
 #include "nearest_neighbour.h"
 
 #include <Eigen/Core>
@@ -92,7 +93,9 @@ struct SolverSamples
   * nearest-neighbour buffers. */
 struct CloudSprings
 {
-  NearestNeighbour scan_tree, surface_tree;
+  // Both searches repeat only where the moved samples may have changed the answer (exact).
+  MovingQueriesNearest scan_tree;  // the scan's tree, built once: the samples' nearest scan points
+  MovingSitesNearest surface_tree; // every scan point's nearest sample
   std::vector<int> nn_index, mc_index;
   std::vector<float> nn_d2;
   int neighbours = 1;     // scan points averaged per mesh->cloud anchor
