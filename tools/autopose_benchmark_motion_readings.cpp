@@ -14,8 +14,6 @@
 #include <autopose/simulation/skeleton.h>
 
 #include <pcl/console/parse.h>
-#include <pcl/kdtree/kdtree_flann.h>
-#include <Eigen/Eigenvalues>
 #include <pcl/console/print.h>
 
 #include <algorithm>
