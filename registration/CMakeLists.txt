@@ -14,6 +14,7 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_correspondence_estimation.cpp
   src/extrema_noise.cpp
   src/extrema_embedding_fit.cpp
+  src/extremity_shape.cpp
   src/template_check.cpp)
 
 # -- posing (NonRigidGradientFlowRegistration, invertible FEM) --

@@ -22,6 +22,7 @@ troubleshootingSection (registration::PoseRefusal refusal)
       return "doc/troubleshooting.md#the-pose-is-uncertain-exit-code-3-or-nothing-written";
     case registration::PoseRefusal::flow_failed:
     case registration::PoseRefusal::off_the_scan:
+    case registration::PoseRefusal::not_one_body:
       return "doc/troubleshooting.md#the-fit-failed-nothing-written";
     case registration::PoseRefusal::none:
       break;

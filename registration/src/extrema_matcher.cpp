@@ -1,5 +1,8 @@
 #include <autopose/registration/extrema_extension.h>
 #include <autopose/registration/extrema_matcher.h>
+#include <autopose/registration/extremity_shape.h>
+
+#include <pcl/console/print.h>
 
 #include <algorithm>
 #include <numeric>
@@ -142,12 +145,47 @@ ExtremaMatcher::match (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* em
     adopt_if_complete (finer, fine);
   }
   scan_.unused_finer.reset ();  // not kept with the scan's analysis
+  if ((scan_result_.accepted || scan_result_.side_undecided) && parameters_.check_body_shape)
+    refuseIfNoBodyShape ();
   matched_body_ = scan_body_;
   matched_result_ = scan_result_;
   if (!scan_result_.accepted)
     return (false);
   extend (pairs);
   return (true);
+}
+
+void
+ExtremaMatcher::refuseIfNoBodyShape ()
+{
+  // A blob or a ball has geodesic extremities too, and five of them can fit the template's
+  // distances; but a scan samples a surface, and a body's hands and feet are the tips of limbs.
+  std::string why;
+  const SurfaceTestParameters surface;
+  const double growth = surfaceGrowthExponent (scan_.graph, surface);
+  const LimbShape limbs = measureLimbShape (scan_.graph, scan_body_.node, scan_body_.distance, headToFeetLength (scan_body_));
+  PCL_DEBUG ("[autopose::ExtremaMatcher] surface growth exponent %g, limb width ratios %g %g %g %g\n", growth,
+             limbs.width_ratio[1], limbs.width_ratio[2], limbs.width_ratio[3], limbs.width_ratio[4]);
+  if (growth > surface.max_exponent)
+  {
+    std::ostringstream s;
+    s.precision (2);
+    s << "the points fill a volume, not a surface (around a point their number grows as the distance to the power "
+      << growth << "; a scanned surface's grows as its square, a volume's as its cube; above "
+      << surface.max_exponent << " is refused): a depth scan or a mesh's vertices of a body were expected";
+    why = s.str ();
+  }
+  else
+    why = limbs.message;
+  if (why.empty ())
+    return;
+  scan_result_.accepted = false;
+  scan_result_.side_undecided = false;
+  scan_result_.complete = false;
+  scan_result_.message = why;
+  scan_result_.missing.clear ();  // none of the five is a body's
+  for (int e = 0; e < kNumExtremities; ++e)
+    scan_result_.missing.push_back (static_cast<Extremity> (e));
 }
 
 bool

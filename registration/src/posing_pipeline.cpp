@@ -12,6 +12,8 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <chrono>
 #include <limits>
 
@@ -158,7 +160,39 @@ swapName (int swap_mask)
                                                                                                      : "the labels as found";
 }
 
-/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its confidence. */
+/** Volume / area^1.5 of a closed mesh (scale-free); NaN when it has no area. */
+double
+compactness (const TriangleMesh& mesh)
+{
+  const double area = surfaceArea (mesh);
+  return area > 0.0 ? signedVolume (mesh) / std::pow (area, 1.5) : std::numeric_limits<double>::quiet_NaN ();
+}
+
+/** AcceptanceRules::max_compactness_change: false (refused) when the posed template's volume for
+  * its area is no longer its rest shape's. */
+bool
+acceptBodyShape (const PoseOptions& options, const TriangleMesh& template_mesh, PoseResult& result)
+{
+  const double factor = options.acceptance.max_compactness_change;
+  if (!(factor > 1.0))
+    return true;
+  const double rest = compactness (template_mesh);
+  result.compactness_ratio = compactness (result.posed) / rest;
+  if (!(rest > 0.0) || (result.compactness_ratio >= 1.0 / factor && result.compactness_ratio <= factor))
+    return true;
+  char text[320];
+  std::snprintf (text, sizeof (text),
+                 "The fit failed: the posed template's volume for its surface area is %.2f x the template's "
+                 "(a body's stays within %.2f..%.2f: it does not compress and its skin hardly stretches; "
+                 "%d control tetrahedra inverted): it was stretched over more than one body or folded into itself.",
+                 result.compactness_ratio, 1.0 / factor, factor, result.flow.inverted_tetrahedra);
+  refuse (result, PoseRefusal::not_one_body,
+          std::string (text) + " Is the scan one person, cropped from the room, with nothing else in it?");
+  return false;
+}
+
+/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its body's
+  * shape, its confidence. */
 void
 accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* template_mesh)
 {
@@ -193,6 +227,8 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
                 "). Is the scan one person, cropped from the room?");
     return;
   }
+  if (template_mesh && !acceptBodyShape (options, *template_mesh, result))
+    return;
   // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
   PoseVerificationParameters support;
   support.normal_neighbours = 0;

@@ -6,6 +6,10 @@ if(TARGET autopose_gps AND TARGET autopose_pose)
   autopose_add_test(test_robustness_tools SOURCES test_robustness_tools.cpp DEPS autopose_common pcl_io CUSTOM_MAIN
     ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 300)
   add_dependencies(test_robustness_tools ${_robustness_tools})
+  # Scans that are no one person: a blob, two people side by side, a subnormal scale (one posing).
+  autopose_add_test(test_robustness_bodies SOURCES test_robustness_bodies.cpp DEPS autopose_common pcl_io CUSTOM_MAIN
+    ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 300)
+  add_dependencies(test_robustness_bodies autopose_gps autopose_correspond autopose_pose autopose_simulate)
 endif()
 # The fuzzer and tool-memory benchmark (run by hand, doc/benchmark_robustness.md), and a short
 # bounded run of it in ctest: no crash, hang, foreign exception or silent garbage in 1 s per reader.
@@ -14,3 +18,11 @@ target_link_libraries(autopose_benchmark_robustness PRIVATE autopose_common pcl_
 add_test(NAME fuzz_readers_bounded COMMAND autopose_benchmark_robustness -seconds 1
   -corpus ${CMAKE_BINARY_DIR}/test_scratch/fuzz_readers_bounded)
 set_tests_properties(fuzz_readers_bounded PROPERTIES TIMEOUT 300)
+if(AUTOPOSE_SANITIZE)
+  # The readers' refusals of cut VTK files leave VTK's error-message buffer behind (see lsan.supp).
+  set(_lsan "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/test/common/lsan.supp:print_suppressions=0")
+  set_tests_properties(test_robustness_readers fuzz_readers_bounded PROPERTIES ENVIRONMENT "${_lsan}")
+  if(TARGET test_robustness_tools)
+    set_tests_properties(test_robustness_tools PROPERTIES ENVIRONMENT "${_lsan}")
+  endif()
+endif()

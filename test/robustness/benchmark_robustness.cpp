@@ -94,6 +94,8 @@ inChild (const std::function<int ()>& f, int seconds, long memory_mb, long& peak
 #ifndef __SANITIZE_ADDRESS__  // ASan's shadow memory alone exceeds any address-space limit
     struct rlimit as = {static_cast<rlim_t> (memory_mb) << 20, static_cast<rlim_t> (memory_mb) << 20};
     ::setrlimit (RLIMIT_AS, &as);
+#else
+    (void) memory_mb;
 #endif
     ::alarm (static_cast<unsigned> (seconds));
     std::_Exit (f ());

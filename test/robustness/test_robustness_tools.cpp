@@ -4,73 +4,18 @@
 // stray temporary file. Usage: test_robustness_tools <folder of the autopose_* binaries>.
 
 #include "robustness_inputs.h"
+#include "tool_runs.h"
 #include "../common/test_helpers.h"
 
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-#include <cstdlib>
 
 using namespace autopose::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string tool_dir;
-
-struct ToolRun
-{
-  int exit_code = -1;  ///< -1: killed by a signal (a crash)
-  std::string output;  ///< stdout and stderr
-};
-
-ToolRun
-runTool (const std::string& tool, const std::string& args, const std::string& dir)
-{
-  const std::string log = dir + "/run.log";
-  const std::string command = "cd '" + dir + "' && '" + tool_dir + "/autopose_" + tool + "' " + args + " > '" + log + "' 2>&1";
-  const int status = std::system (command.c_str ());
-  ToolRun run;
-  run.exit_code = WIFEXITED (status) ? WEXITSTATUS (status) : -1;
-  run.output = readAll (log);
-  fs::remove (log);
-  return run;
-}
-
-/** Files in dir whose name holds ".tmp." (a temporary left behind). */
-std::vector<std::string>
-strayTemporaries (const std::string& dir)
-{
-  std::vector<std::string> stray;
-  for (const auto& entry : fs::directory_iterator (dir))
-    if (entry.path ().filename ().string ().find (".tmp.") != std::string::npos)
-      stray.push_back (entry.path ().string ());
-  return stray;
-}
-
-/** Expects tool args to be refused: exit 1, output matching every expected piece, none of the
-  * outputs created, no temporary left. Returns the output for further checks. */
-std::string
-expectRefused (const std::string& tool, const std::string& args, const std::vector<std::string>& expected,
-               const std::string& dir, const std::vector<std::string>& outputs)
-{
-  SCOPED_TRACE ("autopose_" + tool + " " + args);
-  for (const std::string& out : outputs)
-    fs::remove (dir + "/" + out);
-  const ToolRun run = runTool (tool, args, dir);
-  EXPECT_EQ (run.exit_code, 1) << run.output;
-  for (const std::string& piece : expected)
-    EXPECT_NE (run.output.find (piece), std::string::npos) << "expected '" << piece << "' in:\n" << run.output;
-  EXPECT_EQ (run.output.find ("terminate called"), std::string::npos) << run.output;
-  EXPECT_EQ (run.output.find ("std::"), std::string::npos) << run.output;
-  for (const std::string& out : outputs)
-    EXPECT_FALSE (fs::exists (dir + "/" + out)) << out << " was written";
-  EXPECT_TRUE (strayTemporaries (dir).empty ()) << strayTemporaries (dir).front ();
-  return run.output;
-}
 
 /** A scratch folder with a body cloud (body.pcd, body.xyz, body.txt) and mesh (body.ply). */
 std::string

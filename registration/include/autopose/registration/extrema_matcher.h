@@ -126,6 +126,11 @@ public:
   }
 
 private:
+  /** Refuses the labelling (scan_result_) of a cloud that fills a volume or whose labelled hands
+    * and feet are no limbs' tips (extremity_shape.h). */
+  void
+  refuseIfNoBodyShape ();
+
   /** The labelled extremities first (Extremity order), then the extended pairs. */
   void
   extend (std::vector<ExtremaPair>& pairs);

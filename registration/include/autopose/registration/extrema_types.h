@@ -124,6 +124,9 @@ struct ExtremaParameters
     * at it if two forearms meet there (hands joined; LabelledExtremities::hands_joined), under the
     * partial gates (fit without the hands' own distance, the feet's side). false = refuse. */
   bool allow_joined_hands = true;
+  /** Refuse a scan labelling whose points fill a volume (surfaceGrowthExponent) or whose hands
+    * and feet are no limbs' tips (measureLimbShape): a blob or a ball, not a body. */
+  bool check_body_shape = true;
   int num_correspondences = 60;        ///< total correspondences including the five extremities
   Eigen::Vector3d template_up = Eigen::Vector3d::UnitY (); ///< rest-pose up axis of the template
   /** A body with fewer than four strong candidates is analysed once more on a graph of this many

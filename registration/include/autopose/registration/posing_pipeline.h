@@ -45,6 +45,12 @@ struct AcceptanceRules
     * It is returned posed with PoseResult::uncertain and a warning, or refused with refuse_uncertain. */
   double min_pose_confidence = kMinPoseConfidence;
   bool refuse_uncertain = false; ///< refuse an uncertain pose instead of returning it with a warning
+  /** A posed body keeps its volume (tissue is incompressible) and about its skin's area, so its
+    * compactness V / A^1.5 stays near the template's (posed templates of one person: within a
+    * few %). Beyond this factor either way the template was stretched over something that is no
+    * one body (two people side by side, a blob) or folded into itself: refused. 1.5 leaves room
+    * for the flow's own distortion and self-contact. <= 1 disables. */
+  double max_compactness_change = 1.5;
 };
 
 /** \brief Everything one posing needs besides the template bundle and the scan. */
@@ -91,6 +97,7 @@ enum class PoseRefusal
   flow_failed,       ///< no hypothesis could be posed
   unplaced_limbs,    ///< a missing limb the scan shows was placed by no search
   off_the_scan,      ///< the posed template does not lie on the scan (median gate)
+  not_one_body,      ///< the posed template lost its body's volume for its area (several people, a blob)
   uncertain          ///< a competing reading explains the scan almost as well (with AcceptanceRules::refuse_uncertain)
 };
 
@@ -130,6 +137,9 @@ struct PoseResult
   Eigen::VectorXd scan_to_mesh;  ///< every scan point's distance to the posed template
   double median_scan_to_mesh = 0.0; ///< its median
   double posed_height = 0.0;     ///< the posed template's largest bounding-box extent
+  /** The posed template's volume / area^1.5 over the template's (AcceptanceRules::max_compactness_change);
+    * 0 when not measured. */
+  double compactness_ratio = 0.0;
   std::vector<StageTime> stage_times; ///< correspondences, gradient flow + MVC, acceptance
   /** The pose's confidence (doc/verification.md): 1 - kept score / best competing reading's score
     * when several left/right readings were posed, else the labelling's confidence. */
