@@ -4,6 +4,7 @@
 #include <autopose/registration/extrema_noise.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
+#include <autopose/common/body_components.h>
 #include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/units.h>
@@ -372,6 +373,11 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   result.scan = cloudToPoints (*target);
   if (!result.scan.allFinite ())
     throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
+  if (const SeparateBodies bodies = findSeparateBodies (*target); bodies.num_bodies > 1)
+  {
+    refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
+    return result;
+  }
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;

@@ -103,6 +103,8 @@ loadMotionClip (const std::string& path)
     channel[anim.mChannels[c]->mNodeName.C_Str ()] = anim.mChannels[c];
     frames = std::max (frames, anim.mChannels[c]->mNumRotationKeys);
   }
+  if (frames == 0)
+    throw FileError ("motion clip '" + path + "': holds no frame; the MOTION section is empty or cut");
   const int root = 0;
   const auto root_channel = channel.find (clip.names[root]);
   if (root_channel == channel.end () || root_channel->second->mNumPositionKeys != frames)
@@ -113,7 +115,13 @@ loadMotionClip (const std::string& path)
   for (unsigned f = 0; f < frames; ++f) {
     const aiVector3D& p = root_channel->second->mPositionKeys[f].mValue;
     clip.root_positions[f] = Eigen::Vector3d (p.x, p.y, p.z);
+    if (!clip.root_positions[f].allFinite ())
+      throw FileError ("motion clip '" + path + "': the root position of frame " + std::to_string (f) +
+                       " is not a finite number");
   }
+  for (std::size_t j = 0; j < clip.offsets.size (); ++j)
+    if (!clip.offsets[j].allFinite ())
+      throw FileError ("motion clip '" + path + "': the OFFSET of joint '" + clip.names[j] + "' is not a finite number");
   for (int j = 0; j < clip.numJoints (); ++j) {
     const auto it = channel.find (clip.names[static_cast<std::size_t> (j)]);
     if (it == channel.end ())
@@ -124,7 +132,11 @@ loadMotionClip (const std::string& path)
                        std::to_string (frames) + " frames; the file is truncated or malformed");
     for (unsigned f = 0; f < frames; ++f) {
       const aiQuaternion& q = it->second->mRotationKeys[f].mValue;
-      clip.rotations[f][static_cast<std::size_t> (j)] = Eigen::Quaterniond (q.w, q.x, q.y, q.z).normalized ();
+      const Eigen::Quaterniond r = Eigen::Quaterniond (q.w, q.x, q.y, q.z).normalized ();
+      if (!r.coeffs ().allFinite ())
+        throw FileError ("motion clip '" + path + "': joint '" + clip.names[static_cast<std::size_t> (j)] + "' has no finite " +
+                         "rotation in frame " + std::to_string (f));
+      clip.rotations[f][static_cast<std::size_t> (j)] = r;
     }
   }
   return clip;

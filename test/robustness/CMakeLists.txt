@@ -13,8 +13,12 @@ if(TARGET autopose_gps AND TARGET autopose_pose)
 endif()
 # The fuzzer and tool-memory benchmark (run by hand, doc/benchmark_robustness.md), and a short
 # bounded run of it in ctest: no crash, hang, foreign exception or silent garbage in 1 s per reader.
-add_executable(autopose_benchmark_robustness benchmark_robustness.cpp ${AUTOPOSE_SANITIZER_SOURCES})
-target_link_libraries(autopose_benchmark_robustness PRIVATE autopose_common pcl_io autopose_build_flags)
+# The BVH reader's translation unit alone (Assimp and Eigen only), so that the fuzzer, and its
+# sanitizer build, need no simulation library.
+add_executable(autopose_benchmark_robustness benchmark_robustness.cpp ${CMAKE_SOURCE_DIR}/simulation/src/motion_clip.cpp
+  ${AUTOPOSE_SANITIZER_SOURCES})
+target_include_directories(autopose_benchmark_robustness PRIVATE ${CMAKE_SOURCE_DIR}/simulation/include)
+target_link_libraries(autopose_benchmark_robustness PRIVATE autopose_common pcl_io assimp::assimp autopose_build_flags)
 add_test(NAME fuzz_readers_bounded COMMAND autopose_benchmark_robustness -seconds 1
   -corpus ${CMAKE_BINARY_DIR}/test_scratch/fuzz_readers_bounded)
 set_tests_properties(fuzz_readers_bounded PROPERTIES TIMEOUT 300)

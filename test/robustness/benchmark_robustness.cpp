@@ -14,6 +14,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/tool_main.h>
+#include <autopose/simulation/motion_clip.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -82,6 +83,33 @@ loadAndCheck (const std::string& path, bool as_mesh)
   catch (...) {
     return kGarbage;
   }
+  return kAccepted;
+}
+
+/** Child: the BVH reader (loadMotionClip, Assimp underneath); an accepted clip must have frames,
+  * joints and finite numbers, and pose every frame. */
+int
+loadClipAndCheck (const std::string& path)
+{
+  MotionClip clip;
+  try {
+    clip = loadMotionClip (path);
+  }
+  catch (const FileError&) {
+    return kRefused;
+  }
+  catch (const InputError&) {
+    return kRefused;
+  }
+  catch (...) {
+    return kForeignException;
+  }
+  if (clip.numFrames () == 0 || clip.numJoints () == 0 || clip.root_positions.size () != clip.rotations.size ())
+    return kGarbage;
+  for (int f = 0; f < clip.numFrames (); ++f)
+    for (const Eigen::Vector3d& x : clip.jointPositions (f))
+      if (!x.allFinite ())
+        return kGarbage;
   return kAccepted;
 }
 
@@ -185,16 +213,23 @@ runBenchmark (int argc, char** argv)
   pcl::console::parse_argument (argc, argv, "-tools", tools);
   pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
   fs::create_directories (dir + "/crashes");
-  const std::vector<std::string> seeds = writeEveryFormat (dir);
+  std::vector<std::string> seeds = writeEveryFormat (dir);
+  // .txt is the .xyz reader under another name; .bvh the motion-clip reader (autopose_simulate -bvh).
+  writeAll (dir + "/body.txt", xyzText (*verticesToCloud (bodyMesh ())));
+  seeds.push_back (dir + "/body.txt");
+  writeAll (dir + "/clip.bvh", bvhText ());
+  seeds.push_back (dir + "/clip.bvh");
   std::mt19937 rng (static_cast<unsigned> (seed));
   std::map<std::string, Tally> tallies;
   std::vector<std::string> order;
   for (const std::string& seed_path : seeds)
     for (const bool as_mesh : {false, true}) {
       const std::string ext = fs::path (seed_path).extension ().string ();
-      if (as_mesh && (ext == ".pcd" || ext == ".xyz"))
+      const bool clip = ext == ".bvh";
+      if (as_mesh && (ext == ".pcd" || ext == ".xyz" || ext == ".txt" || clip))
         continue;
-      const std::string name = fs::path (seed_path).filename ().string () + (as_mesh ? " (loadMesh)" : " (loadCloud)");
+      const std::string name = fs::path (seed_path).filename ().string () +
+                               (clip ? " (loadMotionClip)" : as_mesh ? " (loadMesh)" : " (loadCloud)");
       order.push_back (name);
       Tally& t = tallies[name];
       const std::string original = readAll (seed_path);
@@ -203,7 +238,8 @@ runBenchmark (int argc, char** argv)
       while (std::chrono::duration<double> (std::chrono::steady_clock::now () - start).count () < seconds) {
         const std::string input = mutate (original, rng);
         writeAll (trial, input);
-        const Outcome o = inChild ([&] { return loadAndCheck (trial, as_mesh); }, 10, 4096, t.peak_kb);
+        const Outcome o = inChild ([&] { return clip ? loadClipAndCheck (trial) : loadAndCheck (trial, as_mesh); }, 10, 4096,
+                                   t.peak_kb);
         ++t.trials;
         (o == kAccepted ? t.accepted : o == kRefused ? t.refused : o == kForeignException ? t.foreign
          : o == kGarbage ? t.garbage : o == kCrash ? t.crashes : t.hangs)++;
@@ -267,15 +303,17 @@ runBenchmark (int argc, char** argv)
         " -seed " + std::to_string (seed) + " -tools build/tools \\\n        -corpus build/robustness_corpus -out doc/benchmark_robustness.md\n\n"
         "## Readers: a mutation fuzzer\n\n"
         "An AFL-style driver built with g++ (no libFuzzer needed): the seed corpus is generated (a 642-vertex,\n"
-        "1,280-triangle ellipsoid body of 0.5 x 1.7 x 0.3 m in every format the readers take), never committed;\n"
+        "1,280-triangle ellipsoid body of 0.5 x 1.7 x 0.3 m in every format the readers take, and a 12-frame,\n"
+        "11-joint BVH clip), never committed;\n"
         "each trial mutates one seed (truncation at a random offset, 1-8 bit flips, a number of the header or\n"
         "of a text line replaced by a hostile one: -5, 4000000000, 2^31, 2^32, nan, inf, 1e30, 3.4e38, 1e-40, an\n"
-        "empty string..., random bytes inserted, a chunk deleted or duplicated) and loads it with `loadCloud`\n"
-        "or `loadMesh` in a forked child limited to 10 s and 4 GB of address space. Counted: a **crash** is a\n"
+        "empty string..., random bytes inserted, a chunk deleted or duplicated) and loads it with `loadCloud`,\n"
+        "`loadMesh` or `loadMotionClip` (autopose_simulate -bvh; Assimp parses, autopose builds the clip) in a\n"
+        "forked child limited to 10 s and 4 GB of address space. Counted: a **crash** is a\n"
         "signal, a **hang** the time limit, an **other exception** anything but autopose's FileError/InputError\n"
         "(e.g. `std::bad_alloc`, which a tool would print as a bare type name), **silent garbage** an accepted\n"
         "input that breaks the loaders' guarantees (a non-finite or implausible coordinate, a face index out of\n"
-        "range, no triangle). A mutation that stays a well-formed file of other numbers (a flipped bit in a\n"
+        "range, no triangle; a clip without frames or whose joints do not pose to finite positions). A mutation that stays a well-formed file of other numbers (a flipped bit in a\n"
         "binary coordinate) is accepted: no format without a checksum can tell, so it is not counted as garbage.\n"
         "A refused trial leaves no output (the loaders write nothing). Peak MB is the largest resident size of\n"
         "one trial. " + std::to_string (static_cast<int> (seconds)) + " s per reader, seed " + std::to_string (seed) + ".\n\n";
@@ -303,27 +341,54 @@ runBenchmark (int argc, char** argv)
     }
     md += "\n## The robustness suite (ctest)\n\n"
           "`test_robustness_readers` (every reader cut at ~57 offsets, malformed headers and counts, field types,\n"
-          "NaN/inf/huge/tiny coordinates, far outliers, several bodies, the real scans) and `test_robustness_tools`\n"
+          "NaN/inf/huge/tiny coordinates, far outliers, several bodies, the real scans), `test_robustness_tools`\n"
           "(every numeric option of gps, correspond, pose, template, control_mesh, simulate and make_dataset with\n"
           "five bad values each; hostile inputs through five tools; output = input, hard link, symlink, fifo,\n"
-          "missing folders, -truth missing, stale temporaries) assert exit code 1, a message naming the problem,\n"
-          "no output file and no stray temporary for every refused run; `fuzz_readers_bounded` runs this fuzzer\n"
-          "for 1 s per reader. They are registered like every test, so the sanitizer build (AUTOPOSE_SANITIZE=ON)\n"
-          "builds and runs them too (the fuzzer then sets no address-space limit).\n"
+          "missing folders, -truth missing, stale temporaries) and `test_robustness_bodies` (a Gaussian blob of\n"
+          "8,000 and of 50,000 points, two people 0.5 m apart, a body 1e-40 m tall; and a sigma-20 mm scan of one\n"
+          "person that must pass the same checks) assert exit code 1, a message naming the problem, no output\n"
+          "file and no stray temporary for every refused run; `fuzz_readers_bounded` runs this fuzzer for 1 s\n"
+          "per reader.\n"
+          "\n"
+          "## Under AddressSanitizer and UndefinedBehaviorSanitizer\n"
+          "\n"
+          "    bash scripts/run_sanitized_tests.sh            # build-asan/, nice ninja -j1, only these targets\n"
+          "    AUTOPOSE_SANITIZE_TOOLS=1 bash scripts/run_sanitized_tests.sh   # and test_robustness_tools\n"
+          "\n"
+          "builds test_cloud_io, test_mesh_io, test_robustness_readers and this fuzzer with\n"
+          "`-DAUTOPOSE_SANITIZE=ON` (RelWithDebInfo) and runs them with `halt_on_error`: a sanitizer report fails\n"
+          "its test. The fuzzer's children then have no address-space limit (ASan's shadow memory exceeds any).\n"
+          "LeakSanitizer's suppressions (test/common/lsan.supp) are third-party error paths only: Assimp's\n"
+          "scene parts on a failed import, and VTK's error-message buffer, which loadMesh's observer leaves by\n"
+          "throwing out of VTK's error macro on a cut file (the alternative is VTK reading past its buffer).\n"
+          "\n"
+          "## Scans that are no one person\n"
+          "\n"
+          "- Several bodies apart: `findSeparateBodies` (pieces of similar size farther apart than 4 point\n"
+          "  spacings) refuses them in autopose_correspond and autopose_pose.\n"
+          "- A blob, a ball, a filled volume: the labelling is refused when the scan's graph fills a volume\n"
+          "  (the node count within 3 and 6 voxels of a point grows as r^2 on a surface, r^3 in a volume; the\n"
+          "  median exponent above 2.5 is refused) or when fewer than two of its hands and feet are limbs' tips\n"
+          "  (the level set 0.15 x head-foot from the tip narrower than that distance), `extremity_shape.h`.\n"
+          "- Two people touching or overlapping, labelled as one: the template is stretched over both. A body\n"
+          "  keeps its volume and nearly its skin's area, so a posed template whose volume / area^1.5 leaves\n"
+          "  [1/1.5, 1.5] x the template's is refused (`AcceptanceRules::max_compactness_change`).\n"
+          "- A subnormal or huge scale: `requirePlausibleCoordinates` refuses a body outside 1e-3 ... 1e5 units\n"
+          "  across, naming the range (doc/input.md).\n"
           "\n"
           "## What this shows, and what it does not\n"
           "\n"
-          "- Against issue 23's campaign: 27 crashes, 4 causes, are now refusals with a sentence (huge and\n"
-          "  negative counts, a header cut after `DATA `, huge options, huge coordinates); the 2M-point cloud\n"
-          "  costs autopose_gps 20 s and 187 MB instead of 48 s and 2.3 GB (it is voxel-down-sampled).\n"
-          "- The fuzzer found and the suite now covers: PCL 1.13's OBJ reader corrupting the heap on a cut `v`\n"
-          "  line, VTK 9.1 filling a cut legacy file's points with zeros, Assimp keeping a cut OFF file's\n"
-          "  first vertices.\n"
+          "- Readers: no input of this corpus crashes, hangs, escapes as a foreign exception or is accepted as\n"
+          "  garbage. The fuzzer found, and the suite covers: PCL 1.13's OBJ reader corrupting the heap on a\n"
+          "  cut `v` line, VTK 9.1 filling a cut legacy file's points with zeros, Assimp keeping a cut OFF\n"
+          "  file's first vertices, a BVH clip without frames or with non-finite channels.\n"
           "- Silent garbage is counted against the loaders' guarantees only; a mutated number inside a\n"
-          "  well-formed file is read as that number.\n"
-          "- Multi-body scans: `findSeparateBodies` refuses two people standing apart (autopose_correspond\n"
-          "  uses it); two people touching, and a blob that is not a body, are for the pipeline's coverage\n"
-          "  rule, not measured here.\n";
+          "  well-formed file is read as that number. Formats without counts (OBJ, XYZ) cut at a line end cannot\n"
+          "  be told from a shorter file: the count read is reported.\n"
+          "- The mutations start from one small body per format; Collada, glTF and STL ASCII are not seeded.\n"
+          "- The body checks' thresholds come from the geometry (2 vs 3, longer than wide, incompressible\n"
+          "  tissue), checked on the real scans of ../shared/data and simulated noise up to sigma 30 mm; people\n"
+          "  in contact whose posed template keeps its volume (an arm around another person) are not caught.\n";
     writeAll (out, md);
     std::printf ("Wrote %s\n", out.c_str ());
   }

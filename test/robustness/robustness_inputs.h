@@ -130,6 +130,33 @@ stlBinary (const TriangleMesh& m)
   return s;
 }
 
+/** A small BVH clip: a root with 6 channels, a two-joint chain per limb and an end site each,
+  * frames frames of a seeded swing (what loadMotionClip reads through Assimp). */
+inline std::string
+bvhText (int frames = 12, unsigned seed = 1)
+{
+  std::ostringstream s;
+  s << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n";
+  const char* limbs[] = {"LeftLeg", "RightLeg", "LeftArm", "RightArm", "Head"};
+  const double side[] = {1, -1, 1, -1, 0}, down[] = {-1, -1, 1, 1, 1};
+  for (int l = 0; l < 5; ++l) {
+    s << "  JOINT " << limbs[l] << "Upper\n  {\n    OFFSET " << 10 * side[l] << " " << 5 * down[l] << " 0\n"
+      << "    CHANNELS 3 Zrotation Yrotation Xrotation\n    JOINT " << limbs[l] << "Lower\n    {\n      OFFSET 0 "
+      << 40 * down[l] << " 0\n      CHANNELS 3 Zrotation Yrotation Xrotation\n      End Site\n      {\n        OFFSET 0 "
+      << 40 * down[l] << " 0\n      }\n    }\n  }\n";
+  }
+  s << "}\nMOTION\nFrames: " << frames << "\nFrame Time: 0.033333\n";
+  std::mt19937 rng (seed);
+  std::uniform_real_distribution<double> angle (-30.0, 30.0);
+  for (int f = 0; f < frames; ++f) {
+    s << "0 90 " << f;
+    for (int c = 0; c < 3 + 5 * 2 * 3; ++c)
+      s << " " << angle (rng);
+    s << "\n";
+  }
+  return s.str ();
+}
+
 /** Every reader's format, written from the body mesh (cloud formats from its vertices) into dir;
   * returns the paths. */
 inline std::vector<std::string>

@@ -9,6 +9,8 @@
 
 #include <autopose/common/cloud_io.h>
 
+#include <pcl/common/common.h>
+
 #include <gtest/gtest.h>
 
 using namespace autopose::test;
@@ -73,6 +75,7 @@ TEST (RobustnessBodies, NoisyScanOfOnePersonPassesTheBodyChecks)
 
 // Two people 0.5 m apart (their arms overlap): labelled as one body, the template is stretched over
 // both, losing its volume for its area; refused by the pipeline's acceptance, nothing written.
+// With 0.5 m between them they are two pieces, refused before the labelling.
 TEST (RobustnessBodies, TwoPeopleSideBySideAreRefusedByTheBodyShape)
 {
   const std::string dir = scratchDir ("robustness_bodies_two");
@@ -84,6 +87,18 @@ TEST (RobustnessBodies, TwoPeopleSideBySideAreRefusedByTheBodyShape)
   }
   pcl::io::savePCDFileBinary (dir + "/two.pcd", two);
   expectRefused ("pose", "default two.pcd out.ply", {"volume for its surface area", "more than one body"}, dir, {"out.ply"});
+  // Farther apart (0.5 m between them), they are separate pieces: refused before any posing.
+  pcl::PointCloud<pcl::PointXYZ> apart = *one;
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D (*one, lo, hi);
+  for (pcl::PointXYZ p : *one) {
+    p.x += hi.x () - lo.x () + 0.5f;
+    apart.push_back (p);
+  }
+  pcl::io::savePCDFileBinary (dir + "/apart.pcd", apart);
+  for (const char* tool : {"pose", "correspond"})
+    expectRefused (tool, std::string ("default apart.pcd out.") + (tool[0] == 'p' ? "ply" : "txt"),
+                   {"apart.pcd", "2 separate bodies of similar size"}, dir, {"out.ply", "out.txt"});
 }
 
 // A body scaled to 1e-40 m (subnormal floats) is refused by every tool with the documented range
