@@ -130,8 +130,9 @@ TEST_F (Quiet, TruncationAtManyOffsetsIsRefusedOrReportedForEveryReader)
         continue;
       try {
         const TriangleMesh mesh = loadMesh (cut);
-        if (mesh.numFaces () < body.numFaces ())
+        if (mesh.numFaces () < body.numFaces ()) {
           EXPECT_FALSE (validateMesh (mesh).isValidTemplate ()) << "a cut mesh passes for a template";
+        }
       }
       catch (const FileError&) {
       }
