@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -249,14 +251,62 @@ requireWholeOBJVertexLines (const std::string& path)
   }
 }
 
+namespace {
+
+/** An ASCII legacy cell list (the classic "n size" form: per cell its vertex count k >= 1, then k
+  * point indices below points): exactly n cells of size values in all. VTK 9.1 reads past its
+  * buffer when a cell's count disagrees with the list's size (a bit flipped in a count). */
+void
+requireConsistentASCIICells (std::istream& in, const std::string& path, const std::string& keyword, std::uintmax_t cells,
+                             std::uintmax_t size, std::uintmax_t points)
+{
+  std::uintmax_t read = 0, cell = 0, left = 0;
+  std::string word;
+  while (cell < cells || left > 0) {
+    if (!(in >> word))
+      throw FileError ("'" + path + "': " + keyword + " ends after " + std::to_string (read) + " values, in cell " +
+                       std::to_string (cell) + " of the " + std::to_string (cells) + " declared (" + std::to_string (size) +
+                       " values): the file is cut or a cell's vertex count is wrong");
+    if (read == 0 && word == "OFFSETS")
+      return;  // the version-5 layout (offsets and connectivity arrays): VTK checks it
+    char* end = nullptr;
+    const unsigned long long value = std::strtoull (word.c_str (), &end, 10);
+    if (end == word.c_str () || *end != '\0' || word[0] == '-')
+      throw FileError ("'" + path + "': " + keyword + " value " + std::to_string (read + 1) + " is '" + word.substr (0, 20) +
+                       "', not a count or point index");
+    if (++read > size)
+      throw FileError ("'" + path + "': " + keyword + " holds more than the " + std::to_string (size) +
+                       " values its header declares (a cell's vertex count is wrong)");
+    if (left > 0) {
+      if (value >= points)
+        throw FileError ("'" + path + "': " + keyword + " cell " + std::to_string (cell) + " names point " + std::to_string (value) +
+                         "; the file has " + std::to_string (points));
+      --left;
+    }
+    else if (value == 0)
+      throw FileError ("'" + path + "': " + keyword + " cell " + std::to_string (cell + 1) + " has no vertex");
+    else {
+      left = value;
+      ++cell;
+    }
+  }
+  if (read != size)
+    throw FileError ("'" + path + "': " + keyword + " holds " + std::to_string (read) + " values, its header declares " +
+                     std::to_string (size) + " (a cell's vertex count is wrong)");
+}
+
+} // namespace
+
 void
 requireSaneVTKCounts (const std::string& path)
 {
   std::ifstream in (path, std::ios::binary);
   std::string line;
-  bool binary = false;
+  bool binary = false, pending = false;
+  std::uintmax_t num_points = 0;
   const std::uintmax_t size = fileSize (path);
-  for (int number = 1; std::getline (in, line) && number < 100000; ++number) {
+  for (int number = 1; (pending || std::getline (in, line)) && number < 100000; ++number) {
+    pending = false;
     const std::vector<std::string> w = splitWords (line);
     if (w.empty ())
       continue;
@@ -273,21 +323,28 @@ requireSaneVTKCounts (const std::string& path)
     if (values * (binary ? 4 : 2) > rest + 1)
       throw FileError ("'" + path + "': truncated VTK file: " + w[0] + " " + w[1] + " needs " + std::to_string (values) +
                        " values, more than the " + std::to_string (rest) + " bytes left can hold");
-    if (!points)
+    if (binary)
+      return;
+    if (cells) {
+      requireConsistentASCIICells (in, path, w[0], count, values, num_points > 0 ? num_points : UINTMAX_MAX);
+      std::getline (in, line);  // the rest of the last cell's line
       continue;
-    // The points are what a cut file loses silently (cells are checked by VTK): in an ASCII file
-    // their values run up to the next keyword line.
+    }
+    // The points are what a cut file loses silently: in an ASCII file their values run up to the
+    // next keyword line (then read as the next header).
+    num_points = count;
     std::uintmax_t found = 0;
-    while (!binary && found < values && std::getline (in, line)) {
+    while (found < values && std::getline (in, line)) {
       const std::vector<std::string> v = splitWords (line);
-      if (!v.empty () && std::isalpha (static_cast<unsigned char> (v[0][0])) && v[0] != "nan" && v[0] != "inf")
+      if (!v.empty () && std::isalpha (static_cast<unsigned char> (v[0][0])) && v[0] != "nan" && v[0] != "inf") {
+        pending = true;
         break;
+      }
       found += v.size ();
     }
-    if (!binary && found < values)
+    if (found < values)
       throw FileError ("'" + path + "': truncated VTK file: POINTS " + w[1] + " needs " + std::to_string (values) +
                        " values, the file has " + std::to_string (found));
-    return;
   }
 }
 

@@ -218,6 +218,25 @@ TEST_F (Quiet, MalformedPLYHeadersAreRefusedNamingTheProblem)
 }
 
 // x, y, z stored as double, uint16 or int32 are read as numbers, not as zeros.
+// A cell whose vertex count disagrees with the list (the fuzzer's bit flip "3" -> "1") made VTK 9.1
+// read past its buffer: the cell list is walked before VTK sees it.
+TEST_F (Quiet, VTKCellListsThatDisagreeWithTheirHeaderAreRefused)
+{
+  const std::string dir = scratchDir ("robustness_vtk_cells");
+  const std::string good = vtkText (bodyMesh ());
+  const std::size_t cells = good.find ("POLYGONS");
+  const std::string flipped = dir + "/flipped.vtk", far = dir + "/far_index.vtk";
+  std::string text = good;
+  text[text.find ("\n3 ", cells + 600) + 1] = '1';
+  writeAll (flipped, text);
+  text = good;
+  text.insert (text.find ("\n3 ", cells) + 3, "9999");  // before the first index of the first cell
+  writeAll (far, text);
+  EXPECT_NE (refusal ([&] { loadMesh (flipped); }).find ("a cell's vertex count is wrong"), std::string::npos);
+  EXPECT_NE (refusal ([&] { loadCloud (flipped); }).find ("flipped.vtk"), std::string::npos);
+  EXPECT_NE (refusal ([&] { loadMesh (far); }).find ("names point 9999"), std::string::npos) << refusal ([&] { loadMesh (far); });
+}
+
 TEST_F (Quiet, PCDAndPLYFieldsOfAnyNumericTypeAreRead)
 {
   const std::string dir = scratchDir ("robustness_field_types");
