@@ -4,6 +4,7 @@
 #include <autopose/registration/extrema_noise.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
+#include <autopose/common/body_components.h>
 #include <autopose/common/cloud_downsampling.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/units.h>
@@ -12,6 +13,8 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <chrono>
 #include <limits>
 
@@ -158,7 +161,39 @@ swapName (int swap_mask)
                                                                                                      : "the labels as found";
 }
 
-/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its confidence. */
+/** Volume / area^1.5 of a closed mesh (scale-free); NaN when it has no area. */
+double
+compactness (const TriangleMesh& mesh)
+{
+  const double area = surfaceArea (mesh);
+  return area > 0.0 ? signedVolume (mesh) / std::pow (area, 1.5) : std::numeric_limits<double>::quiet_NaN ();
+}
+
+/** AcceptanceRules::max_compactness_change: false (refused) when the posed template's volume for
+  * its area is no longer its rest shape's. */
+bool
+acceptBodyShape (const PoseOptions& options, const TriangleMesh& template_mesh, PoseResult& result)
+{
+  const double factor = options.acceptance.max_compactness_change;
+  if (!(factor > 1.0))
+    return true;
+  const double rest = compactness (template_mesh);
+  result.compactness_ratio = compactness (result.posed) / rest;
+  if (!(rest > 0.0) || (result.compactness_ratio >= 1.0 / factor && result.compactness_ratio <= factor))
+    return true;
+  char text[320];
+  std::snprintf (text, sizeof (text),
+                 "The fit failed: the posed template's volume for its surface area is %.2f x the template's "
+                 "(a body's stays within %.2f..%.2f: it does not compress and its skin hardly stretches; "
+                 "%d control tetrahedra inverted): it was stretched over more than one body or folded into itself.",
+                 result.compactness_ratio, 1.0 / factor, factor, result.flow.inverted_tetrahedra);
+  refuse (result, PoseRefusal::not_one_body,
+          std::string (text) + " Is the scan one person, cropped from the room, with nothing else in it?");
+  return false;
+}
+
+/** The acceptance rules, in order: unplaced limbs, the posed template on the scan, its body's
+  * shape, its confidence. */
 void
 accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* template_mesh)
 {
@@ -193,6 +228,8 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
                 "). Is the scan one person, cropped from the room?");
     return;
   }
+  if (template_mesh && !acceptBodyShape (options, *template_mesh, result))
+    return;
   // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
   PoseVerificationParameters support;
   support.normal_neighbours = 0;
@@ -204,14 +241,25 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   if (template_mesh)
     result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
   // Only a margin against a posed competitor is gated: with a single reading the confidence is the
-  // labelling's, which its own acceptance gate has judged.
+  // labelling's, which its own acceptance gate has judged. A region of the scan that the kept reading
+  // leaves unexplained is gated with or without competitors.
+  std::string why;
+  char text[200];
   if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
   {
-    char text[160];
     std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
                    options.acceptance.min_pose_confidence);
-    const std::string why = "the reading with " + swapName (result.competitor_swap_mask) +
-                            " explains the scan almost as well as the kept one " + text;
+    why = "the reading with " + swapName (result.competitor_swap_mask) + " explains the scan almost as well as the kept one " + text;
+  }
+  else if (result.unexplained_region > options.acceptance.max_unexplained_region)
+  {
+    std::snprintf (text, sizeof (text),
+                   "%.1f %% of the scan lies in regions off the posed surface (more than a hand's %.1f %%)",
+                   100.0 * result.unexplained_region, 100.0 * options.acceptance.max_unexplained_region);
+    why = std::string (text) + ": a part is posed off its data";
+  }
+  if (!why.empty ())
+  {
     result.uncertain = true;
     if (options.acceptance.refuse_uncertain)
     {
@@ -220,7 +268,7 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
                   ". A view that shows the face and the feet, or a pose with the limbs apart, would help.");
       return;
     }
-    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored or turned 180 degrees");
+    result.warnings.push_back ("the pose is UNCERTAIN: " + why + "; it may be mirrored, turned 180 degrees or have a part off its data");
   }
   result.status = PoseStatus::posed;
   result.refusal = PoseRefusal::none;
@@ -268,6 +316,11 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   if (result.competitor_swap_mask >= 0)
     result.pose_confidence =
         hypothesisConfidence (fits[static_cast<std::size_t> (result.choice.chosen_primary)].score, competitor);
+  // What the kept reading leaves unexplained, on its MVC image: the detail step would hide it.
+  PoseVerificationParameters evidence;
+  evidence.normal_neighbours = 0;
+  result.unexplained_region =
+      verifyPose (kept.posed_template, result.scan, kept.flow.elastic_energy, evidence).unexplained_region_fraction;
   result.flow = kept.flow;
   result.converged = kept.flow.converged;
   result.posed = kept.posed_template;
@@ -307,6 +360,10 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResul
     refuse (result, PoseRefusal::flow_failed, "Tracking failed: " + outcome.error + ".");
     return;
   }
+  PoseVerificationParameters evidence;
+  evidence.normal_neighbours = 0;
+  result.unexplained_region =
+      verifyPose (outcome.posed_template, result.scan, outcome.flow.elastic_energy, evidence).unexplained_region_fraction;
   result.flow = outcome.flow;
   result.converged = outcome.flow.converged;
   result.posed = outcome.posed_template;
@@ -392,6 +449,11 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   result.scan = cloudToPoints (*target);
   if (!result.scan.allFinite ())
     throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
+  if (const SeparateBodies bodies = findSeparateBodies (*target); bodies.num_bodies > 1)
+  {
+    refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
+    return result;
+  }
   if (!options.warm_start.empty ())
   {
     poseTracked (bundle, options, result);

@@ -1,0 +1,302 @@
+// autopose_benchmark_motion_readings: reads what `autopose_benchmark_motion -dump dir` wrote (each
+// posed case's scan, truth and every posed reading's MVC image, readings.csv) and measures, per
+// reading, the verification evidence against its error: does the evidence separate right poses from
+// wrong ones? Prints a table per reading and a summary of right against wrong kept readings.
+#include <autopose/common/tool_main.h>
+#include <autopose/common/command_line.h>
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/common/default_template.h>
+#include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/pose_verification.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/skeleton.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+/** One row of readings.csv. */
+struct Reading
+{
+  std::string name, kind, why;
+  int index = 0, swap_mask = 0;
+  bool chosen = false, uncertain = false;
+  double elastic = 0.0, vertex_mm = NAN, confidence = NAN;
+};
+
+std::vector<Reading>
+readCsv (const std::string& path)
+{
+  std::ifstream in (path);
+  if (!in)
+    throw autopose::InputError ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
+  std::vector<Reading> rows;
+  std::string line;
+  while (std::getline (in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss (line);
+    std::string cell;
+    while (std::getline (ss, cell, ','))
+      f.push_back (cell);
+    if (f.size () < 17)
+      continue;
+    Reading r;
+    r.name = f[0];
+    r.index = std::stoi (f[1]);
+    r.kind = f[2];
+    r.swap_mask = std::stoi (f[3]);
+    r.chosen = f[4] == "1";
+    r.elastic = std::stod (f[7]);
+    r.vertex_mm = std::stod (f[13]);
+    r.why = f[14];
+    r.confidence = std::stod (f[15]);
+    r.uncertain = f[16] == "1";
+    rows.push_back (r);
+  }
+  return rows;
+}
+
+std::string
+fileName (std::string name)
+{
+  for (char& ch : name)
+    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
+      ch = '_';
+  return name;
+}
+
+/** The evidence of one reading, and where its error against the truth sits. */
+struct Evidence
+{
+  autopose::registration::PoseVerification v;
+  std::string worst_part;  ///< the skeleton part with the largest mean vertex error against the truth
+  double worst_part_mm = 0.0;
+};
+
+/** Where a reading's error sits: the part (dominant joint) with the largest mean vertex error. */
+void
+worstPart (const autopose::TriangleMesh& posed, const autopose::TriangleMesh& truth, const std::vector<int>& dom, Evidence& e)
+{
+  std::map<int, std::pair<double, int>> sum;
+  for (Eigen::Index i = 0; i < posed.numVertices (); ++i) {
+    auto& s = sum[dom[static_cast<std::size_t> (i)]];
+    s.first += (posed.vertices.row (i) - truth.vertices.row (i)).norm ();
+    ++s.second;
+  }
+  for (const auto& [joint, s] : sum)
+    if (s.second > 0 && 1000.0 * s.first / s.second > e.worst_part_mm) {
+      e.worst_part_mm = 1000.0 * s.first / s.second;
+      e.worst_part = autopose::jointName (joint);
+    }
+}
+
+/** Development (decisions made on them): the CMU pair and the presets; held out: Boxing_Toes. */
+std::string
+setOf (const std::string& name)
+{
+  return name.rfind ("Boxing_Toes", 0) == 0 ? "held out (Boxing_Toes)" : name.rfind ("01_0", 0) == 0 ? "CMU 01_01 + 01_03" : "presets";
+}
+
+std::string
+fmt (double v, int precision)
+{
+  if (!std::isfinite (v))
+    return "-";
+  char b[32];
+  std::snprintf (b, sizeof (b), "%.*f", precision, v);
+  return b;
+}
+
+double
+median (std::vector<double> v)
+{
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
+}
+
+/** readings.csv's rows with their evidence. */
+struct Measured
+{
+  Reading row;
+  Evidence e;
+};
+
+const char* const kSets[] = {"CMU 01_01 + 01_03", "presets", "held out (Boxing_Toes)"};
+
+/** Right against wrong readings: how each piece of evidence separates them, per set. */
+std::string
+separationTable (const std::vector<Measured>& all)
+{
+  std::ostringstream md;
+  md << "| set | readings | n | unexplained region median / max | above " << fmt (100.0 * autopose::registration::kMaxUnexplainedRegion, 1)
+     << " % | uncovered (1 - scan_covered) median | confidence median (kept) |\n|---|---|---|---|---|---|---|\n";
+  for (const char* set : kSets)
+    for (int kind = 0; kind < 4; ++kind) {
+      const bool kept = kind < 2, right = kind % 2 == 0;
+      std::vector<double> region, uncovered, confidence;
+      int above = 0;
+      for (const Measured& m : all)
+        if (setOf (m.row.name) == set && m.row.chosen == kept && (m.row.why == "right") == right) {
+          region.push_back (m.e.v.unexplained_region_fraction);
+          uncovered.push_back (1.0 - m.e.v.scan_covered);
+          confidence.push_back (m.row.confidence);
+          above += m.e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion;
+        }
+      if (region.empty ())
+        continue;
+      md << "| " << set << " | " << (kept ? "kept, " : "not kept, ") << (right ? "right" : "wrong") << " | " << region.size () << " | "
+         << fmt (100.0 * median (region), 2) << " % / " << fmt (100.0 * *std::max_element (region.begin (), region.end ()), 2) << " % | "
+         << above << " | " << fmt (100.0 * median (uncovered), 2) << " % | " << (kept ? fmt (median (confidence), 2) : "") << " |\n";
+    }
+  return md.str ();
+}
+
+/** Before (the run) and after (the kept readings over kMaxUnexplainedRegion made uncertain). */
+std::string
+beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std::map<std::string, const Measured*>& kept)
+{
+  std::ostringstream md;
+  md << "| set | when | cases | right (confident) | uncertain (of them wrong) | refused | accepted wrong (confident) |\n|---|---|---|---|---|---|---|\n";
+  for (const char* set : kSets)
+    for (int after = 0; after < 2; ++after) {
+      int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0;
+      for (const auto& [name, outcome] : outcomes) {
+        if (setOf (name) != set)
+          continue;
+        ++n;
+        const auto k = kept.find (name);
+        const bool is_right = k != kept.end () && k->second->row.why == "right";
+        const bool gated = after && k != kept.end () && k->second->e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion;
+        if (outcome == "refused")
+          ++refused;
+        else if (outcome == "uncertain" || gated) {
+          ++uncertain;
+          uncertain_wrong += !is_right;
+        }
+        else if (outcome == "right")
+          ++right;
+        else
+          ++wrong;
+      }
+      auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / std::max (n, 1), 1) + " %)"; };
+      md << "| " << set << " | " << (after ? "with the unexplained-region gate" : "main (confidence gate only)") << " | " << n << " | "
+         << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " |\n";
+    }
+  return md.str ();
+}
+
+} // namespace
+
+static int
+runTool (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help") || argc < 2) {
+    print_info ("Syntax is: %s -dump dir [-o file.md]\n  Per reading of every case autopose_benchmark_motion -dump wrote: the verification\n"
+                "  evidence (verifyPose on the reading's MVC image) against the reading's error; right against wrong\n"
+                "  readings per set; the outcomes with the unexplained-region gate applied to the kept readings.\n", argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-dump", "-o"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string dir, out_path;
+  parse_argument (argc, argv, "-dump", dir);
+  parse_argument (argc, argv, "-o", out_path);
+  const std::vector<Reading> rows = readCsv (dir + "/readings.csv");
+  std::map<std::string, std::string> outcomes;
+  {
+    std::ifstream in (dir + "/cases.csv");
+    if (!in)
+      throw autopose::InputError ("Cannot read '" + dir + "/cases.csv' (autopose_benchmark_motion -dump writes it).");
+    std::string line;
+    while (std::getline (in, line))
+      if (line.find (',') != std::string::npos)
+        outcomes[line.substr (0, line.rfind (','))] = line.substr (line.rfind (',') + 1);
+  }
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  const std::vector<int> dom = poseable.dominantJoint ();
+  std::map<std::string, Eigen::MatrixX3d> scans;
+  std::map<std::string, autopose::TriangleMesh> truths;
+  std::vector<Measured> all;
+  std::vector<std::string> unreadable;
+  for (const Reading& row : rows) {
+    const std::string base = dir + "/" + fileName (row.name);
+    autopose::TriangleMesh posed;
+    try {
+      if (!truths.count (row.name)) {
+        scans[row.name] = autopose::cloudToPoints (*autopose::loadCloud (base + "_scan.pcd"));
+        truths[row.name] = autopose::loadMesh (base + "_truth.ply");
+      }
+      posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
+    }
+    catch (const std::exception& e) {
+      // A file the mesh loader refuses (e.g. a posed triangle collapsed to a segment): named, not measured.
+      unreadable.push_back (row.name + " reading " + std::to_string (row.index) + ": " + e.what ());
+      continue;
+    }
+    Measured m{row, {}};
+    m.e.v = autopose::registration::verifyPose (posed, scans[row.name], row.elastic);
+    worstPart (posed, truths[row.name], dom, m.e);
+    all.push_back (m);
+    if (all.size () % 20 == 0)
+      print_info ("[%zu/%zu readings]\n", all.size (), rows.size ());
+  }
+  std::map<std::string, const Measured*> kept;
+  for (const Measured& m : all)
+    if (m.row.chosen)
+      kept[m.row.name] = &m;
+  std::ostringstream md;
+  md << "# Benchmark: the verification evidence on real motion\n\n"
+     << "Written by `autopose_benchmark_motion_readings -dump DIR -o doc/benchmark_verification_motion.md` from what\n"
+     << "`autopose_benchmark_motion ... -dump DIR` wrote (doc/benchmark_motion.md gives its command): every posed case's scan,\n"
+     << "truth and the MVC image of each reading poseTemplate posed (the labelled one, the 180-degree turn, the single\n"
+     << "swaps and partial-labelling alternatives where posed). Each reading is measured again with verifyPose\n"
+     << "(doc/verification.md) and judged against the truth as the benchmark judges a pose (right: vertex mean <= 30 mm,\n"
+     << "not turned round, not mirrored). Development: the CMU pair and the presets; Boxing_Toes is held out (decided\n"
+     << "nothing). Unexplained region: PoseVerification::unexplained_region_fraction; uncovered: 1 - scan_covered.\n"
+     << "The outcomes table applies the gate (kept reading's unexplained region > kMaxUnexplainedRegion: uncertain) to\n"
+     << "the kept readings of the same run; the gate changes no choice, so this is what poseTemplate returns with it.\n\n"
+     << "## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
+     << "\n## Every kept reading\n\n| set | case | outcome | judged | vertex mm | confidence | unexplained region | uncovered | near miss | worst part |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, m] : kept)
+    md << "| " << setOf (name) << " | " << name << " | " << (outcomes.count (name) ? outcomes.at (name) : "?") << " | " << m->row.why << " | "
+       << fmt (m->row.vertex_mm, 1) << " | " << fmt (m->row.confidence, 2) << " | " << fmt (100.0 * m->e.v.unexplained_region_fraction, 2)
+       << " % | " << fmt (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fmt (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
+       << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
+  for (const std::string& u : unreadable)
+    md << "\nNot measured (its files could not be read): " << u << "\n";
+  std::printf ("%s", md.str ().c_str ());
+  if (!out_path.empty ()) {
+    std::ofstream out (out_path);
+    out << md.str ();
+    if (!out)
+      throw autopose::InputError ("Could not write '" + out_path + "' (-o).");
+  }
+  return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
+}
