@@ -141,9 +141,10 @@ expectNonHumanTemplateNamed (const Case& c, const std::string& name)
   EXPECT_FALSE (std::filesystem::exists (dir + "/sphere_posed.ply"));
 }
 
-// Three copies of the person 2 m apart: whichever one the template is posed to, two thirds of
-// the scan lie metres from it, so the median scan point is far off (the gate: 2 % of the height)
-// and nothing may be written.
+// Three copies of the person 2 m apart: refused as separate bodies before any posing (poseTemplate's
+// one-body check), or, should that check pass them, caught after the fit: whichever copy the
+// template is posed to, two thirds of the scan lie metres from it, so the median scan point is far
+// off (the gate: 2 % of the height). Either way exit 1 with the reason, and nothing written.
 void
 expectFitOffTheScanNotWritten (const Case& c, const std::string& name)
 {
@@ -158,7 +159,8 @@ expectFitOffTheScanNotWritten (const Case& c, const std::string& name)
   int rc = 0;
   const std::string out = run (c.template_arg + " " + dir + "/" + name + "_three_people.pcd " + posed, rc);
   EXPECT_EQ (rc, 1) << out;
-  EXPECT_NE (out.find ("The fit failed"), std::string::npos) << out;
+  EXPECT_TRUE (out.find ("3 separate bodies") != std::string::npos || out.find ("The fit failed") != std::string::npos)
+      << out;
   EXPECT_FALSE (std::filesystem::exists (posed));
 }
 
