@@ -1,4 +1,5 @@
 #include <autopose/registration/pose_verification.h>
+#include <autopose/registration/extrema_noise.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/common/exceptions.h>
 
@@ -179,7 +180,10 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
     agreement += n.norm () > 0.0 ? std::abs (n.normalized ().dot (normals.row (i).transpose ())) : 0.0;
   }
   out.scan_covered = static_cast<double> (covered) / static_cast<double> (scan.rows ());
-  out.unexplained_region_fraction = unexplainedRegionFraction (scan, to_mesh, r, kRegionNeighbours);
+  // A point within 3 sigma of the surface is what the scan's own noise puts there, not a region
+  // that no part explains: the region's distance is never below that.
+  const double region_distance = std::max (r, 3.0 * estimateNoise (scan).sigma);
+  out.unexplained_region_fraction = unexplainedRegionFraction (scan, to_mesh, region_distance, kRegionNeighbours);
   out.normal_agreement = covered > 0 ? agreement / static_cast<double> (covered) : 0.0;
   // Each factor rises for a wrong reading: bending against the template's shape (elastic), misfit
   // (mean scan -> mesh), and disagreement both ways (scan points no surface explains, surface

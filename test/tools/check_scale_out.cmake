@@ -77,16 +77,22 @@ if(MODE STREQUAL "parallel")
   # doc/scale_out.md, "One machine": parallel -j 2 autopose_pose default {} -o out ::: scans/*.pcd
   set(recipe "${PARALLEL}" --will-cite -j 2 "${TOOL}" default {} -o "${DIR}/out" ${light} ::: ${scans})
   execute_process(COMMAND ${recipe} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "the GNU Parallel recipe failed (exit ${rc}: the number of failed jobs):\n${out}\n${err}")
-  endif()
   expect_outputs("${DIR}/out")
   read_reports(statuses "${DIR}/out/report.jsonl")
+  set(uncertain 0)
   foreach(s IN LISTS statuses)
     if(NOT s MATCHES "=(posed|uncertain)$")
       message(FATAL_ERROR "a scan not posed: ${s}\n${out}\n${err}")
     endif()
+    if(s MATCHES "=uncertain$")
+      math(EXPR uncertain "${uncertain} + 1")
+    endif()
   endforeach()
+  # parallel exits with the number of jobs that exited non-zero; an uncertain pose is written and
+  # exits 3 (doc/verification.md), so only those may count.
+  if(NOT rc MATCHES "^[0-9]+$" OR rc GREATER uncertain)
+    message(FATAL_ERROR "the GNU Parallel recipe failed (exit ${rc}: the number of failed jobs; ${uncertain} uncertain):\n${out}\n${err}")
+  endif()
   # The two jobs wanted the bundle at once: one built it (the other waited and loaded it), one cache
   # file, no temporary left.
   string(REGEX MATCHALL "built \\(cache" builds "${out}\n${err}")

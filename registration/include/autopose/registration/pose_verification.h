@@ -40,8 +40,9 @@ struct PoseVerification
     * point between 1 and 4 support distances (a wrong part beside its data; a part hidden from
     * every camera lies farther, a right one nearer). */
   double near_miss_fraction = 0.0;
-  /** Share of the scan points that lie off the posed surface (beyond the support distance) together
-    * with at least half of their 12 nearest scan points: a region of the scan that no posed part
+  /** Share of the scan points that lie off the posed surface (beyond the support distance, or 3 x the
+    * scan's estimated noise sigma when that is larger) together with at least half of their 12
+    * nearest scan points: a region of the scan that no posed part
     * explains (a limb posed on other data, or not at all). Noise scatters its off-surface points
     * alone and adds almost nothing here, unlike to 1 - scan_covered. */
   double unexplained_region_fraction = 0.0;
