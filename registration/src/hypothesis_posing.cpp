@@ -183,6 +183,27 @@ setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver)
   });
 }
 
+/** Solves with the watchdog observer and carries the posed cage to the template (MVC); a solver
+  * error ends the outcome with its message instead. */
+void
+solveAndApply (const HypothesisPosingContext& context, GradientFlowSolver& solver, HypothesisOutcome& outcome)
+{
+  setObserver (context, solver);
+  try
+  {
+    solver.solve (outcome.flow);
+  }
+  catch (const pcl::PCLException& e)
+  {
+    outcome.error = e.what ();
+    return;
+  }
+  const TemplateBundle& bundle = *context.bundle;
+  outcome.posed_template.faces = bundle.template_mesh.faces;
+  bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
+  outcome.posed = true;
+}
+
 } // namespace
 
 HypothesisOutcome
@@ -215,19 +236,7 @@ poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hy
   }
   outcome.used = rows.used;
   solver.setCorrespondences (rows.a, rows.b, rows.labelled);
-  setObserver (context, solver);
-  try
-  {
-    solver.solve (outcome.flow);
-  }
-  catch (const pcl::PCLException& e)
-  {
-    outcome.error = e.what ();
-    return outcome;
-  }
-  outcome.posed_template.faces = bundle.template_mesh.faces;
-  bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
-  outcome.posed = true;
+  solveAndApply (context, solver, outcome);
   return outcome;
 }
 
@@ -244,19 +253,7 @@ poseFromInitialState (const HypothesisPosingContext& context, const Eigen::Matri
   std::vector<int> sample_vertex;
   setSurfaceSamples (bundle, solver, sample_vertex);
   solver.setInitialState (positions, pre_alignment);
-  setObserver (context, solver);
-  try
-  {
-    solver.solve (outcome.flow);
-  }
-  catch (const pcl::PCLException& e)
-  {
-    outcome.error = e.what ();
-    return outcome;
-  }
-  outcome.posed_template.faces = bundle.template_mesh.faces;
-  bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
-  outcome.posed = true;
+  solveAndApply (context, solver, outcome);
   return outcome;
 }
 

@@ -275,6 +275,16 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
 }
 
 /** The flow's parameters with the pre-alignment scale the options ask for. */
+/** What a posed reading leaves unexplained (PoseVerification::unexplained_region_fraction), on its
+  * MVC image: the detail step would hide it. */
+double
+unexplainedRegion (const HypothesisOutcome& outcome, const Eigen::MatrixX3d& scan)
+{
+  PoseVerificationParameters evidence;
+  evidence.normal_neighbours = 0;
+  return verifyPose (outcome.posed_template, scan, outcome.flow.elastic_energy, evidence).unexplained_region_fraction;
+}
+
 GradientFlowParameters
 flowParameters (const PoseOptions& options, double extremity_scale)
 {
@@ -316,11 +326,7 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   if (result.competitor_swap_mask >= 0)
     result.pose_confidence =
         hypothesisConfidence (fits[static_cast<std::size_t> (result.choice.chosen_primary)].score, competitor);
-  // What the kept reading leaves unexplained, on its MVC image: the detail step would hide it.
-  PoseVerificationParameters evidence;
-  evidence.normal_neighbours = 0;
-  result.unexplained_region =
-      verifyPose (kept.posed_template, result.scan, kept.flow.elastic_energy, evidence).unexplained_region_fraction;
+  result.unexplained_region = unexplainedRegion (kept, result.scan);
   result.flow = kept.flow;
   result.converged = kept.flow.converged;
   result.posed = kept.posed_template;
@@ -360,10 +366,7 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResul
     refuse (result, PoseRefusal::flow_failed, "Tracking failed: " + outcome.error + ".");
     return;
   }
-  PoseVerificationParameters evidence;
-  evidence.normal_neighbours = 0;
-  result.unexplained_region =
-      verifyPose (outcome.posed_template, result.scan, outcome.flow.elastic_energy, evidence).unexplained_region_fraction;
+  result.unexplained_region = unexplainedRegion (outcome, result.scan);
   result.flow = outcome.flow;
   result.converged = outcome.flow.converged;
   result.posed = outcome.posed_template;

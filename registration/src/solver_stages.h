@@ -83,7 +83,7 @@ void
 recheckStage (SolverState& s, int& plastic_rounds);
 
 /** Plastic continuation: the current shape becomes the FEM's rest state (bounded stretch), and
-  * the explicit step is measured again. */
+  * the explicit step bound is recomputed for it. */
 void
 plasticUpdate (SolverState& s);
 

@@ -164,7 +164,7 @@ struct PoseResult
   double median_scan_to_mesh = 0.0; ///< its median
   double posed_height = 0.0;     ///< the posed template's largest bounding-box extent
   /** The posed template's volume / area^1.5 over the template's (AcceptanceRules::max_compactness_change);
-    * 0 when not measured. */
+    * 0 when the posing stopped before it was computed. */
   double compactness_ratio = 0.0;
   std::vector<StageTime> stage_times; ///< correspondences, gradient flow + MVC, acceptance
   /** The pose's confidence (doc/verification.md): 1 - kept score / best competing reading's score
