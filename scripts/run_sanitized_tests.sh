@@ -1,26 +1,46 @@
 #!/usr/bin/env bash
 # Builds the readers' and the robustness tests with AddressSanitizer + UndefinedBehaviorSanitizer
 # into build-asan/ and runs them (issue 23). Only the targets these tests need are built, one
-# compile at a time under nice: a sanitized object compiles 1-2 min on a shared 2-core machine.
+# compile at a time under nice: a sanitized object compiles 1-5 min on a shared 2-core machine.
 # Usage: bash scripts/run_sanitized_tests.sh [build-dir]
-# Environment: AUTOPOSE_SANITIZE_TOOLS=1 adds test_robustness_tools (it builds every tool: hours
-# at -j1); AUTOPOSE_SANITIZE_JOBS=N compiles N objects at once (default 1).
+# Environment: AUTOPOSE_SANITIZE_TOOLS=1 adds the tools test_robustness_tools runs (gps, correspond,
+# pose, template, control_mesh, simulate, make_dataset: their libraries are the long part, about
+# 100 objects, hours at -j1), test_robustness_tools and the tools' quick tests (refusals, help,
+# small runs); AUTOPOSE_SANITIZE_JOBS=N compiles N objects at once (default 1).
+# A finding fails the run: every sanitizer report is written to <build>/sanitizer_reports/ (the
+# tools run as children of the tests, and a test that expects a non-zero exit would otherwise take
+# a report's exit for its refusal), and a report's exit code is 86, which no tool uses.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build-asan}"
 jobs="${AUTOPOSE_SANITIZE_JOBS:-1}"
 # The readers' unit tests, the robustness suite's reader part and the bounded fuzzer (1 s/reader).
-tests=(test_cloud_io test_mesh_io test_robustness_readers)
-targets=("${tests[@]}" autopose_benchmark_robustness)
+targets=(test_cloud_io test_mesh_io test_robustness_readers autopose_benchmark_robustness)
 regex="test_cloud_io|test_mesh_io|test_robustness_readers|fuzz_readers_bounded"
 if [ "${AUTOPOSE_SANITIZE_TOOLS:-0}" = "1" ]; then
-  targets+=(test_robustness_tools)
-  regex="$regex|test_robustness_tools"
+  # The tools without the registration library first, so that a stopped build has covered some.
+  targets+=(autopose_simulate autopose_make_dataset autopose_gps test_gps_tool autopose_template autopose_control_mesh
+            test_control_mesh_tool autopose_correspond autopose_pose test_robustness_tools)
+  regex="$regex|test_robustness_tools|tool_template_.*|autopose_simulate_.*|autopose_make_dataset_small|test_gps_tool"
+  regex="$regex|test_control_mesh_tool|test_pose_tool_bad_.*|test_pose_tool_no_display|test_pose_batch_bad_input"
 fi
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOPOSE_SANITIZE=ON >/dev/null
 nice ninja -C "$build" -j"$jobs" "${targets[@]}"
 cd "$build"
-# halt_on_error: the first report fails the test; UBSan prints a stack for every finding.
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-nice ctest --output-on-failure -R "^($regex)\$"
+reports="$build/sanitizer_reports"
+rm -rf "$reports" && mkdir -p "$reports"
+# halt_on_error: the first report ends the process; UBSan prints a stack for every finding.
+# LeakSanitizer's suppressions are third-party leaks only, each with its reason (test/common/lsan.supp).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:exitcode=86:log_path=$reports/asan}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:exitcode=86:log_path=$reports/ubsan}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/test/common/lsan.supp:print_suppressions=0}"
+status=0
+nice ctest --output-on-failure -R "^($regex)\$" || status=$?
+found=$(find "$reports" -type f | wc -l)
+if [ "$found" -gt 0 ]; then
+  echo "Sanitizer reports: $found (in $reports):"
+  for f in "$reports"/*; do echo "== $f"; head -40 "$f"; done
+  exit 1
+fi
+echo "Sanitizer reports: 0"
+exit "$status"

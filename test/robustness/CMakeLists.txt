@@ -11,6 +11,13 @@ if(TARGET autopose_gps AND TARGET autopose_pose)
     ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 300)
   add_dependencies(test_robustness_bodies autopose_gps autopose_correspond autopose_pose autopose_simulate)
 endif()
+# Two people in contact (contact_pairs.h): a quick test from both people's truth, and the benchmark
+# of doc/benchmark_robustness.md (run by hand).
+autopose_add_test(test_robustness_contact SOURCES test_robustness_contact.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)
+add_executable(autopose_benchmark_contact benchmark_contact.cpp ${AUTOPOSE_SANITIZER_SOURCES})
+target_link_libraries(autopose_benchmark_contact PRIVATE autopose_registration autopose_simulation autopose_surface
+  autopose_common autopose_build_flags)
 # The fuzzer and tool-memory benchmark (run by hand, doc/benchmark_robustness.md), and a short
 # bounded run of it in ctest: no crash, hang, foreign exception or silent garbage in 1 s per reader.
 # The BVH reader's translation unit alone (Assimp and Eigen only), so that the fuzzer, and its

@@ -1,0 +1,86 @@
+// Two people in contact (issue 23): a scan of two simulated people touching must be refused or
+// posed with a warning of uncertainty, never posed confidently; judged from both people's ground
+// truth (contact_pairs.h). One person alone, scanned the same way, must still be posed confidently
+// and in place, so that whatever refuses the pairs does not refuse people.
+
+#include "contact_pairs.h"
+
+#include <gtest/gtest.h>
+
+using namespace autopose;
+using namespace autopose::test;
+
+namespace {
+
+const PoseableTemplate&
+person ()
+{
+  static const PoseableTemplate p = PoseableTemplate::fromDefaultTemplate ();
+  return p;
+}
+
+const TemplateBundle&
+bundle ()
+{
+  static const TemplateBundle b = defaultBundle ();
+  return b;
+}
+
+ContactOutcome
+poseScene (const ContactCase& c)
+{
+  const ContactScene scene = makeContactScene (person (), c);
+  return judgeContact (scene, registration::poseTemplate (bundle (), scene.scan));
+}
+
+/** Refused, or posed with a warning that names the doubt: never a confident pose. */
+void
+expectNotConfident (const ContactCase& c)
+{
+  SCOPED_TRACE (c.name);
+  const ContactOutcome o = poseScene (c);
+  EXPECT_FALSE (o.confident ()) << "posed confidently to person " << o.person << ": vertex error mean "
+                                << 1000.0 * o.mean_error << " mm, max " << 1000.0 * o.max_error << " mm, "
+                                << 100.0 * o.on_other << " % of it on the other person";
+  EXPECT_FALSE (o.message.empty ()) << "refused or uncertain without a reason";
+}
+
+} // namespace
+
+// Side by side, touching, hands on the hips (the elbows meet): the template is stretched over both.
+TEST (RobustnessContact, TwoPeopleSideBySideTouchingAreNotPosedConfidently)
+{
+  ContactCase c;
+  c.name = "side by side, hands on hips, touching";
+  c.pose_a = c.pose_b = "hands_on_hips";
+  c.gap = 0.0;
+  c.points = 10000;
+  expectNotConfident (c);
+}
+
+// A's left hand rests on the right shoulder of a second, slightly different person.
+TEST (RobustnessContact, HandOnTheOtherPersonsShoulderIsNotPosedConfidently)
+{
+  ContactCase c;
+  c.name = "hand on shoulder";
+  c.hand_on_shoulder = true;
+  c.arm_direction = Eigen::Vector3d (1, 0, 0);
+  c.shape_b = ShapeVariation::random (3, 0.5);
+  c.points = 10000;
+  expectNotConfident (c);
+}
+
+// The control: one person, scanned alike, is posed confidently with every vertex within 10 cm of
+// its true place (10 cm: the judge's "limb off its place", contact_pairs.h).
+TEST (RobustnessContact, OnePersonAloneIsPosedConfidentlyInPlace)
+{
+  ContactCase c;
+  c.name = "one person, walking";
+  c.alone = true;
+  c.pose_a = "walking";
+  c.points = 10000;
+  const ContactOutcome o = poseScene (c);
+  EXPECT_TRUE (o.confident ()) << o.message;
+  EXPECT_EQ (o.person, 'A');
+  EXPECT_LT (o.max_error, 0.10) << "mean " << o.mean_error;
+}
