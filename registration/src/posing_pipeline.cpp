@@ -27,6 +27,10 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Estimation = ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
 using Clock = std::chrono::steady_clock;
 
+/** Another connected piece of the scan with at least this share of the largest piece's points is
+  * another body (findSeparateBodies' default: a hand cut off by a shadow is less). */
+constexpr double kSimilarBodyFraction = 0.3;
+
 double
 msSince (Clock::time_point start)
 {
@@ -343,9 +347,24 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
     PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.explicit_flow.max_iterations_per_stage);
 }
 
-/** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step. */
+/** Refuses a scan of several separate bodies (findSeparateBodies); true when refused. */
+bool
+refuseSeparateBodies (const Cloud& target, const PoseOptions& options, PoseResult& result)
+{
+  const SeparateBodies bodies = findSeparateBodies (target, kSimilarBodyFraction);
+  if (bodies.num_bodies <= 1)
+    return false;
+  refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
+  return true;
+}
+
+/** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step,
+  * the acceptance. The separate-bodies test runs only when the tracked pose leaves enough of the
+  * scan unexplained to hold another body: one posed body explains its own points, and another of
+  * kSimilarBodyFraction of its size would be at least a fraction f / (1 + f) of the scan, 23 %,
+  * unexplained; half of that leaves room for a pose drawn partly onto it. */
 void
-poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResult& result)
+poseTracked (const TemplateBundle& bundle, const PoseOptions& options, const Cloud& target, PoseResult& result)
 {
   const WarmStart& warm = options.warm_start;
   if (warm.control_volume.rows () != bundle.volume.numVertices () || warm.control_volume.cols () != 3)
@@ -379,6 +398,12 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResul
   result.stage_times.push_back ({"gradient flow + MVC", msSince (start)});
   start = Clock::now ();
   accept (options, result, &bundle.template_mesh);
+  if (result.status == PoseStatus::posed)
+  {
+    const double unexplained = (result.scan_to_mesh.array () > result.support_distance).cast<double> ().mean ();
+    if (unexplained > 0.5 * kSimilarBodyFraction / (1.0 + kSimilarBodyFraction))
+      refuseSeparateBodies (target, options, result);
+  }
   result.stage_times.push_back ({"acceptance", msSince (start)});
 }
 
@@ -452,16 +477,13 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   result.scan = cloudToPoints (*target);
   if (!result.scan.allFinite ())
     throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
-  if (const SeparateBodies bodies = findSeparateBodies (*target); bodies.num_bodies > 1)
-  {
-    refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
-    return result;
-  }
   if (!options.warm_start.empty ())
   {
-    poseTracked (bundle, options, result);
+    poseTracked (bundle, options, *target, result);
     return result;
   }
+  if (refuseSeparateBodies (*target, options, result))
+    return result;
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;
