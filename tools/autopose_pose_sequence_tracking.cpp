@@ -167,10 +167,7 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
     out.why = no_state_why;
     return out;
   }
-  registration::PoseOptions tracking = options;
-  tracking.warm_start = state->warm;
-  tracking.flow.plastic.rounds = 0;  // as registration::trackingOptions: the warm start is itself a plastic round
-  registration::PoseResult tracked = registration::poseTemplate (bundle, scan, tracking);
+  registration::PoseResult tracked = registration::poseTemplate (bundle, scan, registration::trackingOptions (options, state->warm));
   const std::string lost = lostTrackingReason (tracked, state->reference, rules);
   const bool check = reinit_every > 0 && state->reference.frames_since_pipeline + 1 >= reinit_every;
   if (lost.empty () && !check)

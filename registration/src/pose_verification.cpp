@@ -153,7 +153,8 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
   out.supported_fraction = supported / total_area;
   out.near_miss_fraction = near_miss / total_area;
 
-  const Eigen::VectorXd to_mesh = pointToMeshDistances (posed, scan);
+  out.scan_distance = pointToMeshDistances (posed, scan);
+  const Eigen::VectorXd& to_mesh = out.scan_distance;
   out.scan_to_mesh = to_mesh.mean ();
   // Normal agreement: each covered scan point against the normal of its nearest posed vertex.
   Eigen::MatrixX3d normals, vertex_normals;
@@ -162,11 +163,14 @@ verifyPose (const TriangleMesh& posed, const Eigen::MatrixX3d& scan, double elas
     normals = scanNormals (scan, parameters.normal_neighbours);
     areaWeightedVertexNormals (posed, vertex_normals);
   }
-  detail::NearestNeighbour mesh_nn;
-  mesh_nn.build (posed.vertices, nv);
-  std::vector<int> nearest;
-  std::vector<float> d2;
-  mesh_nn.query (scan, scan.rows (), nearest, d2);
+  std::vector<int> nearest;  // each scan point's nearest posed vertex, for the normal agreement
+  if (parameters.normal_neighbours > 0)
+  {
+    detail::NearestNeighbour mesh_nn;
+    mesh_nn.build (posed.vertices, nv);
+    std::vector<float> d2;
+    mesh_nn.query (scan, scan.rows (), nearest, d2);
+  }
   double agreement = 0.0;
   Eigen::Index covered = 0;
   for (Eigen::Index i = 0; i < scan.rows (); ++i)

@@ -216,7 +216,13 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
     result.warnings.push_back ("the scan shows the missing limb(s) " + joined (result.unplaced_limbs) +
                                " but no search could place them: their pose is a guess");
   }
-  result.scan_to_mesh = pointToMeshDistances (result.posed, result.scan);
+  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support"); its
+  // scan -> mesh distances are the median test's (verifyPose needs a finite mesh).
+  PoseVerificationParameters support;
+  support.normal_neighbours = 0;
+  const bool finite = result.posed.vertices.allFinite ();
+  const PoseVerification v = finite ? verifyPose (result.posed, result.scan, result.flow.elastic_energy, support) : PoseVerification ();
+  result.scan_to_mesh = finite ? v.scan_distance : pointToMeshDistances (result.posed, result.scan);
   Eigen::VectorXd sorted = result.scan_to_mesh;
   std::nth_element (sorted.data (), sorted.data () + sorted.size () / 2, sorted.data () + sorted.size ());
   result.median_scan_to_mesh = sorted[sorted.size () / 2];
@@ -234,10 +240,6 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   }
   if (template_mesh && !acceptBodyShape (options, *template_mesh, result))
     return;
-  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
-  PoseVerificationParameters support;
-  support.normal_neighbours = 0;
-  const PoseVerification v = verifyPose (result.posed, result.scan, result.flow.elastic_energy, support);
   result.vertex_scan_distance = v.vertex_scan_distance;
   result.vertex_supported = v.vertex_supported;
   result.support_distance = v.support_distance;
@@ -419,12 +421,19 @@ PoseResult::warmStart () const
 }
 
 PoseOptions
-trackingOptions (const PoseOptions& base, const PoseResult& previous)
+trackingOptions (const PoseOptions& base, const WarmStart& warm)
 {
   PoseOptions options = base;
-  options.warm_start = previous.warmStart ();
+  options.warm_start = warm;
   options.flow.plastic.rounds = 0;
+  options.flow.explicit_flow.creep_from_iteration = 100;
   return options;
+}
+
+PoseOptions
+trackingOptions (const PoseOptions& base, const PoseResult& previous)
+{
+  return trackingOptions (base, previous.warmStart ());
 }
 
 const CorrespondenceHypothesisFit*

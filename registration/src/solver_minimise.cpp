@@ -161,7 +161,7 @@ explicitStage (SolverState& s, int stage, double tolerance_factor, int& it)
     // it by less than that; the speed test and the iteration limit end it then.
     const std::size_t h = s.result.energy_history.size ();
     const bool arriving = stage == 1 && s.rejection_done && !s.corr.kept.empty () && it >= 200 && extremityArriving (s);
-    const bool creeping = !arriving && it >= 200 && std::abs (s.result.energy_history[h - 101] - energy) <
+    const bool creeping = !arriving && it >= std::max (100, par.explicit_flow.creep_from_iteration) && std::abs (s.result.energy_history[h - 101] - energy) <
                                                         10.0 * tolerance_factor * par.tolerances.energy * std::max (energy, 1e-300);
     if (calm >= std::max (3, par.explicit_flow.requery_interval + 1) || creeping)
     {

@@ -116,6 +116,10 @@ struct ExplicitFlowParameters
     * and frozen in between (paper §3.4; the scan's kd-tree is built once). */
   int requery_interval = 5;
   double max_step_growth = 4.0;  ///< the step after a plastic update may grow to this multiple of the first stage's
+  /** A stage that creeps (its energy fell by less than 10 x the tolerance over the last 100
+    * iterations) ends from this iteration on (>= 100, the window). 200 gives a limb swinging in
+    * from the extremities' start its time; a warm start begins near its answer (trackingOptions: 100). */
+  int creep_from_iteration = 200;
 };
 
 /** \brief Newton's method on the same energy (PoseSolver::Newton, pose_energy.h). */

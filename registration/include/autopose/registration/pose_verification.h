@@ -30,6 +30,7 @@ struct PoseVerificationParameters
 struct PoseVerification
 {
   double scan_to_mesh = 0.0;       ///< mean scan point -> posed surface distance
+  Eigen::VectorXd scan_distance;   ///< per scan point: its distance to the posed surface (scan_to_mesh is their mean)
   double scan_covered = 0.0;       ///< fraction of scan points within the support distance of the posed surface
   double supported_fraction = 0.0; ///< share of the posed surface's area supported (a scan point within the support distance)
   /** Mean |n_scan . n_posed| over the scan points within the support distance (1: the posed

@@ -206,9 +206,15 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   * flow): base with warm_start = previous.warmStart () and no plastic rounds besides the warm
   * start's own. That start is a plastic round from the previous pose (the elastic energy resists
   * only the change since that frame, its stretch bounded against the template), so further rounds
-  * only repeat it for a change of one frame (doc/sequence.md). */
+  * only repeat it for a change of one frame (doc/sequence.md). The flow's stages may end by their
+  * creeping test from iteration 100 (ExplicitFlowParameters::creep_from_iteration): the start is
+  * near the answer, no limb has to swing in from afar. */
 PoseOptions
 trackingOptions (const PoseOptions& base, const PoseResult& previous);
+
+/** rief trackingOptions from a warm start (e.g. one saved by autopose_pose_sequence). */
+PoseOptions
+trackingOptions (const PoseOptions& base, const WarmStart& warm);
 
 /** \brief Writes the posed template as binary PLY, whole or not at all, with the per-vertex support
   * as vertex properties when the result has it: "supported" (uchar 0/1) and "scan_distance"
