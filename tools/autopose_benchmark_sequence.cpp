@@ -49,6 +49,7 @@ struct Frame
 struct Posed
 {
   bool posed = false;
+  bool uncertain = false;  ///< posed, flagged uncertain
   bool by_pipeline = false;
   double cpu_s = 0.0, wall_s = 0.0;
   double vertex_mean = NAN;   ///< metres
@@ -106,6 +107,7 @@ fillFigures (const reg::PoseResult& r, const Frame& f, Posed& p)
   p.posed = r.status == reg::PoseStatus::posed;
   if (!p.posed)
     return;
+  p.uncertain = r.uncertain;
   p.scan_to_mesh = r.scan_to_mesh.mean ();
   p.vertices = r.posed.vertices;
   if (f.truth.rows () == r.posed.vertices.rows ())
@@ -165,7 +167,7 @@ percentile (std::vector<double> v, double q)
 /** Summary of one way of posing over sequences. */
 struct Summary
 {
-  int frames = 0, refused = 0, wrong = 0, tracked_frames = 0;
+  int frames = 0, refused = 0, uncertain = 0, wrong = 0, wrong_unflagged = 0, tracked_frames = 0;
   double cpu_tracked = 0.0, cpu_all = 0.0, wall_all = 0.0;
   std::vector<double> vertex_errors;  // every posed vertex of every frame with truth
   std::vector<double> scan_to_mesh;   // per posed frame
@@ -196,9 +198,11 @@ summarize (const std::vector<const Sequence*>& seqs, bool tracked)
         continue;
       }
       m.scan_to_mesh.push_back (p[i].scan_to_mesh);
+      m.uncertain += p[i].uncertain;
       if (p[i].vertex_error.size () > 0)
       {
         m.wrong += p[i].vertex_mean > kWrongMetres;
+        m.wrong_unflagged += p[i].vertex_mean > kWrongMetres && !p[i].uncertain;
         m.vertex_errors.insert (m.vertex_errors.end (), p[i].vertex_error.data (), p[i].vertex_error.data () + p[i].vertex_error.size ());
       }
       // Jitter: the mean vertex acceleration |x(t+1) - 2 x(t) + x(t-1)| over three posed frames in a row.
@@ -241,7 +245,8 @@ tableRow (const std::string& label, const Summary& m, bool tracked, bool truth)
     << (tracked ? fmt (m.tracked_frames > 0 ? m.cpu_tracked / m.tracked_frames : NAN, 2) + " (" + std::to_string (m.tracked_frames) + ")" : "–")
     << " | " << fmt (m.frames > 0 ? m.cpu_all / m.frames : NAN, 2) << " | " << fmt (m.frames > 0 ? m.wall_all / m.frames : NAN, 1) << " | "
     << (truth ? fmt (1000.0 * percentile (m.vertex_errors, 0.5)) + " / " + fmt (1000.0 * percentile (m.vertex_errors, 0.95)) : "–") << " | "
-    << fmt (1000.0 * percentile (m.scan_to_mesh, 0.5)) << " | " << m.refused << " / " << (truth ? std::to_string (m.wrong) : "–") << " | "
+    << fmt (1000.0 * percentile (m.scan_to_mesh, 0.5)) << " | " << m.refused << " / " << m.uncertain << " / "
+    << (truth ? std::to_string (m.wrong) + " / " + std::to_string (m.wrong_unflagged) : "– / –") << " | "
     << fmt (m.acceleration * per_triple) << " | " << (truth ? fmt (m.truth_acceleration * per_triple) + " | " + fmt (m.acceleration_error * per_triple) : "– | –")
     << " |\n";
   return r.str ();
@@ -316,7 +321,7 @@ runTool (int argc, char** argv)
        << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
        << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
        << "truth (scan->mesh only).\n\n"
-       << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 7 engineers. The full run:\n"
+       << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 8 engineers. The full run:\n"
        << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << frames << " -start " << start
        << " -sequences " << sequences << " -conditions " << [&] { std::string c; for (const auto& x : condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
        << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end"
@@ -324,10 +329,11 @@ runTool (int argc, char** argv)
        << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
        << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
        << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
-       << "frames of the mean (mm); refused / wrong (mean vertex error > 30 mm); jitter: mean vertex acceleration\n"
+       << "frames of the mean (mm); frames refused, posed but flagged uncertain, wrong (mean vertex error > 30 mm,\n"
+       << "uncertain or not) and wrong without the uncertain flag (confidently wrong); jitter: mean vertex acceleration\n"
        << "|x(t+1) - 2x(t) + x(t-1)| over three posed frames in a row (mm per frame^2), the truth's, and the mean of\n"
        << "|acceleration - truth's| (the jitter the posing adds).\n\n"
-       << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / wrong | acceleration | truth's | |a - a_truth| |\n"
+       << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / uncertain / wrong / wrong not flagged | acceleration | truth's | |a - a_truth| |\n"
        << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
       if (group.empty ())

@@ -59,21 +59,36 @@ lostTrackingReason (const registration::PoseResult& tracked, const TrackingRefer
   return std::string ();
 }
 
+int
+checkInterval (const TrackingReference& reference, int reinit_every)
+{
+  if (reinit_every <= 0 || !reference.uncertain)
+    return reinit_every;
+  return std::min (reinit_every, 1 << std::min (reference.unconfirmed_checks, 20));
+}
+
 void
 updateReference (const registration::PoseResult& kept, bool by_pipeline, const LostTrackingRules& rules,
                  TrackingReference& reference)
 {
+  const bool was_uncertain = reference.uncertain;
   if (by_pipeline)
   {
     reference.uncovered = uncoveredShare (kept);
     reference.elastic.clear ();
     reference.frames_since_pipeline = 0;
-    return;
+    reference.uncertain = kept.uncertain;
   }
-  reference.elastic.push_back (kept.flow.elastic_energy);
-  if (static_cast<int> (reference.elastic.size ()) > std::max (1, rules.elastic_frames))
-    reference.elastic.erase (reference.elastic.begin ());
-  ++reference.frames_since_pipeline;
+  else
+  {
+    reference.elastic.push_back (kept.flow.elastic_energy);
+    if (static_cast<int> (reference.elastic.size ()) > std::max (1, rules.elastic_frames))
+      reference.elastic.erase (reference.elastic.begin ());
+    ++reference.frames_since_pipeline;
+    reference.uncertain = reference.uncertain || kept.uncertain;
+  }
+  if (!reference.uncertain || !was_uncertain)
+    reference.unconfirmed_checks = 0;
 }
 
 std::string
@@ -81,9 +96,11 @@ trackingStateText (const TrackingState& state)
 {
   std::ostringstream out;
   out.precision (17);
-  out << "autopose_pose_sequence tracking state 1\n";
+  out << "autopose_pose_sequence tracking state 2\n";
   out << "uncovered " << state.reference.uncovered << "\n";
   out << "frames_since_pipeline " << state.reference.frames_since_pipeline << "\n";
+  out << "uncertain " << state.reference.uncertain << " " << state.reference.frames_since_check << " "
+      << state.reference.unconfirmed_checks << "\n";
   out << "elastic " << state.reference.elastic.size ();
   for (const double e : state.reference.elastic)
     out << " " << e;
@@ -104,14 +121,16 @@ parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingStat
   std::istringstream in (text);
   std::string line, word;
   std::getline (in, line);
-  if (line != "autopose_pose_sequence tracking state 1")
-    return why = "not a tracking state (first line '" + line + "')", false;
+  if (line != "autopose_pose_sequence tracking state 2")
+    return why = "not a tracking state of this version (first line '" + line + "', expected 'autopose_pose_sequence tracking state 2')",
+           false;
   std::string uncovered;  // "nan" is not read by operator>>
   std::size_t elastic = 0;
   in >> word >> uncovered;
   state.reference.uncovered = word == "uncovered" ? std::strtod (uncovered.c_str (), nullptr) : 0.0;
   if (word != "uncovered" || !(in >> word >> state.reference.frames_since_pipeline) || word != "frames_since_pipeline" ||
-      !(in >> word >> elastic) || word != "elastic" || elastic > 1000)
+      !(in >> word >> state.reference.uncertain >> state.reference.frames_since_check >> state.reference.unconfirmed_checks) ||
+      word != "uncertain" || !(in >> word >> elastic) || word != "elastic" || elastic > 1000)
     return why = "its header is damaged", false;
   state.reference.elastic.assign (elastic, 0.0);
   for (double& e : state.reference.elastic)
@@ -169,18 +188,26 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
   }
   registration::PoseResult tracked = registration::poseTemplate (bundle, scan, registration::trackingOptions (options, state->warm));
   const std::string lost = lostTrackingReason (tracked, state->reference, rules);
-  const bool check = reinit_every > 0 && state->reference.frames_since_pipeline + 1 >= reinit_every;
-  if (lost.empty () && !check)
-  {
+  const int interval = checkInterval (state->reference, reinit_every);
+  const bool check = interval > 0 && state->reference.frames_since_check + 1 >= interval;
+  // A tracked pose is as certain as the pose it descends from.
+  const auto keepTracked = [&] (const std::string& why_uncertain) {
     out.result = std::move (tracked);
+    if (!why_uncertain.empty () && out.result.status == registration::PoseStatus::posed)
+    {
+      out.result.uncertain = true;
+      out.result.warnings.push_back ("the pose is UNCERTAIN: " + why_uncertain);
+    }
     return out;
-  }
+  };
+  const std::string inherited = state->reference.uncertain ? "tracked from an uncertain pose that no check has confirmed" : "";
+  if (lost.empty () && !check)
+    return keepTracked (inherited);
   registration::PoseResult full = posePipeline ();
   if (lost.empty () && full.status != registration::PoseStatus::posed)
   {
     out.notes.push_back ("the pipeline refused this frame (" + full.reason + "); posed by tracking");
-    out.result = std::move (tracked);
-    return out;
+    return keepTracked (inherited);
   }
   if (lost.empty ())
   {
@@ -198,13 +225,13 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
                      "unexplained (tracked: %.1f %%): tracking kept",
                      100.0 * distance / tracked.posed_height, 100.0 * u_full, 100.0 * u_tracked);
       out.notes.push_back (text);
-      out.result = std::move (tracked);
-      return out;
+      return keepTracked ("the pipeline's pose of this frame disagrees with the tracked one");
     }
   }
   out.result = std::move (full);
   out.by_pipeline = true;
-  out.why = lost.empty () ? "check every " + std::to_string (reinit_every) + " frames" : "tracking lost: " + lost;
+  out.why = !lost.empty () ? "tracking lost: " + lost
+                           : interval < reinit_every ? "check of an uncertain tracking" : "check every " + std::to_string (reinit_every) + " frames";
   return out;
 }
 
@@ -214,7 +241,16 @@ nextTrackingState (const FrameOutcome& outcome, const std::optional<TrackingStat
   TrackingState next;
   next.warm = outcome.result.warmStart ();
   next.reference = previous ? previous->reference : TrackingReference ();
+  const bool was_uncertain = next.reference.uncertain;
   updateReference (outcome.result, outcome.by_pipeline, LostTrackingRules (), next.reference);
+  if (!outcome.pipeline_ran)
+    ++next.reference.frames_since_check;
+  else
+  {
+    next.reference.frames_since_check = 0;
+    if (was_uncertain && next.reference.uncertain)
+      ++next.reference.unconfirmed_checks;  // a check that did not confirm: the next one waits twice as long
+  }
   return next;
 }
 

@@ -35,8 +35,19 @@ struct TrackingReference
 {
   double uncovered = std::numeric_limits<double>::quiet_NaN (); ///< of the last frame posed by the whole pipeline
   std::vector<double> elastic;       ///< elastic energies of the tracked frames since then, oldest first
-  int frames_since_pipeline = 0;     ///< frames since the whole pipeline last posed one (for -reinit_every)
+  int frames_since_pipeline = 0;     ///< frames since the whole pipeline last posed one
+  /** The pose this tracking descends from is uncertain (an uncertain pipeline or tracked pose, or
+    * a check that disagreed) and no check has confirmed it since: its frames are uncertain too. */
+  bool uncertain = false;
+  int frames_since_check = 0;        ///< frames since the pipeline last ran on one (for -reinit_every)
+  int unconfirmed_checks = 0;        ///< checks run since the tracking became uncertain, none confirming it
 };
+
+/** \brief Frames between two checks: reinit_every, or while the tracking is uncertain 1, 2, 4, ...
+  * (at most reinit_every): a wrong start is re-examined at once, and the cost of a sequence the
+  * pipeline cannot confirm stays a logarithm of its length. 0: no checks. */
+int
+checkInterval (const TrackingReference& reference, int reinit_every);
 
 /** \brief Share of the scan's points farther than the result's support distance from the posed
   * template (NaN when not posed). */
@@ -88,9 +99,10 @@ constexpr double kAgreementFraction = 0.0175;
 
 /** \brief Poses one frame (doc/sequence.md): without a state by the pipeline (the reason is
   * no_state_why); with one by tracking from it, the pipeline too when tracking is judged lost or
-  * when reinit_every frames (> 0) have passed since the pipeline last posed one. A check's pipeline
-  * pose is kept unless it disagrees with the tracked one (kAgreementFraction) without explaining
-  * clearly more of the scan; a frame the pipeline refuses while tracking holds is tracked, with a note. */
+  * when a check is due (checkInterval). A check's pipeline pose is kept unless it disagrees with
+  * the tracked one (kAgreementFraction) without explaining clearly more of the scan, and the
+  * tracked pose kept then is uncertain; a frame the pipeline refuses while tracking holds is
+  * tracked, with a note. A tracked frame of an uncertain tracking is uncertain (with a warning). */
 FrameOutcome
 poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const registration::PoseOptions& options,
            int reinit_every, const std::optional<TrackingState>& state, const std::string& no_state_why,
