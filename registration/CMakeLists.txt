@@ -47,7 +47,8 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
 
 # -- verification (pose_verification.h) --
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
-  src/pose_verification.cpp)
+  src/pose_verification.cpp
+  src/limb_hinges.cpp)
 
 if(AUTOPOSE_REGISTRATION_SOURCES)
   autopose_add_library(registration

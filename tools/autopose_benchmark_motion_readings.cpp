@@ -9,6 +9,7 @@
 #include <autopose/common/exceptions.h>
 #include <autopose/common/default_template.h>
 #include <autopose/registration/mesh_distance.h>
+#include <autopose/registration/limb_hinges.h>
 #include <autopose/registration/pose_verification.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/skeleton.h>
@@ -17,6 +18,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -84,6 +86,8 @@ fileName (std::string name)
 struct Evidence
 {
   autopose::registration::PoseVerification v;
+  autopose::registration::FrontBackCheck front_back;        ///< checkFrontBack of the reading
+  autopose::registration::FrontBackCheck truth_front_back;  ///< checkFrontBack of the case's truth
   std::string worst_part;  ///< the skeleton part with the largest mean vertex error against the truth
   double worst_part_mm = 0.0;
 };
@@ -131,6 +135,34 @@ median (std::vector<double> v)
   return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
 }
 
+/** The least hinge flexion (degrees, negative: against the joint) and the largest twist of a check. */
+double
+leastFlexion (const autopose::registration::FrontBackCheck& c)
+{
+  double least = NAN;
+  for (const double f : c.flexion_degrees)
+    if (std::isfinite (f) && !(f >= least))
+      least = f;
+  return least;
+}
+
+double
+largestTwist (const autopose::registration::FrontBackCheck& c)
+{
+  double largest = c.head_twist_degrees;
+  for (const double t : c.thigh_twist_degrees)
+    if (std::isfinite (t) && !(t <= largest))
+      largest = t;
+  return largest;
+}
+
+/** The judged kind of a reading: right, turned round, mirrored, or another wrong pose (vertex mean > 30 mm). */
+std::string
+kindOf (const std::string& why)
+{
+  return why == "right" ? "right" : why.rfind ("turned", 0) == 0 ? "turned round" : why.rfind ("mirrored", 0) == 0 ? "mirrored" : "vertex mean > 30 mm";
+}
+
 /** readings.csv's rows with their evidence. */
 struct Measured
 {
@@ -168,6 +200,48 @@ separationTable (const std::vector<Measured>& all)
   return md.str ();
 }
 
+/** The front/back check against the truth: per kind of reading, kept or not, how many it flags, on
+  * the development set and apart on the held-out clip; the ground-truth bodies first. */
+std::string
+frontBackTable (const std::vector<Measured>& all)
+{
+  struct Cell { int n = 0, flagged = 0; double least = NAN, largest = NAN; };
+  auto add = [] (Cell& c, const autopose::registration::FrontBackCheck& f) {
+    ++c.n;
+    c.flagged += !f.reversed_part.empty ();
+    const double l = leastFlexion (f), t = largestTwist (f);
+    if (std::isfinite (l) && !(l >= c.least))
+      c.least = l;
+    if (std::isfinite (t) && !(t <= c.largest))
+      c.largest = t;
+  };
+  auto cells = [] (const Cell& c) {
+    return c.n == 0 ? std::string ("0 | - | - | -") : std::to_string (c.n) + " | " + std::to_string (c.flagged) + " | " + fmt (c.least, 0) + " | " + fmt (c.largest, 0);
+  };
+  std::ostringstream md;
+  md << "| readings | development: n | flagged | least flexion deg | largest twist deg | held out: n | flagged | least flexion deg | largest twist deg |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  {
+    Cell dev, held;
+    std::map<std::string, bool> seen;
+    for (const Measured& m : all)
+      if (!seen[m.row.name]) {
+        seen[m.row.name] = true;
+        add (setOf (m.row.name) == kSets[2] ? held : dev, m.e.truth_front_back);
+      }
+    md << "| ground truth (the simulated person) | " << cells (dev) << " | " << cells (held) << " |\n";
+  }
+  for (const char* kind : {"right", "turned round", "mirrored", "vertex mean > 30 mm"})
+    for (int kept = 1; kept >= 0; --kept) {
+      Cell dev, held;
+      for (const Measured& m : all)
+        if (kindOf (m.row.why) == kind && m.row.chosen == (kept == 1))
+          add (setOf (m.row.name) == kSets[2] ? held : dev, m.e.front_back);
+      md << "| " << kind << (kept ? ", kept" : ", not kept") << " | " << cells (dev) << " | " << cells (held) << " |\n";
+    }
+  return md.str ();
+}
+
 /** Before (the run) and after (the kept readings over kMaxUnexplainedRegion made uncertain). */
 std::string
 beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std::map<std::string, const Measured*>& kept)
@@ -175,7 +249,7 @@ beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std:
   std::ostringstream md;
   md << "| set | when | cases | right (confident) | uncertain (of them wrong) | refused | accepted wrong (confident) |\n|---|---|---|---|---|---|---|\n";
   for (const char* set : kSets)
-    for (int after = 0; after < 2; ++after) {
+    for (int after = 0; after < 3; ++after) {
       int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0;
       for (const auto& [name, outcome] : outcomes) {
         if (setOf (name) != set)
@@ -183,7 +257,9 @@ beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std:
         ++n;
         const auto k = kept.find (name);
         const bool is_right = k != kept.end () && k->second->row.why == "right";
-        const bool gated = after && k != kept.end () && k->second->e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion;
+        const bool gated = k != kept.end () &&
+                           ((after >= 1 && k->second->e.v.unexplained_region_fraction > autopose::registration::kMaxUnexplainedRegion) ||
+                            (after >= 2 && !k->second->e.front_back.reversed_part.empty ()));
         if (outcome == "refused")
           ++refused;
         else if (outcome == "uncertain" || gated) {
@@ -196,7 +272,7 @@ beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std:
           ++wrong;
       }
       auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / std::max (n, 1), 1) + " %)"; };
-      md << "| " << set << " | " << (after ? "with the unexplained-region gate" : "main (confidence gate only)") << " | " << n << " | "
+      md << "| " << set << " | " << (after == 2 ? "+ the front/back gate" : after == 1 ? "+ the unexplained-region gate" : "as run (confidence gate only)") << " | " << n << " | "
          << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " |\n";
     }
   return md.str ();
@@ -234,6 +310,10 @@ runTool (int argc, char** argv)
   }
   const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
   const std::vector<int> dom = poseable.dominantJoint ();
+  const autopose::TriangleMesh& rest = poseable.restMesh ();
+  std::array<Eigen::Vector3d, 5> rest_tips;
+  for (std::size_t e = 0; e < 5; ++e)
+    rest_tips[e] = rest.vertices.row (poseable.extremities ().asArray ()[e]).transpose ();
   std::map<std::string, Eigen::MatrixX3d> scans;
   std::map<std::string, autopose::TriangleMesh> truths;
   std::vector<Measured> all;
@@ -256,6 +336,8 @@ runTool (int argc, char** argv)
     Measured m{row, {}};
     m.e.v = autopose::registration::verifyPose (posed, scans[row.name], row.elastic);
     worstPart (posed, truths[row.name], dom, m.e);
+    m.e.front_back = autopose::registration::checkFrontBack (rest, rest_tips, posed.vertices);
+    m.e.truth_front_back = autopose::registration::checkFrontBack (rest, rest_tips, truths[row.name].vertices);
     all.push_back (m);
     if (all.size () % 20 == 0)
       print_info ("[%zu/%zu readings]\n", all.size (), rows.size ());
@@ -273,16 +355,25 @@ runTool (int argc, char** argv)
      << "(doc/verification.md) and judged against the truth as the benchmark judges a pose (right: vertex mean <= 30 mm,\n"
      << "not turned round, not mirrored). Development: the CMU pair and the presets; Boxing_Toes is held out (decided\n"
      << "nothing). Unexplained region: PoseVerification::unexplained_region_fraction; uncovered: 1 - scan_covered.\n"
-     << "The outcomes table applies the gate (kept reading's unexplained region > kMaxUnexplainedRegion: uncertain) to\n"
-     << "the kept readings of the same run; the gate changes no choice, so this is what poseTemplate returns with it.\n\n"
-     << "## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
-     << "\n## Every kept reading\n\n| set | case | outcome | judged | vertex mm | confidence | unexplained region | uncovered | near miss | worst part |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+     << "The outcomes table applies the gates (kept reading's unexplained region > kMaxUnexplainedRegion, or its front/back\n"
+     << "check flags a part: uncertain) to the kept readings of the same run; the gates change no choice, so this is what\n"
+     << "poseTemplate returns with them (a run that already had them shows no change).\n\n"
+     << "## The front/back check (checkFrontBack) against the truth\n\n"
+     << "Every reading's MVC image (and every case's ground truth) checked as poseTemplate checks the kept one: flagged when a\n"
+     << "knee or an elbow bends against its joint by more than " << fmt (autopose::registration::kMaxHingeReversalDegrees, 0)
+     << " degrees or the head or a thigh is turned against the chest by more than\n" << fmt (autopose::registration::kMaxPartTwistDegrees, 0)
+     << " degrees (doc/verification.md). Least flexion: the smallest hinge flexion (negative: against the joint); largest\n"
+     << "twist: the largest of the three twists.\n\n" << frontBackTable (all)
+     << "\n## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
+     << "\n## Every kept reading\n\n| set | case | outcome | judged | vertex mm | confidence | unexplained region | uncovered | near miss | front/back | worst part |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, m] : kept)
     md << "| " << setOf (name) << " | " << name << " | " << (outcomes.count (name) ? outcomes.at (name) : "?") << " | " << m->row.why << " | "
        << fmt (m->row.vertex_mm, 1) << " | " << fmt (m->row.confidence, 2) << " | " << fmt (100.0 * m->e.v.unexplained_region_fraction, 2)
        << " % | " << fmt (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fmt (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
-       << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
+       << (m->e.front_back.reversed_part.empty () ? "flexion >= " + fmt (leastFlexion (m->e.front_back), 0) + ", twist <= " + fmt (largestTwist (m->e.front_back), 0)
+                                                  : "**" + m->e.front_back.reversed_part + "** (" + fmt (leastFlexion (m->e.front_back), 0) + " / " + fmt (largestTwist (m->e.front_back), 0) + ")")
+       << " | " << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
   for (const std::string& u : unreadable)
     md << "\nNot measured (its files could not be read): " << u << "\n";
   std::printf ("%s", md.str ().c_str ());

@@ -241,17 +241,30 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   if (template_mesh)
     result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
   // Only a margin against a posed competitor is gated: with a single reading the confidence is the
-  // labelling's, which its own acceptance gate has judged. A region of the scan that the kept reading
-  // leaves unexplained is gated with or without competitors.
+  // labelling's, which its own acceptance gate has judged. A kept reading that breaks the body's
+  // front/back structure, or leaves a region of the scan unexplained, is gated with or without
+  // competitors.
   std::string why;
   char text[200];
-  if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
+  const auto& tip_index = result.template_extremities.index;
+  const bool labelled = std::find (tip_index.begin (), tip_index.end (), -1) == tip_index.end ();
+  if (template_mesh && options.acceptance.check_front_back && labelled)
+  {
+    // On the kept reading's MVC image (the detail step moves the surface, not the limbs).
+    const bool chose = result.choice.chosen >= 0;
+    result.front_back = checkFrontBack (
+        *template_mesh, result.template_extremities.position,
+        chose ? result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)].posed_template.vertices : result.posed.vertices);
+    if (!result.front_back.reversed_part.empty ())
+      why = result.front_back.reason + ": the body, or part of it, is posed facing backwards";
+  }
+  if (why.empty () && result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
   {
     std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
                    options.acceptance.min_pose_confidence);
     why = "the reading with " + swapName (result.competitor_swap_mask) + " explains the scan almost as well as the kept one " + text;
   }
-  else if (result.unexplained_region > options.acceptance.max_unexplained_region)
+  else if (why.empty () && result.unexplained_region > options.acceptance.max_unexplained_region)
   {
     std::snprintf (text, sizeof (text),
                    "%.1f %% of the scan lies in regions off the posed surface (more than a hand's %.1f %%)",

@@ -2,6 +2,7 @@
 
 #include <autopose/registration/extrema_types.h>
 #include <autopose/registration/hypothesis_posing.h>
+#include <autopose/registration/limb_hinges.h>
 #include <autopose/registration/pose_verification.h>
 #include <autopose/registration/surface_detail.h>
 #include <autopose/surface/mesh_sampling.h>
@@ -48,6 +49,10 @@ struct AcceptanceRules
     * (PoseVerification::unexplained_region_fraction of its MVC image) is uncertain too: a part as
     * large as a hand is posed off its data, whatever the competitors scored (doc/verification.md). */
   double max_unexplained_region = kMaxUnexplainedRegion;
+  /** A pose whose kept reading breaks the template's front/back structure (checkFrontBack: a knee or
+    * an elbow bent against its joint, the head or a thigh turned against the chest beyond a person's
+    * reach) is uncertain too: a body read facing backwards, wholly or in part (doc/verification.md). */
+  bool check_front_back = true;
   bool refuse_uncertain = false; ///< refuse an uncertain pose instead of returning it with a warning
   /** A posed body keeps its volume (tissue is incompressible) and about its skin's area, so its
     * compactness V / A^1.5 stays near the template's (posed templates of one person: within a
@@ -171,10 +176,11 @@ struct PoseResult
     * when several left/right readings were posed, else the labelling's confidence. */
   double pose_confidence = 0.0;
   int competitor_swap_mask = -1;       ///< the best competing reading (-1: none posed)
-  /** pose_confidence below AcceptanceRules::min_pose_confidence, or unexplained_region above
-    * AcceptanceRules::max_unexplained_region (a warning says which) */
+  /** pose_confidence below AcceptanceRules::min_pose_confidence, unexplained_region above
+    * AcceptanceRules::max_unexplained_region, or front_back with a reversed part (a warning says which) */
   bool uncertain = false;
   double unexplained_region = 0.0;     ///< the kept reading's PoseVerification::unexplained_region_fraction (MVC image)
+  FrontBackCheck front_back;           ///< checkFrontBack of the kept reading's MVC image (AcceptanceRules::check_front_back)
   /** Per posed vertex (after the detail step): distance to the nearest scan point, scan units. */
   Eigen::VectorXd vertex_scan_distance;
   std::vector<std::uint8_t> vertex_supported; ///< per posed vertex: 1 when a scan point is within support_distance
