@@ -147,4 +147,10 @@ TEST (FrontBack, ATurnedReadingKeptOnANoisyScanIsUncertain)
   ASSERT_FALSE (r.warnings.empty ());
   EXPECT_NE (r.warnings.back ().find ("UNCERTAIN"), std::string::npos) << r.warnings.back ();
   EXPECT_NE (r.warnings.back ().find ("against its joint"), std::string::npos) << r.warnings.back ();
+  // Without the check the same turned pose is returned confident: issue 19's failure.
+  pose_options.acceptance.check_front_back = false;
+  const reg::PoseResult unchecked = reg::poseTemplate (*bundle, *scanToCloud (sim), pose_options);
+  ASSERT_EQ (unchecked.status, reg::PoseStatus::posed) << unchecked.reason;
+  EXPECT_EQ (unchecked.chosenSwapMask (), 3);
+  EXPECT_FALSE (unchecked.uncertain);
 }
