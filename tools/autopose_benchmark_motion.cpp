@@ -555,9 +555,10 @@ report (const std::string& clips_dir, const std::string& run_line, std::size_t s
      << "\n## Posing (the library's `poseTemplate`, posing_pipeline.h, with autopose_pose's defaults)\n\n"
      << "Right: posed, vertex mean error <= 30 mm, neither turned round (trunk rotation against the truth > 90 deg) nor\n"
      << "mirrored (both hands or both feet nearer the other side's truth, each off its own by > 5 % of the height).\n"
-     << "Uncertain: posed with poseTemplate's uncertainty warning (confidence below kMinPoseConfidence against a posed\n"
-     << "competing reading; autopose_pose writes it and exits 3), right or wrong (in brackets: how many wrong); not silent,\n"
-     << "so not counted as accepted wrong. Accepted wrong: posed with confidence and wrong. Refused: poseTemplate refused\n"
+     << "Uncertain: posed with poseTemplate's uncertainty warning (the kept reading breaks the front/back structure, its\n"
+     << "confidence is below kMinPoseConfidence against a posed competing reading, or it leaves a region of the scan\n"
+     << "unexplained; doc/verification.md; autopose_pose writes it and exits 3), right or wrong (in brackets: how many\n"
+     << "wrong); not silent, so not counted as accepted wrong. Accepted wrong: posed with confidence and wrong. Refused: poseTemplate refused\n"
      << "(its reason). Median vertex error over the posed cases (uncertain included); time: the whole poseTemplate call\n"
      << "(labelling included).\n\n"
      << (posed.empty () ? std::string ("(not run)\n")

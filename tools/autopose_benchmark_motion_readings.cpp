@@ -247,10 +247,11 @@ std::string
 beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std::map<std::string, const Measured*>& kept)
 {
   std::ostringstream md;
-  md << "| set | when | cases | right (confident) | uncertain (of them wrong) | refused | accepted wrong (confident) |\n|---|---|---|---|---|---|---|\n";
+  md << "| set | when | cases | right (confident) | uncertain (of them wrong) | refused | accepted wrong (confident) | of them turned or mirrored |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   for (const char* set : kSets)
     for (int after = 0; after < 3; ++after) {
-      int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0;
+      int n = 0, right = 0, uncertain = 0, uncertain_wrong = 0, refused = 0, wrong = 0, turned = 0;
       for (const auto& [name, outcome] : outcomes) {
         if (setOf (name) != set)
           continue;
@@ -268,12 +269,15 @@ beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std:
         }
         else if (outcome == "right")
           ++right;
-        else
+        else {
           ++wrong;
+          turned += k != kept.end () && (kindOf (k->second->row.why) == "turned round" || kindOf (k->second->row.why) == "mirrored");
+        }
       }
       auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / std::max (n, 1), 1) + " %)"; };
-      md << "| " << set << " | " << (after == 2 ? "+ the front/back gate" : after == 1 ? "+ the unexplained-region gate" : "as run (confidence gate only)") << " | " << n << " | "
-         << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " |\n";
+      md << "| " << set << " | " << (after == 2 ? "+ the front/back gate" : after == 1 ? "+ the unexplained-region gate" : "as run") << " | " << n << " | "
+         << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " | "
+         << pc (turned) << " |\n";
     }
   return md.str ();
 }

@@ -1,6 +1,8 @@
 // The fit figures of a posing as lines of text for people.
 #include <autopose/registration/posing_pipeline.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 
@@ -86,6 +88,11 @@ supportLines (const PoseResult& r, const std::function<std::string (double)>& le
           r.pose_confidence < 1.0 ? 1.0 / (1.0 - r.pose_confidence) : 0.0);
   else if (r.chosenFit ())
     line (out, "  pose confidence %.2f (the labelling's: no competing reading was posed)", r.pose_confidence);
+  if (!r.front_back.reversed_part.empty ())
+    line (out, "  front/back: %s", r.front_back.reason.c_str ());
+  else if (std::isfinite (r.front_back.head_twist_degrees))
+    line (out, "  front/back: knees and elbows bend their own way, head and thighs within %.0f degrees of the chest",
+          std::max ({r.front_back.head_twist_degrees, r.front_back.thigh_twist_degrees[0], r.front_back.thigh_twist_degrees[1]}));
   if (r.vertex_supported.empty ())
     return;
   std::string parts;
