@@ -6,7 +6,9 @@
 # Environment: AUTOPOSE_SANITIZE_TOOLS=1 adds the tools test_robustness_tools runs (gps, correspond,
 # pose, template, control_mesh, simulate, make_dataset: their libraries are the long part, about
 # 100 objects, hours at -j1), test_robustness_tools and the tools' quick tests (refusals, help,
-# small runs); AUTOPOSE_SANITIZE_JOBS=N compiles N objects at once (default 1).
+# small runs); AUTOPOSE_SANITIZE_TOOLS=light only the three without the registration library (gps,
+# simulate, make_dataset: about 20 objects) and their quick tests; AUTOPOSE_SANITIZE_JOBS=N compiles
+# N objects at once (default 1).
 # A finding fails the run: every sanitizer report is written to <build>/sanitizer_reports/ (the
 # tools run as children of the tests, and a test that expects a non-zero exit would otherwise take
 # a report's exit for its refusal), and a report's exit code is 86, which no tool uses.
@@ -17,12 +19,16 @@ jobs="${AUTOPOSE_SANITIZE_JOBS:-1}"
 # The readers' unit tests, the robustness suite's reader part and the bounded fuzzer (1 s/reader).
 targets=(test_cloud_io test_mesh_io test_robustness_readers autopose_benchmark_robustness)
 regex="test_cloud_io|test_mesh_io|test_robustness_readers|fuzz_readers_bounded"
-if [ "${AUTOPOSE_SANITIZE_TOOLS:-0}" = "1" ]; then
+tools="${AUTOPOSE_SANITIZE_TOOLS:-0}"
+if [ "$tools" = "1" ] || [ "$tools" = "light" ]; then
   # The tools without the registration library first, so that a stopped build has covered some.
-  targets+=(autopose_simulate autopose_make_dataset autopose_gps test_gps_tool autopose_template autopose_control_mesh
-            test_control_mesh_tool autopose_correspond autopose_pose test_robustness_tools)
-  regex="$regex|test_robustness_tools|tool_template_.*|autopose_simulate_.*|autopose_make_dataset_small|test_gps_tool"
-  regex="$regex|test_control_mesh_tool|test_pose_tool_bad_.*|test_pose_tool_no_display|test_pose_batch_bad_input"
+  targets+=(autopose_simulate autopose_make_dataset autopose_gps test_gps_tool)
+  regex="$regex|autopose_simulate_.*|autopose_make_dataset_small|test_gps_tool"
+fi
+if [ "$tools" = "1" ]; then
+  targets+=(autopose_template autopose_control_mesh test_control_mesh_tool autopose_correspond autopose_pose test_robustness_tools)
+  regex="$regex|test_robustness_tools|tool_template_.*|test_control_mesh_tool|test_pose_tool_bad_.*|test_pose_tool_no_display"
+  regex="$regex|test_pose_batch_bad_input"
 fi
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAUTOPOSE_SANITIZE=ON >/dev/null
 nice ninja -C "$build" -j"$jobs" "${targets[@]}"

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 using namespace autopose;
 using namespace autopose::test;
 
@@ -39,6 +41,9 @@ expectNotConfident (const ContactCase& c)
 {
   SCOPED_TRACE (c.name);
   const ContactOutcome o = poseScene (c);
+  std::printf ("%s: %s, compactness %.2f, unexplained %.1f %%: %s\n", c.name.c_str (),
+               o.posed ? (o.uncertain ? "uncertain" : "confident") : "refused", o.compactness_ratio,
+               100.0 * o.unexplained_region, o.message.substr (0, 160).c_str ());
   EXPECT_FALSE (o.confident ()) << "posed confidently to person " << o.person << ": vertex error mean "
                                 << 1000.0 * o.mean_error << " mm, max " << 1000.0 * o.max_error << " mm, "
                                 << 100.0 * o.on_other << " % of it on the other person";
@@ -58,7 +63,9 @@ TEST (RobustnessContact, TwoPeopleSideBySideTouchingAreNotPosedConfidently)
   expectNotConfident (c);
 }
 
-// A's left hand rests on the right shoulder of a second, slightly different person.
+// A's left arm level, its hand on the right shoulder of a second, slightly different person: the
+// labelling takes the pair for one body, the posed template keeps its compactness, and the share of
+// the scan it leaves unexplained must flag it (the benchmark's design case of seed 19).
 TEST (RobustnessContact, HandOnTheOtherPersonsShoulderIsNotPosedConfidently)
 {
   ContactCase c;
@@ -66,7 +73,7 @@ TEST (RobustnessContact, HandOnTheOtherPersonsShoulderIsNotPosedConfidently)
   c.hand_on_shoulder = true;
   c.arm_direction = Eigen::Vector3d (1, 0, 0);
   c.shape_b = ShapeVariation::random (3, 0.5);
-  c.points = 10000;
+  c.seed = 19;
   expectNotConfident (c);
 }
 
