@@ -9,9 +9,10 @@
 # small runs); AUTOPOSE_SANITIZE_TOOLS=light only the three without the registration library (gps,
 # simulate, make_dataset: about 20 objects) and their quick tests; AUTOPOSE_SANITIZE_JOBS=N compiles
 # N objects at once (default 1).
-# A finding fails the run: every sanitizer report is written to <build>/sanitizer_reports/ (the
-# tools run as children of the tests, and a test that expects a non-zero exit would otherwise take
-# a report's exit for its refusal), and a report's exit code is 86, which no tool uses.
+# A finding fails the run, also where a test expects a non-zero exit (a refusal, WILL_FAIL) or the
+# tools run as the tests' children: a report's exit code is 86, which no tool uses; ASan and LSan
+# reports are written to <build>/sanitizer_reports/, and UBSan's (which ignore log_path in GCC's
+# combined runtime) are found in ctest's log.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build-asan}"
@@ -43,9 +44,12 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/test/common/lsan.supp:pr
 status=0
 nice ctest --output-on-failure -R "^($regex)\$" || status=$?
 found=$(find "$reports" -type f | wc -l)
-if [ "$found" -gt 0 ]; then
-  echo "Sanitizer reports: $found (in $reports):"
-  for f in "$reports"/*; do echo "== $f"; head -40 "$f"; done
+log="$build/Testing/Temporary/LastTest.log"
+in_log=$(grep -c -E "runtime error:|ERROR: (Address|Leak)Sanitizer" "$log" || true)
+if [ "$found" -gt 0 ] || [ "$in_log" -gt 0 ]; then
+  echo "Sanitizer reports: $found in $reports, $in_log in $log"
+  for f in "$reports"/*; do [ -f "$f" ] && { echo "== $f"; head -40 "$f"; }; done
+  grep -n -A12 -E "runtime error:|ERROR: (Address|Leak)Sanitizer" "$log" | head -80 || true
   exit 1
 fi
 echo "Sanitizer reports: 0"
