@@ -21,10 +21,9 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
-#include <pcl/visualization/pcl_visualizer.h>
 
+#include "control_mesh_view.h"
 #include "display_check.h"
-#include "visualizer_teardown.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
@@ -91,43 +90,22 @@ writeTets (const std::string& path, const autopose::TetrahedralMesh& tets)
     throw autopose::FileError ("cannot write '" + path + "'");
 }
 
-// Tets whose centroid lies behind the plane through the centre (normal +z, the viewing
-// direction), each shrunk towards its centroid so that the cells show.
-autopose::TriangleMesh
-cutAway (const autopose::TetrahedralMesh& tets)
+/** The command line once parsed. */
+struct Arguments
 {
-  const Eigen::RowVector3d centre = tets.vertices.colwise ().mean ();
-  std::vector<Eigen::Index> kept;
-  for (Eigen::Index t = 0; t < tets.numTetrahedra (); ++t) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero ();
-    for (int k = 0; k < 4; ++k)
-      c += tets.vertices.row (tets.tetrahedra (t, k)) / 4.0;
-    if (c.z () < centre.z ())
-      kept.push_back (t);
-  }
-  autopose::TriangleMesh m;
-  m.vertices.resize (4 * static_cast<Eigen::Index> (kept.size ()), 3);
-  m.faces.resize (4 * static_cast<Eigen::Index> (kept.size ()), 3);
-  for (std::size_t i = 0; i < kept.size (); ++i) {
-    Eigen::RowVector3d c = Eigen::RowVector3d::Zero ();
-    for (int k = 0; k < 4; ++k)
-      c += tets.vertices.row (tets.tetrahedra (kept[i], k)) / 4.0;
-    const Eigen::Index base = 4 * static_cast<Eigen::Index> (i);
-    for (int k = 0; k < 4; ++k)
-      m.vertices.row (base + k) = c + 0.8 * (tets.vertices.row (tets.tetrahedra (kept[i], k)) - c);
-    m.faces.row (base + 0) << base + 1, base + 2, base + 3;
-    m.faces.row (base + 1) << base + 0, base + 3, base + 2;
-    m.faces.row (base + 2) << base + 0, base + 1, base + 3;
-    m.faces.row (base + 3) << base + 0, base + 2, base + 1;
-  }
-  return m;
-}
+  std::string input, prefix;
+  autopose::TemplateBundleOptions options;
+  std::string unit_name, screenshot, up_name = "auto";
+  bool vis = false;
+  std::vector<std::string> outputs;  ///< _control.ply, _tets.vtk, _bundle.bin
+};
 
-} // namespace
+constexpr int kGoOn = -1;  ///< parseArguments: no reason to stop, run the tool
 
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** Reads and checks the command line, the display, the input and every output before the build
+  * (its folder there, none an input). \return kGoOn, or the exit code (help, or a message printed) */
+int
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (argc < 3 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -145,164 +123,178 @@ runTool (int argc, char** argv)
     print_error ("%s\n", missing.c_str ());
     return 1;
   }
-  const std::string input = files[0];
-  const std::string prefix = files[1];
-  autopose::TemplateBundleOptions options;
-  autopose::parseOption (argc, argv, "-faces", options.control_faces, 8, 50000);
-  autopose::parseOption (argc, argv, "-radius_edge", options.volume.max_radius_edge_ratio, 1.1, 10.0);
-  if (options.control_faces < 8) {
-    print_error ("-faces must be at least 8 (got %d); the paper uses 1000.\n", options.control_faces);
+  a.input = files[0];
+  a.prefix = files[1];
+  autopose::parseOption (argc, argv, "-faces", a.options.control_faces, 8, 50000);
+  autopose::parseOption (argc, argv, "-radius_edge", a.options.volume.max_radius_edge_ratio, 1.1, 10.0);
+  if (a.options.control_faces < 8) {
+    print_error ("-faces must be at least 8 (got %d); the paper uses 1000.\n", a.options.control_faces);
     return 1;
   }
-  std::string unit_name, screenshot, up_name = "auto";
-  parse_argument (argc, argv, "-unit", unit_name);
-  parse_argument (argc, argv, "-up", up_name);
-  parse_argument (argc, argv, "-screenshot", screenshot);
-  const bool vis = find_switch (argc, argv, "-vis");
-  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+  parse_argument (argc, argv, "-unit", a.unit_name);
+  parse_argument (argc, argv, "-up", a.up_name);
+  parse_argument (argc, argv, "-screenshot", a.screenshot);
+  a.vis = find_switch (argc, argv, "-vis");
+  if (!autopose::tools::displayAvailable (a.vis || !a.screenshot.empty ()))
     return 1;
-  // Every output before the build (its folder there, none an input), then written as a set.
-  const std::vector<std::string> outputs = {prefix + "_control.ply", prefix + "_tets.vtk", prefix + "_bundle.bin"};
-  if (input != "default")
-    if (const std::string why = autopose::checkInputFile (input, "The template"); !why.empty ()) {
+  a.outputs = {a.prefix + "_control.ply", a.prefix + "_tets.vtk", a.prefix + "_bundle.bin"};
+  if (a.input != "default")
+    if (const std::string why = autopose::checkInputFile (a.input, "The template"); !why.empty ()) {
       print_error ("%s\n", why.c_str ());
       return 1;
     }
-  if (const std::string why = autopose::checkOutputPaths ({outputs[0], outputs[1], outputs[2], screenshot}, {input}); !why.empty ()) {
+  if (const std::string why = autopose::checkOutputPaths ({a.outputs[0], a.outputs[1], a.outputs[2], a.screenshot}, {a.input});
+      !why.empty ()) {
     print_error ("%s\n", why.c_str ());
     return 1;
   }
+  return kGoOn;
+}
 
+/** The default template, or the given mesh checked to be a usable template. */
+autopose::TriangleMesh
+loadTemplate (const std::string& input)
+{
+  print_highlight ("Loading ");
+  print_value ("%s\n", input == "default" ? autopose::defaultTemplatePath ().c_str () : input.c_str ());
+  if (input == "default")
+    return autopose::loadDefaultTemplate ();
+  autopose::TriangleMesh mesh = autopose::loadMesh (input);
+  autopose::requireTemplateMesh (mesh, input);
+  return mesh;
+}
+
+/** Whether the posing's extremity detection sees a person (five extremities), and the up axis
+  * it reports. \return false (with a message) when the template is refused */
+bool
+checkLooksHuman (const Arguments& a, const autopose::TriangleMesh& mesh)
+{
+  print_highlight ("Checking that it looks like a person ");
+  print_info ("(the posing's extremity detection) ...\n");
+  TicToc check_time;
+  check_time.tic ();
+  const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
+  if (!shape.looks_human) {
+    print_error ("The template %s is refused: %s. Nothing written.\n", a.input.c_str (), shape.message.c_str ());
+    return false;
+  }
+  const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (a.up_name, shape);
+  print_info ("  5 extremities, up axis ");
+  print_value ("%s", autopose::registration::axisName (up).c_str ());
+  print_info (" (%s; head-to-feet direction %s): ", a.up_name == "auto" ? "detected" : "given",
+              autopose::registration::axisName (shape.up).c_str ());
+  print_value ("%.2f", check_time.toc () / 1000.0);
+  print_info (" s\n");
+  return true;
+}
+
+/** Counts, genus, tet quality, the distances between template and control mesh, and the times. */
+void
+printBundleReport (const autopose::TriangleMesh& mesh, const autopose::TemplateBundle& bundle,
+                   const autopose::TemplateBundleTimings& timings, const autopose::LengthUnit& unit)
+{
+  autopose::ControlMeshReport report;
+  autopose::measureControlMesh (mesh, bundle.control_mesh, report);
+  const autopose::TetrahedralQuality q = autopose::computeTetrahedralQuality (bundle.volume);
+  print_info ("  template:          ");
+  print_value ("%ld", static_cast<long> (mesh.numVertices ()));
+  print_info (" vertices, ");
+  print_value ("%ld", static_cast<long> (mesh.numFaces ()));
+  print_info (" triangles, genus ");
+  print_value ("%d\n", report.template_genus);
+  print_info ("  control mesh:      ");
+  print_value ("%ld", static_cast<long> (bundle.control_mesh.numVertices ()));
+  print_info (" vertices, ");
+  print_value ("%ld", static_cast<long> (bundle.control_mesh.numFaces ()));
+  print_info (" triangles, genus ");
+  print_value ("%d", report.control_genus);
+  print_info (", self-intersections ");
+  print_value ("%ld\n", static_cast<long> (report.self_intersections));
+  print_info ("  tets:              ");
+  print_value ("%ld", static_cast<long> (bundle.volume.numTetrahedra ()));
+  print_info (" (");
+  print_value ("%ld", static_cast<long> (bundle.volume.numVertices () - bundle.volume.num_surface_vertices));
+  print_info (" interior vertices), min dihedral ");
+  print_value ("%.2f", q.min_dihedral_angle);
+  print_info (" deg, worst radius-edge ");
+  print_value ("%.2f\n", q.max_radius_edge_ratio);
+  print_info ("  template->control: max ");
+  print_value ("%s", autopose::formatLength (report.max_template_to_control, unit).c_str ());
+  print_info (", mean ");
+  print_value ("%s", autopose::formatLength (report.mean_template_to_control, unit, 2).c_str ());
+  print_info ("; control->template max ");
+  print_value ("%s\n", autopose::formatLength (report.max_control_to_template, unit).c_str ());
+  print_info ("  template vertices outside the control mesh: ");
+  print_value ("%.1f %%\n", 100.0 * report.fraction_outside);
+  print_info ("  time: control mesh ");
+  print_value ("%.3f", timings.control_mesh);
+  print_info (" s, TetGen ");
+  print_value ("%.3f", timings.volume);
+  print_info (" s, weights ");
+  print_value ("%.3f", timings.weights);
+  print_info (" s\n");
+}
+
+/** The control mesh, the tets and the bundle: all three, or none. */
+void
+writeOutputs (const Arguments& a, const autopose::TriangleMesh& mesh, const autopose::TemplateBundle& bundle)
+{
+  autopose::writeFilesAtomically (
+      {{a.outputs[0], [&] (const std::string& temp) { autopose::saveMeshPLY (temp, bundle.control_mesh); return true; }},
+       {a.outputs[1], [&] (const std::string& temp) { writeTets (temp, bundle.volume); return true; }},
+       {a.outputs[2], [&] (const std::string& temp) {
+          autopose::saveTemplateBundle (temp, bundle, autopose::templateBundleKey (mesh, a.options));
+          return true;
+        }}});
+}
+
+/** The tool once its arguments are checked: load, check, build, report, write, show. */
+int
+buildControlMesh (const Arguments& a)
+{
+  TicToc tt;
+  tt.tic ();
+  const autopose::TriangleMesh mesh = loadTemplate (a.input);
+  const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
+  const autopose::LengthUnit unit =
+      a.unit_name.empty () ? autopose::guessLengthUnit (height) : autopose::parseLengthUnit (a.unit_name, "-unit");
+  if (!checkLooksHuman (a, mesh))
+    return 1;
+  print_highlight ("Building the control mesh (%d triangles), TetGen volume and weights ...\n", a.options.control_faces);
+  autopose::TemplateBundleTimings timings;
+  autopose::Progress progress ("bundle build");
+  const autopose::ScopedTemplateBundleObserver observe (
+      [&progress] (const std::string& step, int i, int n) { progress.stage (step, i, n); });
+  const autopose::TemplateBundle bundle = autopose::buildTemplateBundle (mesh, a.options, &timings);
+  progress.finish ("bundle built");
+  printBundleReport (mesh, bundle, timings, unit);
+  writeOutputs (a, mesh, bundle);
+  print_highlight ("Wrote ");
+  print_value ("%s_control.ply %s_tets.vtk %s_bundle.bin", a.prefix.c_str (), a.prefix.c_str (), a.prefix.c_str ());
+  print_info (" in ");
+  print_value ("%g", tt.toc () / 1000.0);
+  print_info (" s\n");
+  if (a.vis || !a.screenshot.empty ())
+    autopose::tools::showBundle (mesh, bundle, a.screenshot, a.vis);
+  return 0;
+}
+
+} // namespace
+
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != kGoOn)
+    return stop;
   try {
-    TicToc tt;
-    tt.tic ();
-    print_highlight ("Loading ");
-    print_value ("%s\n", input == "default" ? autopose::defaultTemplatePath ().c_str () : input.c_str ());
-    autopose::TriangleMesh mesh;
-    if (input == "default")
-      mesh = autopose::loadDefaultTemplate ();
-    else {
-      mesh = autopose::loadMesh (input);
-      autopose::requireTemplateMesh (mesh, input);
-    }
-    const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
-    const autopose::LengthUnit unit =
-        unit_name.empty () ? autopose::guessLengthUnit (height) : autopose::parseLengthUnit (unit_name, "-unit");
-
-    print_highlight ("Checking that it looks like a person ");
-    print_info ("(the posing's extremity detection) ...\n");
-    TicToc check_time;
-    check_time.tic ();
-    const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
-    if (!shape.looks_human) {
-      print_error ("The template %s is refused: %s. Nothing written.\n", input.c_str (), shape.message.c_str ());
-      return 1;
-    }
-    const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (up_name, shape);
-    print_info ("  5 extremities, up axis ");
-    print_value ("%s", autopose::registration::axisName (up).c_str ());
-    print_info (" (%s; head-to-feet direction %s): ", up_name == "auto" ? "detected" : "given",
-                autopose::registration::axisName (shape.up).c_str ());
-    print_value ("%.2f", check_time.toc () / 1000.0);
-    print_info (" s\n");
-    print_highlight ("Building the control mesh (%d triangles), TetGen volume and weights ...\n",
-                     options.control_faces);
-    autopose::TemplateBundleTimings timings;
-    autopose::Progress progress ("bundle build");
-    const autopose::ScopedTemplateBundleObserver observe (
-        [&progress] (const std::string& step, int i, int n) { progress.stage (step, i, n); });
-    const autopose::TemplateBundle bundle = autopose::buildTemplateBundle (mesh, options, &timings);
-    progress.finish ("bundle built");
-    autopose::ControlMeshReport report;
-    autopose::measureControlMesh (mesh, bundle.control_mesh, report);
-    const autopose::TetrahedralQuality q = autopose::computeTetrahedralQuality (bundle.volume);
-
-    print_info ("  template:          ");
-    print_value ("%ld", static_cast<long> (mesh.numVertices ()));
-    print_info (" vertices, ");
-    print_value ("%ld", static_cast<long> (mesh.numFaces ()));
-    print_info (" triangles, genus ");
-    print_value ("%d\n", report.template_genus);
-    print_info ("  control mesh:      ");
-    print_value ("%ld", static_cast<long> (bundle.control_mesh.numVertices ()));
-    print_info (" vertices, ");
-    print_value ("%ld", static_cast<long> (bundle.control_mesh.numFaces ()));
-    print_info (" triangles, genus ");
-    print_value ("%d", report.control_genus);
-    print_info (", self-intersections ");
-    print_value ("%ld\n", static_cast<long> (report.self_intersections));
-    print_info ("  tets:              ");
-    print_value ("%ld", static_cast<long> (bundle.volume.numTetrahedra ()));
-    print_info (" (");
-    print_value ("%ld", static_cast<long> (bundle.volume.numVertices () - bundle.volume.num_surface_vertices));
-    print_info (" interior vertices), min dihedral ");
-    print_value ("%.2f", q.min_dihedral_angle);
-    print_info (" deg, worst radius-edge ");
-    print_value ("%.2f\n", q.max_radius_edge_ratio);
-    print_info ("  template->control: max ");
-    print_value ("%s", autopose::formatLength (report.max_template_to_control, unit).c_str ());
-    print_info (", mean ");
-    print_value ("%s", autopose::formatLength (report.mean_template_to_control, unit, 2).c_str ());
-    print_info ("; control->template max ");
-    print_value ("%s\n", autopose::formatLength (report.max_control_to_template, unit).c_str ());
-    print_info ("  template vertices outside the control mesh: ");
-    print_value ("%.1f %%\n", 100.0 * report.fraction_outside);
-    print_info ("  time: control mesh ");
-    print_value ("%.3f", timings.control_mesh);
-    print_info (" s, TetGen ");
-    print_value ("%.3f", timings.volume);
-    print_info (" s, weights ");
-    print_value ("%.3f", timings.weights);
-    print_info (" s\n");
-
-    autopose::writeFilesAtomically (  // all three, or none
-        {{outputs[0], [&] (const std::string& temp) { autopose::saveMeshPLY (temp, bundle.control_mesh); return true; }},
-         {outputs[1], [&] (const std::string& temp) { writeTets (temp, bundle.volume); return true; }},
-         {outputs[2], [&] (const std::string& temp) {
-            autopose::saveTemplateBundle (temp, bundle, autopose::templateBundleKey (mesh, options));
-            return true;
-          }}});
-    print_highlight ("Wrote ");
-    print_value ("%s_control.ply %s_tets.vtk %s_bundle.bin", prefix.c_str (), prefix.c_str (), prefix.c_str ());
-    print_info (" in ");
-    print_value ("%g", tt.toc () / 1000.0);
-    print_info (" s\n");
-
-    if (vis || !screenshot.empty ()) {
-      autopose::tools::quietVtkWarnings ();
-      pcl::visualization::PCLVisualizer viewer ("autopose_control_mesh");
-      const autopose::tools::VisualizerTeardown teardown (viewer);
-      viewer.setBackgroundColor (1.0, 1.0, 1.0);
-      pcl::PolygonMesh templ, control, cut;
-      autopose::toPolygonMesh (mesh, templ);
-      autopose::toPolygonMesh (bundle.control_mesh, control);
-      autopose::toPolygonMesh (cutAway (bundle.volume), cut);
-      viewer.addPolygonMesh (templ, "template");
-      viewer.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_COLOR, 0.8, 0.7, 0.6, "template");
-      viewer.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_OPACITY, 0.35, "template");
-      // Wire-frame as lines (the representation property does not reach PCL's mesh actors).
-      viewer.addPolylineFromPolygonMesh (control, "control");
-      viewer.setShapeRenderingProperties (pcl::visualization::PCL_VISUALIZER_COLOR, 0.1, 0.2, 0.8, "control");
-      viewer.addPolygonMesh (cut, "tets");
-      viewer.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_COLOR, 0.85, 0.2, 0.15, "tets");
-      viewer.resetCamera ();
-      if (!screenshot.empty ()) {
-        viewer.setSize (800, 900);
-        viewer.spinOnce (100);
-        viewer.saveScreenshot (screenshot);
-        print_highlight ("Wrote ");
-        print_value ("%s\n", screenshot.c_str ());
-      }
-      if (vis)
-        viewer.spin ();
-    }
+    return buildControlMesh (a);
   }
   catch (const pcl::PCLException& e) {
     print_error ("%s\n", e.what ());
     return 1;
   }
-  // Anything else (std::bad_alloc...): autopose::runToolMain says it in a sentence.
-  return 0;
 }
 
 int

@@ -20,7 +20,7 @@
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include "display_check.h"
-#include "visualizer_teardown.h"
+#include "simulate_view.h"
 
 #include <cmath>
 #include <memory>
@@ -78,42 +78,24 @@ stem (const std::string& path)
   return dot == std::string::npos ? path : path.substr (0, dot);
 }
 
-// One camera frustum as 8 lines from the centre to the image corners at depth d, and the rim.
-void
-addFrustum (pcl::visualization::PCLVisualizer& v, const autopose::DepthCamera& cam, const Eigen::Isometry3d& motion,
-            double depth, const std::string& id)
+/** The command line once parsed. */
+struct Arguments
 {
-  const double us[4] = {0, static_cast<double> (cam.width), static_cast<double> (cam.width), 0};
-  const double vs[4] = {0, 0, static_cast<double> (cam.height), static_cast<double> (cam.height)};
-  pcl::PointXYZ corner[4];
-  const Eigen::Vector3d c = motion * cam.centre ();
-  const pcl::PointXYZ apex (static_cast<float> (c.x ()), static_cast<float> (c.y ()), static_cast<float> (c.z ()));
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d pc ((us[k] - cam.cx) / cam.fx * depth, (vs[k] - cam.cy) / cam.fy * depth, depth);
-    const Eigen::Vector3d p = motion * (cam.camera_to_world * pc);
-    corner[k] = pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()), static_cast<float> (p.z ()));
-  }
-  for (int k = 0; k < 4; ++k) {
-    v.addLine (apex, corner[k], 0.1, 0.3, 0.9, id + "_ray" + std::to_string (k));
-    v.addLine (corner[k], corner[(k + 1) % 4], 0.1, 0.3, 0.9, id + "_rim" + std::to_string (k));
-  }
-}
+  std::string input, pose_name, shape_name = "template", cameras_name = "front", motion_arg = "none", unit_name = "m";
+  std::string screenshot, bvh, frames_arg, out;
+  int frame = 0;
+  int pose_seed = 1, shape_seed = 1, motion_seed = 1, seed = 1, points = 20000, depth_noise = 0;
+  double pose_amount = 0.7, distance = 2.5, sigma_mm = 0.0, outliers = 0.0, outlier_mm = 150.0;
+  bool vis = false;
+  bool all_poses = false;           ///< -pose all / hard or -frames: a picture of several bodies
+  std::vector<int> gallery_frames;  ///< -frames
+};
 
-void
-addMesh (pcl::visualization::PCLVisualizer& v, const autopose::TriangleMesh& mesh, const std::string& id, double opacity)
-{
-  pcl::PolygonMesh pm;
-  autopose::toPolygonMesh (mesh, pm);
-  v.addPolygonMesh (pm, id);
-  v.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_COLOR, 0.85, 0.75, 0.65, id);
-  v.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_OPACITY, opacity, id);
-}
+constexpr int kGoOn = -1;  ///< parseArguments: no reason to stop, run the tool
 
-} // namespace
-
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** Reads and checks the command line. \return kGoOn, or the exit code (help, or a message printed) */
+int
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -125,268 +107,273 @@ runTool (int argc, char** argv)
     return 1;
   }
   const std::vector<int> pcd = parse_file_extension_argument (argc, argv, ".pcd");
-  std::string input, pose_name, shape_name = "template", cameras_name = "front", motion_arg = "none", unit_name = "m";
-  std::string screenshot, bvh, frames_arg;
-  int frame = 0;
-  int pose_seed = 1, shape_seed = 1, motion_seed = 1, seed = 1, points = 20000, depth_noise = 0;
-  double pose_amount = 0.7, distance = 2.5, sigma_mm = 0.0, outliers = 0.0, outlier_mm = 150.0;
-  parse_argument (argc, argv, "-i", input);
-  parse_argument (argc, argv, "-pose", pose_name);
-  parse_argument (argc, argv, "-bvh", bvh);
-  autopose::parseOption (argc, argv, "-frame", frame, 0, 10000000);
-  parse_argument (argc, argv, "-frames", frames_arg);
-  autopose::parseOption (argc, argv, "-pose_seed", pose_seed, 0, 2147483647);
-  autopose::parseOption (argc, argv, "-pose_amount", pose_amount, 0.0, 1.0);
-  parse_argument (argc, argv, "-shape", shape_name);
-  autopose::parseOption (argc, argv, "-shape_seed", shape_seed, 0, 2147483647);
-  parse_argument (argc, argv, "-cameras", cameras_name);
-  autopose::parseOption (argc, argv, "-distance", distance, 0.1, 100.0);
-  autopose::parseOption (argc, argv, "-points", points, 100, 2000000);
-  autopose::parseOption (argc, argv, "-sigma", sigma_mm, 0.0, 500.0);
-  autopose::parseOption (argc, argv, "-depth_noise", depth_noise, 0, 1);
-  autopose::parseOption (argc, argv, "-outliers", outliers, 0.0, 1.0);
-  autopose::parseOption (argc, argv, "-outlier_distance", outlier_mm, 0.0, 10000.0);
-  parse_argument (argc, argv, "-motion", motion_arg);
-  autopose::parseOption (argc, argv, "-motion_seed", motion_seed, 0, 2147483647);
-  autopose::parseOption (argc, argv, "-seed", seed, 0, 2147483647);
-  parse_argument (argc, argv, "-unit", unit_name);
-  parse_argument (argc, argv, "-screenshot", screenshot);
-  const bool vis = find_switch (argc, argv, "-vis") || !screenshot.empty ();
-  if (!autopose::tools::displayAvailable (vis || !screenshot.empty ()))
+  parse_argument (argc, argv, "-i", a.input);
+  parse_argument (argc, argv, "-pose", a.pose_name);
+  parse_argument (argc, argv, "-bvh", a.bvh);
+  autopose::parseOption (argc, argv, "-frame", a.frame, 0, 10000000);
+  parse_argument (argc, argv, "-frames", a.frames_arg);
+  autopose::parseOption (argc, argv, "-pose_seed", a.pose_seed, 0, 2147483647);
+  autopose::parseOption (argc, argv, "-pose_amount", a.pose_amount, 0.0, 1.0);
+  parse_argument (argc, argv, "-shape", a.shape_name);
+  autopose::parseOption (argc, argv, "-shape_seed", a.shape_seed, 0, 2147483647);
+  parse_argument (argc, argv, "-cameras", a.cameras_name);
+  autopose::parseOption (argc, argv, "-distance", a.distance, 0.1, 100.0);
+  autopose::parseOption (argc, argv, "-points", a.points, 100, 2000000);
+  autopose::parseOption (argc, argv, "-sigma", a.sigma_mm, 0.0, 500.0);
+  autopose::parseOption (argc, argv, "-depth_noise", a.depth_noise, 0, 1);
+  autopose::parseOption (argc, argv, "-outliers", a.outliers, 0.0, 1.0);
+  autopose::parseOption (argc, argv, "-outlier_distance", a.outlier_mm, 0.0, 10000.0);
+  parse_argument (argc, argv, "-motion", a.motion_arg);
+  autopose::parseOption (argc, argv, "-motion_seed", a.motion_seed, 0, 2147483647);
+  autopose::parseOption (argc, argv, "-seed", a.seed, 0, 2147483647);
+  parse_argument (argc, argv, "-unit", a.unit_name);
+  parse_argument (argc, argv, "-screenshot", a.screenshot);
+  a.vis = find_switch (argc, argv, "-vis") || !a.screenshot.empty ();
+  if (!autopose::tools::displayAvailable (a.vis || !a.screenshot.empty ()))
     return 1;
-  if (!bvh.empty () && !pose_name.empty ()) {
+  if (!a.bvh.empty () && !a.pose_name.empty ()) {
     print_error ("-bvh and -pose both choose the pose; give one.\n");
     return 1;
   }
-  if (!frames_arg.empty () && bvh.empty ()) {
+  if (!a.frames_arg.empty () && a.bvh.empty ()) {
     print_error ("-frames needs -bvh file.bvh.\n");
     return 1;
   }
-  std::vector<int> gallery_frames;
-  {
-    std::istringstream in (frames_arg);
-    int f;
-    while (in >> f)
-      gallery_frames.push_back (f);
-    if (!frames_arg.empty () && (gallery_frames.empty () || !in.eof ())) {
-      print_error ("-frames needs frame numbers separated by spaces, e.g. \"0 500 1000\" (got '%s').\n", frames_arg.c_str ());
-      return 1;
-    }
+  std::istringstream in (a.frames_arg);
+  int f;
+  while (in >> f)
+    a.gallery_frames.push_back (f);
+  if (!a.frames_arg.empty () && (a.gallery_frames.empty () || !in.eof ())) {
+    print_error ("-frames needs frame numbers separated by spaces, e.g. \"0 500 1000\" (got '%s').\n", a.frames_arg.c_str ());
+    return 1;
   }
-  const bool all_poses = pose_name == "all" || pose_name == "hard" || !gallery_frames.empty ();
-  if (pcd.size () != 1 && !all_poses) {
+  a.all_poses = a.pose_name == "all" || a.pose_name == "hard" || !a.gallery_frames.empty ();
+  if (pcd.size () != 1 && !a.all_poses) {
     print_error ("Need exactly one output file ending in .pcd (got %zu).\n", pcd.size ());
     printHelp (argv[0]);
     return 1;
   }
-  if (all_poses && !vis) {
+  if (!pcd.empty ())
+    a.out = argv[pcd[0]];
+  if (a.all_poses && !a.vis) {
     print_error ("-pose all / hard and -frames only make a picture: add -vis or -screenshot f.png.\n");
     return 1;
   }
-  if (points < 0 || pose_seed < 0 || shape_seed < 0 || motion_seed < 0 || seed < 0) {
+  if (a.points < 0 || a.pose_seed < 0 || a.shape_seed < 0 || a.motion_seed < 0 || a.seed < 0) {
     print_error ("-points and the seeds must be >= 0.\n");
     return 1;
   }
-  if (!(pose_amount >= 0.0 && pose_amount <= 1.0)) {
-    print_error ("-pose_amount must be in [0, 1] (got %g).\n", pose_amount);
+  if (!(a.pose_amount >= 0.0 && a.pose_amount <= 1.0)) {
+    print_error ("-pose_amount must be in [0, 1] (got %g).\n", a.pose_amount);
     return 1;
   }
-  if (!(sigma_mm >= 0.0) || !(outlier_mm >= 0.0) || !(outliers >= 0.0 && outliers <= 1.0) || !(distance > 0.0)) {
+  if (!(a.sigma_mm >= 0.0) || !(a.outlier_mm >= 0.0) || !(a.outliers >= 0.0 && a.outliers <= 1.0) || !(a.distance > 0.0)) {
     print_error ("-sigma and -outlier_distance must be >= 0, -outliers in [0, 1], -distance > 0.\n");
     return 1;
   }
+  return kGoOn;
+}
 
+/** What is scanned: one mesh (posed or not), or the bodies of a gallery picture. */
+struct Bodies
+{
+  autopose::TriangleMesh mesh;
+  bool posed = false;                         ///< mesh is the default template posed (its truth is written)
+  std::vector<autopose::TriangleMesh> gallery;  ///< -pose all / hard, -frames
+  std::vector<std::string> gallery_names;
+};
+
+/** The motion clip of -bvh retargeted onto the template, with its frames checked.
+  * \return kGoOn, or 1 with a message */
+int
+loadMotion (const Arguments& a, const autopose::PoseableTemplate& poseable, std::unique_ptr<autopose::MotionClip>& clip,
+            std::unique_ptr<autopose::MotionRetargeter>& motion)
+{
+  clip = std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (a.bvh));
+  motion = std::make_unique<autopose::MotionRetargeter> (poseable, *clip);
+  print_info ("Motion "); print_value ("%s", a.bvh.c_str ()); print_info (": "); print_value ("%d", clip->numFrames ());
+  print_info (" frames, "); print_value ("%s", motion->mapping ().convention.c_str ());
+  print_info (", scale %.4f\n", motion->scale ());
+  for (int f : a.gallery_frames.empty () ? std::vector<int>{a.frame} : a.gallery_frames)
+    if (f < 0 || f >= clip->numFrames ()) {
+      print_error ("-frame %d is outside the clip's frames 0 .. %d (%s).\n", f, clip->numFrames () - 1, a.bvh.c_str ());
+      return 1;
+    }
+  return kGoOn;
+}
+
+/** The default template posed by -pose, -bvh and -shape (one body, or the gallery's).
+  * \return kGoOn, or 1 with a message */
+int
+poseTemplate (const Arguments& a, Bodies& bodies)
+{
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  autopose::ShapeVariation shape;
+  if (a.shape_name == "another")
+    shape = autopose::ShapeVariation::anotherPerson ();
+  else if (a.shape_name == "random")
+    shape = autopose::ShapeVariation::random (static_cast<std::uint64_t> (a.shape_seed));
+  else if (a.shape_name != "template") {
+    print_error ("Unknown -shape '%s'; use template, another or random.\n", a.shape_name.c_str ());
+    return 1;
+  }
+  std::unique_ptr<autopose::MotionClip> clip;
+  std::unique_ptr<autopose::MotionRetargeter> motion;
+  if (!a.bvh.empty ())
+    if (const int stop = loadMotion (a, poseable, clip, motion); stop != kGoOn)
+      return stop;
+  if (a.all_poses && motion) {
+    for (int f : a.gallery_frames) {
+      bodies.gallery.push_back (poseable.posed (motion->pose (f), shape));
+      bodies.gallery_names.push_back ("frame " + std::to_string (f));
+    }
+  }
+  else if (a.all_poses) {
+    bodies.gallery_names = a.pose_name == "hard" ? autopose::PoseableTemplate::hardPresetNames () : autopose::PoseableTemplate::presetNames ();
+    for (const auto& name : bodies.gallery_names)
+      bodies.gallery.push_back (poseable.posed (poseable.presetPose (name), shape));
+  }
+  else {
+    autopose::Pose pose;
+    if (motion)
+      pose = motion->pose (a.frame);
+    else if (a.pose_name == "random")
+      pose = poseable.randomPose (static_cast<std::uint64_t> (a.pose_seed), a.pose_amount);
+    else if (!a.pose_name.empty ())
+      pose = poseable.presetPose (a.pose_name);
+    bodies.mesh = poseable.posed (pose, shape);
+    bodies.posed = true;
+  }
+  return kGoOn;
+}
+
+/** The mesh of -i, the default template, or the template posed. \return kGoOn, or 1 with a message */
+int
+makeBodies (const Arguments& a, Bodies& bodies)
+{
+  if (!a.input.empty ()) {
+    if (!a.pose_name.empty () || !a.bvh.empty () || a.shape_name != "template") {
+      print_error ("-pose, -bvh and -shape need the default template (it has the skeleton); drop -i %s.\n", a.input.c_str ());
+      return 1;
+    }
+    bodies.mesh = autopose::loadMesh (a.input);
+    return kGoOn;
+  }
+  if (a.pose_name.empty () && a.bvh.empty () && a.shape_name == "template") {
+    bodies.mesh = autopose::loadDefaultTemplate ();
+    return kGoOn;
+  }
+  return poseTemplate (a, bodies);
+}
+
+/** The scan's options: count, seed, noise, and the rigid motion of -motion.
+  * \param[in] mm one millimetre in mesh units \return kGoOn, or 1 with a message */
+int
+scanOptions (const Arguments& a, double mm, autopose::ScanOptions& options)
+{
+  options.point_count = static_cast<std::size_t> (a.points);
+  options.seed = static_cast<std::uint64_t> (a.seed);
+  options.noise.sigma = a.sigma_mm * mm;
+  options.noise.depth_camera = a.depth_noise != 0;
+  options.noise.outlier_fraction = a.outliers;
+  options.noise.outlier_distance = a.outlier_mm * mm;
+  if (a.motion_arg == "random") {
+    options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (a.motion_seed), 1000.0 * mm);
+    return kGoOn;
+  }
+  if (a.motion_arg == "none")
+    return kGoOn;
+  std::istringstream in (a.motion_arg);
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity ();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (!(in >> m (r, c))) {
+        print_error ("-motion needs none, random, or 12 numbers \"r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz\" (got '%s').\n",
+                     a.motion_arg.c_str ());
+        return 1;
+      }
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3> ();
+  if (!((r * r.transpose () - Eigen::Matrix3d::Identity ()).cwiseAbs ().maxCoeff () < 1e-6) || !(r.determinant () > 0.0)) {
+    print_error ("-motion: the 3x3 part is not a rotation (orthonormal, determinant +1).\n");
+    return 1;
+  }
+  options.motion.matrix () = m;
+  return kGoOn;
+}
+
+/** The cloud, its ground truth and, for a posed template, the posed mesh and its truth (the same
+  * mesh moved like the scan: where every template vertex truly lies in the scan's frame, ready for
+  * autopose_pose -truth). */
+void
+writeOutputs (const std::string& out, const Bodies& bodies, const autopose::SimulatedScan& scan)
+{
+  autopose::saveCloudPCD (out, *autopose::scanToCloud (scan));
+  autopose::saveScanGroundTruth (stem (out) + "_gt.txt", scan);
+  if (!bodies.posed)
+    return;
+  autopose::saveMeshPLY (stem (out) + "_posed.ply", bodies.mesh);
+  autopose::TriangleMesh truth = bodies.mesh;
+  for (Eigen::Index i = 0; i < truth.numVertices (); ++i)
+    truth.vertices.row (i) = (scan.motion * bodies.mesh.vertices.row (i).transpose ()).transpose ();
+  autopose::saveMeshPLY (stem (out) + "_truth.ply", truth);
+}
+
+/** What was scanned and written, lengths in millimetres. \param[in] ms the time taken */
+void
+printReport (const std::string& out, const Bodies& bodies, const autopose::SimulatedScan& scan,
+             const std::vector<autopose::DepthCamera>& cameras, const autopose::LengthUnit& unit, double ms)
+{
+  const autopose::TriangleMesh& mesh = bodies.mesh;
+  print_info ("Scanned "); print_value ("%lld", static_cast<long long> (mesh.numVertices ()));
+  print_info (" vertices with "); print_value ("%zu", cameras.size ()); print_info (" camera(s)");
+  if (!cameras.empty ())
+    print_info (" at distance %.0f mm", (cameras[0].centre () - 0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ()).norm () * unit.to_millimetres);
+  print_info ("\n  visible points "); print_value ("%zu", scan.visible_points);
+  print_info (", written "); print_value ("%zu", scan.size ());
+  print_info (", outliers "); print_value ("%zu", static_cast<std::size_t> (std::count (scan.outlier.begin (), scan.outlier.end (), 1)));
+  const Eigen::AngleAxisd aa (scan.motion.linear ());
+  print_info ("\n  rigid motion: rotation "); print_value ("%.1f deg", aa.angle () * 180.0 / M_PI);
+  print_info (", translation "); print_value ("%.0f %.0f %.0f mm", scan.motion.translation ().x () * unit.to_millimetres,
+                                               scan.motion.translation ().y () * unit.to_millimetres,
+                                               scan.motion.translation ().z () * unit.to_millimetres);
+  print_info ("\n  wrote "); print_value ("%s", out.c_str ()); print_info (", "); print_value ("%s_gt.txt", stem (out).c_str ());
+  if (bodies.posed) {
+    print_info (", "); print_value ("%s_posed.ply", stem (out).c_str ());
+    print_info (", "); print_value ("%s_truth.ply", stem (out).c_str ());
+  }
+  print_info (" in "); print_value ("%.0f ms\n", ms);
+}
+
+} // namespace
+
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != kGoOn)
+    return stop;
   try {
-    const autopose::LengthUnit unit = autopose::parseLengthUnit (unit_name);
+    const autopose::LengthUnit unit = autopose::parseLengthUnit (a.unit_name);
     const double mm = 1.0 / unit.to_millimetres;  // one millimetre in mesh units
     TicToc tt;
     tt.tic ();
-    autopose::TriangleMesh mesh;
-    bool posed = false;
-    std::vector<autopose::TriangleMesh> gallery;  // -pose all, -frames
-    std::vector<std::string> gallery_names;
-    if (!input.empty ()) {
-      if (!pose_name.empty () || !bvh.empty () || shape_name != "template") {
-        print_error ("-pose, -bvh and -shape need the default template (it has the skeleton); drop -i %s.\n", input.c_str ());
-        return 1;
-      }
-      mesh = autopose::loadMesh (input);
-    }
-    else if (pose_name.empty () && bvh.empty () && shape_name == "template")
-      mesh = autopose::loadDefaultTemplate ();
-    else {
-      const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
-      autopose::ShapeVariation shape;
-      if (shape_name == "another")
-        shape = autopose::ShapeVariation::anotherPerson ();
-      else if (shape_name == "random")
-        shape = autopose::ShapeVariation::random (static_cast<std::uint64_t> (shape_seed));
-      else if (shape_name != "template") {
-        print_error ("Unknown -shape '%s'; use template, another or random.\n", shape_name.c_str ());
-        return 1;
-      }
-      std::unique_ptr<autopose::MotionClip> clip;
-      std::unique_ptr<autopose::MotionRetargeter> motion;
-      if (!bvh.empty ()) {
-        clip = std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (bvh));
-        motion = std::make_unique<autopose::MotionRetargeter> (poseable, *clip);
-        print_info ("Motion "); print_value ("%s", bvh.c_str ()); print_info (": "); print_value ("%d", clip->numFrames ());
-        print_info (" frames, "); print_value ("%s", motion->mapping ().convention.c_str ());
-        print_info (", scale %.4f\n", motion->scale ());
-        for (int f : gallery_frames.empty () ? std::vector<int>{frame} : gallery_frames)
-          if (f < 0 || f >= clip->numFrames ()) {
-            print_error ("-frame %d is outside the clip's frames 0 .. %d (%s).\n", f, clip->numFrames () - 1, bvh.c_str ());
-            return 1;
-          }
-      }
-      if (all_poses && motion) {
-        for (int f : gallery_frames) {
-          gallery.push_back (poseable.posed (motion->pose (f), shape));
-          gallery_names.push_back ("frame " + std::to_string (f));
-        }
-      }
-      else if (all_poses) {
-        gallery_names = pose_name == "hard" ? autopose::PoseableTemplate::hardPresetNames () : autopose::PoseableTemplate::presetNames ();
-        for (const auto& name : gallery_names)
-          gallery.push_back (poseable.posed (poseable.presetPose (name), shape));
-      }
-      else {
-        autopose::Pose pose;
-        if (motion)
-          pose = motion->pose (frame);
-        else if (pose_name == "random")
-          pose = poseable.randomPose (static_cast<std::uint64_t> (pose_seed), pose_amount);
-        else if (!pose_name.empty ())
-          pose = poseable.presetPose (pose_name);
-        mesh = poseable.posed (pose, shape);
-        posed = true;
-      }
-    }
-
-    if (all_poses) {
-      autopose::tools::quietVtkWarnings ();
-      pcl::visualization::PCLVisualizer viewer ("autopose_simulate: pose presets");
-      const autopose::tools::VisualizerTeardown teardown (viewer);
-      viewer.setBackgroundColor (1, 1, 1);
-      const auto& names = gallery_names;
-      for (std::size_t k = 0; k < gallery.size (); ++k) {
-        autopose::TriangleMesh m = gallery[k];
-        // Side by side: each body's box centred on its slot (a clip's frames wander about).
-        const Eigen::RowVector3d centre = 0.5 * (m.vertices.colwise ().minCoeff () + m.vertices.colwise ().maxCoeff ());
-        m.vertices.col (0).array () += 1.3 * static_cast<double> (k) - centre.x ();
-        m.vertices.col (2).array () -= centre.z ();
-        addMesh (viewer, m, "pose_" + names[k], 1.0);
-        const Eigen::Vector3d lo = m.vertices.colwise ().minCoeff ().transpose ();
-        viewer.addText3D (names[k], pcl::PointXYZ (static_cast<float> (1.3 * k - 0.35), -0.15f, 0.0f), 0.08, 0.1, 0.1, 0.1,
-                          "label_" + names[k]);
-        (void) lo;
-      }
-      const double cx = 1.3 * (static_cast<double> (gallery.size ()) - 1) / 2.0;
-      viewer.setSize (1800, 560);
-      viewer.setCameraPosition (cx, 0.9, 7.2, cx, 0.9, 0.0, 0.0, 1.0, 0.0);
-      if (!screenshot.empty ()) {
-        viewer.spinOnce (100);
-        viewer.saveScreenshot (screenshot);
-        print_info ("Wrote "); print_value ("%s\n", screenshot.c_str ());
-      }
-      else
-        viewer.spin ();
+    Bodies bodies;
+    if (const int stop = makeBodies (a, bodies); stop != kGoOn)
+      return stop;
+    if (a.all_poses) {
+      autopose::tools::showGallery (bodies.gallery, bodies.gallery_names, a.screenshot);
       return 0;
     }
-
-    const std::vector<autopose::DepthCamera> cameras = autopose::cameraPreset (cameras_name, mesh, distance * 1000.0 * mm);
+    const std::vector<autopose::DepthCamera> cameras = autopose::cameraPreset (a.cameras_name, bodies.mesh, a.distance * 1000.0 * mm);
     autopose::ScanOptions options;
-    options.point_count = static_cast<std::size_t> (points);
-    options.seed = static_cast<std::uint64_t> (seed);
-    options.noise.sigma = sigma_mm * mm;
-    options.noise.depth_camera = depth_noise != 0;
-    options.noise.outlier_fraction = outliers;
-    options.noise.outlier_distance = outlier_mm * mm;
-    if (motion_arg == "random")
-      options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (motion_seed), 1000.0 * mm);
-    else if (motion_arg != "none") {
-      std::istringstream in (motion_arg);
-      Eigen::Matrix4d m = Eigen::Matrix4d::Identity ();
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 4; ++c)
-          if (!(in >> m (r, c))) {
-            print_error ("-motion needs none, random, or 12 numbers \"r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz\" (got '%s').\n",
-                         motion_arg.c_str ());
-            return 1;
-          }
-      const Eigen::Matrix3d r = m.topLeftCorner<3, 3> ();
-      if (!((r * r.transpose () - Eigen::Matrix3d::Identity ()).cwiseAbs ().maxCoeff () < 1e-6) || !(r.determinant () > 0.0)) {
-        print_error ("-motion: the 3x3 part is not a rotation (orthonormal, determinant +1).\n");
-        return 1;
-      }
-      options.motion.matrix () = m;
-    }
-    const autopose::SimulatedScan scan = autopose::simulateScan (mesh, cameras, options);
-
-    const std::string out = argv[pcd[0]];
-    autopose::saveCloudPCD (out, *autopose::scanToCloud (scan));
-    autopose::saveScanGroundTruth (stem (out) + "_gt.txt", scan);
-    if (posed) {
-      autopose::saveMeshPLY (stem (out) + "_posed.ply", mesh);
-      // The same mesh moved like the scan: where every template vertex truly lies in the scan's
-      // frame, ready for autopose_pose -truth.
-      autopose::TriangleMesh truth = mesh;
-      for (Eigen::Index i = 0; i < truth.numVertices (); ++i)
-        truth.vertices.row (i) = (scan.motion * mesh.vertices.row (i).transpose ()).transpose ();
-      autopose::saveMeshPLY (stem (out) + "_truth.ply", truth);
-    }
-
-    print_info ("Scanned "); print_value ("%lld", static_cast<long long> (mesh.numVertices ()));
-    print_info (" vertices with "); print_value ("%zu", cameras.size ()); print_info (" camera(s)");
-    if (!cameras.empty ())
-      print_info (" at distance %.0f mm", (cameras[0].centre () - 0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ()).norm () * unit.to_millimetres);
-    print_info ("\n  visible points "); print_value ("%zu", scan.visible_points);
-    print_info (", written "); print_value ("%zu", scan.size ());
-    print_info (", outliers "); print_value ("%zu", static_cast<std::size_t> (std::count (scan.outlier.begin (), scan.outlier.end (), 1)));
-    const Eigen::AngleAxisd aa (scan.motion.linear ());
-    print_info ("\n  rigid motion: rotation "); print_value ("%.1f deg", aa.angle () * 180.0 / M_PI);
-    print_info (", translation "); print_value ("%.0f %.0f %.0f mm", scan.motion.translation ().x () * unit.to_millimetres,
-                                                 scan.motion.translation ().y () * unit.to_millimetres,
-                                                 scan.motion.translation ().z () * unit.to_millimetres);
-    print_info ("\n  wrote "); print_value ("%s", out.c_str ()); print_info (", "); print_value ("%s_gt.txt", stem (out).c_str ());
-    if (posed) {
-      print_info (", "); print_value ("%s_posed.ply", stem (out).c_str ());
-      print_info (", "); print_value ("%s_truth.ply", stem (out).c_str ());
-    }
-    print_info (" in "); print_value ("%.0f ms\n", tt.toc ());
-
-    if (vis) {
-      autopose::tools::quietVtkWarnings ();
-      pcl::visualization::PCLVisualizer viewer ("autopose_simulate");
-      const autopose::tools::VisualizerTeardown teardown (viewer);
-      viewer.setBackgroundColor (1, 1, 1);
-      autopose::TriangleMesh moved = mesh;
-      for (Eigen::Index i = 0; i < moved.numVertices (); ++i)
-        moved.vertices.row (i) = (scan.motion * mesh.vertices.row (i).transpose ()).transpose ();
-      addMesh (viewer, moved, "mesh", 0.35);
-      const auto cloud = autopose::scanToCloud (scan);
-      viewer.addPointCloud<pcl::PointXYZ> (cloud, pcl::visualization::PointCloudColorHandlerCustom<pcl::PointXYZ> (cloud, 220, 30, 30), "scan");
-      viewer.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_POINT_SIZE, 2, "scan");
-      for (std::size_t c = 0; c < cameras.size (); ++c)
-        addFrustum (viewer, cameras[c], scan.motion, 0.6 * 1000.0 * mm, "camera" + std::to_string (c));
-      // View from the front and above, far enough to see the cameras.
-      const Eigen::Vector3d centre = scan.motion * (0.5 * (mesh.vertices.colwise ().minCoeff () + mesh.vertices.colwise ().maxCoeff ()).transpose ());
-      // One camera: from the side, so that the unseen back shows as bare mesh.
-      const Eigen::Vector3d front = scan.motion.linear () * (cameras.size () == 1 ? Eigen::Vector3d (1.0, 0.0, 0.6)
-                                                                                 : Eigen::Vector3d (0.35, 0.0, 1.0)).normalized ();
-      const double back = cameras.size () > 1 ? 7.0 : 5.0;
-      const Eigen::Vector3d eye = centre + back * 1000.0 * mm * front + scan.motion.linear () * Eigen::Vector3d (0, 2.5 * 1000.0 * mm, 0);
-      const Eigen::Vector3d up = scan.motion.linear () * Eigen::Vector3d::UnitY ();
-      viewer.setSize (1280, 960);
-      viewer.setCameraPosition (eye.x (), eye.y (), eye.z (), centre.x (), centre.y (), centre.z (), up.x (), up.y (), up.z ());
-      if (!screenshot.empty ()) {
-        viewer.spinOnce (100);
-        viewer.saveScreenshot (screenshot);
-        print_info ("Wrote "); print_value ("%s\n", screenshot.c_str ());
-      }
-      else
-        viewer.spin ();
-    }
+    if (const int stop = scanOptions (a, mm, options); stop != kGoOn)
+      return stop;
+    const autopose::SimulatedScan scan = autopose::simulateScan (bodies.mesh, cameras, options);
+    writeOutputs (a.out, bodies, scan);
+    printReport (a.out, bodies, scan, cameras, unit, tt.toc ());
+    if (a.vis)
+      autopose::tools::showScan (bodies.mesh, scan, cameras, mm, a.screenshot);
   }
   catch (const pcl::PCLException& e) {
     print_error ("%s\n", e.what ());
