@@ -145,137 +145,106 @@ save (const std::string& path, const TriangleMesh& mesh)
   saveMeshPLY (path, mesh);
 }
 
-} // namespace detail
-
-/** \brief Generates (or finds) every benchmark template in dir and returns the list; log gets
-  * one line per template made. Data files missing from data_dir are left out with a line. */
-inline std::vector<SurfaceTestTemplate>
-makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
-                          const std::function<void (const std::string&)>& log)
+/** A refined template (dir/name.ply) and its scan mesh (dir/name_walking.ply): the refinement
+  * replayed on the parent's posed vertices, so that vertex i of the scan mesh is vertex i posed. */
+inline SurfaceTestTemplate
+refinedTemplate (const std::string& dir, const std::string& name, const RefinedMesh& r,
+                 const Eigen::MatrixX3d& parent_posed, bool held_out, const std::string& note)
 {
-  std::vector<SurfaceTestTemplate> out;
-  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-  const TriangleMesh& base = poseable.restMesh ();
-  const TriangleMesh walking = poseable.posed (poseable.presetPose ("walking"));
-  const double top = detail::topOf (base), height = detail::heightOf (base);
+  SurfaceTestTemplate t;
+  t.name = name;
+  t.path = dir + "/" + name + ".ply";
+  t.scan_mesh = dir + "/" + name + "_walking.ply";
+  t.held_out = held_out;
+  t.note = note;
+  save (t.path, r.mesh);
+  TriangleMesh posed = r.mesh;
+  posed.vertices = replayRefinement (r, parent_posed);
+  save (t.scan_mesh, posed);
+  return t;
+}
 
-  auto refined = [&] (const std::string& name, const RefinedMesh& r, bool held_out, const std::string& note) {
-    SurfaceTestTemplate t;
-    t.name = name;
-    t.path = dir + "/" + name + ".ply";
-    t.scan_mesh = dir + "/" + name + "_walking.ply";
-    t.held_out = held_out;
-    t.note = note;
-    detail::save (t.path, r.mesh);
-    TriangleMesh posed = r.mesh;
-    posed.vertices = replayRefinement (r, walking.vertices);
-    detail::save (t.scan_mesh, posed);
-    log (name + ": " + std::to_string (r.mesh.numVertices ()) + " vertices, " + std::to_string (r.mesh.numFaces ()) +
-         " triangles");
-    out.push_back (t);
-  };
-
-  SurfaceTestTemplate d;
-  d.name = "default";
-  d.path = dir + "/default.ply";
-  d.note = "MakeHuman base mesh (Debian assimp-testmodels), A-pose";
-  detail::save (d.path, base);
-  out.push_back (d);
-
+/** The default refined unevenly (its head 4x and 16x denser) and evenly (107K to 500K triangles). */
+inline void
+addRefinedTemplates (const std::string& dir, const TriangleMesh& base, const TriangleMesh& walking,
+                     const std::function<void (const std::string&)>& log, std::vector<SurfaceTestTemplate>& out)
+{
+  const double top = topOf (base), height = heightOf (base);
+  auto vertices = [] (const RefinedMesh& r) { return std::to_string (r.mesh.numVertices ()) + " vertices"; };
   // Head (top 15 % of the height, chin to crown) one 1-to-4 step denser: 4x the vertex density.
-  const RefinedMesh head = refineRegion (base, [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; });
-  refined ("head_4x", head, false, "default, head 4x denser (1-to-4 split above the chin)");
-  const RefinedMesh head16 = refineRegion (head.mesh, [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; });
-  {
-    TriangleMesh posed_head = head.mesh;
-    posed_head.vertices = replayRefinement (head, walking.vertices);
-    SurfaceTestTemplate t;
-    t.name = "head_16x";
-    t.path = dir + "/head_16x.ply";
-    t.scan_mesh = dir + "/head_16x_walking.ply";
-    t.held_out = true;
-    t.note = "default, head 16x denser (two 1-to-4 splits): 41 % of the vertices on the head, as in issue 21";
-    detail::save (t.path, head16.mesh);
-    TriangleMesh posed = head16.mesh;
-    posed.vertices = replayRefinement (head16, posed_head.vertices);
-    detail::save (t.scan_mesh, posed);
-    log ("head_16x: " + std::to_string (head16.mesh.numVertices ()) + " vertices");
-    out.push_back (t);
-  }
+  auto above_chin = [&] (const Eigen::Vector3d& c) { return c.y () > top - 0.15 * height; };
+  const RefinedMesh head = refineRegion (base, above_chin);
+  out.push_back (refinedTemplate (dir, "head_4x", head, walking.vertices, false, "default, head 4x denser (1-to-4 split above the chin)"));
+  log ("head_4x: " + vertices (head) + ", " + std::to_string (head.mesh.numFaces ()) + " triangles");
+  const RefinedMesh head16 = refineRegion (head.mesh, above_chin);
+  out.push_back (refinedTemplate (dir, "head_16x", head16, replayRefinement (head, walking.vertices), true,
+                                  "default, head 16x denser (two 1-to-4 splits): 41 % of the vertices on the head, as in issue 21"));
+  log ("head_16x: " + vertices (head16));
   const RefinedMesh even1 = splitLongestEdges (base, 4 * base.numFaces ());
-  refined ("even_107k", even1, false, "default, every edge split once (1-to-4)");
-  TriangleMesh posed1 = even1.mesh;
-  posed1.vertices = replayRefinement (even1, walking.vertices);
-  {
-    const RefinedMesh even200 = splitLongestEdges (even1.mesh, 200000);
-    SurfaceTestTemplate t;
-    t.name = "even_200k";
-    t.path = dir + "/even_200k.ply";
-    t.scan_mesh = dir + "/even_200k_walking.ply";
-    t.held_out = true;
-    t.note = "even_107k with its longest edges split to 200K triangles";
-    detail::save (t.path, even200.mesh);
-    TriangleMesh posed = even200.mesh;
-    posed.vertices = replayRefinement (even200, posed1.vertices);
-    detail::save (t.scan_mesh, posed);
-    log ("even_200k: " + std::to_string (even200.mesh.numVertices ()) + " vertices");
-    out.push_back (t);
-    const RefinedMesh even428 = splitLongestEdges (even1.mesh, 4 * even1.mesh.numFaces ());
-    TriangleMesh posed428 = even428.mesh;
-    posed428.vertices = replayRefinement (even428, posed1.vertices);
-    for (const auto& [name, faces] : {std::pair<std::string, Eigen::Index>{"even_500k", 500000}}) {
-      const RefinedMesh r = splitLongestEdges (even428.mesh, faces);
-      SurfaceTestTemplate e;
-      e.name = name;
-      e.path = dir + "/" + name + ".ply";
-      e.scan_mesh = dir + "/" + name + "_walking.ply";
-      e.held_out = true;
-      e.note = "even_107k split 1-to-4 again, then its longest edges to " + std::to_string (faces / 1000) + "K triangles";
-      detail::save (e.path, r.mesh);
-      TriangleMesh posed = r.mesh;
-      posed.vertices = replayRefinement (r, posed428.vertices);
-      detail::save (e.scan_mesh, posed);
-      log (name + ": " + std::to_string (r.mesh.numVertices ()) + " vertices");
-      out.push_back (e);
-    }
-  }
-  {
-    SurfaceTestTemplate t;
-    t.name = "t_pose";
-    t.path = dir + "/t_pose.ply";
-    t.held_out = true;
-    t.note = "default reposed by the simulator to its t_pose preset";
-    detail::save (t.path, poseable.posed (poseable.presetPose ("t_pose")));
-    out.push_back (t);
-    double gap = 0.0;
-    const Pose a = detail::handsNearThighs (poseable, 0.015, gap);
-    const TriangleMesh near = poseable.posed (a);
-    SurfaceTestTemplate s;
-    s.name = "a_pose_hands_1.5cm";
-    s.path = dir + "/a_pose_hands.ply";
-    s.note = "default, each arm turned at the shoulder towards its thigh until the hands are " +
-             std::to_string (static_cast<int> (std::round (gap * 1000.0))) +
-             " mm from the thighs";
-    detail::save (s.path, near);
-    log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm, " +
-         std::to_string (countSelfIntersections (near)) + " self-intersecting triangle pairs (the rest pose: " +
-         std::to_string (countSelfIntersections (base)) + ")");
-    out.push_back (s);
-  }
-  {
-    // The unit of bodies_apose/13 (0.17 units tall) on a development template: the default at a
-    // tenth of its size, posed to a metre-sized scan of itself (the similarity finds the scale).
-    SurfaceTestTemplate t;
-    t.name = "default_0.1x";
-    t.path = dir + "/default_0.1x.ply";
-    t.scan_mesh = t.path;
-    t.scan_pose = "rest";
-    t.note = "default scaled by 0.1 (0.17 units tall)";
-    TriangleMesh small = base;
-    small.vertices *= 0.1;
-    detail::save (t.path, small);
-    out.push_back (t);
-  }
+  out.push_back (refinedTemplate (dir, "even_107k", even1, walking.vertices, false, "default, every edge split once (1-to-4)"));
+  log ("even_107k: " + vertices (even1) + ", " + std::to_string (even1.mesh.numFaces ()) + " triangles");
+  const Eigen::MatrixX3d posed1 = replayRefinement (even1, walking.vertices);
+  const RefinedMesh even200 = splitLongestEdges (even1.mesh, 200000);
+  out.push_back (refinedTemplate (dir, "even_200k", even200, posed1, true, "even_107k with its longest edges split to 200K triangles"));
+  log ("even_200k: " + vertices (even200));
+  const RefinedMesh even428 = splitLongestEdges (even1.mesh, 4 * even1.mesh.numFaces ());
+  const RefinedMesh even500 = splitLongestEdges (even428.mesh, 500000);
+  out.push_back (refinedTemplate (dir, "even_500k", even500, replayRefinement (even428, posed1), true,
+                                  "even_107k split 1-to-4 again, then its longest edges to 500K triangles"));
+  log ("even_500k: " + vertices (even500));
+}
+
+/** The default reposed by the simulator: to its t_pose preset, and with the hands 15 mm from the
+  * thighs. */
+inline void
+addReposedTemplates (const std::string& dir, const PoseableTemplate& poseable,
+                     const std::function<void (const std::string&)>& log, std::vector<SurfaceTestTemplate>& out)
+{
+  SurfaceTestTemplate t;
+  t.name = "t_pose";
+  t.path = dir + "/t_pose.ply";
+  t.held_out = true;
+  t.note = "default reposed by the simulator to its t_pose preset";
+  save (t.path, poseable.posed (poseable.presetPose ("t_pose")));
+  out.push_back (t);
+  double gap = 0.0;
+  const Pose a = handsNearThighs (poseable, 0.015, gap);
+  const TriangleMesh near = poseable.posed (a);
+  SurfaceTestTemplate s;
+  s.name = "a_pose_hands_1.5cm";
+  s.path = dir + "/a_pose_hands.ply";
+  s.note = "default, each arm turned at the shoulder towards its thigh until the hands are " +
+           std::to_string (static_cast<int> (std::round (gap * 1000.0))) + " mm from the thighs";
+  save (s.path, near);
+  log (s.name + ": hand-thigh gap " + std::to_string (gap * 1000.0) + " mm, " +
+       std::to_string (countSelfIntersections (near)) + " self-intersecting triangle pairs (the rest pose: " +
+       std::to_string (countSelfIntersections (poseable.restMesh ())) + ")");
+  out.push_back (s);
+}
+
+/** The unit of bodies_apose/13 (0.17 units tall) on a development template: the default at a
+  * tenth of its size, posed to a metre-sized scan of itself (the similarity finds the scale). */
+inline SurfaceTestTemplate
+scaledTemplate (const std::string& dir, const TriangleMesh& base)
+{
+  SurfaceTestTemplate t;
+  t.name = "default_0.1x";
+  t.path = dir + "/default_0.1x.ply";
+  t.scan_mesh = t.path;
+  t.scan_pose = "rest";
+  t.note = "default scaled by 0.1 (0.17 units tall)";
+  TriangleMesh small = base;
+  small.vertices *= 0.1;
+  save (t.path, small);
+  return t;
+}
+
+/** The closed meshes of Debian's assimp-testmodels and of data_dir; a missing file is left out
+  * with a line. */
+inline void
+addDataTemplates (const std::string& data_dir, const std::function<void (const std::string&)>& log,
+                  std::vector<SurfaceTestTemplate>& out)
+{
   auto data = [&] (const std::string& name, const std::string& file, bool held_out, const std::string& up,
                    const std::string& scan, const std::string& note) {
     if (!std::ifstream (file).good ()) {
@@ -299,8 +268,32 @@ makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
   data ("ama_jumping", data_dir + "/ama_jumping_noise/mesh_0000_source.obj", true, "y", "", "../shared/data");
   data ("bodies_apose/01", data_dir + "/bodies_apose/01.obj", true, "y", "", "../shared/data, another person");
   data ("bodies_apose/09", data_dir + "/bodies_apose/09.obj", true, "y", "", "../shared/data, genus 1");
-  // Held out until its failure (feet swapped by touching thighs) was diagnosed on it: development since.
+  // Development, not held out: its failure (feet swapped by touching thighs) was diagnosed on it.
   data ("bodies_apose/13", data_dir + "/bodies_apose/13.obj", false, "y", "", "../shared/data, 0.17 units tall; held out until its failure was diagnosed on it");
+}
+
+} // namespace detail
+
+/** \brief Generates (or finds) every benchmark template in dir and returns the list; log gets
+  * one line per template made. Data files missing from data_dir are left out with a line. */
+inline std::vector<SurfaceTestTemplate>
+makeSurfaceTestTemplates (const std::string& dir, const std::string& data_dir,
+                          const std::function<void (const std::string&)>& log)
+{
+  std::vector<SurfaceTestTemplate> out;
+  const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
+  const TriangleMesh& base = poseable.restMesh ();
+  const TriangleMesh walking = poseable.posed (poseable.presetPose ("walking"));
+  SurfaceTestTemplate d;
+  d.name = "default";
+  d.path = dir + "/default.ply";
+  d.note = "MakeHuman base mesh (Debian assimp-testmodels), A-pose";
+  detail::save (d.path, base);
+  out.push_back (d);
+  detail::addRefinedTemplates (dir, base, walking, log, out);
+  detail::addReposedTemplates (dir, poseable, log, out);
+  out.push_back (detail::scaledTemplate (dir, base));
+  detail::addDataTemplates (data_dir, log, out);
   return out;
 }
 
