@@ -162,10 +162,12 @@ switchesFor (const TetrahedralizeOptions& options)
   return std::string ("pYzQ") + quality + options.extra_switches;
 }
 
+namespace {
+
+/** Refuses a surface or quality bound TetGen cannot take, with the reason. */
 void
-tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& options, TetrahedralMesh& out)
+checkInput (const TriangleMesh& surface, const TetrahedralizeOptions& options)
 {
-  out = TetrahedralMesh ();
   const Eigen::Index nv = surface.numVertices ();
   const Eigen::Index nf = surface.numFaces ();
   if (nv < 4 || nf < 4)
@@ -181,8 +183,14 @@ tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& option
                       std::to_string (options.max_radius_edge_ratio) + ", dihedral " +
                       std::to_string (options.min_dihedral_angle) +
                       " deg: TetGen needs radius-edge >= 1.1 and a dihedral angle in [0, 30]");
+}
 
-  tetgenio in;
+/** The surface as TetGen's piecewise linear complex: its points, one facet per triangle. */
+void
+fillTetGenInput (const TriangleMesh& surface, tetgenio& in)
+{
+  const Eigen::Index nv = surface.numVertices ();
+  const Eigen::Index nf = surface.numFaces ();
   in.firstnumber = 0;
   in.numberofpoints = static_cast<int> (nv);
   in.pointlist = new REAL[static_cast<std::size_t> (nv) * 3];
@@ -204,13 +212,14 @@ tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& option
       facet.polygonlist[0].vertexlist[k] = surface.faces (f, k);
     in.facetmarkerlist[f] = 1;
   }
+}
 
-  std::string switches = switchesFor (options);
-  std::vector<char> switches_c (switches.begin (), switches.end ());
-  switches_c.push_back ('\0');
-  const std::string where = "[autopose::tetgen::tetrahedralize] TetGen -" + switches + " ";
-  int status = 0;
-  const std::vector<char> data = runTetGenIsolated (switches_c.data (), in, status);
+/** The isolated TetGen run's result, checked whole: its points (3 per point) and tets (4 corners
+  * each). where starts every message. */
+void
+readChildResult (const std::vector<char>& data, int status, const std::string& where, std::vector<REAL>& point_list,
+                 std::vector<int>& tet_list)
+{
   ChildHeader header;
   if (data.size () >= sizeof (header))
     std::memcpy (&header, data.data (), sizeof (header));
@@ -229,43 +238,40 @@ tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& option
   if (data.size () != expected || !WIFEXITED (status) || WEXITSTATUS (status) != 0)
     throw TetGenError (where + "returned a truncated result (" + std::to_string (data.size ()) + " of " +
                        std::to_string (expected) + " bytes)");
-  struct Result
-  {
-    int numberofpoints;
-    int numberoftetrahedra;
-    const REAL* pointlist;
-    const int* tetrahedronlist;
-  } result{header.points, header.tets, reinterpret_cast<const REAL*> (data.data () + sizeof (header)),
-           nullptr};
-  std::vector<int> tet_list (4 * static_cast<std::size_t> (header.tets));
+  tet_list.resize (4 * static_cast<std::size_t> (header.tets));
   std::memcpy (tet_list.data (), data.data () + sizeof (header) + sizeof (REAL) * 3 * header.points,
                tet_list.size () * sizeof (int));
-  result.tetrahedronlist = tet_list.data ();
-  std::vector<REAL> point_list (3 * static_cast<std::size_t> (header.points));
+  point_list.resize (3 * static_cast<std::size_t> (header.points));
   std::memcpy (point_list.data (), data.data () + sizeof (header), point_list.size () * sizeof (REAL));
-  result.pointlist = point_list.data ();
+}
 
-  if (result.numberofpoints < nv)
-    throw TetGenError (where + "dropped surface vertices (" + std::to_string (result.numberofpoints) +
+/** out's vertices (the surface's first, unmoved: checked rather than trusted) and its tets, each
+  * turned to positive volume; a zero-volume tet is refused. */
+void
+fillVolume (const TriangleMesh& surface, const std::vector<REAL>& point_list, const std::vector<int>& tet_list,
+            const std::string& where, TetrahedralMesh& out)
+{
+  const Eigen::Index nv = surface.numVertices ();
+  const int num_points = static_cast<int> (point_list.size () / 3);
+  if (num_points < nv)
+    throw TetGenError (where + "dropped surface vertices (" + std::to_string (num_points) +
                        " output points for " + std::to_string (nv) +
                        " input vertices): duplicate or unused vertices in the surface?");
-
-  out.vertices.resize (result.numberofpoints, 3);
-  for (int i = 0; i < result.numberofpoints; ++i)
+  out.vertices.resize (num_points, 3);
+  for (int i = 0; i < num_points; ++i)
     for (int k = 0; k < 3; ++k)
-      out.vertices (i, k) = result.pointlist[3 * i + k];
-  // TetGen keeps the input points first and in order; check rather than trust it.
+      out.vertices (i, k) = point_list[3 * static_cast<std::size_t> (i) + k];
   for (Eigen::Index i = 0; i < nv; ++i)
     if (out.vertices.row (i) != surface.vertices.row (i))
       throw TetGenError (where + "reordered or moved surface vertex " + std::to_string (i));
   out.num_surface_vertices = nv;
 
-  const int nt = result.numberoftetrahedra;
+  const int nt = static_cast<int> (tet_list.size () / 4);
   out.tetrahedra.resize (nt, 4);
   for (int t = 0; t < nt; ++t) {
-    const int* tet = result.tetrahedronlist + 4 * t;
+    const int* tet = tet_list.data () + 4 * t;
     for (int k = 0; k < 4; ++k) {
-      if (tet[k] < 0 || tet[k] >= result.numberofpoints)
+      if (tet[k] < 0 || tet[k] >= num_points)
         throw TetGenError (where + "returned a tet with an out-of-range vertex index");
     }
     const Eigen::Vector3d a = out.vertices.row (tet[0]);
@@ -282,15 +288,19 @@ tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& option
     else
       out.tetrahedra.row (t) << tet[0], tet[2], tet[1], tet[3];
   }
+}
 
-  // -Y: the boundary of the volume is exactly the input surface. Faces of tets that occur once
-  // are the boundary; compare the two sets.
+/** -Y: the boundary of the volume is exactly the input surface. Faces of tets that occur once are
+  * the boundary; the two sets are compared. */
+void
+checkBoundary (const TriangleMesh& surface, const TetrahedralMesh& out, const std::string& where)
+{
   std::set<Face> input_faces;
-  for (Eigen::Index f = 0; f < nf; ++f)
+  for (Eigen::Index f = 0; f < surface.numFaces (); ++f)
     input_faces.insert (sortedFace (surface.faces (f, 0), surface.faces (f, 1), surface.faces (f, 2)));
   std::vector<Face> tet_faces;
-  tet_faces.reserve (static_cast<std::size_t> (nt) * 4);
-  for (int t = 0; t < nt; ++t) {
+  tet_faces.reserve (static_cast<std::size_t> (out.numTetrahedra ()) * 4);
+  for (Eigen::Index t = 0; t < out.numTetrahedra (); ++t) {
     const Eigen::Vector4i v = out.tetrahedra.row (t);
     tet_faces.push_back (sortedFace (v[1], v[2], v[3]));
     tet_faces.push_back (sortedFace (v[0], v[2], v[3]));
@@ -317,6 +327,28 @@ tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& option
   if (boundary != input_faces.size ())
     throw TetGenError (where + "returned " + std::to_string (boundary) + " boundary triangles for " +
                        std::to_string (input_faces.size ()) + " input triangles");
+}
+
+} // namespace
+
+void
+tetrahedralize (const TriangleMesh& surface, const TetrahedralizeOptions& options, TetrahedralMesh& out)
+{
+  out = TetrahedralMesh ();
+  checkInput (surface, options);
+  tetgenio in;
+  fillTetGenInput (surface, in);
+  std::string switches = switchesFor (options);
+  std::vector<char> switches_c (switches.begin (), switches.end ());
+  switches_c.push_back ('\0');
+  const std::string where = "[autopose::tetgen::tetrahedralize] TetGen -" + switches + " ";
+  int status = 0;
+  const std::vector<char> data = runTetGenIsolated (switches_c.data (), in, status);
+  std::vector<REAL> point_list;
+  std::vector<int> tet_list;
+  readChildResult (data, status, where, point_list, tet_list);
+  fillVolume (surface, point_list, tet_list, where, out);
+  checkBoundary (surface, out, where);
   out.surface_faces = surface.faces;
 }
 
