@@ -24,6 +24,7 @@
 
 #include "control_mesh_view.h"
 #include "display_check.h"
+#include "tool_run.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
@@ -37,6 +38,7 @@
 #include <string>
 
 using namespace pcl::console;
+using autopose::tools::kGoOn;
 
 namespace {
 
@@ -99,8 +101,6 @@ struct Arguments
   bool vis = false;
   std::vector<std::string> outputs;  ///< _control.ply, _tets.vtk, _bundle.bin
 };
-
-constexpr int kGoOn = -1;  ///< parseArguments: no reason to stop, run the tool
 
 /** Reads and checks the command line, the display, the input and every output before the build
   * (its folder there, none an input). \return kGoOn, or the exit code (help, or a message printed) */
@@ -281,24 +281,11 @@ buildControlMesh (const Arguments& a)
 
 } // namespace
 
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
-{
-  Arguments a;
-  if (const int stop = parseArguments (argc, argv, a); stop != kGoOn)
-    return stop;
-  try {
-    return buildControlMesh (a);
-  }
-  catch (const pcl::PCLException& e) {
-    print_error ("%s\n", e.what ());
-    return 1;
-  }
-}
-
 int
 main (int argc, char** argv)
 {
-  return autopose::runToolMain (argc, argv, runTool);
+  // Every exception the tool lets out becomes a sentence, exit 1.
+  return autopose::runToolMain (argc, argv, [] (int argc, char** argv) {
+    return autopose::tools::parseThenRun<Arguments> (argc, argv, parseArguments, buildControlMesh);
+  });
 }

@@ -22,6 +22,7 @@
 
 #include "correspond_view.h"
 #include "display_check.h"
+#include "tool_run.h"
 
 #include <array>
 #include <cstdio>
@@ -35,6 +36,7 @@ using autopose::registration::Extremity;
 using autopose::registration::extremityName;
 using Cloud = autopose::tools::CorrespondCloud;
 using Estimation = autopose::tools::CorrespondEstimation;
+using autopose::tools::kGoOn;
 
 namespace {
 
@@ -95,8 +97,6 @@ struct Arguments
   std::vector<double> up;   ///< -up: empty, or the template's up axis
   bool gps = false, vis = false, verbose = false;
 };
-
-constexpr int kGoOn = -1;  ///< parseArguments: no reason to stop, run the tool
 
 /** Reads and checks the command line, and, before the long work, the display, the inputs and the
   * output (a missing display or an unwritable output would only show after it).
@@ -323,26 +323,13 @@ correspond (const Arguments& a)
   return (est.getTargetExtremities ().accepted ? 0 : 1);
 }
 
-/** The tool; main wraps it in autopose::runToolMain (every exception becomes a sentence, exit 1). */
-int
-runTool (int argc, char** argv)
-{
-  Arguments a;
-  if (const int stop = parseArguments (argc, argv, a); stop != kGoOn)
-    return stop;
-  try {
-    return correspond (a);
-  }
-  catch (const pcl::PCLException& e) {
-    print_error ("%s\n", e.what ());
-    return 1;
-  }
-}
-
 } // namespace
 
 int
 main (int argc, char** argv)
 {
-  return autopose::runToolMain (argc, argv, runTool);
+  // Every exception the tool lets out becomes a sentence, exit 1.
+  return autopose::runToolMain (argc, argv, [] (int argc, char** argv) {
+    return autopose::tools::parseThenRun<Arguments> (argc, argv, parseArguments, correspond);
+  });
 }

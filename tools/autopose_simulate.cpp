@@ -21,6 +21,7 @@
 
 #include "display_check.h"
 #include "simulate_view.h"
+#include "tool_run.h"
 
 #include <cmath>
 #include <memory>
@@ -29,6 +30,7 @@
 #include <vector>
 
 using namespace pcl::console;
+using autopose::tools::kGoOn;
 
 namespace {
 
@@ -90,8 +92,6 @@ struct Arguments
   bool all_poses = false;           ///< -pose all / hard or -frames: a picture of several bodies
   std::vector<int> gallery_frames;  ///< -frames
 };
-
-constexpr int kGoOn = -1;  ///< parseArguments: no reason to stop, run the tool
 
 /** Reads and checks the command line. \return kGoOn, or the exit code (help, or a message printed) */
 int
@@ -344,46 +344,41 @@ printReport (const std::string& out, const Bodies& bodies, const autopose::Simul
   print_info (" in "); print_value ("%.0f ms\n", ms);
 }
 
-} // namespace
-
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** The tool once its arguments are checked: the bodies, then their picture, or their scan written
+  * and reported (and shown). */
+int
+simulate (const Arguments& a)
 {
-  Arguments a;
-  if (const int stop = parseArguments (argc, argv, a); stop != kGoOn)
+  const autopose::LengthUnit unit = autopose::parseLengthUnit (a.unit_name);
+  const double mm = 1.0 / unit.to_millimetres;  // one millimetre in mesh units
+  TicToc tt;
+  tt.tic ();
+  Bodies bodies;
+  if (const int stop = makeBodies (a, bodies); stop != kGoOn)
     return stop;
-  try {
-    const autopose::LengthUnit unit = autopose::parseLengthUnit (a.unit_name);
-    const double mm = 1.0 / unit.to_millimetres;  // one millimetre in mesh units
-    TicToc tt;
-    tt.tic ();
-    Bodies bodies;
-    if (const int stop = makeBodies (a, bodies); stop != kGoOn)
-      return stop;
-    if (a.all_poses) {
-      autopose::tools::showGallery (bodies.gallery, bodies.gallery_names, a.screenshot);
-      return 0;
-    }
-    const std::vector<autopose::DepthCamera> cameras = autopose::cameraPreset (a.cameras_name, bodies.mesh, a.distance * 1000.0 * mm);
-    autopose::ScanOptions options;
-    if (const int stop = scanOptions (a, mm, options); stop != kGoOn)
-      return stop;
-    const autopose::SimulatedScan scan = autopose::simulateScan (bodies.mesh, cameras, options);
-    writeOutputs (a.out, bodies, scan);
-    printReport (a.out, bodies, scan, cameras, unit, tt.toc ());
-    if (a.vis)
-      autopose::tools::showScan (bodies.mesh, scan, cameras, mm, a.screenshot);
+  if (a.all_poses) {
+    autopose::tools::showGallery (bodies.gallery, bodies.gallery_names, a.screenshot);
+    return 0;
   }
-  catch (const pcl::PCLException& e) {
-    print_error ("%s\n", e.what ());
-    return 1;
-  }
+  const std::vector<autopose::DepthCamera> cameras = autopose::cameraPreset (a.cameras_name, bodies.mesh, a.distance * 1000.0 * mm);
+  autopose::ScanOptions options;
+  if (const int stop = scanOptions (a, mm, options); stop != kGoOn)
+    return stop;
+  const autopose::SimulatedScan scan = autopose::simulateScan (bodies.mesh, cameras, options);
+  writeOutputs (a.out, bodies, scan);
+  printReport (a.out, bodies, scan, cameras, unit, tt.toc ());
+  if (a.vis)
+    autopose::tools::showScan (bodies.mesh, scan, cameras, mm, a.screenshot);
   return 0;
 }
+
+} // namespace
 
 int
 main (int argc, char** argv)
 {
-  return autopose::runToolMain (argc, argv, runTool);
+  // Every exception the tool lets out becomes a sentence, exit 1.
+  return autopose::runToolMain (argc, argv, [] (int argc, char** argv) {
+    return autopose::tools::parseThenRun<Arguments> (argc, argv, parseArguments, simulate);
+  });
 }

@@ -570,8 +570,8 @@ namespace {
 
 /** Head's own up axis: from the neck (the cross-section kNeckFraction x head-foot geodesic distance
   * below the crown) to the centroid of the head cap (nodes within kHeadCentreFraction). It turns
-  * with the head; mid-hips to head does not (the simulated poses tilt the neck and head by up to
-  * 30 degrees each, which moved the crown picked along the body axis by 2-4 % of height). */
+  * with the head; mid-hips to head does not, and a neck and head tilted by up to 30 degrees each
+  * (as the simulated poses do) would move the crown picked along the body axis by 2-4 % of height. */
 bool
 headOwnAxis (const BodyGraph& graph, const std::vector<double>& from_crown, double length, double band,
              Eigen::Vector3d& axis)

@@ -16,8 +16,8 @@ namespace detail {
 
 /** Nearest neighbour (k = 1) of many points at once, with FLANN's kd-tree (the one
   * pcl::KdTreeFLANN wraps). Batched on purpose: FLANN opens an OpenMP region per knnSearch call,
-  * which for one point at a time costs more than the search (measured: 30 ms per iteration for
-  * 2,500 single queries, against 2 ms batched). Buffers are reused between calls. */
+  * which for one point at a time costs more than the search itself (doc/posing.md, "Solvers").
+  * Buffers are reused between calls. */
 class NearestNeighbour
 {
 public:

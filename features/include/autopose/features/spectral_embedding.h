@@ -26,8 +26,8 @@ struct SpectralEmbeddingParameters
   double kernel_scale = 1.0;     ///< multiplies h = r^2 / 36
   /** Edges whose Gaussian weight is below this fraction of its peak are dropped (0: keep every
     * edge shorter than r, the paper's graph). The default 0.01 keeps d < 0.72 r: the dropped
-    * edges carry 1 % of the kernel mass, and the sparser Laplacian factorises 5x faster
-    * (doc/gps.md). */
+    * edges carry 1 % of the kernel mass, and the sparser Laplacian factorises several times
+    * faster (doc/gps.md has the figures). */
   double edge_weight_cutoff = 0.01;
   std::uint64_t seed = 42;       ///< for the probe points
   /** What to do when the neighbour graph falls into pieces (default: embed the largest). */

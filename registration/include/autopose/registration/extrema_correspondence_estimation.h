@@ -215,9 +215,8 @@ public:
                                r.index[static_cast<std::size_t> (Extremity::kRightHand)] < 0;
     if ((labelled < kNumExtremities - 1 && !head_and_feet) || !(r.accepted || r.side_undecided))
       return (masks);
-    // The head and feet as four: both feet variants only below the partial gate (offered always, the
-    // fit chose the wrong feet on 2 of 12 held-out crossed-arms scans at sigma 20 mm whose vote, 0.95-0.99,
-    // was right; doc/left_right_hypotheses.md "Three labelled").
+    // The head and feet as four: both feet variants only below the partial gate. Offered always, the
+    // fit's margin overrules confident votes that were right (doc/left_right_hypotheses.md "Three labelled").
     const double limit = max_gap > 0.0                   ? max_gap
                          : labelled == kNumExtremities ? matcher_.getParameters ().min_side_confidence
                                                        : matcher_.getParameters ().min_partial_side_confidence;

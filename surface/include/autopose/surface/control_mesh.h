@@ -23,7 +23,7 @@ struct ControlMeshOptions
   bool prevent_self_intersections = true;
   /** VTK's quadric decimation (vtkQuadricDecimation) first brings a larger template to this many
     * times target_faces; our checked collapse (decimateQuadric) makes the last step. VTK alone
-    * leaves holes at 1000 triangles (doc/surface.md); at 8x the target its result was a closed
+    * leaves holes at 1000 triangles (doc/surface.md); at 8x the target its result is a closed
     * manifold on every benchmark template. A pass whose result is not a closed manifold of the
     * template's genus, or a final mesh that fails a check, is retried with twice the factor,
     * and without the VTK pass at last. 0 = no VTK pass. */

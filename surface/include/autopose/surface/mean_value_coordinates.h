@@ -16,9 +16,9 @@ struct MeanValueOptions
   double vertex_tolerance = 1e-10;
   /** A point closer than this times the diagonal to a control face (or edge) takes the 2D
     * barycentric coordinates of its closest point on that face. Near an edge the closed-form
-    * coordinates lose accuracy like 1e-20 / distance^2 (measured: 2e-4 at 1e-8, 2e-8 at 1e-6
-    * face sizes), so snapping within 1e-6 bounds the error of linear precision by 1e-6 of the
-    * diagonal everywhere instead of letting it grow without bound. */
+    * coordinates lose accuracy like 1e-20 / distance^2 (doc/surface.md gives the figures), so
+    * snapping within 1e-6 bounds the error of linear precision by 1e-6 of the diagonal everywhere
+    * instead of letting it grow without bound. */
   double surface_tolerance = 1e-6;
   /** A point whose spherical triangle has half-perimeter within this of pi lies on that face
     * (Ju et al. 2005, Fig. 4): 2D barycentric coordinates. pi - h grows like the square of the
