@@ -59,24 +59,26 @@ PoseableTemplate::PoseableTemplate (const TriangleMesh& mesh, const Skeleton& sk
   extremities_ = findExtremities (rest_, skeleton_);
 }
 
-void
-PoseableTemplate::computeWeights (const SkinningOptions& options)
-{
-  const Eigen::Index nv = rest_.numVertices ();
-  const Eigen::Index nf = rest_.numFaces ();
+namespace {
 
-  // 1. Nearest bone (a joint's bone = the segments to all its children) of every vertex.
-  std::vector<int> label (static_cast<std::size_t> (nv), -1);
-  std::vector<double> dist (static_cast<std::size_t> (nv), 0.0);
-  Eigen::MatrixXd bone_distance (nv, kNumSkinnedJoints);
-  const double lateral = 0.3 * std::abs (skeleton_[left_shoulder].x () - skeleton_[right_shoulder].x ());
+/** Step 1 of the skinning: the nearest bone (a joint's bone = the segments to all its children)
+  * of every vertex, its distance, and every vertex's distance to every bone. */
+void
+nearestBones (const TriangleMesh& rest, const Skeleton& skeleton, std::vector<int>& label, std::vector<double>& dist,
+              Eigen::MatrixXd& bone_distance)
+{
+  const Eigen::Index nv = rest.numVertices ();
+  label.assign (static_cast<std::size_t> (nv), -1);
+  dist.assign (static_cast<std::size_t> (nv), 0.0);
+  bone_distance.resize (nv, kNumSkinnedJoints);
+  const double lateral = 0.3 * std::abs (skeleton[left_shoulder].x () - skeleton[right_shoulder].x ());
   for (Eigen::Index i = 0; i < nv; ++i) {
-    const Eigen::Vector3d p = rest_.vertices.row (i).transpose ();
+    const Eigen::Vector3d p = rest.vertices.row (i).transpose ();
     for (int j = 0; j < kNumSkinnedJoints; ++j)
       bone_distance (i, j) = std::numeric_limits<double>::infinity ();
     for (int c = 1; c < kNumJoints; ++c) {
       const int j = jointParent (c);
-      bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton_[j], skeleton_[c]));
+      bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton[j], skeleton[c]));
     }
     // The torso is wide and its bones run down its middle: without a lateral extent, the sides
     // of the chest are nearer to the clavicles and shoulders than to the spine, and raising an
@@ -84,20 +86,24 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
     // shoulder half-width each way.
     for (int j : {spine, chest}) {
       const Eigen::Vector3d across (lateral, 0.0, 0.0);
-      bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton_[j] - across, skeleton_[j] + across));
+      bone_distance (i, j) = std::min (bone_distance (i, j), segmentDistance (p, skeleton[j] - across, skeleton[j] + across));
     }
     Eigen::Index best;
     dist[static_cast<std::size_t> (i)] = bone_distance.row (i).minCoeff (&best);
     label[static_cast<std::size_t> (i)] = static_cast<int> (best);
   }
+}
 
-  // 2. Regions connected on the surface: a piece of a bone's region cut off from its main part
-  //    (e.g. inner-thigh vertices nearer to the hand's bone than to the thigh's) is wrong;
-  //    it is handed to its surface neighbours instead.
+/** The vertices sharing an edge with each vertex, sorted, each once. */
+std::vector<std::vector<int>>
+vertexNeighbours (const TriangleMesh& rest)
+{
+  const Eigen::Index nv = rest.numVertices ();
+  const Eigen::Index nf = rest.numFaces ();
   std::vector<std::vector<int>> adjacency (static_cast<std::size_t> (nv));
   for (Eigen::Index f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
-      const int a = rest_.faces (f, k), b = rest_.faces (f, (k + 1) % 3);
+      const int a = rest.faces (f, k), b = rest.faces (f, (k + 1) % 3);
       adjacency[static_cast<std::size_t> (a)].push_back (b);
       adjacency[static_cast<std::size_t> (b)].push_back (a);
     }
@@ -105,67 +111,83 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
     std::sort (n.begin (), n.end ());
     n.erase (std::unique (n.begin (), n.end ()), n.end ());
   }
-  {
-    std::vector<int> component (static_cast<std::size_t> (nv), -1);
-    std::vector<std::size_t> size;
-    std::vector<int> component_label;
-    for (Eigen::Index s = 0; s < nv; ++s) {
-      if (component[static_cast<std::size_t> (s)] >= 0)
-        continue;
-      const int id = static_cast<int> (size.size ());
-      const int l = label[static_cast<std::size_t> (s)];
-      std::deque<int> queue {static_cast<int> (s)};
-      component[static_cast<std::size_t> (s)] = id;
-      std::size_t count = 0;
-      while (!queue.empty ()) {
-        const int v = queue.front ();
-        queue.pop_front ();
-        ++count;
-        for (int w : adjacency[static_cast<std::size_t> (v)])
-          if (component[static_cast<std::size_t> (w)] < 0 && label[static_cast<std::size_t> (w)] == l) {
-            component[static_cast<std::size_t> (w)] = id;
-            queue.push_back (w);
-          }
-      }
-      size.push_back (count);
-      component_label.push_back (l);
-    }
-    std::vector<int> main (kNumSkinnedJoints, -1);
-    for (std::size_t c = 0; c < size.size (); ++c) {
-      int& m = main[static_cast<std::size_t> (component_label[c])];
-      if (m < 0 || size[c] > size[static_cast<std::size_t> (m)])
-        m = static_cast<int> (c);
-    }
-    std::deque<int> queue;
-    for (Eigen::Index v = 0; v < nv; ++v) {
-      const std::size_t vi = static_cast<std::size_t> (v);
-      if (main[static_cast<std::size_t> (label[vi])] != component[vi])
-        label[vi] = -1;
-      else
-        queue.push_back (static_cast<int> (v));
-    }
-    // Breadth-first from the kept regions; a reached vertex takes its first neighbour's label.
+  return adjacency;
+}
+
+/** Step 2: regions connected on the surface. A piece of a bone's region cut off from its main
+  * part (e.g. inner-thigh vertices nearer to the hand's bone than to the thigh's) is wrong; it is
+  * handed to its surface neighbours instead. */
+void
+handOverCutOffPieces (const std::vector<std::vector<int>>& adjacency, const Eigen::MatrixXd& bone_distance,
+                      std::vector<int>& label, std::vector<double>& dist)
+{
+  const Eigen::Index nv = static_cast<Eigen::Index> (adjacency.size ());
+  std::vector<int> component (static_cast<std::size_t> (nv), -1);
+  std::vector<std::size_t> size;
+  std::vector<int> component_label;
+  for (Eigen::Index s = 0; s < nv; ++s) {
+    if (component[static_cast<std::size_t> (s)] >= 0)
+      continue;
+    const int id = static_cast<int> (size.size ());
+    const int l = label[static_cast<std::size_t> (s)];
+    std::deque<int> queue {static_cast<int> (s)};
+    component[static_cast<std::size_t> (s)] = id;
+    std::size_t count = 0;
     while (!queue.empty ()) {
       const int v = queue.front ();
       queue.pop_front ();
+      ++count;
       for (int w : adjacency[static_cast<std::size_t> (v)])
-        if (label[static_cast<std::size_t> (w)] < 0) {
-          label[static_cast<std::size_t> (w)] = label[static_cast<std::size_t> (v)];
-          dist[static_cast<std::size_t> (w)] = bone_distance (w, label[static_cast<std::size_t> (v)]);
+        if (component[static_cast<std::size_t> (w)] < 0 && label[static_cast<std::size_t> (w)] == l) {
+          component[static_cast<std::size_t> (w)] = id;
           queue.push_back (w);
         }
     }
+    size.push_back (count);
+    component_label.push_back (l);
   }
+  std::vector<int> main (kNumSkinnedJoints, -1);
+  for (std::size_t c = 0; c < size.size (); ++c) {
+    int& m = main[static_cast<std::size_t> (component_label[c])];
+    if (m < 0 || size[c] > size[static_cast<std::size_t> (m)])
+      m = static_cast<int> (c);
+  }
+  std::deque<int> queue;
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    const std::size_t vi = static_cast<std::size_t> (v);
+    if (main[static_cast<std::size_t> (label[vi])] != component[vi])
+      label[vi] = -1;
+    else
+      queue.push_back (static_cast<int> (v));
+  }
+  // Breadth-first from the kept regions; a reached vertex takes its first neighbour's label.
+  while (!queue.empty ()) {
+    const int v = queue.front ();
+    queue.pop_front ();
+    for (int w : adjacency[static_cast<std::size_t> (v)])
+      if (label[static_cast<std::size_t> (w)] < 0) {
+        label[static_cast<std::size_t> (w)] = label[static_cast<std::size_t> (v)];
+        dist[static_cast<std::size_t> (w)] = bone_distance (w, label[static_cast<std::size_t> (v)]);
+        queue.push_back (w);
+      }
+  }
+}
 
-  // 3. Bone heat (Baran & Popovic 2007): (L + M H) w_j = M H p_j, L the cotangent Laplacian
-  //    (positive semi-definite), M the lumped area, H = c / d^2, p_j the indicator of region j.
-  //    The rows of the solution sum to 1 because the p_j do and L 1 = 0.
+/** Step 3, bone heat (Baran & Popovic 2007): (L + M H) w_j = M H p_j, L the cotangent Laplacian
+  * (positive semi-definite), M the lumped area, H = c / d^2, p_j the indicator of region j. The
+  * rows of the solution sum to 1 because the p_j do and L 1 = 0. */
+Eigen::MatrixXd
+boneHeatWeights (const TriangleMesh& rest, const std::vector<int>& label, const std::vector<double>& dist,
+                 double heat_strength)
+{
+  const Eigen::Index nv = rest.numVertices ();
+  const Eigen::Index nf = rest.numFaces ();
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve (static_cast<std::size_t> (nf) * 12);
   Eigen::VectorXd mass = Eigen::VectorXd::Zero (nv);
   for (Eigen::Index f = 0; f < nf; ++f) {
-    const int idx[3] = {rest_.faces (f, 0), rest_.faces (f, 1), rest_.faces (f, 2)};
-    const Eigen::Vector3d p[3] = {rest_.vertices.row (idx[0]), rest_.vertices.row (idx[1]), rest_.vertices.row (idx[2])};
+    const int idx[3] = {rest.faces (f, 0), rest.faces (f, 1), rest.faces (f, 2)};
+    const Eigen::Vector3d p[3] = {rest.vertices.row (idx[0]), rest.vertices.row (idx[1]), rest.vertices.row (idx[2])};
     const double area = 0.5 * (p[1] - p[0]).cross (p[2] - p[0]).norm ();
     for (int k = 0; k < 3; ++k) {
       mass[idx[k]] += area / 3.0;
@@ -185,7 +207,7 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
   for (Eigen::Index v = 0; v < nv; ++v) {
     // Distances under 5 mm (vertices almost on a bone) would make the heat arbitrarily sharp.
     const double d = std::max (0.005, dist[static_cast<std::size_t> (v)]);
-    heat[v] = options.heat_strength * mass[v] / (d * d);
+    heat[v] = heat_strength * mass[v] / (d * d);
     triplets.emplace_back (static_cast<int> (v), static_cast<int> (v), heat[v]);
   }
   Eigen::SparseMatrix<double> a (nv, nv);
@@ -196,13 +218,18 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero (nv, kNumSkinnedJoints);
   for (Eigen::Index v = 0; v < nv; ++v)
     rhs (v, label[static_cast<std::size_t> (v)]) = heat[v];
-  weights_ = solver.solve (rhs);
+  return solver.solve (rhs);
+}
 
-  // 4. Non-negative, sparse, rows summing to 1 exactly.
-  for (Eigen::Index v = 0; v < nv; ++v) {
-    auto row = weights_.row (v);
+/** Step 4: the weights made non-negative and sparse (below min_weight: 0), rows summing to 1
+  * exactly; a row left empty takes its region's bone alone. */
+void
+sparsifyWeights (const std::vector<int>& label, double min_weight, Eigen::MatrixXd& weights)
+{
+  for (Eigen::Index v = 0; v < weights.rows (); ++v) {
+    auto row = weights.row (v);
     for (int j = 0; j < kNumSkinnedJoints; ++j)
-      if (!(row[j] >= options.min_weight))
+      if (!(row[j] >= min_weight))
         row[j] = 0.0;
     const double sum = row.sum ();
     if (sum > 0.0)
@@ -212,6 +239,20 @@ PoseableTemplate::computeWeights (const SkinningOptions& options)
       row[label[static_cast<std::size_t> (v)]] = 1.0;
     }
   }
+}
+
+} // namespace
+
+void
+PoseableTemplate::computeWeights (const SkinningOptions& options)
+{
+  std::vector<int> label;
+  std::vector<double> dist;
+  Eigen::MatrixXd bone_distance;
+  nearestBones (rest_, skeleton_, label, dist, bone_distance);
+  handOverCutOffPieces (vertexNeighbours (rest_), bone_distance, label, dist);
+  weights_ = boneHeatWeights (rest_, label, dist, options.heat_strength);
+  sparsifyWeights (label, options.min_weight, weights_);
 }
 
 std::vector<int>
