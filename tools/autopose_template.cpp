@@ -18,10 +18,13 @@
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
 
+#include "tool_run.h"
+
 #include <string>
 #include <vector>
 
 using namespace pcl::console;
+using autopose::tools::kGoOn;
 
 namespace {
 
@@ -53,11 +56,19 @@ printHelp (const char* name)
   print_info ("     -h         = this help\n");
 }
 
-} // namespace
+/** The command line once parsed. */
+struct Arguments
+{
+  std::string output;                 ///< the PLY written
+  int ascii = 0;                      ///< -ascii 1: ASCII PLY
+  std::string unit_name;              ///< -unit, or empty: guessed from the height
+  std::string input, up_name = "auto";  ///< -i (empty: the default template), -up
+  autopose::MeshLoadOptions options;  ///< -mesh, -weld
+};
 
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** Reads and checks the command line. \return kGoOn, or the exit code (help, or a message printed) */
+int
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -77,96 +88,98 @@ runTool (int argc, char** argv)
     printHelp (argv[0]);
     return 1;
   }
-  const std::string output = argv[ply_files[0]];
-  if (const std::string why = autopose::checkOutputPath (output); !why.empty ()) {
+  a.output = argv[ply_files[0]];
+  if (const std::string why = autopose::checkOutputPath (a.output); !why.empty ()) {
     print_error ("%s\n", why.c_str ());
     return 1;
   }
-  int ascii = 0;
-  autopose::parseOption (argc, argv, "-ascii", ascii, 0, 1);
-  std::string unit_name;
-  parse_argument (argc, argv, "-unit", unit_name);
-  std::string input, up_name = "auto";
-  parse_argument (argc, argv, "-i", input);
-  parse_argument (argc, argv, "-up", up_name);
-  autopose::MeshLoadOptions options;
-  parse_argument (argc, argv, "-mesh", options.mesh_name);
-  autopose::parseOption (argc, argv, "-weld", options.weld_tolerance, 0.0, 1000.0);
-  if (options.weld_tolerance < 0.0) {
-    print_error ("-weld must be >= 0 (got %g).\n", options.weld_tolerance);
+  autopose::parseOption (argc, argv, "-ascii", a.ascii, 0, 1);
+  parse_argument (argc, argv, "-unit", a.unit_name);
+  parse_argument (argc, argv, "-i", a.input);
+  parse_argument (argc, argv, "-up", a.up_name);
+  parse_argument (argc, argv, "-mesh", a.options.mesh_name);
+  autopose::parseOption (argc, argv, "-weld", a.options.weld_tolerance, 0.0, 1000.0);
+  if (a.options.weld_tolerance < 0.0) {
+    print_error ("-weld must be >= 0 (got %g).\n", a.options.weld_tolerance);
     return 1;
   }
+  return kGoOn;
+}
 
-  try {
-    TicToc tt;
-    tt.tic ();
-    print_highlight ("Loading %s ", input.empty () ? "the default template" : "the template");
-    print_value ("%s", input.empty () ? autopose::defaultTemplatePath ().c_str () : input.c_str ());
-    print_info (" ...\n");
-    autopose::TriangleMesh mesh;
-    if (input.empty ())
-      mesh = autopose::loadDefaultTemplate ();
-    else {
-      mesh = autopose::loadMesh (input, options);
-      autopose::requireTemplateMesh (mesh, input);  // throws with every failed check
-    }
-    const autopose::MeshValidationReport report = autopose::validateMesh (mesh);
-    const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
-    const autopose::LengthUnit unit =
-        unit_name.empty () ? autopose::guessLengthUnit (height) : autopose::parseLengthUnit (unit_name, "-unit");
-
-    print_info ("  vertices:    ");
-    print_value ("%ld\n", static_cast<long> (report.num_vertices));
-    print_info ("  triangles:   ");
-    print_value ("%ld\n", static_cast<long> (report.num_faces));
-    print_info ("  components:  ");
-    print_value ("%d\n", report.components);
-    print_info ("  watertight:  ");
-    print_value ("%s\n", report.boundary_edges == 0 ? "yes" : "no");
-    print_info ("  genus:       ");
-    print_value ("%d\n", report.genus);
-    print_info ("  height:      ");
-    print_value ("%s", autopose::formatLength (height, unit).c_str ());
-    print_info (" (largest bounding-box extent; unit assumed: %s%s)\n", unit.name.c_str (),
-                unit_name.empty () ? ", guessed from the height; -unit to say otherwise" : "");
-    print_info ("  closed manifold: ");
-    print_value ("%s\n", report.isValidTemplate () ? "yes" : "no");
-    print_info ("  extremities: ");
-    const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
-    print_value ("%d", shape.extremities);
-    print_info (" (the posing's detection on 20000 samples; a person has 5)\n");
-    if (!shape.looks_human) {
-      print_error ("The template %s is refused: %s.\n", input.empty () ? "(default)" : input.c_str (), shape.message.c_str ());
-      return 1;
-    }
-    const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (up_name, shape);
-    print_info ("  up axis:     ");
-    print_value ("%s", autopose::registration::axisName (up).c_str ());
-    print_info (" (%s; head-to-feet direction %s, cos %.2f to %s)\n", up_name == "auto" ? "detected, -up auto" : "given",
-                autopose::registration::axisName (shape.up).c_str (), shape.up_alignment,
-                autopose::registration::axisName (shape.up_sign * Eigen::Vector3d::Unit (shape.up_axis)).c_str ());
-    if (up_name != "auto" && up.dot (shape.up) < 0.8)
-      print_warn ("  -up %s disagrees with the detected head-to-feet direction %s: check the axis\n", up_name.c_str (),
-                  autopose::registration::axisName (shape.up).c_str ());
-    print_info ("  valid:       ");
-    print_value ("yes\n");
-
-    autopose::saveMeshPLY (output, mesh, ascii == 0);
-    print_highlight ("Wrote ");
-    print_value ("%s", output.c_str ());
-    print_info (" in ");
-    print_value ("%g", tt.toc ());
-    print_info (" ms\n");
+/** The tool once its arguments are checked: load, validate, check the shape and the up axis,
+  * write. */
+int
+writeTemplate (const Arguments& a)
+{
+  TicToc tt;
+  tt.tic ();
+  print_highlight ("Loading %s ", a.input.empty () ? "the default template" : "the template");
+  print_value ("%s", a.input.empty () ? autopose::defaultTemplatePath ().c_str () : a.input.c_str ());
+  print_info (" ...\n");
+  autopose::TriangleMesh mesh;
+  if (a.input.empty ())
+    mesh = autopose::loadDefaultTemplate ();
+  else {
+    mesh = autopose::loadMesh (a.input, a.options);
+    autopose::requireTemplateMesh (mesh, a.input);  // throws with every failed check
   }
-  catch (const pcl::PCLException& e) {
-    print_error ("%s\n", e.what ());
+  const autopose::MeshValidationReport report = autopose::validateMesh (mesh);
+  const double height = autopose::boundingBoxExtent (mesh.vertices).maxCoeff ();
+  const autopose::LengthUnit unit =
+      a.unit_name.empty () ? autopose::guessLengthUnit (height) : autopose::parseLengthUnit (a.unit_name, "-unit");
+
+  print_info ("  vertices:    ");
+  print_value ("%ld\n", static_cast<long> (report.num_vertices));
+  print_info ("  triangles:   ");
+  print_value ("%ld\n", static_cast<long> (report.num_faces));
+  print_info ("  components:  ");
+  print_value ("%d\n", report.components);
+  print_info ("  watertight:  ");
+  print_value ("%s\n", report.boundary_edges == 0 ? "yes" : "no");
+  print_info ("  genus:       ");
+  print_value ("%d\n", report.genus);
+  print_info ("  height:      ");
+  print_value ("%s", autopose::formatLength (height, unit).c_str ());
+  print_info (" (largest bounding-box extent; unit assumed: %s%s)\n", unit.name.c_str (),
+              a.unit_name.empty () ? ", guessed from the height; -unit to say otherwise" : "");
+  print_info ("  closed manifold: ");
+  print_value ("%s\n", report.isValidTemplate () ? "yes" : "no");
+  print_info ("  extremities: ");
+  const autopose::registration::TemplateShapeCheck shape = autopose::registration::checkTemplateShape (mesh);
+  print_value ("%d", shape.extremities);
+  print_info (" (the posing's detection on 20000 samples; a person has 5)\n");
+  if (!shape.looks_human) {
+    print_error ("The template %s is refused: %s.\n", a.input.empty () ? "(default)" : a.input.c_str (), shape.message.c_str ());
     return 1;
   }
+  const Eigen::Vector3d up = autopose::registration::resolveTemplateUp (a.up_name, shape);
+  print_info ("  up axis:     ");
+  print_value ("%s", autopose::registration::axisName (up).c_str ());
+  print_info (" (%s; head-to-feet direction %s, cos %.2f to %s)\n", a.up_name == "auto" ? "detected, -up auto" : "given",
+              autopose::registration::axisName (shape.up).c_str (), shape.up_alignment,
+              autopose::registration::axisName (shape.up_sign * Eigen::Vector3d::Unit (shape.up_axis)).c_str ());
+  if (a.up_name != "auto" && up.dot (shape.up) < 0.8)
+    print_warn ("  -up %s disagrees with the detected head-to-feet direction %s: check the axis\n", a.up_name.c_str (),
+                autopose::registration::axisName (shape.up).c_str ());
+  print_info ("  valid:       ");
+  print_value ("yes\n");
+
+  autopose::saveMeshPLY (a.output, mesh, a.ascii == 0);
+  print_highlight ("Wrote ");
+  print_value ("%s", a.output.c_str ());
+  print_info (" in ");
+  print_value ("%g", tt.toc ());
+  print_info (" ms\n");
   return 0;
 }
+
+} // namespace
 
 int
 main (int argc, char** argv)
 {
-  return autopose::runToolMain (argc, argv, runTool);
+  // Every exception the tool lets out becomes a sentence, exit 1.
+  return autopose::runToolMain (argc, argv, [] (int argc, char** argv) {
+    return autopose::tools::parseThenRun<Arguments> (argc, argv, parseArguments, writeTemplate);
+  });
 }
