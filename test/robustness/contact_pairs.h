@@ -94,10 +94,12 @@ placeUnderHand (const Skeleton& a_joints, const TriangleMesh& a, const Skeleton&
   };
   double palm_low = 1e30, shoulder_top = -1e30;
   for (Eigen::Index i = 0; i < a.numVertices (); ++i)
+    // 10 cm up or down: the hand's own thickness, not the arm's other parts or the body below.
     if (near (a.vertices.row (i).transpose (), palm) && std::abs (a.vertices (i, 1) - palm.y ()) < 0.1)
       palm_low = std::min (palm_low, a.vertices (i, 1));
   const Eigen::Vector3d shift (palm.x () - shoulder.x (), 0.0, palm.z () - shoulder.z ());
   for (Eigen::Index i = 0; i < b.numVertices (); ++i)
+    // Below 25 cm over the joint: the shoulder's top, never the head (it is farther across anyway).
     if (near (b.vertices.row (i).transpose () + shift, palm) && b.vertices (i, 1) < shoulder.y () + 0.25)
       shoulder_top = std::max (shoulder_top, b.vertices (i, 1));
   b.vertices.rowwise () += Eigen::RowVector3d (shift.x (), palm_low - shoulder_top, shift.z ());
@@ -151,8 +153,9 @@ struct ContactOutcome
   double scan_uncovered = 0.0;
   char person = '-';            ///< the person whose truth the posed template is nearer (mean vertex error)
   double mean_error = 0.0, max_error = 0.0;  ///< vertex error against that person's truth, metres
-  /** Share of the posed vertices on the other person: within 3 cm of the other's surface and
-    * farther than 10 cm from their own true place (a limb pulled onto the neighbour). */
+  /** Share of the posed vertices on the other person: within 3 cm of the other's surface (10 x the
+    * scan's 3 mm noise: lying on it) and farther than 10 cm from their own true place (more than a
+    * limb's thickness: a limb pulled onto the neighbour, not a fit error). */
   double on_other = 0.0;
   double width = 0.0, true_width = 0.0; ///< the posed template's and its person's X extent, metres
 
