@@ -349,7 +349,9 @@ runBenchmark (int argc, char** argv)
       for (const std::string& r : tool_rows)
         md += r + "\n";
     }
-    md += "\n## The robustness suite (ctest)\n\n"
+    md += "\n"
+          "## The robustness suite (ctest)\n"
+          "\n"
           "`test_robustness_readers` (every reader cut at ~57 offsets, malformed headers and counts, field types,\n"
           "NaN/inf/huge/tiny coordinates, far outliers, several bodies, the real scans), `test_robustness_tools`\n"
           "(every numeric option of gps, correspond, pose, template, control_mesh, simulate and make_dataset with\n"
@@ -363,14 +365,20 @@ runBenchmark (int argc, char** argv)
           "## Under AddressSanitizer and UndefinedBehaviorSanitizer\n"
           "\n"
           "    bash scripts/run_sanitized_tests.sh            # build-asan/, nice ninja -j1, only these targets\n"
-          "    AUTOPOSE_SANITIZE_TOOLS=1 bash scripts/run_sanitized_tests.sh   # and test_robustness_tools\n"
+          "    AUTOPOSE_SANITIZE_TOOLS=light bash scripts/run_sanitized_tests.sh  # + gps, simulate, make_dataset\n"
+          "    AUTOPOSE_SANITIZE_TOOLS=1 bash scripts/run_sanitized_tests.sh      # + every tool test_robustness_tools runs\n"
           "\n"
-          "builds test_cloud_io, test_mesh_io, test_robustness_readers and this fuzzer with\n"
-          "`-DAUTOPOSE_SANITIZE=ON` (RelWithDebInfo) and runs them with `halt_on_error`: a sanitizer report fails\n"
-          "its test. The fuzzer's children then have no address-space limit (ASan's shadow memory exceeds any).\n"
+          "builds the tests and the tools they run with `-DAUTOPOSE_SANITIZE=ON` (RelWithDebInfo, every library\n"
+          "sanitized too) and runs them with `halt_on_error` and `exitcode=86`: a report ends the process with\n"
+          "an exit code no tool uses, so a test that expects a refusal (exit 1) or any failure (WILL_FAIL) does\n"
+          "not take it for one; the script fails on any ASan/LSan report file (`<build>/sanitizer_reports/`) and\n"
+          "on any UBSan report in ctest's log (GCC's combined runtime writes UBSan's to stderr whatever its\n"
+          "log_path). The fuzzer's children have no address-space limit (ASan's shadow memory exceeds any).\n"
           "LeakSanitizer's suppressions (test/common/lsan.supp) are third-party error paths only: Assimp's\n"
           "scene parts on a failed import, and VTK's error-message buffer, which loadMesh's observer leaves by\n"
           "throwing out of VTK's error macro on a cut file (the alternative is VTK reading past its buffer).\n"
+          "\n"
+          "Figures of the runs, and what was not covered: doc/benchmark_sanitized.md.\n"
           "\n"
           "## Scans that are no one person\n"
           "\n"
@@ -380,9 +388,10 @@ runBenchmark (int argc, char** argv)
           "  (the node count within 3 and 6 voxels of a point grows as r^2 on a surface, r^3 in a volume; the\n"
           "  median exponent above 2.5 is refused) or when fewer than two of its hands and feet are limbs' tips\n"
           "  (the level set 0.15 x head-foot from the tip narrower than that distance), `extremity_shape.h`.\n"
-          "- Two people touching or overlapping, labelled as one: the template is stretched over both. A body\n"
-          "  keeps its volume and nearly its skin's area, so a posed template whose volume / area^1.5 leaves\n"
-          "  [1/1.5, 1.5] x the template's is refused (`AcceptanceRules::max_compactness_change`).\n"
+          "- Two people touching or overlapping, labelled as one: the template is stretched over both (28\n"
+          "  simulated pairs in doc/benchmark_contact.md). A body keeps its volume and nearly its skin's area, so a\n"
+          "  posed template whose volume / area^1.5 leaves [1/1.5, 1.5] x the template's is refused\n"
+          "  (`AcceptanceRules::max_compactness_change`).\n"
           "- A subnormal or huge scale: `requirePlausibleCoordinates` refuses a body outside 1e-3 ... 1e5 units\n"
           "  across, naming the range (doc/input.md).\n"
           "\n"
@@ -397,8 +406,9 @@ runBenchmark (int argc, char** argv)
           "  be told from a shorter file: the count read is reported.\n"
           "- The mutations start from one small body per format; Collada, glTF and STL ASCII are not seeded.\n"
           "- The body checks' thresholds come from the geometry (2 vs 3, longer than wide, incompressible\n"
-          "  tissue), checked on the real scans of ../shared/data and simulated noise up to sigma 30 mm; people\n"
-          "  in contact whose posed template keeps its volume (an arm around another person) are not caught.\n";
+          "  tissue), checked on the real scans of ../shared/data and simulated noise up to sigma 30 mm. People\n"
+          "  in contact whose posed template keeps its volume (a hand on the other's shoulder) are not refused\n"
+          "  by them: they are flagged uncertain by the share of the scan left unexplained (doc/benchmark_contact.md).\n";
     writeAll (out, md);
     std::printf ("Wrote %s\n", out.c_str ());
   }
