@@ -38,10 +38,12 @@ struct TwistParts
   Eigen::Vector3d up = Eigen::Vector3d::Zero ();
 };
 
-/** \brief The four hinges of a template in its rest pose (upright along up, toes forward),
-  * located from the labelled tips and human proportions (fractions of the standing height H,
-  * Winter's anthropometric table: knee 0.285 H above the sole, hip 0.53 H, shoulder 0.818 H,
-  * arm shoulder-to-fingertip 0.44 H with the elbow 0.186 H below the shoulder).
+/** \brief The four hinges of a template in its rest pose (upright along up, toes forward), and the
+  * chest and head, located from the labelled tips and human proportions (fractions of the standing
+  * height H, Winter's anthropometric table): the knee 0.285 H above the sole, on its foot's side of
+  * the midline; the elbow 0.254 H (hand and forearm) along the arm's surface from the fingertips; bands
+  * 0.085-0.165 H either side of a joint. The front is the toes' direction (each foot tip from the
+  * mid-foot of its sole).
   * \param[in] rest the template at rest
   * \param[in] tips head, left hand, right hand, left foot, right foot tips (LabelledExtremities order)
   * \param[out] parts the chest and the head (partTwist)
