@@ -269,9 +269,14 @@ dumpReadings (const std::string& dir, const std::string& name, const Scan& s, co
         << result.choice.hypotheses[h].swap_mask << "," << (static_cast<int> (h) == result.choice.chosen) << "," << o.score << ","
         << v.score << "," << v.elastic_energy << "," << v.scan_to_mesh << "," << v.scan_covered << "," << v.near_miss_fraction << ","
         << v.supported_fraction << "," << v.normal_agreement << "," << vertex_mm << "," << (why.empty () ? "right" : why) << ","
-        << result.pose_confidence << "," << result.uncertain << "\n";
+        << result.pose_confidence << "," << result.uncertain << ","
+        << (h < result.choice.checkpoint_scores.size () ? result.choice.checkpoint_scores[h][0] : NAN) << ","
+        << (h < result.choice.checkpoint_scores.size () ? result.choice.checkpoint_scores[h][1] : NAN) << "\n";
   }
 }
+
+/** -hypotheses full|race: how the readings compete (PoseOptions::race; default: the library's). */
+autopose::registration::HypothesisSchedule hypothesis_schedule = autopose::registration::PoseOptions ().race.schedule;
 
 /** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
   * outcome against the truth. */
@@ -279,7 +284,10 @@ void
 pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<int>& dom,
       const autopose::TemplateExtremities& tips, const std::string& dump_dir, Result& r)
 {
-  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud);
+  autopose::registration::PoseOptions options;
+  options.race.schedule = hypothesis_schedule;
+  options.race.measure_both = !dump_dir.empty ();  // the race's evidence, in readings.csv
+  const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud, options);
   if (!dump_dir.empty ())
     dumpReadings (dump_dir, caseName (r.c), s, result, dom, tips);
   if (result.status != autopose::registration::PoseStatus::posed) {
@@ -326,6 +334,7 @@ printHelp (const char* name)
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
+  print_info ("     -hypotheses full|race = every left/right reading posed to the end, or raced (doc/posing.md; default: the library's)\n");
   print_info ("     -dump dir           = also write every posed case's scan, truth and readings there, with readings.csv and\n"
               "                           cases.csv (for autopose_benchmark_motion_readings)\n");
   print_info ("     -o file.md          = output (default: "); print_value ("doc/benchmark_motion.md"); print_info (" of the source tree)\n");
@@ -578,7 +587,7 @@ runTool (int argc, char** argv)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-clips", "-conditions", "-dump", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
+      {"-clips", "-conditions", "-dump", "-hypotheses", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
@@ -599,6 +608,13 @@ runTool (int argc, char** argv)
     return 1;
   }
   parse_argument (argc, argv, "-o", out_path);
+  std::string hypotheses = hypothesis_schedule == autopose::registration::HypothesisSchedule::race ? "race" : "full";
+  parse_argument (argc, argv, "-hypotheses", hypotheses);
+  if (hypotheses != "full" && hypotheses != "race") {
+    print_error ("-hypotheses must be full or race (got '%s').\n", hypotheses.c_str ());
+    return 1;
+  }
+  hypothesis_schedule = hypotheses == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
   std::string dump_dir;
   parse_argument (argc, argv, "-dump", dump_dir);
   if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {

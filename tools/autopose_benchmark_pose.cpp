@@ -323,6 +323,9 @@ poseSolver ()
   return autopose::registration::GradientFlowParameters ().solver;
 }
 
+/** -hypotheses full|race: how the left/right readings compete (PoseOptions::race; empty: the library's). */
+std::string hypotheses_name;
+
 /** The library's posing options for a case: its defaults, which are autopose_pose's; rigid for the
   * template's own body. */
 autopose::registration::PoseOptions
@@ -332,6 +335,9 @@ poseOptions (bool rigid)
   options.extrema.allow_two_missing = allow_two_missing;
   options.flow.pre_alignment.estimate_scale = !rigid;
   options.flow.solver = poseSolver ();
+  if (!hypotheses_name.empty ())
+    options.race.schedule = hypotheses_name == "race" ? autopose::registration::HypothesisSchedule::race
+                                                      : autopose::registration::HypothesisSchedule::full;
   return options;
 }
 
@@ -763,7 +769,8 @@ endToEnd (const std::string& name, const std::string& which, const std::string& 
     return r;
   }
   const std::string cmd = "'" + std::string (exe, n) + "' -e2e " + which + " -data '" + data + "'" +
-                          (solver_name.empty () ? std::string () : " -solver " + solver_name) + " 2>/dev/null";
+                          (solver_name.empty () ? std::string () : " -solver " + solver_name) +
+                          (hypotheses_name.empty () ? std::string () : " -hypotheses " + hypotheses_name) + " 2>/dev/null";
   FILE* pipe = popen (cmd.c_str (), "r");
   if (!pipe)
   {
@@ -1308,6 +1315,8 @@ printHelp (const char* name)
               "  -side_variants = diagnostic: pose every case that has five labelled with each of its four\n"
               "                left/right variants too, and print their final energies and fits (SIDE lines)\n"
               "  -solver explicit|newton = the posing energy's minimiser (default: the library's, as autopose_pose)\n"
+              "  -hypotheses full|race = every left/right reading posed to the end, or raced (doc/posing.md;\n"
+              "                default: the library's, as autopose_pose)\n"
               "  -no_two_missing = refuse the head and both feet with both hands missing\n"
               "                (ExtremaParameters::allow_two_missing off; on by default, as -two_missing)\n"
               "  -write_posed dir = the posed template of every posed pipeline case there (<case>.ply; the folder must exist)\n"
@@ -1424,7 +1433,7 @@ runTool (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed", "-solver"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
+  static const autopose::CommandLineOptions command_line{{"-data", "-e2e", "-only", "-out", "-pictures", "-write_posed", "-solver", "-hypotheses"}, {"-noise_only", "-quick", "-side_variants", "-stiffness_only", "-two_missing", "-no_two_missing"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
@@ -1435,6 +1444,11 @@ runTool (int argc, char** argv)
   if (parse_argument (argc, argv, "-solver", solver_name) >= 0 && solver_name != "explicit" && solver_name != "newton")
   {
     print_error ("-solver: '%s' is not a solver (explicit or newton).\n", solver_name.c_str ());
+    return 1;
+  }
+  if (parse_argument (argc, argv, "-hypotheses", hypotheses_name) >= 0 && hypotheses_name != "full" && hypotheses_name != "race")
+  {
+    print_error ("-hypotheses: '%s' is not full or race.\n", hypotheses_name.c_str ());
     return 1;
   }
   std::string e2e;

@@ -67,7 +67,17 @@ struct Run
   double cpu_ms = 0.0;  ///< process CPU time of the whole pose (the wall times count other processes' load)  ///< sampling + correspondences + posing; posing (flow + MVC + detail)
   int hypotheses = 0, iterations = 0, inverted = 0;
   double vertex_mean_mm = NAN, scan_mesh_mm = NAN, final_energy = NAN;
+  double first_cpu_ms = NAN;   ///< CPU of the first primary reading (with its alternatives)
+  double extra_cpu_ms = NAN;   ///< CPU of the other primaries together (NAN: none)
+  int extra = 0;               ///< how many other primaries
+  int chosen_mask = -1;        ///< the kept reading's swap mask
+  double confidence = NAN;     ///< PoseResult::pose_confidence
+  bool uncertain = false;
+  std::string readings;        ///< rows of the readings table (early and final scores of every primary)
 };
+
+/** -hypotheses full|race (default: the library's). */
+autopose::registration::HypothesisSchedule schedule = autopose::registration::PoseOptions ().race.schedule;
 
 struct Scan
 {
@@ -102,6 +112,46 @@ msSince (Clock::time_point t)
   return std::chrono::duration<double, std::milli> (Clock::now () - t).count ();
 }
 
+std::string
+fmt (double v, int digits = 1);
+
+/** Per primary reading: CPU, and its early and final scores against the best (the race's evidence). */
+void
+readingFigures (const autopose::registration::PoseResult& result, Run& run)
+{
+  const auto& fits = result.choice.fits;
+  run.chosen_mask = result.chosenSwapMask ();
+  run.confidence = result.pose_confidence;
+  run.uncertain = result.uncertain;
+  if (fits.empty ())
+    return;
+  run.first_cpu_ms = fits[0].cpu_ms;
+  double best[2] = {INFINITY, INFINITY};
+  for (std::size_t h = 0; h < fits.size (); ++h)
+  {
+    if (h > 0)
+    {
+      run.extra_cpu_ms = (std::isnan (run.extra_cpu_ms) ? 0.0 : run.extra_cpu_ms) + fits[h].cpu_ms;
+      ++run.extra;
+    }
+    for (int c = 0; c < 2; ++c)
+      if (fits[h].posed && fits[h].checkpoint_scores[c] > 0.0)
+        best[c] = std::min (best[c], fits[h].checkpoint_scores[c]);
+  }
+  const autopose::registration::CorrespondenceHypothesisFit* kept = result.chosenFit ();
+  if (fits.size () < 2 || !kept)
+    return;
+  for (std::size_t h = 0; h < fits.size (); ++h)
+  {
+    const auto& f = fits[h];
+    const auto ratio = [&f, &best] (int c) { return f.checkpoint_scores[c] > 0.0 ? fmt (f.checkpoint_scores[c] / best[c], 2) : std::string ("–"); };
+    run.readings += " | " + std::to_string (f.swap_mask) + " | " +
+                    (f.posed ? ratio (0) + " | " + ratio (1) + " | " + fmt (f.score / kept->score, 2) : std::string ("not posed | – | –")) +
+                    " | " + (f.raced_out ? "raced out (estimated)" : static_cast<int> (h) == result.choice.chosen_primary ? "kept" : "posed") +
+                    " | " + fmt (f.cpu_ms, 0) + " |\n";
+  }
+}
+
 /** The whole pose as autopose_pose runs it (poseTemplate: samples, correspondences, hypotheses,
   * flows, choice, surface detail, acceptance), with the given solver. */
 Run
@@ -124,6 +174,8 @@ pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan&
     if (newton_overrides.initial >= 0)
       gp.newton.initial_alignment = newton_overrides.initial != 0;
   }
+  options.race.schedule = schedule;
+  options.race.measure_both = true;  // the race's evidence: every fully posed reading scored at both checkpoints
   options.max_scan_points = std::max<std::size_t> (options.max_scan_points, scan.cloud->size ());  // posed as given
   const Clock::time_point t0 = Clock::now ();
   const std::clock_t c0 = std::clock ();
@@ -146,6 +198,7 @@ pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan&
   if (scan.truth.numVertices () == result.posed.numVertices ())
     run.vertex_mean_mm = 1000.0 * (result.posed.vertices - scan.truth.vertices).rowwise ().norm ().mean ();
   run.scan_mesh_mm = 1000.0 * result.scan_to_mesh.mean ();
+  readingFigures (result, run);
   return run;
 }
 
@@ -200,7 +253,7 @@ cases ()
 }
 
 std::string
-fmt (double v, int digits = 1)
+fmt (double v, int digits)
 {
   if (std::isnan (v))
     return "–";
@@ -219,7 +272,8 @@ printHelp (const char* name)
               "Newton's parameters for experiments: -newton_youngs E, -newton_cloud_pairs w, -newton_max_step s,\n"
               "-newton_initial 0|1 (GradientFlowParameters material.youngs_modulus, springs.correspondence_weight_in_cloud_stage,\n"
               "newton.max_step, newton.initial_alignment);\n"
-              "-solvers newton|explicit|both (default both: the table compares them).\n",
+              "-solvers newton|explicit|both (default both: the table compares them);\n"
+              "-hypotheses full|race (PoseOptions::race: every left/right reading posed to the end, or raced; default: the library's).\n",
               name);
 }
 
@@ -233,7 +287,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial", "-solvers"}, {"-quick", "-h", "--help"}};
+  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial", "-solvers", "-hypotheses"}, {"-quick", "-h", "--help"}};
   const std::string bad = autopose::checkCommandLine (argc, argv, options);
   if (!bad.empty ())
   {
@@ -261,6 +315,14 @@ main (int argc, char** argv)
     return 1;
   }
   const bool run_solver[2] = {solvers_text != "explicit", solvers_text != "newton"};
+  std::string hypotheses_text = schedule == autopose::registration::HypothesisSchedule::race ? "race" : "full";
+  parse_argument (argc, argv, "-hypotheses", hypotheses_text);
+  if (hypotheses_text != "full" && hypotheses_text != "race")
+  {
+    print_error ("-hypotheses: '%s' is not full or race\n", hypotheses_text.c_str ());
+    return 1;
+  }
+  schedule = hypotheses_text == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
   const bool sweep = !quick && only.empty ();
   std::vector<std::size_t> sizes;
   {
@@ -303,9 +365,15 @@ main (int argc, char** argv)
        << bundle->volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
        << "`autopose_pose` runs it (`poseTemplate`: 20,000 template samples, correspondences, hypotheses, posing, MVC, "
        << "surface detail, acceptance); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
-       << "machine: the wall times include other processes' load, the CPU times (std::clock of this process) do not.\n\n";
-    md << "| case | solver | whole pose CPU ms | whole pose wall ms | posing wall ms | hypotheses | iterations | final energy | "
-          "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << "machine: the wall times include other processes' load, the CPU times (std::clock of this process) do not. "
+       << "Hypothesis schedule: `-hypotheses " << hypotheses_text << "` (doc/posing.md \"Racing the readings\"); "
+       << "\"first reading\" is the CPU of the first primary reading (the labels as found, with its alternatives), "
+       << "\"each other\" the mean CPU of every other primary (the 180-degree turn, side swaps).\n\n";
+    md << "| case | solver | whole pose CPU ms | whole pose wall ms | posing wall ms | hypotheses | first reading CPU ms | "
+          "each other CPU ms | kept reading | confidence | iterations | final energy | "
+          "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::string readings;
+    std::vector<double> extra_cpu[2];
     std::vector<double> whole[2], wall_ms[2];
     std::vector<std::string> diffs;
     double worst_vertex = -1e9, worst_scan = -1e9;
@@ -332,8 +400,16 @@ main (int argc, char** argv)
                     r.vertex_mean_mm, r.scan_mesh_mm, r.inverted);
         md << "| " << c.name << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error.substr (0, 60) + " …") << " | "
            << fmt (r.whole_ms, 0) << " | " << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | "
+           << fmt (r.first_cpu_ms, 0) << " | " << (r.extra > 0 ? fmt (r.extra_cpu_ms / r.extra, 0) : std::string ("–")) << " | "
+           << (r.ok ? std::to_string (r.chosen_mask) : std::string ("–")) << " | "
+           << (r.ok ? fmt (r.confidence, 2) + (r.uncertain ? " (uncertain)" : "") : std::string ("–")) << " | "
            << r.iterations << " | " << fmt (r.final_energy * 1e6, 3) << "e-6 | " << fmt (r.vertex_mean_mm) << " | "
            << fmt (r.scan_mesh_mm, 2) << " | " << r.inverted << " |\n";
+        std::istringstream rows (r.readings);
+        for (std::string row; std::getline (rows, row);)
+          readings += "| " + c.name + " | " + solver_names[s] + row + "\n";
+        if (r.ok && r.extra > 0)
+          extra_cpu[s].push_back (r.extra_cpu_ms / r.extra);
         if (r.ok)
         {
           whole[s].push_back (r.cpu_ms);
@@ -356,10 +432,17 @@ main (int argc, char** argv)
         }
       }
     }
-    md << "\n| solver | median whole pose CPU ms | 95th percentile CPU ms | median whole pose wall ms |\n|---|---|---|---|\n";
+    md << "\n| solver | median whole pose CPU ms | 95th percentile CPU ms | median CPU ms of each extra hypothesis | median whole pose wall ms |\n|---|---|---|---|---|\n";
     for (int s = 0; s < 2; ++s)
       md << "| " << solver_names[s] << " | " << fmt (percentile (whole[s], 0.5), 0) << " | " << fmt (percentile (whole[s], 0.95), 0)
-         << " | " << fmt (percentile (wall_ms[s], 0.5), 0) << " |\n";
+         << " | " << fmt (percentile (extra_cpu[s], 0.5), 0) << " | " << fmt (percentile (wall_ms[s], 0.5), 0) << " |\n";
+    md << "\n## Every primary reading: its score at the race's checkpoints and at the end\n\n"
+       << "Stage 1 / cloud stage: the reading's score at the end of the initial alignment (stage 1, the correspondence springs) "
+       << "and at the end of the first cloud stage, over the best such score of the case (– : not reached, a reading raced out earlier); "
+       << "final: its score at the end over the kept reading's (a raced-out reading's final is estimated: its early ratio to the kept reading to the "
+       << "power HypothesisRace::final_exponent). Mask: 0 the labels as found, 1 hands swapped, 2 feet swapped, 3 turned 180 degrees.\n\n"
+       << "| case | solver | mask | stage 1 / best | cloud stage / best | final / kept | reading | CPU ms |\n|---|---|---|---|---|---|---|---|\n"
+       << readings;
     md << "\nLargest accuracy differences, Newton minus explicit: vertex mean " << fmt (worst_vertex) << " mm ("
        << worst_vertex_case << "), scan→mesh " << fmt (worst_scan, 2) << " mm (" << worst_scan_case << ").\n";
     if (sweep)

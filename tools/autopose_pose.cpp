@@ -68,6 +68,8 @@ printHelp (const char* name)
       "                        scans with 10 mm of noise or more, hurts on clean ones (default: %d)\n"
       "     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: %d)\n"
       "     -solver s        = explicit (the paper's gradient flow, default) or newton (doc/posing.md \"Solvers\")\n"
+      "     -hypotheses h    = full: every left/right reading posed to the end; race: the others only to the first\n"
+      "                        cloud stage, and on when close (doc/posing.md \"Racing the readings\"; default: %s)\n"
       "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
       "     -up x|y|z|auto   = the template's up axis; auto = head minus feet from its extremities (default: y)\n"
       "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"
@@ -80,7 +82,7 @@ printHelp (const char* name)
       "     -h               = this help\n%s",
       d.flow.springs.alignment_stiffness, d.extrema.num_correspondences, d.template_samples, d.max_scan_points,
       d.acceptance.min_pose_confidence, d.flow.plastic.rounds, d.flow.springs.cloud_neighbours, d.detail.rounds,
-      autopose::tools::batchHelpText ());
+      d.race.schedule == reg::HypothesisSchedule::race ? "race" : "full", autopose::tools::batchHelpText ());
 }
 
 /** Parses and checks the command line; false (message printed) when it is wrong. */
@@ -89,7 +91,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
 {
   static autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-up", "-truth",
-       "-corr", "-control", "-screenshot", "-solver"},
+       "-corr", "-control", "-screenshot", "-solver", "-hypotheses"},
       {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain"}};
   for (const std::string& option : autopose::tools::batchOptionsWithValue ())  // batch mode (pose_batch.h)
     command_line.with_value.push_back (option);
@@ -137,6 +139,14 @@ parseArguments (int argc, char** argv, ToolArguments& a)
     return false;
   }
   o.flow.solver = solver == "newton" ? reg::PoseSolver::Newton : reg::PoseSolver::Explicit;
+  std::string hypotheses = o.race.schedule == reg::HypothesisSchedule::race ? "race" : "full";
+  parse_argument (argc, argv, "-hypotheses", hypotheses);
+  if (hypotheses != "full" && hypotheses != "race")
+  {
+    print_error ("-hypotheses must be full or race, got '%s'.\n", hypotheses.c_str ());
+    return false;
+  }
+  o.race.schedule = hypotheses == "race" ? reg::HypothesisSchedule::race : reg::HypothesisSchedule::full;
   if (parse_argument (argc, argv, "-scale", fixed_scale) >= 0 && !(fixed_scale > 0.0 && std::isfinite (fixed_scale)))
   {
     const int at = find_argument (argc, argv, "-scale") + 1;

@@ -7,7 +7,10 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <ctime>
+#include <limits>
 #include <string>
 
 namespace autopose {
@@ -163,10 +166,57 @@ setSearches (const TemplateBundle& bundle, const std::vector<int>& sample_vertex
   return true;
 }
 
+/** The control volume at the race checkpoints (RaceCheckpoint: the end of stage 1, the initial
+  * alignment by the correspondence springs, and the end of the first cloud stage), captured from
+  * the flow's iterations without an allocation per iteration. With stop_after_stage_1 the solve
+  * ends at the first (CheckpointReached from the observer). */
+struct CheckpointCapture
+{
+  Eigen::MatrixX3d state[2];
+  int last_stage = 0;
+  bool done = false;
+  bool stop_after_stage_1 = false;
+
+  void
+  observe (int stage, const Eigen::MatrixX3d& x);
+
+  /** The cage at checkpoint c, or null when the flow did not reach it. */
+  const Eigen::MatrixX3d*
+  at (RaceCheckpoint c) const
+  {
+    const int i = c == RaceCheckpoint::initial_alignment ? 0 : 1;
+    const bool reached = i == 0 ? last_stage >= 2 || done : state[1].rows () > 0;
+    return reached && state[i].rows () > 0 ? &state[i] : nullptr;
+  }
+};
+
+/** Thrown by the observer to end a solve at the first checkpoint. */
+struct CheckpointReached
+{
+};
+
+void
+CheckpointCapture::observe (int stage, const Eigen::MatrixX3d& x)
+{
+  if (done)
+    return;
+  if (stage == 1 && last_stage <= 1)
+    state[0] = x;
+  else if (stage == 2)
+  {
+    if (last_stage == 1 && stop_after_stage_1)
+      throw CheckpointReached ();
+    state[1] = x;
+  }
+  else
+    done = true;  // the first cloud stage ended (a re-check's stage 1 or a plastic round begins)
+  last_stage = stage;
+}
+
 /** Watchdog: a flow that runs away (a wrong left/right variant on a partial scan twists limbs and
   * inverts many tets) ends with an error instead of feeding far-away points to the neighbour search. */
 void
-setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver)
+setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver, CheckpointCapture* capture)
 {
   const Eigen::MatrixX3d& scan = *context.scan;
   const Eigen::RowVector3d scan_centre = scan.colwise ().mean ();
@@ -174,10 +224,12 @@ setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver)
   const double reach = 4.0 * (scan.colwise ().maxCoeff () - scan.colwise ().minCoeff ()).norm () +
                        2.0 * (rest.colwise ().maxCoeff () - rest.colwise ().minCoeff ()).norm ();
   const PoseIterationObserver on_iteration = context.on_iteration;
-  solver.setObserver ([on_iteration, scan_centre, reach] (const GradientFlowIterationInfo& info, const Eigen::MatrixX3d& x) {
+  solver.setObserver ([on_iteration, scan_centre, reach, capture] (const GradientFlowIterationInfo& info, const Eigen::MatrixX3d& x) {
     if (!x.allFinite () || (x.rowwise () - scan_centre).rowwise ().norm ().maxCoeff () > reach)
       throw InputError ("the gradient flow diverged (stage " + std::to_string (info.stage) + ", iteration " +
                         std::to_string (info.iteration) + "): control vertices left the scan's neighbourhood");
+    if (capture)
+      capture->observe (info.stage, x);
     if (on_iteration)
       on_iteration (info, x);
   });
@@ -186,9 +238,10 @@ setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver)
 /** Solves with the watchdog observer and carries the posed cage to the template (MVC); a solver
   * error ends the outcome with its message instead. */
 void
-solveAndApply (const HypothesisPosingContext& context, GradientFlowSolver& solver, HypothesisOutcome& outcome)
+solveAndApply (const HypothesisPosingContext& context, GradientFlowSolver& solver, HypothesisOutcome& outcome,
+               CheckpointCapture* capture = nullptr)
 {
-  setObserver (context, solver);
+  setObserver (context, solver, capture);
   try
   {
     solver.solve (outcome.flow);
@@ -198,16 +251,68 @@ solveAndApply (const HypothesisPosingContext& context, GradientFlowSolver& solve
     outcome.error = e.what ();
     return;
   }
+  catch (const CheckpointReached&)
+  {
+    // Posed to the checkpoint: the flow's frame (set before stage 1) with the checkpoint's cage.
+    outcome.flow.positions = capture->state[0];
+    outcome.flow.converged = false;
+  }
   const TemplateBundle& bundle = *context.bundle;
   outcome.posed_template.faces = bundle.template_mesh.faces;
   bundle.weights.apply (outcome.flow.positions, outcome.posed_template.vertices);
   outcome.posed = true;
 }
 
-} // namespace
+/** The elastic energy of control volume positions x (input units) before any plastic round, in the
+  * flow's normalised frame, as GradientFlowSolver measures it: the rest state is the template under
+  * the flow's pre-alignment, centred and divided by L, in the template's axes. */
+double
+checkpointElasticEnergy (const TetrahedralMesh& volume, const GradientFlowParameters& parameters,
+                         const GradientFlowResult& flow, const Eigen::MatrixX3d& x)
+{
+  const Eigen::Matrix4d& T = flow.pre_alignment;
+  const Eigen::MatrixX3d rest = (volume.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
+  const Eigen::Matrix3d R = T.block<3, 3> (0, 0) / flow.scale;
+  const Eigen::RowVector3d centre = rest.colwise ().mean ();
+  const double inv_L = 1.0 / flow.body_size;
+  InvertibleFEMParameters material;
+  material.youngs_modulus = parameters.material.youngs_modulus;
+  material.poisson_ratio = parameters.material.poisson_ratio;
+  InvertibleFEM fem;
+  fem.setRestShape (((rest.rowwise () - centre) * inv_L) * R, volume.tetrahedra, material);
+  return fem.computeEnergy (((x.rowwise () - centre) * inv_L) * R);
+}
 
+/** The scorer's value of a posed reading at a checkpoint (NaN when the flow did not reach it). */
+double
+checkpointScore (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, const GradientFlowParameters& parameters,
+                 const HypothesisOutcome& outcome, const CheckpointCapture& capture, RaceCheckpoint checkpoint)
+{
+  const TemplateBundle& bundle = *context.bundle;
+  const Eigen::MatrixX3d* x = capture.at (checkpoint);
+  if (!outcome.posed || !x || x->rows () != bundle.volume.numVertices ())
+    return std::numeric_limits<double>::quiet_NaN ();
+  HypothesisOutcome early;
+  early.posed = true;
+  early.used = outcome.used;
+  early.flow.positions = *x;
+  early.flow.elastic_energy = checkpointElasticEnergy (bundle.volume, parameters, outcome.flow, *x);
+  early.posed_template.faces = bundle.template_mesh.faces;
+  bundle.weights.apply (*x, early.posed_template.vertices);
+  return context.scorer (hypothesis, early, *context.scan);
+}
+
+/** What poseReading measures on the way: the score at each checkpoint (NaN: not measured). */
+struct CheckpointScores
+{
+  std::array<double, 2> score{{std::numeric_limits<double>::quiet_NaN (), std::numeric_limits<double>::quiet_NaN ()}};
+};
+
+/** poseHypothesis, ended at the race's checkpoint with to_checkpoint; with scores, the reading's
+  * score at the race's checkpoint (and at both with HypothesisRace::measure_both). Ended after the
+  * first cloud stage, the solve runs without re-check and plastic rounds: exactly that prefix. */
 HypothesisOutcome
-poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis)
+poseReading (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, bool to_checkpoint, CheckpointScores* scores)
 {
   HypothesisOutcome outcome;
   const TemplateBundle& bundle = *context.bundle;
@@ -223,8 +328,15 @@ poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hy
     return outcome;
   }
   const GradientFlowParameters parameters = hypothesisFlowParameters (context.flow, hypothesis);
+  const RaceCheckpoint checkpoint = context.race.checkpoint;
+  GradientFlowParameters solved = parameters;
+  if (to_checkpoint && checkpoint == RaceCheckpoint::first_cloud_stage)
+  {
+    solved.plastic.rounds = 0;
+    solved.rejection.recheck_distance = 0.0;
+  }
   GradientFlowSolver solver;
-  solver.setParameters (parameters);
+  solver.setParameters (solved);
   solver.setControlVolume (bundle.volume);
   solver.setTarget (*context.scan);
   std::vector<int> sample_vertex;
@@ -236,8 +348,22 @@ poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hy
   }
   outcome.used = rows.used;
   solver.setCorrespondences (rows.a, rows.b, rows.labelled);
-  solveAndApply (context, solver, outcome);
+  CheckpointCapture capture;
+  capture.stop_after_stage_1 = to_checkpoint && checkpoint == RaceCheckpoint::initial_alignment;
+  solveAndApply (context, solver, outcome, scores || to_checkpoint ? &capture : nullptr);
+  if (scores)
+    for (const RaceCheckpoint c : {RaceCheckpoint::initial_alignment, RaceCheckpoint::first_cloud_stage})
+      if (c == checkpoint || (context.race.measure_both && !to_checkpoint))
+        scores->score[c == RaceCheckpoint::initial_alignment ? 0 : 1] = checkpointScore (context, hypothesis, parameters, outcome, capture, c);
   return outcome;
+}
+
+} // namespace
+
+HypothesisOutcome
+poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis)
+{
+  return poseReading (context, hypothesis, false, nullptr);
 }
 
 HypothesisOutcome
@@ -280,15 +406,21 @@ fillFit (const PoseHypothesis& hypothesis, const HypothesisOutcome& outcome, Cor
 }
 
 /** Poses one primary and its alternative readings; returns the index (into choice) of the kept one,
-  * or -1 when the primary was not posed. */
+  * or -1 when the primary was not posed. With several primaries every reading's early score is
+  * measured too. */
 int
 posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& primary, int index, bool several,
              HypothesisChoice& choice)
 {
   const int first = static_cast<int> (choice.hypotheses.size ());
-  choice.hypotheses.push_back (primary);
-  choice.outcomes.push_back (poseHypothesis (context, primary));
-  if (!choice.outcomes.back ().posed)
+  const auto pose = [&context, several, &choice] (const PoseHypothesis& h) {
+    CheckpointScores scores;
+    choice.hypotheses.push_back (h);
+    choice.outcomes.push_back (poseReading (context, h, false, several ? &scores : nullptr));
+    choice.checkpoint_scores.push_back (scores.score);
+    return choice.outcomes.back ().posed;
+  };
+  if (!pose (primary))
     return -1;
   const std::vector<PoseHypothesis> alternatives = partialLabellingAlternatives (
       primary, index, *context.source, context.bundle->template_mesh, context.flow, context.policy);
@@ -298,12 +430,10 @@ posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& prima
   int kept = first;
   for (const PoseHypothesis& alt : alternatives)
   {
-    choice.hypotheses.push_back (alt);
-    choice.outcomes.push_back (poseHypothesis (context, alt));
-    HypothesisOutcome& o = choice.outcomes.back ();
     const double current = choice.outcomes[static_cast<std::size_t> (kept)].score;
-    if (!o.posed)
+    if (!pose (alt))
       continue;
+    HypothesisOutcome& o = choice.outcomes.back ();
     score (alt, o);
     PCL_INFO ("[autopose::poseHypotheses] %s: fit score %g before, %g with this reading\n", hypothesisKindName (alt.kind),
               current, o.score);
@@ -313,6 +443,59 @@ posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& prima
   return kept;
 }
 
+/** The score at the race's checkpoint of one reading's checkpoint scores (NaN: not measured). */
+double
+raceScore (const HypothesisRace& race, const std::array<double, 2>& scores)
+{
+  return scores[race.checkpoint == RaceCheckpoint::initial_alignment ? 0 : 1];
+}
+
+/** The race's first round for a primary: solved to the checkpoint and scored there. True (and the
+  * reading recorded in choice) when it is not to be posed further: beyond the margin of the best
+  * early score, or not posed at all (the full solve has the same prefix and would fail alike). */
+bool
+racedOut (const HypothesisPosingContext& context, const PoseHypothesis& primary, double best_early, HypothesisChoice& choice)
+{
+  CheckpointScores scores;
+  HypothesisOutcome outcome = poseReading (context, primary, true, &scores);
+  const double early = raceScore (context.race, scores.score);
+  if (outcome.posed && !(early > context.race.margin * best_early))
+    return false;
+  if (outcome.posed)
+    PCL_INFO ("[autopose::poseHypotheses] early score %g > %g x the best %g: not posed further\n", early,
+              context.race.margin, best_early);
+  choice.hypotheses.push_back (primary);
+  choice.outcomes.push_back (std::move (outcome));
+  choice.checkpoint_scores.push_back (scores.score);
+  return true;
+}
+
+double
+cpuMsSince (std::clock_t start)
+{
+  return 1000.0 * static_cast<double> (std::clock () - start) / CLOCKS_PER_SEC;
+}
+
+/** A raced-out primary's score, estimated from the kept reading's: the kept score x its early ratio
+  * to the kept reading to the power final_exponent (HypothesisRace). */
+void
+estimateRacedOutScores (const HypothesisRace& race, HypothesisChoice& choice)
+{
+  if (choice.chosen_primary < 0)
+    return;
+  const CorrespondenceHypothesisFit& kept = choice.fits[static_cast<std::size_t> (choice.chosen_primary)];
+  if (!(kept.early_score > 0.0))
+    return;
+  std::size_t primary = 0;
+  for (std::size_t h = 0; h < choice.hypotheses.size (); ++h)
+    if (choice.hypotheses[h].parent < 0)
+    {
+      CorrespondenceHypothesisFit& fit = choice.fits[primary++];
+      if (fit.raced_out)
+        choice.outcomes[h].score = fit.score = kept.score * std::pow (fit.early_score / kept.early_score, race.final_exponent);
+    }
+}
+
 } // namespace
 
 HypothesisChoice
@@ -320,17 +503,31 @@ poseHypotheses (const HypothesisPosingContext& context, const std::vector<PoseHy
 {
   HypothesisChoice choice;
   const bool several = primaries.size () > 1;
+  const bool racing = several && context.race.schedule == HypothesisSchedule::race;
+  double best_early = std::numeric_limits<double>::infinity ();
   for (std::size_t h = 0; h < primaries.size (); ++h)
   {
     if (several)
       PCL_INFO ("[autopose::poseHypotheses] correspondence hypothesis %zu of %zu (left/right variant %d)\n", h + 1,
                 primaries.size (), primaries[h].swap_mask);
+    const std::clock_t start = std::clock ();
     const std::size_t first = choice.hypotheses.size ();
-    const int kept = posePrimary (context, primaries[h], static_cast<int> (h), several, choice);
+    const bool out = racing && std::isfinite (best_early) && racedOut (context, primaries[h], best_early, choice);
+    const int kept = out ? (choice.outcomes.back ().posed ? static_cast<int> (first) : -1)
+                         : posePrimary (context, primaries[h], static_cast<int> (h), several, choice);
     CorrespondenceHypothesisFit fit;
     fit.swap_mask = primaries[h].swap_mask;
     const std::size_t shown = kept >= 0 ? static_cast<std::size_t> (kept) : first;
     fillFit (choice.hypotheses[shown], choice.outcomes[shown], fit);
+    for (int c = 0; c < 2; ++c)
+      fit.checkpoint_scores[c] = std::isnan (choice.checkpoint_scores[shown][c]) ? 0.0 : choice.checkpoint_scores[shown][c];
+    fit.early_score = raceScore (context.race, fit.checkpoint_scores);
+    fit.raced_out = out && fit.posed;
+    if (!out)
+      for (std::size_t r = first; r < choice.hypotheses.size (); ++r)
+        if (choice.outcomes[r].posed && raceScore (context.race, choice.checkpoint_scores[r]) > 0.0)
+          best_early = std::min (best_early, raceScore (context.race, choice.checkpoint_scores[r]));
+    fit.cpu_ms = cpuMsSince (start);
     if (!fit.posed)
     {
       if (choice.error.empty ())
@@ -339,12 +536,14 @@ poseHypotheses (const HypothesisPosingContext& context, const std::vector<PoseHy
         PCL_WARN ("[autopose::poseHypotheses] hypothesis %zu not posed: %s\n", h + 1, fit.error.c_str ());
     }
     choice.fits.push_back (fit);
-    if (fit.posed && (choice.chosen < 0 || fit.score < choice.fits[static_cast<std::size_t> (choice.chosen_primary)].score))
+    if (fit.posed && !fit.raced_out &&
+        (choice.chosen < 0 || fit.score < choice.fits[static_cast<std::size_t> (choice.chosen_primary)].score))
     {
       choice.chosen_primary = static_cast<int> (h);
       choice.chosen = kept;
     }
   }
+  estimateRacedOutScores (context.race, choice);
   if (choice.chosen < 0 && choice.error.empty ())
     choice.error = "no correspondence set could be posed";
   if (choice.chosen >= 0)

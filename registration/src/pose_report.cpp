@@ -39,6 +39,9 @@ variantLines (const PoseResult& r, const std::function<std::string (double)>& le
     const CorrespondenceHypothesisFit& f = fits[h];
     if (!f.posed)
       line (out, "  variant %d (%s): not posed: %s", f.swap_mask, variantName (f.swap_mask), f.error.c_str ());
+    else if (f.raced_out)
+      line (out, "  variant %d (%s): dropped at the race checkpoint (early score %.4g), score estimated %.4g", f.swap_mask,
+            variantName (f.swap_mask), f.early_score, f.score);
     else
       line (out, "  variant %d (%s): elastic energy %.4g, scan -> mesh %s, score %.4g%s", f.swap_mask,
             variantName (f.swap_mask), f.elastic_energy, length (f.scan_to_mesh).c_str (), f.score,

@@ -308,6 +308,7 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
   context.policy = options.policy;
   context.scorer = options.scorer ? options.scorer : HypothesisScorer (elasticFitScore);
   context.on_iteration = options.on_iteration;
+  context.race = options.race;
   result.pre_alignment_scale = context.flow.pre_alignment.scale;
   result.choice = poseHypotheses (context, primaries);
   if (result.choice.chosen < 0)

@@ -173,6 +173,9 @@ autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
 # -- verification (pose_verification.h) --
 autopose_add_test(test_pose_verification SOURCES test_pose_verification.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_io TIMEOUT 300)
+# -- the race between the primary readings (HypothesisRace, hypothesis_posing.h) --
+autopose_add_test(test_hypothesis_race SOURCES test_hypothesis_race.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)
 # -- tracking: poseTemplate warm-started from the previous frame (PoseOptions::warm_start) --
 autopose_add_test(test_warm_start_sequence SOURCES test_warm_start_sequence.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)

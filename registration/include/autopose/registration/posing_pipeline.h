@@ -90,6 +90,7 @@ struct PoseOptions
   PreAlignmentScale scale = PreAlignmentScale::extremities; ///< the similarity's scale (flow.pre_alignment.estimate_scale false: rigid)
   double fixed_scale = 1.0;           ///< scan length per template length, for PreAlignmentScale::fixed
   HypothesisPolicy policy;            ///< alternative readings of partial labellings
+  HypothesisRace race;                ///< how the primaries compete (full, or a race; doc/posing.md "Racing the readings")
   HypothesisScorer scorer = verificationScore; ///< the choice between readings (doc/verification.md)
   SurfaceDetailParameters detail;     ///< the final normal offset onto the scan
   AcceptanceRules acceptance;         ///< when a pose is refused
