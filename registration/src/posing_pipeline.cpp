@@ -27,6 +27,10 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Estimation = ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
 using Clock = std::chrono::steady_clock;
 
+/** Another connected piece of the scan with at least this share of the largest piece's points is
+  * another body (findSeparateBodies' default: a hand cut off by a shadow is less). */
+constexpr double kSimilarBodyFraction = 0.3;
+
 double
 msSince (Clock::time_point start)
 {
@@ -212,7 +216,13 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
     result.warnings.push_back ("the scan shows the missing limb(s) " + joined (result.unplaced_limbs) +
                                " but no search could place them: their pose is a guess");
   }
-  result.scan_to_mesh = pointToMeshDistances (result.posed, result.scan);
+  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support"); its
+  // scan -> mesh distances are the median test's (verifyPose needs a finite mesh).
+  PoseVerificationParameters support;
+  support.normal_neighbours = 0;
+  const bool finite = result.posed.vertices.allFinite ();
+  const PoseVerification v = finite ? verifyPose (result.posed, result.scan, result.flow.elastic_energy, support) : PoseVerification ();
+  result.scan_to_mesh = finite ? v.scan_distance : pointToMeshDistances (result.posed, result.scan);
   Eigen::VectorXd sorted = result.scan_to_mesh;
   std::nth_element (sorted.data (), sorted.data () + sorted.size () / 2, sorted.data () + sorted.size ());
   result.median_scan_to_mesh = sorted[sorted.size () / 2];
@@ -230,10 +240,6 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   }
   if (template_mesh && !acceptBodyShape (options, *template_mesh, result))
     return;
-  // What the scan supports of the posed surface (doc/verification.md "Per-vertex support").
-  PoseVerificationParameters support;
-  support.normal_neighbours = 0;
-  const PoseVerification v = verifyPose (result.posed, result.scan, result.flow.elastic_energy, support);
   result.vertex_scan_distance = v.vertex_scan_distance;
   result.vertex_supported = v.vertex_supported;
   result.support_distance = v.support_distance;
@@ -241,17 +247,30 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   if (template_mesh)
     result.extremity_support = extremitySupport (*template_mesh, v.vertex_supported, result.template_extremities.position);
   // Only a margin against a posed competitor is gated: with a single reading the confidence is the
-  // labelling's, which its own acceptance gate has judged. A region of the scan that the kept reading
-  // leaves unexplained is gated with or without competitors.
+  // labelling's, which its own acceptance gate has judged. A kept reading that breaks the body's
+  // front/back structure, or leaves a region of the scan unexplained, is gated with or without
+  // competitors.
   std::string why;
   char text[200];
-  if (result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
+  const auto& tip_index = result.template_extremities.index;
+  const bool labelled = std::find (tip_index.begin (), tip_index.end (), -1) == tip_index.end ();
+  if (template_mesh && options.acceptance.check_front_back && labelled)
+  {
+    // On the kept reading's MVC image (the detail step moves the surface, not the limbs).
+    const bool chose = result.choice.chosen >= 0;
+    result.front_back = checkFrontBack (
+        *template_mesh, result.template_extremities.position,
+        chose ? result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)].posed_template.vertices : result.posed.vertices);
+    if (!result.front_back.reversed_part.empty ())
+      why = result.front_back.reason + ": the body, or part of it, is posed facing backwards";
+  }
+  if (why.empty () && result.competitor_swap_mask >= 0 && result.pose_confidence < options.acceptance.min_pose_confidence)
   {
     std::snprintf (text, sizeof (text), "(confidence %.2f < %.2f)", result.pose_confidence,
                    options.acceptance.min_pose_confidence);
     why = "the reading with " + swapName (result.competitor_swap_mask) + " explains the scan almost as well as the kept one " + text;
   }
-  else if (result.unexplained_region > options.acceptance.max_unexplained_region)
+  else if (why.empty () && result.unexplained_region > options.acceptance.max_unexplained_region)
   {
     std::snprintf (text, sizeof (text),
                    "%.1f %% of the scan lies in regions off the posed surface (more than a hand's %.1f %%)",
@@ -344,9 +363,24 @@ poseChosen (const TemplateBundle& bundle, const Eigen::MatrixX3d& source, const 
     PCL_WARN ("[autopose::poseTemplate] not converged within %d iterations per stage\n", options.flow.explicit_flow.max_iterations_per_stage);
 }
 
-/** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step. */
+/** Refuses a scan of several separate bodies (findSeparateBodies); true when refused. */
+bool
+refuseSeparateBodies (const Cloud& target, const PoseOptions& options, PoseResult& result)
+{
+  const SeparateBodies bodies = findSeparateBodies (target, kSimilarBodyFraction);
+  if (bodies.num_bodies <= 1)
+    return false;
+  refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
+  return true;
+}
+
+/** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step,
+  * the acceptance. The separate-bodies test runs only when the tracked pose leaves enough of the
+  * scan unexplained to hold another body: one posed body explains its own points, and another of
+  * kSimilarBodyFraction of its size would be at least a fraction f / (1 + f) of the scan, 23 %,
+  * unexplained; half of that leaves room for a pose drawn partly onto it. */
 void
-poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResult& result)
+poseTracked (const TemplateBundle& bundle, const PoseOptions& options, const Cloud& target, PoseResult& result)
 {
   const WarmStart& warm = options.warm_start;
   if (warm.control_volume.rows () != bundle.volume.numVertices () || warm.control_volume.cols () != 3)
@@ -380,6 +414,12 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, PoseResul
   result.stage_times.push_back ({"gradient flow + MVC", msSince (start)});
   start = Clock::now ();
   accept (options, result, &bundle.template_mesh);
+  if (result.status == PoseStatus::posed)
+  {
+    const double unexplained = (result.scan_to_mesh.array () > result.support_distance).cast<double> ().mean ();
+    if (unexplained > 0.5 * kSimilarBodyFraction / (1.0 + kSimilarBodyFraction))
+      refuseSeparateBodies (target, options, result);
+  }
   result.stage_times.push_back ({"acceptance", msSince (start)});
 }
 
@@ -395,12 +435,19 @@ PoseResult::warmStart () const
 }
 
 PoseOptions
-trackingOptions (const PoseOptions& base, const PoseResult& previous)
+trackingOptions (const PoseOptions& base, const WarmStart& warm)
 {
   PoseOptions options = base;
-  options.warm_start = previous.warmStart ();
+  options.warm_start = warm;
   options.flow.plastic.rounds = 0;
+  options.flow.explicit_flow.creep_from_iteration = 100;
   return options;
+}
+
+PoseOptions
+trackingOptions (const PoseOptions& base, const PoseResult& previous)
+{
+  return trackingOptions (base, previous.warmStart ());
 }
 
 const CorrespondenceHypothesisFit*
@@ -453,16 +500,13 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   result.scan = cloudToPoints (*target);
   if (!result.scan.allFinite ())
     throw InputError ("poseTemplate: the scan has NaN or infinite points (remove them first, e.g. pcl::removeNaNFromPointCloud)");
-  if (const SeparateBodies bodies = findSeparateBodies (*target); bodies.num_bodies > 1)
-  {
-    refuse (result, PoseRefusal::not_a_body, "Refused: " + named ("the scan", options.scan_name) + ": " + bodies.message + ".");
-    return result;
-  }
   if (!options.warm_start.empty ())
   {
-    poseTracked (bundle, options, result);
+    poseTracked (bundle, options, *target, result);
     return result;
   }
+  if (refuseSeparateBodies (*target, options, result))
+    return result;
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;
