@@ -131,7 +131,7 @@ TEST (HypothesisRace, ADroppedTurnedReadingStillGivesTheConfidenceItsCompetitor)
 
 // Kneeling with the arms raised: the labelling reads the body backwards, so the first reading posed
 // (the labels as found) is the wrong one. The turned reading leads at the checkpoint, stays in the
-// race, is posed to the end and kept: the pose and the confidence are the full schedule's.
+// race, is posed to the end and kept: the pose is the full schedule's.
 TEST (HypothesisRace, AReadingThatLeadsAtTheCheckpointIsPosedToTheEndAndKept)
 {
   const Posing p = posing ("kneeling_arms_raised", ShapeVariation::anotherPerson (), 5);
@@ -154,6 +154,19 @@ TEST (HypothesisRace, AReadingThatLeadsAtTheCheckpointIsPosedToTheEndAndKept)
       EXPECT_FALSE (f.raced_out);
   EXPECT_EQ (race.chosenSwapMask (), full.chosenSwapMask ());
   EXPECT_EQ (race.posed.vertices, full.posed.vertices);
-  EXPECT_DOUBLE_EQ (race.pose_confidence, full.pose_confidence);
+  // Readings posed to the end score as in the full schedule; a side swap dropped at the checkpoint
+  // gets an estimated score that stays below its real final one (a lower bound: the confidence is
+  // not overstated), and the pose stays trusted.
+  ASSERT_EQ (race.choice.fits.size (), full.choice.fits.size ());
+  for (std::size_t h = 0; h < race.choice.fits.size (); ++h)
+  {
+    const reg::CorrespondenceHypothesisFit& r = race.choice.fits[h];
+    if (r.raced_out)
+      EXPECT_LE (r.score, full.choice.fits[h].score) << "reading " << r.swap_mask;
+    else
+      EXPECT_DOUBLE_EQ (r.score, full.choice.fits[h].score) << "reading " << r.swap_mask;
+  }
+  EXPECT_LE (race.pose_confidence, full.pose_confidence + 1e-12);
   EXPECT_GE (race.pose_confidence, reg::kMinPoseConfidence);
+  EXPECT_FALSE (race.uncertain);
 }
