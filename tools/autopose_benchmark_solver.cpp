@@ -41,7 +41,7 @@ namespace {
 struct NewtonOverrides
 {
   double youngs = -1.0, cloud_pairs = -1.0, max_step = -1.0;
-  int initial = -1;
+  int first_stage = -1;
 } newton_overrides;
 
 /** A simulated scan of the default template (doc/simulation.md). */
@@ -121,8 +121,8 @@ pose (const std::shared_ptr<const autopose::TemplateBundle>& bundle, const Scan&
       gp.springs.correspondence_weight_in_cloud_stage = newton_overrides.cloud_pairs;
     if (newton_overrides.max_step > 0.0)
       gp.newton.max_step = newton_overrides.max_step;
-    if (newton_overrides.initial >= 0)
-      gp.newton.initial_alignment = newton_overrides.initial != 0;
+    if (newton_overrides.first_stage >= 0)
+      gp.newton.first_stage = newton_overrides.first_stage;
   }
   options.max_scan_points = std::max<std::size_t> (options.max_scan_points, scan.cloud->size ());  // posed as given
   const Clock::time_point t0 = Clock::now ();
@@ -217,8 +217,8 @@ printHelp (const char* name)
               "(Newton, explicit) and writes the comparison as Markdown. -quick: three cases, no size sweep; -rounds: plastic\n"
               "rounds (default: the library's); -only: the cases whose name contains the text (no size sweep then).\n"
               "Newton's parameters for experiments: -newton_youngs E, -newton_cloud_pairs w, -newton_max_step s,\n"
-              "-newton_initial 0|1 (GradientFlowParameters material.youngs_modulus, springs.correspondence_weight_in_cloud_stage,\n"
-              "newton.max_step, newton.initial_alignment);\n"
+              "-newton_first_stage n (GradientFlowParameters material.youngs_modulus, springs.correspondence_weight_in_cloud_stage,\n"
+              "newton.max_step, newton.first_stage: 0 = every stage by Newton, 3 = the plastic rounds);\n"
               "-solvers newton|explicit|both (default both: the table compares them).\n",
               name);
 }
@@ -233,7 +233,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return 0;
   }
-  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_initial", "-solvers"}, {"-quick", "-h", "--help"}};
+  const autopose::CommandLineOptions options{{"-out", "-sizes", "-rounds", "-only", "-newton_youngs", "-newton_cloud_pairs", "-newton_max_step", "-newton_first_stage", "-solvers"}, {"-quick", "-h", "--help"}};
   const std::string bad = autopose::checkCommandLine (argc, argv, options);
   if (!bad.empty ())
   {
@@ -252,7 +252,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-newton_youngs", newton_overrides.youngs);
   parse_argument (argc, argv, "-newton_cloud_pairs", newton_overrides.cloud_pairs);
   parse_argument (argc, argv, "-newton_max_step", newton_overrides.max_step);
-  parse_argument (argc, argv, "-newton_initial", newton_overrides.initial);
+  parse_argument (argc, argv, "-newton_first_stage", newton_overrides.first_stage);
   std::string solvers_text = "both";
   parse_argument (argc, argv, "-solvers", solvers_text);
   if (solvers_text != "both" && solvers_text != "newton" && solvers_text != "explicit")

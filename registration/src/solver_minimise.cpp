@@ -179,7 +179,11 @@ minimiseStage (SolverState& s, int stage, double tolerance_factor)
 {
   s.flow.x_prev = s.flow.x;
   int it = 0;
-  const bool newton_stage = s.newton_mode && (stage >= 2 || s.par.newton.initial_alignment);
+  // Newton runs the stages from newton.first_stage on; before, where the pose moves far and the
+  // stage picks the basin it ends in, the explicit flow (doc/posing.md "Solvers").
+  const int first = s.par.newton.first_stage;
+  const bool rough = tolerance_factor > 1.0;  // stops short of the minimum by the flow's own rule
+  const bool newton_stage = s.newton_mode && stage >= first && !(stage == 1 && rough && first > 0);
   const bool converged =
       newton_stage ? newtonStage (s, stage, tolerance_factor, it) : explicitStage (s, stage, tolerance_factor, it);
   s.result.iterations[std::min (stage, 2) - 1] += it;

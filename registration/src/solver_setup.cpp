@@ -22,6 +22,9 @@ validateSolverInputs (const GradientFlowParameters& par, const SolverInputs& d)
   if (ns <= 3 || ns > nv)
     throw InputError ("GradientFlowSolver: the control volume has " + std::to_string (ns) +
                       " surface vertices of " + std::to_string (nv) + " (need 4 or more)");
+  if (par.newton.first_stage < 0)
+    throw InputError ("GradientFlowSolver: newton.first_stage is " + std::to_string (par.newton.first_stage) +
+                      " (need 0 or more: the first stage Newton minimises)");
   if (d.target.rows () < 10)
     throw InputError ("GradientFlowSolver: the target has " + std::to_string (d.target.rows ()) +
                       " points (need at least 10)");
@@ -136,7 +139,7 @@ setUpMaterial (SolverState& s)
   m.power_f0.resize (nv, 3);
   m.power_kv.resize (nv, 3);
   s.newton_mode = par.solver == PoseSolver::Newton;
-  const bool explicit_initial = !s.newton_mode || !par.newton.initial_alignment;  // stage 1 by the explicit flow
+  const bool explicit_initial = !s.newton_mode || par.newton.first_stage != 0;  // some of stage 1 by the explicit flow
   s.flow.dt = explicit_initial ? stableStep (s, s.rest) : 0.0;
   s.flow.dt0 = s.flow.dt;
 }

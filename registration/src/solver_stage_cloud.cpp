@@ -27,7 +27,8 @@ plasticUpdate (SolverState& s)
     plastic.youngs_modulus = m.parameters.youngs_modulus / (1.0 + m.parameters.poisson_ratio) * (1.0 + plastic.poisson_ratio);
     m.fem.setMaterial (plastic);
   }
-  const double step = s.newton_mode ? 0.0 : stableStep (s, s.flow.x);
+  const bool explicit_later = !s.newton_mode || par.newton.first_stage > 3;  // a later round by the explicit flow
+  const double step = explicit_later ? stableStep (s, s.flow.x) : 0.0;
   if (std::isfinite (step) && step > 0.0)  // else keep the last stable step
     s.flow.dt = std::min (step, par.explicit_flow.max_step_growth * s.flow.dt0);
   ++s.result.plastic_rounds;

@@ -228,12 +228,13 @@ TEST (NewtonSolver, StepsDescendWithoutInvertingAndReachTheMinimum)
   EXPECT_EQ (fem.countInverted (x), 0);
 }
 
-TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
+namespace {
+
+/** The bar of makeBar (8) bent by 45 degrees by its axis pairs and a scan of the bent surface,
+  * posed by one solver (no re-check; rounds plastic rounds; Newton from first_stage). */
+GradientFlowResult
+solveBentBar (PoseSolver which, int rounds, int first_stage)
 {
-  // The bar bent by 45 degrees (PlasticRoundsBendABarWithoutInverting bends it by 90, where the
-  // cloud stage has several minima and the two paths may end in different ones): both solvers on the same inputs, one cloud stage (no plastic rounds, no re-check), so that the final energy is
-  // one function of the final positions. Newton must reach at most the explicit flow's energy
-  // (the flow stops at its tolerances short of the minimum), with no inverted tet.
   const int n = 8;
   const TetrahedralMesh bar = makeBar (n);
   const double R = n / (0.25 * M_PI);  // bent by 45 degrees
@@ -255,22 +256,37 @@ TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
     src.row (k) = bar.vertices.row (4 * k);
     dst.row (k) = bend (bar.vertices.row (4 * k), R);
   }
+  GradientFlowSolver solver;
+  GradientFlowParameters p;
+  p.pre_alignment.estimate_scale = false;
+  p.plastic.rounds = rounds;
+  p.rejection.recheck_distance = 0.0;
+  p.solver = which;
+  p.newton.first_stage = first_stage;
+  p.newton.step_tolerance = 1e-5;  // near its minimum: the flow's own stop is not tight either
+  solver.setParameters (p);
+  solver.setControlVolume (bar);
+  solver.setTarget (scan);
+  solver.setCorrespondences (src, dst);
+  GradientFlowResult result;
+  solver.solve (result);
+  return result;
+}
+
+} // namespace
+
+TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
+{
+  // The bar bent by 45 degrees (PlasticRoundsBendABarWithoutInverting bends it by 90, where the
+  // cloud stage has several minima and the two paths may end in different ones): both solvers on the same inputs, one cloud stage (no plastic rounds, no re-check), so that the final energy is
+  // one function of the final positions. Newton must reach at most the explicit flow's energy
+  // (the flow stops at its tolerances short of the minimum), with no inverted tet.
+  // Newton in every stage (first_stage 0): this checks Newton's own minimisation.
   GradientFlowResult results[2];
   const PoseSolver solvers[2] = {PoseSolver::Explicit, PoseSolver::Newton};
   for (int s = 0; s < 2; ++s)
   {
-    GradientFlowSolver solver;
-    GradientFlowParameters p;
-    p.pre_alignment.estimate_scale = false;
-    p.plastic.rounds = 0;
-    p.rejection.recheck_distance = 0.0;
-    p.solver = solvers[s];
-    p.newton.step_tolerance = 1e-5;  // near its minimum: the flow's own stop is not tight either
-    solver.setParameters (p);
-    solver.setControlVolume (bar);
-    solver.setTarget (scan);
-    solver.setCorrespondences (src, dst);
-    solver.solve (results[s]);
+    results[s] = solveBentBar (solvers[s], 0, 0);
     EXPECT_EQ (results[s].inverted_tetrahedra, 0) << "solver " << s;
     EXPECT_TRUE (results[s].converged) << "solver " << s;
   }
@@ -282,4 +298,23 @@ TEST (GradientFlowSolver, NewtonReachesTheExplicitFlowsEnergyOnABentBar)
   // Tens of steps per stage against the flow's hundreds or thousands.
   EXPECT_LT (newton.iterations[0] + newton.iterations[1], 200);
   EXPECT_LT (newton.iterations[0] + newton.iterations[1], expl.iterations[0] + expl.iterations[1]);
+}
+
+TEST (GradientFlowSolver, NewtonPlasticRoundsReachTheFlowsEnergyFromTheSameInput)
+{
+  // The default split (newton.first_stage 3): stages 1 and 2 by the explicit flow in both runs, so
+  // the plastic rounds start from the same pose; Newton converges to the minimum of each round,
+  // the flow stops at its tolerances short of it, so Newton's final energy is at most the flow's
+  // plus Newton's own relative tolerance (ToleranceParameters::energy, 1e-4).
+  const GradientFlowResult expl = solveBentBar (PoseSolver::Explicit, 2, 3);
+  const GradientFlowResult newton = solveBentBar (PoseSolver::Newton, 2, 3);
+  ASSERT_TRUE (expl.converged);
+  ASSERT_TRUE (newton.converged);
+  EXPECT_EQ (newton.plastic_rounds, 2);
+  EXPECT_EQ (newton.inverted_tetrahedra, 0);
+  EXPECT_EQ (newton.iterations[0], expl.iterations[0]);  // stage 1: the same flow
+  EXPECT_GT (expl.final_energy, 0.0);
+  EXPECT_LE (newton.final_energy, expl.final_energy * (1.0 + 1e-4))
+      << "explicit " << expl.final_energy << ", newton " << newton.final_energy;
+  EXPECT_LT (newton.iterations[1], expl.iterations[1]);  // the rounds: tens of steps against hundreds
 }

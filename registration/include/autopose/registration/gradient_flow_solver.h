@@ -128,9 +128,14 @@ struct NewtonStageParameters
     * nearest neighbours are re-queried every step and hold only near where they were found: a
     * third of falloff_width (doc/posing.md "Solvers"). */
   double max_step = 0.01;
-  /** Stage 1 by Newton too; false: by the explicit flow, whose rough first pass stops short of the
-    * pairs' equilibrium. */
-  bool initial_alignment = true;
+  /** Newton minimises the stages from this one on (GradientFlowIterationInfo::stage: 1 initial
+    * alignment, 2 first cloud stage and the re-check's flows, 3... the plastic rounds), the
+    * explicit flow those before. 3: the stages that move the pose far pick the basin they end in
+    * by their path, and from the same input Newton's first cloud stage ends in another local
+    * minimum (3-4 % higher energy on a held-out scan); from a plastic round's input both reach
+    * the same pose within ~1-2 mm RMS. 1: Newton everywhere except stage 1's rough passes
+    * (which stop short of the pairs' equilibrium by the flow's rule); 0: those too. */
+  int first_stage = 3;
   int max_iterations = 100;  ///< steps per stage; reaching it is reported as not converged
 };
 
