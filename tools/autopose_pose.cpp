@@ -67,7 +67,7 @@ printHelp (const char* name)
       "     -anchor_points k = each mesh->cloud spring pulls to the mean of the k nearest scan points; 8 helps on\n"
       "                        scans with 10 mm of noise or more, hurts on clean ones (default: %d)\n"
       "     -detail n        = rounds of the final normal offset onto the scan, 0 = the cage's MVC image alone (default: %d)\n"
-      "     -solver s        = explicit (the paper's gradient flow, default) or newton (doc/posing.md \"Solvers\")\n"
+      "     -solver s        = newton (default: Newton in the plastic rounds) or explicit (the paper's gradient flow throughout; doc/posing.md \"Solvers\")\n"
       "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
       "     -up x|y|z|auto   = the template's up axis; auto = head minus feet from its extremities (default: y)\n"
       "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"

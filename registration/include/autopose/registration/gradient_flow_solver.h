@@ -223,9 +223,11 @@ struct LimbSearchParameters
   */
 struct GradientFlowParameters
 {
-  /** The minimiser: the paper's explicit flow (thousands of iterations) or Newton (tens of steps
-    * per stage). */
-  PoseSolver solver = PoseSolver::Explicit;
+  /** The minimiser: Newton in the plastic rounds (newton.first_stage), the explicit flow before;
+    * or the paper's explicit flow throughout (the reference). Newton: the same accuracy on every
+    * case of autopose_benchmark_solver (within 0.1 mm vertex mean, 0.01 mm scan->mesh), 7 % less
+    * CPU at the median (doc/benchmark_solver.md). */
+  PoseSolver solver = PoseSolver::Newton;
   PreAlignmentParameters pre_alignment;
   SpringParameters springs;
   MaterialParameters material;
