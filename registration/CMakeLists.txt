@@ -35,6 +35,7 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/surface_detail.cpp
   src/extremity_roll.cpp
   src/missing_limb.cpp
+  src/limb_joints.cpp
   src/scan_denoise.cpp
   src/non_rigid_gradient_flow_registration.cpp)
 

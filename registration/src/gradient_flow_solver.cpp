@@ -71,6 +71,12 @@ GradientFlowSolver::setSurfaceSampleNormals (const Eigen::MatrixX3d& normals)
 }
 
 void
+GradientFlowSolver::setTetStiffness (const Eigen::VectorXd& scale)
+{
+  impl_->tet_stiffness = scale;
+}
+
+void
 GradientFlowSolver::setRollRegions (const std::vector<RollRegion>& regions)
 {
   impl_->roll_regions = regions;

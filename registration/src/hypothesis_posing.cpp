@@ -109,6 +109,14 @@ setSurfaceSamples (const TemplateBundle& bundle, GradientFlowSolver& solver, std
   solver.setSurfaceSampleNormals (sample_normals);
 }
 
+/** Stiff bones, soft joints: the control volume's per-tet stiffness from the template's limbs. */
+void
+setLimbStiffness (const TemplateBundle& bundle, const LimbJointParameters& parameters, GradientFlowSolver& solver)
+{
+  if (parameters.bone_stiffness != 1.0)
+    solver.setTetStiffness (templateLimbStiffnessScale (bundle.template_mesh, bundle.volume, parameters));
+}
+
 /** The searches between the flow's stages: missing limbs (three or four labelled) and rolls of the
   * labelled regions. Drops the missing limbs' pairs for a dropped reading; false when it has none. */
 bool
@@ -229,6 +237,7 @@ poseHypothesis (const HypothesisPosingContext& context, const PoseHypothesis& hy
   solver.setTarget (*context.scan);
   std::vector<int> sample_vertex;
   setSurfaceSamples (bundle, solver, sample_vertex);
+  setLimbStiffness (bundle, parameters.material.limb_joints, solver);
   if (!setSearches (bundle, sample_vertex, hypothesis, parameters, solver, rows))
   {
     outcome.error = "no correspondence on the missing limbs to drop";
@@ -252,6 +261,7 @@ poseFromInitialState (const HypothesisPosingContext& context, const Eigen::Matri
   solver.setTarget (*context.scan);
   std::vector<int> sample_vertex;
   setSurfaceSamples (bundle, solver, sample_vertex);
+  setLimbStiffness (bundle, context.flow.material.limb_joints, solver);
   solver.setInitialState (positions, pre_alignment);
   solveAndApply (context, solver, outcome);
   return outcome;

@@ -104,8 +104,6 @@ InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4
   dm_inverse_.resize (nt);
   volumes_.resize (nt);
   masses_.setZero (nv);
-  stiffness_over_mass_.setZero (nv);
-  Eigen::VectorXd gershgorin = Eigen::VectorXd::Zero (nv);
 
   // Relative volume threshold: a sliver whose volume is 1e-12 of its edge cube has no usable Dm^-1.
   for (Eigen::Index i = 0; i < nt; ++i)
@@ -129,24 +127,9 @@ InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4
     }
     dm_inverse_[i] = dm.inverse ();
     volumes_[i] = det / 6.0;
-    // Shape-function gradients: rows of Dm^-1 for nodes 1..3, minus their sum for node 0.
-    Eigen::Matrix<double, 4, 3> g;
-    g.bottomRows<3> () = dm_inverse_[i];
-    g.row (0) = -dm_inverse_[i].colwise ().sum ();
-    double gsum = 0.0;
     for (int a = 0; a < 4; ++a)
-      gsum += g.row (a).norm ();
-    for (int a = 0; a < 4; ++a)
-    {
       masses_[tets_ (i, a)] += volumes_[i] / 4.0;
-      // |K_ab| <= V (2 mu + lambda) |g_a| |g_b|; sqrt(3) turns block norms into row sums.
-      gershgorin[tets_ (i, a)] +=
-          std::sqrt (3.0) * volumes_[i] * (2.0 * mu_ + lambda_) * g.row (a).norm () * gsum;
-    }
   }
-  for (Eigen::Index v = 0; v < nv; ++v)
-    stiffness_over_mass_[v] = masses_[v] > 0.0 ? gershgorin[v] / masses_[v] : 0.0;
-
   // Vertex -> (tet, local node) incidence, so that forces are gathered per vertex in a fixed
   // order: the result does not depend on the number of threads.
   incidence_start_.assign (nv + 1, 0);
@@ -164,6 +147,48 @@ InvertibleFEM::setRestShape (const Eigen::MatrixX3d& rest, const Eigen::MatrixX4
   tet_energy_.resize (nt);
   dm_inverse_original_ = dm_inverse_;
   volumes_original_ = volumes_;
+  stiffness_scale_.setOnes (nt);
+  weighted_volumes_ = volumes_;
+  updateStiffnessBound ();
+}
+
+void
+InvertibleFEM::updateStiffnessBound ()
+{
+  const Eigen::Index nv = masses_.size ();
+  Eigen::VectorXd gershgorin = Eigen::VectorXd::Zero (nv);
+  for (Eigen::Index i = 0; i < tets_.rows (); ++i)
+  {
+    // Shape-function gradients: rows of Dm^-1 for nodes 1..3, minus their sum for node 0.
+    Eigen::Matrix<double, 4, 3> g;
+    g.bottomRows<3> () = dm_inverse_original_[i];
+    g.row (0) = -g.bottomRows<3> ().colwise ().sum ();
+    double gsum = 0.0;
+    for (int a = 0; a < 4; ++a)
+      gsum += g.row (a).norm ();
+    const double v = volumes_original_[i] * stiffness_scale_[i];
+    // |K_ab| <= V s (2 mu + lambda) |g_a| |g_b|; sqrt(3) turns block norms into row sums.
+    for (int a = 0; a < 4; ++a)
+      gershgorin[tets_ (i, a)] += std::sqrt (3.0) * v * (2.0 * mu_ + lambda_) * g.row (a).norm () * gsum;
+  }
+  stiffness_over_mass_.setZero (nv);
+  for (Eigen::Index v = 0; v < nv; ++v)
+    stiffness_over_mass_[v] = masses_[v] > 0.0 ? gershgorin[v] / masses_[v] : 0.0;
+}
+
+void
+InvertibleFEM::setStiffnessScale (const Eigen::VectorXd& scale)
+{
+  const Eigen::Index nt = tets_.rows ();
+  if (scale.size () == 0)
+    stiffness_scale_.setOnes (nt);
+  else if (scale.size () != nt || !scale.allFinite () || !(scale.minCoeff () > 0.0))
+    throw InputError ("InvertibleFEM::setStiffnessScale: " + std::to_string (scale.size ()) + " values for " + std::to_string (nt) +
+                      " tetrahedra (need one finite value > 0 per tetrahedron, or none for a homogeneous material)");
+  else
+    stiffness_scale_ = scale;
+  weighted_volumes_ = volumes_.cwiseProduct (stiffness_scale_);
+  updateStiffnessBound ();
 }
 
 void
@@ -197,6 +222,7 @@ InvertibleFEM::updateRestShape (const Eigen::MatrixX3d& x, double min_stretch, d
     dm_inverse_[i] = dm_inverse_original_[i] * V * sp.cwiseInverse ().asDiagonal () * V.transpose ();
     volumes_[i] = volumes_original_[i] * sp.prod ();
   }
+  weighted_volumes_ = volumes_.cwiseProduct (stiffness_scale_);
 }
 
 double
@@ -238,8 +264,8 @@ InvertibleFEM::computeForces (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& force
     const Eigen::Vector4i t = tets_.row (i).transpose ();
     const Eigen::Matrix3d F = edgeMatrix (x, t) * dm_inverse_[i];
     Eigen::Matrix3d P;
-    tet_energy_[i] = volumes_[i] * stress (F, &P);
-    const Eigen::Matrix3d H = -volumes_[i] * P * dm_inverse_[i].transpose ();
+    tet_energy_[i] = weighted_volumes_[i] * stress (F, &P);
+    const Eigen::Matrix3d H = -weighted_volumes_[i] * P * dm_inverse_[i].transpose ();
     tet_forces_.row (4 * i + 1) = H.col (0).transpose ();
     tet_forces_.row (4 * i + 2) = H.col (1).transpose ();
     tet_forces_.row (4 * i + 3) = H.col (2).transpose ();
@@ -267,7 +293,7 @@ InvertibleFEM::computeEnergy (const Eigen::MatrixX3d& x) const
   for (Eigen::Index i = 0; i < nt; ++i)
   {
     const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * dm_inverse_[i];
-    energy += volumes_[i] * stress (F, nullptr);
+    energy += weighted_volumes_[i] * stress (F, nullptr);
   }
   return energy;
 }
@@ -344,7 +370,7 @@ InvertibleFEM::computeProjectedHessians (
       g.segment<3> (6) = G.col (1);
       g.segment<3> (9) = G.col (2);
       g.segment<3> (0) = -(G.col (0) + G.col (1) + G.col (2));
-      H.noalias () += (volumes_[i] * k) * g * g.transpose ();
+      H.noalias () += (weighted_volumes_[i] * k) * g * g.transpose ();
     }
   }
 }

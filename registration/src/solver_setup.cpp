@@ -115,6 +115,7 @@ setUpMaterial (SolverState& s)
   m.parameters.youngs_modulus = par.material.youngs_modulus;
   m.parameters.poisson_ratio = par.material.poisson_ratio;
   m.fem.setRestShape (s.rest, s.in.volume.tetrahedra, m.parameters);
+  m.fem.setStiffnessScale (s.in.tet_stiffness);
   if (m.fem.getMasses ().minCoeff () <= 0.0)
     throw InputError ("GradientFlowSolver: a control volume vertex belongs to no tetrahedron");
   // Mass scaling: the masses of the gradient flow are a metric, not physics (its minimisers do

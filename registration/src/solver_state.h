@@ -29,6 +29,7 @@ struct SolverInputs
   std::vector<bool> corr_kept;           // never dropped by the residual rejection (empty: none)
   Eigen::MatrixXf sample_weights;
   Eigen::MatrixX3d sample_normals;       // template normals at the samples, rest pose (empty: none)
+  Eigen::VectorXd tet_stiffness;         // per-tet stiffness factor (empty: homogeneous)
   std::vector<RollRegion> roll_regions;  // labelled extremities for the roll search (empty: none)
   std::vector<LimbRegion> limbs;         // the missing extremities' limbs (empty: no missing-limb search)
   bool has_volume = false;

@@ -170,6 +170,9 @@ endif()
 # -- posing: poseTemplate (the pipeline: result, scorer, acceptance rules; poses five times) --
 autopose_add_test(test_posing_pipeline SOURCES test_posing_pipeline.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 240)
+# -- posing: stiff bones, soft joints (limb_joints.h; one arms-up pose) --
+autopose_add_test(test_limb_joints SOURCES test_limb_joints.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 600)
 # -- verification (pose_verification.h) --
 autopose_add_test(test_pose_verification SOURCES test_pose_verification.cpp
   DEPS autopose_registration autopose_simulation autopose_surface autopose_common pcl_io TIMEOUT 300)

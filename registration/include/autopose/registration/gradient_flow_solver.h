@@ -2,6 +2,7 @@
 
 #include <autopose/registration/extremity_roll.h>
 #include <autopose/registration/invertible_fem.h>
+#include <autopose/registration/limb_joints.h>
 #include <autopose/registration/missing_limb.h>
 #include <autopose/surface/tetrahedral_mesh.h>
 
@@ -78,6 +79,9 @@ struct MaterialParameters
   double youngs_modulus = 5e-4;
   /** Poisson ratio (large: volume kept while joints bend). */
   double poisson_ratio = 0.45;
+  /** Stiff bones, soft joints (limb_joints.h; the pipeline turns it into the per-tet factor of
+    * GradientFlowSolver::setTetStiffness). bone_stiffness 1: homogeneous, the paper's material. */
+  LimbJointParameters limb_joints;
 };
 
 /** \brief Plastic continuation: after the cloud stage converges, the FEM rest state is set to the
@@ -328,6 +332,12 @@ public:
     * mesh->cloud springs (SpringParameters::cloud_normal_angle); without them it is off. */
   void
   setSurfaceSampleNormals (const Eigen::MatrixX3d& normals);
+
+  /** \brief A per-tet stiffness factor of the elastic energy (InvertibleFEM::setStiffnessScale;
+    * e.g. limbStiffnessScale: stiff bones, soft joints), for both solvers. Optional: empty = a
+    * homogeneous material. \throws InputError in solve when its size is not the volume's tet count. */
+  void
+  setTetStiffness (const Eigen::VectorXd& scale);
 
   /** \brief Regions of the roll search (RollSearchParameters), e.g. from
     * geodesicRollRegions around the labelled extremities; sample indices refer to

@@ -85,6 +85,18 @@ public:
   void
   updateRestShape (const Eigen::MatrixX3d& x, double min_stretch, double max_stretch);
 
+  /** \brief A per-tet stiffness factor s_t: tet t's energy is s_t V_t psi (F), its force and Hessian
+    * follow (both minimisers see it), and so does the explicit step's bound. Kept by setMaterial and
+    * updateRestShape; setRestShape resets it to 1.
+    * \param[in] scale one finite value > 0 per tet, or empty for a homogeneous material
+    * \throws InputError on a wrong size or a value <= 0 */
+  void
+  setStiffnessScale (const Eigen::VectorXd& scale);
+
+  /** \brief The per-tet stiffness factor (all 1 unless setStiffnessScale gave one). */
+  const Eigen::VectorXd&
+  getStiffnessScale () const { return stiffness_scale_; }
+
   /** \brief Changes the material, keeping the rest state (e.g. between plastic rounds). */
   void
   setMaterial (const InvertibleFEMParameters& parameters);
@@ -141,6 +153,10 @@ private:
   double
   stress (const Eigen::Matrix3d& F, Eigen::Matrix3d* P) const;
 
+  /** Gershgorin bound of M^-1 K per vertex at the original rest state, with the stiffness factor. */
+  void
+  updateStiffnessBound ();
+
   Eigen::MatrixX4i tets_;
   Matrix3dVector dm_inverse_;
   Eigen::VectorXd volumes_;
@@ -149,6 +165,9 @@ private:
   Eigen::VectorXd volumes_original_;
   Eigen::VectorXd masses_;
   Eigen::VectorXd stiffness_over_mass_;
+  /** Per-tet stiffness factor, and the rest volumes times it (what the energy integrates). */
+  Eigen::VectorXd stiffness_scale_;
+  Eigen::VectorXd weighted_volumes_;
   InvertibleFEMParameters parameters_;
   double mu_ = 0.0;
   double lambda_ = 0.0;

@@ -1,0 +1,417 @@
+// autopose_benchmark_limb_error: where a posed limb's error sits. Reads what
+// `autopose_benchmark_motion ... -dump dir` wrote (each posed case's truth and the MVC image of
+// every reading) and measures, per limb of each kept reading, the error of the limb's cross-section
+// centroids at its joints and mid-bones, split into the part along the limb (a slide) and across
+// it, the twist of each bone about its axis, and how far the reading's bend lies from the truth's
+// along the limb (a misplaced bend). Prints the tables and writes them to -o.
+#include <autopose/common/tool_main.h>
+#include <autopose/common/command_line.h>
+#include <autopose/common/mesh_io.h>
+#include <autopose/common/exceptions.h>
+#include <autopose/registration/limb_joints.h>
+#include <autopose/simulation/poseable_template.h>
+#include <autopose/simulation/skeleton.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace {
+
+/** One limb: its root, middle and distal joints and the end site (the skeleton's JointIds). */
+struct Limb
+{
+  const char* name;
+  int root, middle, distal, tip;
+};
+
+const Limb kLimbs[] = {{"left arm", autopose::left_shoulder, autopose::left_elbow, autopose::left_wrist, autopose::left_hand_tip},
+                       {"right arm", autopose::right_shoulder, autopose::right_elbow, autopose::right_wrist, autopose::right_hand_tip},
+                       {"left leg", autopose::left_hip, autopose::left_knee, autopose::left_ankle, autopose::left_toe},
+                       {"right leg", autopose::right_hip, autopose::right_knee, autopose::right_ankle, autopose::right_toe}};
+
+/** Stations along a limb from its root to its distal joint: kStationsPerBone per bone + the distal joint. */
+constexpr int kStationsPerBone = 20;
+constexpr int kStations = 2 * kStationsPerBone + 1;
+/** Half thickness of a cross-section slab (m): about a third of the template's edge length on a limb. */
+constexpr double kSlab = 0.012;
+
+/** The rest-mesh vertices of each station of a limb (a cross-section ring) and its arc length from the root. */
+struct LimbStations
+{
+  int tip_vertex = -1;
+  std::array<std::vector<int>, kStations> ring;
+  std::array<double, kStations> arc{};
+};
+
+LimbStations
+stationsOf (const Limb& limb, const autopose::PoseableTemplate& poseable, const std::vector<int>& dom)
+{
+  const autopose::Skeleton& s = poseable.skeleton ();
+  const Eigen::MatrixX3d& v = poseable.restMesh ().vertices;
+  LimbStations out;
+  const autopose::TemplateExtremities& x = poseable.extremities ();
+  out.tip_vertex = limb.tip == autopose::left_hand_tip ? x.left_hand : limb.tip == autopose::right_hand_tip ? x.right_hand
+                 : limb.tip == autopose::left_toe ? x.left_foot : x.right_foot;
+  const double upper = (s[limb.middle] - s[limb.root]).norm (), lower = (s[limb.distal] - s[limb.middle]).norm ();
+  for (int k = 0; k < kStations; ++k) {
+    const bool first = k < kStationsPerBone;
+    const int a = first ? limb.root : limb.middle, b = first ? limb.middle : limb.distal;
+    const double f = first ? double (k) / kStationsPerBone : double (k - kStationsPerBone) / kStationsPerBone;
+    const Eigen::Vector3d axis = (s[b] - s[a]).normalized (), p = s[a] + f * (s[b] - s[a]);
+    const double radius = 0.6 * (first ? upper : lower);
+    out.arc[static_cast<std::size_t> (k)] = first ? f * upper : upper + f * lower;
+    for (Eigen::Index i = 0; i < v.rows (); ++i) {
+      const int d = dom[static_cast<std::size_t> (i)];
+      if (d != limb.root && d != limb.middle && d != limb.distal)
+        continue;
+      const Eigen::Vector3d r = v.row (i).transpose () - p;
+      const double along = r.dot (axis);
+      if (std::abs (along) < kSlab && (r - along * axis).norm () < radius)
+        out.ring[static_cast<std::size_t> (k)].push_back (static_cast<int> (i));
+    }
+  }
+  return out;
+}
+
+Eigen::Vector3d
+centroid (const Eigen::MatrixX3d& x, const std::vector<int>& ring)
+{
+  Eigen::Vector3d c = Eigen::Vector3d::Zero ();
+  for (int i : ring)
+    c += x.row (i).transpose ();
+  return ring.empty () ? c : Eigen::Vector3d (c / double (ring.size ()));
+}
+
+/** Twist (degrees) of a ring about the limb axis: the reading's ring turned so that its axis lies on
+  * the truth's, then the 2-D Procrustes angle of its offsets from the centroid in the plane across the axis. */
+double
+twistDegrees (const Eigen::MatrixX3d& truth, const Eigen::MatrixX3d& reading, const std::vector<int>& ring,
+              const Eigen::Vector3d& axis_truth, const Eigen::Vector3d& axis_reading)
+{
+  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors (axis_reading, axis_truth);
+  const Eigen::Vector3d ct = centroid (truth, ring), cr = centroid (reading, ring);
+  double dot = 0.0, cross = 0.0;
+  for (int i : ring) {
+    Eigen::Vector3d a = truth.row (i).transpose () - ct, b = q * (reading.row (i).transpose () - cr);
+    a -= a.dot (axis_truth) * axis_truth;
+    b -= b.dot (axis_truth) * axis_truth;
+    dot += a.dot (b);
+    cross += axis_truth.dot (a.cross (b));
+  }
+  return std::atan2 (cross, dot) * 180.0 / M_PI;
+}
+
+/** The arc length (m) where a centroid chain bends: the station k whose two-segment polyline
+  * c[1] -> c[k] -> c[last] lies nearest the chain (least squares); the bend's angle in *degrees. */
+double
+bendLocation (const std::array<Eigen::Vector3d, kStations>& c, const LimbStations& st, double* degrees)
+{
+  double best = INFINITY;
+  int best_k = -1;
+  for (int k = 3; k + 3 < kStations; ++k) {
+    double cost = 0.0;
+    for (int j = 1; j < kStations; ++j) {
+      const Eigen::Vector3d& a = j <= k ? c[1] : c[k];
+      const Eigen::Vector3d& b = j <= k ? c[k] : c[kStations - 1];
+      cost += std::pow (autopose::segmentDistance (c[j], a, b), 2);
+    }
+    if (cost < best) {
+      best = cost;
+      best_k = k;
+    }
+  }
+  const Eigen::Vector3d in = c[best_k] - c[1], out = c[kStations - 1] - c[best_k];
+  *degrees = std::atan2 (in.cross (out).norm (), in.dot (out)) * 180.0 / M_PI;
+  return st.arc[static_cast<std::size_t> (best_k)];
+}
+
+/** One limb of one reading. */
+struct LimbError
+{
+  std::string case_name, limb, why;
+  double root = 0, mid_upper = 0, middle = 0, mid_lower = 0, distal = 0;  ///< centroid error (mm)
+  double tip = 0;  ///< error of the limb's extremity vertex (hand or toe tip, mm)
+  double middle_along = 0, middle_across = 0, distal_along = 0, distal_across = 0;  ///< mm
+  double twist_upper = 0, twist_lower = 0;  ///< degrees
+  double root_along = 0, middle_signed = 0, distal_signed = 0;  ///< signed along-limb error (mm, + towards the tip)
+  double length_ratio = 1;  ///< reading's root-middle-distal centroid chain length over the truth's
+  double bend_truth_deg = 0, bend_offset_mm = NAN;  ///< the truth's total bend; reading's bend minus the truth's, along the limb
+};
+
+LimbError
+measureLimb (const Limb& limb, const LimbStations& st, const Eigen::MatrixX3d& truth, const Eigen::MatrixX3d& reading)
+{
+  std::array<Eigen::Vector3d, kStations> ct, cr;
+  for (int k = 0; k < kStations; ++k) {
+    ct[k] = centroid (truth, st.ring[static_cast<std::size_t> (k)]);
+    cr[k] = centroid (reading, st.ring[static_cast<std::size_t> (k)]);
+  }
+  // The limb's axis at station k: the direction of its bone (root to middle joint, middle to distal),
+  // the two bones' mean direction at the middle joint.
+  auto tangent = [] (const std::array<Eigen::Vector3d, kStations>& c, int k) {
+    const Eigen::Vector3d upper = (c[kStationsPerBone] - c[1]).normalized (), lower = (c[kStations - 1] - c[kStationsPerBone]).normalized ();
+    return k < kStationsPerBone ? upper : k > kStationsPerBone ? lower : Eigen::Vector3d ((upper + lower).normalized ());
+  };
+  auto err = [&] (int k) { return 1000.0 * (cr[k] - ct[k]).norm (); };
+  LimbError e;
+  e.limb = limb.name;
+  const int mid_upper = kStationsPerBone / 2, middle = kStationsPerBone, mid_lower = kStationsPerBone + kStationsPerBone / 2,
+            distal = kStations - 1;
+  e.root = err (1);
+  e.mid_upper = err (mid_upper);
+  e.middle = err (middle);
+  e.mid_lower = err (mid_lower);
+  e.distal = err (distal);
+  e.tip = 1000.0 * (reading.row (st.tip_vertex) - truth.row (st.tip_vertex)).norm ();
+  for (const auto& [k, along, across] : {std::make_tuple (middle, &e.middle_along, &e.middle_across),
+                                         std::make_tuple (distal, &e.distal_along, &e.distal_across)}) {
+    const Eigen::Vector3d d = cr[k] - ct[k], t = tangent (ct, k);
+    *along = 1000.0 * std::abs (d.dot (t));
+    *across = 1000.0 * (d - d.dot (t) * t).norm ();
+  }
+  auto signedAlong = [&] (int k) { return 1000.0 * (cr[k] - ct[k]).dot (tangent (ct, k)); };
+  e.root_along = signedAlong (1);
+  e.middle_signed = signedAlong (middle);
+  e.distal_signed = signedAlong (distal);
+  e.length_ratio = ((cr[middle] - cr[1]).norm () + (cr[distal] - cr[middle]).norm ()) / ((ct[middle] - ct[1]).norm () + (ct[distal] - ct[middle]).norm ());
+  e.twist_upper = twistDegrees (truth, reading, st.ring[mid_upper], tangent (ct, mid_upper), tangent (cr, mid_upper));
+  e.twist_lower = twistDegrees (truth, reading, st.ring[mid_lower], tangent (ct, mid_lower), tangent (cr, mid_lower));
+  double reading_deg = 0.0;
+  const double bt = bendLocation (ct, st, &e.bend_truth_deg), br = bendLocation (cr, st, &reading_deg);
+  e.bend_offset_mm = 1000.0 * (br - bt);
+  return e;
+}
+
+struct Reading
+{
+  std::string name, why;
+  int index = 0;
+};
+
+std::vector<Reading>
+keptReadings (const std::string& path)
+{
+  std::ifstream in (path);
+  if (!in)
+    throw autopose::InputError ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
+  std::vector<Reading> rows;
+  std::string line;
+  while (std::getline (in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss (line);
+    std::string cell;
+    while (std::getline (ss, cell, ','))
+      f.push_back (cell);
+    if (f.size () >= 17 && f[4] == "1")
+      rows.push_back ({f[0], f[14], std::stoi (f[1])});
+  }
+  return rows;
+}
+
+std::string
+fileName (std::string name)
+{
+  for (char& ch : name)
+    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
+      ch = '_';
+  return name;
+}
+
+std::string
+setOf (const std::string& name)
+{
+  return name.rfind ("Boxing_Toes", 0) == 0 ? "held out (Boxing_Toes)" : "development (CMU 01_01 + 01_03, presets)";
+}
+
+std::string
+fmt (double v, int precision = 0)
+{
+  if (!std::isfinite (v))
+    return "-";
+  char b[32];
+  std::snprintf (b, sizeof (b), "%.*f", precision, v);
+  return b;
+}
+
+double
+median (std::vector<double> v)
+{
+  v.erase (std::remove_if (v.begin (), v.end (), [] (double x) { return !std::isfinite (x); }), v.end ());
+  if (v.empty ())
+    return NAN;
+  std::sort (v.begin (), v.end ());
+  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
+}
+
+/** Medians per set and limb kind (arms, legs), and over the limbs whose middle joint is > 40 mm off. */
+std::string
+summaryTable (const std::vector<LimbError>& all)
+{
+  std::ostringstream md;
+  md << "| set | limbs | n | root | mid upper | middle joint | mid lower | distal joint | signed along: root / middle / distal "
+        "| across: middle / distal | abs length change | abs twist upper / lower (deg) | abs bend offset (mm) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  constexpr int kColumns = 14;
+  for (const std::string set : {"development (CMU 01_01 + 01_03, presets)", "held out (Boxing_Toes)"})
+    for (int group = 0; group < 3; ++group) {
+      std::vector<double> c[kColumns];
+      for (const LimbError& e : all) {
+        const bool arm = e.limb.find ("arm") != std::string::npos;
+        if (setOf (e.case_name) != set || (group == 0 && !arm) || (group == 1 && arm) || (group == 2 && e.middle <= 40.0))
+          continue;
+        const double v[kColumns] = {e.root, e.mid_upper, e.middle, e.mid_lower, e.distal, e.root_along, e.middle_signed, e.distal_signed,
+                                    e.middle_across, e.distal_across, 100.0 * std::abs (e.length_ratio - 1.0), std::abs (e.twist_upper),
+                                    std::abs (e.twist_lower), e.bend_truth_deg > 20.0 ? std::abs (e.bend_offset_mm) : NAN};
+        for (int i = 0; i < kColumns; ++i)
+          c[i].push_back (v[i]);
+      }
+      if (c[0].empty ())
+        continue;
+      md << "| " << set << " | " << (group == 0 ? "arms" : group == 1 ? "legs" : "middle joint > 40 mm off") << " | " << c[0].size ()
+         << " | " << fmt (median (c[0])) << " | " << fmt (median (c[1])) << " | " << fmt (median (c[2])) << " | " << fmt (median (c[3]))
+         << " | " << fmt (median (c[4])) << " | " << fmt (median (c[5])) << " / " << fmt (median (c[6])) << " / " << fmt (median (c[7]))
+         << " | " << fmt (median (c[8])) << " / " << fmt (median (c[9])) << " | " << fmt (median (c[10]), 1) << " % | " << fmt (median (c[11]))
+         << " / " << fmt (median (c[12])) << " | " << fmt (median (c[13])) << " |\n";
+    }
+  return md.str ();
+}
+
+/** The geodesic fractions (LimbJointParameters) of the default template's rig joints: per limb
+  * found by findTemplateLimbs, the median geodesic distance from its tip of the rest vertices within
+  * kSlab of the plane across the bone at each joint, over the limb's length D. */
+std::string
+jointFractions (const autopose::PoseableTemplate& poseable, const std::vector<int>& dom)
+{
+  const autopose::TriangleMesh& mesh = poseable.restMesh ();
+  const autopose::registration::TemplateLimbs limbs = autopose::registration::findTemplateLimbs (mesh);
+  if (!limbs.valid ())
+    throw autopose::InputError ("findTemplateLimbs found no five extremities on the default template.");
+  const autopose::Skeleton& s = poseable.skeleton ();
+  std::ostringstream md;
+  md << "| limb (found) | rig limb | D (mm) | distal joint | middle joint | root joint |\n|---|---|---|---|---|---|\n";
+  for (int l = 0; l < 4; ++l) {
+    // The rig limb whose tip end site is nearest the found tip.
+    const Limb* rig = &kLimbs[0];
+    for (const Limb& limb : kLimbs)
+      if ((mesh.vertices.row (limbs.tips[l]).transpose () - s[limb.tip]).norm () <
+          (mesh.vertices.row (limbs.tips[l]).transpose () - s[rig->tip]).norm ())
+        rig = &limb;
+    md << "| " << (l < 2 ? "arm " : "leg ") << l % 2 << " | " << rig->name << " | " << fmt (1000.0 * limbs.length[l]);
+    const int joints[3] = {rig->distal, rig->middle, rig->root};
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d axis = (s[autopose::jointBoneChild (joints[j])] - s[joints[j]]).normalized ();
+      std::vector<double> g;
+      for (Eigen::Index i = 0; i < mesh.numVertices (); ++i) {
+        const int d = dom[static_cast<std::size_t> (i)];
+        if ((d == rig->root || d == rig->middle || d == rig->distal || d == autopose::jointParent (joints[j])) &&
+            std::abs ((mesh.vertices.row (i).transpose () - s[joints[j]]).dot (axis)) < kSlab &&
+            (mesh.vertices.row (i).transpose () - s[joints[j]]).norm () < 0.15)
+          g.push_back (limbs.geodesic[l][static_cast<std::size_t> (i)] / limbs.length[l]);
+      }
+      md << " | " << fmt (median (g), 3);
+    }
+    md << " |\n";
+  }
+  return md.str ();
+}
+
+} // namespace
+
+static int
+runTool (int argc, char** argv)
+{
+  if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help") || argc < 2) {
+    print_info ("Syntax is: %s -dump dir [-o file.md] | -fractions\n  Per limb of every kept reading autopose_benchmark_motion -dump wrote: the error of\n"
+                "  the limb's cross-section centroids (mm) at the root joint, mid upper bone, middle joint (elbow/knee),\n"
+                "  mid lower bone and distal joint (wrist/ankle), along and across the limb, the twist of each bone\n"
+                "  and the offset of the reading's bend from the truth's along the limb (limbs bent > 20 deg).\n"
+                "  -fractions: the geodesic fractions of the default template's rig joints (LimbJointParameters).\n", argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{{"-dump", "-o"}, {"-fractions"}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
+  std::string dir, out_path;
+  parse_argument (argc, argv, "-dump", dir);
+  parse_argument (argc, argv, "-o", out_path);
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  const std::vector<int> dom = poseable.dominantJoint ();
+  if (find_switch (argc, argv, "-fractions")) {
+    print_info ("%s", jointFractions (poseable, dom).c_str ());
+    return 0;
+  }
+  const std::vector<Reading> rows = keptReadings (dir + "/readings.csv");
+  std::vector<LimbStations> stations;
+  for (const Limb& limb : kLimbs)
+    stations.push_back (stationsOf (limb, poseable, dom));
+  std::vector<LimbError> all;
+  std::ostringstream cases;
+  cases << "| case | judged | limb | root | mid upper | middle | mid lower | distal | tip | signed along root / middle / distal | across middle "
+           "| length change | twist upper / lower | truth bend (deg) | bend offset (mm) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Reading& row : rows) {
+    const std::string base = dir + "/" + fileName (row.name);
+    autopose::TriangleMesh truth, posed;
+    try {
+      truth = autopose::loadMesh (base + "_truth.ply");
+      posed = autopose::loadMesh (base + "_reading" + std::to_string (row.index) + ".ply");
+    }
+    catch (const std::exception& e) {
+      print_warn ("Not measured: %s (%s)\n", row.name.c_str (), e.what ());
+      continue;
+    }
+    if (truth.numVertices () != poseable.restMesh ().numVertices () || posed.numVertices () != truth.numVertices ())
+      throw autopose::InputError ("'" + base + "': the truth and reading must have the default template's vertices.");
+    for (std::size_t l = 0; l < stations.size (); ++l) {
+      LimbError e = measureLimb (kLimbs[l], stations[l], truth.vertices, posed.vertices);
+      e.case_name = row.name;
+      e.why = row.why;
+      all.push_back (e);
+      cases << "| " << row.name << " | " << row.why << " | " << e.limb << " | " << fmt (e.root) << " | " << fmt (e.mid_upper) << " | "
+            << fmt (e.middle) << " | " << fmt (e.mid_lower) << " | " << fmt (e.distal) << " | " << fmt (e.tip) << " | " << fmt (e.root_along) << " / "
+            << fmt (e.middle_signed) << " / " << fmt (e.distal_signed) << " | " << fmt (e.middle_across) << " | "
+            << fmt (100.0 * (e.length_ratio - 1.0), 1) << " % | " << fmt (e.twist_upper) << " / " << fmt (e.twist_lower) << " | " << fmt (e.bend_truth_deg)
+            << " | " << fmt (e.bend_offset_mm) << " |\n";
+    }
+  }
+  std::ostringstream md;
+  md << "# Benchmark: where a posed limb's error sits\n\nWritten by `autopose_benchmark_limb_error -dump DIR -o FILE` from the dump of "
+        "`autopose_benchmark_motion ... -dump DIR` (the kept reading of every posed case). Per limb: the error (mm) of the centroid of "
+        "the limb's cross-section ring (the rest template's vertices within "
+     << fmt (1000.0 * kSlab) << " mm of the plane across the bone) between the reading and the truth, at the root joint (shoulder, hip; "
+        "one tenth down the bone), mid upper bone, the middle joint (elbow, knee), mid lower bone and the distal joint (wrist, ankle); "
+        "along / across: that error's part along the truth limb's axis and across it; twist: the bone's turn about its axis at mid "
+        "bone; bend offset: the reading's bend location (the station whose two-segment polyline fits the centroid chain best) minus the "
+        "truth's, along the limb, for limbs whose truth bends more than 20 deg. Medians.\n\n"
+     << summaryTable (all) << "\n## Every limb\n\n" << cases.str ();
+  print_info ("%s", md.str ().c_str ());
+  if (!out_path.empty ()) {
+    std::ofstream out (out_path);
+    out << md.str ();
+    if (!out)
+      throw autopose::FileError ("Cannot write '" + out_path + "'.");
+  }
+  return 0;
+}
+
+int
+main (int argc, char** argv)
+{
+  return autopose::runToolMain (argc, argv, runTool);
+}
