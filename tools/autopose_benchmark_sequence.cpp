@@ -19,6 +19,7 @@
 
 #include "autopose_pose_sequence_tracking.h"
 #include "batch/frame_list.h"
+#include "tool_run.h"
 
 #include <algorithm>
 #include <chrono>
@@ -252,146 +253,179 @@ tableRow (const std::string& label, const Summary& m, bool tracked, bool truth)
   return r.str ();
 }
 
-} // namespace
-
-static int
-runTool (int argc, char** argv)
+/** The command line, its defaults those of the help. */
+struct Arguments
 {
   int frames = 30, start = 60, stride = 4, reinit_every = 30;
   std::string out_path = "doc/benchmark_sequence.md", clips_dir = "/usr/share/assimp/models/BVH", data_dir = AUTOPOSE_DATA_DIR;
   std::string conditions = "three,front", sequences = "01_01,01_03,ama";
+  std::vector<std::string> condition_list;  ///< -conditions split at the commas
+};
+
+/** Prints the help with the defaults of a, so that the options and their defaults are read in one place. */
+void
+printHelp (const char* name, const Arguments& a)
+{
+  print_info ("Syntax is: %s <options>\n"
+              "  Tracking (autopose_pose_sequence's) against posing every frame independently, in one run, on\n"
+              "  simulated 30 fps windows of 01_01.bvh and 01_03.bvh (01_03 held out: nothing was decided on it) and on\n"
+              "  ama_bouncing_partial (7 frames, no ground truth). Writes the tables to -o.\n"
+              "     -frames n        = frames per clip and condition (default: %d; the issue's full run: 300)\n"
+              "     -start f         = first frame of the 120 fps clips (default: %d; frame 0 is the T-pose)\n"
+              "     -stride s        = clip frames per sequence frame (default: %d: 30 fps)\n"
+              "     -conditions list = three (cameras, sigma 5 mm) and/or front (one camera, sigma 5 mm) (default: %s)\n"
+              "     -reinit_every n  = as autopose_pose_sequence (default: %d)\n"
+              "     -sequences list  = of 01_01, 01_03, ama (default: %s)\n"
+              "     -clips dir       = folder of 01_01.bvh and 01_03.bvh (default: %s)\n"
+              "     -data dir        = the shared data folder; ama_bouncing_partial skipped without it (default: %s)\n"
+              "     -o file.md       = the report (default: %s)\n",
+              name, a.frames, a.start, a.stride, a.conditions.c_str (), a.reinit_every, a.sequences.c_str (), a.clips_dir.c_str (),
+              a.data_dir.c_str (), a.out_path.c_str ());
+}
+
+/** Reads and checks the command line into a, before any work starts. \return kGoOn, or the exit code (help, or a message printed) */
+int
+parseArguments (int argc, char** argv, Arguments& a)
+{
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
   {
-    print_info ("Syntax is: %s <options>\n"
-                "  Tracking (autopose_pose_sequence's) against posing every frame independently, in one run, on\n"
-                "  simulated 30 fps windows of 01_01.bvh and 01_03.bvh (01_03 held out: nothing was decided on it) and on\n"
-                "  ama_bouncing_partial (7 frames, no ground truth). Writes the tables to -o.\n"
-                "     -frames n        = frames per clip and condition (default: %d; the issue's full run: 300)\n"
-                "     -start f         = first frame of the 120 fps clips (default: %d; frame 0 is the T-pose)\n"
-                "     -stride s        = clip frames per sequence frame (default: %d: 30 fps)\n"
-                "     -conditions list = three (cameras, sigma 5 mm) and/or front (one camera, sigma 5 mm) (default: %s)\n"
-                "     -reinit_every n  = as autopose_pose_sequence (default: %d)\n"
-                "     -sequences list  = of 01_01, 01_03, ama (default: %s)\n"
-                "     -clips dir       = folder of 01_01.bvh and 01_03.bvh (default: %s)\n"
-                "     -data dir        = the shared data folder; ama_bouncing_partial skipped without it (default: %s)\n"
-                "     -o file.md       = the report (default: %s)\n",
-                argv[0], frames, start, stride, conditions.c_str (), reinit_every, sequences.c_str (), clips_dir.c_str (), data_dir.c_str (), out_path.c_str ());
+    printHelp (argv[0], a);
     return 0;
   }
   const autopose::CommandLineOptions command_line{{"-frames", "-start", "-stride", "-conditions", "-reinit_every", "-sequences", "-clips", "-data", "-o"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ())
     return print_error ("%s\n", bad.c_str ()), 1;
-  autopose::parseOption (argc, argv, "-frames", frames, 3, 100000);
-  autopose::parseOption (argc, argv, "-start", start, 0, 100000);
-  autopose::parseOption (argc, argv, "-stride", stride, 1, 1000);
-  autopose::parseOption (argc, argv, "-reinit_every", reinit_every, 0, 100000);
-  parse_argument (argc, argv, "-conditions", conditions);
-  parse_argument (argc, argv, "-sequences", sequences);
-  const auto wanted = [&sequences] (const std::string& name) { return ("," + sequences + ",").find ("," + name + ",") != std::string::npos; };
-  parse_argument (argc, argv, "-clips", clips_dir);
-  parse_argument (argc, argv, "-data", data_dir);
-  parse_argument (argc, argv, "-o", out_path);
-  std::vector<std::string> condition_list;
-  for (std::stringstream in (conditions); std::getline (in, conditions, ',');)
+  autopose::parseOption (argc, argv, "-frames", a.frames, 3, 100000);
+  autopose::parseOption (argc, argv, "-start", a.start, 0, 100000);
+  autopose::parseOption (argc, argv, "-stride", a.stride, 1, 1000);
+  autopose::parseOption (argc, argv, "-reinit_every", a.reinit_every, 0, 100000);
+  parse_argument (argc, argv, "-conditions", a.conditions);
+  parse_argument (argc, argv, "-sequences", a.sequences);
+  parse_argument (argc, argv, "-clips", a.clips_dir);
+  parse_argument (argc, argv, "-data", a.data_dir);
+  parse_argument (argc, argv, "-o", a.out_path);
+  std::string condition;
+  for (std::stringstream in (a.conditions); std::getline (in, condition, ',');)
   {
-    if (conditions != "three" && conditions != "front")
-      return print_error ("-conditions: '%s' is not three or front.\n", conditions.c_str ()), 1;
-    condition_list.push_back (conditions);
+    if (condition != "three" && condition != "front")
+      return print_error ("-conditions: '%s' is not three or front.\n", condition.c_str ()), 1;
+    a.condition_list.push_back (condition);
   }
-  if (const std::string why = autopose::checkOutputPath (out_path); !why.empty ())
+  if (const std::string why = autopose::checkOutputPath (a.out_path); !why.empty ())
     return print_error ("-o: %s\n", why.c_str ()), 1;
-  const auto started = std::chrono::steady_clock::now ();
-  const reg::PoseOptions options;  // autopose_pose's defaults
-  // The report is rewritten after every sequence, so that a run stopped early still leaves its tables.
-  std::vector<Sequence> seqs;
-  const auto writeReport = [&] (bool complete) {
-    const double minutes = std::chrono::duration<double> (std::chrono::steady_clock::now () - started).count () / 60.0;
-    double load[3] = {0, 0, 0};
-    getloadavg (load, 3);
+  return tools::kGoOn;
+}
 
-    std::ostringstream md;
-    md << "# Sequence benchmark: tracking against independent posing\n\n"
-       << "Written by `autopose_benchmark_sequence` (tools/autopose_benchmark_sequence.cpp). Each sequence is posed twice in\n"
-       << "one run: **independent** (`poseTemplate` on every frame, autopose_pose's defaults) and **tracked**\n"
-       << "(autopose_pose_sequence's `poseFrame`: the first frame by the pipeline, then each frame from the previous one's\n"
-       << "cage, the pipeline again where tracking is judged lost or every " << reinit_every << " frames; doc/sequence.md).\n"
-       << "Simulated: the default template retargeted to the CMU clips of `assimp-testmodels`, frames " << start << ", "
-       << start + stride << ", ... (every " << stride << "th of 120 fps: 30 fps), " << frames
-       << " frames per clip and condition, 20,000 points per scan, a camera rig fixed for the sequence. **01_03.bvh and\n"
-       << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
-       << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
-       << "truth (scan->mesh only).\n\n"
-       << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 8 engineers. The full run:\n"
-       << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << frames << " -start " << start
-       << " -sequences " << sequences << " -conditions " << [&] { std::string c; for (const auto& x : condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
-       << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end"
-       << (complete ? "" : " (**stopped early: the sequences below only**)") << ".\n\n"
-       << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
-       << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
-       << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
-       << "frames of the mean (mm); frames refused, posed but flagged uncertain, wrong (mean vertex error > 30 mm,\n"
-       << "uncertain or not) and wrong without the uncertain flag (confidently wrong); jitter: mean vertex acceleration\n"
-       << "|x(t+1) - 2x(t) + x(t-1)| over three posed frames in a row (mm per frame^2), the truth's, and the mean of\n"
-       << "|acceleration - truth's| (the jitter the posing adds).\n\n"
-       << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / uncertain / wrong / wrong not flagged | acceleration | truth's | |a - a_truth| |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
-      if (group.empty ())
-        return;
-      md << tableRow (label, summarize (group, false), false, truth) << tableRow (label, summarize (group, true), true, truth);
-    };
-    std::vector<const Sequence*> decided, held;
-    for (const Sequence& s : seqs)
-    {
-      rows (s.name + ", " + s.condition, {&s}, !s.frames.empty () && s.frames.front ().truth.rows () > 0);
-      if (s.name == "01_01.bvh")
-        decided.push_back (&s);
-      else if (s.name == "01_03.bvh")
-        held.push_back (&s);
-    }
-    rows ("**01_01 (decisions made here)**", decided, true);
-    rows ("**01_03 (held out)**", held, true);
-    md << "\nTargets (issue 24): tracked <= 0.3 s per frame; vertex error tracked <= independent; refused or wrong tracked\n"
-       << "<= 1/4 of independent; jitter lower. What is met is said in doc/sequence.md.\n";
-    autopose::saveTextFile (out_path, md.str ());
-    if (complete)
-      print_info ("%s", md.str ().c_str ());
-    print_info ("Wrote %s (%.1f min)%s\n", out_path.c_str (), minutes, complete ? "" : ", partial");
+/** Whether -sequences names this sequence (01_01, 01_03 or ama), so that a run can be limited to some. */
+bool
+wanted (const Arguments& a, const std::string& name)
+{
+  return ("," + a.sequences + ",").find ("," + name + ",") != std::string::npos;
+}
+
+/** Writes the report of the sequences run so far to -o (and prints it once complete), so that a run
+  * stopped early still leaves its tables. */
+void
+writeReport (const Arguments& a, const std::vector<Sequence>& seqs, std::chrono::steady_clock::time_point started, bool complete)
+{
+  const double minutes = std::chrono::duration<double> (std::chrono::steady_clock::now () - started).count () / 60.0;
+  double load[3] = {0, 0, 0};
+  getloadavg (load, 3);
+
+  std::ostringstream md;
+  md << "# Sequence benchmark: tracking against independent posing\n\n"
+     << "Written by `autopose_benchmark_sequence` (tools/autopose_benchmark_sequence.cpp). Each sequence is posed twice in\n"
+     << "one run: **independent** (`poseTemplate` on every frame, autopose_pose's defaults) and **tracked**\n"
+     << "(autopose_pose_sequence's `poseFrame`: the first frame by the pipeline, then each frame from the previous one's\n"
+     << "cage, the pipeline again where tracking is judged lost or every " << a.reinit_every << " frames; doc/sequence.md).\n"
+     << "Simulated: the default template retargeted to the CMU clips of `assimp-testmodels`, frames " << a.start << ", "
+     << a.start + a.stride << ", ... (every " << a.stride << "th of 120 fps: 30 fps), " << a.frames
+     << " frames per clip and condition, 20,000 points per scan, a camera rig fixed for the sequence. **01_03.bvh and\n"
+     << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
+     << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
+     << "truth (scan->mesh only).\n\n"
+     << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 8 engineers. The full run:\n"
+     << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << a.frames << " -start " << a.start
+     << " -sequences " << a.sequences << " -conditions " << [&] { std::string c; for (const auto& x : a.condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
+     << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end"
+     << (complete ? "" : " (**stopped early: the sequences below only**)") << ".\n\n"
+     << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
+     << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
+     << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
+     << "frames of the mean (mm); frames refused, posed but flagged uncertain, wrong (mean vertex error > 30 mm,\n"
+     << "uncertain or not) and wrong without the uncertain flag (confidently wrong); jitter: mean vertex acceleration\n"
+     << "|x(t+1) - 2x(t) + x(t-1)| over three posed frames in a row (mm per frame^2), the truth's, and the mean of\n"
+     << "|acceleration - truth's| (the jitter the posing adds).\n\n"
+     << "| sequence | posing | frames | s / tracked frame | s / frame (CPU) | s / frame (wall) | vertex error median / p95 | scan->mesh | refused / uncertain / wrong / wrong not flagged | acceleration | truth's | |a - a_truth| |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
+    if (group.empty ())
+      return;
+    md << tableRow (label, summarize (group, false), false, truth) << tableRow (label, summarize (group, true), true, truth);
   };
+  std::vector<const Sequence*> decided, held;
+  for (const Sequence& s : seqs)
   {
-    const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
-    const autopose::TemplateBundle bundle =
-        autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ()));
-    const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
-    std::vector<std::unique_ptr<autopose::MotionClip>> clips;
-    std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
-    for (const std::string& clip_name : {std::string ("01_01.bvh"), std::string ("01_03.bvh")})
-    {
-      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + clip_name)));
-      motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
-    }
-    for (const std::string& c : condition_list)  // every clip in the first condition first
-      for (std::size_t k = 0; k < clips.size (); ++k)
-      {
-        const std::string clip_name = k == 0 ? "01_01.bvh" : "01_03.bvh";
-        if (!wanted (clip_name.substr (0, 5)))
-          continue;
-        const int count = std::min (frames, (clips[k]->numFrames () - start + stride - 1) / stride);
-        Sequence s;
-        s.name = clip_name;
-        s.condition = c == "three" ? "three cameras, sigma 5 mm" : "one camera, sigma 5 mm";
-        s.held_out = k == 1;
-        s.frames = simulateClip (poseable, *motions[k], start, stride, count, c, 5.0);
-        runSequence (bundle, options, reinit_every, s);
-        seqs.push_back (std::move (s));
-        writeReport (false);
-      }
+    rows (s.name + ", " + s.condition, {&s}, !s.frames.empty () && s.frames.front ().truth.rows () > 0);
+    if (s.name == "01_01.bvh")
+      decided.push_back (&s);
+    else if (s.name == "01_03.bvh")
+      held.push_back (&s);
   }
-  const std::string ama = data_dir + "/ama_bouncing_partial";
-  const bool have_ama = autopose::checkInputFile (data_dir + "/ama_bouncing/source.obj", "").empty ();
-  if (have_ama && wanted ("ama"))
+  rows ("**01_01 (decisions made here)**", decided, true);
+  rows ("**01_03 (held out)**", held, true);
+  md << "\nTargets (issue 24): tracked <= 0.3 s per frame; vertex error tracked <= independent; refused or wrong tracked\n"
+     << "<= 1/4 of independent; jitter lower. What is met is said in doc/sequence.md.\n";
+  autopose::saveTextFile (a.out_path, md.str ());
+  if (complete)
+    print_info ("%s", md.str ().c_str ());
+  print_info ("Wrote %s (%.1f min)%s\n", a.out_path.c_str (), minutes, complete ? "" : ", partial");
+}
+
+/** Simulates and poses the wanted CMU clips under every condition (every clip in the first condition
+  * first), rewriting the partial report after each sequence. */
+void
+runSimulatedClips (const Arguments& a, const reg::PoseOptions& options, std::chrono::steady_clock::time_point started, std::vector<Sequence>& seqs)
+{
+  const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+  const autopose::TemplateBundle bundle =
+      autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ()));
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  std::vector<std::unique_ptr<autopose::MotionClip>> clips;
+  std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
+  for (const std::string& clip_name : {std::string ("01_01.bvh"), std::string ("01_03.bvh")})
   {
-    autopose::TriangleMesh mesh = autopose::loadMesh (data_dir + "/ama_bouncing/source.obj");
+    clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (a.clips_dir + "/" + clip_name)));
+    motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
+  }
+  for (const std::string& c : a.condition_list)  // every clip in the first condition first
+    for (std::size_t k = 0; k < clips.size (); ++k)
+    {
+      const std::string clip_name = k == 0 ? "01_01.bvh" : "01_03.bvh";
+      if (!wanted (a, clip_name.substr (0, 5)))
+        continue;
+      const int count = std::min (a.frames, (clips[k]->numFrames () - a.start + a.stride - 1) / a.stride);
+      Sequence s;
+      s.name = clip_name;
+      s.condition = c == "three" ? "three cameras, sigma 5 mm" : "one camera, sigma 5 mm";
+      s.held_out = k == 1;
+      s.frames = simulateClip (poseable, *motions[k], a.start, a.stride, count, c, 5.0);
+      runSequence (bundle, options, a.reinit_every, s);
+      seqs.push_back (std::move (s));
+      writeReport (a, seqs, started, false);
+    }
+}
+
+/** Poses ama_bouncing_partial's real frames with its own template when -sequences wants it and the
+  * data folder has it (a warning otherwise), the held-out case without ground truth. */
+void
+runAmaBouncing (const Arguments& a, const reg::PoseOptions& options, std::vector<Sequence>& seqs)
+{
+  const std::string ama = a.data_dir + "/ama_bouncing_partial";
+  const bool have_ama = autopose::checkInputFile (a.data_dir + "/ama_bouncing/source.obj", "").empty ();
+  if (have_ama && wanted (a, "ama"))
+  {
+    autopose::TriangleMesh mesh = autopose::loadMesh (a.data_dir + "/ama_bouncing/source.obj");
     autopose::requireTemplateMesh (mesh, "ama_bouncing/source.obj");
     const autopose::TemplateBundle bundle =
         autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, autopose::TemplateBundleOptions ()));
@@ -401,14 +435,30 @@ runTool (int argc, char** argv)
     s.held_out = true;
     for (const std::string& file : tools::expandFrameArguments ({ama + "/color_mesh_%04d.ply"}))
       s.frames.push_back ({file.substr (file.rfind ('/') + 1), autopose::loadCloud (file), Eigen::MatrixX3d ()});
-    runSequence (bundle, options, reinit_every, s);
+    runSequence (bundle, options, a.reinit_every, s);
     seqs.push_back (std::move (s));
   }
-  else if (wanted ("ama"))
+  else if (wanted (a, "ama"))
     print_warn ("%s not found: ama_bouncing_partial skipped\n", ama.c_str ());
-  writeReport (true);
+}
+
+/** The tool: the arguments, the simulated clips, ama_bouncing_partial, then the complete report. */
+int
+runTool (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != tools::kGoOn)
+    return stop;
+  const auto started = std::chrono::steady_clock::now ();
+  const reg::PoseOptions options;  // autopose_pose's defaults
+  std::vector<Sequence> seqs;
+  runSimulatedClips (a, options, started, seqs);
+  runAmaBouncing (a, options, seqs);
+  writeReport (a, seqs, started, true);
   return 0;
 }
+
+} // namespace
 
 int
 main (int argc, char** argv)
