@@ -21,6 +21,8 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "tool_run.h"
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -577,11 +579,36 @@ report (const std::string& clips_dir, const std::string& run_line, std::size_t s
   return md.str ();
 }
 
-}  // namespace
+using Clock = std::chrono::steady_clock;
 
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** The command line, read and checked before the long work starts. */
+struct Arguments
+{
+  std::string clips_dir = "/usr/share/assimp/models/BVH", conditions_arg = "complete,sigma8,three,front", pose_conditions_arg;
+  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_motion.md";
+  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1, pose_preset_shapes = 3;
+  std::string dump_dir;
+  std::vector<const Condition*> conditions, pose_conditions;
+};
+
+/** Whether -o can be written, checked without leaving a file behind, so that a bad path fails before the long work. */
+bool
+outputWritable (const std::string& out_path)
+{
+  const bool existed = std::ifstream (out_path).good ();
+  std::ofstream probe (out_path, std::ios::app);
+  if (!probe)
+    return false;
+  probe.close ();
+  if (!existed)
+    std::remove (out_path.c_str ());
+  return true;
+}
+
+/** Reads and checks the command line into a (and sets hypothesis_schedule from -hypotheses).
+  * \return tools::kGoOn, or the exit code (help, or a message printed) */
+int
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help")) {
     printHelp (argv[0]);
@@ -593,22 +620,19 @@ runTool (int argc, char** argv)
     print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  std::string clips_dir = "/usr/share/assimp/models/BVH", conditions_arg = "complete,sigma8,three,front", pose_conditions_arg;
-  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_motion.md";
-  int label_stride = 5, pose_stride = 50, presets = 1, pose_presets = 1, pose_preset_shapes = 3;
-  parse_argument (argc, argv, "-clips", clips_dir);
-  parse_argument (argc, argv, "-conditions", conditions_arg);
-  parse_argument (argc, argv, "-pose_conditions", pose_conditions_arg);
-  parse_argument (argc, argv, "-label_stride", label_stride);
-  parse_argument (argc, argv, "-pose_stride", pose_stride);
-  parse_argument (argc, argv, "-presets", presets);
-  parse_argument (argc, argv, "-pose_presets", pose_presets);
-  parse_argument (argc, argv, "-pose_preset_shapes", pose_preset_shapes);
-  if (pose_preset_shapes < 1 || pose_preset_shapes > 3) {
-    print_error ("-pose_preset_shapes must be 1, 2 or 3 (got %d).\n", pose_preset_shapes);
+  parse_argument (argc, argv, "-clips", a.clips_dir);
+  parse_argument (argc, argv, "-conditions", a.conditions_arg);
+  parse_argument (argc, argv, "-pose_conditions", a.pose_conditions_arg);
+  parse_argument (argc, argv, "-label_stride", a.label_stride);
+  parse_argument (argc, argv, "-pose_stride", a.pose_stride);
+  parse_argument (argc, argv, "-presets", a.presets);
+  parse_argument (argc, argv, "-pose_presets", a.pose_presets);
+  parse_argument (argc, argv, "-pose_preset_shapes", a.pose_preset_shapes);
+  if (a.pose_preset_shapes < 1 || a.pose_preset_shapes > 3) {
+    print_error ("-pose_preset_shapes must be 1, 2 or 3 (got %d).\n", a.pose_preset_shapes);
     return 1;
   }
-  parse_argument (argc, argv, "-o", out_path);
+  parse_argument (argc, argv, "-o", a.out_path);
   std::string hypotheses = hypothesis_schedule == autopose::registration::HypothesisSchedule::race ? "race" : "full";
   parse_argument (argc, argv, "-hypotheses", hypotheses);
   if (hypotheses != "full" && hypotheses != "race") {
@@ -616,134 +640,188 @@ runTool (int argc, char** argv)
     return 1;
   }
   hypothesis_schedule = hypotheses == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
-  std::string dump_dir;
-  parse_argument (argc, argv, "-dump", dump_dir);
-  if (label_stride < 1 || pose_stride < 0 || (pose_stride > 0 && pose_stride % label_stride != 0)) {
-    print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", label_stride, pose_stride);
+  parse_argument (argc, argv, "-dump", a.dump_dir);
+  if (a.label_stride < 1 || a.pose_stride < 0 || (a.pose_stride > 0 && a.pose_stride % a.label_stride != 0)) {
+    print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", a.label_stride, a.pose_stride);
     return 1;
   }
   std::string bad;
-  const std::vector<const Condition*> conditions = parseConditions (conditions_arg, bad);
-  const std::vector<const Condition*> pose_conditions =
-      pose_conditions_arg.empty () ? conditions : parseConditions (pose_conditions_arg, bad);
-  if (!bad.empty () || conditions.empty ()) {
+  a.conditions = parseConditions (a.conditions_arg, bad);
+  a.pose_conditions = a.pose_conditions_arg.empty () ? a.conditions : parseConditions (a.pose_conditions_arg, bad);
+  if (!bad.empty () || a.conditions.empty ()) {
     print_error ("Unknown condition '%s'; use complete, sigma8, three, front (comma-separated).\n", bad.c_str ());
     return 1;
   }
-  {
-    // Checked before the long work, without leaving a file behind.
-    const bool existed = std::ifstream (out_path).good ();
-    std::ofstream probe (out_path, std::ios::app);
-    if (!probe) {
-      print_error ("Cannot write '%s' (-o): give a writable file.\n", out_path.c_str ());
-      return 1;
-    }
-    probe.close ();
-    if (!existed)
-      std::remove (out_path.c_str ());
+  if (!outputWritable (a.out_path)) {
+    print_error ("Cannot write '%s' (-o): give a writable file.\n", a.out_path.c_str ());
+    return 1;
   }
+  return autopose::tools::kGoOn;
+}
 
+/** Milliseconds since t0, the unit of the per-case times. */
+double
+msSince (Clock::time_point t0)
+{
+  return std::chrono::duration<double, std::milli> (Clock::now () - t0).count ();
+}
+
+/** Labels one scan and judges the labelling against the truth (a side left undecided is not counted
+  * wrong, as the posing decides it), timed. */
+Result
+labelCase (Estimation& estimation, const autopose::MeshSamples& samples, const Scan& s, const Case& c)
+{
+  Result lr;
+  lr.c = c;
+  const auto t0 = Clock::now ();
+  const Labelling l = label (estimation, s.cloud);
+  lr.ms = msSince (t0);
+  if (!l.accepted) {
+    lr.outcome = Outcome::refused;
+    lr.why = l.message;
+  }
+  else {
+    lr.why = labellingError (l, samples, s);
+    // A side left undecided is posed both ways (the posing decides): only the rest counts here.
+    if (l.variants.size () > 1 && lr.why.find ("other side") != std::string::npos)
+      lr.why.clear ();
+    lr.outcome = lr.why.empty () ? Outcome::right : Outcome::wrong;
+  }
+  return lr;
+}
+
+/** The template analysed once for labelling and posing: the poseable template, its bundle and the
+  * source samples of the correspondence estimation. */
+struct Setup
+{
+  const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
+  std::shared_ptr<const autopose::TemplateBundle> bundle;
+  autopose::MeshSamples samples;
+  Estimation estimation;  // library defaults, as poseTemplate's; the template analysed once
+};
+
+/** Simulates every planned scan, labels it and, where planned, poses it, printing progress and each
+  * posed case's outcome as it goes. */
+void
+runPlan (const Arguments& a, const std::vector<Planned>& plan, long to_pose, Clock::time_point started, Setup& setup,
+         std::vector<Result>& labelled, std::vector<Result>& posed)
+{
+  const std::vector<int> dom = setup.poseable.dominantJoint ();
+  long done_pose = 0;
+  autopose::Progress progress ("autopose_benchmark_motion");
+  progress.stage ("labelling " + std::to_string (plan.size ()) + " scans, posing " + std::to_string (to_pose));
+  for (std::size_t i = 0; i < plan.size (); ++i) {
+    const Planned& p = plan[i];
+    progress.fraction (static_cast<double> (i) / static_cast<double> (plan.size ()), caseName (p.c));
+    const Scan s = simulate (setup.poseable, p.pose, p.c);
+    labelled.push_back (labelCase (setup.estimation, setup.samples, s, p.c));
+    if (p.do_pose) {
+      Result pr;
+      pr.c = p.c;
+      const auto t0 = Clock::now ();
+      pose (*setup.bundle, s, dom, setup.poseable.extremities (), a.dump_dir, pr);
+      if (!a.dump_dir.empty ())
+        dumpOutcome (a.dump_dir, pr);
+      pr.ms = msSince (t0);
+      posed.push_back (pr);
+      ++done_pose;
+      progress.clear ();
+      print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
+                  msSince (started) / 1000.0, caseName (p.c).c_str (),
+                  pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused"
+                                                        : isUncertain (pr.outcome) ? "uncertain" : "WRONG",
+                  std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
+    }
+  }
+  progress.finish ("every scan labelled");
+}
+
+/** The options of this run as the report quotes them, so that the run can be repeated. */
+std::string
+runLine (const Arguments& a)
+{
+  return "-label_stride " + std::to_string (a.label_stride) + " -pose_stride " + std::to_string (a.pose_stride) +
+         " -conditions " + a.conditions_arg + (a.pose_conditions_arg.empty () ? "" : " -pose_conditions " + a.pose_conditions_arg) +
+         " -presets " + std::to_string (a.presets) + " -pose_presets " + std::to_string (a.pose_presets) +
+         " -pose_preset_shapes " + std::to_string (a.pose_preset_shapes);
+}
+
+/** Writes md to out_path whole or not at all (beside the target, then renamed over it).
+  * \return whether it was written (a message printed otherwise) */
+bool
+writeWhole (const std::string& out_path, const std::string& md)
+{
+  const std::string partial = out_path + ".partial";
+  {
+    std::ofstream out (partial);
+    out << md;
+    if (!out) {
+      print_error ("Could not write '%s'.\n", partial.c_str ());
+      return false;
+    }
+  }
+  if (std::rename (partial.c_str (), out_path.c_str ()) != 0) {
+    print_error ("Could not rename '%s' to '%s'.\n", partial.c_str (), out_path.c_str ());
+    return false;
+  }
+  return true;
+}
+
+/** The benchmark once the arguments are checked: the template analysed, the clips loaded, the cases
+  * planned and run, the report written and printed. \return the exit code */
+int
+runBenchmark (const Arguments& a)
+{
+  const auto started = Clock::now ();
+  Setup setup;
+  const autopose::TriangleMesh& mesh = setup.poseable.restMesh ();
+  autopose::TemplateBundleOptions bundle_options;
+  setup.bundle = std::make_shared<const autopose::TemplateBundle> (
+      autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
+  setup.samples = autopose::sampleMeshUniform (mesh, 20000, 42);
+  const Cloud::Ptr source = autopose::pointsToCloud (setup.samples.points);
+  setup.estimation.setSourceLocations (setup.samples.locations);
+  setup.estimation.setInputSource (source);
+
+  std::vector<std::unique_ptr<autopose::MotionClip>> clips;
+  std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
+  for (const char* name : kClips) {
+    clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (a.clips_dir + "/" + name)));
+    motions.push_back (std::make_unique<autopose::MotionRetargeter> (setup.poseable, *clips.back ()));
+  }
+  const std::vector<Planned> plan = planCases (setup.poseable, motions, a.label_stride, a.pose_stride, a.conditions, a.pose_conditions,
+                                               a.presets != 0, a.pose_presets != 0, a.pose_preset_shapes);
+  const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
+  print_info ("%zu scans to label, %ld to pose\n", plan.size (), to_pose);
+
+  std::vector<Result> labelled, posed;
+  runPlan (a, plan, to_pose, started, setup, labelled, posed);
+
+  const std::string md = report (a.clips_dir, runLine (a), plan.size (), to_pose, msSince (started) / 60000.0, labelled, a.conditions,
+                                 posed, a.pose_conditions);
+  if (!writeWhole (a.out_path, md))
+    return 1;
+  std::printf ("%s", md.c_str ());
+  print_info ("Wrote "); print_value ("%s\n", a.out_path.c_str ());
+  return 0;
+}
+
+}  // namespace
+
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != autopose::tools::kGoOn)
+    return stop;
   try {
-    using clock = std::chrono::steady_clock;
-    const auto started = clock::now ();
-    const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
-    const std::vector<int> dom = poseable.dominantJoint ();
-    const autopose::TriangleMesh& mesh = poseable.restMesh ();
-    autopose::TemplateBundleOptions bundle_options;
-    const auto bundle = std::make_shared<const autopose::TemplateBundle> (
-        autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
-    const autopose::MeshSamples samples = autopose::sampleMeshUniform (mesh, 20000, 42);
-    const Cloud::Ptr source = autopose::pointsToCloud (samples.points);
-    Estimation estimation;  // library defaults, as poseTemplate's; the template analysed once
-    estimation.setSourceLocations (samples.locations);
-    estimation.setInputSource (source);
-
-    std::vector<std::unique_ptr<autopose::MotionClip>> clips;
-    std::vector<std::unique_ptr<autopose::MotionRetargeter>> motions;
-    for (const char* name : kClips) {
-      clips.push_back (std::make_unique<autopose::MotionClip> (autopose::loadMotionClip (clips_dir + "/" + name)));
-      motions.push_back (std::make_unique<autopose::MotionRetargeter> (poseable, *clips.back ()));
-    }
-    const std::vector<Planned> plan =
-        planCases (poseable, motions, label_stride, pose_stride, conditions, pose_conditions, presets != 0, pose_presets != 0, pose_preset_shapes);
-    const long to_pose = std::count_if (plan.begin (), plan.end (), [] (const Planned& p) { return p.do_pose; });
-    print_info ("%zu scans to label, %ld to pose\n", plan.size (), to_pose);
-
-    std::vector<Result> labelled, posed;
-    auto ms = [] (clock::time_point a) { return std::chrono::duration<double, std::milli> (clock::now () - a).count (); };
-    long done_pose = 0;
-    autopose::Progress progress ("autopose_benchmark_motion");
-    progress.stage ("labelling " + std::to_string (plan.size ()) + " scans, posing " + std::to_string (to_pose));
-    for (std::size_t i = 0; i < plan.size (); ++i) {
-      const Planned& p = plan[i];
-      progress.fraction (static_cast<double> (i) / static_cast<double> (plan.size ()), caseName (p.c));
-      const Scan s = simulate (poseable, p.pose, p.c);
-      Result lr;
-      lr.c = p.c;
-      auto t0 = clock::now ();
-      const Labelling l = label (estimation, s.cloud);
-      lr.ms = ms (t0);
-      if (!l.accepted) {
-        lr.outcome = Outcome::refused;
-        lr.why = l.message;
-      }
-      else {
-        lr.why = labellingError (l, samples, s);
-        // A side left undecided is posed both ways (the posing decides): only the rest counts here.
-        if (l.variants.size () > 1 && lr.why.find ("other side") != std::string::npos)
-          lr.why.clear ();
-        lr.outcome = lr.why.empty () ? Outcome::right : Outcome::wrong;
-      }
-      labelled.push_back (lr);
-      if (p.do_pose) {
-        Result pr;
-        pr.c = p.c;
-        t0 = clock::now ();
-        pose (*bundle, s, dom, poseable.extremities (), dump_dir, pr);
-        if (!dump_dir.empty ())
-          dumpOutcome (dump_dir, pr);
-        pr.ms = ms (t0);
-        posed.push_back (pr);
-        ++done_pose;
-        progress.clear ();
-        print_info ("[%ld/%ld posed, %zu/%zu labelled, %.0f s] %s: %s %s%s\n", done_pose, to_pose, i + 1, plan.size (),
-                    ms (started) / 1000.0, caseName (p.c).c_str (),
-                    pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused"
-                                                          : isUncertain (pr.outcome) ? "uncertain" : "WRONG",
-                    std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
-      }
-    }
-    progress.finish ("every scan labelled");
-
-    const std::string run_line = "-label_stride " + std::to_string (label_stride) + " -pose_stride " + std::to_string (pose_stride) +
-                                 " -conditions " + conditions_arg +
-                                 (pose_conditions_arg.empty () ? "" : " -pose_conditions " + pose_conditions_arg) + " -presets " +
-                                 std::to_string (presets) + " -pose_presets " + std::to_string (pose_presets) +
-                                 " -pose_preset_shapes " + std::to_string (pose_preset_shapes);
-    const std::string md = report (clips_dir, run_line, plan.size (), to_pose, ms (started) / 60000.0, labelled, conditions, posed,
-                                   pose_conditions);
-    // Whole or not at all: written beside the target, then renamed over it.
-    const std::string partial = out_path + ".partial";
-    {
-      std::ofstream out (partial);
-      out << md;
-      if (!out) {
-        print_error ("Could not write '%s'.\n", partial.c_str ());
-        return 1;
-      }
-    }
-    if (std::rename (partial.c_str (), out_path.c_str ()) != 0) {
-      print_error ("Could not rename '%s' to '%s'.\n", partial.c_str (), out_path.c_str ());
-      return 1;
-    }
-    std::printf ("%s", md.c_str ());
-    print_info ("Wrote "); print_value ("%s\n", out_path.c_str ());
+    return runBenchmark (a);
   }
   catch (const std::exception& e) {
     print_error ("%s\n", e.what ());
     return 1;
   }
-  return 0;
 }
 
 int
