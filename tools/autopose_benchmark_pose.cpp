@@ -36,6 +36,7 @@
 #include <vtkRendererCollection.h>
 #include "display_check.h"
 #include "pose_result_view.h"
+#include "tool_run.h"
 #include "visualizer_teardown.h"
 
 #include <sys/resource.h>
@@ -1422,11 +1423,22 @@ endToEndRows (const std::string& data)
   return rows;
 }
 
-} // namespace
+/** The command line, read and checked before any case runs (the solver, hypotheses, pictures and
+  * posing switches go to their globals as before). */
+struct Arguments
+{
+  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
+  bool e2e_child = false;  ///< -e2e: one end-to-end row, in this child process
+  std::string e2e;
+  bool quick = false, noise_only = false;
+  bool stiffness_only = false;  ///< -stiffness_only: the Figure 5 picture only
+  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
+};
 
-/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
-static int
-runTool (int argc, char** argv)
+/** Reads and checks the command line into a, stopping as soon as -e2e or -stiffness_only decides the
+  * run (the options after them are not read then). \return autopose::tools::kGoOn, or the exit code */
+int
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (find_switch (argc, argv, "-h"))
   {
@@ -1438,9 +1450,8 @@ runTool (int argc, char** argv)
     pcl::console::print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";
-  parse_argument (argc, argv, "-data", data);
-  parse_argument (argc, argv, "-out", out);
+  parse_argument (argc, argv, "-data", a.data);
+  parse_argument (argc, argv, "-out", a.out);
   if (parse_argument (argc, argv, "-solver", solver_name) >= 0 && solver_name != "explicit" && solver_name != "newton")
   {
     print_error ("-solver: '%s' is not a solver (explicit or newton).\n", solver_name.c_str ());
@@ -1451,11 +1462,13 @@ runTool (int argc, char** argv)
     print_error ("-hypotheses: '%s' is not full or race.\n", hypotheses_name.c_str ());
     return 1;
   }
-  std::string e2e;
-  if (parse_argument (argc, argv, "-e2e", e2e) >= 0)
-    return endToEndChild (e2e, data);
-  const bool quick = find_switch (argc, argv, "-quick");
-  if (!setUpPictures (argc, argv, out))
+  if (parse_argument (argc, argv, "-e2e", a.e2e) >= 0)
+  {
+    a.e2e_child = true;
+    return autopose::tools::kGoOn;
+  }
+  a.quick = find_switch (argc, argv, "-quick");
+  if (!setUpPictures (argc, argv, a.out))
     return 1;
   diagnose_side_variants = find_switch (argc, argv, "-side_variants");
   if (parse_argument (argc, argv, "-write_posed", posed_dir) >= 0 && !std::filesystem::is_directory (posed_dir))
@@ -1464,48 +1477,48 @@ runTool (int argc, char** argv)
     return 1;
   }
   allow_two_missing = !find_switch (argc, argv, "-no_two_missing");
-  const bool noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
+  a.noise_only = find_switch (argc, argv, "-noise_only");  // only the Figure 10 sweep
   if (find_switch (argc, argv, "-stiffness_only"))
   {
-    // Only the Figure 5 picture (beside the tables), its rows printed.
-    bool ok = false;
-    const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-    for (const StiffnessRow& r : stiffnessFigure (data, stiffness_png, ok))
-      print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
-                  r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
-    if (ok)
-      print_info ("Wrote %s\n", stiffness_png.c_str ());
-    else
-      print_warn ("No picture (no display: run under xvfb-run -a).\n");
-    return 0;
+    a.stiffness_only = true;
+    return autopose::tools::kGoOn;
   }
-  std::vector<std::string> only;  // case-name filters (-only): a subset run for development
-  if (!parseOnly (argc, argv, only))
+  if (!parseOnly (argc, argv, a.only))
     return 1;
-  const std::string ab = data + "/ama_bouncing/", aj = data + "/ama_jumping_noise/";
-  if (!std::ifstream (ab + "source.obj").good ())
+  if (!std::ifstream (a.data + "/ama_bouncing/source.obj").good ())
   {
-    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", data.c_str ());
+    print_error ("The data folder %s has no ama_bouncing/source.obj (see ../shared/data/README.md; -data dir).\n", a.data.c_str ());
     return 1;
   }
-  if (out.size () < 4 || out.substr (out.size () - 3) != ".md")
+  if (a.out.size () < 4 || a.out.substr (a.out.size () - 3) != ".md")
   {
-    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", out.c_str ());
+    print_error ("-out must name a Markdown file ending in .md (got '%s'); the plot goes beside it.\n", a.out.c_str ());
     return 1;
   }
-  const std::string load_before = loadAverage ();
-  const std::string source = sourceState ();
-  std::time_t now = std::time (nullptr);
-  char started[64];
-  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
+  return autopose::tools::kGoOn;
+}
 
-  std::vector<Case> gt, nogt, sim;
-  benchmarkCases (data, quick, noise_only, gt, nogt, sim);
+/** -stiffness_only: only the Figure 5 picture (beside the tables), its rows printed, for tuning the knob alone. */
+int
+stiffnessOnly (const Arguments& a)
+{
+  bool ok = false;
+  const std::string stiffness_png = a.out.substr (0, a.out.find_last_of ('.')) + "_stiffness.png";
+  for (const StiffnessRow& r : stiffnessFigure (a.data, stiffness_png, ok))
+    print_info ("  k = %g: %s, scan -> mesh mean %.1f mm, p95 %.1f mm, elastic energy %.4g\n", r.k,
+                r.ok ? "posed" : "not posed", r.s_mean, r.s_p95, r.elastic);
+  if (ok)
+    print_info ("Wrote %s\n", stiffness_png.c_str ());
+  else
+    print_warn ("No picture (no display: run under xvfb-run -a).\n");
+  return 0;
+}
 
-  if (!only.empty () && !keepOnly (only, gt, nogt, sim))
-    return 1;
-
-  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
+/** Poses every case of the three groups in order, printing each row as it is measured. */
+void
+measureCases (const std::vector<Case>& gt, const std::vector<Case>& nogt, const std::vector<Case>& sim, std::vector<Row>& rows_gt,
+              std::vector<Row>& rows_nogt, std::vector<Row>& rows_sim)
+{
   const std::size_t n_cases = gt.size () + nogt.size () + sim.size ();
   int done = 0;
   autopose::Progress progress ("autopose_benchmark_pose");
@@ -1519,62 +1532,48 @@ runTool (int argc, char** argv)
       std::fflush (stdout);
     }
   progress.finish ("every case posed");
+}
 
-  // The failed cases' pictures, once every case is measured (see PendingPicture).
-  const auto render_pictures = [&] {
-    for (const PendingPicture& p : pending_pictures)
-    {
-      const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
-      if (ok)
-        print_info ("  picture: %s\n", p.path.c_str ());
-      else
-        print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
-      if (!ok)
-        for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-          for (Row& r : *rows)
-            if (r.name == p.title)
-              r.picture.clear ();
-    }
-    pending_pictures.clear ();
-  };
-
-  if (!only.empty ())
+/** Renders the failed cases' pictures, once every case is measured (see PendingPicture); a row whose
+  * picture could not be rendered loses its link. */
+void
+renderPendingPictures (std::vector<Row>& rows_gt, std::vector<Row>& rows_nogt, std::vector<Row>& rows_sim)
+{
+  for (const PendingPicture& p : pending_pictures)
   {
-    render_pictures ();
-    // A development subset: the rows were printed above; the doc tables need the whole run.
-    int failures = 0, total = 0;
-    for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
-      for (const Row& r : *rows)
-        if (!r.diagnostic)
-        {
-          ++total;
-          failures += r.failure ? 1 : 0;
-        }
-    print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
-    return 0;
+    const bool ok = savePicture (p.path, p.posed, p.scan, p.truth, p.tips, p.swap_mask, p.title);
+    if (ok)
+      print_info ("  picture: %s\n", p.path.c_str ());
+    else
+      print_warn ("  no picture of %s (no display?)\n", p.title.c_str ());
+    if (!ok)
+      for (auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+        for (Row& r : *rows)
+          if (r.name == p.title)
+            r.picture.clear ();
   }
+  pending_pictures.clear ();
+}
 
-  // End-to-end time, each in its own process (its own peak memory).
-  const std::vector<EndToEnd> e2e_rows = noise_only ? std::vector<EndToEnd> () : endToEndRows (data);
+/** -only: counts the subset's failures (diagnostic rows aside); the doc tables need the whole run, so nothing is written. */
+void
+printSubsetSummary (const std::vector<Row>& rows_gt, const std::vector<Row>& rows_nogt, const std::vector<Row>& rows_sim, const std::string& out)
+{
+  int failures = 0, total = 0;
+  for (const auto* rows : {&rows_gt, &rows_nogt, &rows_sim})
+    for (const Row& r : *rows)
+      if (!r.diagnostic)
+      {
+        ++total;
+        failures += r.failure ? 1 : 0;
+      }
+  print_info ("Subset (-only): %d of %d cases failed; nothing written to %s.\n", failures, total, out.c_str ());
+}
 
-  // Figure 10, 0-25 mm.
-  std::vector<double> levels = quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
-  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
-  noiseSweep (ab, levels, rows_noise, fit_mean, clean_mean, vertex_mean, vertex_rms);
-  render_pictures ();
-  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
-  std::vector<StiffnessRow> stiffness_rows;
-  bool stiffness_png_ok = false;
-  const std::string stiffness_png = out.substr (0, out.find_last_of ('.')) + "_stiffness.png";
-  if (!noise_only && !quick)
-    stiffness_rows = stiffnessFigure (data, stiffness_png, stiffness_png_ok);
-  const std::string png = out.substr (0, out.find_last_of ('.')) + "_noise.png";
-  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
-  if (!png_ok)
-    print_error ("Could not write the plot %s.\n", png.c_str ());
-
-  BenchmarkRun run_info{quick, noise_only, started, source, load_before, rows_gt, rows_nogt, rows_sim, rows_noise,
-                        e2e_rows, levels, png, png_ok, stiffness_rows, stiffness_png, stiffness_png_ok};
+/** Writes the report to out whole or not at all, then prints it. \return the exit code */
+int
+writeReport (const std::string& out, const BenchmarkRun& run_info, const std::string& png)
+{
   std::ostringstream md;
   md << benchmarkMarkdown (run_info);
   try
@@ -1592,6 +1591,75 @@ runTool (int argc, char** argv)
   print_info (" and ");
   print_value ("%s\n", png.c_str ());
   return 0;
+}
+
+/** The benchmark once the arguments are checked: the cases measured, then (unless -only) the
+  * end-to-end rows, the noise sweep, the pictures, the stiffness figure, the plot and the report. */
+int
+runBenchmark (const Arguments& a)
+{
+  const std::string ab = a.data + "/ama_bouncing/";
+  const std::string load_before = loadAverage ();
+  const std::string source = sourceState ();
+  std::time_t now = std::time (nullptr);
+  char started[64];
+  std::strftime (started, sizeof (started), "%Y-%m-%d %H:%M UTC", std::gmtime (&now));
+
+  std::vector<Case> gt, nogt, sim;
+  benchmarkCases (a.data, a.quick, a.noise_only, gt, nogt, sim);
+
+  if (!a.only.empty () && !keepOnly (a.only, gt, nogt, sim))
+    return 1;
+
+  std::vector<Row> rows_gt, rows_nogt, rows_sim, rows_noise;
+  measureCases (gt, nogt, sim, rows_gt, rows_nogt, rows_sim);
+
+  if (!a.only.empty ())
+  {
+    renderPendingPictures (rows_gt, rows_nogt, rows_sim);
+    // A development subset: the rows were printed above; the doc tables need the whole run.
+    printSubsetSummary (rows_gt, rows_nogt, rows_sim, a.out);
+    return 0;
+  }
+
+  // End-to-end time, each in its own process (its own peak memory).
+  const std::vector<EndToEnd> e2e_rows = a.noise_only ? std::vector<EndToEnd> () : endToEndRows (a.data);
+
+  // Figure 10, 0-25 mm.
+  std::vector<double> levels = a.quick ? std::vector<double>{0, 10, 25} : std::vector<double>{0, 5, 10, 15, 20, 25};
+  std::vector<double> fit_mean, clean_mean, vertex_mean, vertex_rms;
+  noiseSweep (ab, levels, rows_noise, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  renderPendingPictures (rows_gt, rows_nogt, rows_sim);
+  // The paper's Figure 5 (the stiffness knob), after every measured case (renderer memory).
+  std::vector<StiffnessRow> stiffness_rows;
+  bool stiffness_png_ok = false;
+  const std::string stiffness_png = a.out.substr (0, a.out.find_last_of ('.')) + "_stiffness.png";
+  if (!a.noise_only && !a.quick)
+    stiffness_rows = stiffnessFigure (a.data, stiffness_png, stiffness_png_ok);
+  const std::string png = a.out.substr (0, a.out.find_last_of ('.')) + "_noise.png";
+  const bool png_ok = autopose::tools::plotPNG (png, levels, fit_mean, clean_mean, vertex_mean, vertex_rms);
+  if (!png_ok)
+    print_error ("Could not write the plot %s.\n", png.c_str ());
+
+  BenchmarkRun run_info{a.quick, a.noise_only, started, source, load_before, rows_gt, rows_nogt, rows_sim, rows_noise,
+                        e2e_rows, levels, png, png_ok, stiffness_rows, stiffness_png, stiffness_png_ok};
+  return writeReport (a.out, run_info, png);
+}
+
+} // namespace
+
+/** The tool; main runs it through autopose::runToolMain (any exception: a sentence, exit 1). */
+static int
+runTool (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != autopose::tools::kGoOn)
+    return stop;
+  if (a.e2e_child)
+    return endToEndChild (a.e2e, a.data);
+  if (a.stiffness_only)
+    return stiffnessOnly (a);
+  return runBenchmark (a);
 }
 
 int
