@@ -18,6 +18,8 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "tool_run.h"
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -277,10 +279,28 @@ printHelp (const char* name)
               name);
 }
 
-} // namespace
+const PoseSolver kSolvers[2] = {PoseSolver::Newton, PoseSolver::Explicit};
+const char* const kSolverNames[2] = {"Newton", "explicit"};
 
+/** The command line, read and checked before the template is loaded. */
+struct Arguments
+{
+  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_solver.md";
+  std::string sizes_text = "5000,20000,80000,320000";
+  bool quick = false;
+  int rounds = -1;
+  std::string only;
+  std::string solvers_text = "both";
+  bool run_solver[2] = {true, true};  ///< Newton, explicit (-solvers)
+  std::string hypotheses_text;
+  bool sweep = false;  ///< the size sweep: neither -quick nor -only
+  std::vector<std::size_t> sizes;
+};
+
+/** Reads and checks the command line into a (the Newton overrides and the hypothesis schedule go
+  * to their globals). \return autopose::tools::kGoOn, or the exit code (help, or a message printed) */
 int
-main (int argc, char** argv)
+parseArguments (int argc, char** argv, Arguments& a)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
   {
@@ -294,190 +314,246 @@ main (int argc, char** argv)
     print_error ("%s\n", bad.c_str ());
     return 1;
   }
-  std::string out_path = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_solver.md";
-  parse_argument (argc, argv, "-out", out_path);
-  std::string sizes_text = "5000,20000,80000,320000";
-  parse_argument (argc, argv, "-sizes", sizes_text);
-  const bool quick = find_switch (argc, argv, "-quick");
-  int rounds = -1;
-  parse_argument (argc, argv, "-rounds", rounds);
-  std::string only;
-  parse_argument (argc, argv, "-only", only);
+  parse_argument (argc, argv, "-out", a.out_path);
+  parse_argument (argc, argv, "-sizes", a.sizes_text);
+  a.quick = find_switch (argc, argv, "-quick");
+  parse_argument (argc, argv, "-rounds", a.rounds);
+  parse_argument (argc, argv, "-only", a.only);
   parse_argument (argc, argv, "-newton_youngs", newton_overrides.youngs);
   parse_argument (argc, argv, "-newton_cloud_pairs", newton_overrides.cloud_pairs);
   parse_argument (argc, argv, "-newton_max_step", newton_overrides.max_step);
   parse_argument (argc, argv, "-newton_first_stage", newton_overrides.first_stage);
-  std::string solvers_text = "both";
-  parse_argument (argc, argv, "-solvers", solvers_text);
-  if (solvers_text != "both" && solvers_text != "newton" && solvers_text != "explicit")
+  parse_argument (argc, argv, "-solvers", a.solvers_text);
+  if (a.solvers_text != "both" && a.solvers_text != "newton" && a.solvers_text != "explicit")
   {
-    print_error ("-solvers: '%s' is not newton, explicit or both\n", solvers_text.c_str ());
+    print_error ("-solvers: '%s' is not newton, explicit or both\n", a.solvers_text.c_str ());
     return 1;
   }
-  const bool run_solver[2] = {solvers_text != "explicit", solvers_text != "newton"};
-  std::string hypotheses_text = schedule == autopose::registration::HypothesisSchedule::race ? "race" : "full";
-  parse_argument (argc, argv, "-hypotheses", hypotheses_text);
-  if (hypotheses_text != "full" && hypotheses_text != "race")
+  a.run_solver[0] = a.solvers_text != "explicit";
+  a.run_solver[1] = a.solvers_text != "newton";
+  a.hypotheses_text = schedule == autopose::registration::HypothesisSchedule::race ? "race" : "full";
+  parse_argument (argc, argv, "-hypotheses", a.hypotheses_text);
+  if (a.hypotheses_text != "full" && a.hypotheses_text != "race")
   {
-    print_error ("-hypotheses: '%s' is not full or race\n", hypotheses_text.c_str ());
+    print_error ("-hypotheses: '%s' is not full or race\n", a.hypotheses_text.c_str ());
     return 1;
   }
-  schedule = hypotheses_text == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
-  const bool sweep = !quick && only.empty ();
-  std::vector<std::size_t> sizes;
+  schedule = a.hypotheses_text == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
+  a.sweep = !a.quick && a.only.empty ();
+  std::stringstream ss (a.sizes_text);
+  std::string item;
+  while (std::getline (ss, item, ','))
   {
-    std::stringstream ss (sizes_text);
-    std::string item;
-    while (std::getline (ss, item, ','))
+    const long v = std::atol (item.c_str ());
+    if (v < 1000)
     {
-      const long v = std::atol (item.c_str ());
-      if (v < 1000)
-      {
-        print_error ("-sizes: '%s' is not a point count of at least 1000 (e.g. -sizes 5000,20000)\n", item.c_str ());
-        return 1;
-      }
-      sizes.push_back (static_cast<std::size_t> (v));
+      print_error ("-sizes: '%s' is not a point count of at least 1000 (e.g. -sizes 5000,20000)\n", item.c_str ());
+      return 1;
     }
+    a.sizes.push_back (static_cast<std::size_t> (v));
   }
-  if (const std::string e = autopose::checkOutputPath (out_path); !e.empty ())
+  if (const std::string e = autopose::checkOutputPath (a.out_path); !e.empty ())
   {
     print_error ("%s\n", e.c_str ());
     return 1;
   }
+  return autopose::tools::kGoOn;
+}
+
+/** What the case table gathers for the tables after it: the readings' rows, the per-solver times
+  * and the largest accuracy differences between the solvers. */
+struct Totals
+{
+  std::string readings;
+  std::vector<double> extra_cpu[2];
+  std::vector<double> whole[2], wall_ms[2];
+  double worst_vertex = -1e9, worst_scan = -1e9;
+  std::string worst_vertex_case, worst_scan_case;
+};
+
+/** The report's introduction and the case table's header, describing how the run was made. */
+void
+writeIntroduction (std::ostringstream& md, const autopose::TriangleMesh& mesh, const autopose::TemplateBundle& bundle, const Arguments& a)
+{
+  md << "# Benchmark: the posing energy's minimisers (Newton against the explicit flow)\n\n"
+     << "Generated by `autopose_benchmark_solver` (tools/autopose_benchmark_solver.cpp): the default template ("
+     << mesh.numVertices () << " vertices; control volume " << bundle.volume.numVertices () << " vertices, "
+     << bundle.volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
+     << "`autopose_pose` runs it (`poseTemplate`: 20,000 template samples, correspondences, hypotheses, posing, MVC, "
+     << "surface detail, acceptance); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
+     << "machine: the wall times include other processes' load, the CPU times (std::clock of this process) do not. "
+     << "Hypothesis schedule: `-hypotheses " << a.hypotheses_text << "` (doc/posing.md \"Racing the readings\"); "
+     << "\"first reading\" is the CPU of the first primary reading (the labels as found, with its alternatives), "
+     << "\"each other\" the mean CPU of every other primary (the 180-degree turn, side swaps).\n\n";
+  md << "| case | solver | whole pose CPU ms | whole pose wall ms | posing wall ms | hypotheses | first reading CPU ms | "
+        "each other CPU ms | kept reading | confidence | iterations | final energy | "
+        "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+}
+
+/** Prints one solver's run of a case and adds its row, its readings and its times to md and totals. */
+void
+recordRun (const Case& c, int s, const Run& r, std::ostringstream& md, Totals& totals)
+{
+  if (s == 0)
+    print_highlight ("%s\n", c.name.c_str ());
+  print_info ("  %-8s %s CPU %.0f ms, whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
+              "%d inverted\n",
+              kSolverNames[s], r.ok ? "" : r.error.c_str (), r.cpu_ms, r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
+              r.vertex_mean_mm, r.scan_mesh_mm, r.inverted);
+  md << "| " << c.name << " | " << kSolverNames[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error.substr (0, 60) + " …") << " | "
+     << fmt (r.whole_ms, 0) << " | " << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | "
+     << fmt (r.first_cpu_ms, 0) << " | " << (r.extra > 0 ? fmt (r.extra_cpu_ms / r.extra, 0) : std::string ("–")) << " | "
+     << (r.ok ? std::to_string (r.chosen_mask) : std::string ("–")) << " | "
+     << (r.ok ? fmt (r.confidence, 2) + (r.uncertain ? " (uncertain)" : "") : std::string ("–")) << " | "
+     << r.iterations << " | " << fmt (r.final_energy * 1e6, 3) << "e-6 | " << fmt (r.vertex_mean_mm) << " | "
+     << fmt (r.scan_mesh_mm, 2) << " | " << r.inverted << " |\n";
+  std::istringstream rows (r.readings);
+  for (std::string row; std::getline (rows, row);)
+    totals.readings += "| " + c.name + " | " + kSolverNames[s] + row + "\n";
+  if (r.ok && r.extra > 0)
+    totals.extra_cpu[s].push_back (r.extra_cpu_ms / r.extra);
+  if (r.ok)
+  {
+    totals.whole[s].push_back (r.cpu_ms);
+    totals.wall_ms[s].push_back (r.whole_ms);
+  }
+}
+
+/** Keeps the case where Newton is furthest behind the explicit flow (vertex mean, scan→mesh) when both posed it. */
+void
+compareSolvers (const Case& c, const Run (&runs)[2], Totals& totals)
+{
+  if (!runs[0].ok || !runs[1].ok)
+    return;
+  const double dv = runs[0].vertex_mean_mm - runs[1].vertex_mean_mm;
+  const double ds = runs[0].scan_mesh_mm - runs[1].scan_mesh_mm;
+  if (dv > totals.worst_vertex)
+  {
+    totals.worst_vertex = dv;
+    totals.worst_vertex_case = c.name;
+  }
+  if (ds > totals.worst_scan)
+  {
+    totals.worst_scan = ds;
+    totals.worst_scan_case = c.name;
+  }
+}
+
+/** Poses every case with the chosen solvers, the case table's rows into md, the rest into totals. */
+void
+poseCases (const Arguments& a, const std::shared_ptr<const autopose::TemplateBundle>& bundle, const std::vector<Case>& list,
+           autopose::Progress& progress, std::ostringstream& md, Totals& totals)
+{
+  int case_number = 0;
+  for (const Case& c : list)
+  {
+    progress.stage (c.name, ++case_number, static_cast<int> (list.size ()));
+    const Scan scan = simulate (c);
+    Run runs[2];
+    for (int s = 0; s < 2; ++s)
+    {
+      if (!a.run_solver[s])
+        continue;
+      runs[s] = pose (bundle, scan, kSolvers[s], a.rounds);
+      progress.clear ();
+      recordRun (c, s, runs[s], md, totals);
+    }
+    compareSolvers (c, runs, totals);
+  }
+}
+
+/** The tables after the case table: the per-solver medians, every primary reading, the largest differences. */
+void
+writeSummaries (const Totals& totals, std::ostringstream& md)
+{
+  md << "\n| solver | median whole pose CPU ms | 95th percentile CPU ms | median CPU ms of each extra hypothesis | median whole pose wall ms |\n|---|---|---|---|---|\n";
+  for (int s = 0; s < 2; ++s)
+    md << "| " << kSolverNames[s] << " | " << fmt (percentile (totals.whole[s], 0.5), 0) << " | " << fmt (percentile (totals.whole[s], 0.95), 0)
+       << " | " << fmt (percentile (totals.extra_cpu[s], 0.5), 0) << " | " << fmt (percentile (totals.wall_ms[s], 0.5), 0) << " |\n";
+  md << "\n## Every primary reading: its score at the race's checkpoints and at the end\n\n"
+     << "Stage 1 / cloud stage: the reading's score at the end of the initial alignment (stage 1, the correspondence springs) "
+     << "and at the end of the first cloud stage, over the best such score of the case (– : not reached, a reading raced out earlier); "
+     << "final: its score at the end over the kept reading's (a raced-out reading's final is estimated: its early ratio to the kept reading to the "
+     << "power HypothesisRace::final_exponent). Mask: 0 the labels as found, 1 hands swapped, 2 feet swapped, 3 turned 180 degrees.\n\n"
+     << "| case | solver | mask | stage 1 / best | cloud stage / best | final / kept | reading | CPU ms |\n|---|---|---|---|---|---|---|---|\n"
+     << totals.readings;
+  md << "\nLargest accuracy differences, Newton minus explicit: vertex mean " << fmt (totals.worst_vertex) << " mm ("
+     << totals.worst_vertex_case << "), scan→mesh " << fmt (totals.worst_scan, 2) << " mm (" << totals.worst_scan_case << ").\n";
+}
+
+/** The size sweep (walking, complete, σ 5 mm at each -sizes point count), its table into md. */
+void
+sizeSweep (const Arguments& a, const std::shared_ptr<const autopose::TemplateBundle>& bundle, autopose::Progress& progress,
+           std::ostringstream& md)
+{
+  md << "\n## Time against scan size (walking, complete, σ 5 mm; the scan posed as given, no down-sampling)\n\n"
+     << "| points | solver | whole pose CPU ms | whole pose wall ms | iterations | scan→mesh mm |\n|---|---|---|---|---|---|\n";
+  for (std::size_t n : a.sizes)
+  {
+    Case c;
+    c.pose = "walking";
+    c.points = n;
+    progress.stage ("walking, " + std::to_string (n) + " points");
+    const Scan scan = simulate (c);
+    for (int s = 0; s < 2; ++s)
+    {
+      if (!a.run_solver[s])
+        continue;
+      const Run r = pose (bundle, scan, kSolvers[s], a.rounds);
+      progress.clear ();
+      if (s == 0)
+        print_highlight ("walking, %zu points\n", n);
+      print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", kSolverNames[s], r.whole_ms, r.pose_ms);
+      md << "| " << n << " | " << kSolverNames[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error) << " | "
+         << fmt (r.whole_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
+    }
+  }
+}
+
+/** The benchmark once the arguments are checked: the template loaded, the cases posed, the sweep,
+  * the report printed and written. */
+void
+runBenchmark (const Arguments& a)
+{
+  const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+  autopose::TemplateBundleOptions bundle_options;
+  const auto bundle = std::make_shared<const autopose::TemplateBundle> (autopose::loadOrBuildTemplateBundle (
+      mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
+  std::vector<Case> list = cases ();
+  if (a.quick)
+    list.resize (3);
+  if (!a.only.empty ())
+    list.erase (std::remove_if (list.begin (), list.end (), [&] (const Case& c) { return c.name.find (a.only) == std::string::npos; }),
+                list.end ());
+  std::ostringstream md;
+  writeIntroduction (md, mesh, *bundle, a);
+  Totals totals;
+  autopose::Progress progress ("autopose_benchmark_solver");
+  poseCases (a, bundle, list, progress, md, totals);
+  writeSummaries (totals, md);
+  if (a.sweep)
+    sizeSweep (a, bundle, progress, md);
+  progress.finish ("every case posed by both solvers");
+  struct rusage usage;
+  getrusage (RUSAGE_SELF, &usage);
+  md << "\nPeak memory of the whole run (both solvers, every case): " << usage.ru_maxrss / 1024 << " MB.\n";
+  const std::string text = md.str ();
+  std::printf ("\n%s", text.c_str ());
+  autopose::saveTextFile (a.out_path, text);
+  print_info ("Written %s\n", a.out_path.c_str ());
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  Arguments a;
+  if (const int stop = parseArguments (argc, argv, a); stop != autopose::tools::kGoOn)
+    return stop;
   try
   {
-    const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
-    autopose::TemplateBundleOptions bundle_options;
-    const auto bundle = std::make_shared<const autopose::TemplateBundle> (autopose::loadOrBuildTemplateBundle (
-        mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options));
-    const PoseSolver solvers[2] = {PoseSolver::Newton, PoseSolver::Explicit};
-    const char* solver_names[2] = {"Newton", "explicit"};
-    std::vector<Case> list = cases ();
-    if (quick)
-      list.resize (3);
-    if (!only.empty ())
-      list.erase (std::remove_if (list.begin (), list.end (), [&] (const Case& c) { return c.name.find (only) == std::string::npos; }),
-                  list.end ());
-    std::ostringstream md;
-    md << "# Benchmark: the posing energy's minimisers (Newton against the explicit flow)\n\n"
-       << "Generated by `autopose_benchmark_solver` (tools/autopose_benchmark_solver.cpp): the default template ("
-       << mesh.numVertices () << " vertices; control volume " << bundle->volume.numVertices () << " vertices, "
-       << bundle->volume.numTetrahedra () << " tets, bundle cached), simulated scans in memory, the whole pose as "
-       << "`autopose_pose` runs it (`poseTemplate`: 20,000 template samples, correspondences, hypotheses, posing, MVC, "
-       << "surface detail, acceptance); the simulation itself is not timed. Both solvers on the same scans in one run, on a shared 2-core "
-       << "machine: the wall times include other processes' load, the CPU times (std::clock of this process) do not. "
-       << "Hypothesis schedule: `-hypotheses " << hypotheses_text << "` (doc/posing.md \"Racing the readings\"); "
-       << "\"first reading\" is the CPU of the first primary reading (the labels as found, with its alternatives), "
-       << "\"each other\" the mean CPU of every other primary (the 180-degree turn, side swaps).\n\n";
-    md << "| case | solver | whole pose CPU ms | whole pose wall ms | posing wall ms | hypotheses | first reading CPU ms | "
-          "each other CPU ms | kept reading | confidence | iterations | final energy | "
-          "vertex mean mm | scan→mesh mm | inverted tets |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    std::string readings;
-    std::vector<double> extra_cpu[2];
-    std::vector<double> whole[2], wall_ms[2];
-    std::vector<std::string> diffs;
-    double worst_vertex = -1e9, worst_scan = -1e9;
-    std::string worst_vertex_case, worst_scan_case;
-    autopose::Progress progress ("autopose_benchmark_solver");
-    int case_number = 0;
-    for (const Case& c : list)
-    {
-      progress.stage (c.name, ++case_number, static_cast<int> (list.size ()));
-      const Scan scan = simulate (c);
-      Run runs[2];
-      for (int s = 0; s < 2; ++s)
-      {
-        if (!run_solver[s])
-          continue;
-        runs[s] = pose (bundle, scan, solvers[s], rounds);
-        const Run& r = runs[s];
-        progress.clear ();
-        if (s == 0)
-          print_highlight ("%s\n", c.name.c_str ());
-        print_info ("  %-8s %s CPU %.0f ms, whole %.0f ms, posing %.0f ms, %d hypotheses, %d iterations, vertex %.1f mm, scan->mesh %.2f mm, "
-                    "%d inverted\n",
-                    solver_names[s], r.ok ? "" : r.error.c_str (), r.cpu_ms, r.whole_ms, r.pose_ms, r.hypotheses, r.iterations,
-                    r.vertex_mean_mm, r.scan_mesh_mm, r.inverted);
-        md << "| " << c.name << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error.substr (0, 60) + " …") << " | "
-           << fmt (r.whole_ms, 0) << " | " << fmt (r.pose_ms, 0) << " | " << r.hypotheses << " | "
-           << fmt (r.first_cpu_ms, 0) << " | " << (r.extra > 0 ? fmt (r.extra_cpu_ms / r.extra, 0) : std::string ("–")) << " | "
-           << (r.ok ? std::to_string (r.chosen_mask) : std::string ("–")) << " | "
-           << (r.ok ? fmt (r.confidence, 2) + (r.uncertain ? " (uncertain)" : "") : std::string ("–")) << " | "
-           << r.iterations << " | " << fmt (r.final_energy * 1e6, 3) << "e-6 | " << fmt (r.vertex_mean_mm) << " | "
-           << fmt (r.scan_mesh_mm, 2) << " | " << r.inverted << " |\n";
-        std::istringstream rows (r.readings);
-        for (std::string row; std::getline (rows, row);)
-          readings += "| " + c.name + " | " + solver_names[s] + row + "\n";
-        if (r.ok && r.extra > 0)
-          extra_cpu[s].push_back (r.extra_cpu_ms / r.extra);
-        if (r.ok)
-        {
-          whole[s].push_back (r.cpu_ms);
-          wall_ms[s].push_back (r.whole_ms);
-        }
-      }
-      if (runs[0].ok && runs[1].ok)
-      {
-        const double dv = runs[0].vertex_mean_mm - runs[1].vertex_mean_mm;
-        const double ds = runs[0].scan_mesh_mm - runs[1].scan_mesh_mm;
-        if (dv > worst_vertex)
-        {
-          worst_vertex = dv;
-          worst_vertex_case = c.name;
-        }
-        if (ds > worst_scan)
-        {
-          worst_scan = ds;
-          worst_scan_case = c.name;
-        }
-      }
-    }
-    md << "\n| solver | median whole pose CPU ms | 95th percentile CPU ms | median CPU ms of each extra hypothesis | median whole pose wall ms |\n|---|---|---|---|---|\n";
-    for (int s = 0; s < 2; ++s)
-      md << "| " << solver_names[s] << " | " << fmt (percentile (whole[s], 0.5), 0) << " | " << fmt (percentile (whole[s], 0.95), 0)
-         << " | " << fmt (percentile (extra_cpu[s], 0.5), 0) << " | " << fmt (percentile (wall_ms[s], 0.5), 0) << " |\n";
-    md << "\n## Every primary reading: its score at the race's checkpoints and at the end\n\n"
-       << "Stage 1 / cloud stage: the reading's score at the end of the initial alignment (stage 1, the correspondence springs) "
-       << "and at the end of the first cloud stage, over the best such score of the case (– : not reached, a reading raced out earlier); "
-       << "final: its score at the end over the kept reading's (a raced-out reading's final is estimated: its early ratio to the kept reading to the "
-       << "power HypothesisRace::final_exponent). Mask: 0 the labels as found, 1 hands swapped, 2 feet swapped, 3 turned 180 degrees.\n\n"
-       << "| case | solver | mask | stage 1 / best | cloud stage / best | final / kept | reading | CPU ms |\n|---|---|---|---|---|---|---|---|\n"
-       << readings;
-    md << "\nLargest accuracy differences, Newton minus explicit: vertex mean " << fmt (worst_vertex) << " mm ("
-       << worst_vertex_case << "), scan→mesh " << fmt (worst_scan, 2) << " mm (" << worst_scan_case << ").\n";
-    if (sweep)
-    {
-      md << "\n## Time against scan size (walking, complete, σ 5 mm; the scan posed as given, no down-sampling)\n\n"
-         << "| points | solver | whole pose CPU ms | whole pose wall ms | iterations | scan→mesh mm |\n|---|---|---|---|---|---|\n";
-      for (std::size_t n : sizes)
-      {
-        Case c;
-        c.pose = "walking";
-        c.points = n;
-        progress.stage ("walking, " + std::to_string (n) + " points");
-        const Scan scan = simulate (c);
-        for (int s = 0; s < 2; ++s)
-        {
-          if (!run_solver[s])
-            continue;
-          const Run r = pose (bundle, scan, solvers[s], rounds);
-          progress.clear ();
-          if (s == 0)
-            print_highlight ("walking, %zu points\n", n);
-          print_info ("  %-8s whole %.0f ms, posing %.0f ms\n", solver_names[s], r.whole_ms, r.pose_ms);
-          md << "| " << n << " | " << solver_names[s] << " | " << (r.ok ? fmt (r.cpu_ms, 0) : r.error) << " | "
-             << fmt (r.whole_ms, 0) << " | " << r.iterations << " | " << fmt (r.scan_mesh_mm, 2) << " |\n";
-        }
-      }
-    }
-    progress.finish ("every case posed by both solvers");
-    struct rusage usage;
-    getrusage (RUSAGE_SELF, &usage);
-    md << "\nPeak memory of the whole run (both solvers, every case): " << usage.ru_maxrss / 1024 << " MB.\n";
-    const std::string text = md.str ();
-    std::printf ("\n%s", text.c_str ());
-    autopose::saveTextFile (out_path, text);
-    print_info ("Written %s\n", out_path.c_str ());
+    runBenchmark (a);
   }
   catch (const std::exception& e)
   {
