@@ -7,6 +7,7 @@
 #include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/registration/limb_joints.h>
 #include <autopose/simulation/poseable_template.h>
@@ -15,14 +16,14 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "motion_dump.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -31,6 +32,10 @@
 using namespace pcl::console;
 
 namespace {
+
+using autopose::tools::dumpFileName;
+using autopose::tools::finiteMedian;
+using autopose::tools::fixedCell;
 
 /** One limb: its root, middle and distal joints and the end site (the skeleton's JointIds). */
 struct Limb
@@ -197,65 +202,10 @@ measureLimb (const Limb& limb, const LimbStations& st, const Eigen::MatrixX3d& t
   return e;
 }
 
-struct Reading
-{
-  std::string name, why;
-  int index = 0;
-};
-
-std::vector<Reading>
-keptReadings (const std::string& path)
-{
-  std::ifstream in (path);
-  if (!in)
-    throw autopose::InputError ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
-  std::vector<Reading> rows;
-  std::string line;
-  while (std::getline (in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss (line);
-    std::string cell;
-    while (std::getline (ss, cell, ','))
-      f.push_back (cell);
-    if (f.size () >= 17 && f[4] == "1")
-      rows.push_back ({f[0], f[14], std::stoi (f[1])});
-  }
-  return rows;
-}
-
-std::string
-fileName (std::string name)
-{
-  for (char& ch : name)
-    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
-      ch = '_';
-  return name;
-}
-
 std::string
 setOf (const std::string& name)
 {
   return name.rfind ("Boxing_Toes", 0) == 0 ? "held out (Boxing_Toes)" : "development (CMU 01_01 + 01_03, presets)";
-}
-
-std::string
-fmt (double v, int precision = 0)
-{
-  if (!std::isfinite (v))
-    return "-";
-  char b[32];
-  std::snprintf (b, sizeof (b), "%.*f", precision, v);
-  return b;
-}
-
-double
-median (std::vector<double> v)
-{
-  v.erase (std::remove_if (v.begin (), v.end (), [] (double x) { return !std::isfinite (x); }), v.end ());
-  if (v.empty ())
-    return NAN;
-  std::sort (v.begin (), v.end ());
-  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
 }
 
 /** Medians per set and limb kind (arms, legs), and over the limbs whose middle joint is > 40 mm off. */
@@ -283,10 +233,10 @@ summaryTable (const std::vector<LimbError>& all)
       if (c[0].empty ())
         continue;
       md << "| " << set << " | " << (group == 0 ? "arms" : group == 1 ? "legs" : "middle joint > 40 mm off") << " | " << c[0].size ()
-         << " | " << fmt (median (c[0])) << " | " << fmt (median (c[1])) << " | " << fmt (median (c[2])) << " | " << fmt (median (c[3]))
-         << " | " << fmt (median (c[4])) << " | " << fmt (median (c[5])) << " / " << fmt (median (c[6])) << " / " << fmt (median (c[7]))
-         << " | " << fmt (median (c[8])) << " / " << fmt (median (c[9])) << " | " << fmt (median (c[10]), 1) << " % | " << fmt (median (c[11]))
-         << " / " << fmt (median (c[12])) << " | " << fmt (median (c[13])) << " |\n";
+         << " | " << fixedCell (finiteMedian (c[0]), 0) << " | " << fixedCell (finiteMedian (c[1]), 0) << " | " << fixedCell (finiteMedian (c[2]), 0) << " | " << fixedCell (finiteMedian (c[3]), 0)
+         << " | " << fixedCell (finiteMedian (c[4]), 0) << " | " << fixedCell (finiteMedian (c[5]), 0) << " / " << fixedCell (finiteMedian (c[6]), 0) << " / " << fixedCell (finiteMedian (c[7]), 0)
+         << " | " << fixedCell (finiteMedian (c[8]), 0) << " / " << fixedCell (finiteMedian (c[9]), 0) << " | " << fixedCell (finiteMedian (c[10]), 1) << " % | " << fixedCell (finiteMedian (c[11]), 0)
+         << " / " << fixedCell (finiteMedian (c[12]), 0) << " | " << fixedCell (finiteMedian (c[13]), 0) << " |\n";
     }
   return md.str ();
 }
@@ -311,7 +261,7 @@ jointFractions (const autopose::PoseableTemplate& poseable, const std::vector<in
       if ((mesh.vertices.row (limbs.tips[l]).transpose () - s[limb.tip]).norm () <
           (mesh.vertices.row (limbs.tips[l]).transpose () - s[rig->tip]).norm ())
         rig = &limb;
-    md << "| " << (l < 2 ? "arm " : "leg ") << l % 2 << " | " << rig->name << " | " << fmt (1000.0 * limbs.length[l]);
+    md << "| " << (l < 2 ? "arm " : "leg ") << l % 2 << " | " << rig->name << " | " << fixedCell (1000.0 * limbs.length[l], 0);
     const int joints[3] = {rig->distal, rig->middle, rig->root};
     for (int j = 0; j < 3; ++j) {
       const Eigen::Vector3d axis = (s[autopose::jointBoneChild (joints[j])] - s[joints[j]]).normalized ();
@@ -323,7 +273,7 @@ jointFractions (const autopose::PoseableTemplate& poseable, const std::vector<in
             (mesh.vertices.row (i).transpose () - s[joints[j]]).norm () < 0.15)
           g.push_back (limbs.geodesic[l][static_cast<std::size_t> (i)] / limbs.length[l]);
       }
-      md << " | " << fmt (median (g), 3);
+      md << " | " << fixedCell (finiteMedian (g), 3);
     }
     md << " |\n";
   }
@@ -357,7 +307,8 @@ runTool (int argc, char** argv)
     print_info ("%s", jointFractions (poseable, dom).c_str ());
     return 0;
   }
-  const std::vector<Reading> rows = keptReadings (dir + "/readings.csv");
+  std::vector<autopose::tools::DumpedReading> rows = autopose::tools::readDumpedReadings (dir);
+  rows.erase (std::remove_if (rows.begin (), rows.end (), [] (const autopose::tools::DumpedReading& r) { return !r.chosen; }), rows.end ());
   std::vector<LimbStations> stations;
   for (const Limb& limb : kLimbs)
     stations.push_back (stationsOf (limb, poseable, dom));
@@ -365,8 +316,8 @@ runTool (int argc, char** argv)
   std::ostringstream cases;
   cases << "| case | judged | limb | root | mid upper | middle | mid lower | distal | tip | signed along root / middle / distal | across middle "
            "| length change | twist upper / lower | truth bend (deg) | bend offset (mm) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const Reading& row : rows) {
-    const std::string base = dir + "/" + fileName (row.name);
+  for (const autopose::tools::DumpedReading& row : rows) {
+    const std::string base = dir + "/" + dumpFileName (row.name);
     autopose::TriangleMesh truth, posed;
     try {
       truth = autopose::loadMesh (base + "_truth.ply");
@@ -383,30 +334,26 @@ runTool (int argc, char** argv)
       e.case_name = row.name;
       e.why = row.why;
       all.push_back (e);
-      cases << "| " << row.name << " | " << row.why << " | " << e.limb << " | " << fmt (e.root) << " | " << fmt (e.mid_upper) << " | "
-            << fmt (e.middle) << " | " << fmt (e.mid_lower) << " | " << fmt (e.distal) << " | " << fmt (e.tip) << " | " << fmt (e.root_along) << " / "
-            << fmt (e.middle_signed) << " / " << fmt (e.distal_signed) << " | " << fmt (e.middle_across) << " | "
-            << fmt (100.0 * (e.length_ratio - 1.0), 1) << " % | " << fmt (e.twist_upper) << " / " << fmt (e.twist_lower) << " | " << fmt (e.bend_truth_deg)
-            << " | " << fmt (e.bend_offset_mm) << " |\n";
+      cases << "| " << row.name << " | " << row.why << " | " << e.limb << " | " << fixedCell (e.root, 0) << " | " << fixedCell (e.mid_upper, 0) << " | "
+            << fixedCell (e.middle, 0) << " | " << fixedCell (e.mid_lower, 0) << " | " << fixedCell (e.distal, 0) << " | " << fixedCell (e.tip, 0) << " | " << fixedCell (e.root_along, 0) << " / "
+            << fixedCell (e.middle_signed, 0) << " / " << fixedCell (e.distal_signed, 0) << " | " << fixedCell (e.middle_across, 0) << " | "
+            << fixedCell (100.0 * (e.length_ratio - 1.0), 1) << " % | " << fixedCell (e.twist_upper, 0) << " / " << fixedCell (e.twist_lower, 0) << " | " << fixedCell (e.bend_truth_deg, 0)
+            << " | " << fixedCell (e.bend_offset_mm, 0) << " |\n";
     }
   }
   std::ostringstream md;
   md << "# Benchmark: where a posed limb's error sits\n\nWritten by `autopose_benchmark_limb_error -dump DIR -o FILE` from the dump of "
         "`autopose_benchmark_motion ... -dump DIR` (the kept reading of every posed case). Per limb: the error (mm) of the centroid of "
         "the limb's cross-section ring (the rest template's vertices within "
-     << fmt (1000.0 * kSlab) << " mm of the plane across the bone) between the reading and the truth, at the root joint (shoulder, hip; "
+     << fixedCell (1000.0 * kSlab, 0) << " mm of the plane across the bone) between the reading and the truth, at the root joint (shoulder, hip; "
         "one tenth down the bone), mid upper bone, the middle joint (elbow, knee), mid lower bone and the distal joint (wrist, ankle); "
         "along / across: that error's part along the truth limb's axis and across it; twist: the bone's turn about its axis at mid "
         "bone; bend offset: the reading's bend location (the station whose two-segment polyline fits the centroid chain best) minus the "
         "truth's, along the limb, for limbs whose truth bends more than 20 deg. Medians.\n\n"
      << summaryTable (all) << "\n## Every limb\n\n" << cases.str ();
   print_info ("%s", md.str ().c_str ());
-  if (!out_path.empty ()) {
-    std::ofstream out (out_path);
-    out << md.str ();
-    if (!out)
-      throw autopose::FileError ("Cannot write '" + out_path + "'.");
-  }
+  if (!out_path.empty ())
+    autopose::saveTextFile (out_path, md.str ());  // whole or not at all; a FileError names the file
   return 0;
 }
 

@@ -21,6 +21,7 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "motion_dump.h"
 #include "tool_run.h"
 
 #include <algorithm>
@@ -40,6 +41,8 @@
 using namespace pcl::console;
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Estimation = autopose::registration::ExtremaCorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ>;
+using autopose::tools::finiteMedian;
+using autopose::tools::fixedCell;
 
 namespace {
 
@@ -236,25 +239,15 @@ judge (const autopose::TriangleMesh& posed, const Scan& s, const std::vector<int
   return "";
 }
 
-/** File-name form of a case name. */
-std::string
-fileName (std::string name)
-{
-  for (char& ch : name)
-    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
-      ch = '_';
-  return name;
-}
-
 /** -dump: the scan, the truth and every posed reading's MVC image of one case, and a CSV row per
   * reading with its verification evidence and its error against the truth (for the analysis of
-  * doc/benchmark_motion.md's wrong poses; files in the build folder, never in git). */
+  * doc/benchmark_motion.md's wrong poses; files in the build folder, never in git; the columns: motion_dump.h). */
 void
 dumpReadings (const std::string& dir, const std::string& name, const Scan& s, const autopose::registration::PoseResult& result,
               const std::vector<int>& dom, const autopose::TemplateExtremities& tips)
 {
   namespace reg = autopose::registration;
-  const std::string base = dir + "/" + fileName (name);
+  const std::string base = dir + "/" + autopose::tools::dumpFileName (name);
   autopose::saveCloudPCD (base + "_scan.pcd", *s.cloud);
   autopose::saveMeshPLY (base + "_truth.ply", s.truth);
   std::ofstream csv (dir + "/readings.csv", std::ios::app);
@@ -368,26 +361,6 @@ contains (const std::vector<const Condition*>& v, const Condition* c)
   return std::find (v.begin (), v.end (), c) != v.end ();
 }
 
-double
-median (std::vector<double> v)
-{
-  v.erase (std::remove_if (v.begin (), v.end (), [] (double x) { return !std::isfinite (x); }), v.end ());
-  if (v.empty ())
-    return NAN;
-  std::sort (v.begin (), v.end ());
-  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
-}
-
-std::string
-fmt (double v, int precision = 1)
-{
-  if (!std::isfinite (v))
-    return "-";
-  char b[32];
-  std::snprintf (b, sizeof (b), "%.*f", precision, v);
-  return b;
-}
-
 /** Row groups of the tables: each clip, the CMU pair, the held-out clip, the presets. */
 std::vector<std::pair<std::string, std::function<bool (const Case&)>>>
 rowGroups (bool per_preset)
@@ -427,10 +400,10 @@ table (const std::vector<Result>& results, const std::vector<const Condition*>& 
         }
       if (n == 0)
         continue;
-      auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / n, 0) + " %)"; };
+      auto pc = [n] (int k) { return std::to_string (k) + " (" + fixedCell (100.0 * k / n, 0) + " %)"; };
       md << "| " << group.first << " | " << cond->name << " | " << n << " | " << pc (right) << " | "
          << (posing ? pc (uncertain) + " (" + std::to_string (uncertain_wrong) + ") | " : "") << pc (refused) << " | "
-         << pc (wrong) << " | " << (posing ? fmt (median (vertex)) + " | " : "") << fmt (median (ms), posing ? 0 : 1) << " |\n";
+         << pc (wrong) << " | " << (posing ? fixedCell (finiteMedian (vertex), 1) + " | " : "") << fixedCell (finiteMedian (ms), posing ? 0 : 1) << " |\n";
     }
   return md.str ();
 }
@@ -454,7 +427,7 @@ summary (const std::vector<Result>& results, bool posing)
       }
     return s;
   };
-  auto pc = [] (int k, int n) { return n > 0 ? fmt (100.0 * k / n, 1) + " % (" + std::to_string (k) + "/" + std::to_string (n) + ")" : std::string ("-"); };
+  auto pc = [] (int k, int n) { return n > 0 ? fixedCell (100.0 * k / n, 1) + " % (" + std::to_string (k) + "/" + std::to_string (n) + ")" : std::string ("-"); };
   const std::vector<std::pair<std::string, std::function<bool (const Case&)>>> classes = {
       {"CMU 01_01 + 01_03", [] (const Case& c) { return c.group == "01_01.bvh" || c.group == "01_03.bvh"; }},
       {"Boxing_Toes (held out)", [] (const Case& c) { return c.group == kHeldOut; }},
@@ -477,8 +450,8 @@ summary (const std::vector<Result>& results, bool posing)
   line ("refused <= 5 %, complete (clean, sigma 8) and three cameras", [&] (const Share& s) { return pc (s.refused, s.n); }, {"complete", "sigma8", "three"});
   line ("refused <= 20 %, one camera", [&] (const Share& s) { return pc (s.refused, s.n); }, {"front"});
   if (posing) {
-    line ("median vertex <= 15 mm, complete (clean and sigma 8)", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"complete", "sigma8"});
-    line ("median vertex <= 20 mm, three cameras", [&] (const Share& s) { return fmt (median (s.vertex)) + " mm"; }, {"three"});
+    line ("median vertex <= 15 mm, complete (clean and sigma 8)", [&] (const Share& s) { return fixedCell (finiteMedian (s.vertex), 1) + " mm"; }, {"complete", "sigma8"});
+    line ("median vertex <= 20 mm, three cameras", [&] (const Share& s) { return fixedCell (finiteMedian (s.vertex), 1) + " mm"; }, {"three"});
   }
   return md.str ();
 }
@@ -492,8 +465,8 @@ wrongList (const std::vector<Result>& results, Outcome which = Outcome::wrong)
   for (const Result& r : results)
     if ((r.outcome == which || (which == Outcome::uncertain_right && isUncertain (r.outcome))) && shown++ < 40)
       md << "- " << caseName (r.c) << ": " << (r.why.empty () ? "right" : r.why)
-         << (std::isfinite (r.vertex_mm) ? ", vertex mean " + fmt (r.vertex_mm) + " mm" : "")
-         << (std::isfinite (r.confidence) ? ", confidence " + fmt (r.confidence, 2) : "") << "\n";
+         << (std::isfinite (r.vertex_mm) ? ", vertex mean " + fixedCell (r.vertex_mm, 1) + " mm" : "")
+         << (std::isfinite (r.confidence) ? ", confidence " + fixedCell (r.confidence, 2) : "") << "\n";
   if (shown == 0)
     md << "- none\n";
   else if (shown > 40)
@@ -557,7 +530,7 @@ report (const std::string& clips_dir, const std::string& run_line, std::size_t s
      << "`sigma8` (the whole surface, Gaussian sigma 8 mm), `three` (three cameras, clean), `front` (one camera, clean).\n"
      << "**Boxing_Toes.bvh is held out**: nothing was decided on it; its rows stand apart.\n\n"
      << "Run: `autopose_benchmark_motion " << run_line << "` (" << scans << " scans labelled, " << to_pose << " posed, "
-     << fmt (minutes) << " min on a shared 2-core machine).\n\n"
+     << fixedCell (minutes, 1) << " min on a shared 2-core machine).\n\n"
      << "## Labelling (extremities, `autopose_correspond`'s stage)\n\n"
      << "Right: every labelled extremity within 5 % of the body height of its truth, hands and feet on their own side\n"
      << "(a side left undecided, posed both ways by autopose_pose, is not counted wrong here). Refused: no labelling.\n\n"
@@ -730,7 +703,7 @@ runPlan (const Arguments& a, const std::vector<Planned>& plan, long to_pose, Clo
                   msSince (started) / 1000.0, caseName (p.c).c_str (),
                   pr.outcome == Outcome::right ? "right" : pr.outcome == Outcome::refused ? "refused"
                                                         : isUncertain (pr.outcome) ? "uncertain" : "WRONG",
-                  std::isfinite (pr.vertex_mm) ? (fmt (pr.vertex_mm) + " mm ").c_str () : "", pr.why.c_str ());
+                  std::isfinite (pr.vertex_mm) ? (fixedCell (pr.vertex_mm, 1) + " mm ").c_str () : "", pr.why.c_str ());
     }
   }
   progress.finish ("every scan labelled");

@@ -6,6 +6,7 @@
 #include <autopose/common/command_line.h>
 #include <autopose/common/cloud_io.h>
 #include <autopose/common/mesh_io.h>
+#include <autopose/common/text_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/common/default_template.h>
 #include <autopose/registration/mesh_distance.h>
@@ -17,12 +18,12 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 
+#include "motion_dump.h"
+
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
@@ -32,55 +33,10 @@ using namespace pcl::console;
 
 namespace {
 
-/** One row of readings.csv. */
-struct Reading
-{
-  std::string name, kind, why;
-  int index = 0, swap_mask = 0;
-  bool chosen = false, uncertain = false;
-  double elastic = 0.0, vertex_mm = NAN, confidence = NAN;
-};
-
-std::vector<Reading>
-readCsv (const std::string& path)
-{
-  std::ifstream in (path);
-  if (!in)
-    throw autopose::InputError ("Cannot read '" + path + "' (give the folder of autopose_benchmark_motion -dump).");
-  std::vector<Reading> rows;
-  std::string line;
-  while (std::getline (in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss (line);
-    std::string cell;
-    while (std::getline (ss, cell, ','))
-      f.push_back (cell);
-    if (f.size () < 17)
-      continue;
-    Reading r;
-    r.name = f[0];
-    r.index = std::stoi (f[1]);
-    r.kind = f[2];
-    r.swap_mask = std::stoi (f[3]);
-    r.chosen = f[4] == "1";
-    r.elastic = std::stod (f[7]);
-    r.vertex_mm = std::stod (f[13]);
-    r.why = f[14];
-    r.confidence = std::stod (f[15]);
-    r.uncertain = f[16] == "1";
-    rows.push_back (r);
-  }
-  return rows;
-}
-
-std::string
-fileName (std::string name)
-{
-  for (char& ch : name)
-    if (!std::isalnum (static_cast<unsigned char> (ch)) && ch != '_' && ch != '-')
-      ch = '_';
-  return name;
-}
+using Reading = autopose::tools::DumpedReading;
+using autopose::tools::dumpFileName;
+using autopose::tools::finiteMedian;
+using autopose::tools::fixedCell;
 
 /** The evidence of one reading, and where its error against the truth sits. */
 struct Evidence
@@ -114,25 +70,6 @@ std::string
 setOf (const std::string& name)
 {
   return name.rfind ("Boxing_Toes", 0) == 0 ? "held out (Boxing_Toes)" : name.rfind ("01_0", 0) == 0 ? "CMU 01_01 + 01_03" : "presets";
-}
-
-std::string
-fmt (double v, int precision)
-{
-  if (!std::isfinite (v))
-    return "-";
-  char b[32];
-  std::snprintf (b, sizeof (b), "%.*f", precision, v);
-  return b;
-}
-
-double
-median (std::vector<double> v)
-{
-  if (v.empty ())
-    return NAN;
-  std::sort (v.begin (), v.end ());
-  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
 }
 
 /** The least hinge flexion (degrees, negative: against the joint) and the largest twist of a check. */
@@ -177,7 +114,7 @@ std::string
 separationTable (const std::vector<Measured>& all)
 {
   std::ostringstream md;
-  md << "| set | readings | n | unexplained region median / max | above " << fmt (100.0 * autopose::registration::kMaxUnexplainedRegion, 1)
+  md << "| set | readings | n | unexplained region median / max | above " << fixedCell (100.0 * autopose::registration::kMaxUnexplainedRegion, 1)
      << " % | uncovered (1 - scan_covered) median | confidence median (kept) |\n|---|---|---|---|---|---|---|\n";
   for (const char* set : kSets)
     for (int kind = 0; kind < 4; ++kind) {
@@ -194,8 +131,8 @@ separationTable (const std::vector<Measured>& all)
       if (region.empty ())
         continue;
       md << "| " << set << " | " << (kept ? "kept, " : "not kept, ") << (right ? "right" : "wrong") << " | " << region.size () << " | "
-         << fmt (100.0 * median (region), 2) << " % / " << fmt (100.0 * *std::max_element (region.begin (), region.end ()), 2) << " % | "
-         << above << " | " << fmt (100.0 * median (uncovered), 2) << " % | " << (kept ? fmt (median (confidence), 2) : "") << " |\n";
+         << fixedCell (100.0 * finiteMedian (region), 2) << " % / " << fixedCell (100.0 * *std::max_element (region.begin (), region.end ()), 2) << " % | "
+         << above << " | " << fixedCell (100.0 * finiteMedian (uncovered), 2) << " % | " << (kept ? fixedCell (finiteMedian (confidence), 2) : "") << " |\n";
     }
   return md.str ();
 }
@@ -216,7 +153,7 @@ frontBackTable (const std::vector<Measured>& all)
       c.largest = t;
   };
   auto cells = [] (const Cell& c) {
-    return c.n == 0 ? std::string ("0 | - | - | -") : std::to_string (c.n) + " | " + std::to_string (c.flagged) + " | " + fmt (c.least, 0) + " | " + fmt (c.largest, 0);
+    return c.n == 0 ? std::string ("0 | - | - | -") : std::to_string (c.n) + " | " + std::to_string (c.flagged) + " | " + fixedCell (c.least, 0) + " | " + fixedCell (c.largest, 0);
   };
   std::ostringstream md;
   md << "| readings | development: n | flagged | least flexion deg | largest twist deg | held out: n | flagged | least flexion deg | largest twist deg |\n"
@@ -274,7 +211,7 @@ beforeAfterTable (const std::map<std::string, std::string>& outcomes, const std:
           turned += k != kept.end () && (kindOf (k->second->row.why) == "turned round" || kindOf (k->second->row.why) == "mirrored");
         }
       }
-      auto pc = [n] (int k) { return std::to_string (k) + " (" + fmt (100.0 * k / std::max (n, 1), 1) + " %)"; };
+      auto pc = [n] (int k) { return std::to_string (k) + " (" + fixedCell (100.0 * k / std::max (n, 1), 1) + " %)"; };
       md << "| " << set << " | " << (after == 2 ? "+ the front/back gate" : after == 1 ? "+ the unexplained-region gate" : "as run") << " | " << n << " | "
          << pc (right) << " | " << pc (uncertain) << " (" << uncertain_wrong << ") | " << pc (refused) << " | " << pc (wrong) << " | "
          << pc (turned) << " |\n";
@@ -301,29 +238,21 @@ runTool (int argc, char** argv)
   std::string dir, out_path;
   parse_argument (argc, argv, "-dump", dir);
   parse_argument (argc, argv, "-o", out_path);
-  const std::vector<Reading> rows = readCsv (dir + "/readings.csv");
-  std::map<std::string, std::string> outcomes;
-  {
-    std::ifstream in (dir + "/cases.csv");
-    if (!in)
-      throw autopose::InputError ("Cannot read '" + dir + "/cases.csv' (autopose_benchmark_motion -dump writes it).");
-    std::string line;
-    while (std::getline (in, line))
-      if (line.find (',') != std::string::npos)
-        outcomes[line.substr (0, line.rfind (','))] = line.substr (line.rfind (',') + 1);
-  }
+  const std::vector<Reading> rows = autopose::tools::readDumpedReadings (dir);
+  const std::map<std::string, std::string> outcomes = autopose::tools::readDumpedOutcomes (dir);
   const autopose::PoseableTemplate poseable = autopose::PoseableTemplate::fromDefaultTemplate ();
   const std::vector<int> dom = poseable.dominantJoint ();
   const autopose::TriangleMesh& rest = poseable.restMesh ();
   std::array<Eigen::Vector3d, 5> rest_tips;
   for (std::size_t e = 0; e < 5; ++e)
     rest_tips[e] = rest.vertices.row (poseable.extremities ().asArray ()[e]).transpose ();
+  const autopose::registration::FrontBackStructure front_back = autopose::registration::findFrontBackStructure (rest, rest_tips);
   std::map<std::string, Eigen::MatrixX3d> scans;
   std::map<std::string, autopose::TriangleMesh> truths;
   std::vector<Measured> all;
   std::vector<std::string> unreadable;
   for (const Reading& row : rows) {
-    const std::string base = dir + "/" + fileName (row.name);
+    const std::string base = dir + "/" + dumpFileName (row.name);
     autopose::TriangleMesh posed;
     try {
       if (!truths.count (row.name)) {
@@ -340,8 +269,8 @@ runTool (int argc, char** argv)
     Measured m{row, {}};
     m.e.v = autopose::registration::verifyPose (posed, scans[row.name], row.elastic);
     worstPart (posed, truths[row.name], dom, m.e);
-    m.e.front_back = autopose::registration::checkFrontBack (rest, rest_tips, posed.vertices);
-    m.e.truth_front_back = autopose::registration::checkFrontBack (rest, rest_tips, truths[row.name].vertices);
+    m.e.front_back = autopose::registration::checkFrontBack (front_back, rest.vertices, posed.vertices);
+    m.e.truth_front_back = autopose::registration::checkFrontBack (front_back, rest.vertices, truths[row.name].vertices);
     all.push_back (m);
     if (all.size () % 20 == 0)
       print_info ("[%zu/%zu readings]\n", all.size (), rows.size ());
@@ -364,8 +293,8 @@ runTool (int argc, char** argv)
      << "poseTemplate returns with them (a run that already had them shows no change).\n\n"
      << "## The front/back check (checkFrontBack) against the truth\n\n"
      << "Every reading's MVC image (and every case's ground truth) checked as poseTemplate checks the kept one: flagged when a\n"
-     << "knee or an elbow bends against its joint by more than " << fmt (autopose::registration::kMaxHingeReversalDegrees, 0)
-     << " degrees or the head or a thigh is turned against the chest by more than\n" << fmt (autopose::registration::kMaxPartTwistDegrees, 0)
+     << "knee or an elbow bends against its joint by more than " << fixedCell (autopose::registration::kMaxHingeReversalDegrees, 0)
+     << " degrees or the head or a thigh is turned against the chest by more than\n" << fixedCell (autopose::registration::kMaxPartTwistDegrees, 0)
      << " degrees (doc/verification.md). Least flexion: the smallest hinge flexion (negative: against the joint); largest\n"
      << "twist: the largest of the three twists.\n\n" << frontBackTable (all)
      << "\n## Right against wrong readings\n\n" << separationTable (all) << "\n## Outcomes\n\n" << beforeAfterTable (outcomes, kept)
@@ -373,20 +302,16 @@ runTool (int argc, char** argv)
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, m] : kept)
     md << "| " << setOf (name) << " | " << name << " | " << (outcomes.count (name) ? outcomes.at (name) : "?") << " | " << m->row.why << " | "
-       << fmt (m->row.vertex_mm, 1) << " | " << fmt (m->row.confidence, 2) << " | " << fmt (100.0 * m->e.v.unexplained_region_fraction, 2)
-       << " % | " << fmt (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fmt (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
-       << (m->e.front_back.reversed_part.empty () ? "flexion >= " + fmt (leastFlexion (m->e.front_back), 0) + ", twist <= " + fmt (largestTwist (m->e.front_back), 0)
-                                                  : "**" + m->e.front_back.reversed_part + "** (" + fmt (leastFlexion (m->e.front_back), 0) + " / " + fmt (largestTwist (m->e.front_back), 0) + ")")
-       << " | " << m->e.worst_part << " " << fmt (m->e.worst_part_mm, 0) << " mm |\n";
+       << fixedCell (m->row.vertex_mm, 1) << " | " << fixedCell (m->row.confidence, 2) << " | " << fixedCell (100.0 * m->e.v.unexplained_region_fraction, 2)
+       << " % | " << fixedCell (100.0 * (1.0 - m->e.v.scan_covered), 2) << " % | " << fixedCell (100.0 * m->e.v.near_miss_fraction, 1) << " % | "
+       << (m->e.front_back.reversed_part.empty () ? "flexion >= " + fixedCell (leastFlexion (m->e.front_back), 0) + ", twist <= " + fixedCell (largestTwist (m->e.front_back), 0)
+                                                  : "**" + m->e.front_back.reversed_part + "** (" + fixedCell (leastFlexion (m->e.front_back), 0) + " / " + fixedCell (largestTwist (m->e.front_back), 0) + ")")
+       << " | " << m->e.worst_part << " " << fixedCell (m->e.worst_part_mm, 0) << " mm |\n";
   for (const std::string& u : unreadable)
     md << "\nNot measured (its files could not be read): " << u << "\n";
   std::printf ("%s", md.str ().c_str ());
-  if (!out_path.empty ()) {
-    std::ofstream out (out_path);
-    out << md.str ();
-    if (!out)
-      throw autopose::InputError ("Could not write '" + out_path + "' (-o).");
-  }
+  if (!out_path.empty ())
+    autopose::saveTextFile (out_path, md.str ());  // whole or not at all; a FileError names the file
   return 0;
 }
 
