@@ -6,8 +6,12 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <deque>
 #include <limits>
+#include <mutex>
 
 namespace autopose {
 namespace registration {
@@ -39,7 +43,8 @@ centroid (const Eigen::MatrixX3d& v, const std::vector<int>& band)
   return c / static_cast<double> (band.size ());
 }
 
-/** Signed bend upper -> joint -> lower about axis (radians, positive: w = R(axis, +angle) u). */
+/** The signed angle (radians) from u = k - p to w = a - k about axis, both projected onto the plane
+  * normal to it: positive when w is u turned by a positive angle about axis. */
 double
 signedBend (const Eigen::Vector3d& p, const Eigen::Vector3d& k, const Eigen::Vector3d& a, const Eigen::Vector3d& axis)
 {
@@ -238,12 +243,64 @@ partTwist (const std::vector<int>& a, const std::vector<int>& b, const Eigen::Ve
   return twist > M_PI ? 2.0 * M_PI - twist : twist;
 }
 
+FrontBackStructure
+findFrontBackStructure (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips)
+{
+  FrontBackStructure s;
+  s.hinges = findLimbHinges (rest, tips, s.parts);
+  return s;
+}
+
+std::shared_ptr<const FrontBackStructure>
+frontBackStructureOf (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips)
+{
+  // Keyed by the content (64-bit FNV-1a over the vertex coordinates and the tips): a template
+  // at another address, or another template at the same one, is never confused.
+  std::uint64_t key = 1469598103934665603ull;
+  auto add = [&key] (double x) {
+    unsigned char bytes[sizeof (double)];
+    std::memcpy (bytes, &x, sizeof (double));
+    for (const unsigned char b : bytes)
+      key = (key ^ b) * 1099511628211ull;
+  };
+  for (Eigen::Index i = 0; i < rest.vertices.size (); ++i)
+    add (rest.vertices.data ()[i]);
+  for (const Eigen::Vector3d& t : tips)
+    for (int c = 0; c < 3; ++c)
+      add (t[c]);
+  // A few templates at most in one process; the oldest entry goes first.
+  constexpr std::size_t kCachedTemplates = 4;
+  static std::mutex mutex;
+  static std::deque<std::pair<std::uint64_t, std::shared_ptr<const FrontBackStructure>>> cache;
+  {
+    const std::lock_guard<std::mutex> lock (mutex);
+    for (const auto& entry : cache)
+      if (entry.first == key)
+        return entry.second;
+  }
+  auto structure = std::make_shared<const FrontBackStructure> (findFrontBackStructure (rest, tips));
+  const std::lock_guard<std::mutex> lock (mutex);
+  for (const auto& entry : cache)
+    if (entry.first == key)
+      return entry.second;
+  if (cache.size () == kCachedTemplates)
+    cache.pop_front ();
+  cache.emplace_back (key, structure);
+  return structure;
+}
+
 FrontBackCheck
 checkFrontBack (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips, const Eigen::MatrixX3d& posed)
 {
+  return checkFrontBack (findFrontBackStructure (rest, tips), rest.vertices, posed);
+}
+
+FrontBackCheck
+checkFrontBack (const FrontBackStructure& structure, const Eigen::MatrixX3d& rest, const Eigen::MatrixX3d& posed)
+{
   FrontBackCheck check;
-  TwistParts parts;
-  const std::array<LimbHinge, 4> hinges = findLimbHinges (rest, tips, parts);
+  const std::array<LimbHinge, 4>& hinges = structure.hinges;
+  const TwistParts& parts = structure.parts;
   const double degrees = 180.0 / M_PI;
   double worst = 1.0;  // how far beyond its limit the worst part is (> 1: reversed)
   auto consider = [&] (const std::string& part, double excess, const std::string& sentence) {
@@ -257,21 +314,21 @@ checkFrontBack (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& 
   char text[200];
   for (std::size_t k = 0; k < hinges.size (); ++k)
   {
-    check.flexion_degrees[k] = degrees * hingeFlexion (hinges[k], rest.vertices, posed);
+    check.flexion_degrees[k] = degrees * hingeFlexion (hinges[k], rest, posed);
     if (!(check.flexion_degrees[k] < 0.0))
       continue;
     std::snprintf (text, sizeof (text), "the %s bends %.0f degrees against its joint (a person's: at most %.0f)",
                    hinges[k].name.c_str (), -check.flexion_degrees[k], kMaxHingeReversalDegrees);
     consider (hinges[k].name, -check.flexion_degrees[k] / kMaxHingeReversalDegrees, text);
   }
-  check.head_twist_degrees = degrees * partTwist (parts.chest, parts.head, parts.up, rest.vertices, posed);
+  check.head_twist_degrees = degrees * partTwist (parts.chest, parts.head, parts.up, rest, posed);
   std::snprintf (text, sizeof (text), "the head is turned %.0f degrees against the chest (a person's: at most %.0f)",
                  check.head_twist_degrees, kMaxPartTwistDegrees);
   if (std::isfinite (check.head_twist_degrees))
     consider ("head", check.head_twist_degrees / kMaxPartTwistDegrees, text);
   for (std::size_t k = 0; k < 2; ++k)
   {
-    check.thigh_twist_degrees[k] = degrees * partTwist (parts.chest, hinges[k].upper, parts.up, rest.vertices, posed);
+    check.thigh_twist_degrees[k] = degrees * partTwist (parts.chest, hinges[k].upper, parts.up, rest, posed);
     std::snprintf (text, sizeof (text), "the %s thigh is turned %.0f degrees against the chest (a person's: at most %.0f)",
                    k == 0 ? "left" : "right", check.thigh_twist_degrees[k], kMaxPartTwistDegrees);
     if (std::isfinite (check.thigh_twist_degrees[k]))

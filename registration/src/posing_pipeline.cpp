@@ -259,7 +259,7 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
     // On the kept reading's MVC image (the detail step moves the surface, not the limbs).
     const bool chose = result.choice.chosen >= 0;
     result.front_back = checkFrontBack (
-        *template_mesh, result.template_extremities.position,
+        *frontBackStructureOf (*template_mesh, result.template_extremities.position), template_mesh->vertices,
         chose ? result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)].posed_template.vertices : result.posed.vertices);
     if (!result.front_back.reversed_part.empty ())
       why = result.front_back.reason + ": the body, or part of it, is posed facing backwards";

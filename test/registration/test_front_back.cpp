@@ -100,6 +100,36 @@ TEST (FrontBack, AKneeBentForwardsAndAChestTurnedOverTheLegsAreFlagged)
   EXPECT_GT (std::max (twist.thigh_twist_degrees[0], twist.thigh_twist_degrees[1]), 150.0);
 }
 
+// The structure found once per template (frontBackStructureOf) judges a pose as the structure
+// found anew does, and the cache gives the same structure for the same template and tips (a copy
+// at another address included) and another one for other tips.
+TEST (FrontBack, TheCachedStructureIsTheTemplatesAndJudgesAsTheFreshOne)
+{
+  const TriangleMesh& rest = poseable ().restMesh ();
+  const TriangleMesh copy = rest;
+  const auto cached = reg::frontBackStructureOf (rest, restTips ());
+  ASSERT_TRUE (cached);
+  EXPECT_EQ (reg::frontBackStructureOf (copy, restTips ()), cached);
+  std::array<Eigen::Vector3d, 5> other_tips = restTips ();
+  other_tips[0].y () += 0.01;
+  EXPECT_NE (reg::frontBackStructureOf (rest, other_tips), cached);
+  for (const auto& hinge : cached->hinges)
+    EXPECT_TRUE (hinge.valid) << hinge.name;
+
+  Pose pose = poseable ().presetPose ("heel_to_buttock");
+  pose.rotations[left_knee] = pose.rotations[left_knee].conjugate ();  // a knee bent forwards: flagged
+  const TriangleMesh posed = poseable ().posed (pose);
+  const reg::FrontBackCheck fresh = check (posed);
+  const reg::FrontBackCheck reused = reg::checkFrontBack (*cached, rest.vertices, posed.vertices);
+  ASSERT_FALSE (fresh.reversed_part.empty ());
+  EXPECT_EQ (reused.reversed_part, fresh.reversed_part);
+  EXPECT_EQ (reused.reason, fresh.reason);
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_EQ (reused.flexion_degrees[k], fresh.flexion_degrees[k]) << k;
+  EXPECT_EQ (reused.head_twist_degrees, fresh.head_twist_degrees);
+  EXPECT_EQ (reused.thigh_twist_degrees, fresh.thigh_twist_degrees);
+}
+
 // A template without toes pointing forward has no front: nothing is measured, nothing is flagged.
 TEST (FrontBack, ATemplateWithoutAFrontIsNotJudged)
 {

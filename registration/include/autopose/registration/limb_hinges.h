@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -53,10 +54,11 @@ std::array<LimbHinge, 4>
 findLimbHinges (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips, TwistParts& parts);
 
 /** \brief Signed flexion of a hinge in a posed copy of the template, in radians (0: the limb
-  * straight, whatever the template's rest pose): positive = bent the way the joint bends, negative = bent against it (a knee carrying the
-  * heel forwards). The bend is measured between the band centroids (upper -> joint -> lower) in the
-  * plane normal to the flexion axis, carried by the upper band's rotation (its best rigid fit from
-  * rest to posed). NaN when the hinge is not valid.
+  * straight, whatever the template's rest pose): positive = bent the way the joint bends, negative =
+  * bent against it (a knee carrying the heel forwards). It is the angle between the upper band's
+  * centroid to the joint band's and the joint band's to the lower band's, in the plane normal to the
+  * flexion axis, which turns with the upper band (its best rigid fit from rest to posed). NaN when
+  * the hinge is not valid.
   * \param[in] hinge from findLimbHinges
   * \param[in] rest the template's rest vertices
   * \param[in] posed the posed vertices (template vertex order) */
@@ -72,8 +74,9 @@ partTwist (const std::vector<int>& a, const std::vector<int>& b, const Eigen::Ve
 
 /** \brief The largest bend against its joint of a knee or an elbow in a trusted pose: 20 degrees.
   * People hyperextend a knee or an elbow by at most about 15 degrees (hypermobile joints; the
-  * Beighton score counts 10); hingeFlexion reads the simulator's ground-truth bodies (63 poses of
-  * real motion and presets) down to -4 degrees, a straight limb's band centroids not quite in line. */
+  * Beighton score counts 10), and a straight limb's band centroids are not quite in line, so the
+  * limit leaves a few degrees beyond a person's reach (doc/benchmark_verification_motion.md gives
+  * the least flexion of the simulator's ground-truth bodies). */
 constexpr double kMaxHingeReversalDegrees = 20.0;
 
 /** \brief The largest twist of the head or of a thigh against the chest in a trusted pose: 90
@@ -94,16 +97,42 @@ struct FrontBackCheck
   std::string reason;  ///< a sentence naming reversed_part and its angle (empty when none)
 };
 
+/** \brief The front/back structure of a template at rest: its four hinges and its twist parts
+  * (findLimbHinges). It depends on the template and its tips alone, so a caller posing many scans
+  * computes it once (frontBackStructureOf caches it). */
+struct FrontBackStructure
+{
+  std::array<LimbHinge, 4> hinges;  ///< left knee, right knee, left elbow, right elbow
+  TwistParts parts;                 ///< the chest and the head, with the template's up
+};
+
+/** \brief findLimbHinges of the template at rest (upright, toes forward) and its five tips
+  * (LabelledExtremities order). */
+FrontBackStructure
+findFrontBackStructure (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips);
+
+/** \brief findFrontBackStructure, computed once per template: a process-wide cache keyed by the
+  * content of the rest vertices and the tips (a few templates; safe from several threads). */
+std::shared_ptr<const FrontBackStructure>
+frontBackStructureOf (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips);
+
 /** \brief Checks a posed copy of a template against the front/back structure of a body: no knee or
   * elbow bent against its joint by more than kMaxHingeReversalDegrees, no head or thigh twisted
   * against the chest by more than kMaxPartTwistDegrees (doc/verification.md). A body read facing
   * backwards breaks it wherever a knee or an elbow is bent, a body read half turned where the halves
   * meet; a mirrored body (left on right) keeps it.
+  * \param[in] structure the template's (findFrontBackStructure or frontBackStructureOf)
+  * \param[in] rest the template's rest vertices
+  * \param[in] posed the posed vertices (template vertex order)
+  * \return the angles and the reversed part (NaN angles and no reversed part where the structure
+  *         has no valid hinge or part, e.g. a template without toes pointing forward) */
+FrontBackCheck
+checkFrontBack (const FrontBackStructure& structure, const Eigen::MatrixX3d& rest, const Eigen::MatrixX3d& posed);
+
+/** \brief checkFrontBack of the template's structure, found anew (findFrontBackStructure).
   * \param[in] rest the template at rest (upright, toes forward)
   * \param[in] tips its five tips, LabelledExtremities order
-  * \param[in] posed the posed vertices (template vertex order)
-  * \return the angles and the reversed part (none measured: NaN angles, no reversed part, e.g. a
-  *         template without toes pointing forward) */
+  * \param[in] posed the posed vertices (template vertex order) */
 FrontBackCheck
 checkFrontBack (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips, const Eigen::MatrixX3d& posed);
 
