@@ -1,12 +1,15 @@
 #pragma once
 // A simulated scan of the default template in a preset pose, with its truth: template vertex i in
-// the scan's frame (the simulator's posed mesh moved by the scan's seeded rigid motion).
+// the scan's frame (the simulator's posed mesh moved by the scan's seeded rigid motion); and the
+// set-up of the posing tests that pose such a scan with the default template's bundle.
 
 #include <autopose/simulation/depth_camera.h>
 #include <autopose/simulation/motion_clip.h>
 #include <autopose/simulation/motion_retargeting.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/scan_simulation.h>
+#include <autopose/common/default_template.h>
+#include <autopose/surface/template_bundle.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -14,6 +17,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace autopose {
@@ -50,6 +54,36 @@ simulatedPresetScan (const std::string& pose, const std::string& cameras, std::u
 {
   const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
   return simulatedScanOf (poseable.posed (poseable.presetPose (pose)), cameras, seed, sigma, points);
+}
+
+/** A simulated scan, its truth and the default template's bundle: what a posing test poses. */
+struct SimulatedPosing
+{
+  std::shared_ptr<const TemplateBundle> bundle;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
+  Eigen::MatrixX3d truth;
+};
+
+/** The person's complete scan of 10,000 points (half the default: the same evidence, half the
+  * flow's time), seed = scan sampling and rigid motion, with the default template's bundle cached
+  * in the build folder as bundle_file. */
+inline SimulatedPosing
+simulatedPosing (const TriangleMesh& person, std::uint64_t seed, const std::string& bundle_file)
+{
+  const PresetScan s = simulatedScanOf (person, "complete", seed, 0.0, 10000);
+  SimulatedPosing p;
+  p.scan = s.scan;
+  p.truth = s.truth;
+  p.bundle = std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (loadDefaultTemplate (), std::string (AUTOPOSE_BINARY_DIR) + "/" + bundle_file));
+  return p;
+}
+
+/** The mean distance between the posed vertices and the truth (the input's unit). */
+inline double
+vertexErrorMean (const TriangleMesh& posed, const Eigen::MatrixX3d& truth)
+{
+  return (posed.vertices - truth).rowwise ().norm ().mean ();
 }
 
 /** Frame `frame` of a BVH clip retargeted onto the default template (as autopose_simulate -bvh). */

@@ -119,12 +119,7 @@ int
 main (int argc, char** argv)
 {
   testing::InitGoogleTest (&argc, argv);
-  if (!GTEST_FLAG_GET (list_tests)) {
-    if (argc < 2) {
-      std::fprintf (stderr, "usage: %s <path of autopose_gps>\n", argv[0]);
-      return 1;
-    }
-    tool = argv[1];
-  }
+  if (!autopose::test::readToolArgument (argc, argv, "path of autopose_gps", tool))
+    return 1;
   return autopose::test::suiteExitCode (RUN_ALL_TESTS ());
 }

@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include "ground_truth_posing.h"
+#include "tet_bar.h"
+
 #include "shared_data.h"
 
 #include <Eigen/Geometry>
@@ -24,6 +27,9 @@ using namespace autopose;
 using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
 
 namespace {
+
+using test::groundTruthCorrespondences;
+using test::vertexRms;
 
 const std::string kData = std::string (AUTOPOSE_DATA_DIR) + "/ama_bouncing/";
 
@@ -45,27 +51,6 @@ fixture ()
     return x;
   }();
   return f;
-}
-
-/** 60 seeded vertex pairs i <-> i (the paper's extended correspondences are about 60). */
-pcl::CorrespondencesPtr
-groundTruthCorrespondences (Eigen::Index num_vertices, int count = 60)
-{
-  std::mt19937 rng (3);
-  std::uniform_int_distribution<int> u (0, static_cast<int> (num_vertices) - 1);
-  pcl::CorrespondencesPtr c (new pcl::Correspondences);
-  for (int j = 0; j < count; ++j)
-  {
-    const int i = u (rng);
-    c->emplace_back (i, i, 0.0f);
-  }
-  return c;
-}
-
-double
-vertexRms (const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
-{
-  return std::sqrt ((a - b).rowwise ().squaredNorm ().mean ());
 }
 
 } // namespace
@@ -93,10 +78,8 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   // Vertex error against the truth: the similarity pre-alignment alone leaves the pose change
   // (~115 mm RMS here, measured by the pre-alignment itself below); posing must remove at least
   // three quarters of it. The 12 mm target is a benchmark figure, not asserted here.
-  const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();
-  const Eigen::MatrixX3d rigid =
-      (f.bundle->template_mesh.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
-  const double rigid_rms = vertexRms (rigid, f.target.vertices);
+  const double rigid_rms =
+      test::preAlignedRms (f.bundle->template_mesh.vertices, reg.getFinalTransformation ().cast<double> (), f.target.vertices);
   const double posed_rms = vertexRms (posed.vertices, f.target.vertices);
   EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
   // The similarity of two frames of the same person has scale 1 (within 2 %: clothing moves).
@@ -104,11 +87,7 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   // Invertible FEM keeps every element the right way out at equilibrium.
   EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
   // Energy decreases over each stage (the springs of stage 2 are re-queried, so compare its ends).
-  const auto& e = reg.getResult ().energy_history;
-  const int n1 = reg.getResult ().iterations[0];
-  ASSERT_GT (n1, 1);
-  EXPECT_LT (e[n1 - 1], e[0]);
-  EXPECT_LT (e.back (), e[n1]);
+  test::expectEnergyDecreasesOverEachStage (reg.getResult ());
   EXPECT_EQ (reg.getControlPointDisplacements ().rows (), f.bundle->volume.numVertices ());
   // 60 exact pairs with distance 0 are not extremity labels (at most five): no roll search.
   EXPECT_TRUE (reg.getResult ().roll_searches.empty ());
@@ -119,19 +98,7 @@ TEST (NonRigidGradientFlowRegistration, IdenticalInputGivesIdenticalOutput)
 {
   AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
-  pcl::PointCloud<pcl::PointXYZ> out1, out2;
-  for (auto* out : {&out1, &out2})
-  {
-    Registration reg;
-    reg.setTemplateBundle (f.bundle);
-    reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
-    reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
-    reg.align (*out);
-  }
-  ASSERT_EQ (out1.size (), out2.size ());
-  ASSERT_FALSE (out1.empty ());
-  for (std::size_t i = 0; i < out1.size (); ++i)
-    ASSERT_EQ (out1[i].getVector3fMap (), out2[i].getVector3fMap ()) << "vertex " << i;
+  test::expectIdenticalOutputForIdenticalInput (f.bundle, f.target.vertices);
 }
 
 TEST (NonRigidGradientFlowRegistration, RecoversPureRigidMotion)
@@ -313,62 +280,16 @@ TEST (NonRigidGradientFlowRegistration, RejectsCorrespondencesWithLargeResiduals
   EXPECT_EQ (reg.getResult ().rejected_correspondences, 0);
 }
 
-namespace {
-
-/** A 1 x 1 x n bar of unit cubes, 6 tets each (Kuhn): every vertex is on its surface. */
-TetrahedralMesh
-makeBar (int n)
-{
-  TetrahedralMesh m;
-  m.vertices.resize (4 * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j < 4; ++j)
-      m.vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
-  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
-  m.tetrahedra.resize (6 * n, 4);
-  for (int k = 0; k < n; ++k)
-  {
-    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
-    for (int p = 0; p < 6; ++p)
-      m.tetrahedra.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
-  }
-  m.num_surface_vertices = m.vertices.rows ();
-  return m;
-}
-
-/** The bar bent by a quarter turn about an axis parallel to y at x = R (arc length kept). */
-Eigen::RowVector3d
-bend (const Eigen::RowVector3d& p, double R)
-{
-  const double a = p.z () / R;
-  return Eigen::RowVector3d (R - (R - p.x ()) * std::cos (a), p.y (), (R - p.x ()) * std::sin (a));
-}
-
-} // namespace
-
 TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
 {
   // Synthetic bend: an 8-unit bar bent by 90 degrees (no data folder needed). The scan is its
   // bent surface sampled every 0.25; 9 correspondences along one edge.
   const int n = 8;
-  const TetrahedralMesh bar = makeBar (n);
+  const TetrahedralMesh bar = test::makeTetBarMesh (n);
   const double R = n / (0.5 * M_PI);
-  std::vector<Eigen::RowVector3d> pts;
-  for (double z = 0.0; z <= n + 1e-9; z += 0.25)
-    for (double u = 0.0; u <= 1.0 + 1e-9; u += 0.25)
-    {
-      pts.push_back (bend (Eigen::RowVector3d (u, 0.0, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (u, 1.0, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (0.0, u, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (1.0, u, z), R));
-    }
-  Eigen::MatrixX3d scan (pts.size (), 3);
-  for (std::size_t i = 0; i < pts.size (); ++i)
-    scan.row (i) = pts[i];
+  const Eigen::MatrixX3d scan = test::bentBarScan (n, R);
   Eigen::MatrixX3d src (n + 1, 3), dst (n + 1, 3);
-  Eigen::MatrixX3d bent (bar.numVertices (), 3);
-  for (Eigen::Index v = 0; v < bar.numVertices (); ++v)
-    bent.row (v) = bend (bar.vertices.row (v), R);
+  const Eigen::MatrixX3d bent = test::bentBarVertices (bar.vertices, R);
   for (int k = 0; k <= n; ++k)
   {
     src.row (k) = bar.vertices.row (4 * k);

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "ground_truth_posing.h"
+
 #include <pcl/point_types.h>
 
 #include <cmath>
@@ -19,6 +21,9 @@ using namespace autopose;
 using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>;
 
 namespace {
+
+using test::groundTruthCorrespondences;
+using test::vertexRms;
 
 struct Fixture
 {
@@ -38,27 +43,6 @@ fixture ()
     return x;
   }();
   return f;
-}
-
-/** 60 seeded vertex pairs i <-> i (the paper's extended correspondences are about 60). */
-pcl::CorrespondencesPtr
-groundTruthCorrespondences (Eigen::Index num_vertices)
-{
-  std::mt19937 rng (3);
-  std::uniform_int_distribution<int> u (0, static_cast<int> (num_vertices) - 1);
-  pcl::CorrespondencesPtr c (new pcl::Correspondences);
-  for (int j = 0; j < 60; ++j)
-  {
-    const int i = u (rng);
-    c->emplace_back (i, i, 0.0f);
-  }
-  return c;
-}
-
-double
-vertexRms (const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
-{
-  return std::sqrt ((a - b).rowwise ().squaredNorm ().mean ());
 }
 
 } // namespace
@@ -83,37 +67,19 @@ TEST (NonRigidGradientFlowSimulated, PosesTheWalkingTemplateWithGroundTruthCorre
   EXPECT_LT (scan_to_mesh.mean, 0.010);
   // The similarity pre-alignment alone leaves the pose change; posing must remove at least three
   // quarters of it (as on ama_bouncing in test_gradient_flow).
-  const Eigen::Matrix4d T = reg.getFinalTransformation ().cast<double> ();
-  const Eigen::MatrixX3d rigid =
-      (f.bundle->template_mesh.vertices * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
-  const double rigid_rms = vertexRms (rigid, f.target.vertices);
+  const double rigid_rms =
+      test::preAlignedRms (f.bundle->template_mesh.vertices, reg.getFinalTransformation ().cast<double> (), f.target.vertices);
   const double posed_rms = vertexRms (posed.vertices, f.target.vertices);
   EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
   // No scale check: the least-squares similarity between two poses of one body is not its size
   // (bent limbs shrink it); the vertex errors above are the measure.
   EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
   // Energy decreases over each stage (the springs of stage 2 are re-queried, so compare its ends).
-  const auto& e = reg.getResult ().energy_history;
-  const int n1 = reg.getResult ().iterations[0];
-  ASSERT_GT (n1, 1);
-  EXPECT_LT (e[n1 - 1], e[0]);
-  EXPECT_LT (e.back (), e[n1]);
+  test::expectEnergyDecreasesOverEachStage (reg.getResult ());
 }
 
 TEST (NonRigidGradientFlowSimulated, IdenticalInputGivesIdenticalOutput)
 {
   const Fixture& f = fixture ();
-  pcl::PointCloud<pcl::PointXYZ> out1, out2;
-  for (auto* out : {&out1, &out2})
-  {
-    Registration reg;
-    reg.setTemplateBundle (f.bundle);
-    reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
-    reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
-    reg.align (*out);
-  }
-  ASSERT_EQ (out1.size (), out2.size ());
-  ASSERT_FALSE (out1.empty ());
-  for (std::size_t i = 0; i < out1.size (); ++i)
-    ASSERT_EQ (out1[i].getVector3fMap (), out2[i].getVector3fMap ()) << "vertex " << i;
+  test::expectIdenticalOutputForIdenticalInput (f.bundle, f.target.vertices);
 }

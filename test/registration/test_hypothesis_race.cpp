@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "simulated_preset_scan.h"
+
 #include <cmath>
 #include <memory>
 #include <string>
@@ -22,31 +24,14 @@ namespace reg = autopose::registration;
 
 namespace {
 
-/** A simulated complete scan of the default template's rig, its truth in the scan frame, the bundle. */
-struct Posing
-{
-  std::shared_ptr<const TemplateBundle> bundle;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
-  Eigen::MatrixX3d truth;
-};
+using Posing = test::SimulatedPosing;
+using test::vertexErrorMean;
 
 Posing
 posing (const std::string& pose, const ShapeVariation& shape, std::uint64_t seed)
 {
   static const PoseableTemplate poseable = PoseableTemplate::fromDefaultTemplate ();
-  Posing p;
-  const TriangleMesh person = poseable.posed (poseable.presetPose (pose), shape);
-  ScanOptions options;
-  options.seed = seed;
-  options.point_count = 10000;  // half the default: the same evidence, half the flow's time
-  options.motion = randomRigidMotion (seed);
-  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), options);
-  p.scan = scanToCloud (sim);
-  p.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
-  const TriangleMesh tpl = loadDefaultTemplate ();
-  p.bundle = std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_hypothesis_race_bundle.bin"));
-  return p;
+  return test::simulatedPosing (poseable.posed (poseable.presetPose (pose), shape), seed, "test_hypothesis_race_bundle.bin");
 }
 
 reg::PoseResult
@@ -57,12 +42,6 @@ pose (const Posing& p, reg::HypothesisSchedule schedule, double margin = reg::Hy
   options.race.schedule = schedule;
   options.race.margin = margin;
   return reg::poseTemplate (*p.bundle, *p.scan, options);
-}
-
-double
-vertexErrorMean (const TriangleMesh& posed, const Eigen::MatrixX3d& truth)
-{
-  return (posed.vertices - truth).rowwise ().norm ().mean ();
 }
 
 /** Index of the primary with this swap mask (-1: none). */

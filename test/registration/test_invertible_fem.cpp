@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tet_bar.h"
+
 #include <Eigen/Geometry>
 
 #include <random>
@@ -13,25 +15,6 @@ using autopose::registration::InvertibleFEM;
 using autopose::registration::InvertibleFEMParameters;
 
 namespace {
-
-/** A 1 x 1 x n bar of unit cubes, each split into 6 tets around its main diagonal (Kuhn). */
-void
-makeBar (int n, Eigen::MatrixX3d& vertices, Eigen::MatrixX4i& tets)
-{
-  vertices.resize (4 * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j < 4; ++j)
-      vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
-  // cube corners c[b] with bit 0 = x, bit 1 = y, bit 2 = z
-  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
-  tets.resize (6 * n, 4);
-  for (int k = 0; k < n; ++k)
-  {
-    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
-    for (int p = 0; p < 6; ++p)
-      tets.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
-  }
-}
 
 double
 maxAbs (const Eigen::MatrixX3d& m)
@@ -45,7 +28,7 @@ protected:
   void
   SetUp () override
   {
-    makeBar (4, rest_, tets_);
+    autopose::test::makeTetBar (4, rest_, tets_);
     fem_.setRestShape (rest_, tets_);
   }
   Eigen::MatrixX3d rest_;
@@ -106,17 +89,7 @@ TEST_F (InvertibleFEMTest, ForcesSumToZeroAndMatchEnergyGradient)
   // Central differences: error O(h^2 * third derivative); with h = 1e-6 and unit-size
   // elements the difference is ~1e-8 relative, far below any real mismatch (a wrong sign
   // or factor gives O(1)).
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (Eigen::Index i = 0; i < x.rows (); ++i)
-    for (int k = 0; k < 3; ++k)
-    {
-      Eigen::MatrixX3d xp = x, xm = x;
-      xp (i, k) += h;
-      xm (i, k) -= h;
-      const double fd = -(fem_.computeEnergy (xp) - fem_.computeEnergy (xm)) / (2.0 * h);
-      worst = std::max (worst, std::abs (fd - f (i, k)));
-    }
+  const double worst = autopose::test::worstCentralDifference ([this] (const Eigen::MatrixX3d& y) { return fem_.computeEnergy (y); }, x, -f);
   EXPECT_LT (worst, 1e-6 * (1.0 + maxAbs (f)));
 }
 

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "simulated_preset_scan.h"
+#include "tet_bar.h"
 
 #include <Eigen/Geometry>
 
@@ -26,23 +27,6 @@ using namespace autopose;
 namespace reg = autopose::registration;
 
 namespace {
-
-/** A 1 x 1 x n bar of unit cubes, each split into 6 tets around its main diagonal. */
-void
-makeBar (int n, Eigen::MatrixX3d& vertices, Eigen::MatrixX4i& tets)
-{
-  vertices.resize (4 * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j < 4; ++j)
-      vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
-  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
-  tets.resize (6 * n, 4);
-  for (int k = 0; k < n; ++k) {
-    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
-    for (int p = 0; p < 6; ++p)
-      tets.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
-  }
-}
 
 /** The bar bent and stretched: a deformation with stress in every tet. */
 Eigen::MatrixX3d
@@ -86,7 +70,7 @@ TEST (StiffnessScale, WeightsEnergyForcesAndHessiansPerTet)
 {
   Eigen::MatrixX3d rest;
   Eigen::MatrixX4i tets;
-  makeBar (4, rest, tets);
+  test::makeTetBar (4, rest, tets);
   reg::InvertibleFEM plain, weighted;
   plain.setRestShape (rest, tets);
   weighted.setRestShape (rest, tets);

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tet_bar.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
@@ -18,35 +20,6 @@ using namespace autopose;
 using namespace autopose::registration;
 
 namespace {
-
-/** A 1 x 1 x n bar of unit cubes, 6 tets each (Kuhn): every vertex is on its surface. */
-TetrahedralMesh
-makeBar (int n)
-{
-  TetrahedralMesh m;
-  m.vertices.resize (4 * (n + 1), 3);
-  for (int k = 0; k <= n; ++k)
-    for (int j = 0; j < 4; ++j)
-      m.vertices.row (4 * k + j) << (j & 1), (j >> 1), k;
-  const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
-  m.tetrahedra.resize (6 * n, 4);
-  for (int k = 0; k < n; ++k)
-  {
-    auto c = [k] (int b) { return 4 * (k + (b >> 2)) + (b & 3); };
-    for (int p = 0; p < 6; ++p)
-      m.tetrahedra.row (6 * k + p) << c (0), c (paths[p][0]), c (paths[p][1]), c (7);
-  }
-  m.num_surface_vertices = m.vertices.rows ();
-  return m;
-}
-
-/** The bar bent by a quarter turn about an axis parallel to y at x = R (arc length kept). */
-Eigen::RowVector3d
-bend (const Eigen::RowVector3d& p, double R)
-{
-  const double a = p.z () / R;
-  return Eigen::RowVector3d (R - (R - p.x ()) * std::cos (a), p.y (), (R - p.x ()) * std::sin (a));
-}
 
 Eigen::MatrixX3d
 jitter (const Eigen::MatrixX3d& x, double amplitude, unsigned seed)
@@ -90,9 +63,7 @@ someSprings (const TetrahedralMesh& bar, const SampleWeights& W, double R)
 {
   FrozenSprings s;
   s.reset (bar.numVertices (), W.rows ());
-  Eigen::MatrixX3d bent (bar.numVertices (), 3);
-  for (Eigen::Index v = 0; v < bar.numVertices (); ++v)
-    bent.row (v) = bend (bar.vertices.row (v), R);
+  const Eigen::MatrixX3d bent = test::bentBarVertices (bar.vertices, R);
   for (Eigen::Index v = 0; v < bar.numVertices (); v += 4)
   {
     s.vertex_k[v] = 0.5;
@@ -123,7 +94,7 @@ TEST (InvertibleFEMHessian, MatchesFiniteDifferencesOfTheForcesWhereNothingIsPro
   // Uniformly stretched by 1.2 and turned: every twist, flip and stretch curvature is positive
   // (stress 2 mu 0.2 + lambda 0.6 > 0 in every direction), so the projection leaves the exact
   // Hessian, which must be the derivative of the forces.
-  const TetrahedralMesh bar = makeBar (3);
+  const TetrahedralMesh bar = test::makeTetBarMesh (3);
   InvertibleFEM fem;
   fem.setRestShape (bar);
   const Eigen::Matrix3d R = Eigen::AngleAxisd (0.7, Eigen::Vector3d (1.0, 2.0, -0.5).normalized ()).toRotationMatrix ();
@@ -155,7 +126,7 @@ TEST (InvertibleFEMHessian, MatchesFiniteDifferencesOfTheForcesWhereNothingIsPro
 
 TEST (InvertibleFEMHessian, IsPositiveSemiDefiniteWhenCompressedOrInverted)
 {
-  const TetrahedralMesh bar = makeBar (3);
+  const TetrahedralMesh bar = test::makeTetBarMesh (3);
   InvertibleFEM fem;
   fem.setRestShape (bar);
   Eigen::MatrixX3d x = jitter (0.6 * bar.vertices, 0.4, 11);  // compressed, several tets inverted
@@ -173,7 +144,7 @@ TEST (InvertibleFEMHessian, IsPositiveSemiDefiniteWhenCompressedOrInverted)
 
 TEST (PoseEnergy, GradientMatchesFiniteDifferencesOfTheEnergy)
 {
-  const TetrahedralMesh bar = makeBar (4);
+  const TetrahedralMesh bar = test::makeTetBarMesh (4);
   InvertibleFEM fem;
   fem.setRestShape (bar);
   const SampleWeights W = randomSamples (bar, 40, 3);
@@ -183,23 +154,14 @@ TEST (PoseEnergy, GradientMatchesFiniteDifferencesOfTheEnergy)
   Eigen::MatrixX3d g;
   const double e = energy.gradient (x, springs, g);
   EXPECT_NEAR (e, energy.energy (x, springs), 1e-12 * std::abs (e));
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (Eigen::Index i = 0; i < x.rows (); ++i)
-    for (int k = 0; k < 3; ++k)
-    {
-      Eigen::MatrixX3d xp = x, xm = x;
-      xp (i, k) += h;
-      xm (i, k) -= h;
-      const double fd = (energy.energy (xp, springs) - energy.energy (xm, springs)) / (2.0 * h);
-      worst = std::max (worst, std::abs (fd - g (i, k)));
-    }
+  const double worst =
+      test::worstCentralDifference ([&] (const Eigen::MatrixX3d& y) { return energy.energy (y, springs); }, x, g);
   EXPECT_LT (worst, 1e-6 * (1.0 + g.cwiseAbs ().maxCoeff ()));
 }
 
 TEST (NewtonSolver, StepsDescendWithoutInvertingAndReachTheMinimum)
 {
-  const TetrahedralMesh bar = makeBar (6);
+  const TetrahedralMesh bar = test::makeTetBarMesh (6);
   InvertibleFEM fem;
   fem.setRestShape (bar);
   const SampleWeights W = randomSamples (bar, 120, 4);
@@ -230,31 +192,20 @@ TEST (NewtonSolver, StepsDescendWithoutInvertingAndReachTheMinimum)
 
 namespace {
 
-/** The bar of makeBar (8) bent by 45 degrees by its axis pairs and a scan of the bent surface,
+/** The bar of makeTetBarMesh (8) bent by 45 degrees by its axis pairs and a scan of the bent surface,
   * posed by one solver (no re-check; rounds plastic rounds; Newton from first_stage). */
 GradientFlowResult
 solveBentBar (PoseSolver which, int rounds, int first_stage)
 {
   const int n = 8;
-  const TetrahedralMesh bar = makeBar (n);
+  const TetrahedralMesh bar = test::makeTetBarMesh (n);
   const double R = n / (0.25 * M_PI);  // bent by 45 degrees
-  std::vector<Eigen::RowVector3d> pts;
-  for (double z = 0.0; z <= n + 1e-9; z += 0.25)
-    for (double u = 0.0; u <= 1.0 + 1e-9; u += 0.25)
-    {
-      pts.push_back (bend (Eigen::RowVector3d (u, 0.0, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (u, 1.0, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (0.0, u, z), R));
-      pts.push_back (bend (Eigen::RowVector3d (1.0, u, z), R));
-    }
-  Eigen::MatrixX3d scan (pts.size (), 3);
-  for (std::size_t i = 0; i < pts.size (); ++i)
-    scan.row (i) = pts[i];
+  const Eigen::MatrixX3d scan = test::bentBarScan (n, R);
   Eigen::MatrixX3d src (n + 1, 3), dst (n + 1, 3);
   for (int k = 0; k <= n; ++k)
   {
     src.row (k) = bar.vertices.row (4 * k);
-    dst.row (k) = bend (bar.vertices.row (4 * k), R);
+    dst.row (k) = test::bendBar (bar.vertices.row (4 * k), R);
   }
   GradientFlowSolver solver;
   GradientFlowParameters p;

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "simulated_preset_scan.h"
+
 #include <pcl/PolygonMesh.h>
 #include <pcl/io/ply_io.h>
 
@@ -257,36 +259,13 @@ TEST (PoseVerification, SupportIsWrittenAsPLYVertexPropertiesThatPCLAndLoadMeshR
 
 namespace {
 
-/** A simulated scan of the default template's rig, its truth in the scan frame, and the bundle. */
-struct Posing
-{
-  std::shared_ptr<const TemplateBundle> bundle;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr scan;
-  Eigen::MatrixX3d truth;
-};
+using Posing = test::SimulatedPosing;
+using test::vertexErrorMean;
 
 Posing
 posing (const std::string& pose, const ShapeVariation& shape, std::uint64_t seed)
 {
-  Posing p;
-  const TriangleMesh person = poseable ().posed (poseable ().presetPose (pose), shape);
-  ScanOptions options;
-  options.seed = seed;
-  options.point_count = 10000;  // half the default: the same evidence, half the flow's time
-  options.motion = randomRigidMotion (seed);
-  const SimulatedScan sim = simulateScan (person, cameraPreset ("complete", person), options);
-  p.scan = scanToCloud (sim);
-  p.truth = ((sim.motion.linear () * person.vertices.transpose ()).colwise () + sim.motion.translation ()).transpose ();
-  const TriangleMesh tpl = loadDefaultTemplate ();
-  p.bundle = std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_verification_bundle.bin"));
-  return p;
-}
-
-double
-vertexErrorMean (const TriangleMesh& posed, const Eigen::MatrixX3d& truth)
-{
-  return (posed.vertices - truth).rowwise ().norm ().mean ();
+  return test::simulatedPosing (poseable ().posed (poseable ().presetPose (pose), shape), seed, "test_pose_verification_bundle.bin");
 }
 
 } // namespace

@@ -15,6 +15,8 @@
 
 #include <pcl/kdtree/kdtree_flann.h>
 
+#include "../common/synthetic_meshes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -56,17 +58,6 @@ surfaceGap (const TriangleMesh& a, const TriangleMesh& b)
 {
   return std::min (registration::pointToMeshDistances (a, b.vertices).minCoeff (),
                    registration::pointToMeshDistances (b, a.vertices).minCoeff ());
-}
-
-inline TriangleMesh
-merged (const TriangleMesh& a, const TriangleMesh& b)
-{
-  TriangleMesh m;
-  m.vertices.resize (a.numVertices () + b.numVertices (), 3);
-  m.vertices << a.vertices, b.vertices;
-  m.faces.resize (a.numFaces () + b.numFaces (), 3);
-  m.faces << a.faces, (b.faces.array () + static_cast<int> (a.numVertices ())).matrix ();
-  return m;
 }
 
 /** Turns A's left arm (shoulder, elbow, wrist: straight) to point along dir; the rest pose's
@@ -134,7 +125,7 @@ makeContactScene (const PoseableTemplate& person, const ContactCase& c)
       scene.b.vertices.col (0).array () += c.gap - surfaceGap (scene.a, scene.b);
   }
   scene.surface_gap = surfaceGap (scene.a, scene.b);
-  const TriangleMesh both = merged (scene.a, scene.b);
+  const TriangleMesh both = merge (scene.a, scene.b);
   scene.scan = *scanToCloud (simulateScan (both, cameraPreset (c.cameras, both), options));
   return scene;
 }

@@ -6,6 +6,7 @@
 #include "robustness_inputs.h"
 #include "tool_runs.h"
 #include "../common/test_helpers.h"
+#include "../common/tool_runner.h"
 
 #include <gtest/gtest.h>
 
@@ -172,10 +173,8 @@ int
 main (int argc, char** argv)
 {
   ::testing::InitGoogleTest (&argc, argv);
-  if (argc < 2) {
-    std::fprintf (stderr, "usage: %s <folder of the autopose_* tools>\n", argv[0]);
+  if (!autopose::test::readToolArgument (argc, argv, "folder of the autopose_* tools", tool_dir))
     return 2;
-  }
-  tool_dir = fs::absolute (argv[1]).string ();
+  tool_dir = fs::absolute (tool_dir).string ();
   return RUN_ALL_TESTS ();
 }

@@ -124,10 +124,7 @@ int
 main (int argc, char** argv)
 {
   testing::InitGoogleTest (&argc, argv);
-  if (argc < 2) {
-    std::fprintf (stderr, "usage: %s path/to/autopose_control_mesh\n", argv[0]);
+  if (!autopose::test::readToolArgument (argc, argv, "path of autopose_control_mesh", tool_path))
     return 1;
-  }
-  tool_path = argv[1];
   return autopose::test::suiteExitCode (RUN_ALL_TESTS ());
 }

@@ -123,11 +123,9 @@ TEST (Tetrahedralize, SelfIntersectionIsAClearError)
 {
   // Two interpenetrating spheres in one surface.
   const TriangleMesh a = autopose::test::icosphere (2);
-  TriangleMesh s;
-  s.vertices.resize (2 * a.numVertices (), 3);
-  s.vertices << a.vertices, (a.vertices.rowwise () + Eigen::RowVector3d (0.5, 0.1, 0.05));
-  s.faces.resize (2 * a.numFaces (), 3);
-  s.faces << a.faces, (a.faces.array () + static_cast<int> (a.numVertices ())).matrix ();
+  TriangleMesh shifted = a;
+  shifted.vertices.rowwise () += Eigen::RowVector3d (0.5, 0.1, 0.05);
+  const TriangleMesh s = autopose::test::merge (a, shifted);
   TetrahedralMesh tets;
   try {
     tg::tetrahedralize (s, tg::TetrahedralizeOptions (), tets);
