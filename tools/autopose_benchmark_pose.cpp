@@ -1424,7 +1424,7 @@ endToEndRows (const std::string& data)
 }
 
 /** The command line, read and checked before any case runs (the solver, hypotheses, pictures and
-  * posing switches go to their globals as before). */
+  * posing switches are set in their globals from it). */
 struct Arguments
 {
   std::string data = AUTOPOSE_DATA_DIR, out = std::string (AUTOPOSE_SOURCE_DIR) + "/doc/benchmark_pose.md";

@@ -120,7 +120,7 @@ buildCloudSprings (SolverState& s, const Eigen::MatrixX3d& p, bool requery)
   const double kp = par.springs.alignment_stiffness * par.springs.cloud_to_mesh_ratio * s.samples.mass / c.mean_count;
   s.samples.rows.apply (p, c.sample_pos);
   // The mesh->cloud anchors are re-queried with the cloud->mesh pairs and frozen in between
-  // (paper §3.4: a search every iteration was a third of the flow's time).
+  // (paper §3.4): a nearest-neighbour search every iteration would cost a large share of the flow.
   if (requery)
   {
     requeryAnchors (s);
