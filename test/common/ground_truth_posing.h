@@ -5,6 +5,7 @@
 
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/gradient_flow_solver.h>
+#include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/non_rigid_gradient_flow_registration.h>
 #include <autopose/surface/template_bundle.h>
 
@@ -52,6 +53,19 @@ preAlignedRms (const Eigen::MatrixX3d& rest, const Eigen::Matrix4d& T, const Eig
 {
   const Eigen::MatrixX3d rigid = (rest * T.block<3, 3> (0, 0).transpose ()).rowwise () + T.block<3, 1> (0, 3).transpose ();
   return vertexRms (rigid, target);
+}
+
+/** A posed template against its target: the scan->mesh mean under the paper's 10 mm ("in most
+  * cases"; a whole, clean target with exact correspondences is the easiest case), and at least three
+  * quarters of the pose change that the pre-alignment T alone leaves removed (vertex RMS). */
+inline void
+expectPosedOntoTheTarget (const Eigen::MatrixX3d& rest, const TriangleMesh& posed, const Eigen::Matrix4d& T,
+                          const Eigen::MatrixX3d& target)
+{
+  const auto scan_to_mesh = registration::summarizeDistances (registration::pointToMeshDistances (posed, target), 0.01);
+  EXPECT_LT (scan_to_mesh.mean, 0.010);
+  const double rigid_rms = preAlignedRms (rest, T, target), posed_rms = vertexRms (posed.vertices, target);
+  EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
 }
 
 /** The energy decreases over each stage (the springs of stage 2 are re-queried, so its ends are

@@ -70,18 +70,10 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   ASSERT_EQ (posed.numVertices (), f.target.numVertices ());
   EXPECT_EQ (out.polygons.size (), static_cast<std::size_t> (f.bundle->template_mesh.numFaces ()));
 
-  // Scan -> mesh: the paper reports < 10 mm mean "in most cases"; a full, clean target with exact
-  // correspondences is the easiest case, so the mean must be below that.
-  const auto scan_to_mesh = registration::summarizeDistances (
-      registration::pointToMeshDistances (posed, f.target.vertices), 0.01);
-  EXPECT_LT (scan_to_mesh.mean, 0.010);
-  // Vertex error against the truth: the similarity pre-alignment alone leaves the pose change
-  // (~115 mm RMS here, measured by the pre-alignment itself below); posing must remove at least
-  // three quarters of it. The 12 mm target is a benchmark figure, not asserted here.
-  const double rigid_rms =
-      test::preAlignedRms (f.bundle->template_mesh.vertices, reg.getFinalTransformation ().cast<double> (), f.target.vertices);
-  const double posed_rms = vertexRms (posed.vertices, f.target.vertices);
-  EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
+  // On the target, and the pose change the similarity pre-alignment leaves mostly removed (the
+  // issue's 12 mm vertex target is a benchmark figure, not asserted here).
+  test::expectPosedOntoTheTarget (f.bundle->template_mesh.vertices, posed, reg.getFinalTransformation ().cast<double> (),
+                                  f.target.vertices);
   // The similarity of two frames of the same person has scale 1 (within 2 %: clothing moves).
   EXPECT_NEAR (reg.getResult ().scale, 1.0, 0.02);
   // Invertible FEM keeps every element the right way out at equilibrium.

@@ -23,7 +23,6 @@ using Registration = registration::NonRigidGradientFlowRegistration<pcl::PointXY
 namespace {
 
 using test::groundTruthCorrespondences;
-using test::vertexRms;
 
 struct Fixture
 {
@@ -60,17 +59,10 @@ TEST (NonRigidGradientFlowSimulated, PosesTheWalkingTemplateWithGroundTruthCorre
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const TriangleMesh& posed = reg.getPosedTemplate ();
   ASSERT_EQ (posed.numVertices (), f.target.numVertices ());
-  // Scan -> mesh: the paper reports < 10 mm mean "in most cases"; a whole, clean target with exact
-  // correspondences is the easiest case.
-  const auto scan_to_mesh = registration::summarizeDistances (
-      registration::pointToMeshDistances (posed, f.target.vertices), 0.01);
-  EXPECT_LT (scan_to_mesh.mean, 0.010);
-  // The similarity pre-alignment alone leaves the pose change; posing must remove at least three
-  // quarters of it (as on ama_bouncing in test_gradient_flow).
-  const double rigid_rms =
-      test::preAlignedRms (f.bundle->template_mesh.vertices, reg.getFinalTransformation ().cast<double> (), f.target.vertices);
-  const double posed_rms = vertexRms (posed.vertices, f.target.vertices);
-  EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
+  // On the target, and the pose change the similarity pre-alignment leaves mostly removed (as on
+  // ama_bouncing in test_gradient_flow).
+  test::expectPosedOntoTheTarget (f.bundle->template_mesh.vertices, posed, reg.getFinalTransformation ().cast<double> (),
+                                  f.target.vertices);
   // No scale check: the least-squares similarity between two poses of one body is not its size
   // (bent limbs shrink it); the vertex errors above are the measure.
   EXPECT_EQ (reg.getNumberOfInvertedTetrahedra (), 0);
