@@ -44,11 +44,11 @@ struct Scan
   double height = 0.0;
 };
 
-/** A complete scan of a preset (clean unless sigma > 0, metres), seeded as the correspondence
-  * benchmark seeds preset k (or with scan_seed for both the sampling and the rigid motion, as the
-  * pose benchmark seeds its cases). */
+/** A scan of a pose of the poseable template (any preset name, including the hard ones) by the
+  * camera preset: sampling_seed seeds the scan's sampling, motion_seed its rigid motion. */
 Scan
-simulate (const std::string& preset, int k, bool another_person, double sigma = 0.0, int scan_seed = -1)
+scanOfPreset (const std::string& preset, bool another_person, double sigma, const std::string& cameras,
+              std::uint64_t sampling_seed, std::uint64_t motion_seed)
 {
   const TemplateSetup& s = setup ();
   const autopose::ShapeVariation shape =
@@ -57,9 +57,9 @@ simulate (const std::string& preset, int k, bool another_person, double sigma = 
   autopose::ScanOptions options;
   options.point_count = 20000;
   options.noise.sigma = sigma;
-  options.seed = static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 100 + k);
-  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 200 + k));
-  const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset ("complete", posed), options);
+  options.seed = sampling_seed;
+  options.motion = autopose::randomRigidMotion (motion_seed);
+  const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset (cameras, posed), options);
   Scan out;
   out.points = scan.points;
   out.clean_points = scan.clean_points;
@@ -67,6 +67,16 @@ simulate (const std::string& preset, int k, bool another_person, double sigma = 
   out.truth_of_sample = (out.truth_of_sample * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
   out.height = s.height * shape.height_scale;
   return out;
+}
+
+/** A complete scan of a preset (clean unless sigma > 0, metres), seeded as the correspondence
+  * benchmark seeds preset k (or with scan_seed for both the sampling and the rigid motion, as the
+  * pose benchmark seeds its cases). */
+Scan
+simulate (const std::string& preset, int k, bool another_person, double sigma = 0.0, int scan_seed = -1)
+{
+  return scanOfPreset (preset, another_person, sigma, "complete", static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 100 + k),
+                       static_cast<std::uint64_t> (scan_seed >= 0 ? scan_seed : 200 + k));
 }
 
 /** Distance (fraction of height) of the scan point labelled e from the truth of the template's
@@ -668,27 +678,11 @@ TEST (ExtremaPartial, HandIsNotTakenForAHiddenHead)
 
 namespace {
 
-/** A complete scan of a pose of the poseable template (any preset name, including the hard ones). */
+/** A scan of a pose of the poseable template (any preset name, including the hard ones). */
 Scan
 simulatePose (const std::string& preset, bool another_person, double sigma, const std::string& cameras, int seed)
 {
-  const TemplateSetup& s = setup ();
-  const autopose::ShapeVariation shape =
-      another_person ? autopose::ShapeVariation::anotherPerson () : autopose::ShapeVariation ();
-  const autopose::TriangleMesh posed = s.pt.posed (s.pt.presetPose (preset), shape);
-  autopose::ScanOptions options;
-  options.point_count = 20000;
-  options.noise.sigma = sigma;
-  options.seed = static_cast<std::uint64_t> (seed);
-  options.motion = autopose::randomRigidMotion (static_cast<std::uint64_t> (seed + 100));
-  const autopose::SimulatedScan scan = autopose::simulateScan (posed, autopose::cameraPreset (cameras, posed), options);
-  Scan out;
-  out.points = scan.points;
-  out.clean_points = scan.clean_points;
-  out.truth_of_sample = autopose::locationsToPoints (posed, s.samples.locations);
-  out.truth_of_sample = (out.truth_of_sample * scan.motion.linear ().transpose ()).rowwise () + scan.motion.translation ().transpose ();
-  out.height = s.height * shape.height_scale;
-  return out;
+  return scanOfPreset (preset, another_person, sigma, cameras, static_cast<std::uint64_t> (seed), static_cast<std::uint64_t> (seed + 100));
 }
 
 } // namespace
