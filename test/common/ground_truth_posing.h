@@ -80,6 +80,19 @@ expectEnergyDecreasesOverEachStage (const registration::GradientFlowResult& resu
   EXPECT_LT (e.back (), e[n1]);
 }
 
+/** Poses target (template vertex i lands on target row i) with its ground-truth pairs through the
+  * PCL shell; reg keeps the result. Output: a pcl::PolygonMesh or a pcl::PointCloud. */
+template <typename Output>
+void
+alignWithGroundTruthPairs (registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>& reg,
+                           const std::shared_ptr<const TemplateBundle>& bundle, const Eigen::MatrixX3d& target, Output& out)
+{
+  reg.setTemplateBundle (bundle);
+  reg.setInputTarget (pointsToCloud (target));
+  reg.setCorrespondences (groundTruthCorrespondences (target.rows ()));
+  reg.align (out);
+}
+
 /** The target posed twice with the ground-truth pairs gives the same output to the bit. */
 inline void
 expectIdenticalOutputForIdenticalInput (const std::shared_ptr<const TemplateBundle>& bundle, const Eigen::MatrixX3d& target)
@@ -88,10 +101,7 @@ expectIdenticalOutputForIdenticalInput (const std::shared_ptr<const TemplateBund
   for (auto* out : {&out1, &out2})
   {
     registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-    reg.setTemplateBundle (bundle);
-    reg.setInputTarget (pointsToCloud (target));
-    reg.setCorrespondences (groundTruthCorrespondences (target.rows ()));
-    reg.align (*out);
+    alignWithGroundTruthPairs (reg, bundle, target, *out);
   }
   ASSERT_EQ (out1.size (), out2.size ());
   ASSERT_FALSE (out1.empty ());

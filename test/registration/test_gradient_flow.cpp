@@ -60,11 +60,8 @@ TEST (NonRigidGradientFlowRegistration, PosesAmaBouncingWithGroundTruthCorrespon
   AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
   const Fixture& f = fixture ();
   Registration reg;
-  reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
-  reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
   pcl::PolygonMesh out;
-  reg.align (out);
+  test::alignWithGroundTruthPairs (reg, f.bundle, f.target.vertices, out);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const TriangleMesh& posed = reg.getPosedTemplate ();
   ASSERT_EQ (posed.numVertices (), f.target.numVertices ());

@@ -51,11 +51,8 @@ TEST (NonRigidGradientFlowSimulated, PosesTheWalkingTemplateWithGroundTruthCorre
   const Fixture& f = fixture ();
   ASSERT_EQ (f.target.numVertices (), f.bundle->template_mesh.numVertices ());
   Registration reg;
-  reg.setTemplateBundle (f.bundle);
-  reg.setInputTarget (autopose::pointsToCloud (f.target.vertices));
-  reg.setCorrespondences (groundTruthCorrespondences (f.target.numVertices ()));
   pcl::PolygonMesh out;
-  reg.align (out);
+  test::alignWithGroundTruthPairs (reg, f.bundle, f.target.vertices, out);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const TriangleMesh& posed = reg.getPosedTemplate ();
   ASSERT_EQ (posed.numVertices (), f.target.numVertices ());
