@@ -62,11 +62,10 @@ headError (ExtremaMatcher& m, int s, double sigma, double* voxel_fraction = null
 // and the method's resolution, not from its output: the labelled point is the representative of a
 // graph node (one voxel, about 1.5 % of height here), on the template and on the scan, so one
 // voxel is the quantum of a tip's position. Every head must lie one voxel inside the criterion
-// (<= 3.5 % of height: a one-node slip must not make it wrong); with the crown along the body's
-// axis (fbeb141), five of these 20 heads were over it (clean random2 3.8 %, random9 3.6 %; 5 mm
-// random2 3.7 %, random4 5.0 %, random6 4.7 %). Median: two node quantisations (template and scan,
-// each within half a cell diagonal, sqrt(3)/2 voxel, of the point it stands for) bound the typical
-// error, <= sqrt(3) voxels (2.7 % of height; it was 2.75 % along the body's axis).
+// (<= 3.5 % of height: a one-node slip must not make it wrong); a crown taken along the body's
+// axis instead of the head's puts a tilted head over it. Median: two node quantisations (template
+// and scan, each within half a cell diagonal, sqrt(3)/2 voxel, of the point it stands for) bound
+// the typical error, <= sqrt(3) voxels (2.7 % of height).
 TEST (ExtremaTips, HeadCrownFollowsTheHeadsTilt)
 {
   const TemplateSetup& t = setup ();

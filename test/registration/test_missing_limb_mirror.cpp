@@ -96,5 +96,5 @@ TEST (NonRigidGradientFlowRegistration, PosesCrossedArmsWithoutTheMirrorLabel)
   }
   const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
   std::printf ("vertex mean %.1f mm\n", 1000.0 * vertex_mean);
-  EXPECT_LT (vertex_mean, 0.030);  // the failure line (it was 69.0 mm)
+  EXPECT_LT (vertex_mean, 0.030);  // the failure line
 }

@@ -143,7 +143,7 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
 
   // Each hand tip (the simulator's named vertex) within 10 % of the height (17 cm) of its truth:
   // the correspondence stage puts the hand pairs within 5 % of the height (its own test), and a
-  // hand left behind is a forearm (25+ cm) away; it was ~400 mm.
+  // hand left behind is a forearm (25+ cm) away.
   const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
   for (int v : {named.left_hand, named.right_hand})
     std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * (posed.row (v) - a.truth.row (v)).norm ());
@@ -242,8 +242,9 @@ TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
   const double hand_error = (posed.row (named.right_hand) - truth.row (named.right_hand)).norm ();
   const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
   std::printf ("right hand tip %.1f mm from its truth, vertex mean %.1f mm\n", 1000.0 * hand_error, 1000.0 * vertex_mean);
-  // The hand within 10 % of the height of its truth (the bound of the raised hands above; it was
-  // 38 % off), and the pose under the failure line of 30 mm vertex mean (it was 87.5).
+  // The hand within 10 % of the height of its truth (the bound of the raised hands above; without
+  // the search it ends about 38 % off), and the pose under the failure line of 30 mm vertex
+  // mean.
   EXPECT_LT (hand_error, 0.1 * height);
   EXPECT_LT (vertex_mean, 0.030);
 }
@@ -253,7 +254,7 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   // Two extremities missing (doc/posing.md "Two missing limbs"): the benchmark's crossed arms at
   // sigma 5 mm (seed 121) with both hands' labels withheld, and the extension redone from the three
   // left (head, feet), as the correspondence stage extends a three-labelling. Without the two-limb
-  // search (and with the arms' pairs kept) this was 80.7 mm vertex mean, the hands 383 / 350 mm off.
+  // search (and with the arms' pairs kept) both hands end a third of a metre or more off.
   const CrossedArms& x = crossedArms ();
   const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
   const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = x.scan;
@@ -323,5 +324,5 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   }
   const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
   std::printf ("vertex mean %.1f mm\n", 1000.0 * vertex_mean);
-  EXPECT_LT (vertex_mean, 0.030);  // the failure line (it was 80.7 mm)
+  EXPECT_LT (vertex_mean, 0.030);  // the failure line
 }
