@@ -56,6 +56,15 @@ simulatedPresetScan (const std::string& pose, const std::string& cameras, std::u
   return simulatedScanOf (poseable.posed (poseable.presetPose (pose)), cameras, seed, sigma, points);
 }
 
+/** The default template's bundle, cached in the build folder as bundle_file (one file per test,
+  * so that tests running at once never wait on each other's lock). */
+inline std::shared_ptr<const TemplateBundle>
+defaultTemplateBundle (const std::string& bundle_file)
+{
+  return std::make_shared<const TemplateBundle> (
+      loadOrBuildTemplateBundle (loadDefaultTemplate (), std::string (AUTOPOSE_BINARY_DIR) + "/" + bundle_file));
+}
+
 /** A simulated scan, its truth and the default template's bundle: what a posing test poses. */
 struct SimulatedPosing
 {
@@ -74,8 +83,7 @@ simulatedPosing (const TriangleMesh& person, std::uint64_t seed, const std::stri
   SimulatedPosing p;
   p.scan = s.scan;
   p.truth = s.truth;
-  p.bundle = std::make_shared<const TemplateBundle> (
-      loadOrBuildTemplateBundle (loadDefaultTemplate (), std::string (AUTOPOSE_BINARY_DIR) + "/" + bundle_file));
+  p.bundle = defaultTemplateBundle (bundle_file);
   return p;
 }
 

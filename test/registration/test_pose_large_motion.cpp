@@ -53,8 +53,7 @@ armsRaised ()
     a.scan = s.scan;
     a.truth = s.truth;
     a.tpl = loadDefaultTemplate ();
-    a.bundle = std::make_shared<const TemplateBundle> (
-        loadOrBuildTemplateBundle (a.tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_pose_large_motion_bundle.bin"));
+    a.bundle = test::defaultTemplateBundle ("test_pose_large_motion_bundle.bin");
     const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
     a.source.reset (new pcl::PointCloud<pcl::PointXYZ>);
     for (Eigen::Index i = 0; i < samples.points.rows (); ++i)

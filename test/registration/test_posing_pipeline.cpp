@@ -37,8 +37,7 @@ walking ()
     a.scan = s.scan;
     a.truth = s.truth;
     a.tpl = loadDefaultTemplate ();
-    a.bundle = std::make_shared<const TemplateBundle> (
-        loadOrBuildTemplateBundle (a.tpl, std::string (AUTOPOSE_BINARY_DIR) + "/test_posing_pipeline_bundle.bin"));
+    a.bundle = test::defaultTemplateBundle ("test_posing_pipeline_bundle.bin");
     return a;
   }();
   return w;
