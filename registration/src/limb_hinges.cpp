@@ -254,14 +254,14 @@ findFrontBackStructure (const TriangleMesh& rest, const std::array<Eigen::Vector
 std::shared_ptr<const FrontBackStructure>
 frontBackStructureOf (const TriangleMesh& rest, const std::array<Eigen::Vector3d, 5>& tips)
 {
-  // Keyed by the content (64-bit FNV-1a over the vertex coordinates and the tips): a template
-  // at another address, or another template at the same one, is never confused.
+  // Keyed by the content (FNV-1a over the 64-bit words of the vertex coordinates and the tips,
+  // a word per step: the key costs a small share of the check): a template at another address,
+  // or another template at the same one, is never confused.
   std::uint64_t key = 1469598103934665603ull;
   auto add = [&key] (double x) {
-    unsigned char bytes[sizeof (double)];
-    std::memcpy (bytes, &x, sizeof (double));
-    for (const unsigned char b : bytes)
-      key = (key ^ b) * 1099511628211ull;
+    std::uint64_t word = 0;
+    std::memcpy (&word, &x, sizeof (double));
+    key = (key ^ word) * 1099511628211ull;
   };
   for (Eigen::Index i = 0; i < rest.vertices.size (); ++i)
     add (rest.vertices.data ()[i]);
