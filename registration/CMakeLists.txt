@@ -5,6 +5,7 @@ set(AUTOPOSE_REGISTRATION_SOURCES)
 # -- correspondences (ExtremaCorrespondenceEstimation, rejector) --
 list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/extrema_body_graph.cpp
+  src/extrema_mesh_graph.cpp
   src/extrema_detection.cpp
   src/extrema_scan_labelling.cpp
   src/extrema_subset_fit.cpp

@@ -19,12 +19,20 @@ constexpr double kLowerLegReach = 0.3;
 
 bool
 ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
-                             const std::array<int, kNumExtremities>* labels)
+                             const std::array<int, kNumExtremities>* labels, const BodyGraph* graph)
 {
   template_ready_ = false;
   template_result_ = LabelledExtremities ();
   message_.clear ();
-  analyseBody (points, embedding, parameters_, template_);
+  if (graph) {
+    AnalysisStop over_mesh;
+    over_mesh.graph = graph;
+    ExtremaParameters once = parameters_;
+    once.refine_factor = 1.0;
+    analyseBody (points, embedding, once, over_mesh, template_);
+  }
+  else
+    analyseBody (points, embedding, parameters_, template_);
   if (template_.graph.size () < 10 || template_.eccentricity <= 0.0) {
     std::ostringstream s;
     s << "the template has " << points.rows () << " points, of which too few form a connected body";

@@ -1,6 +1,7 @@
 // The posing method's control flow: correspondences, hypotheses, their flows, the choice, acceptance.
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/extrema_noise.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
@@ -76,13 +77,17 @@ labelledHypothesis (const pcl::Correspondences& pairs, const std::vector<int>& l
 /** Extremity correspondences on the template samples (paper §2.2-2.3) and the left/right variants
   * the evidence cannot exclude, each a primary hypothesis. */
 Correspondences
-estimateCorrespondences (const MeshSamples& samples, const Cloud::ConstPtr& scan, const PoseOptions& options,
-                         PoseResult& result)
+estimateCorrespondences (const TriangleMesh& template_mesh, const MeshSamples& samples, const Cloud::ConstPtr& scan,
+                         const PoseOptions& options, PoseResult& result)
 {
   Correspondences out;
   Estimation est;
   est.setParameters (options.extrema);
   est.setSourceLocations (samples.locations);
+  // The template's geodesics over its own mesh edges: a hand beside a thigh is not joined to it.
+  BodyGraph template_graph;
+  buildMeshBodyGraph (template_mesh, samples, options.extrema.graph, template_graph);
+  est.setSourceGraph (template_graph);
   const Cloud::Ptr source = pointsToCloud (samples.points);
   if (options.use_embeddings)
   {
@@ -510,7 +515,7 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;
-  const Correspondences corr = estimateCorrespondences (*samples, target, options, result);
+  const Correspondences corr = estimateCorrespondences (bundle.template_mesh, *samples, target, options, result);
   result.stage_times.push_back ({"correspondences", msSince (start)});
   const auto& template_tips = result.template_extremities.index;
   if (std::find (template_tips.begin (), template_tips.end (), -1) != template_tips.end ())

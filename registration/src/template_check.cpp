@@ -1,6 +1,8 @@
-// Is a template a person, and which way is up: the posing's extremity detection on its samples.
+// Is a template a person, and which way is up: the posing's extremity detection on its samples,
+// over the template mesh's own connectivity.
 #include <autopose/common/exceptions.h>
 #include <autopose/registration/extrema_detection.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/template_check.h>
 #include <autopose/surface/mesh_sampling.h>
 
@@ -66,8 +68,16 @@ checkTemplateShape (const TriangleMesh& mesh, const ExtremaParameters& parameter
 {
   TemplateShapeCheck out;
   const MeshSamples sampled = sampleMeshUniform (mesh, static_cast<std::size_t> (std::max (samples, 1000)), 42);
+  // The graph over the template's own mesh edges: parts that nearly touch (hands beside the
+  // thighs) stay apart, so no finer-graph retry is needed.
+  AnalysisStop over_mesh;
+  BodyGraph graph;
+  buildMeshBodyGraph (mesh, sampled, parameters.graph, graph);
+  over_mesh.graph = &graph;
+  ExtremaParameters once = parameters;
+  once.refine_factor = 1.0;
   BodyAnalysis body;
-  analyseBody (sampled.points, nullptr, parameters, body);
+  analyseBody (sampled.points, nullptr, once, over_mesh, body);
   // Geodesic candidates (strongest first), and those of labelling strength.
   std::vector<int> geodesic, strong;
   for (std::size_t c = 0; c < body.candidates.size (); ++c)

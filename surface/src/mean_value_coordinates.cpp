@@ -265,16 +265,25 @@ computeMeanValueWeights (const TriangleMesh& control_mesh, const Eigen::MatrixX3
   const Eigen::Index m = points.rows ();
   out.weights.resize (m, n);
   bool failed = false;
+  // Rows are computed a block at a time and stored column by column: the matrix is column-major,
+  // and a row stored alone touches one cache line per control vertex.
+  constexpr Eigen::Index kBlock = 64;
+  const Eigen::Index blocks = (m + kBlock - 1) / kBlock;
 #pragma omp parallel
   {
     Eigen::VectorXd w (n);
     MeanValueScratch scratch;
-#pragma omp for schedule(dynamic, 64) reduction(|| : failed)
-    for (Eigen::Index i = 0; i < m; ++i) {
-      meanValueCoordinates (control, points.row (i).transpose (), options, w, scratch);
-      if (!w.allFinite ())
-        failed = true;
-      out.weights.row (i) = w.cast<float> ().transpose ();
+    Eigen::MatrixXf block (kBlock, n);
+#pragma omp for schedule(dynamic, 1) reduction(|| : failed)
+    for (Eigen::Index b = 0; b < blocks; ++b) {
+      const Eigen::Index begin = b * kBlock, size = std::min (kBlock, m - begin);
+      for (Eigen::Index r = 0; r < size; ++r) {
+        meanValueCoordinates (control, points.row (begin + r).transpose (), options, w, scratch);
+        if (!w.allFinite ())
+          failed = true;
+        block.row (r) = w.cast<float> ().transpose ();
+      }
+      out.weights.middleRows (begin, size) = block.topRows (size);
     }
   }
   if (failed)

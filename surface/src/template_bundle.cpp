@@ -73,15 +73,17 @@ private:
   std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
+/** Serialises into buffer_, or with count_only only adds up the size (a first pass, so that the
+  * buffer of a large bundle is allocated once instead of grown by copies). */
 class Writer
 {
 public:
+  explicit Writer (bool count_only = false) : count_only_ (count_only) {}
   template <typename T>
   void
   value (const T& v)
   {
-    const char* p = reinterpret_cast<const char*> (&v);
-    buffer_.insert (buffer_.end (), p, p + sizeof (T));
+    bytes (reinterpret_cast<const char*> (&v), sizeof (T));
   }
   template <typename Derived>
   void
@@ -89,12 +91,21 @@ public:
   {
     value (static_cast<std::uint64_t> (m.rows ()));
     value (static_cast<std::uint64_t> (m.cols ()));
-    if (m.size () > 0) {
-      const char* p = reinterpret_cast<const char*> (m.data ());
-      buffer_.insert (buffer_.end (), p, p + sizeof (typename Derived::Scalar) * m.size ());
-    }
+    if (m.size () > 0)
+      bytes (reinterpret_cast<const char*> (m.data ()), sizeof (typename Derived::Scalar) * m.size ());
   }
   std::vector<char> buffer_;
+  std::size_t size_ = 0;  ///< bytes written (or counted)
+
+private:
+  void
+  bytes (const char* p, std::size_t n)
+  {
+    size_ += n;
+    if (!count_only_)
+      buffer_.insert (buffer_.end (), p, p + n);
+  }
+  bool count_only_;
 };
 
 class Reader
@@ -267,7 +278,10 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
 void
 saveTemplateBundle (const std::string& path, const TemplateBundle& bundle, std::uint64_t key)
 {
+  Writer size (true);
+  writePayload (size, bundle);
   Writer payload;
+  payload.buffer_.reserve (size.size_);
   writePayload (payload, bundle);
   Hasher checksum;
   checksum.add (payload.buffer_.data (), payload.buffer_.size ());

@@ -6,6 +6,9 @@ autopose_add_test(test_moving_nearest_neighbour SOURCES test_moving_nearest_neig
 target_include_directories(test_moving_nearest_neighbour PRIVATE ${CMAKE_SOURCE_DIR}/registration/src)  # a private header
 # -- template check (issue 21) --
 autopose_add_test(test_template_check SOURCES test_template_check.cpp DEPS autopose_registration autopose_common TIMEOUT 120)
+# -- a template with its hands 15 mm from its thighs: five extremities over its mesh graph, and it poses (issue 21) --
+autopose_add_test(test_template_near_contact SOURCES test_template_near_contact.cpp
+  DEPS autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 300)
 # -- correspondences --
 autopose_add_test(test_extrema_correspondence SOURCES test_extrema_correspondence.cpp
   DEPS autopose_registration autopose_common TIMEOUT 120)

@@ -126,6 +126,17 @@ public:
     return (source_locations_);
   }
 
+  /** \brief The source samples' graph over the template mesh's own edges (buildMeshBodyGraph on the
+    * same samples): parts of the template that nearly touch stay apart. Without it the template is
+    * analysed as a point cloud, like the scan. */
+  void
+  setSourceGraph (const BodyGraph& graph)
+  {
+    source_graph_ = graph;
+    has_source_graph_ = true;
+    source_dirty_ = true;
+  }
+
   /** \brief Gives the template's five extremities (source point index per Extremity) instead of
     * the rest-pose rule (upright along ExtremaParameters::template_up, toes forward). */
   void
@@ -263,6 +274,8 @@ private:
   Eigen::MatrixXd source_embedding_;
   Eigen::MatrixXd target_embedding_;
   std::vector<SurfaceLocation> source_locations_;
+  BodyGraph source_graph_;
+  bool has_source_graph_ = false;
   std::array<int, kNumExtremities> user_labels_{{-1, -1, -1, -1, -1}};
   bool has_user_labels_ = false;
   bool source_dirty_ = true;

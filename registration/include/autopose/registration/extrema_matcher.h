@@ -45,10 +45,12 @@ public:
     * \param[in] points N x 3 template samples in the rest pose
     * \param[in] embedding N x k squeezed embedding of the samples, or nullptr
     * \param[in] labels template point index per Extremity, or nullptr for the rest-pose rule
+    * \param[in] graph the samples' graph over the template mesh (buildMeshBodyGraph), or nullptr
+    *            for the point graph; with it, no finer-graph retry (nothing to separate)
     * \return false with getMessage () when the template cannot be labelled */
   bool
   setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
-               const std::array<int, kNumExtremities>* labels = nullptr);
+               const std::array<int, kNumExtremities>* labels = nullptr, const BodyGraph* graph = nullptr);
 
   /** Whether setTemplate succeeded since the last setParameters. */
   bool

@@ -74,7 +74,10 @@ ExtremaCorrespondenceEstimation<PointSource, PointTarget, Scalar>::compute (std:
       analysed_source_size_ != input_->size ()) {
     const Eigen::MatrixX3d points = detail::cloudToMatrix (*input_);
     const bool ok = matcher_.setTemplate (points, source_embedding_.size () > 0 ? &source_embedding_ : nullptr,
-                                          has_user_labels_ ? &user_labels_ : nullptr);
+                                          has_user_labels_ ? &user_labels_ : nullptr,
+                                          has_source_graph_ && source_graph_.node_of_point.size () == input_->size ()
+                                              ? &source_graph_
+                                              : nullptr);
     analysed_source_ = input_.get ();
     analysed_source_size_ = input_->size ();
     source_dirty_ = false;
