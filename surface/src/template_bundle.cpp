@@ -10,7 +10,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -73,39 +75,119 @@ private:
   std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
-/** Serialises into buffer_, or with count_only only adds up the size (a first pass, so that the
-  * buffer of a large bundle is allocated once instead of grown by copies). */
+/** The payload checksum: the same value as Hasher::add over the concatenation of every range
+  * given, without concatenating them. */
+class RangeHasher
+{
+public:
+  void
+  add (const char* p, std::size_t n)
+  {
+    total_ += n;
+    while (n > 0) {
+      if (fill_ == 0) {
+        for (; n >= 8; p += 8, n -= 8)
+          word (p);
+        if (n == 0)
+          break;
+      }
+      const std::size_t take = std::min<std::size_t> (8 - fill_, n);
+      std::memcpy (tail_ + fill_, p, take);
+      fill_ += take;
+      p += take;
+      n -= take;
+      if (fill_ == 8) {
+        word (tail_);
+        fill_ = 0;
+      }
+    }
+  }
+  std::uint64_t
+  value () const
+  {
+    std::uint64_t h = h_;
+    for (std::size_t i = 0; i < fill_; ++i)
+      h = (h ^ static_cast<unsigned char> (tail_[i])) * 0x100000001b3ULL;
+    return (h ^ total_) * 0x100000001b3ULL;
+  }
+
+private:
+  void
+  word (const char* p)
+  {
+    std::uint64_t w;
+    std::memcpy (&w, p, 8);
+    h_ = (h_ ^ w) * 0x100000001b3ULL;
+  }
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+  std::uint64_t total_ = 0;
+  char tail_[8] = {};
+  std::size_t fill_ = 0;
+};
+
+/** Serialises as a list of byte ranges: values and matrices are copied into owned storage, except
+  * matrices given with in_place, which are referenced (they must outlive the writer), so that a
+  * bundle's weight matrix (0.5 GB for 250K vertices) is written without a copy. */
 class Writer
 {
 public:
-  explicit Writer (bool count_only = false) : count_only_ (count_only) {}
   template <typename T>
   void
   value (const T& v)
   {
-    bytes (reinterpret_cast<const char*> (&v), sizeof (T));
+    copy (reinterpret_cast<const char*> (&v), sizeof (T));
   }
   template <typename Derived>
   void
-  matrix (const Eigen::PlainObjectBase<Derived>& m)
+  matrix (const Eigen::PlainObjectBase<Derived>& m, bool in_place = false)
   {
     value (static_cast<std::uint64_t> (m.rows ()));
     value (static_cast<std::uint64_t> (m.cols ()));
-    if (m.size () > 0)
-      bytes (reinterpret_cast<const char*> (m.data ()), sizeof (typename Derived::Scalar) * m.size ());
+    if (m.size () == 0)
+      return;
+    const char* p = reinterpret_cast<const char*> (m.data ());
+    const std::size_t n = sizeof (typename Derived::Scalar) * static_cast<std::size_t> (m.size ());
+    if (in_place)
+      ranges_.push_back ({false, reinterpret_cast<std::uintptr_t> (p), n});
+    else
+      copy (p, n);
   }
-  std::vector<char> buffer_;
-  std::size_t size_ = 0;  ///< bytes written (or counted)
+  /** The ranges in order (pointers into the owned storage are valid until the next write). */
+  std::vector<std::pair<const char*, std::size_t>>
+  ranges () const
+  {
+    std::vector<std::pair<const char*, std::size_t>> out;
+    for (const Range& r : ranges_)
+      out.emplace_back (r.owned ? owned_.data () + r.at : reinterpret_cast<const char*> (r.at), r.size);
+    return out;
+  }
+  std::size_t
+  size () const
+  {
+    std::size_t n = 0;
+    for (const Range& r : ranges_)
+      n += r.size;
+    return n;
+  }
 
 private:
-  void
-  bytes (const char* p, std::size_t n)
+  struct Range
   {
-    size_ += n;
-    if (!count_only_)
-      buffer_.insert (buffer_.end (), p, p + n);
+    bool owned;          ///< in owned_ (at = offset) or referenced (at = address)
+    std::uintptr_t at;
+    std::size_t size;
+  };
+  void
+  copy (const char* p, std::size_t n)
+  {
+    if (!ranges_.empty () && ranges_.back ().owned && ranges_.back ().at + ranges_.back ().size == owned_.size ())
+      ranges_.back ().size += n;
+    else
+      ranges_.push_back ({true, owned_.size (), n});
+    owned_.insert (owned_.end (), p, p + n);
   }
-  bool count_only_;
+  std::vector<char> owned_;
+  std::vector<Range> ranges_;
 };
 
 class Reader
@@ -164,7 +246,7 @@ writePayload (Writer& w, const TemplateBundle& b)
   w.matrix (b.volume.tetrahedra);
   w.matrix (b.volume.surface_faces);
   w.value (static_cast<std::int64_t> (b.volume.num_surface_vertices));
-  w.matrix (b.weights.weights);
+  w.matrix (b.weights.weights, true);
   w.matrix (b.samples.points);
   Eigen::VectorXi faces (static_cast<Eigen::Index> (b.samples.locations.size ()));
   Eigen::MatrixX3d bary (static_cast<Eigen::Index> (b.samples.locations.size ()), 3);
@@ -278,23 +360,22 @@ buildTemplateBundle (const TriangleMesh& template_mesh, const TemplateBundleOpti
 void
 saveTemplateBundle (const std::string& path, const TemplateBundle& bundle, std::uint64_t key)
 {
-  Writer size (true);
-  writePayload (size, bundle);
   Writer payload;
-  payload.buffer_.reserve (size.size_);
   writePayload (payload, bundle);
-  Hasher checksum;
-  checksum.add (payload.buffer_.data (), payload.buffer_.size ());
+  const std::vector<std::pair<const char*, std::size_t>> ranges = payload.ranges ();
+  RangeHasher checksum;
+  for (const auto& [data, size] : ranges)
+    checksum.add (data, size);
   Writer header;
   for (char c : kMagic)
     header.value (c);
   header.value (kFormatVersion);
   header.value (key);
-  header.value (static_cast<std::uint64_t> (payload.buffer_.size ()));
+  header.value (static_cast<std::uint64_t> (payload.size ()));
   header.value (checksum.value ());
-
-  bundle_cache::writeWhole (path, {{header.buffer_.data (), header.buffer_.size ()},
-                                   {payload.buffer_.data (), payload.buffer_.size ()}});
+  std::vector<std::pair<const char*, std::size_t>> parts = header.ranges ();
+  parts.insert (parts.end (), ranges.begin (), ranges.end ());
+  bundle_cache::writeWhole (path, parts);
 }
 
 bool
