@@ -220,6 +220,13 @@ addReposedTemplates (const std::string& dir, const PoseableTemplate& poseable,
        std::to_string (countSelfIntersections (near)) + " self-intersecting triangle pairs (the rest pose: " +
        std::to_string (countSelfIntersections (poseable.restMesh ())) + ")");
   out.push_back (s);
+  // The same near contact on the scan's side: a scan has no connectivity, so its graph bridges it.
+  SurfaceTestTemplate self = s;
+  self.name = "a_pose_hands_1.5cm_self_scan";
+  self.scan_mesh = s.path;
+  self.scan_pose = "rest";
+  self.note = "a_pose_hands_1.5cm scanned in its own pose (the near contact on both sides)";
+  out.push_back (self);
 }
 
 /** The unit of bodies_apose/13 (0.17 units tall) on a development template: the default at a

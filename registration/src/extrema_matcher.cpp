@@ -1,5 +1,6 @@
 #include <autopose/registration/extrema_extension.h>
 #include <autopose/registration/extrema_matcher.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/extremity_shape.h>
 
 #include <pcl/console/print.h>
@@ -24,15 +25,7 @@ ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::Matrix
   template_ready_ = false;
   template_result_ = LabelledExtremities ();
   message_.clear ();
-  if (graph) {
-    AnalysisStop over_mesh;
-    over_mesh.graph = graph;
-    ExtremaParameters once = parameters_;
-    once.refine_factor = 1.0;
-    analyseBody (points, embedding, once, over_mesh, template_);
-  }
-  else
-    analyseBody (points, embedding, parameters_, template_);
+  analyseTemplateBody (points, embedding, parameters_, graph, template_);
   if (template_.graph.size () < 10 || template_.eccentricity <= 0.0) {
     std::ostringstream s;
     s << "the template has " << points.rows () << " points, of which too few form a connected body";

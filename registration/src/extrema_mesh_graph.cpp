@@ -271,3 +271,34 @@ buildMeshBodyGraph (const TriangleMesh& mesh, const MeshSamples& samples, const 
 
 } // namespace registration
 } // namespace autopose
+
+namespace autopose {
+namespace registration {
+
+bool
+analyseTemplateBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
+                     const ExtremaParameters& parameters, const BodyGraph* mesh_graph, BodyAnalysis& body)
+{
+  analyseBody (points, embedding, parameters, body);
+  auto strong = [&] (const BodyAnalysis& b) {
+    int count = 0;
+    for (std::size_t c = 0; c < b.candidates.size (); ++c)
+      count += !b.from_embedding[c] && b.strength[c] >= parameters.min_labelled_strength;
+    return count;
+  };
+  if (!mesh_graph || mesh_graph->size () < 10 || strong (body) >= kNumExtremities)
+    return false;
+  AnalysisStop over_mesh;
+  over_mesh.graph = mesh_graph;
+  ExtremaParameters once = parameters;
+  once.refine_factor = 1.0;  // nothing left to separate
+  BodyAnalysis on_mesh;
+  analyseBody (points, embedding, once, over_mesh, on_mesh);
+  if (strong (on_mesh) <= strong (body))
+    return false;
+  body = std::move (on_mesh);
+  return true;
+}
+
+} // namespace registration
+} // namespace autopose

@@ -84,7 +84,8 @@ estimateCorrespondences (const TriangleMesh& template_mesh, const MeshSamples& s
   Estimation est;
   est.setParameters (options.extrema);
   est.setSourceLocations (samples.locations);
-  // The template's geodesics over its own mesh edges: a hand beside a thigh is not joined to it.
+  // The template's graph over its own mesh edges, for when its point graph joins a hand beside a
+  // thigh to it.
   BodyGraph template_graph;
   buildMeshBodyGraph (template_mesh, samples, options.extrema.graph, template_graph);
   est.setSourceGraph (template_graph);

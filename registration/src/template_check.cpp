@@ -68,16 +68,12 @@ checkTemplateShape (const TriangleMesh& mesh, const ExtremaParameters& parameter
 {
   TemplateShapeCheck out;
   const MeshSamples sampled = sampleMeshUniform (mesh, static_cast<std::size_t> (std::max (samples, 1000)), 42);
-  // The graph over the template's own mesh edges: parts that nearly touch (hands beside the
-  // thighs) stay apart, so no finer-graph retry is needed.
-  AnalysisStop over_mesh;
+  // As the posing analyses it: the point graph, or the graph over the template's own mesh edges
+  // when parts that nearly touch (hands beside the thighs) merged on the point graph.
   BodyGraph graph;
   buildMeshBodyGraph (mesh, sampled, parameters.graph, graph);
-  over_mesh.graph = &graph;
-  ExtremaParameters once = parameters;
-  once.refine_factor = 1.0;
   BodyAnalysis body;
-  analyseBody (sampled.points, nullptr, once, over_mesh, body);
+  analyseTemplateBody (sampled.points, nullptr, parameters, &graph, body);
   // Geodesic candidates (strongest first), and those of labelling strength.
   std::vector<int> geodesic, strong;
   for (std::size_t c = 0; c < body.candidates.size (); ++c)

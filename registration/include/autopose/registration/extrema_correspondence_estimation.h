@@ -127,8 +127,8 @@ public:
   }
 
   /** \brief The source samples' graph over the template mesh's own edges (buildMeshBodyGraph on the
-    * same samples): parts of the template that nearly touch stay apart. Without it the template is
-    * analysed as a point cloud, like the scan. */
+    * same samples), analysed instead of the point graph when that shows fewer than five
+    * extremities: parts of the template that nearly touch stay apart (analyseTemplateBody). */
   void
   setSourceGraph (const BodyGraph& graph)
   {

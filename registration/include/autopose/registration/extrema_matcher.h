@@ -45,8 +45,8 @@ public:
     * \param[in] points N x 3 template samples in the rest pose
     * \param[in] embedding N x k squeezed embedding of the samples, or nullptr
     * \param[in] labels template point index per Extremity, or nullptr for the rest-pose rule
-    * \param[in] graph the samples' graph over the template mesh (buildMeshBodyGraph), or nullptr
-    *            for the point graph; with it, no finer-graph retry (nothing to separate)
+    * \param[in] graph the samples' graph over the template mesh (buildMeshBodyGraph), or nullptr:
+    *            used when the point graph shows fewer than five extremities (analyseTemplateBody)
     * \return false with getMessage () when the template cannot be labelled */
   bool
   setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,

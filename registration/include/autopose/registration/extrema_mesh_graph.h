@@ -2,6 +2,7 @@
 
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/extrema_body_graph.h>
+#include <autopose/registration/extrema_detection.h>
 #include <autopose/surface/mesh_sampling.h>
 
 namespace autopose {
@@ -25,6 +26,16 @@ namespace registration {
 void
 buildMeshBodyGraph (const TriangleMesh& mesh, const MeshSamples& samples, const BodyGraphParameters& parameters,
                     BodyGraph& graph);
+
+/** \brief Analyses template samples as a scan's points are (the point graph, so that the template's
+  * and the scan's distance fields, from which the correspondences' descriptors come, are alike),
+  * and over mesh_graph instead when the point graph shows fewer than five geodesic candidates of
+  * labelling strength (parts that nearly touch merged there; the mesh graph keeps them apart).
+  * \param[in] mesh_graph buildMeshBodyGraph of the same samples, or nullptr (point graph only)
+  * \return true when the mesh graph was used */
+bool
+analyseTemplateBody (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
+                     const ExtremaParameters& parameters, const BodyGraph* mesh_graph, BodyAnalysis& body);
 
 } // namespace registration
 } // namespace autopose
