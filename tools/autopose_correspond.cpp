@@ -130,13 +130,12 @@ parseArguments (int argc, char** argv, Arguments& a)
   a.out_path = files[2];
   autopose::parseOption (argc, argv, "-n", a.n, 5, 1000);
   autopose::parseOption (argc, argv, "-samples", a.samples, 1000, 200000);
-  a.given_labels = parse_x_arguments (argc, argv, "-extremities", a.labels) > 0;
-  if (a.given_labels && a.labels.size () != 5) {
-    print_error ("-extremities needs five vertex indices h,lh,rh,lf,rf (got %zu).\n", a.labels.size ());
-    return 1;
-  }
-  if (parse_x_arguments (argc, argv, "-up", a.up) > 0 && a.up.size () != 3) {
-    print_error ("-up needs three numbers x,y,z (got %zu).\n", a.up.size ());
+  std::vector<long long> labels;
+  a.given_labels = autopose::parseIntegerListOption (argc, argv, "-extremities", labels, 5, 0, 2147483647);
+  a.labels.assign (labels.begin (), labels.end ());
+  if (autopose::parseRealListOption (argc, argv, "-up", a.up, 3, -1e6, 1e6) &&
+      !(Eigen::Vector3d (a.up[0], a.up[1], a.up[2]).norm () > 1e-9)) {
+    print_error ("The option -up is a zero vector: give the template's up axis, e.g. -up 0,1,0.\n");
     return 1;
   }
   a.gps = find_switch (argc, argv, "-gps");

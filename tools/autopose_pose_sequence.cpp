@@ -25,6 +25,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
@@ -148,18 +149,56 @@ readFile (const std::string& path)
   return s.str ();
 }
 
-/** Runs the selected frames; returns the number refused or failed. */
-int
-runSequence (const Arguments& a, const autopose::TemplateBundle& bundle)
+/** The frames a run poses (the chunk) and the files they write. */
+struct SequenceOutputs
+{
+  tools::SequenceChunk chunk;
+  std::vector<std::string> meshes, states;  ///< per frame of a.frames
+};
+
+SequenceOutputs
+sequenceOutputs (const Arguments& a)
 {
   const tools::ItemRange range = a.frames_range.empty () ? tools::ItemRange{0, a.frames.size ()}
                                                          : tools::parseFrameRange (a.frames_range, a.frames.size ());
   const tools::Shard shard = a.shard.empty () ? tools::Shard () : tools::parseShard (a.shard);
-  const tools::SequenceChunk chunk = tools::sequenceChunk (range, shard, a.independent ? 0 : static_cast<std::size_t> (a.overlap));
-  const std::vector<std::string> meshes = tools::outputPathsIn (a.outdir, a.frames, ".ply");
-  const std::vector<std::string> states = tools::outputPathsIn (a.outdir + "/state", a.frames, ".txt");
+  SequenceOutputs o;
+  o.chunk = tools::sequenceChunk (range, shard, a.independent ? 0 : static_cast<std::size_t> (a.overlap));
+  o.meshes = tools::outputPathsIn (a.outdir, a.frames, ".ply");
+  o.states = tools::outputPathsIn (a.outdir + "/state", a.frames, ".txt");
+  return o;
+}
+
+/** Makes the output folders and checks, before any work, that every output of the chunk can be
+  * written and none is an input (e.g. -report on a frame); a refusal removes the folders it made. */
+void
+prepareOutputs (const Arguments& a, const SequenceOutputs& o)
+{
+  const bool outdir_made = !std::filesystem::exists (a.outdir);
   tools::makeOutputFolder (a.outdir);
   tools::makeOutputFolder (a.outdir + "/state");
+  const std::size_t begin = o.chunk.run_begin, end = o.chunk.kept.end;
+  std::vector<std::string> outputs (o.meshes.begin () + begin, o.meshes.begin () + end);
+  outputs.insert (outputs.end (), o.states.begin () + begin, o.states.begin () + end);
+  outputs.push_back (a.report_path);
+  std::vector<std::string> inputs (a.frames.begin () + begin, a.frames.begin () + end);
+  inputs.push_back (a.template_path == "default" ? std::string () : a.template_path);
+  if (const std::string why = autopose::checkOutputPaths (outputs, inputs); !why.empty ()) {
+    std::error_code ec;
+    std::filesystem::remove (a.outdir + "/state", ec);  // only an empty folder is removed
+    if (outdir_made)
+      std::filesystem::remove (a.outdir, ec);
+    throw autopose::InputError (why);
+  }
+}
+
+/** Runs the selected frames; returns the number refused or failed. */
+int
+runSequence (const Arguments& a, const autopose::TemplateBundle& bundle, const SequenceOutputs& o)
+{
+  const tools::SequenceChunk& chunk = o.chunk;
+  const std::vector<std::string>& meshes = o.meshes;
+  const std::vector<std::string>& states = o.states;
   tools::JsonLinesReport report (a.report_path);
   tools::BatchProgress progress ("autopose_pose_sequence", chunk.kept.end - chunk.run_begin);
   std::optional<tools::TrackingState> state;
@@ -276,6 +315,8 @@ runTool (int argc, char** argv)
   Arguments a;
   if (!parseArguments (argc, argv, a))
     return 1;
+  const SequenceOutputs outputs = sequenceOutputs (a);
+  prepareOutputs (a, outputs);
   autopose::TriangleMesh mesh = a.template_path == "default" ? autopose::loadDefaultTemplate () : autopose::loadMesh (a.template_path);
   autopose::requireTemplateMesh (mesh, a.template_path);
   autopose::TemplateBundleOptions bundle_options;
@@ -283,7 +324,7 @@ runTool (int argc, char** argv)
   const autopose::TemplateBundle bundle = autopose::loadOrBuildTemplateBundle (mesh, cache, bundle_options);
   print_info ("Template %s, %zu frame(s), output in %s, report %s\n", a.template_path.c_str (), a.frames.size (), a.outdir.c_str (),
               a.report_path.c_str ());
-  const int bad = runSequence (a, bundle);
+  const int bad = runSequence (a, bundle, outputs);
   if (bad > 0)
   {
     print_warn ("%d frame(s) refused or failed: see %s\n", bad, a.report_path.c_str ());

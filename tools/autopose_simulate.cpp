@@ -85,6 +85,7 @@ struct Arguments
 {
   std::string input, pose_name, shape_name = "template", cameras_name = "front", motion_arg = "none", unit_name = "m";
   std::string screenshot, bvh, frames_arg, out;
+  std::vector<double> motion_values;  ///< -motion's 12 numbers, row-major 3x4
   int frame = 0;
   int pose_seed = 1, shape_seed = 1, motion_seed = 1, seed = 1, points = 20000, depth_noise = 0;
   double pose_amount = 0.7, distance = 2.5, sigma_mm = 0.0, outliers = 0.0, outlier_mm = 150.0;
@@ -118,12 +119,25 @@ parseArguments (int argc, char** argv, Arguments& a)
   autopose::parseOption (argc, argv, "-shape_seed", a.shape_seed, 0, 2147483647);
   parse_argument (argc, argv, "-cameras", a.cameras_name);
   autopose::parseOption (argc, argv, "-distance", a.distance, 0.1, 100.0);
-  autopose::parseOption (argc, argv, "-points", a.points, 100, 2000000);
+  // 0 keeps every visible point (the help's "0 = all visible"); below 100 a scan is no body.
+  if (autopose::parseOption (argc, argv, "-points", a.points, 0, 2000000) && a.points > 0 && a.points < 100) {
+    print_error ("The option -points is %d: give 0 (every visible point) or a count in 100..2000000.\n", a.points);
+    return 1;
+  }
   autopose::parseOption (argc, argv, "-sigma", a.sigma_mm, 0.0, 500.0);
   autopose::parseOption (argc, argv, "-depth_noise", a.depth_noise, 0, 1);
   autopose::parseOption (argc, argv, "-outliers", a.outliers, 0.0, 1.0);
   autopose::parseOption (argc, argv, "-outlier_distance", a.outlier_mm, 0.0, 10000.0);
   parse_argument (argc, argv, "-motion", a.motion_arg);
+  // 12 numbers, each within 1e4 units: farther, a float coordinate's step exceeds 1 mm of a metre scan.
+  try {
+    if (a.motion_arg != "none" && a.motion_arg != "random")
+      autopose::parseRealListOption (argc, argv, "-motion", a.motion_values, 12, -1e4, 1e4);
+  }
+  catch (const autopose::InputError& e) {
+    print_error ("%s -motion is none, random, or \"r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz\".\n", e.what ());
+    return 1;
+  }
   autopose::parseOption (argc, argv, "-motion_seed", a.motion_seed, 0, 2147483647);
   autopose::parseOption (argc, argv, "-seed", a.seed, 0, 2147483647);
   parse_argument (argc, argv, "-unit", a.unit_name);
@@ -283,15 +297,10 @@ scanOptions (const Arguments& a, double mm, autopose::ScanOptions& options)
   }
   if (a.motion_arg == "none")
     return kGoOn;
-  std::istringstream in (a.motion_arg);
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity ();
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c)
-      if (!(in >> m (r, c))) {
-        print_error ("-motion needs none, random, or 12 numbers \"r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz\" (got '%s').\n",
-                     a.motion_arg.c_str ());
-        return 1;
-      }
+      m (r, c) = a.motion_values[static_cast<std::size_t> (4 * r + c)];
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3> ();
   if (!((r * r.transpose () - Eigen::Matrix3d::Identity ()).cwiseAbs ().maxCoeff () < 1e-6) || !(r.determinant () > 0.0)) {
     print_error ("-motion: the 3x3 part is not a rotation (orthonormal, determinant +1).\n");

@@ -158,6 +158,7 @@ parseBatchArguments (int argc, char** argv, const std::vector<std::string>& posi
   a.first = range.begin;
   a.last = range.end;
   a.redo = find_switch (argc, argv, "-redo");
+  const bool outdir_made = !std::filesystem::exists (a.outdir);
   makeOutputFolder (a.outdir);
   a.report_path = (std::filesystem::path (a.outdir) / "report.jsonl").string ();
   parse_argument (argc, argv, "-report", a.report_path);
@@ -166,8 +167,12 @@ parseBatchArguments (int argc, char** argv, const std::vector<std::string>& posi
   std::vector<std::string> inputs (a.scans.begin () + range.begin, a.scans.begin () + range.end);
   outputs.push_back (a.report_path);
   inputs.push_back (a.template_path == "default" ? std::string () : a.template_path);
-  if (const std::string why = checkOutputPaths (outputs, inputs); !why.empty ())
+  if (const std::string why = checkOutputPaths (outputs, inputs); !why.empty ()) {
+    std::error_code ec;
+    if (outdir_made)
+      std::filesystem::remove (a.outdir, ec);  // refused: leave no folder behind (removes only an empty one)
     return print_error ("%s\n", why.c_str ()), false;
+  }
   return true;
 }
 

@@ -129,19 +129,14 @@ rangeText (long long min, long long max)
   return "an integer in " + std::to_string (min) + ".." + std::to_string (max);
 }
 
-} // namespace
-
-bool
-parseIntegerOption (int argc, const char* const* argv, const std::string& name, long long& value, long long min,
-                    long long max)
+/** text as a whole number in [min, max] (the whole text), else InputError naming option name. */
+long long
+integerFromText (const std::string& name, const std::string& given, long long min, long long max)
 {
-  const char* text = optionValue (argc, argv, name);
-  if (!text)
-    return false;
+  const char* text = given.c_str ();
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll (text, &end, 10);
-  const std::string given (text);
   if (end == text || *end != '\0' || given.find_first_of (" \t") != std::string::npos) {
     const double as_real = std::strtod (text, &end);
     const bool real = end != text && *end == '\0';
@@ -151,7 +146,56 @@ parseIntegerOption (int argc, const char* const* argv, const std::string& name, 
   }
   if (errno == ERANGE || v < min || v > max)
     throw InputError ("The option " + name + " is " + given + ", out of range; give " + rangeText (min, max) + ".");
-  value = v;
+  return v;
+}
+
+/** text as a finite number in [min, max] (the whole text), else InputError naming option name. */
+double
+realFromText (const std::string& name, const std::string& given, double min, double max)
+{
+  const char* text = given.c_str ();
+  char* end = nullptr;
+  const double v = std::strtod (text, &end);
+  if (end == text || *end != '\0' || given.find_first_of (" \t") != std::string::npos)
+    throw InputError ("The option " + name + " is '" + given + "': not a number; give " + rangeText (min, max, false) + ".");
+  if (!std::isfinite (v))
+    throw InputError ("The option " + name + " is " + given + ", not a finite number; give " + rangeText (min, max, false) + ".");
+  if (v < min || v > max)
+    throw InputError ("The option " + name + " is " + given + ", out of range; give " + rangeText (min, max, false) + ".");
+  return v;
+}
+
+/** The numbers of a list value, separated by commas and/or white space; InputError unless there
+  * are count of them and no piece between two commas is empty ("1,,2"). */
+std::vector<std::string>
+listItems (const std::string& name, const std::string& given, std::size_t count)
+{
+  std::vector<std::string> items;
+  bool empty_piece = !given.empty () && given.back () == ',';
+  std::istringstream pieces (given);
+  for (std::string piece; std::getline (pieces, piece, ',');) {
+    std::istringstream words (piece);
+    const std::size_t before = items.size ();
+    for (std::string word; words >> word;)
+      items.push_back (word);
+    empty_piece = empty_piece || items.size () == before;
+  }
+  if (empty_piece || items.size () != count)
+    throw InputError ("The option " + name + " is '" + given + "': give " + std::to_string (count) +
+                      " numbers separated by commas or spaces.");
+  return items;
+}
+
+} // namespace
+
+bool
+parseIntegerOption (int argc, const char* const* argv, const std::string& name, long long& value, long long min,
+                    long long max)
+{
+  const char* text = optionValue (argc, argv, name);
+  if (!text)
+    return false;
+  value = integerFromText (name, text, min, max);
   return true;
 }
 
@@ -161,17 +205,35 @@ parseRealOption (int argc, const char* const* argv, const std::string& name, dou
   const char* text = optionValue (argc, argv, name);
   if (!text)
     return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod (text, &end);
-  const std::string given (text);
-  if (end == text || *end != '\0' || given.find_first_of (" \t") != std::string::npos)
-    throw InputError ("The option " + name + " is '" + given + "': not a number; give " + rangeText (min, max, false) + ".");
-  if (!std::isfinite (v))
-    throw InputError ("The option " + name + " is " + given + ", not a finite number; give " + rangeText (min, max, false) + ".");
-  if (v < min || v > max)
-    throw InputError ("The option " + name + " is " + given + ", out of range; give " + rangeText (min, max, false) + ".");
-  value = v;
+  value = realFromText (name, text, min, max);
+  return true;
+}
+
+bool
+parseRealListOption (int argc, const char* const* argv, const std::string& name, std::vector<double>& values,
+                     std::size_t count, double min, double max)
+{
+  const char* text = optionValue (argc, argv, name);
+  if (!text)
+    return false;
+  std::vector<double> parsed;
+  for (const std::string& item : listItems (name, text, count))
+    parsed.push_back (realFromText (name, item, min, max));
+  values = parsed;
+  return true;
+}
+
+bool
+parseIntegerListOption (int argc, const char* const* argv, const std::string& name, std::vector<long long>& values,
+                        std::size_t count, long long min, long long max)
+{
+  const char* text = optionValue (argc, argv, name);
+  if (!text)
+    return false;
+  std::vector<long long> parsed;
+  for (const std::string& item : listItems (name, text, count))
+    parsed.push_back (integerFromText (name, item, min, max));
+  values = parsed;
   return true;
 }
 

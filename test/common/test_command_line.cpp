@@ -118,6 +118,44 @@ TEST (CommandLine, BadNumericValuesAreRefusedNamingTheOptionAndTheRange)
   EXPECT_NE (parseError ("-weld", "abc", w, 0.0, 1.0).find ("not a number"), std::string::npos);
 }
 
+/** parseRealListOption on "tool -up <value>" with 3 numbers in [-1, 1]: its InputError's message, or "". */
+std::string
+listError (const char* value, std::vector<double>& out)
+{
+  std::vector<const char*> args{"tool", "-up", value, "out.ply"};
+  try {
+    autopose::parseRealListOption (static_cast<int> (args.size ()), args.data (), "-up", out, 3, -1.0, 1.0);
+  }
+  catch (const autopose::InputError& e) {
+    return e.what ();
+  }
+  return "";
+}
+
+TEST (CommandLine, ListOptionsParseEveryNumberInFull)
+{
+  std::vector<double> up;
+  EXPECT_EQ (listError ("0,1,0", up), "");
+  EXPECT_EQ (up, (std::vector<double>{0.0, 1.0, 0.0}));
+  EXPECT_EQ (listError ("0, -1 ,0.5", up), "");
+  EXPECT_EQ (listError ("0 -1 0", up), "");
+  EXPECT_EQ (up, (std::vector<double>{0.0, -1.0, 0.0}));
+  const std::vector<double> kept = up;
+  for (const char* wrong_count : {"0,1", "0,1,0,0", "0,,1", "0,1,0,", ",0,1,0", ""})
+    EXPECT_NE (listError (wrong_count, up).find ("-up is '" + std::string (wrong_count) + "': give 3 numbers"), std::string::npos)
+        << wrong_count;
+  EXPECT_NE (listError ("0,1,0x", up).find ("-up is '0x': not a number"), std::string::npos);
+  EXPECT_NE (listError ("0,nan,0", up).find ("not a finite number"), std::string::npos);
+  EXPECT_NE (listError ("0,2,0", up).find ("-up is 2, out of range"), std::string::npos);
+  EXPECT_EQ (up, kept);  // a refused list never lands
+  std::vector<long long> ids;
+  std::vector<const char*> args{"tool", "-extremities", "1,2,3,4,5.5"};
+  EXPECT_THROW (autopose::parseIntegerListOption (3, args.data (), "-extremities", ids, 5, 0, 100), autopose::InputError);
+  args[2] = "1,2,3,4,5";
+  EXPECT_TRUE (autopose::parseIntegerListOption (3, args.data (), "-extremities", ids, 5, 0, 100));
+  EXPECT_EQ (ids, (std::vector<long long>{1, 2, 3, 4, 5}));
+}
+
 TEST (CommandLine, MissingArgumentsAreNamed)
 {
   EXPECT_EQ (autopose::missingArgumentsMessage ({"a", "b", "c"}, {"template", "scan", "out.txt"}), "");

@@ -2,9 +2,10 @@
 autopose_add_test(test_robustness_readers SOURCES test_robustness_readers.cpp DEPS autopose_common pcl_io TIMEOUT 120)
 if(TARGET autopose_gps AND TARGET autopose_pose)
   set(_robustness_tools autopose_gps autopose_correspond autopose_pose autopose_template autopose_control_mesh
-      autopose_simulate autopose_make_dataset)
+      autopose_simulate autopose_make_dataset autopose_pose_sequence)
+  # About 290 tool runs, most refused within 0.2 s CPU: the timeout leaves room for a loaded machine.
   autopose_add_test(test_robustness_tools SOURCES test_robustness_tools.cpp DEPS autopose_common pcl_io CUSTOM_MAIN
-    ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 300)
+    ARGS $<TARGET_FILE_DIR:autopose_gps> TIMEOUT 900)
   add_dependencies(test_robustness_tools ${_robustness_tools})
   # Scans that are no one person: a blob, two people side by side, a subnormal scale (one posing).
   autopose_add_test(test_robustness_bodies SOURCES test_robustness_bodies.cpp DEPS autopose_common pcl_io CUSTOM_MAIN

@@ -67,15 +67,17 @@ everyNumericOption ()
       {"correspond", "default body.pcd out.txt", {"out.txt"}, {{"-n", true}, {"-samples", true}}},
       {"pose", "default body.pcd out.ply", {"out.ply"},
        {{"-k", false}, {"-n", true}, {"-rounds", true}, {"-detail", true}, {"-anchor_points", true}, {"-scale", false},
-        {"-samples", true}, {"-max_points", true}}},
+        {"-samples", true}, {"-max_points", true}, {"-bone_stiffness", false}}},
+      {"pose_sequence", "default body.pcd -o seq", {"seq"},
+       {{"-reinit_every", true}, {"-overlap", true}, {"-k", false}, {"-max_points", true}}},
       {"template", "out.ply", {"out.ply"}, {{"-ascii", true}, {"-weld", false}}},
       {"control_mesh", "default prefix", {"prefix_control.ply", "prefix_tets.vtk", "prefix_bundle.bin"},
        {{"-faces", true}, {"-radius_edge", false}}},
       {"simulate", "out.pcd", {"out.pcd"},
        {{"-pose_seed", true}, {"-pose_amount", false}, {"-shape_seed", true}, {"-distance", false}, {"-points", true},
         {"-sigma", false}, {"-depth_noise", true}, {"-outliers", false}, {"-outlier_distance", false},
-        {"-motion_seed", true}, {"-seed", true}}},
-      {"make_dataset", "dataset", {"dataset"}, {{"-points", true}, {"-random", true}}},
+        {"-motion_seed", true}, {"-seed", true}, {"-frame", true}}},
+      {"make_dataset", "dataset", {"dataset"}, {{"-points", true}, {"-random", true}, {"-hard", true}}},
   };
 }
 
@@ -93,7 +95,51 @@ TEST (RobustnessTools, EveryNumericOptionRefusesBadValuesNamingIt)
         expectRefused (t.tool, option + " " + bad.value + " " + t.files, {"The option " + option, bad.expected}, dir, t.outputs);
         ++trials;
       }
-  EXPECT_GE (trials, 150);
+  EXPECT_GE (trials, 190);
+}
+
+// Options whose value is a list of numbers, a frame range, a shard or a numbered file pattern.
+TEST (RobustnessTools, ListRangeAndPatternOptionsAreParsedInFull)
+{
+  const std::string dir = preparedDir ("robustness_tool_lists");
+  const std::string correspond = "default body.pcd out.txt ";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> up_cases = {
+      {"-up nan,0,1", {"The option -up", "not a finite"}}, {"-up 0,1,0x", {"The option -up", "'0x': not a number"}},
+      {"-up 0,1", {"The option -up", "give 3 numbers"}},   {"-up 0,,1", {"The option -up", "give 3 numbers"}},
+      {"-up 0,0,0", {"-up is a zero vector"}},             {"-up 1e400,0,0", {"The option -up", "not a finite"}},
+      {"-extremities a,b,c,d,e", {"The option -extremities", "not a number"}},
+      {"-extremities 1,2,3,4,5.5", {"The option -extremities", "not a whole number"}},
+      {"-extremities -1,2,3,4,5", {"The option -extremities", "out of range"}},
+      {"-extremities 1,2,3,4", {"The option -extremities", "give 5 numbers"}},
+      {"-extremities 1,2,3,4,99999999", {"-extremities", "99999999 is not a vertex"}}};
+  for (const auto& [args, expected] : up_cases)
+    expectRefused ("correspond", correspond + args, expected, dir, {"out.txt"});
+  // -motion: 12 finite numbers within 1e4 units (a translation of 1e300 wrote a cloud of infinities).
+  const std::vector<std::pair<std::string, std::string>> motion_cases = {
+      {"'1 0 0 1e300 0 1 0 0 0 0 1 0'", "out of range"}, {"'1 0 0 0 0 1 0 0 0 0 1 nan'", "not a finite"},
+      {"'1 0 0 0 0 1 0 0 0 0 1 0 junk'", "give 12 numbers"}, {"randon", "none, random"}};
+  for (const auto& [value, why] : motion_cases)
+    expectRefused ("simulate", "out.pcd -points 500 -motion " + value, {"The option -motion", why}, dir,
+                   {"out.pcd", "out_gt.txt"});
+  expectRefused ("simulate", "out.pcd -points 50", {"The option -points is 50", "0 (every visible point)"}, dir,
+                 {"out.pcd", "out_gt.txt"});
+  // -frames a:b and -shard i/n of the batch (autopose_pose -o) and of autopose_pose_sequence.
+  fs::copy_file (dir + "/body.pcd", dir + "/f_0001.pcd", fs::copy_options::overwrite_existing);
+  fs::copy_file (dir + "/body.pcd", dir + "/f_0002.pcd", fs::copy_options::overwrite_existing);
+  const std::vector<std::pair<std::string, std::string>> selections = {
+      {"-frames 1:x", "-frames '1:x': expected a:b"},       {"-frames 99999999999999:1", "expected a:b"},
+      {"-frames 5:9", "selects no frame of the 2"},          {"-frames nan", "expected a:b"},
+      {"-shard 0/0", "-shard '0/0': expected i/n"},          {"-shard 1/999999999999", "expected i/n"},
+      {"-shard abc", "expected i/n"},                        {"-shard 3/2", "expected i/n"}};
+  for (const auto& [args, why] : selections) {
+    expectRefused ("pose", "default f_0001.pcd f_0002.pcd -o batch " + args, {why}, dir, {"batch"});
+    expectRefused ("pose_sequence", "default f_0001.pcd f_0002.pcd -o seq " + args, {why}, dir, {"seq"});
+  }
+  // A numbered pattern's width: 18 digits at most (a wider one built a regex past the library's limit).
+  for (const std::string pattern : {"f_%099d.pcd", "f_%0999999999d.pcd", "f_%99999999999d.pcd"}) {
+    expectRefused ("pose", "default " + pattern + " -o batch", {pattern, "too wide"}, dir, {"batch"});
+    expectRefused ("pose_sequence", "default " + pattern + " -o seq", {pattern, "too wide"}, dir, {"seq"});
+  }
 }
 
 // Hostile inputs through every tool that reads a cloud or a mesh.
@@ -138,6 +184,15 @@ TEST (RobustnessTools, OutputPathHazardsAreRefusedBeforeAnyWork)
   expectRefused ("correspond", "default body.pcd body.pcd", {"is the input"}, dir, {});
   expectRefused ("pose", "body.ply body.pcd body.ply", {"is the input"}, dir, {});
   expectRefused ("pose", "default body.pcd out.ply -corr body.pcd", {"is the input"}, dir, {"out.ply"});
+  // The batch's and the sequence's report on a scan; refused before work, leaving no folder.
+  fs::copy_file (dir + "/body.pcd", dir + "/f_0001.pcd", fs::copy_options::overwrite_existing);
+  fs::copy_file (dir + "/body.pcd", dir + "/f_0002.pcd", fs::copy_options::overwrite_existing);
+  expectRefused ("pose", "default f_0001.pcd f_0002.pcd -o batch -report f_0002.pcd", {"is the input"}, dir, {"batch"});
+  expectRefused ("pose_sequence", "default f_0001.pcd f_0002.pcd -o seq -report f_0001.pcd", {"is the input"}, dir, {"seq"});
+  expectRefused ("pose_sequence", "default f_0001.pcd f_0002.pcd -o seq -report ./f_0002.pcd", {"is the input"}, dir, {"seq"});
+  EXPECT_EQ (readAll (dir + "/f_0001.pcd"), scan_before) << "a frame was replaced by the report";
+  EXPECT_EQ (readAll (dir + "/f_0002.pcd"), scan_before) << "a frame was replaced by the report";
+  expectRefused ("pose_sequence", "default f_0001.pcd -o body.pcd", {"-o 'body.pcd'", "not a folder"}, dir, {});
   EXPECT_EQ (readAll (dir + "/body.pcd"), scan_before) << "the input was modified";
   // Symbolic links and device nodes are not replaced.
   fs::create_symlink ("body.pcd", dir + "/link.pcd");

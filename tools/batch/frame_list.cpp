@@ -55,6 +55,10 @@ expandPattern (const std::string& pattern, std::vector<std::string>& files)
   const fs::path folder = path.has_parent_path () ? path.parent_path () : fs::path (".");
   const std::size_t name_at = at - (pattern.size () - name.size ());
   const std::string width_text = pattern.substr (at + 1, length - 2);  // "04", "4", ""
+  // A frame number has at most 18 digits (a long long); a wider field matches no file, and would build a huge regex.
+  if (width_text.size () > 2 || (!width_text.empty () && std::stoi (width_text) > 18))
+    throw InputError ("'" + pattern + "': the number field's width " + width_text +
+                      " is too wide; a frame number has at most 18 digits (e.g. scan_%04d.ply)");
   const bool padded = !width_text.empty () && width_text[0] == '0';
   const int width = width_text.empty () ? 0 : std::stoi (width_text);
   // %04d matches exactly 4 digits (or more for numbers past 9999); %d any digits without a leading 0.

@@ -65,6 +65,20 @@ parseIntegerOption (int argc, const char* const* argv, const std::string& name, 
 bool
 parseRealOption (int argc, const char* const* argv, const std::string& name, double& value, double min, double max);
 
+/** \brief Reads option name's value as a list of count numbers separated by commas or spaces
+  * (e.g. "-up 0,1,0"), each parsed in full, finite and in [min, max]: a wrong count, a number
+  * that is not one ("0x"), NaN or one out of range throws InputError naming the option.
+  * \param[out] values the numbers when given; left as they are otherwise
+  * \return true when the option was given */
+bool
+parseRealListOption (int argc, const char* const* argv, const std::string& name, std::vector<double>& values,
+                     std::size_t count, double min, double max);
+
+/** \brief As parseRealListOption, for whole numbers (e.g. vertex indices "-extremities 1,2,3,4,5"). */
+bool
+parseIntegerListOption (int argc, const char* const* argv, const std::string& name, std::vector<long long>& values,
+                        std::size_t count, long long min, long long max);
+
 /** \brief parseIntegerOption / parseRealOption for any arithmetic type: the range is inclusive,
   * e.g. parseOption (argc, argv, "-n", n, 1, 16). */
 template <typename T, typename Bound>
