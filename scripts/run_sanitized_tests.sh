@@ -12,7 +12,8 @@
 # Release build (AUTOPOSE_RELEASE_BUILD, default build/, same sources): its 27 objects are most of
 # the full build's hours; the tools' own code, the readers, option parsing and output writing
 # (autopose_common), features, surface, simulation and the batch helpers are sanitized. It runs
-# the Release test_robustness_tools driver on these tools, and the tools' quick tests.
+# the Release test_robustness_tools and test_robustness_bodies drivers on these tools, and the
+# tools' quick tests.
 # AUTOPOSE_SANITIZE_JOBS=N compiles N objects at once (default 1).
 # A finding fails the run, also where a test expects a non-zero exit (a refusal, WILL_FAIL) or the
 # tools run as the tests' children: a report's exit code is 86, which no tool uses; ASan and LSan
@@ -70,12 +71,17 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:exitcode=86:
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:exitcode=86:log_path=$reports/ubsan}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/test/common/lsan.supp:print_suppressions=0}"
 status=0
-nice ctest --output-on-failure -R "^($regex)\$" || status=$?
+# The screenshot tests need a display: a virtual one when there is none.
+display=()
+[ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null && display=(xvfb-run -a)
+nice "${display[@]}" ctest --output-on-failure -R "^($regex)\$" || status=$?
 if [ "$tools" = "hybrid" ]; then
-  # The Release driver, its children the tools of this build (no sanitizer report may come from them).
-  nice "$release/test/robustness/test_robustness_tools" "$build/tools" > "$reports/../robustness_tools_hybrid.log" 2>&1 ||
-    { status=1; tail -60 "$reports/../robustness_tools_hybrid.log"; }
-  grep -E "^\[  (PASSED|FAILED) |tests? ran" "$reports/../robustness_tools_hybrid.log" || true
+  # The Release drivers, their children the tools of this build (no sanitizer report may come from them).
+  for driver in test_robustness_tools test_robustness_bodies; do
+    log="$build/${driver}_hybrid.log"
+    nice "$release/test/robustness/$driver" "$build/tools" > "$log" 2>&1 || { status=1; tail -60 "$log"; }
+    grep -E "^\[  (PASSED|FAILED) " "$log" | sed "s/^/$driver: /" || true
+  done
 fi
 found=$(find "$reports" -type f | wc -l)
 log="$build/Testing/Temporary/LastTest.log"

@@ -270,7 +270,8 @@ runBenchmark (int argc, char** argv)
     const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
         {"autopose_gps", cloud + " " + dir + "/gps_out.pcd", dir + "/gps_out.pcd"},
         {"autopose_correspond", "default " + cloud + " " + dir + "/corr_out.txt", dir + "/corr_out.txt"},
-        {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply", dir + "/pose_out.ply"}};
+        {"autopose_pose", "default " + cloud + " " + dir + "/pose_out.ply", dir + "/pose_out.ply"},
+        {"autopose_pose_sequence", "default " + cloud + " -o " + dir + "/sequence_out", dir + "/sequence_out/body_2M.ply"}};
     for (const auto& [tool, args, output] : runs) {
       progress.stage (tool + " on a 2,000,000-point cloud");
       fs::remove (output);
@@ -287,7 +288,7 @@ runBenchmark (int argc, char** argv)
       char row[256];
       // A refusal must leave nothing (autopose_correspond writes its "# refused" report by design).
       const bool left = code != 0 && fs::exists (output);
-      const bool report = tool == "autopose_correspond";
+      const bool report = tool == "autopose_correspond" || tool == "autopose_pose_sequence";
       std::snprintf (row, sizeof (row), "| %s | 2,000,000 | %d | %.1f | %ld | %s |", tool.c_str (), code, s, peak / 1024,
                      code == 0 ? "-" : !left ? "no" : report ? "its '# refused' report, by design" : "**yes**");
       tool_rows.push_back (row);
@@ -341,10 +342,12 @@ runBenchmark (int argc, char** argv)
     md += line;
     if (!tool_rows.empty ()) {
       md += "\n## Peak memory of the tools on a 2M-point cloud\n\n"
-            "2,000,000 points on the same ellipsoid body (binary PCD, 24 MB), each tool with its defaults; peak MB\n"
-            "is the largest resident size of the tool's process (wait4). autopose_gps and autopose_pose\n"
-            "voxel-down-sample such a cloud to about -max_points (25,000 and 20,000); exit code 1 is a refusal\n"
-            "with a message (an ellipsoid has no limbs to label), which is the right answer for it.\n";
+            "2,000,000 points on the same ellipsoid body (binary PCD, 24 MB), each tool that reads a cloud with\n"
+            "its defaults (template and control_mesh read meshes, simulate and make_dataset nothing); peak MB\n"
+            "is the largest resident size of the tool's process (wait4). autopose_gps, autopose_pose and\n"
+            "autopose_pose_sequence voxel-down-sample such a cloud to about -max_points (25,000 and 20,000);\n"
+            "exit code 1 is a refusal with a message (an ellipsoid has no limbs to label), which is the right\n"
+            "answer for it, and 2 the sequence's \"a frame was refused\" with the refusal in its report.\n";
       md += "\n| tool | points | exit code | wall s | peak MB | output left on failure |\n|---|---:|---:|---:|---:|---|\n";
       for (const std::string& r : tool_rows)
         md += r + "\n";
@@ -354,9 +357,12 @@ runBenchmark (int argc, char** argv)
           "\n"
           "`test_robustness_readers` (every reader cut at ~57 offsets, malformed headers and counts, field types,\n"
           "NaN/inf/huge/tiny coordinates, far outliers, several bodies, the real scans), `test_robustness_tools`\n"
-          "(every numeric option of gps, correspond, pose, template, control_mesh, simulate and make_dataset with\n"
-          "five bad values each; hostile inputs through five tools; output = input, hard link, symlink, fifo,\n"
-          "missing folders, -truth missing, stale temporaries) and `test_robustness_bodies` (a Gaussian blob of\n"
+          "(every numeric option of gps, correspond, pose, pose_sequence, template, control_mesh, simulate and\n"
+          "make_dataset, 43 options with five bad values each; the list options correspond -up / -extremities\n"
+          "and simulate -motion, -frames a:b and -shard i/n of the batch and the sequence, numbered patterns\n"
+          "wider than 18 digits; hostile inputs through five tools; output = input, hard link, symlink, fifo,\n"
+          "missing folders, -truth missing, the batch's and the sequence's -report on a scan, -o on a file,\n"
+          "stale temporaries) and `test_robustness_bodies` (a Gaussian blob of\n"
           "8,000 and of 50,000 points, two people 0.5 m apart, a body 1e-40 m tall; and a sigma-20 mm scan of one\n"
           "person that must pass the same checks) assert exit code 1, a message naming the problem, no output\n"
           "file and no stray temporary for every refused run; `fuzz_readers_bounded` runs this fuzzer for 1 s\n"
@@ -366,10 +372,13 @@ runBenchmark (int argc, char** argv)
           "\n"
           "    bash scripts/run_sanitized_tests.sh            # build-asan/, nice ninja -j1, only these targets\n"
           "    AUTOPOSE_SANITIZE_TOOLS=light bash scripts/run_sanitized_tests.sh  # + gps, simulate, make_dataset\n"
+          "    AUTOPOSE_SANITIZE_TOOLS=hybrid bash scripts/run_sanitized_tests.sh # + every tool, registration library from build/\n"
           "    AUTOPOSE_SANITIZE_TOOLS=1 bash scripts/run_sanitized_tests.sh      # + every tool test_robustness_tools runs\n"
           "\n"
           "builds the tests and the tools they run with `-DAUTOPOSE_SANITIZE=ON` (RelWithDebInfo, every library\n"
-          "sanitized too) and runs them with `halt_on_error` and `exitcode=86`: a report ends the process with\n"
+          "sanitized too; `hybrid` links pose, correspond, template, control_mesh and pose_sequence against the\n"
+          "Release registration library of build/, the one part left unsanitized, and runs build/'s\n"
+          "test_robustness_tools driver on them) and runs them with `halt_on_error` and `exitcode=86`: a report ends the process with\n"
           "an exit code no tool uses, so a test that expects a refusal (exit 1) or any failure (WILL_FAIL) does\n"
           "not take it for one; the script fails on any ASan/LSan report file (`<build>/sanitizer_reports/`) and\n"
           "on any UBSan report in ctest's log (GCC's combined runtime writes UBSan's to stderr whatever its\n"
