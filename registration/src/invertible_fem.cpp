@@ -235,6 +235,13 @@ InvertibleFEM::stress (const Eigen::Matrix3d& F, Eigen::Matrix3d* P) const
   Eigen::Matrix3d U, V;
   Eigen::Vector3d sigma;
   svdRotations (F, U, sigma, V);
+  return stressFromSvd (U, sigma, V, P);
+}
+
+double
+InvertibleFEM::stressFromSvd (const Eigen::Matrix3d& U, const Eigen::Vector3d& sigma, const Eigen::Matrix3d& V,
+                              Eigen::Matrix3d* P) const
+{
   // Clamp: the stress is that of the clamped singular values; the energy is continued linearly
   // below the clamp (first-order Taylor at the clamped state) so that it stays consistent with
   // the force and keeps decreasing as an inverted element recovers.
@@ -248,6 +255,32 @@ InvertibleFEM::stress (const Eigen::Matrix3d& F, Eigen::Matrix3d* P) const
   if (P)
     *P = U * p_hat.asDiagonal () * V.transpose ();
   return psi;
+}
+
+void
+InvertibleFEM::storeTetForces (Eigen::Index i, const Eigen::Matrix3d& P) const
+{
+  const Eigen::Matrix3d H = -weighted_volumes_[i] * P * dm_inverse_[i].transpose ();
+  tet_forces_.row (4 * i + 1) = H.col (0).transpose ();
+  tet_forces_.row (4 * i + 2) = H.col (1).transpose ();
+  tet_forces_.row (4 * i + 3) = H.col (2).transpose ();
+  tet_forces_.row (4 * i) = -(H.col (0) + H.col (1) + H.col (2)).transpose ();
+}
+
+void
+InvertibleFEM::gatherForces (Eigen::MatrixX3d& forces) const
+{
+  const Eigen::Index nv = masses_.size ();
+  if (forces.rows () != nv)
+    forces.resize (nv, 3);
+#pragma omp parallel for schedule(static) if (tets_.rows () > 20000)
+  for (Eigen::Index v = 0; v < nv; ++v)
+  {
+    Eigen::RowVector3d f = Eigen::RowVector3d::Zero ();
+    for (int k = incidence_start_[v]; k < incidence_start_[v + 1]; ++k)
+      f += tet_forces_.row (incidence_[k]);
+    forces.row (v) = f;
+  }
 }
 
 double
@@ -265,22 +298,35 @@ InvertibleFEM::computeForces (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& force
     const Eigen::Matrix3d F = edgeMatrix (x, t) * dm_inverse_[i];
     Eigen::Matrix3d P;
     tet_energy_[i] = weighted_volumes_[i] * stress (F, &P);
-    const Eigen::Matrix3d H = -weighted_volumes_[i] * P * dm_inverse_[i].transpose ();
-    tet_forces_.row (4 * i + 1) = H.col (0).transpose ();
-    tet_forces_.row (4 * i + 2) = H.col (1).transpose ();
-    tet_forces_.row (4 * i + 3) = H.col (2).transpose ();
-    tet_forces_.row (4 * i) = -(H.col (0) + H.col (1) + H.col (2)).transpose ();
+    storeTetForces (i, P);
   }
-  if (forces.rows () != nv)
-    forces.resize (nv, 3);
+  gatherForces (forces);
+  return tet_energy_.sum ();
+}
+
+double
+InvertibleFEM::computeForcesAndProjectedHessians (
+    const Eigen::MatrixX3d& x, Eigen::MatrixX3d& forces,
+    std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& hessians) const
+{
+  const Eigen::Index nt = tets_.rows ();
+  const Eigen::Index nv = masses_.size ();
+  if (x.rows () != nv)
+    throw InputError ("InvertibleFEM::computeForcesAndProjectedHessians: positions have " + std::to_string (x.rows ()) +
+                      " rows, the rest shape has " + std::to_string (nv));
+  hessians.resize (static_cast<std::size_t> (nt));
 #pragma omp parallel for schedule(static) if (nt > 20000)
-  for (Eigen::Index v = 0; v < nv; ++v)
+  for (Eigen::Index i = 0; i < nt; ++i)
   {
-    Eigen::RowVector3d f = Eigen::RowVector3d::Zero ();
-    for (int k = incidence_start_[v]; k < incidence_start_[v + 1]; ++k)
-      f += tet_forces_.row (incidence_[k]);
-    forces.row (v) = f;
+    const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * dm_inverse_[i];
+    Eigen::Matrix3d U, V, P;
+    Eigen::Vector3d sigma;
+    svdRotations (F, U, sigma, V);
+    tet_energy_[i] = weighted_volumes_[i] * stressFromSvd (U, sigma, V, &P);
+    storeTetForces (i, P);
+    projectedHessian (i, U, sigma, V, hessians[static_cast<std::size_t> (i)]);
   }
+  gatherForces (forces);
   return tet_energy_.sum ();
 }
 
@@ -308,70 +354,77 @@ InvertibleFEM::computeProjectedHessians (
     throw InputError ("InvertibleFEM::computeProjectedHessians: positions have " + std::to_string (x.rows ()) +
                       " rows, the rest shape has " + std::to_string (masses_.size ()));
   hessians.resize (static_cast<std::size_t> (nt));
-  const double c = parameters_.min_singular_value;
 #pragma omp parallel for schedule(static) if (nt > 20000)
   for (Eigen::Index i = 0; i < nt; ++i)
   {
-    const Eigen::Matrix3d& Dinv = dm_inverse_[i];
-    const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * Dinv;
+    const Eigen::Matrix3d F = edgeMatrix (x, tets_.row (i).transpose ()) * dm_inverse_[i];
     Eigen::Matrix3d U, V;
     Eigen::Vector3d sigma;
     svdRotations (F, U, sigma, V);
-    const Eigen::Vector3d clamped = sigma.cwiseMax (c);
-    const Eigen::Vector3d active = (sigma.array () > c).cast<double> ();
-    const double trace = (clamped.array () - 1.0).sum ();
-    const Eigen::Vector3d p_hat = 2.0 * mu_ * (clamped.array () - 1.0).matrix () + Eigen::Vector3d::Constant (lambda_ * trace);
-    // Modes of the Hessian in the diagonal space: dF = U D V^T with D of unit norm, and its
-    // eigenvalue (curvature of psi along D).
-    Eigen::Matrix<double, 9, 9> modes;  // columns: vec (D) (row-major 3 x 3)
-    Eigen::Matrix<double, 9, 1> curvature;
-    modes.setZero ();
-    // Stretch block: d2 psi / d sigma2 = 2 mu diag (active) + lambda a a^T.
-    const Eigen::Matrix3d stretch =
-        2.0 * mu_ * Eigen::Matrix3d (active.asDiagonal ()) + lambda_ * active * active.transpose ();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig (stretch);
-    for (int m = 0; m < 3; ++m)
+    projectedHessian (i, U, sigma, V, hessians[static_cast<std::size_t> (i)]);
+  }
+}
+
+void
+InvertibleFEM::projectedHessian (Eigen::Index i, const Eigen::Matrix3d& U, const Eigen::Vector3d& sigma,
+                                 const Eigen::Matrix3d& V, Eigen::Matrix<double, 12, 12>& H) const
+{
+  const double c = parameters_.min_singular_value;
+  const Eigen::Matrix3d& Dinv = dm_inverse_[i];
+  const Eigen::Vector3d clamped = sigma.cwiseMax (c);
+  const Eigen::Vector3d active = (sigma.array () > c).cast<double> ();
+  const double trace = (clamped.array () - 1.0).sum ();
+  const Eigen::Vector3d p_hat = 2.0 * mu_ * (clamped.array () - 1.0).matrix () + Eigen::Vector3d::Constant (lambda_ * trace);
+  // Modes of the Hessian in the diagonal space: dF = U D V^T, D diagonal for the stretch block and
+  // a unit twist or flip pair otherwise, with its curvature (of psi along D, for unit D).
+  // Stretch block: d2 psi / d sigma2 = 2 mu diag (active) + lambda a a^T, a = active: positive
+  // semi-definite as it stands, so it enters as the sum of those rank-one terms (no projection).
+  Eigen::Matrix<double, 10, 3> diagonal;  // rows 0-3: the diagonal D of modes 0-3
+  Eigen::Matrix<double, 10, 1> curvature;
+  diagonal.setZero ();
+  for (int k = 0; k < 3; ++k)
+  {
+    diagonal (k, k) = 1.0;
+    curvature[k] = 2.0 * mu_ * active[k];
+  }
+  diagonal.row (3) = active.transpose ();
+  curvature[3] = lambda_;
+  // Twist (antisymmetric) and flip (symmetric) pairs: (psi_i + psi_j) / (sigma_i + sigma_j) and
+  // (psi_i - psi_j) / (sigma_i - sigma_j), with their limits where the denominators vanish; their
+  // negative curvatures are replaced by their absolute value.
+  const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (int q = 0; q < 3; ++q)
+  {
+    const int a = pairs[q][0], b = pairs[q][1];
+    const double sum = sigma[a] + sigma[b], diff = sigma[a] - sigma[b];
+    curvature[4 + 2 * q] = std::abs (sum) > 1e-8 ? (p_hat[a] + p_hat[b]) / sum : 2.0 * mu_;
+    curvature[5 + 2 * q] = std::abs (diff) > 1e-8 ? (p_hat[a] - p_hat[b]) / diff : mu_ * (active[a] + active[b]);
+  }
+  const Eigen::Matrix3d VtDinvT = V.transpose () * Dinv.transpose ();
+  const double r = std::sqrt (0.5);
+  H.setZero ();
+  for (int m = 0; m < 10; ++m)
+  {
+    const double k = std::abs (curvature[m]);
+    if (!(k > 0.0))
+      continue;
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero ();
+    if (m < 4)
+      D.diagonal () = diagonal.row (m).transpose ();
+    else
     {
-      for (int k = 0; k < 3; ++k)
-        modes (4 * k, m) = eig.eigenvectors () (k, m);
-      curvature[m] = eig.eigenvalues ()[m];
+      const int q = (m - 4) / 2, a = pairs[q][0], b = pairs[q][1];
+      D (a, b) = r;
+      D (b, a) = (m - 4) % 2 == 0 ? -r : r;
     }
-    // Twist (antisymmetric) and flip (symmetric) pairs: (psi_i + psi_j) / (sigma_i + sigma_j) and
-    // (psi_i - psi_j) / (sigma_i - sigma_j), with their limits where the denominators vanish.
-    const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
-    for (int q = 0; q < 3; ++q)
-    {
-      const int a = pairs[q][0], b = pairs[q][1];
-      const double sum = sigma[a] + sigma[b], diff = sigma[a] - sigma[b];
-      const double twist = std::abs (sum) > 1e-8 ? (p_hat[a] + p_hat[b]) / sum : 2.0 * mu_;
-      const double flip = std::abs (diff) > 1e-8 ? (p_hat[a] - p_hat[b]) / diff : mu_ * (active[a] + active[b]);
-      const double r = std::sqrt (0.5);
-      modes (3 * a + b, 3 + 2 * q) = r;
-      modes (3 * b + a, 3 + 2 * q) = -r;
-      curvature[3 + 2 * q] = twist;
-      modes (3 * a + b, 4 + 2 * q) = r;
-      modes (3 * b + a, 4 + 2 * q) = r;
-      curvature[4 + 2 * q] = flip;
-    }
-    Eigen::Matrix<double, 12, 12>& H = hessians[static_cast<std::size_t> (i)];
-    H.setZero ();
-    for (int m = 0; m < 9; ++m)
-    {
-      const double k = std::abs (curvature[m]);
-      if (!(k > 0.0))
-        continue;
-      Eigen::Matrix3d D;
-      for (int k = 0; k < 9; ++k)
-        D (k / 3, k % 3) = modes (k, m);
-      // Node gradients of <P, Q> with Q = U D V^T: columns of Q Dm^-T for nodes 1..3.
-      const Eigen::Matrix3d G = U * D * V.transpose () * Dinv.transpose ();
-      Eigen::Matrix<double, 12, 1> g;
-      g.segment<3> (3) = G.col (0);
-      g.segment<3> (6) = G.col (1);
-      g.segment<3> (9) = G.col (2);
-      g.segment<3> (0) = -(G.col (0) + G.col (1) + G.col (2));
-      H.noalias () += (weighted_volumes_[i] * k) * g * g.transpose ();
-    }
+    // Node gradients of <P, Q> with Q = U D V^T: columns of Q Dm^-T for nodes 1..3.
+    const Eigen::Matrix3d G = U * D * VtDinvT;
+    Eigen::Matrix<double, 12, 1> g;
+    g.segment<3> (3) = G.col (0);
+    g.segment<3> (6) = G.col (1);
+    g.segment<3> (9) = G.col (2);
+    g.segment<3> (0) = -(G.col (0) + G.col (1) + G.col (2));
+    H.noalias () += (weighted_volumes_[i] * k) * g * g.transpose ();
   }
 }
 

@@ -135,9 +135,9 @@ NewtonSolver::setStructure (const InvertibleFEM& fem, const SampleWeights& sampl
 void
 NewtonSolver::assemble (const PoseEnergy& energy, const FrozenSprings& springs, const Eigen::MatrixX3d& x)
 {
+  // tet_hessians_ are those at x (step computes them with the gradient).
   double* values = hessian_.valuePtr ();
   std::fill (values, values + hessian_.nonZeros (), 0.0);
-  energy.fem ().computeProjectedHessians (x, tet_hessians_);
   const double es = energy.elasticScale ();
   for (Eigen::Index t = 0; t < num_tets_; ++t)
   {
@@ -195,33 +195,35 @@ NewtonSolver::step (const PoseEnergy& energy, const FrozenSprings& springs, Eige
   if (!analysed_ || x.rows () != vertices_ || energy.samples ().rows () != truncated_.rows ())
     throw InputError ("NewtonSolver::step: setStructure was not called for this control volume and sample set");
   NewtonStepResult out;
-  out.energy_before = energy.gradient (x, springs, grad_);
+  out.energy_before = energy.gradient (x, springs, grad_, tet_hessians_);
   out.energy_after = out.energy_before;
   out.inverted_before = out.inverted_after = energy.fem ().countInverted (x);
   assemble (energy, springs, x);
   ldlt_.factorize (hessian_);
-  Eigen::VectorXd g, p;
+  Eigen::VectorXd& g = g_;
+  Eigen::VectorXd& p = p_;
   flatten (grad_, g);
   if (ldlt_.info () == Eigen::Success)
     p = -ldlt_.solve (g);
   else
     p = -g;
+  const double g_a_g = std::abs (g.dot (p));  // g^T A^-1 g, the CG's scale
   // Conjugate gradients on the full Hessian H = A + W^T K W - W_t^T K W_t, preconditioned by A^-1.
   if (cg_iterations > 0 && ldlt_.info () == Eigen::Success)
   {
     const SampleWeights& W = energy.samples ();
     auto applyH = [&] (const Eigen::VectorXd& v, Eigen::VectorXd& hv) {
-      hv = hessian_ * v;  // stored in full
+      hv.noalias () = hessian_ * v;  // stored in full
       addWeightedGram (W, sample_curvature_, 1.0, v, hv);
       addWeightedGram (truncated_, sample_curvature_, -1.0, v, hv);
     };
-    Eigen::VectorXd r, z, d, hd;
+    Eigen::VectorXd &r = r_, &z = z_, &d = d_, &hd = hd_;
     applyH (p, hd);
     r = -g - hd;
     z = ldlt_.solve (r);
     d = z;
     double rz = r.dot (z);
-    const double stop = 1e-6 * std::abs (g.dot (ldlt_.solve (g)));
+    const double stop = 1e-6 * g_a_g;
     for (int k = 0; k < cg_iterations && rz > stop; ++k)
     {
       applyH (d, hd);
@@ -270,13 +272,13 @@ NewtonSolver::step (const PoseEnergy& energy, const FrozenSprings& springs, Eige
   int inverted = energy.fem ().countInverted (trial_);
   for (int k = 0; k < inversion_halvings && inverted > out.inverted_before; ++k)
   {
-    const Eigen::MatrixX3d shorter = x + 0.5 * alpha * direction_;
-    const int inv = energy.fem ().countInverted (shorter);
-    const double es = energy.energy (shorter, springs);
+    shorter_ = x + 0.5 * alpha * direction_;
+    const int inv = energy.fem ().countInverted (shorter_);
+    const double es = energy.energy (shorter_, springs);
     if (!(es <= out.energy_before + 0.5e-4 * alpha * slope))
       break;
     alpha *= 0.5;
-    trial_ = shorter;
+    trial_.swap (shorter_);
     e = es;
     inverted = inv;
   }

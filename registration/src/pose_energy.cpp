@@ -96,13 +96,28 @@ PoseEnergy::gradient (const Eigen::MatrixX3d& x, const FrozenSprings& s, Eigen::
 {
   const double elastic = elastic_scale_ * fem_.computeForces (x, fem_forces_);
   grad = -elastic_scale_ * fem_forces_;
+  return elastic + addSpringGradient (x, s, grad);
+}
+
+double
+PoseEnergy::gradient (const Eigen::MatrixX3d& x, const FrozenSprings& s, Eigen::MatrixX3d& grad,
+                      std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& tet_hessians) const
+{
+  const double elastic = elastic_scale_ * fem_.computeForcesAndProjectedHessians (x, fem_forces_, tet_hessians);
+  grad = -elastic_scale_ * fem_forces_;
+  return elastic + addSpringGradient (x, s, grad);
+}
+
+double
+PoseEnergy::addSpringGradient (const Eigen::MatrixX3d& x, const FrozenSprings& s, Eigen::MatrixX3d& grad) const
+{
   const double springs = springEnergy (x, s);  // also leaves the sample positions in sample_pos_
   for (Eigen::Index v = 0; v < s.vertex_k.size (); ++v)
     if (s.vertex_k[v] != 0.0)
       grad.row (v) += s.vertex_k[v] * x.row (v) - s.vertex_b.row (v);
   const Eigen::Index S = samples_.rows ();
   if (s.sample_k.size () == 0 && s.falloff_w.size () == 0)
-    return elastic + springs;
+    return springs;
   sample_grad_.setZero (S, 3);
   for (Eigen::Index r = 0; r < s.sample_k.size (); ++r)
     sample_grad_.row (r) += s.sample_k[r] * sample_pos_.row (r) - s.sample_b.row (r);
@@ -113,7 +128,7 @@ PoseEnergy::gradient (const Eigen::MatrixX3d& x, const FrozenSprings& s, Eigen::
       sample_grad_.row (r) += s.falloff_w[r] * std::exp (-diff.squaredNorm () / s.falloff_sigma2) * diff;
     }
   samples_.addTransposed (sample_grad_, grad);
-  return elastic + springs;
+  return springs;
 }
 
 } // namespace registration

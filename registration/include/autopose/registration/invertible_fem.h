@@ -113,6 +113,16 @@ public:
   computeProjectedHessians (const Eigen::MatrixX3d& x, std::vector<Eigen::Matrix<double, 12, 12>,
                             Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& hessians) const;
 
+  /** \brief computeForces and computeProjectedHessians at the same x from one SVD per tet (what a
+    * Newton step needs); the forces and energy are computeForces' to the bit.
+    * \param[in] x current positions (V x 3)
+    * \param[out] forces V x 3 (resized when needed)
+    * \param[out] hessians one per tet (resized when needed)
+    * \return the elastic energy */
+  double
+  computeForcesAndProjectedHessians (const Eigen::MatrixX3d& x, Eigen::MatrixX3d& forces,
+                                     std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& hessians) const;
+
   /** \brief The tetrahedra as used (positively oriented at rest: two nodes of a negative one swapped). */
   const Eigen::MatrixX4i&
   getTetrahedra () const { return tets_; }
@@ -152,6 +162,23 @@ private:
   /** Energy density and (optionally) first Piola stress of one deformation gradient. */
   double
   stress (const Eigen::Matrix3d& F, Eigen::Matrix3d* P) const;
+
+  /** stress from the deformation gradient's rotations U, V and signed singular values. */
+  double
+  stressFromSvd (const Eigen::Matrix3d& U, const Eigen::Vector3d& sigma, const Eigen::Matrix3d& V, Eigen::Matrix3d* P) const;
+
+  /** Tet i's projected Hessian (computeProjectedHessians) from its deformation gradient's SVD. */
+  void
+  projectedHessian (Eigen::Index i, const Eigen::Matrix3d& U, const Eigen::Vector3d& sigma, const Eigen::Matrix3d& V,
+                    Eigen::Matrix<double, 12, 12>& H) const;
+
+  /** Tet i's nodal forces into tet_forces_ from its energy density's stress P. */
+  void
+  storeTetForces (Eigen::Index i, const Eigen::Matrix3d& P) const;
+
+  /** The vertices' forces: the sum of their tets' entries of tet_forces_. */
+  void
+  gatherForces (Eigen::MatrixX3d& forces) const;
 
   /** Gershgorin bound of M^-1 K per vertex at the original rest state, with the stiffness factor. */
   void

@@ -77,6 +77,12 @@ public:
   double
   gradient (const Eigen::MatrixX3d& x, const FrozenSprings& springs, Eigen::MatrixX3d& grad) const;
 
+  /** \brief gradient, and the elastic energy's projected per-tet Hessians at x from the same SVDs
+    * (InvertibleFEM::computeForcesAndProjectedHessians; unscaled by elasticScale). */
+  double
+  gradient (const Eigen::MatrixX3d& x, const FrozenSprings& springs, Eigen::MatrixX3d& grad,
+            std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>>& tet_hessians) const;
+
   /** \brief Spring energy only (the elastic part excluded). */
   double
   springEnergy (const Eigen::MatrixX3d& x, const FrozenSprings& springs) const;
@@ -92,6 +98,10 @@ private:
   const InvertibleFEM& fem_;
   const SampleWeights& samples_;
   double elastic_scale_;
+  /** The springs' part of gradient, added to grad (which holds the elastic part); returns their energy. */
+  double
+  addSpringGradient (const Eigen::MatrixX3d& x, const FrozenSprings& springs, Eigen::MatrixX3d& grad) const;
+
   mutable Eigen::MatrixX3d sample_pos_, sample_grad_, fem_forces_;
 };
 
@@ -163,7 +173,8 @@ private:
   bool analysed_ = false;
   std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>> tet_hessians_;
   Eigen::VectorXd sample_curvature_;  // per sample: the springs' Gauss-Newton weight at x
-  Eigen::MatrixX3d grad_, trial_, direction_;
+  Eigen::MatrixX3d grad_, trial_, shorter_, direction_;
+  Eigen::VectorXd g_, p_, r_, z_, d_, hd_;  // the step's vectors, kept to avoid allocating per step
 };
 
 } // namespace registration
