@@ -171,6 +171,28 @@ TEST (InvertibleFEMHessian, IsPositiveSemiDefiniteWhenCompressedOrInverted)
   }
 }
 
+TEST (InvertibleFEMHessian, OneSvdPerTetGivesTheSeparateCallsForcesAndHessians)
+{
+  // The Newton step's fused call must be computeForces and computeProjectedHessians at the same x,
+  // inverted and clamped tets included: the same arithmetic on the same SVD, so equal to the bit.
+  const TetrahedralMesh bar = makeBar (3);
+  InvertibleFEM fem;
+  fem.setRestShape (bar);
+  Eigen::MatrixX3d x = jitter (0.6 * bar.vertices, 0.4, 11);
+  x.row (0) = x.row (7);
+  ASSERT_GT (fem.countInverted (x), 0);
+  std::vector<Eigen::Matrix<double, 12, 12>, Eigen::aligned_allocator<Eigen::Matrix<double, 12, 12>>> H, H_fused;
+  Eigen::MatrixX3d f, f_fused;
+  const double e = fem.computeForces (x, f);
+  fem.computeProjectedHessians (x, H);
+  const double e_fused = fem.computeForcesAndProjectedHessians (x, f_fused, H_fused);
+  EXPECT_EQ (e, e_fused);
+  EXPECT_EQ ((f - f_fused).cwiseAbs ().maxCoeff (), 0.0);
+  ASSERT_EQ (H.size (), H_fused.size ());
+  for (std::size_t t = 0; t < H.size (); ++t)
+    EXPECT_EQ ((H[t] - H_fused[t]).cwiseAbs ().maxCoeff (), 0.0) << "tet " << t;
+}
+
 TEST (PoseEnergy, GradientMatchesFiniteDifferencesOfTheEnergy)
 {
   const TetrahedralMesh bar = makeBar (4);
