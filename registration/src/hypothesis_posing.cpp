@@ -310,7 +310,7 @@ checkpointScore (const HypothesisPosingContext& context, const PoseHypothesis& h
   return context.scorer (hypothesis, early, *context.scan);
 }
 
-/** What poseReading measures on the way: the score at each checkpoint (NaN: not measured). */
+/** The scores poseReading takes on the way, one per checkpoint (NaN where it took none). */
 struct CheckpointScores
 {
   std::array<double, 2> score{{std::numeric_limits<double>::quiet_NaN (), std::numeric_limits<double>::quiet_NaN ()}};
@@ -417,7 +417,7 @@ fillFit (const PoseHypothesis& hypothesis, const HypothesisOutcome& outcome, Cor
 
 /** Poses one primary and its alternative readings; returns the index (into choice) of the kept one,
   * or -1 when the primary was not posed. With several primaries every reading's early score is
-  * measured too. */
+  * taken too. */
 int
 posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& primary, int index, bool several,
              HypothesisChoice& choice)
@@ -453,7 +453,7 @@ posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& prima
   return kept;
 }
 
-/** The score at the race's checkpoint of one reading's checkpoint scores (NaN: not measured). */
+/** The score at the race's checkpoint among one reading's checkpoint scores (NaN where none was taken). */
 double
 raceScore (const HypothesisRace& race, const std::array<double, 2>& scores)
 {
@@ -529,8 +529,7 @@ poseHypotheses (const HypothesisPosingContext& context, const std::vector<PoseHy
     fit.swap_mask = primaries[h].swap_mask;
     const std::size_t shown = kept >= 0 ? static_cast<std::size_t> (kept) : first;
     fillFit (choice.hypotheses[shown], choice.outcomes[shown], fit);
-    for (int c = 0; c < 2; ++c)
-      fit.checkpoint_scores[c] = std::isnan (choice.checkpoint_scores[shown][c]) ? 0.0 : choice.checkpoint_scores[shown][c];
+    fit.checkpoint_scores = choice.checkpoint_scores[shown];
     fit.early_score = raceScore (context.race, fit.checkpoint_scores);
     fit.raced_out = out && fit.posed;
     if (!out)

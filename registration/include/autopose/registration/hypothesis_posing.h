@@ -6,6 +6,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,11 +29,12 @@ struct CorrespondenceHypothesisFit
   bool extension_pairs_dropped = false;///< kept: the reading with the three labels alone
   bool mirror_label_dropped = false;   ///< kept: the reading without the missing hand's mirror label
   double score = 0.0;             ///< what the choice minimises (HypothesisScorer; 0 without a choice); estimated when raced_out
-  /** The kept reading's score at the race's checkpoint (HypothesisRace::checkpoint); 0 when not
-    * measured (a single reading). */
-  double early_score = 0.0;
-  /** Its scores at both checkpoints (RaceCheckpoint order; 0: not measured, see HypothesisRace::measure_both). */
-  std::array<double, 2> checkpoint_scores{{0.0, 0.0}};
+  /** The kept reading's score at the race's checkpoint (HypothesisRace::checkpoint); NaN when the
+    * reading was not scored there (a single reading, or a flow that did not reach it). */
+  double early_score = std::numeric_limits<double>::quiet_NaN ();
+  /** Its scores at both checkpoints, in RaceCheckpoint order; NaN where it was not scored (the
+    * second checkpoint only with HypothesisRace::measure_both). */
+  std::array<double, 2> checkpoint_scores{{std::numeric_limits<double>::quiet_NaN (), std::numeric_limits<double>::quiet_NaN ()}};
   /** Posed only to the race checkpoint: its early score was beyond the race margin of the best
     * one's. Its score is then estimated from its early ratio to the kept reading
     * (HypothesisRace::final_exponent; doc/posing.md "Racing the readings"). */
@@ -103,7 +105,7 @@ struct HypothesisChoice
 {
   std::vector<PoseHypothesis> hypotheses;   ///< primaries first in their order, then alternatives as posed
   std::vector<HypothesisOutcome> outcomes;  ///< one per hypothesis
-  std::vector<std::array<double, 2>> checkpoint_scores; ///< one per hypothesis: its scores at the checkpoints (RaceCheckpoint order; NaN: not measured)
+  std::vector<std::array<double, 2>> checkpoint_scores; ///< one per hypothesis: its scores at the checkpoints (RaceCheckpoint order; NaN where it was not scored)
   std::vector<CorrespondenceHypothesisFit> fits; ///< one per primary, with its kept alternative's figures
   int chosen_primary = -1;                  ///< index into fits (-1: none posed)
   int chosen = -1;                          ///< index into hypotheses / outcomes (-1: none posed)
