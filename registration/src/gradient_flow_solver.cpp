@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 namespace autopose {
@@ -41,9 +42,30 @@ estimateSimilarityWithScale (const Eigen::MatrixX3d& src, const Eigen::MatrixX3d
   return T;
 }
 
-/** The setters' inputs (solver_state.h). */
+namespace detail {
+
+/** One solve's state, kept together so that it can pause after the first cloud stage and resume:
+  * the state refers to the parameters, observer and result held beside it. */
+struct SolveInProgress
+{
+  SolveInProgress (const GradientFlowParameters& p, SolverInputs& in, const GradientFlowSolver::Observer& o)
+    : par (p), observer (o), state (par, in, observer, result) {}
+  SolveInProgress (const SolveInProgress&) = delete;
+  SolveInProgress& operator= (const SolveInProgress&) = delete;
+
+  const GradientFlowParameters par;
+  const GradientFlowSolver::Observer observer;
+  GradientFlowResult result;
+  SolverState state;
+  int plastic_rounds = 0;  // left to run; a re-checked flow takes the place of one
+};
+
+} // namespace detail
+
+/** The setters' inputs (solver_state.h), and a solve paused at the first cloud stage. */
 struct GradientFlowSolver::Impl : detail::SolverInputs
 {
+  std::unique_ptr<detail::SolveInProgress> paused;
 };
 
 GradientFlowSolver::GradientFlowSolver () : impl_ (new Impl) {}
@@ -152,27 +174,29 @@ finishResult (detail::SolverState& s)
 
 } // namespace
 
+namespace {
+
+/** The solve's first part: set-up, stage 1 (or the warm start's plastic update), the first cloud stage. */
 void
-GradientFlowSolver::solve (GradientFlowResult& result)
+solveFirstCloudStage (detail::SolveInProgress& run, detail::SolverInputs& in)
 {
-  const GradientFlowParameters par = parameters_;
-  detail::validateSolverInputs (par, *impl_);
-  detail::SolverState s (par, *impl_, observer_, result);
-  s.num_surface = impl_->volume.num_surface_vertices;
-  s.num_vertices = impl_->volume.numVertices ();
+  detail::SolverState& s = run.state;
+  const GradientFlowParameters& par = run.par;
+  s.num_surface = in.volume.num_surface_vertices;
+  s.num_vertices = in.volume.numVertices ();
   s.rejection_done = !(par.rejection.residual_sigmas > 0.0);
-  s.warm = impl_->initial_positions.rows () > 0;
+  s.warm = in.initial_positions.rows () > 0;
   detail::preAlign (s);
   detail::setUpMaterial (s);
   detail::setUpSamples (s);
   detail::setUpBuffers (s);
-  resetResult (s, result);
-  if (s.newton_mode && !impl_->newton_ready)
+  resetResult (s, run.result);
+  if (s.newton_mode && !in.newton_ready)
   {
-    impl_->newton.setStructure (s.material.fem, s.samples.rows);
-    impl_->newton_ready = true;
+    in.newton.setStructure (s.material.fem, s.samples.rows);
+    in.newton_ready = true;
   }
-  int plastic_rounds = std::max (0, par.plastic.rounds);  // a re-checked flow takes the place of one
+  run.plastic_rounds = std::max (0, par.plastic.rounds);
   // A warm start begins as a plastic round from the previous frame's pose: the elastic energy then
   // resists the change since that frame, its stretch still bounded against the template.
   if (s.warm)
@@ -180,9 +204,64 @@ GradientFlowSolver::solve (GradientFlowResult& result)
   else
     detail::initialAlignmentStage (s);
   detail::cloudStage (s);
-  detail::recheckStage (s, plastic_rounds);
-  detail::plasticRounds (s, plastic_rounds);
-  finishResult (s);
+}
+
+/** The solve's second part: the re-check, the plastic rounds and the final figures. */
+void
+solveToEnd (detail::SolveInProgress& run)
+{
+  detail::recheckStage (run.state, run.plastic_rounds);
+  detail::plasticRounds (run.state, run.plastic_rounds);
+  finishResult (run.state);
+}
+
+} // namespace
+
+void
+GradientFlowSolver::solve (GradientFlowResult& result)
+{
+  impl_->paused.reset ();
+  detail::validateSolverInputs (parameters_, *impl_);
+  detail::SolveInProgress run (parameters_, *impl_, observer_);
+  try
+  {
+    solveFirstCloudStage (run, *impl_);
+    solveToEnd (run);
+  }
+  catch (...)
+  {
+    result = std::move (run.result);  // what the stages reached (an observer may end a solve early)
+    throw;
+  }
+  result = std::move (run.result);
+}
+
+void
+GradientFlowSolver::solveToFirstCloudStage (GradientFlowResult& result)
+{
+  impl_->paused.reset ();
+  detail::validateSolverInputs (parameters_, *impl_);
+  auto run = std::make_unique<detail::SolveInProgress> (parameters_, *impl_, observer_);
+  solveFirstCloudStage (*run, *impl_);
+  // The figures at the pause from const evaluations only, so that resume continues from exactly
+  // the state the full solve has here.
+  const detail::SolverState& s = run->state;
+  result = run->result;
+  result.final_energy = std::numeric_limits<double>::quiet_NaN ();
+  result.elastic_energy = s.material.fem.computeEnergy (s.flow.x);
+  result.inverted_tetrahedra = s.material.fem.countInverted (s.flow.x);
+  result.positions = (s.flow.x * s.frame.to_world).rowwise () + s.frame.centre;
+  impl_->paused = std::move (run);
+}
+
+void
+GradientFlowSolver::resume (GradientFlowResult& result)
+{
+  if (!impl_->paused)
+    throw InputError ("GradientFlowSolver::resume: no solve is paused (call solveToFirstCloudStage first)");
+  const std::unique_ptr<detail::SolveInProgress> run = std::move (impl_->paused);
+  solveToEnd (*run);
+  result = std::move (run->result);
 }
 
 } // namespace registration

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <ctime>
 #include <limits>
+#include <memory>
 #include <string>
 
 namespace autopose {
@@ -243,16 +244,31 @@ setObserver (const HypothesisPosingContext& context, GradientFlowSolver& solver,
   });
 }
 
+/** How solveAndApply runs the solver: a whole solve, one paused at the first cloud stage, or the
+  * rest of a paused one (whose observer is already set). */
+enum class SolveMode
+{
+  whole,
+  to_first_cloud_stage,
+  resume
+};
+
 /** Solves with the watchdog observer and carries the posed cage to the template (MVC); a solver
   * error ends the outcome with its message instead. */
 void
 solveAndApply (const HypothesisPosingContext& context, GradientFlowSolver& solver, HypothesisOutcome& outcome,
-               CheckpointCapture* capture = nullptr)
+               CheckpointCapture* capture = nullptr, SolveMode mode = SolveMode::whole)
 {
-  setObserver (context, solver, capture);
+  if (mode != SolveMode::resume)
+    setObserver (context, solver, capture);
   try
   {
-    solver.solve (outcome.flow);
+    if (mode == SolveMode::whole)
+      solver.solve (outcome.flow);
+    else if (mode == SolveMode::to_first_cloud_stage)
+      solver.solveToFirstCloudStage (outcome.flow);
+    else
+      solver.resume (outcome.flow);
   }
   catch (const pcl::PCLException& e)
   {
@@ -316,11 +332,34 @@ struct CheckpointScores
   std::array<double, 2> score{{std::numeric_limits<double>::quiet_NaN (), std::numeric_limits<double>::quiet_NaN ()}};
 };
 
+/** A reading solved to the race's first cloud stage checkpoint and paused there, kept while the
+  * race decides whether it is posed further: resumed, it ends as the full solve would. */
+struct PausedReading
+{
+  std::unique_ptr<GradientFlowSolver> solver;
+  std::unique_ptr<CheckpointCapture> capture;
+  GradientFlowParameters parameters;  // the reading's (hypothesisFlowParameters)
+  pcl::Correspondences used;
+};
+
+/** The reading's scores at the checkpoints its solve passed: the race's, and with
+  * HypothesisRace::measure_both on a whole solve the other one too. */
+void
+scoreCheckpoints (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, const GradientFlowParameters& parameters,
+                  const HypothesisOutcome& outcome, const CheckpointCapture& capture, bool whole, CheckpointScores& scores)
+{
+  for (const RaceCheckpoint c : {RaceCheckpoint::initial_alignment, RaceCheckpoint::first_cloud_stage})
+    if (c == context.race.checkpoint || (context.race.measure_both && whole))
+      scores.score[c == RaceCheckpoint::initial_alignment ? 0 : 1] = checkpointScore (context, hypothesis, parameters, outcome, capture, c);
+}
+
 /** poseHypothesis, ended at the race's checkpoint with to_checkpoint; with scores, the reading's
   * score at the race's checkpoint (and at both with HypothesisRace::measure_both). Ended after the
-  * first cloud stage, the solve runs without re-check and plastic rounds: exactly that prefix. */
+  * first cloud stage, the solve is paused there, and kept in paused when one is given (resumeReading
+  * poses it to the end). */
 HypothesisOutcome
-poseReading (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, bool to_checkpoint, CheckpointScores* scores)
+poseReading (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, bool to_checkpoint, CheckpointScores* scores,
+             PausedReading* paused = nullptr)
 {
   HypothesisOutcome outcome;
   const TemplateBundle& bundle = *context.bundle;
@@ -337,33 +376,49 @@ poseReading (const HypothesisPosingContext& context, const PoseHypothesis& hypot
   }
   const GradientFlowParameters parameters = hypothesisFlowParameters (context.flow, hypothesis);
   const RaceCheckpoint checkpoint = context.race.checkpoint;
-  GradientFlowParameters solved = parameters;
-  if (to_checkpoint && checkpoint == RaceCheckpoint::first_cloud_stage)
-  {
-    solved.plastic.rounds = 0;
-    solved.rejection.recheck_distance = 0.0;
-  }
-  GradientFlowSolver solver;
-  solver.setParameters (solved);
-  solver.setControlVolume (bundle.volume);
-  solver.setTarget (*context.scan);
+  const bool pause = to_checkpoint && checkpoint == RaceCheckpoint::first_cloud_stage;
+  auto solver = std::make_unique<GradientFlowSolver> ();
+  solver->setParameters (parameters);
+  solver->setControlVolume (bundle.volume);
+  solver->setTarget (*context.scan);
   std::vector<int> sample_vertex;
-  setSurfaceSamples (bundle, solver, sample_vertex);
-  setLimbStiffness (bundle, parameters.material.limb_joints, solver);
-  if (!setSearches (bundle, sample_vertex, hypothesis, parameters, solver, rows))
+  setSurfaceSamples (bundle, *solver, sample_vertex);
+  setLimbStiffness (bundle, parameters.material.limb_joints, *solver);
+  if (!setSearches (bundle, sample_vertex, hypothesis, parameters, *solver, rows))
   {
     outcome.error = "no correspondence on the missing limbs to drop";
     return outcome;
   }
   outcome.used = rows.used;
-  solver.setCorrespondences (rows.a, rows.b, rows.labelled);
-  CheckpointCapture capture;
-  capture.stop_after_stage_1 = to_checkpoint && checkpoint == RaceCheckpoint::initial_alignment;
-  solveAndApply (context, solver, outcome, scores || to_checkpoint ? &capture : nullptr);
+  solver->setCorrespondences (rows.a, rows.b, rows.labelled);
+  auto capture = std::make_unique<CheckpointCapture> ();
+  capture->stop_after_stage_1 = to_checkpoint && checkpoint == RaceCheckpoint::initial_alignment;
+  solveAndApply (context, *solver, outcome, scores || to_checkpoint ? capture.get () : nullptr,
+                 pause ? SolveMode::to_first_cloud_stage : SolveMode::whole);
   if (scores)
-    for (const RaceCheckpoint c : {RaceCheckpoint::initial_alignment, RaceCheckpoint::first_cloud_stage})
-      if (c == checkpoint || (context.race.measure_both && !to_checkpoint))
-        scores->score[c == RaceCheckpoint::initial_alignment ? 0 : 1] = checkpointScore (context, hypothesis, parameters, outcome, capture, c);
+    scoreCheckpoints (context, hypothesis, parameters, outcome, *capture, !to_checkpoint, *scores);
+  if (pause && paused && outcome.posed)
+  {
+    paused->solver = std::move (solver);
+    paused->capture = std::move (capture);
+    paused->parameters = parameters;
+    paused->used = outcome.used;
+  }
+  return outcome;
+}
+
+/** The rest of a paused reading: posed to the end, scored at its checkpoints as poseReading's whole
+  * solve would be (its capture saw the same iterations). */
+HypothesisOutcome
+resumeReading (const HypothesisPosingContext& context, const PoseHypothesis& hypothesis, PausedReading& paused, CheckpointScores* scores)
+{
+  HypothesisOutcome outcome;
+  outcome.used = paused.used;
+  solveAndApply (context, *paused.solver, outcome, paused.capture.get (), SolveMode::resume);
+  if (scores)
+    scoreCheckpoints (context, hypothesis, paused.parameters, outcome, *paused.capture, true, *scores);
+  paused.solver.reset ();
+  paused.capture.reset ();
   return outcome;
 }
 
@@ -420,17 +475,18 @@ fillFit (const PoseHypothesis& hypothesis, const HypothesisOutcome& outcome, Cor
   * taken too. */
 int
 posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& primary, int index, bool several,
-             HypothesisChoice& choice)
+             HypothesisChoice& choice, PausedReading* paused = nullptr)
 {
   const int first = static_cast<int> (choice.hypotheses.size ());
-  const auto pose = [&context, several, &choice] (const PoseHypothesis& h) {
+  const auto pose = [&context, several, &choice] (const PoseHypothesis& h, PausedReading* from) {
     CheckpointScores scores;
     choice.hypotheses.push_back (h);
-    choice.outcomes.push_back (poseReading (context, h, false, several ? &scores : nullptr));
+    choice.outcomes.push_back (from && from->solver ? resumeReading (context, h, *from, several ? &scores : nullptr)
+                                                    : poseReading (context, h, false, several ? &scores : nullptr));
     choice.checkpoint_scores.push_back (scores.score);
     return choice.outcomes.back ().posed;
   };
-  if (!pose (primary))
+  if (!pose (primary, paused))
     return -1;
   const std::vector<PoseHypothesis> alternatives = partialLabellingAlternatives (
       primary, index, *context.source, context.bundle->template_mesh, context.flow, context.policy);
@@ -441,7 +497,7 @@ posePrimary (const HypothesisPosingContext& context, const PoseHypothesis& prima
   for (const PoseHypothesis& alt : alternatives)
   {
     const double current = choice.outcomes[static_cast<std::size_t> (kept)].score;
-    if (!pose (alt))
+    if (!pose (alt, nullptr))
       continue;
     HypothesisOutcome& o = choice.outcomes.back ();
     score (alt, o);
@@ -464,10 +520,11 @@ raceScore (const HypothesisRace& race, const std::array<double, 2>& scores)
   * reading recorded in choice) when it is not to be posed further: beyond the margin of the best
   * early score, or not posed at all (the full solve has the same prefix and would fail alike). */
 bool
-racedOut (const HypothesisPosingContext& context, const PoseHypothesis& primary, double best_early, HypothesisChoice& choice)
+racedOut (const HypothesisPosingContext& context, const PoseHypothesis& primary, double best_early, HypothesisChoice& choice,
+          PausedReading& paused)
 {
   CheckpointScores scores;
-  HypothesisOutcome outcome = poseReading (context, primary, true, &scores);
+  HypothesisOutcome outcome = poseReading (context, primary, true, &scores, &paused);
   const double early = raceScore (context.race, scores.score);
   if (outcome.posed && !(early > context.race.margin * best_early))
     return false;
@@ -522,9 +579,10 @@ poseHypotheses (const HypothesisPosingContext& context, const std::vector<PoseHy
                 primaries.size (), primaries[h].swap_mask);
     const std::clock_t start = std::clock ();
     const std::size_t first = choice.hypotheses.size ();
-    const bool out = racing && std::isfinite (best_early) && racedOut (context, primaries[h], best_early, choice);
+    PausedReading paused;  // a reading the race keeps resumes from its checkpoint
+    const bool out = racing && std::isfinite (best_early) && racedOut (context, primaries[h], best_early, choice, paused);
     const int kept = out ? (choice.outcomes.back ().posed ? static_cast<int> (first) : -1)
-                         : posePrimary (context, primaries[h], static_cast<int> (h), several, choice);
+                         : posePrimary (context, primaries[h], static_cast<int> (h), several, choice, &paused);
     CorrespondenceHypothesisFit fit;
     fit.swap_mask = primaries[h].swap_mask;
     const std::size_t shown = kept >= 0 ? static_cast<std::size_t> (kept) : first;

@@ -1,5 +1,6 @@
 // Tests of NonRigidGradientFlowRegistration on real data (ama_bouncing, paper §3.2-3.4) with
 // ground-truth correspondences, so that posing is measured apart from the correspondence stage.
+#include <autopose/common/exceptions.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/triangle_mesh.h>
 #include <autopose/registration/mesh_distance.h>
@@ -406,6 +407,71 @@ TEST (GradientFlowSolver, PlasticRoundsBendABarWithoutInverting)
   // ... and within half the scan's sampling step (0.25) of it: a vertex on the bent surface is
   // at most 0.18 (half a diagonal) from a sample and at 0 on the sample grid where it started.
   EXPECT_LT (error[1], 0.125);
+}
+
+TEST (GradientFlowSolver, APausedSolveResumesToTheWholeSolveBitForBit)
+{
+  // The race pauses a reading after its first cloud stage and resumes it when it stays in: the
+  // solve is deterministic, so the resumed result must be the whole solve's exactly, and the pause
+  // must be the whole solve's state at the end of its first cloud stage.
+  const int n = 8;
+  const TetrahedralMesh bar = makeBar (n);
+  const double R = n / (0.5 * M_PI);
+  std::vector<Eigen::RowVector3d> pts;
+  for (double z = 0.0; z <= n + 1e-9; z += 0.25)
+    for (double u = 0.0; u <= 1.0 + 1e-9; u += 0.25)
+    {
+      pts.push_back (bend (Eigen::RowVector3d (u, 0.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (u, 1.0, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (0.0, u, z), R));
+      pts.push_back (bend (Eigen::RowVector3d (1.0, u, z), R));
+    }
+  Eigen::MatrixX3d scan (pts.size (), 3);
+  for (std::size_t i = 0; i < pts.size (); ++i)
+    scan.row (i) = pts[i];
+  Eigen::MatrixX3d src (n + 1, 3), dst (n + 1, 3);
+  for (int k = 0; k <= n; ++k)
+  {
+    src.row (k) = bar.vertices.row (4 * k);
+    dst.row (k) = bend (bar.vertices.row (4 * k), R);
+  }
+  registration::GradientFlowParameters p;
+  p.pre_alignment.estimate_scale = false;
+  p.plastic.rounds = 2;
+  registration::GradientFlowSolver solver;
+  solver.setParameters (p);
+  solver.setControlVolume (bar);
+  solver.setTarget (scan);
+  solver.setCorrespondences (src, dst);
+  registration::GradientFlowResult paused;
+  EXPECT_THROW (solver.resume (paused), InputError);  // nothing paused yet
+  // The whole solve, its cage recorded at the last iteration of its first cloud stage.
+  Eigen::MatrixX3d first_cloud_stage_end;
+  bool cloud_stage_ended = false;
+  solver.setObserver ([&] (const registration::GradientFlowIterationInfo& info, const Eigen::MatrixX3d& x) {
+    if (info.stage == 2 && !cloud_stage_ended)
+      first_cloud_stage_end = x;
+    else if (info.stage != 2 && first_cloud_stage_end.rows () > 0)
+      cloud_stage_ended = true;
+  });
+  registration::GradientFlowResult whole;
+  solver.solve (whole);
+  // The re-check drops pairs here and flows again in the place of one round: the resumed part
+  // covers the re-check, its flows and a plastic round.
+  ASSERT_GE (whole.plastic_rounds, 1);
+  ASSERT_GT (first_cloud_stage_end.rows (), 0);
+  solver.setObserver (registration::GradientFlowSolver::Observer ());
+  solver.solveToFirstCloudStage (paused);
+  EXPECT_EQ (paused.positions, first_cloud_stage_end);
+  EXPECT_EQ (paused.plastic_rounds, 0);
+  EXPECT_TRUE (std::isnan (paused.final_energy));
+  registration::GradientFlowResult resumed;
+  solver.resume (resumed);
+  EXPECT_EQ (resumed.positions, whole.positions);
+  EXPECT_EQ (resumed.energy_history, whole.energy_history);
+  EXPECT_EQ (resumed.final_energy, whole.final_energy);
+  EXPECT_EQ (resumed.plastic_rounds, whole.plastic_rounds);
+  EXPECT_THROW (solver.resume (resumed), InputError);  // a pause resumes once
 }
 
 TEST (NonRigidGradientFlowRegistration, AveragesTheCloudAnchorsOnANoisyScan)

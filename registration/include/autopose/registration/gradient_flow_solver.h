@@ -390,6 +390,20 @@ public:
   void
   solve (GradientFlowResult& result);
 
+  /** \brief solve up to the end of the first cloud stage (before the re-check and the plastic
+    * rounds), kept paused there for resume: the race's checkpoint (doc/posing.md "Racing the
+    * readings"). result is the pose there (positions, elastic_energy and inverted_tetrahedra at
+    * it; final_energy is NaN: its re-query would change the state resume continues from).
+    * \throws InputError as solve */
+  void
+  solveToFirstCloudStage (GradientFlowResult& result);
+
+  /** \brief Continues the solve paused by solveToFirstCloudStage to the end, with the parameters,
+    * inputs and observer it had: result is solve's to the bit (the solve is deterministic).
+    * \throws InputError when no solve is paused, or as solve */
+  void
+  resume (GradientFlowResult& result);
+
 private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
