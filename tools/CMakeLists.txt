@@ -47,8 +47,8 @@ autopose_add_tool(benchmark_motion_readings SOURCES autopose_benchmark_motion_re
 autopose_add_tool(benchmark_limb_error SOURCES autopose_benchmark_limb_error.cpp
   DEPS autopose_registration autopose_simulation autopose_common)
 # -- sequences (issue 24): tracking a captured motion --
-autopose_add_tool(pose_sequence SOURCES autopose_pose_sequence.cpp autopose_pose_sequence_tracking.cpp
+autopose_add_tool(pose_sequence SOURCES autopose_pose_sequence.cpp autopose_pose_sequence_tracking.cpp autopose_pose_sequence_evidence.cpp
   DEPS autopose_tool_batch autopose_registration autopose_surface autopose_common)
-autopose_add_tool(benchmark_sequence SOURCES autopose_benchmark_sequence.cpp autopose_pose_sequence_tracking.cpp
+autopose_add_tool(benchmark_sequence SOURCES autopose_benchmark_sequence.cpp autopose_pose_sequence_tracking.cpp autopose_pose_sequence_evidence.cpp
   DEPS autopose_tool_batch autopose_registration autopose_simulation autopose_surface autopose_common)
 target_compile_definitions(autopose_benchmark_sequence PRIVATE AUTOPOSE_DATA_DIR="${AUTOPOSE_DATA_DIR}")

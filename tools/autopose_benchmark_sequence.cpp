@@ -52,11 +52,15 @@ struct Posed
   bool posed = false;
   bool uncertain = false;  ///< posed, flagged uncertain
   bool by_pipeline = false;
+  bool pipeline_ran = false;  ///< the pipeline was called on the frame (its pose kept or not)
+  bool predicted = false;     ///< tracked from the constant-velocity prediction
   double cpu_s = 0.0, wall_s = 0.0;
   double vertex_mean = NAN;   ///< metres
   double scan_to_mesh = NAN;  ///< mean, metres
   Eigen::VectorXd vertex_error;
   Eigen::MatrixX3d vertices;
+  int iterations = 0;         ///< of the kept pose's flow
+  double uncovered = NAN;     ///< share of the scan unexplained by the kept pose
 };
 
 struct Sequence
@@ -65,6 +69,7 @@ struct Sequence
   bool held_out = false;
   std::vector<Frame> frames;
   std::vector<Posed> tracked, independent;
+  bool with_independent = true;  ///< false: -independent 0, the tracked posing alone
 };
 
 double
@@ -121,35 +126,49 @@ fillFigures (const reg::PoseResult& r, const Frame& f, Posed& p)
 /** Poses every frame independently and by tracking (the pipeline frames of the tracking reuse the
   * independent pose of the same frame, which is the same deterministic call; their time is added). */
 void
-runSequence (const autopose::TemplateBundle& bundle, const reg::PoseOptions& options, int reinit_every, Sequence& s)
+runSequence (const autopose::TemplateBundle& bundle, const reg::PoseOptions& options, int reinit_every, bool with_independent, Sequence& s)
 {
   std::optional<tools::TrackingState> state;
+  s.with_independent = with_independent;
   for (std::size_t i = 0; i < s.frames.size (); ++i)
   {
     const Frame& f = s.frames[i];
     Posed ind, trk;
     double c0 = cpuSeconds ();
     auto w0 = std::chrono::steady_clock::now ();
-    const reg::PoseResult independent = reg::poseTemplate (bundle, *f.scan, options);
+    reg::PoseResult independent;
+    if (with_independent)
+      independent = reg::poseTemplate (bundle, *f.scan, options);
     ind.cpu_s = cpuSeconds () - c0;
     ind.wall_s = std::chrono::duration<double> (std::chrono::steady_clock::now () - w0).count ();
     fillFigures (independent, f, ind);
     c0 = cpuSeconds ();
     w0 = std::chrono::steady_clock::now ();
+    const tools::PipelinePosing reuse = [&independent] (const reg::PoseOptions&) { return independent; };
     const tools::FrameOutcome out = tools::poseFrame (bundle, *f.scan, options, reinit_every, state, "first frame",
-                                                      [&independent] (const reg::PoseOptions&) { return independent; });
+                                                      with_independent ? reuse : tools::PipelinePosing ());
     trk.cpu_s = cpuSeconds () - c0 + (out.pipeline_ran ? ind.cpu_s : 0.0);
     trk.wall_s = std::chrono::duration<double> (std::chrono::steady_clock::now () - w0).count () + (out.pipeline_ran ? ind.wall_s : 0.0);
+    trk.iterations = out.result.flow.iterations[1];
+    trk.uncovered = tools::uncoveredShare (out.result);
     trk.by_pipeline = out.by_pipeline;
+    trk.pipeline_ran = out.pipeline_ran;
+    trk.predicted = out.predicted;
     fillFigures (out.result, f, trk);
     if (trk.posed)
       state = tools::nextTrackingState (out, state);
     else
       state.reset ();
-    print_info ("  %s %s %s: independent %s %.1f mm (%.1f s cpu), tracked %s%s %.1f mm (%.2f s cpu)%s\n", s.name.c_str (),
-                s.condition.c_str (), f.name.c_str (), ind.posed ? "posed" : "REFUSED", 1000 * ind.vertex_mean, ind.cpu_s,
-                trk.posed ? "" : "REFUSED ", out.by_pipeline ? "pipeline" : "tracked", 1000 * trk.vertex_mean, trk.cpu_s,
+    print_info ("  %s %s %s: independent %s %.1f mm (%.1f s cpu), tracked %s%s%s%s %.1f mm (%.2f s cpu, %d iterations, %.1f %% "
+                "unexplained)%s\n",
+                s.name.c_str (), s.condition.c_str (), f.name.c_str (), !with_independent ? "not run" : ind.posed ? "posed" : "REFUSED",
+                1000 * ind.vertex_mean, ind.cpu_s, trk.posed ? "" : "REFUSED ", out.by_pipeline ? "pipeline" : "tracked",
+                trk.uncertain ? " uncertain" : "", out.predicted ? " predicted" : "", 1000 * trk.vertex_mean, trk.cpu_s, trk.iterations, 100.0 * trk.uncovered,
                 out.why.empty () ? "" : (" (" + out.why + ")").c_str ());
+    for (const std::string& note : out.notes)
+      print_info ("    %s\n", note.c_str ());
+    for (const std::string& warning : out.result.warnings)
+      print_info ("    warning: %s\n", warning.c_str ());
     std::fflush (stdout);
     s.independent.push_back (std::move (ind));
     s.tracked.push_back (std::move (trk));
@@ -169,6 +188,7 @@ percentile (std::vector<double> v, double q)
 struct Summary
 {
   int frames = 0, refused = 0, uncertain = 0, wrong = 0, wrong_unflagged = 0, tracked_frames = 0;
+  int checks_discarded = 0;  ///< frames whose pipeline pose was computed and not kept (tracked pose kept)
   double cpu_tracked = 0.0, cpu_all = 0.0, wall_all = 0.0;
   std::vector<double> vertex_errors;  // every posed vertex of every frame with truth
   std::vector<double> scan_to_mesh;   // per posed frame
@@ -188,11 +208,13 @@ summarize (const std::vector<const Sequence*>& seqs, bool tracked)
       ++m.frames;
       m.cpu_all += p[i].cpu_s;
       m.wall_all += p[i].wall_s;
-      if (tracked && !p[i].by_pipeline && p[i].posed)
+      if (tracked && !p[i].pipeline_ran && p[i].posed)
       {
         ++m.tracked_frames;
         m.cpu_tracked += p[i].cpu_s;
       }
+      else if (tracked && p[i].pipeline_ran && !p[i].by_pipeline)
+        ++m.checks_discarded;
       if (!p[i].posed)
       {
         ++m.refused;
@@ -243,7 +265,8 @@ tableRow (const std::string& label, const Summary& m, bool tracked, bool truth)
   std::ostringstream r;
   const double per_triple = m.triples > 0 ? 1000.0 / m.triples : NAN;
   r << "| " << label << " | " << (tracked ? "tracked" : "independent") << " | " << m.frames << " | "
-    << (tracked ? fmt (m.tracked_frames > 0 ? m.cpu_tracked / m.tracked_frames : NAN, 2) + " (" + std::to_string (m.tracked_frames) + ")" : "–")
+    << (tracked ? fmt (m.tracked_frames > 0 ? m.cpu_tracked / m.tracked_frames : NAN, 2) + " (" + std::to_string (m.tracked_frames) + "; " +
+                     std::to_string (m.checks_discarded) + " checks apart)" : "–")
     << " | " << fmt (m.frames > 0 ? m.cpu_all / m.frames : NAN, 2) << " | " << fmt (m.frames > 0 ? m.wall_all / m.frames : NAN, 1) << " | "
     << (truth ? fmt (1000.0 * percentile (m.vertex_errors, 0.5)) + " / " + fmt (1000.0 * percentile (m.vertex_errors, 0.95)) : "–") << " | "
     << fmt (1000.0 * percentile (m.scan_to_mesh, 0.5)) << " | " << m.refused << " / " << m.uncertain << " / "
@@ -257,6 +280,7 @@ tableRow (const std::string& label, const Summary& m, bool tracked, bool truth)
 struct Arguments
 {
   int frames = 30, start = 60, stride = 4, reinit_every = 30;
+  bool independent = true;  ///< -independent 0: the tracked posing alone (quicker, for measuring the tracking)
   std::string out_path = "doc/benchmark_sequence.md", clips_dir = "/usr/share/assimp/models/BVH", data_dir = AUTOPOSE_DATA_DIR;
   std::string conditions = "three,front", sequences = "01_01,01_03,ama";
   std::vector<std::string> condition_list;  ///< -conditions split at the commas
@@ -275,6 +299,7 @@ printHelp (const char* name, const Arguments& a)
               "     -stride s        = clip frames per sequence frame (default: %d: 30 fps)\n"
               "     -conditions list = three (cameras, sigma 5 mm) and/or front (one camera, sigma 5 mm) (default: %s)\n"
               "     -reinit_every n  = as autopose_pose_sequence (default: %d)\n"
+              "     -independent 0/1 = 0: the tracked posing alone, no independent posing to compare (default: 1)\n"
               "     -sequences list  = of 01_01, 01_03, ama (default: %s)\n"
               "     -clips dir       = folder of 01_01.bvh and 01_03.bvh (default: %s)\n"
               "     -data dir        = the shared data folder; ama_bouncing_partial skipped without it (default: %s)\n"
@@ -292,13 +317,16 @@ parseArguments (int argc, char** argv, Arguments& a)
     printHelp (argv[0], a);
     return 0;
   }
-  const autopose::CommandLineOptions command_line{{"-frames", "-start", "-stride", "-conditions", "-reinit_every", "-sequences", "-clips", "-data", "-o"}, {}};
+  const autopose::CommandLineOptions command_line{{"-frames", "-start", "-stride", "-conditions", "-reinit_every", "-independent", "-sequences", "-clips", "-data", "-o"}, {}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ())
     return print_error ("%s\n", bad.c_str ()), 1;
   autopose::parseOption (argc, argv, "-frames", a.frames, 3, 100000);
   autopose::parseOption (argc, argv, "-start", a.start, 0, 100000);
   autopose::parseOption (argc, argv, "-stride", a.stride, 1, 1000);
   autopose::parseOption (argc, argv, "-reinit_every", a.reinit_every, 0, 100000);
+  int independent = 1;
+  autopose::parseOption (argc, argv, "-independent", independent, 0, 1);
+  a.independent = independent == 1;
   parse_argument (argc, argv, "-conditions", a.conditions);
   parse_argument (argc, argv, "-sequences", a.sequences);
   parse_argument (argc, argv, "-clips", a.clips_dir);
@@ -361,7 +389,9 @@ writeReport (const Arguments& a, const std::vector<Sequence>& seqs, std::chrono:
   auto rows = [&] (const std::string& label, const std::vector<const Sequence*>& group, bool truth) {
     if (group.empty ())
       return;
-    md << tableRow (label, summarize (group, false), false, truth) << tableRow (label, summarize (group, true), true, truth);
+    if (group.front ()->with_independent)
+      md << tableRow (label, summarize (group, false), false, truth);
+    md << tableRow (label, summarize (group, true), true, truth);
   };
   std::vector<const Sequence*> decided, held;
   for (const Sequence& s : seqs)
@@ -410,7 +440,7 @@ runSimulatedClips (const Arguments& a, const reg::PoseOptions& options, std::chr
       s.condition = c == "three" ? "three cameras, sigma 5 mm" : "one camera, sigma 5 mm";
       s.held_out = k == 1;
       s.frames = simulateClip (poseable, *motions[k], a.start, a.stride, count, c, 5.0);
-      runSequence (bundle, options, a.reinit_every, s);
+      runSequence (bundle, options, a.reinit_every, a.independent, s);
       seqs.push_back (std::move (s));
       writeReport (a, seqs, started, false);
     }
@@ -435,7 +465,7 @@ runAmaBouncing (const Arguments& a, const reg::PoseOptions& options, std::vector
     s.held_out = true;
     for (const std::string& file : tools::expandFrameArguments ({ama + "/color_mesh_%04d.ply"}))
       s.frames.push_back ({file.substr (file.rfind ('/') + 1), autopose::loadCloud (file), Eigen::MatrixX3d ()});
-    runSequence (bundle, options, a.reinit_every, s);
+    runSequence (bundle, options, a.reinit_every, a.independent, s);
     seqs.push_back (std::move (s));
   }
   else if (wanted (a, "ama"))

@@ -222,6 +222,7 @@ runSequence (const Arguments& a, const autopose::TemplateBundle& bundle)
     item.warnings.insert (item.warnings.end (), out.notes.begin (), out.notes.end ());
     item.text_fields.emplace_back ("mode", item.status == "failed" ? "none" : out.by_pipeline ? "pipeline" : "tracked");
     item.text_fields.emplace_back ("why", out.why);
+    item.text_fields.emplace_back ("start", out.by_pipeline || !state ? "pipeline" : out.predicted ? "predicted" : "previous");
     if (posed)
     {
       const autopose::LengthUnit unit =

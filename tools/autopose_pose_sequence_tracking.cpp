@@ -1,6 +1,8 @@
 // The lost-tracking test and the per-frame tracking state of autopose_pose_sequence.
 #include "autopose_pose_sequence_tracking.h"
 
+#include "autopose_pose_sequence_evidence.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -96,7 +98,7 @@ trackingStateText (const TrackingState& state)
 {
   std::ostringstream out;
   out.precision (17);
-  out << "autopose_pose_sequence tracking state 2\n";
+  out << "autopose_pose_sequence tracking state 3\n";
   out << "uncovered " << state.reference.uncovered << "\n";
   out << "frames_since_pipeline " << state.reference.frames_since_pipeline << "\n";
   out << "uncertain " << state.reference.uncertain << " " << state.reference.frames_since_check << " "
@@ -112,6 +114,9 @@ trackingStateText (const TrackingState& state)
   for (Eigen::Index v = 0; v < state.warm.control_volume.rows (); ++v)
     out << state.warm.control_volume (v, 0) << " " << state.warm.control_volume (v, 1) << " " << state.warm.control_volume (v, 2)
         << "\n";
+  out << "motion " << state.motion.rows () << "\n";
+  for (Eigen::Index v = 0; v < state.motion.rows (); ++v)
+    out << state.motion (v, 0) << " " << state.motion (v, 1) << " " << state.motion (v, 2) << "\n";
   return out.str ();
 }
 
@@ -121,8 +126,8 @@ parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingStat
   std::istringstream in (text);
   std::string line, word;
   std::getline (in, line);
-  if (line != "autopose_pose_sequence tracking state 2")
-    return why = "not a tracking state of this version (first line '" + line + "', expected 'autopose_pose_sequence tracking state 2')",
+  if (line != "autopose_pose_sequence tracking state 3")
+    return why = "not a tracking state of this version (first line '" + line + "', expected 'autopose_pose_sequence tracking state 3')",
            false;
   std::string uncovered;  // "nan" is not read by operator>>
   std::size_t elastic = 0;
@@ -152,7 +157,15 @@ parseTrackingState (const std::string& text, Eigen::Index vertices, TrackingStat
     for (int c = 0; c < 3; ++c)
       if (!(in >> state.warm.control_volume (v, c)))
         return why = "its control vertices are cut short", false;
-  if (!state.warm.control_volume.allFinite () || !state.warm.pre_alignment.allFinite ())
+  Eigen::Index m = -1;
+  if (!(in >> word >> m) || word != "motion" || (m != 0 && m != n))
+    return why = "its motion is missing or not one displacement per control vertex", false;
+  state.motion.resize (m, 3);
+  for (Eigen::Index v = 0; v < m; ++v)
+    for (int c = 0; c < 3; ++c)
+      if (!(in >> state.motion (v, c)))
+        return why = "its motion is cut short", false;
+  if (!state.warm.control_volume.allFinite () || !state.warm.pre_alignment.allFinite () || !state.motion.allFinite ())
     return why = "it holds non-finite values", false;
   return true;
 }
@@ -186,7 +199,10 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
     out.why = no_state_why;
     return out;
   }
-  registration::PoseResult tracked = registration::poseTemplate (bundle, scan, registration::trackingOptions (options, state->warm));
+  const TrackingStart start = chooseTrackingStart (bundle, scan, state->warm, state->motion);
+  out.predicted = start.predicted;
+  registration::PoseResult tracked = registration::poseTemplate (bundle, scan, registration::trackingOptions (options, start.warm));
+
   const std::string lost = lostTrackingReason (tracked, state->reference, rules);
   const int interval = checkInterval (state->reference, reinit_every);
   const bool check = interval > 0 && state->reference.frames_since_check + 1 >= interval;
@@ -211,21 +227,22 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
   }
   if (lost.empty ())
   {
-    // The check: the two poses agree (within the failure line, 30 mm of a 1.7 m body) and the
-    // pipeline's refreshes the reference; when they disagree, the pipeline's is kept only when it
-    // explains clearly more of the scan (the lost test's margin), else the continuity of the
-    // tracking (which limb is which) is the better evidence.
+    // The check: two poses that agree (within the failure line, 30 mm of a 1.7 m body) keep the
+    // pipeline's, which refreshes the reference; two that disagree are judged on the same
+    // evidence, the verification of both mean value images against this scan.
     const double distance = meanVertexDistance (full.posed, tracked.posed);
-    const double u_full = uncoveredShare (full), u_tracked = uncoveredShare (tracked);
-    if (distance > kAgreementFraction * tracked.posed_height && !(u_full < u_tracked - rules.max_uncovered_rise))
+    if (distance > kAgreementFraction * tracked.posed_height)
     {
-      char text[240];
+      const PoseEvidence e_full = poseEvidence (bundle, full), e_tracked = poseEvidence (bundle, tracked);
+      char text[320];
       std::snprintf (text, sizeof (text),
-                     "check: the pipeline's pose is %.1f %% of the height from the tracked one and leaves %.1f %% of the scan "
-                     "unexplained (tracked: %.1f %%): tracking kept",
-                     100.0 * distance / tracked.posed_height, 100.0 * u_full, 100.0 * u_tracked);
+                     "check: the pipeline's pose is %.1f %% of the height from the tracked one; verification score %.3g "
+                     "(%.1f %% unexplained) against the tracked %.3g (%.1f %%): %s kept",
+                     100.0 * distance / tracked.posed_height, e_full.score, 100.0 * e_full.unexplained, e_tracked.score,
+                     100.0 * e_tracked.unexplained, e_full.score < e_tracked.score ? "the pipeline's" : "tracking");
       out.notes.push_back (text);
-      return keepTracked ("the pipeline's pose of this frame disagrees with the tracked one");
+      if (!(e_full.score < e_tracked.score))
+        return keepTracked ("the pipeline's pose of this frame disagrees with the tracked one and the scan supports neither clearly");
     }
   }
   out.result = std::move (full);
@@ -240,6 +257,8 @@ nextTrackingState (const FrameOutcome& outcome, const std::optional<TrackingStat
 {
   TrackingState next;
   next.warm = outcome.result.warmStart ();
+  if (previous && !outcome.by_pipeline && next.warm.control_volume.rows () == previous->warm.control_volume.rows ())
+    next.motion = next.warm.control_volume - previous->warm.control_volume;
   next.reference = previous ? previous->reference : TrackingReference ();
   const bool was_uncertain = next.reference.uncertain;
   updateReference (outcome.result, outcome.by_pipeline, LostTrackingRules (), next.reference);

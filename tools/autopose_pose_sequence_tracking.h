@@ -68,6 +68,10 @@ updateReference (const registration::PoseResult& kept, bool by_pipeline, const L
 struct TrackingState
 {
   registration::WarmStart warm;
+  /** The control volume's displacement over this frame when it was tracked from the one before
+    * (scan units; empty after a pipeline frame, whose change from the tracked pose is a
+    * correction, not motion): the next frame's constant-velocity prediction. */
+  Eigen::MatrixX3d motion;
   TrackingReference reference;
 };
 
@@ -86,6 +90,7 @@ struct FrameOutcome
   registration::PoseResult result;
   bool by_pipeline = false;         ///< the whole pipeline's pose was kept
   bool pipeline_ran = false;        ///< the whole pipeline was called on this frame
+  bool predicted = false;           ///< the tracking started from the constant-velocity prediction
   std::string why;                  ///< why the pipeline's pose was kept, for the report
   std::vector<std::string> notes;   ///< warnings of the tracking itself
 };
@@ -98,11 +103,13 @@ using PipelinePosing = std::function<registration::PoseResult (const registratio
 constexpr double kAgreementFraction = 0.0175;
 
 /** \brief Poses one frame (doc/sequence.md): without a state by the pipeline (the reason is
-  * no_state_why); with one by tracking from it, the pipeline too when tracking is judged lost or
-  * when a check is due (checkInterval). A check's pipeline pose is kept unless it disagrees with
-  * the tracked one (kAgreementFraction) without explaining clearly more of the scan, and the
-  * tracked pose kept then is uncertain; a frame the pipeline refuses while tracking holds is
-  * tracked, with a note. A tracked frame of an uncertain tracking is uncertain (with a warning). */
+  * no_state_why); with one by tracking from it (from the previous pose or its constant-velocity
+  * prediction, chooseTrackingStart), the pipeline too when tracking is judged lost or when a check
+  * is due (checkInterval). At a check, two poses that agree (kAgreementFraction) keep the
+  * pipeline's; two that disagree are compared on the same evidence (poseEvidence's score: scan ->
+  * mesh and what either side leaves unexplained): the pipeline's is kept when the scan supports it
+  * better, else the tracked one, flagged uncertain. A frame the pipeline refuses while tracking
+  * holds is tracked, with a note. A tracked frame of an uncertain tracking is uncertain. */
 FrameOutcome
 poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const registration::PoseOptions& options,
            int reinit_every, const std::optional<TrackingState>& state, const std::string& no_state_why,

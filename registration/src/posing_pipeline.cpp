@@ -441,6 +441,12 @@ trackingOptions (const PoseOptions& base, const WarmStart& warm)
   options.warm_start = warm;
   options.flow.plastic.rounds = 0;
   options.flow.explicit_flow.creep_from_iteration = 100;
+  // The warm start's rest is the template's, its stretch within +-5 % and its volume kept (the
+  // material's Poisson ratio): a frame's change is motion, not shape, and a rest that took each
+  // previous pose's plastic shape would carry every frame's error into the next one.
+  options.flow.plastic.min_stretch = kTrackingRestStretch.first;
+  options.flow.plastic.max_stretch = kTrackingRestStretch.second;
+  options.flow.plastic.poisson_ratio = -1.0;
   return options;
 }
 

@@ -26,11 +26,11 @@ endif()
 # autopose_pose_sequence (issue 24): the lost-tracking test and state; a 3-frame simulated motion,
 # resumability, bad input.
 autopose_add_test(test_pose_sequence_tracking SOURCES test_pose_sequence_tracking.cpp
-  ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_tracking.cpp
+  ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_tracking.cpp ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_evidence.cpp
   DEPS autopose_tool_batch autopose_registration autopose_surface autopose_common TIMEOUT 60)
 # A wrong first frame is not tracked confidently (simulated 01_01 frames 60 and 64, against the truth).
 autopose_add_test(test_pose_sequence_wrong_start SOURCES test_pose_sequence_wrong_start.cpp
-  ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_tracking.cpp
+  ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_tracking.cpp ${CMAKE_SOURCE_DIR}/tools/autopose_pose_sequence_evidence.cpp
   DEPS autopose_tool_batch autopose_registration autopose_simulation autopose_surface autopose_common TIMEOUT 120)
 if(TARGET autopose_pose_sequence AND TARGET autopose_simulate)
   add_test(NAME test_pose_sequence_tool COMMAND ${CMAKE_COMMAND} -DSIMULATE=$<TARGET_FILE:autopose_simulate>

@@ -18,6 +18,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace autopose {
@@ -209,11 +210,17 @@ struct PoseResult
 PoseResult
 poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& scan, const PoseOptions& options = PoseOptions ());
 
+/** \brief Stretch bounds of a tracked frame's rest against the template (PlasticParameters'
+  * min_stretch, max_stretch): the template's shape within +-5 %, the proportions a person differs
+  * from it by beyond the similarity; wider bounds let each frame's pose become the next one's rest
+  * shape, which carries its error along (doc/sequence.md). */
+constexpr std::pair<double, double> kTrackingRestStretch{0.95, 1.05};
+
 /** \brief The options that track the next frame from previous (a posed or refused result with a
   * flow): base with warm_start = previous.warmStart () and no plastic rounds besides the warm
-  * start's own. That start is a plastic round from the previous pose (the elastic energy resists
-  * only the change since that frame, its stretch bounded against the template), so further rounds
-  * only repeat it for a change of one frame (doc/sequence.md). The flow's stages may end by their
+  * start's own. That start is a plastic round from the previous pose with the rest's stretch
+  * within kTrackingRestStretch of the template and the material's Poisson ratio (volume kept), so
+  * further rounds only repeat it for a change of one frame (doc/sequence.md). The flow's stages may end by their
   * creeping test from iteration 100 (ExplicitFlowParameters::creep_from_iteration): the start is
   * near the answer, no limb has to swing in from afar. */
 PoseOptions
