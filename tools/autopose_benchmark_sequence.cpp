@@ -370,14 +370,15 @@ writeReport (const Arguments& a, const std::vector<Sequence>& seqs, std::chrono:
      << a.start + a.stride << ", ... (every " << a.stride << "th of 120 fps: 30 fps), " << a.frames
      << " frames per clip and condition, 20,000 points per scan, a camera rig fixed for the sequence. **01_03.bvh and\n"
      << "ama_bouncing_partial are held out**: nothing was decided on them (the tracking's choices were made on 01_01 frames\n"
-     << "60-68 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
+     << "60-120 and 400-408). ama_bouncing_partial: its 7 frames with `ama_bouncing/source.obj` as the template, no ground\n"
      << "truth (scan->mesh only).\n\n"
      << "**A shorter window than the issue's 300 frames**: the machine is 2 cores shared by 8 engineers. The full run:\n"
      << "`autopose_benchmark_sequence -frames 300`. This run: `autopose_benchmark_sequence -frames " << a.frames << " -start " << a.start
-     << " -sequences " << a.sequences << " -conditions " << [&] { std::string c; for (const auto& x : a.condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
+     << " -reinit_every " << a.reinit_every << (a.independent ? "" : " -independent 0") << " -sequences " << a.sequences << " -conditions " << [&] { std::string c; for (const auto& x : a.condition_list) c += (c.empty () ? "" : ",") + x; return c; } ()
      << "`, " << fmt (minutes) << " min, load average " << fmt (load[0]) << " at the end"
      << (complete ? "" : " (**stopped early: the sequences below only**)") << ".\n\n"
-     << "Columns: time per tracked frame (CPU s, frames posed by tracking alone) and per frame of the run (CPU s: the\n"
+     << "Columns: time per tracked frame (CPU s, frames posed by tracking alone, without the frames where the pipeline\n"
+     << "ran as a check and its pose was discarded: those are counted apart) and per frame of the run (CPU s: the\n"
      << "process's CPU time, what an idle core would take; wall s on the shared machine); vertex error against the\n"
      << "simulator's truth, median / 95th percentile over every vertex of every posed frame (mm); scan->mesh: median over\n"
      << "frames of the mean (mm); frames refused, posed but flagged uncertain, wrong (mean vertex error > 30 mm,\n"

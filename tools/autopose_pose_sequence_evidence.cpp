@@ -92,12 +92,12 @@ chooseTrackingStart (const TemplateBundle& bundle, const pcl::PointCloud<pcl::Po
 }
 
 PoseEvidence
-poseEvidence (const TemplateBundle& bundle, const registration::PoseResult& result)
+poseEvidence (const TemplateBundle& bundle, const registration::PoseResult& result, const Eigen::MatrixX3d& scan)
 {
-  TriangleMesh posed;
-  posed.vertices = posedTemplateVertices (bundle, result.flow.positions);
+  TriangleMesh posed;  // a result without a flow (given by a caller) is verified as posed
+  posed.vertices = result.flow.positions.rows () > 0 ? posedTemplateVertices (bundle, result.flow.positions) : result.posed.vertices;
   posed.faces = bundle.template_mesh.faces;
-  const registration::PoseVerification v = registration::verifyPose (posed, result.scan, 1.0);
+  const registration::PoseVerification v = registration::verifyPose (posed, scan, 1.0);
   PoseEvidence e;
   e.scan_to_mesh = v.scan_to_mesh;
   e.unexplained = v.unexplained;

@@ -55,9 +55,10 @@ struct PoseEvidence
   double score = 0.0;
 };
 
-/** \brief verifyPose on the result's posed control volume (flow.positions) mapped to the template. */
+/** \brief verifyPose on the result's posed control volume (flow.positions) mapped to the template
+  * (on result.posed when it has no flow) against scan (N x 3, the same points for both poses). */
 PoseEvidence
-poseEvidence (const TemplateBundle& bundle, const registration::PoseResult& result);
+poseEvidence (const TemplateBundle& bundle, const registration::PoseResult& result, const Eigen::MatrixX3d& scan);
 
 } // namespace tools
 } // namespace autopose

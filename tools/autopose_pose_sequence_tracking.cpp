@@ -233,7 +233,7 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
     const double distance = meanVertexDistance (full.posed, tracked.posed);
     if (distance > kAgreementFraction * tracked.posed_height)
     {
-      const PoseEvidence e_full = poseEvidence (bundle, full), e_tracked = poseEvidence (bundle, tracked);
+      const PoseEvidence e_full = poseEvidence (bundle, full, tracked.scan), e_tracked = poseEvidence (bundle, tracked, tracked.scan);
       char text[320];
       std::snprintf (text, sizeof (text),
                      "check: the pipeline's pose is %.1f %% of the height from the tracked one; verification score %.3g "

@@ -223,6 +223,8 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
   const bool finite = result.posed.vertices.allFinite ();
   const PoseVerification v = finite ? verifyPose (result.posed, result.scan, result.flow.elastic_energy, support) : PoseVerification ();
   result.scan_to_mesh = finite ? v.scan_distance : pointToMeshDistances (result.posed, result.scan);
+  if (result.tracked && finite)
+    result.unexplained_region = v.unexplained_region_fraction;  // a tracked frame's one verification (poseTracked)
   Eigen::VectorXd sorted = result.scan_to_mesh;
   std::nth_element (sorted.data (), sorted.data () + sorted.size () / 2, sorted.data () + sorted.size ());
   result.median_scan_to_mesh = sorted[sorted.size () / 2];
@@ -375,7 +377,10 @@ refuseSeparateBodies (const Cloud& target, const PoseOptions& options, PoseResul
 }
 
 /** Tracking: the flow from the warm start's cage (no labelling, no hypotheses), the detail step,
-  * the acceptance. The separate-bodies test runs only when the tracked pose leaves enough of the
+  * the acceptance. Its unexplained region comes from the acceptance's verification of the final
+  * surface, not from a second one of the MVC image as on a pipeline frame: a tracked frame's
+  * scan is verified once (a third of its time each), and a tracked part off its data by more than
+  * the detail step's reach (2 % of the body size) still shows. The separate-bodies test runs only when the tracked pose leaves enough of the
   * scan unexplained to hold another body: one posed body explains its own points, and another of
   * kSimilarBodyFraction of its size would be at least a fraction f / (1 + f) of the scan, 23 %,
   * unexplained; half of that leaves room for a pose drawn partly onto it. */
@@ -401,7 +406,6 @@ poseTracked (const TemplateBundle& bundle, const PoseOptions& options, const Clo
     refuse (result, PoseRefusal::flow_failed, "Tracking failed: " + outcome.error + ".");
     return;
   }
-  result.unexplained_region = unexplainedRegion (outcome, result.scan);
   result.flow = outcome.flow;
   result.converged = outcome.flow.converged;
   result.posed = outcome.posed_template;
@@ -447,6 +451,8 @@ trackingOptions (const PoseOptions& base, const WarmStart& warm)
   options.flow.plastic.min_stretch = kTrackingRestStretch.first;
   options.flow.plastic.max_stretch = kTrackingRestStretch.second;
   options.flow.plastic.poisson_ratio = -1.0;
+  // A frame's flow is cut at kTrackingIterations: one still moving then is continued by the next frame.
+  options.flow.explicit_flow.max_iterations_per_stage = std::min (options.flow.explicit_flow.max_iterations_per_stage, kTrackingIterations);
   return options;
 }
 

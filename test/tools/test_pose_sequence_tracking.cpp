@@ -81,9 +81,11 @@ TEST (TrackingState, TextRoundTripIsExact)
   s.reference.uncertain = true;
   s.reference.frames_since_check = 3;
   s.reference.unconfirmed_checks = 2;
+  s.motion = Eigen::MatrixX3d::Random (7, 3) / 7.0;
   tools::TrackingState back;
   std::string why;
   ASSERT_TRUE (tools::parseTrackingState (tools::trackingStateText (s), 7, back, why)) << why;
+  EXPECT_EQ (back.motion, s.motion);
   EXPECT_EQ (back.warm.control_volume, s.warm.control_volume);
   EXPECT_EQ (back.warm.pre_alignment, s.warm.pre_alignment);
   EXPECT_EQ (back.reference.elastic, s.reference.elastic);

@@ -2,7 +2,8 @@
 // simulator's truth: the "first frame" is the template's rest pose (T-pose) flowed onto a scan of
 // 01_01 frame 60, whose arms hang down, so its pose is wrong by construction; frame 64 is tracked
 // from it. Its tracked frames are uncertain when that start was, and a check whose pipeline pose
-// (here the truth) disagrees never leaves a wrong pose unflagged.
+// (here the truth) disagrees never leaves a wrong pose unflagged. The constant-velocity start is
+// kept only when the scan prefers it to the previous pose.
 #include <autopose/common/default_template.h>
 #include <autopose/registration/mesh_distance.h>
 #include <autopose/registration/posing_pipeline.h>
@@ -13,8 +14,10 @@
 
 #include <gtest/gtest.h>
 
+#include "autopose_pose_sequence_evidence.h"
 #include "autopose_pose_sequence_tracking.h"
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -135,4 +138,51 @@ TEST (WrongFirstFrame, ACheckAgainstARightPipelinePoseNeverLeavesItConfident)
   for (const std::string& w : out.result.warnings)
     disagreement = disagreement || w.find ("disagrees with the tracked one") != std::string::npos;
   EXPECT_TRUE (out.by_pipeline || disagreement) << "the tracked pose, " << 1000 * error << " mm off, was kept without the disagreement flagged";
+}
+
+/** A scan moved by offset (metres), so that a start moved alike lies on it. */
+pcl::PointCloud<pcl::PointXYZ>
+movedScan (const pcl::PointCloud<pcl::PointXYZ>& scan, const Eigen::Vector3f& offset)
+{
+  pcl::PointCloud<pcl::PointXYZ> moved = scan;
+  for (auto& p : moved)
+    p.getVector3fMap () += offset;
+  return moved;
+}
+
+TEST (ConstantVelocityStart, IsKeptOnlyWhenTheScanPrefersItToThePreviousPose)
+{
+  // The previous pose lies on frame 60's scan (flowed onto it); the motion carries it 8 cm along x,
+  // about a frame's motion of a fast limb at 30 fps, and more than the 2 cm support distance.
+  const Fixture& f = fixture ();
+  const reg::WarmStart& previous = f.wrong_start.warm;
+  const Eigen::MatrixX3d motion = Eigen::RowVector3d (0.08, 0.0, 0.0).replicate (previous.control_volume.rows (), 1);
+  const tools::TrackingStart stayed = tools::chooseTrackingStart (*f.bundle, *f.frames[0].scan, previous, motion);
+  EXPECT_FALSE (stayed.predicted) << "the person stopped (the scan did not move) but the prediction was kept: fit "
+                                  << stayed.fit_predicted << " against the previous pose's " << stayed.fit_previous;
+  EXPECT_EQ (stayed.warm.control_volume, previous.control_volume);
+  const tools::TrackingStart moved =
+      tools::chooseTrackingStart (*f.bundle, movedScan (*f.frames[0].scan, Eigen::Vector3f (0.08f, 0.0f, 0.0f)), previous, motion);
+  EXPECT_TRUE (moved.predicted) << "the person moved as predicted but the previous pose was kept: fit " << moved.fit_predicted
+                                << " against " << moved.fit_previous;
+  EXPECT_TRUE (moved.warm.control_volume.isApprox (previous.control_volume + motion));
+  EXPECT_EQ (moved.warm.pre_alignment, previous.pre_alignment) << "the prediction moves the pose, not the similarity";
+  // No motion known (after a pipeline frame): the previous pose, nothing measured.
+  const tools::TrackingStart none = tools::chooseTrackingStart (*f.bundle, *f.frames[0].scan, previous, Eigen::MatrixX3d ());
+  EXPECT_FALSE (none.predicted);
+  EXPECT_TRUE (std::isnan (none.fit_predicted));
+}
+
+TEST (ConstantVelocityStart, NoMotionIsCarriedFromAPipelineFrame)
+{
+  // A pipeline frame's change from the tracked pose is a correction, not motion.
+  const Fixture& f = fixture ();
+  EXPECT_EQ (f.wrong_start.motion.rows (), 0);
+  tools::FrameOutcome tracked;
+  tracked.result.flow.positions = f.wrong_start.warm.control_volume.array () + 0.01;
+  const tools::TrackingState next = tools::nextTrackingState (tracked, f.wrong_start);
+  ASSERT_EQ (next.motion.rows (), f.wrong_start.warm.control_volume.rows ());
+  EXPECT_NEAR (next.motion.mean (), 0.01, 1e-12) << "a tracked frame's motion is its displacement from the previous pose";
+  tracked.by_pipeline = true;
+  EXPECT_EQ (tools::nextTrackingState (tracked, f.wrong_start).motion.rows (), 0);
 }

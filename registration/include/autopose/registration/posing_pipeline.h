@@ -216,11 +216,18 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   * shape, which carries its error along (doc/sequence.md). */
 constexpr std::pair<double, double> kTrackingRestStretch{0.95, 1.05};
 
+/** \brief The most iterations a tracked frame's flow runs (ExplicitFlowParameters::
+  * max_iterations_per_stage): 1.5 x the creeping test's window of 100, within which a start near
+  * its answer settles; a flow still moving then (a fast limb) is continued by the next frame from
+  * where it stopped, with its motion predicted, instead of holding this frame to 0.3 s of CPU. */
+constexpr int kTrackingIterations = 150;
+
 /** \brief The options that track the next frame from previous (a posed or refused result with a
   * flow): base with warm_start = previous.warmStart () and no plastic rounds besides the warm
   * start's own. That start is a plastic round from the previous pose with the rest's stretch
   * within kTrackingRestStretch of the template and the material's Poisson ratio (volume kept), so
-  * further rounds only repeat it for a change of one frame (doc/sequence.md). The flow's stages may end by their
+  * further rounds only repeat it for a change of one frame, and at most kTrackingIterations
+  * iterations (doc/sequence.md). The flow's stages may end by their
   * creeping test from iteration 100 (ExplicitFlowParameters::creep_from_iteration): the start is
   * near the answer, no limb has to swing in from afar. */
 PoseOptions
