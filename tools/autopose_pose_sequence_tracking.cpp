@@ -202,7 +202,6 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
   const TrackingStart start = chooseTrackingStart (bundle, scan, state->warm, state->motion);
   out.predicted = start.predicted;
   registration::PoseResult tracked = registration::poseTemplate (bundle, scan, registration::trackingOptions (options, start.warm));
-
   const std::string lost = lostTrackingReason (tracked, state->reference, rules);
   const int interval = checkInterval (state->reference, reinit_every);
   const bool check = interval > 0 && state->reference.frames_since_check + 1 >= interval;
@@ -242,7 +241,7 @@ poseFrame (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>& s
                      100.0 * e_tracked.unexplained, e_full.score < e_tracked.score ? "the pipeline's" : "tracking");
       out.notes.push_back (text);
       if (!(e_full.score < e_tracked.score))
-        return keepTracked ("the pipeline's pose of this frame disagrees with the tracked one and the scan supports neither clearly");
+        return keepTracked ("the pipeline's pose of this frame disagrees with the tracked one, and the scan supports it no better");
     }
   }
   out.result = std::move (full);
