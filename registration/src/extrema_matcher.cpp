@@ -1,5 +1,6 @@
 #include <autopose/registration/extrema_extension.h>
 #include <autopose/registration/extrema_matcher.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/extremity_shape.h>
 
 #include <pcl/console/print.h>
@@ -19,12 +20,12 @@ constexpr double kLowerLegReach = 0.3;
 
 bool
 ExtremaMatcher::setTemplate (const Eigen::MatrixX3d& points, const Eigen::MatrixXd* embedding,
-                             const std::array<int, kNumExtremities>* labels)
+                             const std::array<int, kNumExtremities>* labels, const BodyGraph* graph)
 {
   template_ready_ = false;
   template_result_ = LabelledExtremities ();
   message_.clear ();
-  analyseBody (points, embedding, parameters_, template_);
+  analyseTemplateBody (points, embedding, parameters_, graph, template_);
   if (template_.graph.size () < 10 || template_.eccentricity <= 0.0) {
     std::ostringstream s;
     s << "the template has " << points.rows () << " points, of which too few form a connected body";

@@ -1,6 +1,7 @@
 // The posing method's control flow: correspondences, hypotheses, their flows, the choice, acceptance.
 #include <autopose/registration/posing_pipeline.h>
 #include <autopose/registration/extrema_correspondence_estimation.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/extrema_noise.h>
 #include <autopose/registration/extremity_scale.h>
 #include <autopose/registration/mesh_distance.h>
@@ -76,13 +77,18 @@ labelledHypothesis (const pcl::Correspondences& pairs, const std::vector<int>& l
 /** Extremity correspondences on the template samples (paper §2.2-2.3) and the left/right variants
   * the evidence cannot exclude, each a primary hypothesis. */
 Correspondences
-estimateCorrespondences (const MeshSamples& samples, const Cloud::ConstPtr& scan, const PoseOptions& options,
-                         PoseResult& result)
+estimateCorrespondences (const TriangleMesh& template_mesh, const MeshSamples& samples, const Cloud::ConstPtr& scan,
+                         const PoseOptions& options, PoseResult& result)
 {
   Correspondences out;
   Estimation est;
   est.setParameters (options.extrema);
   est.setSourceLocations (samples.locations);
+  // The template's graph over its own mesh edges, for when its point graph joins a hand beside a
+  // thigh to it.
+  BodyGraph template_graph;
+  buildMeshBodyGraph (template_mesh, samples, options.extrema.graph, template_graph);
+  est.setSourceGraph (template_graph);
   const Cloud::Ptr source = pointsToCloud (samples.points);
   if (options.use_embeddings)
   {
@@ -261,7 +267,7 @@ accept (const PoseOptions& options, PoseResult& result, const TriangleMesh* temp
     // On the kept reading's MVC image (the detail step moves the surface, not the limbs).
     const bool chose = result.choice.chosen >= 0;
     result.front_back = checkFrontBack (
-        *template_mesh, result.template_extremities.position,
+        *frontBackStructureOf (*template_mesh, result.template_extremities.position), template_mesh->vertices,
         chose ? result.choice.outcomes[static_cast<std::size_t> (result.choice.chosen)].posed_template.vertices : result.posed.vertices);
     if (!result.front_back.reversed_part.empty ())
       why = result.front_back.reason + ": the body, or part of it, is posed facing backwards";
@@ -522,7 +528,7 @@ poseTemplate (const TemplateBundle& bundle, const pcl::PointCloud<pcl::PointXYZ>
   auto samples = std::make_shared<MeshSamples> (
       sampleMeshUniform (bundle.template_mesh, static_cast<std::size_t> (options.template_samples), options.sample_seed));
   result.samples = samples;
-  const Correspondences corr = estimateCorrespondences (*samples, target, options, result);
+  const Correspondences corr = estimateCorrespondences (bundle.template_mesh, *samples, target, options, result);
   result.stage_times.push_back ({"correspondences", msSince (start)});
   const auto& template_tips = result.template_extremities.index;
   if (std::find (template_tips.begin (), template_tips.end (), -1) != template_tips.end ())

@@ -1,6 +1,8 @@
-// Is a template a person, and which way is up: the posing's extremity detection on its samples.
+// Is a template a person, and which way is up: the posing's extremity detection on its samples,
+// over the template mesh's own connectivity.
 #include <autopose/common/exceptions.h>
 #include <autopose/registration/extrema_detection.h>
+#include <autopose/registration/extrema_mesh_graph.h>
 #include <autopose/registration/template_check.h>
 #include <autopose/surface/mesh_sampling.h>
 
@@ -66,8 +68,12 @@ checkTemplateShape (const TriangleMesh& mesh, const ExtremaParameters& parameter
 {
   TemplateShapeCheck out;
   const MeshSamples sampled = sampleMeshUniform (mesh, static_cast<std::size_t> (std::max (samples, 1000)), 42);
+  // As the posing analyses it: the point graph, or the graph over the template's own mesh edges
+  // when parts that nearly touch (hands beside the thighs) merged on the point graph.
+  BodyGraph graph;
+  buildMeshBodyGraph (mesh, sampled, parameters.graph, graph);
   BodyAnalysis body;
-  analyseBody (sampled.points, nullptr, parameters, body);
+  analyseTemplateBody (sampled.points, nullptr, parameters, &graph, body);
   // Geodesic candidates (strongest first), and those of labelling strength.
   std::vector<int> geodesic, strong;
   for (std::size_t c = 0; c < body.candidates.size (); ++c)
