@@ -25,6 +25,7 @@ list(APPEND AUTOPOSE_REGISTRATION_SOURCES
   src/solver_springs.cpp
   src/solver_minimise.cpp
   src/solver_stage_correspondence.cpp
+  src/recheck_rejection.cpp
   src/solver_stage_cloud.cpp
   src/solver_step_roll.cpp
   src/solver_step_limb.cpp

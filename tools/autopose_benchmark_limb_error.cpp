@@ -3,12 +3,17 @@
 // every reading) and measures, per limb of each kept reading, the error of the limb's cross-section
 // centroids at its joints and mid-bones, split into the part along the limb (a slide) and across
 // it, the twist of each bone about its axis, and how far the reading's bend lies from the truth's
-// along the limb (a misplaced bend). Prints the tables and writes them to -o.
+// along the limb (a misplaced bend). Prints the tables and writes them to -o. With -stages it poses
+// named cases of the dump again and measures the arms after every stage of the flow.
 #include <autopose/common/tool_main.h>
 #include <autopose/common/command_line.h>
 #include <autopose/common/mesh_io.h>
 #include <autopose/common/exceptions.h>
 #include <autopose/registration/limb_joints.h>
+#include <autopose/registration/posing_pipeline.h>
+#include <autopose/common/cloud_io.h>
+#include <autopose/common/default_template.h>
+#include <autopose/surface/template_bundle.h>
 #include <autopose/simulation/poseable_template.h>
 #include <autopose/simulation/skeleton.h>
 
@@ -330,20 +335,140 @@ jointFractions (const autopose::PoseableTemplate& poseable, const std::vector<in
   return md.str ();
 }
 
+
+double
+meanError (const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b)
+{
+  return (a - b).rowwise ().norm ().mean ();
+}
+
+/** The arms of one posed mesh against the truth, per stage snapshot: both arms' chain length ratio
+  * and signed along-limb errors (mm, + towards the tip) at the root, middle and distal joints. */
+std::string
+armRow (const std::string& label, const std::vector<LimbStations>& stations, const Eigen::MatrixX3d& truth, const Eigen::MatrixX3d& posed)
+{
+  std::ostringstream row;
+  row << "| " << label;
+  for (int l = 0; l < 2; ++l) {
+    const LimbError e = measureLimb (kLimbs[l], stations[static_cast<std::size_t> (l)], truth, posed);
+    row << " | " << fmt (100.0 * (e.length_ratio - 1.0), 1) << " % | " << fmt (e.root_along) << " / " << fmt (e.middle_signed) << " / "
+        << fmt (e.distal_signed) << " | " << fmt (e.tip);
+  }
+  row << " |\n";
+  return row.str ();
+}
+
+/** The chosen primary's pairs on the arms (their template sample's nearest vertex dominated by an arm
+  * joint): the median along-limb offset (mm, + towards the tip) of each pair's scan point from its
+  * sample's truth position, along the truth bone the vertex belongs to, the median across, the count. */
+std::string
+pairRow (const autopose::registration::PoseResult& r, const autopose::PoseableTemplate& poseable, const std::vector<int>& dom,
+         const std::vector<LimbStations>& stations, const autopose::TriangleMesh& truth)
+{
+  std::ostringstream row;
+  if (!r.samples)
+    return "| pairs | - |\n";
+  const autopose::TriangleMesh& rest = poseable.restMesh ();
+  for (int l = 0; l < 2; ++l) {
+    const Limb& limb = kLimbs[l];
+    const LimbStations& st = stations[static_cast<std::size_t> (l)];
+    const Eigen::Vector3d root = centroid (truth.vertices, st.ring[1]), middle = centroid (truth.vertices, st.ring[kStationsPerBone]),
+                          distal = centroid (truth.vertices, st.ring[kStations - 1]);
+    std::vector<double> along, across;
+    for (const pcl::Correspondence& c : r.correspondences) {
+      const int v = r.samples->nearestVertex (rest, static_cast<std::size_t> (c.index_query));
+      const int d = dom[static_cast<std::size_t> (v)];
+      if (d != limb.root && d != limb.middle && d != limb.distal)
+        continue;
+      const Eigen::Vector3d axis = d == limb.root ? Eigen::Vector3d ((middle - root).normalized ()) : Eigen::Vector3d ((distal - middle).normalized ());
+      const Eigen::Vector3d off = r.scan.row (c.index_match).transpose () - r.samples->positionOn (truth, static_cast<std::size_t> (c.index_query));
+      along.push_back (1000.0 * off.dot (axis));
+      across.push_back (1000.0 * (off - off.dot (axis) * axis).norm ());
+    }
+    row << " | " << along.size () << " pairs: along " << fmt (median (along)) << ", across " << fmt (median (across));
+  }
+  return row.str () + " |\n";
+}
+
+/** -stages: poses each named case of a dump (its _scan.pcd, one reading: no turned or side
+  * variants) and measures both arms after every stage of the flow (the observer's last state of
+  * each stage, MVC image), and the along-limb bias of the arms' pairs against the truth. */
+std::string
+stageTables (const std::string& dir, const std::vector<std::string>& cases, const autopose::PoseableTemplate& poseable,
+             const std::vector<int>& dom, const std::vector<LimbStations>& stations, const autopose::registration::GradientFlowParameters& flow,
+             const std::string& write_dir)
+{
+  const autopose::TriangleMesh mesh = autopose::loadDefaultTemplate ();
+  const autopose::TemplateBundleOptions bundle_options;
+  const autopose::TemplateBundle bundle = autopose::loadOrBuildTemplateBundle (mesh, autopose::defaultTemplateBundleCachePath (mesh, bundle_options), bundle_options);
+  std::ostringstream md;
+  for (const std::string& name : cases) {
+    const autopose::TriangleMesh truth = autopose::loadMesh (dir + "/" + name + "_truth.ply");
+    const auto scan = autopose::loadCloud (dir + "/" + name + "_scan.pcd");
+    autopose::registration::PoseOptions o;
+    o.turned_reading = false;
+    o.side_hypotheses = false;
+    o.flow = flow;
+    std::vector<std::pair<std::string, Eigen::MatrixX3d>> snaps;
+    int last_stage = -1, last_it = -1, solve = 0;
+    o.on_iteration = [&] (const autopose::registration::GradientFlowIterationInfo& info, const Eigen::MatrixX3d& x) {
+      if (info.stage == 1 && last_stage > 1)
+        ++solve;
+      if (info.stage != last_stage || info.iteration < last_it)
+        snaps.emplace_back ("solve " + std::to_string (solve) + " stage " + std::to_string (info.stage), x);
+      else
+        snaps.back ().second = x;
+      last_stage = info.stage;
+      last_it = info.iteration;
+    };
+    const autopose::registration::PoseResult r = autopose::registration::poseTemplate (bundle, *scan, o);
+    if (r.status != autopose::registration::PoseStatus::posed) {
+      md << "\n" << name << " (refused: " << r.reason << ")\n";
+      continue;
+    }
+    md << "\n" << name << " (posed)\n\n"
+       << "| after | left arm length change | left signed along root / middle / distal | left hand tip | right arm length change "
+          "| right signed along root / middle / distal | right hand tip |\n|---|---|---|---|---|---|---|\n";
+    Eigen::MatrixX3d posed;
+    for (const auto& [label, x] : snaps) {
+      bundle.weights.apply (x, posed);
+      md << armRow (label, stations, truth.vertices, posed);
+    }
+    if (!write_dir.empty () && r.status == autopose::registration::PoseStatus::posed) {
+      // The last state's MVC image and the truth, in the dump's layout (-dump write_dir reads them).
+      autopose::TriangleMesh image = truth;
+      image.vertices = posed;
+      autopose::saveMeshPLY (write_dir + "/" + name + "_reading0.ply", image);
+      autopose::saveMeshPLY (write_dir + "/" + name + "_truth.ply", truth);
+      std::ofstream (write_dir + "/readings.csv", std::ios::app)
+          << name << ",0,x,0,1,0,0,0,0,0,0,0,0,0," << fmt (1000.0 * meanError (truth.vertices, posed), 1) << ",0,0\n";
+    }
+    md << "\narm pairs (left, right)" << pairRow (r, poseable, dom, stations, truth) << "pairs " << r.correspondences.size ()
+       << ", rejected " << r.flow.rejected_correspondences << ", re-checked " << r.flow.rechecked_correspondences
+       << (r.flow.recheck_reverted ? " (reverted)" : "") << ", vertex mean " << fmt (1000.0 * meanError (truth.vertices, r.posed.vertices), 1) << " mm (after detail)\n";
+  }
+  return md.str ();
+}
+
 } // namespace
 
 static int
 runTool (int argc, char** argv)
 {
   if (find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help") || argc < 2) {
-    print_info ("Syntax is: %s -dump dir [-o file.md] | -fractions\n  Per limb of every kept reading autopose_benchmark_motion -dump wrote: the error of\n"
+    print_info ("Syntax is: %s -dump dir [-o file.md] | -fractions | -dump dir -stages case,case... [-write dir]\n"
+                "  [-recheck_across] [-recheck_distance d] [-rounds n] [-bone_stiffness k]\n  Per limb of every kept reading autopose_benchmark_motion -dump wrote: the error of\n"
                 "  the limb's cross-section centroids (mm) at the root joint, mid upper bone, middle joint (elbow/knee),\n"
                 "  mid lower bone and distal joint (wrist/ankle), along and across the limb, the twist of each bone\n"
                 "  and the offset of the reading's bend from the truth's along the limb (limbs bent > 20 deg).\n"
-                "  -fractions: the geodesic fractions of the default template's rig joints (LimbJointParameters).\n", argv[0]);
+                "  -fractions: the geodesic fractions of the default template's rig joints (LimbJointParameters).\n"
+                "  -stages: poses each named case's <dir>/<case>_scan.pcd (one reading: no turned or side variants)\n"
+                "  and prints both arms' chain length change and signed along-limb errors after every flow stage,\n"
+                "  the along-limb bias of the arms' pairs against the truth and the vertex mean; -write puts the\n"
+                "  final MVC images in a folder that -dump reads; the other options set the flow's parameters.\n", argv[0]);
     return 0;
   }
-  static const autopose::CommandLineOptions command_line{{"-dump", "-o"}, {"-fractions"}};
+  static const autopose::CommandLineOptions command_line{{"-dump", "-o", "-stages", "-bone_stiffness", "-recheck_distance", "-rounds", "-write"}, {"-fractions", "-recheck_across"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
@@ -357,10 +482,27 @@ runTool (int argc, char** argv)
     print_info ("%s", jointFractions (poseable, dom).c_str ());
     return 0;
   }
-  const std::vector<Reading> rows = keptReadings (dir + "/readings.csv");
   std::vector<LimbStations> stations;
   for (const Limb& limb : kLimbs)
     stations.push_back (stationsOf (limb, poseable, dom));
+  std::string stage_cases;
+  if (parse_argument (argc, argv, "-stages", stage_cases) > 0) {
+    std::vector<std::string> names;
+    std::stringstream ss (stage_cases);
+    for (std::string c; std::getline (ss, c, ',');)
+      names.push_back (c);
+    autopose::registration::GradientFlowParameters flow;
+    parse_argument (argc, argv, "-bone_stiffness", flow.material.limb_joints.bone_stiffness);
+    parse_argument (argc, argv, "-recheck_distance", flow.rejection.recheck_distance);
+    parse_argument (argc, argv, "-rounds", flow.plastic.rounds);
+    if (find_switch (argc, argv, "-recheck_across"))
+      flow.rejection.recheck_across_surface = true;
+    std::string write_dir;
+    parse_argument (argc, argv, "-write", write_dir);
+    print_info ("%s", stageTables (dir, names, poseable, dom, stations, flow, write_dir).c_str ());
+    return 0;
+  }
+  const std::vector<Reading> rows = keptReadings (dir + "/readings.csv");
   std::vector<LimbError> all;
   std::ostringstream cases;
   cases << "| case | judged | limb | root | mid upper | middle | mid lower | distal | tip | signed along root / middle / distal | across middle "

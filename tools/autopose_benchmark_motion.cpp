@@ -279,6 +279,8 @@ dumpReadings (const std::string& dir, const std::string& name, const Scan& s, co
 
 /** -hypotheses full|race: how the readings compete (PoseOptions::race; default: the library's). */
 autopose::registration::HypothesisSchedule hypothesis_schedule = autopose::registration::PoseOptions ().race.schedule;
+/** -recheck_across: CorrespondenceRejectionParameters::recheck_across_surface (default: the library's). */
+bool recheck_across = autopose::registration::GradientFlowParameters ().rejection.recheck_across_surface;
 
 /** The posing as autopose_pose runs it (the library's poseTemplate, default options); the
   * outcome against the truth. */
@@ -288,6 +290,7 @@ pose (const autopose::TemplateBundle& bundle, const Scan& s, const std::vector<i
 {
   autopose::registration::PoseOptions options;
   options.race.schedule = hypothesis_schedule;
+  options.flow.rejection.recheck_across_surface = recheck_across;
   options.race.measure_both = !dump_dir.empty ();  // the race's evidence, in readings.csv
   const autopose::registration::PoseResult result = autopose::registration::poseTemplate (bundle, *s.cloud, options);
   if (!dump_dir.empty ())
@@ -336,6 +339,7 @@ printHelp (const char* name)
   print_info ("     -presets 0/1        = include the nine presets x 3 shapes (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_presets 0/1   = pose them too (default: "); print_value ("1"); print_info (")\n");
   print_info ("     -pose_preset_shapes n = pose the presets in the first n shapes only, 1..3 (default: "); print_value ("3"); print_info (")\n");
+  print_info ("     -recheck_across = the re-check by the residual across the posed surface (doc/posing.md)\n");
   print_info ("     -hypotheses full|race = every left/right reading posed to the end, or raced (doc/posing.md; default: the library's)\n");
   print_info ("     -dump dir           = also write every posed case's scan, truth and readings there, with readings.csv and\n"
               "                           cases.csv (for autopose_benchmark_motion_readings)\n");
@@ -615,7 +619,7 @@ parseArguments (int argc, char** argv, Arguments& a)
     return 0;
   }
   static const autopose::CommandLineOptions command_line{
-      {"-clips", "-conditions", "-dump", "-hypotheses", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {}};
+      {"-clips", "-conditions", "-dump", "-hypotheses", "-label_stride", "-o", "-pose_conditions", "-pose_preset_shapes", "-pose_presets", "-pose_stride", "-presets"}, {"-recheck_across"}};
   if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
     print_error ("%s\n", bad.c_str ());
     return 1;
@@ -641,6 +645,8 @@ parseArguments (int argc, char** argv, Arguments& a)
   }
   hypothesis_schedule = hypotheses == "race" ? autopose::registration::HypothesisSchedule::race : autopose::registration::HypothesisSchedule::full;
   parse_argument (argc, argv, "-dump", a.dump_dir);
+  if (find_switch (argc, argv, "-recheck_across"))
+    recheck_across = true;
   if (a.label_stride < 1 || a.pose_stride < 0 || (a.pose_stride > 0 && a.pose_stride % a.label_stride != 0)) {
     print_error ("-label_stride must be >= 1 and -pose_stride 0 or a multiple of it (got %d, %d).\n", a.label_stride, a.pose_stride);
     return 1;

@@ -73,6 +73,8 @@ printHelp (const char* name)
       "                        cloud stage, and on when close (doc/posing.md \"Racing the readings\"; default: %s)\n"
       "     -bone_stiffness s = stiffness of the limbs' bones against the joints and torso, 1 = homogeneous\n"
       "                        (default: 1; 16 measured better on real motion, doc/posing.md \"Stiff bones, soft joints\")\n"
+      "     -recheck_across  = the re-check drops a pair by its residual across the posed surface, not along it\n"
+      "                        (arms on real motion; doc/posing.md \"Re-check across the surface\")\n"
       "     -unit m/cm/mm    = unit of the inputs for the mm figures (default: guessed from the height)\n"
       "     -up x|y|z|auto   = the template's up axis; auto = head minus feet from its extremities (default: y)\n"
       "     -truth mesh      = the scan's ground truth (vertex i = template vertex i): report vertex errors\n"
@@ -95,7 +97,7 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   static autopose::CommandLineOptions command_line{
       {"-k", "-n", "-rounds", "-scale", "-detail", "-anchor_points", "-samples", "-max_points", "-unit", "-up", "-truth",
        "-corr", "-control", "-screenshot", "-solver", "-hypotheses", "-bone_stiffness"},
-      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain"}};
+      {"-gps", "-rigid", "-umeyama", "-no_cache", "-vis", "-two_missing", "-no_two_missing", "-keep_unplaced", "-refuse_uncertain", "-recheck_across"}};
   for (const std::string& option : autopose::tools::batchOptionsWithValue ())  // batch mode (pose_batch.h)
     command_line.with_value.push_back (option);
   for (const std::string& option : autopose::tools::batchSwitches ())
@@ -135,6 +137,8 @@ parseArguments (int argc, char** argv, ToolArguments& a)
   autopose::parseOption (argc, argv, "-anchor_points", anchor_points, 1, 64);
   autopose::parseOption (argc, argv, "-scale", fixed_scale, 1e-3, 1e3);
   autopose::parseOption (argc, argv, "-bone_stiffness", o.flow.material.limb_joints.bone_stiffness, 1.0, 100.0);
+  if (find_switch (argc, argv, "-recheck_across"))
+    o.flow.rejection.recheck_across_surface = true;
   std::string solver = o.flow.solver == reg::PoseSolver::Newton ? "newton" : "explicit";
   parse_argument (argc, argv, "-solver", solver);
   if (solver != "explicit" && solver != "newton")

@@ -1,6 +1,7 @@
 // The correspondence stages of one solve: stage 1 (initial alignment by the correspondences
 // alone) with the residual rejection, and the re-check after the first cloud stage with the
 // flows it starts again (doc/posing.md "The stages of one solve").
+#include "recheck_rejection.h"
 #include "solver_stages.h"
 
 #include <algorithm>
@@ -52,16 +53,17 @@ hasLoosePairs (const CorrespondenceSprings& corr)
   return false;
 }
 
-/** The re-check's test: active extension pairs farther than recheck_distance from their scan
-  * point are dropped. Returns how many. */
+/** The re-check's test (recheckContradicts): active extension pairs the scan-placed body
+  * contradicts are dropped. Returns how many. */
 int
 dropFarPairs (SolverState& s)
 {
   CorrespondenceSprings& corr = s.corr;
+  Eigen::MatrixX3d normals;
+  controlSurfaceNormals (s.in.volume, s.flow.x, normals);
   int dropped = 0;
   for (Eigen::Index j = 0; j < corr.count; ++j)
-    if (corr.active[j] && corr.rejectable (j) &&
-        (s.flow.x.row (corr.vertex[j]) - corr.target.row (j)).norm () > s.par.rejection.recheck_distance)
+    if (corr.active[j] && corr.rejectable (j) && recheckContradicts (s, normals, j))
     {
       corr.active[j] = 0;
       ++dropped;

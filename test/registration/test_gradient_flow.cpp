@@ -503,6 +503,69 @@ TEST (NonRigidGradientFlowRegistration, RecheckDropsPairsTheScanDisagreesWith)
   EXPECT_LT (rms[1], rms[0]) << "re-check " << rms[1] << ", without " << rms[0];
 }
 
+TEST (NonRigidGradientFlowRegistration, RecheckAcrossSurfaceKeepsPairsSlidAlongTheSurface)
+{
+  AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");
+  const Fixture& f = fixture ();
+  const TriangleMesh& tpl = f.bundle->template_mesh;
+  // The target's area-weighted vertex normals.
+  Eigen::MatrixX3d normal = Eigen::MatrixX3d::Zero (f.target.numVertices (), 3);
+  for (Eigen::Index t = 0; t < f.target.faces.rows (); ++t)
+  {
+    const Eigen::RowVector3d a = f.target.vertices.row (f.target.faces (t, 0)), b = f.target.vertices.row (f.target.faces (t, 1)),
+                             c = f.target.vertices.row (f.target.faces (t, 2));
+    const Eigen::RowVector3d n = (b - a).cross (c - a);
+    for (int k = 0; k < 3; ++k)
+      normal.row (f.target.faces (t, k)) += n;
+  }
+  normal.rowwise ().normalize ();
+  // 60 exact pairs, 12 of them slid along the surface like a limb's pairs displaced along the limb:
+  // re-pointed at a target vertex 8-12 cm away (past the re-check distance 0.03 L ~ 6 cm, inside
+  // the outlier distance 0.08 L ~ 16 cm) whose offset lies within 1 cm of the tangent plane.
+  pcl::CorrespondencesPtr c = groundTruthCorrespondences (tpl.numVertices ());
+  for (auto& pair : *c)
+    pair.distance = 0.01f;  // extension pairs (distance 0 = labelled extremities, never dropped)
+  int slid = 0;
+  for (int j = 0; j < 60 && slid < 12; j += 5)
+  {
+    const Eigen::RowVector3d p = f.target.vertices.row ((*c)[j].index_match), n = normal.row ((*c)[j].index_match);
+    Eigen::Index best = -1;
+    for (Eigen::Index i = 0; i < f.target.numVertices (); ++i)
+    {
+      const Eigen::RowVector3d d = f.target.vertices.row (i) - p;
+      if (d.norm () > 0.08 && d.norm () < 0.12 && std::abs (d.dot (n)) < 0.01 && (best < 0 || std::abs (d.norm () - 0.1) < std::abs ((f.target.vertices.row (best) - p).norm () - 0.1)))
+        best = i;
+    }
+    if (best < 0)
+      continue;
+    (*c)[j].index_match = static_cast<int> (best);
+    ++slid;
+  }
+  ASSERT_GE (slid, 8);
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr scan = autopose::pointsToCloud (f.target.vertices);
+  int rechecked[2];
+  for (int across = 0; across < 2; ++across)
+  {
+    Registration reg;
+    registration::GradientFlowParameters p = reg.getParameters ();
+    p.rejection.recheck_across_surface = across != 0;
+    reg.setParameters (p);
+    reg.setTemplateBundle (f.bundle);
+    reg.setInputTarget (scan);
+    reg.setCorrespondences (c);
+    pcl::PointCloud<pcl::PointXYZ> out;
+    reg.align (out);
+    ASSERT_FALSE (out.empty ()) << reg.getErrorMessage ();
+    rechecked[across] = reg.getResult ().rechecked_correspondences;
+  }
+  // The whole residual of a slid pair is ~10 cm once the scan has placed the body (exact pairs:
+  // ~17 mm p95), so the whole-distance test drops them; across the surface it is under the 1 cm of
+  // the construction + the pose error, far under 6 cm, so the across-surface test keeps them (at
+  // most 3 exact pairs may go, the fingers' allowance of RecheckDropsPairsTheScanDisagreesWith).
+  EXPECT_GE (rechecked[0], slid / 2) << "the whole-distance re-check keeps the slid pairs: this test would show nothing";
+  EXPECT_LE (rechecked[1], 3) << "dropped " << rechecked[1] << " with the across-surface test, " << rechecked[0] << " without";
+}
+
 TEST (NonRigidGradientFlowRegistration, NormalLineRuleKeepsTheUnseenSideOfASingleView)
 {
   AUTOPOSE_SKIP_WITHOUT_DATA ("ama_bouncing/source.obj", "ama_bouncing/whole_target.obj");

@@ -160,6 +160,12 @@ struct CorrespondenceRejectionParameters
     * stages 1 and 2 flow again with the rest, in place of a plastic round (<= 0: off). 0.03 =
     * falloff_width: a pair off by more pulls a part where the scan cannot pull it back. */
   double recheck_distance = 0.03;
+  /** The re-check measures a pair's residual across the posed surface (along the control
+    * surface's normal at its vertex) against recheck_distance, and the whole residual only
+    * against springs.outlier_distance: the cloud stage cannot place a limb's surface along the
+    * limb (a tube is featureless along its axis), so a residual along the surface is no evidence
+    * against the pair. false: the whole residual against recheck_distance. */
+  bool recheck_across_surface = false;
   /** The re-checked flow is kept only if its cloud energy is at most this fraction above the
     * first flow's (else the first is restored: the scan-placed body was wrong, e.g. crossed arms). */
   double recheck_fit_tolerance = 0.05;
