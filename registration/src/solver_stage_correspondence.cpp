@@ -59,8 +59,9 @@ int
 dropFarPairs (SolverState& s)
 {
   CorrespondenceSprings& corr = s.corr;
-  Eigen::MatrixX3d normals;
-  controlSurfaceNormals (s.in.volume, s.flow.x, normals);
+  Eigen::MatrixX3d normals;  // empty: the whole residual is tested
+  if (s.par.rejection.recheck_across_surface)
+    controlSurfaceNormals (s.in.volume, s.flow.x, normals);
   int dropped = 0;
   for (Eigen::Index j = 0; j < corr.count; ++j)
     if (corr.active[j] && corr.rejectable (j) && recheckContradicts (s, normals, j))
