@@ -200,9 +200,37 @@ largeCloud (const std::string& dir)
   return path;
 }
 
+void
+printHelp (const char* name)
+{
+  std::printf (
+      "Syntax is: %s [options]\n"
+      "  Fuzzes every reader (a mutated, generated seed corpus; one child process per trial, with a time and\n"
+      "  memory limit), then measures each tool's peak memory on a 2M-point cloud; prints the tables.\n"
+      "  where options are:\n"
+      "     -seconds s      = fuzzing time per reader and format, in seconds (default: 20)\n"
+      "     -seed n         = the mutation generator's seed (default: 1)\n"
+      "     -corpus dir     = folder for the generated seed corpus and crashing inputs (default: robustness_corpus)\n"
+      "     -tools dir      = folder of the autopose tools for the peak-memory rows (default: none, rows skipped)\n"
+      "     -tool_seconds s = time limit of each tool run on the 2M-point cloud (default: 300)\n"
+      "     -out file.md    = also write the tables there, e.g. doc/benchmark_robustness.md (default: none)\n"
+      "     -h              = this help\n",
+      name);
+}
+
 int
 runBenchmark (int argc, char** argv)
 {
+  if (pcl::console::find_switch (argc, argv, "-h") || pcl::console::find_switch (argc, argv, "--help")) {
+    printHelp (argv[0]);
+    return 0;
+  }
+  static const autopose::CommandLineOptions command_line{
+      {"-seconds", "-seed", "-tool_seconds", "-out", "-corpus", "-tools"}, {}};
+  if (const std::string bad = autopose::checkCommandLine (argc, argv, command_line); !bad.empty ()) {
+    pcl::console::print_error ("%s\n", bad.c_str ());
+    return 1;
+  }
   double seconds = 20.0;
   int seed = 1, tool_seconds = 300;
   std::string out, dir = "robustness_corpus", tools;
