@@ -42,6 +42,8 @@ struct ArmsRaised
   pcl::CorrespondencesPtr corr;
   std::vector<int> labels;  // Extremity per correspondence, -1 = extension
   std::string message;
+  double height = 0.0;  // the template's height (m), the scale of the hand bounds
+  TemplateExtremities named;  // the simulator's named extremity vertices of the template
 };
 
 const ArmsRaised&
@@ -53,6 +55,8 @@ armsRaised ()
     a.scan = s.scan;
     a.truth = s.truth;
     a.tpl = loadDefaultTemplate ();
+    a.height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
+    a.named = findExtremities (a.tpl, defaultTemplateSkeleton ());
     a.bundle = test::defaultTemplateBundle ("test_pose_large_motion_bundle.bin");
     const MeshSamples samples = sampleMeshUniform (a.tpl, 20000, 42);
     a.source.reset (new pcl::PointCloud<pcl::PointXYZ>);
@@ -132,7 +136,6 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
   poseTemplate (a.scan, corr, reg);
   ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
   const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
-  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
 
   // The labelled extremities carry distance 0 and must survive the residual rejection.
   int kept_extremities = 0;
@@ -143,11 +146,10 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
   // Each hand tip (the simulator's named vertex) within 10 % of the height (17 cm) of its truth:
   // the correspondence stage puts the hand pairs within 5 % of the height (its own test), and a
   // hand left behind is a forearm (25+ cm) away.
-  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
-  for (int v : {named.left_hand, named.right_hand})
+  for (int v : {a.named.left_hand, a.named.right_hand})
     std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * (posed.row (v) - a.truth.row (v)).norm ());
-  for (int v : {named.left_hand, named.right_hand})
-    EXPECT_LT ((posed.row (v) - a.truth.row (v)).norm (), 0.1 * height) << "hand vertex " << v;
+  for (int v : {a.named.left_hand, a.named.right_hand})
+    EXPECT_LT ((posed.row (v) - a.truth.row (v)).norm (), 0.1 * a.height) << "hand vertex " << v;
 
   // Roll search (doc/posing.md "Roll search"): without it one hand of this case ends turned 67
   // degrees about its forearm (rigid fit of its vertices to the truth; the surface fit cannot see
@@ -177,6 +179,21 @@ poseAndCheckHands (const pcl::CorrespondencesPtr& corr, int expected_labelled)
   const double posed_rms = std::sqrt ((posed - a.truth).rowwise ().squaredNorm ().mean ());
   std::printf ("vertex RMS: rigid pre-alignment %.1f mm, posed %.1f mm\n", 1000.0 * rigid_rms, 1000.0 * posed_rms);
   EXPECT_LT (posed_rms, 0.25 * rigid_rms) << "rigid " << rigid_rms << " posed " << posed_rms;
+}
+
+/** Poses the template to the crossed-arms scan with corr after checking that exactly
+  * expected_labelled of its pairs are labelled (distance 0); fatal failures end the caller's test
+  * when called in ASSERT_NO_FATAL_FAILURE. */
+void
+poseCrossedArms (const pcl::CorrespondencesPtr& corr, int expected_labelled,
+                 registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ>& reg)
+{
+  int labelled = 0;
+  for (const auto& c : *corr)
+    labelled += c.distance == 0.0f;
+  ASSERT_EQ (labelled, expected_labelled);
+  poseTemplate (crossedArms ().scan, corr, reg);
+  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
 }
 
 } // namespace
@@ -213,38 +230,26 @@ TEST (NonRigidGradientFlowRegistration, PlacesTheMissingHandOfCrossedArms)
   // missing-limb search (doc/posing.md "Missing limb search") the wrong extension pairs pulled the
   // right arm up beside the head: the hand tip 635 mm from its truth, vertex mean 87.5 mm.
   const CrossedArms& x = crossedArms ();
-  const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = x.scan;
-  const Eigen::MatrixX3d& truth = x.truth;
-  const pcl::Correspondences& all = x.all;
-  ASSERT_GE (all.size (), 4u) << x.est->getMessage ();
-  const std::vector<int>& labels = x.labels;
+  const ArmsRaised& a = armsRaised ();  // the template's height and named vertices
+  ASSERT_GE (x.all.size (), 4u) << x.est->getMessage ();
   pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  for (std::size_t j = 0; j < all.size (); ++j)
-    if (labels[j] != static_cast<int> (registration::Extremity::kRightHand))
-      corr->push_back (all[j]);
-  int labelled = 0;
-  for (const auto& c : *corr)
-    labelled += c.distance == 0.0f;
-  ASSERT_EQ (labelled, 4);
-
+  for (std::size_t j = 0; j < x.all.size (); ++j)
+    if (x.labels[j] != static_cast<int> (registration::Extremity::kRightHand))
+      corr->push_back (x.all[j]);
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-  poseTemplate (scan, corr, reg);
-  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  ASSERT_NO_FATAL_FAILURE (poseCrossedArms (corr, 4, reg));
   const auto& search = reg.getResult ().limb_search;
   std::printf ("limb search: %d unexplained points, %d starts, score %.4f -> %.4f, placed %d\n", search.unexplained_points,
                search.starts, search.score_current, search.score_best, static_cast<int> (search.placed));
   EXPECT_TRUE (search.placed);
   const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
-  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
-  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
-  const double hand_error = (posed.row (named.right_hand) - truth.row (named.right_hand)).norm ();
-  const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
+  const double hand_error = (posed.row (a.named.right_hand) - x.truth.row (a.named.right_hand)).norm ();
+  const double vertex_mean = (posed - x.truth).rowwise ().norm ().mean ();
   std::printf ("right hand tip %.1f mm from its truth, vertex mean %.1f mm\n", 1000.0 * hand_error, 1000.0 * vertex_mean);
   // The hand within 10 % of the height of its truth (the bound of the raised hands above; without
   // the search it ends about 38 % off), and the pose under the failure line of 30 mm vertex
   // mean.
-  EXPECT_LT (hand_error, 0.1 * height);
+  EXPECT_LT (hand_error, 0.1 * a.height);
   EXPECT_LT (vertex_mean, 0.030);
 }
 
@@ -255,12 +260,8 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   // left (head, feet), as the correspondence stage extends a three-labelling. Without the two-limb
   // search (and with the arms' pairs kept) both hands end a third of a metre or more off.
   const CrossedArms& x = crossedArms ();
-  const ArmsRaised& a = armsRaised ();  // the template, its bundle and samples
-  const pcl::PointCloud<pcl::PointXYZ>::Ptr& scan = x.scan;
-  const Eigen::MatrixX3d& truth = x.truth;
-  const pcl::Correspondences& all = x.all;
-  ASSERT_GE (all.size (), 4u) << x.est->getMessage ();
-  const std::vector<int>& labels = x.labels;
+  const ArmsRaised& a = armsRaised ();  // the template's height and named vertices
+  ASSERT_GE (x.all.size (), 4u) << x.est->getMessage ();
   // The three-labelled extension: each extended template node matched again by its distances to
   // the head and the feet only.
   const registration::ExtremaMatcher& matcher = x.est->getMatcher ();
@@ -269,31 +270,25 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   three.node[static_cast<std::size_t> (registration::Extremity::kRightHand)] = -1;
   std::vector<int> template_nodes, scan_nodes;
   std::vector<double> residual;
-  for (std::size_t j = 0; j < all.size (); ++j)
-    if (labels[j] < 0)
-      template_nodes.push_back (matcher.getTemplateAnalysis ().graph.node_of_point[static_cast<std::size_t> (all[j].index_query)]);
+  for (std::size_t j = 0; j < x.all.size (); ++j)
+    if (x.labels[j] < 0)
+      template_nodes.push_back (matcher.getTemplateAnalysis ().graph.node_of_point[static_cast<std::size_t> (x.all[j].index_query)]);
   registration::matchByDescriptor (matcher.getTemplateBody (), three, matcher.getScanExtremities ().scale, template_nodes, scan_nodes,
                                    residual);
   pcl::CorrespondencesPtr corr (new pcl::Correspondences);
-  for (std::size_t j = 0, k = 0; j < all.size (); ++j)
-    if (labels[j] < 0)
+  for (std::size_t j = 0, k = 0; j < x.all.size (); ++j)
+    if (x.labels[j] < 0)
     {
-      pcl::Correspondence c = all[j];
+      pcl::Correspondence c = x.all[j];
       c.index_match = matcher.getScanAnalysis ().graph.representative[static_cast<std::size_t> (scan_nodes[k])];
       c.distance = static_cast<float> (residual[k++]);
       corr->push_back (c);
     }
-    else if (labels[j] != static_cast<int> (registration::Extremity::kLeftHand) &&
-             labels[j] != static_cast<int> (registration::Extremity::kRightHand))
-      corr->push_back (all[j]);
-  int labelled = 0;
-  for (const auto& c : *corr)
-    labelled += c.distance == 0.0f;
-  ASSERT_EQ (labelled, 3);
-
+    else if (x.labels[j] != static_cast<int> (registration::Extremity::kLeftHand) &&
+             x.labels[j] != static_cast<int> (registration::Extremity::kRightHand))
+      corr->push_back (x.all[j]);
   registration::NonRigidGradientFlowRegistration<pcl::PointXYZ, pcl::PointXYZ> reg;
-  poseTemplate (scan, corr, reg);
-  ASSERT_TRUE (reg.hasConverged ()) << reg.getErrorMessage ();
+  ASSERT_NO_FATAL_FAILURE (poseCrossedArms (corr, 3, reg));
   // Posed with the arms' pairs kept and dropped (HypothesisPolicy::limb_pairs_dropped);
   // this extension puts pairs on the arms (three distances: left and right confused), so the
   // better fit must be the pose without them (with them the arms end 166-391 mm off, 64.0 mm).
@@ -311,17 +306,15 @@ TEST (NonRigidGradientFlowRegistration, PlacesBothMissingHandsOfCrossedArms)
   // Both arms placed by the search (the second one after the first has been fitted).
   EXPECT_EQ (placed, 2);
   const Eigen::MatrixX3d& posed = reg.getPosedTemplate ().vertices;
-  const double height = a.tpl.vertices.col (1).maxCoeff () - a.tpl.vertices.col (1).minCoeff ();
-  const TemplateExtremities named = findExtremities (a.tpl, defaultTemplateSkeleton ());
-  for (int v : {named.left_hand, named.right_hand})
+  for (int v : {a.named.left_hand, a.named.right_hand})
   {
-    const double e = (posed.row (v) - truth.row (v)).norm ();
+    const double e = (posed.row (v) - x.truth.row (v)).norm ();
     std::printf ("hand vertex %d: %.1f mm from its truth\n", v, 1000.0 * e);
     // Within 10 % of the height of its truth, the bound of the one missing hand above (a hand left
     // on the wrong arm or beside the head is 35-40 % off).
-    EXPECT_LT (e, 0.1 * height) << "hand vertex " << v;
+    EXPECT_LT (e, 0.1 * a.height) << "hand vertex " << v;
   }
-  const double vertex_mean = (posed - truth).rowwise ().norm ().mean ();
+  const double vertex_mean = (posed - x.truth).rowwise ().norm ().mean ();
   std::printf ("vertex mean %.1f mm\n", 1000.0 * vertex_mean);
   EXPECT_LT (vertex_mean, 0.030);  // the failure line
 }
