@@ -46,18 +46,14 @@ struct Tally
   double seconds = 0.0;
 };
 
-/** Child: load the file (FileError or InputError: refused), then check what came back against
-  * the loaders' guarantees (finite, plausible coordinates; face indices in range). */
-int
-loadAndCheck (const std::string& path, bool as_mesh)
+/** Runs load and tells how it ended: kAccepted when it returns, kRefused on autopose's own
+  * refusals (FileError, InputError), kForeignException on any other exception. */
+template <typename Load>
+Outcome
+loadOutcome (Load&& load)
 {
-  TriangleMesh mesh;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
   try {
-    if (as_mesh)
-      mesh = loadMesh (path);
-    else
-      cloud = loadCloud (path);
+    load ();
   }
   catch (const FileError&) {
     return kRefused;
@@ -68,6 +64,24 @@ loadAndCheck (const std::string& path, bool as_mesh)
   catch (...) {
     return kForeignException;
   }
+  return kAccepted;
+}
+
+/** Child: load the file (FileError or InputError: refused), then check what came back against
+  * the loaders' guarantees (finite, plausible coordinates; face indices in range). */
+int
+loadAndCheck (const std::string& path, bool as_mesh)
+{
+  TriangleMesh mesh;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+  const Outcome loaded = loadOutcome ([&] {
+    if (as_mesh)
+      mesh = loadMesh (path);
+    else
+      cloud = loadCloud (path);
+  });
+  if (loaded != kAccepted)
+    return loaded;
   try {
     if (as_mesh) {
       if (mesh.numFaces () == 0 || !mesh.vertices.allFinite () || mesh.faces.minCoeff () < 0 ||
@@ -93,18 +107,9 @@ int
 loadClipAndCheck (const std::string& path)
 {
   MotionClip clip;
-  try {
-    clip = loadMotionClip (path);
-  }
-  catch (const FileError&) {
-    return kRefused;
-  }
-  catch (const InputError&) {
-    return kRefused;
-  }
-  catch (...) {
-    return kForeignException;
-  }
+  const Outcome loaded = loadOutcome ([&] { clip = loadMotionClip (path); });
+  if (loaded != kAccepted)
+    return loaded;
   if (clip.numFrames () == 0 || clip.numJoints () == 0 || clip.root_positions.size () != clip.rotations.size ())
     return kGarbage;
   for (int f = 0; f < clip.numFrames (); ++f)
