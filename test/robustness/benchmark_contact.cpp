@@ -23,35 +23,19 @@ std::vector<ContactCase>
 contactCases ()
 {
   std::vector<ContactCase> cases;
-  const auto side = [&] (const std::string& name, double gap, const std::string& pose, const ShapeVariation& b, bool held) {
-    ContactCase c;
-    c.name = name;
-    c.gap = gap;
-    c.pose_a = c.pose_b = pose;
-    c.shape_b = b;
+  // Each case gets the next seed, so that every scan is seeded apart.
+  const auto add = [&] (ContactCase c, bool held) {
     c.held_out = held;
     c.seed = static_cast<std::uint64_t> (cases.size () + 1);
     cases.push_back (c);
+  };
+  const auto side = [&] (const std::string& name, double gap, const std::string& pose, const ShapeVariation& b, bool held) {
+    add (sideBySideCase (name, gap, pose, b), held);
   };
   const auto shoulder = [&] (const std::string& name, const Eigen::Vector3d& dir, const ShapeVariation& b, bool held) {
-    ContactCase c;
-    c.name = name;
-    c.hand_on_shoulder = true;
-    c.arm_direction = dir;
-    c.shape_b = b;
-    c.held_out = held;
-    c.seed = static_cast<std::uint64_t> (cases.size () + 1);
-    cases.push_back (c);
+    add (handOnShoulderCase (name, dir, b), held);
   };
-  const auto alone = [&] (const std::string& name, const std::string& pose, bool held) {
-    ContactCase c;
-    c.name = name;
-    c.alone = true;
-    c.pose_a = pose;
-    c.held_out = held;
-    c.seed = static_cast<std::uint64_t> (cases.size () + 1);
-    cases.push_back (c);
-  };
+  const auto alone = [&] (const std::string& name, const std::string& pose, bool held) { add (aloneCase (name, pose), held); };
   ShapeVariation shorter;
   shorter.height_scale = 0.95;
   const Eigen::Vector3d level (1, 0, 0), down (1, -0.1, 0), forward (1, -0.2, 0.1);

@@ -44,6 +44,41 @@ struct ContactCase
   bool alone = false;               ///< A alone (a control: one person must still be posed)
 };
 
+/** Side by side: both people in pose, gap (m) between their surfaces, B of body shape_b. */
+inline ContactCase
+sideBySideCase (const std::string& name, double gap, const std::string& pose, const ShapeVariation& shape_b = ShapeVariation ())
+{
+  ContactCase c;
+  c.name = name;
+  c.gap = gap;
+  c.pose_a = c.pose_b = pose;
+  c.shape_b = shape_b;
+  return c;
+}
+
+/** A's left hand on the right shoulder of B (body shape_b), A's left arm along arm_direction. */
+inline ContactCase
+handOnShoulderCase (const std::string& name, const Eigen::Vector3d& arm_direction, const ShapeVariation& shape_b)
+{
+  ContactCase c;
+  c.name = name;
+  c.hand_on_shoulder = true;
+  c.arm_direction = arm_direction;
+  c.shape_b = shape_b;
+  return c;
+}
+
+/** A alone in pose: the control, one person scanned as the pairs are. */
+inline ContactCase
+aloneCase (const std::string& name, const std::string& pose)
+{
+  ContactCase c;
+  c.name = name;
+  c.alone = true;
+  c.pose_a = pose;
+  return c;
+}
+
 /** \brief A scene: both people's posed templates (the truth, template vertex order) and the scan. */
 struct ContactScene
 {

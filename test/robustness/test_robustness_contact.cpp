@@ -55,10 +55,7 @@ expectNotConfident (const ContactCase& c)
 // Side by side, touching, hands on the hips (the elbows meet): the template is stretched over both.
 TEST (RobustnessContact, TwoPeopleSideBySideTouchingAreNotPosedConfidently)
 {
-  ContactCase c;
-  c.name = "side by side, hands on hips, touching";
-  c.pose_a = c.pose_b = "hands_on_hips";
-  c.gap = 0.0;
+  ContactCase c = sideBySideCase ("side by side, hands on hips, touching", 0.0, "hands_on_hips");
   c.points = 10000;
   expectNotConfident (c);
 }
@@ -68,11 +65,7 @@ TEST (RobustnessContact, TwoPeopleSideBySideTouchingAreNotPosedConfidently)
 // the scan it leaves unexplained must flag it (the benchmark's design case of seed 19).
 TEST (RobustnessContact, HandOnTheOtherPersonsShoulderIsNotPosedConfidently)
 {
-  ContactCase c;
-  c.name = "hand on shoulder";
-  c.hand_on_shoulder = true;
-  c.arm_direction = Eigen::Vector3d (1, 0, 0);
-  c.shape_b = ShapeVariation::random (3, 0.5);
+  ContactCase c = handOnShoulderCase ("hand on shoulder", Eigen::Vector3d (1, 0, 0), ShapeVariation::random (3, 0.5));
   c.seed = 19;
   expectNotConfident (c);
 }
@@ -81,10 +74,7 @@ TEST (RobustnessContact, HandOnTheOtherPersonsShoulderIsNotPosedConfidently)
 // its true place (10 cm: the judge's "limb off its place", contact_pairs.h).
 TEST (RobustnessContact, OnePersonAloneIsPosedConfidentlyInPlace)
 {
-  ContactCase c;
-  c.name = "one person, walking";
-  c.alone = true;
-  c.pose_a = "walking";
+  ContactCase c = aloneCase ("one person, walking", "walking");
   c.points = 10000;
   const ContactOutcome o = poseScene (c);
   EXPECT_TRUE (o.confident ()) << o.message;
