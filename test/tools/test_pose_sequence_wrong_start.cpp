@@ -167,7 +167,7 @@ TEST (ConstantVelocityStart, IsKeptOnlyWhenTheScanPrefersItToThePreviousPose)
                                 << " against " << moved.fit_previous;
   EXPECT_TRUE (moved.warm.control_volume.isApprox (previous.control_volume + motion));
   EXPECT_EQ (moved.warm.pre_alignment, previous.pre_alignment) << "the prediction moves the pose, not the similarity";
-  // No motion known (after a pipeline frame): the previous pose, nothing measured.
+  // Without a known motion (the frame after a pipeline frame) the previous pose is the start and no prediction is scored.
   const tools::TrackingStart none = tools::chooseTrackingStart (*f.bundle, *f.frames[0].scan, previous, Eigen::MatrixX3d ());
   EXPECT_FALSE (none.predicted);
   EXPECT_TRUE (std::isnan (none.fit_predicted));
